@@ -28,6 +28,7 @@ demo: $(VENV)/.installed gl
 	$(BIN)/trajgen demo
 
 test: $(VENV)/.installed
+	$(BIN)/ruff check .
 	$(BIN)/python -m pytest
 
 bench: $(VENV)/.installed

@@ -1,4 +1,4 @@
-"""Benchmark of the paper's G² construction (trajgen.paper_spline.g2_spline).
+"""Benchmark of the paper's G² construction (trajgen.splines.paper_spline.g2_spline).
 
 Rows: construction time per segment (repeated 4-segment constructions on S^3 random walks with 0.3–1.2 rad
 steps, where the recursion stays finite) and evaluation throughput of ``BezierSpline.evaluate`` at 10⁶
@@ -11,8 +11,9 @@ import time
 
 import numpy as np
 
-from trajgen import sphere
-from trajgen.paper_spline import g2_spline
+from trajgen.splines.paper_spline import g2_spline
+
+from walks import sphere_walk
 
 
 def _best(fn, repeat):
@@ -27,7 +28,7 @@ def _best(fn, repeat):
 def bench_paper(n_eval=1_000_000, n_build=200, seed=0):
     """Rows ``{"name", "value", "unit", "detail"}``."""
     rng = np.random.default_rng(seed)
-    data = [sphere.random_walk(rng, 3, 4, 0.3, 1.2) for _ in range(n_build)]
+    data = [sphere_walk(rng, 3, 4, 0.3, 1.2) for _ in range(n_build)]
     g2_spline(data[0])  # warm up imports
     t0 = time.perf_counter()
     splines = [g2_spline(z) for z in data]

@@ -29,10 +29,11 @@ import numpy as np
 from scipy.spatial.transform import Rotation, RotationSpline, Slerp
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))  # the shared random data
 
-import trajgen  # noqa: E402
-from trajgen import quaternion as quat  # noqa: E402
-from trajgen.errors import TrajgenError  # noqa: E402
+import trajgen
+from trajgen.errors import TrajgenError
+from trajgen.geometry import quaternion as quat
 
 
 def best_times(fns, repeat=3):
@@ -75,8 +76,9 @@ def speed_rows():
         t = np.cumsum(rng.uniform(0.05, 0.15, n))
         t -= t[0]
         rot = Rotation.from_quat(q, scalar_first=True)
-        ours, theirs, slerp = best_times([lambda: trajgen.spherical_spline(q, t),
-                                          lambda: RotationSpline(t, rot), lambda: Slerp(t, rot)], repeat=5)
+        ours, theirs, slerp = best_times([lambda q=q, t=t: trajgen.spherical_spline(q, t),
+                                          lambda t=t, rot=rot: RotationSpline(t, rot),
+                                          lambda t=t, rot=rot: Slerp(t, rot)], repeat=5)
         rows.append((f"construct {n:,} timed waypoints", ours, theirs,
                      f"Slerp {slerp * 1e3:.1f} ms"))
     # plan at 1 kHz over 10^4 waypoints: 10^6 samples with q, ω, α
@@ -161,7 +163,7 @@ def optional_rows():
 
         for r in bench_paper(n_eval=300_000, n_build=100):
             lines.append(f"| {r['name']} | {r['value']:,.1f} {r['unit']} | {r['detail']} |")
-    except Exception as exc:  # noqa: BLE001 - a missing optional part is reported, not fatal
+    except Exception as exc:
         lines.append(f"| paper bench | n/a | {type(exc).__name__}: {exc} |")
     try:
         import sim
@@ -172,7 +174,7 @@ def optional_rows():
         rep = sim.verify(traj, wrist)
         lines.append(f"| MuJoCo verifier real-time factor | {rep.real_time_factor:,.0f}× | "
                      f"demo trajectory, {traj.duration:.1f} s at 500 Hz, 1 ms physics step |")
-    except Exception as exc:  # noqa: BLE001
+    except Exception as exc:
         lines.append(f"| MuJoCo verifier | n/a | {type(exc).__name__}: {exc} |")
     try:
         from stream_bench import bench_bare_loop, bench_stream
@@ -187,7 +189,7 @@ def optional_rows():
         lines.append(f"| bare 1 kHz sleep loop, no bus (this machine's floor) | late {100 * b['late_fraction']:.1f} %, "
                      f"{100 * b['over_one_period']:.1f} % over a period, max {b['max_lateness_ms']:.1f} ms | "
                      "the same sleep_until as the streamer |")
-    except Exception as exc:  # noqa: BLE001
+    except Exception as exc:
         lines.append(f"| stream bench | n/a | {type(exc).__name__}: {exc} |")
     return lines
 

@@ -21,7 +21,7 @@ def bench_stream(seconds: float = 10.0, rate: float = 1000.0) -> dict:
     from drivers.config import load_servos
     from drivers.emulator import Emulator
     from drivers.streamer import Streamer
-    from trajgen.configs import config_path
+    from trajgen.io.configs import config_path
 
     # this measures timing, not fault handling: allow for the VM's occasional 50–100 ms pauses
     cfg = load_servos(config_path("servos.yaml")).replace(rate_hz=rate, max_stall_ms=10_000.0, watchdog_ms=0,

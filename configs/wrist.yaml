@@ -8,7 +8,7 @@
 # configuration farthest from it: every orientation within 90° of home has |q2| ≤ 90° (the angle between
 # R·w3 and w1 changes by at most the rotation angle), so the default wrist reaches all of them, and the only
 # singular ones lie exactly on the 90° boundary (pure ±90° pitch). Paths closer than `singularity_margin_deg`
-# to it are refused by trajgen.kinematics.annotate.
+# to it are refused by trajgen.robot.kinematics.annotate.
 #
 # Units: SI; angles in this file are in degrees only where the key says `_deg`.
 

@@ -21,11 +21,10 @@ import threading
 
 import dynamixel_sdk as sdk
 
+from drivers import protocol2 as p2
+from drivers.config import JointServo
+from drivers.protocol2 import XTable as X
 from trajgen.errors import InputError
-
-from . import protocol2 as p2
-from .config import JointServo
-from .protocol2 import XTable as X
 
 
 class BusFault(RuntimeError):
@@ -70,7 +69,7 @@ class DynamixelBus:
     def open(self) -> DynamixelBus:
         try:
             ok = self.port.openPort() and self.port.setBaudRate(self.baud)
-        except Exception as exc:  # noqa: BLE001 - pyserial raises SerialException/OSError/ValueError
+        except Exception as exc:
             raise InputError(f"cannot open serial port {self.port_name} ({exc}); check --port, the cable and "
                              f"that you are in the dialout group") from None
         if not ok:
@@ -82,7 +81,7 @@ class DynamixelBus:
             try:
                 if self.port.is_open:
                     self.port.closePort()
-            except Exception:  # noqa: BLE001 - closing a vanished port may fail; nothing left to do
+            except Exception:
                 self.port.is_open = False
             finally:
                 self.port.is_using = False
@@ -102,7 +101,7 @@ class DynamixelBus:
                 return fn()
             except (KeyboardInterrupt, SystemExit):
                 raise
-            except Exception as exc:  # noqa: BLE001 - SerialException/OSError when the port disappears
+            except Exception as exc:
                 raise BusFault("port", f"serial port {self.port_name} failed: {exc}") from None
             finally:
                 self.port.is_using = False
@@ -232,7 +231,7 @@ class DynamixelBus:
     def write_goals(self, ticks) -> None:
         """One sync write of Goal Position (116) for all servos, in config order (no reply)."""
         w = self._goal_writer
-        for i, t in zip(self.ids, ticks):
+        for i, t in zip(self.ids, ticks, strict=True):
             t = int(t) & 0xFFFFFFFF
             w.changeParam(i, [t & 0xFF, (t >> 8) & 0xFF, (t >> 16) & 0xFF, (t >> 24) & 0xFF])
 
@@ -259,7 +258,7 @@ class DynamixelBus:
             return sdk.COMM_SUCCESS, (values, errors)
 
         values, errors = self._transact(what, once)
-        for i, e in zip(self.ids, errors):
+        for i, e in zip(self.ids, errors, strict=True):
             self._check_error(i, e, what)
         return values
 

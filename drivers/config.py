@@ -14,7 +14,7 @@ import numpy as np
 import yaml
 
 from trajgen.errors import InputError
-from trajgen.validation import number
+from trajgen.io import check_number as number
 
 # baud rates the SDK's PortHandler accepts (PortHandler.getCFlagBaud); others make openPort() fail
 SDK_BAUDS = (9600, 19200, 38400, 57600, 115200, 230400, 460800, 500000, 576000, 921600, 1000000, 1152000,

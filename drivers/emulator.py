@@ -33,8 +33,8 @@ import threading
 import time
 import tty
 
-from . import protocol2 as p2
-from .protocol2 import XTable as X
+from drivers import protocol2 as p2
+from drivers.protocol2 import XTable as X
 
 FAULT_KINDS = ("silence", "crc", "late", "hwerror", "vanish")
 
@@ -185,7 +185,7 @@ class _Core:
                     break
                 try:
                     conn.send((True, getattr(self, method)(*args)))
-                except Exception as exc:  # noqa: BLE001 - report to the caller
+                except Exception as exc:
                     conn.send((False, exc))
                 ready = [r for r in ready if r is not conn]
             with self._lock:
@@ -392,7 +392,7 @@ class _Core:
         n = len(ids)
         total_len = 1 + n * (length + 4)
         frame = bytearray(p2.HEADER + bytes([p2.BROADCAST_ID, total_len & 0xFF, total_len >> 8, p2.STATUS]))
-        for k, i in enumerate(ids):
+        for i in ids:
             s = self.servos[i]
             frame += bytes([s.error_byte(), i]) + bytes(s.table[addr:addr + length])
             crc = p2.crc16(frame)

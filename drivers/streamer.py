@@ -33,11 +33,10 @@ import time
 
 import numpy as np
 
+from drivers.bus import BusFault, DynamixelBus
+from drivers.config import ServoConfig
 from trajgen.errors import InputError
-from trajgen.trajectory import write_atomic
-
-from .bus import BusFault, DynamixelBus
-from .config import ServoConfig
+from trajgen.io import write_atomic
 
 LATE_FRACTION = 0.2          # a cycle is late if it starts > 20 % of a period after its deadline
 SPIN_S = 0.0005              # final part of each wait is spun (yielding), not slept
@@ -175,7 +174,7 @@ class Streamer:
         return np.column_stack([j.to_ticks(rad[:, i]) for i, j in enumerate(self.cfg.joints)])
 
     def _check_start(self, present) -> None:
-        for j, p in zip(self.cfg.joints, present):
+        for j, p in zip(self.cfg.joints, present, strict=True):
             lo, hi = j.tick_limits
             if not lo <= p <= hi:
                 raise InputError(f"servo {j.name} (ID {j.id}) is at {float(j.to_rad(p)):.3f} rad ({p} ticks), "

@@ -9,6 +9,6 @@ import os
 if "DISPLAY" not in os.environ:
     os.environ.setdefault("MUJOCO_GL", "egl")
 
-from .verify import VerifyReport, verify
+from sim.verify import VerifyReport, verify
 
 __all__ = ["VerifyReport", "verify"]

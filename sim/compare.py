@@ -25,10 +25,11 @@ import io
 
 import numpy as np
 
+from trajgen import Trajectory
 from trajgen.errors import InfeasibleSplineError, InputError, UnreachableError
-from trajgen.planning import sample_times
-from trajgen.trajectory import Trajectory, write_atomic
-from trajgen.wrist import Wrist, load_wrist
+from trajgen.io import write_atomic
+from trajgen.planning.planner import sample_times
+from trajgen.robot.wrist import Wrist, load_wrist
 
 METHODS = ("hermite5", "paper", "rotation_spline", "slerp")
 
@@ -97,8 +98,7 @@ def peak_jerk(traj: Trajectory) -> float:
 def compare(quats, times=None, limits=None, wrist: Wrist | None = None, *, rate: float = 500.0) -> CompareResult:
     """Plan ``quats`` four ways (see the module docstring), verify each on ``wrist``, return the table."""
     import trajgen
-
-    from .verify import verify
+    from sim.verify import verify
 
     wrist = wrist if wrist is not None else load_wrist()
     quats = np.asarray(quats, float)

@@ -1,7 +1,7 @@
-"""The wrist as a MuJoCo model, built from a :class:`trajgen.wrist.Wrist`.
+"""The wrist as a MuJoCo model, built from a :class:`trajgen.robot.wrist.Wrist`.
 
 Bodies ``<name>_link`` nest base to tool, each with identity orientation in its parent, so a joint axis in
-its body frame equals its base-frame axis at zero (the :mod:`trajgen.wrist` convention) and the product of
+its body frame equals its base-frame axis at zero (the :mod:`trajgen.robot.wrist` convention) and the product of
 exponentials :math:`R(q) = R_1 R_2 R_3 R_\\text{tool}` is exactly what MuJoCo computes. The tool frame is the site
 ``tool``. Links carry explicit inertials (mass, COM, principal moments); the gearbox appears as joint
 ``armature`` (reflected rotor inertia), ``damping`` and ``frictionloss``. Geoms are visual only (no contacts).
@@ -25,7 +25,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from trajgen.wrist import Wrist
+from trajgen.robot.wrist import Wrist
 
 GEOM_RGBA = ("0.25 0.45 0.8 1", "0.85 0.5 0.2 1", "0.3 0.7 0.35 1")
 

@@ -20,7 +20,7 @@ import dataclasses
 import numpy as np
 
 from trajgen.errors import InputError
-from trajgen.wrist import Wrist, load_wrist
+from trajgen.robot.wrist import Wrist, load_wrist
 
 POS, VEL, FF = 1, 2, 4
 

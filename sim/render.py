@@ -17,9 +17,10 @@ if "DISPLAY" not in os.environ:
 
 import numpy as np
 
+from trajgen import Trajectory
 from trajgen.errors import InputError
-from trajgen.trajectory import Trajectory, write_atomic
-from trajgen.wrist import Wrist
+from trajgen.io import write_atomic
+from trajgen.robot.wrist import Wrist
 
 
 def gl_available() -> tuple[bool, str]:
@@ -31,7 +32,7 @@ def gl_available() -> tuple[bool, str]:
         with mujoco.Renderer(m, 16, 16) as r:
             r.render()
         return True, ""
-    except Exception as exc:  # noqa: BLE001 - any backend failure means "no GL here"
+    except Exception as exc:
         return False, f"no OpenGL backend for MUJOCO_GL={os.environ.get('MUJOCO_GL')!r} ({exc})"
 
 
@@ -42,10 +43,9 @@ def render_video(report_or_trajectory, wrist: Wrist, path, fps: int = 30, *, mod
     import imageio.v2 as imageio
     import mujoco
 
-    from trajgen.kinematics import annotate
-
-    from .model import build_model
-    from .mujoco_wrist import joint_ids
+    from sim.model import build_model
+    from sim.mujoco_wrist import joint_ids
+    from trajgen.robot.kinematics import annotate
 
     path = Path(path)
     if path.suffix.lower() != ".mp4":

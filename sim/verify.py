@@ -24,12 +24,11 @@ import time
 
 import numpy as np
 
+from sim.mujoco_wrist import FF, POS, VEL, joint_ids, servo_inputs, site_id, wrist_from_mujoco
 from trajgen.errors import InputError
-from trajgen.quaternion import rotation_angle
-from trajgen.trajectory import Trajectory
-from trajgen.wrist import Wrist, load_wrist
-
-from .mujoco_wrist import FF, POS, VEL, joint_ids, servo_inputs, site_id, wrist_from_mujoco
+from trajgen.geometry.quaternion import rotation_angle
+from trajgen.io.trajectory import Trajectory
+from trajgen.robot.wrist import Wrist, load_wrist
 
 
 @dataclasses.dataclass
@@ -102,18 +101,18 @@ def verify(trajectory: Trajectory, wrist: Wrist | None = None, *, model=None, jo
     """Simulate ``trajectory`` on the wrist (or on ``model``, an ``MjModel``/XML path, with ``joint_names``
     and the tool ``site``) and return a :class:`VerifyReport`.
 
-    Without joint columns the trajectory is annotated with :func:`trajgen.kinematics.annotate` (raising
+    Without joint columns the trajectory is annotated with :func:`trajgen.robot.kinematics.annotate` (raising
     :class:`~trajgen.errors.UnreachableError` when the wrist cannot follow it); for a user model the
     kinematics come from :func:`sim.mujoco_wrist.wrist_from_mujoco`.
     """
     import mujoco
 
-    from trajgen.kinematics import annotate
+    from trajgen.robot.kinematics import annotate
 
     if len(trajectory) < 2:
         raise InputError("trajectory needs at least 2 samples to simulate")
     if model is None:
-        from .model import build_model
+        from sim.model import build_model
 
         wrist = wrist if wrist is not None else load_wrist()
         m = build_model(wrist)
@@ -130,7 +129,7 @@ def verify(trajectory: Trajectory, wrist: Wrist | None = None, *, model=None, jo
         trajectory = annotate(trajectory, wrist)
     min_sing = trajectory.info.get("min_singularity_distance_deg")
     if min_sing is None:
-        from trajgen.kinematics import singularity_distance
+        from trajgen.robot.kinematics import singularity_distance
 
         min_sing = float(np.degrees(singularity_distance(wrist, trajectory.joints).min()))
 

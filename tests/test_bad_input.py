@@ -16,7 +16,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from trajgen.cli import main
+from trajgen.app.cli import main
 from trajgen.errors import InputError
 
 GOOD = """\
@@ -98,7 +98,7 @@ def good_csv(tmp_path_factory):
     import trajgen
 
     path = tmp_path_factory.mktemp("traj") / "good.csv"
-    wp = trajgen.waypoints.parse_waypoints(__import__("yaml").safe_load(GOOD))
+    wp = trajgen.io.waypoints.parse_waypoints(__import__("yaml").safe_load(GOOD))
     wp.plan(rate=200, wrist=trajgen.load_wrist()).save(path)
     return path
 
@@ -189,7 +189,7 @@ def singular_csv(root: Path) -> str:
     t = np.arange(0, 1.001, 0.01)
     q = Rotation.from_euler("y", np.linspace(0, np.pi / 2, len(t))[:, None]).as_quat(scalar_first=True)
     rows = ["t,qw,qx,qy,qz,wx,wy,wz,ax,ay,az"]
-    rows += [",".join(f"{v:.17g}" for v in (tk, *qk, 0, np.pi / 2, 0, 0, 0, 0)) for tk, qk in zip(t, q)]
+    rows += [",".join(f"{v:.17g}" for v in (tk, *qk, 0, np.pi / 2, 0, 0, 0, 0)) for tk, qk in zip(t, q, strict=True)]
     return write_in(root, "singular.csv", "\n".join(rows) + "\n")
 
 
@@ -364,7 +364,7 @@ documents = st.one_of(
 @settings(max_examples=400, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(documents)
 def test_fuzz_parse_waypoints_only_input_errors(doc):
-    from trajgen.waypoints import Waypoints, parse_waypoints
+    from trajgen.io.waypoints import Waypoints, parse_waypoints
 
     try:
         wp = parse_waypoints(doc)
@@ -384,7 +384,7 @@ def test_fuzz_parse_waypoints_only_input_errors(doc):
 def test_fuzz_plan_geometry(quats, vmax, amax):
     """Random (possibly degenerate) quaternions through the planner: a unit-quaternion trajectory within the
     limits, or an InputError — never another exception, never NaN."""
-    from trajgen.planning import plan
+    from trajgen.planning.planner import plan
 
     try:
         traj = plan(np.asarray(quats), rate=50, max_angular_velocity=vmax, max_angular_acceleration=amax,
@@ -401,8 +401,8 @@ def test_fuzz_plan_geometry(quats, vmax, amax):
 @settings(max_examples=100, deadline=None)
 @given(st.lists(st.floats(allow_nan=True, allow_infinity=True, width=32), min_size=0, max_size=13))
 def test_fuzz_geometry_points(values):
-    """trajgen.points.as_points on arbitrary arrays: validated unit points or an InputError."""
-    from trajgen.points import as_points
+    """trajgen.geometry.points.as_points on arbitrary arrays: validated unit points or an InputError."""
+    from trajgen.geometry.points import as_points
 
     arr = np.asarray(values, float)
     shapes = [arr, arr.reshape(-1, 1)] + ([arr[: len(arr) // 3 * 3].reshape(-1, 3)] if len(arr) >= 3 else [])

@@ -12,8 +12,7 @@ import itertools
 import numpy as np
 import pytest
 
-from trajgen import sphere
-from trajgen.bezier import (
+from trajgen.curves.bezier import (
     SphericalBezier,
     controls_from_derivatives,
     covariant_acceleration,
@@ -27,6 +26,9 @@ from trajgen.bezier import (
     r_start,
     speed_derivative_at_ends,
 )
+from trajgen.geometry import sphere
+
+from walks import sphere_walk
 
 H = 1e-3
 TOL1, TOL2 = 1e-8, 1e-6
@@ -35,7 +37,7 @@ CASES = [(n, m) for n in range(2, 7) for m in range(2, 6)]
 
 def random_controls(seed, n, m, lo=0.2, hi=1.0):
     """n + 1 control points on S^m joined by legs of random direction and length in [lo, hi]."""
-    return sphere.random_walk(np.random.default_rng(seed), m, n, lo, hi)
+    return sphere_walk(np.random.default_rng(seed), m, n, lo, hi)
 
 
 def ref_curve(x, t):

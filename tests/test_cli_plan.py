@@ -4,9 +4,9 @@ line on stderr, no traceback and no file."""
 import numpy as np
 import pytest
 
-from trajgen import cli
-from trajgen import quaternion as quat
-from trajgen.trajectory import Trajectory
+from trajgen.app import cli
+from trajgen.geometry import quaternion as quat
+from trajgen.io.trajectory import Trajectory
 
 HEADER = "t,qw,qx,qy,qz,wx,wy,wz,ax,ay,az"
 

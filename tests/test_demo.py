@@ -8,8 +8,8 @@ from pathlib import Path
 
 import pytest
 
-from trajgen.cli import main
-from trajgen.report import local_links
+from trajgen.app.cli import main
+from trajgen.app.report import local_links
 
 SHORT = """\
 name: short demo
@@ -26,7 +26,7 @@ waypoints:
 def _gl() -> bool:
     try:
         from sim.render import gl_available
-    except Exception:  # noqa: BLE001
+    except Exception:
         return False
     return gl_available()[0]
 
@@ -78,7 +78,7 @@ def test_demo_files_and_json(demo_run):
     plan = json.loads((out / "plan.json").read_text())
     assert plan["checks"]["passed"] and plan["waypoints"] == 4
     # the timed variant is a valid waypoint file of the same schema
-    from trajgen.waypoints import load_waypoints
+    from trajgen.io.waypoints import load_waypoints
 
     timed = load_waypoints(out / "demo_timed.yaml")
     assert timed.times is not None and len(timed.quats) == 4
@@ -104,7 +104,7 @@ def test_shipped_demo_config_plans():
     import numpy as np
 
     import trajgen
-    from trajgen.quaternion import rotation_angle
+    from trajgen.geometry.quaternion import rotation_angle
 
     path = Path(__file__).parents[1] / "configs" / "demo.yaml"
     wp = trajgen.load_waypoints(path)

@@ -16,9 +16,9 @@ from drivers.config import load_servos
 from drivers.emulator import Emulator
 from drivers.protocol2 import XTable as X
 from drivers.streamer import Streamer
-from trajgen.configs import config_path
 from trajgen.errors import InputError
-from trajgen.trajectory import Trajectory
+from trajgen.io.configs import config_path
+from trajgen.io.trajectory import Trajectory
 
 # generous stall budget and no bus watchdog: a loaded CI machine must not turn a clean run into a fault
 BASE = load_servos(config_path("servos.yaml")).replace(max_stall_ms=5000.0, watchdog_ms=0, comm_retries=5)
@@ -276,7 +276,7 @@ def _servos_file(tmp_path, **changes):
 
 
 def test_cli_clean_run_writes_json_and_log(traj_file, tmp_path):
-    from trajgen.cli import main
+    from trajgen.app.cli import main
 
     rc = main(["stream", str(traj_file), "--emulate", "--servos", _servos_file(tmp_path, max_stall_ms=5000),
                "--json", str(tmp_path / "r.json"), "--log", str(tmp_path / "log.csv")])
@@ -289,7 +289,7 @@ def test_cli_clean_run_writes_json_and_log(traj_file, tmp_path):
 
 @pytest.mark.parametrize("kind", ["silence", "crc", "late", "hwerror", "vanish"])
 def test_cli_fault_exits_1_and_keeps_log(kind, traj_file, tmp_path):
-    from trajgen.cli import main
+    from trajgen.app.cli import main
 
     rc = main(["stream", str(traj_file), "--emulate", "--fault", f"{kind}@0.2",
                "--servos", _servos_file(tmp_path, max_stall_ms=150),
@@ -303,7 +303,7 @@ def test_cli_fault_exits_1_and_keeps_log(kind, traj_file, tmp_path):
                                   ["--emulate", "--fault", "meteor@1"],
                                   ["--emulate", "--speed-scale", "2"]])
 def test_cli_bad_input_exits_2(argv, traj_file, capsys):
-    from trajgen.cli import main
+    from trajgen.app.cli import main
 
     assert main(["stream", str(traj_file), *argv]) == 2
     err = capsys.readouterr().err.strip().splitlines()
@@ -311,7 +311,7 @@ def test_cli_bad_input_exits_2(argv, traj_file, capsys):
 
 
 def test_cli_dry_run(traj_file, tmp_path):
-    from trajgen.cli import main
+    from trajgen.app.cli import main
 
     rc = main(["stream", str(traj_file), "--emulate", "--dry-run", "--servos", _servos_file(tmp_path),
                "--json", str(tmp_path / "r.json")])

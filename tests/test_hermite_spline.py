@@ -1,4 +1,4 @@
-"""The stable C² spherical spline (``trajgen.hermite_spline.spherical_spline``): issue "Stable G2 trajectories".
+"""The stable C² spherical spline (``trajgen.splines.hermite_spline.spherical_spline``): issue "Stable G2 trajectories".
 
 Continuity is checked at every joint by evaluating the two adjacent segments independently with
 ``casteljau.evaluate`` (left at t = 1, right at t = 0) and dividing the k-th t-derivative by h^k. Both sides
@@ -16,10 +16,13 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
-from trajgen import casteljau, sphere
-from trajgen import quaternion as quat
+from trajgen.curves import casteljau
 from trajgen.errors import InputError
-from trajgen.hermite_spline import spherical_spline
+from trajgen.geometry import quaternion as quat
+from trajgen.geometry import sphere
+from trajgen.splines.hermite_spline import spherical_spline
+
+from walks import random_walk_quats
 
 C2_TOL = 1e-9
 LEG_TOL = 1e-9
@@ -125,22 +128,6 @@ def smooth_rotvec(t):
 def irregular_times(count, seed, lo=0.1, hi=0.4):
     rng = np.random.default_rng(seed)
     return np.concatenate([[0.0], np.cumsum(rng.uniform(lo, hi, count - 1))])
-
-
-def random_walk_quats(count, seed, lo_deg=1.0, hi_deg=60.0):
-    """Random-walk orientations: steps of lo..hi degrees about random axes, random quaternion signs."""
-    rng = np.random.default_rng(seed)
-    ang = np.deg2rad(rng.uniform(lo_deg, hi_deg, count - 1))
-    axes = rng.normal(size=(count - 1, 3))
-    axes /= np.linalg.norm(axes, axis=1, keepdims=True)
-    steps = Rotation.from_rotvec(ang[:, None] * axes).as_quat(scalar_first=True)
-    q = np.empty((count, 4))
-    q[0] = Rotation.random(random_state=seed).as_quat(scalar_first=True)
-    for i in range(count - 1):
-        q[i + 1] = quat.multiply(steps[i], q[i])
-        q[i + 1] /= np.linalg.norm(q[i + 1])
-    signs = rng.choice([-1.0, 1.0], size=count)
-    return q * signs[:, None], ang
 
 
 # --------------------------------------------------------------------------- the acceptance cases
@@ -366,7 +353,7 @@ def test_doubling_back_keeps_every_joint_moving_and_g2(timed):
         # one-sided derivatives agree to ~1e-15 of the largest, so tangents to ~1e-15 / speed
         assert np.abs(t0 - t1).max() <= 1e-13 * np.abs(d1).max() / speed.min()
 
-        def normal(d1_, d2_, tangent):
+        def normal(d1_, d2_, tangent, p=p):
             cov = d2_ - sphere.dot(p, d2_)[:, None] * p
             return (cov - sphere.dot(cov, tangent)[:, None] * tangent) / (np.linalg.norm(d1_, axis=1)[:, None] ** 2)
 

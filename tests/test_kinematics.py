@@ -9,13 +9,15 @@ if "DISPLAY" not in os.environ:  # headless GL must be chosen before mujoco is i
 
 import math
 
+import mujoco
 import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from trajgen.errors import InputError, UnreachableError
-from trajgen.kinematics import (
+from trajgen.io.trajectory import Trajectory
+from trajgen.robot.kinematics import (
     annotate,
     forward_kinematics,
     inverse_kinematics,
@@ -25,8 +27,7 @@ from trajgen.kinematics import (
     singularity_distance,
     trajectory_from_joints,
 )
-from trajgen.trajectory import Trajectory
-from trajgen.wrist import Wrist, load_wrist
+from trajgen.robot.wrist import Wrist, load_wrist
 
 WRIST = load_wrist()
 # a non-default wrist: other axis order, a left-handed axis triple, a rotated tool frame
@@ -172,7 +173,6 @@ def test_annotate_check_rates():
 
 
 # ------------------------------------------------------------------------------------------ against MuJoCo
-mujoco = pytest.importorskip("mujoco")
 
 
 @pytest.mark.parametrize("wrist", [WRIST, ODD], ids=["default", "odd"])
@@ -215,7 +215,7 @@ def test_shipped_wrist_config():
     (lambda s: s.replace("axis: [0, 0, 1]", "axis: [0, 0]"), r"joints\[0\]\.axis"),
 ])
 def test_bad_wrist_config_is_one_clear_line(tmp_path, edit, match):
-    from trajgen.configs import config_path
+    from trajgen.io.configs import config_path
 
     path = tmp_path / "w.yaml"
     path.write_text(edit(config_path("wrist.yaml").read_text()))

@@ -5,7 +5,7 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 import trajgen
-from trajgen import quaternion as quat
+from trajgen.geometry import quaternion as quat
 
 WAYPOINTS = Rotation.from_euler("ZYX", [[0, 0, 0], [60, 20, 0], [120, -10, 30], [170, 0, 0]], degrees=True)
 TIMES = [0.0, 1.0, 2.2, 3.5]

@@ -6,8 +6,8 @@ import re
 
 import numpy as np
 
-from trajgen.cli import main
-from trajgen.paper_examples import TABLE1, TABLE1_TAU1, TABLE1_TAU2
+from trajgen.app.cli import main
+from trajgen.app.paper_examples import TABLE1, TABLE1_TAU1, TABLE1_TAU2
 
 VEC = r"\(([-+]\d\.\d{4}), ([-+]\d\.\d{4}), ([-+]\d\.\d{4})\)"
 

@@ -5,8 +5,10 @@ import re
 import numpy as np
 import pytest
 
-from trajgen import sphere
-from trajgen.bezier import (
+# the paper's published data, transcribed once (trajgen/paper_examples.py prints them beside ours)
+from trajgen.app.paper_examples import START1, START2, TABLE1, TABLE1_TAU1, TABLE1_TAU2
+from trajgen.app.paper_examples import Z as Z1
+from trajgen.curves.bezier import (
     controls_from_derivatives,
     de_casteljau,
     endpoint_curvatures,
@@ -14,11 +16,8 @@ from trajgen.bezier import (
     r_end,
 )
 from trajgen.errors import InfeasibleSplineError, InputError
-
-# the paper's published data, transcribed once (trajgen/paper_examples.py prints them beside ours)
-from trajgen.paper_examples import START1, START2, TABLE1, TABLE1_TAU1, TABLE1_TAU2
-from trajgen.paper_examples import Z as Z1
-from trajgen.paper_spline import (
+from trajgen.geometry import sphere
+from trajgen.splines.paper_spline import (
     TAU_PEAK,
     TSIN_PEAK,
     c2_spline,
@@ -30,10 +29,13 @@ from trajgen.paper_spline import (
     tau1_feasible_intervals,
 )
 
+from walks import sphere_walk
+
+
 # --------------------------------------------------------------------------- helpers
 def walk(rng, m, k, lo=0.3, hi=1.2):
     """k geodesic steps of random direction and length in [lo, hi] on S^m."""
-    return sphere.random_walk(rng, m, k, lo, hi)
+    return sphere_walk(rng, m, k, lo, hi)
 
 
 def frame(d1, d2):

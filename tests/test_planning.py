@@ -1,4 +1,4 @@
-"""``trajgen.planning.plan``: timed waypoints → samples q, ω, α (world frame, q̇ = ½ ω ⊗ q).
+"""``trajgen.planning.planner.plan``: timed waypoints → samples q, ω, α (world frame, q̇ = ½ ω ⊗ q).
 
 Finite-difference tolerances (test side only). With h = 1/rate and central differences:
 
@@ -22,14 +22,15 @@ from test_hermite_spline import (
     assert_g2,
     assert_legs_within_chords,
     one_sided,
-    random_walk_quats,
     smooth_rotvec,
 )
 
-from trajgen import quaternion as quat
 from trajgen.errors import InputError
-from trajgen.hermite_spline import spherical_spline
-from trajgen.planning import plan, sample_times
+from trajgen.geometry import quaternion as quat
+from trajgen.planning.planner import plan, sample_times
+from trajgen.splines.hermite_spline import spherical_spline
+
+from walks import random_walk_quats
 
 RATE = 200
 EPS = np.finfo(float).eps
@@ -170,7 +171,9 @@ def test_world_frame_constant_rotation_about_z():
     np.testing.assert_allclose(traj.omega[0], [0, 0, w], atol=1e-12)
     # the convention itself: q̇ = ½ ω ⊗ q, checked against a scipy FD of the exact path
     t, h = 1.1, 1e-5
-    exact = lambda s: (Rotation.from_rotvec([0, 0, w * s]) * q0).as_quat(scalar_first=True)
+    def exact(s):
+        return (Rotation.from_rotvec([0, 0, w * s]) * q0).as_quat(scalar_first=True)
+
     qa, qb = exact(t - h), exact(t + h)
     qb = qb if np.dot(qa, qb) > 0 else -qb
     qd_fd = (qb - qa) / (2 * h)

@@ -1,10 +1,10 @@
-"""Input validation of point sets (trajgen.points.as_points)."""
+"""Input validation of point sets (trajgen.geometry.points.as_points)."""
 
 import numpy as np
 import pytest
 
 from trajgen.errors import InputError
-from trajgen.points import DUPLICATE_TOL, NORM_TOL, as_points
+from trajgen.geometry.points import DUPLICATE_TOL, NORM_TOL, as_points
 
 GOOD = np.array([[1.0, 0, 0], [0, 1.0, 0], [0, 0, 1.0]])
 

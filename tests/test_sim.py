@@ -14,19 +14,18 @@ if "DISPLAY" not in os.environ:  # headless GL must be chosen before mujoco is i
 import json
 import math
 
+import mujoco
 import numpy as np
 import pytest
-
-mujoco = pytest.importorskip("mujoco")
 
 import sim
 from sim.mujoco_wrist import wrist_from_mujoco
 from sim.verify import geodesic_deg
-from trajgen.cli import main
+from trajgen.app.cli import main
 from trajgen.errors import InputError, UnreachableError
-from trajgen.kinematics import forward_kinematics, trajectory_from_joints
-from trajgen.trajectory import Trajectory
-from trajgen.wrist import load_wrist
+from trajgen.io.trajectory import Trajectory
+from trajgen.robot.kinematics import forward_kinematics, trajectory_from_joints
+from trajgen.robot.wrist import load_wrist
 
 WRIST = load_wrist()
 
@@ -278,7 +277,7 @@ def test_compare_four_methods(tmp_path):
 
 
 def test_compare_cli(tmp_path):
-    pytest.importorskip("trajgen.waypoints", reason="trajgen.load_waypoints not available yet")
+    pytest.importorskip("trajgen.io.waypoints", reason="trajgen.load_waypoints not available yet")
     import yaml
 
     path = tmp_path / "wp.yaml"

@@ -5,8 +5,10 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from trajgen import sphere
 from trajgen.errors import InfeasibleSplineError
+from trajgen.geometry import sphere
+
+from walks import sphere_walk
 
 
 def pair(seed, m, theta):
@@ -137,7 +139,7 @@ def test_distance_precision_near_pi_and_broadcast():
 def test_geodesic_acceleration_and_parallel_transport():
     rng = np.random.default_rng(11)
     for m in (2, 3, 5):
-        p, q = sphere.random_walk(rng, m, 1, 0.2, 2.5)
+        p, q = sphere_walk(rng, m, 1, 0.2, 2.5)
         t, h = np.linspace(0.1, 0.9, 9), 1e-4
         fd = (sphere.geodesic(t + h, p, q) - 2 * sphere.geodesic(t, p, q) + sphere.geodesic(t - h, p, q)) / h**2
         np.testing.assert_allclose(sphere.geodesic_acceleration(t, p, q), fd, atol=1e-6)

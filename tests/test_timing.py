@@ -1,4 +1,4 @@
-"""Timing from limits (``trajgen.timing`` and ``plan`` without times).
+"""Timing from limits (``trajgen.planning.timing`` and ``plan`` without times).
 
 Limits are checked on the very samples ``plan`` returns (what a controller would be sent), with relative
 slack 1e-9 (the planner's own rescaling margin). The durations are compared with the trapezoid lower bound,
@@ -8,13 +8,14 @@ which no rest-to-rest motion through the same total angle can beat.
 import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
-from test_hermite_spline import random_walk_quats
 
-from trajgen import quaternion as quat
 from trajgen.errors import InputError
-from trajgen.hermite_spline import spherical_spline
-from trajgen.planning import plan
-from trajgen.timing import Limits, limit_ratios, rest_to_rest, time_waypoints, trapezoid_lower_bound
+from trajgen.geometry import quaternion as quat
+from trajgen.planning.planner import plan
+from trajgen.planning.timing import Limits, limit_ratios, rest_to_rest, time_waypoints, trapezoid_lower_bound
+from trajgen.splines.hermite_spline import spherical_spline
+
+from walks import random_walk_quats
 
 W, A = 2.0, 5.0
 SLACK = 1e-9

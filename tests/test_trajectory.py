@@ -7,7 +7,7 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from trajgen.errors import InputError
-from trajgen.trajectory import BASE_COLUMNS, Trajectory, write_atomic
+from trajgen.io.trajectory import BASE_COLUMNS, Trajectory, write_atomic
 
 HEADER = "t,qw,qx,qy,qz,wx,wy,wz,ax,ay,az"
 

@@ -1,4 +1,4 @@
-"""The waypoint YAML schema (``trajgen.waypoints``): forms, times, dwells, limits, and every rejection."""
+"""The waypoint YAML schema (``trajgen.io.waypoints``): forms, times, dwells, limits, and every rejection."""
 
 import textwrap
 
@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from trajgen import quaternion as quat
 from trajgen.errors import InputError
-from trajgen.waypoints import load_waypoints, parse_waypoints
+from trajgen.geometry import quaternion as quat
+from trajgen.io.waypoints import load_waypoints, parse_waypoints
 
 
 def write(tmp_path, text, name="wp.yaml"):

@@ -7,30 +7,40 @@ from __future__ import annotations
 
 import importlib
 
-from .errors import InfeasibleSplineError, InputError, TrajgenError, UnreachableError
-from .trajectory import Trajectory
+from trajgen.errors import InfeasibleSplineError, InputError, TrajgenError, UnreachableError
+from trajgen.io.trajectory import Trajectory
 
 _LAZY = {
+    # the stages, one subpackage each
+    "geometry": ("trajgen.geometry", None),
+    "curves": ("trajgen.curves", None),
+    "splines": ("trajgen.splines", None),
+    "planning": ("trajgen.planning", None),
+    "robot": ("trajgen.robot", None),
+    "io": ("trajgen.io", None),
+    "quaternion": ("trajgen.geometry.quaternion", None),
+    "kinematics": ("trajgen.robot.kinematics", None),
     # sphere geometry and spherical Bézier curves
-    "sphere": ("trajgen.sphere", None),
-    "bezier": ("trajgen.bezier", None),
-    "SphericalBezier": ("trajgen.bezier", "SphericalBezier"),
-    "controls_from_derivatives": ("trajgen.bezier", "controls_from_derivatives"),
+    "sphere": ("trajgen.geometry.sphere", None),
+    "bezier": ("trajgen.curves.bezier", None),
+    "SphericalBezier": ("trajgen.curves.bezier", "SphericalBezier"),
+    "controls_from_derivatives": ("trajgen.curves.bezier", "controls_from_derivatives"),
     # the paper's constructions
-    "g1_spline": ("trajgen.paper_spline", "g1_spline"),
-    "g2_spline": ("trajgen.paper_spline", "g2_spline"),
-    "c2_spline": ("trajgen.paper_spline", "c2_spline"),
-    "BezierSpline": ("trajgen.piecewise", "BezierSpline"),
+    "g1_spline": ("trajgen.splines.paper_spline", "g1_spline"),
+    "g2_spline": ("trajgen.splines.paper_spline", "g2_spline"),
+    "c2_spline": ("trajgen.splines.paper_spline", "c2_spline"),
+    "BezierSpline": ("trajgen.curves.piecewise", "BezierSpline"),
     # the stable timed spline and planning
-    "spherical_spline": ("trajgen.hermite_spline", "spherical_spline"),
-    "plan": ("trajgen.planning", "plan"),
-    "plan_spline": ("trajgen.planning", "plan_spline"),
-    "OrientationSpline": ("trajgen.orientation_spline", "OrientationSpline"),
-    "load_waypoints": ("trajgen.waypoints", "load_waypoints"),
+    "spherical_spline": ("trajgen.splines.hermite_spline", "spherical_spline"),
+    "plan": ("trajgen.planning.planner", "plan"),
+    "plan_spline": ("trajgen.planning.planner", "plan_spline"),
+    "OrientationSpline": ("trajgen.splines.orientation_spline", "OrientationSpline"),
+    "Limits": ("trajgen.planning.timing", "Limits"),
+    "load_waypoints": ("trajgen.io.waypoints", "load_waypoints"),
     # wrist
-    "load_wrist": ("trajgen.wrist", "load_wrist"),
-    "Wrist": ("trajgen.wrist", "Wrist"),
-    "config_path": ("trajgen.configs", "config_path"),
+    "load_wrist": ("trajgen.robot.wrist", "load_wrist"),
+    "Wrist": ("trajgen.robot.wrist", "Wrist"),
+    "config_path": ("trajgen.io.configs", "config_path"),
 }
 
 __all__ = ["InfeasibleSplineError", "InputError", "TrajgenError", "UnreachableError", "Trajectory", *_LAZY]

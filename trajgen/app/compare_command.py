@@ -1,0 +1,29 @@
+"""``trajgen compare WAYPOINTS.yaml``: the four planners side by side on the MuJoCo wrist (exit 0; 2 on bad
+input, writing nothing)."""
+
+from __future__ import annotations
+
+import json
+
+from trajgen.app.verify_command import check_output
+from trajgen.io import write_atomic
+from trajgen.robot.wrist import load_wrist
+
+
+def run(args) -> int:
+    import trajgen
+
+    fig_path = check_output(args.figure, ".png", "figure")
+    json_path = check_output(args.json, ".json", "JSON table")
+    wp = trajgen.load_waypoints(args.waypoints)
+    wrist = load_wrist(args.wrist)
+
+    from sim.compare import compare, format_table, plot_comparison
+
+    result = compare(wp.quats, getattr(wp, "times", None), getattr(wp, "limits", None), wrist, rate=args.rate)
+    print(format_table(result))
+    if json_path is not None:
+        write_atomic(json_path, json.dumps(result.to_json(), indent=2) + "\n")
+    if fig_path is not None:
+        plot_comparison(result, fig_path)
+    return 0

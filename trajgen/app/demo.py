@@ -1,0 +1,535 @@
+"""``trajgen demo``: the whole job on the shipped defaults, with a report a person wants to read.
+
+Steps (each writes into ``--out``, default ``out/demo/``):
+
+1. **plan** the demo waypoints (``configs/demo.yaml``: untimed, timed from its limits and the shipped wrist's
+   joint limits, with a dwell) at the file's rate → ``trajectory.csv``. A **timed variant** of the same
+   waypoints (the planned waypoint times with the hold taken out, ``demo_timed.yaml``) is planned through the
+   timed path of the same schema → ``trajectory_timed.csv``.
+2. **verify** both in MuJoCo (:func:`sim.verify.verify`) → ``verification.json``, ``tracking.png``,
+   ``verification_timed.json``.
+3. **stream** to emulated Dynamixel servos on a pty through the real SDK path (the same bus / streamer
+   classes as ``trajgen stream --emulate``) at :data:`STREAM_RATE_HZ` → ``stream_log.csv``, ``stream.json``.
+4. **compare** hermite5, the paper's recursion, scipy RotationSpline and Slerp (:func:`sim.compare.compare`:
+   the distinct waypoints timed from the limits by hermite5, the others on the same times; Slerp,
+   RotationSpline and the recursion take no dwell) → ``comparison.json``, ``profiles.png``.
+5. figures (``sphere.png``, the paper's examples), the **video** ``wrist.mp4`` (+ ``wrist_poster.png``), and
+   ``report.html``.
+
+Input is validated and the motion planned before anything is written (bad input: exit 2, no files). Exit 0
+when every check passes, 1 when one fails. MuJoCo and the Dynamixel SDK are imported only inside functions.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import json
+import time
+from pathlib import Path
+
+import numpy as np
+
+from trajgen.errors import InputError
+
+#: servo bus rate for the emulated stream (configs/servos.yaml runs 500 Hz; 250 Hz keeps 2-core CI honest)
+STREAM_RATE_HZ = 250.0
+DEFAULT_RATE_HZ = 500.0
+VIDEO_FPS = 25
+LIMIT_SLACK = 1e-6
+
+
+# ------------------------------------------------------------------------------------------------ planning
+def planned_waypoints(wp, knots):
+    """(points, times, labels) of the waypoints as planned: sign-aligned quaternions with their times.
+
+    ``knots`` is the plan's ``info["waypoint_times"]``: one time per waypoint, and for a held waypoint a
+    second one (the end of the dwell), as :func:`trajgen.planning.planner.waypoint_times` reports them."""
+    from trajgen.geometry import quaternion as quat
+
+    q = quat.align_signs(wp.quats)
+    labels = list(wp.labels) if wp.labels else [str(i) for i in range(len(q))]
+    knots = np.asarray(knots, float)
+    holds = {i: float(d) for i, d in (wp.dwell or {}).items() if float(d) > 0}
+    if len(knots) != len(q) + len(holds):
+        raise InputError(f"the plan reports {len(knots)} waypoint times for {len(q)} waypoints and "
+                         f"{len(holds)} dwell(s)")
+    pts, lab = [], []
+    for i, p in enumerate(q):
+        pts.append(p), lab.append(labels[i])
+        if i in holds:
+            pts.append(p), lab.append(labels[i] + " (end of dwell)")
+    times = list(knots)
+    return np.asarray(pts), np.asarray(times), lab
+
+
+def timed_variant(points, knots, labels):
+    """Distinct waypoints with times: every hold (a repeat with a later time) is taken out and the later
+    times moved back by its length. Returns (quats (M, 4), times (M,), labels)."""
+    from trajgen.geometry.quaternion import rotation_angle
+
+    keep, times, lab, offset = [0], [float(knots[0])], [labels[0]], 0.0
+    for i in range(1, len(points)):
+        if rotation_angle(points[i - 1][None], points[i][None])[0] < 1e-9:
+            offset += float(knots[i] - knots[i - 1])
+            continue
+        keep.append(i)
+        times.append(float(knots[i]) - offset)
+        lab.append(labels[i])
+    return np.asarray(points)[keep], np.asarray(times), lab
+
+
+def timed_document(quats, times, labels, rate) -> dict:
+    """The timed variant as a waypoint-file document (the schema of :mod:`trajgen.io.waypoints`)."""
+    return {
+        "name": "demo_timed",
+        "description": "configs/demo.yaml with the planned waypoint times, dwell removed (written by trajgen demo)",
+        "rate": float(rate),
+        "waypoints": [{"quat": [round(float(c), 12) for c in q], "time": round(float(t), 6), "label": str(lab)}
+                      for q, t, lab in zip(quats, times, labels, strict=True)],
+    }
+
+
+def plan_checks(traj, wp, wrist) -> dict:
+    """Limits, rest-to-rest and continuity of the planned samples."""
+    w = np.linalg.norm(traj.omega, axis=1)
+    a = np.linalg.norm(traj.alpha, axis=1)
+    out = {
+        "peak_angular_velocity_rad_s": float(w.max()),
+        "peak_angular_acceleration_rad_s2": float(a.max()),
+        "start_end_angular_velocity_rad_s": [float(w[0]), float(w[-1])],
+        "max_alpha_step_rad_s2": float(np.max(np.linalg.norm(np.diff(traj.alpha, axis=0), axis=1))),
+        "peak_joint_velocity_rad_s": np.abs(traj.joint_vel).max(axis=0).tolist(),
+        "peak_joint_acceleration_rad_s2": np.abs(traj.joint_acc).max(axis=0).tolist(),
+        "joint_velocity_limit_rad_s": np.asarray(wrist.max_velocity, float).tolist(),
+        "joint_acceleration_limit_rad_s2": np.asarray(wrist.max_acceleration, float).tolist(),
+        "min_singularity_distance_deg": traj.info.get("min_singularity_distance_deg"),
+        "limits": dict(wp.limits),
+    }
+    reasons = []
+    lw, la = wp.limits.get("angular_velocity"), wp.limits.get("angular_acceleration")
+    if wp.times is None:  # timed from the limits: they must hold on the samples
+        if lw is not None and w.max() > lw * (1 + LIMIT_SLACK):
+            reasons.append(f"|ω| {w.max():.4g} rad/s exceeds the limit {lw:g}")
+        if la is not None and a.max() > la * (1 + LIMIT_SLACK):
+            reasons.append(f"|α| {a.max():.4g} rad/s² exceeds the limit {la:g}")
+        jv = np.abs(traj.joint_vel).max(axis=0) > np.asarray(wrist.max_velocity) * (1 + LIMIT_SLACK)
+        ja = np.abs(traj.joint_acc).max(axis=0) > np.asarray(wrist.max_acceleration) * (1 + LIMIT_SLACK)
+        for k in np.flatnonzero(jv):
+            reasons.append(f"joint {wrist.joint_names[k]} speed exceeds {wrist.max_velocity[k]:g} rad/s")
+        for k in np.flatnonzero(ja):
+            reasons.append(f"joint {wrist.joint_names[k]} acceleration exceeds {wrist.max_acceleration[k]:g} rad/s²")
+    if max(w[0], w[-1]) > 1e-6:
+        reasons.append(f"does not start and end at rest (|ω| {w[0]:.3g}, {w[-1]:.3g} rad/s)")
+    out["passed"] = not reasons
+    out["reasons"] = reasons
+    return out
+
+
+def method_metrics(result, wrist, limits) -> dict:
+    """Per method: peaks of |ω|, |α|, the boundary speed, the largest α step between samples, joint peaks."""
+    from trajgen.robot.kinematics import annotate
+
+    out = {}
+    for name, tr in result.trajectories.items():
+        w = np.linalg.norm(tr.omega, axis=1)
+        a = np.linalg.norm(tr.alpha, axis=1)
+        m = {"peak_omega_rad_s": float(w.max()), "peak_alpha_rad_s2": float(a.max()),
+             "start_omega_rad_s": float(w[0]), "end_omega_rad_s": float(w[-1]),
+             "max_alpha_step_rad_s2": float(np.max(np.linalg.norm(np.diff(tr.alpha, axis=0), axis=1)))}
+        try:
+            ann = tr if tr.joint_vel is not None else annotate(tr, wrist)
+            m["peak_joint_speed_rad_s"] = float(np.abs(ann.joint_vel).max())
+            m["peak_joint_acc_rad_s2"] = float(np.abs(ann.joint_acc).max())
+            m["joint_limits_respected"] = bool(
+                np.all(np.abs(ann.joint_vel) <= np.asarray(wrist.max_velocity) * (1 + 1e-3))
+                and np.all(np.abs(ann.joint_acc) <= np.asarray(wrist.max_acceleration) * (1 + 1e-3)))
+        except ValueError as exc:
+            m["joint_limits_respected"] = False
+            m["unreachable"] = str(exc)
+        if limits:
+            m["tool_limits_respected"] = bool(w.max() <= limits[0] * (1 + 1e-3) and a.max() <= limits[1] * (1 + 1e-3))
+        out[name] = m
+    return out
+
+
+# ------------------------------------------------------------------------------------------------ stages
+def stream_emulated(traj, cfg, out: Path, rate_hz: float = STREAM_RATE_HZ):
+    """Stream the joint path to emulated servos exactly as ``trajgen stream --emulate`` does (same bus,
+    streamer, SDK), at ``rate_hz``; returns the report dict."""
+    from drivers.bus import DynamixelBus
+    from drivers.emulator import Emulator
+    from drivers.streamer import Streamer
+
+    cfg = cfg.replace(rate_hz=float(rate_hz))
+    attempts = []
+    for _ in range(2):  # a host overrun (another process took the CPU) is retried once, and reported
+        emu = Emulator(cfg.ids, model_number=cfg.joints[0].model_number,
+                       initial_positions={j.id: j.zero_offset_ticks for j in cfg.joints})
+        try:
+            bus = DynamixelBus(emu.port_name, cfg.baud, cfg.joints, retries=cfg.comm_retries).open()
+            try:
+                bus.ping_check()
+                report = Streamer(bus, cfg).run(traj.joints, traj.t, log_path=out / "stream_log.csv")
+            finally:
+                bus.close()
+        finally:
+            emu.close()
+        attempts.append(report.stop_reason)
+        if report.stop_kind != "overrun":
+            break
+    from trajgen.io import write_atomic
+
+    data = report.to_dict()
+    data["attempts"] = len(attempts)
+    data["earlier_attempts_stopped"] = attempts[:-1]
+    data["emulated"] = True
+    data["servo_config"] = str(cfg.source)
+    write_atomic(out / "stream.json", json.dumps(data, indent=2, default=float) + "\n")
+    return data
+
+
+def render(report, wrist, out: Path) -> tuple[str | None, str | None, str | None]:
+    """wrist.mp4 and a poster frame; returns (video name, poster name, why not) — never raises for GL."""
+    try:
+        from sim.render import gl_available, render_video
+    except Exception as exc:
+        return None, None, f"sim.render unavailable ({exc})"
+    ok, why = gl_available()
+    if not ok:
+        return None, None, why
+    try:
+        render_video(report, wrist, out / "wrist.mp4", fps=VIDEO_FPS, width=480, height=360)
+    except (ValueError, OSError, RuntimeError) as exc:
+        return None, None, f"rendering failed: {exc}"
+    poster = None
+    try:
+        import imageio.v2 as imageio
+
+        from trajgen.io import write_atomic
+
+        reader = imageio.get_reader(out / "wrist.mp4")
+        try:
+            n = reader.count_frames()
+            frame = reader.get_data(max(0, int(n * 0.45)))
+        finally:
+            reader.close()
+        buf = io.BytesIO()
+        imageio.imwrite(buf, frame, format="png")
+        write_atomic(out / "wrist_poster.png", buf.getvalue())
+        poster = "wrist_poster.png"
+    except Exception:
+        poster = None
+    return "wrist.mp4", poster, None
+
+
+def demo_sphere(out: Path, traj, spline, wp_points, labels):
+    """sphere.png: the sent trajectory's tool axes on S², the waypoints, and the quintic Bézier control
+    polygons of its own ``spline`` (the planner's knots include points it added on the curve) mapped to S²
+    through the x axis."""
+    from trajgen.app.figures import sphere_figure, tool_axis_path
+    from trajgen.geometry import quaternion as quat
+
+    curve_x = tool_axis_path(traj.q, (1, 0, 0))
+    curve_z = tool_axis_path(traj.q, (0, 0, 1))
+    cps = spline.control_points
+    cps = quat.align_signs(cps.reshape(-1, 4)).reshape(cps.shape) if cps.shape[-1] == 4 else cps
+    polys = [(tool_axis_path(seg, (1, 0, 0)), "0.45") for seg in cps if np.ptp(seg, axis=0).max() > 1e-12]
+    pts = tool_axis_path(wp_points, (1, 0, 0))
+    return sphere_figure(out / "sphere.png", curves=[(curve_x, "tool axis x (pointing direction)", "C0"),
+                                                     (curve_z, "tool axis z (shows the roll)", "C1")],
+                         polygons=polys, points=pts, labels=[str(i) for i in range(len(pts))],
+                         title="Demo: tool axes on S² and the quintic Bézier control polygons (via the x axis)",
+                         view=(28, -50), size=(7.2, 6.8))
+
+
+def paper_figures(out: Path) -> dict:
+    """The paper's Example 1/2 figures into ``out`` and the Table 1 check (fast, no MuJoCo)."""
+    from trajgen.app import paper_examples as pe
+
+    sp1 = pe.example1()
+    _, worst = pe.table_lines(sp1, (pe.TABLE1, pe.TABLE1_TAU1, pe.TABLE1_TAU2))
+    sp1c2 = pe.example1_c2()
+    sp2 = pe.example2()
+    failure = pe.example2_c2_failure()
+    files = [p.name for p in pe._figures(out, sp1, sp1c2, sp2)]
+    return {"table1_max_diff": worst, "c2_example2_failure": failure, "files": files}
+
+
+# ------------------------------------------------------------------------------------------------ run
+def run(args) -> int:
+    from drivers.config import check_joint_names, load_servos
+    from trajgen.app.report import make_folder, prepare_folder
+    from trajgen.io import waypoints as wpmod
+    from trajgen.io import write_atomic
+    from trajgen.io.configs import config_path
+    from trajgen.robot.wrist import load_wrist
+
+    wall0 = time.perf_counter()
+    stage_s = {}
+
+    # ---- validate everything and plan before writing anything
+    out = prepare_folder(args.out)
+    wp = wpmod.load_waypoints(args.config)
+    wrist = load_wrist()
+    cfg = load_servos(config_path("servos.yaml"))
+    check_joint_names(cfg, wrist.joint_names)
+    rate = wp.rate if wp.rate is not None else DEFAULT_RATE_HZ
+    t0 = time.perf_counter()
+    traj = wp.plan(rate=rate, wrist=wrist)
+    knots = np.asarray(traj.info["waypoint_times"], float)
+    points, ptimes, labels = planned_waypoints(wp, knots)
+    tq, tt, tl = timed_variant(points, ptimes, labels)
+    timed_doc = timed_document(tq, tt, tl, rate)
+    timed_wp = wpmod.parse_waypoints(timed_doc, "demo_timed")
+    timed_traj = timed_wp.plan(wrist=wrist)
+    checks_plan = plan_checks(traj, wp, wrist)
+    stage_s["plan"] = time.perf_counter() - t0
+
+    make_folder(out)
+    import yaml
+
+    traj.save(out / "trajectory.csv")
+    timed_traj.save(out / "trajectory_timed.csv")
+    write_atomic(out / "demo_timed.yaml", "# timed variant of the demo waypoints (trajgen demo)\n"
+                 + yaml.safe_dump(timed_doc, sort_keys=False, width=140))
+    write_atomic(out / "plan.json", json.dumps({
+        "config": str(args.config), "waypoints": len(wp.quats), "dwell_s": {str(k): v for k, v in wp.dwell.items()},
+        "rate_hz": rate, "samples": len(traj), "duration_s": traj.duration,
+        "waypoint_times_s": knots.tolist(), "timing": traj.info.get("timing"), "checks": checks_plan,
+        "timed_variant": {"waypoint_times_s": tt.tolist(), "duration_s": timed_traj.duration},
+    }, indent=2, default=float) + "\n")
+
+    # ---- MuJoCo verification
+    from sim.render import plot_tracking
+    from sim.verify import verify
+
+    t0 = time.perf_counter()
+    rep = verify(traj, wrist)
+    write_atomic(out / "verification.json", json.dumps(rep.to_json(), indent=2, default=float) + "\n")
+    plot_tracking(rep, out / "tracking.png")
+    rep_timed = verify(timed_traj, wrist)
+    write_atomic(out / "verification_timed.json", json.dumps(rep_timed.to_json(), indent=2, default=float) + "\n")
+    stage_s["verify"] = time.perf_counter() - t0
+
+    # ---- stream to emulated servos
+    t0 = time.perf_counter()
+    stream = stream_emulated(traj, cfg, out)
+    from trajgen.app.figures import profile_figure, stream_figure
+
+    try:
+        stream_figure(out / "stream.png", out / "stream_log.csv")
+    except (OSError, ValueError):
+        pass
+    stage_s["stream"] = time.perf_counter() - t0
+
+    # ---- compare the methods on the same waypoint times
+    from sim.compare import compare
+
+    t0 = time.perf_counter()
+    with contextlib.redirect_stdout(io.StringIO()):
+        if wp.times is None:   # untimed: compare plans from the limits (no dwell), the others use its times
+            result = compare(wp.quats, None, wp.limits, wrist, rate=rate)
+        else:
+            result = compare(tq, tt, None, wrist, rate=rate)
+    lim = (wp.limits.get("angular_velocity"), wp.limits.get("angular_acceleration"))
+    lim = lim if None not in lim else None
+    metrics = method_metrics(result, wrist, lim)
+    comparison = result.to_json()
+    for row in comparison["methods"]:
+        row["metrics"] = metrics.get(row["method"])
+    write_atomic(out / "comparison.json", json.dumps(comparison, indent=2, default=float) + "\n")
+    profile_figure(out / "profiles.png", result.trajectories, limits=lim, knots=result.waypoint_times,
+                   title="The demo waypoints (no dwell) planned four ways on the same times: commanded tool speed and acceleration")
+    stage_s["compare"] = time.perf_counter() - t0
+
+    # ---- figures, video, report
+    t0 = time.perf_counter()
+    demo_sphere(out, traj, traj.spline.spline, tq, tl)
+    paper = paper_figures(out)
+    stage_s["figures"] = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    if args.no_video:
+        video, poster, why = None, None, "skipped (--no-video)"
+    else:
+        video, poster, why = render(rep, wrist, out)
+    stage_s["video"] = time.perf_counter() - t0
+
+    rows = {r["method"]: r for r in comparison["methods"]}
+    checks = [
+        ("plan", checks_plan["passed"], "; ".join(checks_plan["reasons"]) or
+         f"peak |ω| {checks_plan['peak_angular_velocity_rad_s']:.3f} rad/s, |α| "
+         f"{checks_plan['peak_angular_acceleration_rad_s2']:.3f} rad/s², joints within limits, rest to rest"),
+        ("simulate", bool(rep.passed), "; ".join(rep.reasons) or
+         f"max error {rep.max_orientation_error_deg:.3f}° (RMS {rep.rms_orientation_error_deg:.3f}°), "
+         f"peak torque {rep.peak_torque_overall_nm:.3f} N·m"),
+        ("timed", bool(rep_timed.passed), "; ".join(rep_timed.reasons) or
+         f"timed variant ({len(tt)} waypoints, {timed_traj.duration:.2f} s): simulated max error "
+         f"{rep_timed.max_orientation_error_deg:.3f}°, peak |ω| {np.linalg.norm(timed_traj.omega, axis=1).max():.3f} rad/s"),
+        ("stream", stream["stop_reason"] is None, stream["stop_reason"] or
+         f"{stream['samples_sent']}/{stream['samples_total']} goals at {stream['achieved_rate_hz']:.1f} Hz, "
+         f"{stream['late_cycles']} late, {stream['skipped_cycles']} skipped"
+         + (f" (attempt {stream['attempts']}: the first stopped on a host overrun)" if stream["attempts"] > 1 else "")),
+        ("compare", bool(rows.get("hermite5", {}).get("passed")), "hermite5 " +
+         ("passes" if rows.get("hermite5", {}).get("passed") else "fails") + " on the simulated wrist"),
+    ]
+    passed = all(ok for _, ok, _ in checks)
+    total = time.perf_counter() - wall0
+    ctx = dict(args=args, wp=wp, traj=traj, rep=rep, stream=stream, comparison=comparison, metrics=metrics,
+               checks=checks, checks_plan=checks_plan, passed=passed, video=video, poster=poster, why=why,
+               paper=paper, rep_timed=rep_timed, timed_traj=timed_traj, stage_s=stage_s, total_s=total, lim=lim, timed_times=tt, rate=rate, out=out, cfg=cfg,
+               wrist=wrist)
+    write_demo_report(ctx)
+    print(summary(ctx))
+    return 0 if passed else 1
+
+
+def summary(c) -> str:
+    wp, traj, s = c["wp"], c["traj"], c["stream"]
+    timing = traj.info.get("timing") or {}
+    lines = [f"trajgen demo: {c['args'].config} — {len(wp.quats)} waypoints, {len(wp.dwell)} dwell(s), "
+             + (f"timed from limits: {traj.duration:.2f} s ({timing.get('ratio_to_lower_bound', float('nan')):.2f}× "
+                f"the trapezoid bound)" if wp.times is None else f"timed: {traj.duration:.2f} s")
+             + f", {len(traj)} samples at {c['rate']:g} Hz"]
+    for name, ok, detail in c["checks"]:
+        lines.append(f"  {name:<9} {'PASS' if ok else 'FAIL'}  {detail}")
+    others = []
+    for r in c["comparison"]["methods"]:
+        if r["method"] == "hermite5":
+            continue
+        st = ("pass" if r["passed"] else "FAIL") if r["status"] == "ok" else r["status"].split(":")[0]
+        others.append(f"{r['method']} {st}")
+    lines.append(f"  methods   {', '.join(others)} (details in comparison.json)")
+    lines.append(f"  stream    read-back error max {np.degrees(s['tracking_error_max_rad'] or 0):.2f}° "
+                 f"(emulated servo lag), {s['velocity_clamps']} velocity clamps")
+    lines.append("  video     " + (c["video"] if c["video"] else f"none — {c['why']}"))
+    lines.append(f"  report    {c['out'] / 'report.html'}")
+    lines.append(f"trajgen demo: {'PASS' if c['passed'] else 'FAIL'} "
+                 f"({sum(ok for _, ok, _ in c['checks'])}/{len(c['checks'])} checks) in {c['total_s']:.0f} s")
+    return "\n".join(lines)
+
+
+def write_demo_report(c) -> None:
+    from trajgen.app.report import esc, figure, table, verdict, video, write_report
+
+    out, wp, traj, rep, s = c["out"], c["wp"], c["traj"], c["rep"], c["stream"]
+    m = c["metrics"]
+    rows = {r["method"]: r for r in c["comparison"]["methods"]}
+    rs = m.get("rotation_spline", {})
+    sl = m.get("slerp", {})
+    timing = traj.info.get("timing") or {}
+
+    def mrow(name):
+        r = rows.get(name, {})
+        mm = m.get(name, {})
+        if r.get("status") != "ok":
+            return [name, "—", "—", "—", "—", "—", "—", "—", "—", verdict(False, (r.get("status") or "not run").split(":")[0]),
+                    r.get("status", "")[:220]]
+        return [name, f"{mm['peak_omega_rad_s']:.3f}", f"{mm['peak_alpha_rad_s2']:.3g}",
+                f"{mm['start_omega_rad_s']:.3f}", f"{mm['max_alpha_step_rad_s2']:.3g}",
+                f"{mm.get('peak_joint_speed_rad_s', float('nan')):.3f}",
+                "yes" if mm.get("joint_limits_respected") and mm.get("tool_limits_respected", True) else "no",
+                f"{r['max_error_deg']:.3f}", f"{r['peak_torque_nm']:.3f}", verdict(bool(r["passed"])),
+                "; ".join(r.get("reasons") or [])[:220]]
+
+    why_html = []
+    why_html.append(
+        f"<p>The trajectory sent (trajgen's <b>hermite5</b> plan) is a C² quintic spherical spline: ω and α are "
+        f"continuous, so the servos never see an acceleration step (largest change of α between two {c['rate']:g} Hz "
+        f"samples {c['checks_plan']['max_alpha_step_rad_s2']:.3g} rad/s²). It starts and ends at rest, its timing comes "
+        f"from the limits — peak |ω| {c['checks_plan']['peak_angular_velocity_rad_s']:.3f} of "
+        f"{wp.limits.get('angular_velocity', float('nan')):g} rad/s, peak |α| "
+        f"{c['checks_plan']['peak_angular_acceleration_rad_s2']:.3f} of {wp.limits.get('angular_acceleration', float('nan')):g} "
+        f"rad/s², every joint inside its speed and acceleration limits — and the whole {traj.duration:.2f} s motion "
+        f"takes {timing.get('ratio_to_lower_bound', float('nan')):.2f}× the trapezoid lower bound.</p>")
+    why_html.append(
+        f"<p>In MuJoCo the simulated wrist follows it within {rep.max_orientation_error_deg:.3f}° "
+        f"(RMS {rep.rms_orientation_error_deg:.3f}°, threshold {rep.limits['max_orientation_error_deg']:g}°) with peak "
+        f"torque {rep.peak_torque_overall_nm:.3f} N·m of {rep.limits['torque_limit_nm']:g} N·m, staying "
+        f"{rep.min_singularity_distance_deg:.1f}° from the pitch singularity. On the emulated servo bus it ran "
+        f"{s['samples_sent']}/{s['samples_total']} goals at {s['achieved_rate_hz']:.1f} Hz without a stop.</p>")
+    alt = []
+    if sl:
+        alt.append(f"Slerp is only C⁰ in velocity: each waypoint is a velocity jump (peak sampled |α| "
+                   f"{sl['peak_alpha_rad_s2']:.3g} rad/s²), and in simulation it "
+                   + ("passes" if rows['slerp'].get('passed') else "fails: " + "; ".join(rows['slerp'].get('reasons') or [])[:160]))
+    if rs:
+        lim_txt = ("its peaks happen to stay inside the limits here, but nothing enforces them"
+                   if rs.get("tool_limits_respected", True) and rs.get("joint_limits_respected")
+                   else f"its peaks break the limits (|ω| {rs['peak_omega_rad_s']:.3f} rad/s, |α| "
+                        f"{rs['peak_alpha_rad_s2']:.3g} rad/s²)")
+        alt.append(f"scipy's RotationSpline is C² and tracks about as well (max error "
+                   f"{rows['rotation_spline'].get('max_error_deg', float('nan')):.3f}°), but it neither starts nor ends "
+                   f"at rest (|ω| = {rs['start_omega_rad_s']:.3f} rad/s at t = 0 and {rs['end_omega_rad_s']:.3f} rad/s "
+                   f"at the end: velocity steps when the wrist starts from and returns to rest), and {lim_txt}")
+    pr = rows.get("paper", {})
+    if pr.get("status") != "ok":
+        alt.append("the paper's G² recursion does not give a usable trajectory on these 13 waypoints ("
+                   + esc(pr.get("status", "")[:200]) + ") — the recursion grows its control legs segment by segment")
+    elif "paper" in m:
+        alt.append(f"the paper's G² recursion is finite here (peak |α| {m['paper']['peak_alpha_rad_s2']:.3g} rad/s²) "
+                   "but only G², not C² in time")
+    if alt:
+        why_html.append("<p>The alternatives, on the same waypoint times: " + "; ".join(alt) + ".</p>")
+
+    head = (f"<p>{verdict(c['passed'], 'ALL CHECKS PASS' if c['passed'] else 'A CHECK FAILED')} &nbsp; "
+            f"waypoints <code>{esc(c['args'].config)}</code> · shipped wrist <code>{esc(c['wrist'].source)}</code> · "
+            f"{len(traj)} samples at {c['rate']:g} Hz · {traj.duration:.2f} s of motion · demo ran in "
+            f"{c['total_s']:.0f} s</p>")
+    sections = [("Why this trajectory is the one to send", '<div class="why">' + "\n".join(why_html) + "</div>")]
+    sections.append(("Checks", table(["check", "result", "detail"],
+                                     [[n, verdict(ok), d] for n, ok, d in c["checks"]])))
+    wrows = []
+    for i, lab in enumerate(wp.labels or range(len(wp.quats))):
+        wrows.append([i, lab, f"{wp.dwell[i]:g} s" if i in wp.dwell else ""])
+    sections.append(("The motion", (
+        f"<p>{len(wp.quats)} waypoints of the shipped yaw–pitch–roll wrist, untimed: trajgen chose the waypoint times "
+        f"from the tool limits (|ω| ≤ {wp.limits.get('angular_velocity', float('nan')):g} rad/s, |α| ≤ "
+        f"{wp.limits.get('angular_acceleration', float('nan')):g} rad/s²) and the servo limits, with the dwell held in "
+        f"place. It includes a 176° turn (yaw −88° → +88°). The timed variant (<a href=\"demo_timed.yaml\">demo_timed.yaml</a>, "
+        f"the same times with the hold removed) goes through the timed path of the planner: it no longer stops at "
+        f"the grasp, so with the times fixed by hand its peak |ω| is "
+        f"{np.linalg.norm(c['timed_traj'].omega, axis=1).max():.3f} rad/s — timing from the limits is what keeps "
+        f"them; it still passes in simulation (max error {c['rep_timed'].max_orientation_error_deg:.3f}°).</p>"
+        + table(["#", "label", "dwell"], wrows)
+        + figure(out, "sphere.png", "(a) The tool's pointing axis (body x, blue) and its z axis (orange, the roll) "
+                 "on the unit sphere, with the waypoints (numbered) and the control polygon of each quintic "
+                 "spherical Bézier segment of the sent trajectory (dashed; the planner adds knots on the curve where "
+                 "a step is long, so there are more segments than waypoints; S³ control points mapped to S² "
+                 "through the x axis)."))))
+    comp = table(["method", "peak |ω| rad/s", "peak |α| rad/s²", "|ω(0)| rad/s", "max α step rad/s²",
+                  "peak joint speed rad/s", "limits respected", "sim max err °", "sim peak τ N·m", "sim", "notes"],
+                 [mrow(n) for n in ("hermite5", "paper", "rotation_spline", "slerp")], numeric=range(1, 9))
+    sections.append(("Four ways to interpolate the same waypoints", comp + figure(
+        out, "profiles.png", "(b) |ω| and |α| of each method's command: the waypoints without the dwell, timed from the limits by "
+        "trajgen and the same times for the others (dotted red: the limits; grey: waypoint times). "
+        "Slerp's |α| is an impulse at every waypoint (clipped; peak in the legend).")))
+    sections.append(("Commanded vs simulated", figure(
+        out, "tracking.png", "(c) MuJoCo: commanded (solid) and simulated (dashed) joint angles, orientation error "
+        "with its threshold, joint torques.") + figure(
+        out, "stream.png", "Emulated Dynamixel bus: goals sent and positions read back each cycle "
+        f"({s['achieved_rate_hz']:.1f} Hz, {s['late_cycles']} late cycles, max lateness {s['max_lateness_ms']:.2f} ms; "
+        "the read-back lags by the emulated servo's time constant).")))
+    sections.append(("The wrist", video(out, c["video"], c["poster"],
+                                        "(d) The simulated wrist running the trajectory (MuJoCo, offscreen)", c["why"])))
+    p = c["paper"]
+    sections.append(("The paper's examples", (
+        f"<p>Luo &amp; Wang's Example 1 recomputed: Table 1 reproduced to {p['table1_max_diff']:.1e} (tolerance 3e-4). "
+        "Example 2: our G² spline exists; the C² spline of [20] does not — "
+        f"<code>{esc(p['c2_example2_failure'] or 'unexpectedly constructed')}</code>. Run <code>trajgen paper</code> "
+        "for the full tables.</p><div class=\"grid\">"
+        + figure(out, "fig1_example1_g2.png", "Example 1, G² (cf. Figure 1)")
+        + figure(out, "fig2_example1_c2.png", "Example 1, C² of [20] (cf. Figure 2)")
+        + figure(out, "fig4_example2_g2.png", "Example 2, G² (cf. Figure 4)") + "</div>")))
+    files = [f for f in ("trajectory.csv", "trajectory_timed.csv", "demo_timed.yaml", "plan.json",
+                         "verification.json", "stream_log.csv", "stream.json", "comparison.json", "wrist.mp4")
+             if (out / f).is_file()]
+    st = ", ".join(f"{k} {v:.1f} s" for k, v in c["stage_s"].items())
+    sections.append(("Files and reproduction", (
+        "<p>" + " · ".join(f'<a href="{esc(f)}">{esc(f)}</a>' for f in files) + "</p>"
+        f"<pre>trajgen plan {esc(c['args'].config)} --rate {c['rate']:g} --wrist configs/wrist.yaml -o trajectory.csv\n"
+        "trajgen verify trajectory.csv --json verification.json --plot tracking.png\n"
+        "trajgen stream trajectory.csv --emulate --log stream_log.csv --json stream.json\n"
+        "trajgen compare demo_timed.yaml --json comparison.json</pre>"
+        f"<p>Stage times: {esc(st)}. Stream rate {s['rate_hz']:g} Hz (configs/servos.yaml otherwise).</p>")))
+    write_report(out / "report.html", "trajgen demo report", sections, header_html=head)

@@ -1,0 +1,95 @@
+"""``trajgen verify TRAJECTORY``: simulate on the MuJoCo wrist; exit 0 pass, 1 fail, 2 bad input.
+
+Output paths are checked before the simulation runs, so bad input (exit 2) writes nothing; every file is
+written atomically. A progress line is drawn on stderr only when it is a terminal.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import sys
+from pathlib import Path
+
+from trajgen import Trajectory
+from trajgen.errors import InputError
+from trajgen.io import write_atomic
+from trajgen.robot.wrist import load_wrist
+
+
+def check_output(path, suffix: str, what: str) -> Path | None:
+    """Validate an output path before any work: right suffix, existing folder."""
+    if path is None:
+        return None
+    path = Path(path)
+    if path.suffix.lower() != suffix:
+        raise InputError(f"{what} {path} must end in {suffix}")
+    folder = path.parent if str(path.parent) else Path(".")
+    if not folder.is_dir():
+        raise InputError(f"cannot write {what} {path}: folder {folder} does not exist")
+    return path
+
+
+def summary(report) -> str:
+    head = (f"verify: {'PASS' if report.passed else 'FAIL'} — max orientation error "
+            f"{report.max_orientation_error_deg:.3f} deg (RMS {report.rms_orientation_error_deg:.3f}), "
+            f"peak torque {report.peak_torque_overall_nm:.3f} N·m, peak joint speed "
+            f"{report.peak_joint_speed_overall_rad_s:.3f} rad/s, saturated {report.saturated_time_s:.3g} s, "
+            f"{report.real_time_factor:.0f}x real time")
+    lines = [head]
+    lines += [f"  reason: {r}" for r in report.reasons]
+    return "\n".join(lines)
+
+
+def replay_in_viewer(report, wrist) -> None:
+    """Replay the simulated joints in the passive MuJoCo viewer at wall-clock speed."""
+    import time
+
+    import mujoco
+    import mujoco.viewer
+
+    from sim.model import build_model
+
+    m = build_model(wrist)
+    d = mujoco.MjData(m)
+    with mujoco.viewer.launch_passive(m, d) as viewer:
+        start = time.perf_counter()
+        for k in range(len(report.t)):
+            if not viewer.is_running():
+                break
+            d.qpos[:] = report.joints_sim[k]
+            mujoco.mj_forward(m, d)
+            viewer.sync()
+            lag = report.t[k] - (time.perf_counter() - start)
+            if lag > 0:
+                time.sleep(lag)
+
+
+def run(args) -> int:
+    json_path = check_output(args.json, ".json", "JSON report")
+    plot_path = check_output(args.plot, ".png", "plot")
+    video_path = check_output(args.video, ".mp4", "video")
+    traj = Trajectory.load(args.trajectory)
+    wrist = load_wrist(args.wrist)
+
+    from sim.verify import verify
+
+    report = verify(traj, wrist, progress=True)
+    print(summary(report))
+    if json_path is not None:
+        write_atomic(json_path, json.dumps(report.to_json(), indent=2) + "\n")
+    if plot_path is not None:
+        from sim.render import plot_tracking
+
+        plot_tracking(report, plot_path)
+    if video_path is not None:
+        from sim.render import render_video
+
+        render_video(report, wrist, video_path)
+    if getattr(args, "viewer", False):
+        if not os.environ.get("DISPLAY") and not os.environ.get("WAYLAND_DISPLAY"):
+            print("trajgen verify: --viewer needs a display (DISPLAY is not set); use --video instead",
+                  file=sys.stderr)
+        else:
+            replay_in_viewer(report, wrist)
+    return 0 if report.passed else 1

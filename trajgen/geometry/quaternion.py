@@ -1,0 +1,142 @@
+r"""Unit quaternions as points of S³: products, the double cover, and the angular rates of a curve.
+
+Scalar-first ``[w, x, y, z]`` throughout (MuJoCo's convention); inputs in scalar-last order are accepted
+with ``scalar_first=False``, as in scipy. A world-frame angular velocity ω satisfies q̇ = ½ ω ⊗ q, so
+
+.. math::  ω = 2\,\operatorname{vec}(q̇ ⊗ q^*),\qquad
+           α = \dot ω = 2\,\operatorname{vec}(q̈ ⊗ q^* + q̇ ⊗ \dot q^*) = 2\,\operatorname{vec}(q̈ ⊗ q^*),
+
+the last term dropping because q̇ ⊗ q̇* = |q̇|² is real.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from trajgen.errors import InputError
+
+
+def multiply(p, q):
+    """Hamilton product p ⊗ q of scalar-first quaternions, broadcast over leading axes."""
+    p, q = np.asarray(p, float), np.asarray(q, float)
+    pw, px, py, pz = np.moveaxis(p, -1, 0)
+    qw, qx, qy, qz = np.moveaxis(q, -1, 0)
+    return np.stack([pw * qw - px * qx - py * qy - pz * qz,
+                     pw * qx + px * qw + py * qz - pz * qy,
+                     pw * qy - px * qz + py * qw + pz * qx,
+                     pw * qz + px * qy - py * qx + pz * qw], axis=-1)
+
+
+def conjugate(q):
+    q = np.asarray(q, float)
+    return q * np.array([1.0, -1.0, -1.0, -1.0])
+
+
+def _vec_of_product_with_conjugate(a, q):
+    """vec(a ⊗ q*) without forming the full product."""
+    a, q = np.asarray(a, float), np.asarray(q, float)
+    aw, ax, ay, az = np.moveaxis(a, -1, 0)
+    qw, qx, qy, qz = np.moveaxis(q, -1, 0)
+    out = np.empty(np.broadcast_shapes(a.shape, q.shape)[:-1] + (3,))
+    out[..., 0] = -aw * qx + ax * qw - ay * qz + az * qy
+    out[..., 1] = -aw * qy + ax * qz + ay * qw - az * qx
+    out[..., 2] = -aw * qz - ax * qy + ay * qx + az * qw
+    return out
+
+
+def angular_velocity(q, qdot):
+    """World-frame ω = 2 vec(q̇ ⊗ q*)."""
+    return 2.0 * _vec_of_product_with_conjugate(qdot, q)
+
+
+def angular_acceleration(q, qddot):
+    """World-frame α = 2 vec(q̈ ⊗ q*)."""
+    return 2.0 * _vec_of_product_with_conjugate(qddot, q)
+
+
+def derivatives_from_rates(q, omega, alpha):
+    """q̇ = ½ ω ⊗ q and q̈ = ½ (α ⊗ q + ω ⊗ q̇), ω and α world-frame (3-vectors)."""
+    q = np.asarray(q, float)
+    w = np.concatenate([np.zeros(np.shape(omega)[:-1] + (1,)), omega], axis=-1)
+    a = np.concatenate([np.zeros(np.shape(alpha)[:-1] + (1,)), alpha], axis=-1)
+    qd = 0.5 * multiply(w, q)
+    return qd, 0.5 * (multiply(a, q) + multiply(w, qd))
+
+
+def align_signs(q):
+    """Resolve the double cover: flip q_i so that ⟨q_i, q_{i−1}⟩ ≥ 0 along the sequence.
+
+    q and −q are the same rotation; choosing each sign against the previous (already aligned) waypoint makes
+    every step the shortest rotation between them, at most 90° on S³ (180° of rotation). The first
+    waypoint keeps its sign. A step of exactly 180° of rotation has no shortest direction: both signs give
+    90° on S³ and the one given is kept.
+    """
+    q = np.array(q, float)
+    d = np.einsum("ij,ij->i", q[1:], q[:-1])
+    flips = np.concatenate([[False], d < 0])
+    # sign of each point relative to its input: parity of the flips so far, applied cumulatively
+    sign = np.where(np.cumsum(flips) % 2 == 1, -1.0, 1.0)
+    return q * sign[:, None]
+
+
+def rotation_angle(p, q):
+    """Angle of the rotation taking p to q, in [0, π]: twice the S³ distance from q to the nearer of ±p."""
+    p, q = np.asarray(p, float), np.asarray(q, float)
+    sgn = np.where(np.einsum("...i,...i->...", p, q) >= 0, 1.0, -1.0)[..., None]
+    return 4.0 * np.arctan2(np.linalg.norm(q - sgn * p, axis=-1), np.linalg.norm(q + sgn * p, axis=-1))
+
+
+def as_quaternions(data, *, scalar_first=True, normalize=False, name="waypoint"):
+    """Scalar-first unit quaternions (N, 4) from quaternions, a scipy ``Rotation`` or rotation matrices.
+
+    ``data`` may be an (N, 4) array (scalar-first unless ``scalar_first=False``), an (N, 3, 3) array of
+    rotation matrices, or a ``scipy.spatial.transform.Rotation``. Quaternions whose norm is off 1 by more than
+    1e-6 are rejected with the norm shown, unless ``normalize=True``.
+    """
+    try:
+        from scipy.spatial.transform import Rotation
+    except ImportError:  # pragma: no cover - scipy is a dependency
+        Rotation = ()
+    if isinstance(data, Rotation):
+        return np.atleast_2d(data.as_quat(scalar_first=True))
+    arr = np.asarray(data, dtype=float)
+    if arr.ndim == 3 and arr.shape[1:] == (3, 3):
+        return rotations_from_matrices(arr, name=name)
+    if arr.ndim != 2 or arr.shape[1] != 4:
+        raise InputError(f"{name}s must be an (N, 4) array of quaternions, (N, 3, 3) matrices or a Rotation; "
+                         f"got shape {arr.shape}")
+    bad = ~np.all(np.isfinite(arr), axis=1)
+    if bad.any():
+        i = int(np.argmax(bad))
+        raise InputError(f"{name} {i}: quaternion has a non-finite value {arr[i].tolist()}")
+    if not scalar_first:
+        arr = np.roll(arr, 1, axis=1)
+    norms = np.linalg.norm(arr, axis=1)
+    if np.any(norms < 1e-12):
+        i = int(np.argmax(norms < 1e-12))
+        raise InputError(f"{name} {i}: quaternion is zero; give a unit quaternion [w, x, y, z]")
+    off = np.abs(norms - 1.0) > 1e-6
+    if off.any() and not normalize:
+        i = int(np.argmax(off))
+        raise InputError(f"{name} {i}: quaternion norm is {norms[i]:.9g}, not 1; normalise it "
+                         "(or pass normalize=True / `normalize: true`)")
+    return arr / norms[:, None]
+
+
+def rotations_from_matrices(mats, *, name="waypoint", label=None):
+    """Quaternions from (N, 3, 3) rotation matrices, rejecting non-rotations; ``label(i)`` names entry i."""
+    label = label or (lambda i: f"{name} {i}")
+    mats = np.asarray(mats, float)
+    if not np.all(np.isfinite(mats)):
+        i = int(np.argmax(~np.all(np.isfinite(mats.reshape(len(mats), -1)), axis=1)))
+        raise InputError(f"{label(i)}: rotation matrix has a non-finite value")
+    eye = np.eye(3)
+    err = np.abs(np.einsum("nji,njk->nik", mats, mats) - eye).max(axis=(1, 2))
+    det = np.linalg.det(mats)
+    bad = (err > 1e-6) | (det < 0)
+    if bad.any():
+        i = int(np.argmax(bad))
+        raise InputError(f"{label(i)}: not a rotation matrix (|RᵀR − I| = {err[i]:.3g}, det = {det[i]:.6g})")
+    from scipy.spatial.transform import Rotation
+
+    return Rotation.from_matrix(mats).as_quat(scalar_first=True)

@@ -1,0 +1,72 @@
+"""Output files: every path is checked writable before any work starts, and written atomically.
+
+A run that fails never leaves a partial file: data goes to a temporary sibling in the same folder, which is
+then moved over the target with ``os.replace`` (atomic on POSIX). :func:`check_writable` creates and removes
+that same sibling, so a folder that does not exist, a read-only folder or a path that is a directory is
+reported before the work, not after it.
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from pathlib import Path
+
+from trajgen.errors import InputError
+
+
+def _folder(path: Path) -> Path:
+    return path.parent if str(path.parent) else Path(".")
+
+
+def check_writable(path, what: str = "output", suffixes: tuple[str, ...] | None = None) -> Path:
+    """``path`` as a Path once a file can be written there, else an :class:`InputError` naming ``what``.
+
+    ``suffixes`` (lower case, with the dot), when given, are the endings the file may have.
+    """
+    path = Path(path)
+    if suffixes is not None and path.suffix.lower() not in suffixes:
+        raise InputError(f"{what} {path} must end in {' or '.join(suffixes)}")
+    folder = _folder(path)
+    if not folder.is_dir():
+        raise InputError(f"cannot write {what} {path}: folder {folder} does not exist; create it first")
+    if path.is_dir():
+        raise InputError(f"cannot write {what} {path}: it is a folder; give a file name")
+    try:
+        fd, tmp = tempfile.mkstemp(dir=folder, prefix=f".{path.name}.", suffix=".tmp")
+    except OSError as exc:
+        raise InputError(f"cannot write {what} {path}: {exc.strerror}") from None
+    os.close(fd)
+    os.unlink(tmp)
+    return path
+
+
+def write_atomic(path, data: bytes | str) -> None:
+    """Write ``data`` to ``path`` through a temporary file in the same folder and ``os.replace``."""
+    path = Path(path)
+    if isinstance(data, str):
+        data = data.encode()
+    folder = _folder(path)
+    if not folder.is_dir():
+        raise InputError(f"cannot write {path}: folder {folder} does not exist")
+    try:
+        fd, tmp = tempfile.mkstemp(dir=folder, prefix=f".{path.name}.", suffix=".tmp")
+    except OSError as exc:
+        raise InputError(f"cannot write {path}: {exc.strerror}") from None
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(data)
+        os.chmod(tmp, 0o666 & ~_umask())  # mkstemp makes 0600; give the file the usual permissions
+        os.replace(tmp, path)
+    except OSError as exc:
+        os.unlink(tmp)
+        raise InputError(f"cannot write {path}: {exc.strerror}") from None
+    except BaseException:
+        os.unlink(tmp)
+        raise
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask

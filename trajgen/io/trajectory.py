@@ -1,0 +1,205 @@
+"""The sampled trajectory: plain arrays at the control rate, saved as CSV or NPZ.
+
+Conventions: quaternions scalar-first ``[w, x, y, z]``; ``omega`` and ``alpha`` are the angular velocity and
+acceleration in the world frame, ``q̇ = ½ ω ⊗ q``; SI units. Joint columns are present only when the
+trajectory was planned (or annotated) for a wrist.
+
+CSV layout: the pinned header ``t,qw,qx,qy,qz,wx,wy,wz,ax,ay,az`` followed, when joints are present, by
+``j1..jk``, ``j1_vel..jk_vel``, ``j1_acc..jk_acc``. Files are written atomically (temporary file in the same
+folder, then ``os.replace``), so a failed run never leaves a partial output.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import io
+from pathlib import Path
+
+import numpy as np
+
+from trajgen.errors import InputError
+from trajgen.io.files import write_atomic
+
+BASE_COLUMNS = ("t", "qw", "qx", "qy", "qz", "wx", "wy", "wz", "ax", "ay", "az")
+
+
+@dataclasses.dataclass
+class Trajectory:
+    """Samples of an orientation trajectory at a fixed control rate.
+
+    Attributes
+    ----------
+    t : (N,) sample times in seconds, ``t[k] = k / rate``.
+    q : (N, 4) unit quaternions, scalar-first.
+    omega : (N, 3) world-frame angular velocity, rad/s.
+    alpha : (N, 3) world-frame angular acceleration, rad/s².
+    joints, joint_vel, joint_acc : (N, k) wrist joint angles (rad), rates and accelerations, or None.
+    info : free-form metadata (method, duration bound, limits used, ...); not saved to CSV.
+    spline : the continuous spline behind the samples, when planned; not saved.
+    """
+
+    t: np.ndarray
+    q: np.ndarray
+    omega: np.ndarray
+    alpha: np.ndarray
+    joints: np.ndarray | None = None
+    joint_vel: np.ndarray | None = None
+    joint_acc: np.ndarray | None = None
+    info: dict = dataclasses.field(default_factory=dict)
+    #: the :class:`~trajgen.splines.orientation_spline.OrientationSpline` the samples came from, when planned (not saved)
+    spline: object = dataclasses.field(default=None, repr=False, compare=False)
+
+    def __post_init__(self):
+        self.t = np.asarray(self.t, dtype=float)
+        n = self.t.shape[0]
+        for name, width in (("q", 4), ("omega", 3), ("alpha", 3)):
+            arr = np.asarray(getattr(self, name), dtype=float)
+            if arr.shape != (n, width):
+                raise InputError(f"Trajectory.{name} has shape {arr.shape}, expected ({n}, {width})")
+            setattr(self, name, arr)
+        for name in ("joints", "joint_vel", "joint_acc"):
+            arr = getattr(self, name)
+            if arr is not None:
+                arr = np.asarray(arr, dtype=float)
+                if arr.ndim != 2 or arr.shape[0] != n:
+                    raise InputError(f"Trajectory.{name} has shape {arr.shape}, expected ({n}, k)")
+                setattr(self, name, arr)
+
+    def __len__(self) -> int:
+        return self.t.shape[0]
+
+    @property
+    def duration(self) -> float:
+        return float(self.t[-1] - self.t[0]) if len(self) else 0.0
+
+    @property
+    def rate(self) -> float:
+        """Control rate in Hz, from the sample spacing."""
+        if len(self) < 2:
+            return float("nan")
+        return float((len(self) - 1) / (self.t[-1] - self.t[0]))
+
+    @property
+    def has_joints(self) -> bool:
+        return self.joints is not None
+
+    def rotations(self):
+        """The samples as a scipy ``Rotation``."""
+        from scipy.spatial.transform import Rotation
+
+        return Rotation.from_quat(self.q, scalar_first=True)
+
+    # ---------------------------------------------------------------- columns
+    def column_names(self) -> list[str]:
+        names = list(BASE_COLUMNS)
+        if self.joints is not None:
+            k = self.joints.shape[1]
+            names += [f"j{i + 1}" for i in range(k)]
+            if self.joint_vel is not None:
+                names += [f"j{i + 1}_vel" for i in range(k)]
+            if self.joint_acc is not None:
+                names += [f"j{i + 1}_acc" for i in range(k)]
+        return names
+
+    def as_array(self) -> np.ndarray:
+        cols = [self.t[:, None], self.q, self.omega, self.alpha]
+        for arr in (self.joints, self.joint_vel, self.joint_acc):
+            if self.joints is not None and arr is not None:
+                cols.append(arr)
+        return np.hstack(cols)
+
+    # ---------------------------------------------------------------- files
+    def save(self, path) -> Path:
+        """Write CSV (``.csv``) or NPZ (``.npz``) atomically; returns the path."""
+        path = Path(path)
+        suffix = path.suffix.lower()
+        if suffix not in (".csv", ".npz"):
+            raise InputError(f"cannot save trajectory to {path}: use a .csv or .npz file name")
+        if suffix == ".csv":
+            buf = io.StringIO()
+            np.savetxt(buf, self.as_array(), delimiter=",", header=",".join(self.column_names()),
+                       comments="", fmt="%.17g")
+            data = buf.getvalue().encode()
+        else:
+            buf = io.BytesIO()
+            arrays = {"t": self.t, "q": self.q, "omega": self.omega, "alpha": self.alpha}
+            for name in ("joints", "joint_vel", "joint_acc"):
+                if getattr(self, name) is not None:
+                    arrays[name] = getattr(self, name)
+            np.savez(buf, **arrays)
+            data = buf.getvalue()
+        write_atomic(path, data)
+        return path
+
+    @classmethod
+    def load(cls, path) -> Trajectory:
+        """Read a trajectory written by :meth:`save` (or any CSV with the pinned header)."""
+        path = Path(path)
+        if not path.is_file():
+            raise InputError(f"trajectory file {path} does not exist: give the path of a .csv or .npz file")
+        suffix = path.suffix.lower()
+        if suffix == ".npz":
+            try:
+                with np.load(path) as z:
+                    kw = {k: z[k] for k in z.files if k in ("t", "q", "omega", "alpha", "joints",
+                                                            "joint_vel", "joint_acc")}
+            except Exception as exc:
+                raise InputError(f"{path}: not a readable NPZ trajectory ({exc})") from None
+            missing = {"t", "q", "omega", "alpha"} - kw.keys()
+            if missing:
+                raise InputError(f"{path}: NPZ trajectory lacks arrays {sorted(missing)}")
+            traj = cls(**kw)
+        elif suffix == ".csv":
+            traj = _load_csv(path, cls)
+        else:
+            raise InputError(f"cannot read trajectory {path}: use a .csv or .npz file")
+        _check_samples(traj, path)
+        return traj
+
+
+def _load_csv(path: Path, cls) -> Trajectory:
+    try:
+        with open(path, encoding="utf-8") as fh:
+            header = fh.readline().strip()
+    except UnicodeDecodeError:
+        raise InputError(f"{path}: not a text CSV file (it is not UTF-8)") from None
+    names = [h.strip() for h in header.split(",")]
+    if tuple(names[: len(BASE_COLUMNS)]) != BASE_COLUMNS:
+        raise InputError(f"{path}: CSV header must start with {','.join(BASE_COLUMNS)} (found {header[:80]!r})")
+    with open(path, encoding="utf-8") as fh:
+        fh.readline()
+        if not fh.read(4096).strip():
+            raise InputError(f"{path}: the CSV has a header but no samples")
+    try:
+        data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
+    except (ValueError, UnicodeDecodeError) as exc:
+        raise InputError(f"{path}: malformed CSV row ({exc})") from None
+    if data.shape[1] != len(names):
+        raise InputError(f"{path}: rows have {data.shape[1]} values but the header names {len(names)} columns")
+    col = {n: i for i, n in enumerate(names)}
+    kw = dict(t=data[:, 0], q=data[:, 1:5], omega=data[:, 5:8], alpha=data[:, 8:11])
+    k = 0
+    while f"j{k + 1}" in col:
+        k += 1
+    if k:
+        kw["joints"] = data[:, [col[f"j{i + 1}"] for i in range(k)]]
+        for suffix, key in (("_vel", "joint_vel"), ("_acc", "joint_acc")):
+            if all(f"j{i + 1}{suffix}" in col for i in range(k)):
+                kw[key] = data[:, [col[f"j{i + 1}{suffix}"] for i in range(k)]]
+    return cls(**kw)
+
+
+def _check_samples(traj: Trajectory, path) -> None:
+    if len(traj) < 2:
+        raise InputError(f"{path}: a trajectory needs at least 2 samples, found {len(traj)}")
+    if not np.all(np.isfinite(traj.as_array())):
+        row = int(np.argmax(~np.all(np.isfinite(traj.as_array()), axis=1)))
+        raise InputError(f"{path}: non-finite value in sample {row}")
+    if np.any(np.diff(traj.t) <= 0):
+        row = int(np.argmax(np.diff(traj.t) <= 0)) + 1
+        raise InputError(f"{path}: times must increase strictly (sample {row})")
+    norms = np.linalg.norm(traj.q, axis=1)
+    bad = np.abs(norms - 1) > 1e-6
+    if np.any(bad):
+        row = int(np.argmax(bad))
+        raise InputError(f"{path}: quaternion in sample {row} has norm {norms[row]:.6g}, expected 1")

@@ -1,0 +1,206 @@
+"""The waypoint file: YAML in, validated orientations, times, dwells and limits out.
+
+Schema (unknown keys are rejected by name)::
+
+    waypoints:                       # at least two
+      - {quat: [1, 0, 0, 0], time: 0.0}              # scalar-first unless quat_order: xyzw
+      - {euler: [0, 45, 0], seq: ZYX, degrees: true}  # scipy sequence: intrinsic upper, extrinsic lower
+      - {matrix: [[1, 0, 0], [0, 1, 0], [0, 0, 1]]}
+      - {rotvec: [0, 0, 0.5]}                          # axis × angle, rad
+      - {quat: [...], dwell: 1.5}                      # untimed only: hold 1.5 s here
+    limits: {angular_velocity: 2.0, angular_acceleration: 8.0}   # rad/s, rad/s²; needed without times
+    quat_order: wxyz                 # or xyzw (scipy's default order)
+    normalize: false                 # true: accept quaternions whose norm is off 1 and normalise them
+    rate: 500                        # optional default control rate, Hz
+
+``time`` is given for all waypoints or for none. A waypoint repeated with a later time is a dwell; with no
+times, use ``dwell``. Each waypoint has exactly one of quat / euler / matrix / rotvec.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+
+import numpy as np
+
+from trajgen.errors import InputError
+from trajgen.io.validation import number
+
+TOP_KEYS = {"waypoints", "limits", "quat_order", "normalize", "rate", "name", "description"}
+WAYPOINT_KEYS = {"quat", "euler", "matrix", "rotvec", "time", "dwell", "seq", "degrees", "label"}
+LIMIT_KEYS = {"angular_velocity", "angular_acceleration"}
+ORIENTATION_KEYS = ("quat", "euler", "matrix", "rotvec")
+
+
+@dataclasses.dataclass
+class Waypoints:
+    """Validated waypoints: scalar-first unit quaternions (N, 4), times (N,) or None, dwells, limits."""
+
+    quats: np.ndarray
+    times: np.ndarray | None = None
+    dwell: dict = dataclasses.field(default_factory=dict)
+    limits: dict = dataclasses.field(default_factory=dict)
+    rate: float | None = None
+    labels: list = dataclasses.field(default_factory=list)
+
+    def plan(self, rate=None, **options):
+        """Plan these waypoints (see :func:`trajgen.plan`)."""
+        from trajgen.planning.planner import plan
+
+        rate = rate if rate is not None else self.rate
+        if rate is None:
+            raise InputError("no control rate: pass --rate HZ (or set `rate:` in the waypoint file)")
+        options.setdefault("max_angular_velocity", self.limits.get("angular_velocity"))
+        options.setdefault("max_angular_acceleration", self.limits.get("angular_acceleration"))
+        return plan(self.quats, self.times, rate=rate, dwell=self.dwell or None, **options)
+
+
+def _number(value, where, what, positive=False, nonnegative=False):
+    return float(number(value, f"{where}: {what}", positive=positive, nonnegative=nonnegative))
+
+
+def _vector(value, length, where, what):
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise InputError(f"{where}: {what} must be a list of {length} numbers, got {value!r}") from None
+    if arr.shape != (length,):
+        raise InputError(f"{where}: {what} must have {length} numbers, got {np.size(arr)}")
+    if not np.all(np.isfinite(arr)):
+        raise InputError(f"{where}: {what} has a non-finite value {arr.tolist()}")
+    return arr
+
+
+def _orientation(entry, where, scalar_first, normalize):
+    from scipy.spatial.transform import Rotation
+
+    given = [k for k in ORIENTATION_KEYS if k in entry]
+    if len(given) != 1:
+        raise InputError(f"{where}: give exactly one of {', '.join(ORIENTATION_KEYS)} (found {given or 'none'})")
+    key = given[0]
+    if key != "euler" and ("seq" in entry or "degrees" in entry):
+        raise InputError(f"{where}: `seq` and `degrees` belong to `euler` entries")
+    if key == "quat":
+        q = _vector(entry["quat"], 4, where, "quat")
+        if not scalar_first:
+            q = np.roll(q, 1)
+        n = np.linalg.norm(q)
+        if n < 1e-12:
+            raise InputError(f"{where}: quat is zero; give a unit quaternion [w, x, y, z]")
+        if abs(n - 1) > 1e-6 and not normalize:
+            raise InputError(f"{where}: quat norm is {n:.9g}, not 1; normalise it or set `normalize: true`")
+        return q / n
+    if key == "euler":
+        angles = _vector(entry["euler"], 3, where, "euler")
+        seq = entry.get("seq")
+        if not isinstance(seq, str):
+            raise InputError(f"{where}: euler needs `seq`, a scipy axis sequence such as ZYX (intrinsic) or xyz")
+        degrees = entry.get("degrees", False)
+        if not isinstance(degrees, bool):
+            raise InputError(f"{where}: `degrees` must be true or false")
+        try:
+            rot = Rotation.from_euler(seq, angles, degrees=degrees)
+        except ValueError as exc:
+            raise InputError(f"{where}: bad euler sequence {seq!r} ({exc})") from None
+        return rot.as_quat(scalar_first=True)
+    if key == "matrix":
+        from trajgen.geometry.quaternion import rotations_from_matrices
+
+        try:
+            m = np.asarray(entry["matrix"], dtype=float)
+        except (TypeError, ValueError):
+            raise InputError(f"{where}: matrix must be 3 rows of 3 numbers") from None
+        if m.shape != (3, 3):
+            raise InputError(f"{where}: matrix must be 3×3, got shape {m.shape}")
+        return rotations_from_matrices(m[None], label=lambda _: where)[0]
+    rv = _vector(entry["rotvec"], 3, where, "rotvec")
+    return Rotation.from_rotvec(rv).as_quat(scalar_first=True)
+
+
+def parse_waypoints(doc, source="waypoints") -> Waypoints:
+    """Validate a parsed YAML document (a dict) into :class:`Waypoints`."""
+    if not isinstance(doc, dict):
+        raise InputError(f"{source}: the file must be a mapping with a `waypoints:` list")
+    unknown = sorted(set(doc) - TOP_KEYS)
+    if unknown:
+        raise InputError(f"{source}: unknown key {unknown[0]!r} (allowed: {', '.join(sorted(TOP_KEYS))})")
+    order = doc.get("quat_order", "wxyz")
+    if order not in ("wxyz", "xyzw"):
+        raise InputError(f"{source}: quat_order must be wxyz (scalar-first) or xyzw, got {order!r}")
+    normalize = doc.get("normalize", False)
+    if not isinstance(normalize, bool):
+        raise InputError(f"{source}: normalize must be true or false")
+    entries = doc.get("waypoints")
+    if not isinstance(entries, list):
+        raise InputError(f"{source}: `waypoints` must be a list of waypoint entries")
+    if len(entries) < 2:
+        raise InputError(f"{source}: need at least two waypoints, found {len(entries)}")
+    quats, times, dwell, labels = [], [], {}, []
+    for i, entry in enumerate(entries):
+        where = f"{source}: waypoint {i}"
+        if not isinstance(entry, dict):
+            raise InputError(f"{where}: must be a mapping such as {{quat: [1, 0, 0, 0]}}")
+        unknown = sorted(set(entry) - WAYPOINT_KEYS)
+        if unknown:
+            raise InputError(f"{where}: unknown key {unknown[0]!r} (allowed: {', '.join(sorted(WAYPOINT_KEYS))})")
+        quats.append(_orientation(entry, where, order == "wxyz", normalize))
+        times.append(_number(entry["time"], where, "time", nonnegative=True) if "time" in entry else None)
+        if "dwell" in entry:
+            dwell[i] = _number(entry["dwell"], where, "dwell", nonnegative=True)
+        labels.append(str(entry.get("label", i)))
+    timed = [t is not None for t in times]
+    if any(timed) and not all(timed):
+        missing = timed.index(False) if timed[0] else timed.index(True)
+        raise InputError(f"{source}: waypoint {missing} — give `time` for all waypoints or for none")
+    t = np.asarray(times, float) if all(timed) else None
+    if t is not None:
+        if dwell:
+            raise InputError(f"{source}: waypoint {min(dwell)} — `dwell` is for untimed waypoints; "
+                             "with times, repeat the waypoint with a later time")
+        step = np.diff(t)
+        if np.any(step <= 0):
+            i = int(np.argmax(step <= 0)) + 1
+            raise InputError(f"{source}: waypoint {i} — times must increase ({t[i]:g} s after {t[i - 1]:g} s)")
+    q = np.asarray(quats)
+    if t is None:
+        from trajgen.geometry.quaternion import rotation_angle
+
+        same = rotation_angle(q[:-1], q[1:]) < 1e-9
+        if np.any(same):
+            i = int(np.argmax(same)) + 1
+            raise InputError(f"{source}: waypoint {i} repeats waypoint {i - 1} with no time in between; "
+                             "remove it, or give times (a repeat with a later time is a dwell) or a `dwell`")
+    limits = doc.get("limits", {}) or {}
+    if not isinstance(limits, dict):
+        raise InputError(f"{source}: limits must be a mapping such as {{angular_velocity: 2.0, ...}}")
+    unknown = sorted(set(limits) - LIMIT_KEYS)
+    if unknown:
+        raise InputError(f"{source}: limits: unknown key {unknown[0]!r} (allowed: {', '.join(sorted(LIMIT_KEYS))})")
+    lim = {k: _number(v, f"{source}: limits", k, positive=True) for k, v in limits.items()}
+    if t is None and len(lim) < 2:
+        raise InputError(f"{source}: waypoints have no times, so `limits` needs angular_velocity and "
+                         "angular_acceleration (rad/s, rad/s²)")
+    rate = _number(doc["rate"], source, "rate", positive=True) if "rate" in doc else None
+    return Waypoints(quats=q, times=t, dwell=dwell, limits=lim, rate=rate, labels=labels)
+
+
+def load_waypoints(path) -> Waypoints:
+    """Read and validate a waypoint YAML file (see the module docstring for the schema)."""
+    import yaml
+
+    path = Path(path)
+    if not path.is_file():
+        raise InputError(f"waypoint file {path} does not exist")
+    try:
+        text = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise InputError(f"cannot read waypoint file {path}: {exc}") from None
+    try:
+        doc = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
+        problem = getattr(exc, "problem", None) or "malformed YAML"
+        raise InputError(f"{path}: malformed YAML{where}: {problem}") from None
+    return parse_waypoints(doc, str(path))

@@ -1,0 +1,1 @@
+"""Planning: waypoint times from limits, and the whole pipeline from waypoints to control-rate samples."""

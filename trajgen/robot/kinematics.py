@@ -1,0 +1,294 @@
+"""Exact orientation kinematics of the 3-DOF wrist: forward, inverse, Jacobian, joint rates, singularity.
+
+Assumption: the three joint axes :math:`w_1, w_2, w_3` (base frame, zero configuration, see
+:mod:`trajgen.robot.wrist`) are mutually orthogonal — a Tait–Bryan wrist such as yaw–pitch–roll.
+
+Forward kinematics (product of exponentials, orientation part):
+
+.. math:: R(q) = R_1 R_2 R_3 R_\\text{tool},\\qquad R_k = \\operatorname{Rot}(w_k, q_k).
+
+Inverse kinematics by change of basis. Let :math:`s = \\operatorname{sign}\\det[w_1\\,w_2\\,w_3]` and
+:math:`B = [w_1\\;w_2\\;s w_3]` (a rotation). Since :math:`\\operatorname{Rot}(B e, \\theta) = B
+\\operatorname{Rot}(e, \\theta) B^T`,
+
+.. math:: M := B^T R R_\\text{tool}^T B = R_x(a) R_y(b) R_z(c),\\qquad (a, b, c) = (q_1, q_2, s q_3),
+
+the intrinsic x–y–z Euler angles, read off exactly as :math:`b = \\operatorname{atan2}(M_{02},
+\\sqrt{M_{00}^2 + M_{01}^2})`, :math:`a = \\operatorname{atan2}(-M_{12}, M_{22})`, :math:`c =
+\\operatorname{atan2}(-M_{01}, M_{00})`. The second branch is :math:`(a + \\pi, \\pi - b, c + \\pi)`; each angle is
+defined modulo :math:`2\\pi`. Along a trajectory the branch and the turn are chosen nearest the previous
+sample, so the joint path is continuous and unwrapped.
+
+World-frame angular Jacobian: joint ``k`` turns about its current world axis
+:math:`u_k = R_1 \\cdots R_{k-1} w_k`, so :math:`\\omega = J \\dot q` with :math:`J = [u_1\\;u_2\\;u_3]`.
+Differentiating, :math:`\\dot u_1 = 0`, :math:`\\dot u_2 = (\\dot q_1 u_1) \\times u_2`,
+:math:`\\dot u_3 = (\\dot q_1 u_1 + \\dot q_2 u_2) \\times u_3` — each axis is carried by the angular velocity of
+the bodies before it. Hence :math:`\\dot q = J^{-1}\\omega`, :math:`\\ddot q = J^{-1}(\\alpha - \\dot J \\dot q)`.
+
+Singularity: :math:`\\det J = \\det[w_1, w_2, R_2 w_3] = \\pm\\cos q_2`; the wrist is singular when the middle
+joint is at :math:`\\pm 90°` (first and third axes aligned). :func:`singularity_distance` returns
+:math:`\\arcsin|\\det J|`, which is the angle (rad) of the middle joint from its nearest singular value.
+Joint speeds grow like :math:`|\\omega| / |\\det J|` near it.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+from trajgen.errors import InputError, UnreachableError
+from trajgen.geometry.quaternion import multiply as _qmul
+from trajgen.io.trajectory import Trajectory
+from trajgen.robot.wrist import Wrist
+
+TWO_PI = 2.0 * np.pi
+
+
+# ------------------------------------------------------------------------------------------ quaternion helpers
+def _axis_quat(axis: np.ndarray, angle: np.ndarray) -> np.ndarray:
+    half = 0.5 * np.asarray(angle, dtype=float)[..., None]
+    return np.concatenate([np.cos(half), np.sin(half) * axis], axis=-1)
+
+
+def _quat_to_mat(q: np.ndarray) -> np.ndarray:
+    w, x, y, z = np.moveaxis(q, -1, 0)
+    return np.stack([
+        np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)], -1),
+        np.stack([2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)], -1),
+        np.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], -1)], -2)
+
+
+def _rotate(axis: np.ndarray, angle: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """Rodrigues: rotate vectors ``v`` (N, 3) about unit ``axis`` (3,) by ``angle`` (N,)."""
+    c, s = np.cos(angle)[:, None], np.sin(angle)[:, None]
+    return v * c + np.cross(axis, v) * s + axis * (v @ axis)[:, None] * (1 - c)
+
+
+def _joints_array(joints, name="joints") -> np.ndarray:
+    arr = np.asarray(joints, dtype=float)
+    if arr.ndim == 1:
+        arr = arr[None, :]
+    if arr.ndim != 2 or arr.shape[1] != 3:
+        raise InputError(f"{name} must have shape (N, 3) (one column per wrist joint), got {arr.shape}")
+    return arr
+
+
+# ------------------------------------------------------------------------------------------ forward
+def forward_kinematics(wrist: Wrist, joints) -> np.ndarray:
+    """Tool orientations (N, 4), scalar-first, with non-negative scalar part: ``q = q1 ⊗ q2 ⊗ q3 ⊗ q_tool``."""
+    j = _joints_array(joints)
+    q = wrist.tool_quat[None, :]
+    for k in (2, 1, 0):
+        q = _qmul(_axis_quat(wrist.axes[k], j[:, k]), q)
+    return np.where(q[:, :1] < 0, -q, q)
+
+
+def _basis(wrist: Wrist) -> tuple[np.ndarray, float]:
+    s = float(np.sign(np.linalg.det(wrist.axes.T)))
+    return np.column_stack([wrist.axes[0], wrist.axes[1], s * wrist.axes[2]]), s
+
+
+def _principal(wrist: Wrist, q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Both analytic IK branches (N, 2, 3), each angle in (−π, π]; also |cos q2| and, for use where it is
+    0, the determined combination σ = q1 + sin(q2)·s·q3 = atan2(sin q2 · M10, M11)."""
+    B, s = _basis(wrist)
+    R = _quat_to_mat(q) @ _quat_to_mat(wrist.tool_quat).T
+    M = B.T @ R @ B
+    cb = np.hypot(M[:, 0, 0], M[:, 0, 1])
+    a = np.arctan2(-M[:, 1, 2], M[:, 2, 2])
+    b = np.arctan2(M[:, 0, 2], cb)
+    c = np.arctan2(-M[:, 0, 1], M[:, 0, 0])
+    first = np.stack([a, b, s * c], axis=-1)
+    second = np.stack([a + np.pi, np.pi - b, s * (c + np.pi)], axis=-1)
+    second = (second + np.pi) % TWO_PI - np.pi
+    sigma = np.arctan2(np.sign(M[:, 0, 2]) * M[:, 1, 0], M[:, 1, 1])
+    return np.stack([first, second], axis=1), cb, sigma
+
+
+def _wrap(x: np.ndarray) -> np.ndarray:
+    return (x + np.pi) % TWO_PI - np.pi
+
+
+def _where(k: int, times) -> str:
+    return f"sample {k}" + (f" (t = {float(times[k]):.4g} s)" if times is not None else "")
+
+
+def inverse_kinematics(wrist: Wrist, q, previous=None, *, times=None) -> np.ndarray:
+    """Joint angles (N, 3) reaching tool orientations ``q`` (N, 4), continuous along the samples.
+
+    The first sample takes the solution inside the joint ranges nearest ``previous`` (default: home, all
+    zeros); every later sample the branch and turn nearest its predecessor, so angles are unwrapped across
+    ±180°. Raises :class:`UnreachableError` naming the first sample (and its time, if ``times`` is given)
+    whose continuous solution leaves the joint ranges. Exact to rounding (≈1e-15 rad away from the
+    singularity, where the first and third angles are ill-conditioned like eps / cos q2).
+    """
+    q = np.asarray(q, dtype=float)
+    if q.ndim == 1:
+        q = q[None, :]
+    if q.ndim != 2 or q.shape[1] != 4 or len(q) == 0:
+        raise InputError(f"orientations must have shape (N, 4), scalar-first, got {q.shape}")
+    norms = np.linalg.norm(q, axis=1)
+    if not np.all(np.isfinite(norms)) or np.any(np.abs(norms - 1) > 1e-6):
+        k = int(np.argmax(~np.isfinite(norms) | (np.abs(norms - 1) > 1e-6)))
+        raise InputError(f"orientation in {_where(k, times)} is not a unit quaternion (norm {norms[k]:.6g})")
+    q = q / norms[:, None]
+    C, cb, sigma = _principal(wrist, q)                          # (N, 2, 3)
+    ref = np.zeros(3) if previous is None else np.asarray(previous, dtype=float).reshape(3)
+    lo, hi = wrist.ranges[:, 0], wrist.ranges[:, 1]
+
+    # first sample: every branch and turn n in -3..3 that lies in range, nearest the reference
+    n = np.arange(-3, 4)
+    best, best_d = None, np.inf
+    for beta in (0, 1):
+        base = C[0, beta]
+        grid = np.stack(np.meshgrid(n, n, n, indexing="ij"), -1).reshape(-1, 3)
+        cand = base + TWO_PI * grid
+        ok = np.all((cand >= lo) & (cand <= hi), axis=1)
+        if np.any(ok):
+            d = np.linalg.norm(cand[ok] - ref, axis=1)
+            i = int(np.argmin(d))
+            if d[i] < best_d:
+                best, best_d, beta0 = cand[ok][i], d[i], beta
+    if best is None:
+        raise UnreachableError(f"orientation in {_where(0, times)} needs joint angles {np.degrees(C[0, 0]).round(2)}"
+                               f" deg outside the wrist's ranges: move the waypoint or widen range_deg")
+
+    # branch per sample: greedy nearest-to-previous; only samples where some branch would switch matter
+    N = len(q)
+    beta = np.full(N, beta0, dtype=int)
+    if N > 1:
+        d = np.linalg.norm(_wrap(C[1:, None, :, :] - C[:-1, :, None, :]), axis=-1)   # (N-1, from, to)
+        switch = d[:, [0, 1], [1, 0]] < d[:, [0, 1], [0, 1]]                         # (N-1, from)
+        events = np.flatnonzero(switch.any(axis=1))
+        cur, start = beta0, 1
+        for e in events:                                         # few: only close to the singularity
+            beta[start:e + 1] = cur
+            if switch[e, cur]:
+                cur = 1 - cur
+            beta[e + 1] = cur
+            start = e + 1
+        beta[start:] = cur
+    X = C[np.arange(N), beta]                                   # (N, 3) principal values
+    # exactly singular samples (|cos q2| < 1e-12): q1, q3 are noise, only σ = a + sin(b)·c is determined
+    # (canonical a = q1, c = s·q3). Take the point of that family nearest the previous sample: with
+    # r = wrap(σ − a_prev − sin(b) c_prev), a = a_prev + r/2, c = c_prev + sin(b) r/2 (orientation error ≤ 1e-12).
+    _, s = _basis(wrist)
+    for k in np.flatnonzero(cb < 1e-12):
+        if k == 0:
+            continue
+        sb = np.sign(np.sin(X[k, 1]))
+        ap, cp = X[k - 1, 0], s * X[k - 1, 2]
+        r = _wrap(sigma[k] - ap - sb * cp)
+        X[k, 0] = _wrap(ap + 0.5 * r)
+        X[k, 2] = _wrap(s * (cp + sb * 0.5 * r))
+    steps = _wrap(np.diff(X, axis=0))
+    approx = best + np.vstack([np.zeros(3), np.cumsum(steps, axis=0)])
+    joints = X + TWO_PI * np.round((approx - X) / TWO_PI)      # exact principal value + whole turns
+    joints[0] = best
+
+    bad = np.any((joints < lo - 1e-12) | (joints > hi + 1e-12), axis=1)
+    if np.any(bad):
+        k = int(np.argmax(bad))
+        j = int(np.argmax((joints[k] < lo - 1e-12) | (joints[k] > hi + 1e-12)))
+        raise UnreachableError(
+            f"{_where(k, times)}: joint {wrist.joint_names[j]!r} would reach {np.degrees(joints[k, j]):.2f} deg, "
+            f"outside its range [{np.degrees(lo[j]):.1f}, {np.degrees(hi[j]):.1f}] deg: "
+            "change the path or the joint range")
+    return joints
+
+
+# ------------------------------------------------------------------------------------------ rates
+def _world_axes(wrist: Wrist, j: np.ndarray) -> np.ndarray:
+    """Current world axes u_k (N, 3, 3), one per column."""
+    N = len(j)
+    w = wrist.axes
+    u1 = np.broadcast_to(w[0], (N, 3))
+    u2 = _rotate(w[0], j[:, 0], np.broadcast_to(w[1], (N, 3)))
+    u3 = _rotate(w[0], j[:, 0], _rotate(w[1], j[:, 1], np.broadcast_to(w[2], (N, 3))))
+    return np.stack([u1, u2, u3], axis=-1)
+
+
+def jacobian(wrist: Wrist, joints) -> np.ndarray:
+    """World-frame angular Jacobian (N, 3, 3): ``omega = J @ qdot``, columns the current joint axes."""
+    return _world_axes(wrist, _joints_array(joints))
+
+
+def jacobian_dot(wrist: Wrist, joints, joint_vel) -> np.ndarray:
+    """Time derivative of :func:`jacobian` (N, 3, 3): columns ``0``, ``(q̇1 u1) × u2``, ``(q̇1 u1 + q̇2 u2) × u3``."""
+    j = _joints_array(joints)
+    qd = _joints_array(joint_vel, "joint_vel")
+    J = _world_axes(wrist, j)
+    u1, u2, u3 = J[:, :, 0], J[:, :, 1], J[:, :, 2]
+    w1 = qd[:, :1] * u1
+    w2 = w1 + qd[:, 1:2] * u2
+    return np.stack([np.zeros_like(u1), np.cross(w1, u2), np.cross(w2, u3)], axis=-1)
+
+
+def joint_rates(wrist: Wrist, joints, omega, alpha) -> tuple[np.ndarray, np.ndarray]:
+    """Exact joint velocities and accelerations: ``qd = J⁻¹ω``, ``qdd = J⁻¹(α − J̇ qd)``."""
+    j = _joints_array(joints)
+    omega = _joints_array(omega, "omega")
+    alpha = _joints_array(alpha, "alpha")
+    J = _world_axes(wrist, j)
+    qd = np.linalg.solve(J, omega[..., None])[..., 0]
+    Jd = jacobian_dot(wrist, j, qd)
+    qdd = np.linalg.solve(J, (alpha - np.einsum("nij,nj->ni", Jd, qd))[..., None])[..., 0]
+    return qd, qdd
+
+
+def singularity_distance(wrist: Wrist, joints) -> np.ndarray:
+    """``arcsin|det J|`` (N,), rad: for orthogonal axes the middle joint's angle from its singular value ±90°."""
+    d = np.abs(np.linalg.det(jacobian(wrist, joints)))
+    return np.arcsin(np.clip(d, 0.0, 1.0))
+
+
+# ------------------------------------------------------------------------------------------ annotate
+def annotate(trajectory: Trajectory, wrist: Wrist, *, previous=None, check_rates: bool = False) -> Trajectory:
+    """A copy of ``trajectory`` with ``joints``, ``joint_vel``, ``joint_acc`` for ``wrist``.
+
+    The first sample starts nearest ``previous`` (default: the trajectory's own first joint row if it has
+    one, else home). Raises :class:`UnreachableError` naming the sample and time if the path breaks a joint
+    range, or comes closer to the singularity than ``wrist.singularity_margin`` (joint speeds would grow
+    without bound there). With ``check_rates`` also when a joint exceeds ``max_velocity`` or
+    ``max_acceleration``. ``info["min_singularity_distance_deg"]`` records the closest approach.
+    """
+    t = trajectory.t
+    if previous is None and trajectory.joints is not None and trajectory.joints.shape[1] == 3:
+        previous = trajectory.joints[0]
+    joints = inverse_kinematics(wrist, trajectory.q, previous, times=t)
+    dist = singularity_distance(wrist, joints)
+    k = int(np.argmin(dist))
+    if dist[k] < wrist.singularity_margin:
+        raise UnreachableError(
+            f"{_where(k, t)}: the wrist passes {np.degrees(dist[k]):.2f} deg from its singularity "
+            f"(joint {wrist.joint_names[1]!r} at ±90 deg), closer than the margin "
+            f"{np.degrees(wrist.singularity_margin):.1f} deg: keep the path away from ±90 deg "
+            f"{wrist.joint_names[1]}")
+    qd, qdd = joint_rates(wrist, joints, trajectory.omega, trajectory.alpha)
+    if check_rates:
+        for arr, lim, what, unit in ((qd, wrist.max_velocity, "speed", "rad/s"),
+                                     (qdd, wrist.max_acceleration, "acceleration", "rad/s²")):
+            over = np.abs(arr) > lim * (1 + 1e-9)
+            if np.any(over):
+                i = int(np.argmax(over.any(axis=1)))
+                jn = int(np.argmax(over[i]))
+                raise UnreachableError(
+                    f"{_where(i, t)}: joint {wrist.joint_names[jn]!r} {what} {abs(arr[i, jn]):.3g} {unit} exceeds "
+                    f"its limit {lim[jn]:.3g} {unit}: slow the trajectory down")
+    info = dict(trajectory.info)
+    info["min_singularity_distance_deg"] = float(np.degrees(dist[k]))
+    info["wrist_joints"] = list(wrist.joint_names)
+    return dataclasses.replace(trajectory, joints=joints, joint_vel=qd, joint_acc=qdd, info=info)
+
+
+def trajectory_from_joints(wrist: Wrist, t, joints, joint_vel, joint_acc, info: dict | None = None) -> Trajectory:
+    """The orientation trajectory of a joint path: ``q = FK(j)``, ``ω = J q̇``, ``α = J q̈ + J̇ q̇`` (exact)."""
+    j = _joints_array(joints)
+    qd = _joints_array(joint_vel, "joint_vel")
+    qdd = _joints_array(joint_acc, "joint_acc")
+    J = _world_axes(wrist, j)
+    omega = np.einsum("nij,nj->ni", J, qd)
+    alpha = np.einsum("nij,nj->ni", J, qdd) + np.einsum("nij,nj->ni", jacobian_dot(wrist, j, qd), qd)
+    return Trajectory(t=t, q=forward_kinematics(wrist, j), omega=omega, alpha=alpha, joints=j, joint_vel=qd,
+                      joint_acc=qdd, info=dict(info or {}))
