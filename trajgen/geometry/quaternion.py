@@ -54,6 +54,11 @@ def angular_acceleration(q, qddot):
     return 2.0 * _vec_of_product_with_conjugate(qddot, q)
 
 
+def angular_jerk(q, qdot, qddot, qdddot):
+    """World-frame angular jerk dα/dt = 2 vec(q⃛ ⊗ q* + q̈ ⊗ q̇*) (differentiating α = 2 vec(q̈ ⊗ q*))."""
+    return 2.0 * (_vec_of_product_with_conjugate(qdddot, q) + _vec_of_product_with_conjugate(qddot, qdot))
+
+
 def derivatives_from_rates(q, omega, alpha):
     """q̇ = ½ ω ⊗ q and q̈ = ½ (α ⊗ q + ω ⊗ q̇), ω and α world-frame (3-vectors)."""
     q = np.asarray(q, float)

@@ -4,8 +4,9 @@ Conventions: quaternions scalar-first ``[w, x, y, z]``; ``omega`` and ``alpha`` 
 acceleration in the world frame, ``q̇ = ½ ω ⊗ q``; SI units. Joint columns are present only when the
 trajectory was planned (or annotated) for a wrist.
 
-CSV layout: the pinned header ``t,qw,qx,qy,qz,wx,wy,wz,ax,ay,az`` followed, when joints are present, by
-``j1..jk``, ``j1_vel..jk_vel``, ``j1_acc..jk_acc``. Files are written atomically (temporary file in the same
+CSV layout: the pinned header ``t,qw,qx,qy,qz,wx,wy,wz,ax,ay,az`` followed by the angular jerk ``jx,jy,jz``
+when present and, when joints are present, by ``j1..jk``, ``j1_vel..jk_vel``, ``j1_acc..jk_acc`` and
+``j1_jerk..jk_jerk``. Files are written atomically (temporary file in the same
 folder, then ``os.replace``), so a failed run never leaves a partial output.
 """
 
@@ -21,6 +22,10 @@ from trajgen.errors import InputError
 from trajgen.io.files import write_atomic
 
 BASE_COLUMNS = ("t", "qw", "qx", "qy", "qz", "wx", "wy", "wz", "ax", "ay", "az")
+JERK_COLUMNS = ("jx", "jy", "jz")
+#: joint arrays and the suffix of their CSV columns (j1, j1_vel, j1_acc, j1_jerk, ...)
+JOINT_FIELDS = ("joints", "joint_vel", "joint_acc", "joint_jerk")
+JOINT_SUFFIXES = ("", "_vel", "_acc", "_jerk")
 
 
 @dataclasses.dataclass
@@ -33,7 +38,9 @@ class Trajectory:
     q : (N, 4) unit quaternions, scalar-first.
     omega : (N, 3) world-frame angular velocity, rad/s.
     alpha : (N, 3) world-frame angular acceleration, rad/s².
-    joints, joint_vel, joint_acc : (N, k) wrist joint angles (rad), rates and accelerations, or None.
+    jerk : (N, 3) world-frame angular jerk dα/dt, rad/s³, or None.
+    joints, joint_vel, joint_acc, joint_jerk : (N, k) wrist joint angles (rad) and their first three time
+        derivatives, or None.
     info : free-form metadata (method, duration bound, limits used, ...); not saved to CSV.
     spline : the continuous spline behind the samples, when planned; not saved.
     """
@@ -45,6 +52,8 @@ class Trajectory:
     joints: np.ndarray | None = None
     joint_vel: np.ndarray | None = None
     joint_acc: np.ndarray | None = None
+    jerk: np.ndarray | None = None
+    joint_jerk: np.ndarray | None = None
     info: dict = dataclasses.field(default_factory=dict)
     #: the :class:`~trajgen.splines.orientation_spline.OrientationSpline` the samples came from, when planned (not saved)
     spline: object = dataclasses.field(default=None, repr=False, compare=False)
@@ -57,7 +66,12 @@ class Trajectory:
             if arr.shape != (n, width):
                 raise InputError(f"Trajectory.{name} has shape {arr.shape}, expected ({n}, {width})")
             setattr(self, name, arr)
-        for name in ("joints", "joint_vel", "joint_acc"):
+        if self.jerk is not None:
+            arr = np.asarray(self.jerk, dtype=float)
+            if arr.shape != (n, 3):
+                raise InputError(f"Trajectory.jerk has shape {arr.shape}, expected ({n}, 3)")
+            self.jerk = arr
+        for name in JOINT_FIELDS:
             arr = getattr(self, name)
             if arr is not None:
                 arr = np.asarray(arr, dtype=float)
@@ -92,18 +106,22 @@ class Trajectory:
     # ---------------------------------------------------------------- columns
     def column_names(self) -> list[str]:
         names = list(BASE_COLUMNS)
+        if self.jerk is not None:
+            names += list(JERK_COLUMNS)
         if self.joints is not None:
             k = self.joints.shape[1]
             names += [f"j{i + 1}" for i in range(k)]
-            if self.joint_vel is not None:
-                names += [f"j{i + 1}_vel" for i in range(k)]
-            if self.joint_acc is not None:
-                names += [f"j{i + 1}_acc" for i in range(k)]
+            for field, suffix in zip(JOINT_FIELDS[1:], JOINT_SUFFIXES[1:], strict=True):
+                if getattr(self, field) is not None:
+                    names += [f"j{i + 1}{suffix}" for i in range(k)]
         return names
 
     def as_array(self) -> np.ndarray:
         cols = [self.t[:, None], self.q, self.omega, self.alpha]
-        for arr in (self.joints, self.joint_vel, self.joint_acc):
+        if self.jerk is not None:
+            cols.append(self.jerk)
+        for name in JOINT_FIELDS:
+            arr = getattr(self, name)
             if self.joints is not None and arr is not None:
                 cols.append(arr)
         return np.hstack(cols)
@@ -123,7 +141,7 @@ class Trajectory:
         else:
             buf = io.BytesIO()
             arrays = {"t": self.t, "q": self.q, "omega": self.omega, "alpha": self.alpha}
-            for name in ("joints", "joint_vel", "joint_acc"):
+            for name in ("jerk", *JOINT_FIELDS):
                 if getattr(self, name) is not None:
                     arrays[name] = getattr(self, name)
             np.savez(buf, **arrays)
@@ -141,8 +159,7 @@ class Trajectory:
         if suffix == ".npz":
             try:
                 with np.load(path) as z:
-                    kw = {k: z[k] for k in z.files if k in ("t", "q", "omega", "alpha", "joints",
-                                                            "joint_vel", "joint_acc")}
+                    kw = {k: z[k] for k in z.files if k in ("t", "q", "omega", "alpha", "jerk", *JOINT_FIELDS)}
             except Exception as exc:
                 raise InputError(f"{path}: not a readable NPZ trajectory ({exc})") from None
             missing = {"t", "q", "omega", "alpha"} - kw.keys()
@@ -178,12 +195,14 @@ def _load_csv(path: Path, cls) -> Trajectory:
         raise InputError(f"{path}: rows have {data.shape[1]} values but the header names {len(names)} columns")
     col = {n: i for i, n in enumerate(names)}
     kw = dict(t=data[:, 0], q=data[:, 1:5], omega=data[:, 5:8], alpha=data[:, 8:11])
+    if all(c in col for c in JERK_COLUMNS):
+        kw["jerk"] = data[:, [col[c] for c in JERK_COLUMNS]]
     k = 0
     while f"j{k + 1}" in col:
         k += 1
     if k:
         kw["joints"] = data[:, [col[f"j{i + 1}"] for i in range(k)]]
-        for suffix, key in (("_vel", "joint_vel"), ("_acc", "joint_acc")):
+        for suffix, key in zip(JOINT_SUFFIXES[1:], JOINT_FIELDS[1:], strict=True):
             if all(f"j{i + 1}{suffix}" in col for i in range(k)):
                 kw[key] = data[:, [col[f"j{i + 1}{suffix}"] for i in range(k)]]
     return cls(**kw)
