@@ -44,12 +44,16 @@ tool:
   pos_m: [0.05, 0, 0]              # m
   quat_wxyz: [1, 0, 0, 0]          # unit quaternion, scalar first; normalised on load
 
+# Planning limits per joint (a number for all three, or a list of 3), enforced on the control-rate samples.
+limits:
+  joint_velocity: 4.0              # rad/s, below the servo's no-load speed
+  joint_acceleration: 40.0         # rad/s²
+  joint_jerk: 2000.0               # rad/s³
+
 # Servo: Dynamixel XM430-W350 class, one per joint (scalars apply to all three joints, or give a list of 3).
 servo:
   stall_torque_nm: 4.1             # N·m at 12 V; the actuator force is clamped here, so saturation is real
   no_load_speed_rad_s: 4.8         # rad/s (46 rev/min at 12 V)
-  max_velocity_rad_s: 4.0          # planning limit per joint, below the no-load speed, rad/s
-  max_acceleration_rad_s2: 40.0    # planning limit per joint, rad/s²
   armature_kg_m2: 2.0e-3           # rotor inertia reflected through the 353.5:1 gearbox, kg·m²
   damping_nm_s_rad: 0.02           # viscous gearbox friction, N·m·s/rad
   frictionloss_nm: 0.01            # dry (Coulomb) gearbox friction, N·m

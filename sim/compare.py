@@ -51,7 +51,7 @@ def _limits(limits, wrist: Wrist) -> tuple[float, float]:
     """(max angular velocity, max angular acceleration) from a waypoints' limits object or dict; without
     limits the wrist's slowest joint (a joint limit bounds |ω| along that joint's axis)."""
     if limits is None:
-        return float(np.min(wrist.max_velocity)), float(np.min(wrist.max_acceleration))
+        return float(np.min(wrist.max_joint_velocity)), float(np.min(wrist.max_joint_acceleration))
     for wv, wa in (("max_angular_velocity", "max_angular_acceleration"), ("angular_velocity", "angular_acceleration")):
         if isinstance(limits, dict) and wv in limits and wa in limits:
             return float(limits[wv]), float(limits[wa])

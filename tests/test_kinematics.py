@@ -32,7 +32,7 @@ from trajgen.robot.wrist import Wrist, load_wrist
 WRIST = load_wrist()
 # a non-default wrist: other axis order, a left-handed axis triple, a rotated tool frame
 ODD = Wrist(joint_names=("a", "b", "c"), axes=[[1, 0, 0], [0, 0, -1], [0, 1, 0]],
-            ranges=np.radians([[-200, 200], [-95, 95], [-200, 200]]), max_velocity=4.0, max_acceleration=40.0,
+            ranges=np.radians([[-200, 200], [-95, 95], [-200, 200]]), max_joint_velocity=4.0, max_joint_acceleration=40.0,
             tool_quat=[0.9, 0.1, -0.3, 0.2], tool_pos=[0.03, 0.01, 0.02],
             joint_pos=[[0, 0, 0.05], [0.02, 0, 0.04], [0, 0.01, 0.05]])
 
@@ -201,7 +201,7 @@ def test_shipped_wrist_config():
     w = load_wrist()
     assert w.joint_names == ("yaw", "pitch", "roll")
     assert np.allclose(w.axes, [[0, 0, 1], [0, 1, 0], [1, 0, 0]])
-    assert w.max_velocity.tolist() == [4.0] * 3 and w.stall_torque.tolist() == [4.1] * 3
+    assert w.max_joint_velocity.tolist() == [4.0] * 3 and w.stall_torque.tolist() == [4.1] * 3
     assert w.ranges[1, 1] > math.pi / 2             # pitch reaches ±90°: all orientations within 90° of home
 
 
@@ -222,3 +222,23 @@ def test_bad_wrist_config_is_one_clear_line(tmp_path, edit, match):
     with pytest.raises(InputError, match=match) as exc:
         load_wrist(path)
     assert "\n" not in str(exc.value)
+
+
+def test_joint_jerk_matches_the_derivative_of_joint_acceleration():
+    """q⃛ from the angular jerk equals the time derivative of q̈ along an analytic joint path
+    (central difference of the exact q̈, error O(h²) ≈ 1e-7 of the jerk scale)."""
+    wrist = load_wrist()
+    h = 1e-4
+    t = np.array([0.3 - h, 0.3, 0.3 + h])
+    j = np.stack([0.8 * np.sin(1.3 * t), 0.5 * np.sin(0.9 * t + 0.2), 1.1 * np.cos(1.7 * t)], axis=-1)
+    jd = np.stack([1.04 * np.cos(1.3 * t), 0.45 * np.cos(0.9 * t + 0.2), -1.87 * np.sin(1.7 * t)], axis=-1)
+    jdd = np.stack([-1.352 * np.sin(1.3 * t), -0.405 * np.sin(0.9 * t + 0.2), -3.179 * np.cos(1.7 * t)], axis=-1)
+    jddd = np.stack([-1.7576 * np.cos(1.3 * t), -0.3645 * np.cos(0.9 * t + 0.2), 5.4043 * np.sin(1.7 * t)], axis=-1)
+    J = jacobian(wrist, j)
+    Jd = jacobian_dot(wrist, j, jd)
+    omega = np.einsum("nij,nj->ni", J, jd)
+    alpha = np.einsum("nij,nj->ni", J, jdd) + np.einsum("nij,nj->ni", Jd, jd)
+    # the angular jerk by differentiating α: central difference of α at the middle sample
+    jerk_mid = (alpha[2] - alpha[0]) / (2 * h)
+    _, _, qddd = joint_rates(wrist, j[1:2], omega[1:2], alpha[1:2], jerk_mid[None])
+    assert np.allclose(qddd[0], jddd[1], atol=1e-6 * np.abs(jddd).max())

@@ -101,8 +101,8 @@ def plan_checks(traj, wp, wrist) -> dict:
         "max_alpha_step_rad_s2": float(np.max(np.linalg.norm(np.diff(traj.alpha, axis=0), axis=1))),
         "peak_joint_velocity_rad_s": np.abs(traj.joint_vel).max(axis=0).tolist(),
         "peak_joint_acceleration_rad_s2": np.abs(traj.joint_acc).max(axis=0).tolist(),
-        "joint_velocity_limit_rad_s": np.asarray(wrist.max_velocity, float).tolist(),
-        "joint_acceleration_limit_rad_s2": np.asarray(wrist.max_acceleration, float).tolist(),
+        "joint_velocity_limit_rad_s": np.asarray(wrist.max_joint_velocity, float).tolist(),
+        "joint_acceleration_limit_rad_s2": np.asarray(wrist.max_joint_acceleration, float).tolist(),
         "min_singularity_distance_deg": traj.info.get("min_singularity_distance_deg"),
         "limits": dict(wp.limits),
     }
@@ -113,12 +113,12 @@ def plan_checks(traj, wp, wrist) -> dict:
             reasons.append(f"|ω| {w.max():.4g} rad/s exceeds the limit {lw:g}")
         if la is not None and a.max() > la * (1 + LIMIT_SLACK):
             reasons.append(f"|α| {a.max():.4g} rad/s² exceeds the limit {la:g}")
-        jv = np.abs(traj.joint_vel).max(axis=0) > np.asarray(wrist.max_velocity) * (1 + LIMIT_SLACK)
-        ja = np.abs(traj.joint_acc).max(axis=0) > np.asarray(wrist.max_acceleration) * (1 + LIMIT_SLACK)
+        jv = np.abs(traj.joint_vel).max(axis=0) > np.asarray(wrist.max_joint_velocity) * (1 + LIMIT_SLACK)
+        ja = np.abs(traj.joint_acc).max(axis=0) > np.asarray(wrist.max_joint_acceleration) * (1 + LIMIT_SLACK)
         for k in np.flatnonzero(jv):
-            reasons.append(f"joint {wrist.joint_names[k]} speed exceeds {wrist.max_velocity[k]:g} rad/s")
+            reasons.append(f"joint {wrist.joint_names[k]} speed exceeds {wrist.max_joint_velocity[k]:g} rad/s")
         for k in np.flatnonzero(ja):
-            reasons.append(f"joint {wrist.joint_names[k]} acceleration exceeds {wrist.max_acceleration[k]:g} rad/s²")
+            reasons.append(f"joint {wrist.joint_names[k]} acceleration exceeds {wrist.max_joint_acceleration[k]:g} rad/s²")
     if max(w[0], w[-1]) > 1e-6:
         reasons.append(f"does not start and end at rest (|ω| {w[0]:.3g}, {w[-1]:.3g} rad/s)")
     out["passed"] = not reasons
@@ -142,8 +142,8 @@ def method_metrics(result, wrist, limits) -> dict:
             m["peak_joint_speed_rad_s"] = float(np.abs(ann.joint_vel).max())
             m["peak_joint_acc_rad_s2"] = float(np.abs(ann.joint_acc).max())
             m["joint_limits_respected"] = bool(
-                np.all(np.abs(ann.joint_vel) <= np.asarray(wrist.max_velocity) * (1 + 1e-3))
-                and np.all(np.abs(ann.joint_acc) <= np.asarray(wrist.max_acceleration) * (1 + 1e-3)))
+                np.all(np.abs(ann.joint_vel) <= np.asarray(wrist.max_joint_velocity) * (1 + 1e-3))
+                and np.all(np.abs(ann.joint_acc) <= np.asarray(wrist.max_joint_acceleration) * (1 + 1e-3)))
         except ValueError as exc:
             m["joint_limits_respected"] = False
             m["unreachable"] = str(exc)

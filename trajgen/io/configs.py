@@ -19,3 +19,23 @@ def config_path(name: str) -> Path:
         if path.is_file():
             return path
     raise InputError(f"shipped config {name} not found (looked in {', '.join(map(str, candidates))})")
+
+
+def read_yaml(path, what: str):
+    """The parsed YAML document at ``path``; a missing file, bytes that are not UTF-8 and YAML syntax errors
+    each raise one :class:`InputError` line naming ``what`` (e.g. "wrist config") and the file."""
+    import yaml
+
+    path = Path(path)
+    if not path.is_file():
+        raise InputError(f"{what} {path} does not exist: give the path of a YAML file")
+    try:
+        text = path.read_text(encoding="utf-8")
+    except UnicodeDecodeError as exc:
+        raise InputError(f"{what} {path} is not UTF-8 text (byte {exc.start}): save it as UTF-8") from None
+    except OSError as exc:
+        raise InputError(f"cannot read {what} {path}: {exc.strerror}") from None
+    try:
+        return yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        raise InputError(f"{what} {path}: not valid YAML ({str(exc).splitlines()[0]})") from None

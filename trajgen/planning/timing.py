@@ -88,8 +88,8 @@ def sample_ratios(spline, t, limits: Limits, wrist=None):
         from trajgen.robot.kinematics import inverse_kinematics, joint_rates
 
         jv, ja = joint_rates(wrist, inverse_kinematics(wrist, q), omega, alpha)
-        ratio = np.maximum(ratio, np.max(np.abs(jv) / np.asarray(wrist.max_velocity, float), axis=1))
-        ratio = np.maximum(ratio, np.sqrt(np.max(np.abs(ja) / np.asarray(wrist.max_acceleration, float), axis=1)))
+        ratio = np.maximum(ratio, np.max(np.abs(jv) / np.asarray(wrist.max_joint_velocity, float), axis=1))
+        ratio = np.maximum(ratio, np.sqrt(np.max(np.abs(ja) / np.asarray(wrist.max_joint_acceleration, float), axis=1)))
     return ratio
 
 

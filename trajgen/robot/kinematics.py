@@ -225,8 +225,35 @@ def jacobian_dot(wrist: Wrist, joints, joint_vel) -> np.ndarray:
     return np.stack([np.zeros_like(u1), np.cross(w1, u2), np.cross(w2, u3)], axis=-1)
 
 
-def joint_rates(wrist: Wrist, joints, omega, alpha) -> tuple[np.ndarray, np.ndarray]:
-    """Exact joint velocities and accelerations: ``qd = J⁻¹ω``, ``qdd = J⁻¹(α − J̇ qd)``."""
+def jacobian_ddot(wrist: Wrist, joints, joint_vel, joint_acc) -> np.ndarray:
+    """Second time derivative of :func:`jacobian` (N, 3, 3).
+
+    With w₁ = q̇₁u₁, w₂ = w₁ + q̇₂u₂ (the angular velocities carrying u₂ and u₃): u̇₂ = w₁ × u₂,
+    u̇₃ = w₂ × u₃, hence ü₂ = ẇ₁ × u₂ + w₁ × u̇₂ and ü₃ = ẇ₂ × u₃ + w₂ × u̇₃ with ẇ₁ = q̈₁u₁ and
+    ẇ₂ = ẇ₁ + q̈₂u₂ + q̇₂u̇₂ (u₁ is fixed).
+    """
+    j = _joints_array(joints)
+    qd = _joints_array(joint_vel, "joint_vel")
+    qdd = _joints_array(joint_acc, "joint_acc")
+    J = _world_axes(wrist, j)
+    u1, u2, u3 = J[:, :, 0], J[:, :, 1], J[:, :, 2]
+    w1 = qd[:, :1] * u1
+    w2 = w1 + qd[:, 1:2] * u2
+    u2d, u3d = np.cross(w1, u2), np.cross(w2, u3)
+    w1d = qdd[:, :1] * u1
+    w2d = w1d + qdd[:, 1:2] * u2 + qd[:, 1:2] * u2d
+    u2dd = np.cross(w1d, u2) + np.cross(w1, u2d)
+    u3dd = np.cross(w2d, u3) + np.cross(w2, u3d)
+    return np.stack([np.zeros_like(u1), u2dd, u3dd], axis=-1)
+
+
+def joint_rates(wrist: Wrist, joints, omega, alpha, jerk=None):
+    """Exact joint velocities, accelerations and, given the angular jerk, joint jerks.
+
+    From ω = J q̇, α = J q̈ + J̇ q̇ and dα/dt = J q⃛ + 2 J̇ q̈ + J̈ q̇:
+    ``qd = J⁻¹ω``, ``qdd = J⁻¹(α − J̇ qd)``, ``qddd = J⁻¹(jerk − 2 J̇ qdd − J̈ qd)``.
+    Returns ``(qd, qdd)``, or ``(qd, qdd, qddd)`` when ``jerk`` is given.
+    """
     j = _joints_array(joints)
     omega = _joints_array(omega, "omega")
     alpha = _joints_array(alpha, "alpha")
@@ -234,7 +261,12 @@ def joint_rates(wrist: Wrist, joints, omega, alpha) -> tuple[np.ndarray, np.ndar
     qd = np.linalg.solve(J, omega[..., None])[..., 0]
     Jd = jacobian_dot(wrist, j, qd)
     qdd = np.linalg.solve(J, (alpha - np.einsum("nij,nj->ni", Jd, qd))[..., None])[..., 0]
-    return qd, qdd
+    if jerk is None:
+        return qd, qdd
+    jerk = _joints_array(jerk, "jerk")
+    Jdd = jacobian_ddot(wrist, j, qd, qdd)
+    rhs = jerk - 2.0 * np.einsum("nij,nj->ni", Jd, qdd) - np.einsum("nij,nj->ni", Jdd, qd)
+    return qd, qdd, np.linalg.solve(J, rhs[..., None])[..., 0]
 
 
 def singularity_distance(wrist: Wrist, joints) -> np.ndarray:
@@ -250,8 +282,8 @@ def annotate(trajectory: Trajectory, wrist: Wrist, *, previous=None, check_rates
     The first sample starts nearest ``previous`` (default: the trajectory's own first joint row if it has
     one, else home). Raises :class:`UnreachableError` naming the sample and time if the path breaks a joint
     range, or comes closer to the singularity than ``wrist.singularity_margin`` (joint speeds would grow
-    without bound there). With ``check_rates`` also when a joint exceeds ``max_velocity`` or
-    ``max_acceleration``. ``info["min_singularity_distance_deg"]`` records the closest approach.
+    without bound there). With ``check_rates`` also when a joint exceeds ``max_joint_velocity``,
+    ``max_joint_acceleration`` or ``max_joint_jerk``. ``info["min_singularity_distance_deg"]`` records the closest approach.
     """
     t = trajectory.t
     if previous is None and trajectory.joints is not None and trajectory.joints.shape[1] == 3:
@@ -265,10 +297,15 @@ def annotate(trajectory: Trajectory, wrist: Wrist, *, previous=None, check_rates
             f"(joint {wrist.joint_names[1]!r} at ±90 deg), closer than the margin "
             f"{np.degrees(wrist.singularity_margin):.1f} deg: keep the path away from ±90 deg "
             f"{wrist.joint_names[1]}")
-    qd, qdd = joint_rates(wrist, joints, trajectory.omega, trajectory.alpha)
+    rates = joint_rates(wrist, joints, trajectory.omega, trajectory.alpha, trajectory.jerk)
+    qd, qdd = rates[:2]
+    qddd = rates[2] if len(rates) > 2 else None
     if check_rates:
-        for arr, lim, what, unit in ((qd, wrist.max_velocity, "speed", "rad/s"),
-                                     (qdd, wrist.max_acceleration, "acceleration", "rad/s²")):
+        checks = [(qd, wrist.max_joint_velocity, "speed", "rad/s"),
+                  (qdd, wrist.max_joint_acceleration, "acceleration", "rad/s²")]
+        if qddd is not None and wrist.max_joint_jerk is not None:
+            checks.append((qddd, wrist.max_joint_jerk, "jerk", "rad/s³"))
+        for arr, lim, what, unit in checks:
             over = np.abs(arr) > lim * (1 + 1e-9)
             if np.any(over):
                 i = int(np.argmax(over.any(axis=1)))
@@ -279,7 +316,7 @@ def annotate(trajectory: Trajectory, wrist: Wrist, *, previous=None, check_rates
     info = dict(trajectory.info)
     info["min_singularity_distance_deg"] = float(np.degrees(dist[k]))
     info["wrist_joints"] = list(wrist.joint_names)
-    return dataclasses.replace(trajectory, joints=joints, joint_vel=qd, joint_acc=qdd, info=info)
+    return dataclasses.replace(trajectory, joints=joints, joint_vel=qd, joint_acc=qdd, joint_jerk=qddd, info=info)
 
 
 def trajectory_from_joints(wrist: Wrist, t, joints, joint_vel, joint_acc, info: dict | None = None) -> Trajectory:

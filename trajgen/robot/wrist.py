@@ -34,8 +34,9 @@ class Wrist:
     joint_names: tuple[str, ...]
     axes: np.ndarray                      # (3, 3) unit axes in the base frame at zero
     ranges: np.ndarray                    # (3, 2) joint ranges [lo, hi], rad
-    max_velocity: np.ndarray              # (3,) planning limit, rad/s
-    max_acceleration: np.ndarray          # (3,) planning limit, rad/s²
+    max_joint_velocity: np.ndarray        # (3,) planning limit, rad/s
+    max_joint_acceleration: np.ndarray    # (3,) planning limit, rad/s²
+    max_joint_jerk: np.ndarray | None = None  # (3,) planning limit, rad/s³; None: not limited
     tool_pos: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(3))
     tool_quat: np.ndarray = dataclasses.field(default_factory=lambda: np.array([1.0, 0, 0, 0]))
     joint_pos: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros((3, 3)))  # body origins, m
@@ -63,7 +64,9 @@ class Wrist:
         self.joint_names = tuple(self.joint_names)
         self.axes = np.asarray(self.axes, dtype=float).reshape(3, 3)
         self.ranges = np.asarray(self.ranges, dtype=float).reshape(3, 2)
-        for name in ("max_velocity", "max_acceleration", "link_mass", "stall_torque", "no_load_speed",
+        if self.max_joint_jerk is not None:
+            self.max_joint_jerk = np.broadcast_to(np.asarray(self.max_joint_jerk, dtype=float), (3,)).copy()
+        for name in ("max_joint_velocity", "max_joint_acceleration", "link_mass", "stall_torque", "no_load_speed",
                      "armature", "damping", "frictionloss", "kp", "kv"):
             setattr(self, name, np.broadcast_to(np.asarray(getattr(self, name), dtype=float), (3,)).copy())
         for name in ("joint_pos", "link_com", "link_inertia"):
@@ -98,7 +101,9 @@ def _validate(w: Wrist) -> None:
     if not np.isfinite(qn) or qn < 1e-9:
         raise InputError(f"{where}: tool quaternion must be a non-zero [w, x, y, z]")
     w.tool_quat = w.tool_quat / qn
-    positive = ("max_velocity", "max_acceleration", "link_mass", "stall_torque", "no_load_speed", "kp")
+    positive = ("max_joint_velocity", "max_joint_acceleration", "link_mass", "stall_torque", "no_load_speed", "kp")
+    if w.max_joint_jerk is not None and (not np.all(np.isfinite(w.max_joint_jerk)) or np.any(w.max_joint_jerk <= 0)):
+        raise InputError(f"{where}: limits.joint_jerk must be positive and finite, got {w.max_joint_jerk.tolist()}")
     for name in positive:
         arr = getattr(w, name)
         if not np.all(np.isfinite(arr)) or np.any(arr <= 0):
@@ -120,12 +125,14 @@ def _validate(w: Wrist) -> None:
 
 
 # ------------------------------------------------------------------------------------------ YAML loading
-_TOP = {"joints", "tool", "servo", "singularity_margin_deg", "thresholds", "simulation"}
+_TOP = {"joints", "tool", "limits", "servo", "singularity_margin_deg", "thresholds", "simulation"}
+#: planning limits per joint (scalar or a list of 3): YAML key -> Wrist field
+_LIMITS = {"joint_velocity": "max_joint_velocity", "joint_acceleration": "max_joint_acceleration",
+           "joint_jerk": "max_joint_jerk"}
 _JOINT = {"name", "axis", "range_deg", "pos_m", "link"}
 _LINK = {"mass_kg", "com_m", "inertia_kg_m2"}
 _TOOL = {"pos_m", "quat_wxyz"}
 _SERVO = {"stall_torque_nm": "stall_torque", "no_load_speed_rad_s": "no_load_speed",
-          "max_velocity_rad_s": "max_velocity", "max_acceleration_rad_s2": "max_acceleration",
           "armature_kg_m2": "armature", "damping_nm_s_rad": "damping", "frictionloss_nm": "frictionloss",
           "kp_nm_rad": "kp", "kv_nm_s_rad": "kv", "acceleration_feedforward": "acceleration_feedforward"}
 _THRESH = {"max_orientation_error_deg", "torque_limit_nm", "speed_limit_rad_s", "max_saturated_fraction"}
@@ -199,11 +206,15 @@ def load_wrist(path=None) -> Wrist:
     tool = _check_keys(doc.get("tool", {}), _TOOL, f"{src}: tool")
     kw["tool_pos"] = _vector(tool.get("pos_m", [0, 0, 0]), 3, f"{src}: tool.pos_m")
     kw["tool_quat"] = _vector(tool.get("quat_wxyz", [1, 0, 0, 0]), 4, f"{src}: tool.quat_wxyz")
+    limits = _check_keys(doc.get("limits", {}), _LIMITS, f"{src}: limits")
+    for key, field in _LIMITS.items():
+        if key in limits:
+            kw[field] = _per_joint(limits[key], f"{src}: limits.{key}")
+        elif key != "joint_jerk":
+            raise InputError(f"{src}: limits.{key} is required (per-joint planning limit, a number or a list of 3)")
     servo = _check_keys(doc.get("servo", {}), _SERVO, f"{src}: servo")
     for key, field in _SERVO.items():
         if key not in servo:
-            if field in ("max_velocity", "max_acceleration"):
-                raise InputError(f"{src}: servo.{key} is required (per-joint planning limit)")
             continue
         if field == "acceleration_feedforward":
             if not isinstance(servo[key], bool):
