@@ -252,7 +252,7 @@ def paper_figures(out: Path) -> dict:
     sp1c2 = pe.example1_c2()
     sp2 = pe.example2()
     failure = pe.example2_c2_failure()
-    files = [p.name for p in pe._figures(out, sp1, sp1c2, sp2)]
+    files = [p.name for p in pe.example_figures(out, sp1, sp1c2, sp2)]
     return {"table1_max_diff": worst, "c2_example2_failure": failure, "files": files}
 
 

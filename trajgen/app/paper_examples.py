@@ -3,8 +3,9 @@
 * Example 1: the G² construction (:func:`trajgen.splines.paper_spline.g2_spline`) on the points of [20] with Table 1's
   first-segment controls x₁¹, x₂¹ (normalised), printed entry by entry next to Table 1; the C² curve of [20]
   (:func:`~trajgen.splines.paper_spline.c2_spline`) on the same data exists.
-* Example 2: the same points with the Example 2 start; our control points and shape parameters are printed
-  (Table 2 is withheld from our copy of the paper), and the C² construction fails: (9) is violated and
+* Example 2: the same points with the Example 2 start; the computed control points and shape parameters are
+  printed on their own (the paper's Table 2 values are not reproduced here, so there is no column to compare
+  with), and the C² construction fails: (9) is violated and
   ``c2_spline`` raises :class:`~trajgen.errors.InfeasibleSplineError` naming the joint and |σ|.
 
 With ``--figures DIR``: fig1_example1_g2.png, fig2_example1_c2.png, fig4_example2_g2.png (3-D views of the
@@ -101,7 +102,9 @@ def table_lines(sp, published=None) -> tuple[list[str], float]:
     return lines, worst
 
 
-def _figures(folder: Path, sp1, sp1c2, sp2) -> list[Path]:
+def example_figures(folder: Path, sp1, sp1c2, sp2) -> list[Path]:
+    """fig1_example1_g2.png, fig2_example1_c2.png, fig4_example2_g2.png in ``folder`` (an existing folder): each
+    curve on S² with its control polygons and the points z_i; a curve that is None is left out."""
     from trajgen.app.figures import bezier_on_s2, sphere_figure
 
     zn = Z / np.linalg.norm(Z, axis=1, keepdims=True)
@@ -141,7 +144,7 @@ def run(args) -> int:
     print("Example 2: same points, start x_1^1 = " + _v(START2[0]) + ", x_2^1 = " + _v(START2[1]))
     sp2 = example2()
     lines, _ = table_lines(sp2)
-    print("  our G² control points and shape parameters (the paper's Table 2 is withheld from our copy):")
+    print("  G² control points and shape parameters, computed (Table 2's published values are not reproduced here):")
     print("\n".join(lines))
     sig = ", ".join(f"{j['sigma_norm']:.4f}" for j in sp2.info["joints"])
     print(f"  |σ| at the joints: {sig} (condition (9): < sqrt(π² − ε)); "
@@ -153,7 +156,7 @@ def run(args) -> int:
         print(f"  C² baseline on Example 2 fails, as the paper says: InfeasibleSplineError: {failure}")
     if folder is not None:
         make_folder(folder)
-        written = _figures(folder, sp1, sp1c2, sp2)
+        written = example_figures(folder, sp1, sp1c2, sp2)
         print()
         print("figures: " + ", ".join(str(p) for p in written))
     passed = ok1 and failure is not None and sp1c2 is not None

@@ -1,0 +1,130 @@
+"""The layers: the library core (``trajgen`` without ``trajgen.app``) loads and plans without the simulator,
+the servo drivers, MuJoCo, the Dynamixel SDK or matplotlib; ``sim`` and ``drivers`` never import each other
+nor the application.
+
+Two checks: a fresh interpreter that plans and then lists ``sys.modules`` (what really gets loaded), and the
+import statements of every source file, parsed with ``ast`` (what could get loaded on another code path).
+"""
+
+from __future__ import annotations
+
+import ast
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+#: what the core must never load
+OUTSIDE_CORE = ("sim", "drivers", "mujoco", "dynamixel_sdk", "matplotlib", "trajgen.app")
+
+PLAN = """
+import json, sys
+import numpy as np
+import trajgen
+
+q = np.array([[1, 0, 0, 0], [0.9238795325112867, 0, 0.3826834323650898, 0],
+              [0.9238795325112867, 0, 0, 0.3826834323650898]])
+wrist = trajgen.load_wrist()
+timed = trajgen.plan(q, [0.0, 1.0, 2.0], rate=100, wrist=wrist)
+untimed = trajgen.plan(q, rate=100, max_angular_velocity=1.0, max_angular_acceleration=4.0, wrist=wrist)
+spline = trajgen.plan_spline(q, [0.0, 1.0, 2.0])
+spline(0.5, 2)
+paper = trajgen.g2_spline(np.eye(3))
+paper(0.5, 2)
+loaded = sorted(m for m in sys.modules
+                if any(m == p or m.startswith(p + ".") for p in json.loads(sys.argv[1])))
+print(json.dumps({"loaded": loaded, "joints": [timed.joints.shape[1], untimed.joints.shape[1]]}))
+"""
+
+
+def test_planning_loads_no_outer_layer():
+    out = subprocess.run([sys.executable, "-c", PLAN, json.dumps(OUTSIDE_CORE)], capture_output=True,
+                         text=True, cwd=ROOT, timeout=120)
+    assert out.returncode == 0, out.stderr
+    result = json.loads(out.stdout.strip().splitlines()[-1])
+    assert result["joints"] == [3, 3]  # the wrist was really used, on both paths
+    assert result["loaded"] == []
+
+
+def imported_modules(path: Path) -> set[str]:
+    """Absolute names of every module ``path`` imports, anywhere in the file (functions included)."""
+    tree = ast.parse(path.read_text(encoding="utf-8"), filename=str(path))
+    package = ".".join(path.relative_to(ROOT).with_suffix("").parts[:-1])
+    names = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            names.update(alias.name for alias in node.names)
+        elif isinstance(node, ast.ImportFrom):
+            if node.level:  # relative: resolve against the file's package
+                base = package.split(".")[: len(package.split(".")) - node.level + 1]
+                module = ".".join([*base, node.module] if node.module else base)
+            else:
+                module = node.module
+            names.add(module)
+            names.update(f"{module}.{alias.name}" for alias in node.names)
+        elif isinstance(node, ast.Call) and getattr(node.func, "attr", getattr(node.func, "id", None)) in (
+                "import_module", "__import__") and node.args and isinstance(node.args[0], ast.Constant):
+            names.add(str(node.args[0].value))
+    return names
+
+
+def offending(folder: str, forbidden: tuple[str, ...], skip: str | None = None) -> dict[str, list[str]]:
+    found = {}
+    for path in sorted((ROOT / folder).rglob("*.py")):
+        if skip and (ROOT / skip) in path.parents:
+            continue
+        bad = sorted(m for m in imported_modules(path)
+                     if any(m == f or m.startswith(f + ".") for f in forbidden))
+        if bad:
+            found[str(path.relative_to(ROOT))] = bad
+    return found
+
+
+def test_parser_sees_imports_inside_functions(tmp_path):
+    """The static check finds the lazy imports the application uses (so an empty result means something)."""
+    names = imported_modules(ROOT / "trajgen" / "app" / "demo.py")
+    assert {"sim.verify", "drivers.streamer", "trajgen.app.report"} <= names
+
+
+@pytest.mark.parametrize("folder, forbidden, skip", [
+    ("trajgen", OUTSIDE_CORE, "trajgen/app"),
+    ("sim", ("drivers", "dynamixel_sdk", "trajgen.app"), None),
+    ("drivers", ("sim", "mujoco", "matplotlib", "trajgen.app"), None),
+])
+def test_no_import_crosses_a_layer(folder, forbidden, skip):
+    assert offending(folder, forbidden, skip) == {}
+
+
+def private_uses(path: Path) -> list[str]:
+    """``module._name`` and ``from module import _name`` for modules of trajgen, sim or drivers."""
+    tree = ast.parse(path.read_text(encoding="utf-8"), filename=str(path))
+    ours = ("trajgen", "sim", "drivers")
+    modules, bad = set(), []
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            modules.update((a.asname or a.name).split(".")[0] for a in node.names if a.name.startswith(ours))
+        elif isinstance(node, ast.ImportFrom) and (node.module or "").startswith(ours):
+            for a in node.names:
+                if a.name.startswith("_"):
+                    bad.append(f"{node.module}.{a.name}")
+                modules.add(a.asname or a.name)
+    for node in ast.walk(tree):
+        if (isinstance(node, ast.Attribute) and isinstance(node.value, ast.Name) and node.value.id in modules
+                and node.attr.startswith("_") and not node.attr.startswith("__")):
+            bad.append(f"{node.value.id}.{node.attr}")
+    return sorted(set(bad))
+
+
+def test_private_use_is_detected(tmp_path):
+    sample = tmp_path / "sample.py"
+    sample.write_text("from trajgen.app import paper_examples as pe\nfrom sim.verify import _x\npe._figures()\n")
+    assert private_uses(sample) == ["pe._figures", "sim.verify._x"]
+
+
+@pytest.mark.parametrize("folder", ["sim", "drivers", "trajgen/app"])
+def test_outer_layers_use_public_names_only(folder):
+    found = {str(p.relative_to(ROOT)): private_uses(p) for p in sorted((ROOT / folder).rglob("*.py"))}
+    assert {k: v for k, v in found.items() if v} == {}
