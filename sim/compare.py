@@ -2,7 +2,8 @@
 
 Methods (all on the waypoint times that trajgen's default plan chose, so only the curve differs):
 
-* ``hermite5`` — :func:`trajgen.plan` default: C² quintic spherical Hermite spline, rest to rest.
+* ``hermite5`` — :func:`trajgen.plan` default: C² quintic spherical Hermite spline, rest to rest, timed as
+  :func:`trajgen.plan` times it (given times, or from the limits with the dwells held).
 * ``paper`` — Luo & Wang's recursion (``method="paper"``); reported as infeasible where it does not exist.
 * ``rotation_spline`` — ``scipy.spatial.transform.RotationSpline`` (C² cubic in the rotation vector). scipy's
   first and second derivatives are the *body*-frame rate :math:`\\omega_b` and its derivative (checked
@@ -16,6 +17,11 @@ Methods (all on the waypoint times that trajgen's default plan chose, so only th
 Metrics per method: the :func:`sim.verify` tracking error (max, RMS), peak joint torque and pass/fail, and
 the peak command jerk :math:`\\max_k \\lVert \\alpha_{k+1} - \\alpha_k \\rVert \\cdot \\text{rate}` — a measurement of
 the sampled command, as the servo receives it.
+
+Dwells: a waypoint held for ``dwell[i]`` seconds (untimed) enters the other three methods twice, at its
+arrival and at the end of the hold — the same input as a timed waypoint repeated with a later time. Slerp
+and the recursion then stand still there (a constant segment); RotationSpline passes both knots but, being
+one C² cubic through all of them, keeps moving between them: that is the method, and the table shows it.
 """
 
 from __future__ import annotations
@@ -26,7 +32,7 @@ import io
 import numpy as np
 
 from trajgen import Trajectory
-from trajgen.errors import InfeasibleSplineError, InputError, UnreachableError
+from trajgen.errors import InfeasibleSplineError, UnreachableError
 from trajgen.io import write_atomic
 from trajgen.planning.planner import sample_times
 from trajgen.robot.wrist import Wrist, load_wrist
@@ -47,17 +53,13 @@ class CompareResult:
         return {"waypoint_times_s": self.waypoint_times.tolist(), "methods": self.rows}
 
 
-def _limits(limits, wrist: Wrist) -> tuple[float, float]:
-    """(max angular velocity, max angular acceleration) from a waypoints' limits object or dict; without
-    limits the wrist's slowest joint (a joint limit bounds |ω| along that joint's axis)."""
-    if limits is None:
-        return float(np.min(wrist.max_joint_velocity)), float(np.min(wrist.max_joint_acceleration))
-    for wv, wa in (("max_angular_velocity", "max_angular_acceleration"), ("angular_velocity", "angular_acceleration")):
-        if isinstance(limits, dict) and wv in limits and wa in limits:
-            return float(limits[wv]), float(limits[wa])
-        if hasattr(limits, wv) and hasattr(limits, wa):
-            return float(getattr(limits, wv)), float(getattr(limits, wa))
-    raise InputError(f"waypoint limits {limits!r} lack max angular velocity and acceleration")
+def held_waypoints(quats, dwell=None) -> tuple[np.ndarray, np.ndarray]:
+    """The waypoints as a timed plan passes them: each held one (``dwell[i] > 0`` seconds) twice, at its
+    arrival and at the end of its hold. Returns (points (M, 4), index (M,) of the waypoint each one is)."""
+    quats = np.asarray(quats, float)
+    holds = {int(i) for i, d in (dwell or {}).items() if float(d) > 0}
+    index = np.concatenate([[i, i] if i in holds else [i] for i in range(len(quats))]).astype(int)
+    return quats[index], index
 
 
 def rotation_spline_trajectory(quats, times, rate) -> Trajectory:
@@ -95,21 +97,20 @@ def peak_jerk(traj: Trajectory) -> float:
     return float(np.max(np.linalg.norm(np.diff(traj.alpha, axis=0), axis=1)) * traj.rate) if len(traj) > 1 else 0.0
 
 
-def compare(quats, times=None, limits=None, wrist: Wrist | None = None, *, rate: float = 500.0) -> CompareResult:
-    """Plan ``quats`` four ways (see the module docstring), verify each on ``wrist``, return the table."""
+def compare(quats, times=None, *, rate: float = 500.0, wrist: Wrist | None = None, max_angular_velocity=None,
+            max_angular_acceleration=None, dwell=None) -> CompareResult:
+    """Plan ``quats`` ((N, 4), scalar-first) four ways (see the module docstring), verify each on ``wrist``
+    (default: the shipped one), return the table. ``times``, the limits and ``dwell`` mean what they mean for
+    :func:`trajgen.plan`, which makes the ``hermite5`` row; the other methods run through the waypoint times
+    it reports (:func:`held_waypoints`)."""
     import trajgen
     from sim.verify import verify
 
     wrist = wrist if wrist is not None else load_wrist()
-    quats = np.asarray(quats, float)
-    kw = {}
-    if times is None:
-        kw["max_angular_velocity"], kw["max_angular_acceleration"] = _limits(limits, wrist)
-    default = trajgen.plan(quats, times, rate=rate, wrist=wrist, **kw)
-    knots = np.asarray(default.info.get("waypoint_times", times if times is not None else []), float)
-    if len(knots) != len(quats):
-        raise InputError(f"the default plan has {len(knots)} waypoint times for {len(quats)} waypoints "
-                         "(dwells?): compare needs one time per waypoint")
+    default = trajgen.plan(quats, times, rate=rate, wrist=wrist, max_angular_velocity=max_angular_velocity,
+                           max_angular_acceleration=max_angular_acceleration, dwell=dwell)
+    quats, _ = held_waypoints(quats, dwell)
+    knots = np.asarray(default.info["waypoint_times"], float)
     trajectories: dict = {"hermite5": default}
     errors: dict = {}
     builders = {

@@ -79,7 +79,10 @@ UNREACHABLE = {
 
 # ------------------------------------------------------------------------------------------------ helpers
 def tree(root: Path) -> dict:
-    return {str(p.relative_to(root)): (p.stat().st_size, p.stat().st_mtime_ns) for p in root.rglob("*")}
+    """Every path under ``root`` with, for files, size and modification time. A folder's own time is left
+    out: checking that an output can be written creates and removes a probe file in it, which touches it."""
+    return {str(p.relative_to(root)): None if p.is_dir() else (p.stat().st_size, p.stat().st_mtime_ns)
+            for p in root.rglob("*")}
 
 
 @pytest.fixture

@@ -9,6 +9,7 @@ from trajgen.geometry import quaternion as quat
 from trajgen.io.trajectory import Trajectory
 
 HEADER = "t,qw,qx,qy,qz,wx,wy,wz,ax,ay,az"
+JOINT_HEADER = HEADER + ",j1,j2,j3,j1_vel,j2_vel,j3_vel,j1_acc,j2_acc,j3_acc"
 
 TIMED = """\
 waypoints:
@@ -42,8 +43,8 @@ def test_plan_timed_writes_the_trajectory(tmp_path, capsys, suffix):
     assert code == 0
     assert out.is_file()
     assert len(err.strip().splitlines()) == 1 and "planned 4 waypoints" in err
-    if suffix == ".csv":
-        assert out.read_text().splitlines()[0] == HEADER
+    if suffix == ".csv":  # the shipped wrist by default: joint columns
+        assert out.read_text().splitlines()[0] == JOINT_HEADER
     traj = Trajectory.load(out)
     np.testing.assert_array_equal(traj.t, np.arange(201) / 100)
     assert np.abs(traj.omega[[0, -1]]).max() <= 1e-12
@@ -72,6 +73,45 @@ def test_rate_from_file_is_not_required_when_given(tmp_path, capsys):
     out = tmp_path / "t.csv"
     assert run(["plan", str(wp), "--rate", "10", "-o", str(out)], capsys)[0] == 0
     assert len(Trajectory.load(out)) == 21  # --rate wins
+    assert run(["plan", str(wp), "-o", str(out)], capsys)[0] == 0
+    np.testing.assert_array_equal(Trajectory.load(out).t, np.arange(41) / 20)  # else the file's rate
+
+
+def test_no_rate_anywhere_is_one_line(tmp_path, capsys):
+    wp = tmp_path / "wp.yaml"
+    wp.write_text(TIMED)
+    before = sorted(p.name for p in tmp_path.iterdir())
+    code, _, err = run(["plan", str(wp), "-o", str(tmp_path / "t.csv")], capsys)
+    assert_user_error(code, err, tmp_path, before)
+    assert "--rate" in err
+
+
+def test_default_wrist_is_the_shipped_one(tmp_path, capsys):
+    """plan, verify and stream agree: no --wrist means configs/wrist.yaml; --no-wrist plans the tool only."""
+    from trajgen.io import config_path
+
+    wp = tmp_path / "wp.yaml"
+    wp.write_text(UNTIMED)
+    default, shipped, tool = tmp_path / "default.csv", tmp_path / "shipped.csv", tmp_path / "tool.csv"
+    assert run(["plan", str(wp), "--rate", "50", "-o", str(default)], capsys)[0] == 0
+    assert run(["plan", str(wp), "--rate", "50", "--wrist", str(config_path("wrist.yaml")), "-o", str(shipped)],
+               capsys)[0] == 0
+    code, _, err = run(["plan", str(wp), "--rate", "50", "--no-wrist", "-o", str(tool)], capsys)
+    assert code == 0 and "tool only" in err
+    assert default.read_bytes() == shipped.read_bytes()
+    assert default.read_text().splitlines()[0] == JOINT_HEADER
+    assert tool.read_text().splitlines()[0] == HEADER
+    # the wrist's joint limits shape the timing (the tool-only plan need not respect them)
+    assert len(Trajectory.load(default)) >= len(Trajectory.load(tool))
+
+
+def test_wrist_and_no_wrist_exclude_each_other(tmp_path, capsys):
+    wp = tmp_path / "wp.yaml"
+    wp.write_text(TIMED)
+    with pytest.raises(SystemExit) as exc:
+        cli.main(["plan", str(wp), "--rate", "10", "--wrist", "w.yaml", "--no-wrist", "-o", str(tmp_path / "t.csv")])
+    assert exc.value.code == 2 and "not allowed with" in capsys.readouterr().err
+    assert not (tmp_path / "t.csv").exists()
 
 
 Q = "{quat: [1, 0, 0, 0], time: 0}"

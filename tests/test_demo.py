@@ -51,13 +51,11 @@ def test_demo_exit_and_summary(demo_run):
     rc, text, out, _ = demo_run
     lines = text.strip().splitlines()
     assert 6 <= len(lines) <= 14, text
-    assert lines[-1].startswith("trajgen demo: ")
-    if rc != 0:  # only a host overrun of the real-time stream on a loaded machine may fail it
-        assert rc == 1 and "stream    FAIL" in text and "overrun" in text, text
-    else:
-        assert "PASS" in lines[-1]
+    assert rc == 0, text
+    assert lines[-1].startswith("trajgen demo: PASS (5/5 checks)"), text
     for name in ("plan", "simulate", "timed", "stream", "compare"):
-        assert re.search(rf"^  {name}\s+(PASS|FAIL)", text, re.MULTILINE), name
+        assert re.search(rf"^  {name}\s+PASS  \S", text, re.MULTILINE), (name, text)
+    assert "FAIL" not in "\n".join(line for line in lines if not line.startswith("  methods")), text
 
 
 def test_demo_files_and_json(demo_run):
@@ -77,6 +75,9 @@ def test_demo_files_and_json(demo_run):
     assert comp["methods"][0]["status"] == "ok" and "metrics" in comp["methods"][0]
     plan = json.loads((out / "plan.json").read_text())
     assert plan["checks"]["passed"] and plan["waypoints"] == 4
+    # the methods are compared on the plan that is sent: its waypoint times, the dwell held
+    assert comp["waypoint_times_s"] == pytest.approx(plan["waypoint_times_s"]) and len(plan["waypoint_times_s"]) == 5
+    assert comp["methods"][0]["duration_s"] == pytest.approx(plan["duration_s"], abs=1 / 250)
     # the timed variant is a valid waypoint file of the same schema
     from trajgen.io.waypoints import load_waypoints
 

@@ -193,7 +193,7 @@ def test_cli_viewer_without_display_is_one_line(tmp_path, smooth, monkeypatch, c
     monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
     path = tmp_path / "good.csv"
     smooth.save(path)
-    assert main(["verify", str(path), "--viewer"]) == 0
+    assert main(["verify", str(path), "--viewer"]) == 2  # refused before the simulation runs
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "--viewer needs a display" in err[0]
 
@@ -254,14 +254,9 @@ def test_scipy_baselines_are_world_frame_and_consistent():
 
 
 def test_compare_four_methods(tmp_path):
-    import trajgen
-
-    if not hasattr(trajgen, "plan"):
-        pytest.skip("trajgen.plan not available yet")
     from sim.compare import compare, format_table, plot_comparison
 
-    res = compare(_waypoints(), None, {"max_angular_velocity": 2.0, "max_angular_acceleration": 10.0},
-                  WRIST, rate=500.0)
+    res = compare(_waypoints(), rate=500.0, wrist=WRIST, max_angular_velocity=2.0, max_angular_acceleration=10.0)
     rows = {r["method"]: r for r in res.rows}
     assert list(rows) == ["hermite5", "paper", "rotation_spline", "slerp"]
     h = rows["hermite5"]
@@ -277,7 +272,6 @@ def test_compare_four_methods(tmp_path):
 
 
 def test_compare_cli(tmp_path):
-    pytest.importorskip("trajgen.io.waypoints", reason="trajgen.load_waypoints not available yet")
     import yaml
 
     path = tmp_path / "wp.yaml"
@@ -285,8 +279,6 @@ def test_compare_cli(tmp_path):
                                     "limits": {"angular_velocity": 2.0, "angular_acceleration": 10.0}}))
     out = tmp_path / "cmp.json"
     code = main(["compare", str(path), "--json", str(out), "--figure", str(tmp_path / "cmp.png")])
-    if code == 2 and not out.exists():
-        pytest.skip("the waypoints YAML schema used here is not the one trajgen.load_waypoints reads")
     assert code == 0
     assert json.loads(out.read_text())["methods"][0]["method"] == "hermite5"
     assert main(["compare", str(path), "--json", str(tmp_path / "nodir" / "x.json")]) == 2

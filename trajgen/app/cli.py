@@ -1,20 +1,29 @@
 """The ``trajgen`` command line: plan, verify, stream, compare, paper, demo.
 
 Each subcommand's implementation is imported only when that subcommand runs, so ``trajgen plan`` never
-loads MuJoCo or the Dynamixel SDK. User errors (any ``ValueError`` subclass from trajgen, ``sim`` or
-``drivers``) print one line on stderr and exit with code 2; nothing is written in that case.
+loads MuJoCo or the Dynamixel SDK. The exit codes are the same for every command:
+
+* 2 — bad input: a :class:`~trajgen.errors.TrajgenError` (raised by trajgen, ``sim`` or ``drivers``) is
+  printed as one line on stderr; every output path is checked before any work, so nothing is written;
+* 130 — Ctrl-C (the shell's 128 + SIGINT);
+* 141 — stdout was closed by the reader (``trajgen paper | head -3``; the shell's 128 + SIGPIPE): the rest
+  of the output is dropped quietly, without a traceback.
 """
 
 from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import sys
 
 from trajgen.errors import TrajgenError
 
 SHIPPED_WRIST = "configs/wrist.yaml"
 SHIPPED_SERVOS = "configs/servos.yaml"
+EXIT_BAD_INPUT = 2
+EXIT_INTERRUPTED = 130
+EXIT_CLOSED_PIPE = 141
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -23,9 +32,13 @@ def _parser() -> argparse.ArgumentParser:
 
     pl = sub.add_parser("plan", help="waypoints YAML -> trajectory CSV/NPZ at a control rate")
     pl.add_argument("waypoints", help="waypoints YAML file")
-    pl.add_argument("--rate", type=float, required=True, help="control rate in Hz")
+    pl.add_argument("--rate", type=float, default=None,
+                    help="control rate in Hz (default: the waypoint file's `rate:`)")
     pl.add_argument("-o", "--output", required=True, help="output file, .csv or .npz")
-    pl.add_argument("--wrist", default=None, help="wrist YAML: add joint columns and respect joint limits")
+    arm = pl.add_mutually_exclusive_group()
+    arm.add_argument("--wrist", default=None,
+                     help=f"wrist YAML: joint columns, joint limits respected (default: shipped {SHIPPED_WRIST})")
+    arm.add_argument("--no-wrist", action="store_true", help="plan the tool orientation only, no joint columns")
     pl.add_argument("--method", default=None, help="spline construction (default: hermite5)")
     pl.set_defaults(impl="trajgen.app.plan_command")
 
@@ -55,7 +68,8 @@ def _parser() -> argparse.ArgumentParser:
 
     co = sub.add_parser("compare", help="plan waypoints four ways and compare them on the wrist")
     co.add_argument("waypoints", help="waypoints YAML file")
-    co.add_argument("--rate", type=float, default=500.0, help="control rate in Hz (default 500)")
+    co.add_argument("--rate", type=float, default=None,
+                    help="control rate in Hz (default: the waypoint file's `rate:`, else 500)")
     co.add_argument("--wrist", default=None, help=f"wrist YAML (default: shipped {SHIPPED_WRIST})")
     co.add_argument("--figure", default=None, help="write the comparison figure (PNG)")
     co.add_argument("--json", default=None, help="write the comparison table as JSON")
@@ -65,9 +79,9 @@ def _parser() -> argparse.ArgumentParser:
     pa.add_argument("--figures", default=None, help="folder for the figures")
     pa.set_defaults(impl="trajgen.app.paper_examples")
 
-    de = sub.add_parser("demo", help="the whole job on the shipped defaults, report in out/demo/")
-    de.add_argument("--config", default="configs/demo.yaml", help="demo waypoints YAML")
-    de.add_argument("--out", default="out/demo", help="output folder")
+    de = sub.add_parser("demo", help="the whole job on the shipped defaults, report in ./out/demo/")
+    de.add_argument("--config", default=None, help="demo waypoints YAML (default: the shipped demo.yaml)")
+    de.add_argument("--out", default="out/demo", help="output folder (default: out/demo in the current folder)")
     de.add_argument("--no-video", action="store_true", help="skip the wrist video")
     de.set_defaults(impl="trajgen.app.demo")
     return p
@@ -76,14 +90,37 @@ def _parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     try:
+        return _run(args)
+    except BrokenPipeError:
+        _drop_stdout()
+        return EXIT_CLOSED_PIPE
+
+
+def _run(args) -> int:
+    try:
         module = importlib.import_module(args.impl)
-        return int(module.run(args) or 0)
+        code = int(module.run(args) or 0)
     except TrajgenError as exc:
         print(f"trajgen {args.command}: error: {exc}", file=sys.stderr)
-        return 2
+        code = EXIT_BAD_INPUT
     except KeyboardInterrupt:
         print(f"trajgen {args.command}: interrupted", file=sys.stderr)
-        return 130
+        code = EXIT_INTERRUPTED
+    # flushed here, so that a reader who closed the pipe is met inside main and not at interpreter exit
+    sys.stdout.flush()
+    return code
+
+
+def _drop_stdout() -> None:
+    """Point stdout's file descriptor at /dev/null: the interpreter flushes stdout once more at exit, and
+    that flush must not meet the closed pipe again (it would print "Exception ignored ... BrokenPipeError")."""
+    try:
+        fd = sys.stdout.fileno()
+    except (OSError, ValueError):  # stdout replaced in-process (captured): no descriptor to redirect
+        return
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    os.dup2(devnull, fd)
+    os.close(devnull)
 
 
 if __name__ == "__main__":

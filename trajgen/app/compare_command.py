@@ -1,5 +1,6 @@
 """``trajgen compare WAYPOINTS.yaml``: the four planners side by side on the MuJoCo wrist (exit 0; 2 on bad
-input, writing nothing)."""
+input, writing nothing). The waypoints are planned as ``trajgen plan`` plans them — their times, or their
+limits and dwells — at ``--rate`` (default: the file's ``rate:``, else 500 Hz)."""
 
 from __future__ import annotations
 
@@ -9,6 +10,8 @@ from trajgen.app.verify_command import check_output
 from trajgen.io import write_atomic
 from trajgen.robot.wrist import load_wrist
 
+DEFAULT_RATE_HZ = 500.0
+
 
 def run(args) -> int:
     import trajgen
@@ -17,10 +20,13 @@ def run(args) -> int:
     json_path = check_output(args.json, ".json", "JSON table")
     wp = trajgen.load_waypoints(args.waypoints)
     wrist = load_wrist(args.wrist)
+    rate = next(r for r in (args.rate, wp.rate, DEFAULT_RATE_HZ) if r is not None)
 
     from sim.compare import compare, format_table, plot_comparison
 
-    result = compare(wp.quats, getattr(wp, "times", None), getattr(wp, "limits", None), wrist, rate=args.rate)
+    result = compare(wp.quats, wp.times, rate=rate, wrist=wrist, dwell=wp.dwell or None,
+                     max_angular_velocity=wp.limits.get("angular_velocity"),
+                     max_angular_acceleration=wp.limits.get("angular_acceleration"))
     print(format_table(result))
     if json_path is not None:
         write_atomic(json_path, json.dumps(result.to_json(), indent=2) + "\n")

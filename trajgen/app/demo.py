@@ -1,8 +1,9 @@
 """``trajgen demo``: the whole job on the shipped defaults, with a report a person wants to read.
 
-Steps (each writes into ``--out``, default ``out/demo/``):
+Steps (each writes into ``--out``, default ``out/demo/`` under the current folder; the shipped configs are
+found through the package, :func:`trajgen.io.config_path`, so the demo runs from any folder):
 
-1. **plan** the demo waypoints (``configs/demo.yaml``: untimed, timed from its limits and the shipped wrist's
+1. **plan** the demo waypoints (the shipped ``demo.yaml`` unless ``--config``: untimed, timed from its limits and the shipped wrist's
    joint limits, with a dwell) at the file's rate → ``trajectory.csv``. A **timed variant** of the same
    waypoints (the planned waypoint times with the hold taken out, ``demo_timed.yaml``) is planned through the
    timed path of the same schema → ``trajectory_timed.csv``.
@@ -11,13 +12,14 @@ Steps (each writes into ``--out``, default ``out/demo/``):
 3. **stream** to emulated Dynamixel servos on a pty through the real SDK path (the same bus / streamer
    classes as ``trajgen stream --emulate``) at :data:`STREAM_RATE_HZ` → ``stream_log.csv``, ``stream.json``.
 4. **compare** hermite5, the paper's recursion, scipy RotationSpline and Slerp (:func:`sim.compare.compare`:
-   the distinct waypoints timed from the limits by hermite5, the others on the same times; Slerp,
-   RotationSpline and the recursion take no dwell) → ``comparison.json``, ``profiles.png``.
+   the waypoints timed from the limits, dwell included, by hermite5 — the trajectory that is sent — and the
+   others through the same waypoint times, the held waypoint twice) → ``comparison.json``, ``profiles.png``.
 5. figures (``sphere.png``, the paper's examples), the **video** ``wrist.mp4`` (+ ``wrist_poster.png``), and
    ``report.html``.
 
 Input is validated and the motion planned before anything is written (bad input: exit 2, no files). Exit 0
-when every check passes, 1 when one fails. MuJoCo and the Dynamixel SDK are imported only inside functions.
+when every check passes, 1 when one fails, 130 on Ctrl-C (at any stage, the stream's included: the streamer
+stops the servos safely, then the demo stops). MuJoCo and the Dynamixel SDK are imported only inside functions.
 """
 
 from __future__ import annotations
@@ -32,7 +34,9 @@ import numpy as np
 
 from trajgen.errors import InputError
 
-#: servo bus rate for the emulated stream (configs/servos.yaml runs 500 Hz; 250 Hz keeps 2-core CI honest)
+#: servo bus rate for the emulated stream. configs/servos.yaml runs real servos at 500 Hz; the emulated servos
+#: answer every packet in Python on the same machine as the streamer, and at 250 Hz they answer well within
+#: a period even on a small machine, so a late cycle in the demo points at the streamer, not at the emulator.
 STREAM_RATE_HZ = 250.0
 DEFAULT_RATE_HZ = 500.0
 VIDEO_FPS = 25
@@ -83,7 +87,7 @@ def timed_document(quats, times, labels, rate) -> dict:
     """The timed variant as a waypoint-file document (the schema of :mod:`trajgen.io.waypoints`)."""
     return {
         "name": "demo_timed",
-        "description": "configs/demo.yaml with the planned waypoint times, dwell removed (written by trajgen demo)",
+        "description": "the demo waypoints with their planned times, dwell removed (written by trajgen demo)",
         "rate": float(rate),
         "waypoints": [{"quat": [round(float(c), 12) for c in q], "time": round(float(t), 6), "label": str(lab)}
                       for q, t, lab in zip(quats, times, labels, strict=True)],
@@ -176,6 +180,8 @@ def stream_emulated(traj, cfg, out: Path, rate_hz: float = STREAM_RATE_HZ):
         finally:
             emu.close()
         attempts.append(report.stop_reason)
+        if report.stop_kind == "interrupted":  # Ctrl-C: the servos are stopped; the demo stops too (exit 130)
+            raise KeyboardInterrupt
         if report.stop_kind != "overrun":
             break
     from trajgen.io import write_atomic
@@ -191,10 +197,8 @@ def stream_emulated(traj, cfg, out: Path, rate_hz: float = STREAM_RATE_HZ):
 
 def render(report, wrist, out: Path) -> tuple[str | None, str | None, str | None]:
     """wrist.mp4 and a poster frame; returns (video name, poster name, why not) — never raises for GL."""
-    try:
-        from sim.render import gl_available, render_video
-    except Exception as exc:
-        return None, None, f"sim.render unavailable ({exc})"
+    from sim.render import gl_available, render_video
+
     ok, why = gl_available()
     if not ok:
         return None, None, why
@@ -218,7 +222,7 @@ def render(report, wrist, out: Path) -> tuple[str | None, str | None, str | None
         imageio.imwrite(buf, frame, format="png")
         write_atomic(out / "wrist_poster.png", buf.getvalue())
         poster = "wrist_poster.png"
-    except Exception:
+    except (OSError, ValueError, RuntimeError):  # the video stands without its poster frame
         poster = None
     return "wrist.mp4", poster, None
 
@@ -259,18 +263,17 @@ def paper_figures(out: Path) -> dict:
 # ------------------------------------------------------------------------------------------------ run
 def run(args) -> int:
     from drivers.config import check_joint_names, load_servos
-    from trajgen.app.report import make_folder, prepare_folder
+    from trajgen.io import check_folder, config_path, make_folder, write_atomic
     from trajgen.io import waypoints as wpmod
-    from trajgen.io import write_atomic
-    from trajgen.io.configs import config_path
     from trajgen.robot.wrist import load_wrist
 
     wall0 = time.perf_counter()
     stage_s = {}
 
     # ---- validate everything and plan before writing anything
-    out = prepare_folder(args.out)
-    wp = wpmod.load_waypoints(args.config)
+    out = check_folder(args.out, "output folder")
+    config = Path(args.config) if args.config is not None else config_path("demo.yaml")
+    wp = wpmod.load_waypoints(config)
     wrist = load_wrist()
     cfg = load_servos(config_path("servos.yaml"))
     check_joint_names(cfg, wrist.joint_names)
@@ -294,7 +297,7 @@ def run(args) -> int:
     write_atomic(out / "demo_timed.yaml", "# timed variant of the demo waypoints (trajgen demo)\n"
                  + yaml.safe_dump(timed_doc, sort_keys=False, width=140))
     write_atomic(out / "plan.json", json.dumps({
-        "config": str(args.config), "waypoints": len(wp.quats), "dwell_s": {str(k): v for k, v in wp.dwell.items()},
+        "config": str(config), "waypoints": len(wp.quats), "dwell_s": {str(k): v for k, v in wp.dwell.items()},
         "rate_hz": rate, "samples": len(traj), "duration_s": traj.duration,
         "waypoint_times_s": knots.tolist(), "timing": traj.info.get("timing"), "checks": checks_plan,
         "timed_variant": {"waypoint_times_s": tt.tolist(), "duration_s": timed_traj.duration},
@@ -328,10 +331,9 @@ def run(args) -> int:
 
     t0 = time.perf_counter()
     with contextlib.redirect_stdout(io.StringIO()):
-        if wp.times is None:   # untimed: compare plans from the limits (no dwell), the others use its times
-            result = compare(wp.quats, None, wp.limits, wrist, rate=rate)
-        else:
-            result = compare(tq, tt, None, wrist, rate=rate)
+        result = compare(wp.quats, wp.times, rate=rate, wrist=wrist, dwell=wp.dwell or None,
+                         max_angular_velocity=wp.limits.get("angular_velocity"),
+                         max_angular_acceleration=wp.limits.get("angular_acceleration"))
     lim = (wp.limits.get("angular_velocity"), wp.limits.get("angular_acceleration"))
     lim = lim if None not in lim else None
     metrics = method_metrics(result, wrist, lim)
@@ -340,7 +342,7 @@ def run(args) -> int:
         row["metrics"] = metrics.get(row["method"])
     write_atomic(out / "comparison.json", json.dumps(comparison, indent=2, default=float) + "\n")
     profile_figure(out / "profiles.png", result.trajectories, limits=lim, knots=result.waypoint_times,
-                   title="The demo waypoints (no dwell) planned four ways on the same times: commanded tool speed and acceleration")
+                   title="The demo waypoints planned four ways on the same times: commanded tool speed and acceleration")
     stage_s["compare"] = time.perf_counter() - t0
 
     # ---- figures, video, report
@@ -378,7 +380,7 @@ def run(args) -> int:
     ctx = dict(args=args, wp=wp, traj=traj, rep=rep, stream=stream, comparison=comparison, metrics=metrics,
                checks=checks, checks_plan=checks_plan, passed=passed, video=video, poster=poster, why=why,
                paper=paper, rep_timed=rep_timed, timed_traj=timed_traj, stage_s=stage_s, total_s=total, lim=lim, timed_times=tt, rate=rate, out=out, cfg=cfg,
-               wrist=wrist)
+               wrist=wrist, config=config)
     write_demo_report(ctx)
     print(summary(ctx))
     return 0 if passed else 1
@@ -387,7 +389,7 @@ def run(args) -> int:
 def summary(c) -> str:
     wp, traj, s = c["wp"], c["traj"], c["stream"]
     timing = traj.info.get("timing") or {}
-    lines = [f"trajgen demo: {c['args'].config} — {len(wp.quats)} waypoints, {len(wp.dwell)} dwell(s), "
+    lines = [f"trajgen demo: {c['config']} — {len(wp.quats)} waypoints, {len(wp.dwell)} dwell(s), "
              + (f"timed from limits: {traj.duration:.2f} s ({timing.get('ratio_to_lower_bound', float('nan')):.2f}× "
                 f"the trapezoid bound)" if wp.times is None else f"timed: {traj.duration:.2f} s")
              + f", {len(traj)} samples at {c['rate']:g} Hz"]
@@ -464,7 +466,7 @@ def write_demo_report(c) -> None:
                    f"at the end: velocity steps when the wrist starts from and returns to rest), and {lim_txt}")
     pr = rows.get("paper", {})
     if pr.get("status") != "ok":
-        alt.append("the paper's G² recursion does not give a usable trajectory on these 13 waypoints ("
+        alt.append(f"the paper's G² recursion does not give a usable trajectory on these {len(wp.quats)} waypoints ("
                    + esc(pr.get("status", "")[:200]) + ") — the recursion grows its control legs segment by segment")
     elif "paper" in m:
         alt.append(f"the paper's G² recursion is finite here (peak |α| {m['paper']['peak_alpha_rad_s2']:.3g} rad/s²) "
@@ -473,7 +475,7 @@ def write_demo_report(c) -> None:
         why_html.append("<p>The alternatives, on the same waypoint times: " + "; ".join(alt) + ".</p>")
 
     head = (f"<p>{verdict(c['passed'], 'ALL CHECKS PASS' if c['passed'] else 'A CHECK FAILED')} &nbsp; "
-            f"waypoints <code>{esc(c['args'].config)}</code> · shipped wrist <code>{esc(c['wrist'].source)}</code> · "
+            f"waypoints <code>{esc(c['config'])}</code> · shipped wrist <code>{esc(c['wrist'].source)}</code> · "
             f"{len(traj)} samples at {c['rate']:g} Hz · {traj.duration:.2f} s of motion · demo ran in "
             f"{c['total_s']:.0f} s</p>")
     sections = [("Why this trajectory is the one to send", '<div class="why">' + "\n".join(why_html) + "</div>")]
@@ -501,8 +503,8 @@ def write_demo_report(c) -> None:
                   "peak joint speed rad/s", "limits respected", "sim max err °", "sim peak τ N·m", "sim", "notes"],
                  [mrow(n) for n in ("hermite5", "paper", "rotation_spline", "slerp")], numeric=range(1, 9))
     sections.append(("Four ways to interpolate the same waypoints", comp + figure(
-        out, "profiles.png", "(b) |ω| and |α| of each method's command: the waypoints without the dwell, timed from the limits by "
-        "trajgen and the same times for the others (dotted red: the limits; grey: waypoint times). "
+        out, "profiles.png", "(b) |ω| and |α| of each method's command: the waypoints timed from the limits, dwell included, by "
+        "trajgen and the same waypoint times for the others (dotted red: the limits; grey: waypoint times). "
         "Slerp's |α| is an impulse at every waypoint (clipped; peak in the legend).")))
     sections.append(("Commanded vs simulated", figure(
         out, "tracking.png", "(c) MuJoCo: commanded (solid) and simulated (dashed) joint angles, orientation error "
@@ -527,9 +529,9 @@ def write_demo_report(c) -> None:
     st = ", ".join(f"{k} {v:.1f} s" for k, v in c["stage_s"].items())
     sections.append(("Files and reproduction", (
         "<p>" + " · ".join(f'<a href="{esc(f)}">{esc(f)}</a>' for f in files) + "</p>"
-        f"<pre>trajgen plan {esc(c['args'].config)} --rate {c['rate']:g} --wrist configs/wrist.yaml -o trajectory.csv\n"
+        f"<pre>trajgen plan {esc(c['config'])} --rate {c['rate']:g} -o trajectory.csv\n"
         "trajgen verify trajectory.csv --json verification.json --plot tracking.png\n"
         "trajgen stream trajectory.csv --emulate --log stream_log.csv --json stream.json\n"
-        "trajgen compare demo_timed.yaml --json comparison.json</pre>"
+        f"trajgen compare {esc(c['config'])} --rate {c['rate']:g} --json comparison.json</pre>"
         f"<p>Stage times: {esc(st)}. Stream rate {s['rate_hz']:g} Hz (configs/servos.yaml otherwise).</p>")))
     write_report(out / "report.html", "trajgen demo report", sections, header_html=head)

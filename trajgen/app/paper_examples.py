@@ -122,9 +122,9 @@ def example_figures(folder: Path, sp1, sp1c2, sp2) -> list[Path]:
 
 
 def run(args) -> int:
-    from trajgen.app.report import make_folder, prepare_folder
+    from trajgen.io import check_folder, make_folder
 
-    folder = prepare_folder(getattr(args, "figures", None))
+    folder = None if args.figures is None else check_folder(args.figures, "figures folder")
     sp1 = example1()
     lines, worst1 = table_lines(sp1, (TABLE1, TABLE1_TAU1, TABLE1_TAU2))
     ok1 = worst1 <= TOLERANCE
@@ -155,7 +155,7 @@ def run(args) -> int:
     else:
         print(f"  C² baseline on Example 2 fails, as the paper says: InfeasibleSplineError: {failure}")
     if folder is not None:
-        make_folder(folder)
+        make_folder(folder, "figures folder")
         written = example_figures(folder, sp1, sp1c2, sp2)
         print()
         print("figures: " + ", ".join(str(p) for p in written))

@@ -1,32 +1,31 @@
-"""``trajgen plan WAYPOINTS.yaml --rate HZ -o OUT.csv|OUT.npz``."""
+"""``trajgen plan WAYPOINTS.yaml [--rate HZ] -o OUT.csv|OUT.npz [--wrist WRIST.yaml | --no-wrist]``.
+
+Like ``verify`` and ``stream``, ``plan`` uses the shipped wrist (``configs/wrist.yaml``) unless ``--wrist``
+names another: the trajectory gets joint columns and, timed from limits, respects the joint limits too.
+``--no-wrist`` plans the tool orientation alone (no joint columns, no joint limits).
+"""
 
 from __future__ import annotations
 
 import sys
-from pathlib import Path
 
-from trajgen.errors import InputError
+from trajgen.io import check_writable
 
 
 def run(args) -> int:
     from trajgen.io.waypoints import load_waypoints
+    from trajgen.robot.wrist import load_wrist
 
-    out = Path(args.output)
-    if out.suffix.lower() not in (".csv", ".npz"):
-        raise InputError(f"output {out} must end in .csv or .npz")
-    if not out.parent.is_dir():
-        raise InputError(f"cannot write {out}: folder {out.parent} does not exist")
+    out = check_writable(args.output, "output", (".csv", ".npz"))
     wps = load_waypoints(args.waypoints)
-    wrist = None
-    if args.wrist:
-        from trajgen.robot.wrist import load_wrist
-
-        wrist = load_wrist(args.wrist)
+    wrist = None if args.no_wrist else load_wrist(args.wrist)
     traj = wps.plan(rate=args.rate, wrist=wrist, method=args.method)
     traj.save(out)
     timing = traj.info.get("timing")
-    line = f"planned {len(wps.quats)} waypoints → {len(traj)} samples at {args.rate:g} Hz, {traj.duration:.3f} s"
+    rate = args.rate if args.rate is not None else wps.rate
+    line = f"planned {len(wps.quats)} waypoints → {len(traj)} samples at {rate:g} Hz, {traj.duration:.3f} s"
     if timing:
         line += f" ({timing['ratio_to_lower_bound']:.2f}× the trapezoid bound {timing['lower_bound_s']:.3f} s)"
+    line += ", tool only" if wrist is None else f", joints of {wrist.source}"
     print(f"{line} → {out}", file=sys.stderr)
     return 0

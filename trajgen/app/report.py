@@ -8,10 +8,8 @@ in its place instead of leaving a broken link.
 from __future__ import annotations
 
 import html
-import os
 from pathlib import Path
 
-from trajgen.errors import InputError
 from trajgen.io import write_atomic
 
 CSS = """
@@ -35,33 +33,6 @@ pre { background: #f7f7f7; padding: 8px; overflow-x: auto; }
 
 def esc(x) -> str:
     return html.escape(str(x), quote=True)
-
-
-def prepare_folder(folder) -> Path | None:
-    """Check that an output folder can be created (with parents) or used; raise InputError saying why not.
-
-    Nothing is created here, so a command can validate all of its input before it writes anything."""
-    if folder is None:
-        return None
-    folder = Path(folder)
-    if folder.exists() and not folder.is_dir():
-        raise InputError(f"output folder {folder} exists and is not a folder")
-    probe = folder
-    while not probe.exists():
-        probe = probe.parent
-    if not probe.is_dir():
-        raise InputError(f"cannot create output folder {folder}: {probe} is not a folder")
-    if not os.access(probe, os.W_OK | os.X_OK):
-        raise InputError(f"cannot create output folder {folder}: {probe} is not writable")
-    return folder
-
-
-def make_folder(folder: Path) -> Path:
-    try:
-        folder.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise InputError(f"cannot create output folder {folder}: {exc.strerror}") from None
-    return folder
 
 
 def table(headers, rows, numeric=()) -> str:

@@ -1,33 +1,42 @@
 """``trajgen verify TRAJECTORY``: simulate on the MuJoCo wrist; exit 0 pass, 1 fail, 2 bad input.
 
-Output paths are checked before the simulation runs, so bad input (exit 2) writes nothing; every file is
-written atomically. A progress line is drawn on stderr only when it is a terminal.
+Every output path (``--json``, ``--plot``, ``--video``) is checked writable, and ``--video`` and ``--viewer``
+checked for what they need (an OpenGL backend, a display), before the simulation runs, so bad input (exit 2)
+writes nothing; every file is written atomically. A progress line is drawn on stderr only when it is a
+terminal.
 """
 
 from __future__ import annotations
 
 import json
 import os
-import sys
 from pathlib import Path
 
 from trajgen import Trajectory
 from trajgen.errors import InputError
-from trajgen.io import write_atomic
+from trajgen.io import check_writable, write_atomic
 from trajgen.robot.wrist import load_wrist
 
 
 def check_output(path, suffix: str, what: str) -> Path | None:
-    """Validate an output path before any work: right suffix, existing folder."""
-    if path is None:
-        return None
-    path = Path(path)
-    if path.suffix.lower() != suffix:
-        raise InputError(f"{what} {path} must end in {suffix}")
-    folder = path.parent if str(path.parent) else Path(".")
-    if not folder.is_dir():
-        raise InputError(f"cannot write {what} {path}: folder {folder} does not exist")
-    return path
+    """``path`` checked writable with the right suffix before any work (None when the option is not given)."""
+    return None if path is None else check_writable(path, what, (suffix,))
+
+
+def check_display(viewer: bool) -> None:
+    if viewer and not os.environ.get("DISPLAY") and not os.environ.get("WAYLAND_DISPLAY"):
+        raise InputError("--viewer needs a display (neither DISPLAY nor WAYLAND_DISPLAY is set): "
+                         "drop --viewer, or write a video with --video wrist.mp4")
+
+
+def check_renderer(video_path) -> None:
+    if video_path is None:
+        return
+    from sim.render import gl_available
+
+    ok, why = gl_available()
+    if not ok:
+        raise InputError(f"--video {video_path}: {why}; install an EGL or OSMesa library, or drop --video")
 
 
 def summary(report) -> str:
@@ -69,6 +78,8 @@ def run(args) -> int:
     json_path = check_output(args.json, ".json", "JSON report")
     plot_path = check_output(args.plot, ".png", "plot")
     video_path = check_output(args.video, ".mp4", "video")
+    check_display(args.viewer)
+    check_renderer(video_path)
     traj = Trajectory.load(args.trajectory)
     wrist = load_wrist(args.wrist)
 
@@ -86,10 +97,6 @@ def run(args) -> int:
         from sim.render import render_video
 
         render_video(report, wrist, video_path)
-    if getattr(args, "viewer", False):
-        if not os.environ.get("DISPLAY") and not os.environ.get("WAYLAND_DISPLAY"):
-            print("trajgen verify: --viewer needs a display (DISPLAY is not set); use --video instead",
-                  file=sys.stderr)
-        else:
-            replay_in_viewer(report, wrist)
+    if args.viewer:
+        replay_in_viewer(report, wrist)
     return 0 if report.passed else 1

@@ -3,7 +3,10 @@
 A run that fails never leaves a partial file: data goes to a temporary sibling in the same folder, which is
 then moved over the target with ``os.replace`` (atomic on POSIX). :func:`check_writable` creates and removes
 that same sibling, so a folder that does not exist, a read-only folder or a path that is a directory is
-reported before the work, not after it.
+reported before the work, not after it. :func:`check_folder` does the same for an output folder that may not
+exist yet: it creates and removes a temporary folder where the first missing one would go. Both try the
+operation itself rather than asking ``os.access``, which says yes to root on a read-only file system or
+``/proc``.
 """
 
 from __future__ import annotations
@@ -39,6 +42,36 @@ def check_writable(path, what: str = "output", suffixes: tuple[str, ...] | None 
     os.close(fd)
     os.unlink(tmp)
     return path
+
+
+def check_folder(folder, what: str = "output folder") -> Path:
+    """``folder`` as a Path once files can be written in it (creating it and its parents if need be), else an
+    :class:`InputError` naming ``what``. Nothing is left behind: the folder itself is created later, by the
+    first write (see :func:`make_folder`)."""
+    folder = Path(folder)
+    if folder.exists() and not folder.is_dir():
+        raise InputError(f"{what} {folder} exists and is not a folder: give a folder path")
+    probe = folder
+    while not probe.exists():
+        probe = probe.parent
+    if not probe.is_dir():
+        raise InputError(f"cannot create {what} {folder}: {probe} is a file, not a folder")
+    try:
+        trial = tempfile.mkdtemp(dir=probe, prefix=".trajgen-check-")
+    except OSError as exc:
+        raise InputError(f"cannot write in {what} {folder}: {probe}: {exc.strerror}") from None
+    os.rmdir(trial)
+    return folder
+
+
+def make_folder(folder, what: str = "output folder") -> Path:
+    """Create ``folder`` with its parents (a one-line :class:`InputError` if that fails)."""
+    folder = Path(folder)
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise InputError(f"cannot create {what} {folder}: {exc.strerror}") from None
+    return folder
 
 
 def write_atomic(path, data: bytes | str) -> None:

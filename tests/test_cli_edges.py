@@ -1,0 +1,286 @@
+"""The edges of the command line a user meets first: a closed pipe, output paths that cannot be written,
+Ctrl-C, running from another folder, configs that cannot be decoded, and options that must not be ignored.
+
+Each test drives ``trajgen.app.cli.main`` (or a real ``python -m trajgen.app.cli`` process where the
+operating system is part of the behaviour: pipes) and checks the exit code, stderr and the files left.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from trajgen.app.cli import EXIT_BAD_INPUT, EXIT_CLOSED_PIPE, EXIT_INTERRUPTED, main
+
+ROOT = Path(__file__).resolve().parents[1]
+#: a folder no one can create files in, root included (the kernel refuses, not the permission bits)
+UNWRITABLE = Path("/proc/trajgen-out")
+needs_proc = pytest.mark.skipif(not Path("/proc/self").is_dir(), reason="needs Linux /proc")
+
+UNTIMED = """\
+waypoints:
+  - {quat: [1, 0, 0, 0]}
+  - {euler: [40, 20, 0], seq: ZYX, degrees: true, dwell: 0.5}
+  - {euler: [-30, 10, 20], seq: ZYX, degrees: true}
+  - {quat: [1, 0, 0, 0]}
+limits: {angular_velocity: 2.0, angular_acceleration: 8.0}
+rate: 200
+"""
+NOT_UTF8 = b"joints:\n  - name: \xff\xfe yaw\n"  # Latin-1 bytes: not UTF-8
+
+
+def files(root: Path) -> list[str]:
+    return sorted(str(p.relative_to(root)) for p in root.rglob("*"))
+
+
+def one_error_line(capsys, command: str) -> str:
+    out, err = capsys.readouterr()
+    lines = err.strip("\n").splitlines()
+    assert len(lines) == 1 and lines[0].startswith(f"trajgen {command}: error: "), err
+    assert "Traceback" not in err
+    return lines[0]
+
+
+@pytest.fixture
+def waypoints(tmp_path) -> Path:
+    path = tmp_path / "wp.yaml"
+    path.write_text(UNTIMED)
+    return path
+
+
+@pytest.fixture(scope="module")
+def trajectory(tmp_path_factory) -> Path:
+    """A short trajectory with joint columns for the shipped wrist (to verify)."""
+    import yaml
+
+    import trajgen
+    from trajgen.io.waypoints import parse_waypoints
+
+    path = tmp_path_factory.mktemp("traj") / "t.csv"
+    parse_waypoints(yaml.safe_load(UNTIMED)).plan(wrist=trajgen.load_wrist()).save(path)
+    return path
+
+
+# ------------------------------------------------------------------------------------------------ pipes
+def test_closed_pipe_ends_quietly():
+    """``trajgen paper | head -3`` with the reader already gone: no traceback, the shell's 128 + SIGPIPE."""
+    read, write = os.pipe()
+    os.close(read)  # no reader at all: the first write meets EPIPE, whatever the timing
+    try:
+        proc = subprocess.run([sys.executable, "-m", "trajgen.app.cli", "paper"], stdout=write,
+                              stderr=subprocess.PIPE, text=True, cwd=ROOT, timeout=120)
+    finally:
+        os.close(write)
+    assert proc.stderr == ""
+    assert proc.returncode == EXIT_CLOSED_PIPE
+
+
+def test_pipe_closed_after_three_lines():
+    """The shell case itself: read three lines, close, and the process still exits quietly."""
+    proc = subprocess.Popen([sys.executable, "-m", "trajgen.app.cli", "paper"], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, cwd=ROOT)
+    head = [proc.stdout.readline() for _ in range(3)]
+    proc.stdout.close()
+    _, err = proc.communicate(timeout=120)
+    assert head[0].startswith("Example 1")
+    assert err == ""
+    # all of the output may have fit in the pipe before it was closed: then the run simply succeeds
+    assert proc.returncode in (0, EXIT_CLOSED_PIPE)
+
+
+# ------------------------------------------------------------------------------------------------ output paths
+@needs_proc
+def test_verify_checks_every_output_before_simulating(tmp_path, capsys, trajectory):
+    report = tmp_path / "v.json"
+    rc = main(["verify", str(trajectory), "--json", str(report), "--plot", str(UNWRITABLE.parent / "p.png")])
+    assert rc == EXIT_BAD_INPUT
+    assert "/proc/p.png" in one_error_line(capsys, "verify")
+    assert not report.exists()
+
+
+@needs_proc
+@pytest.mark.parametrize("argv, command", [
+    (["verify", "{traj}", "--video", str(UNWRITABLE / "w.mp4")], "verify"),
+    (["plan", "{wp}", "-o", str(UNWRITABLE / "t.csv")], "plan"),
+    (["compare", "{wp}", "--json", "{tmp}/c.json", "--figure", str(UNWRITABLE.parent / "c.png")], "compare"),
+    (["paper", "--figures", str(UNWRITABLE)], "paper"),
+    (["demo", "--config", "{wp}", "--out", str(UNWRITABLE / "demo"), "--no-video"], "demo"),
+])
+def test_unwritable_output_fails_first(tmp_path, capsys, waypoints, trajectory, argv, command):
+    """Exit 2 with one line naming the path, before any work: nothing printed on stdout, nothing written."""
+    argv = [a.format(traj=trajectory, wp=waypoints, tmp=tmp_path) for a in argv]
+    before = files(tmp_path)
+    assert main(argv) == EXIT_BAD_INPUT
+    out, err = capsys.readouterr()
+    assert out == "" and len(err.splitlines()) == 1 and "/proc/" in err, err
+    assert files(tmp_path) == before
+
+
+def test_viewer_without_display_is_refused_before_work(tmp_path, capsys, trajectory, monkeypatch):
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    report = tmp_path / "v.json"
+    assert main(["verify", str(trajectory), "--viewer", "--json", str(report)]) == EXIT_BAD_INPUT
+    assert "--viewer needs a display" in one_error_line(capsys, "verify")
+    assert not report.exists()
+
+
+def test_check_writable_and_check_folder(tmp_path):
+    from trajgen.errors import InputError
+    from trajgen.io import check_folder, check_writable
+
+    assert check_writable(tmp_path / "a.csv", "output", (".csv",)) == tmp_path / "a.csv"
+    assert check_folder(tmp_path / "new" / "deeper") == tmp_path / "new" / "deeper"
+    assert files(tmp_path) == []  # the probes leave nothing behind
+    (tmp_path / "f").write_text("x")
+    for bad in (lambda: check_writable(tmp_path / "f" / "a.csv"), lambda: check_writable(tmp_path),
+                lambda: check_folder(tmp_path / "f"), lambda: check_folder(tmp_path / "f" / "sub")):
+        with pytest.raises(InputError):
+            bad()
+    if Path("/proc/self").is_dir():
+        with pytest.raises(InputError, match="/proc"):
+            check_writable(UNWRITABLE.parent / "x.json")
+        with pytest.raises(InputError, match="/proc"):
+            check_folder(UNWRITABLE / "sub")
+
+
+# ------------------------------------------------------------------------------------------------ Ctrl-C
+class _InterruptingStreamer:
+    """Wraps drivers.streamer.Streamer so that Ctrl-C arrives at the 20th cycle of the stream."""
+
+    def __init__(self, real):
+        self.real = real
+
+    def __call__(self, bus, cfg, **kw):
+        def hook(k, streamer):
+            if k == 20:
+                raise KeyboardInterrupt
+        return self.real(bus, cfg, hook=hook, **kw)
+
+
+def test_ctrl_c_in_the_demo_stream_stops_the_demo(tmp_path, capsys, waypoints, monkeypatch):
+    import drivers.streamer
+
+    monkeypatch.setattr(drivers.streamer, "Streamer", _InterruptingStreamer(drivers.streamer.Streamer))
+    out = tmp_path / "demo"
+    rc = main(["demo", "--config", str(waypoints), "--out", str(out), "--no-video"])
+    assert rc == EXIT_INTERRUPTED
+    _, err = capsys.readouterr()
+    assert err.strip().splitlines()[-1] == "trajgen demo: interrupted"
+    # stopped at the stream: the stages after it did not run, and no report claims a result
+    assert (out / "verification.json").is_file()
+    assert not (out / "comparison.json").exists() and not (out / "report.html").exists()
+
+
+@pytest.mark.parametrize("command", ["plan", "verify", "compare"])
+def test_ctrl_c_exits_130(tmp_path, capsys, waypoints, trajectory, monkeypatch, command):
+    import importlib
+
+    from trajgen.io.waypoints import Waypoints
+
+    def interrupt(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    module = importlib.import_module  # sim's package namespace re-exports verify(): go to the modules
+    target = {"plan": (Waypoints, "plan"), "verify": (module("sim.verify"), "verify"),
+              "compare": (module("sim.compare"), "compare")}
+    monkeypatch.setattr(*target[command], interrupt)
+    argv = {"plan": ["plan", str(waypoints), "-o", str(tmp_path / "t.csv")],
+            "verify": ["verify", str(trajectory)], "compare": ["compare", str(waypoints)]}[command]
+    assert main(argv) == EXIT_INTERRUPTED
+    assert capsys.readouterr().err.strip() == f"trajgen {command}: interrupted"
+
+
+# ------------------------------------------------------------------------------------------------ any folder
+def test_demo_runs_from_another_folder(tmp_path, capsys, monkeypatch):
+    """No --config: the shipped demo.yaml is found through the package; out/demo lands in the current folder.
+    (Stopped after planning, by a Ctrl-C in the first MuJoCo run, to keep the test short.)"""
+    import importlib
+
+    def interrupt(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(importlib.import_module("sim.verify"), "verify", interrupt)
+    monkeypatch.chdir(tmp_path)
+    assert main(["demo", "--no-video"]) == EXIT_INTERRUPTED
+    plan = json.loads((tmp_path / "out" / "demo" / "plan.json").read_text())
+    from trajgen.io import config_path
+
+    assert Path(plan["config"]) == config_path("demo.yaml") and plan["waypoints"] >= 12
+    assert (tmp_path / "out" / "demo" / "trajectory.csv").is_file()
+
+
+def test_installed_command_runs_outside_the_checkout(tmp_path):
+    """The console script from another folder: shipped configs through the package (``trajgen plan`` with
+    its default wrist reads configs/wrist.yaml), output relative to that folder."""
+    (tmp_path / "wp.yaml").write_text(UNTIMED)
+    exe = Path(sys.executable).with_name("trajgen")
+    cmd = [str(exe)] if exe.is_file() else [sys.executable, "-m", "trajgen.app.cli"]
+    proc = subprocess.run([*cmd, "plan", "wp.yaml", "-o", "t.csv"], cwd=tmp_path, capture_output=True,
+                          text=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    assert "wrist.yaml" in proc.stderr and (tmp_path / "t.csv").read_text().startswith("t,qw")
+
+
+# ------------------------------------------------------------------------------------------------ configs
+@pytest.mark.parametrize("argv, command", [
+    (["plan", "{bad}", "-o", "{tmp}/t.csv"], "plan"),
+    (["plan", "{wp}", "--wrist", "{bad}", "-o", "{tmp}/t.csv"], "plan"),
+    (["verify", "{traj}", "--wrist", "{bad}"], "verify"),
+    (["compare", "{wp}", "--wrist", "{bad}"], "compare"),
+    (["stream", "{traj}", "--emulate", "--servos", "{bad}"], "stream"),
+    (["stream", "{traj}", "--emulate", "--wrist", "{bad}"], "stream"),
+    (["demo", "--config", "{bad}", "--out", "{tmp}/d", "--no-video"], "demo"),
+])
+def test_config_not_utf8_is_one_line(tmp_path, capsys, waypoints, trajectory, argv, command):
+    bad = tmp_path / "latin1.yaml"
+    bad.write_bytes(NOT_UTF8)
+    argv = [a.format(bad=bad, wp=waypoints, traj=trajectory, tmp=tmp_path) for a in argv]
+    before = files(tmp_path)
+    assert main(argv) == EXIT_BAD_INPUT
+    assert "latin1.yaml" in one_error_line(capsys, command)
+    assert files(tmp_path) == before
+
+
+@pytest.mark.parametrize("option", ["--wrist", "--servos"])
+def test_config_bad_yaml_is_one_line(tmp_path, capsys, trajectory, option):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("joints: [\n  - {name: yaw\n")
+    assert main(["stream", str(trajectory), "--emulate", option, str(bad)]) == EXIT_BAD_INPUT
+    assert "bad.yaml" in one_error_line(capsys, "stream")
+
+
+# ------------------------------------------------------------------------------------------------ compare
+def test_compare_honours_dwell(tmp_path, capsys, waypoints):
+    """The held waypoint is held by every method that can stand still; all share the plan's times."""
+    import yaml
+
+    from sim.compare import compare
+    from trajgen.io.waypoints import parse_waypoints
+
+    wp = parse_waypoints(yaml.safe_load(UNTIMED))
+    res = compare(wp.quats, rate=200, dwell=wp.dwell, max_angular_velocity=2.0, max_angular_acceleration=8.0)
+    knots = res.waypoint_times
+    assert len(knots) == len(wp.quats) + 1  # the held waypoint: arrival and end of the hold
+    assert knots[2] - knots[1] == pytest.approx(0.5, abs=1e-9)
+    for name in ("hermite5", "slerp", "paper"):
+        if name not in res.trajectories:  # the recursion may be infeasible; its row says so
+            assert name == "paper" and next(r for r in res.rows if r["method"] == name)["status"] != "ok"
+            continue
+        tr = res.trajectories[name]
+        assert tr.duration == pytest.approx(knots[-1], abs=1 / 200)
+        inside = (tr.t > knots[1] + 1e-9) & (tr.t < knots[2] - 1e-9)
+        assert inside.sum() >= 0.5 * 200 - 2
+        assert np.abs(tr.omega[inside]).max() <= 1e-9, name
+    # and through the command line, reading `dwell:` from the file (refused with exit 2 before)
+    out = tmp_path / "c.json"
+    assert main(["compare", str(waypoints), "--json", str(out)]) == 0
+    table = json.loads(out.read_text())
+    assert len(table["waypoint_times_s"]) == 5
+    assert table["methods"][0]["duration_s"] == pytest.approx(knots[-1], abs=1 / 200)
