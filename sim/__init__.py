@@ -9,6 +9,7 @@ import os
 if "DISPLAY" not in os.environ:
     os.environ.setdefault("MUJOCO_GL", "egl")
 
+from sim.mujoco_wrist import wrist_from_mujoco
 from sim.verify import VerifyReport, verify
 
-__all__ = ["VerifyReport", "verify"]
+__all__ = ["VerifyReport", "verify", "wrist_from_mujoco"]

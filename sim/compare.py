@@ -15,7 +15,7 @@ Methods (all on the waypoint times that trajgen's default plan chose, so only th
   impulse a servo bus actually sees).
 
 Metrics per method: the :func:`sim.verify` tracking error (max, RMS), peak joint torque and pass/fail, and
-the peak command jerk :math:`\\max_k \\lVert \\alpha_{k+1} - \\alpha_k \\rVert \\cdot \\text{rate}` — a measurement of
+the peak command jerk (``peak_angular_jerk``) :math:`\\max_k \\lVert \\alpha_{k+1} - \\alpha_k \\rVert \\cdot \\text{rate}` — a measurement of
 the sampled command, as the servo receives it.
 
 Dwells: a waypoint held for ``dwell[i]`` seconds (untimed) enters the other three methods twice, at its
@@ -143,8 +143,8 @@ def compare(quats, times=None, *, rate: float = 500.0, wrist: Wrist | None = Non
         reports[name] = rep
         row.update(status="ok", passed=rep.passed, reasons=rep.reasons,
                    max_error_deg=rep.max_orientation_error_deg, rms_error_deg=rep.rms_orientation_error_deg,
-                   peak_torque_nm=rep.peak_torque_overall_nm, peak_joint_speed_rad_s=rep.peak_joint_speed_overall_rad_s,
-                   peak_jerk_rad_s3=peak_jerk(traj), duration_s=traj.duration)
+                   peak_torque_nm=rep.peak_torque_overall_nm, peak_joint_velocity=rep.peak_joint_speed_overall_rad_s,
+                   peak_angular_jerk=peak_jerk(traj), duration_s=traj.duration)
         rows.append(row)
     return CompareResult(rows=rows, trajectories=trajectories, reports=reports, waypoint_times=knots)
 
@@ -158,7 +158,7 @@ def format_table(result: CompareResult) -> str:
             continue
         verdict = "pass" if r["passed"] else "FAIL: " + "; ".join(r["reasons"])[:60]
         lines.append(f"{r['method']:<16}{r['max_error_deg']:>10.3f}{r['rms_error_deg']:>10.3f}"
-                     f"{r['peak_torque_nm']:>12.3f}{r['peak_jerk_rad_s3']:>12.4g}{r['duration_s']:>12.3f}  {verdict}")
+                     f"{r['peak_torque_nm']:>12.3f}{r['peak_angular_jerk']:>12.4g}{r['duration_s']:>12.3f}  {verdict}")
     return "\n".join(lines)
 
 

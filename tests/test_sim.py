@@ -263,7 +263,7 @@ def test_compare_four_methods(tmp_path):
     assert h["status"] == "ok" and h["passed"] and h["max_error_deg"] < 1.0
     s = rows["slerp"]
     # slerp's velocity jumps: the command jerk and the joint torques are far higher than the C² spline's
-    assert s["peak_jerk_rad_s3"] > 100 * h["peak_jerk_rad_s3"] and s["peak_torque_nm"] > 5 * h["peak_torque_nm"]
+    assert s["peak_angular_jerk"] > 100 * h["peak_angular_jerk"] and s["peak_torque_nm"] > 5 * h["peak_torque_nm"]
     assert all(r["duration_s"] == pytest.approx(h["duration_s"]) for r in rows.values() if r["status"] == "ok")
     assert "hermite5" in format_table(res)
     plot_comparison(res, tmp_path / "cmp.png")

@@ -99,14 +99,14 @@ def plan_checks(traj, wp, wrist) -> dict:
     w = np.linalg.norm(traj.omega, axis=1)
     a = np.linalg.norm(traj.alpha, axis=1)
     out = {
-        "peak_angular_velocity_rad_s": float(w.max()),
-        "peak_angular_acceleration_rad_s2": float(a.max()),
-        "start_end_angular_velocity_rad_s": [float(w[0]), float(w[-1])],
-        "max_alpha_step_rad_s2": float(np.max(np.linalg.norm(np.diff(traj.alpha, axis=0), axis=1))),
-        "peak_joint_velocity_rad_s": np.abs(traj.joint_vel).max(axis=0).tolist(),
-        "peak_joint_acceleration_rad_s2": np.abs(traj.joint_acc).max(axis=0).tolist(),
-        "joint_velocity_limit_rad_s": np.asarray(wrist.max_joint_velocity, float).tolist(),
-        "joint_acceleration_limit_rad_s2": np.asarray(wrist.max_joint_acceleration, float).tolist(),
+        "peak_angular_velocity": float(w.max()),
+        "peak_angular_acceleration": float(a.max()),
+        "start_end_angular_velocity": [float(w[0]), float(w[-1])],
+        "max_angular_acceleration_step": float(np.max(np.linalg.norm(np.diff(traj.alpha, axis=0), axis=1))),
+        "peak_joint_velocity": np.abs(traj.joint_vel).max(axis=0).tolist(),
+        "peak_joint_acceleration": np.abs(traj.joint_acc).max(axis=0).tolist(),
+        "max_joint_velocity": np.asarray(wrist.max_joint_velocity, float).tolist(),
+        "max_joint_acceleration": np.asarray(wrist.max_joint_acceleration, float).tolist(),
         "min_singularity_distance_deg": traj.info.get("min_singularity_distance_deg"),
         "limits": dict(wp.limits),
     }
@@ -138,13 +138,13 @@ def method_metrics(result, wrist, limits) -> dict:
     for name, tr in result.trajectories.items():
         w = np.linalg.norm(tr.omega, axis=1)
         a = np.linalg.norm(tr.alpha, axis=1)
-        m = {"peak_omega_rad_s": float(w.max()), "peak_alpha_rad_s2": float(a.max()),
-             "start_omega_rad_s": float(w[0]), "end_omega_rad_s": float(w[-1]),
-             "max_alpha_step_rad_s2": float(np.max(np.linalg.norm(np.diff(tr.alpha, axis=0), axis=1)))}
+        m = {"peak_angular_velocity": float(w.max()), "peak_angular_acceleration": float(a.max()),
+             "start_angular_velocity": float(w[0]), "end_angular_velocity": float(w[-1]),
+             "max_angular_acceleration_step": float(np.max(np.linalg.norm(np.diff(tr.alpha, axis=0), axis=1)))}
         try:
             ann = tr if tr.joint_vel is not None else annotate(tr, wrist)
-            m["peak_joint_speed_rad_s"] = float(np.abs(ann.joint_vel).max())
-            m["peak_joint_acc_rad_s2"] = float(np.abs(ann.joint_acc).max())
+            m["peak_joint_velocity"] = float(np.abs(ann.joint_vel).max())
+            m["peak_joint_acceleration"] = float(np.abs(ann.joint_acc).max())
             m["joint_limits_respected"] = bool(
                 np.all(np.abs(ann.joint_vel) <= np.asarray(wrist.max_joint_velocity) * (1 + 1e-3))
                 and np.all(np.abs(ann.joint_acc) <= np.asarray(wrist.max_joint_acceleration) * (1 + 1e-3)))
@@ -360,8 +360,8 @@ def run(args) -> int:
     rows = {r["method"]: r for r in comparison["methods"]}
     checks = [
         ("plan", checks_plan["passed"], "; ".join(checks_plan["reasons"]) or
-         f"peak |ω| {checks_plan['peak_angular_velocity_rad_s']:.3f} rad/s, |α| "
-         f"{checks_plan['peak_angular_acceleration_rad_s2']:.3f} rad/s², joints within limits, rest to rest"),
+         f"peak |ω| {checks_plan['peak_angular_velocity']:.3f} rad/s, |α| "
+         f"{checks_plan['peak_angular_acceleration']:.3f} rad/s², joints within limits, rest to rest"),
         ("simulate", bool(rep.passed), "; ".join(rep.reasons) or
          f"max error {rep.max_orientation_error_deg:.3f}° (RMS {rep.rms_orientation_error_deg:.3f}°), "
          f"peak torque {rep.peak_torque_overall_nm:.3f} N·m"),
@@ -427,9 +427,9 @@ def write_demo_report(c) -> None:
         if r.get("status") != "ok":
             return [name, "—", "—", "—", "—", "—", "—", "—", "—", verdict(False, (r.get("status") or "not run").split(":")[0]),
                     r.get("status", "")[:220]]
-        return [name, f"{mm['peak_omega_rad_s']:.3f}", f"{mm['peak_alpha_rad_s2']:.3g}",
-                f"{mm['start_omega_rad_s']:.3f}", f"{mm['max_alpha_step_rad_s2']:.3g}",
-                f"{mm.get('peak_joint_speed_rad_s', float('nan')):.3f}",
+        return [name, f"{mm['peak_angular_velocity']:.3f}", f"{mm['peak_angular_acceleration']:.3g}",
+                f"{mm['start_angular_velocity']:.3f}", f"{mm['max_angular_acceleration_step']:.3g}",
+                f"{mm.get('peak_joint_velocity', float('nan')):.3f}",
                 "yes" if mm.get("joint_limits_respected") and mm.get("tool_limits_respected", True) else "no",
                 f"{r['max_error_deg']:.3f}", f"{r['peak_torque_nm']:.3f}", verdict(bool(r["passed"])),
                 "; ".join(r.get("reasons") or [])[:220]]
@@ -438,10 +438,10 @@ def write_demo_report(c) -> None:
     why_html.append(
         f"<p>The trajectory sent (trajgen's <b>hermite5</b> plan) is a C² quintic spherical spline: ω and α are "
         f"continuous, so the servos never see an acceleration step (largest change of α between two {c['rate']:g} Hz "
-        f"samples {c['checks_plan']['max_alpha_step_rad_s2']:.3g} rad/s²). It starts and ends at rest, its timing comes "
-        f"from the limits — peak |ω| {c['checks_plan']['peak_angular_velocity_rad_s']:.3f} of "
+        f"samples {c['checks_plan']['max_angular_acceleration_step']:.3g} rad/s²). It starts and ends at rest, its timing comes "
+        f"from the limits — peak |ω| {c['checks_plan']['peak_angular_velocity']:.3f} of "
         f"{wp.limits.get('angular_velocity', float('nan')):g} rad/s, peak |α| "
-        f"{c['checks_plan']['peak_angular_acceleration_rad_s2']:.3f} of {wp.limits.get('angular_acceleration', float('nan')):g} "
+        f"{c['checks_plan']['peak_angular_acceleration']:.3f} of {wp.limits.get('angular_acceleration', float('nan')):g} "
         f"rad/s², every joint inside its speed and acceleration limits — and the whole {traj.duration:.2f} s motion "
         f"takes {timing.get('ratio_to_lower_bound', float('nan')):.2f}× the trapezoid lower bound.</p>")
     why_html.append(
@@ -453,23 +453,23 @@ def write_demo_report(c) -> None:
     alt = []
     if sl:
         alt.append(f"Slerp is only C⁰ in velocity: each waypoint is a velocity jump (peak sampled |α| "
-                   f"{sl['peak_alpha_rad_s2']:.3g} rad/s²), and in simulation it "
+                   f"{sl['peak_angular_acceleration']:.3g} rad/s²), and in simulation it "
                    + ("passes" if rows['slerp'].get('passed') else "fails: " + "; ".join(rows['slerp'].get('reasons') or [])[:160]))
     if rs:
         lim_txt = ("its peaks happen to stay inside the limits here, but nothing enforces them"
                    if rs.get("tool_limits_respected", True) and rs.get("joint_limits_respected")
-                   else f"its peaks break the limits (|ω| {rs['peak_omega_rad_s']:.3f} rad/s, |α| "
-                        f"{rs['peak_alpha_rad_s2']:.3g} rad/s²)")
+                   else f"its peaks break the limits (|ω| {rs['peak_angular_velocity']:.3f} rad/s, |α| "
+                        f"{rs['peak_angular_acceleration']:.3g} rad/s²)")
         alt.append(f"scipy's RotationSpline is C² and tracks about as well (max error "
                    f"{rows['rotation_spline'].get('max_error_deg', float('nan')):.3f}°), but it neither starts nor ends "
-                   f"at rest (|ω| = {rs['start_omega_rad_s']:.3f} rad/s at t = 0 and {rs['end_omega_rad_s']:.3f} rad/s "
+                   f"at rest (|ω| = {rs['start_angular_velocity']:.3f} rad/s at t = 0 and {rs['end_angular_velocity']:.3f} rad/s "
                    f"at the end: velocity steps when the wrist starts from and returns to rest), and {lim_txt}")
     pr = rows.get("paper", {})
     if pr.get("status") != "ok":
         alt.append(f"the paper's G² recursion does not give a usable trajectory on these {len(wp.quats)} waypoints ("
                    + esc(pr.get("status", "")[:200]) + ") — the recursion grows its control legs segment by segment")
     elif "paper" in m:
-        alt.append(f"the paper's G² recursion is finite here (peak |α| {m['paper']['peak_alpha_rad_s2']:.3g} rad/s²) "
+        alt.append(f"the paper's G² recursion is finite here (peak |α| {m['paper']['peak_angular_acceleration']:.3g} rad/s²) "
                    "but only G², not C² in time")
     if alt:
         why_html.append("<p>The alternatives, on the same waypoint times: " + "; ".join(alt) + ".</p>")

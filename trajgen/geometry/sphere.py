@@ -77,7 +77,7 @@ def geodesic(t, p, q):
 
 
 def geodesic_velocity(t, p, q):
-    r"""β̇₁(t, p, q) = θ(−cos((1−t)θ) p + cos(tθ) q)/sin θ (NOTES.md), the t-derivative of eq. (1)."""
+    r"""β̇₁(t, p, q) = θ(−cos((1−t)θ) p + cos(tθ) q)/sin θ, the t-derivative of eq. (1)."""
     p, q = np.asarray(p, float), np.asarray(q, float)
     theta = check_not_antipodal(p, q)
     t = np.asarray(t, float)
