@@ -131,6 +131,17 @@ def test_viewer_without_display_is_refused_before_work(tmp_path, capsys, traject
     assert not report.exists()
 
 
+def test_video_without_opengl_is_refused_before_work(tmp_path, capsys, trajectory, monkeypatch):
+    import importlib
+
+    render = importlib.import_module("sim.render")
+    monkeypatch.setattr(render, "gl_available", lambda: (False, "no OpenGL backend for MUJOCO_GL='egl'"))
+    report = tmp_path / "v.json"
+    assert main(["verify", str(trajectory), "--json", str(report), "--video", str(tmp_path / "w.mp4")]) == 2
+    assert "no OpenGL backend" in one_error_line(capsys, "verify")
+    assert files(tmp_path) == []
+
+
 def test_check_writable_and_check_folder(tmp_path):
     from trajgen.errors import InputError
     from trajgen.io import check_folder, check_writable

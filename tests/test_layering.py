@@ -128,3 +128,68 @@ def test_private_use_is_detected(tmp_path):
 def test_outer_layers_use_public_names_only(folder):
     found = {str(p.relative_to(ROOT)): private_uses(p) for p in sorted((ROOT / folder).rglob("*.py"))}
     assert {k: v for k, v in found.items() if v} == {}
+
+
+# ------------------------------------------------------------------------------------------------ README
+def readme_section(start: str, end: str) -> str:
+    text = (ROOT / "README.md").read_text(encoding="utf-8")
+    assert start in text and end in text
+    return text.split(start, 1)[1].split(end, 1)[0]
+
+
+def resolve(dotted: str):
+    """The object a dotted name refers to: the longest importable module, then attributes."""
+    import importlib
+
+    parts = dotted.split(".")
+    for cut in range(len(parts), 0, -1):
+        try:
+            obj = importlib.import_module(".".join(parts[:cut]))
+        except ModuleNotFoundError:
+            continue
+        for attr in parts[cut:]:
+            obj = getattr(obj, attr)
+        return obj
+    raise ModuleNotFoundError(dotted)
+
+
+def test_readme_api_table_names_exist():
+    import re
+
+    section = readme_section("The API, one construction per module:", "## Command line")
+    names = set(re.findall(r"`((?:trajgen|sim|drivers)(?:\.\w+)+)", section))
+    assert {"trajgen.plan", "trajgen.plan_spline", "sim.verify", "sim.wrist_from_mujoco"} <= names
+    for name in sorted(names):
+        assert callable(resolve(name)) or hasattr(resolve(name), "__path__") or hasattr(resolve(name), "__file__"), name
+
+
+def test_readme_vocabulary_fields_exist():
+    import dataclasses
+    import re
+
+    import trajgen
+
+    section = readme_section("## Vocabulary", "## Planning from a script")
+    fields = {"Trajectory": {f.name for f in dataclasses.fields(trajgen.Trajectory)},
+              "Wrist": {f.name for f in dataclasses.fields(trajgen.Wrist)}}
+    used = re.findall(r"`(Trajectory|Wrist)\.(\w+)`((?:, `\w+`)*)", section)
+    assert len(used) >= 5
+    for cls, first, more in used:
+        for name in [first, *re.findall(r"`(\w+)`", more)]:
+            assert name in fields[cls], f"{cls}.{name}"
+
+
+def test_readme_command_table_matches_the_parser(capsys):
+    import re
+
+    from trajgen.app.cli import main
+
+    section = readme_section("| command | does | options |", "**The wrist.**")
+    rows = re.findall(r"^\| `(\w+)` \| [^|]*(?:\\\|[^|]*)* \| (.*) \|$", section, re.MULTILINE)
+    assert {cmd for cmd, _ in rows} == {"plan", "verify", "stream", "compare", "paper", "demo"}
+    for cmd, options in rows:
+        with pytest.raises(SystemExit):
+            main([cmd, "--help"])
+        help_text = capsys.readouterr().out
+        for option in re.findall(r"(?<![\w-])(--?[a-z][a-z-]*)", options):
+            assert re.search(rf"(?<![\w-]){re.escape(option)}\b", help_text), f"{cmd} {option}"
