@@ -371,7 +371,8 @@ def test_fuzz_parse_waypoints_only_input_errors(doc):
 
     try:
         wp = parse_waypoints(doc)
-    except InputError:
+    except InputError as exc:
+        assert str(exc) and "\n" not in str(exc)
         return
     assert isinstance(wp, Waypoints)
     assert wp.quats.ndim == 2 and wp.quats.shape[1] == 4 and len(wp.quats) >= 2
@@ -392,7 +393,8 @@ def test_fuzz_plan_geometry(quats, vmax, amax):
     try:
         traj = plan(np.asarray(quats), rate=50, max_angular_velocity=vmax, max_angular_acceleration=amax,
                     normalize=True)
-    except InputError:
+    except InputError as exc:
+        assert str(exc) and "\n" not in str(exc)
         return
     arr = traj.as_array()
     assert np.all(np.isfinite(arr))
@@ -412,7 +414,8 @@ def test_fuzz_geometry_points(values):
     for a in shapes:
         try:
             z = as_points(a)
-        except InputError:
-            continue
-        assert np.all(np.isfinite(z))
-        assert math.isclose(float(np.max(np.abs(np.linalg.norm(z, axis=-1) - 1))), 0.0, abs_tol=1e-6)
+        except InputError as exc:  # refused: with a one-line message, not a numpy error or a NaN result
+            assert str(exc) and "\n" not in str(exc)
+        else:
+            assert np.all(np.isfinite(z))
+            assert math.isclose(float(np.max(np.abs(np.linalg.norm(z, axis=-1) - 1))), 0.0, abs_tol=1e-6)

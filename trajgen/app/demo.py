@@ -456,18 +456,27 @@ def write_demo_report(c) -> None:
                    f"{sl['peak_angular_acceleration']:.3g} rad/s²), and in simulation it "
                    + ("passes" if rows['slerp'].get('passed') else "fails: " + "; ".join(rows['slerp'].get('reasons') or [])[:160]))
     if rs:
-        lim_txt = ("its peaks happen to stay inside the limits here, but nothing enforces them"
-                   if rs.get("tool_limits_respected", True) and rs.get("joint_limits_respected")
-                   else f"its peaks break the limits (|ω| {rs['peak_angular_velocity']:.3f} rad/s, |α| "
-                        f"{rs['peak_angular_acceleration']:.3g} rad/s²)")
+        broken = []
+        if c["lim"] and rs["peak_angular_velocity"] > c["lim"][0] * (1 + 1e-3):
+            broken.append(f"|ω| {rs['peak_angular_velocity']:.3f} of {c['lim'][0]:g} rad/s")
+        if c["lim"] and rs["peak_angular_acceleration"] > c["lim"][1] * (1 + 1e-3):
+            broken.append(f"|α| {rs['peak_angular_acceleration']:.3g} of {c['lim'][1]:g} rad/s²")
+        if not rs.get("joint_limits_respected"):
+            broken.append("a joint's speed or acceleration limit")
+        lim_txt = ("its peaks happen to stay inside the limits here, but nothing enforces them" if not broken
+                   else "its peaks break the limits (" + ", ".join(broken) + ")")
         alt.append(f"scipy's RotationSpline is C² and tracks about as well (max error "
                    f"{rows['rotation_spline'].get('max_error_deg', float('nan')):.3f}°), but it neither starts nor ends "
                    f"at rest (|ω| = {rs['start_angular_velocity']:.3f} rad/s at t = 0 and {rs['end_angular_velocity']:.3f} rad/s "
                    f"at the end: velocity steps when the wrist starts from and returns to rest), and {lim_txt}")
     pr = rows.get("paper", {})
-    if pr.get("status") != "ok":
+    status = pr.get("status", "")
+    if status.startswith("unreachable"):
+        alt.append(f"the paper's G² recursion gives a curve on these {len(wp.quats)} waypoints that the wrist cannot "
+                   "follow (" + esc(status[:200]) + ")")
+    elif status != "ok":
         alt.append(f"the paper's G² recursion does not give a usable trajectory on these {len(wp.quats)} waypoints ("
-                   + esc(pr.get("status", "")[:200]) + ") — the recursion grows its control legs segment by segment")
+                   + esc(status[:200]) + ") — the recursion grows its control legs segment by segment")
     elif "paper" in m:
         alt.append(f"the paper's G² recursion is finite here (peak |α| {m['paper']['peak_angular_acceleration']:.3g} rad/s²) "
                    "but only G², not C² in time")
