@@ -193,3 +193,18 @@ def test_readme_command_table_matches_the_parser(capsys):
         help_text = capsys.readouterr().out
         for option in re.findall(r"(?<![\w-])(--?[a-z][a-z-]*)", options):
             assert re.search(rf"(?<![\w-]){re.escape(option)}\b", help_text), f"{cmd} {option}"
+
+
+def test_public_names():
+    """The names users' scripts import, at the top of each package, with the meaning they have always had."""
+    import sim
+    import trajgen
+    from trajgen.errors import TrajgenError
+
+    for name in ("plan", "plan_spline", "spherical_spline", "g2_spline", "g1_spline", "c2_spline", "load_wrist",
+                 "load_waypoints", "config_path"):
+        assert callable(getattr(trajgen, name)) and name in trajgen.__all__, name
+    assert issubclass(trajgen.InfeasibleSplineError, TrajgenError) and issubclass(TrajgenError, ValueError)
+    assert trajgen.Trajectory.__module__ == "trajgen.io.trajectory"
+    assert {"verify", "wrist_from_mujoco"} <= set(sim.__all__)
+    assert sim.wrist_from_mujoco.__module__ == "sim.mujoco_wrist" and sim.verify.__module__ == "sim.verify"

@@ -36,7 +36,8 @@ def check_renderer(video_path) -> None:
 
     ok, why = gl_available()
     if not ok:
-        raise InputError(f"--video {video_path}: {why}; install an EGL or OSMesa library, or drop --video")
+        reason = why.splitlines()[0] if why else "no OpenGL backend"
+        raise InputError(f"--video {video_path}: {reason}; install an EGL or OSMesa library, or drop --video")
 
 
 def summary(report) -> str:
