@@ -1,8 +1,10 @@
-"""Where the shipped YAML configs live: ``configs/`` in a source checkout, ``share/trajgen/configs`` when
-installed as a wheel (both come from the same files; see ``[tool.setuptools.data-files]``)."""
+"""Where the shipped YAML configs live: ``configs/`` in a source checkout (and an editable install),
+``share/trajgen/configs`` under the environment's prefix when installed as a wheel, or under the user base
+for ``pip install --user`` (all from the same files; see ``[tool.setuptools.data-files]``)."""
 
 from __future__ import annotations
 
+import site
 import sys
 from pathlib import Path
 
@@ -14,6 +16,7 @@ def config_path(name: str) -> Path:
     candidates = [
         Path(__file__).resolve().parents[2] / "configs" / name,
         Path(sys.prefix) / "share" / "trajgen" / "configs" / name,
+        Path(site.getuserbase()) / "share" / "trajgen" / "configs" / name,
     ]
     for path in candidates:
         if path.is_file():

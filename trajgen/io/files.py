@@ -38,7 +38,8 @@ def check_writable(path, what: str = "output", suffixes: tuple[str, ...] | None 
     try:
         fd, tmp = tempfile.mkstemp(dir=folder, prefix=f".{path.name}.", suffix=".tmp")
     except OSError as exc:
-        raise InputError(f"cannot write {what} {path}: {exc.strerror}") from None
+        raise InputError(f"cannot write {what} {path}: no file can be created in {folder} ({exc.strerror}); "
+                         "choose another folder") from None
     os.close(fd)
     os.unlink(tmp)
     return path
@@ -59,7 +60,8 @@ def check_folder(folder, what: str = "output folder") -> Path:
     try:
         trial = tempfile.mkdtemp(dir=probe, prefix=".trajgen-check-")
     except OSError as exc:
-        raise InputError(f"cannot write in {what} {folder}: {probe}: {exc.strerror}") from None
+        raise InputError(f"cannot write {what} {folder}: no file can be created in {probe} ({exc.strerror}); "
+                         "choose another folder") from None
     os.rmdir(trial)
     return folder
 
