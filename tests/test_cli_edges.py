@@ -94,6 +94,14 @@ def test_pipe_closed_after_three_lines():
     assert proc.returncode in (0, EXIT_CLOSED_PIPE)
 
 
+def test_version(capsys):
+    from importlib.metadata import version
+
+    with pytest.raises(SystemExit) as exc:
+        main(["--version"])
+    assert exc.value.code == 0 and capsys.readouterr().out.strip() == f"trajgen {version('trajgen')}"
+
+
 # ------------------------------------------------------------------------------------------------ output paths
 @needs_proc
 def test_verify_checks_every_output_before_simulating(tmp_path, capsys, trajectory):

@@ -28,6 +28,7 @@ EXIT_CLOSED_PIPE = 141
 
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="trajgen", description=__doc__.splitlines()[0])
+    p.add_argument("--version", action="version", version=f"trajgen {_version()}")
     sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
     pl = sub.add_parser("plan", help="waypoints YAML -> trajectory CSV/NPZ at a control rate")
@@ -85,6 +86,15 @@ def build_parser() -> argparse.ArgumentParser:
     de.add_argument("--no-video", action="store_true", help="skip the wrist video")
     de.set_defaults(impl="trajgen.app.demo")
     return p
+
+
+def _version() -> str:
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("trajgen")
+    except PackageNotFoundError:  # run from a source tree that was never installed
+        return "(not installed)"
 
 
 def main(argv: list[str] | None = None) -> int:
