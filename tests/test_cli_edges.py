@@ -288,15 +288,15 @@ def test_compare_honours_dwell(tmp_path, capsys, waypoints):
     knots = res.waypoint_times
     assert len(knots) == len(wp.quats) + 1  # the held waypoint: arrival and end of the hold
     assert knots[2] - knots[1] == pytest.approx(0.5, abs=1e-9)
-    for name in ("hermite5", "slerp", "paper"):
-        if name not in res.trajectories:  # the recursion may be infeasible; its row says so
-            assert name == "paper" and next(r for r in res.rows if r["method"] == name)["status"] != "ok"
-            continue
+    for name in ("hermite5", "slerp", "paper"):  # the recursion exists on these four waypoints
         tr = res.trajectories[name]
         assert tr.duration == pytest.approx(knots[-1], abs=1 / 200)
         inside = (tr.t > knots[1] + 1e-9) & (tr.t < knots[2] - 1e-9)
         assert inside.sum() >= 0.5 * 200 - 2
         assert np.abs(tr.omega[inside]).max() <= 1e-9, name
+    # RotationSpline passes both knots of the hold but, one C² cubic through all knots, moves in between
+    rs = res.trajectories["rotation_spline"]
+    assert np.linalg.norm(rs.omega[(rs.t > knots[1] + 1e-9) & (rs.t < knots[2] - 1e-9)], axis=1).max() > 0.05
     # and through the command line, reading `dwell:` from the file (refused with exit 2 before)
     out = tmp_path / "c.json"
     assert main(["compare", str(waypoints), "--json", str(out)]) == 0
