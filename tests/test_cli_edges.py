@@ -127,6 +127,7 @@ def test_unwritable_output_fails_first(tmp_path, capsys, waypoints, trajectory, 
     assert main(argv) == EXIT_BAD_INPUT
     out, err = capsys.readouterr()
     assert out == "" and len(err.splitlines()) == 1 and "/proc/" in err, err
+    assert err.startswith(f"trajgen {command}: error: "), err
     assert files(tmp_path) == before
 
 
