@@ -9,6 +9,8 @@ import os
 if "DISPLAY" not in os.environ:
     os.environ.setdefault("MUJOCO_GL", "egl")
 
+from sim.mujoco_wrist import wrist_from_mujoco
+from sim.params import SimParams, load_sim_params, sim_params_for
 from sim.verify import VerifyReport, verify
 
-__all__ = ["VerifyReport", "verify"]
+__all__ = ["SimParams", "VerifyReport", "load_sim_params", "sim_params_for", "verify", "wrist_from_mujoco"]

@@ -1,8 +1,9 @@
-"""The wrist as a MuJoCo model, built from a :class:`trajgen.robot.wrist.Wrist`.
+"""The wrist as a MuJoCo model, built from a :class:`trajgen.robot.wrist.Wrist` and its :class:`sim.params.SimParams`.
 
-Bodies ``<name>_link`` nest base to tool, each with identity orientation in its parent, so a joint axis in
-its body frame equals its base-frame axis at zero (the :mod:`trajgen.robot.wrist` convention) and the product of
-exponentials :math:`R(q) = R_1 R_2 R_3 R_\\text{tool}` is exactly what MuJoCo computes. The tool frame is the site
+A body ``mount`` carries the base orientation; bodies ``<name>_link`` nest inside it base to tool, each with
+identity orientation in its parent, so a joint axis in its body frame equals its base-frame axis at zero (the
+:mod:`trajgen.robot.wrist` convention) and the product of exponentials
+:math:`R(q) = R_\\text{base} R_1 R_2 R_3 R_\\text{tool}` is exactly what MuJoCo computes. The tool frame is the site
 ``tool``. Links carry explicit inertials (mass, COM, principal moments); the gearbox appears as joint
 ``armature`` (reflected rotor inertia), ``damping`` and ``frictionloss``. Geoms are visual only (no contacts).
 
@@ -25,7 +26,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from trajgen.robot.wrist import Wrist
+from sim.params import SimParams, sim_params_for
+from trajgen.robot import Wrist
 
 GEOM_RGBA = ("0.25 0.45 0.8 1", "0.85 0.5 0.2 1", "0.3 0.7 0.35 1")
 
@@ -34,13 +36,15 @@ def _v(x) -> str:
     return " ".join(f"{float(v):.17g}" for v in np.ravel(x))
 
 
-def build_mjcf(wrist: Wrist) -> str:
-    """MJCF text of the wrist (MuJoCo ≥ 4.0.1): bodies, hinges, inertials, site ``tool``, ``pid`` servos."""
-    g = "0 0 -9.81" if wrist.gravity else "0 0 0"
+def build_mjcf(wrist: Wrist, params: SimParams | None = None) -> str:
+    """MJCF text of the wrist (MuJoCo ≥ 4.0.1): bodies, hinges, inertials, site ``tool``, ``pid`` servos.
+    ``params`` default: :func:`sim.params.sim_params_for` the wrist."""
+    p = params if params is not None else sim_params_for(wrist)
+    g = "0 0 -9.81" if p.gravity else "0 0 0"
     lines = [
         '<mujoco model="trajgen_wrist">',
         '  <compiler angle="radian" autolimits="true"/>',
-        f'  <option timestep="{wrist.timestep:.17g}" integrator="implicitfast" gravity="{g}"/>',
+        f'  <option timestep="{p.timestep:.17g}" integrator="implicitfast" gravity="{g}"/>',
         '  <visual><global offwidth="640" offheight="480"/><quality shadowsize="2048"/></visual>',
         '  <asset>',
         ('    <texture name="grid" type="2d" builtin="checker" rgb1=".2 .3 .4" rgb2=".1 .15 .2" '
@@ -54,19 +58,20 @@ def build_mjcf(wrist: Wrist) -> str:
         ('    <geom name="base" type="cylinder" size="0.03 0.02" pos="0 0 0.02" rgba=".3 .3 .3 1" '
          'contype="0" conaffinity="0"/>'),
     ]
-    indent = "    "
+    lines.append(f'    <body name="mount" quat="{_v(wrist.base_quat)}">')
+    indent = "      "
     for k, name in enumerate(wrist.joint_names):
         lo, hi = wrist.ranges[k]
         limited = np.isfinite(lo) and np.isfinite(hi)
         rng = f' range="{lo:.17g} {hi:.17g}"' if limited else ' limited="false"'
-        nxt = wrist.joint_pos[k + 1] if k < 2 else wrist.tool_pos
+        nxt = p.joint_pos[k + 1] if k < 2 else p.tool_pos
         lines += [
-            f'{indent}<body name="{name}_link" pos="{_v(wrist.joint_pos[k])}">',
+            f'{indent}<body name="{name}_link" pos="{_v(p.joint_pos[k])}">',
             (f'{indent}  <joint name="{name}" type="hinge" axis="{_v(wrist.axes[k])}"{rng} '
-             f'armature="{wrist.armature[k]:.17g}" damping="{wrist.damping[k]:.17g}" '
-             f'frictionloss="{wrist.frictionloss[k]:.17g}"/>'),
-            (f'{indent}  <inertial pos="{_v(wrist.link_com[k])}" mass="{wrist.link_mass[k]:.17g}" '
-             f'diaginertia="{_v(wrist.link_inertia[k])}"/>'),
+             f'armature="{p.armature[k]:.17g}" damping="{p.damping[k]:.17g}" '
+             f'frictionloss="{p.frictionloss[k]:.17g}"/>'),
+            (f'{indent}  <inertial pos="{_v(p.link_com[k])}" mass="{p.link_mass[k]:.17g}" '
+             f'diaginertia="{_v(p.link_inertia[k])}"/>'),
             (f'{indent}  <geom type="box" size="0.014 0.017 0.014" rgba="{GEOM_RGBA[k]}" contype="0" '
              'conaffinity="0"/>'),
         ]
@@ -75,24 +80,24 @@ def build_mjcf(wrist: Wrist) -> str:
                          f'rgba="{GEOM_RGBA[k]}" contype="0" conaffinity="0"/>')
         indent += "  "
     lines += [
-        f'{indent}<site name="tool" pos="{_v(wrist.tool_pos)}" quat="{_v(wrist.tool_quat)}" size="0.008"/>',
-        (f'{indent}<geom type="box" size="0.03 0.003 0.003" pos="{_v(wrist.tool_pos)}" '
+        f'{indent}<site name="tool" pos="{_v(p.tool_pos)}" quat="{_v(wrist.tool_quat)}" size="0.008"/>',
+        (f'{indent}<geom type="box" size="0.03 0.003 0.003" pos="{_v(p.tool_pos)}" '
          f'quat="{_v(wrist.tool_quat)}" rgba=".9 .1 .1 1" contype="0" conaffinity="0"/>'),
     ]
-    for _ in range(3):
+    for _ in range(4):
         indent = indent[:-2]
         lines.append(f"{indent}</body>")
     lines += ["  </worldbody>", "  <actuator>"]
     for k, name in enumerate(wrist.joint_names):
-        s = wrist.stall_torque[k]
-        lines.append(f'    <pid name="{name}_servo" joint="{name}" input="pos vel ff" kp="{wrist.kp[k]:.17g}" '
-                     f'kv="{wrist.kv[k]:.17g}" forcelimited="true" forcerange="{-s:.17g} {s:.17g}"/>')
+        s = p.stall_torque[k]
+        lines.append(f'    <pid name="{name}_servo" joint="{name}" input="pos vel ff" kp="{p.kp[k]:.17g}" '
+                     f'kv="{p.kv[k]:.17g}" forcelimited="true" forcerange="{-s:.17g} {s:.17g}"/>')
     lines += ["  </actuator>", "</mujoco>"]
     return "\n".join(lines) + "\n"
 
 
-def build_model(wrist: Wrist):
+def build_model(wrist: Wrist, params: SimParams | None = None):
     """Compiled ``mujoco.MjModel`` of :func:`build_mjcf`."""
     import mujoco
 
-    return mujoco.MjModel.from_xml_string(build_mjcf(wrist))
+    return mujoco.MjModel.from_xml_string(build_mjcf(wrist, params))

@@ -1,12 +1,14 @@
-"""A user's own MuJoCo model as a wrist: its joints, tool site and servos.
+"""A user's own MuJoCo model as a wrist: its three hinges, its tool site, its keyframe and its servos.
 
-:func:`wrist_from_mujoco` reads the kinematics the planner needs straight from the compiled model. With every
-other joint at its ``qpos0`` and the three wrist joints at ``qpos = 0``, MuJoCo's world axes ``xaxis`` of the
-joints are :math:`w_k` and the site orientation is :math:`R_\\text{tool}`; by the product of exponentials the
-tool orientation is then :math:`R(q) = \\operatorname{Rot}(w_1, q_1)\\operatorname{Rot}(w_2, q_2)
-\\operatorname{Rot}(w_3, q_3) R_\\text{tool}` for joint values ``q = qpos`` (a joint's ``ref`` shifts its zero
-pose; MuJoCo rotates by ``qpos − qpos0`` and the axes are read at ``qpos = 0``, so the formula holds as is).
-The wrist's base is assumed to stay still (world-fixed or at its initial pose).
+:func:`wrist_from_mujoco` reads the kinematics the planner needs straight from the compiled model. The rest of
+the model is posed by a keyframe (or ``qpos0``) and the three wrist joints are set to ``qpos = 0``; then the
+base orientation :math:`R_\\text{base}` is the world orientation of the first wrist joint's parent body, MuJoCo's
+world joint axes ``xaxis`` are :math:`R_\\text{base} w_k` and the site orientation is :math:`R_\\text{base}
+R_\\text{tool}`. By the product of exponentials the tool orientation is :math:`R(q) = R_\\text{base}
+\\operatorname{Rot}(w_1, q_1)\\operatorname{Rot}(w_2, q_2)\\operatorname{Rot}(w_3, q_3) R_\\text{tool}` for joint values
+``q = qpos`` (a joint's ``ref`` shifts its zero pose; MuJoCo rotates by ``qpos − qpos0`` and the axes are read at
+``qpos = 0``, so the formula holds as is). It holds while the rest of the model stays in that pose, which is what
+:func:`sim.verify` commands.
 
 :func:`servo_inputs` finds, per wrist joint, the actuator controls it can drive: each actuator on the joint
 declares its inputs in ``actuator_ctrlspec`` (bits pos, vel, ff, packed in that order from
@@ -20,9 +22,17 @@ import dataclasses
 import numpy as np
 
 from trajgen.errors import InputError
-from trajgen.robot.wrist import Wrist, load_wrist
+from trajgen.geometry.quaternion import conjugate, multiply
+from trajgen.robot import Wrist, load_wrist
 
 POS, VEL, FF = 1, 2, 4
+INPUT_NAMES = {POS: "pos", VEL: "vel", FF: "ff"}
+
+
+def _name(model, obj, i: int) -> str:
+    import mujoco
+
+    return mujoco.mj_id2name(model, obj, i) or f"#{i}"
 
 
 def joint_ids(model, joint_names) -> list[int]:
@@ -33,7 +43,7 @@ def joint_ids(model, joint_names) -> list[int]:
     for name in joint_names:
         jid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, name)
         if jid < 0:
-            names = [mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_JOINT, i) for i in range(model.njnt)]
+            names = [_name(model, mujoco.mjtObj.mjOBJ_JOINT, i) for i in range(model.njnt)]
             raise InputError(f"MuJoCo model has no joint {name!r}; its joints are {names}: pass joint_names")
         if model.jnt_type[jid] != mujoco.mjtJoint.mjJNT_HINGE:
             raise InputError(f"joint {name!r} is not a hinge: the wrist needs three hinge joints")
@@ -46,41 +56,101 @@ def site_id(model, site: str) -> int:
 
     sid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, site)
     if sid < 0:
-        names = [mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_SITE, i) for i in range(model.nsite)]
+        names = [_name(model, mujoco.mjtObj.mjOBJ_SITE, i) for i in range(model.nsite)]
         raise InputError(f"MuJoCo model has no site {site!r}; its sites are {names}: pass site=")
     return sid
 
 
-def wrist_from_mujoco(model, joint_names, site: str, base: Wrist | None = None) -> Wrist:
-    """A :class:`Wrist` with the model's axes, ranges and tool orientation; limits, gains and thresholds
-    (and, for joints without a force range, the stall torque) come from ``base`` (default: shipped config)."""
+def keyframe_id(model, keyframe) -> int | None:
+    """Index of ``keyframe`` (a name, an index, or a string of digits); ``None`` stays ``None`` (qpos0)."""
     import mujoco
 
+    if keyframe is None:
+        return None
+    names = [_name(model, mujoco.mjtObj.mjOBJ_KEY, i) for i in range(model.nkey)]
+    if isinstance(keyframe, str) and not keyframe.strip().isdigit():
+        kid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_KEY, keyframe)
+        if kid < 0:
+            raise InputError(f"MuJoCo model has no keyframe {keyframe!r}; its keyframes are {names}")
+        return kid
+    kid = int(keyframe)
+    if not 0 <= kid < model.nkey:
+        raise InputError(f"keyframe index {kid} is out of range: the model has {model.nkey} keyframes {names}")
+    return kid
+
+
+def posed_data(model, keyframe=None):
+    """``MjData`` reset to ``keyframe`` (name or index: its qpos, qvel, act and ctrl) or to the model's
+    defaults (qpos0, zero controls), with kinematics computed."""
+    import mujoco
+
+    d = mujoco.MjData(model)
+    kid = keyframe_id(model, keyframe)
+    if kid is None:
+        mujoco.mj_resetData(model, d)
+    else:
+        mujoco.mj_resetDataKeyframe(model, d, kid)
+    mujoco.mj_kinematics(model, d)
+    return d
+
+
+def _check_chain(model, jids, sid) -> None:
+    """The joints must act in series, base to tool, on the path from the world to the site."""
+    def ancestors(body):
+        chain = [body]
+        while body != 0:
+            body = int(model.body_parentid[body])
+            chain.append(body)
+        return chain
+
+    bodies = [int(model.jnt_bodyid[j]) for j in jids] + [int(model.site_bodyid[sid])]
+    for k in range(3):
+        if bodies[k] not in ancestors(bodies[k + 1]) or (bodies[k] == bodies[k + 1] and k < 2 and jids[k] > jids[k + 1]):
+            raise InputError("the wrist joints must act in series from base to tool site, in the order given: "
+                             f"joint #{k + 1} does not carry the next joint or the site")
+
+
+def wrist_from_mujoco(model, joint_names, site: str, keyframe=None, *, defaults: Wrist | None = None) -> Wrist:
+    """A :class:`Wrist` with the model's axes, ranges, base and tool orientation, the rest of the model posed by
+    ``keyframe`` (name or index; default ``qpos0``). Planning limits and the singularity margin come from
+    ``defaults`` (default: the shipped ``configs/wrist.yaml``): MuJoCo models carry no joint speed limits."""
     if len(joint_names) != 3:
         raise InputError(f"joint_names must name 3 wrist joints, got {list(joint_names)}")
-    base = base if base is not None else load_wrist()
+    defaults = defaults if defaults is not None else load_wrist()
     jids = joint_ids(model, joint_names)
     sid = site_id(model, site)
-    d = mujoco.MjData(model)
-    d.qpos[:] = model.qpos0
+    _check_chain(model, jids, sid)
+    d = posed_data(model, keyframe)
     for jid in jids:
         d.qpos[model.jnt_qposadr[jid]] = 0.0
+    import mujoco
+
     mujoco.mj_kinematics(model, d)
-    axes = np.array([d.xaxis[j] for j in jids])
+    base = d.xquat[int(model.body_parentid[model.jnt_bodyid[jids[0]]])].copy()
+    R_base = _mat(base)
+    axes = np.array([R_base.T @ d.xaxis[j] for j in jids])
     ranges = np.array([model.jnt_range[j] if model.jnt_limited[j] else (-np.inf, np.inf) for j in jids])
-    stall = base.stall_torque.copy()
-    for k, jid in enumerate(jids):
-        for a in range(_nact(model)):
-            if model.actuator_trntype[a] == mujoco.mjtTrn.mjTRN_JOINT and model.actuator_trnid[a, 0] == jid \
-                    and model.actuator_forcelimited[a]:
-                stall[k] = float(np.max(np.abs(model.actuator_forcerange[a])))
+    tool = multiply(conjugate(base), d.site_xquat[sid])
+    pose = "qpos0" if keyframe is None else f"keyframe {keyframe!r}"
     return dataclasses.replace(
-        base, joint_names=tuple(joint_names), axes=axes, ranges=ranges, tool_quat=d.site_xquat[sid].copy(),
-        tool_pos=np.zeros(3), stall_torque=stall, source=f"MuJoCo model (site {site!r})")
+        defaults, joint_names=tuple(joint_names), axes=axes, ranges=ranges, tool_quat=tool, base_quat=base,
+        source=f"MuJoCo model (site {site!r}, {pose})")
 
 
-def _nact(model) -> int:
-    return int(model.nactuator)  # nu counts controls, nactuator actuators
+def _mat(q: np.ndarray) -> np.ndarray:
+    import mujoco
+
+    m = np.zeros(9)
+    mujoco.mju_quat2Mat(m, np.asarray(q, dtype=float))
+    return m.reshape(3, 3)
+
+
+def actuators_on(model, jid: int) -> list[int]:
+    """Ids of the actuators whose transmission is joint ``jid``."""
+    import mujoco
+
+    return [a for a in range(int(model.nactuator))            # nu counts controls, nactuator actuators
+            if model.actuator_trntype[a] == mujoco.mjtTrn.mjTRN_JOINT and int(model.actuator_trnid[a, 0]) == jid]
 
 
 def servo_inputs(model, jids) -> list[list[tuple[int, int]]]:
@@ -88,14 +158,10 @@ def servo_inputs(model, jids) -> list[list[tuple[int, int]]]:
 
     Raises InputError when a joint has no actuator taking a position setpoint.
     """
-    import mujoco
-
     out = []
     for jid in jids:
         pairs = []
-        for a in range(_nact(model)):
-            if model.actuator_trntype[a] != mujoco.mjtTrn.mjTRN_JOINT or model.actuator_trnid[a, 0] != jid:
-                continue
+        for a in actuators_on(model, jid):
             spec, adr = int(model.actuator_ctrlspec[a]), int(model.actuator_ctrladr[a])
             i = 0
             for bit in (POS, VEL, FF):
@@ -103,8 +169,28 @@ def servo_inputs(model, jids) -> list[list[tuple[int, int]]]:
                     pairs.append((adr + i, bit))
                     i += 1
         if not any(bit == POS for _, bit in pairs):
-            name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_JOINT, jid)
+            import mujoco
+
+            name = _name(model, mujoco.mjtObj.mjOBJ_JOINT, jid)
             raise InputError(f"joint {name!r} has no actuator taking a position setpoint: add "
                              f'<pid joint="{name}" input="pos vel ff" kp=.. kv=../> (or a <position> actuator)')
         out.append(pairs)
     return out
+
+
+def describe_actuator(model, a: int) -> dict:
+    """Name, joint, inputs and gains of actuator ``a``, JSON-ready. For affine-bias servos (``position``,
+    ``pid``, ``velocity``) the force is :math:`\\text{gain}\\cdot u + b_1 l + b_2 \\dot l`, so ``kp = −b_1`` and
+    ``kv = −b_2``; ``forcerange`` is ``None`` when the force is not clamped."""
+    import mujoco
+
+    spec = int(model.actuator_ctrlspec[a])
+    affine = model.actuator_biastype[a] == mujoco.mjtBias.mjBIAS_AFFINE
+    return {
+        "name": _name(model, mujoco.mjtObj.mjOBJ_ACTUATOR, a),
+        "joint": _name(model, mujoco.mjtObj.mjOBJ_JOINT, int(model.actuator_trnid[a, 0])),
+        "inputs": [n for bit, n in INPUT_NAMES.items() if spec & bit],
+        "kp": float(-model.actuator_biasprm[a, 1]) if affine else None,
+        "kv": float(-model.actuator_biasprm[a, 2]) if affine else None,
+        "forcerange": model.actuator_forcerange[a].tolist() if model.actuator_forcelimited[a] else None,
+    }

@@ -1,7 +1,11 @@
 """Run a trajectory through the MuJoCo wrist and judge it: tracking error, torque, speed, saturation.
 
-Commands reach the servos as a servo bus delivers them: sample ``k`` (joint angle, rate and, if enabled,
-acceleration feed-forward :math:`\\tau_\\text{ff} = \\operatorname{diag}(M(0))\\,\\ddot q_\\text{cmd}` with
+The run starts from the keyframe (or the model's default state) with the wrist joints at the first sample;
+every actuator not on a wrist joint is held at the keyframe's control (zero without a keyframe). Each wrist
+joint is driven through the model's own actuators, whatever inputs they take (``actuator_ctrlspec``): the
+joint angle to a position input, the joint rate to a velocity input (velocity feed-forward), the acceleration
+feed-forward torque to an ``ff`` input. Commands reach the servos as a servo bus delivers them: sample ``k``
+(joint angle, rate and, if enabled, acceleration feed-forward :math:`\\tau_\\text{ff} = \\operatorname{diag}(M(0))\\,\\ddot q_\\text{cmd}` with
 :math:`M(0)` the joint-space inertia at home including the armature — a constant per-joint inertia, like a
 Dynamixel's acceleration feed-forward gain) is held from :math:`t_k` to :math:`t_{k+1}` (zero-order hold) while
 MuJoCo advances ``round(t_{k+1}/h) − round(t_k/h)`` physics steps of ``h`` (1 ms) in one ``mj_step(nstep=…)``
@@ -11,8 +15,8 @@ instant as ``qpos``; the actuator forces read are those of the last physics step
 Tracking error is the geodesic angle between commanded and simulated tool orientation,
 :math:`\\theta = 2\\operatorname{atan2}(\\lVert\\operatorname{vec}(q_c^{*} \\otimes q_s)\\rVert,
 |\\operatorname{scalar}(q_c^{*} \\otimes q_s)|)`. A run passes when the maximum error, the peak torque, the
-peak joint speed and the saturated time fraction are all within the wrist's thresholds; each failure adds one
-line to ``reasons``.
+peak joint speed and the saturated time fraction are all within the thresholds of :class:`sim.params.SimParams`;
+each failure adds one line to ``reasons``.
 """
 
 from __future__ import annotations
@@ -24,11 +28,23 @@ import time
 
 import numpy as np
 
-from sim.mujoco_wrist import FF, POS, VEL, joint_ids, servo_inputs, site_id, wrist_from_mujoco
+from sim.mujoco_wrist import (
+    FF,
+    POS,
+    VEL,
+    actuators_on,
+    describe_actuator,
+    joint_ids,
+    posed_data,
+    servo_inputs,
+    site_id,
+    wrist_from_mujoco,
+)
+from sim.params import SimParams, sim_params_for
+from trajgen import Trajectory
 from trajgen.errors import InputError
 from trajgen.geometry.quaternion import rotation_angle
-from trajgen.io.trajectory import Trajectory
-from trajgen.robot.wrist import Wrist, load_wrist
+from trajgen.robot import Wrist, annotate, load_wrist, singularity_distance
 
 
 @dataclasses.dataclass
@@ -53,6 +69,11 @@ class VerifyReport:
     timestep_s: float
     joint_names: list[str]
     min_singularity_distance_deg: float | None
+    #: the wrist's actuators (name, joint, inputs, kp, kv, forcerange) and the inputs fed to each
+    actuators: list[dict] = dataclasses.field(default_factory=list)
+    #: every other actuator of the model, held at its keyframe (or zero) control
+    held: list[dict] = dataclasses.field(default_factory=list)
+    keyframe: str | int | None = None
     # arrays for plotting, one row per command sample
     t: np.ndarray = dataclasses.field(repr=False, default=None)
     q_cmd: np.ndarray = dataclasses.field(repr=False, default=None)
@@ -69,7 +90,7 @@ class VerifyReport:
                 "time_of_max_error_s", "peak_torque_nm", "peak_torque_overall_nm", "peak_joint_speed_rad_s",
                 "peak_joint_speed_overall_rad_s", "saturated_time_s", "saturated_fraction", "limits",
                 "real_time_factor", "duration_s", "control_rate_hz", "timestep_s", "joint_names",
-                "min_singularity_distance_deg")
+                "min_singularity_distance_deg", "actuators", "held", "keyframe")
         return {k: getattr(self, k) for k in keys}
 
 
@@ -96,136 +117,182 @@ def _load_model(model):
     raise InputError(f"MuJoCo model {str(model)[:60]!r} is neither an MjModel, an XML file nor XML text")
 
 
-def verify(trajectory: Trajectory, wrist: Wrist | None = None, *, model=None, joint_names=None, site=None,
-           progress: bool = False) -> VerifyReport:
-    """Simulate ``trajectory`` on the wrist (or on ``model``, an ``MjModel``/XML path, with ``joint_names``
-    and the tool ``site``) and return a :class:`VerifyReport`.
+def verify(trajectory: Trajectory, wrist: Wrist | None = None, *, params: SimParams | None = None, model=None,
+           joint_names=None, site=None, keyframe=None, progress: bool = False) -> VerifyReport:
+    """Simulate ``trajectory`` on the wrist and return a :class:`VerifyReport`.
 
-    Without joint columns the trajectory is annotated with :func:`trajgen.robot.kinematics.annotate` (raising
-    :class:`~trajgen.errors.UnreachableError` when the wrist cannot follow it); for a user model the
-    kinematics come from :func:`sim.mujoco_wrist.wrist_from_mujoco`.
+    Without ``model`` the wrist is built by :func:`sim.model.build_model` from ``wrist`` (default: the shipped
+    one) and ``params``. With ``model`` (an ``MjModel``, an XML path or XML text), ``joint_names`` (default: the
+    wrist's) and the tool ``site`` (default ``"tool"``) the model's own bodies and actuators are used, the rest
+    of the model posed and held by ``keyframe`` (name or index; default qpos0 and zero controls); the kinematics
+    come from :func:`sim.mujoco_wrist.wrist_from_mujoco` and the planning limits from ``wrist``. ``params``
+    (default: :func:`sim.params.sim_params_for` the wrist) supplies the thresholds and, for a built wrist, the
+    servos. Without joint columns the trajectory is annotated with :func:`trajgen.robot.annotate` (raising
+    :class:`~trajgen.errors.UnreachableError` when the wrist cannot follow it).
     """
-    import mujoco
-
-    from trajgen.robot.kinematics import annotate
-
     if len(trajectory) < 2:
         raise InputError("trajectory needs at least 2 samples to simulate")
+    base = wrist if wrist is not None else load_wrist()
+    params = params if params is not None else sim_params_for(base)
     if model is None:
         from sim.model import build_model
 
-        wrist = wrist if wrist is not None else load_wrist()
-        m = build_model(wrist)
-        names, site = list(wrist.joint_names), "tool"
+        if keyframe is not None:
+            raise InputError("keyframe needs model=: the built-in wrist model has no keyframes")
+        m, wrist, names, site = build_model(base, params), base, list(base.joint_names), "tool"
     else:
         m = _load_model(model)
-        base = wrist if wrist is not None else load_wrist()
         names = list(joint_names) if joint_names is not None else list(base.joint_names)
         site = site or "tool"
-        wrist = wrist_from_mujoco(m, names, site, base=base)
+        wrist = wrist_from_mujoco(m, names, site, keyframe, defaults=base)
+    trajectory = _with_joints(trajectory, wrist)
+    run = simulate(m, trajectory, names, site, keyframe=keyframe,
+                   acceleration_feedforward=params.acceleration_feedforward, progress=progress)
+    return _judge(trajectory, wrist, params, run, names, keyframe)
+
+
+def _with_joints(trajectory: Trajectory, wrist: Wrist) -> Trajectory:
     if trajectory.has_joints and trajectory.joints.shape[1] != 3:
         raise InputError(f"trajectory has {trajectory.joints.shape[1]} joint columns, the wrist has 3")
     if not trajectory.has_joints or trajectory.joint_vel is None or trajectory.joint_acc is None:
-        trajectory = annotate(trajectory, wrist)
-    min_sing = trajectory.info.get("min_singularity_distance_deg")
-    if min_sing is None:
-        from trajgen.robot.kinematics import singularity_distance
+        return annotate(trajectory, wrist)
+    return trajectory
 
-        min_sing = float(np.degrees(singularity_distance(wrist, trajectory.joints).min()))
 
-    jids = joint_ids(m, names)
+@dataclasses.dataclass
+class Run:
+    """Raw arrays of one simulation, one row per command sample."""
+
+    t: np.ndarray
+    q_sim: np.ndarray
+    joints: np.ndarray
+    joint_vel: np.ndarray
+    torque: np.ndarray
+    saturated: np.ndarray           # (N,) bool: some wrist actuator at its force limit
+    timestep: float
+    wall_s: float
+    actuators: list[dict]
+    held: list[dict]
+    stall_torque: list[float]
+
+
+def command_table(m, trajectory: Trajectory, jids, base_ctrl: np.ndarray, inertia: np.ndarray):
+    """Controls (N, nu): ``base_ctrl`` everywhere, the wrist actuators' inputs from the trajectory; and the
+    report entries of the wrist actuators with the inputs fed."""
+    cols = {POS: trajectory.joints, VEL: trajectory.joint_vel, FF: trajectory.joint_acc * inertia}
+    ctrl = np.tile(base_ctrl, (len(trajectory), 1))
+    for k, pairs in enumerate(servo_inputs(m, jids)):
+        for idx, bit in pairs:
+            ctrl[:, idx] = cols[bit][:, k]
+    fed = {"pos": "joint angle", "vel": "joint rate",
+           "ff": "inertia × joint acceleration" if np.any(inertia) else "zero"}
+    used = []
+    for k, jid in enumerate(jids):
+        for a in actuators_on(m, jid):
+            entry = describe_actuator(m, a)
+            entry["fed"] = {n: fed[n] for n in entry["inputs"]}
+            if "ff" in entry["inputs"]:
+                entry["ff_inertia_kg_m2"] = float(inertia[k])
+            used.append(entry)
+    return ctrl, used
+
+
+def simulate(m, trajectory: Trajectory, joint_names, site: str, *, keyframe=None,
+             acceleration_feedforward: bool = True, progress: bool = False) -> Run:
+    """Run the joint commands of ``trajectory`` through model ``m`` (zero-order hold per control period)."""
+    import mujoco
+
+    jids = joint_ids(m, joint_names)
     sid = site_id(m, site)
     qadr = np.array([m.jnt_qposadr[j] for j in jids])
     vadr = np.array([m.jnt_dofadr[j] for j in jids])
-    inputs = servo_inputs(m, jids)
-
-    d = mujoco.MjData(m)
-    mujoco.mj_resetData(m, d)
+    d = posed_data(m, keyframe)
+    base_ctrl = d.ctrl.copy()
+    inertia = np.zeros(3)
+    if acceleration_feedforward:                 # constant joint inertia at home (wrist joints 0), with armature
+        home = posed_data(m, keyframe)
+        home.qpos[qadr] = 0.0
+        mujoco.mj_forward(m, home)
+        M = np.zeros((m.nv, m.nv))
+        mujoco.mj_fullM(m, home, M)
+        inertia = M[vadr, vadr]
+    ctrl, used = command_table(m, trajectory, jids, base_ctrl, inertia)
+    wrist_act = sorted({a for jid in jids for a in actuators_on(m, jid)})
+    held = [dict(describe_actuator(m, a), ctrl=d.ctrl[m.actuator_ctrladr[a]:m.actuator_ctrladr[a]
+                                                    + m.actuator_ctrlnum[a]].tolist())
+            for a in range(m.nactuator) if a not in wrist_act]
     d.qpos[qadr] = trajectory.joints[0]
     d.qvel[vadr] = trajectory.joint_vel[0]
     mujoco.mj_forward(m, d)
-    M = np.zeros((m.nv, m.nv))
-    d0 = mujoco.MjData(m)
-    mujoco.mj_forward(m, d0)
-    mujoco.mj_fullM(m, d0, M)
-    inertia = M[vadr, vadr] if wrist.acceleration_feedforward else np.zeros(3)
 
-    N = len(trajectory)
-    ctrl = np.zeros((N, m.nu))
-    cols = {POS: trajectory.joints, VEL: trajectory.joint_vel, FF: trajectory.joint_acc * inertia}
-    for k, pairs in enumerate(inputs):
-        for idx, bit in pairs:
-            ctrl[:, idx] = cols[bit][:, k]
     h = float(m.opt.timestep)
     t = trajectory.t - trajectory.t[0]
-    ticks = np.round(t / h).astype(np.int64)
-    nsteps = np.diff(ticks)
+    nsteps = np.diff(np.round(t / h).astype(np.int64))
     if np.any(nsteps < 1):
         k = int(np.argmax(nsteps < 1))
         raise InputError(f"control interval at sample {k} is shorter than the physics step {h:g} s: "
                          "resample the trajectory at a lower rate")
-
-    aids = sorted({a for a in range(m.nactuator) if m.actuator_trntype[a] == mujoco.mjtTrn.mjTRN_JOINT
-                   and int(m.actuator_trnid[a, 0]) in jids})
-    q_sim = np.empty((N, 4))
-    qpos = np.empty((N, m.nq))
-    qvel = np.empty((N, m.nv))
-    qfrc = np.zeros((N, m.nv))
-    force = np.zeros((N, m.nactuator))
-    q_sim[0] = d.site_xquat[sid]
-    qpos[0], qvel[0] = d.qpos, d.qvel
+    N = len(trajectory)
+    q_sim, qpos, qvel = np.empty((N, 4)), np.empty((N, m.nq)), np.empty((N, m.nv))
+    qfrc, force = np.zeros((N, m.nv)), np.zeros((N, m.nactuator))
+    q_sim[0], qpos[0], qvel[0] = d.site_xquat[sid], d.qpos, d.qvel
     show = progress and sys.stderr.isatty()
     wall0 = time.perf_counter()
     for k in range(N - 1):                     # the only per-command Python: set, step, read
         d.ctrl[:] = ctrl[k]
         mujoco.mj_step(m, d, nstep=int(nsteps[k]))
         mujoco.mj_kinematics(m, d)
-        q_sim[k + 1] = d.site_xquat[sid]
-        qpos[k + 1] = d.qpos
-        qvel[k + 1] = d.qvel
-        qfrc[k] = d.qfrc_actuator
-        force[k] = d.actuator_force
+        q_sim[k + 1], qpos[k + 1], qvel[k + 1] = d.site_xquat[sid], d.qpos, d.qvel
+        qfrc[k], force[k] = d.qfrc_actuator, d.actuator_force
         if show and k % 2000 == 0:
             print(f"\rverify: {100 * k / (N - 1):5.1f}%", end="", file=sys.stderr, flush=True)
     wall = time.perf_counter() - wall0
     if show:
         print("\rverify: 100.0%", file=sys.stderr)
     qfrc[-1], force[-1] = qfrc[-2], force[-2]
-    j_sim, v_sim, tau = qpos[:, qadr], qvel[:, vadr], qfrc[:, vadr]
-    fr = m.actuator_forcerange[aids]
-    flim = m.actuator_forcelimited[aids].astype(bool)
-    f = force[:, aids]
+    fr = m.actuator_forcerange[wrist_act]
+    flim = m.actuator_forcelimited[wrist_act].astype(bool)
+    f = force[:, wrist_act]
     sat = np.any(flim & ((f <= fr[:, 0] * (1 - 1e-9)) | (f >= fr[:, 1] * (1 - 1e-9))), axis=1)
     sat[-1] = False
+    stall = [max((abs(float(x)) for a in actuators_on(m, jid) if m.actuator_forcelimited[a]
+                  for x in m.actuator_forcerange[a]), default=float("inf")) for jid in jids]
+    return Run(t=t, q_sim=q_sim, joints=qpos[:, qadr], joint_vel=qvel[:, vadr], torque=qfrc[:, vadr],
+               saturated=sat, timestep=h, wall_s=wall, actuators=used, held=held, stall_torque=stall)
 
-    err = geodesic_deg(trajectory.q, q_sim)
+
+def _judge(trajectory: Trajectory, wrist: Wrist, p: SimParams, run: Run, names, keyframe) -> VerifyReport:
+    t = run.t
+    min_sing = trajectory.info.get("min_singularity_distance_deg")
+    if min_sing is None:
+        min_sing = float(np.degrees(singularity_distance(wrist, trajectory.joints).min()))
+    err = geodesic_deg(trajectory.q, run.q_sim)
     duration = float(t[-1])
     interval = np.append(np.diff(t), 0.0)
-    saturated_time = float(np.sum(interval[sat]))
-    peak_tau = np.max(np.abs(tau), axis=0)
-    peak_speed = np.max(np.abs(v_sim), axis=0)
+    saturated_time = float(np.sum(interval[run.saturated]))
+    peak_tau = np.max(np.abs(run.torque), axis=0)
+    peak_speed = np.max(np.abs(run.joint_vel), axis=0)
     kmax = int(np.argmax(err))
-    limits = {"max_orientation_error_deg": wrist.max_orientation_error_deg,
-              "torque_limit_nm": wrist.torque_limit_nm, "speed_limit_rad_s": wrist.speed_limit_rad_s,
-              "max_saturated_fraction": wrist.max_saturated_fraction,
-              "stall_torque_nm": wrist.stall_torque.tolist(),
+    limits = {"max_orientation_error_deg": p.max_orientation_error_deg,
+              "torque_limit_nm": p.torque_limit_nm, "speed_limit_rad_s": p.speed_limit_rad_s,
+              "max_saturated_fraction": p.max_saturated_fraction, "stall_torque_nm": run.stall_torque,
               "singularity_margin_deg": math.degrees(wrist.singularity_margin)}
     reasons = []
-    if err[kmax] > wrist.max_orientation_error_deg:
+    if err[kmax] > p.max_orientation_error_deg:
         reasons.append(f"orientation error {err[kmax]:.3g} deg at t = {t[kmax]:.3f} s exceeds "
-                       f"{wrist.max_orientation_error_deg:g} deg")
+                       f"{p.max_orientation_error_deg:g} deg")
     jt = int(np.argmax(peak_tau))
-    if peak_tau[jt] > wrist.torque_limit_nm:
+    if peak_tau[jt] > p.torque_limit_nm:
         reasons.append(f"torque {peak_tau[jt]:.3g} N·m on joint {names[jt]!r} exceeds the limit "
-                       f"{wrist.torque_limit_nm:g} N·m")
+                       f"{p.torque_limit_nm:g} N·m")
     js = int(np.argmax(peak_speed))
-    if peak_speed[js] > wrist.speed_limit_rad_s:
+    if peak_speed[js] > p.speed_limit_rad_s:
         reasons.append(f"speed {peak_speed[js]:.3g} rad/s on joint {names[js]!r} exceeds the limit "
-                       f"{wrist.speed_limit_rad_s:g} rad/s")
+                       f"{p.speed_limit_rad_s:g} rad/s")
     frac = saturated_time / duration if duration > 0 else 0.0
-    if frac > wrist.max_saturated_fraction:
-        reasons.append(f"torque saturated at the stall torque for {saturated_time:.3g} s "
-                       f"({100 * frac:.2g}% of the run, allowed {100 * wrist.max_saturated_fraction:.2g}%)")
+    if frac > p.max_saturated_fraction:
+        reasons.append(f"torque saturated at the force limit for {saturated_time:.3g} s "
+                       f"({100 * frac:.2g}% of the run, allowed {100 * p.max_saturated_fraction:.2g}%)")
     return VerifyReport(
         passed=not reasons, reasons=reasons,
         max_orientation_error_deg=float(err[kmax]), rms_orientation_error_deg=float(np.sqrt(np.mean(err ** 2))),
@@ -233,8 +300,8 @@ def verify(trajectory: Trajectory, wrist: Wrist | None = None, *, model=None, jo
         peak_torque_nm=peak_tau.tolist(), peak_torque_overall_nm=float(peak_tau.max()),
         peak_joint_speed_rad_s=peak_speed.tolist(), peak_joint_speed_overall_rad_s=float(peak_speed.max()),
         saturated_time_s=saturated_time, saturated_fraction=frac, limits=limits,
-        real_time_factor=float(duration / wall) if wall > 0 else float("inf"),
-        duration_s=duration, control_rate_hz=trajectory.rate, timestep_s=h, joint_names=names,
-        min_singularity_distance_deg=min_sing,
-        t=t, q_cmd=trajectory.q.copy(), q_sim=q_sim, joints_cmd=trajectory.joints.copy(), joints_sim=j_sim,
-        joint_speed_sim=v_sim, torque=tau, error_deg=err)
+        real_time_factor=float(duration / run.wall_s) if run.wall_s > 0 else float("inf"),
+        duration_s=duration, control_rate_hz=trajectory.rate, timestep_s=run.timestep, joint_names=list(names),
+        min_singularity_distance_deg=min_sing, actuators=run.actuators, held=run.held, keyframe=keyframe,
+        t=t, q_cmd=trajectory.q.copy(), q_sim=run.q_sim, joints_cmd=trajectory.joints.copy(),
+        joints_sim=run.joints, joint_speed_sim=run.joint_vel, torque=run.torque, error_deg=err)

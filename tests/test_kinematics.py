@@ -33,8 +33,7 @@ WRIST = load_wrist()
 # a non-default wrist: other axis order, a left-handed axis triple, a rotated tool frame
 ODD = Wrist(joint_names=("a", "b", "c"), axes=[[1, 0, 0], [0, 0, -1], [0, 1, 0]],
             ranges=np.radians([[-200, 200], [-95, 95], [-200, 200]]), max_joint_velocity=4.0, max_joint_acceleration=40.0,
-            tool_quat=[0.9, 0.1, -0.3, 0.2], tool_pos=[0.03, 0.01, 0.02],
-            joint_pos=[[0, 0, 0.05], [0.02, 0, 0.04], [0, 0.01, 0.05]])
+            tool_quat=[0.9, 0.1, -0.3, 0.2])
 
 
 def _joint_sets(max_pitch_deg=85.0):
@@ -201,17 +200,16 @@ def test_shipped_wrist_config():
     w = load_wrist()
     assert w.joint_names == ("yaw", "pitch", "roll")
     assert np.allclose(w.axes, [[0, 0, 1], [0, 1, 0], [1, 0, 0]])
-    assert w.max_joint_velocity.tolist() == [4.0] * 3 and w.stall_torque.tolist() == [4.1] * 3
+    assert w.max_joint_velocity.tolist() == [4.0] * 3 and w.family == "tait_bryan"
     assert w.ranges[1, 1] > math.pi / 2             # pitch reaches ±90°: all orientations within 90° of home
 
 
 @pytest.mark.parametrize("edit, match", [
-    (lambda s: s.replace("servo:", "servo:\n  kd_nm_rad: 1.0"), "unknown key 'kd_nm_rad'"),
+    (lambda s: s.replace("\ntool:", "\ntool:\n  pos_m: [0, 0, 0]"), "unknown key 'pos_m'"),
     (lambda s: s.replace("singularity_margin_deg: 5.0", "singularity_margin_deg: 5.0\nbogus: 1"),
      "unknown key 'bogus'"),
-    (lambda s: s.replace("axis: [0, 1, 0]", "axis: [0, 1, 1]"), "orthogonal"),
+    (lambda s: s.replace("axis: [0, 1, 0]", "axis: [0, 1, 1]"), "fit neither wrist family"),
     (lambda s: s.replace("range_deg: [-100, 100]", "range_deg: [100, -100]"), "low < high"),
-    (lambda s: s.replace("kp_nm_rad: 60.0", "kp_nm_rad: -1"), "kp must be positive"),
     (lambda s: s.replace("axis: [0, 0, 1]", "axis: [0, 0]"), r"joints\[0\]\.axis"),
 ])
 def test_bad_wrist_config_is_one_clear_line(tmp_path, edit, match):

@@ -28,6 +28,7 @@ from trajgen.robot.kinematics import forward_kinematics, trajectory_from_joints
 from trajgen.robot.wrist import load_wrist
 
 WRIST = load_wrist()
+PARAMS = sim.load_sim_params()
 
 
 def smooth_joints(T=4.0, rate=500.0, amp_deg=(60.0, 40.0, 70.0)):
@@ -76,7 +77,7 @@ def test_smooth_trajectory_passes_under_one_degree(smooth_report):
     assert r.passed, r.reasons
     assert r.max_orientation_error_deg < 1.0
     assert r.rms_orientation_error_deg <= r.max_orientation_error_deg
-    assert r.peak_torque_overall_nm < WRIST.torque_limit_nm and r.saturated_time_s == 0.0
+    assert r.peak_torque_overall_nm < PARAMS.torque_limit_nm and r.saturated_time_s == 0.0
     assert r.real_time_factor > 0
     # the report's error is the geodesic angle between its own arrays
     assert np.allclose(r.error_deg, geodesic_deg(r.q_cmd, r.q_sim))
@@ -290,3 +291,25 @@ def test_compare_cli(tmp_path):
     assert code == 0
     assert json.loads(out.read_text())["methods"][0]["method"] == "hermite5"
     assert main(["compare", str(path), "--json", str(tmp_path / "nodir" / "x.json")]) == 2
+
+
+# ------------------------------------------------------------------------------------------ sim config
+def test_simulation_section_belongs_to_sim(tmp_path):
+    """The planner's loader leaves `simulation:` alone; sim's loader reads and checks it."""
+    from trajgen.io.configs import config_path
+
+    text = config_path("wrist.yaml").read_text()
+    assert PARAMS.kp.tolist() == [60.0] * 3 and PARAMS.tool_pos.tolist() == [0.05, 0, 0]
+    assert PARAMS.link_mass.tolist() == [0.25, 0.20, 0.10] and PARAMS.timestep == 0.001
+    assert sim.SimParams().link_mass.tolist() == PARAMS.link_mass.tolist()   # defaults = shipped values
+    bad = tmp_path / "w.yaml"
+    bad.write_text(text.replace("kp_nm_rad: 60.0", "kp_nm_rad: -1"))
+    assert load_wrist(bad).joint_names == WRIST.joint_names
+    with pytest.raises(InputError, match=r"simulation.*kp must be positive"):
+        sim.load_sim_params(bad)
+    bad.write_text(text.replace("  servo:", "  servo:\n    kd_nm_rad: 1.0"))
+    with pytest.raises(InputError, match=r"simulation\.servo: unknown key 'kd_nm_rad'"):
+        sim.load_sim_params(bad)
+    # a wrist read from a file takes that file's simulation section
+    bad.write_text(text.replace("kp_nm_rad: 60.0", "kp_nm_rad: 45.0"))
+    assert sim.sim_params_for(load_wrist(bad)).kp.tolist() == [45.0] * 3

@@ -1,34 +1,33 @@
 """Exact orientation kinematics of the 3-DOF wrist: forward, inverse, Jacobian, joint rates, singularity.
 
-Assumption: the three joint axes :math:`w_1, w_2, w_3` (base frame, zero configuration, see
-:mod:`trajgen.robot.wrist`) are mutually orthogonal — a Tait–Bryan wrist such as yaw–pitch–roll.
+Both wrist families of :mod:`trajgen.robot.families` — Tait–Bryan (three orthogonal axes) and proper Euler (first
+and third axes parallel at zero) — share everything here except how the Euler angles are read.
 
-Forward kinematics (product of exponentials, orientation part):
+Forward kinematics (product of exponentials, orientation part, :mod:`trajgen.robot.wrist`):
 
-.. math:: R(q) = R_1 R_2 R_3 R_\\text{tool},\\qquad R_k = \\operatorname{Rot}(w_k, q_k).
+.. math:: R(q) = R_\\text{base} R_1 R_2 R_3 R_\\text{tool},\\qquad R_k = \\operatorname{Rot}(w_k, q_k).
 
-Inverse kinematics by change of basis. Let :math:`s = \\operatorname{sign}\\det[w_1\\,w_2\\,w_3]` and
-:math:`B = [w_1\\;w_2\\;s w_3]` (a rotation). Since :math:`\\operatorname{Rot}(B e, \\theta) = B
-\\operatorname{Rot}(e, \\theta) B^T`,
-
-.. math:: M := B^T R R_\\text{tool}^T B = R_x(a) R_y(b) R_z(c),\\qquad (a, b, c) = (q_1, q_2, s q_3),
-
-the intrinsic x–y–z Euler angles, read off exactly as :math:`b = \\operatorname{atan2}(M_{02},
-\\sqrt{M_{00}^2 + M_{01}^2})`, :math:`a = \\operatorname{atan2}(-M_{12}, M_{22})`, :math:`c =
-\\operatorname{atan2}(-M_{01}, M_{00})`. The second branch is :math:`(a + \\pi, \\pi - b, c + \\pi)`; each angle is
-defined modulo :math:`2\\pi`. Along a trajectory the branch and the turn are chosen nearest the previous
-sample, so the joint path is continuous and unwrapped.
+Inverse kinematics by change of basis: :math:`M = B^T R_\\text{base}^T R R_\\text{tool}^T B` is an x–y–z
+(Tait–Bryan) or x–y–x (proper Euler) Euler rotation of angles :math:`(q_1, q_2, s q_3)`, read exactly with
+``atan2``; each family has two branches and each angle is defined modulo :math:`2\\pi`. Along a trajectory the
+branch and the turn are chosen nearest the previous sample, so the joint path is continuous and unwrapped. At
+an exactly singular sample only :math:`\\sigma = q_1 + \\kappa s q_3` is determined; the point of that family
+nearest the previous sample (or ``previous`` for the first) is taken.
 
 World-frame angular Jacobian: joint ``k`` turns about its current world axis
-:math:`u_k = R_1 \\cdots R_{k-1} w_k`, so :math:`\\omega = J \\dot q` with :math:`J = [u_1\\;u_2\\;u_3]`.
+:math:`u_k = R_\\text{base} R_1 \\cdots R_{k-1} w_k`, so :math:`\\omega = J \\dot q` with :math:`J = [u_1\\;u_2\\;u_3]`.
 Differentiating, :math:`\\dot u_1 = 0`, :math:`\\dot u_2 = (\\dot q_1 u_1) \\times u_2`,
 :math:`\\dot u_3 = (\\dot q_1 u_1 + \\dot q_2 u_2) \\times u_3` — each axis is carried by the angular velocity of
 the bodies before it. Hence :math:`\\dot q = J^{-1}\\omega`, :math:`\\ddot q = J^{-1}(\\alpha - \\dot J \\dot q)`.
 
-Singularity: :math:`\\det J = \\det[w_1, w_2, R_2 w_3] = \\pm\\cos q_2`; the wrist is singular when the middle
-joint is at :math:`\\pm 90°` (first and third axes aligned). :func:`singularity_distance` returns
-:math:`\\arcsin|\\det J|`, which is the angle (rad) of the middle joint from its nearest singular value.
-Joint speeds grow like :math:`|\\omega| / |\\det J|` near it.
+Singularity: :math:`\\det J = \\det[w_1, w_2, R_2 w_3]`, :math:`\\pm\\cos q_2` (Tait–Bryan: middle joint at ±90°) or
+:math:`\\pm\\sin q_2` (proper Euler: middle joint at 0 or 180°, the zero pose); in both the first and third axes
+line up. :func:`singularity_distance` is :math:`\\arcsin|\\det J|`, the middle joint's angle from its nearest
+singular value, computed from the angle. Joint speeds grow like :math:`|\\omega| / |\\det J|` near it; exactly
+at it the rates are the minimum-norm least-squares solution :math:`J^+\\omega` (exact when ω lies in the span of
+the axes, e.g. at rest), never NaN. :func:`annotate` refuses paths within the wrist's ``singularity_margin``,
+naming the first offending sample; outside the margin the planner's timing keeps the joints within their
+velocity, acceleration and jerk limits, so it slows down as the path nears the singularity.
 """
 
 from __future__ import annotations
@@ -40,6 +39,8 @@ import numpy as np
 from trajgen.errors import InputError, UnreachableError
 from trajgen.geometry.quaternion import multiply as _qmul
 from trajgen.io.trajectory import Trajectory
+from trajgen.robot import families
+from trajgen.robot.families import basis, euler_angles, wrap
 from trajgen.robot.wrist import Wrist
 
 TWO_PI = 2.0 * np.pi
@@ -76,42 +77,92 @@ def _joints_array(joints, name="joints") -> np.ndarray:
 
 # ------------------------------------------------------------------------------------------ forward
 def forward_kinematics(wrist: Wrist, joints) -> np.ndarray:
-    """Tool orientations (N, 4), scalar-first, with non-negative scalar part: ``q = q1 ⊗ q2 ⊗ q3 ⊗ q_tool``."""
+    """Tool orientations (N, 4), scalar-first, with non-negative scalar part:
+    ``q = q_base ⊗ q1 ⊗ q2 ⊗ q3 ⊗ q_tool``."""
     j = _joints_array(joints)
     q = wrist.tool_quat[None, :]
     for k in (2, 1, 0):
         q = _qmul(_axis_quat(wrist.axes[k], j[:, k]), q)
+    q = _qmul(wrist.base_quat[None, :], q)
     return np.where(q[:, :1] < 0, -q, q)
 
 
-def _basis(wrist: Wrist) -> tuple[np.ndarray, float]:
-    s = float(np.sign(np.linalg.det(wrist.axes.T)))
-    return np.column_stack([wrist.axes[0], wrist.axes[1], s * wrist.axes[2]]), s
+# ------------------------------------------------------------------------------------------ inverse
+def _principal(wrist: Wrist, q: np.ndarray):
+    """Both IK branches (N, 2, 3) as joint values in (−π, π], the conditioning |det J|-like ``cond``, and
+    for exactly singular samples the determined ``sigma`` = q1 + kappa·s·q3 (see :mod:`trajgen.robot.families`)."""
+    B, s = basis(wrist.axes, wrist.family)
+    R = _quat_to_mat(wrist.base_quat).T @ _quat_to_mat(q) @ _quat_to_mat(wrist.tool_quat).T
+    C, cond, sigma, kappa = euler_angles(B.T @ R @ B, wrist.family)
+    C[..., 2] *= s
+    return C, cond, sigma, kappa, s
 
 
-def _principal(wrist: Wrist, q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Both analytic IK branches (N, 2, 3), each angle in (−π, π]; also |cos q2| and, for use where it is
-    0, the determined combination σ = q1 + sin(q2)·s·q3 = atan2(sin q2 · M10, M11)."""
-    B, s = _basis(wrist)
-    R = _quat_to_mat(q) @ _quat_to_mat(wrist.tool_quat).T
-    M = B.T @ R @ B
-    cb = np.hypot(M[:, 0, 0], M[:, 0, 1])
-    a = np.arctan2(-M[:, 1, 2], M[:, 2, 2])
-    b = np.arctan2(M[:, 0, 2], cb)
-    c = np.arctan2(-M[:, 0, 1], M[:, 0, 0])
-    first = np.stack([a, b, s * c], axis=-1)
-    second = np.stack([a + np.pi, np.pi - b, s * (c + np.pi)], axis=-1)
-    second = (second + np.pi) % TWO_PI - np.pi
-    sigma = np.arctan2(np.sign(M[:, 0, 2]) * M[:, 1, 0], M[:, 1, 1])
-    return np.stack([first, second], axis=1), cb, sigma
-
-
-def _wrap(x: np.ndarray) -> np.ndarray:
-    return (x + np.pi) % TWO_PI - np.pi
+def _nearest_on_singular(x: np.ndarray, prev: np.ndarray, sigma: float, kappa: float, s: float) -> np.ndarray:
+    """At a singular sample only a + κc = σ is determined (a = q1, c = s·q3): the point of that line nearest
+    ``prev``, a = a_p + r/2, c = c_p + κ r/2 with r = wrap(σ − a_p − κ c_p) (orientation error ≤ 1e-12)."""
+    ap, cp = prev[0], s * prev[2]
+    r = wrap(sigma - ap - kappa * cp)
+    out = x.copy()
+    out[0], out[2] = wrap(ap + 0.5 * r), wrap(s * (cp + kappa * 0.5 * r))
+    return out
 
 
 def _where(k: int, times) -> str:
     return f"sample {k}" + (f" (t = {float(times[k]):.4g} s)" if times is not None else "")
+
+
+def _unit_quats(q, times) -> np.ndarray:
+    q = np.asarray(q, dtype=float)
+    if q.ndim == 1:
+        q = q[None, :]
+    if q.ndim != 2 or q.shape[1] != 4 or len(q) == 0:
+        raise InputError(f"orientations must have shape (N, 4), scalar-first, got {q.shape}")
+    norms = np.linalg.norm(q, axis=1)
+    bad = ~np.isfinite(norms) | (np.abs(norms - 1) > 1e-6)
+    if np.any(bad):
+        k = int(np.argmax(bad))
+        raise InputError(f"orientation in {_where(k, times)} is not a unit quaternion (norm {norms[k]:.6g})")
+    return q / norms[:, None]
+
+
+def _first_sample(wrist: Wrist, C0: np.ndarray, ref: np.ndarray, times) -> tuple[np.ndarray, int]:
+    """Of both branches and every turn n in −3..3 inside the joint ranges, the one nearest ``ref``."""
+    lo, hi = wrist.ranges[:, 0], wrist.ranges[:, 1]
+    n = np.arange(-3, 4)
+    grid = TWO_PI * np.stack(np.meshgrid(n, n, n, indexing="ij"), -1).reshape(-1, 3)
+    best, best_d, beta0 = None, np.inf, 0
+    for beta in (0, 1):
+        cand = C0[beta] + grid
+        cand = cand[np.all((cand >= lo) & (cand <= hi), axis=1)]
+        if len(cand):
+            d = np.linalg.norm(cand - ref, axis=1)
+            i = int(np.argmin(d))
+            if d[i] < best_d:
+                best, best_d, beta0 = cand[i], d[i], beta
+    if best is None:
+        raise UnreachableError(f"orientation in {_where(0, times)} needs joint angles {np.degrees(C0[0]).round(2)}"
+                               f" deg outside the wrist's ranges: move the waypoint or widen range_deg")
+    return best, beta0
+
+
+def _branches(C: np.ndarray, beta0: int) -> np.ndarray:
+    """Branch per sample, greedy nearest-to-previous; only samples where some branch would switch matter."""
+    N = len(C)
+    beta = np.full(N, beta0, dtype=int)
+    if N < 2:
+        return beta
+    d = np.linalg.norm(wrap(C[1:, None, :, :] - C[:-1, :, None, :]), axis=-1)   # (N-1, from, to)
+    switch = d[:, [0, 1], [1, 0]] < d[:, [0, 1], [0, 1]]                         # (N-1, from)
+    cur, start = beta0, 1
+    for e in np.flatnonzero(switch.any(axis=1)):                 # few: only close to the singularity
+        beta[start:e + 1] = cur
+        if switch[e, cur]:
+            cur = 1 - cur
+        beta[e + 1] = cur
+        start = e + 1
+    beta[start:] = cur
+    return beta
 
 
 def inverse_kinematics(wrist: Wrist, q, previous=None, *, times=None) -> np.ndarray:
@@ -121,76 +172,26 @@ def inverse_kinematics(wrist: Wrist, q, previous=None, *, times=None) -> np.ndar
     zeros); every later sample the branch and turn nearest its predecessor, so angles are unwrapped across
     ±180°. Raises :class:`UnreachableError` naming the first sample (and its time, if ``times`` is given)
     whose continuous solution leaves the joint ranges. Exact to rounding (≈1e-15 rad away from the
-    singularity, where the first and third angles are ill-conditioned like eps / cos q2).
+    singularity, where the first and third angles are ill-conditioned like eps / |det J|).
     """
-    q = np.asarray(q, dtype=float)
-    if q.ndim == 1:
-        q = q[None, :]
-    if q.ndim != 2 or q.shape[1] != 4 or len(q) == 0:
-        raise InputError(f"orientations must have shape (N, 4), scalar-first, got {q.shape}")
-    norms = np.linalg.norm(q, axis=1)
-    if not np.all(np.isfinite(norms)) or np.any(np.abs(norms - 1) > 1e-6):
-        k = int(np.argmax(~np.isfinite(norms) | (np.abs(norms - 1) > 1e-6)))
-        raise InputError(f"orientation in {_where(k, times)} is not a unit quaternion (norm {norms[k]:.6g})")
-    q = q / norms[:, None]
-    C, cb, sigma = _principal(wrist, q)                          # (N, 2, 3)
+    q = _unit_quats(q, times)
+    C, cond, sigma, kappa, s = _principal(wrist, q)              # (N, 2, 3)
     ref = np.zeros(3) if previous is None else np.asarray(previous, dtype=float).reshape(3)
-    lo, hi = wrist.ranges[:, 0], wrist.ranges[:, 1]
-
-    # first sample: every branch and turn n in -3..3 that lies in range, nearest the reference
-    n = np.arange(-3, 4)
-    best, best_d = None, np.inf
-    for beta in (0, 1):
-        base = C[0, beta]
-        grid = np.stack(np.meshgrid(n, n, n, indexing="ij"), -1).reshape(-1, 3)
-        cand = base + TWO_PI * grid
-        ok = np.all((cand >= lo) & (cand <= hi), axis=1)
-        if np.any(ok):
-            d = np.linalg.norm(cand[ok] - ref, axis=1)
-            i = int(np.argmin(d))
-            if d[i] < best_d:
-                best, best_d, beta0 = cand[ok][i], d[i], beta
-    if best is None:
-        raise UnreachableError(f"orientation in {_where(0, times)} needs joint angles {np.degrees(C[0, 0]).round(2)}"
-                               f" deg outside the wrist's ranges: move the waypoint or widen range_deg")
-
-    # branch per sample: greedy nearest-to-previous; only samples where some branch would switch matter
-    N = len(q)
-    beta = np.full(N, beta0, dtype=int)
-    if N > 1:
-        d = np.linalg.norm(_wrap(C[1:, None, :, :] - C[:-1, :, None, :]), axis=-1)   # (N-1, from, to)
-        switch = d[:, [0, 1], [1, 0]] < d[:, [0, 1], [0, 1]]                         # (N-1, from)
-        events = np.flatnonzero(switch.any(axis=1))
-        cur, start = beta0, 1
-        for e in events:                                         # few: only close to the singularity
-            beta[start:e + 1] = cur
-            if switch[e, cur]:
-                cur = 1 - cur
-            beta[e + 1] = cur
-            start = e + 1
-        beta[start:] = cur
-    X = C[np.arange(N), beta]                                   # (N, 3) principal values
-    # exactly singular samples (|cos q2| < 1e-12): q1, q3 are noise, only σ = a + sin(b)·c is determined
-    # (canonical a = q1, c = s·q3). Take the point of that family nearest the previous sample: with
-    # r = wrap(σ − a_prev − sin(b) c_prev), a = a_prev + r/2, c = c_prev + sin(b) r/2 (orientation error ≤ 1e-12).
-    _, s = _basis(wrist)
-    for k in np.flatnonzero(cb < 1e-12):
-        if k == 0:
-            continue
-        sb = np.sign(np.sin(X[k, 1]))
-        ap, cp = X[k - 1, 0], s * X[k - 1, 2]
-        r = _wrap(sigma[k] - ap - sb * cp)
-        X[k, 0] = _wrap(ap + 0.5 * r)
-        X[k, 2] = _wrap(s * (cp + sb * 0.5 * r))
-    steps = _wrap(np.diff(X, axis=0))
-    approx = best + np.vstack([np.zeros(3), np.cumsum(steps, axis=0)])
+    singular = cond < 1e-12
+    if singular[0]:
+        C[0] = [_nearest_on_singular(C[0, b], ref, sigma[0], kappa[0], s) for b in (0, 1)]
+    best, beta0 = _first_sample(wrist, C[0], ref, times)
+    X = C[np.arange(len(q)), _branches(C, beta0)]               # (N, 3) principal values
+    for k in np.flatnonzero(singular[1:]) + 1:
+        X[k] = _nearest_on_singular(X[k], X[k - 1], sigma[k], kappa[k], s)
+    approx = best + np.vstack([np.zeros(3), np.cumsum(wrap(np.diff(X, axis=0)), axis=0)])
     joints = X + TWO_PI * np.round((approx - X) / TWO_PI)      # exact principal value + whole turns
     joints[0] = best
-
-    bad = np.any((joints < lo - 1e-12) | (joints > hi + 1e-12), axis=1)
+    lo, hi = wrist.ranges[:, 0] - 1e-12, wrist.ranges[:, 1] + 1e-12
+    bad = np.any((joints < lo) | (joints > hi), axis=1)
     if np.any(bad):
         k = int(np.argmax(bad))
-        j = int(np.argmax((joints[k] < lo - 1e-12) | (joints[k] > hi + 1e-12)))
+        j = int(np.argmax((joints[k] < lo) | (joints[k] > hi)))
         raise UnreachableError(
             f"{_where(k, times)}: joint {wrist.joint_names[j]!r} would reach {np.degrees(joints[k, j]):.2f} deg, "
             f"outside its range [{np.degrees(lo[j]):.1f}, {np.degrees(hi[j]):.1f}] deg: "
@@ -206,7 +207,19 @@ def _world_axes(wrist: Wrist, j: np.ndarray) -> np.ndarray:
     u1 = np.broadcast_to(w[0], (N, 3))
     u2 = _rotate(w[0], j[:, 0], np.broadcast_to(w[1], (N, 3)))
     u3 = _rotate(w[0], j[:, 0], _rotate(w[1], j[:, 1], np.broadcast_to(w[2], (N, 3))))
-    return np.stack([u1, u2, u3], axis=-1)
+    return _quat_to_mat(wrist.base_quat) @ np.stack([u1, u2, u3], axis=-1)
+
+
+def _solve(J: np.ndarray, rhs: np.ndarray) -> np.ndarray:
+    """``J⁻¹ rhs`` per sample; at exactly singular J (|det| ≤ 1e-12) the minimum-norm least-squares ``J⁺ rhs``."""
+    ok = np.abs(np.linalg.det(J)) > 1e-12
+    if np.all(ok):
+        return np.linalg.solve(J, rhs[..., None])[..., 0]
+    out = np.empty(rhs.shape)
+    if np.any(ok):
+        out[ok] = np.linalg.solve(J[ok], rhs[ok][..., None])[..., 0]
+    out[~ok] = np.einsum("nij,nj->ni", np.linalg.pinv(J[~ok]), rhs[~ok])
+    return out
 
 
 def jacobian(wrist: Wrist, joints) -> np.ndarray:
@@ -252,27 +265,28 @@ def joint_rates(wrist: Wrist, joints, omega, alpha, jerk=None):
 
     From ω = J q̇, α = J q̈ + J̇ q̇ and dα/dt = J q⃛ + 2 J̇ q̈ + J̈ q̇:
     ``qd = J⁻¹ω``, ``qdd = J⁻¹(α − J̇ qd)``, ``qddd = J⁻¹(jerk − 2 J̇ qdd − J̈ qd)``.
-    Returns ``(qd, qdd)``, or ``(qd, qdd, qddd)`` when ``jerk`` is given.
+    Returns ``(qd, qdd)``, or ``(qd, qdd, qddd)`` when ``jerk`` is given. At an exactly singular sample
+    ``J⁻¹`` is the pseudo-inverse (see the module docstring): finite, never NaN.
     """
     j = _joints_array(joints)
     omega = _joints_array(omega, "omega")
     alpha = _joints_array(alpha, "alpha")
     J = _world_axes(wrist, j)
-    qd = np.linalg.solve(J, omega[..., None])[..., 0]
+    qd = _solve(J, omega)
     Jd = jacobian_dot(wrist, j, qd)
-    qdd = np.linalg.solve(J, (alpha - np.einsum("nij,nj->ni", Jd, qd))[..., None])[..., 0]
+    qdd = _solve(J, alpha - np.einsum("nij,nj->ni", Jd, qd))
     if jerk is None:
         return qd, qdd
     jerk = _joints_array(jerk, "jerk")
     Jdd = jacobian_ddot(wrist, j, qd, qdd)
     rhs = jerk - 2.0 * np.einsum("nij,nj->ni", Jd, qdd) - np.einsum("nij,nj->ni", Jdd, qd)
-    return qd, qdd, np.linalg.solve(J, rhs[..., None])[..., 0]
+    return qd, qdd, _solve(J, rhs)
 
 
 def singularity_distance(wrist: Wrist, joints) -> np.ndarray:
-    """``arcsin|det J|`` (N,), rad: for orthogonal axes the middle joint's angle from its singular value ±90°."""
-    d = np.abs(np.linalg.det(jacobian(wrist, joints)))
-    return np.arcsin(np.clip(d, 0.0, 1.0))
+    """``arcsin|det J|`` (N,), rad: the middle joint's angle from its nearest singular value (±90° for a
+    Tait–Bryan wrist, 0 or 180° for a proper-Euler wrist), computed exactly from the angle."""
+    return families.singularity_distance(_joints_array(joints)[:, 1], wrist.family)
 
 
 # ------------------------------------------------------------------------------------------ annotate
@@ -292,11 +306,11 @@ def annotate(trajectory: Trajectory, wrist: Wrist, *, previous=None, check_rates
     dist = singularity_distance(wrist, joints)
     k = int(np.argmin(dist))
     if dist[k] < wrist.singularity_margin:
+        where = families.SINGULAR_TEXT[wrist.family]
         raise UnreachableError(
             f"{_where(k, t)}: the wrist passes {np.degrees(dist[k]):.2f} deg from its singularity "
-            f"(joint {wrist.joint_names[1]!r} at ±90 deg), closer than the margin "
-            f"{np.degrees(wrist.singularity_margin):.1f} deg: keep the path away from ±90 deg "
-            f"{wrist.joint_names[1]}")
+            f"(joint {wrist.joint_names[1]!r} at {where}), closer than the margin "
+            f"{np.degrees(wrist.singularity_margin):.1f} deg: keep {wrist.joint_names[1]} away from {where}")
     rates = joint_rates(wrist, joints, trajectory.omega, trajectory.alpha, trajectory.jerk)
     qd, qdd = rates[:2]
     qddd = rates[2] if len(rates) > 2 else None

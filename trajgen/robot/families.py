@@ -1,0 +1,102 @@
+"""The two wrist families and their Euler angles: which family three axes form, and the angles of a rotation.
+
+A spherical wrist of three hinges whose axes :math:`w_1, w_2, w_3` (base frame, zero configuration) are
+
+* **Tait–Bryan** (``"tait_bryan"``): mutually orthogonal, e.g. yaw–pitch–roll z, y, x. With
+  :math:`s = \\operatorname{sign}\\det[w_1\\,w_2\\,w_3]` the basis :math:`B = [w_1\\;w_2\\;s w_3]` is a rotation, and
+  :math:`\\operatorname{Rot}(Be, \\theta) = B \\operatorname{Rot}(e, \\theta) B^T` turns the wrist into intrinsic
+  x–y–z Euler angles :math:`B^T R_w B = R_x(a) R_y(b) R_z(c)`, :math:`(a, b, c) = (q_1, q_2, s q_3)`.
+  Singular where :math:`\\cos b = 0` (middle joint at ±90°, first and third axes aligned).
+* **Proper Euler** (``"proper_euler"``): first and third parallel (:math:`w_3 = s w_1`, :math:`s = \\pm 1`), the
+  middle orthogonal to them, e.g. roll–pitch–roll x, y, x or z, y, z. With :math:`B = [w_1\\;w_2\\;w_1 \\times w_2]`,
+  :math:`B^T R_w B = R_x(a) R_y(b) R_x(c)`, :math:`(a, b, c) = (q_1, q_2, s q_3)`. Singular where
+  :math:`\\sin b = 0` (middle joint at 0 or ±180°, first and third axes aligned) — the zero pose itself.
+
+Here :math:`R_w = R_\\text{base}^T R R_\\text{tool}^T` is the wrist's own rotation. Angles read exactly
+(``atan2`` of matrix entries, never ``arccos``). Tait–Bryan, :math:`M = R_x(a)R_y(b)R_z(c)`:
+:math:`b = \\operatorname{atan2}(M_{02}, \\sqrt{M_{00}^2 + M_{01}^2})`, :math:`a = \\operatorname{atan2}(-M_{12},
+M_{22})`, :math:`c = \\operatorname{atan2}(-M_{01}, M_{00})`, second branch :math:`(a + \\pi, \\pi - b, c + \\pi)`.
+Proper Euler, :math:`M = R_x(a)R_y(b)R_x(c)` with :math:`M_{00} = \\cos b`, :math:`(M_{01}, M_{02}) = \\sin b
+(\\sin c, \\cos c)`, :math:`(M_{10}, M_{20}) = \\sin b (\\sin a, -\\cos a)`: :math:`b = \\operatorname{atan2}(\\sqrt{M_{01}^2
++ M_{02}^2}, M_{00})`, :math:`a = \\operatorname{atan2}(M_{10}, -M_{20})`, :math:`c = \\operatorname{atan2}(M_{01},
+M_{02})`, second branch :math:`(a + \\pi, -b, c + \\pi)`.
+
+At the singularity only one combination :math:`\\sigma = a + \\kappa c` is determined: Tait–Bryan
+:math:`\\kappa = \\sin b = \\pm 1`, :math:`\\sigma = \\operatorname{atan2}(\\kappa M_{10}, M_{11})`; proper Euler
+:math:`\\kappa = \\cos b = \\pm 1`, :math:`\\sigma = \\operatorname{atan2}(M_{21}, M_{11})`. Both :math:`\\kappa` are the
+same on the two branches.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from trajgen.errors import InputError
+
+TAIT_BRYAN = "tait_bryan"
+PROPER_EULER = "proper_euler"
+FAMILIES = (TAIT_BRYAN, PROPER_EULER)
+#: how far from orthogonal / parallel unit axes may be (|cosine|), e.g. axes typed with 10 digits
+AXIS_TOLERANCE = 1e-9
+#: the middle joint's singular values, for messages
+SINGULAR_TEXT = {TAIT_BRYAN: "±90 deg", PROPER_EULER: "0 or ±180 deg"}
+
+
+def classify(axes: np.ndarray, where: str) -> str:
+    """The family of three unit axes (3, 3), one per row; :class:`InputError` when they fit neither."""
+    c12, c23, c13 = (abs(float(axes[i] @ axes[j])) for i, j in ((0, 1), (1, 2), (0, 2)))
+    if max(c12, c23, c13) <= AXIS_TOLERANCE:
+        return TAIT_BRYAN
+    if max(c12, c23) <= AXIS_TOLERANCE and abs(c13 - 1.0) <= AXIS_TOLERANCE:
+        return PROPER_EULER
+    raise InputError(
+        f"{where}: the joint axes fit neither wrist family (|w1·w2| = {c12:.3g}, |w2·w3| = {c23:.3g}, "
+        f"|w1·w3| = {c13:.3g}): give three mutually orthogonal axes (Tait-Bryan, e.g. z, y, x) or first and "
+        "third parallel with the middle orthogonal (proper Euler, e.g. x, y, x)")
+
+
+def basis(axes: np.ndarray, family: str) -> tuple[np.ndarray, float]:
+    """``(B, s)``: the rotation whose columns are the canonical axes, and the sign with ``c = s q3``."""
+    w1, w2, w3 = axes
+    if family == TAIT_BRYAN:
+        s = float(np.sign(np.linalg.det(axes.T)))
+        return np.column_stack([w1, w2, s * w3]), s
+    return np.column_stack([w1, w2, np.cross(w1, w2)]), float(np.sign(w1 @ w3))
+
+
+def euler_angles(M: np.ndarray, family: str) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Both branches of the canonical angles of rotations ``M`` (N, 3, 3): ``(C, cond, sigma, kappa)`` with
+    ``C`` (N, 2, 3) in (−π, π], ``cond`` = |cos b| (Tait–Bryan) or |sin b| (proper Euler), 0 at the
+    singularity, and there the determined ``sigma = a + kappa c``."""
+    if family == TAIT_BRYAN:
+        cond = np.hypot(M[:, 0, 0], M[:, 0, 1])
+        a = np.arctan2(-M[:, 1, 2], M[:, 2, 2])
+        b = np.arctan2(M[:, 0, 2], cond)
+        c = np.arctan2(-M[:, 0, 1], M[:, 0, 0])
+        second = np.stack([a + np.pi, np.pi - b, c + np.pi], axis=-1)
+        kappa = np.where(M[:, 0, 2] < 0, -1.0, 1.0)
+        sigma = np.arctan2(kappa * M[:, 1, 0], M[:, 1, 1])
+    else:
+        cond = np.hypot(M[:, 0, 1], M[:, 0, 2])
+        a = np.arctan2(M[:, 1, 0], -M[:, 2, 0])
+        b = np.arctan2(cond, M[:, 0, 0])
+        c = np.arctan2(M[:, 0, 1], M[:, 0, 2])
+        second = np.stack([a + np.pi, -b, c + np.pi], axis=-1)
+        kappa = np.where(M[:, 0, 0] < 0, -1.0, 1.0)
+        sigma = np.arctan2(M[:, 2, 1], M[:, 1, 1])
+    first = np.stack([a, b, c], axis=-1)
+    return np.stack([first, wrap(second)], axis=1), cond, sigma, kappa
+
+
+def singularity_distance(middle: np.ndarray, family: str) -> np.ndarray:
+    """Angle (rad, ≥ 0) of the middle joint from its nearest singular value: ±90° + k·180° (Tait–Bryan),
+    k·180° (proper Euler). Equals :math:`\\arcsin|\\det J|`, computed from the angle so it stays exact."""
+    r = np.mod(np.asarray(middle, dtype=float), np.pi)          # [0, π)
+    if family == TAIT_BRYAN:
+        return np.abs(r - 0.5 * np.pi)
+    return np.minimum(r, np.pi - r)
+
+
+def wrap(x: np.ndarray) -> np.ndarray:
+    """Angles into [−π, π)."""
+    return (x + np.pi) % (2.0 * np.pi) - np.pi
