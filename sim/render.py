@@ -44,7 +44,7 @@ def render_video(report_or_trajectory, wrist: Wrist, path, fps: int = 30, *, mod
     import mujoco
 
     from sim.model import build_model
-    from sim.mujoco_wrist import joint_ids
+    from sim.mujoco_wrist import joint_ids, posed_data
     from trajgen.robot.kinematics import annotate
 
     path = Path(path)
@@ -53,14 +53,14 @@ def render_video(report_or_trajectory, wrist: Wrist, path, fps: int = 30, *, mod
     src = report_or_trajectory
     if isinstance(src, Trajectory):
         traj = src if src.has_joints else annotate(src, wrist)
-        t, joints = traj.t - traj.t[0], traj.joints
+        t, joints, names, keyframe = traj.t - traj.t[0], traj.joints, wrist.joint_names, None
     else:
-        t, joints = src.t, src.joints_sim
+        t, joints, names, keyframe = src.t, src.joints_sim, src.joint_names, src.keyframe
     m = build_model(wrist) if model is None else model
     if camera is not None and mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_CAMERA, camera) < 0:
         camera = None
-    qadr = [m.jnt_qposadr[j] for j in joint_ids(m, wrist.joint_names)]
-    d = mujoco.MjData(m)
+    qadr = [m.jnt_qposadr[j] for j in joint_ids(m, names)]
+    d = posed_data(m, keyframe)                 # the rest of a user's model as it was simulated
     frame_t = np.arange(0.0, t[-1] + 1e-9, 1.0 / fps)
     idx = np.clip(np.searchsorted(t, frame_t), 0, len(t) - 1)
     ok, why = gl_available()

@@ -7,6 +7,7 @@ import os
 if "DISPLAY" not in os.environ:  # headless GL must be chosen before mujoco is imported
     os.environ.setdefault("MUJOCO_GL", "egl")
 
+import dataclasses
 import math
 
 import mujoco
@@ -34,6 +35,14 @@ WRIST = load_wrist()
 ODD = Wrist(joint_names=("a", "b", "c"), axes=[[1, 0, 0], [0, 0, -1], [0, 1, 0]],
             ranges=np.radians([[-200, 200], [-95, 95], [-200, 200]]), max_joint_velocity=4.0, max_joint_acceleration=40.0,
             tool_quat=[0.9, 0.1, -0.3, 0.2])
+# proper-Euler wrists: roll–pitch–roll on a tilted base, and z–x–z with the third axis reversed
+RPR = Wrist(joint_names=("forearm_roll", "wrist_angle", "wrist_rotate"), axes=[[1, 0, 0], [0, 1, 0], [1, 0, 0]],
+            ranges=np.radians([[-270, 270], [-180, 180], [-270, 270]]), max_joint_velocity=4.0,
+            max_joint_acceleration=40.0, base_quat=[0.8, 0.1, 0.3, -0.2], tool_quat=[0.9, 0.2, 0.0, 0.1])
+ZXZ = Wrist(joint_names=("a", "b", "c"), axes=[[0, 0, 1], [1, 0, 0], [0, 0, -1]],
+            ranges=np.radians([[-200, 200], [-170, 170], [-200, 200]]), max_joint_velocity=4.0,
+            max_joint_acceleration=40.0, tool_quat=[0.5, 0.5, 0.5, 0.5])
+ALL = [WRIST, ODD, RPR, ZXZ]
 
 
 def _joint_sets(max_pitch_deg=85.0):
@@ -41,15 +50,32 @@ def _joint_sets(max_pitch_deg=85.0):
     return st.tuples(st.floats(-3.4, 3.4), st.floats(-lim, lim), st.floats(-3.4, 3.4))
 
 
+@st.composite
+def _wrist_and_joints(draw, margin_deg=5.0):
+    """A wrist of either family and joint angles at least ``margin_deg`` from its singularity, inside its ranges."""
+    wrist = draw(st.sampled_from(ALL))
+    lo, hi = np.degrees(wrist.ranges[1])
+    if wrist.family == "tait_bryan":
+        mid = draw(st.floats(-90 + margin_deg, 90 - margin_deg))
+    else:
+        mid = draw(st.floats(margin_deg, min(hi, 180 - margin_deg))) * draw(st.sampled_from([-1, 1]))
+    return wrist, np.array([draw(st.floats(-3.4, 3.4)), math.radians(mid), draw(st.floats(-3.4, 3.4))])
+
+
+def _cond(wrist, j):
+    """1 / |det J|: how much the rates amplify near the singularity."""
+    return 1.0 / math.sin(singularity_distance(wrist, j)[0])
+
+
 def _same_rotation(qa, qb):
     """|q_a · q_b| = 1 iff same rotation; returns the deviation."""
     return np.abs(np.abs(np.sum(qa * qb, axis=1)) - 1.0)
 
 
-@settings(max_examples=200, deadline=None)
-@given(_joint_sets(), st.sampled_from([WRIST, ODD]))
-def test_fk_ik_round_trip_is_exact(j, wrist):
-    j = np.array(j)
+@settings(max_examples=300, deadline=None)
+@given(_wrist_and_joints())
+def test_fk_ik_round_trip_is_exact(wj):
+    wrist, j = wj
     q = forward_kinematics(wrist, j)
     back = inverse_kinematics(wrist, q, previous=j)
     assert np.max(np.abs(back[0] - j)) <= 1e-12
@@ -60,7 +86,7 @@ def test_ik_of_random_orientations_reproduces_them():
     rng = np.random.default_rng(3)
     q = rng.normal(size=(500, 4))
     q /= np.linalg.norm(q, axis=1, keepdims=True)
-    for wrist in (WRIST, ODD):
+    for wrist in ALL:
         for k in range(0, 500, 25):  # separate samples, no continuity between random rotations
             j = inverse_kinematics(wrist, q[k])
             assert _same_rotation(forward_kinematics(wrist, j), q[k:k + 1])[0] <= 1e-14
@@ -83,11 +109,11 @@ def _fd_derivatives(wrist, j0, qd, qdd, h=1e-3):
     return 2 * vec_mul(dq, conj), 2 * vec_mul(ddq, conj)
 
 
-@settings(max_examples=60, deadline=None)
-@given(_joint_sets(80.0), st.tuples(*[st.floats(-3, 3)] * 3), st.tuples(*[st.floats(-30, 30)] * 3),
-       st.sampled_from([WRIST, ODD]))
-def test_jacobian_and_joint_rates_match_fk_derivatives(j, qd, qdd, wrist):
-    j, qd, qdd = map(np.array, (j, qd, qdd))
+@settings(max_examples=80, deadline=None)
+@given(_wrist_and_joints(10.0), st.tuples(*[st.floats(-3, 3)] * 3), st.tuples(*[st.floats(-30, 30)] * 3))
+def test_jacobian_and_joint_rates_match_fk_derivatives(wj, qd, qdd):
+    wrist, j = wj
+    qd, qdd = map(np.array, (qd, qdd))
     omega_fd, alpha_fd = _fd_derivatives(wrist, j, qd, qdd)
     J = jacobian(wrist, j)[0]
     Jd = jacobian_dot(wrist, j, qd)[0]
@@ -95,7 +121,7 @@ def test_jacobian_and_joint_rates_match_fk_derivatives(j, qd, qdd, wrist):
     assert np.allclose(J @ qd, omega_fd, atol=1e-9)
     assert np.allclose(J @ qdd + Jd @ qd, alpha_fd, atol=1e-6)
     got_qd, got_qdd = joint_rates(wrist, j, omega_fd, alpha_fd)
-    cond = 1.0 / abs(math.cos(j[1]))       # |J⁻¹| grows like 1/cos q2
+    cond = _cond(wrist, j)                 # |J⁻¹| grows like 1/|det J|
     assert np.allclose(got_qd[0], qd, atol=1e-9 * cond)
     assert np.allclose(got_qdd[0], qdd, atol=1e-5 * cond ** 2)
     # exact inverse relation on exact data
@@ -103,11 +129,16 @@ def test_jacobian_and_joint_rates_match_fk_derivatives(j, qd, qdd, wrist):
     assert np.allclose(e_qd[0], qd, atol=1e-12 * cond) and np.allclose(e_qdd[0], qdd, atol=1e-11 * cond ** 2)
 
 
-def test_singularity_distance_is_middle_joint_angle_from_90_deg():
-    pitch = np.radians(np.linspace(-99, 99, 41))
-    j = np.column_stack([np.full_like(pitch, 0.7), pitch, np.full_like(pitch, -1.1)])
-    for wrist in (WRIST, ODD):
-        assert np.allclose(singularity_distance(wrist, j), np.abs(np.pi / 2 - np.abs(pitch)), atol=1e-7)
+def test_singularity_distance_is_arcsin_det_j_for_both_families():
+    mid = np.radians(np.linspace(-179, 179, 73))
+    j = np.column_stack([np.full_like(mid, 0.7), mid, np.full_like(mid, -1.1)])
+    for wrist in ALL:
+        det = np.abs(np.linalg.det(jacobian(wrist, j)))
+        # arcsin is ill-conditioned near 1: |det| to eps gives the angle to ~sqrt(2 eps) ≈ 2e-8
+        assert np.allclose(singularity_distance(wrist, j), np.arcsin(np.minimum(det, 1.0)), atol=1e-7)
+    at = np.radians([[0, 0, 0], [0, 90, 0], [0, -179, 0], [0, 30, 0]])
+    assert np.allclose(singularity_distance(WRIST, at), np.radians([90, 0, 89, 60]), atol=1e-15)
+    assert np.allclose(singularity_distance(RPR, at), np.radians([0, 90, 1, 30]), atol=1e-15)
 
 
 def test_path_across_yaw_180_is_unwrapped():
@@ -134,6 +165,55 @@ def test_leaving_joint_range_names_sample_and_time():
     path = np.column_stack([0 * t, np.radians(80 + 30 * t), 0 * t])     # pitch range is ±100°
     with pytest.raises(UnreachableError, match=r"sample 67 \(t = 0\.67 s\).*'pitch'"):
         inverse_kinematics(WRIST, forward_kinematics(WRIST, path), previous=path[0], times=t)
+
+
+def test_axes_fitting_neither_family_are_one_clear_error():
+    for axes in ([[1, 0, 0], [0, 1, 0], [0, 1, 0]],            # middle parallel to the last
+                 [[1, 0, 0], [1, 1, 0], [1, 0, 0]],            # middle not orthogonal
+                 [[0, 0, 1], [0, 1, 0], [1, 0, 1]]):           # last neither orthogonal nor parallel
+        with pytest.raises(InputError, match="fit neither wrist family") as exc:
+            Wrist(joint_names=("a", "b", "c"), axes=axes, ranges=[[-3, 3]] * 3, max_joint_velocity=1,
+                  max_joint_acceleration=1)
+        assert "\n" not in str(exc.value)
+
+
+def test_proper_euler_wrist_at_its_zero_pose_splits_the_roll_nearest_the_previous_pose():
+    """At the singular zero pose only q1 + s·q3 is determined: IK takes the split nearest ``previous``."""
+    q = forward_kinematics(RPR, [0.3, 0.0, 0.5])
+    assert np.allclose(inverse_kinematics(RPR, q), [[0.4, 0.0, 0.4]], atol=1e-15)           # from home
+    got = inverse_kinematics(RPR, q, previous=[1.0, 0.0, 0.0])
+    assert np.allclose(got, [[0.9, 0.0, -0.1]], atol=1e-15)
+    assert _same_rotation(forward_kinematics(RPR, got), q)[0] <= 1e-15
+    zxz = inverse_kinematics(ZXZ, forward_kinematics(ZXZ, [0.3, 0.0, 0.5]))            # w3 = −w1: q1 − q3 fixed
+    assert np.allclose(zxz, [[-0.1, 0.0, 0.1]], atol=1e-15)
+
+
+def test_rates_at_an_exact_singularity_are_finite_and_exact_when_reachable():
+    j = np.array([[0.3, 0.0, 0.5], [0.3, 0.0, 0.5]])
+    J = jacobian(RPR, j)[0]
+    omega = np.array([J @ [0.2, -0.7, 0.0], [0.0, 0.0, 0.0]])   # in the span of the axes; at rest
+    qd, qdd, qddd = joint_rates(RPR, j, omega, np.zeros((2, 3)), np.zeros((2, 3)))
+    assert np.all(np.isfinite(qd)) and np.all(np.isfinite(qdd)) and np.all(np.isfinite(qddd))
+    assert np.allclose(J @ qd[0], omega[0], atol=1e-14)        # reproduces ω exactly (minimum-norm rates)
+    assert np.allclose(qd[0], [0.1, -0.7, 0.1], atol=1e-14) and np.all(qd[1] == 0)
+    off = joint_rates(RPR, j[:1], [[0.0, 0.0, 1.0]], [[0.0, 0.0, 0.0]])[0]   # not reachable: still finite
+    assert np.all(np.isfinite(off))
+
+
+def test_proper_euler_path_through_its_singularity_stays_continuous():
+    """With no margin, a path whose middle joint crosses 0 is followed on the continuous branch; only at the
+    exactly singular sample is the roll split ambiguous (there it is taken nearest the previous sample)."""
+    free = dataclasses.replace(RPR, singularity_margin=0.0)
+    t = np.linspace(0, 1, 201)
+    truth = np.column_stack([0.2 + t, np.radians(30 - 60 * t), -0.4 + 0.5 * t])
+    got = inverse_kinematics(free, forward_kinematics(free, truth), previous=truth[0])
+    mid = 100                                                    # wrist_angle = 0 exactly
+    others = np.arange(len(t)) != mid
+    assert np.max(np.abs(got[others] - truth[others])) <= 1e-9
+    assert np.all(np.sign(got[:mid, 1]) == 1) and np.all(np.sign(got[mid + 1:, 1]) == -1)
+    step = np.max(np.abs(np.diff(truth, axis=0)))
+    assert np.max(np.abs(np.diff(got, axis=0))) <= 1.5 * step    # no jump of the rolls at the singularity
+    assert _same_rotation(forward_kinematics(free, got[mid]), forward_kinematics(free, truth[mid]))[0] <= 1e-15
 
 
 def _trajectory(wrist, pitch_amp_deg, T=2.0, rate=200.0):
@@ -163,6 +243,24 @@ def test_annotate_refuses_near_singular_path():
     bare = Trajectory(t=ref.t, q=ref.q, omega=ref.omega, alpha=ref.alpha)
     with pytest.raises(UnreachableError, match=r"t = 1 s\).*2\.00 deg from its singularity"):
         annotate(bare, WRIST)
+
+
+def test_annotate_refuses_path_near_the_proper_euler_singularity_naming_the_sample():
+    """Documented behaviour: within the margin (5°) of middle joint = 0 the path is refused, one line."""
+    t = np.arange(0, 2 + 1e-12, 1 / 200)
+    s2 = np.sin(np.pi * t / 2) ** 2
+    j = np.column_stack([0.4 * t, np.radians(40 - 37 * s2), -0.3 * t])
+    jd = np.column_stack([0.4 + 0 * t, -np.radians(37) * np.pi / 2 * np.sin(np.pi * t), -0.3 + 0 * t])
+    jdd = np.column_stack([0 * t, -np.radians(37) * np.pi ** 2 / 2 * np.cos(np.pi * t), 0 * t])
+    ref = trajectory_from_joints(RPR, t, j, jd, jdd)
+    with pytest.raises(UnreachableError, match=r"^sample 200 \(t = 1 s\): the wrist passes 3\.00 deg from its "
+                       r"singularity \(joint 'wrist_angle' at 0 or ±180 deg\)") as exc:
+        annotate(Trajectory(t=t, q=ref.q, omega=ref.omega, alpha=ref.alpha), RPR)
+    assert "\n" not in str(exc.value)
+    out = annotate(Trajectory(t=t, q=ref.q, omega=ref.omega, alpha=ref.alpha), dataclasses.replace(
+        RPR, singularity_margin=math.radians(2.9)))
+    assert out.info["min_singularity_distance_deg"] == pytest.approx(3.0, abs=1e-9)
+    assert np.max(np.abs(out.joints - j)) <= 1e-12 and np.max(np.abs(out.joint_vel - jd)) <= 1e-10
 
 
 def test_annotate_check_rates():

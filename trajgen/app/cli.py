@@ -27,6 +27,7 @@ def _parser() -> argparse.ArgumentParser:
     pl.add_argument("-o", "--output", required=True, help="output file, .csv or .npz")
     pl.add_argument("--wrist", default=None, help="wrist YAML: add joint columns and respect joint limits")
     pl.add_argument("--method", default=None, help="spline construction (default: hermite5)")
+    _model_arguments(pl, "plan for the wrist of this MuJoCo model (limits from --wrist)")
     pl.set_defaults(impl="trajgen.app.plan_command")
 
     ve = sub.add_parser("verify", help="run a trajectory through the MuJoCo wrist; exit 0 pass, 1 fail")
@@ -36,6 +37,7 @@ def _parser() -> argparse.ArgumentParser:
     ve.add_argument("--plot", default=None, help="write commanded vs simulated plot (PNG)")
     ve.add_argument("--video", default=None, help="write an MP4 of the wrist (offscreen rendering)")
     ve.add_argument("--viewer", action="store_true", help="open the interactive MuJoCo viewer")
+    _model_arguments(ve, "simulate on this MuJoCo model with its own actuators (limits, thresholds from --wrist)")
     ve.set_defaults(impl="trajgen.app.verify_command")
 
     st = sub.add_parser("stream", help="stream a trajectory to Dynamixel servos (or the emulator)")
@@ -71,6 +73,16 @@ def _parser() -> argparse.ArgumentParser:
     de.add_argument("--no-video", action="store_true", help="skip the wrist video")
     de.set_defaults(impl="trajgen.app.demo")
     return p
+
+
+def _model_arguments(parser: argparse.ArgumentParser, model_help: str) -> None:
+    """``--model robot.xml --joints a,b,c --site S [--keyframe K]``: the wrist of a user's MuJoCo model."""
+    g = parser.add_argument_group("a wrist in a MuJoCo model")
+    g.add_argument("--model", default=None, metavar="XML", help=model_help)
+    g.add_argument("--joints", default=None, metavar="A,B,C", help="the model's three wrist hinges, base to tool")
+    g.add_argument("--site", default=None, help="the model's tool site")
+    g.add_argument("--keyframe", default=None, metavar="K",
+                   help="pose the rest of the model by this keyframe (name or index; default qpos0)")
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -37,27 +37,36 @@ def summary(report) -> str:
             f"{report.peak_joint_speed_overall_rad_s:.3f} rad/s, saturated {report.saturated_time_s:.3g} s, "
             f"{report.real_time_factor:.0f}x real time")
     lines = [head]
+    for a in getattr(report, "actuators", []):
+        lines.append(f"  servo {a['name']} on {a['joint']}: inputs {'+'.join(a['inputs'])}, kp {a['kp']:g}, "
+                     f"kv {a['kv']:g}" if a["kp"] is not None else f"  servo {a['name']} on {a['joint']}")
+    if getattr(report, "held", []):
+        where = f"keyframe {report.keyframe!r}" if report.keyframe is not None else "zero control"
+        lines.append(f"  held at {where}: {', '.join(a['name'] for a in report.held)}")
     lines += [f"  reason: {r}" for r in report.reasons]
     return "\n".join(lines)
 
 
-def replay_in_viewer(report, wrist) -> None:
-    """Replay the simulated joints in the passive MuJoCo viewer at wall-clock speed."""
+def replay_in_viewer(report, wrist, model=None) -> None:
+    """Replay the simulated joints in the passive MuJoCo viewer at wall-clock speed (on ``model`` if given,
+    its other joints at the report's keyframe)."""
     import time
 
     import mujoco
     import mujoco.viewer
 
     from sim.model import build_model
+    from sim.mujoco_wrist import joint_ids, posed_data
 
-    m = build_model(wrist)
-    d = mujoco.MjData(m)
+    m = build_model(wrist) if model is None else model
+    d = posed_data(m, report.keyframe)
+    qadr = [m.jnt_qposadr[j] for j in joint_ids(m, report.joint_names)]
     with mujoco.viewer.launch_passive(m, d) as viewer:
         start = time.perf_counter()
         for k in range(len(report.t)):
             if not viewer.is_running():
                 break
-            d.qpos[:] = report.joints_sim[k]
+            d.qpos[qadr] = report.joints_sim[k]
             mujoco.mj_forward(m, d)
             viewer.sync()
             lag = report.t[k] - (time.perf_counter() - start)
@@ -69,12 +78,17 @@ def run(args) -> int:
     json_path = check_output(args.json, ".json", "JSON report")
     plot_path = check_output(args.plot, ".png", "plot")
     video_path = check_output(args.video, ".mp4", "video")
+    from trajgen.app.model_wrist import load_model, model_options
+
+    options = model_options(args)
     traj = Trajectory.load(args.trajectory)
     wrist = load_wrist(args.wrist)
 
     from sim.verify import verify
 
-    report = verify(traj, wrist, progress=True)
+    if options:
+        options["model"] = load_model(options["model"])
+    report = verify(traj, wrist, progress=True, **(options or {}))
     print(summary(report))
     if json_path is not None:
         write_atomic(json_path, json.dumps(report.to_json(), indent=2) + "\n")
@@ -85,11 +99,11 @@ def run(args) -> int:
     if video_path is not None:
         from sim.render import render_video
 
-        render_video(report, wrist, video_path)
+        render_video(report, wrist, video_path, model=(options or {}).get("model"))
     if getattr(args, "viewer", False):
         if not os.environ.get("DISPLAY") and not os.environ.get("WAYLAND_DISPLAY"):
             print("trajgen verify: --viewer needs a display (DISPLAY is not set); use --video instead",
                   file=sys.stderr)
         else:
-            replay_in_viewer(report, wrist)
+            replay_in_viewer(report, wrist, (options or {}).get("model"))
     return 0 if report.passed else 1

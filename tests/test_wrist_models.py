@@ -1,0 +1,246 @@
+"""Wrists read from MuJoCo models: both families against MuJoCo's own kinematics, a roll–pitch–roll wrist on an
+arm posed by a keyframe, planning for it, verifying on it, and the ``--model`` command line."""
+
+from __future__ import annotations
+
+import os
+
+if "DISPLAY" not in os.environ:  # headless GL must be chosen before mujoco is imported
+    os.environ.setdefault("MUJOCO_GL", "egl")
+
+import json
+import math
+
+import mujoco
+import numpy as np
+import pytest
+import yaml
+from scipy.spatial.transform import Rotation
+from wrist_models import XYX_ARM, XYX_JOINTS, wrist_xml
+
+import sim
+import trajgen
+from trajgen.app.cli import main
+from trajgen.errors import InputError
+from trajgen.io.trajectory import Trajectory
+from trajgen.robot import forward_kinematics, inverse_kinematics, jacobian, singularity_distance
+
+ARM = mujoco.MjModel.from_xml_string(XYX_ARM)
+HOME = sim.wrist_from_mujoco(ARM, XYX_JOINTS, "pinch", "home")
+
+# the same hinge axes written in rotated bodies: axes in each body's frame, chosen so the base-frame axes form
+# the family named; refs shift the zero pose, the mount and the site are rotated
+RZ90, RZM90 = "0.7071067811865476 0 0 0.7071067811865476", "0.7071067811865476 0 0 -0.7071067811865476"
+MODELS = {
+    "x-y-x": dict(axes=[(1, 0, 0), (0, 1, 0), (1, 0, 0)], refs=(0.3, 0.0, -0.2)),
+    "z-y-z rotated bodies": dict(axes=[(0, 0, 1), (1, 0, 0), (0, 0, 1)], body_quats=("1 0 0 0", RZ90, RZM90)),
+    "x-y-(-x)": dict(axes=[(1, 0, 0), (0, 1, 0), (-1, 0, 0)]),
+    "z-y-x": dict(axes=[(0, 0, 1), (0, 1, 0), (1, 0, 0)], refs=(0.4, 0.0, 0.7)),
+    "x-z-y left-handed": dict(axes=[(1, 0, 0), (0, 0, -1), (0, 1, 0)]),
+}
+FAMILY = {"x-y-x": "proper_euler", "z-y-z rotated bodies": "proper_euler", "x-y-(-x)": "proper_euler",
+          "z-y-x": "tait_bryan", "x-z-y left-handed": "tait_bryan"}
+
+
+def _aligned_diff(qa, qb):
+    """max |qa − ±qb| per row: 0 iff the same rotation (first order in the angle, unlike |qa·qb| − 1)."""
+    return np.max(np.abs(qa - np.sign(np.sum(qa * qb, axis=-1, keepdims=True)) * qb), axis=-1)
+
+
+def _random_joints(wrist, rng, n=50, margin_deg=10.0):
+    j = rng.uniform(-3.0, 3.0, size=(n, 3))
+    lo = math.radians(margin_deg)
+    span = math.pi / 2 - 2 * lo
+    mid = lo + rng.uniform(0, 1, n) * (span if wrist.family == "tait_bryan" else math.pi - 2 * lo)
+    j[:, 1] = (mid - (math.pi / 2 - lo if wrist.family == "tait_bryan" else 0.0)) * rng.choice([-1, 1], n)
+    return j
+
+
+@pytest.mark.parametrize("name", list(MODELS))
+def test_fk_jacobian_and_ik_of_both_families_equal_mujoco(name):
+    m = mujoco.MjModel.from_xml_string(wrist_xml(mount_quat="0.8 0.1 0.3 -0.2", site_quat="0.9 0.2 0 0.1",
+                                                 **MODELS[name]))
+    w = sim.wrist_from_mujoco(m, ["j0", "j1", "j2"], "tool")
+    assert w.family == FAMILY[name]
+    d = mujoco.MjData(m)
+    sid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, "tool")
+    rng = np.random.default_rng(11)
+    j = _random_joints(w, rng)
+    assert np.min(singularity_distance(w, j)) >= math.radians(10) - 1e-12
+    q, J = forward_kinematics(w, j), jacobian(w, j)
+    jacr = np.zeros((3, m.nv))
+    for k in range(len(j)):
+        d.qpos[:] = j[k]
+        mujoco.mj_kinematics(m, d)
+        mujoco.mj_comPos(m, d)
+        mujoco.mj_jacSite(m, d, None, jacr, sid)
+        assert _aligned_diff(d.site_xquat[sid], q[k]) <= 1e-12
+        assert np.max(np.abs(jacr - J[k])) <= 1e-12
+        back = inverse_kinematics(w, d.site_xquat[sid], previous=j[k])[0]   # IK of MuJoCo's orientation
+        assert np.max(np.abs(back - j[k])) <= 1e-12
+        d.qpos[:] = back
+        mujoco.mj_kinematics(m, d)
+        assert _aligned_diff(d.site_xquat[sid], q[k]) <= 1e-12
+
+
+def test_axes_of_neither_family_in_a_model_are_refused():
+    m = mujoco.MjModel.from_xml_string(wrist_xml(axes=[(1, 0, 0), (0, 1, 0), (0, 1, 1)]))
+    with pytest.raises(InputError, match="fit neither wrist family"):
+        sim.wrist_from_mujoco(m, ["j0", "j1", "j2"], "tool")
+
+
+# ------------------------------------------------------------------------------------------ the arm
+def _site_quat(m, qpos, site="pinch"):
+    d = mujoco.MjData(m)
+    d.qpos[:] = qpos
+    mujoco.mj_kinematics(m, d)
+    return d.site_xquat[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, site)].copy()
+
+
+def _wrist_qadr(m):
+    return [m.jnt_qposadr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, n)] for n in XYX_JOINTS]
+
+
+@pytest.mark.parametrize("key", ["home", 0, "1", "folded"])
+def test_arm_is_posed_by_its_keyframe(key):
+    w = sim.wrist_from_mujoco(ARM, XYX_JOINTS, "pinch", key)
+    kid = key if isinstance(key, int) else (int(key) if key.isdigit() else
+                                            mujoco.mj_name2id(ARM, mujoco.mjtObj.mjOBJ_KEY, key))
+    assert w.family == "proper_euler" and np.allclose(w.axes, [[1, 0, 0], [0, 1, 0], [1, 0, 0]], atol=1e-15)
+    # the base is the forearm's world orientation in the keyframe pose: upper-arm yaw 30°, pitch by shoulder+elbow
+    key_q = ARM.key_qpos[kid]
+    yaw = Rotation.from_quat(ARM.body_quat[mujoco.mj_name2id(ARM, mujoco.mjtObj.mjOBJ_BODY, "upper_arm_link")],
+                             scalar_first=True)
+    expected = yaw * Rotation.from_rotvec([0, key_q[0] + key_q[1], 0])
+    assert Rotation.from_quat(w.base_quat, scalar_first=True).approx_equal(expected, atol=1e-12)
+    rng = np.random.default_rng(2)
+    qadr = _wrist_qadr(ARM)
+    for j in _random_joints(w, rng, n=20):
+        qpos = key_q.copy()
+        qpos[qadr] = j
+        assert _aligned_diff(_site_quat(ARM, qpos), forward_kinematics(w, j)[0]) <= 1e-12
+
+
+def test_arm_without_keyframe_is_at_qpos0_and_bad_keyframes_are_one_line():
+    w0 = sim.wrist_from_mujoco(ARM, XYX_JOINTS, "pinch")
+    assert Rotation.from_quat(w0.base_quat, scalar_first=True).approx_equal(
+        Rotation.from_euler("z", 30, degrees=True), atol=1e-7)                # the model's 7-digit quaternion
+    assert not np.allclose(w0.base_quat, HOME.base_quat)
+    for bad, match in (("stowed", r"no keyframe 'stowed'; its keyframes are \['home', 'folded'\]"),
+                       (5, "keyframe index 5 is out of range")):
+        with pytest.raises(InputError, match=match):
+            sim.wrist_from_mujoco(ARM, XYX_JOINTS, "pinch", bad)
+    with pytest.raises(InputError, match="in series"):
+        sim.wrist_from_mujoco(ARM, ["wrist_angle", "forearm_roll", "wrist_rotate"], "pinch")
+
+
+WAYPOINT_JOINTS = np.array([[0.0, -0.5, 0.0], [0.4, -0.9, 0.3], [-0.3, -0.4, -0.5], [0.6, -1.1, -0.2],
+                            [0.0, -0.5, 0.0]])
+
+
+@pytest.fixture(scope="module")
+def arm_plan():
+    """A plan through orientations the wrist reaches at the home pose (30°–63° from its singularity)."""
+    quats = forward_kinematics(HOME, WAYPOINT_JOINTS)
+    return trajgen.plan(quats, rate=500, max_angular_velocity=2.0, max_angular_acceleration=8.0, wrist=HOME)
+
+
+def test_plan_for_the_arm_gives_joints_whose_mujoco_orientation_is_the_plan(arm_plan):
+    traj = arm_plan
+    assert traj.joints.shape == (len(traj), 3)
+    qpos = np.tile(ARM.key_qpos[0], (len(traj), 1))
+    qpos[:, _wrist_qadr(ARM)] = traj.joints
+    d = mujoco.MjData(ARM)
+    sid = mujoco.mj_name2id(ARM, mujoco.mjtObj.mjOBJ_SITE, "pinch")
+    sim_q = np.empty((len(traj), 4))
+    for k in range(len(traj)):
+        d.qpos[:] = qpos[k]
+        mujoco.mj_kinematics(ARM, d)
+        sim_q[k] = d.site_xquat[sid]
+    err = (Rotation.from_quat(traj.q, scalar_first=True).inv() * Rotation.from_quat(sim_q, scalar_first=True))
+    assert np.max(err.magnitude()) <= 1e-9
+
+
+def _independent_run(traj):
+    """The arm simulated directly: from the home keyframe, each control period the wrist servos get the planned
+    joint angle (all three), rate (wrist_angle, wrist_rotate) and inertia × acceleration (wrist_rotate)."""
+    m = ARM
+    d = mujoco.MjData(m)
+    mujoco.mj_resetDataKeyframe(m, d, 0)
+    qadr = _wrist_qadr(m)
+    home = mujoco.MjData(m)
+    mujoco.mj_resetDataKeyframe(m, home, 0)
+    home.qpos[qadr] = 0.0
+    mujoco.mj_forward(m, home)
+    M = np.zeros((m.nv, m.nv))
+    mujoco.mj_fullM(m, home, M)
+    inertia = M[4, 4]                                   # wrist_rotate's dof
+    d.qpos[qadr] = traj.joints[0]
+    d.qvel[qadr] = traj.joint_vel[0]
+    mujoco.mj_forward(m, d)
+    sid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, "pinch")
+    q = [d.site_xquat[sid].copy()]
+    steps = int(round(1.0 / (traj.rate * m.opt.timestep)))
+    j, v, a = traj.joints, traj.joint_vel, traj.joint_acc
+    for k in range(len(traj) - 1):
+        # ctrl layout: shoulder, elbow, forearm_roll, wrist_angle (pos vel), wrist_rotate (pos vel ff)
+        d.ctrl[:] = [0.4, -0.9, j[k, 0], j[k, 1], v[k, 1], j[k, 2], v[k, 2], inertia * a[k, 2]]
+        for _ in range(steps):
+            mujoco.mj_step(m, d)
+        q.append(d.site_xquat[sid].copy())
+    rel = Rotation.from_quat(traj.q, scalar_first=True).inv() * Rotation.from_quat(np.array(q), scalar_first=True)
+    return np.degrees(rel.magnitude()), d
+
+
+def test_verify_on_the_arm_agrees_with_an_independent_simulation(arm_plan):
+    r = sim.verify(arm_plan, HOME, model=ARM, joint_names=XYX_JOINTS, site="pinch", keyframe="home")
+    err, d = _independent_run(arm_plan)
+    assert r.max_orientation_error_deg == pytest.approx(err.max(), rel=0.05)
+    assert 0.05 < r.max_orientation_error_deg            # the position-only forearm_roll servo lags: not trivial
+    # the report names the servos it drove, their inputs and gains, and the actuators it held
+    used = {a["name"]: a for a in r.actuators}
+    assert used["forearm_roll"]["inputs"] == ["pos"] and used["forearm_roll"]["kp"] == 60.0
+    assert used["wrist_angle"]["fed"] == {"pos": "joint angle", "vel": "joint rate"}
+    assert used["wrist_rotate"]["inputs"] == ["pos", "vel", "ff"] and used["wrist_rotate"]["kv"] == pytest.approx(0.9)
+    assert {a["name"]: a["ctrl"] for a in r.held} == {"shoulder": [0.4], "elbow": [-0.9]}
+    assert r.keyframe == "home" and json.dumps(r.to_json())
+    assert abs(d.qpos[0] - 0.4) < 0.02 and abs(d.qpos[1] + 0.9) < 0.02      # the arm was held at home
+
+
+def test_verify_refuses_a_keyframe_without_a_model(arm_plan):
+    with pytest.raises(InputError, match="keyframe needs model="):
+        sim.verify(arm_plan, HOME, keyframe="home")
+
+
+# ------------------------------------------------------------------------------------------ command line
+def test_plan_and_verify_with_model_on_the_command_line(tmp_path, capsys):
+    xml = tmp_path / "arm.xml"
+    xml.write_text(XYX_ARM)
+    wp = tmp_path / "wp.yaml"
+    quats = forward_kinematics(HOME, WAYPOINT_JOINTS)
+    wp.write_text(yaml.safe_dump({"waypoints": [{"quat": [float(x) for x in q]} for q in quats],
+                                  "limits": {"angular_velocity": 2.0, "angular_acceleration": 8.0}}))
+    out = tmp_path / "t.csv"
+    flags = ["--model", str(xml), "--joints", ",".join(XYX_JOINTS), "--site", "pinch", "--keyframe", "home"]
+    assert main(["plan", str(wp), "--rate", "500", "-o", str(out), *flags]) == 0
+    traj = Trajectory.load(out)
+    api = trajgen.plan(quats, rate=500, max_angular_velocity=2.0, max_angular_acceleration=8.0, wrist=HOME)
+    assert traj.joints.shape[1] == 3 and np.max(np.abs(traj.joints - api.joints)) <= 1e-9
+    rep = tmp_path / "v.json"
+    code = main(["verify", str(out), "--json", str(rep), *flags])
+    text = capsys.readouterr().out
+    assert code in (0, 1) and "servo wrist_rotate on wrist_rotate: inputs pos+vel+ff" in text
+    assert "held at keyframe 'home': shoulder, elbow" in text
+    report = json.loads(rep.read_text())
+    assert report["keyframe"] == "home" and [a["name"] for a in report["held"]] == ["shoulder", "elbow"]
+    # incomplete or stray model options: one line, exit 2, nothing written
+    never = tmp_path / "never.csv"
+    for bad in (["--joints", "a,b,c"], ["--model", str(xml), "--site", "pinch"],
+                ["--model", str(xml), "--joints", "a,b", "--site", "pinch"],
+                ["--model", str(tmp_path / "none.xml"), "--joints", "a,b,c", "--site", "pinch"],
+                [*flags[:-1], "stowed"]):
+        capsys.readouterr()
+        assert main(["plan", str(wp), "--rate", "500", "-o", str(never), *bad]) == 2
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and "Traceback" not in err[0]
+    assert not never.exists()
