@@ -44,7 +44,7 @@ from sim.params import SimParams, sim_params_for
 from trajgen import Trajectory
 from trajgen.errors import InputError
 from trajgen.geometry.quaternion import rotation_angle
-from trajgen.robot import Wrist, annotate, load_wrist, singularity_distance
+from trajgen.robot import Wrist, annotate, forward_kinematics, load_wrist, singularity_distance
 
 
 @dataclasses.dataclass
@@ -151,11 +151,24 @@ def verify(trajectory: Trajectory, wrist: Wrist | None = None, *, params: SimPar
     return _judge(trajectory, wrist, params, run, names, keyframe)
 
 
+#: joint columns whose orientation is farther than this from the trajectory's own were planned for another
+#: wrist (or another pose of the model); exact kinematics agree to ~1e-12 rad
+JOINTS_MATCH_RAD = 1e-6
+
+
 def _with_joints(trajectory: Trajectory, wrist: Wrist) -> Trajectory:
+    """The trajectory with joint columns for ``wrist``: its own if they reach its orientations on this wrist,
+    else an InputError naming the first sample that does not; annotated when it has none."""
     if trajectory.has_joints and trajectory.joints.shape[1] != 3:
         raise InputError(f"trajectory has {trajectory.joints.shape[1]} joint columns, the wrist has 3")
     if not trajectory.has_joints or trajectory.joint_vel is None or trajectory.joint_acc is None:
         return annotate(trajectory, wrist)
+    off = rotation_angle(forward_kinematics(wrist, trajectory.joints), trajectory.q)
+    if np.max(off) > JOINTS_MATCH_RAD:
+        k = int(np.argmax(off > JOINTS_MATCH_RAD))
+        raise InputError(f"the trajectory's joint columns at sample {k} reach an orientation "
+                         f"{np.degrees(off[k]):.3g} deg from its quaternion on {wrist.source}: they were planned "
+                         "for another wrist or keyframe; plan for this one, or pass the keyframe it was planned with")
     return trajectory
 
 

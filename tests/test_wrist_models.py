@@ -207,9 +207,12 @@ def test_verify_on_the_arm_agrees_with_an_independent_simulation(arm_plan):
     assert abs(d.qpos[0] - 0.4) < 0.02 and abs(d.qpos[1] + 0.9) < 0.02      # the arm was held at home
 
 
-def test_verify_refuses_a_keyframe_without_a_model(arm_plan):
+def test_verify_refuses_a_keyframe_without_a_model_and_joints_planned_for_another_pose(arm_plan):
     with pytest.raises(InputError, match="keyframe needs model="):
         sim.verify(arm_plan, HOME, keyframe="home")
+    for key in (None, "folded"):                     # planned at home, simulated elsewhere: refused before running
+        with pytest.raises(InputError, match=r"joint columns at sample 0 .* planned for another wrist or keyframe"):
+            sim.verify(arm_plan, HOME, model=ARM, joint_names=XYX_JOINTS, site="pinch", keyframe=key)
 
 
 # ------------------------------------------------------------------------------------------ command line
