@@ -1,9 +1,11 @@
 """Use your own MuJoCo model as the wrist: name its three hinge joints and the tool site, plan, simulate.
 
-The model below is a roll–pitch–yaw wrist written from scratch (joint names of your choosing, actuators of
-type ``pid`` taking position, velocity and feed-forward). ``sim.mujoco_wrist.wrist_from_mujoco`` reads the
-joint axes, ranges and tool orientation from the compiled model; limits, gains and pass/fail thresholds come
-from the shipped configs/wrist.yaml. Run from the repository root: ``.venv/bin/python examples/own_mujoco_model.py``.
+The model below is a roll–pitch–yaw (Tait–Bryan) wrist written from scratch (joint names of your choosing,
+actuators of type ``pid`` taking position, velocity and feed-forward). ``sim.wrist_from_mujoco`` reads the
+joint axes, ranges and tool orientation from the compiled model; the planning limits and the verifier's
+pass/fail thresholds come from the shipped configs/wrist.yaml, the servos and inertias from the model itself.
+For a roll–pitch–roll wrist on an arm posed by a keyframe see ``examples/roll_pitch_roll_arm.py``.
+Run from the repository root: ``.venv/bin/python examples/own_mujoco_model.py``.
 """
 import numpy as np
 from scipy.spatial.transform import Rotation
@@ -41,8 +43,7 @@ MJCF = """
 def main():
     import mujoco
 
-    from sim.mujoco_wrist import wrist_from_mujoco
-    from sim.verify import verify
+    from sim import verify, wrist_from_mujoco
 
     model = mujoco.MjModel.from_xml_string(MJCF)
     joints = ["roll_a", "pitch_b", "yaw_c"]

@@ -20,7 +20,7 @@ import numpy as np
 from trajgen import Trajectory
 from trajgen.errors import InputError
 from trajgen.io import write_atomic
-from trajgen.robot.wrist import Wrist
+from trajgen.robot import Wrist
 
 
 def gl_available() -> tuple[bool, str]:
@@ -45,7 +45,7 @@ def render_video(report_or_trajectory, wrist: Wrist, path, fps: int = 30, *, mod
 
     from sim.model import build_model
     from sim.mujoco_wrist import joint_ids, posed_data
-    from trajgen.robot.kinematics import annotate
+    from trajgen.robot import annotate
 
     path = Path(path)
     if path.suffix.lower() != ".mp4":

@@ -338,3 +338,27 @@ def test_joint_jerk_matches_the_derivative_of_joint_acceleration():
     jerk_mid = (alpha[2] - alpha[0]) / (2 * h)
     _, _, qddd = joint_rates(wrist, j[1:2], omega[1:2], alpha[1:2], jerk_mid[None])
     assert np.allclose(qddd[0], jddd[1], atol=1e-6 * np.abs(jddd).max())
+
+
+def test_planner_slows_down_near_the_proper_euler_singularity_and_refuses_within_the_margin():
+    """Documented behaviour: outside the margin the timing keeps every joint within its limits, so a path
+    nearer the singularity takes longer; within the margin the plan is refused with one line naming the sample."""
+    import trajgen
+
+    w = Wrist(joint_names=("forearm_roll", "wrist_angle", "wrist_rotate"), axes=[[1, 0, 0], [0, 1, 0], [1, 0, 0]],
+              ranges=np.radians([[-270, 270], [-180, 180], [-270, 270]]), max_joint_velocity=4.0,
+              max_joint_acceleration=40.0)
+    durations = []
+    for mid in (0.6, 0.3, 0.15):                  # closest approach of wrist_angle to 0, rad
+        q = forward_kinematics(w, [[0, 0.6, 0], [0.5, mid, -0.5], [1.0, 0.6, -1.0]])
+        traj = trajgen.plan(q, rate=500, max_angular_velocity=3.0, max_angular_acceleration=20.0, wrist=w)
+        assert np.all(np.abs(traj.joint_vel) <= w.max_joint_velocity * (1 + 1e-6))
+        assert np.all(np.abs(traj.joint_acc) <= w.max_joint_acceleration * (1 + 1e-6))
+        assert traj.info["min_singularity_distance_deg"] >= 5.0
+        durations.append(traj.duration)
+    assert durations[0] < durations[1] < durations[2]
+    q = forward_kinematics(w, [[0, 0.6, 0], [0.5, 0.03, -0.5], [1.0, 0.6, -1.0]])
+    with pytest.raises(UnreachableError, match=r"^sample \d+ \(t = [\d.]+ s\): the wrist passes 1\.\d\d deg from its "
+                       r"singularity \(joint 'wrist_angle' at 0 or ±180 deg\)") as exc:
+        trajgen.plan(q, rate=500, max_angular_velocity=3.0, max_angular_acceleration=20.0, wrist=w)
+    assert "\n" not in str(exc.value)

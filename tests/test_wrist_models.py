@@ -247,3 +247,38 @@ def test_plan_and_verify_with_model_on_the_command_line(tmp_path, capsys):
         err = capsys.readouterr().err.strip().splitlines()
         assert len(err) == 1 and "Traceback" not in err[0]
     assert not never.exists()
+
+
+def test_the_examples_run_end_to_end(tmp_path, capsys):
+    import importlib.util
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1] / "examples"
+    for name in ("roll_pitch_roll_arm", "own_mujoco_model"):
+        spec = importlib.util.spec_from_file_location(name, root / f"{name}.py")
+        module = importlib.util.module_from_spec(spec)
+        spec.loader.exec_module(module)
+        assert (module.main(tmp_path / name) if name == "roll_pitch_roll_arm" else module.main()) == 0
+    text = capsys.readouterr().out
+    assert "proper_euler wrist" in text and "verify: PASS" in text and "held at keyframe 'home'" in text
+    report = json.loads((tmp_path / "roll_pitch_roll_arm" / "verify.json").read_text())
+    assert report["passed"] and report["max_orientation_error_deg"] < 1.0
+
+
+def test_plan_imports_mujoco_only_with_model(tmp_path):
+    import subprocess
+    import sys
+
+    xml = tmp_path / "arm.xml"
+    xml.write_text(XYX_ARM)
+    wp = tmp_path / "wp.yaml"
+    quats = forward_kinematics(HOME, WAYPOINT_JOINTS[:2])
+    wp.write_text(yaml.safe_dump({"waypoints": [{"quat": [float(x) for x in q]} for q in quats],
+                                  "limits": {"angular_velocity": 2.0, "angular_acceleration": 8.0}}))
+    probe = ("import sys; from trajgen.app.cli import main; rc = main(sys.argv[1:]); "
+             "print(rc, 'mujoco' in sys.modules)")
+    base = [sys.executable, "-c", probe, "plan", str(wp), "--rate", "200", "-o", str(tmp_path / "t.csv")]
+    model = ["--model", str(xml), "--joints", ",".join(XYX_JOINTS), "--site", "pinch", "--keyframe", "0"]
+    outputs = [subprocess.run(cmd, capture_output=True, text=True, check=True).stdout.split()
+               for cmd in (base + ["--wrist", str(trajgen.config_path("wrist.yaml"))], base + model)]
+    assert outputs == [["0", "False"], ["0", "True"]]
