@@ -95,19 +95,21 @@ def posed_data(model, keyframe=None):
 
 
 def _check_chain(model, jids, sid) -> None:
-    """The joints must act in series, base to tool, on the path from the world to the site."""
-    def ancestors(body):
-        chain = [body]
-        while body != 0:
-            body = int(model.body_parentid[body])
-            chain.append(body)
-        return chain
+    """The joints must act in series, base to tool, on the path from the world to the site (joints of one
+    body act in the order they are declared)."""
+    def carries(body, other) -> bool:                      # body is other or one of its ancestors
+        while other != body and other != 0:
+            other = int(model.body_parentid[other])
+        return other == body
 
-    bodies = [int(model.jnt_bodyid[j]) for j in jids] + [int(model.site_bodyid[sid])]
-    for k in range(3):
-        if bodies[k] not in ancestors(bodies[k + 1]) or (bodies[k] == bodies[k + 1] and k < 2 and jids[k] > jids[k + 1]):
-            raise InputError("the wrist joints must act in series from base to tool site, in the order given: "
-                             f"joint #{k + 1} does not carry the next joint or the site")
+    bodies = [int(model.jnt_bodyid[j]) for j in jids]
+    for k in range(2):
+        same_body_out_of_order = bodies[k] == bodies[k + 1] and jids[k] > jids[k + 1]
+        if not carries(bodies[k], bodies[k + 1]) or same_body_out_of_order:
+            raise InputError(f"the wrist joints must act in series from base to tool, in the order given: joint "
+                             f"#{k + 1} does not carry joint #{k + 2}; list them base to tool")
+    if not carries(bodies[2], int(model.site_bodyid[sid])):
+        raise InputError("the tool site must be on the last wrist joint's body or a body it carries")
 
 
 def wrist_from_mujoco(model, joint_names, site: str, keyframe=None, *, defaults: Wrist | None = None) -> Wrist:
@@ -190,7 +192,7 @@ def describe_actuator(model, a: int) -> dict:
         "name": _name(model, mujoco.mjtObj.mjOBJ_ACTUATOR, a),
         "joint": _name(model, mujoco.mjtObj.mjOBJ_JOINT, int(model.actuator_trnid[a, 0])),
         "inputs": [n for bit, n in INPUT_NAMES.items() if spec & bit],
-        "kp": float(-model.actuator_biasprm[a, 1]) if affine else None,
-        "kv": float(-model.actuator_biasprm[a, 2]) if affine else None,
+        "kp": 0.0 - float(model.actuator_biasprm[a, 1]) if affine else None,     # 0.0 − x: no −0.0
+        "kv": 0.0 - float(model.actuator_biasprm[a, 2]) if affine else None,
         "forcerange": model.actuator_forcerange[a].tolist() if model.actuator_forcelimited[a] else None,
     }

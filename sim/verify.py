@@ -6,7 +6,7 @@ joint is driven through the model's own actuators, whatever inputs they take (``
 joint angle to a position input, the joint rate to a velocity input (velocity feed-forward), the acceleration
 feed-forward torque to an ``ff`` input. Commands reach the servos as a servo bus delivers them: sample ``k``
 (joint angle, rate and, if enabled, acceleration feed-forward :math:`\\tau_\\text{ff} = \\operatorname{diag}(M(0))\\,\\ddot q_\\text{cmd}` with
-:math:`M(0)` the joint-space inertia at home including the armature — a constant per-joint inertia, like a
+:math:`M(0)` the joint-space inertia at home (wrist joints at 0, the rest at the keyframe) including the armature — a constant per-joint inertia, like a
 Dynamixel's acceleration feed-forward gain) is held from :math:`t_k` to :math:`t_{k+1}` (zero-order hold) while
 MuJoCo advances ``round(t_{k+1}/h) − round(t_k/h)`` physics steps of ``h`` (1 ms) in one ``mj_step(nstep=…)``
 call. The state is read once per command, after ``mj_kinematics`` so that ``site_xquat`` belongs to the same
@@ -137,8 +137,10 @@ def verify(trajectory: Trajectory, wrist: Wrist | None = None, *, params: SimPar
     if model is None:
         from sim.model import build_model
 
-        if keyframe is not None:
-            raise InputError("keyframe needs model=: the built-in wrist model has no keyframes")
+        given = [k for k, v in (("joint_names", joint_names), ("site", site), ("keyframe", keyframe)) if v is not None]
+        if given:
+            raise InputError(f"{given[0]} needs model=: the wrist built from its YAML has its own joints, "
+                             "the site 'tool' and no keyframes")
         m, wrist, names, site = build_model(base, params), base, list(base.joint_names), "tool"
     else:
         m = _load_model(model)
@@ -186,7 +188,7 @@ class Run:
     wall_s: float
     actuators: list[dict]
     held: list[dict]
-    stall_torque: list[float]
+    stall_torque: list[float | None]
 
 
 def command_table(m, trajectory: Trajectory, jids, base_ctrl: np.ndarray, inertia: np.ndarray):
@@ -269,7 +271,7 @@ def simulate(m, trajectory: Trajectory, joint_names, site: str, *, keyframe=None
     sat = np.any(flim & ((f <= fr[:, 0] * (1 - 1e-9)) | (f >= fr[:, 1] * (1 - 1e-9))), axis=1)
     sat[-1] = False
     stall = [max((abs(float(x)) for a in actuators_on(m, jid) if m.actuator_forcelimited[a]
-                  for x in m.actuator_forcerange[a]), default=float("inf")) for jid in jids]
+                  for x in m.actuator_forcerange[a]), default=None) for jid in jids]   # None: not clamped
     return Run(t=t, q_sim=q_sim, joints=qpos[:, qadr], joint_vel=qvel[:, vadr], torque=qfrc[:, vadr],
                saturated=sat, timestep=h, wall_s=wall, actuators=used, held=held, stall_torque=stall)
 

@@ -132,6 +132,9 @@ def test_arm_without_keyframe_is_at_qpos0_and_bad_keyframes_are_one_line():
             sim.wrist_from_mujoco(ARM, XYX_JOINTS, "pinch", bad)
     with pytest.raises(InputError, match="in series"):
         sim.wrist_from_mujoco(ARM, ["wrist_angle", "forearm_roll", "wrist_rotate"], "pinch")
+    on_base = mujoco.MjModel.from_xml_string(XYX_ARM.replace('mass="1.0"/>', 'mass="1.0"/><site name="s0"/>'))
+    with pytest.raises(InputError, match="tool site must be on the last wrist joint's body"):
+        sim.wrist_from_mujoco(on_base, XYX_JOINTS, "s0")
 
 
 WAYPOINT_JOINTS = np.array([[0.0, -0.5, 0.0], [0.4, -0.9, 0.3], [-0.3, -0.4, -0.5], [0.6, -1.1, -0.2],
@@ -187,6 +190,7 @@ def _independent_run(traj):
         d.ctrl[:] = [0.4, -0.9, j[k, 0], j[k, 1], v[k, 1], j[k, 2], v[k, 2], inertia * a[k, 2]]
         for _ in range(steps):
             mujoco.mj_step(m, d)
+        mujoco.mj_forward(m, d)                         # site_xquat of the state after the steps
         q.append(d.site_xquat[sid].copy())
     rel = Rotation.from_quat(traj.q, scalar_first=True).inv() * Rotation.from_quat(np.array(q), scalar_first=True)
     return np.degrees(rel.magnitude()), d
@@ -195,7 +199,9 @@ def _independent_run(traj):
 def test_verify_on_the_arm_agrees_with_an_independent_simulation(arm_plan):
     r = sim.verify(arm_plan, HOME, model=ARM, joint_names=XYX_JOINTS, site="pinch", keyframe="home")
     err, d = _independent_run(arm_plan)
-    assert r.max_orientation_error_deg == pytest.approx(err.max(), rel=0.05)
+    # required: within 5 %; the same physics read at the same instants agrees to rounding
+    assert r.max_orientation_error_deg == pytest.approx(err.max(), rel=1e-6)
+    assert np.allclose(r.error_deg, err, atol=1e-9)
     assert 0.05 < r.max_orientation_error_deg            # the position-only forearm_roll servo lags: not trivial
     # the report names the servos it drove, their inputs and gains, and the actuators it held
     used = {a["name"]: a for a in r.actuators}
@@ -210,6 +216,8 @@ def test_verify_on_the_arm_agrees_with_an_independent_simulation(arm_plan):
 def test_verify_refuses_a_keyframe_without_a_model_and_joints_planned_for_another_pose(arm_plan):
     with pytest.raises(InputError, match="keyframe needs model="):
         sim.verify(arm_plan, HOME, keyframe="home")
+    with pytest.raises(InputError, match="site needs model="):
+        sim.verify(arm_plan, HOME, site="pinch")
     for key in (None, "folded"):                     # planned at home, simulated elsewhere: refused before running
         with pytest.raises(InputError, match=r"joint columns at sample 0 .* planned for another wrist or keyframe"):
             sim.verify(arm_plan, HOME, model=ARM, joint_names=XYX_JOINTS, site="pinch", keyframe=key)
