@@ -12,8 +12,9 @@
 #                 PUMA, KUKA/ABB A4–A6, Stäubli, Dynamixel arms). Singular with the middle joint at 0 or ±180°
 #                 (det J = ±sin q2), which is its zero pose: start paths with the middle joint bent.
 #     e.g. joints x, y, x: axis [1, 0, 0], [0, 1, 0], [1, 0, 0]
-# Any other arrangement is refused. Paths closer than `singularity_margin_deg` to the singularity are refused
-# by trajgen (one line naming the sample); nearer than the joint limits allow, the planner slows down.
+# Any other arrangement is refused. Near the singularity joint speeds grow like |ω| / |det J|: the planner
+# slows the path down so every joint keeps `limits`, and refuses a path that comes closer than
+# `singularity_margin_deg` (one line naming the sample and its time).
 #
 # Everything trajgen plans with sits at the top level; `simulation:` belongs to the MuJoCo verifier (sim) and
 # trajgen's planner does not read it. Units: SI; angles in degrees only where the key says `_deg`.

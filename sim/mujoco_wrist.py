@@ -134,9 +134,16 @@ def wrist_from_mujoco(model, joint_names, site: str, keyframe=None, *, defaults:
     ranges = np.array([model.jnt_range[j] if model.jnt_limited[j] else (-np.inf, np.inf) for j in jids])
     tool = multiply(conjugate(base), d.site_xquat[sid])
     pose = "qpos0" if keyframe is None else f"keyframe {keyframe!r}"
-    return dataclasses.replace(
-        defaults, joint_names=tuple(joint_names), axes=axes, ranges=ranges, tool_quat=tool, base_quat=base,
-        source=f"MuJoCo model (site {site!r}, {pose})")
+    try:
+        return dataclasses.replace(
+            defaults, joint_names=tuple(joint_names), axes=axes, ranges=ranges, tool_quat=tool, base_quat=base,
+            source=f"MuJoCo model (site {site!r}, {pose})")
+    except InputError as exc:
+        refs = [name for name, j in zip(joint_names, jids, strict=True) if model.qpos0[model.jnt_qposadr[j]] != 0]
+        if not refs:
+            raise
+        raise InputError(f"{exc} (the axes are read at qpos = 0, and the ref of {', '.join(refs)} turns that "
+                         "pose: set ref to 0 or give the axes of the pose qpos = 0)") from None
 
 
 def _mat(q: np.ndarray) -> np.ndarray:

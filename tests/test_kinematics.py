@@ -40,7 +40,7 @@ RPR = Wrist(joint_names=("forearm_roll", "wrist_angle", "wrist_rotate"), axes=[[
             ranges=np.radians([[-270, 270], [-180, 180], [-270, 270]]), max_joint_velocity=4.0,
             max_joint_acceleration=40.0, base_quat=[0.8, 0.1, 0.3, -0.2], tool_quat=[0.9, 0.2, 0.0, 0.1])
 ZXZ = Wrist(joint_names=("a", "b", "c"), axes=[[0, 0, 1], [1, 0, 0], [0, 0, -1]],
-            ranges=np.radians([[-200, 200], [-170, 170], [-200, 200]]), max_joint_velocity=4.0,
+            ranges=np.radians([[-200, 200], [-180, 180], [-200, 200]]), max_joint_velocity=4.0,
             max_joint_acceleration=40.0, tool_quat=[0.5, 0.5, 0.5, 0.5])
 ALL = [WRIST, ODD, RPR, ZXZ]
 
@@ -150,6 +150,31 @@ def test_path_across_yaw_180_is_unwrapped():
     # started from home, yaw 150° is reached as +150° (nearest), and the path stays continuous
     got0 = inverse_kinematics(WRIST, forward_kinematics(WRIST, truth))
     assert np.max(np.abs(got0 - truth)) <= 1e-12
+
+
+def test_proper_euler_rolls_across_180_are_unwrapped():
+    t = np.linspace(0, 1, 400)
+    truth = np.column_stack([np.radians(150 + 45 * t), np.radians(-40 + 20 * np.sin(3 * t)),
+                             np.radians(-170 - 25 * t)])
+    for wrist in (RPR, ZXZ):
+        got = inverse_kinematics(wrist, forward_kinematics(wrist, truth), previous=truth[0])
+        assert np.max(np.abs(got - truth)) <= 1e-12
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.sampled_from(ALL), st.tuples(*[st.floats(-1, 1)] * 4).filter(lambda v: np.linalg.norm(v) > 0.1),
+       st.booleans())
+def test_ik_reaches_every_orientation_even_at_the_singularity(wrist, v, singular):
+    """Any unit quaternion — or one exactly on the singular set — is reached to rounding, never NaN."""
+    q = np.array(v) / np.linalg.norm(v)
+    if singular:              # move the middle joint onto its singular value: q = FK(q1, singular, q3)
+        j = inverse_kinematics(wrist, q)[0]
+        j[1] = 0.0 if wrist.family == "proper_euler" else np.pi / 2
+        q = forward_kinematics(wrist, j)[0]
+    got = inverse_kinematics(wrist, q)
+    assert np.all(np.isfinite(got))
+    fk = forward_kinematics(wrist, got)[0]
+    assert np.max(np.abs(fk - np.sign(fk @ q) * q)) <= 1e-14
 
 
 def test_pitch_through_90_keeps_the_continuous_branch():
