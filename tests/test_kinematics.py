@@ -1,16 +1,11 @@
-"""Wrist kinematics: exact IK, Jacobian and joint rates, checked against independent derivatives and MuJoCo."""
+"""Wrist kinematics of both families: exact IK, Jacobian and joint rates, checked against independent derivatives
+(MuJoCo's own kinematics: tests/test_wrist_models.py). Pure numpy: runs without MuJoCo."""
 
 from __future__ import annotations
-
-import os
-
-if "DISPLAY" not in os.environ:  # headless GL must be chosen before mujoco is imported
-    os.environ.setdefault("MUJOCO_GL", "egl")
 
 import dataclasses
 import math
 
-import mujoco
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -294,30 +289,6 @@ def test_annotate_check_rates():
         annotate(ref, WRIST, check_rates=True)
 
 
-# ------------------------------------------------------------------------------------------ against MuJoCo
-
-
-@pytest.mark.parametrize("wrist", [WRIST, ODD], ids=["default", "odd"])
-def test_fk_and_jacobian_match_mujoco(wrist):
-    from sim.model import build_model
-
-    m = build_model(wrist)
-    d = mujoco.MjData(m)
-    sid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, "tool")
-    rng = np.random.default_rng(7)
-    j = rng.uniform(wrist.ranges[:, 0], wrist.ranges[:, 1], size=(50, 3))
-    q = forward_kinematics(wrist, j)
-    J = jacobian(wrist, j)
-    jacr = np.zeros((3, m.nv))
-    for k in range(len(j)):
-        d.qpos[:] = j[k]
-        mujoco.mj_forward(m, d)
-        assert _same_rotation(d.site_xquat[sid][None], q[k:k + 1])[0] <= 1e-12
-        assert np.max(np.abs(np.abs(d.site_xquat[sid] @ q[k]) - 1)) <= 1e-9
-        mujoco.mj_jacSite(m, d, None, jacr, sid)
-        assert np.max(np.abs(jacr - J[k])) <= 1e-12
-
-
 # ------------------------------------------------------------------------------------------ config
 def test_shipped_wrist_config():
     w = load_wrist()
@@ -333,6 +304,10 @@ def test_shipped_wrist_config():
      "unknown key 'bogus'"),
     (lambda s: s.replace("axis: [0, 1, 0]", "axis: [0, 1, 1]"), "fit neither wrist family"),
     (lambda s: s.replace("range_deg: [-100, 100]", "range_deg: [100, -100]"), "low < high"),
+    (lambda s: s.replace("family: tait_bryan", "family: proper_euler"),
+     "family is 'proper_euler' but the joint axes form a 'tait_bryan' wrist"),
+    (lambda s: s.replace("family: tait_bryan", "family: gimbal"), "family must be one of tait_bryan, proper_euler"),
+    (lambda s: s.replace("simulation:", "simulations:"), "unknown key 'simulations'"),
     (lambda s: s.replace("axis: [0, 0, 1]", "axis: [0, 0]"), r"joints\[0\]\.axis"),
 ])
 def test_bad_wrist_config_is_one_clear_line(tmp_path, edit, match):

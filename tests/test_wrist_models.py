@@ -83,6 +83,38 @@ def test_fk_jacobian_and_ik_of_both_families_equal_mujoco(name):
         assert _aligned_diff(d.site_xquat[sid], q[k]) <= 1e-12
 
 
+BUILT = {
+    "shipped yaw-pitch-roll": trajgen.load_wrist(),
+    "roll-pitch-roll on a tilted mount": trajgen.Wrist(
+        joint_names=("r1", "p", "r2"), axes=[[1, 0, 0], [0, 1, 0], [1, 0, 0]],
+        ranges=np.radians([[-270, 270], [-180, 180], [-270, 270]]), max_joint_velocity=4.0,
+        max_joint_acceleration=40.0, base_quat=[0.8, 0.1, 0.3, -0.2], tool_quat=[0.9, 0.2, 0.0, 0.1]),
+    "left-handed x-(-z)-y": trajgen.Wrist(
+        joint_names=("a", "b", "c"), axes=[[1, 0, 0], [0, 0, -1], [0, 1, 0]],
+        ranges=np.radians([[-200, 200], [-95, 95], [-200, 200]]), max_joint_velocity=4.0,
+        max_joint_acceleration=40.0, tool_quat=[0.9, 0.1, -0.3, 0.2]),
+}
+
+
+@pytest.mark.parametrize("name", list(BUILT))
+def test_the_model_sim_builds_has_the_wrists_kinematics(name):
+    from sim.model import build_model
+
+    w = BUILT[name]
+    m = build_model(w)
+    d = mujoco.MjData(m)
+    sid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, "tool")
+    j = _random_joints(w, np.random.default_rng(7))
+    q, J = forward_kinematics(w, j), jacobian(w, j)
+    jacr = np.zeros((3, m.nv))
+    for k in range(len(j)):
+        d.qpos[:] = j[k]
+        mujoco.mj_forward(m, d)
+        mujoco.mj_jacSite(m, d, None, jacr, sid)
+        assert _aligned_diff(d.site_xquat[sid], q[k]) <= 1e-12
+        assert np.max(np.abs(jacr - J[k])) <= 1e-12
+
+
 def test_axes_of_neither_family_in_a_model_are_refused():
     m = mujoco.MjModel.from_xml_string(wrist_xml(axes=[(1, 0, 0), (0, 1, 0), (0, 1, 1)]))
     with pytest.raises(InputError, match="fit neither wrist family"):
