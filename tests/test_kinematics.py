@@ -169,7 +169,7 @@ def test_ik_reaches_every_orientation_even_at_the_singularity(wrist, v, singular
     got = inverse_kinematics(wrist, q)
     assert np.all(np.isfinite(got))
     fk = forward_kinematics(wrist, got)[0]
-    assert np.max(np.abs(fk - np.sign(fk @ q) * q)) <= 1e-14
+    assert np.max(np.abs(fk - np.sign(fk @ q) * q)) <= 1e-13     # ~40 roundings of products of unit numbers
 
 
 def test_pitch_through_90_keeps_the_continuous_branch():

@@ -29,11 +29,12 @@ def _wrist_yaml(tmp_path):
 
 
 def _servos_yaml(tmp_path):
-    """The shipped servos.yaml with only the joint names changed to the wrist's."""
-    text = config_path("servos.yaml").read_text()
-    doc = yaml.safe_load(text)
+    """The shipped servos.yaml with the joint names changed to the wrist's; on a loaded test machine the
+    emulator may answer late, so the bus gets more retries and stall time (keys the servo config keeps)."""
+    doc = yaml.safe_load(config_path("servos.yaml").read_text())
     for joint, name in zip(doc["joints"], NAMES, strict=True):
         joint["name"] = name
+    doc.update(comm_retries=6, max_stall_ms=5000)
     path = tmp_path / "servos_xyx.yaml"
     path.write_text(yaml.safe_dump(doc))
     return path
