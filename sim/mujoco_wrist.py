@@ -116,6 +116,8 @@ def wrist_from_mujoco(model, joint_names, site: str, keyframe=None, *, defaults:
     """A :class:`Wrist` with the model's axes, ranges, base and tool orientation, the rest of the model posed by
     ``keyframe`` (name or index; default ``qpos0``). Planning limits and the singularity margin come from
     ``defaults`` (default: the shipped ``configs/wrist.yaml``): MuJoCo models carry no joint speed limits."""
+    import mujoco
+
     if len(joint_names) != 3:
         raise InputError(f"joint_names must name 3 wrist joints, got {list(joint_names)}")
     defaults = defaults if defaults is not None else load_wrist()
@@ -125,8 +127,6 @@ def wrist_from_mujoco(model, joint_names, site: str, keyframe=None, *, defaults:
     d = posed_data(model, keyframe)
     for jid in jids:
         d.qpos[model.jnt_qposadr[jid]] = 0.0
-    import mujoco
-
     mujoco.mj_kinematics(model, d)
     base = d.xquat[int(model.body_parentid[model.jnt_bodyid[jids[0]]])].copy()
     R_base = _mat(base)
@@ -142,8 +142,8 @@ def wrist_from_mujoco(model, joint_names, site: str, keyframe=None, *, defaults:
         refs = [name for name, j in zip(joint_names, jids, strict=True) if model.qpos0[model.jnt_qposadr[j]] != 0]
         if not refs:
             raise
-        raise InputError(f"{exc} (the axes are read at qpos = 0, and the ref of {', '.join(refs)} turns that "
-                         "pose: set ref to 0 or give the axes of the pose qpos = 0)") from None
+        raise InputError(f"{exc} (axes are read at qpos = 0, where the ref of {', '.join(refs)} turns the joints "
+                         "out of their zero pose: set that ref to 0)") from None
 
 
 def _mat(q: np.ndarray) -> np.ndarray:

@@ -4,13 +4,14 @@ The run starts from the keyframe (or the model's default state) with the wrist j
 every actuator not on a wrist joint is held at the keyframe's control (zero without a keyframe). Each wrist
 joint is driven through the model's own actuators, whatever inputs they take (``actuator_ctrlspec``): the
 joint angle to a position input, the joint rate to a velocity input (velocity feed-forward), the acceleration
-feed-forward torque to an ``ff`` input. Commands reach the servos as a servo bus delivers them: sample ``k``
-(joint angle, rate and, if enabled, acceleration feed-forward :math:`\\tau_\\text{ff} = \\operatorname{diag}(M(0))\\,\\ddot q_\\text{cmd}` with
-:math:`M(0)` the joint-space inertia at home (wrist joints at 0, the rest at the keyframe) including the armature — a constant per-joint inertia, like a
-Dynamixel's acceleration feed-forward gain) is held from :math:`t_k` to :math:`t_{k+1}` (zero-order hold) while
-MuJoCo advances ``round(t_{k+1}/h) − round(t_k/h)`` physics steps of ``h`` (1 ms) in one ``mj_step(nstep=…)``
-call. The state is read once per command, after ``mj_kinematics`` so that ``site_xquat`` belongs to the same
-instant as ``qpos``; the actuator forces read are those of the last physics step of the interval.
+feed-forward torque :math:`\\tau_\\text{ff} = \\operatorname{diag}(M(0))\\,\\ddot q_\\text{cmd}` to an ``ff`` input
+(if enabled; :math:`M(0)` is the joint-space inertia at home — wrist joints at 0, the rest at the keyframe —
+including the armature: a constant per-joint inertia, like a Dynamixel's acceleration feed-forward gain).
+Commands reach the servos as a servo bus delivers them: sample ``k`` is held from :math:`t_k` to
+:math:`t_{k+1}` (zero-order hold) while MuJoCo advances ``round(t_{k+1}/h) − round(t_k/h)`` physics steps of
+``h`` (1 ms) in one ``mj_step(nstep=…)`` call. The state is read once per command, after ``mj_kinematics`` so
+that ``site_xquat`` belongs to the same instant as ``qpos``; the actuator forces read are those of the last
+physics step of the interval.
 
 Tracking error is the geodesic angle between commanded and simulated tool orientation,
 :math:`\\theta = 2\\operatorname{atan2}(\\lVert\\operatorname{vec}(q_c^{*} \\otimes q_s)\\rVert,

@@ -121,7 +121,7 @@ def test_axes_of_neither_family_in_a_model_are_refused():
         sim.wrist_from_mujoco(m, ["j0", "j1", "j2"], "tool")
     # x–y–x with a ref on the middle joint: at qpos = 0 the outer axes are 0.3 rad apart
     m = mujoco.MjModel.from_xml_string(wrist_xml(axes=[(1, 0, 0), (0, 1, 0), (1, 0, 0)], refs=(0.0, 0.3, 0.0)))
-    with pytest.raises(InputError, match=r"fit neither wrist family.*the ref of j1 turns that pose") as exc:
+    with pytest.raises(InputError, match=r"fit neither wrist family.*the ref of j1 turns the joints") as exc:
         sim.wrist_from_mujoco(m, ["j0", "j1", "j2"], "tool")
     assert "\n" not in str(exc.value)
 
