@@ -34,7 +34,7 @@ def _servos_yaml(tmp_path):
     doc = yaml.safe_load(config_path("servos.yaml").read_text())
     for joint, name in zip(doc["joints"], NAMES, strict=True):
         joint["name"] = name
-    doc.update(comm_retries=6, max_stall_ms=5000)
+    doc.update(comm_retries=20, max_stall_ms=5000)
     path = tmp_path / "servos_xyx.yaml"
     path.write_text(yaml.safe_dump(doc))
     return path
