@@ -114,7 +114,8 @@ def _check_chain(model, jids, sid) -> None:
 
 def wrist_from_mujoco(model, joint_names, site: str, keyframe=None, *, defaults: Wrist | None = None) -> Wrist:
     """A :class:`Wrist` with the model's axes, ranges, base and tool orientation, the rest of the model posed by
-    ``keyframe`` (name or index; default ``qpos0``). Planning limits and the singularity margin come from
+    ``keyframe`` (name or index; default ``qpos0``), and as ``home_joints`` the wrist joints of that pose (paths
+    start on the branch nearest it). Planning limits and the singularity margin come from
     ``defaults`` (default: the shipped ``configs/wrist.yaml``): MuJoCo models carry no joint speed limits."""
     import mujoco
 
@@ -125,8 +126,9 @@ def wrist_from_mujoco(model, joint_names, site: str, keyframe=None, *, defaults:
     sid = site_id(model, site)
     _check_chain(model, jids, sid)
     d = posed_data(model, keyframe)
-    for jid in jids:
-        d.qpos[model.jnt_qposadr[jid]] = 0.0
+    qadr = [int(model.jnt_qposadr[j]) for j in jids]
+    home = d.qpos[qadr].copy()                             # where the wrist stands in that pose
+    d.qpos[qadr] = 0.0
     mujoco.mj_kinematics(model, d)
     base = d.xquat[int(model.body_parentid[model.jnt_bodyid[jids[0]]])].copy()
     R_base = _mat(base)
@@ -137,9 +139,9 @@ def wrist_from_mujoco(model, joint_names, site: str, keyframe=None, *, defaults:
     try:
         return dataclasses.replace(
             defaults, joint_names=tuple(joint_names), axes=axes, ranges=ranges, tool_quat=tool, base_quat=base,
-            source=f"MuJoCo model (site {site!r}, {pose})")
+            home_joints=home, source=f"MuJoCo model (site {site!r}, {pose})")
     except InputError as exc:
-        refs = [name for name, j in zip(joint_names, jids, strict=True) if model.qpos0[model.jnt_qposadr[j]] != 0]
+        refs = [name for name, a in zip(joint_names, qadr, strict=True) if model.qpos0[a] != 0]
         if not refs:
             raise
         raise InputError(f"{exc} (axes are read at qpos = 0, where the ref of {', '.join(refs)} turns the joints "

@@ -176,7 +176,9 @@ def test_pitch_through_90_keeps_the_continuous_branch():
     t = np.linspace(0, 1, 300)
     truth = np.column_stack([0.2 + 0 * t, np.radians(60 + 39 * t), -0.4 + 0 * t])
     got = inverse_kinematics(WRIST, forward_kinematics(WRIST, truth), previous=truth[0])
-    assert np.max(np.abs(got - truth)) < 1e-6   # ill-conditioned only at the one sample nearest 90°
+    # sample 230 is at 90° (to rounding): there q1 − q3 stays at the previous split, which is the truth here;
+    # next to it the rolls are read along the exact σ, so they stay exact too
+    assert np.max(np.abs(got - truth)) <= 1e-12
     assert np.degrees(got[-1, 1]) == pytest.approx(99.0, abs=1e-9)
 
 
@@ -308,6 +310,8 @@ def test_shipped_wrist_config():
      "family is 'proper_euler' but the joint axes form a 'tait_bryan' wrist"),
     (lambda s: s.replace("family: tait_bryan", "family: gimbal"), "family must be one of tait_bryan, proper_euler"),
     (lambda s: s.replace("simulation:", "simulations:"), "unknown key 'simulations'"),
+    (lambda s: s.replace("range_deg: [-100, 100]", "range_deg: [-100, 100]\n    home_deg: 120"),
+     r"home of joint 'pitch' \(120 deg\) is outside its range"),
     (lambda s: s.replace("axis: [0, 0, 1]", "axis: [0, 0]"), r"joints\[0\]\.axis"),
 ])
 def test_bad_wrist_config_is_one_clear_line(tmp_path, edit, match):
@@ -318,6 +322,21 @@ def test_bad_wrist_config_is_one_clear_line(tmp_path, edit, match):
     with pytest.raises(InputError, match=match) as exc:
         load_wrist(path)
     assert "\n" not in str(exc.value)
+
+
+def test_a_proper_euler_wrist_yaml_with_a_bent_home(tmp_path):
+    from trajgen.io.configs import config_path
+
+    text = config_path("wrist.yaml").read_text().replace("family: tait_bryan", "family: proper_euler")
+    text = text.replace("axis: [0, 0, 1]", "axis: [1, 0, 0]").replace("axis: [0, 1, 0]", "axis: [0, 1, 0]\n    home_deg: -20")
+    path = tmp_path / "rpr.yaml"
+    path.write_text(text)
+    w = load_wrist(path)
+    assert w.family == "proper_euler" and np.allclose(w.home_joints, [0, math.radians(-20), 0])
+    q = forward_kinematics(w, [1.55, 0.5, 1.55])
+    # nearest all zeros this very branch; nearest the bent home the other one, with the middle joint negative
+    assert np.allclose(inverse_kinematics(dataclasses.replace(w, home_joints=np.zeros(3)), q), [[1.55, 0.5, 1.55]])
+    assert np.allclose(inverse_kinematics(w, q), [[1.55 - math.pi, -0.5, 1.55 - math.pi]], atol=1e-12)
 
 
 def test_joint_jerk_matches_the_derivative_of_joint_acceleration():

@@ -65,5 +65,10 @@ def test_stream_an_xyx_trajectory_through_the_emulator(tmp_path):
     sent = rows[:, [col[f"cmd_{n}"] for n in NAMES]]
     half_tick = np.pi / 4096
     assert report["rate_hz"] == 500 and k[-1] == len(traj) - 1      # cycles may be skipped, never the last
-    assert np.max(np.abs(sent - traj.joints[k])) <= half_tick + 1e-9
+    # a loaded host may skip cycles; the goal after a skip is cut to the velocity limit and catches up within
+    # a few cycles, so compare the rows with no skip in the 20 cycles before them
+    caught_up = np.array([i >= 20 and k[i] - k[i - 20] == 20 for i in range(len(k))])
+    assert caught_up.sum() >= 20                                     # all of them on an idle host
+    assert np.max(np.abs(sent[caught_up] - traj.joints[k[caught_up]])) <= half_tick + 1e-9
+    assert np.max(np.abs(sent[-1] - traj.joints[-1])) <= half_tick + 1e-9
     assert np.min(np.abs(traj.joints[:, 1])) > np.radians(20)         # the middle joint stayed off its singularity

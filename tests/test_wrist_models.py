@@ -8,6 +8,7 @@ import os
 if "DISPLAY" not in os.environ:  # headless GL must be chosen before mujoco is imported
     os.environ.setdefault("MUJOCO_GL", "egl")
 
+import dataclasses
 import json
 import math
 
@@ -156,6 +157,17 @@ def test_arm_is_posed_by_its_keyframe(key):
         qpos = key_q.copy()
         qpos[qadr] = j
         assert _aligned_diff(_site_quat(ARM, qpos), forward_kinematics(w, j)[0]) <= 1e-12
+
+
+def test_paths_start_on_the_branch_nearest_the_keyframe_pose():
+    """The keyframe's wrist joints are the wrist's home: the first sample takes the branch nearest them, not the
+    one nearest all zeros (here the other branch flips wrist_angle from −0.6 to +0.6)."""
+    w = sim.wrist_from_mujoco(ARM, XYX_JOINTS, "pinch", "folded")
+    assert np.allclose(w.home_joints, [0.3, -0.8, 0.2], atol=0)
+    q = forward_kinematics(w, [1.8, -0.6, 1.8])
+    assert np.allclose(inverse_kinematics(w, q), [[1.8, -0.6, 1.8]], atol=1e-12)
+    from_zero = inverse_kinematics(dataclasses.replace(w, home_joints=np.zeros(3)), q)
+    assert np.allclose(from_zero, [[1.8 - np.pi, 0.6, 1.8 - np.pi]], atol=1e-12)
 
 
 def test_arm_without_keyframe_is_at_qpos0_and_bad_keyframes_are_one_line():

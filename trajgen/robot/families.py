@@ -21,10 +21,14 @@ Proper Euler, :math:`M = R_x(a)R_y(b)R_x(c)` with :math:`M_{00} = \\cos b`, :mat
 + M_{02}^2}, M_{00})`, :math:`a = \\operatorname{atan2}(M_{10}, -M_{20})`, :math:`c = \\operatorname{atan2}(M_{01},
 M_{02})`, second branch :math:`(a + \\pi, -b, c + \\pi)`.
 
-At the singularity only one combination :math:`\\sigma = a + \\kappa c` is determined: Tait–Bryan
-:math:`\\kappa = \\sin b = \\pm 1`, :math:`\\sigma = \\operatorname{atan2}(\\kappa M_{10}, M_{11})`; proper Euler
-:math:`\\kappa = \\cos b = \\pm 1`, :math:`\\sigma = \\operatorname{atan2}(M_{21}, M_{11})`. Both :math:`\\kappa` are the
-same on the two branches.
+At the singularity only one combination :math:`\\sigma = a + \\kappa c` is determined, with :math:`\\kappa =
+\\operatorname{sign}\\sin b` (Tait–Bryan) or :math:`\\operatorname{sign}\\cos b` (proper Euler), the same on both
+branches. It is read exactly everywhere from entries whose common factor is at least 1: Tait–Bryan
+:math:`(M_{10} + \\kappa M_{21}, M_{11} - \\kappa M_{20}) = (1 + |\\sin b|)(\\kappa\\sin\\sigma, \\cos\\sigma)`, proper
+Euler :math:`(M_{21} - \\kappa M_{12}, M_{11} + \\kappa M_{22}) = (1 + |\\cos b|)(\\sin\\sigma, \\cos\\sigma)`. Near the
+singularity :math:`a` and :math:`c` separately are ill-conditioned like :math:`\\varepsilon / |\\det J|`; they are
+moved along :math:`(1, \\kappa)` onto the exact :math:`\\sigma`, so the orientation they give stays exact to
+rounding however close the singularity.
 """
 
 from __future__ import annotations
@@ -67,25 +71,32 @@ def basis(axes: np.ndarray, family: str) -> tuple[np.ndarray, float]:
 def euler_angles(M: np.ndarray, family: str) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Both branches of the canonical angles of rotations ``M`` (N, 3, 3): ``(C, cond, sigma, kappa)`` with
     ``C`` (N, 2, 3) in (−π, π], ``cond`` = |cos b| (Tait–Bryan) or |sin b| (proper Euler), 0 at the
-    singularity, and there the determined ``sigma = a + kappa c``."""
+    singularity, and ``sigma = a + kappa c``, the combination that stays determined there."""
     if family == TAIT_BRYAN:
         cond = np.hypot(M[:, 0, 0], M[:, 0, 1])
         a = np.arctan2(-M[:, 1, 2], M[:, 2, 2])
         b = np.arctan2(M[:, 0, 2], cond)
         c = np.arctan2(-M[:, 0, 1], M[:, 0, 0])
-        second = np.stack([a + np.pi, np.pi - b, c + np.pi], axis=-1)
         kappa = np.where(M[:, 0, 2] < 0, -1.0, 1.0)
-        sigma = np.arctan2(kappa * M[:, 1, 0], M[:, 1, 1])
+        # (M10 ± M21, M11 ∓ M20) = (1 ± sin b)(sin(a ± c), cos(a ± c)): the sign of sin b is the large factor
+        sigma = kappa * np.arctan2(M[:, 1, 0] + kappa * M[:, 2, 1], M[:, 1, 1] - kappa * M[:, 2, 0])
+        second_b = np.pi - b
     else:
         cond = np.hypot(M[:, 0, 1], M[:, 0, 2])
         a = np.arctan2(M[:, 1, 0], -M[:, 2, 0])
         b = np.arctan2(cond, M[:, 0, 0])
         c = np.arctan2(M[:, 0, 1], M[:, 0, 2])
-        second = np.stack([a + np.pi, -b, c + np.pi], axis=-1)
         kappa = np.where(M[:, 0, 0] < 0, -1.0, 1.0)
-        sigma = np.arctan2(M[:, 2, 1], M[:, 1, 1])
+        # (M21 ∓ M12, M11 ± M22) = (1 ± cos b)(sin(a ± c), cos(a ± c))
+        sigma = np.arctan2(M[:, 2, 1] - kappa * M[:, 1, 2], M[:, 1, 1] + kappa * M[:, 2, 2])
+        second_b = -b
+    # a and c alone are ill-conditioned like eps / cond; move them along (1, kappa) onto the exact sigma, so
+    # the orientation stays exact to rounding however close the singularity (far from it the shift is ~eps)
+    r = wrap(sigma - a - kappa * c)
+    a, c = a + 0.5 * r, c + kappa * 0.5 * r
     first = np.stack([a, b, c], axis=-1)
-    return np.stack([first, wrap(second)], axis=1), cond, sigma, kappa
+    second = np.stack([a + np.pi, second_b, c + np.pi], axis=-1)
+    return np.stack([wrap(first), wrap(second)], axis=1), cond, sigma, kappa
 
 
 def singularity_distance(middle: np.ndarray, family: str) -> np.ndarray:

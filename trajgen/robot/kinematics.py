@@ -168,15 +168,15 @@ def _branches(C: np.ndarray, beta0: int) -> np.ndarray:
 def inverse_kinematics(wrist: Wrist, q, previous=None, *, times=None) -> np.ndarray:
     """Joint angles (N, 3) reaching tool orientations ``q`` (N, 4), continuous along the samples.
 
-    The first sample takes the solution inside the joint ranges nearest ``previous`` (default: home, all
-    zeros); every later sample the branch and turn nearest its predecessor, so angles are unwrapped across
-    ±180°. Raises :class:`UnreachableError` naming the first sample (and its time, if ``times`` is given)
+    The first sample takes the solution inside the joint ranges nearest ``previous`` (default: the wrist's
+    ``home_joints``); every later sample the branch and turn nearest its predecessor, so angles are unwrapped
+    across ±180°. Raises :class:`UnreachableError` naming the first sample (and its time, if ``times`` is given)
     whose continuous solution leaves the joint ranges. Exact to rounding (≈1e-15 rad away from the
     singularity, where the first and third angles are ill-conditioned like eps / |det J|).
     """
     q = _unit_quats(q, times)
     C, cond, sigma, kappa, s = _principal(wrist, q)              # (N, 2, 3)
-    ref = np.zeros(3) if previous is None else np.asarray(previous, dtype=float).reshape(3)
+    ref = wrist.home_joints if previous is None else np.asarray(previous, dtype=float).reshape(3)
     singular = cond < 1e-12
     if singular[0]:
         C[0] = [_nearest_on_singular(C[0, b], ref, sigma[0], kappa[0], s) for b in (0, 1)]
@@ -294,7 +294,7 @@ def annotate(trajectory: Trajectory, wrist: Wrist, *, previous=None, check_rates
     """A copy of ``trajectory`` with ``joints``, ``joint_vel``, ``joint_acc`` for ``wrist``.
 
     The first sample starts nearest ``previous`` (default: the trajectory's own first joint row if it has
-    one, else home). Raises :class:`UnreachableError` naming the sample and time if the path breaks a joint
+    one, else ``wrist.home_joints``). Raises :class:`UnreachableError` naming the sample and time if the path breaks a joint
     range, or comes closer to the singularity than ``wrist.singularity_margin`` (joint speeds would grow
     without bound there). With ``check_rates`` also when a joint exceeds ``max_joint_velocity``,
     ``max_joint_acceleration`` or ``max_joint_jerk``. ``info["min_singularity_distance_deg"]`` records the closest approach.

@@ -47,6 +47,8 @@ class Wrist:
     tool_quat: np.ndarray = dataclasses.field(default_factory=lambda: np.array(IDENTITY))
     base_quat: np.ndarray = dataclasses.field(default_factory=lambda: np.array(IDENTITY))
     singularity_margin: float = math.radians(5.0)       # rad
+    #: (3,) rad: the pose a path starts nearest when no previous joints are known (a keyframe's, for a model)
+    home_joints: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(3))
     source: str = "<built in code>"
     family: str = dataclasses.field(init=False)         # "tait_bryan" or "proper_euler", from the axes
 
@@ -54,6 +56,7 @@ class Wrist:
         self.joint_names = tuple(self.joint_names)
         self.axes = np.asarray(self.axes, dtype=float).reshape(3, 3)
         self.ranges = np.asarray(self.ranges, dtype=float).reshape(3, 2)
+        self.home_joints = np.asarray(self.home_joints, dtype=float).reshape(3)
         for name in ("max_joint_velocity", "max_joint_acceleration", "max_joint_jerk"):
             if getattr(self, name) is not None:
                 setattr(self, name, np.broadcast_to(np.asarray(getattr(self, name), dtype=float), (3,)).copy())
@@ -94,6 +97,11 @@ def _validate(w: Wrist) -> None:
         arr = getattr(w, name)
         if arr is not None and (not np.all(np.isfinite(arr)) or np.any(arr <= 0)):
             raise InputError(f"{where}: {name} must be positive and finite, got {arr.tolist()}")
+    outside = ~np.isfinite(w.home_joints) | (w.home_joints < w.ranges[:, 0]) | (w.home_joints > w.ranges[:, 1])
+    if np.any(outside):
+        k = int(np.argmax(outside))
+        raise InputError(f"{where}: home of joint {w.joint_names[k]!r} ({math.degrees(w.home_joints[k]):.4g} deg) "
+                         "is outside its range")
     if not 0 <= w.singularity_margin < math.pi / 2:
         raise InputError(f"{where}: singularity_margin_deg must lie in [0, 90)")
 
@@ -104,7 +112,8 @@ _TOP = {"family", "joints", "base", "tool", "limits", "singularity_margin_deg", 
 #: planning limits per joint (scalar or a list of 3): YAML key -> Wrist field
 _LIMITS = {"joint_velocity": "max_joint_velocity", "joint_acceleration": "max_joint_acceleration",
            "joint_jerk": "max_joint_jerk"}
-_JOINT = {"name", "axis", "range_deg"}
+_JOINT = {"name", "axis", "range_deg", "home_deg"}
+_REQUIRED = ("name", "axis", "range_deg")
 _FRAME = {"quat_wxyz"}
 
 
@@ -155,11 +164,11 @@ def load_wrist(path=None) -> Wrist:
     joints = doc["joints"]
     if not isinstance(joints, list) or len(joints) != 3:
         raise InputError(f"{src}: 'joints' must be a list of exactly 3 joints, base to tool")
-    names, axes, ranges = [], [], []
+    names, axes, ranges, home = [], [], [], []
     for k, j in enumerate(joints):
         wj = f"{src}: joints[{k}]"
         j = check_keys(j, _JOINT, wj)
-        for req in _JOINT:
+        for req in _REQUIRED:
             if req not in j:
                 raise InputError(f"{wj}: missing key {req!r}")
         if not isinstance(j["name"], str) or not j["name"]:
@@ -167,7 +176,8 @@ def load_wrist(path=None) -> Wrist:
         names.append(j["name"])
         axes.append(vector(j["axis"], 3, f"{wj}.axis"))
         ranges.append(np.radians(vector(j["range_deg"], 2, f"{wj}.range_deg")))
-    kw: dict = {"source": src, "joint_names": names, "axes": axes, "ranges": ranges}
+        home.append(math.radians(scalar(j.get("home_deg", 0.0), f"{wj}.home_deg")))
+    kw: dict = {"source": src, "joint_names": names, "axes": axes, "ranges": ranges, "home_joints": home}
     for key in ("base", "tool"):
         frame = check_keys(doc.get(key, {}), _FRAME, f"{src}: {key}")
         kw[f"{key}_quat"] = vector(frame.get("quat_wxyz", IDENTITY), 4, f"{src}: {key}.quat_wxyz")
