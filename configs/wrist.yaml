@@ -26,6 +26,8 @@ joints:
   - name: yaw                      # joint name, also the MuJoCo joint name and the servos.yaml joint name
     axis: [0, 0, 1]                # unit axis in the base frame at the zero configuration
     range_deg: [-270, 270]         # joint range; wider than ±180° so a path may cross yaw = ±180° (multi-turn mode)
+    home_deg: 0                    # optional (default 0): the pose a path starts nearest (which IK branch and
+                                   # turn); give a proper-Euler wrist's middle joint a bent home, e.g. -20
   - name: pitch
     axis: [0, 1, 0]
     range_deg: [-100, 100]         # covers ±90°; |q2| = 90° is the singularity (see above)
