@@ -164,8 +164,10 @@ def actuators_on(model, jid: int) -> list[int]:
             if model.actuator_trntype[a] == mujoco.mjtTrn.mjTRN_JOINT and int(model.actuator_trnid[a, 0]) == jid]
 
 
-def servo_inputs(model, jids) -> list[list[tuple[int, int]]]:
-    """Per wrist joint, the ``(ctrl index, input bit)`` pairs of the actuators acting on it.
+def servo_inputs(model, jids) -> list[list[tuple[int, int, float]]]:
+    """Per wrist joint, the ``(ctrl index, input bit, gear)`` of the actuators acting on it. An actuator's
+    length is ``gear · q``, so it takes ``gear · q`` and ``gear · q̇`` as setpoints and ``τ / gear`` as
+    feed-forward force for a joint torque ``τ``.
 
     Raises InputError when a joint has no actuator taking a position setpoint.
     """
@@ -174,12 +176,13 @@ def servo_inputs(model, jids) -> list[list[tuple[int, int]]]:
         pairs = []
         for a in actuators_on(model, jid):
             spec, adr = int(model.actuator_ctrlspec[a]), int(model.actuator_ctrladr[a])
+            gear = float(model.actuator_gear[a, 0])
             i = 0
             for bit in (POS, VEL, FF):
                 if spec & bit:
-                    pairs.append((adr + i, bit))
+                    pairs.append((adr + i, bit, gear))
                     i += 1
-        if not any(bit == POS for _, bit in pairs):
+        if not any(bit == POS for _, bit, _ in pairs):
             import mujoco
 
             name = _name(model, mujoco.mjtObj.mjOBJ_JOINT, jid)
@@ -201,6 +204,7 @@ def describe_actuator(model, a: int) -> dict:
         "name": _name(model, mujoco.mjtObj.mjOBJ_ACTUATOR, a),
         "joint": _name(model, mujoco.mjtObj.mjOBJ_JOINT, int(model.actuator_trnid[a, 0])),
         "inputs": [n for bit, n in INPUT_NAMES.items() if spec & bit],
+        "gear": float(model.actuator_gear[a, 0]),
         "kp": 0.0 - float(model.actuator_biasprm[a, 1]) if affine else None,     # 0.0 − x: no −0.0
         "kv": 0.0 - float(model.actuator_biasprm[a, 2]) if affine else None,
         "forcerange": model.actuator_forcerange[a].tolist() if model.actuator_forcelimited[a] else None,

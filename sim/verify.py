@@ -198,8 +198,8 @@ def command_table(m, trajectory: Trajectory, jids, base_ctrl: np.ndarray, inerti
     cols = {POS: trajectory.joints, VEL: trajectory.joint_vel, FF: trajectory.joint_acc * inertia}
     ctrl = np.tile(base_ctrl, (len(trajectory), 1))
     for k, pairs in enumerate(servo_inputs(m, jids)):
-        for idx, bit in pairs:
-            ctrl[:, idx] = cols[bit][:, k]
+        for idx, bit, gear in pairs:
+            ctrl[:, idx] = cols[bit][:, k] / gear if bit == FF else gear * cols[bit][:, k]
     fed = {"pos": "joint angle", "vel": "joint rate",
            "ff": "inertia × joint acceleration" if np.any(inertia) else "zero"}
     used = []

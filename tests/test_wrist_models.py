@@ -339,3 +339,26 @@ def test_plan_imports_mujoco_only_with_model(tmp_path):
     outputs = [subprocess.run(cmd, capture_output=True, text=True, check=True).stdout.split()
                for cmd in (base + ["--wrist", str(trajgen.config_path("wrist.yaml"))], base + model)]
     assert outputs == [["0", "False"], ["0", "True"]]
+
+
+def test_verify_drives_geared_servos_in_their_own_units():
+    """An actuator's length is gear·q: it gets gear·q and gear·q̇ as setpoints and τ/gear as feed-forward."""
+    from trajgen.robot import trajectory_from_joints
+
+    xml = wrist_xml(axes=[(0, 0, 1), (0, 1, 0), (1, 0, 0)])
+    geared = xml.replace('<pid joint="j1" input="pos vel ff" kp="60" kv="0.9"/>',
+                         '<pid joint="j1" gear="2" input="pos vel ff" kp="15" kv="0.225"/>')  # same joint gains
+    assert geared != xml
+    t = np.arange(0, 2.0 + 1e-12, 1 / 500)
+    w = 2 * np.pi / 2.0
+    j = np.column_stack([0.6 * np.sin(w * t), 0.4 * np.sin(w * t) ** 2, -0.5 * np.sin(w * t)])
+    jd = np.column_stack([0.6 * w * np.cos(w * t), 0.4 * w * np.sin(2 * w * t), -0.5 * w * np.cos(w * t)])
+    jdd = np.column_stack([-0.6 * w * w * np.sin(w * t), 0.8 * w * w * np.cos(2 * w * t), 0.5 * w * w * np.sin(w * t)])
+    errors = []
+    for text in (xml, geared):
+        m = mujoco.MjModel.from_xml_string(text)
+        wrist = sim.wrist_from_mujoco(m, ["j0", "j1", "j2"], "tool")
+        r = sim.verify(trajectory_from_joints(wrist, t, j, jd, jdd), wrist, model=m, joint_names=["j0", "j1", "j2"])
+        errors.append(r.max_orientation_error_deg)
+        assert r.actuators[1]["gear"] == (2.0 if text is geared else 1.0)
+    assert errors[0] < 1.0 and errors[1] == pytest.approx(errors[0], rel=1e-6)   # same joint-space servo

@@ -54,17 +54,18 @@ XYX_JOINTS = ["forearm_roll", "wrist_angle", "wrist_rotate"]
 def wrist_xml(axes, *, refs=(0.0, 0.0, 0.0), mount_quat="1 0 0 0", body_quats=("1 0 0 0",) * 3,
               site_quat="1 0 0 0") -> str:
     """A bare wrist of three hinges with the given axes (in their bodies' frames), rotated bodies, joint
-    ``ref`` offsets and a rotated tool site ``tool``; pid servos on all three."""
+    ``ref`` offsets and a rotated tool site ``tool``; servo-like armature and pid servos on all three."""
     joints = ""
     close = ""
     for k, (axis, ref, quat) in enumerate(zip(axes, refs, body_quats, strict=True)):
         joints += (f'<body name="b{k}" pos="0 0 0.05" quat="{quat}">'
-                   f'<joint name="j{k}" axis="{" ".join(map(str, axis))}" ref="{ref}"/>'
+                   f'<joint name="j{k}" axis="{" ".join(map(str, axis))}" ref="{ref}" armature="0.002" damping="0.02"/>'
                    f'<geom type="box" size="0.02 0.02 0.02" mass="0.1"/>')
         close += "</body>"
     return f"""
 <mujoco model="wrist">
   <compiler angle="radian"/>
+  <option timestep="0.001" integrator="implicitfast"/>
   <worldbody>
     <body name="mount" pos="0.1 0 0.3" quat="{mount_quat}">
       <geom type="box" size=".02 .02 .02" mass="0.3"/>
