@@ -199,6 +199,17 @@ def test_axes_fitting_neither_family_are_one_clear_error():
         assert "\n" not in str(exc.value)
 
 
+def test_malformed_wrist_data_in_code_is_one_clear_error():
+    good = dict(joint_names=("a", "b", "c"), axes=np.eye(3), ranges=[[-3, 3]] * 3, max_joint_velocity=1,
+                max_joint_acceleration=1)
+    for change, match in ((dict(axes=[1, 0, 0]), r"Wrist\.axes must be 3 × 3 numbers"),
+                          (dict(max_joint_velocity=[1, 2]), r"Wrist\.max_joint_velocity must be 3 numbers"),
+                          (dict(tool_quat=[1, 0]), r"tool quaternion must be 4 numbers"),
+                          (dict(home_joints=[0, 4, 0]), r"home of joint 'b' \(229\.2 deg\) is outside its range")):
+        with pytest.raises(InputError, match=match):
+            Wrist(**{**good, **change})
+
+
 def test_proper_euler_wrist_at_its_zero_pose_splits_the_roll_nearest_the_previous_pose():
     """At the singular zero pose only q1 + s·q3 is determined: IK takes the split nearest ``previous``."""
     q = forward_kinematics(RPR, [0.3, 0.0, 0.5])

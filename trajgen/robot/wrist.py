@@ -54,12 +54,12 @@ class Wrist:
 
     def __post_init__(self):
         self.joint_names = tuple(self.joint_names)
-        self.axes = np.asarray(self.axes, dtype=float).reshape(3, 3)
-        self.ranges = np.asarray(self.ranges, dtype=float).reshape(3, 2)
-        self.home_joints = np.asarray(self.home_joints, dtype=float).reshape(3)
+        self.axes = _array(self.axes, (3, 3), self, "axes")
+        self.ranges = _array(self.ranges, (3, 2), self, "ranges")
+        self.home_joints = _array(self.home_joints, (3,), self, "home_joints")
         for name in ("max_joint_velocity", "max_joint_acceleration", "max_joint_jerk"):
             if getattr(self, name) is not None:
-                setattr(self, name, np.broadcast_to(np.asarray(getattr(self, name), dtype=float), (3,)).copy())
+                setattr(self, name, _array(getattr(self, name), (3,), self, name, broadcast=True))
         self.tool_quat = _unit_quat(self.tool_quat, f"{self.source}: tool quaternion")
         self.base_quat = _unit_quat(self.base_quat, f"{self.source}: base quaternion")
         _validate(self)
@@ -73,8 +73,21 @@ class Wrist:
         return multiply(self.base_quat, self.tool_quat)
 
 
+def _array(value, shape: tuple, w: Wrist, name: str, broadcast: bool = False) -> np.ndarray:
+    """``value`` as a float array of ``shape`` (a scalar spread over it with ``broadcast``); else InputError."""
+    try:
+        arr = np.asarray(value, dtype=float)
+        return np.broadcast_to(arr, shape).copy() if broadcast else arr.reshape(shape)
+    except (TypeError, ValueError):
+        raise InputError(f"{w.source}: Wrist.{name} must be {' × '.join(map(str, shape))} numbers, "
+                         f"got {value!r}") from None
+
+
 def _unit_quat(value, where: str) -> np.ndarray:
-    q = np.asarray(value, dtype=float).reshape(4)
+    try:
+        q = np.asarray(value, dtype=float).reshape(4)
+    except (TypeError, ValueError):
+        raise InputError(f"{where} must be 4 numbers [w, x, y, z], got {value!r}") from None
     n = float(np.linalg.norm(q))
     if not math.isfinite(n) or n < 1e-9:
         raise InputError(f"{where} must be a non-zero [w, x, y, z]")
@@ -100,8 +113,9 @@ def _validate(w: Wrist) -> None:
     outside = ~np.isfinite(w.home_joints) | (w.home_joints < w.ranges[:, 0]) | (w.home_joints > w.ranges[:, 1])
     if np.any(outside):
         k = int(np.argmax(outside))
+        lo, hi = np.degrees(w.ranges[k])
         raise InputError(f"{where}: home of joint {w.joint_names[k]!r} ({math.degrees(w.home_joints[k]):.4g} deg) "
-                         "is outside its range")
+                         f"is outside its range [{lo:.4g}, {hi:.4g}] deg: move home_deg inside it")
     if not 0 <= w.singularity_margin < math.pi / 2:
         raise InputError(f"{where}: singularity_margin_deg must lie in [0, 90)")
 
