@@ -296,6 +296,16 @@ def test_annotate_refuses_path_near_the_proper_euler_singularity_naming_the_samp
     assert np.max(np.abs(out.joints - j)) <= 1e-12 and np.max(np.abs(out.joint_vel - jd)) <= 1e-10
 
 
+def test_planning_from_the_singular_zero_pose_of_a_proper_euler_wrist_is_refused_at_sample_0():
+    """The timing runs through the exactly singular start (finite rates, no LinAlgError); the margin refuses it."""
+    import trajgen
+
+    q = np.vstack([RPR.home_quat, forward_kinematics(RPR, [0.3, 0.5, 0.2])])
+    for times, limits in ((None, dict(max_angular_velocity=2.0, max_angular_acceleration=8.0)), ([0, 1.0], {})):
+        with pytest.raises(UnreachableError, match=r"^sample 0 \(t = 0 s\): the wrist passes 0\.00 deg"):
+            trajgen.plan(q, times, rate=200, wrist=RPR, **limits)
+
+
 def test_annotate_check_rates():
     ref = _trajectory(WRIST, 30.0, T=0.5)
     with pytest.raises(UnreachableError, match="speed"):
