@@ -313,3 +313,20 @@ def test_simulation_section_belongs_to_sim(tmp_path):
     # a wrist read from a file takes that file's simulation section
     bad.write_text(text.replace("kp_nm_rad: 60.0", "kp_nm_rad: 45.0"))
     assert sim.sim_params_for(load_wrist(bad)).kp.tolist() == [45.0] * 3
+
+
+def test_a_proper_euler_wrist_yaml_is_simulated_as_written(tmp_path):
+    """The model sim builds from an x–y–x wrist YAML follows a smooth path with the middle joint kept bent."""
+    from trajgen.io.configs import config_path
+
+    text = config_path("wrist.yaml").read_text().replace("family: tait_bryan", "family: proper_euler")
+    text = text.replace("axis: [0, 0, 1]", "axis: [1, 0, 0]").replace("axis: [0, 1, 0]", "axis: [0, 1, 0]\n    home_deg: -30")
+    path = tmp_path / "rpr.yaml"
+    path.write_text(text)
+    w = load_wrist(path)
+    t, j, jd, jdd = smooth_joints(T=3.0, amp_deg=(50.0, 20.0, 60.0))
+    j[:, 1] -= np.radians(30)                      # wrist_angle in [−50°, −30°]: ≥ 30° from its singularity
+    r = sim.verify(bare(trajectory_from_joints(w, t, j, jd, jdd)), w)
+    assert r.passed, r.reasons
+    assert np.max(np.abs(r.joints_cmd - j)) <= 1e-12       # IK found the path from the bent home
+    assert np.max(geodesic_deg(forward_kinematics(w, r.joints_sim), r.q_sim)) < 1e-9
