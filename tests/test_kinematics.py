@@ -38,6 +38,10 @@ ZXZ = Wrist(joint_names=("a", "b", "c"), axes=[[0, 0, 1], [1, 0, 0], [0, 0, -1]]
             ranges=np.radians([[-200, 200], [-180, 180], [-200, 200]]), max_joint_velocity=4.0,
             max_joint_acceleration=40.0, tool_quat=[0.5, 0.5, 0.5, 0.5])
 ALL = [WRIST, ODD, RPR, ZXZ]
+# axes 1e-7 off their family, as a model written with 7 digits gives: the closed form is polished to rounding
+NEAR = [Wrist(joint_names=("a", "b", "c"), axes=axes, ranges=[[-4, 4], [-3.14, 3.14], [-4, 4]], max_joint_velocity=1,
+              max_joint_acceleration=1, tool_quat=[0.9, 0.1, 0.2, 0.3], base_quat=[0.7, 0.1, 0, 0.7])
+        for axes in ([[1, 0, 0], [0, 1, 0], [1, 3e-7, -4e-7]], [[0, 0, 1], [2e-7, 1, 0], [1, 0, 5e-7]])]
 
 
 def _joint_sets(max_pitch_deg=85.0):
@@ -48,7 +52,7 @@ def _joint_sets(max_pitch_deg=85.0):
 @st.composite
 def _wrist_and_joints(draw, margin_deg=5.0):
     """A wrist of either family and joint angles at least ``margin_deg`` from its singularity, inside its ranges."""
-    wrist = draw(st.sampled_from(ALL))
+    wrist = draw(st.sampled_from(ALL + NEAR))
     lo, hi = np.degrees(wrist.ranges[1])
     if wrist.family == "tait_bryan":
         mid = draw(st.floats(-90 + margin_deg, 90 - margin_deg))

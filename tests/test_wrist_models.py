@@ -24,7 +24,7 @@ import trajgen
 from trajgen.app.cli import main
 from trajgen.errors import InputError
 from trajgen.io.trajectory import Trajectory
-from trajgen.robot import forward_kinematics, inverse_kinematics, jacobian, singularity_distance
+from trajgen.robot import families, forward_kinematics, inverse_kinematics, jacobian, singularity_distance
 
 ARM = mujoco.MjModel.from_xml_string(XYX_ARM)
 HOME = sim.wrist_from_mujoco(ARM, XYX_JOINTS, "pinch", "home")
@@ -38,9 +38,12 @@ MODELS = {
     "x-y-(-x)": dict(axes=[(1, 0, 0), (0, 1, 0), (-1, 0, 0)]),
     "z-y-x": dict(axes=[(0, 0, 1), (0, 1, 0), (1, 0, 0)], refs=(0.4, 0.0, 0.7)),
     "x-z-y left-handed": dict(axes=[(1, 0, 0), (0, 0, -1), (0, 1, 0)]),
+    # 7-digit quaternions and axes: the outer axes are parallel only to ~1e-7
+    "x-y-x 7 digits": dict(axes=[(1, 0, 0), (0.5, 0.8660254, 0), (1, 0, 0)],
+                           body_quats=("1 0 0 0", "0.9659258 0 0 0.2588190", "0.9659258 0 0 -0.2588190")),
 }
 FAMILY = {"x-y-x": "proper_euler", "z-y-z rotated bodies": "proper_euler", "x-y-(-x)": "proper_euler",
-          "z-y-x": "tait_bryan", "x-z-y left-handed": "tait_bryan"}
+          "z-y-x": "tait_bryan", "x-z-y left-handed": "tait_bryan", "x-y-x 7 digits": "proper_euler"}
 
 
 def _aligned_diff(qa, qb):
@@ -63,6 +66,7 @@ def test_fk_jacobian_and_ik_of_both_families_equal_mujoco(name):
                                                  **MODELS[name]))
     w = sim.wrist_from_mujoco(m, ["j0", "j1", "j2"], "tool")
     assert w.family == FAMILY[name]
+    assert (families.defect(w.axes, w.family) > 1e-8) == name.endswith("7 digits")
     d = mujoco.MjData(m)
     sid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, "tool")
     rng = np.random.default_rng(11)

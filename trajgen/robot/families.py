@@ -40,19 +40,28 @@ from trajgen.errors import InputError
 TAIT_BRYAN = "tait_bryan"
 PROPER_EULER = "proper_euler"
 FAMILIES = (TAIT_BRYAN, PROPER_EULER)
-#: how far from orthogonal / parallel unit axes may be (|cosine|), e.g. axes typed with 10 digits
-AXIS_TOLERANCE = 1e-9
+#: how far (rad) from orthogonal / parallel the axes may be, e.g. a model's body quaternions written with
+#: 6–7 digits; the closed-form angles are then polished on the exact kinematics (see :mod:`trajgen.robot.kinematics`)
+AXIS_TOLERANCE = 1e-6
 #: the middle joint's singular values, for messages
 SINGULAR_TEXT = {TAIT_BRYAN: "±90 deg", PROPER_EULER: "0 or ±180 deg"}
 
 
+def defect(axes: np.ndarray, family: str) -> float:
+    """How far (rad, to first order) unit axes are from the exact arrangement of ``family``: the largest
+    |cosine| of a pair that should be orthogonal, or |sine| of the pair that should be parallel."""
+    c12, c23, c13 = (abs(float(axes[i] @ axes[j])) for i, j in ((0, 1), (1, 2), (0, 2)))
+    if family == TAIT_BRYAN:
+        return max(c12, c23, c13)
+    return max(c12, c23, float(np.linalg.norm(np.cross(axes[0], axes[2]))))
+
+
 def classify(axes: np.ndarray, where: str) -> str:
     """The family of three unit axes (3, 3), one per row; :class:`InputError` when they fit neither."""
+    for family in FAMILIES:
+        if defect(axes, family) <= AXIS_TOLERANCE:
+            return family
     c12, c23, c13 = (abs(float(axes[i] @ axes[j])) for i, j in ((0, 1), (1, 2), (0, 2)))
-    if max(c12, c23, c13) <= AXIS_TOLERANCE:
-        return TAIT_BRYAN
-    if max(c12, c23) <= AXIS_TOLERANCE and abs(c13 - 1.0) <= AXIS_TOLERANCE:
-        return PROPER_EULER
     raise InputError(
         f"{where}: the joint axes fit neither wrist family (|w1·w2| = {c12:.3g}, |w2·w3| = {c23:.3g}, "
         f"|w1·w3| = {c13:.3g}): give three mutually orthogonal axes (Tait-Bryan, e.g. z, y, x) or first and "

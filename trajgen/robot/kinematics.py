@@ -12,7 +12,10 @@ Inverse kinematics by change of basis: :math:`M = B^T R_\\text{base}^T R R_\\tex
 ``atan2``; each family has two branches and each angle is defined modulo :math:`2\\pi`. Along a trajectory the
 branch and the turn are chosen nearest the previous sample, so the joint path is continuous and unwrapped. At
 an exactly singular sample only :math:`\\sigma = q_1 + \\kappa s q_3` is determined; the point of that family
-nearest the previous sample (or ``previous`` for the first) is taken.
+nearest the previous sample (or ``previous`` for the first) is taken. Axes up to 1e-6 rad off their family (a
+model written with 6–7 digits) are accepted: two Newton steps on the exact product of exponentials,
+:math:`q \\mathrel{+}= J^{-1} e` with :math:`e` the world rotation vector to the target, polish the closed-form
+angles to rounding.
 
 World-frame angular Jacobian: joint ``k`` turns about its current world axis
 :math:`u_k = R_\\text{base} R_1 \\cdots R_{k-1} w_k`, so :math:`\\omega = J \\dot q` with :math:`J = [u_1\\;u_2\\;u_3]`.
@@ -187,6 +190,8 @@ def inverse_kinematics(wrist: Wrist, q, previous=None, *, times=None) -> np.ndar
     approx = best + np.vstack([np.zeros(3), np.cumsum(wrap(np.diff(X, axis=0)), axis=0)])
     joints = X + TWO_PI * np.round((approx - X) / TWO_PI)      # exact principal value + whole turns
     joints[0] = best
+    if families.defect(wrist.axes, wrist.family) > 1e-14:
+        _polish(wrist, q, joints)
     lo, hi = wrist.ranges[:, 0] - 1e-12, wrist.ranges[:, 1] + 1e-12
     bad = np.any((joints < lo) | (joints > hi), axis=1)
     if np.any(bad):
@@ -197,6 +202,19 @@ def inverse_kinematics(wrist: Wrist, q, previous=None, *, times=None) -> np.ndar
             f"outside its range [{np.degrees(lo[j]):.1f}, {np.degrees(hi[j]):.1f}] deg: "
             "change the path or the joint range")
     return joints
+
+
+def _polish(wrist: Wrist, q: np.ndarray, joints: np.ndarray, steps: int = 2) -> None:
+    """Newton steps on the exact kinematics, in place: the closed form assumes exactly orthogonal / parallel
+    axes, so axes off by δ (≤ 1e-6 rad) leave an orientation error ~δ; with e the world rotation vector from
+    FK(q) to the target, ``q += J⁻¹ e`` converges quadratically (error ~δ² after one step, rounding after two).
+    Samples near the singularity (|det J| ≤ 1e-6), where the step would be ill-conditioned, are left as they are."""
+    for _ in range(steps):
+        d = _qmul(q, forward_kinematics(wrist, joints) * np.array([1.0, -1.0, -1.0, -1.0]))
+        e = 2.0 * np.where(d[:, :1] < 0, -d[:, 1:], d[:, 1:])   # rotation vector to first order (|e| ≲ 1e-6)
+        J = _world_axes(wrist, joints)
+        ok = np.abs(np.linalg.det(J)) > 1e-6
+        joints[ok] += np.linalg.solve(J[ok], e[ok][..., None])[..., 0]
 
 
 # ------------------------------------------------------------------------------------------ rates
