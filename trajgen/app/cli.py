@@ -41,6 +41,7 @@ def build_parser() -> argparse.ArgumentParser:
                      help=f"wrist YAML: joint columns, joint limits respected (default: shipped {SHIPPED_WRIST})")
     arm.add_argument("--no-wrist", action="store_true", help="plan the tool orientation only, no joint columns")
     pl.add_argument("--method", default=None, help="spline construction (default: hermite5)")
+    _model_arguments(pl, "plan for the wrist of this MuJoCo model (limits from --wrist)")
     pl.set_defaults(impl="trajgen.app.plan_command")
 
     ve = sub.add_parser("verify", help="run a trajectory through the MuJoCo wrist; exit 0 pass, 1 fail")
@@ -50,6 +51,7 @@ def build_parser() -> argparse.ArgumentParser:
     ve.add_argument("--plot", default=None, help="write commanded vs simulated plot (PNG)")
     ve.add_argument("--video", default=None, help="write an MP4 of the wrist (offscreen rendering)")
     ve.add_argument("--viewer", action="store_true", help="open the interactive MuJoCo viewer")
+    _model_arguments(ve, "simulate on this MuJoCo model with its own actuators (limits, thresholds from --wrist)")
     ve.set_defaults(impl="trajgen.app.verify_command")
 
     st = sub.add_parser("stream", help="stream a trajectory to Dynamixel servos (or the emulator)")
@@ -95,6 +97,16 @@ def _version() -> str:
         return version("trajgen")
     except PackageNotFoundError:  # run from a source tree that was never installed
         return "(not installed)"
+
+
+def _model_arguments(parser: argparse.ArgumentParser, model_help: str) -> None:
+    """``--model robot.xml --joints a,b,c --site S [--keyframe K]``: the wrist of a user's MuJoCo model."""
+    g = parser.add_argument_group("a wrist in a MuJoCo model")
+    g.add_argument("--model", default=None, metavar="XML", help=model_help)
+    g.add_argument("--joints", default=None, metavar="A,B,C", help="the model's three wrist hinges, base to tool")
+    g.add_argument("--site", default=None, help="the model's tool site")
+    g.add_argument("--keyframe", default=None, metavar="K",
+                   help="pose the rest of the model by this keyframe (name or index; default qpos0)")
 
 
 def main(argv: list[str] | None = None) -> int:
