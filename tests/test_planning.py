@@ -362,3 +362,25 @@ def test_paper_method_with_a_dwell():
     assert np.abs(traj.omega[hold]).max() <= 1e-12 and np.abs(traj.alpha[hold]).max() <= 1e-12
     spline = traj.spline.spline
     assert np.isnan(spline.tau1[:2]).all() and np.isfinite(spline.tau1[2:]).all()
+
+
+# --------------------------------------------------------------------------- limits given with times
+def test_limits_with_times_are_checked_and_reported():
+    """Times fix the motion, so limits given with them are checked on the samples: every exceeded one is
+    reported with its peak (the sampled maximum) and limit, and none when they hold."""
+    q = Rotation.from_rotvec([[0, 0, 0], [0, 0, 1.5]]).as_quat(scalar_first=True)
+    traj = plan(q, [0.0, 2.0], rate=RATE, max_angular_velocity=0.01, max_angular_acceleration=100.0)
+    over = traj.info["limit_violations"]
+    assert set(over) == {"max_angular_velocity"}
+    peak = np.linalg.norm(traj.omega, axis=1).max()
+    assert over["max_angular_velocity"] == {"peak": pytest.approx(peak, rel=1e-12), "limit": 0.01}
+    assert peak > 0.5  # the motion is the timed one, not slowed down
+    assert traj.info["peak_angular_velocity"] == pytest.approx(peak, rel=1e-12)
+    fine = plan(q, [0.0, 2.0], rate=RATE, max_angular_velocity=2.0, max_angular_acceleration=100.0,
+                max_angular_jerk=1e4)
+    assert "limit_violations" not in fine.info
+    np.testing.assert_array_equal(fine.q, traj.q)
+    jerky = plan(q, [0.0, 2.0], rate=RATE, max_angular_jerk=0.1)
+    assert set(jerky.info["limit_violations"]) == {"max_angular_jerk"}
+    with pytest.raises(InputError, match="max_angular_jerk"):
+        plan(q, [0.0, 2.0], rate=RATE, max_angular_jerk=-1.0)

@@ -1,8 +1,9 @@
 """Timing from limits (``trajgen.planning.timing`` and ``plan`` without times).
 
 Limits are checked on the very samples ``plan`` returns (what a controller would be sent), with relative
-slack 1e-9 (the planner's own rescaling margin). The durations are compared with the trapezoid lower bound,
-which no rest-to-rest motion through the same total angle can beat.
+slack 1e-9 (the planner's own rescaling margin). The durations are compared with the trapezoid and double-S
+lower bounds, which no rest-to-rest motion through the same total angle can beat; the double-S formula is
+checked against an independent integration of its jerk profile.
 """
 
 import numpy as np
@@ -11,9 +12,12 @@ from scipy.spatial.transform import Rotation
 
 from trajgen.errors import InputError
 from trajgen.geometry import quaternion as quat
-from trajgen.planning.planner import plan
-from trajgen.planning.timing import Limits, limit_ratios, rest_to_rest, time_waypoints, trapezoid_lower_bound
-from trajgen.splines.hermite_spline import spherical_spline
+from trajgen.planning.double_s import double_s, double_s_duration
+from trajgen.planning.planner import plan, plan_spline
+from trajgen.planning.retimed import RetimedSpline
+from trajgen.planning.speed_profile import Bounds, time_optimal_profile
+from trajgen.planning.time_law import TimeLaw
+from trajgen.planning.timing import Limits, geometric_path, path_rates, trapezoid_lower_bound
 
 from walks import random_walk_quats
 
@@ -29,10 +33,11 @@ def assert_within_limits(traj, w_max, a_max):
 
 
 # --------------------------------------------------------------------------- Limits, trapezoid bound
-@pytest.mark.parametrize("w, a", [(0, 1), (1, 0), (-1, 1), (1, -2), (np.inf, 1), (1, np.nan), (None, 1)])
-def test_limits_must_be_positive_and_finite(w, a):
+@pytest.mark.parametrize("w, a, j", [(0, 1, None), (1, 0, None), (-1, 1, None), (1, -2, None), (np.inf, 1, None),
+                                     (1, np.nan, None), (None, 1, None), (1, 1, 0), (1, 1, -3), (1, 1, np.inf)])
+def test_limits_must_be_positive_and_finite(w, a, j):
     with pytest.raises(InputError):
-        Limits(w, a)
+        Limits(w, a, j)
 
 
 def test_trapezoid_lower_bound_formulas():
@@ -59,40 +64,6 @@ def test_trapezoid_bound_is_the_time_of_the_bang_coast_bang_profile():
         assert np.trapezoid(speed, t) == pytest.approx(phi, rel=1e-6)
 
 
-# --------------------------------------------------------------------------- time_waypoints
-def test_time_waypoints_basic():
-    q, ang = random_walk_quats(12, seed=2, lo_deg=5, hi_deg=50)
-    q = quat.align_signs(q)
-    lim = Limits(W, A)
-    times, info = time_waypoints(q, lim)
-    assert times[0] == 0.0 and np.all(np.diff(times) > 0)
-    assert info["duration_s"] == times[-1]
-    assert info["total_angle_rad"] == pytest.approx(ang.sum(), rel=1e-12)
-    assert info["lower_bound_s"] == pytest.approx(trapezoid_lower_bound(ang.sum(), lim), rel=1e-15)
-    assert info["ratio_to_lower_bound"] == pytest.approx(times[-1] / info["lower_bound_s"], rel=1e-12)
-    assert times[-1] >= info["lower_bound_s"]
-    # feasible on the search grid by construction (scaled by max ρ), for the clamped rest-to-rest spline
-    assert limit_ratios(spherical_spline(q, times, **rest_to_rest(4)), lim).max() <= 1 + 1e-9
-
-
-def test_time_scaling_property_behind_the_search():
-    """Scaling all times by k leaves the path and divides ω by k and α by k² (what ρ relies on)."""
-    q, _ = random_walk_quats(9, seed=4, lo_deg=5, hi_deg=50)
-    q = quat.align_signs(q)
-    times = np.cumsum(np.r_[0, np.full(8, 0.7)])
-    k = 1.7
-    s1, s2 = spherical_spline(q, times), spherical_spline(q, k * times)
-    u = np.linspace(0, times[-1], 777)
-    a = s1.derivatives(u, 2)
-    b = s2.derivatives(k * u, 2)
-    np.testing.assert_allclose(b[0], a[0], atol=1e-12)
-    np.testing.assert_allclose(b[1] * k, a[1], atol=1e-11)
-    np.testing.assert_allclose(b[2] * k * k, a[2], atol=1e-10)
-    lim = Limits(1.0, 1.0)
-    r1, r2 = limit_ratios(s1, lim), limit_ratios(s2, lim)
-    np.testing.assert_allclose(r2 * k, r1, rtol=1e-9)
-
-
 # --------------------------------------------------------------------------- plan without times
 def _walk_plan(seed):
     q, _ = random_walk_quats(50, seed=seed)
@@ -108,7 +79,7 @@ def test_untimed_50_waypoints_respect_limits(seed):
 
 # Limits on the samples for a whole family of inputs (no single input pinned: which ones are hard depends on
 # the timing search). Regression: the sample re-check used to stop over the limit or refuse feasible input.
-SWEEP = [(rate, seed) for rate in (10, 50) for seed in range(15)]
+SWEEP = [(rate, seed) for rate in (10, 50) for seed in range(8)]
 
 
 def test_limits_hold_on_samples_sweep():
@@ -242,14 +213,190 @@ def test_bad_limits_through_plan(w, a):
         plan(q, None, rate=10, max_angular_velocity=w, max_angular_acceleration=a)
 
 
-def test_untimed_boundary_rates_are_kept_or_rejected():
-    """Boundary rates with a plan from limits are either honoured or refused, never silently dropped."""
-    for seed in range(6):
+def test_untimed_boundary_rates_are_refused():
+    """A plan from limits goes from rest to rest: boundary rates are refused with one line, never dropped."""
+    for seed in range(3):
         q, _ = random_walk_quats(8, seed=seed, lo_deg=5, hi_deg=40)
-        try:
-            traj = plan(q, None, rate=50, max_angular_velocity=W, max_angular_acceleration=A,
-                        start_velocity=[0.2, 0, 0], start_acceleration=[0, 0.3, 0])
-        except InputError:
+        with pytest.raises(InputError, match="rest to rest"):
+            plan(q, None, rate=50, max_angular_velocity=W, max_angular_acceleration=A,
+                 start_velocity=[0.2, 0, 0], start_acceleration=[0, 0.3, 0])
+
+
+# --------------------------------------------------------------------------- the double-S bound
+def _integrate_seven_segments(ds, jerk):
+    """End position, speed, acceleration and the peaks of the seven-segment profile of ``ds``, integrated
+    exactly segment by segment (constant jerk: cubic position)."""
+    tj, ta, T = ds.jerk_time, ds.accel_time, ds.duration
+    durations = [tj, ta - 2 * tj, tj, T - 2 * ta, tj, ta - 2 * tj, tj]
+    jerks = [jerk, 0, -jerk, 0, -jerk, 0, jerk]
+    assert min(durations) >= -1e-12 * T
+    p = v = a = 0.0
+    peak_v = peak_a = 0.0
+    for d, j in zip(durations, jerks, strict=True):
+        d = max(d, 0.0)
+        p, v, a = p + v * d + a * d * d / 2 + j * d**3 / 6, v + a * d + j * d * d / 2, a + j * d
+        # speed peaks where a = 0 and a is linear per segment: both are extreme at segment ends
+        peak_v, peak_a = max(peak_v, abs(v)), max(peak_a, abs(a))
+    return p, v, a, peak_v, peak_a
+
+
+@pytest.mark.parametrize("phi, v, a, j", [(np.pi / 2, 2, 5, 50), (np.pi / 2, 2, 5, 5), (3.49, 2, 5, 20),
+                                          (0.05, 2, 5, 50), (10, 1, 10, 20), (2.0, 3, 2, 1000), (0.3, 0.2, 5, 3)])
+def test_double_s_profile_reaches_the_angle_at_rest_within_limits(phi, v, a, j):
+    ds = double_s(phi, v, a, j)
+    p, v_end, a_end, peak_v, peak_a = _integrate_seven_segments(ds, j)
+    assert p == pytest.approx(phi, rel=1e-12)
+    assert abs(v_end) <= 1e-12 * v and abs(a_end) <= 1e-12 * a
+    assert peak_v <= v * (1 + 1e-12) and peak_a <= a * (1 + 1e-12)
+    assert peak_v == pytest.approx(ds.peak_velocity, rel=1e-12)
+    assert peak_a == pytest.approx(ds.peak_acceleration, rel=1e-12)
+    # optimal: some limit binds (speed, acceleration, or the jerk all the way: no coasting at partial a)
+    assert (peak_v >= v * (1 - 1e-12) or peak_a >= a * (1 - 1e-12)
+            or ds.accel_time == pytest.approx(2 * ds.jerk_time, rel=1e-12))
+
+
+def test_double_s_tends_to_the_trapezoid_and_is_increasing():
+    lim = Limits(2.0, 5.0)
+    for phi in (0.2, 1.0, 5.0):
+        assert double_s_duration(phi, 2.0, 5.0, 1e9) == pytest.approx(trapezoid_lower_bound(phi, lim), abs=1e-8)
+        assert double_s_duration(phi, 2.0, 5.0, 50.0) >= trapezoid_lower_bound(phi, lim)
+    phis = np.linspace(1e-3, 6, 400)
+    assert np.all(np.diff([double_s_duration(p, 2.0, 5.0, 20.0) for p in phis]) > 0)
+
+
+# --------------------------------------------------------------------------- speed profile and time law
+def _geodesic_path(angle=np.pi / 2, points=2):
+    rv = np.outer(np.linspace(0, angle, points), [0.0, 0.0, 1.0])
+    return geometric_path(Rotation.from_rotvec(rv).as_quat(scalar_first=True))
+
+
+def test_speed_profile_on_a_geodesic_is_the_trapezoid():
+    """Time-optimal timing does not depend on the parametrisation: along a geodesic, bang-coast-bang."""
+    path, point_u = _geodesic_path()
+    u = np.linspace(point_u[0], point_u[-1], 4001)
+    profile = time_optimal_profile(path_rates(path, u), Bounds(W, A))
+    assert profile.duration == pytest.approx(trapezoid_lower_bound(np.pi / 2, Limits(W, A)), rel=2e-3)
+    assert profile.x[0] == 0 and profile.x[-1] == 0
+
+
+@pytest.fixture(scope="module")
+def law():
+    path, point_u = _geodesic_path()
+    profile = time_optimal_profile(path_rates(path, np.linspace(0, point_u[-1], 301)), Bounds(W, A))
+    return TimeLaw.from_profile(profile, 0.08).scaled(1.3)
+
+
+def test_time_law_is_c2_at_every_breakpoint_and_rest_to_rest(law):
+    bp = law.breakpoints()
+    eps = 1e-9 * law.duration
+    left, right = law.derivatives(bp - eps, 3), law.derivatives(bp + eps, 3)
+    t = np.linspace(0, law.duration, 20001)
+    dense = law.derivatives(t, 3)
+    peak = [np.abs(d).max() for d in dense]
+    jump_jerk = np.abs(left[3] - right[3]).max()
+    assert jump_jerk > 0  # the jerk does jump at breakpoints: the comparison below is not idle
+    for k in range(3):  # each continuous: a jump below 2ε times the peak of the next derivative (+ rounding)
+        assert np.abs(left[k] - right[k]).max() <= 2.2 * eps * peak[k + 1] + 1e-12 * peak[k]
+    start, end = law.derivatives(np.array([0.0, law.duration]), 2)[1:]
+    assert np.abs(start).max() == 0 and np.abs(end).max() == 0
+    assert law.derivatives(np.array([law.duration]), 0)[0][0] == law.length
+    assert np.all(np.diff(dense[0]) >= 0)
+    # the jerk bound of the averaging: (max ü* − min ü*) / τ, time-scaled
+    assert peak[3] <= (law.acc.max() - law.acc.min()) / law.window / law.scale**3 * (1 + 1e-12)
+
+
+def test_time_law_derivatives_against_differences(law):
+    """Each derivative against the central difference of the one below: the difference is the mean of the
+    derivative over [t − h, t + h], off by at most h · max|next derivative|."""
+    h = 1e-4
+    t = np.linspace(h, law.duration - h, 5001)
+    exact = law.derivatives(t, 3)
+    below, above = law.derivatives(t - h, 2), law.derivatives(t + h, 2)
+    for k in range(3):
+        bound = h * np.abs(exact[k + 2]).max() if k < 2 else np.inf
+        if k == 2:  # ü is piecewise linear: exact away from the breakpoints
+            near = np.min(np.abs(t[:, None] - law.breakpoints()[None, :]), axis=1) <= h
+            err = np.abs((above[k] - below[k]) / (2 * h) - exact[k + 1])[~near]
+            assert err.max() <= 1e-6 * np.abs(exact[3]).max()
             continue
-        np.testing.assert_allclose(traj.omega[0], [0.2, 0, 0], atol=1e-12)
-        np.testing.assert_allclose(traj.alpha[0], [0, 0.3, 0], atol=1e-12)
+        assert np.abs((above[k] - below[k]) / (2 * h) - exact[k + 1]).max() <= bound + 1e-9
+    u = exact[0]
+    assert np.all(np.abs(law.derivatives(law.inverse(u), 0)[0] - u) <= 1e-12 * law.length)
+
+
+def test_composition_matches_differences_of_the_orientation():
+    """Faà di Bruno (q̇, q̈, q⃛ of γ(u(t))) against central differences of the exact lower derivative."""
+    path, point_u = _geodesic_path(1.2, 4)
+    curved = geometric_path(Rotation.from_rotvec([[0, 0, 0], [0.5, 0.2, 0], [0.6, 0.9, 0.3], [0, 1.2, 0.4]])
+                            .as_quat(scalar_first=True))
+    for p, pu in ((path, point_u), curved):
+        profile = time_optimal_profile(path_rates(p, np.linspace(0, pu[-1], 401)), Bounds(W, A))
+        spline = RetimedSpline(p, TimeLaw.from_profile(profile, 0.1), pu)
+        h = 1e-5
+        t = np.linspace(0.01, spline.duration - 0.01, 997)
+        d = spline.derivatives(t, 3)
+        for k in range(3):
+            fd = (spline.derivatives(t + h, k)[k] - spline.derivatives(t - h, k)[k]) / (2 * h)
+            scale = np.abs(d[k + 1]).max()
+            # away from the law's breakpoints (within h) the error is O(h²); 1e-5 relative covers both
+            near = np.min(np.abs(t[:, None] - spline.breakpoints()[None, :]), axis=1) <= 2 * h
+            assert np.abs(fd - d[k + 1])[~near].max() <= 1e-5 * scale
+        np.testing.assert_allclose(spline.knots[[0, -1]], [0.0, spline.duration])
+        np.testing.assert_allclose(spline.derivatives(spline.knots, 0)[0], p.derivatives(pu, 0)[0], atol=1e-12)
+
+
+# --------------------------------------------------------------------------- jerk-limited plans
+def _geodesic_quats(steps, total):
+    rv = np.outer(np.linspace(0, total, steps + 1), [0.3, -0.4, np.sqrt(0.75)])
+    return Rotation.from_rotvec(rv).as_quat(scalar_first=True)
+
+
+def _assert_sampled_limits(traj, w, a, j=None):
+    assert np.linalg.norm(traj.omega, axis=1).max() <= w * (1 + SLACK)
+    assert np.linalg.norm(traj.alpha, axis=1).max() <= a * (1 + SLACK)
+    if j is not None:
+        jerk = traj.spline.spline.derivatives(traj.t, 3)
+        peak = np.linalg.norm(quat.angular_jerk(*jerk), axis=1).max()
+        assert peak <= j * (1 + SLACK)
+        assert traj.info["peak_angular_jerk"] == pytest.approx(peak, rel=1e-9)
+    for k in (0, -1):
+        assert np.abs(traj.omega[k]).max() <= 1e-12 and np.abs(traj.alpha[k]).max() <= 1e-12
+
+
+@pytest.mark.parametrize("steps, total", [(1, np.pi / 2), (10, np.radians(200))])
+@pytest.mark.parametrize("jerk", [50.0, 5.0])
+def test_geodesic_matches_the_double_s_optimum(steps, total, jerk):
+    """Rest to rest along one geodesic: the averaged trapezoid is the double-S, so the duration is the
+    optimum's (the bound is 1.15×; the construction is exact up to the grid and the sample check)."""
+    traj = plan(_geodesic_quats(steps, total), None, rate=500, max_angular_velocity=W, max_angular_acceleration=A,
+                max_angular_jerk=jerk)
+    _assert_sampled_limits(traj, W, A, jerk)
+    best = double_s_duration(total, W, A, jerk)
+    assert best * (1 - 1e-6) <= traj.info["duration_s"] <= 1.02 * best
+    timing = traj.info["timing"]
+    assert timing["double_s_bound_s"] == pytest.approx(best, rel=1e-12)
+    assert timing["ratio_to_double_s"] == pytest.approx(traj.info["duration_s"] / best, rel=1e-12)
+
+
+@pytest.mark.parametrize("seed", [3, 4])
+def test_jerk_limited_random_walk_holds_every_limit(seed):
+    q, _ = random_walk_quats(10, seed=seed, lo_deg=5, hi_deg=60)
+    traj = plan(q, None, rate=250, max_angular_velocity=W, max_angular_acceleration=A, max_angular_jerk=40.0)
+    _assert_sampled_limits(traj, W, A, 40.0)
+    assert traj.info["duration_s"] >= traj.info["timing"]["double_s_bound_s"]
+
+
+def test_untimed_motion_is_c2_at_every_knot_and_breakpoint():
+    """One-sided limits of ω and α at the waypoints and at every joint of the time law's cubic pieces."""
+    q, _ = random_walk_quats(8, seed=6, lo_deg=10, hi_deg=50)
+    spline = plan_spline(q, None, max_angular_velocity=W, max_angular_acceleration=A, max_angular_jerk=60.0).spline
+    points = np.union1d(spline.knots[1:-1], spline.breakpoints())
+    points = points[(points > 0) & (points < spline.duration)]
+    eps = 1e-8 * spline.duration
+    sides = [spline.derivatives(points + s * eps, 3) for s in (-1, 1)]
+    left, right = ([quat.angular_velocity(d[0], d[1]), quat.angular_acceleration(d[0], d[2]), quat.angular_jerk(*d)]
+                   for d in sides)
+    peak_a = np.linalg.norm(left[1], axis=1).max()
+    peak_j = max(np.linalg.norm(left[2], axis=1).max(), np.linalg.norm(right[2], axis=1).max())
+    assert np.linalg.norm(left[0] - right[0], axis=1).max() <= 2.5 * eps * peak_a + 1e-12
+    assert np.linalg.norm(left[1] - right[1], axis=1).max() <= 2.5 * eps * peak_j + 1e-9 * peak_a

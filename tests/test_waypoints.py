@@ -8,6 +8,7 @@ from scipy.spatial.transform import Rotation
 
 from trajgen.errors import InputError
 from trajgen.geometry import quaternion as quat
+from trajgen.geometry.quaternion import angular_jerk
 from trajgen.io.waypoints import load_waypoints, parse_waypoints
 
 
@@ -135,6 +136,10 @@ BAD_DOCS = [
      "limits: {angular_velocity: 0, angular_acceleration: 1}"), "positive"),
     (("waypoints:\n  - {quat: [1, 0, 0, 0]}\n  - {quat: [0, 1, 0, 0]}\n"
      "limits: {angular_velocity: 1, angular_acceleration: -2}"), "positive"),
+    (("waypoints:\n  - {quat: [1, 0, 0, 0]}\n  - {quat: [0, 1, 0, 0]}\n"
+     "limits: {angular_velocity: 1, angular_acceleration: 2, angular_jerk: 0}"), "angular_jerk"),
+    (("waypoints:\n  - {quat: [1, 0, 0, 0]}\n  - {quat: [0, 1, 0, 0]}\n"
+     "limits: {angular_velocity: 1, angular_jerk: 3}"), "angular_acceleration"),
     ("waypoints:\n  - {quat: [1, 0, 0, 0]}\n  - {quat: [0, 1, 0, 0]}\nlimits: {angular_velocity: 1}",
      "angular_acceleration"),
     ("waypoints:\n  - {quat: [1, 0, 0, 0]}\n  - {quat: [0, 1, 0, 0]}", "limits"),
@@ -190,3 +195,44 @@ def test_parse_waypoints_directly():
     np.testing.assert_array_equal(wp.times, [0, 2])
     with pytest.raises(InputError, match="mapping"):
         parse_waypoints(None)
+
+
+def test_angular_jerk_limit_is_applied(tmp_path):
+    """`limits: {angular_jerk}` limits the tool jerk of the plan (rad/s³), and plan info reports the peak."""
+    path = write(tmp_path, """
+waypoints:
+  - {rotvec: [0, 0, 0]}
+  - {rotvec: [0, 0, 1.2]}
+  - {rotvec: [0.6, 0, 1.2]}
+limits: {angular_velocity: 2.0, angular_acceleration: 6.0, angular_jerk: 30.0}
+rate: 400
+""")
+    wp = load_waypoints(path)
+    assert wp.limits["angular_jerk"] == 30.0
+    traj = wp.plan()
+    assert traj.info["max_angular_jerk"] == 30.0
+    jerk = traj.spline.spline.derivatives(traj.t, 3)
+    peak = np.linalg.norm(angular_jerk(*jerk), axis=1).max()
+    assert 0.9 * 30.0 <= peak <= 30.0 * (1 + 1e-9)  # limited, and the limit is what shapes the timing
+    assert traj.info["peak_angular_jerk"] == pytest.approx(peak, rel=1e-9)
+    unlimited = load_waypoints(write(tmp_path, path.read_text().replace(", angular_jerk: 30.0", ""), "b.yaml")).plan()
+    assert unlimited.info["peak_angular_jerk"] > 2 * 30.0
+    assert unlimited.duration < traj.duration
+
+
+def test_timed_file_with_limits_warns_on_the_command_line(tmp_path, capsys):
+    """Limits with times are checked: the plan is written as timed, and one warning line names the excess."""
+    from trajgen.app.cli import main
+
+    path = write(tmp_path, """
+waypoints:
+  - {rotvec: [0, 0, 0], time: 0}
+  - {rotvec: [0, 0, 1.5], time: 2}
+limits: {angular_velocity: 0.01, angular_acceleration: 100}
+""")
+    out = tmp_path / "p.csv"
+    assert main(["plan", str(path), "--rate", "100", "-o", str(out)]) == 0
+    err = capsys.readouterr().err
+    warnings = [line for line in err.splitlines() if line.startswith("warning:")]
+    assert len(warnings) == 1 and "max_angular_velocity" in warnings[0] and "angular_acceleration" not in warnings[0]
+    assert out.is_file()

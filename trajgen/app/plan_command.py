@@ -5,6 +5,8 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
+import numpy as np
+
 from trajgen.errors import InputError
 
 
@@ -29,4 +31,10 @@ def run(args) -> int:
     if timing:
         line += f" ({timing['ratio_to_lower_bound']:.2f}× the trapezoid bound {timing['lower_bound_s']:.3f} s)"
     print(f"{line} → {out}", file=sys.stderr)
+    over = traj.info.get("limit_violations")
+    if over:
+        what = ", ".join(f"{k} {max(np.atleast_1d(v['peak'])):.4g} > {min(np.atleast_1d(v['limit'])):.4g}"
+                         for k, v in over.items())
+        print(f"warning: the waypoint times exceed the limits ({what}); leave out the times to plan from the "
+              "limits", file=sys.stderr)
     return 0

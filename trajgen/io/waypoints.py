@@ -8,7 +8,9 @@ Schema (unknown keys are rejected by name)::
       - {matrix: [[1, 0, 0], [0, 1, 0], [0, 0, 1]]}
       - {rotvec: [0, 0, 0.5]}                          # axis × angle, rad
       - {quat: [...], dwell: 1.5}                      # untimed only: hold 1.5 s here
-    limits: {angular_velocity: 2.0, angular_acceleration: 8.0}   # rad/s, rad/s²; needed without times
+    limits: {angular_velocity: 2.0, angular_acceleration: 8.0, angular_jerk: 80.0}
+                                     # rad/s, rad/s², rad/s³: the first two needed without times, the jerk
+                                     # optional; with times the limits are checked and violations reported
     quat_order: wxyz                 # or xyzw (scipy's default order)
     normalize: false                 # true: accept quaternions whose norm is off 1 and normalise them
     rate: 500                        # optional default control rate, Hz
@@ -29,7 +31,7 @@ from trajgen.io.validation import number
 
 TOP_KEYS = {"waypoints", "limits", "quat_order", "normalize", "rate", "name", "description"}
 WAYPOINT_KEYS = {"quat", "euler", "matrix", "rotvec", "time", "dwell", "seq", "degrees", "label"}
-LIMIT_KEYS = {"angular_velocity", "angular_acceleration"}
+LIMIT_KEYS = {"angular_velocity", "angular_acceleration", "angular_jerk"}
 ORIENTATION_KEYS = ("quat", "euler", "matrix", "rotvec")
 
 
@@ -53,6 +55,7 @@ class Waypoints:
             raise InputError("no control rate: pass --rate HZ (or set `rate:` in the waypoint file)")
         options.setdefault("max_angular_velocity", self.limits.get("angular_velocity"))
         options.setdefault("max_angular_acceleration", self.limits.get("angular_acceleration"))
+        options.setdefault("max_angular_jerk", self.limits.get("angular_jerk"))
         return plan(self.quats, self.times, rate=rate, dwell=self.dwell or None, **options)
 
 
@@ -178,7 +181,7 @@ def parse_waypoints(doc, source="waypoints") -> Waypoints:
     if unknown:
         raise InputError(f"{source}: limits: unknown key {unknown[0]!r} (allowed: {', '.join(sorted(LIMIT_KEYS))})")
     lim = {k: _number(v, f"{source}: limits", k, positive=True) for k, v in limits.items()}
-    if t is None and len(lim) < 2:
+    if t is None and not {"angular_velocity", "angular_acceleration"} <= set(lim):
         raise InputError(f"{source}: waypoints have no times, so `limits` needs angular_velocity and "
                          "angular_acceleration (rad/s, rad/s²)")
     rate = _number(doc["rate"], source, "rate", positive=True) if "rate" in doc else None

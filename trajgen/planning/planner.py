@@ -2,7 +2,8 @@ r"""``plan``: waypoint orientations → a timed C² spline → samples at the co
 
 The flow is one way: quaternions (or rotations) → sign-aligned points on S³ → waypoint times (given, or
 from limits by :mod:`trajgen.planning.timing`) → the spline (:mod:`trajgen.splines.hermite_spline` by default) →
-samples q, ω, α at t_k = k / rate (→ wrist joints, when a wrist is given).
+samples q, ω, α at t_k = k / rate (→ wrist joints, when a wrist is given). Timed from limits, the spline is a
+geometric path with a C² time law (:class:`trajgen.planning.retimed.RetimedSpline`).
 """
 
 from __future__ import annotations
@@ -11,13 +12,17 @@ import numpy as np
 
 from trajgen.errors import InputError
 from trajgen.geometry import quaternion as quat
+from trajgen.planning.retimed import MotionChain
 from trajgen.planning.timing import (
     Limits,
     densify,
-    rest_to_rest,
-    sample_ratios,
-    time_waypoints,
+    limit_ratio,
+    lower_bound,
+    peaks,
+    sample_rates,
+    time_path,
     trapezoid_lower_bound,
+    violations,
 )
 from trajgen.splines.hermite_spline import spherical_spline
 from trajgen.splines.orientation_spline import OrientationSpline, sample_times
@@ -53,51 +58,43 @@ def _dwell_holds(n, dwell):
     return holds
 
 
-#: untimed steps longer than this are split on the curve so the time law can cruise (see timing.densify)
-MAX_STEP = np.radians(10.0)
+def _untimed_pieces(q, limits, wrist, dwell, method):
+    """Rest-to-rest retimed pieces between dwells, the holds (before, between, after) and the waypoints'
+    positions among the knots of the chained motion (a held waypoint twice: arrival and departure).
 
-
-def waypoint_times(q, limits, *, wrist=None, dwell=None):
-    """Points and times for untimed waypoints from ``limits``; dwells (index → seconds) hold still.
-
-    Between dwells the motion is a rest-to-rest piece, timed by :func:`trajgen.planning.timing.time_waypoints` after
-    :func:`trajgen.planning.timing.densify`. Returns ``(points, times, info)``; ``info["waypoint_index"]`` gives the
-    positions of the waypoints among the returned points (a held waypoint twice: arrival and departure).
+    Each piece is timed by :func:`trajgen.planning.timing.time_path` on the points of
+    :func:`trajgen.planning.timing.densify`.
     """
-    holds = _dwell_holds(len(q), dwell)
-    cuts = sorted(holds)
-    starts, ends = [0, *cuts], [*cuts, len(q) - 1]
-    max_step = max(MAX_STEP, float(quat.rotation_angle(q[:-1], q[1:]).sum()) / (3 * len(q)))
-    pts, times, index = [], [], []
-    info = {"pieces": []}
-    offset, count, bound = 0.0, 0, 0.0
-    for k, (lo, hi) in enumerate(zip(starts, ends, strict=True)):
-        if k > 0:  # the piece starts again at the held waypoint, ``hold`` seconds later: a dwell
-            offset += holds[lo]
-        if hi > lo:
-            dense, orig = densify(q[lo:hi + 1], max_step)
-            t, piece_info = time_waypoints(dense, limits, wrist=wrist)
-            info["pieces"].append(piece_info)
-        else:
-            dense, orig, t = q[lo:lo + 1], np.zeros(1, dtype=int), np.zeros(1)
+    n = len(q)
+    holds = _dwell_holds(n, dwell)
+    cuts = sorted(i for i in holds if 0 < i < n - 1)
+    bounds = [0, *cuts, n - 1]
+    pieces, infos, index = [], [], []
+    count = 0
+    if holds.get(0, 0) > 0:
+        index.append(0)
+        count = 1
+    for lo, hi in zip(bounds[:-1], bounds[1:], strict=True):
+        dense, orig = densify(q[lo:hi + 1])
+        piece, piece_info = time_path(dense, limits, wrist=wrist, method=method)
+        piece_info["waypoints"] = [lo, hi]
+        pieces.append(piece)
+        infos.append(piece_info)
         index.extend(count + np.asarray(orig, dtype=int))
-        bound += trapezoid_lower_bound(float(quat.rotation_angle(q[lo:hi], q[lo + 1:hi + 1]).sum()), limits)
-        pts.append(dense)
-        times.append(offset + t)
-        offset = float(times[-1][-1])
         count += len(dense)
-    pts, times = np.concatenate(pts), np.concatenate(times)
-    # the bound is for the waypoints' own rotation angles (the shortest path through them) plus the holds
-    total_bound = bound + sum(holds.values())
-    info["waypoint_index"] = [int(i) for i in index]
-    info["duration_s"] = float(times[-1])
-    info["lower_bound_s"] = float(total_bound)
-    info["ratio_to_lower_bound"] = float(times[-1] / total_bound) if total_bound > 0 else float("nan")
-    return pts, times, info
+    if holds.get(n - 1, 0) > 0:
+        index.append(count)
+    gaps = [holds.get(0, 0.0), *(holds[c] for c in cuts), holds.get(n - 1, 0.0)]
+    return pieces, gaps, [int(i) for i in index], infos
+
+
+def _chain(pieces, holds):
+    """One piece as itself; otherwise the chain with its holds."""
+    return pieces[0] if len(pieces) == 1 and not any(holds) else MotionChain(pieces, holds)
 
 
 def plan(quats, times=None, *, rate, max_angular_velocity=None, max_angular_acceleration=None,
-         wrist=None, method=None, scalar_first=True, normalize=False, dwell=None,
+         max_angular_jerk=None, wrist=None, method=None, scalar_first=True, normalize=False, dwell=None,
          start_velocity=None, start_acceleration=None, end_velocity=None, end_acceleration=None):
     """Plan a trajectory through orientation waypoints and sample it at ``rate`` Hz.
 
@@ -109,9 +106,14 @@ def plan(quats, times=None, *, rate, max_angular_velocity=None, max_angular_acce
     times : (N,) waypoint times in seconds (strictly increasing, ≥ 0; a repeated waypoint with a later time
         is a dwell), or None to time the motion from the limits.
     rate : control rate in Hz.
-    max_angular_velocity, max_angular_acceleration : limits in rad/s and rad/s², required without times.
-    wrist : a :class:`trajgen.robot.wrist.Wrist`; adds joint columns, and without times its joint speed and
-        acceleration limits are respected too.
+    max_angular_velocity, max_angular_acceleration, max_angular_jerk : tool limits in rad/s, rad/s², rad/s³.
+        Without times the first two are required and the motion is timed to respect all given limits (and
+        the wrist's) on the samples at ``rate``. **With times the limits cannot change the motion**: they
+        are checked on the samples, and every one exceeded is reported in ``info["limit_violations"]``
+        ({name: {"peak", "limit"}}; ``trajgen plan`` prints a warning line). To have the limits respected,
+        leave out ``times``.
+    wrist : a :class:`trajgen.robot.wrist.Wrist`; adds joint columns; its joint speed, acceleration and jerk
+        limits are respected without times and checked (reported like the tool limits) with times.
     method : "hermite5" (default, stable and C² in time) or "paper" (Luo & Wang's recursion).
     dwell : without times, {waypoint index: seconds} to hold still at those waypoints.
     start_velocity, ... : boundary ω and α (world frame) for timed waypoints; default rest to rest.
@@ -119,12 +121,15 @@ def plan(quats, times=None, *, rate, max_angular_velocity=None, max_angular_acce
     Returns
     -------
     Trajectory with t (k / rate, from 0 through the last waypoint time), q, ω, α (world frame) and, with a
-    wrist, joint angles, rates and accelerations. ``info`` has the waypoint times, duration and, for timed
-    from limits, the trapezoid lower bound; ``spline`` is the continuous :class:`OrientationSpline`.
+    wrist, joint angles and rates. ``info`` has the waypoint times, the duration, the peaks on the samples
+    (``peak_angular_velocity``, ``peak_angular_acceleration``, ``peak_angular_jerk`` and with a wrist
+    ``peak_joint_velocity/acceleration/jerk`` per joint) and, timed from limits, ``info["timing"]``: the
+    bounds (trapezoid; double-S with a jerk limit) and the bang-bang optimum on the same path, with ratios;
+    ``spline`` is the continuous :class:`OrientationSpline`.
     """
     spline = plan_spline(quats, times, rate=rate, max_angular_velocity=max_angular_velocity,
-                         max_angular_acceleration=max_angular_acceleration, wrist=wrist, method=method,
-                         scalar_first=scalar_first, normalize=normalize, dwell=dwell,
+                         max_angular_acceleration=max_angular_acceleration, max_angular_jerk=max_angular_jerk,
+                         wrist=wrist, method=method, scalar_first=scalar_first, normalize=normalize, dwell=dwell,
                          start_velocity=start_velocity, start_acceleration=start_acceleration,
                          end_velocity=end_velocity, end_acceleration=end_acceleration)
     traj = spline.sample(rate)
@@ -137,12 +142,13 @@ def plan(quats, times=None, *, rate, max_angular_velocity=None, max_angular_acce
 
 
 def plan_spline(quats, times=None, *, rate=None, max_angular_velocity=None, max_angular_acceleration=None,
-                wrist=None, method=None, scalar_first=True, normalize=False, dwell=None,
+                max_angular_jerk=None, wrist=None, method=None, scalar_first=True, normalize=False, dwell=None,
                 start_velocity=None, start_acceleration=None, end_velocity=None, end_acceleration=None):
     """The continuous :class:`~trajgen.splines.orientation_spline.OrientationSpline` that :func:`plan` samples.
 
-    Same arguments as :func:`plan`; ``rate`` is optional here. Timed from limits, the limits are enforced on
-    the samples at ``rate`` (default: checked at :data:`CHECK_RATE_HZ`), where a trajectory will be sampled.
+    Same arguments as :func:`plan`; ``rate`` is optional here. The limits are enforced (without times) or
+    checked (with times) on the samples at ``rate`` (default :data:`CHECK_RATE_HZ`), where a trajectory
+    will be sampled; the peaks in ``info`` are those samples'.
     """
     if rate is not None and (not np.isfinite(rate) or rate <= 0):
         raise InputError(f"rate must be a positive number of Hz, got {rate}")
@@ -154,16 +160,18 @@ def plan_spline(quats, times=None, *, rate=None, max_angular_velocity=None, max_
         raise InputError(f"need at least two waypoints, got {len(q)}")
     v0, a0 = _boundary(q[0], start_velocity, start_acceleration)
     v1, a1 = _boundary(q[-1], end_velocity, end_acceleration)
-    velocity, acceleration = (v0, v1), (a0, a1)
     info = {"method": method}
     if rate is not None:
         info["rate_hz"] = float(rate)
-    limits = None
+    check_rate = rate or CHECK_RATE_HZ
+    given = {"max_angular_velocity": max_angular_velocity, "max_angular_acceleration": max_angular_acceleration,
+             "max_angular_jerk": max_angular_jerk}
+    info.update({k: float(v) for k, v in given.items() if v is not None})
     if times is None:
         if max_angular_velocity is None or max_angular_acceleration is None:
             raise InputError("waypoints have no times: give max_angular_velocity and max_angular_acceleration "
                              "(limits: {angular_velocity: ..., angular_acceleration: ...}) or a time for each")
-        if any(x is not None for x in (*velocity, *acceleration)):
+        if any(x is not None for x in (v0, v1, a0, a1)):
             raise InputError("boundary angular velocity/acceleration apply to timed waypoints; "
                              "a plan from limits goes from rest to rest")
         same = quat.rotation_angle(q[:-1], q[1:]) < 1e-9
@@ -171,41 +179,76 @@ def plan_spline(quats, times=None, *, rate=None, max_angular_velocity=None, max_
             i = int(np.argmax(same)) + 1
             raise InputError(f"waypoint {i} repeats waypoint {i - 1} with no time in between: remove it, "
                              "or hold there with dwell={%d: seconds}" % (i - 1))
-        limits = Limits(float(max_angular_velocity), float(max_angular_acceleration))
-        q, times, timing = waypoint_times(q, limits, wrist=wrist, dwell=dwell)
-        velocity, acceleration = rest_to_rest(4).values()
-    elif dwell:
-        raise InputError("dwell is for untimed waypoints: with times, repeat the waypoint with a later time")
-    spline = spherical_spline(q, times, velocity=velocity, acceleration=acceleration, method=method)
-    knots = spline.knots
-    if limits is not None:
-        spline = _enforce_on_samples(spline, q, limits, rate or CHECK_RATE_HZ, wrist, method)
-        timing["duration_s"] = float(spline.knots[-1])
-        bound = timing["lower_bound_s"]
-        timing["ratio_to_lower_bound"] = float(spline.knots[-1] / bound) if bound > 0 else float("nan")
-        info["timing"] = timing
-        # the search may have added knots on the curve; report the waypoints' own times
-        knots = spline.knots[timing["waypoint_index"]]
+        limits = Limits(float(max_angular_velocity), float(max_angular_acceleration),
+                        None if max_angular_jerk is None else float(max_angular_jerk))
+        pieces, holds, index, piece_infos = _untimed_pieces(q, limits, wrist, dwell, method)
+        spline, rates = _enforce_on_samples(pieces, holds, limits, check_rate, wrist)
+        info["timing"] = _timing_report(q, spline, holds, limits, piece_infos, index)
+        knots = spline.knots[index]
+    else:
+        if dwell:
+            raise InputError("dwell is for untimed waypoints: with times, repeat the waypoint with a later time")
+        checked = _checked_limits(given)
+        spline = spherical_spline(q, times, velocity=(v0, v1), acceleration=(a0, a1), method=method)
+        rates = sample_rates(spline, sample_times(spline.knots[-1], check_rate), wrist)
+        over = violations(rates, checked, wrist)
+        if over:
+            info["limit_violations"] = over
+        knots = spline.knots
+    info.update(peaks(rates))
     info.update(waypoint_times=knots.tolist(), duration_s=float(spline.knots[-1]), spline_info=spline.info)
     return OrientationSpline(spline, info)
 
 
-def _enforce_on_samples(spline, q, limits, rate, wrist, method, rounds=8):
-    """Re-check the limits on the control-rate samples and slow the motion down where the search grid missed.
+def _checked_limits(given):
+    """The limits given with times, validated (positive and finite) before they are checked."""
+    for name, value in given.items():
+        if value is not None and (not np.isfinite(value) or value <= 0):
+            raise InputError(f"{name} must be a positive number (rad/s, rad/s² or rad/s³), got {value}")
+    return given
 
-    The motion pieces are rest to rest, so stretching their durations by a common factor leaves each piece's
-    curve unchanged and divides ω by the factor and α by its square; dwells keep their length.
+
+def _timing_report(q, spline, holds, limits, piece_infos, index):
+    """Duration against the bounds for the waypoints' own rotation angles (plus the holds) and the optimum."""
+    angles = quat.rotation_angle(q[:-1], q[1:])
+    held = float(sum(holds))
+    # each rest-to-rest piece is bounded by its own total angle
+    bounds_trap, bounds_ds = [], []
+    for info in piece_infos:
+        lo, hi = info["waypoints"]
+        total = float(angles[lo:hi].sum())
+        bounds_trap.append(trapezoid_lower_bound(total, limits))
+        bounds_ds.append(lower_bound(total, limits))
+    duration = float(spline.knots[-1])
+    trap = sum(bounds_trap) + held
+    report = {"duration_s": duration, "lower_bound_s": trap, "ratio_to_lower_bound": duration / trap,
+              "time_optimal_s": sum(i["time_optimal_s"] for i in piece_infos) + held,
+              "total_angle_rad": float(angles.sum()), "waypoint_index": index,
+              "pieces": piece_infos}
+    report["ratio_to_time_optimal"] = duration / report["time_optimal_s"]
+    if limits.max_angular_jerk is not None:
+        ds = sum(bounds_ds) + held
+        report.update(double_s_bound_s=ds, ratio_to_double_s=duration / ds)
+    return report
+
+
+def _enforce_on_samples(pieces, holds, limits, rate, wrist, rounds=8):
+    """Re-check the limits on the control-rate samples and slow down the pieces where the search grid missed.
+
+    Each piece is rest to rest, so slowing its time law by a factor k keeps its path and divides ω, α and
+    the jerk by k, k² and k³; holds keep their length. Returns the motion and its sampled rates.
     """
-    dwell = np.zeros(spline.segments, dtype=bool)
-    dwell[spline.info.get("dwells", [])] = True  # segment i holds when waypoints i and i+1 repeat
-    h = np.diff(spline.knots)
     for k in range(rounds):
-        ratio = float(sample_ratios(spline, sample_times(spline.knots[-1], rate), limits, wrist).max())
-        if ratio <= 1.0:
-            return spline
-        # the samples move along the stretched curve, so aim a little below the limit, more each round
-        h = np.where(dwell, h, h * ratio * (1 + 1e-6 * 4**k))
-        spline = spherical_spline(q, np.concatenate([[spline.knots[0]], spline.knots[0] + np.cumsum(h)]),
-                                  method=method, **rest_to_rest(4))
-    raise InputError(f"could not meet the limits on the {rate:g} Hz samples (still {ratio:.6f}× over "
+        motion = _chain(pieces, holds)
+        t = sample_times(motion.knots[-1], rate)
+        rates = sample_rates(motion, t, wrist)
+        ratio = limit_ratio(rates, limits, wrist)
+        which = motion.piece_of(t) if isinstance(motion, MotionChain) else np.zeros(len(t), dtype=int)
+        over = np.zeros(len(pieces))
+        np.maximum.at(over, which, ratio)
+        if over.max() <= 1.0:
+            return motion, rates
+        # the samples move along the stretched law, so aim a little below the limit, more each round
+        pieces = [p.scaled(r * (1 + 1e-6 * 4**k)) if r > 1.0 else p for p, r in zip(pieces, over, strict=True)]
+    raise InputError(f"could not meet the limits on the {rate:g} Hz samples (still {over.max():.6f}× over "
                      "after rescaling); raise the limits or the rate")

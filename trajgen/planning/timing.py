@@ -1,26 +1,33 @@
-r"""Waypoint times from limits: the fastest rest-to-rest timing we find that keeps the limits everywhere.
+r"""Timing from limits: a C² time law along the geometric path, close to the time-optimal one.
 
-Limits are data (:class:`Limits`): the world-frame angular speed |ω| ≤ ω_max and acceleration
-|α| ≤ α_max, and, when a wrist is given, each joint's speed and acceleration.
+Limits are data (:class:`Limits`): the world-frame angular speed |ω| ≤ ω_max, acceleration |α| ≤ α_max and,
+optionally, jerk |dα/dt| ≤ j_max; with a wrist each joint's speed, acceleration and (if set) jerk.
 
-Method (our own code; a path-parametrisation solver such as toppra would return a time law with
-bang-bang, discontinuous acceleration, while we want the curve to stay exactly C² in time):
-the path is the C² quintic spline through the waypoints, and only the segment durations h_i are free.
-Under a uniform time scaling t ↦ k t the geometric curve is unchanged while ω scales by 1/k and α by
-1/k², so the limit ratio of a segment,
+Method:
 
-.. math::  ρ_i = \max_{t ∈ \text{seg } i} \max\Bigl(\frac{|ω|}{ω_{max}}, \sqrt{\frac{|α|}{α_{max}}},
-            \frac{|\dot θ_j|}{\dot θ_{j,max}}, \sqrt{\frac{|\ddot θ_j|}{\ddot θ_{j,max}}}\Bigr),
+1. **The path.** The geometric C² curve γ(u) is the spherical quintic spline through the waypoints with
+   chord-length knots u (radians on S³) and free ends (γ′ ≠ 0 there), through points added on it so that no
+   step exceeds :data:`MAX_STEP` (:func:`densify`), which makes u nearly proportional to the rotation angle.
+2. **The optimal speed profile** u̇*(u) under the limits, on a grid of :data:`GRID` points per segment
+   (:func:`trajgen.planning.speed_profile.time_optimal_profile`): bang-bang, as toppra's.
+3. **A C² law** u(t): the bang-bang law averaged over a window of τ seconds
+   (:class:`trajgen.planning.time_law.TimeLaw`), piecewise cubic in t, exactly C², rest to rest.
+   Without a jerk limit τ is :data:`DEFAULT_WINDOW` of the optimal time: the acceleration still ramps
+   continuously (a C² motion, finite jerk, reported) at a cost of that fraction in time. With a jerk limit
+   the speed and acceleration targets of the profile and τ are chosen as the double-S optimum for the path's
+   total angle suggests (exactly optimal along a geodesic: the τ-average of a trapezoid is a double-S), plus a
+   few neighbours; the shortest feasible candidate is kept.
+4. **Feasible exactly**: the candidate's limit ratio
 
-is exactly the factor by which the whole motion would have to be slowed for that segment to just touch its
-limit. Starting from chord-length durations, each h_i is multiplied by ρ_i (damped) so that every
-segment approaches its own limit; after each round the whole timing is scaled by max ρ, which makes it
-feasible exactly, and the shortest feasible timing is kept. The limit ratios are evaluated on a dense grid
-in every segment; :func:`trajgen.planning.planner.plan` re-checks them on the final control-rate samples.
+   .. math::  ρ = \max_t \max\Bigl(\frac{|ω|}{ω_{max}}, \sqrt{\frac{|α|}{α_{max}}},
+              \sqrt[3]{\frac{|\dot α|}{j_{max}}}, \text{and the joints alike}\Bigr)
 
-The duration is reported against the trapezoid lower bound for the same total rotation angle Φ (a
-rest-to-rest motion along a geodesic with bang-coast-bang speed):
-T* = Φ/ω_max + ω_max/α_max if Φ ≥ ω_max²/α_max, else 2√(Φ/α_max). A curved path cannot reach it.
+   on the composed motion is the factor by which slowing the whole law (t ↦ ρ t) makes it just touch its
+   limits; :func:`trajgen.planning.planner.plan` re-checks it on the control-rate samples.
+
+The duration is reported against the trapezoid bound and, with a jerk limit, the double-S bound for the
+waypoints' total rotation angle (:mod:`trajgen.planning.double_s`), and against the bang-bang profile's own
+time on the same path (``time_optimal_s``), the floor that no C² law reaches.
 """
 
 from __future__ import annotations
@@ -31,162 +38,317 @@ import numpy as np
 
 from trajgen.errors import InputError
 from trajgen.geometry import quaternion as quat
+from trajgen.planning.double_s import double_s, trapezoid_duration
+from trajgen.planning.retimed import RetimedSpline
+from trajgen.planning.speed_profile import Bounds, PathRates, time_optimal_profile
+from trajgen.planning.time_law import TimeLaw
 
-#: grid points per segment where the limits are checked while searching
-GRID = 12
-ROUNDS = 16
+#: grid points per path segment for the speed profile
+GRID = 6
+#: longest step between path points (rad of rotation), see :func:`densify`
+MAX_STEP = np.radians(10.0)
+#: relative change of the path rates across a grid interval that calls for a finer grid, and how often
+ROUGH = 0.3
+REFINE = 6
+#: relative excess of a limit at an interval's right end that calls for a finer grid
+ROUGH_LIMIT = 0.1
+#: without a jerk limit, the averaging window as a fraction of the optimal time
+DEFAULT_WINDOW = 0.002
+#: steps of the window search around the jerk-time guess, as factors
+WINDOW_STEPS = (0.8, 1.25)
+#: rounds of lowering the profile where its average breaks a limit, and the excess tolerated meanwhile
+LOCAL = 4
+LOCAL_SLACK = 0.003
 
 
 @dataclasses.dataclass(frozen=True)
 class Limits:
-    """Kinematic limits of a timed orientation trajectory (rad/s, rad/s²)."""
+    """Kinematic limits of a timed orientation trajectory (rad/s, rad/s², rad/s³; jerk None = unlimited)."""
 
     max_angular_velocity: float
     max_angular_acceleration: float
+    max_angular_jerk: float | None = None
 
     def __post_init__(self):
-        for name in ("max_angular_velocity", "max_angular_acceleration"):
+        for name in ("max_angular_velocity", "max_angular_acceleration", "max_angular_jerk"):
             value = getattr(self, name)
+            if name == "max_angular_jerk" and value is None:
+                continue
             if value is None or not np.isfinite(value) or value <= 0:
-                raise InputError(f"{name} must be a positive number (rad/s or rad/s²), got {value}")
-
-
-def rest_to_rest(dim):
-    """Boundary data for a spline that starts and ends at rest, imposed through the whole spline.
-
-    Given as data (zeros) rather than left free, the ambient quintic spline is clamped at both ends, so
-    the acceleration builds up over several segments: peak jerk of the demo motion 143 rad/s³ instead of
-    358 with rest imposed at the end knots only (4 % longer). A plan from limits designs its own time law
-    from rest, so this is the natural spline for it; with given times the end knots alone are set to rest
-    (see :func:`trajgen.splines.hermite_spline.knot_derivatives`), so the interior follows the data.
-    """
-    zero = np.zeros(dim)
-    return {"velocity": (zero, zero), "acceleration": (zero, zero)}
+                raise InputError(f"{name} must be a positive number (rad/s, rad/s² or rad/s³), got {value}")
 
 
 def trapezoid_lower_bound(total_angle, limits: Limits) -> float:
-    """Duration of the fastest rest-to-rest motion through ``total_angle`` rad under the limits."""
-    w, a = limits.max_angular_velocity, limits.max_angular_acceleration
-    if total_angle >= w * w / a:
-        return total_angle / w + w / a
-    return 2.0 * np.sqrt(total_angle / a)
+    """Duration of the fastest rest-to-rest motion through ``total_angle`` rad under |ω|, |α| limits."""
+    return trapezoid_duration(total_angle, limits.max_angular_velocity, limits.max_angular_acceleration)
 
 
-def _grid(knots, per_segment):
-    frac = np.linspace(0.0, 1.0, per_segment + 1)
-    h = np.diff(knots)
-    return (knots[:-1, None] + h[:, None] * frac[None, :]).ravel(), np.repeat(np.arange(len(h)), per_segment + 1)
+def lower_bound(total_angle, limits: Limits) -> float:
+    """The double-S bound with a jerk limit, else the trapezoid bound."""
+    if limits.max_angular_jerk is None:
+        return trapezoid_lower_bound(total_angle, limits)
+    return double_s(total_angle, limits.max_angular_velocity, limits.max_angular_acceleration,
+                    limits.max_angular_jerk).duration
 
 
-def sample_ratios(spline, t, limits: Limits, wrist=None):
-    """The limit ratio at each time t: max(|ω|/ω_max, √(|α|/α_max)) and, with a wrist, the joints' too."""
-    q, qd, qdd = spline.derivatives(t, 2)
-    omega, alpha = quat.angular_velocity(q, qd), quat.angular_acceleration(q, qdd)
-    ratio = np.maximum(np.linalg.norm(omega, axis=1) / limits.max_angular_velocity,
-                       np.sqrt(np.linalg.norm(alpha, axis=1) / limits.max_angular_acceleration))
+def jerk_limited(limits: Limits | None, wrist=None) -> bool:
+    return (limits is not None and limits.max_angular_jerk is not None) or \
+        (wrist is not None and getattr(wrist, "max_joint_jerk", None) is not None)
+
+
+# ------------------------------------------------------------------------------------------ rates on samples
+def sample_rates(spline, t, wrist=None, order=3) -> dict:
+    """|ω|, |α|, |dα/dt| (N,) and with a wrist |θ̇|, |θ̈|, |θ⃛| (N, 3) at times t (order 2: no jerks)."""
+    res = spline.derivatives(t, order)
+    q = res[0]
+    omega, alpha = quat.angular_velocity(q, res[1]), quat.angular_acceleration(q, res[2])
+    out = {"angular_velocity": np.linalg.norm(omega, axis=1), "angular_acceleration": np.linalg.norm(alpha, axis=1)}
+    jerk = quat.angular_jerk(q, res[1], res[2], res[3]) if order >= 3 else None
+    if jerk is not None:
+        out["angular_jerk"] = np.linalg.norm(jerk, axis=1)
     if wrist is not None:
         from trajgen.robot.kinematics import inverse_kinematics, joint_rates
 
-        jv, ja = joint_rates(wrist, inverse_kinematics(wrist, q), omega, alpha)
-        ratio = np.maximum(ratio, np.max(np.abs(jv) / np.asarray(wrist.max_joint_velocity, float), axis=1))
-        ratio = np.maximum(ratio, np.sqrt(np.max(np.abs(ja) / np.asarray(wrist.max_joint_acceleration, float), axis=1)))
-    return ratio
-
-
-def limit_ratios(spline, limits: Limits, wrist=None, per_segment=GRID):
-    """ρ_i of every segment (see the module docstring) on a grid of ``per_segment`` + 1 points each."""
-    t, seg = _grid(spline.knots, per_segment)
-    out = np.zeros(spline.segments)
-    np.maximum.at(out, seg, sample_ratios(spline, t, limits, wrist))
+        rates = joint_rates(wrist, inverse_kinematics(wrist, q), omega, alpha, jerk)
+        for name, r in zip(("joint_velocity", "joint_acceleration", "joint_jerk"), rates, strict=False):
+            out[name] = np.abs(r)
     return out
 
 
-def profile_durations(q, angles, limits: Limits, headroom=0.8):
-    """First guess of the segment durations from a speed profile along the rotation angle.
+def peaks(rates: dict) -> dict:
+    """The info keys ``peak_angular_velocity`` … ``peak_joint_jerk`` (joints per joint, lists)."""
+    out = {}
+    for name, r in rates.items():
+        m = r.max(axis=0)
+        out[f"peak_{name}"] = m.tolist() if np.ndim(m) else float(m)
+    return out
 
-    Knot speeds are capped by ω_max and by the curvature κ of the chord-length spline through the points
-    (the normal part of α is v²κ ≤ α_max), then limited by a forward and a backward pass
-    v_{i+1}² ≤ v_i² + 2 a Δs with a = ``headroom`` · α_max (rest at both ends), as for a point mass on the
-    path; h_i = 2Δs_i / (v_i + v_{i+1}).
+
+def limit_ratio(rates: dict, limits: Limits | None, wrist=None) -> np.ndarray:
+    """Per sample, the factor by which the motion must be slowed to touch its limits (see the module docstring)."""
+    n = len(rates["angular_velocity"])
+    ratio = np.zeros(n)
+    pairs = []
+    if limits is not None:
+        pairs += [("angular_velocity", limits.max_angular_velocity, 1),
+                  ("angular_acceleration", limits.max_angular_acceleration, 2),
+                  ("angular_jerk", limits.max_angular_jerk, 3)]
+    if wrist is not None:
+        pairs += [("joint_velocity", wrist.max_joint_velocity, 1),
+                  ("joint_acceleration", wrist.max_joint_acceleration, 2),
+                  ("joint_jerk", getattr(wrist, "max_joint_jerk", None), 3)]
+    for name, limit, power in pairs:
+        if limit is None or name not in rates:
+            continue
+        r = rates[name] / np.asarray(limit, float)
+        if r.ndim > 1:
+            r = r.max(axis=1)
+        ratio = np.maximum(ratio, r ** (1.0 / power))
+    return ratio
+
+
+def violations(rates: dict, given: dict, wrist=None) -> dict:
+    """{limit name: {"peak", "limit"}} for every limit the samples exceed (relative slack 1e-9).
+
+    ``given`` maps the tool limits' names (``max_angular_velocity`` …) to their values or None (unchecked).
     """
-    from trajgen.splines.hermite_spline import spherical_spline
-
-    w, a = limits.max_angular_velocity, limits.max_angular_acceleration
-    n = len(q)
-    cap = np.full(n, w)
-    if n > 2:
-        spline = spherical_spline(q, None)
-        x, xd, xdd = spline.derivatives(spline.knots, 2)
-        om, al = quat.angular_velocity(x, xd), quat.angular_acceleration(x, xdd)
-        speed = np.linalg.norm(om, axis=1)
-        kappa = np.linalg.norm(np.cross(om, al), axis=1) / np.maximum(speed, 1e-12) ** 3
-        cap = np.minimum(cap, np.sqrt(headroom * a / np.maximum(kappa, 1e-12)))
-    v = cap.copy()
-    v[0] = v[-1] = 0.0
-    acc = headroom * a
-    for i in range(n - 1):
-        v[i + 1] = min(v[i + 1], np.sqrt(v[i] ** 2 + 2 * acc * angles[i]))
-    for i in range(n - 2, -1, -1):
-        v[i] = min(v[i], np.sqrt(v[i + 1] ** 2 + 2 * acc * angles[i]))
-    mean = 0.5 * (v[:-1] + v[1:])
-    h = np.where(mean > 0, angles / np.maximum(mean, 1e-300), 2 * np.sqrt(angles / acc))
-    return np.maximum(h, 1e-9 * max(h.max(), 1e-9))
+    out = {}
+    pairs = [(key, key.removeprefix("max_"), given.get(key)) for key in
+             ("max_angular_velocity", "max_angular_acceleration", "max_angular_jerk")]
+    if wrist is not None:
+        pairs += [(f"max_{name}", name, getattr(wrist, f"max_{name}", None))
+                  for name in ("joint_velocity", "joint_acceleration", "joint_jerk")]
+    for key, name, limit in pairs:
+        if limit is None or name not in rates:
+            continue
+        peak = rates[name].max(axis=0)
+        if np.any(peak > np.asarray(limit) * (1 + 1e-9)):
+            out[key] = {"peak": np.asarray(peak).tolist(), "limit": np.asarray(limit, float).tolist()}
+    return out
 
 
-def densify(q, max_step):
-    """Insert points on the chord-length spline so that no step is longer than ``max_step`` (rad of rotation).
+# ------------------------------------------------------------------------------------------ the path
+def geometric_path(points, method="hermite5"):
+    """The C² path through ``points`` with chord-length knots and free ends (γ′ ≠ 0 at both ends).
 
-    A rest-to-rest quintic segment reaches only 1/1.875 of its peak speed on average, so a long segment
-    between two waypoints cannot cruise at the speed limit; extra knots on the same curve let the time law
-    accelerate, cruise and brake. Returns the points and the indices of the original waypoints among them.
+    The ambient spline's own end derivatives (not-a-knot quintic; below six points the natural cubic) are
+    given as boundary data, so the curve is the free interpolant and never stops along the way.
     """
-    from trajgen.splines.hermite_spline import spherical_spline
+    from scipy.interpolate import make_interp_spline
 
+    from trajgen.geometry import sphere
+    from trajgen.splines.hermite_spline import _chord_knots, spherical_spline
+
+    z = np.asarray(points, float)
+    u = _chord_knots(z)
+    degree, bc = (5, None) if len(z) >= 6 else (3, "natural")
+    ambient = make_interp_spline(u, z, k=degree, bc_type=bc)
+    ends = u[[0, -1]]
+    pd, pdd = ambient(ends, 1), ambient(ends, 2)
+    v = sphere.project_tangent(z[[0, -1]], pd)
+    a = sphere.project_tangent(z[[0, -1]], pdd) - 2.0 * sphere.dot(z[[0, -1]], pd)[:, None] * v
+    return spherical_spline(z, None, velocity=(v[0], v[1]), acceleration=(a[0], a[1]), method=method), u
+
+
+def densify(q, max_step=MAX_STEP):
+    """Points on the free chord-length path through ``q`` so that no step is longer than ``max_step``.
+
+    The time law is averaged in the path parameter u; with short steps u is nearly proportional to the
+    rotation angle, so along a geodesic the averaged law is the double-S of the angle. Returns the points
+    and the indices of the original waypoints among them.
+    """
     q = np.asarray(q, float)
     angles = quat.rotation_angle(q[:-1], q[1:])
     pieces = np.maximum(1, np.ceil(angles / max_step - 1e-9).astype(int))
     original = np.concatenate([[0], np.cumsum(pieces)])
     if np.all(pieces == 1):
         return q, original
-    spline = spherical_spline(q, None)
+    path, u = geometric_path(q)
     frac = np.concatenate([np.arange(k) / k for k in pieces])
     seg = np.repeat(np.arange(len(pieces)), pieces)
-    u = spline.knots[seg] + frac * np.diff(spline.knots)[seg]
-    dense = np.vstack([spline.evaluate(u), q[-1:]])
+    dense = np.vstack([path.evaluate(u[seg] + frac * np.diff(u)[seg]), q[-1:]])
     dense[original] = q  # the waypoints themselves, exactly
     return dense, original
 
 
-def time_waypoints(quats, limits: Limits, *, wrist=None, build=None):
-    """Times (N,) from 0 for aligned quaternions ``quats`` (N, 4), rest to rest, within ``limits``.
+def path_rates(path, u, wrist=None) -> PathRates:
+    """ω_u, α_u (and the joints' θ_u, θ_uu) of the path on the grid u."""
+    q, g1, g2 = path.derivatives(u, 2)
+    omega_u, alpha_u = quat.angular_velocity(q, g1), quat.angular_acceleration(q, g2)
+    if wrist is None:
+        return PathRates(u, omega_u, alpha_u)
+    from trajgen.robot.kinematics import inverse_kinematics, joint_rates
 
-    ``build(times)`` makes the spline for candidate times (default: the rest-to-rest quintic spline).
-    Returns ``(times, info)`` with the duration, the trapezoid lower bound and the rounds used.
+    ju, juu = joint_rates(wrist, inverse_kinematics(wrist, q), omega_u, alpha_u)
+    return PathRates(u, omega_u, alpha_u, ju, juu)
+
+
+def _grid(knots, per_segment):
+    frac = np.linspace(0.0, 1.0, per_segment, endpoint=False)
+    inner = (knots[:-1, None] + np.diff(knots)[:, None] * frac[None, :]).ravel()
+    return np.concatenate([inner, knots[-1:]])
+
+
+def _rough(rates: PathRates) -> np.ndarray:
+    """Grid intervals across which ω_u or α_u change by more than :data:`ROUGH` of their size."""
+    w, a = rates.omega_u, rates.alpha_u
+    wn = np.linalg.norm(w, axis=1)
+    dw = np.linalg.norm(np.diff(w, axis=0), axis=1)
+    da = np.linalg.norm(np.diff(a, axis=0), axis=1)
+    size_a = np.maximum(np.linalg.norm(a, axis=1), wn * wn)
+    return (dw > ROUGH * np.minimum(wn[:-1], wn[1:])) | (da > ROUGH * np.maximum(size_a[:-1], size_a[1:]))
+
+
+def _right_end_excess(rates: PathRates, profile, bounds: Bounds) -> np.ndarray:
+    """Intervals whose ü breaks the acceleration limits at their right end (the profile imposes them at the
+    left end), by more than :data:`ROUGH_LIMIT`."""
+    x, acc = profile.x[1:, None], profile.acc[:, None]
+    tool = np.linalg.norm(rates.alpha_u[1:] * x + rates.omega_u[1:] * acc, axis=1) / bounds.acceleration
+    if rates.joint_u is not None:
+        joint = np.abs(rates.joint_uu[1:] * x + rates.joint_u[1:] * acc) / bounds.joint_acceleration
+        tool = np.maximum(tool, joint.max(axis=1))
+    return tool > 1 + ROUGH_LIMIT
+
+
+def refined_profile(path, knots, bounds: Bounds, wrist=None):
+    """Path rates and the optimal profile on :data:`GRID` points per segment, halving intervals where the path
+    rates change fast or where the profile breaks a limit at an interval's right end (sharp turns, where the
+    path slows almost to a stop), at most :data:`REFINE` times."""
+    u = _grid(knots, GRID)
+    rates = path_rates(path, u, wrist)
+    for _ in range(REFINE):
+        rough = np.flatnonzero(_rough(rates))
+        if not len(rough):
+            break
+        u = np.union1d(u, 0.5 * (u[rough] + u[rough + 1]))
+        rates = path_rates(path, u, wrist)
+    profile = time_optimal_profile(rates, bounds)
+    for _ in range(REFINE):
+        bad = np.flatnonzero(_right_end_excess(rates, profile, bounds))
+        if not len(bad):
+            break
+        u = np.union1d(u, 0.5 * (u[bad] + u[bad + 1]))
+        rates = path_rates(path, u, wrist)
+        profile = time_optimal_profile(rates, bounds)
+    return rates, profile
+
+
+# ------------------------------------------------------------------------------------------ the search
+def _bounds(limits: Limits, wrist, sv, sa) -> Bounds:
+    jv = None if wrist is None else np.asarray(wrist.max_joint_velocity, float) * sv
+    ja = None if wrist is None else np.asarray(wrist.max_joint_acceleration, float) * sa
+    return Bounds(limits.max_angular_velocity * sv, limits.max_angular_acceleration * sa, jv, ja)
+
+
+def _window_guess(limits: Limits, wrist, sa) -> float:
+    """τ for the jerk limits: the double-S jerk time of the tool; the joints' ramp time a_k / j_k."""
+    tau = 0.0
+    if limits.max_angular_jerk is not None:
+        tau = limits.max_angular_acceleration * sa / limits.max_angular_jerk
+    if wrist is not None and getattr(wrist, "max_joint_jerk", None) is not None:
+        tau = max(tau, float(np.max(np.asarray(wrist.max_joint_acceleration, float) * sa / wrist.max_joint_jerk)))
+    return tau
+
+
+def time_path(points, limits: Limits, *, wrist=None, method="hermite5"):
+    """The retimed motion through ``points`` (aligned, already densified), rest to rest, within ``limits``.
+
+    Returns ``(RetimedSpline, info)``; the spline's ``knots`` are the times of ``points``.
     """
-    from trajgen.splines.hermite_spline import spherical_spline
+    path, point_u = geometric_path(points, method)
+    rates, optimum = refined_profile(path, point_u, _bounds(limits, wrist, 1.0, 1.0), wrist)
+    u = rates.u
+    total = float(np.trapezoid(np.linalg.norm(rates.omega_u, axis=1), u))
 
-    q = np.asarray(quats, float)
-    if build is None:
-        def build(times):
-            return spherical_spline(q, times, **rest_to_rest(q.shape[1]))
+    jerky = jerk_limited(limits, wrist)
 
-    angles = quat.rotation_angle(q[:-1], q[1:])
-    total = float(angles.sum())
-    h = profile_durations(q, angles, limits)
-    best = None
-    for _ in range(ROUNDS):
-        times = np.concatenate([[0.0], np.cumsum(h)])
-        rho = limit_ratios(build(times), limits, wrist)
-        scale = float(rho.max())
-        feasible = h * scale
-        if best is None or feasible.sum() < best.sum():
-            best = feasible.copy()
-        # each segment towards its own limit, damped so neighbours settle together
-        h = h * np.clip(rho, 0.25, 4.0) ** 0.7
-    times = np.concatenate([[0.0], np.cumsum(best)])
-    # the search evaluated a grid; the kept timing is feasible on it by construction (scaled by max ρ)
-    bound = trapezoid_lower_bound(total, limits)
-    info = {"duration_s": float(times[-1]), "lower_bound_s": float(bound),
-            "ratio_to_lower_bound": float(times[-1] / bound) if bound > 0 else float("nan"),
-            "total_angle_rad": total}
-    return times, info
+    def follow(bounds, tau):
+        """The τ-averaged law, with the profile lowered where the average breaks a limit (LOCAL rounds)."""
+        profile = optimum if bounds is full else time_optimal_profile(rates, bounds)
+        extra = None
+        for _ in range(LOCAL):
+            law = TimeLaw.from_profile(profile, tau)
+            spline = RetimedSpline(path, law, point_u)
+            t = law.breakpoints()  # the jerk is constant between them: its extremes sit near them
+            ratio = limit_ratio(sample_rates(spline, t, wrist, 3 if jerky else 2), limits, wrist)
+            over = ratio > 1.0 + LOCAL_SLACK
+            if not over.any():
+                break
+            # a sample at t averages the bang-bang law over [t − τ, t]: lower it on that stretch of path
+            factor = np.ones(len(u))
+            lo = np.searchsorted(u, law.bang_bang(t[over] - tau, 1)[1], side="right") - 1
+            hi = np.searchsorted(u, law.bang_bang(t[over], 1)[1], side="left")
+            for a, b, r in zip(lo.tolist(), hi.tolist(), ratio[over].tolist(), strict=True):
+                np.minimum(factor[max(a, 0):b + 1], 1.0 / (r * r), out=factor[max(a, 0):b + 1])
+            extra = profile.x * factor if extra is None else np.minimum(extra, profile.x * factor)
+            profile = time_optimal_profile(rates, bounds, extra)
+        return spline.scaled(float(ratio.max())), float(ratio.max())
+
+    full = _bounds(limits, wrist, 1.0, 1.0)
+    if not jerky:
+        best, best_ratio = follow(full, DEFAULT_WINDOW * optimum.duration)
+    else:
+        targets = [(full, 1.0)]
+        if limits.max_angular_jerk is not None:
+            ds = double_s(total, limits.max_angular_velocity, limits.max_angular_acceleration, limits.max_angular_jerk)
+            sv, sa = ds.peak_velocity / limits.max_angular_velocity, ds.peak_acceleration / limits.max_angular_acceleration
+            if sv < 1 or sa < 1:
+                targets.append((_bounds(limits, wrist, sv, sa), sa))
+        tried = {}
+        for bounds, sa in targets:
+            tau = _window_guess(limits, wrist, sa)
+            tried[(id(bounds), 1.0)] = (follow(bounds, tau), bounds, tau)
+        (best, best_ratio), bounds, tau = min(tried.values(), key=lambda c: c[0][0].duration)
+        # then the window: a step each way, and on while it helps
+        best_tau = tau
+        for step in WINDOW_STEPS:
+            trial = best_tau * step
+            while True:
+                spline, ratio = follow(bounds, trial)
+                if spline.duration >= best.duration:
+                    break
+                best, best_ratio, best_tau = spline, ratio, trial
+                trial *= step
+    info = {"time_optimal_s": optimum.duration, "window_s": best.law.window * best.law.scale,
+            "path_angle_rad": total, "search_ratio": best_ratio, "grid_points": len(u)}
+    return best, info
