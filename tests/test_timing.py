@@ -400,3 +400,24 @@ def test_untimed_motion_is_c2_at_every_knot_and_breakpoint():
     peak_j = max(np.linalg.norm(left[2], axis=1).max(), np.linalg.norm(right[2], axis=1).max())
     assert np.linalg.norm(left[0] - right[0], axis=1).max() <= 2.5 * eps * peak_a + 1e-12
     assert np.linalg.norm(left[1] - right[1], axis=1).max() <= 2.5 * eps * peak_j + 1e-9 * peak_a
+
+
+def test_shipped_wrist_joint_limits_hold_on_every_sample():
+    """With the shipped wrist the joints' speed, acceleration and jerk limits hold on the samples (joint jerk
+    from the exact angular jerk), the peaks are reported per joint, and the motion is no slower than needed:
+    some limit is reached."""
+    from trajgen.robot.kinematics import joint_rates
+    from trajgen.robot.wrist import load_wrist
+
+    wrist = load_wrist()
+    q = Rotation.from_rotvec([[0, 0, 0], [0.6, 0, 0], [0.6, 0.5, 0.2], [0, 0.7, -0.4], [-0.3, 0.1, 0.8]])
+    traj = plan(q, None, rate=250, max_angular_velocity=3.0, max_angular_acceleration=30.0, wrist=wrist)
+    d = traj.spline.spline.derivatives(traj.t, 3)
+    jv, ja, jj = joint_rates(wrist, traj.joints, traj.omega, traj.alpha, quat.angular_jerk(*d))
+    ratios = [np.abs(x).max(axis=0) / lim for x, lim in
+              ((jv, wrist.max_joint_velocity), (ja, wrist.max_joint_acceleration), (jj, wrist.max_joint_jerk))]
+    assert max(r.max() for r in ratios) <= 1 + SLACK
+    assert max(r.max() for r in ratios) >= 0.99
+    np.testing.assert_allclose(traj.info["peak_joint_velocity"], np.abs(jv).max(axis=0), rtol=1e-9)
+    np.testing.assert_allclose(traj.info["peak_joint_jerk"], np.abs(jj).max(axis=0), rtol=1e-9)
+    _assert_sampled_limits(traj, 3.0, 30.0)

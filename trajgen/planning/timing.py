@@ -43,8 +43,9 @@ from trajgen.planning.retimed import RetimedSpline
 from trajgen.planning.speed_profile import Bounds, PathRates, time_optimal_profile
 from trajgen.planning.time_law import TimeLaw
 
-#: grid points per path segment for the speed profile
+#: grid points per path segment for the speed profile, and at least this many on the whole path
 GRID = 6
+MIN_GRID = 240
 #: longest step between path points (rad of rotation), see :func:`densify`
 MAX_STEP = np.radians(10.0)
 #: relative change of the path rates across a grid interval that calls for a finer grid, and how often
@@ -55,7 +56,7 @@ ROUGH_LIMIT = 0.1
 #: without a jerk limit, the averaging window as a fraction of the optimal time
 DEFAULT_WINDOW = 0.002
 #: steps of the window search around the jerk-time guess, as factors
-WINDOW_STEPS = (0.8, 1.25)
+WINDOW_STEPS = (0.8, 1.25, 0.97)
 #: rounds of lowering the profile where its average breaks a limit, and the excess tolerated meanwhile
 LOCAL = 4
 LOCAL_SLACK = 0.003
@@ -251,10 +252,10 @@ def _right_end_excess(rates: PathRates, profile, bounds: Bounds) -> np.ndarray:
 
 
 def refined_profile(path, knots, bounds: Bounds, wrist=None):
-    """Path rates and the optimal profile on :data:`GRID` points per segment, halving intervals where the path
+    """Path rates and the optimal profile on :data:`GRID` points per segment (:data:`MIN_GRID` in all), halving intervals where the path
     rates change fast or where the profile breaks a limit at an interval's right end (sharp turns, where the
     path slows almost to a stop), at most :data:`REFINE` times."""
-    u = _grid(knots, GRID)
+    u = _grid(knots, max(GRID, -(-MIN_GRID // (len(knots) - 1))))
     rates = path_rates(path, u, wrist)
     for _ in range(REFINE):
         rough = np.flatnonzero(_rough(rates))
@@ -334,11 +335,12 @@ def time_path(points, limits: Limits, *, wrist=None, method="hermite5"):
             sv, sa = ds.peak_velocity / limits.max_angular_velocity, ds.peak_acceleration / limits.max_angular_acceleration
             if sv < 1 or sa < 1:
                 targets.append((_bounds(limits, wrist, sv, sa), sa))
-        tried = {}
+        tried = []
         for bounds, sa in targets:
             tau = _window_guess(limits, wrist, sa)
-            tried[(id(bounds), 1.0)] = (follow(bounds, tau), bounds, tau)
-        (best, best_ratio), bounds, tau = min(tried.values(), key=lambda c: c[0][0].duration)
+            # the guess, and a hair below it: the profile's cruise is then not a sliver shorter than τ
+            tried += [(follow(bounds, f * tau), bounds, f * tau) for f in (1.0, 0.99)]
+        (best, best_ratio), bounds, tau = min(tried, key=lambda c: c[0][0].duration)
         # then the window: a step each way, and on while it helps
         best_tau = tau
         for step in WINDOW_STEPS:

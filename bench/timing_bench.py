@@ -1,0 +1,224 @@
+"""Timing from limits against the optimum: trajgen against toppra on the same path, and against ruckig.
+
+1. **toppra** (time-optimal path parametrisation, bang-bang: a floor no C² law reaches) on the *same* geometric
+   path: the planner's own free-end chord-length spline γ(u) through the densified waypoints, handed to
+   toppra as a custom path class that returns γ's exact u-derivatives, on the planner's own grid.
+   - Tool limits |ω| ≤ ω_max, |α| ≤ α_max are norms; toppra takes linear constraints. They are presented as
+     |d_k · ω| ≤ ω_max and |d_k · α| ≤ α_max for ``DIRECTIONS`` unit directions d_k spread over a hemisphere
+     (a virtual path of that many "joints" with derivatives d_k · ω_u, d_k · α_u): an outer polytope of the
+     ball, so toppra's time is a lower bound of the norm-limited optimum (within the polytope's factor,
+     ≤ 1/cos of its largest gap, printed below).
+   - Joint limits (the shipped wrist): the joint path θ(u) by the wrist's inverse kinematics, θ_u and θ_uu
+     exact; boxes, as toppra takes them. toppra has no jerk limit; trajgen's plan keeps the wrist's joint jerk
+     limit too (and is shown without it).
+   Ratio = trajgen's planned duration (sampled at 1 kHz, all limits met on the samples) ÷ toppra's.
+2. **ruckig** (time-optimal jerk-limited motion, one DoF) for rest-to-rest single moves: its duration against
+   the closed-form double-S duration (:mod:`trajgen.planning.double_s`) and against ``trajgen.plan`` along a
+   geodesic through the same angle (one step and ten steps).
+
+Run alone: ``python bench/timing_bench.py`` (needs the ``bench`` extra: toppra, ruckig).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))  # the shared random data
+
+from scipy.spatial.transform import Rotation
+
+from trajgen.geometry import quaternion as quat
+from trajgen.planning import timing
+from trajgen.planning.double_s import double_s_duration
+from trajgen.planning.planner import plan
+
+DIRECTIONS = 200
+RATE = 1000.0
+
+
+def hemisphere(n):
+    """n unit vectors spread over the upper hemisphere (Fibonacci lattice), and the largest angle from any
+    unit vector to the nearest ±d_k (estimated on 20 000 random directions)."""
+    k = np.arange(n) + 0.5
+    z = k / n
+    phi = np.pi * (1 + 5**0.5) * k
+    r = np.sqrt(1 - z * z)
+    d = np.column_stack([r * np.cos(phi), r * np.sin(phi), z])
+    probe = np.random.default_rng(0).normal(size=(20_000, 3))
+    probe /= np.linalg.norm(probe, axis=1, keepdims=True)
+    gap = np.arccos(np.clip(np.abs(probe @ d.T).max(axis=1), -1, 1)).max()
+    return d, gap
+
+
+def toppra_duration(q, w, a, wrist=None):
+    """toppra's optimal time on the planner's path through ``q`` (see the module docstring)."""
+    import toppra as ta
+    import toppra.algorithm as algo
+    import toppra.constraint as constraint
+
+    from trajgen.robot.kinematics import inverse_kinematics, joint_rates
+
+    q = quat.align_signs(q)
+    dense, _ = timing.densify(q)
+    path, point_u = timing.geometric_path(dense)
+    limits = timing.Limits(w, a)
+    rates, _ = timing.refined_profile(path, point_u, timing._bounds(limits, wrist, 1.0, 1.0), wrist)
+    d, _ = hemisphere(DIRECTIONS)
+    joints = 0 if wrist is None else 3
+
+    class PlannerPath(ta.interpolator.AbstractGeometricPath):
+        def __call__(self, s, order=0):
+            s = np.atleast_1d(np.asarray(s, float))
+            if order == 0:
+                out = np.zeros((len(s), self.dof))
+            else:
+                x, g1, g2 = path.derivatives(s, 2)
+                om, al = quat.angular_velocity(x, g1), quat.angular_acceleration(x, g2)
+                cols = [(om if order == 1 else al) @ d.T]
+                if wrist is not None:
+                    ju, juu = joint_rates(wrist, inverse_kinematics(wrist, x), om, al)
+                    cols.append(ju if order == 1 else juu)
+                out = np.hstack(cols) if order in (1, 2) else np.zeros((len(s), self.dof))
+            return out
+
+        @property
+        def dof(self):
+            return DIRECTIONS + joints
+
+        @property
+        def path_interval(self):
+            return np.array([point_u[0], point_u[-1]])
+
+        @property
+        def waypoints(self):
+            return None
+
+    vlim = np.full(DIRECTIONS + joints, w)
+    alim = np.full(DIRECTIONS + joints, a)
+    if wrist is not None:
+        vlim[DIRECTIONS:] = wrist.max_joint_velocity
+        alim[DIRECTIONS:] = wrist.max_joint_acceleration
+    instance = algo.TOPPRA([constraint.JointVelocityConstraint(vlim), constraint.JointAccelerationConstraint(alim)],
+                           PlannerPath(), gridpoints=rates.u, parametrizer="ParametrizeConstAccel")
+    traj = instance.compute_trajectory(0, 0)
+    if traj is None:
+        raise RuntimeError("toppra found no parametrisation")
+    return float(traj.duration)
+
+
+def timing_cases():
+    from trajgen.io.configs import config_path
+    from trajgen.io.waypoints import load_waypoints
+
+    from walks import random_walk_quats
+
+    cases = [(f"random walk, 20 waypoints, seed {s}", random_walk_quats(20, seed=s, lo_deg=5, hi_deg=60)[0], False)
+             for s in range(4)]
+    cases += [(f"walk about home, 20 waypoints, seed {s}", home_walk(20, s), True) for s in range(3)]
+    cases.append(("demo tour (13 waypoints, no dwell)", load_waypoints(config_path("demo.yaml")).quats, True))
+    return cases
+
+
+def home_walk(n, seed, radius=1.0):
+    """Orientations within ``radius`` rad of home (where the shipped wrist reaches): random rotation vectors,
+    each 0.15–0.8 rad from the previous one, kept inside the ball."""
+    rng = np.random.default_rng(seed)
+    r = [np.zeros(3)]
+    while len(r) < n:
+        step = rng.normal(size=3)
+        nxt = r[-1] + rng.uniform(0.15, 0.8) * step / np.linalg.norm(step)
+        if np.linalg.norm(nxt) <= radius:
+            r.append(nxt)
+    return Rotation.from_rotvec(r).as_quat(scalar_first=True)
+
+
+def timing_table():
+    from trajgen.robot.wrist import load_wrist
+
+    wrist = load_wrist()
+    free = dataclasses.replace(wrist, max_joint_jerk=None)
+    rows = ["| path | limits | toppra (s) | trajgen (s) | ratio | trajgen, plan time (s) |", "|---|---|---|---|---|---|"]
+    ratios = {"tool": [], "wrist": [], "wrist, no joint jerk limit": []}
+    for name, q, reachable in timing_cases():
+        for label, w, a, wr in (("tool", 2.0, 5.0, None), ("wrist", 3.0, 30.0, wrist),
+                                ("wrist, no joint jerk limit", 3.0, 30.0, free)):
+            if label != "tool" and not reachable:
+                continue  # the walks from a random start leave the wrist's joint ranges
+            try:
+                t0 = time.perf_counter()
+                ours = plan(q, None, rate=RATE, max_angular_velocity=w, max_angular_acceleration=a, wrist=wr)
+                elapsed = time.perf_counter() - t0
+                floor = toppra_duration(q, w, a, None if wr is None else wrist)
+            except Exception as exc:
+                rows.append(f"| {name} | {label} | — | — | {type(exc).__name__}: {exc} | — |")
+                continue
+            ratio = ours.duration / floor
+            ratios[label].append(ratio)
+            lim = f"ω {w:g}, α {a:g}" + ("" if wr is None else " + joints")
+            rows.append(f"| {name} | {label}: {lim} | {floor:.3f} | {ours.duration:.3f} | {ratio:.3f} | {elapsed:.2f} |")
+    _, gap = hemisphere(DIRECTIONS)
+    summary = ", ".join(f"{k} {min(v):.3f}–{max(v):.3f}×" for k, v in ratios.items() if v)
+    return rows, summary, gap
+
+
+def ruckig_duration(angle, v, a, j):
+    from ruckig import InputParameter, Result, Ruckig, Trajectory
+
+    inp = InputParameter(1)
+    inp.current_position, inp.current_velocity, inp.current_acceleration = [0.0], [0.0], [0.0]
+    inp.target_position, inp.target_velocity, inp.target_acceleration = [angle], [0.0], [0.0]
+    inp.max_velocity, inp.max_acceleration, inp.max_jerk = [v], [a], [j]
+    traj = Trajectory(1)
+    if Ruckig(1).calculate(inp, traj) not in (Result.Working, Result.Finished):
+        raise RuntimeError("ruckig failed")
+    return float(traj.duration)
+
+
+def geodesic(steps, total):
+    rv = np.outer(np.linspace(0, total, steps + 1), [0.3, -0.4, np.sqrt(0.75)])
+    return Rotation.from_rotvec(rv).as_quat(scalar_first=True)
+
+
+def jerk_table():
+    rows = ["| move | limits ω, α, jerk | ruckig (s) | double-S formula ÷ ruckig | plan, 1 step ÷ ruckig | "
+            "plan, 10 steps ÷ ruckig |", "|---|---|---|---|---|---|"]
+    ratios = []
+    for angle, v, a, j in ((np.pi / 2, 2.0, 5.0, 50.0), (np.pi / 2, 2.0, 5.0, 5.0), (np.radians(200), 2.0, 5.0, 20.0),
+                           (0.3, 2.0, 5.0, 50.0), (np.radians(120), 1.0, 10.0, 30.0)):
+        ref = ruckig_duration(angle, v, a, j)
+        formula = double_s_duration(angle, v, a, j) / ref
+        # one step of more than 180° would be planned the short way round
+        one = plan(geodesic(1, angle), None, rate=RATE, max_angular_velocity=v, max_angular_acceleration=a,
+                   max_angular_jerk=j).duration / ref if angle < np.pi else float("nan")
+        ten = plan(geodesic(10, angle), None, rate=RATE, max_angular_velocity=v, max_angular_acceleration=a,
+                   max_angular_jerk=j).duration / ref
+        ratios += [r for r in (one, ten) if np.isfinite(r)]
+        rows.append(f"| {np.degrees(angle):.0f}° | {v:g}, {a:g}, {j:g} | {ref:.4f} | {formula:.6f} | {one:.4f} | "
+                    f"{ten:.4f} |")
+    return rows, f"plan ÷ ruckig {min(ratios):.4f}–{max(ratios):.4f}×"
+
+
+def section() -> str:
+    """The Markdown section of ``make bench``."""
+    rows, summary, gap = timing_table()
+    jrows, jsummary = jerk_table()
+    return "\n".join([
+        "## Timing from limits against toppra and ruckig", "",
+        f"trajgen's duration ÷ toppra's optimum on the same geometric path ({summary}). toppra is bang-bang, a "
+        f"floor no C² motion reaches; tool norms are given to it as {DIRECTIONS} directional limits (an outer "
+        f"polytope, at most {1 / np.cos(gap) - 1:.2%} beyond the ball), so its time is a lower bound. "
+        f"Samples at {RATE:g} Hz; limits in rad/s, rad/s², wrist: configs/wrist.yaml.", "",
+        *rows, "",
+        f"Jerk-limited rest-to-rest single moves against ruckig's time-optimal 1-DoF profile ({jsummary}); the "
+        "plans run along one geodesic (1 or 10 waypoint steps) with all limits met on the samples.", "",
+        *jrows, ""])
+
+
+if __name__ == "__main__":
+    print(section())
