@@ -11,6 +11,8 @@ import itertools
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from trajgen.curves.bezier import (
     SphericalBezier,
@@ -181,3 +183,195 @@ def test_spherical_bezier_class():
     assert c.degree == 3
     np.testing.assert_allclose(c.evaluate(0.5), ref_curve(x, 0.5), atol=1e-14)
     np.testing.assert_allclose(c.endpoint_tangents()[0], endpoint_tangents(x)[0])
+
+
+# --------------------------------------------------------------------------- the third derivative
+def fd_of_second(x, t, h=H):
+    """β⃛ as a 5-point difference of the exact β̈ (as returned with order 3), kept inside [0, 1] (beyond it
+    a leg near π can wrap): central, error h⁴|β⁽⁷⁾|/30, or one-sided within 2h of an end, error
+    h⁴|β⁽⁷⁾|/5; rounding ~3ε|β̈|/h either way."""
+    t = np.atleast_1d(np.asarray(t, float))
+    steps = np.clip(np.rint(np.minimum(t, 1 - t) / h), 0, 2)  # 2: central; 0, 1: shifted stencil
+    side = np.where(t < 0.5, 1.0, -1.0)
+    offset = side * (2 - steps)  # the stencil covers t + (offset + k) h, k = −2…2
+    f = [de_casteljau(x, t + (offset + k) * h, 3)[2] for k in (-2, -1, 0, 1, 2)]
+    # weights of the derivative at the point offset·h from the stencil's centre, for offsets 0, ±1, ±2
+    weights = {0: [1, -8, 0, 8, -1], 1: [-1, 6, -18, 10, 3], 2: [3, -16, 36, -48, 25]}
+    out = np.zeros_like(f[0])
+    for i, o in enumerate(offset):
+        w = np.array(weights[abs(int(o))], float)
+        if o > 0:  # the point lies left of the centre: mirror the stencil
+            w = -w[::-1]
+        out[i] = sum(wk * fk[i] for wk, fk in zip(w, f, strict=True)) / (12 * h)
+    return out
+
+
+def fd3_reference(x, t, h=3e-3):
+    """β⃛ of the plain recursion :func:`ref_curve` by the 7-point O(h⁴) stencil, independent of the kernel:
+    error 7h⁴|β⁽⁷⁾|/120 + ~40ε/(8h³) ≈ 5e-12·|β⁽⁷⁾| + 2e-8."""
+    c = {-3: 1, -2: -8, -1: 13, 1: -13, 2: 8, 3: -1}
+    return sum(w * ref_curve(x, t + k * h) for k, w in c.items()) / (8 * h**3)
+
+
+def constraint3(b, v, a, j):
+    """Third derivative of |β|² = 1, halved: ⟨β, β⃛⟩ + 3⟨β̇, β̈⟩ = 0."""
+    return np.sum(b * j, -1) + 3 * np.sum(v * a, -1)
+
+
+@pytest.mark.parametrize("n,m", CASES)
+def test_third_derivative_against_difference_of_exact_second(n, m):
+    # |β⁽⁷⁾| ≲ (nθ)⁷ ≤ 6⁷ with legs ≤ 1: truncation ≲ 1e-8, far below 1e-7 of |β⃛| ≳ 1
+    x = random_controls(7 * n + m, n, m)
+    t = np.linspace(0.0, 1.0, 9)
+    b, v, a, j = de_casteljau(x, t, 3)
+    close(j, fd_of_second(x, t), 1e-7)
+    assert np.max(np.abs(constraint3(b, v, a, j))) <= 1e-12 * max(1.0, np.abs(j).max())
+
+
+@pytest.mark.parametrize("n,m", CASES)
+def test_orders_up_to_two_agree_with_closed_form_path(n, m):
+    x = random_controls(11 * n + m, n, m)
+    t = np.linspace(0.0, 1.0, 17)
+    for got, want in zip(de_casteljau(x, t, 3)[:3], de_casteljau(x, t, 2), strict=True):
+        close(got, want, 1e-13)
+
+
+@pytest.mark.parametrize("n,seed", [(2, 0), (2, 1), (3, 2), (3, 3)])
+def test_third_derivative_against_plain_recursion_on_s2(n, seed):
+    x = random_controls(40 + seed, n, 2)
+    t = np.linspace(0.0, 1.0, 7)
+    j = de_casteljau(x, t, 3)[3]
+    ref = np.array([fd3_reference(x, tk) for tk in t])
+    close(j, ref, 1e-6)
+
+
+def great_circle_curve(phi, t, e1, e2):
+    """A spherical Bézier curve on the great circle through e1, e2 with control angles φ_i (legs < π):
+    geodesic interpolation there is linear in the angle, so β(t) = cos φ(t) e1 + sin φ(t) e2 with φ the
+    Euclidean Bézier polynomial of the angles; returns β, β̇, β̈, β⃛ by the chain rule."""
+    from math import comb
+
+    from numpy.polynomial import Polynomial
+
+    n = len(phi) - 1
+    poly = sum(comb(n, i) * Polynomial([0, 1]) ** i * Polynomial([1, -1]) ** (n - i) * p for i, p in enumerate(phi))
+    f, f1, f2, f3 = (poly.deriv(k)(t)[:, None] for k in range(4))
+    pos = np.cos(f) * e1 + np.sin(f) * e2
+    tan = -np.sin(f) * e1 + np.cos(f) * e2
+    return pos, f1 * tan, f2 * tan - f1**2 * pos, (f3 - f1**3) * tan - 3 * f1 * f2 * pos
+
+
+NEAR_PI = np.pi - 1e-3
+EPS = np.finfo(float).eps
+
+
+def near_pi_tolerance(delta):
+    """Relative error allowed with a leg δ = π − θ short of antipodal. The weights have a pole 1/sin θ, and
+    each derivative through θ adds a power of 1/δ, so rounding of the inputs is amplified up to ~1/δ⁴ in
+    β⃛ where a level's distance changes at a rate O(1) next to π (measured: up to 3ε/δ⁴, δ from 1e-2 to
+    1e-5; about as much as the closed-form path loses in β̈)."""
+    return 1e-12 + 20 * EPS / delta**4
+
+
+@pytest.mark.parametrize("phi", [
+    [0.0, 0.7, 1.5, 2.0],                            # generic
+    [0.0, 1.0, 0.0],                                 # the two level-1 points cross at t = 1/2
+    [0.0, 0.0, 0.0, 1.0, 1.5, 1.5],                  # rest at the start (x₀ = x₁ = x₂), coincident at the end
+    [0.3, 0.3, 0.3],                                 # all coincident: a constant curve
+    [0.0, NEAR_PI, 2 * NEAR_PI],                     # legs within 1e-3 of π
+    [0.0, NEAR_PI, 0.5, -0.4],                       # a leg near π, then back
+], ids=["generic", "crossing", "rest", "constant", "near-pi", "near-pi-back"])
+@pytest.mark.parametrize("m", [2, 3])
+def test_third_derivative_on_a_great_circle(phi, m):
+    rng = np.random.default_rng(len(phi) + m)
+    e1, e2 = np.linalg.qr(rng.normal(size=(m + 1, 2)))[0].T
+    x = np.cos(phi)[:, None] * e1 + np.sin(phi)[:, None] * e2
+    t = np.linspace(0.0, 1.0, 21)
+    got = de_casteljau(x, t, 3)
+    want = great_circle_curve(phi, t, e1, e2)
+    delta = np.pi - max(abs(np.diff(phi)))
+    tol = near_pi_tolerance(delta) if delta < 0.1 else 1e-13
+    for k in range(4):
+        close(got[k], want[k], tol)
+
+
+def controls_with_legs(seed, m, legs):
+    """Control points joined by legs of the given lengths (0: coincident) in random directions."""
+    rng = np.random.default_rng(seed)
+    x = [rng.normal(size=m + 1)]
+    x[0] /= np.linalg.norm(x[0])
+    for leg in legs:
+        v = sphere.project_tangent(x[-1], rng.normal(size=m + 1))
+        x.append(sphere.exp_map(x[-1], leg * v / np.linalg.norm(v)))
+    return np.array(x)
+
+
+leg_lengths = st.one_of(st.just(0.0), st.floats(1e-10, 1e-4), st.floats(0.05, 2.5))
+near_pi_legs = st.floats(np.pi - 1e-3, np.pi - 8e-4)
+times = st.lists(st.floats(0.0, 1.0), min_size=1, max_size=4)
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.integers(0, 2**32 - 1), st.integers(2, 4), st.lists(leg_lengths, min_size=2, max_size=6), times)
+def test_property_third_derivative(seed, m, legs, ts):
+    """Coincident, nearly coincident and ordinary legs: the exact limits hold to rounding."""
+    x = controls_with_legs(seed, m, legs)
+    t = np.array(ts)
+    b, v, a, j = de_casteljau(x, t, 3)
+    scale = max(1.0, np.abs(j).max())
+    # the point agrees with the closed-form path (whose derivatives lose ~ε/θ where intermediate points
+    # nearly meet, the recursion in θ² does not: they are compared on generic legs above)
+    assert np.max(np.abs(b - de_casteljau(x, t, 0)[0])) <= 1e-14
+    assert np.max(np.abs(constraint3(b, v, a, j))) <= 1e-12 * scale
+    # reversing the control points reverses time: β⃛(t; x reversed) = −β⃛(1 − t; x)
+    assert np.max(np.abs(de_casteljau(x[::-1], 1.0 - t, 3)[3] + j)) <= 1e-12 * scale
+    # the exact β̈ differenced: with legs ≤ 2.5 and n ≤ 6 the truncation error (∝ h⁴) reached 4e-7 of
+    # |β⃛| at h = 5e-4 over 3000 examples (one-sided at t = 0, legs 2.5 and 2), so ≤ 3e-8 at h/4; rounding
+    # 3ε|β̈|/h ≲ 3e-10 |β⃛|
+    assert np.max(np.abs(fd_of_second(x, t, H / 4) - j)) <= 2e-7 * scale
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.integers(0, 2**32 - 1), st.integers(2, 4), st.lists(leg_lengths, min_size=1, max_size=5),
+       near_pi_legs, st.integers(0, 5), times)
+def test_property_third_derivative_near_antipodal(seed, m, legs, near_pi, where, ts):
+    """A leg within 1e-3 of π among the others: finite, and the identities hold to the conditioning
+    (:func:`near_pi_tolerance`)."""
+    legs = legs[:where] + [near_pi] + legs[where:]
+    x = controls_with_legs(seed, m, legs)
+    t = np.array(ts)
+    b, v, a, j = de_casteljau(x, t, 3)
+    assert np.all(np.isfinite(j))
+    scale = max(1.0, np.abs(j).max())
+    tol = near_pi_tolerance(np.pi - near_pi)
+    assert np.max(np.abs(b - de_casteljau(x, t, 0)[0])) <= tol
+    assert np.max(np.abs(constraint3(b, v, a, j))) <= tol * scale
+    assert np.max(np.abs(de_casteljau(x[::-1], 1.0 - t, 3)[3] + j)) <= tol * scale
+
+
+@pytest.mark.parametrize("delta", [1e-6, 1e-9])
+def test_third_derivative_finite_next_to_antipodal_and_coincident(delta):
+    """Legs δ short of π and coincident points in one curve: large (the pole) but finite, never NaN."""
+    x = controls_with_legs(5, 3, [0.0, np.pi - delta, 0.0, 1e-200, 0.3])
+    j = de_casteljau(x, np.linspace(0.0, 1.0, 101), 3)[3]
+    assert np.all(np.isfinite(j))
+
+
+def test_piecewise_third_derivative_in_time():
+    """BezierSpline: the k-th derivative in u is the segment's t-derivative over h^k, order 3 included."""
+    from trajgen.curves.piecewise import BezierSpline
+    from trajgen.errors import InputError
+
+    ctrl = np.stack([random_controls(s, 5, 3) for s in range(3)])
+    ctrl[1, 0], ctrl[2, 0] = ctrl[0, -1], ctrl[1, -1]
+    spline = BezierSpline(ctrl, [0.0, 0.4, 1.5, 1.7])
+    u = np.array([0.1, 0.3, 0.9, 1.45, 1.6])
+    got = spline.derivatives(u, 3)
+    seg, t, h = spline.locate(u)
+    want = de_casteljau(ctrl[seg], t, 3)
+    for k in range(4):
+        np.testing.assert_allclose(got[k], want[k] / h[:, None] ** k, rtol=1e-13, atol=1e-13)
+    np.testing.assert_array_equal(spline(u, 3), got[3])
+    np.testing.assert_array_equal(spline.evaluate(u, order=3), got[3])
+    with pytest.raises(InputError, match="order"):
+        spline(u, 4)

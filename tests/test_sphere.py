@@ -55,12 +55,14 @@ def test_exp_log_inverse(pq):
     p, q, u = pq
     th = sphere.distance(p, q)
     v = sphere.log_map(p, q)
+    # q is stored to ~1.1e-16 per component, which log carries over absolutely: ABS beside the relative part
+    ABS = 5e-16
     assert abs(np.dot(v, p)) <= 1e-15 + 1e-14 * th
-    assert abs(np.linalg.norm(v) - th) <= 1e-13 * th + 1e-16
-    np.testing.assert_allclose(v, th * u, atol=1e-13 * th + 1e-16)
+    assert abs(np.linalg.norm(v) - th) <= 1e-13 * th + ABS
+    np.testing.assert_allclose(v, th * u, atol=1e-13 * th + ABS)
     np.testing.assert_allclose(sphere.exp_map(p, v), q, atol=1e-14)
-    np.testing.assert_allclose(sphere.log_map(p, sphere.exp_map(p, v)), v, atol=1e-13 * th + 1e-16)
-    np.testing.assert_allclose(sphere.geodesic_velocity(0.0, p, q), v, atol=1e-13 * th + 1e-16)
+    np.testing.assert_allclose(sphere.log_map(p, sphere.exp_map(p, v)), v, atol=1e-13 * th + ABS)
+    np.testing.assert_allclose(sphere.geodesic_velocity(0.0, p, q), v, atol=1e-13 * th + ABS)
 
 
 @settings(max_examples=100, deadline=None)

@@ -23,7 +23,7 @@ from trajgen.geometry import sphere
 
 
 def de_casteljau(control_points, t, order=0):
-    """β_n(t; x) and its t-derivatives up to ``order`` (0, 1 or 2) by the differentiated recursion.
+    """β_n(t; x) and its t-derivatives up to ``order`` (0 to 3) by the differentiated recursion.
 
     ``control_points`` is (..., n+1, d) and ``t`` broadcasts against the leading axes. Returns a list of
     ``order + 1`` arrays of shape (..., d). The kernel is :mod:`trajgen.curves.casteljau`.
@@ -166,7 +166,7 @@ def controls_from_derivatives(x0, velocity, covariant_acc, degree, *, legs=False
 class SphericalBezier:
     """A single spherical Bézier curve of degree n ≥ 1 with control points (n+1, m+1).
 
-    ``evaluate(t, nu)`` gives β_n(t) (nu = 0) or its exact t-derivative of order nu ∈ {1, 2}.
+    ``evaluate(t, order)`` gives β_n(t) (order = 0) or its exact t-derivative of order 1, 2 or 3.
     """
 
     control_points: np.ndarray
@@ -181,11 +181,11 @@ class SphericalBezier:
     def degree(self) -> int:
         return self.control_points.shape[0] - 1
 
-    def evaluate(self, t, nu=0):
-        return de_casteljau(self.control_points, np.asarray(t, float), order=nu)[nu]
+    def evaluate(self, t, order=0):
+        return de_casteljau(self.control_points, np.asarray(t, float), order=order)[order]
 
     def derivatives(self, t, order=2):
-        """[β, β̇, β̈] (up to ``order``) at t."""
+        """[β, β̇, β̈, β⃛] (up to ``order``) at t."""
         return de_casteljau(self.control_points, np.asarray(t, float), order=order)
 
     def covariant_acceleration(self, t):

@@ -20,6 +20,10 @@ the products W_θ θ′ and W_θ θ″ are formed as (W_θ/θ)·(θθ′) and (W
 
 below θ = 10⁻³, so coincident points (a rest end, a dwell) give the exact limit and never NaN.
 
+The third derivative is computed by :mod:`trajgen.curves.jet_casteljau` (the same recursion in Taylor
+arithmetic, written in θ² so that no product needs care), which keeps these closed forms, the plan's hot
+path, free of the extra terms.
+
 Arrays are laid out component-major, (dim, k, samples), and processed in blocks that stay in cache.
 """
 
@@ -29,6 +33,9 @@ import concurrent.futures
 import os
 
 import numpy as np
+
+from trajgen.curves import jet_casteljau
+from trajgen.errors import InputError
 
 _BLOCK = 1 << 13
 _SMALL = 1e-3
@@ -155,7 +162,9 @@ def _combine(wa, wb, a, b, order):
 
 
 def evaluate_block(ctrl, t, order):
-    """De Casteljau on a block: ``ctrl`` (dim, n+1, N), ``t`` (N,) → [β, β̇, β̈][:order+1], each (dim, N)."""
+    """De Casteljau on a block: ``ctrl`` (dim, n+1, N), ``t`` (N,) → [β, β̇, β̈, β⃛][:order+1], each (dim, N)."""
+    if order == 3:
+        return jet_casteljau.evaluate_block(ctrl, t)
     n = ctrl.shape[1] - 1
     # level 1: fixed end points, θ constant along the segment
     a, b = ctrl[:, :-1], ctrl[:, 1:]
@@ -175,7 +184,7 @@ def evaluate_block(ctrl, t, order):
 
 
 def evaluate(ctrl, t, order=0, segment=None, rate=None):
-    """β_n(t) and t-derivatives of Bézier segments.
+    """β_n(t) and its t-derivatives up to ``order`` (0 to 3) on Bézier segments.
 
     ``ctrl`` is (N, n+1, dim) control points per sample, or, with ``segment`` (N,) indices, (r, n+1, dim)
     control points per segment (gathered block by block, so memory stays O(block)). ``t`` is (N,).
@@ -183,6 +192,8 @@ def evaluate(ctrl, t, order=0, segment=None, rate=None):
     derivative is then returned with respect to u (multiplied by rate^k).
     Returns ``order + 1`` arrays of shape (N, dim).
     """
+    if order not in (0, 1, 2, 3):
+        raise InputError(f"derivative order must be 0, 1, 2 or 3, got {order!r}")
     ctrl = np.asarray(ctrl, float)
     t = np.asarray(t, float)
     n_samples, dim = t.shape[0], ctrl.shape[-1]
@@ -202,6 +213,8 @@ def evaluate(ctrl, t, order=0, segment=None, rate=None):
             np.multiply(res[1], r, out=out[1][:, lo:hi])
             if order > 1:
                 np.multiply(res[2], r * r, out=out[2][:, lo:hi])
+            if order > 2:
+                np.multiply(res[3], r * r * r, out=out[3][:, lo:hi])
 
     starts = range(0, n_samples, _BLOCK)
     if len(starts) > 1 and _WORKERS > 1:

@@ -71,17 +71,15 @@ class BezierSpline:
         return seg, t, h
 
     def derivatives(self, u, order=2):
-        """[β(u), β′(u), β″(u)] up to ``order``, exact (differentiated de Casteljau recursion)."""
+        """[β(u), β′(u), β″(u), β‴(u)] up to ``order`` (0 to 3), exact (differentiated de Casteljau recursion)."""
         u = np.asarray(u, float)
         seg, t, h = self.locate(u.reshape(-1))
         res = casteljau.evaluate(self.control_points, t, order, segment=seg, rate=1.0 / h)
         return [r.reshape(u.shape + (r.shape[-1],)) for r in res]
 
-    def evaluate(self, u, nu=0):
-        """β(u) (nu = 0) or its exact derivative of order nu ∈ {1, 2}, vectorized over u."""
-        if nu not in (0, 1, 2):
-            raise InputError(f"derivative order must be 0, 1 or 2, got {nu}")
-        return self.derivatives(u, nu)[nu]
+    def evaluate(self, u, order=0):
+        """β(u) (order = 0) or its exact derivative of order 1, 2 or 3, vectorized over u."""
+        return self.derivatives(u, order)[order]
 
     __call__ = evaluate
 

@@ -225,7 +225,7 @@ def _chord_knots(z):
 
 def spherical_spline(points, times=None, *, velocity=(None, None), acceleration=(None, None),
                      method="hermite5", normalize=False):
-    """A C² spherical spline through ``points`` (N, m+1) on S^m, with ``evaluate(t, nu)`` in time.
+    """A C² spherical spline through ``points`` (N, m+1) on S^m, with ``evaluate(t, order)`` in time.
 
     Parameters
     ----------
