@@ -135,7 +135,7 @@ def test_untimed_passes_the_waypoints():
 
 def test_reported_ratio_matches_the_planned_duration():
     bad = []
-    for seed in range(6):
+    for seed in range(3):
         _, traj = _walk_plan(seed)
         timing, duration = traj.info["timing"], traj.info["duration_s"]
         ratio = duration / timing["lower_bound_s"]

@@ -13,6 +13,7 @@ ends of the law it starts and ends at rest.
 from __future__ import annotations
 
 import dataclasses
+import functools
 
 import numpy as np
 
@@ -46,9 +47,12 @@ class RetimedSpline:
 
     def __post_init__(self):
         self.point_u = np.asarray(self.point_u, float)
+
+    @functools.cached_property
+    def knots(self) -> np.ndarray:
         t = self.law.inverse(self.point_u - self.point_u[0])
         t[0], t[-1] = 0.0, self.law.duration
-        self.knots = t
+        return t
 
     @property
     def duration(self) -> float:

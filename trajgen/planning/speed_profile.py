@@ -153,14 +153,19 @@ def velocity_limit_curve(rates: PathRates, bounds: Bounds, tool, linear) -> np.n
     return lo_x
 
 
-def time_optimal_profile(rates: PathRates, bounds: Bounds, extra_cap=None) -> SpeedProfile:
-    """The bang-bang profile from rest to rest (see the module docstring), x ≤ the limit curve everywhere
-    and ≤ ``extra_cap`` (N+1,) if given."""
-    u = np.asarray(rates.u, float)
-    du = np.diff(u)
+def constraints(rates: PathRates, bounds: Bounds):
+    """The limits on the grid as the profile uses them: tool terms, linear terms, limit curve."""
     tool = _tool_terms(rates, bounds.acceleration)
     linear = _linear_terms(rates, bounds, tool)
-    cap = velocity_limit_curve(rates, bounds, tool, linear)
+    return tool, linear, velocity_limit_curve(rates, bounds, tool, linear)
+
+
+def time_optimal_profile(rates: PathRates, bounds: Bounds, extra_cap=None, prepared=None) -> SpeedProfile:
+    """The bang-bang profile from rest to rest (see the module docstring), x ≤ the limit curve everywhere
+    and ≤ ``extra_cap`` (N+1,) if given; ``prepared`` is :func:`constraints` of the same rates and bounds."""
+    u = np.asarray(rates.u, float)
+    du = np.diff(u)
+    tool, linear, cap = prepared if prepared is not None else constraints(rates, bounds)
     if extra_cap is not None:
         cap = np.minimum(cap, extra_cap)
     w2, beta, g2, big_r = (a.tolist() for a in tool)

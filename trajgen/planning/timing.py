@@ -40,7 +40,7 @@ from trajgen.errors import InputError
 from trajgen.geometry import quaternion as quat
 from trajgen.planning.double_s import double_s, trapezoid_duration
 from trajgen.planning.retimed import RetimedSpline
-from trajgen.planning.speed_profile import Bounds, PathRates, time_optimal_profile
+from trajgen.planning.speed_profile import Bounds, PathRates, constraints, time_optimal_profile
 from trajgen.planning.time_law import TimeLaw
 
 #: grid points per path segment for the speed profile, and at least this many on the whole path
@@ -58,8 +58,10 @@ DEFAULT_WINDOW = 0.002
 #: steps of the window search around the jerk-time guess, as factors
 WINDOW_STEPS = (0.8, 1.25, 0.97)
 #: rounds of lowering the profile where its average breaks a limit, and the excess tolerated meanwhile
-LOCAL = 4
+LOCAL = 8
 LOCAL_SLACK = 0.003
+#: the profile x is lowered by ratio^-LOWER_POWER where the averaged law exceeds a limit by that ratio
+LOWER_POWER = 1.0
 
 
 @dataclasses.dataclass(frozen=True)
@@ -305,7 +307,8 @@ def time_path(points, limits: Limits, *, wrist=None, method="hermite5"):
 
     def follow(bounds, tau):
         """The τ-averaged law, with the profile lowered where the average breaks a limit (LOCAL rounds)."""
-        profile = optimum if bounds is full else time_optimal_profile(rates, bounds)
+        prepared = constraints(rates, bounds)
+        profile = optimum if bounds is full else time_optimal_profile(rates, bounds, prepared=prepared)
         extra = None
         for _ in range(LOCAL):
             law = TimeLaw.from_profile(profile, tau)
@@ -320,9 +323,9 @@ def time_path(points, limits: Limits, *, wrist=None, method="hermite5"):
             lo = np.searchsorted(u, law.bang_bang(t[over] - tau, 1)[1], side="right") - 1
             hi = np.searchsorted(u, law.bang_bang(t[over], 1)[1], side="left")
             for a, b, r in zip(lo.tolist(), hi.tolist(), ratio[over].tolist(), strict=True):
-                np.minimum(factor[max(a, 0):b + 1], 1.0 / (r * r), out=factor[max(a, 0):b + 1])
+                np.minimum(factor[max(a, 0):b + 1], r ** -LOWER_POWER, out=factor[max(a, 0):b + 1])
             extra = profile.x * factor if extra is None else np.minimum(extra, profile.x * factor)
-            profile = time_optimal_profile(rates, bounds, extra)
+            profile = time_optimal_profile(rates, bounds, extra, prepared)
         return spline.scaled(float(ratio.max())), float(ratio.max())
 
     full = _bounds(limits, wrist, 1.0, 1.0)
