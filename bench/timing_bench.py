@@ -120,7 +120,8 @@ def timing_cases():
 
     cases = [(f"random walk, 20 waypoints, seed {s}", random_walk_quats(20, seed=s, lo_deg=5, hi_deg=60)[0], False)
              for s in range(4)]
-    cases += [(f"walk about home, 20 waypoints, seed {s}", home_walk(20, s), True) for s in range(3)]
+    # seeds whose path stays inside the shipped wrist's pitch range (seed 2 leaves it)
+    cases += [(f"walk about home, 20 waypoints, seed {s}", home_walk(20, s), True) for s in (0, 1, 3)]
     cases.append(("demo tour (13 waypoints, no dwell)", load_waypoints(config_path("demo.yaml")).quats, True))
     return cases
 
@@ -199,7 +200,8 @@ def jerk_table():
         ten = plan(geodesic(10, angle), None, rate=RATE, max_angular_velocity=v, max_angular_acceleration=a,
                    max_angular_jerk=j).duration / ref
         ratios += [r for r in (one, ten) if np.isfinite(r)]
-        rows.append(f"| {np.degrees(angle):.0f}° | {v:g}, {a:g}, {j:g} | {ref:.4f} | {formula:.6f} | {one:.4f} | "
+        one_text = f"{one:.4f}" if np.isfinite(one) else "— (one step > 180° goes the short way)"
+        rows.append(f"| {np.degrees(angle):.0f}° | {v:g}, {a:g}, {j:g} | {ref:.4f} | {formula:.6f} | {one_text} | "
                     f"{ten:.4f} |")
     return rows, f"plan ÷ ruckig {min(ratios):.4f}–{max(ratios):.4f}×"
 

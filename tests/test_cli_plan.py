@@ -98,7 +98,7 @@ BAD = {
     "unknown_top_key": f"waypoints:\n  - {Q}\n  - {Q2}\nspeed: 3\n",
     "unknown_waypoint_key": f"waypoints:\n  - {Q}\n  - {{quat: [0, 1, 0, 0], time: 1, tim: 2}}\n",
     "unknown_limits_key": "waypoints:\n  - {quat: [1, 0, 0, 0]}\n  - {quat: [0, 1, 0, 0]}\n"
-                          "limits: {angular_velocity: 1, angular_acceleration: 1, angular_snap: 1}\n",
+                          "limits: {angular_velocity: 1, angular_acceleration: 1, angular_speed: 1}\n",
     "zero_limit": "waypoints:\n  - {quat: [1, 0, 0, 0]}\n  - {quat: [0, 1, 0, 0]}\n"
                   "limits: {angular_velocity: 0, angular_acceleration: 1}\n",
     "negative_limit": "waypoints:\n  - {quat: [1, 0, 0, 0]}\n  - {quat: [0, 1, 0, 0]}\n"

@@ -11,12 +11,16 @@ Method:
 2. **The optimal speed profile** u̇*(u) under the limits, on a grid of :data:`GRID` points per segment
    (:func:`trajgen.planning.speed_profile.time_optimal_profile`): bang-bang, as toppra's.
 3. **A C² law** u(t): the bang-bang law averaged over a window of τ seconds
-   (:class:`trajgen.planning.time_law.TimeLaw`), piecewise cubic in t, exactly C², rest to rest.
+   (:class:`trajgen.planning.time_law.TimeLaw`), piecewise cubic in t, exactly C², rest to rest. An average
+   mixes speeds from both sides of a dip of the limit curve, so where the averaged law exceeds a limit by
+   ρ (checked at every joint of its cubic pieces) the profile is lowered by ρ^-:data:`LOWER_POWER` on the
+   stretch of path the window covered, and solved again (:data:`LOCAL` rounds).
    Without a jerk limit τ is :data:`DEFAULT_WINDOW` of the optimal time: the acceleration still ramps
    continuously (a C² motion, finite jerk, reported) at a cost of that fraction in time. With a jerk limit
-   the speed and acceleration targets of the profile and τ are chosen as the double-S optimum for the path's
-   total angle suggests (exactly optimal along a geodesic: the τ-average of a trapezoid is a double-S), plus a
-   few neighbours; the shortest feasible candidate is kept.
+   the speed and acceleration targets of the profile and τ start from the double-S optimum for the path's
+   total angle (exactly optimal along a geodesic: the τ-average of a trapezoid is a double-S) and from the
+   full limits with τ = α_max / j_max (joints: the largest θ̈_max / θ⃛_max); τ is then searched in steps
+   (:data:`WINDOW_STEPS`) while the duration drops.
 4. **Feasible exactly**: the candidate's limit ratio
 
    .. math::  ρ = \max_t \max\Bigl(\frac{|ω|}{ω_{max}}, \sqrt{\frac{|α|}{α_{max}}},
@@ -180,10 +184,10 @@ def geometric_path(points, method="hermite5"):
     from scipy.interpolate import make_interp_spline
 
     from trajgen.geometry import sphere
-    from trajgen.splines.hermite_spline import _chord_knots, spherical_spline
+    from trajgen.splines.hermite_spline import spherical_spline
 
     z = np.asarray(points, float)
-    u = _chord_knots(z)
+    u = np.concatenate([[0.0], np.cumsum(sphere.distance(z[:-1], z[1:]))])  # the spline's own untimed knots
     degree, bc = (5, None) if len(z) >= 6 else (3, "natural")
     ambient = make_interp_spline(u, z, k=degree, bc_type=bc)
     ends = u[[0, -1]]
