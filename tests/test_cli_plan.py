@@ -43,7 +43,7 @@ def test_plan_timed_writes_the_trajectory(tmp_path, capsys, suffix):
     assert out.is_file()
     assert len(err.strip().splitlines()) == 1 and "planned 4 waypoints" in err
     if suffix == ".csv":
-        assert out.read_text().splitlines()[0] == HEADER
+        assert out.read_text().splitlines()[0] == HEADER + ",jx,jy,jz"  # plans carry the angular jerk
     traj = Trajectory.load(out)
     np.testing.assert_array_equal(traj.t, np.arange(201) / 100)
     assert np.abs(traj.omega[[0, -1]]).max() <= 1e-12

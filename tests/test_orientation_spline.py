@@ -47,7 +47,7 @@ def test_holds_outside_the_knots_and_rejects_bad_order():
         assert np.all(res[1] == 0) and np.all(res[2] == 0)
     assert quat.rotation_angle(before[0][0], WAYPOINTS[0].as_quat(scalar_first=True)) <= 1e-12
     with pytest.raises(trajgen.InputError):
-        s(1.0, 3)
+        s(1.0, 4)
 
 
 def test_untimed_spline_without_a_rate_keeps_the_limits_on_its_grid():

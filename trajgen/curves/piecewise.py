@@ -85,6 +85,14 @@ class BezierSpline:
 
     __call__ = evaluate
 
+    def fast(self):
+        """The same curve as one polynomial per piece (:class:`~trajgen.curves.polynomial.PolynomialSpline`):
+        same ``knots`` and ``derivatives(u, order)`` (order ≤ 3), values within 10⁻¹² of this recursion, for
+        evaluating many samples. Fitting costs about twenty exact evaluations per segment."""
+        from trajgen.curves.polynomial import PolynomialSpline
+
+        return PolynomialSpline.fit(self)
+
     def max_control_leg(self) -> np.ndarray:
         """Per segment, the largest distance between consecutive control points."""
         from trajgen.geometry.sphere import distance

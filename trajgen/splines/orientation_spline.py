@@ -1,10 +1,21 @@
-"""A timed orientation spline: the continuous object behind a planned trajectory.
+r"""A timed orientation spline: the continuous object behind a planned trajectory.
 
-Wraps a :class:`~trajgen.curves.piecewise.BezierSpline` on S³ (unit quaternions, scalar-first, knots in seconds)
+Wraps a spline on S³ (unit quaternions, scalar-first, knots in seconds; a
+:class:`~trajgen.curves.piecewise.BezierSpline` or anything with its ``knots`` and ``derivatives(u, order)``)
 with the rotation-level interface of scipy's ``RotationSpline``: ``spline(t)`` is a ``Rotation``,
-``spline(t, 1)`` the world-frame angular velocity ω and ``spline(t, 2)`` the angular acceleration α, with
-q̇ = ½ ω ⊗ q (:mod:`trajgen.geometry.quaternion`). All of them are exact (the differentiated de Casteljau recursion).
-Before the first knot and after the last the orientation holds still.
+``spline(t, 1)`` the world-frame angular velocity ω, ``spline(t, 2)`` the angular acceleration α and
+``spline(t, 3)`` the angular jerk dα/dt, from q̇ = ½ ω ⊗ q:
+
+.. math::  ω = 2\,\mathrm{vec}(\dot q ⊗ q^*),\quad α = 2\,\mathrm{vec}(\ddot q ⊗ q^*),\quad
+           \dot α = 2\,\mathrm{vec}(\dddot q ⊗ q^* + \ddot q ⊗ \dot q^*)
+
+(:mod:`trajgen.geometry.quaternion`). Evaluation goes through the spline's ``fast()`` form when it has one
+(:mod:`trajgen.curves.polynomial`: within 10⁻¹² of the exact de Casteljau values, first and second
+derivatives within 10⁻⁹ of their size), built on first use and kept; ``exact=True`` asks the de Casteljau
+recursion itself. Before the first knot and after the last the orientation holds still (rates zero).
+
+Long plans are sampled in chunks (:meth:`OrientationSpline.iter_samples`), so memory stays bounded however
+long the motion; :meth:`OrientationSpline.sample` assembles them.
 """
 
 from __future__ import annotations
@@ -13,26 +24,41 @@ import dataclasses
 
 import numpy as np
 
-from trajgen.curves.piecewise import BezierSpline
 from trajgen.errors import InputError
 from trajgen.geometry import quaternion as quat
 from trajgen.io.trajectory import Trajectory
 
-_CHUNK = 1 << 16
+#: samples evaluated together (bounds the temporaries: q and three derivatives, 4 × 4 doubles a sample)
+CHUNK = 1 << 16
 
 
 def sample_times(duration, rate):
     """t_k = k / rate from 0 through ``duration`` (the last sample is the first at or after it)."""
-    count = int(np.ceil(duration * rate - 1e-9)) + 1
-    return np.arange(count) / rate
+    return np.arange(sample_count(duration, rate)) / rate
+
+
+def sample_count(duration, rate) -> int:
+    """How many samples :func:`sample_times` has."""
+    return int(np.ceil(duration * rate - 1e-9)) + 1
+
+
+def _check_rate(rate):
+    if rate is None or not np.isfinite(rate) or rate <= 0:
+        raise InputError(f"rate must be a positive number of Hz, got {rate}")
+
+
+def _check_order(order):
+    if order not in (0, 1, 2, 3):
+        raise InputError(f"order must be 0 (rotation), 1 (ω), 2 (α) or 3 (angular jerk), got {order!r}")
 
 
 @dataclasses.dataclass
 class OrientationSpline:
     """Orientation as a function of time. ``info`` holds what the planner decided (times, timing, method)."""
 
-    spline: BezierSpline
+    spline: object
     info: dict = dataclasses.field(default_factory=dict)
+    _fast: object = dataclasses.field(default=None, init=False, repr=False, compare=False)
 
     @property
     def knots(self) -> np.ndarray:
@@ -42,48 +68,81 @@ class OrientationSpline:
     def duration(self) -> float:
         return float(self.spline.knots[-1])
 
-    def derivatives(self, t, order=2):
-        """[q, q̇, q̈] (scalar-first quaternions and their time derivatives), zero rates outside the knots."""
+    @property
+    def evaluator(self):
+        """What evaluates the curve: the spline's ``fast()`` form (fitted once), or the spline itself."""
+        if self._fast is None:
+            self._fast = self.spline.fast() if hasattr(self.spline, "fast") else self.spline
+        return self._fast
+
+    def derivatives(self, t, order=2, *, exact=False):
+        """[q, q̇, q̈, q⃛][:order + 1] (scalar-first quaternions and time derivatives), zero rates outside the
+        knots. ``exact=True`` evaluates the spline's own recursion instead of its fast form."""
+        _check_order(order)
         t = np.asarray(t, float)
-        res = self.spline.derivatives(t, order)
+        res = (self.spline if exact else self.evaluator).derivatives(t, order)
         outside = (t < self.knots[0]) | (t > self.knots[-1])
         if order and np.any(outside):
             for r in res[1:]:
                 r[outside] = 0.0
         return res
 
-    def quaternions(self, t) -> np.ndarray:
-        return self.derivatives(t, 0)[0]
+    def quaternions(self, t, *, exact=False) -> np.ndarray:
+        return self.derivatives(t, 0, exact=exact)[0]
 
-    def angular_velocity(self, t) -> np.ndarray:
-        q, qd = self.derivatives(t, 1)
+    def angular_velocity(self, t, *, exact=False) -> np.ndarray:
+        q, qd = self.derivatives(t, 1, exact=exact)
         return quat.angular_velocity(q, qd)
 
-    def angular_acceleration(self, t) -> np.ndarray:
-        q, _, qdd = self.derivatives(t, 2)
+    def angular_acceleration(self, t, *, exact=False) -> np.ndarray:
+        q, _, qdd = self.derivatives(t, 2, exact=exact)
         return quat.angular_acceleration(q, qdd)
 
-    def __call__(self, t, order=0):
-        """Like ``RotationSpline``: order 0 a ``Rotation``, 1 the angular velocity, 2 the acceleration."""
+    def angular_jerk(self, t, *, exact=False) -> np.ndarray:
+        return quat.angular_jerk(*self.derivatives(t, 3, exact=exact))
+
+    def evaluate(self, t, order=0, *, exact=False):
+        """Like ``RotationSpline.__call__``: order 0 a ``Rotation``, 1 ω (rad/s), 2 α (rad/s²), 3 the angular
+        jerk dα/dt (rad/s³), all world frame; for a scalar t a single rotation or 3-vector."""
+        _check_order(order)
         if order == 0:
             from scipy.spatial.transform import Rotation
 
-            return Rotation.from_quat(self.quaternions(t), scalar_first=True)
-        if order == 1:
-            return self.angular_velocity(t)
-        if order == 2:
-            return self.angular_acceleration(t)
-        raise InputError(f"order must be 0, 1 or 2, got {order}")
+            return Rotation.from_quat(self.quaternions(t, exact=exact), scalar_first=True)
+        return (self.angular_velocity, self.angular_acceleration, self.angular_jerk)[order - 1](t, exact=exact)
 
-    def sample(self, rate) -> Trajectory:
-        """Samples at t_k = k / rate from 0 through the last knot: q, ω, α (world frame)."""
-        if rate is None or not np.isfinite(rate) or rate <= 0:
-            raise InputError(f"rate must be a positive number of Hz, got {rate}")
+    __call__ = evaluate
+
+    # ------------------------------------------------------------------ sampling at the control rate
+    def iter_samples(self, rate, chunk=CHUNK):
+        """The samples of :meth:`sample` as consecutive :class:`Trajectory` pieces of at most ``chunk`` samples
+        (the last one shorter), for scripts that stream a long plan to their own sink. Each piece carries
+        t, q, ω, α and the angular jerk; ``spline`` is this spline."""
+        _check_rate(rate)
+        if not isinstance(chunk, (int, np.integer)) or chunk < 1:
+            raise InputError(f"chunk must be a positive number of samples, got {chunk!r}")
+        count = sample_count(self.duration, rate)
+        for lo in range(0, count, int(chunk)):
+            yield self._samples(np.arange(lo, min(lo + chunk, count)) / rate)
+
+    def sample(self, rate, chunk=None):
+        """Samples at t_k = k / rate from 0 through the last knot: q, ω, α and the angular jerk (world frame).
+
+        With ``chunk`` (a number of samples) an iterator of :class:`Trajectory` pieces instead
+        (:meth:`iter_samples`)."""
+        if chunk is not None:
+            return self.iter_samples(rate, chunk)
+        _check_rate(rate)
         t = sample_times(self.duration, rate)
-        q, omega, alpha = np.empty((len(t), 4)), np.empty((len(t), 3)), np.empty((len(t), 3))
-        # in chunks, so q̇ and q̈ never exist for the whole trajectory (half the memory traffic)
-        for lo in range(0, len(t), _CHUNK):
-            sl = slice(lo, lo + _CHUNK)
-            qc, qd, qdd = self.derivatives(t[sl], 2)
-            q[sl], omega[sl], alpha[sl] = qc, quat.angular_velocity(qc, qd), quat.angular_acceleration(qc, qdd)
-        return Trajectory(t=t, q=q, omega=omega, alpha=alpha, spline=self)
+        q, omega, alpha, jerk = (np.empty((len(t), w)) for w in (4, 3, 3, 3))
+        # in chunks, so q̇, q̈ and q⃛ never exist for the whole trajectory
+        for lo in range(0, len(t), CHUNK):
+            sl = slice(lo, lo + CHUNK)
+            piece = self._samples(t[sl])
+            q[sl], omega[sl], alpha[sl], jerk[sl] = piece.q, piece.omega, piece.alpha, piece.jerk
+        return Trajectory(t=t, q=q, omega=omega, alpha=alpha, jerk=jerk, spline=self)
+
+    def _samples(self, t) -> Trajectory:
+        q, qd, qdd, qddd = self.derivatives(t, 3)
+        return Trajectory(t=t, q=q, omega=quat.angular_velocity(q, qd), alpha=quat.angular_acceleration(q, qdd),
+                          jerk=quat.angular_jerk(q, qd, qdd, qddd), spline=self)

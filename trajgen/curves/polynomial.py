@@ -1,0 +1,362 @@
+r"""A spherical Bézier spline as one polynomial per piece: the fast evaluator, bounded against de Casteljau.
+
+The differentiated de Casteljau recursion (:mod:`trajgen.curves.casteljau`) is exact but costs a few
+microseconds per sample. Each segment of a spline is an analytic function of its local parameter, so a
+polynomial of moderate degree reproduces it to rounding; evaluating that is a power basis and a matrix
+product per sample.
+
+The fit
+-------
+A piece covers ``t_a ≤ t ≤ t_b`` of one segment, with s ∈ [−1, 1], t = t_a + (t_b − t_a)(s + 1)/2. Its
+polynomial p(s) = Σ_{k≤D} c_k T_k(s) (Chebyshev, degree D = 5 + 3 :data:`INTERIOR` = 20) takes the exact jet
+at both ends and at the interior nodes s_i (the zeros of the Jacobi polynomial P^{(1,1)}_{INTERIOR}):
+
+.. math::  p^{(j)}(±1) = β^{(j)}(±1),\qquad p^{(j)}(s_i) = β^{(j)}(s_i),\qquad j = 0, 1, 2,
+
+β the exact de Casteljau curve, derivatives with respect to s. Interpolating the derivatives themselves
+(rather than only values) keeps their own relative precision: no derivative of the fit is a difference of
+rounded values. Both ends take the exact jet, so neighbouring pieces have the same value, first and second
+derivative at their common point: wherever the spline is C² the polynomial form is C² to rounding, and
+wherever it is not (G² joints of the paper's construction) it has the same jumps.
+
+The exact jets are computed in a frame where the segment starts at ±e₀: the control points are reflected
+by the Householder matrix H with H x₀ = ±e₀ (an isometry, so the reflected curve is H β). There the
+components along the motion are small numbers with small absolute rounding, so a segment that moves a few
+micro-radians keeps the relative precision of its motion; the coefficients are reflected back, so no sample
+pays for the frame.
+
+Error control (a posteriori, per piece)
+---------------------------------------
+The interpolation error is dominated by the first Chebyshev modes the degree cannot hold. For a mode
+T_k, k = D + 1, D + 2, the scheme above leaves the error T_k − I T_k (I the interpolation), whose j-th derivative has the maximum
+G_{k,j} (computed once, :func:`_error_kernel`); the coefficient of that mode is estimated by the largest of
+the two last computed ones, m = max(|c_{D−1}|, |c_D|) (the coefficients of these analytic curves decay faster
+than geometrically, so this over-estimates it). A piece is accepted when
+
+.. math::  m\,G_{·,0} ≤ \text{TOL}_0,\qquad m\,G_{·,j} ≤ \text{TOL}_{rel}\,\max(S_j, S_{floor})\quad (j = 1, 2),
+
+with S_j the size of p^{(j)} on the piece (ends and middle); otherwise it is halved and fitted again, up to
+:data:`MAX_HALVINGS` times, after which it is left to the exact recursion (:attr:`PolynomialSpline.exact`).
+
+Evaluation
+----------
+Coefficients are stored in the monomial basis of s (orders 0 … 3 side by side, scaled to derivatives with
+respect to the spline parameter u), so a sample costs one power basis s⁰ … s^D and a (D + 1) × 4(order + 1)
+product; samples are grouped in blocks of one piece and multiplied as a batch, in chunks that stay in cache.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures
+import dataclasses
+import math
+import os
+
+import numpy as np
+from numpy.polynomial import chebyshev as cheb
+from scipy.special import roots_jacobi
+
+from trajgen.curves import casteljau
+from trajgen.errors import InputError
+
+#: interior nodes of a piece and the order of the exact jet taken at each (degree 5 + interior·(jet + 1))
+INTERIOR = 5
+JET = 2
+#: accepted (estimated) error of the values; the curve lies on the unit sphere
+TOL_VALUE = 5e-13
+#: accepted (estimated) error of the first and second derivatives, relative to their size on the piece
+TOL_RELATIVE = 5e-10
+#: derivative sizes (per unit of s) below this count as this size: rounding, not motion
+SIZE_FLOOR = 1e-6
+MAX_HALVINGS = 6
+#: samples of one piece multiplied together, and samples per chunk (in cache)
+_BLOCK = 16
+_CHUNK = 1 << 12
+_WORKERS = min(2, os.cpu_count() or 1)
+MAX_ORDER = 3
+
+
+# --------------------------------------------------------------------------- the interpolation scheme
+def _chebyshev_rows(s, order, degree):
+    """d^order T_k / ds^order at points s, k = 0 … degree: (len(s), degree + 1)."""
+    eye = np.eye(degree + 1)
+    return np.stack([cheb.chebval(s, cheb.chebder(eye[k], order) if order else eye[k])
+                     for k in range(degree + 1)], axis=-1)
+
+
+def _rows(nodes, jet, degree):
+    """Condition rows for the end jets at −1, +1 and the interior ``nodes`` (jets of order ``jet``)."""
+    rows = [_chebyshev_rows(np.array([end]), j, degree) for end in (-1.0, 1.0) for j in range(3)]
+    rows += [_chebyshev_rows(nodes, j, degree) for j in range(jet + 1)]
+    return np.vstack(rows)
+
+
+def _error_kernel(sch_nodes, jet, degree, inverse):
+    """G[j] = max over modes k = D+1, D+2 of max_s |d^j/ds^j (T_k − I T_k)|, j = 0 … 3."""
+    s = np.cos(np.linspace(0.0, np.pi, 4001))
+    big = degree + 2
+    rows = _rows(sch_nodes, jet, big)
+    g = np.zeros(MAX_ORDER + 1)
+    for k in (degree + 1, degree + 2):
+        mode = np.eye(big + 1)[k]
+        err = mode.copy()
+        err[: degree + 1] -= inverse @ rows[:, k]
+        for j in range(MAX_ORDER + 1):
+            g[j] = max(g[j], np.abs(cheb.chebval(s, cheb.chebder(err, j) if j else err)).max())
+    return g
+
+
+def _monomial_maps(degree):
+    """(order + 1, D + 1, D + 1): Chebyshev coefficients → monomial coefficients of d^j p/ds^j."""
+    to_poly = np.zeros((degree + 1, degree + 1))
+    for k in range(degree + 1):
+        col = cheb.cheb2poly(np.eye(degree + 1)[k])
+        to_poly[: len(col), k] = col
+    maps = []
+    for j in range(MAX_ORDER + 1):
+        der = np.zeros((degree + 1, degree + 1))
+        for i in range(degree + 1 - j):
+            der[i, i + j] = math.perm(i + j, j)
+        maps.append(der @ to_poly)
+    return np.stack(maps)
+
+
+@dataclasses.dataclass(frozen=True)
+class _Scheme:
+    """Interior nodes s_i, the jet order taken there, and the precomputed matrices of the fit."""
+
+    degree: int
+    nodes: np.ndarray
+    jet: int
+    conditions: np.ndarray
+    inverse: np.ndarray
+    error: np.ndarray
+    monomial: np.ndarray
+
+
+def scheme(interior=INTERIOR, jet=JET) -> _Scheme:
+    """The fit with ``interior`` Chebyshev–Lobatto nodes s_i = −cos(iπ/(interior + 1)) inside the piece."""
+    key = (interior, jet)
+    if key not in _SCHEMES:
+        degree = 5 + interior * (jet + 1)
+        nodes = roots_jacobi(interior, 1.0, 1.0)[0]
+        cond = _rows(nodes, jet, degree)
+        inv = np.linalg.inv(cond)
+        _SCHEMES[key] = _Scheme(degree, nodes, jet, cond, inv, _error_kernel(nodes, jet, degree, inv),
+                                _monomial_maps(degree))
+    return _SCHEMES[key]
+
+
+_SCHEMES: dict[tuple[int, int], _Scheme] = {}
+
+
+# --------------------------------------------------------------------------- the fit
+def _householder(x0):
+    """H (S, d, d) with H x₀ = −sign(x₀[0]) e₀; w = x₀ + sign(x₀[0]) e₀ has no cancellation."""
+    sign = np.where(x0[:, 0] >= 0, 1.0, -1.0)
+    w = x0.copy()
+    w[:, 0] += sign
+    ww = np.einsum("ij,ij->i", w, w)  # 2(1 + |x₀[0]|) ≥ 2
+    return np.eye(x0.shape[1]) - 2.0 * w[:, :, None] * w[:, None, :] / ww[:, None, None]
+
+
+def _jets(frame_ctrl, seg, t, order):
+    """Exact β, β′, … (t-derivatives of the segment) at local parameters t: (len(t), order + 1, d)."""
+    return np.stack(casteljau.evaluate(frame_ctrl, t, order, segment=seg), axis=1)
+
+
+def _coefficients(frame_ctrl, seg, ta, tb, start, end, sch):
+    """Chebyshev coefficients (D+1, P, d) per unit of s, in the reflected frame, from the end jets
+    ``start``, ``end`` (P, 3, d; t-derivatives) and the exact jets at the interior nodes."""
+    count, nodes = len(seg), len(sch.nodes)
+    half = 0.5 * (tb - ta)
+    to_s = np.stack([np.ones_like(half), half, half * half])[:, :, None]  # d/ds = (t_b − t_a)/2 · d/dt
+    tn = ta[None, :] + half[None, :] * (sch.nodes[:, None] + 1.0)  # (nodes, P): node-major
+    inner = casteljau.evaluate(frame_ctrl, tn.ravel(), sch.jet, segment=np.tile(seg, nodes))
+    data = [start.transpose(1, 0, 2) * to_s, end.transpose(1, 0, 2) * to_s]
+    data += [inner[j].reshape(nodes, count, -1) * to_s[j] for j in range(sch.jet + 1)]
+    data = np.concatenate(data)
+    flat = data.reshape(len(data), -1)  # one matrix product for all pieces
+    c = sch.inverse @ flat
+    c += sch.inverse @ (flat - sch.conditions @ c)  # one step of refinement: the conditions hold to rounding
+    return c.reshape(data.shape)
+
+
+def _accepted(c, start, end, half, sch):
+    """The a-posteriori test of the module docstring, per piece. Components 1… are the tangent directions at
+    the reflected start ±e₀; the first one changes only at second order there and is held to size-1 tolerances."""
+    deg = sch.degree
+    tail = np.abs(c[deg - 1:deg + 1])  # (2, P, d)
+    tan = np.sqrt((tail[..., 1:] ** 2).sum(-1)).max(0)
+    first = tail[..., 0].max(0)
+    ok = np.maximum(tan, first) * sch.error[0] <= TOL_VALUE
+    for j in (1, 2):
+        mid = np.tensordot(sch.monomial[j][0], c, axes=(0, 0))  # p^(j)(0)
+        size = np.maximum.reduce([np.linalg.norm(mid, axis=-1), np.linalg.norm(start[:, j], axis=-1) * half**j,
+                                  np.linalg.norm(end[:, j], axis=-1) * half**j])
+        ok &= tan * sch.error[j] <= TOL_RELATIVE * np.maximum(size, SIZE_FLOOR)
+        ok &= first * sch.error[j] <= TOL_RELATIVE * np.maximum(size, 1.0)
+    return ok
+
+
+def _fit_pieces(frame_ctrl, sch):
+    """Pieces (seg, t_a, t_b), their coefficients (D+1, P, d) and which are left to the exact recursion."""
+    segments = frame_ctrl.shape[0]
+    seg = np.arange(segments)
+    ta, tb = np.zeros(segments), np.ones(segments)
+    ends = _jets(frame_ctrl, np.concatenate([seg, seg]), np.concatenate([ta, tb]), 2)
+    start, end = ends[:segments], ends[segments:]
+    kept = []
+    for level in range(MAX_HALVINGS + 1):
+        c = _coefficients(frame_ctrl, seg, ta, tb, start, end, sch)
+        ok = _accepted(c, start, end, 0.5 * (tb - ta), sch)
+        last = level == MAX_HALVINGS
+        take = np.ones_like(ok) if last else ok  # the last round keeps all, failures for the exact recursion
+        kept.append((seg[take], ta[take], tb[take], c[:, take], ~ok[take]))
+        if last:
+            break
+        bad = ~ok
+        if not bad.any():
+            break
+        # halve: the children share the parent's end jets and one new jet at the middle
+        seg, ta, tb, start, end = seg[bad], ta[bad], tb[bad], start[bad], end[bad]
+        mid = 0.5 * (ta + tb)
+        mid_jet = _jets(frame_ctrl, seg, mid, 2)
+        seg = np.repeat(seg, 2)
+        ta, tb = np.column_stack([ta, mid]).ravel(), np.column_stack([mid, tb]).ravel()
+        start = np.stack([start, mid_jet], axis=1).reshape(-1, *start.shape[1:])
+        end = np.stack([mid_jet, end], axis=1).reshape(-1, *end.shape[1:])
+    seg, ta, tb = (np.concatenate([k[i] for k in kept]) for i in range(3))
+    c = np.concatenate([k[3] for k in kept], axis=1)
+    exact = np.concatenate([k[4] for k in kept])
+    order = np.lexsort((ta, seg))
+    return seg[order], ta[order], tb[order], c[:, order], exact[order]
+
+
+@dataclasses.dataclass(frozen=True)
+class PolynomialSpline:
+    """A :class:`~trajgen.curves.piecewise.BezierSpline` as one polynomial per piece (see the module docstring).
+
+    Same ``knots`` and ``derivatives(u, order)`` / ``evaluate(u, order)`` as the spline it was fitted to,
+    orders 0 … 3. Built by :meth:`fit` (or ``BezierSpline.fast()``).
+
+    Attributes
+    ----------
+    knots : (r+1,) the spline's knots.
+    breaks : (P+1,) piece boundaries in u (the knots and the points where segments were halved).
+    coef : (P, D+1, 4d) monomial coefficients in s of d^j β / du^j, j = 0 … 3, side by side.
+    exact : (P,) pieces left to the exact recursion (none on any spline seen so far; kept as the guarantee).
+    source : the fitted spline.
+    info : degree, pieces, halvings, exact pieces.
+    """
+
+    knots: np.ndarray
+    breaks: np.ndarray
+    coef: np.ndarray
+    exact: np.ndarray
+    source: object = dataclasses.field(repr=False)
+    info: dict = dataclasses.field(default_factory=dict)
+
+    @classmethod
+    def fit(cls, spline, interior=INTERIOR, jet=JET) -> PolynomialSpline:
+        sch = scheme(interior, jet)
+        ctrl = spline.control_points
+        dim = ctrl.shape[-1]
+        frame = _householder(ctrl[:, 0])
+        frame_ctrl = np.matmul(ctrl, frame)  # H symmetric: rows x_j H = (H x_j)ᵀ
+        seg, ta, tb, c, exact = _fit_pieces(frame_ctrl, sch)
+        knots = spline.knots
+        h = np.diff(knots)[seg]
+        breaks = np.append(knots[seg] + h * ta, knots[-1])
+        # back to the spline's frame (per piece), then monomials of every order, per unit of u
+        c = np.matmul(c.transpose(1, 0, 2), frame[seg])  # (P, D+1, d)
+        rows = sch.degree + 1
+        mono = (sch.monomial.reshape(-1, rows) @ c.transpose(1, 0, 2).reshape(rows, -1))
+        mono = mono.reshape(MAX_ORDER + 1, rows, len(seg), dim)
+        mono /= (0.5 * h * (tb - ta))[None, None, :, None] ** np.arange(MAX_ORDER + 1)[:, None, None, None]
+        coef = np.ascontiguousarray(mono.transpose(2, 1, 0, 3)).reshape(len(seg), rows, -1)
+        halvings = np.round(np.log2(1.0 / (tb - ta))).astype(int)
+        info = {"degree": sch.degree, "pieces": len(seg), "segments": spline.segments,
+                "exact_pieces": int(exact.sum()), "max_halvings": int(halvings.max())}
+        return cls(knots, breaks, coef, exact, spline, info)
+
+    @property
+    def segments(self) -> int:
+        return len(self.knots) - 1
+
+    @property
+    def dim(self) -> int:
+        return self.coef.shape[-1] // (MAX_ORDER + 1)
+
+    # ------------------------------------------------------------------ evaluation
+    def derivatives(self, u, order=2):
+        """[β(u), β′(u), …] up to ``order`` ≤ 3, each u.shape + (d,); u is clipped to the knot range."""
+        if order not in range(MAX_ORDER + 1):
+            raise InputError(f"derivative order must be 0 to {MAX_ORDER}, got {order}")
+        u = np.asarray(u, float)
+        flat = np.clip(u.reshape(-1), self.knots[0], self.knots[-1])
+        n, dim = flat.shape[0], self.dim
+        perm = None
+        if n > 1 and np.any(flat[1:] < flat[:-1]):
+            perm = np.argsort(flat, kind="stable")
+            flat = flat[perm]
+        # sorted samples: piece p holds breaks[p] ≤ u < breaks[p+1] (the last piece its end too)
+        bounds = np.concatenate([[0], np.searchsorted(flat, self.breaks[1:-1], side="left"), [n]])
+        out = np.empty((n, (order + 1) * dim))
+        if n:
+            _evaluate_sorted(flat, bounds, self.breaks, self.coef, out)
+        for p in np.flatnonzero(self.exact):
+            lo, hi = bounds[p], bounds[p + 1]
+            if hi > lo:
+                out[lo:hi] = np.hstack(self.source.derivatives(flat[lo:hi], order))
+        if perm is not None:
+            unsorted = np.empty_like(out)
+            unsorted[perm] = out
+            out = unsorted
+        return [out[:, j * dim:(j + 1) * dim].reshape(u.shape + (dim,)) for j in range(order + 1)]
+
+    def evaluate(self, u, order=0):
+        """β(u) (order 0) or its derivative of order 1, 2 or 3."""
+        return self.derivatives(u, order)[order]
+
+    __call__ = evaluate
+
+
+def _evaluate_sorted(u, bounds, breaks, coef, out):
+    """out[i] = Σ_k s_i^k coef[p, k, :ncol] for sorted u, piece p from ``bounds``: blocks of one piece, batched."""
+    ncol = out.shape[1]
+    deg = coef.shape[1] - 1
+    used = np.flatnonzero(bounds[1:] > bounds[:-1])
+    starts, stops = bounds[used], bounds[used + 1]
+    blocks = -(-(stops - starts) // _BLOCK)
+    run = np.repeat(np.arange(len(used)), blocks)
+    first = starts[run] + _BLOCK * (np.arange(len(run)) - np.repeat(np.cumsum(blocks) - blocks, blocks))
+    size = np.minimum(stops[run] - first, _BLOCK)
+    block_piece = used[run]
+    mid = 0.5 * (breaks[:-1] + breaks[1:])
+    inv_half = 2.0 / (breaks[1:] - breaks[:-1])
+    lane = np.arange(_BLOCK)
+    per_chunk = max(1, _CHUNK // _BLOCK)
+
+    def run_chunk(lo):
+        hi = min(lo + per_chunk, len(run))
+        p = block_piece[lo:hi]
+        # a short block repeats its last sample; only the first ``size`` rows of each block are kept
+        ii = first[lo:hi, None] + np.minimum(lane, size[lo:hi, None] - 1)
+        sp = (u[ii] - mid[p][:, None]) * inv_half[p][:, None]
+        powers = np.empty((hi - lo, deg + 1, _BLOCK))
+        powers[:, 0] = 1.0
+        powers[:, 1] = sp
+        for k in range(2, deg + 1):
+            np.multiply(powers[:, k - 1], sp, out=powers[:, k])
+        res = np.matmul(powers.transpose(0, 2, 1), coef[p, :, :ncol])
+        keep = lane < size[lo:hi, None]
+        out[first[lo]:first[hi - 1] + size[hi - 1]] = res[keep]
+
+    chunks = range(0, len(run), per_chunk)
+    if len(chunks) > 1 and _WORKERS > 1:
+        with concurrent.futures.ThreadPoolExecutor(_WORKERS) as pool:
+            list(pool.map(run_chunk, chunks))
+    else:
+        for lo in chunks:
+            run_chunk(lo)
