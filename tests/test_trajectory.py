@@ -7,7 +7,8 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from trajgen.errors import InputError
-from trajgen.io.trajectory import BASE_COLUMNS, Trajectory, write_atomic
+from trajgen.io.files import write_atomic
+from trajgen.io.trajectory import BASE_COLUMNS, Trajectory
 
 HEADER = "t,qw,qx,qy,qz,wx,wy,wz,ax,ay,az"
 

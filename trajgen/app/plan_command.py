@@ -9,7 +9,9 @@ from trajgen.errors import InputError
 
 
 def run(args) -> int:
+    from trajgen.io.trajectory import write_samples
     from trajgen.io.waypoints import load_waypoints
+    from trajgen.planning.planner import plan_spline
 
     out = Path(args.output)
     if out.suffix.lower() not in (".csv", ".npz"):
@@ -22,10 +24,17 @@ def run(args) -> int:
         from trajgen.robot.wrist import load_wrist
 
         wrist = load_wrist(args.wrist)
-    traj = wps.plan(rate=args.rate, wrist=wrist, method=args.method)
-    traj.save(out)
-    timing = traj.info.get("timing")
-    line = f"planned {len(wps.quats)} waypoints → {len(traj)} samples at {args.rate:g} Hz, {traj.duration:.3f} s"
+    rate = args.rate if args.rate is not None else wps.rate
+    if rate is None:
+        raise InputError("no control rate: pass --rate HZ (or set `rate:` in the waypoint file)")
+    # the plan is sampled and written piece by piece: memory stays bounded however long the motion
+    spline = plan_spline(wps.quats, wps.times, rate=rate, wrist=wrist, method=args.method, dwell=wps.dwell or None,
+                         max_angular_velocity=wps.limits.get("angular_velocity"),
+                         max_angular_acceleration=wps.limits.get("angular_acceleration"))
+    count = spline.sample_count(rate)
+    write_samples(out, spline.iter_samples(rate, wrist=wrist), total=count, progress=True)
+    timing = spline.info.get("timing")
+    line = f"planned {len(wps.quats)} waypoints → {count} samples at {rate:g} Hz, {spline.duration:.3f} s"
     if timing:
         line += f" ({timing['ratio_to_lower_bound']:.2f}× the trapezoid bound {timing['lower_bound_s']:.3f} s)"
     print(f"{line} → {out}", file=sys.stderr)

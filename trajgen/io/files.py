@@ -8,6 +8,7 @@ reported before the work, not after it.
 
 from __future__ import annotations
 
+import contextlib
 import os
 import tempfile
 from pathlib import Path
@@ -43,9 +44,17 @@ def check_writable(path, what: str = "output", suffixes: tuple[str, ...] | None 
 
 def write_atomic(path, data: bytes | str) -> None:
     """Write ``data`` to ``path`` through a temporary file in the same folder and ``os.replace``."""
-    path = Path(path)
     if isinstance(data, str):
         data = data.encode()
+    with open_atomic(path) as fh:
+        fh.write(data)
+
+
+@contextlib.contextmanager
+def open_atomic(path):
+    """A binary file that becomes ``path`` when the block ends without an exception (temporary sibling, then
+    ``os.replace``); on any exception the temporary file is removed and ``path`` is untouched."""
+    path = Path(path)
     folder = _folder(path)
     if not folder.is_dir():
         raise InputError(f"cannot write {path}: folder {folder} does not exist")
@@ -55,7 +64,7 @@ def write_atomic(path, data: bytes | str) -> None:
         raise InputError(f"cannot write {path}: {exc.strerror}") from None
     try:
         with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
+            yield fh
         os.chmod(tmp, 0o666 & ~_umask())  # mkstemp makes 0600; give the file the usual permissions
         os.replace(tmp, path)
     except OSError as exc:

@@ -6,20 +6,29 @@ trajectory was planned (or annotated) for a wrist.
 
 CSV layout: the pinned header ``t,qw,qx,qy,qz,wx,wy,wz,ax,ay,az`` followed by the angular jerk ``jx,jy,jz``
 when present and, when joints are present, by ``j1..jk``, ``j1_vel..jk_vel``, ``j1_acc..jk_acc`` and
-``j1_jerk..jk_jerk``. Files are written atomically (temporary file in the same
-folder, then ``os.replace``), so a failed run never leaves a partial output.
+``j1_jerk..jk_jerk``. Values have 17 significant digits and read back exactly (:mod:`trajgen.io.csv_text`).
+NPZ holds one array per field (``t``, ``q``, ``omega``, ``alpha``, ``jerk``, ``joints``, ...).
+
+Files are written atomically (temporary file in the same folder, then ``os.replace``), so a failed run never
+leaves a partial output, and in pieces (:func:`write_samples`), so a plan of any length is written in
+bounded memory.
 """
 
 from __future__ import annotations
 
 import dataclasses
-import io
+import itertools
+import shutil
+import tempfile
+import zipfile
 from pathlib import Path
 
 import numpy as np
 
 from trajgen.errors import InputError
-from trajgen.io.files import write_atomic
+from trajgen.io.csv_text import format_rows
+from trajgen.io.files import open_atomic
+from trajgen.io.progress import Progress
 
 BASE_COLUMNS = ("t", "qw", "qx", "qy", "qz", "wx", "wy", "wz", "ax", "ay", "az")
 JERK_COLUMNS = ("jx", "jy", "jz")
@@ -128,26 +137,8 @@ class Trajectory:
 
     # ---------------------------------------------------------------- files
     def save(self, path) -> Path:
-        """Write CSV (``.csv``) or NPZ (``.npz``) atomically; returns the path."""
-        path = Path(path)
-        suffix = path.suffix.lower()
-        if suffix not in (".csv", ".npz"):
-            raise InputError(f"cannot save trajectory to {path}: use a .csv or .npz file name")
-        if suffix == ".csv":
-            buf = io.StringIO()
-            np.savetxt(buf, self.as_array(), delimiter=",", header=",".join(self.column_names()),
-                       comments="", fmt="%.17g")
-            data = buf.getvalue().encode()
-        else:
-            buf = io.BytesIO()
-            arrays = {"t": self.t, "q": self.q, "omega": self.omega, "alpha": self.alpha}
-            for name in ("jerk", *JOINT_FIELDS):
-                if getattr(self, name) is not None:
-                    arrays[name] = getattr(self, name)
-            np.savez(buf, **arrays)
-            data = buf.getvalue()
-        write_atomic(path, data)
-        return path
+        """Write CSV (``.csv``) or NPZ (``.npz``) atomically; returns the path (see :func:`write_samples`)."""
+        return write_samples(path, [self])
 
     @classmethod
     def load(cls, path) -> Trajectory:
@@ -159,7 +150,7 @@ class Trajectory:
         if suffix == ".npz":
             try:
                 with np.load(path) as z:
-                    kw = {k: z[k] for k in z.files if k in ("t", "q", "omega", "alpha", "jerk", *JOINT_FIELDS)}
+                    kw = {k: z[k] for k in z.files if k in NPZ_FIELDS}
             except Exception as exc:
                 raise InputError(f"{path}: not a readable NPZ trajectory ({exc})") from None
             missing = {"t", "q", "omega", "alpha"} - kw.keys()
@@ -172,6 +163,86 @@ class Trajectory:
             raise InputError(f"cannot read trajectory {path}: use a .csv or .npz file")
         _check_samples(traj, path)
         return traj
+
+
+#: NPZ arrays in file order and the Trajectory fields they hold
+NPZ_FIELDS = ("t", "q", "omega", "alpha", "jerk", *JOINT_FIELDS)
+
+
+def write_samples(path, chunks, *, total=None, progress=False) -> Path:
+    """Write consecutive :class:`Trajectory` pieces (same columns each) to one CSV or NPZ file, atomically.
+
+    Memory stays that of one piece: CSV rows are formatted piece by piece into the temporary file; NPZ
+    arrays are spooled to temporary files beside it and stored into the archive at the end. ``total`` (the
+    number of samples, if known) lets ``progress=True`` draw a bar on stderr when it is a terminal. Nothing
+    is left at ``path`` (or beside it) if a piece raises. Returns the path.
+    """
+    path = Path(path)
+    suffix = path.suffix.lower()
+    if suffix not in (".csv", ".npz"):
+        raise InputError(f"cannot save trajectory to {path}: use a .csv or .npz file name")
+    # the first piece is made before the file is opened: a plan that fails its checks early (or is one piece
+    # long) leaves the folder untouched
+    chunks = iter(chunks)
+    first = next(chunks, None)
+    if first is None:
+        raise InputError("no samples to write: the trajectory is empty")
+    bar = Progress(total, f"writing {path.name}") if progress and total else None
+    writer = _write_csv if suffix == ".csv" else _write_npz
+    try:
+        writer(path, itertools.chain([first], chunks), bar)
+    finally:
+        if bar is not None:
+            bar.close()
+    return path
+
+
+def _pieces(chunks, bar):
+    """The chunks, checked to have the columns of the first, with the progress bar advanced."""
+    done, names = 0, None
+    for piece in chunks:
+        if names is None:
+            names = piece.column_names()
+        elif piece.column_names() != names:
+            raise InputError(f"trajectory pieces differ in columns: {names} then {piece.column_names()}")
+        yield piece
+        done += len(piece)
+        if bar is not None:
+            bar.update(done)
+
+
+def _write_csv(path, chunks, bar):
+    with open_atomic(path) as fh:
+        for i, piece in enumerate(_pieces(chunks, bar)):
+            if i == 0:
+                fh.write((",".join(piece.column_names()) + "\n").encode())
+            fh.write(format_rows(piece.as_array()))
+
+
+def _write_npz(path, chunks, bar):
+    folder = path.parent if str(path.parent) else Path(".")
+    with tempfile.TemporaryDirectory(dir=folder, prefix=f".{path.name}.") as spool:
+        files, widths, rows = {}, {}, 0
+        try:
+            for piece in _pieces(chunks, bar):
+                for name in NPZ_FIELDS:
+                    arr = getattr(piece, name)
+                    if arr is None:
+                        continue
+                    if name not in files:
+                        files[name] = open(Path(spool) / name, "wb")
+                        widths[name] = arr.shape[1:]
+                    files[name].write(np.ascontiguousarray(arr, dtype="<f8").tobytes())
+                rows += len(piece)
+        finally:
+            for fh in files.values():
+                fh.close()
+        with open_atomic(path) as out, zipfile.ZipFile(out, "w", zipfile.ZIP_STORED, allowZip64=True) as zf:
+            for name in files:
+                header = {"descr": "<f8", "fortran_order": False, "shape": (rows, *widths[name])}
+                with zf.open(f"{name}.npy", "w", force_zip64=True) as member, open(Path(spool) / name, "rb") as raw:
+                    np.lib.format.write_array_header_1_0(member, header)
+                    shutil.copyfileobj(raw, member, 1 << 22)
 
 
 def _load_csv(path: Path, cls) -> Trajectory:

@@ -114,16 +114,30 @@ class OrientationSpline:
     __call__ = evaluate
 
     # ------------------------------------------------------------------ sampling at the control rate
-    def iter_samples(self, rate, chunk=CHUNK):
+    def iter_samples(self, rate, chunk=CHUNK, *, wrist=None):
         """The samples of :meth:`sample` as consecutive :class:`Trajectory` pieces of at most ``chunk`` samples
         (the last one shorter), for scripts that stream a long plan to their own sink. Each piece carries
-        t, q, ω, α and the angular jerk; ``spline`` is this spline."""
+        t, q, ω, α and the angular jerk; ``spline`` is this spline. With a ``wrist`` the pieces carry the
+        joint columns too (:func:`trajgen.robot.kinematics.annotate`), each piece continuing from the last
+        joint row of the one before, so the joints are those of the whole plan annotated at once."""
         _check_rate(rate)
-        if not isinstance(chunk, (int, np.integer)) or chunk < 1:
+        if not isinstance(chunk, (int, np.integer)) or isinstance(chunk, bool) or chunk < 1:
             raise InputError(f"chunk must be a positive number of samples, got {chunk!r}")
+        if wrist is not None:
+            from trajgen.robot.kinematics import annotate
         count = sample_count(self.duration, rate)
+        previous = None
         for lo in range(0, count, int(chunk)):
-            yield self._samples(np.arange(lo, min(lo + chunk, count)) / rate)
+            piece = self._samples(np.arange(lo, min(lo + chunk, count)) / rate)
+            if wrist is not None:
+                piece = annotate(piece, wrist, previous=previous)
+                previous = piece.joints[-1]
+            yield piece
+
+    def sample_count(self, rate) -> int:
+        """The number of samples :meth:`sample` gives at ``rate``."""
+        _check_rate(rate)
+        return sample_count(self.duration, rate)
 
     def sample(self, rate, chunk=None):
         """Samples at t_k = k / rate from 0 through the last knot: q, ω, α and the angular jerk (world frame).
