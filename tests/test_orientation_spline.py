@@ -62,3 +62,59 @@ def test_spherical_spline_takes_a_rotation():
     sp = trajgen.spherical_spline(WAYPOINTS, TIMES)
     q = quat.align_signs(WAYPOINTS.as_quat(scalar_first=True))
     np.testing.assert_allclose(sp.points, q, atol=1e-15)
+
+
+def test_order_three_is_the_time_derivative_of_alpha():
+    s = trajgen.plan_spline(WAYPOINTS, TIMES)
+    t = np.linspace(0.05, 3.45, 341)
+    t = t[np.all(np.abs(t[:, None] - np.asarray(TIMES)[None]) > 1e-3, axis=1)]  # the jerk jumps at knots
+    h = 1e-4
+    # central difference of the exact α: error h²/6 |α‴| plus rounding ε|α|/h
+    fd = (s(t + h, 2, exact=True) - s(t - h, 2, exact=True)) / (2 * h)
+    np.testing.assert_allclose(s(t, 3), fd, atol=1e-5)
+    np.testing.assert_allclose(s(t, 3), s(t, 3, exact=True), atol=1e-7 * np.abs(fd).max())
+
+
+def test_fast_and_exact_evaluation_agree():
+    s = trajgen.plan_spline(WAYPOINTS, TIMES)
+    t = np.linspace(0, 3.5, 1001)
+    assert quat.rotation_angle(s.quaternions(t), s.quaternions(t, exact=True)).max() <= 1e-11
+    for order in (1, 2):
+        fast, exact = s(t, order), s(t, order, exact=True)
+        assert np.abs(fast - exact).max() <= 1e-9 * np.abs(exact).max()
+
+
+def test_samples_carry_the_jerk_and_chunks_equal_one_shot():
+    s = trajgen.plan_spline(WAYPOINTS, TIMES)
+    whole = s.sample(200)
+    np.testing.assert_allclose(whole.jerk, s(whole.t, 3), rtol=0, atol=1e-12 * np.abs(whole.jerk).max())
+    pieces = list(s.iter_samples(200, chunk=97))
+    assert [len(p) for p in pieces[:-1]] == [97] * (len(pieces) - 1) and sum(map(len, pieces)) == len(whole)
+    again = list(s.sample(200, chunk=97))
+    assert all(np.array_equal(a.as_array(), b.as_array()) for a, b in zip(pieces, again, strict=True))
+    np.testing.assert_array_equal(np.concatenate([p.t for p in pieces]), whole.t)
+    for name in ("q", "omega", "alpha", "jerk"):
+        joined = np.concatenate([getattr(p, name) for p in pieces])
+        ref = getattr(whole, name)
+        np.testing.assert_allclose(joined, ref, rtol=0, atol=1e-14 * max(np.abs(ref).max(), 1.0))
+
+
+def test_chunked_joint_columns_continue_across_pieces():
+    from trajgen.robot.kinematics import annotate
+
+    wrist = trajgen.load_wrist()
+    s = trajgen.plan_spline(WAYPOINTS, TIMES)
+    whole = annotate(s.sample(100), wrist)
+    pieces = list(s.iter_samples(100, chunk=64, wrist=wrist))
+    for name in ("joints", "joint_vel", "joint_acc"):
+        joined = np.concatenate([getattr(p, name) for p in pieces])
+        np.testing.assert_allclose(joined, getattr(whole, name), rtol=0, atol=1e-10)
+
+
+@pytest.mark.parametrize("chunk", [0, -5, 2.5, True, None])
+def test_bad_chunk_and_rate(chunk):
+    s = trajgen.plan_spline(WAYPOINTS, TIMES)
+    with pytest.raises(trajgen.InputError, match="chunk"):
+        list(s.iter_samples(100, chunk=chunk))
+    with pytest.raises(trajgen.InputError, match="rate"):
+        list(s.iter_samples(0))

@@ -60,6 +60,91 @@ def test_npz_round_trip(tmp_path, joints):
         assert {"t", "q", "omega", "alpha"} <= set(z.files)
 
 
+# --------------------------------------------------------------------------- CSV text, streamed writes
+SPECIAL = [0.0, -0.0, 1.0, -1.0, 0.1, 1e-300, 5e-324, 2.2250738585072014e-308, 1.7976931348623157e308,
+           123456789012345678.0, 1e16, 9.999999999999999e22, 0.30000000000000004, 2.0 - 2**-52, 1e-5, 12345.678]
+
+
+def test_csv_text_reads_back_exactly_across_binades():
+    import io
+
+    from trajgen.io.csv_text import format_rows
+
+    rng = np.random.default_rng(4)
+    x = np.ldexp(rng.uniform(1, 2, 40_000), rng.integers(-1070, 1020, 40_000)) * rng.choice([-1, 1], 40_000)
+    x = np.concatenate([x, SPECIAL, np.nextafter(10.0 ** np.arange(-20, 21), np.inf)])
+    x = x[: len(x) // 8 * 8].reshape(-1, 8)
+    text = format_rows(x)
+    np.testing.assert_array_equal(np.loadtxt(io.BytesIO(text), delimiter=","), x)
+    # Python's own parser agrees, value by value, and lines have the row's column count
+    lines = text.decode().splitlines()
+    assert len(lines) == len(x) and all(line.count(",") == 7 for line in lines)
+    assert [float(v) for v in lines[0].split(",")] == x[0].tolist()
+    short = format_rows(np.array([[0.0, 1.0, -2.5, 1e-3, 1e20]])).decode()
+    assert short == "0,1,-2.5,1e-03,1e+20\n"
+
+
+def test_files_written_before_still_load(tmp_path):
+    traj = make(joints=3)
+    path = tmp_path / "old.csv"
+    np.savetxt(path, traj.as_array(), delimiter=",", header=",".join(traj.column_names()), comments="", fmt="%.17g")
+    assert_same(Trajectory.load(path), traj)
+
+
+@pytest.mark.parametrize("suffix", [".csv", ".npz"])
+def test_written_in_pieces_equals_written_at_once(tmp_path, suffix):
+    from trajgen.io.trajectory import write_samples
+
+    traj = make(n=103, joints=3)
+    traj.jerk = np.random.default_rng(1).normal(size=(103, 3))
+    cuts = [0, 1, 40, 41, 103]
+    pieces = [Trajectory(**{name: getattr(traj, name)[a:b] for name in
+                            ("t", "q", "omega", "alpha", "jerk", "joints", "joint_vel", "joint_acc")})
+              for a, b in zip(cuts[:-1], cuts[1:], strict=True)]
+    path = write_samples(tmp_path / f"p{suffix}", iter(pieces), total=len(traj), progress=True)
+    back = Trajectory.load(path)
+    assert_same(back, traj)
+    np.testing.assert_array_equal(back.jerk, traj.jerk)
+    assert [x.name for x in tmp_path.iterdir()] == [f"p{suffix}"]
+
+
+def test_a_failing_piece_leaves_nothing(tmp_path):
+    from trajgen.io.trajectory import write_samples
+
+    def pieces():
+        yield make(n=10)
+        raise InputError("sample 12: unreachable")
+
+    for suffix in (".csv", ".npz"):
+        with pytest.raises(InputError, match="unreachable"):
+            write_samples(tmp_path / f"x{suffix}", pieces())
+    assert list(tmp_path.iterdir()) == []
+    with pytest.raises(InputError, match="differ in columns"):
+        write_samples(tmp_path / "y.csv", [make(n=5), make(n=5, joints=2)])
+    with pytest.raises(InputError, match="empty"):
+        write_samples(tmp_path / "z.csv", [])
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_progress_bar_only_on_a_terminal():
+    import io
+
+    from trajgen.io.progress import Progress
+
+    class Tty(io.StringIO):
+        def isatty(self):
+            return True
+
+    tty, pipe = Tty(), io.StringIO()
+    for stream in (tty, pipe):
+        bar = Progress(200, "writing x.csv", stream=stream, width=10)
+        bar.update(100)
+        bar.update(200)
+        bar.close()
+    assert pipe.getvalue() == ""
+    assert tty.getvalue().endswith("writing x.csv [##########] 100 %\n") and "\r" in tty.getvalue()
+
+
 def test_properties():
     traj = make(n=11)
     assert len(traj) == 11 and traj.duration == pytest.approx(0.1)
