@@ -241,7 +241,8 @@ def _enforce_on_samples(pieces, holds, limits, rate, wrist, rounds=8):
     for k in range(rounds):
         motion = _chain(pieces, holds)
         t = sample_times(motion.knots[-1], rate)
-        rates = sample_rates(motion, t, wrist)
+        # the samples are taken through the fast evaluator, as OrientationSpline.sample takes them
+        rates = sample_rates(motion.fast(), t, wrist)
         ratio = limit_ratio(rates, limits, wrist)
         which = motion.piece_of(t) if isinstance(motion, MotionChain) else np.zeros(len(t), dtype=int)
         over = np.zeros(len(pieces))
