@@ -302,7 +302,9 @@ def time_path(points, limits: Limits, *, wrist=None, method="hermite5"):
 
     Returns ``(RetimedSpline, info)``; the spline's ``knots`` are the times of ``points``.
     """
-    path, point_u = geometric_path(points, method)
+    exact, point_u = geometric_path(points, method)
+    # the search evaluates the path many times: through its fast evaluator when it has one
+    path = exact.fast() if hasattr(exact, "fast") else exact
     rates, optimum = refined_profile(path, point_u, _bounds(limits, wrist, 1.0, 1.0), wrist)
     u = rates.u
     total = float(np.trapezoid(np.linalg.norm(rates.omega_u, axis=1), u))
@@ -358,6 +360,7 @@ def time_path(points, limits: Limits, *, wrist=None, method="hermite5"):
                     break
                 best, best_ratio, best_tau = spline, ratio, trial
                 trial *= step
+    best = RetimedSpline(exact, best.law, point_u)
     info = {"time_optimal_s": optimum.duration, "window_s": best.law.window * best.law.scale,
             "path_angle_rad": total, "search_ratio": best_ratio, "grid_points": len(u)}
     return best, info
