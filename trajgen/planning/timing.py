@@ -5,9 +5,10 @@ optionally, jerk |dα/dt| ≤ j_max; with a wrist each joint's speed, accelerati
 
 Method:
 
-1. **The path.** The geometric C² curve γ(u) is the spherical quintic spline through the waypoints with
-   chord-length knots u (radians on S³) and free ends (γ′ ≠ 0 there), through points added on it so that no
-   step exceeds :data:`MAX_STEP` (:func:`densify`), which makes u nearly proportional to the rotation angle.
+1. **The path.** Points are added, evenly in angle, on the C² spline through the waypoints so that no step
+   exceeds :data:`MAX_STEP` (:func:`densify`); the geometric C² curve γ(u) is the spherical quintic spline
+   through all of them with chord-length knots u (radians on S³) and free ends (γ′ ≠ 0 there). Its parameter
+   is then nearly proportional to the rotation angle.
 2. **The optimal speed profile** u̇*(u) under the limits, on a grid of :data:`GRID` points per segment
    (:func:`trajgen.planning.speed_profile.time_optimal_profile`): bang-bang, as toppra's.
 3. **A C² law** u(t): the bang-bang law averaged over a window of τ seconds
@@ -42,6 +43,7 @@ import numpy as np
 
 from trajgen.errors import InputError
 from trajgen.geometry import quaternion as quat
+from trajgen.geometry import sphere
 from trajgen.planning.double_s import double_s, trapezoid_duration
 from trajgen.planning.retimed import RetimedSpline
 from trajgen.planning.speed_profile import Bounds, PathRates, constraints, time_optimal_profile
@@ -59,7 +61,8 @@ REFINE = 6
 ROUGH_LIMIT = 0.1
 #: without a jerk limit, the averaging window as a fraction of the optimal time
 DEFAULT_WINDOW = 0.002
-#: steps of the window search around the jerk-time guess, as factors
+#: the window search: first guesses as factors of the jerk time a/j, then steps from the best
+WINDOW_STARTS = (1.0, 0.99, 1.26, 1.59)
 WINDOW_STEPS = (0.8, 1.25, 0.97)
 #: rounds of lowering the profile where its average breaks a limit, and the excess tolerated meanwhile
 LOCAL = 8
@@ -183,7 +186,6 @@ def geometric_path(points, method="hermite5"):
     """
     from scipy.interpolate import make_interp_spline
 
-    from trajgen.geometry import sphere
     from trajgen.splines.hermite_spline import spherical_spline
 
     z = np.asarray(points, float)
@@ -197,23 +199,38 @@ def geometric_path(points, method="hermite5"):
     return spherical_spline(z, None, velocity=(v[0], v[1]), acceleration=(a[0], a[1]), method=method), u
 
 
-def densify(q, max_step=MAX_STEP):
-    """Points on the free chord-length path through ``q`` so that no step is longer than ``max_step``.
+def densify(q, max_step=MAX_STEP, per_segment=64):
+    """Points on the C² spline through ``q`` so that no step is longer than ``max_step``, evenly spaced in
+    rotation angle between consecutive waypoints.
 
-    The time law is averaged in the path parameter u; with short steps u is nearly proportional to the
-    rotation angle, so along a geodesic the averaged law is the double-S of the angle. Returns the points
-    and the indices of the original waypoints among them.
+    The source curve is the spline with chord-length knots resting at its end knots (the interior follows the
+    data as the free spline would; free ends of a not-a-knot spline on few uneven points overshoot). Spacing
+    by angle (arc length, integrated on ``per_segment`` points per segment and inverted by interpolation),
+    not by the spline's parameter, keeps the chords of the new points even, so the chord-length spline
+    through them follows the same curve, and its parameter u is nearly proportional to the rotation angle:
+    along a geodesic the averaged law is then the double-S of the angle. Returns the points and the indices
+    of the original waypoints among them.
     """
+    from trajgen.splines.hermite_spline import spherical_spline
+
     q = np.asarray(q, float)
     angles = quat.rotation_angle(q[:-1], q[1:])
     pieces = np.maximum(1, np.ceil(angles / max_step - 1e-9).astype(int))
     original = np.concatenate([[0], np.cumsum(pieces)])
     if np.all(pieces == 1):
         return q, original
-    path, u = geometric_path(q)
-    frac = np.concatenate([np.arange(k) / k for k in pieces])
+    source = spherical_spline(q, None)
+    knots = np.concatenate([[0.0], np.cumsum(sphere.distance(q[:-1], q[1:]))])
+    frac = np.linspace(0.0, 1.0, per_segment + 1)
+    u = np.concatenate([knots[:-1, None] + np.diff(knots)[:, None] * frac[None, :-1], knots[-1:, None]], axis=None)
+    x, xd = source.derivatives(u, 1)
+    speed = np.linalg.norm(quat.angular_velocity(x, xd), axis=1)
+    arc = np.concatenate([[0.0], np.cumsum(0.5 * (speed[1:] + speed[:-1]) * np.diff(u))])
+    at_knots = arc[::per_segment]
     seg = np.repeat(np.arange(len(pieces)), pieces)
-    dense = np.vstack([path.evaluate(u[seg] + frac * np.diff(u)[seg]), q[-1:]])
+    within = np.concatenate([np.arange(k) / k for k in pieces])
+    targets = at_knots[seg] + within * np.diff(at_knots)[seg]
+    dense = np.vstack([source.evaluate(np.interp(targets, arc, u)), q[-1:]])
     dense[original] = q  # the waypoints themselves, exactly
     return dense, original
 
@@ -347,8 +364,9 @@ def time_path(points, limits: Limits, *, wrist=None, method="hermite5"):
         tried = []
         for bounds, sa in targets:
             tau = _window_guess(limits, wrist, sa)
-            # the guess, and a hair below it: the profile's cruise is then not a sliver shorter than τ
-            tried += [(follow(bounds, f * tau), bounds, f * tau) for f in (1.0, 0.99)]
+            # the guess, a hair below it (the profile's cruise is then not a sliver shorter than τ), and longer
+            # windows for paths whose profile switches straight from accelerating to braking (a jump of 2a)
+            tried += [(follow(bounds, f * tau), bounds, f * tau) for f in WINDOW_STARTS]
         (best, best_ratio), bounds, tau = min(tried, key=lambda c: c[0][0].duration)
         # then the window: a step each way, and on while it helps
         best_tau = tau
