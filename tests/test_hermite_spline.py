@@ -14,15 +14,16 @@ import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-from scipy.spatial.transform import Rotation
+from scipy.spatial.transform import Rotation, RotationSpline
 
 from trajgen.curves import casteljau
 from trajgen.errors import InputError
 from trajgen.geometry import quaternion as quat
 from trajgen.geometry import sphere
-from trajgen.splines.hermite_spline import spherical_spline
+from trajgen.splines import hermite_spline
+from trajgen.splines.hermite_spline import ambient_spline, normalised_jet, spherical_spline, waypoint_knots
 
-from walks import random_walk_quats
+from walks import random_walk_quats, rough_walk
 
 C2_TOL = 1e-9
 LEG_TOL = 1e-9
@@ -87,7 +88,7 @@ def assert_g2(spline, tol=1e-7):
 
 
 def assert_legs_within_chords(spline):
-    z = spline.points
+    z = spline.knot_points
     chord = sphere.distance(z[:-1], z[1:])
     legs = spline.max_control_leg()
     bad = legs > chord * (1 + LEG_TOL)
@@ -108,8 +109,14 @@ def assert_unit(spline, count=2000):
     assert np.abs(np.linalg.norm(vals[0], axis=1) - 1).max() <= 1e-12
 
 
+def waypoint_times(spline):
+    return spline.knots[waypoint_knots(spline)]
+
+
 def assert_all(spline, points, times):
     assert np.all(np.isfinite(spline.control_points))
+    np.testing.assert_array_equal(waypoint_times(spline), times)
+    assert spline.info["inserted_knots"] == len(spline.knots) - len(points)
     assert_interpolates(spline, points, times)
     assert_c2(spline)
     assert_g2(spline)
@@ -153,7 +160,7 @@ def test_random_walk_10k_timed(walk):
     assert np.all(np.einsum("ij,ij->i", q[1:], q[:-1]) >= 0)
     times = np.arange(len(q)) * 0.1
     spline = spherical_spline(q, times)
-    assert spline.segments == len(q) - 1
+    assert spline.segments == len(spline.knots) - 1
     assert_all(spline, q, times)
     # the derivatives stay bounded along the chain (nothing grows): |ω| of a ≤ 60° step in 0.1 s,
     # an interpolant of it cannot exceed a few times the step rate
@@ -166,9 +173,9 @@ def test_random_walk_10k_untimed_chord_length(walk):
     _, q, _ = walk
     spline = spherical_spline(q)
     chord_t = np.concatenate([[0.0], np.cumsum(sphere.distance(q[:-1], q[1:]))])
-    np.testing.assert_allclose(spline.knots, chord_t, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(waypoint_times(spline), chord_t, rtol=0, atol=1e-9)
     assert spline.info["timed"] is False
-    assert_all(spline, q, spline.knots)
+    assert_all(spline, q, waypoint_times(spline))
 
 
 def test_175_degree_steps_alternating_signs():
@@ -280,19 +287,32 @@ def test_bad_points_rejected():
         spherical_spline(np.eye(4)[:2], method="nope")
 
 
-def test_wildly_uneven_steps_trigger_the_safeguard_and_keep_c2():
-    """Data a smooth interpolant cannot fit (tiny, huge, tiny steps doubling back): the leg bound holds."""
-    rng = np.random.default_rng(11)
-    n = 60
+def uneven_steps(seed=11, n=60):
+    """Tiny and huge steps at random, doubling back: data no smooth interpolant fits with short legs."""
+    rng = np.random.default_rng(seed)
     steps = np.where(rng.random(n - 1) < 0.5, 0.01, 1.4)
     z = [np.array([1.0, 0, 0, 0])]
     for s in steps:
         d = sphere.project_tangent(z[-1], rng.normal(size=4))
         z.append(sphere.exp_map(z[-1], s * d / np.linalg.norm(d)))
-    z = np.array(z)
-    times = np.arange(n) * 0.05
+    return np.array(z), np.arange(n) * 0.05
+
+
+def test_wildly_uneven_steps_are_refined_and_keep_c2():
+    z, times = uneven_steps()
     spline = spherical_spline(z, times)
-    assert spline.info["shrunk_knots"], "expected the leg safeguard to act on this data"
+    assert spline.info["inserted_knots"] > 0, "expected knots on the ambient curve between the waypoints"
+    assert spline.info["shrunk_knots"] == []  # refinement alone makes every leg short
+    assert_all(spline, z, times)
+
+
+def test_last_resort_without_refinement_keeps_c2_and_short_legs(monkeypatch):
+    """With refinement switched off the documented last resort bends the knot derivatives instead."""
+    monkeypatch.setattr(hermite_spline, "MAX_DEPTH", 0)
+    z, times = uneven_steps()
+    spline = spherical_spline(z, times)
+    assert spline.info["inserted_knots"] == 0
+    assert spline.info["shrunk_knots"], "expected the last resort to act on this data"
     assert_all(spline, z, times)
 
 
@@ -333,18 +353,18 @@ def test_property_random_spheres(data):
 def test_property_random_spheres_untimed(data):
     z, _ = data
     spline = spherical_spline(z)
-    assert_interpolates(spline, z, spline.knots)
+    assert_interpolates(spline, z, waypoint_times(spline))
     assert_c2(spline)
     assert_legs_within_chords(spline)
 
 
 @pytest.mark.parametrize("timed", [True, False])
 def test_doubling_back_keeps_every_joint_moving_and_g2(timed):
-    """Random walks double back at many knots; the leg safeguard turns the velocity there instead of
+    """Random walks double back at many knots; refinement follows the ambient curve there instead of
     stopping, so every joint keeps a tangent and G2 holds at all of them (none skipped)."""
     q = quat.align_signs(random_walk_quats(3000, seed=7)[0])
     spline = spherical_spline(q, np.arange(len(q)) * 0.1 if timed else None)
-    assert len(spline.info["shrunk_knots"]) > 10  # the safeguard really acted
+    assert spline.info["inserted_knots"] > 10  # refinement really acted
     left, right = one_sided(spline)
     speed = np.linalg.norm(left[1], axis=1)
     assert speed.min() > 0
@@ -361,3 +381,98 @@ def test_doubling_back_keeps_every_joint_moving_and_g2(timed):
         scale = np.maximum(np.linalg.norm(k0, axis=1), 1.0)
         assert (np.linalg.norm(k0 - k1, axis=1) / scale).max() <= 1e-12 * (np.abs(d2).max() + 1) / speed.min() ** 2
     assert_legs_within_chords(spline)
+
+
+# --------------------------------------------------------------------------- smooth data keeps its fidelity
+@pytest.mark.parametrize("seed", [3, 4, 5])
+def test_smooth_path_deviation_a_tenth_of_rotation_splines(seed):
+    """Waypoints on a known analytic path: the interpolant's largest deviation from it (interior, dense)
+    is at most 0.1× that of scipy's RotationSpline on the same waypoints (measured 0.04-0.09×)."""
+    times = irregular_times(40, seed=seed)
+    true = Rotation.from_rotvec(smooth_rotvec(times))
+    spline = spherical_spline(true, times)
+    assert spline.info["inserted_knots"] == 0 and spline.info["shrunk_knots"] == []
+    t = np.linspace(times[2], times[-3], 20_001)
+    truth = Rotation.from_rotvec(smooth_rotvec(t))
+    ours = Rotation.from_quat(spline.evaluate(t), scalar_first=True)
+    ref = RotationSpline(times, true)(t)
+    assert (truth * ours.inv()).magnitude().max() <= 0.1 * (truth * ref.inv()).magnitude().max()
+
+
+# --------------------------------------------------------------------------- rough waypoints: no spikes
+RATE = 2000.0
+#: step of the central difference of RotationSpline's exact α (its jerk, which scipy does not give):
+#: inside a segment the error is h²/6·|α⃛| ~ 1e-10 of the jerk; across a knot it averages the two one-sided
+#: jerks, which cannot raise the peak
+RS_STEP = 1e-5
+
+
+def rates(q, qd, qdd, qddd):
+    return quat.angular_velocity(q, qd), quat.angular_acceleration(q, qdd), quat.angular_jerk(q, qd, qdd, qddd)
+
+
+def smoothness(alpha, jerk):
+    """Peak |α|, peak |jerk| and RMS |α|."""
+    a, j = np.linalg.norm(alpha, axis=1), np.linalg.norm(jerk, axis=1)
+    return np.array([a.max(), j.max(), np.sqrt(np.mean(a * a))])
+
+
+#: rough walks (seed, waypoints) and whether the C⁴ curve p/|p| itself meets the RotationSpline bounds there
+ROUGH_SETS = {(0, 60): True, (13, 150): True, (7, 400): True, (16, 60): False}
+
+
+@pytest.fixture(scope="module", params=list(ROUGH_SETS), ids=lambda p: f"seed{p[0]}-{p[1]}")
+def rough(request):
+    """A rough walk (tests/walks.py) sampled at 2 kHz over its interior (third to third-last waypoint):
+    the spline, RotationSpline, and the C⁴ curve p/|p| that the construction follows."""
+    seed, count = request.param
+    q, times = rough_walk(seed, count)
+    rot = Rotation.from_quat(q, scalar_first=True)
+    spline = spherical_spline(rot, times)
+    t = np.arange(np.ceil(times[2] * RATE), np.floor(times[-3] * RATE)) / RATE
+    omega, alpha, jerk = rates(*spline.derivatives(t, 3))
+    rs = RotationSpline(times, rot)
+    rs_jerk = (rs(t + RS_STEP, 2) - rs(t - RS_STEP, 2)) / (2 * RS_STEP)
+    c4 = rates(*normalised_jet(ambient_spline(quat.align_signs(q), times), t))
+    return dict(meets=ROUGH_SETS[request.param], q=q, times=times, spline=spline, omega=omega, alpha=alpha,
+                ours=smoothness(alpha, jerk), rs=smoothness(rs(t, 2), rs_jerk), c4=smoothness(c4[1], c4[2]))
+
+
+def test_rough_walk_follows_its_c4_curve(rough):
+    """The curve keeps at most the roughness of the C⁴ curve p/|p| it converges to: refinement stops when
+    the third derivative is within 5 % (JERK_TOL) of q⃛ on every segment (measured ≤ 3 % over 20 walks)."""
+    ratio = rough["ours"] / rough["c4"]
+    assert np.all(ratio <= 1.05), ratio
+    assert rough["spline"].info["inserted_knots"] > 0
+
+
+@pytest.mark.parametrize("bound", [[0.9, 1.5, 1.35]])
+def test_rough_walk_smoother_than_rotation_spline(rough, bound):
+    """Peak |α| ≤ 0.9×, peak jerk ≤ 1.5× and RMS |α| ≤ 1.35× RotationSpline's on the same waypoints.
+
+    These are the C⁴ curve's own levels on most walks; on some (here seed 16, and 8 of the 20 in
+    bench/smooth_bench.py) p/|p| itself exceeds them — where the quintic's swing between a burst and a long
+    step takes |p| far inside the sphere — and the spline then follows it (previous test).
+    """
+    if rough["meets"]:
+        assert np.all(rough["ours"] / rough["rs"] <= bound), rough["ours"] / rough["rs"]
+    else:  # the exceedance is the C⁴ curve's own
+        assert np.any(rough["c4"] / rough["rs"] > bound)
+
+
+def test_rough_walk_alpha_is_the_derivative_of_omega(rough):
+    """α sampled at 2 kHz agrees with the central difference of the sampled ω within 2 % of peak |α|
+    (the difference's own error is dt²/6·|d²α/dt²|, a spike would break it)."""
+    omega, alpha = rough["omega"], rough["alpha"]
+    diff = (omega[2:] - omega[:-2]) * (RATE / 2)
+    assert np.abs(diff - alpha[1:-1]).max() <= 0.02 * np.linalg.norm(alpha, axis=1).max()
+
+
+def test_rough_walk_is_c2_on_the_sphere_through_the_waypoints(rough):
+    spline = rough["spline"]
+    q = quat.align_signs(rough["q"])
+    np.testing.assert_array_equal(waypoint_times(spline), rough["times"])
+    assert_interpolates(spline, q, rough["times"])
+    assert_c2(spline)
+    assert_legs_within_chords(spline)
+    assert_unit(spline)

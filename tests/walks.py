@@ -34,3 +34,25 @@ def random_walk_quats(count, seed, lo_deg=1.0, hi_deg=60.0):
         q[i + 1] /= np.linalg.norm(q[i + 1])
     signs = rng.choice([-1.0, 1.0], size=count)
     return q * signs[:, None], ang
+
+
+def rough_walk(seed, count):
+    """Rough waypoints like a teleoperation recording: ``count`` orientations with steps of 2-80° about
+    random axes, bursts of 3-8 waypoints 40-80 ms apart between long steps (0.3-1.2 s), and alternating
+    quaternion signs. Returns (quaternions (count, 4) scalar-first, times (count,) from 0)."""
+    rng = np.random.default_rng(seed)
+    ang = np.deg2rad(rng.uniform(2.0, 80.0, count - 1))
+    axes = rng.normal(size=(count - 1, 3))
+    axes /= np.linalg.norm(axes, axis=1, keepdims=True)
+    q = np.empty((count, 4))
+    q[0] = Rotation.random(random_state=seed).as_quat(scalar_first=True)
+    steps = Rotation.from_rotvec(ang[:, None] * axes).as_quat(scalar_first=True)
+    for i in range(count - 1):
+        q[i + 1] = quat.multiply(steps[i], q[i])
+        q[i + 1] /= np.linalg.norm(q[i + 1])
+    gaps = []
+    while len(gaps) < count - 1:
+        gaps.append(rng.uniform(0.3, 1.2))
+        gaps.extend(rng.uniform(0.04, 0.08, rng.integers(3, 9)))
+    times = np.concatenate([[0.0], np.cumsum(gaps[: count - 1])])
+    return q * np.where(np.arange(count) % 2 == 1, -1.0, 1.0)[:, None], times

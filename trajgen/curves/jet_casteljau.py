@@ -33,19 +33,33 @@ import math
 
 import numpy as np
 
-#: below this squared argument the series are used (relative truncation error < 1e-17 with the terms kept)
-_SERIES_V = 2.0
+#: below these arguments the series are used (relative truncation error < 1e-17 with the terms kept)
+_SERIES_V = 0.5
 _SERIES_D = 0.0625
-_TERMS = 14
+_TERMS = 11
 
 
 # --------------------------------------------------------------------------- jet arithmetic
+def _zero(x):
+    return isinstance(x, float) and x == 0.0
+
+
+def _terms(*pairs):
+    """Σ c·x·y over the pairs (c, x, y), skipping those with a literal zero (a constant's derivatives)."""
+    out = 0.0
+    for c, x, y in pairs:
+        if not (_zero(x) or _zero(y)):
+            term = x * y
+            out = out + (term if c == 1 else c * term)
+    return out
+
+
 def mul(x, y):
-    """Leibniz: the jet of x·y (entries may be scalars, arrays broadcast)."""
+    """Leibniz: the jet of x·y (entries may be scalars, arrays broadcast; literal zeros are skipped)."""
     return [x[0] * y[0],
-            x[1] * y[0] + x[0] * y[1],
-            x[2] * y[0] + 2 * x[1] * y[1] + x[0] * y[2],
-            x[3] * y[0] + 3 * (x[2] * y[1] + x[1] * y[2]) + x[0] * y[3]]
+            _terms((1, x[1], y[0]), (1, x[0], y[1])),
+            _terms((1, x[2], y[0]), (2, x[1], y[1]), (1, x[0], y[2])),
+            _terms((1, x[3], y[0]), (3, x[2], y[1]), (3, x[1], y[2]), (1, x[0], y[3]))]
 
 
 def div(x, y):
@@ -60,8 +74,9 @@ def div(x, y):
 
 def compose(f, a):
     """Faà di Bruno: the jet of F(a(t)) from F, F′, F″, F‴ evaluated at a(t)."""
-    return [f[0], f[1] * a[1], f[2] * a[1] ** 2 + f[1] * a[2],
-            f[3] * a[1] ** 3 + 3 * f[2] * a[1] * a[2] + f[1] * a[3]]
+    a1sq = a[1] * a[1]
+    return [f[0], f[1] * a[1], f[2] * a1sq + f[1] * a[2],
+            (f[3] * a1sq + 3 * f[2] * a[2]) * a[1] + f[1] * a[3]]
 
 
 def dot(x, y):
@@ -100,20 +115,23 @@ _ANGLE_SQ = _derivative_coefficients([0.0] + [2 / (k * k * math.comb(2 * k, k)) 
 
 
 def sinc_derivatives(v):
-    """S(v) = sin √v / √v and S′, S″, S‴ (d/dv), v ≥ 0: series below 2, else the closed forms
+    """S(v) = sin √v / √v and S′, S″, S‴ (d/dv), v ≥ 0: series below 1/2, else the closed forms
     S′ = (x cos x − sin x)/(2x³), S″ = ((3 − x²) sin x − 3x cos x)/(4x⁵),
-    S‴ = −((15 − 6x²) sin x − (15 − x²) x cos x)/(8x⁷), x = √v."""
+    S‴ = −((15 − 6x²) sin x − (15 − x²) x cos x)/(8x⁷), x = √v (they lose ≲ 1e-12 relative at x = 1/√2)."""
     small = v < _SERIES_V
-    out = _series(_SINC, np.where(small, v, 0.0))
     if small.all():
-        return out
-    x = np.sqrt(np.where(small, 4.0, v))
+        return _series(_SINC, v)
+    out = _series(_SINC, np.where(small, v, 0.0))
+    big = ~small
+    x = np.sqrt(v[big])
     sx, cx, x2 = np.sin(x), np.cos(x), x * x
     closed = [sx / x,
               (x * cx - sx) / (2 * x2 * x),
               ((3 - x2) * sx - 3 * x * cx) / (4 * x2 * x2 * x),
               -((15 - 6 * x2) * sx - (15 - x2) * x * cx) / (8 * x2 * x2 * x2 * x)]
-    return [np.where(small, s, c) for s, c in zip(out, closed, strict=True)]
+    for o, c in zip(out, closed, strict=True):
+        o[big] = c
+    return out
 
 
 def angle_sq_derivatives(dsq, theta, sin_th, cos_th):

@@ -26,7 +26,7 @@ class BezierSpline:
     control_points : (r, n+1, m+1) control points; ``control_points[i, -1] == control_points[i+1, 0]``.
     knots : (r+1,) increasing parameter values at the joints (default ``0 … r``).
     tau1, tau2 : (r−1,) the shape parameters of the paper's constructions (None for others).
-    info : construction details (method, start, clipping of constraints, ...).
+    info : construction details (method, start, clipping of constraints, the knots that are waypoints ...).
     """
 
     control_points: np.ndarray
@@ -55,9 +55,16 @@ class BezierSpline:
         return self.control_points.shape[1] - 1
 
     @property
-    def points(self) -> np.ndarray:
-        """The interpolated points: first control point of each segment and the last one."""
+    def knot_points(self) -> np.ndarray:
+        """The point at every knot: first control point of each segment and the last one."""
         return np.vstack([self.control_points[:, 0], self.control_points[-1:, -1]])
+
+    @property
+    def points(self) -> np.ndarray:
+        """The interpolated points: the knot points, or only those at ``info["waypoint_knots"]`` when the
+        construction inserted knots of its own."""
+        way = self.info.get("waypoint_knots")
+        return self.knot_points if way is None else self.knot_points[way]
 
     def locate(self, u):
         """Segment index and local parameter t ∈ [0, 1] of each u (clipped to the knot range)."""

@@ -19,7 +19,7 @@ from trajgen.planning.timing import (
     time_waypoints,
     trapezoid_lower_bound,
 )
-from trajgen.splines.hermite_spline import spherical_spline
+from trajgen.splines.hermite_spline import spherical_spline, waypoint_knots
 from trajgen.splines.orientation_spline import OrientationSpline, sample_times
 
 METHODS = ("hermite5", "paper")
@@ -177,7 +177,7 @@ def plan_spline(quats, times=None, *, rate=None, max_angular_velocity=None, max_
     elif dwell:
         raise InputError("dwell is for untimed waypoints: with times, repeat the waypoint with a later time")
     spline = spherical_spline(q, times, velocity=velocity, acceleration=acceleration, method=method)
-    knots = spline.knots
+    knots = spline.knots[waypoint_knots(spline)]
     if limits is not None:
         spline = _enforce_on_samples(spline, q, limits, rate or CHECK_RATE_HZ, wrist, method)
         timing["duration_s"] = float(spline.knots[-1])
@@ -185,7 +185,7 @@ def plan_spline(quats, times=None, *, rate=None, max_angular_velocity=None, max_
         timing["ratio_to_lower_bound"] = float(spline.knots[-1] / bound) if bound > 0 else float("nan")
         info["timing"] = timing
         # the search may have added knots on the curve; report the waypoints' own times
-        knots = spline.knots[timing["waypoint_index"]]
+        knots = spline.knots[waypoint_knots(spline)][timing["waypoint_index"]]
     info.update(waypoint_times=knots.tolist(), duration_s=float(spline.knots[-1]), spline_info=spline.info)
     return OrientationSpline(spline, info)
 
@@ -196,9 +196,10 @@ def _enforce_on_samples(spline, q, limits, rate, wrist, method, rounds=8):
     The motion pieces are rest to rest, so stretching their durations by a common factor leaves each piece's
     curve unchanged and divides ω by the factor and α by its square; dwells keep their length.
     """
-    dwell = np.zeros(spline.segments, dtype=bool)
+    knots = spline.knots[waypoint_knots(spline)]
+    dwell = np.zeros(len(knots) - 1, dtype=bool)
     dwell[spline.info.get("dwells", [])] = True  # segment i holds when waypoints i and i+1 repeat
-    h = np.diff(spline.knots)
+    h = np.diff(knots)
     for k in range(rounds):
         ratio = float(sample_ratios(spline, sample_times(spline.knots[-1], rate), limits, wrist).max())
         if ratio <= 1.0:

@@ -95,9 +95,13 @@ def sample_ratios(spline, t, limits: Limits, wrist=None):
 
 def limit_ratios(spline, limits: Limits, wrist=None, per_segment=GRID):
     """ρ_i of every segment (see the module docstring) on a grid of ``per_segment`` + 1 points each."""
+    from trajgen.splines.hermite_spline import waypoint_knots
+
     t, seg = _grid(spline.knots, per_segment)
-    out = np.zeros(spline.segments)
-    np.maximum.at(out, seg, sample_ratios(spline, t, limits, wrist))
+    way = waypoint_knots(spline)
+    out = np.zeros(len(way) - 1)
+    # per waypoint segment: the knots the construction inserted belong to the segment they split
+    np.maximum.at(out, np.searchsorted(way, seg, side="right") - 1, sample_ratios(spline, t, limits, wrist))
     return out
 
 
@@ -109,14 +113,14 @@ def profile_durations(q, angles, limits: Limits, headroom=0.8):
     v_{i+1}² ≤ v_i² + 2 a Δs with a = ``headroom`` · α_max (rest at both ends), as for a point mass on the
     path; h_i = 2Δs_i / (v_i + v_{i+1}).
     """
-    from trajgen.splines.hermite_spline import spherical_spline
+    from trajgen.splines.hermite_spline import spherical_spline, waypoint_knots
 
     w, a = limits.max_angular_velocity, limits.max_angular_acceleration
     n = len(q)
     cap = np.full(n, w)
     if n > 2:
         spline = spherical_spline(q, None)
-        x, xd, xdd = spline.derivatives(spline.knots, 2)
+        x, xd, xdd = spline.derivatives(spline.knots[waypoint_knots(spline)], 2)
         om, al = quat.angular_velocity(x, xd), quat.angular_acceleration(x, xdd)
         speed = np.linalg.norm(om, axis=1)
         kappa = np.linalg.norm(np.cross(om, al), axis=1) / np.maximum(speed, 1e-12) ** 3
@@ -140,7 +144,7 @@ def densify(q, max_step):
     between two waypoints cannot cruise at the speed limit; extra knots on the same curve let the time law
     accelerate, cruise and brake. Returns the points and the indices of the original waypoints among them.
     """
-    from trajgen.splines.hermite_spline import spherical_spline
+    from trajgen.splines.hermite_spline import spherical_spline, waypoint_knots
 
     q = np.asarray(q, float)
     angles = quat.rotation_angle(q[:-1], q[1:])
@@ -151,7 +155,8 @@ def densify(q, max_step):
     spline = spherical_spline(q, None)
     frac = np.concatenate([np.arange(k) / k for k in pieces])
     seg = np.repeat(np.arange(len(pieces)), pieces)
-    u = spline.knots[seg] + frac * np.diff(spline.knots)[seg]
+    knots = spline.knots[waypoint_knots(spline)]
+    u = knots[seg] + frac * np.diff(knots)[seg]
     dense = np.vstack([spline.evaluate(u), q[-1:]])
     dense[original] = q  # the waypoints themselves, exactly
     return dense, original

@@ -29,11 +29,32 @@ the velocity and covariant acceleration of the normalised curve. Because normali
 sphere these inherit the quintic spline's accuracy (O(h⁵) for v, O(h⁴) for a on smooth data), so the
 spherical curve follows a smooth path far more closely than a cubic construction.
 
-A safeguard keeps every control leg no longer than its segment's chord: where wildly uneven steps would make
-a leg exceed it, the derivatives at the offending interior knots are shrunk (by quarters) until it holds; where
-the data double back at a knot, its velocity is turned onto the bisector of the two chords (see
-:func:`_limit_legs`). Changing a shared derivative keeps the curve C², and since no knot is brought to rest
-it stays G2 at every joint; it only triggers on data no smooth interpolant fits.
+Knots on the curve where the data are rough
+--------------------------------------------
+The segment's control legs scale with its duration: the first is |v h|/5, the second ≈ |a| h²/20 plus terms
+in |v h|², so on a segment where q turns or speeds up much more than its chord suggests (beside a burst of
+waypoints tens of ms apart, between long steps) the legs the data call for can exceed the chord and even π,
+where the inverse of Theorem 1 wraps around. Bending the shared knot derivatives there makes jerk spikes.
+Instead such a segment is *refined* (:func:`refine`): a knot is inserted at its middle time τ carrying q's
+own point q(τ) = p(τ)/|p(τ)|, velocity q̇ = P ṗ/|p| and covariant acceleration (P p̈ − 2⟨q, ṗ⟩ q̇)/|p| (the
+formulas above with |p| ≠ 1, :func:`normalised_derivatives`). Halving h halves the legs, so they become short,
+and the quintic Hermite segment with exact end data of the smooth curve q differs from it by O(h⁶) in
+position and O(h³) in the third derivative: a segment is also split while its β⃛ at the start, middle or
+end differs from q⃛ by more than ``JERK_TOL`` (5 %) of the local |q⃛| (at least of the median at the
+waypoints). The spherical spline so converges to the C⁴ curve p/|p| and keeps at most its roughness. Inserted
+knots share their data with both neighbours, so the curve stays C² in time, on the sphere, through the
+waypoints at their times; segments stay quintic spherical Bézier curves of the paper's framework.
+``info["waypoint_knots"]`` gives the indices of the waypoints among the knots, ``info["inserted_knots"]``
+the number added.
+
+The refinement is bounded: at most ``MAX_DEPTH`` = 6 bisections of a waypoint segment (64 pieces), so the
+work stays O(N). The normalisation is singular at p = 0 and its derivatives grow like 1/|p|^k; a segment on
+which |p| drops below ``MIN_RADIUS`` = 1/4 is not split. Where a leg is still longer than the chord after
+that (a swing through the ball's interior, a depth not enough), the last resort :func:`_limit_legs` shrinks
+the derivatives at that segment's knots (by quarters; where the data double back at a knot, its velocity is
+turned onto the bisector of the two chords) until it holds: a shared derivative keeps the curve C², and since
+no knot is brought to rest it stays G2. ``info["shrunk_knots"]`` lists the knots it changed (indices into
+``knots``). Where |p| itself dips far inside the sphere the C⁴ curve is rough there, and so is the spline.
 
 Dwells: a waypoint repeated with a later time holds still between the two times; the motion before
 comes to rest at it and the motion after starts from rest (a constant segment in between), so ω and α stay
@@ -45,6 +66,8 @@ from __future__ import annotations
 import numpy as np
 from scipy.interpolate import make_interp_spline
 
+from trajgen.curves import casteljau
+from trajgen.curves import jet_casteljau as jets
 from trajgen.curves.bezier import controls_from_derivatives
 from trajgen.curves.piecewise import BezierSpline
 from trajgen.errors import InputError
@@ -55,16 +78,12 @@ DEGREE = 5
 REPEAT_TOL = 1e-12
 
 
-def knot_derivatives(points, times, start=(None, None), end=(None, None)):
-    """Velocities and covariant accelerations at the knots from the ambient C⁴ quintic spline.
+def ambient_spline(points, times, start=(None, None), end=(None, None)):
+    """The C⁴ quintic interpolating spline p(t) of the points in R^{m+1} (a scipy ``BSpline``).
 
     ``start`` and ``end`` are (velocity, covariant acceleration) at the ends, tangent there, or None.
-    Given values clamp the ambient spline (they are data) and are returned exactly at the ends. An end
-    left None is estimated like the interior (not-a-knot ends; below six points a natural cubic; natural
-    ends p‴ = p⁗ = 0 opposite a given end) and then set to rest *at that knot only*: the derivative estimates inside are those of the free
-    spline, so the rest-to-rest default changes only the first and last segment instead of bending the
-    whole curve (boundary effects of a quintic spline decay only by ≈ 0.43 per knot).
-    Returns ``(v, a)``, each (N, m+1), tangent at the points.
+    Given values clamp the spline (they are data); with none given the ends are not-a-knot (below six
+    points a natural cubic); opposite a given end the spline is natural (p‴ = p⁗ = 0).
     """
     z = np.asarray(points, float)
     dim = z.shape[1]
@@ -84,11 +103,40 @@ def knot_derivatives(points, times, start=(None, None), end=(None, None)):
     else:
         free = [(3, np.zeros(dim)), (4, np.zeros(dim))]
         degree, bc = DEGREE, tuple(free if g is None else g for g in given)
-    spline = make_interp_spline(times, z, k=degree, bc_type=bc)
-    pd, pdd = spline(times, 1), spline(times, 2)
-    rdot = sphere.dot(z, pd)
-    v = sphere.project_tangent(z, pd)
-    a = sphere.project_tangent(z, pdd) - 2.0 * rdot[:, None] * v
+    return make_interp_spline(times, z, k=degree, bc_type=bc)
+
+
+def normalised_derivatives(p, pd, pdd):
+    r"""Point, velocity and covariant acceleration of q = p/|p| from p, ṗ, p̈ (rows).
+
+    With r = |p|, ṙ = ⟨q, ṗ⟩ and P = I − q q^⊤:  q̇ = P ṗ / r  and  D/dt q̇ = P q̈ = (P p̈ − 2 ṙ q̇) / r.
+    """
+    r = np.linalg.norm(p, axis=-1)
+    q = p / r[..., None]
+    rdot = sphere.dot(q, pd)
+    v = sphere.project_tangent(q, pd) / r[..., None]
+    a = (sphere.project_tangent(q, pdd) - 2.0 * rdot[..., None] * v) / r[..., None]
+    return q, v, a
+
+
+def knot_derivatives(points, times, start=(None, None), end=(None, None)):
+    """Velocities and covariant accelerations at the knots from the ambient C⁴ quintic spline.
+
+    ``start`` and ``end`` are (velocity, covariant acceleration) at the ends, tangent there, or None
+    (:func:`ambient_spline`); given values are returned exactly at the ends. An end left None is estimated
+    like the interior and then set to rest *at that knot only*: the derivative estimates inside are those of
+    the free spline, so the rest-to-rest default changes only the first and last segment instead of bending
+    the whole curve (boundary effects of a quintic spline decay only by ≈ 0.43 per knot).
+    Returns ``(v, a)``, each (N, m+1), tangent at the points.
+    """
+    z = np.asarray(points, float)
+    v, a = _knot_data(ambient_spline(z, times, start, end), z, times, start, end)
+    return v, a
+
+
+def _knot_data(spline, z, times, start, end):
+    """(v, a) at the waypoints (|p| = 1 there, so the points themselves are used) with the end values."""
+    _, v, a = normalised_derivatives(z, spline(times, 1), spline(times, 2))
     for idx, (vel, acc) in ((0, start), (-1, end)):
         v[idx] = 0.0 if vel is None else sphere.project_tangent(z[idx], np.asarray(vel, float))
         a[idx] = 0.0 if acc is None else sphere.project_tangent(z[idx], np.asarray(acc, float))
@@ -113,7 +161,8 @@ LEG_SLACK = 1e-9
 
 
 def _limit_legs(points, times, v, a, halvings=2, more=20, factor=0.25):
-    """Shrink interior knot derivatives until every control leg is at most its segment's chord.
+    """The last resort after :func:`refine`: shrink interior knot derivatives until every control leg is at
+    most its segment's chord.
 
     First the velocity and acceleration of each offending knot are scaled by ``factor`` (``halvings`` times,
     so a sixteenth at most). Where that
@@ -167,6 +216,108 @@ def _limit_legs(points, times, v, a, halvings=2, more=20, factor=0.25):
     return ctrl, shrunk
 
 
+#: a segment is bisected while a control leg is longer than this fraction of its chord
+LEG_RATIO = 1.0
+#: ... or while its third derivative departs from q⃛ by more than this fraction of the local |q⃛| (see refine)
+JERK_TOL = 0.05
+#: bisections of one waypoint segment at most (so at most 2^depth pieces)
+MAX_DEPTH = 6
+#: where |p| is below this the normalisation is not followed (its derivatives grow like 1/|p|^k)
+MIN_RADIUS = 0.25
+
+
+def normalised_jet(ambient, t):
+    """q = p/|p| and its first three time derivatives at the times t, each (len(t), m+1)."""
+    p = [ambient(t, k).T for k in range(4)]  # component-major for the jet arithmetic
+    rsq = jets.dot(p, p)
+    r = np.sqrt(rsq[0])
+    root = jets.compose([r, 0.5 / r, -0.25 / r**3, 0.375 / r**5], rsq)  # √x and its derivatives
+    return [x.T for x in jets.div(p, root)]
+
+
+def _third_derivatives(ctrl, h):
+    """β⃛ of each segment at its start, middle and end (the ends one-sided), time-scaled: (S, 3, m+1)."""
+    count = len(ctrl)
+    u = np.tile([0.0, 0.5, 1.0], count)
+    seg = np.repeat(np.arange(count), 3)
+    third = casteljau.evaluate(ctrl, u, 3, segment=seg, rate=1.0 / h[seg])[3]
+    return third.reshape(count, 3, -1)
+
+
+def _radius_along(ambient, lo, hi, count=9):
+    """The smallest |p| at ``count`` equally spaced times on each segment [lo, hi]."""
+    frac = np.linspace(0.0, 1.0, count)
+    u = (lo[:, None] + (hi - lo)[:, None] * frac).ravel()
+    return np.linalg.norm(ambient(u), axis=1).reshape(len(lo), count).min(axis=1)
+
+
+def refine(ambient, z, t, v, a, rest=(False, False)):
+    """Bisect the segments that do not follow q = p/|p| closely, inserting knots on q.
+
+    ``ambient`` is p(t) (:func:`ambient_spline`); ``z, t, v, a`` the knots' points, times, velocities and
+    covariant accelerations; ``rest`` says whether the first / last knot's data were set to rest (then the
+    segment there departs from q on purpose and only its legs are checked). A segment is split at its
+    middle time τ when its longest leg exceeds ``LEG_RATIO`` × its chord, or when its β⃛ at the start, middle
+    or end departs from q⃛ by more than ``JERK_TOL`` × the largest |q⃛| there (or, if larger, × the median
+    |q⃛| at the interior knots, below which errors are small in any case); the new knot carries
+    q(τ), q̇(τ) and D/dt q̇(τ) — unless |p(τ)| < ``MIN_RADIUS``. Both halves are checked again, at most
+    ``MAX_DEPTH`` times. Returns the refined ``z, t, v, a`` and a mask of the given knots among them.
+    """
+    way = np.ones(len(z), dtype=bool)
+    jerk = normalised_jet(ambient, t)[3]
+    # below a floor (the median |q⃛| at the interior knots) an error is small enough in any case
+    floor = np.median(np.linalg.norm(jerk[1:-1], axis=1)) if len(z) > 2 else np.inf
+    todo = np.arange(len(z) - 1)
+    for _ in range(MAX_DEPTH):
+        if not len(todo):
+            break
+        ctrl, legs = hermite_controls(z, t, v, a, todo)
+        mid = 0.5 * (t[todo] + t[todo + 1])
+        q, qd, qdd, qddd = normalised_jet(ambient, mid)
+        want = np.stack([jerk[todo], qddd, jerk[todo + 1]], axis=1)
+        off = np.linalg.norm(_third_derivatives(ctrl, t[todo + 1] - t[todo]) - want, axis=2).max(axis=1)
+        off[(todo == 0) & rest[0]] = 0.0
+        off[(todo == len(z) - 2) & rest[1]] = 0.0
+        scale = JERK_TOL * np.maximum(np.linalg.norm(want, axis=2).max(axis=1), floor)
+        split = (legs > LEG_RATIO * sphere.distance(z[todo], z[todo + 1]) * (1 + LEG_SLACK)) | (off > scale)
+        split &= _radius_along(ambient, t[todo], t[todo + 1]) >= MIN_RADIUS
+        if not split.any():
+            break
+        long = todo[split]
+        q, qd, qdd, qddd = q[split], qd[split], qdd[split], qddd[split]
+        cov = sphere.project_tangent(q, qdd)
+        at = long + 1
+        z, t, v, a, jerk = (np.insert(x, at, y, axis=0)
+                            for x, y in ((z, q), (t, mid[split]), (v, qd), (a, cov), (jerk, qddd)))
+        way = np.insert(way, at, False)
+        left = long + np.arange(len(long))  # the split segments' new indices: left half, then right half
+        todo = np.sort(np.concatenate([left, left + 1]))
+    return z, t, v, a, way
+
+
+def _imposes_rest(end):
+    """True when neither derivative is given at that end: it is set to rest there, departing from p."""
+    return all(x is None for x in end)
+
+
+def _piece(z, t, start, end):
+    """One piece between dwells: its refined knots and control points.
+
+    Returns ``(control points, knot times, waypoint mask, shrunk mask)``; the shrunk mask marks knots where
+    the last resort (:func:`_limit_legs`) changed the derivatives.
+    """
+    ambient = ambient_spline(z, t, start, end)
+    v, a = _knot_data(ambient, z, t, start, end)
+    z, t, v, a, way = refine(ambient, z, t, v, a, rest=(_imposes_rest(start), _imposes_rest(end)))
+    ctrl, shrunk = _limit_legs(z, t, v, a)
+    return ctrl, t, way, shrunk > 0
+
+
+def waypoint_knots(spline):
+    """Indices into ``spline.knots`` of the waypoints (``info["waypoint_knots"]``; all knots if absent)."""
+    return np.asarray(spline.info.get("waypoint_knots", range(len(spline.knots))), dtype=int)
+
+
 def _check_times(times, n):
     t = np.asarray(times, dtype=float)
     if t.shape != (n,):
@@ -198,7 +349,8 @@ def _paper_spline(z, times, normalize):
     if times is None:
         spline = g2_spline(z, normalize=normalize)
         return BezierSpline(spline.control_points, _chord_knots(spline.points), spline.tau1, spline.tau2,
-                            info={**spline.info, "method": "paper"})
+                            info={**spline.info, "method": "paper",
+                                  "waypoint_knots": list(range(spline.segments + 1))})
     t = _check_times(times, len(z))
     if normalize:
         z = z / np.linalg.norm(z, axis=1, keepdims=True)
@@ -215,7 +367,8 @@ def _paper_spline(z, times, normalize):
     taus = np.concatenate([np.hstack([np.full((2, 1), np.nan), b[1]]) if i else b[1]
                            for i, b in enumerate(blocks)], axis=1)
     tau1, tau2 = taus
-    return BezierSpline(ctrl, t, tau1, tau2, info={"method": "paper", "dwells": [int(i) for i in np.flatnonzero(repeat)]})
+    return BezierSpline(ctrl, t, tau1, tau2, info={"method": "paper", "dwells": [int(i) for i in np.flatnonzero(repeat)],
+                                                   "waypoint_knots": list(range(len(t)))})
 
 
 def _chord_knots(z):
@@ -276,21 +429,26 @@ def spherical_spline(points, times=None, *, velocity=(None, None), acceleration=
         if len(pieces) == len(z):
             raise InputError("all waypoints are the same point: nothing to interpolate")
 
-    segments = []
-    shrunk = np.zeros(len(z), dtype=int)
+    segments, knots, way, shrunk = [], [], [], []
     for k, (lo, hi) in enumerate(pieces):
         if k > 0:  # the dwell: hold z[lo] from t[lo-1] to t[lo]
             segments.append(np.repeat(z[lo][None, None], DEGREE + 1, axis=1))
         if hi - lo < 2:
+            knots.append(t[lo:hi])
+            way.append(np.ones(hi - lo, dtype=bool))
+            shrunk.append(np.zeros(hi - lo, dtype=bool))
             continue
         first, last = k == 0, k == len(pieces) - 1
         start = (velocity[0], acceleration[0]) if first else (None, None)
         end = (velocity[1], acceleration[1]) if last else (None, None)
-        v, a = knot_derivatives(z[lo:hi], t[lo:hi], start, end)
-        ctrl, sh = _limit_legs(z[lo:hi], t[lo:hi], v, a)
-        shrunk[lo:hi] = sh
+        ctrl, kt, w, sh = _piece(z[lo:hi], t[lo:hi], start, end)
         segments.append(ctrl)
+        knots.append(kt)
+        way.append(w)
+        shrunk.append(sh)
     ctrl = np.concatenate(segments, axis=0)
+    way, shrunk = np.concatenate(way), np.concatenate(shrunk)
     info = {"method": "hermite5", "degree": DEGREE, "dwells": [int(i) for i in np.flatnonzero(repeat)],
+            "waypoint_knots": [int(i) for i in np.flatnonzero(way)], "inserted_knots": int((~way).sum()),
             "shrunk_knots": [int(i) for i in np.flatnonzero(shrunk)], "timed": times is not None}
-    return BezierSpline(ctrl, t, info=info)
+    return BezierSpline(ctrl, np.concatenate(knots), info=info)
