@@ -451,8 +451,7 @@ def test_rough_walk_smoother_than_rotation_spline(rough, bound):
     """Peak |α| ≤ 0.9×, peak jerk ≤ 1.5× and RMS |α| ≤ 1.35× RotationSpline's on the same waypoints.
 
     These are the C⁴ curve's own levels on most walks; on some (here seed 16, and 8 of the 20 in
-    bench/smooth_bench.py) p/|p| itself exceeds them — where the quintic's swing between a burst and a long
-    step takes |p| far inside the sphere — and the spline then follows it (previous test).
+    bench/smooth_bench.py) p/|p| itself exceeds them, and the spline then follows it (previous test).
     """
     if rough["meets"]:
         assert np.all(rough["ours"] / rough["rs"] <= bound), rough["ours"] / rough["rs"]
