@@ -475,3 +475,21 @@ def test_rough_walk_is_c2_on_the_sphere_through_the_waypoints(rough):
     assert_c2(spline)
     assert_legs_within_chords(spline)
     assert_unit(spline)
+
+
+def test_no_knots_where_the_ambient_curve_nears_the_centre(monkeypatch):
+    """q = p/|p| is not followed where |p| is small (its derivatives grow like 1/|p|^k): no segment on which
+    |p| drops below MIN_RADIUS (at nine equally spaced times) is split. Raised to 0.9 here so that a rough
+    walk crosses it."""
+    monkeypatch.setattr(hermite_spline, "MIN_RADIUS", 0.9)
+    q, times = rough_walk(0, 60)
+    z = quat.align_signs(q)
+    ambient = ambient_spline(z, times)
+    dense = np.linspace(times[0], times[-1], 20_001)
+    assert np.linalg.norm(ambient(dense), axis=1).min() < 0.9  # the walk does dip below it
+    spline = spherical_spline(z, times)
+    inserted = np.setdiff1d(np.arange(len(spline.knots)), waypoint_knots(spline))
+    assert len(inserted) > 0
+    # an inserted knot is the middle of a segment that stayed outside the radius, so it is outside too
+    assert np.linalg.norm(ambient(spline.knots[inserted]), axis=1).min() >= 0.9
+    assert_all(spline, z, times)

@@ -49,7 +49,7 @@ the number added.
 
 The refinement is bounded: at most ``MAX_DEPTH`` = 6 bisections of a waypoint segment (64 pieces), so the
 work stays O(N). The normalisation is singular at p = 0 and its derivatives grow like 1/|p|^k; a segment on
-which |p| drops below ``MIN_RADIUS`` = 1/4 is not split. Where a leg is still longer than the chord after
+which |p| drops below ``MIN_RADIUS`` = 1/4 (at nine equally spaced times) is not split. Where a leg is still longer than the chord after
 that (a swing through the ball's interior, a depth not enough), the last resort :func:`_limit_legs` shrinks
 the derivatives at that segment's knots (by quarters; where the data double back at a knot, its velocity is
 turned onto the bisector of the two chords) until it holds: a shared derivative keeps the curve C², and since
@@ -260,7 +260,7 @@ def refine(ambient, z, t, v, a, rest=(False, False)):
     middle time τ when its longest leg exceeds ``LEG_RATIO`` × its chord, or when its β⃛ at the start, middle
     or end departs from q⃛ by more than ``JERK_TOL`` × the largest |q⃛| there (or, if larger, × the median
     |q⃛| at the interior knots, below which errors are small in any case); the new knot carries
-    q(τ), q̇(τ) and D/dt q̇(τ) — unless |p(τ)| < ``MIN_RADIUS``. Both halves are checked again, at most
+    q(τ), q̇(τ) and D/dt q̇(τ) — unless |p| < ``MIN_RADIUS`` on the segment. Both halves are checked again, at most
     ``MAX_DEPTH`` times. Returns the refined ``z, t, v, a`` and a mask of the given knots among them.
     """
     way = np.ones(len(z), dtype=bool)
