@@ -397,7 +397,10 @@ def spherical_spline(points, times=None, *, velocity=(None, None), acceleration=
 
     Returns
     -------
-    BezierSpline with ``knots`` = times; ``info`` records the method, the dwells and shrunk knots.
+    BezierSpline whose knots are the times plus those inserted on rough data; ``info`` records the method,
+    the dwells (waypoint indices i where z_i repeats as z_{i+1}), ``waypoint_knots`` (indices of the
+    waypoints in ``knots``, see :func:`waypoint_knots`), ``inserted_knots`` (how many were added) and
+    ``shrunk_knots`` (indices in ``knots`` where the last resort changed the derivatives).
     """
     from trajgen.geometry.points import as_points
 
