@@ -24,7 +24,7 @@ from trajgen.planning.timing import (
     trapezoid_lower_bound,
     violations,
 )
-from trajgen.splines.hermite_spline import spherical_spline
+from trajgen.splines.hermite_spline import spherical_spline, waypoint_knots
 from trajgen.splines.orientation_spline import OrientationSpline, sample_times
 
 METHODS = ("hermite5", "paper")
@@ -194,7 +194,7 @@ def plan_spline(quats, times=None, *, rate=None, max_angular_velocity=None, max_
         over = violations(rates, checked, wrist)
         if over:
             info["limit_violations"] = over
-        knots = spline.knots
+        knots = spline.knots[waypoint_knots(spline)]  # the construction may insert knots between waypoints
     info.update(peaks(rates))
     info.update(waypoint_times=knots.tolist(), duration_s=float(spline.knots[-1]), spline_info=spline.info)
     return OrientationSpline(spline, info)
