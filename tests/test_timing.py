@@ -421,3 +421,15 @@ def test_shipped_wrist_joint_limits_hold_on_every_sample():
     np.testing.assert_allclose(traj.info["peak_joint_velocity"], np.abs(jv).max(axis=0), rtol=1e-9)
     np.testing.assert_allclose(traj.info["peak_joint_jerk"], np.abs(jj).max(axis=0), rtol=1e-9)
     _assert_sampled_limits(traj, 3.0, 30.0)
+
+
+def test_jerk_limited_plan_with_dwells_holds_still_and_keeps_the_limits():
+    q = Rotation.from_rotvec([[0, 0, 0], [0.8, 0, 0], [0.8, 0.9, 0], [0, 0.9, 0.4]]).as_quat(scalar_first=True)
+    traj = plan(q, None, rate=400, max_angular_velocity=W, max_angular_acceleration=A, max_angular_jerk=60.0,
+                dwell={0: 0.2, 1: 0.5, 3: 0.3})
+    _assert_sampled_limits(traj, W, A, 60.0)
+    times = np.asarray(traj.info["waypoint_times"])
+    assert len(times) == len(q) + 3 and np.all(np.diff(times) > 0)
+    np.testing.assert_allclose(np.diff(times)[[0, 2, -1]], [0.2, 0.5, 0.3], rtol=1e-12)
+    for i, d in ((0, 0.2), (1, 0.5), (3, 0.3)):
+        assert any(b - a >= d - 2 / 400 for a, b, _, _ in hold_runs(traj, q[i]))

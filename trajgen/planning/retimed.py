@@ -156,10 +156,6 @@ class MotionChain:
 
     __call__ = evaluate
 
-    def scaled_pieces(self, factors) -> MotionChain:
-        """Each piece k slowed by ``factors[k]``; the holds keep their length."""
-        return MotionChain([p.scaled(f) for p, f in zip(self.pieces, factors, strict=True)], self.holds, self.info)
-
     def fast(self) -> MotionChain:
         return MotionChain([p.fast() for p in self.pieces], self.holds, self.info)
 

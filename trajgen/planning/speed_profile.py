@@ -19,7 +19,11 @@ brake to rest, x_j + 2Δu_j ü_min(x_j) ≤ K_{j+1}, without a braking forced be
 x_j + 2Δu_j ü_max(x_j) ≥ 0 — and the forward pass then takes the largest admissible ü at
 every step. Every lower bound ü_min(x) is convex in x (linear for the joints, −√(c − d x²) for the tool) and
 every upper bound concave, so the controllable set is [0, K_j], K_j the minimum of closed-form roots, one or
-two per constraint. The result is bang-bang:
+two per constraint.
+
+Where the path almost stops in space (a sharp turn: ω_u → 0) neither u̇ nor ü would be bounded by the tool
+limits, and a grid could not follow; both are bounded as if |ω_u| were at least :data:`CRAWL` of its median
+(the path is then crossed slowly there, which costs little time since it is short in angle). The result is bang-bang:
 ü jumps where the profile switches between accelerating, following the velocity limit curve and braking.
 """
 
