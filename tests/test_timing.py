@@ -390,7 +390,9 @@ def test_untimed_motion_is_c2_at_every_knot_and_breakpoint():
     """One-sided limits of ω and α at the waypoints and at every joint of the time law's cubic pieces."""
     q, _ = random_walk_quats(8, seed=6, lo_deg=10, hi_deg=50)
     spline = plan_spline(q, None, max_angular_velocity=W, max_angular_acceleration=A, max_angular_jerk=60.0).spline
-    points = np.union1d(spline.knots[1:-1], spline.breakpoints())
+    # the waypoints, the points added on the path, every knot of the path itself, the law's breakpoints
+    path_knot_times = spline.law.inverse(spline.path.knots - spline.point_u[0])
+    points = np.union1d(np.union1d(spline.knots[1:-1], path_knot_times), spline.breakpoints())
     points = points[(points > 0) & (points < spline.duration)]
     eps = 1e-8 * spline.duration
     sides = [spline.derivatives(points + s * eps, 3) for s in (-1, 1)]
