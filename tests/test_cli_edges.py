@@ -202,13 +202,11 @@ def test_ctrl_c_in_the_demo_stream_stops_the_demo(tmp_path, capsys, waypoints, m
 def test_ctrl_c_exits_130(tmp_path, capsys, waypoints, trajectory, monkeypatch, command):
     import importlib
 
-    from trajgen.io.waypoints import Waypoints
-
     def interrupt(*args, **kwargs):
         raise KeyboardInterrupt
 
     module = importlib.import_module  # sim's package namespace re-exports verify(): go to the modules
-    target = {"plan": (Waypoints, "plan"), "verify": (module("sim.verify"), "verify"),
+    target = {"plan": (module("trajgen.planning.planner"), "plan_spline"), "verify": (module("sim.verify"), "verify"),
               "compare": (module("sim.compare"), "compare")}
     monkeypatch.setattr(*target[command], interrupt)
     argv = {"plan": ["plan", str(waypoints), "-o", str(tmp_path / "t.csv")],

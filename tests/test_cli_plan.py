@@ -9,7 +9,7 @@ from trajgen.geometry import quaternion as quat
 from trajgen.io.trajectory import Trajectory
 
 HEADER = "t,qw,qx,qy,qz,wx,wy,wz,ax,ay,az"
-JOINT_HEADER = HEADER + ",j1,j2,j3,j1_vel,j2_vel,j3_vel,j1_acc,j2_acc,j3_acc"
+JOINT_HEADER = HEADER + ",jx,jy,jz,j1,j2,j3,j1_vel,j2_vel,j3_vel,j1_acc,j2_acc,j3_acc,j1_jerk,j2_jerk,j3_jerk"
 
 TIMED = """\
 waypoints:
@@ -43,7 +43,7 @@ def test_plan_timed_writes_the_trajectory(tmp_path, capsys, suffix):
     assert code == 0
     assert out.is_file()
     assert len(err.strip().splitlines()) == 1 and "planned 4 waypoints" in err
-    if suffix == ".csv":  # the shipped wrist by default: joint columns
+    if suffix == ".csv":  # the shipped wrist by default: joint columns; plans carry the angular jerk
         assert out.read_text().splitlines()[0] == JOINT_HEADER
     traj = Trajectory.load(out)
     np.testing.assert_array_equal(traj.t, np.arange(201) / 100)
@@ -100,7 +100,7 @@ def test_default_wrist_is_the_shipped_one(tmp_path, capsys):
     assert code == 0 and "tool only" in err
     assert default.read_bytes() == shipped.read_bytes()
     assert default.read_text().splitlines()[0] == JOINT_HEADER
-    assert tool.read_text().splitlines()[0] == HEADER
+    assert tool.read_text().splitlines()[0] == HEADER + ",jx,jy,jz"
     # the wrist's joint limits shape the timing (the tool-only plan need not respect them)
     assert len(Trajectory.load(default)) >= len(Trajectory.load(tool))
 

@@ -26,7 +26,7 @@ class BezierSpline:
     control_points : (r, n+1, m+1) control points; ``control_points[i, -1] == control_points[i+1, 0]``.
     knots : (r+1,) increasing parameter values at the joints (default ``0 … r``).
     tau1, tau2 : (r−1,) the shape parameters of the paper's constructions (None for others).
-    info : construction details (method, start, clipping of constraints, ...).
+    info : construction details (method, start, clipping of constraints, the knots that are waypoints ...).
     """
 
     control_points: np.ndarray
@@ -55,9 +55,16 @@ class BezierSpline:
         return self.control_points.shape[1] - 1
 
     @property
-    def points(self) -> np.ndarray:
-        """The interpolated points: first control point of each segment and the last one."""
+    def knot_points(self) -> np.ndarray:
+        """The point at every knot: first control point of each segment and the last one."""
         return np.vstack([self.control_points[:, 0], self.control_points[-1:, -1]])
+
+    @property
+    def points(self) -> np.ndarray:
+        """The interpolated points: the knot points, or only those at ``info["waypoint_knots"]`` when the
+        construction inserted knots of its own."""
+        way = self.info.get("waypoint_knots")
+        return self.knot_points if way is None else self.knot_points[way]
 
     def locate(self, u):
         """Segment index and local parameter t ∈ [0, 1] of each u (clipped to the knot range)."""
@@ -71,19 +78,25 @@ class BezierSpline:
         return seg, t, h
 
     def derivatives(self, u, order=2):
-        """[β(u), β′(u), β″(u)] up to ``order``, exact (differentiated de Casteljau recursion)."""
+        """[β(u), β′(u), β″(u), β‴(u)] up to ``order`` (0 to 3), exact (differentiated de Casteljau recursion)."""
         u = np.asarray(u, float)
         seg, t, h = self.locate(u.reshape(-1))
         res = casteljau.evaluate(self.control_points, t, order, segment=seg, rate=1.0 / h)
         return [r.reshape(u.shape + (r.shape[-1],)) for r in res]
 
-    def evaluate(self, u, nu=0):
-        """β(u) (nu = 0) or its exact derivative of order nu ∈ {1, 2}, vectorized over u."""
-        if nu not in (0, 1, 2):
-            raise InputError(f"derivative order must be 0, 1 or 2, got {nu}")
-        return self.derivatives(u, nu)[nu]
+    def evaluate(self, u, order=0):
+        """β(u) (order = 0) or its exact derivative of order 1, 2 or 3, vectorized over u."""
+        return self.derivatives(u, order)[order]
 
     __call__ = evaluate
+
+    def fast(self):
+        """The same curve as one polynomial per piece (:class:`~trajgen.curves.polynomial.PolynomialSpline`):
+        same ``knots`` and ``derivatives(u, order)`` (order ≤ 3), values within 10⁻¹² of this recursion, for
+        evaluating many samples. Fitting costs about twenty exact evaluations per segment."""
+        from trajgen.curves.polynomial import PolynomialSpline
+
+        return PolynomialSpline.fit(self)
 
     def max_control_leg(self) -> np.ndarray:
         """Per segment, the largest distance between consecutive control points."""
