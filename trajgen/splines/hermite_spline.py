@@ -39,9 +39,9 @@ Instead such a segment is *refined* (:func:`refine`): a knot is inserted at its 
 own point q(τ) = p(τ)/|p(τ)|, velocity q̇ = P ṗ/|p| and covariant acceleration (P p̈ − 2⟨q, ṗ⟩ q̇)/|p| (the
 formulas above with |p| ≠ 1, :func:`normalised_derivatives`). Halving h halves the legs, so they become short,
 and the quintic Hermite segment with exact end data of the smooth curve q differs from it by O(h⁶) in
-position and O(h³) in the third derivative: a segment is also split while its β⃛ at the start, middle or
-end differs from q⃛ by more than ``JERK_TOL`` (5 %) of the local |q⃛| (at least of the median at the
-waypoints). The spherical spline so converges to the C⁴ curve p/|p| and keeps at most its roughness. Inserted
+position and O(h³) in the third derivative: a segment is also split while its β⃛ at the start or end
+(where the third derivative of that error is largest) differs from q⃛ by more than ``JERK_TOL`` (5 %) of
+the local |q⃛| (at least of the median at the waypoints). The spherical spline so converges to the C⁴ curve p/|p| and keeps at most its roughness. Inserted
 knots share their data with both neighbours, so the curve stays C² in time, on the sphere, through the
 waypoints at their times; segments stay quintic spherical Bézier curves of the paper's framework.
 ``info["waypoint_knots"]`` gives the indices of the waypoints among the knots, ``info["inserted_knots"]``
@@ -235,13 +235,13 @@ def normalised_jet(ambient, t):
     return [x.T for x in jets.div(p, root)]
 
 
-def _third_derivatives(ctrl, h):
-    """β⃛ of each segment at its start, middle and end (the ends one-sided), time-scaled: (S, 3, m+1)."""
+def _end_third_derivatives(ctrl, h):
+    """β⃛ of each segment at its start and end (one-sided), time-scaled: (S, 2, m+1)."""
     count = len(ctrl)
-    u = np.tile([0.0, 0.5, 1.0], count)
-    seg = np.repeat(np.arange(count), 3)
+    u = np.tile([0.0, 1.0], count)
+    seg = np.repeat(np.arange(count), 2)
     third = casteljau.evaluate(ctrl, u, 3, segment=seg, rate=1.0 / h[seg])[3]
-    return third.reshape(count, 3, -1)
+    return third.reshape(count, 2, -1)
 
 
 def _radius_along(ambient, lo, hi, count=9):
@@ -257,9 +257,11 @@ def refine(ambient, z, t, v, a, rest=(False, False)):
     ``ambient`` is p(t) (:func:`ambient_spline`); ``z, t, v, a`` the knots' points, times, velocities and
     covariant accelerations; ``rest`` says whether the first / last knot's data were set to rest (then the
     segment there departs from q on purpose and only its legs are checked). A segment is split at its
-    middle time τ when its longest leg exceeds ``LEG_RATIO`` × its chord, or when its β⃛ at the start, middle
-    or end departs from q⃛ by more than ``JERK_TOL`` × the largest |q⃛| there (or, if larger, × the median
-    |q⃛| at the interior knots, below which errors are small in any case); the new knot carries
+    middle time τ when its longest leg exceeds ``LEG_RATIO`` × its chord, or when its β⃛ at the start or
+    end departs from q⃛ by more than ``JERK_TOL`` × the largest |q⃛| at its ends and middle (or, if larger,
+    × the median |q⃛| at the interior knots, below which errors are small in any case). The ends are where the quintic
+    Hermite error e = q⁽⁶⁾ t³(h − t)³/720 has its largest third derivative (e‴(0) = q⁽⁶⁾h³/120, e‴(h/2) = 0).
+    The new knot carries
     q(τ), q̇(τ) and D/dt q̇(τ) — unless |p| < ``MIN_RADIUS`` on the segment. Both halves are checked again, at most
     ``MAX_DEPTH`` times. Returns the refined ``z, t, v, a`` and a mask of the given knots among them.
     """
@@ -274,11 +276,12 @@ def refine(ambient, z, t, v, a, rest=(False, False)):
         ctrl, legs = hermite_controls(z, t, v, a, todo)
         mid = 0.5 * (t[todo] + t[todo + 1])
         q, qd, qdd, qddd = normalised_jet(ambient, mid)
-        want = np.stack([jerk[todo], qddd, jerk[todo + 1]], axis=1)
-        off = np.linalg.norm(_third_derivatives(ctrl, t[todo + 1] - t[todo]) - want, axis=2).max(axis=1)
+        want = np.stack([jerk[todo], jerk[todo + 1]], axis=1)
+        off = np.linalg.norm(_end_third_derivatives(ctrl, t[todo + 1] - t[todo]) - want, axis=2).max(axis=1)
         off[(todo == 0) & rest[0]] = 0.0
         off[(todo == len(z) - 2) & rest[1]] = 0.0
-        scale = JERK_TOL * np.maximum(np.linalg.norm(want, axis=2).max(axis=1), floor)
+        local = np.maximum(np.linalg.norm(want, axis=2).max(axis=1), np.linalg.norm(qddd, axis=1))
+        scale = JERK_TOL * np.maximum(local, floor)
         split = (legs > LEG_RATIO * sphere.distance(z[todo], z[todo + 1]) * (1 + LEG_SLACK)) | (off > scale)
         split &= _radius_along(ambient, t[todo], t[todo + 1]) >= MIN_RADIUS
         if not split.any():
