@@ -92,9 +92,14 @@ def dot(x, y):
 
 # --------------------------------------------------------------------------- the two analytic functions
 def _series(coef, z):
-    """Σ coef[k, j] z^j for k = 0..3 (Horner)."""
-    out = [np.full_like(z, c[-1]) for c in coef]
-    for j in range(coef.shape[1] - 2, -1, -1):
+    """Σ coef[k, j] z^j for k = 0..3 (Horner), the terms below 1e-17 of the leading one left out (they
+    decay monotonically below the thresholds; close points need only a few)."""
+    zmax = float(np.max(z, initial=0.0))
+    size = np.abs(coef) * zmax ** np.arange(coef.shape[1])
+    lead = np.abs(coef[:, :1]) + (coef[:, :1] == 0) * np.abs(coef[:, 1:2])
+    terms = max(2, int(np.flatnonzero((size > 1e-17 * lead).any(axis=0)).max()) + 1)
+    out = [np.full_like(z, c[terms - 1]) for c in coef]
+    for j in range(terms - 2, -1, -1):
         for k in range(4):
             out[k] = out[k] * z + coef[k, j]
     return out
