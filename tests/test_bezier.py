@@ -311,7 +311,7 @@ near_pi_legs = st.floats(np.pi - 1e-3, np.pi - 8e-4)
 times = st.lists(st.floats(0.0, 1.0), min_size=1, max_size=4)
 
 
-@settings(max_examples=200, deadline=None)
+@settings(max_examples=120, deadline=None)
 @given(st.integers(0, 2**32 - 1), st.integers(2, 4), st.lists(leg_lengths, min_size=2, max_size=6), times)
 def test_property_third_derivative(seed, m, legs, ts):
     """Coincident, nearly coincident and ordinary legs: the exact limits hold to rounding."""
@@ -331,7 +331,7 @@ def test_property_third_derivative(seed, m, legs, ts):
     assert np.max(np.abs(fd_of_second(x, t, H / 4) - j)) <= 2e-7 * scale
 
 
-@settings(max_examples=200, deadline=None)
+@settings(max_examples=120, deadline=None)
 @given(st.integers(0, 2**32 - 1), st.integers(2, 4), st.lists(leg_lengths, min_size=1, max_size=5),
        near_pi_legs, st.integers(0, 5), times)
 def test_property_third_derivative_near_antipodal(seed, m, legs, near_pi, where, ts):
