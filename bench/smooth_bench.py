@@ -92,8 +92,8 @@ def section(walks=WALKS) -> str:
         f"them on {int(c4_meets.sum())}. The smallest |p| along the interior is "
         f"{_span([r['min_radius'] for r, ok in zip(rows, c4_meets, strict=True) if ok])} where p/|p| meets "
         f"them and {_span([r['min_radius'] for r, ok in zip(rows, c4_meets, strict=True) if not ok] or [np.nan])} "
-        "where it does not (the quintic swings inside the sphere between a burst and a long step, and the "
-        "normalisation sharpens the swing more the deeper it goes).",
+        "where it does not: the walks on which the quintic swings deeper inside the sphere (between a burst "
+        "and a long step) tend to be the rougher ones.",
         f"- Sampled α against the central difference of the sampled ω: "
         f"{_span([100 * r['alpha_vs_diff'] for r in rows], '{:.3f}')} % of peak |α|.",
         f"- Knots inserted per waypoint: {_span([r['inserted'] for r in rows])}; knots changed by the last "
