@@ -31,11 +31,10 @@ import io
 
 import numpy as np
 
-from trajgen import Trajectory
+from trajgen import Trajectory, sample_times
 from trajgen.errors import InfeasibleSplineError, UnreachableError
 from trajgen.io import write_atomic
-from trajgen.planning.planner import sample_times
-from trajgen.robot.wrist import Wrist, load_wrist
+from trajgen.robot import Wrist, load_wrist
 
 METHODS = ("hermite5", "paper", "rotation_spline", "slerp")
 

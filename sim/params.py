@@ -16,8 +16,16 @@ from pathlib import Path
 import numpy as np
 
 from trajgen.errors import InputError
-from trajgen.io import config_path, read_yaml
-from trajgen.robot.wrist import Wrist, check_keys, per_joint, scalar, vector
+from trajgen.io import (
+    check_flag,
+    check_keys,
+    check_number,
+    check_per_joint,
+    check_vector,
+    config_path,
+    read_yaml,
+)
+from trajgen.robot import Wrist
 
 
 def _full(value) -> dataclasses.Field:
@@ -107,22 +115,22 @@ def load_sim_params(path=None) -> SimParams:
     w = f"{src}: simulation"
     kw: dict = {"source": src}
     if "timestep_s" in sec:
-        kw["timestep"] = scalar(sec["timestep_s"], f"{w}.timestep_s")
+        kw["timestep"] = float(check_number(sec["timestep_s"], f"{w}.timestep_s"))
     if "gravity" in sec:
-        kw["gravity"] = _flag(sec["gravity"], f"{w}.gravity")
+        kw["gravity"] = check_flag(sec["gravity"], f"{w}.gravity")
     if "links" in sec:
         kw.update(_links(sec["links"], f"{w}.links"))
     if "tool_pos_m" in sec:
-        kw["tool_pos"] = vector(sec["tool_pos_m"], 3, f"{w}.tool_pos_m")
+        kw["tool_pos"] = check_vector(sec["tool_pos_m"], 3, f"{w}.tool_pos_m")
     servo = check_keys(sec.get("servo", {}), _SERVO, f"{w}.servo")
     for key, field in _SERVO.items():
         if key in servo:
-            kw[field] = (_flag(servo[key], f"{w}.servo.{key}") if field == "acceleration_feedforward"
-                         else per_joint(servo[key], f"{w}.servo.{key}"))
+            kw[field] = (check_flag(servo[key], f"{w}.servo.{key}") if field == "acceleration_feedforward"
+                         else check_per_joint(servo[key], f"{w}.servo.{key}"))
     thresholds = check_keys(sec.get("thresholds", {}), _THRESH, f"{w}.thresholds")
     for key in _THRESH:
         if key in thresholds:
-            kw[key] = scalar(thresholds[key], f"{w}.thresholds.{key}")
+            kw[key] = float(check_number(thresholds[key], f"{w}.thresholds.{key}"))
     return SimParams(**kw)
 
 
@@ -135,16 +143,10 @@ def _links(links, where: str) -> dict:
         link = check_keys(link, _LINK, f"{where}[{k}]")
         for key, field in _LINK.items():
             if key in link:
-                n = 1 if key == "mass_kg" else 3
-                val = vector([link[key]] if n == 1 else link[key], n, f"{where}[{k}].{key}")
-                cols[field][k] = val[0] if n == 1 else val
+                at = f"{where}[{k}].{key}"
+                cols[field][k] = (float(check_number(link[key], at)) if key == "mass_kg"
+                                  else check_vector(link[key], 3, at))
     return cols
-
-
-def _flag(value, where: str) -> bool:
-    if not isinstance(value, bool):
-        raise InputError(f"{where} must be true or false")
-    return value
 
 
 def sim_params_for(wrist: Wrist) -> SimParams:

@@ -130,6 +130,60 @@ def test_outer_layers_use_public_names_only(folder):
     assert {k: v for k, v in found.items() if v} == {}
 
 
+def published(module: str) -> set[str] | None:
+    """The names trajgen ``module`` publishes to the outer layers, or ``None`` for an internal module.
+
+    The rule: a module with ``__all__`` (``trajgen``, ``trajgen.io``, ``trajgen.robot``) publishes exactly
+    ``__all__``; a module that ``trajgen.__all__`` exports whole (``trajgen.quaternion`` is
+    ``trajgen.geometry.quaternion``; also ``kinematics``, ``sphere``, ``bezier``) and ``trajgen.errors`` (where
+    the README says every error comes from) publish the public names defined in them, not those they import.
+    Every other module, e.g. ``trajgen.planning.planner`` or ``trajgen.robot.wrist``, is internal layout.
+    """
+    import importlib
+    import types
+
+    import trajgen
+
+    mod = importlib.import_module(module)
+    if hasattr(mod, "__all__"):
+        return set(mod.__all__)
+    exported = {getattr(trajgen, n) for n in trajgen.__all__ if isinstance(getattr(trajgen, n), types.ModuleType)}
+    if mod not in exported and module != "trajgen.errors":
+        return None
+    return {name for name, obj in vars(mod).items() if not name.startswith("_")
+            and not isinstance(obj, types.ModuleType) and getattr(obj, "__module__", module) == module}
+
+
+def unpublished_uses(path: Path) -> list[str]:
+    """Every ``from trajgen… import name`` of a name its module does not publish, and every ``import
+    trajgen…`` of an internal module (see :func:`published`)."""
+    tree = ast.parse(path.read_text(encoding="utf-8"), filename=str(path))
+    bad = []
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            bad += [a.name for a in node.names if a.name.split(".")[0] == "trajgen" and published(a.name) is None]
+        elif isinstance(node, ast.ImportFrom) and (node.module or "").split(".")[0] == "trajgen":
+            names = published(node.module) or set()
+            bad += [f"{node.module}.{a.name}" for a in node.names if a.name not in names]
+    return sorted(set(bad))
+
+
+def test_unpublished_use_is_detected(tmp_path):
+    sample = tmp_path / "sample.py"
+    sample.write_text("from trajgen.robot.wrist import Wrist\nfrom trajgen.planning.planner import sample_times\n"
+                      "from trajgen.geometry.quaternion import multiply, np\nfrom trajgen.io import check_keys\n"
+                      "from trajgen.errors import InputError\nfrom trajgen import Trajectory, sample_times\n"
+                      "import trajgen.robot.families\nimport trajgen.robot.kinematics\n")
+    assert unpublished_uses(sample) == ["trajgen.geometry.quaternion.np", "trajgen.planning.planner.sample_times",
+                                        "trajgen.robot.families", "trajgen.robot.wrist.Wrist"]
+
+
+@pytest.mark.parametrize("folder", ["sim", "drivers"])
+def test_sim_and_drivers_use_published_names_only(folder):
+    found = {str(p.relative_to(ROOT)): unpublished_uses(p) for p in sorted((ROOT / folder).rglob("*.py"))}
+    assert {k: v for k, v in found.items() if v} == {}
+
+
 # ------------------------------------------------------------------------------------------------ README
 def readme_section(start: str, end: str) -> str:
     text = (ROOT / "README.md").read_text(encoding="utf-8")

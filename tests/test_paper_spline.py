@@ -79,8 +79,8 @@ def test_table1_every_entry():
     np.testing.assert_allclose(sp.control_points, TABLE1, atol=3e-4, rtol=0)
     np.testing.assert_allclose(sp.tau1, TABLE1_TAU1, atol=3e-4, rtol=0)
     np.testing.assert_allclose(sp.tau2, TABLE1_TAU2, atol=3e-4, rtol=0)
-    assert not sp.info["active_14"].any() and not sp.info["active_15"].any()  # NOTES.md: neither active
-    # the unconstrained optima of (14), (15)
+    # Section 5, Example 1: Table 1 is the unconstrained optimum of (14), (15), neither constraint active
+    assert not sp.info["active_14"].any() and not sp.info["active_15"].any()
     x = sp.control_points
     th = sphere.distance(x[:-1, 0], x[:-1, 1]), sphere.distance(x[:-1, 2], x[:-1, 3])
     np.testing.assert_allclose(sp.tau1, (th[0] + th[1]) / 2, rtol=1e-14)

@@ -34,6 +34,7 @@ _LAZY = {
     "spherical_spline": ("trajgen.splines.hermite_spline", "spherical_spline"),
     "plan": ("trajgen.planning.planner", "plan"),
     "plan_spline": ("trajgen.planning.planner", "plan_spline"),
+    "sample_times": ("trajgen.splines.orientation_spline", "sample_times"),
     "OrientationSpline": ("trajgen.splines.orientation_spline", "OrientationSpline"),
     "Limits": ("trajgen.planning.timing", "Limits"),
     "load_waypoints": ("trajgen.io.waypoints", "load_waypoints"),

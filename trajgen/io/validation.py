@@ -1,8 +1,16 @@
-"""Checks of scalar config and input values, one clear line each (shared by the YAML loaders)."""
+"""Checks of config and input values, one clear line each (shared by the YAML loaders of the core and ``sim``).
+
+Every check returns the value in the form the caller needs or raises :class:`~trajgen.errors.InputError` with
+one line: ``where`` (file and key, e.g. ``"wrist.yaml: limits.joint_velocity"``), what is wrong, and what to
+give instead. ``trajgen.io`` exports them as :func:`check_number`, :func:`check_keys`, :func:`check_vector`,
+:func:`check_per_joint` and :func:`check_flag`.
+"""
 
 from __future__ import annotations
 
 import math
+
+import numpy as np
 
 from trajgen.errors import InputError
 
@@ -18,4 +26,45 @@ def number(value, where: str, *, integer: bool = False, positive: bool = False, 
         raise InputError(f"{where} must be positive, got {value:g}")
     if nonnegative and value < 0:
         raise InputError(f"{where} must not be negative, got {value:g}")
+    return value
+
+
+def check_keys(mapping, allowed, where: str) -> dict:
+    """``mapping`` itself if it is a dict whose keys all lie in ``allowed``; a typo is named, never ignored."""
+    if not isinstance(mapping, dict):
+        raise InputError(f"{where} must be a mapping of keys to values, got {type(mapping).__name__}")
+    unknown = sorted(set(mapping) - set(allowed), key=str)
+    if unknown:
+        raise InputError(f"{where}: unknown key {unknown[0]!r}; allowed keys are {', '.join(sorted(allowed))}")
+    return mapping
+
+
+def check_vector(value, n: int, where: str) -> np.ndarray:
+    """``value`` (a list or tuple of ``n`` finite numbers, as YAML gives it) as a float array of shape ``(n,)``."""
+    arr = None
+    if isinstance(value, (list, tuple)) and not any(isinstance(v, bool) for v in value):  # YAML true is not 1
+        try:
+            arr = np.asarray(value, dtype=float)
+        except (TypeError, ValueError):
+            arr = None
+    if arr is None or arr.shape != (n,) or not np.all(np.isfinite(arr)):
+        raise InputError(f"{where} must be a list of {n} finite numbers, got {value!r}")
+    return arr
+
+
+def check_per_joint(value, where: str, joints: int = 3) -> np.ndarray:
+    """One number for every joint, or a list of one per joint (base to tool), as a ``(joints,)`` float array."""
+    if isinstance(value, (int, float)) and not isinstance(value, bool):
+        return np.full(joints, float(number(value, where)))
+    try:
+        return check_vector(value, joints, where)
+    except InputError:
+        raise InputError(f"{where} must be a number or a list of {joints} finite numbers (one per joint), "
+                         f"got {value!r}") from None
+
+
+def check_flag(value, where: str) -> bool:
+    """``value`` if it is a YAML boolean (``true``/``false``); ``1``, ``"yes"`` and the like are refused."""
+    if not isinstance(value, bool):
+        raise InputError(f"{where} must be true or false, got {value!r}")
     return value

@@ -25,7 +25,7 @@ from pathlib import Path
 import numpy as np
 
 from trajgen.errors import InputError
-from trajgen.io.configs import config_path, read_yaml
+from trajgen.io import check_keys, check_number, check_per_joint, check_vector, config_path, read_yaml
 from trajgen.robot.families import FAMILIES, classify
 
 IDENTITY = (1.0, 0.0, 0.0, 0.0)
@@ -131,41 +131,6 @@ _REQUIRED = ("name", "axis", "range_deg")
 _FRAME = {"quat_wxyz"}
 
 
-def check_keys(mapping, allowed, where: str) -> dict:
-    """``mapping`` if it is a dict with no key outside ``allowed``; else one-line :class:`InputError`."""
-    if not isinstance(mapping, dict):
-        raise InputError(f"{where} must be a mapping of keys to values")
-    unknown = sorted(set(mapping) - set(allowed), key=str)
-    if unknown:
-        raise InputError(f"{where}: unknown key {unknown[0]!r}; allowed keys are {', '.join(sorted(allowed))}")
-    return mapping
-
-
-def vector(value, n: int, where: str) -> np.ndarray:
-    """``n`` finite numbers from a YAML list; else one-line :class:`InputError`."""
-    try:
-        arr = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        raise InputError(f"{where}: expected {n} numbers, got {value!r}") from None
-    if arr.shape != (n,) or not np.all(np.isfinite(arr)):
-        raise InputError(f"{where}: expected a list of {n} finite numbers, got {value!r}")
-    return arr
-
-
-def per_joint(value, where: str) -> np.ndarray:
-    """A number for all three joints or a list of 3."""
-    if isinstance(value, (int, float)) and not isinstance(value, bool):
-        return np.full(3, float(value))
-    return vector(value, 3, where)
-
-
-def scalar(value, where: str) -> float:
-    """One finite number."""
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-        raise InputError(f"{where}: expected a finite number, got {value!r}")
-    return float(value)
-
-
 def load_wrist(path=None) -> Wrist:
     """Read a wrist YAML (``None``: the shipped ``configs/wrist.yaml``); unknown keys and bad values raise
     :class:`~trajgen.errors.InputError` naming the file and the key. The ``simulation:`` section is ``sim``'s
@@ -188,22 +153,22 @@ def load_wrist(path=None) -> Wrist:
         if not isinstance(j["name"], str) or not j["name"]:
             raise InputError(f"{wj}.name must be a non-empty string")
         names.append(j["name"])
-        axes.append(vector(j["axis"], 3, f"{wj}.axis"))
-        ranges.append(np.radians(vector(j["range_deg"], 2, f"{wj}.range_deg")))
-        home.append(math.radians(scalar(j.get("home_deg", 0.0), f"{wj}.home_deg")))
+        axes.append(check_vector(j["axis"], 3, f"{wj}.axis"))
+        ranges.append(np.radians(check_vector(j["range_deg"], 2, f"{wj}.range_deg")))
+        home.append(math.radians(check_number(j.get("home_deg", 0.0), f"{wj}.home_deg")))
     kw: dict = {"source": src, "joint_names": names, "axes": axes, "ranges": ranges, "home_joints": home}
     for key in ("base", "tool"):
         frame = check_keys(doc.get(key, {}), _FRAME, f"{src}: {key}")
-        kw[f"{key}_quat"] = vector(frame.get("quat_wxyz", IDENTITY), 4, f"{src}: {key}.quat_wxyz")
+        kw[f"{key}_quat"] = check_vector(frame.get("quat_wxyz", IDENTITY), 4, f"{src}: {key}.quat_wxyz")
     limits = check_keys(doc.get("limits", {}), _LIMITS, f"{src}: limits")
     for key, field in _LIMITS.items():
         if key in limits:
-            kw[field] = per_joint(limits[key], f"{src}: limits.{key}")
+            kw[field] = check_per_joint(limits[key], f"{src}: limits.{key}")
         elif key != "joint_jerk":
             raise InputError(f"{src}: limits.{key} is required (per-joint planning limit, a number or a list of 3)")
     if "singularity_margin_deg" in doc:
-        kw["singularity_margin"] = math.radians(scalar(doc["singularity_margin_deg"],
-                                                       f"{src}: singularity_margin_deg"))
+        kw["singularity_margin"] = math.radians(check_number(doc["singularity_margin_deg"],
+                                                             f"{src}: singularity_margin_deg"))
     wrist = Wrist(**kw)
     declared = doc.get("family")
     if declared is not None and declared != wrist.family:
