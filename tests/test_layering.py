@@ -1,6 +1,7 @@
 """The layers: the library core (``trajgen`` without ``trajgen.app``) loads and plans without the simulator,
 the servo drivers, MuJoCo, the Dynamixel SDK or matplotlib; ``sim`` and ``drivers`` never import each other
-nor the application.
+nor the application; ``sim`` and ``drivers`` import from the core only the names it publishes (see
+:func:`published`), so the core's internal layout can change without breaking them.
 
 Two checks: a fresh interpreter that plans and then lists ``sys.modules`` (what really gets loaded), and the
 import statements of every source file, parsed with ``ast`` (what could get loaded on another code path).
@@ -212,7 +213,8 @@ def test_readme_api_table_names_exist():
 
     section = readme_section("The API, one construction per module:", "## Command line")
     names = set(re.findall(r"`((?:trajgen|sim|drivers)(?:\.\w+)+)", section))
-    assert {"trajgen.plan", "trajgen.plan_spline", "sim.verify", "sim.wrist_from_mujoco"} <= names
+    assert {"trajgen.plan", "trajgen.plan_spline", "sim.verify", "sim.wrist_from_mujoco", "sim.SimParams",
+            "sim.load_sim_params", "sim.sim_params_for"} <= names
     for name in sorted(names):
         assert callable(resolve(name)) or hasattr(resolve(name), "__path__") or hasattr(resolve(name), "__file__"), name
 
@@ -260,5 +262,5 @@ def test_public_names():
         assert callable(getattr(trajgen, name)) and name in trajgen.__all__, name
     assert issubclass(trajgen.InfeasibleSplineError, TrajgenError) and issubclass(TrajgenError, ValueError)
     assert trajgen.Trajectory.__module__ == "trajgen.io.trajectory"
-    assert {"verify", "wrist_from_mujoco"} <= set(sim.__all__)
+    assert {"verify", "wrist_from_mujoco", "SimParams", "load_sim_params", "sim_params_for"} <= set(sim.__all__)
     assert sim.wrist_from_mujoco.__module__ == "sim.mujoco_wrist" and sim.verify.__module__ == "sim.verify"
