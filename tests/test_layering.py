@@ -1,6 +1,7 @@
 """The layers: the library core (``trajgen`` without ``trajgen.app``) loads and plans without the simulator,
 the servo drivers, MuJoCo, the Dynamixel SDK or matplotlib; ``sim`` and ``drivers`` never import each other
-nor the application.
+nor the application; ``sim`` and ``drivers`` import from the core only the names it publishes (see
+:func:`published`), so the core's internal layout can change without breaking them.
 
 Two checks: a fresh interpreter that plans and then lists ``sys.modules`` (what really gets loaded), and the
 import statements of every source file, parsed with ``ast`` (what could get loaded on another code path).
@@ -130,6 +131,60 @@ def test_outer_layers_use_public_names_only(folder):
     assert {k: v for k, v in found.items() if v} == {}
 
 
+def published(module: str) -> set[str] | None:
+    """The names trajgen ``module`` publishes to the outer layers, or ``None`` for an internal module.
+
+    The rule: a module with ``__all__`` (``trajgen``, ``trajgen.io``, ``trajgen.robot``) publishes exactly
+    ``__all__``; a module that ``trajgen.__all__`` exports whole (``trajgen.quaternion`` is
+    ``trajgen.geometry.quaternion``; also ``kinematics``, ``sphere``, ``bezier``) and ``trajgen.errors`` (where
+    the README says every error comes from) publish the public names defined in them, not those they import.
+    Every other module, e.g. ``trajgen.planning.planner`` or ``trajgen.robot.wrist``, is internal layout.
+    """
+    import importlib
+    import types
+
+    import trajgen
+
+    mod = importlib.import_module(module)
+    if hasattr(mod, "__all__"):
+        return set(mod.__all__)
+    exported = {getattr(trajgen, n) for n in trajgen.__all__ if isinstance(getattr(trajgen, n), types.ModuleType)}
+    if mod not in exported and module != "trajgen.errors":
+        return None
+    return {name for name, obj in vars(mod).items() if not name.startswith("_")
+            and not isinstance(obj, types.ModuleType) and getattr(obj, "__module__", module) == module}
+
+
+def unpublished_uses(path: Path) -> list[str]:
+    """Every ``from trajgen… import name`` of a name its module does not publish, and every ``import
+    trajgen…`` of an internal module (see :func:`published`)."""
+    tree = ast.parse(path.read_text(encoding="utf-8"), filename=str(path))
+    bad = []
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            bad += [a.name for a in node.names if a.name.split(".")[0] == "trajgen" and published(a.name) is None]
+        elif isinstance(node, ast.ImportFrom) and (node.module or "").split(".")[0] == "trajgen":
+            names = published(node.module) or set()
+            bad += [f"{node.module}.{a.name}" for a in node.names if a.name not in names]
+    return sorted(set(bad))
+
+
+def test_unpublished_use_is_detected(tmp_path):
+    sample = tmp_path / "sample.py"
+    sample.write_text("from trajgen.robot.wrist import Wrist\nfrom trajgen.planning.planner import sample_times\n"
+                      "from trajgen.geometry.quaternion import multiply, np\nfrom trajgen.io import check_keys\n"
+                      "from trajgen.errors import InputError\nfrom trajgen import Trajectory, sample_times\n"
+                      "import trajgen.robot.families\nimport trajgen.robot.kinematics\n")
+    assert unpublished_uses(sample) == ["trajgen.geometry.quaternion.np", "trajgen.planning.planner.sample_times",
+                                        "trajgen.robot.families", "trajgen.robot.wrist.Wrist"]
+
+
+@pytest.mark.parametrize("folder", ["sim", "drivers"])
+def test_sim_and_drivers_use_published_names_only(folder):
+    found = {str(p.relative_to(ROOT)): unpublished_uses(p) for p in sorted((ROOT / folder).rglob("*.py"))}
+    assert {k: v for k, v in found.items() if v} == {}
+
+
 # ------------------------------------------------------------------------------------------------ README
 def readme_section(start: str, end: str) -> str:
     text = (ROOT / "README.md").read_text(encoding="utf-8")
@@ -158,7 +213,8 @@ def test_readme_api_table_names_exist():
 
     section = readme_section("The API, one construction per module:", "## Command line")
     names = set(re.findall(r"`((?:trajgen|sim|drivers)(?:\.\w+)+)", section))
-    assert {"trajgen.plan", "trajgen.plan_spline", "sim.verify", "sim.wrist_from_mujoco"} <= names
+    assert {"trajgen.plan", "trajgen.plan_spline", "sim.verify", "sim.wrist_from_mujoco", "sim.SimParams",
+            "sim.load_sim_params", "sim.sim_params_for"} <= names
     for name in sorted(names):
         assert callable(resolve(name)) or hasattr(resolve(name), "__path__") or hasattr(resolve(name), "__file__"), name
 
@@ -206,5 +262,5 @@ def test_public_names():
         assert callable(getattr(trajgen, name)) and name in trajgen.__all__, name
     assert issubclass(trajgen.InfeasibleSplineError, TrajgenError) and issubclass(TrajgenError, ValueError)
     assert trajgen.Trajectory.__module__ == "trajgen.io.trajectory"
-    assert {"verify", "wrist_from_mujoco"} <= set(sim.__all__)
+    assert {"verify", "wrist_from_mujoco", "SimParams", "load_sim_params", "sim_params_for"} <= set(sim.__all__)
     assert sim.wrist_from_mujoco.__module__ == "sim.mujoco_wrist" and sim.verify.__module__ == "sim.verify"
