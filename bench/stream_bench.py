@@ -1,73 +1,118 @@
-"""Streaming timing bench: 10 s at 1 kHz to 3 emulated servos through the real SDK.
+"""Streaming timing bench: 10 s at 1 kHz to 3 emulated servos through the real SDK, with and without the
+real-time settings, side by side, plus the bare sleep loop (this machine's floor).
 
-Reports the late-cycle fraction (a cycle is late when it starts > 20 % of a period after its absolute
-deadline), max lateness, achieved rate, skipped cycles and drift (final cycle start minus its absolute
-deadline). Goal: <= 1 % late cycles and no drift. Run standalone: ``python bench/stream_bench.py``.
+Each stream sends one sync write of goals and one sync read of present positions per cycle, at 4 Mbps (an
+X-series baud rate; 1 kHz with read-back needs more than 1 Mbps, see drivers/bus_budget.py). The streaming
+thread runs on core 0 and the emulator on core 1 when the machine has two. Columns: late cycles (a cycle is
+late when it starts > 20 % of a period after its deadline), skipped cycles (samples passed over after a
+stall), max and 99th-percentile lateness, achieved rate, drift (lateness of the final cycle). Goal with
+real-time: <= 1 % late and <= 0.1 % skipped.
+
+``section()`` returns the Markdown table (``bench/run.py`` includes it); run standalone:
+``python bench/stream_bench.py [seconds]``.
 """
 
 from __future__ import annotations
 
-import json
+import os
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+BAUD = 4_000_000
 
-def bench_stream(seconds: float = 10.0, rate: float = 1000.0) -> dict:
+
+def _cores() -> tuple[int | None, int | None]:
+    cpus = sorted(os.sched_getaffinity(0))
+    return (cpus[0], cpus[1]) if len(cpus) >= 2 else (None, None)
+
+
+def bench_stream(seconds: float = 10.0, rate: float = 1000.0, realtime: bool = True) -> dict:
+    """One stream of ``seconds`` at ``rate`` to 3 emulated servos; the timing figures of its report."""
     from drivers.bus import DynamixelBus
-    from drivers.config import load_servos
+    from drivers.config import REALTIME_OFF, RealtimeSettings, load_servos
     from drivers.emulator import Emulator
+    from drivers.limits import joint_limits
+    from drivers.motion import stream_plan
     from drivers.streamer import Streamer
     from trajgen.io.configs import config_path
+    from trajgen.robot.wrist import load_wrist
 
+    stream_cpu, emu_cpu = _cores()
+    rt = RealtimeSettings(cpu=stream_cpu) if realtime else REALTIME_OFF
     # this measures timing, not fault handling: allow for the VM's occasional 50–100 ms pauses
-    cfg = load_servos(config_path("servos.yaml")).replace(rate_hz=rate, max_stall_ms=10_000.0, watchdog_ms=0,
-                                                          comm_retries=6)
+    cfg = load_servos(config_path("servos.yaml")).replace(baud=BAUD, max_stall_ms=10_000.0, watchdog_ms=0,
+                                                          comm_retries=6, realtime=rt)
+    limits = joint_limits(cfg, load_wrist())
     t = np.arange(int(round(seconds * rate)) + 1) / rate
-    s = np.sin(np.pi * t / seconds) ** 2
-    joints = np.column_stack([0.4 * s, 0.3 * s, 0.5 * s])
-    with Emulator(cfg.ids) as emu:
+    w = np.pi / seconds                      # q = A sin²(w t): at rest at both ends
+    amp = np.array([0.4, 0.3, 0.5])
+    s2, c2 = np.sin(2 * w * t)[:, None], np.cos(2 * w * t)[:, None]
+    plan = stream_plan(t, amp * np.sin(w * t)[:, None] ** 2, amp * w * s2, 2 * amp * w * w * c2)
+    with Emulator(cfg.ids, cpu=emu_cpu) as emu:
         with DynamixelBus(emu.port_name, cfg.baud, cfg.joints, retries=cfg.comm_retries) as bus:
             bus.ping_check()
-            streamer = Streamer(bus, cfg)
-            report = streamer.run(joints, t)
+            streamer = Streamer(bus, cfg, limits, warn=lambda line: None)
+            report = streamer.run(plan)
     cycles = len(streamer.log)
     return {
-        "seconds": seconds,
-        "rate_hz": rate,
-        "cycles": cycles,
+        "realtime": report.realtime, "realtime_warning": report.realtime_warning,
+        "cycles": cycles, "samples_total": report.samples_total, "samples_sent": report.samples_sent,
         "late_fraction": report.late_cycles / max(cycles, 1),
-        "late_threshold_ms": report.late_threshold_ms,
-        "max_lateness_ms": report.max_lateness_ms,
-        "p99_lateness_ms": float(np.percentile(streamer.log[:, 4], 99)) if cycles else None,
-        "achieved_rate_hz": report.achieved_rate_hz,
-        "skipped_cycles": report.skipped_cycles,
-        "retries": report.retries,
-        "drift_ms": report.drift_ms,
-        "stop_reason": report.stop_reason,
+        "skipped_fraction": report.skipped_cycles / max(report.samples_total, 1),
+        "skipped_cycles": report.skipped_cycles, "max_lateness_ms": report.max_lateness_ms,
+        "p99_lateness_ms": report.p99_lateness_ms, "achieved_rate_hz": report.achieved_rate_hz,
+        "drift_ms": report.drift_ms, "retries": report.retries, "stop_reason": report.stop_reason,
     }
 
 
-def bench_bare_loop(seconds: float = 3.0, rate: float = 1000.0) -> dict:
+def bench_bare_loop(seconds: float = 3.0, rate: float = 1000.0, realtime: bool = False) -> dict:
     """The machine's own floor: the streamer's sleep-until-deadline loop with no bus at all."""
-    import time
-
-    from drivers.streamer import LATE_FRACTION, sleep_until
+    from drivers.config import REALTIME_OFF, RealtimeSettings
+    from drivers.realtime import realtime_section
+    from drivers.streamer import LATE_FRACTION, SPIN_S, sleep_until
 
     period = 1.0 / rate
     n = int(seconds * rate)
     late = np.empty(n)
-    t0 = time.perf_counter()
-    for k in range(n):
-        deadline = t0 + k * period
-        sleep_until(deadline)
-        late[k] = time.perf_counter() - deadline
+    settings = RealtimeSettings(cpu=_cores()[0]) if realtime else REALTIME_OFF
+    with realtime_section(settings) as got:
+        spin = 0.0 if got.priority is not None else SPIN_S
+        t0 = time.perf_counter()
+        for k in range(n):
+            deadline = t0 + k * period
+            sleep_until(deadline, spin)
+            late[k] = time.perf_counter() - deadline
     return {"late_fraction": float(np.mean(late > LATE_FRACTION * period)),
-            "over_one_period": float(np.mean(late > period)), "max_lateness_ms": float(1e3 * late.max())}
+            "over_one_period": float(np.mean(late > period)), "max_lateness_ms": float(1e3 * late.max()),
+            "realtime_warning": got.warning}
+
+
+def section(seconds: float = 10.0) -> str:
+    """Markdown: the stream with and without real-time, and the bare loop both ways."""
+    rows = ["| 1 kHz, 3 servos, 4 Mbps | late cycles | skipped | max lateness | p99 lateness | achieved | drift | "
+            "stop |", "|---|---|---|---|---|---|---|---|"]
+    notes = []
+    for realtime in (True, False):
+        r = bench_stream(seconds, 1000.0, realtime)
+        name = "real-time (SCHED_FIFO 50, mlockall, no GC, pinned)" if realtime else "without real-time"
+        if r["realtime_warning"]:
+            notes.append(f"real-time run: {r['realtime_warning']}")
+        rows.append(f"| stream, {name} | {100 * r['late_fraction']:.2f} % of {r['cycles']} | "
+                    f"{r['skipped_cycles']} ({100 * r['skipped_fraction']:.2f} %) | {r['max_lateness_ms']:.2f} ms | "
+                    f"{r['p99_lateness_ms']:.2f} ms | {r['achieved_rate_hz']:.1f} Hz | {r['drift_ms']:.3f} ms | "
+                    f"{r['stop_reason'] or 'clean'} |")
+    for realtime in (True, False):
+        b = bench_bare_loop(3.0, 1000.0, realtime)
+        name = "real-time" if realtime else "without real-time"
+        rows.append(f"| bare sleep loop, {name} (no bus) | {100 * b['late_fraction']:.2f} % | "
+                    f"{100 * b['over_one_period']:.2f} % over a period | {b['max_lateness_ms']:.2f} ms | | | | |")
+    return "\n".join(rows + [""] + [f"Note: {n}" for n in notes]) + "\n"
 
 
 if __name__ == "__main__":
-    print(json.dumps({"stream": bench_stream(), "bare_loop": bench_bare_loop()}, indent=2))
+    print(section(float(sys.argv[1]) if len(sys.argv) > 1 else 10.0))

@@ -2,13 +2,20 @@
 # Protocol 2.0 bus behind a U2D2 adapter. Loaded and validated by drivers/config.py; unknown keys are errors.
 #
 # Units: SI (rad, rad/s, s, Hz) except where the key says `_ticks` or `_ms`.
+# Limits on what is sent: each joint's position range is the intersection of `position_limits` below and the
+# wrist's joint range (configs/wrist.yaml); its speed limit the smaller of `max_joint_velocity` below and the
+# wrist's `limits: joint_velocity`; acceleration and jerk limits are the wrist's (`joint_acceleration`,
+# `joint_jerk`). A trajectory that breaks any of them is refused before anything moves.
 # Joints map to the wrist's joints BY ORDER (first entry = first wrist joint); names must equal the wrist's
 # joint names (configs/wrist.yaml) or be the generic j1, j2, j3.
 
 port: /dev/ttyUSB0          # serial device of the U2D2 (overridden by `trajgen stream --port`)
 baud: 1000000               # bus baud rate, must match the servos' Baud Rate (8) setting; 1 Mbps = value 3
 protocol: 2.0               # Dynamixel protocol version; only 2.0 is supported
-rate_hz: 500                # control rate: one sync-write of goal positions per period (trajectory is resampled)
+# rate: 500                 # optional control rate, Hz. Left out: one goal per trajectory sample at the
+                            # trajectory's own rate (nothing resampled). Given (or `trajgen stream --rate`): the
+                            # joint path is resampled exactly (quintic Hermite through angles, velocities and
+                            # accelerations). Refused if the bus cannot carry it (baud, servos, read_back).
 operating_mode: 4           # default Operating Mode (11): 3 = position (one turn), 4 = extended position (multi-turn)
 stop_policy: hold           # on a fault or Ctrl-C: hold = keep the last goal with torque on, torque_off = release
 comm_retries: 2             # extra attempts of a failed transaction before the stream stops (each waits the SDK timeout)
@@ -16,6 +23,12 @@ approach_speed: 0.5         # rad/s, peak joint speed of the smooth move from th
 read_back: true             # sync-read present positions every cycle and log commanded vs measured
 watchdog_ms: 100            # Bus Watchdog (98) while streaming: servos stop if the host is silent this long; 0 = off
 max_stall_ms: 100           # stop if the bus transactions of 10 consecutive cycles take longer than this in total
+realtime:                   # real-time service for the streaming loop; `realtime: false` turns all of it off.
+  priority: 50              # SCHED_FIFO priority 1..99 (false: normal scheduler); needs root or CAP_SYS_NICE
+  lock_memory: true         # mlockall: no page faults in the loop; needs CAP_IPC_LOCK or a high RLIMIT_MEMLOCK
+  # cpu: 1                  # optional: pin the streaming thread to this core
+                            # where the OS refuses one of these, the stream prints one warning and goes on
+                            # (the garbage collector is always kept out of the loop unless realtime: false)
 
 joints:
   - name: yaw               # wrist joint this servo drives (first wrist joint)
@@ -26,7 +39,7 @@ joints:
     direction: 1            # +1: joint angle grows with ticks; -1: mounted reversed
     ticks_per_rev: 4096     # encoder ticks per revolution (X-series: 4096, 0.088 deg/tick)
     position_limits: [-4.5, 4.5]  # rad, goals are clamped inside; inside the wrist's ±270 deg yaw range
-    velocity_limit: 4.0     # rad/s, max step per period = velocity_limit / rate_hz; also Velocity Limit (44)
+    max_joint_velocity: 4.0 # rad/s, the servo's own speed limit; also written to its Velocity Limit (44)
   - name: pitch             # second wrist joint
     id: 2
     model: XM430-W350
@@ -35,7 +48,7 @@ joints:
     direction: 1
     ticks_per_rev: 4096
     position_limits: [-1.7, 1.7]  # rad, inside the wrist's ±100 deg pitch range
-    velocity_limit: 4.0
+    max_joint_velocity: 4.0
     operating_mode: 3       # optional per-joint Operating Mode; one turn suffices here, so the servo's own
                             # Min/Max Position Limit (52/48) registers also guard the range
   - name: roll              # third wrist joint
@@ -46,4 +59,4 @@ joints:
     direction: 1
     ticks_per_rev: 4096
     position_limits: [-4.5, 4.5]  # rad, inside the wrist's ±270 deg roll range
-    velocity_limit: 4.0
+    max_joint_velocity: 4.0

@@ -194,18 +194,21 @@ class DynamixelBus:
             models[j.id] = model
         return models
 
-    def configure(self) -> None:
-        """Torque off, clear the bus watchdog, then write operating mode, limits and profile (EEPROM needs
-        torque off). Min/Max Position Limit are written only in position mode (3): extended mode ignores them."""
+    def configure(self, tick_limits=None) -> None:
+        """Torque off, clear the bus watchdog, then write Return Delay Time 0 (replies at once), operating mode,
+        limits and profile (EEPROM needs torque off). Min/Max Position Limit (``tick_limits``: (lo, hi) arrays
+        in config order, default each servo's ``position_limits``) are written only in position mode (3):
+        extended mode ignores them."""
         self.set_torque(False)
-        for j in self.joints:
+        for i, j in enumerate(self.joints):
             self.write_register(j.id, X.BUS_WATCHDOG, 0)
+            self.write_register(j.id, X.RETURN_DELAY_TIME, 0)
             self.write_register(j.id, X.OPERATING_MODE, j.operating_mode)
             if j.operating_mode == 3:
-                lo, hi = j.tick_limits
+                lo, hi = j.tick_limits if tick_limits is None else (int(tick_limits[0][i]), int(tick_limits[1][i]))
                 self.write_register(j.id, X.MIN_POSITION_LIMIT, lo)
                 self.write_register(j.id, X.MAX_POSITION_LIMIT, hi)
-            units = max(1, int(j.velocity_limit / X.VELOCITY_UNIT_RAD_S))
+            units = max(1, int(j.max_joint_velocity / X.VELOCITY_UNIT_RAD_S))
             self.write_register(j.id, X.VELOCITY_LIMIT, units)
             self.write_register(j.id, X.PROFILE_ACCELERATION, 0)
             self.write_register(j.id, X.PROFILE_VELOCITY, 0)    # 0 = no profile: the stream is the profile

@@ -1,20 +1,20 @@
 """The servo bus configuration (``configs/servos.yaml``): load, validate, convert joint angles to ticks.
 
 Every problem raises :class:`trajgen.errors.InputError` with one line naming the file, the key and the fix;
-unknown keys are rejected by name so a typo never silently falls back to a default.
+unknown keys are rejected by name so a typo never silently falls back to a default (keys renamed since an
+earlier layout, ``rate_hz`` and ``velocity_limit``, are named with their new name).
 """
 
 from __future__ import annotations
 
 import dataclasses
 import math
-from pathlib import Path
 
 import numpy as np
-import yaml
 
 from trajgen.errors import InputError
 from trajgen.io import check_number as number
+from trajgen.io import read_yaml
 
 # baud rates the SDK's PortHandler accepts (PortHandler.getCFlagBaud); others make openPort() fail
 SDK_BAUDS = (9600, 19200, 38400, 57600, 115200, 230400, 460800, 500000, 576000, 921600, 1000000, 1152000,
@@ -27,10 +27,36 @@ STOP_POLICIES = ("hold", "torque_off")
 MAX_RATE_HZ = 2000.0
 EXTENDED_RANGE_TICKS = 1_048_575   # extended position mode: ±256 revolutions
 
-_TOP_KEYS = {"port", "baud", "protocol", "rate_hz", "operating_mode", "stop_policy", "comm_retries",
-             "approach_speed", "read_back", "watchdog_ms", "max_stall_ms", "joints"}
+DEFAULT_RT_PRIORITY = 50          # SCHED_FIFO priority of the streaming loop unless servos.yaml says otherwise
+
+_TOP_KEYS = {"port", "baud", "protocol", "rate", "operating_mode", "stop_policy", "comm_retries",
+             "approach_speed", "read_back", "watchdog_ms", "max_stall_ms", "realtime", "joints"}
+_OPTIONAL_TOP = {"rate", "watchdog_ms", "max_stall_ms", "realtime"}
 _JOINT_KEYS = {"name", "id", "model", "model_number", "zero_offset_ticks", "direction", "ticks_per_rev",
-               "position_limits", "velocity_limit", "operating_mode"}
+               "position_limits", "max_joint_velocity", "operating_mode"}
+_REALTIME_KEYS = {"priority", "lock_memory", "cpu"}
+_RENAMED = {"rate_hz": "rate", "velocity_limit": "max_joint_velocity"}
+
+
+@dataclasses.dataclass(frozen=True)
+class RealtimeSettings:
+    """How the streaming loop asks the OS for real-time service (``realtime:`` in servos.yaml).
+
+    ``priority``: SCHED_FIFO priority 1..99, or None for the normal scheduler; ``lock_memory``: mlockall the
+    process so no page fault stalls the loop; ``cpu``: pin the streaming thread to this core (None: any).
+    The garbage collector is kept out of the loop whenever ``enabled``.
+    """
+
+    priority: int | None = DEFAULT_RT_PRIORITY
+    lock_memory: bool = True
+    cpu: int | None = None
+
+    @property
+    def enabled(self) -> bool:
+        return self.priority is not None or self.lock_memory or self.cpu is not None
+
+
+REALTIME_OFF = RealtimeSettings(priority=None, lock_memory=False, cpu=None)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -45,7 +71,7 @@ class JointServo:
     direction: int
     ticks_per_rev: int
     position_limits: tuple[float, float]
-    velocity_limit: float
+    max_joint_velocity: float         # rad/s, the servo's own speed limit; also written to Velocity Limit (44)
     operating_mode: int
 
     @property
@@ -66,10 +92,6 @@ class JointServo:
         lo, hi = min(a, b), max(a, b)
         return math.ceil(lo - 1e-9), math.floor(hi + 1e-9)
 
-    def max_step_ticks(self, rate_hz: float) -> int:
-        """Largest goal change per control period allowed by the velocity limit (whole ticks)."""
-        return int(math.floor(self.velocity_limit / rate_hz * self.ticks_per_rad + 1e-9))
-
 
 @dataclasses.dataclass(frozen=True)
 class ServoConfig:
@@ -78,7 +100,7 @@ class ServoConfig:
     port: str
     baud: int
     protocol: float
-    rate_hz: float
+    rate: float | None                # control rate, Hz; None: the trajectory's own sample rate
     operating_mode: int
     stop_policy: str
     comm_retries: int
@@ -87,6 +109,7 @@ class ServoConfig:
     watchdog_ms: int
     max_stall_ms: float
     joints: tuple[JointServo, ...]
+    realtime: RealtimeSettings = RealtimeSettings()
     source: str = "<servos>"
 
     @property
@@ -109,7 +132,10 @@ def _num(where: str, value, *, integer: bool = False, positive: bool = False, no
 
 
 def _reject_unknown(where: str, data: dict, allowed: set) -> None:
-    unknown = sorted(set(data) - allowed)
+    unknown = sorted(map(str, set(data) - allowed))
+    renamed = [k for k in unknown if k in _RENAMED]
+    if renamed:
+        raise InputError(f"{where}: key {renamed[0]} is now called {_RENAMED[renamed[0]]}; rename it")
     if unknown:
         raise InputError(f"{where}: unknown key(s) {', '.join(map(str, unknown))}; allowed: {', '.join(sorted(allowed))}")
 
@@ -144,7 +170,7 @@ def _joint(src: str, i: int, data, default_mode: int) -> JointServo:
         direction=_num(f"{where}.direction", data["direction"], integer=True),
         ticks_per_rev=_num(f"{where}.ticks_per_rev", data["ticks_per_rev"], integer=True, positive=True),
         position_limits=(lo, hi),
-        velocity_limit=float(_num(f"{where}.velocity_limit", data["velocity_limit"], positive=True)),
+        max_joint_velocity=float(_num(f"{where}.max_joint_velocity", data["max_joint_velocity"], positive=True)),
         operating_mode=_num(f"{where}.operating_mode", data.get("operating_mode", default_mode), integer=True),
     )
 
@@ -157,8 +183,9 @@ def validate(cfg: ServoConfig) -> None:
     if cfg.baud not in SDK_BAUDS:
         raise InputError(f"{src}: baud {cfg.baud} is not a rate the Dynamixel SDK can open; use one of "
                          f"{', '.join(map(str, SDK_BAUDS))}")
-    if not 0 < cfg.rate_hz <= MAX_RATE_HZ:
-        raise InputError(f"{src}: rate_hz must be in (0, {MAX_RATE_HZ:g}] Hz (found {cfg.rate_hz})")
+    if cfg.rate is not None and not 0 < cfg.rate <= MAX_RATE_HZ:
+        raise InputError(f"{src}: rate must be in (0, {MAX_RATE_HZ:g}] Hz (found {cfg.rate:g}); or leave it out "
+                         f"to stream at the trajectory's own rate")
     if cfg.stop_policy not in STOP_POLICIES:
         raise InputError(f"{src}: stop_policy must be one of {', '.join(STOP_POLICIES)} (found {cfg.stop_policy!r})")
     if cfg.watchdog_ms and not 20 <= cfg.watchdog_ms <= 127 * 20:
@@ -193,12 +220,9 @@ def validate(cfg: ServoConfig) -> None:
                              f"zero_offset_ticks or use operating_mode 4")
         if abs(tlo) > EXTENDED_RANGE_TICKS or abs(thi) > EXTENDED_RANGE_TICKS:
             raise InputError(f"{where}: position_limits exceed the extended-position range of ±256 turns")
-        if j.max_step_ticks(cfg.rate_hz) < 1:
-            raise InputError(f"{where}: velocity_limit {j.velocity_limit} rad/s allows less than one tick per period "
-                             f"at {cfg.rate_hz:g} Hz; raise velocity_limit or lower rate_hz")
-        if cfg.approach_speed > j.velocity_limit:
-            raise InputError(f"{src}: approach_speed {cfg.approach_speed} rad/s exceeds {j.name}'s velocity_limit "
-                             f"{j.velocity_limit} rad/s; lower approach_speed")
+        if cfg.approach_speed > j.max_joint_velocity:
+            raise InputError(f"{src}: approach_speed {cfg.approach_speed} rad/s exceeds {j.name}'s "
+                             f"max_joint_velocity {j.max_joint_velocity} rad/s; lower approach_speed")
 
 
 def from_dict(data, source: str = "<servos>") -> ServoConfig:
@@ -206,7 +230,7 @@ def from_dict(data, source: str = "<servos>") -> ServoConfig:
     if not isinstance(data, dict):
         raise InputError(f"{source}: expected a mapping of settings at the top level")
     _reject_unknown(source, data, _TOP_KEYS)
-    _require(source, data, sorted(_TOP_KEYS - {"watchdog_ms", "max_stall_ms"}))
+    _require(source, data, sorted(_TOP_KEYS - _OPTIONAL_TOP))
     for key in ("port", "stop_policy"):
         if not isinstance(data[key], str):
             raise InputError(f"{source}: {key} must be a string (found {data[key]!r})")
@@ -220,7 +244,7 @@ def from_dict(data, source: str = "<servos>") -> ServoConfig:
         port=data["port"],
         baud=_num(f"{source}: baud", data["baud"], integer=True, positive=True),
         protocol=float(_num(f"{source}: protocol", data["protocol"])),
-        rate_hz=float(_num(f"{source}: rate_hz", data["rate_hz"], positive=True)),
+        rate=None if data.get("rate") is None else float(_num(f"{source}: rate", data["rate"], positive=True)),
         operating_mode=mode,
         stop_policy=data["stop_policy"],
         comm_retries=_num(f"{source}: comm_retries", data["comm_retries"], integer=True, nonneg=True),
@@ -229,24 +253,42 @@ def from_dict(data, source: str = "<servos>") -> ServoConfig:
         watchdog_ms=_num(f"{source}: watchdog_ms", data.get("watchdog_ms", 0), integer=True, nonneg=True),
         max_stall_ms=float(_num(f"{source}: max_stall_ms", data.get("max_stall_ms", 100.0), positive=True)),
         joints=tuple(_joint(source, i, j, mode) for i, j in enumerate(joints)),
+        realtime=_realtime(source, data.get("realtime", {})),
         source=source,
     )
     validate(cfg)
     return cfg
 
 
+def _realtime(source: str, data) -> RealtimeSettings:
+    """``realtime: false`` (off), ``true`` / absent (defaults) or a mapping of priority, lock_memory, cpu."""
+    where = f"{source}: realtime"
+    if data is False:
+        return REALTIME_OFF
+    if data is True or data is None:
+        return RealtimeSettings()
+    if not isinstance(data, dict):
+        raise InputError(f"{where} must be false or a mapping such as {{priority: 50}} (found {data!r})")
+    _reject_unknown(where, data, _REALTIME_KEYS)
+    priority = data.get("priority", DEFAULT_RT_PRIORITY)
+    if priority is not None and priority is not False:
+        priority = _num(f"{where}.priority", priority, integer=True)
+        if not 1 <= priority <= 99:
+            raise InputError(f"{where}.priority must be a SCHED_FIFO priority 1..99, or false (found {priority})")
+    else:
+        priority = None
+    lock = data.get("lock_memory", True)
+    if not isinstance(lock, bool):
+        raise InputError(f"{where}.lock_memory must be true or false (found {lock!r})")
+    cpu = data.get("cpu")
+    if cpu is not None:
+        cpu = _num(f"{where}.cpu", cpu, integer=True, nonneg=True)
+    return RealtimeSettings(priority=priority, lock_memory=lock, cpu=cpu)
+
+
 def load_servos(path) -> ServoConfig:
-    """Read and validate a servos YAML file."""
-    path = Path(path)
-    if not path.is_file():
-        raise InputError(f"servo config {path} does not exist: pass --servos with the path of a servos.yaml")
-    try:
-        data = yaml.safe_load(path.read_text(encoding="utf-8"))
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        at = f" at line {mark.line + 1}" if mark is not None else ""
-        raise InputError(f"{path}: not valid YAML{at}; fix the syntax") from None
-    return from_dict(data, str(path))
+    """Read and validate a servos YAML file (missing file, non-UTF-8 bytes, bad YAML: one line each)."""
+    return from_dict(read_yaml(path, "servo config"), str(path))
 
 
 def check_joint_names(cfg: ServoConfig, wrist_names) -> None:

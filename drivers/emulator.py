@@ -451,12 +451,15 @@ class Emulator:
     ``process=True`` (default) runs the servos in a forked child process so they do not compete with the
     streaming loop for the GIL (in one process, a busy SDK read loop can starve the emulator thread for a
     GIL switch interval, 5 ms); ``process=False`` runs them in a daemon thread. The API is the same: the
-    recorded attributes (:attr:`records`, :attr:`goals`, ...) are snapshots taken when read.
+    recorded attributes (:attr:`records`, :attr:`goals`, ...) are snapshots taken when read. ``cpu`` pins the
+    emulator to one core (tests and the bench keep it off the streaming loop's core); ``priority`` asks for
+    SCHED_FIFO, so that it answers like hardware, without waiting for a time slice.
     """
 
     def __init__(self, ids=(1, 2, 3), *, model_number: int = 1020, firmware: int = 48,
                  initial_positions=None, tau: float = 0.01, max_speed: float = 6.0, ticks_per_rev: int = 4096,
-                 late_s: float = 0.060, hw_error_bits: int = 0x20, process: bool = True):
+                 late_s: float = 0.060, hw_error_bits: int = 0x20, process: bool = True, cpu: int | None = None,
+                 priority: int | None = None):
         self.ids = list(ids)
         master, self._slave = os.openpty()
         for fd in (master, self._slave):
@@ -474,13 +477,16 @@ class Emulator:
 
             ctx = multiprocessing.get_context("fork")
             parent, child = ctx.Pipe()
-            self._proc = ctx.Process(target=_child_main, args=(self._core, child), name="dxl-emulator", daemon=True)
+            self._proc = ctx.Process(target=_child_main, args=(self._core, child, cpu, priority),
+                                     name="dxl-emulator",
+                                     daemon=True)
             self._proc.start()
             child.close()
             os.close(master)          # only the child holds the master: 'vanish' really closes the port
             self._conn = parent
         else:
-            self._thread = threading.Thread(target=self._core.serve, name="dxl-emulator", daemon=True)
+            self._thread = threading.Thread(target=_thread_main, args=(self._core, cpu, priority), name="dxl-emulator",
+                                            daemon=True)
             self._thread.start()
 
     def _call(self, method: str, *args):
@@ -572,11 +578,33 @@ def _check_kind(kind: str) -> None:
         raise ValueError(f"unknown emulator fault {kind!r}; use one of {', '.join(FAULT_KINDS)}")
 
 
-def _child_main(core: _Core, conn) -> None:
+def _pin(cpu: int | None, priority: int | None = None) -> None:
+    """Keep the emulator on core ``cpu`` (where the streaming loop is not) and give it SCHED_FIFO
+    ``priority`` — real servos answer within microseconds, a time-shared process does not — where the OS
+    allows it."""
+    if cpu is not None:
+        try:
+            os.sched_setaffinity(0, {cpu})
+        except (OSError, ValueError):
+            pass                        # a machine without that core: run unpinned
+    if priority is not None:
+        try:
+            os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(priority))
+        except OSError:
+            pass                        # not permitted: answer at normal priority
+
+
+def _thread_main(core: _Core, cpu: int | None, priority: int | None) -> None:
+    _pin(cpu, priority)
+    core.serve()
+
+
+def _child_main(core: _Core, conn, cpu: int | None = None, priority: int | None = None) -> None:
     """Entry of the forked emulator process."""
     import signal
 
     signal.signal(signal.SIGINT, signal.SIG_IGN)     # Ctrl-C is for the streaming process
+    _pin(cpu, priority)
     try:
         core.serve(conn)
     finally:

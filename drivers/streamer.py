@@ -1,24 +1,57 @@
-"""Stream joint trajectories to the servos: smooth approach, one sync write per period on absolute
-deadlines, limit clamping, safe stop, report and log.
+"""Stream a planned joint path to the servos: checks first, smooth approach, one sync write per period on
+absolute deadlines, run-time clamps as a safety net, safe stop, report and log.
+
+Order. :meth:`Streamer.run` takes a :class:`drivers.motion.StreamPlan` that already passed
+:func:`drivers.limits.check_motion` and the bus budget (see ``trajgen stream``). Before torque is enabled or
+any goal is sent it reads the present positions and hardware status (a :class:`BusFault` here is a clean stop
+with nothing sent) and refuses (InputError) a start outside the position limits. Then it configures the
+servos, writes each servo's present position as its goal (so enabling torque cannot jump to a stale goal),
+enables torque and streams: the approach (:mod:`drivers.approach`), the plan's samples, then the final goal
+repeated (``settle_cycles``) until the clamped goal has reached it.
 
 Timing. Cycle ``k`` is due at ``t_k = t0 + k / rate`` (``time.perf_counter``); the loop sleeps until the
-deadline (coarse sleep, then a sub-millisecond yielding spin), so sleep errors never accumulate. A cycle is
-**late** when it starts more than ``LATE_FRACTION`` (20 %) of a period after its deadline. After a stall
-longer than a period the loop does not replay the missed cycles in a burst: it skips to the cycle whose
-deadline is current (``skipped_cycles``), so samples stay aligned with wall time; the velocity clamp then
-lets the goal catch up with the trajectory at no more than ``velocity_limit``, and after the last sample
-the final goal is repeated (``settle_cycles``) until the clamped goal has reached it. If the bus
-transactions of ``STALL_WINDOW`` (10) consecutive cycles take more than ``max_stall_ms`` in total, the
-host cannot keep the rate (e.g. replies arrive later than the SDK timeout) and the stream stops
-(``stop_kind = 'overrun'``).
+deadline (with real-time priority a plain sleep, else a sleep and a sub-millisecond yielding spin), so sleep
+errors never accumulate. If the loop wakes after the *next* deadline it does not replay the missed cycles in a
+burst: it sends the sample that is due now and counts the ones it passed over (``skipped_cycles``), so the
+motion stays aligned with wall time; the final sample is never skipped. If the bus transactions of
+``STALL_WINDOW`` (10) consecutive cycles take more than ``max_stall_ms`` in total the host cannot keep the
+rate and the stream stops (``stop_kind = 'overrun'``). The loop runs inside
+:func:`drivers.realtime.realtime_section` (SCHED_FIFO, locked memory, no garbage collector).
 
-Safety. Goals are whole ticks inside the position limits, and consecutive goals differ by at most
-``floor(velocity_limit / rate * ticks_per_rad)`` ticks; the first goal is measured from the present
-position, which must lie inside the limits. The move from the present pose to the first sample is a
-rest-to-rest quintic whose peak speed is ``approach_speed``. On Ctrl-C, a communication failure (after the
-bus's retries), a servo error or a hardware alert the loop stops at once and applies the stop policy
-(``hold``: re-send the last goal; ``torque_off``: torque off by sync write, which needs no reply); the log
-is written either way.
+Safety net. Every goal is rounded to whole ticks, clamped into the position limits and its change from the
+previous goal to :meth:`drivers.limits.JointLimits.max_step_ticks`; a checked plan never triggers either
+clamp, so they act only after skipped cycles or on an unchecked plan, and are counted. On Ctrl-C, a
+communication failure (after the bus's retries), a servo error or a hardware alert the loop stops at once
+and applies the stop policy (``hold``: re-send the last goal; ``torque_off``: torque off by sync write, which
+needs no reply); the log is written either way.
+
+Report fields (:class:`StreamReport`; times in s unless ``_ms``, angles in rad):
+
+``samples_total``           samples of the plan (at the control rate);
+``samples_sent``            plan samples sent; on a clean run ``samples_sent + skipped_cycles == samples_total``;
+``skipped_cycles``          plan samples passed over because the loop woke after their successor's deadline;
+``approach_samples``        goals of the approach move; ``approach_skipped_cycles`` those passed over;
+``approach_duration_s``     its planned duration;
+``settle_cycles``           final goal repeated after the last sample until the clamped goal reached it;
+``rate_hz``                 control rate; ``source_rate_hz`` the trajectory's own sample rate;
+``resampled``               False: the trajectory's samples one per period; True: resampled (quintic Hermite);
+``speed_scale``             time scale applied (1: as planned);
+``limits``                  the limits applied (``position_limits_rad``, ``max_joint_velocity``, ...);
+``limits_checked``          quantities checked before motion (position, velocity, acceleration[, jerk]);
+``peak_joint_velocity`` / ``peak_joint_acceleration`` / ``peak_joint_jerk``  per-joint peaks of the plan;
+``achieved_rate_hz``        (cycles − 1) / (last cycle start − first cycle start);
+``late_cycles``             cycles that started more than ``late_threshold_ms`` (20 % of a period) after the
+                            deadline of the cycle due next;
+``max_lateness_ms`` / ``mean_lateness_ms`` / ``p99_lateness_ms``  that lateness over all cycles;
+``drift_ms``                lateness of the final cycle (absolute deadlines: about 0);
+``tracking_error_max_rad`` / ``tracking_error_rms_rad``  measured − commanded over plan cycles (read-back);
+``position_clamps`` / ``velocity_clamps``  joint-goals the run-time clamps changed;
+``retries``                 bus transactions that needed another attempt;
+``realtime``                what the OS granted: ``priority``, ``memory_locked``, ``cpu``, ``gc_frozen``;
+``realtime_warning``        the warning printed when it refused something, else None;
+``stop_reason`` / ``stop_kind`` / ``stop_action``  None on a clean run; kind is interrupted | comm | port |
+                            servo_error | hardware | overrun | settle; action says what the stop policy did;
+``dry_run``, ``duration_s`` (first to last cycle start), ``goal_range_ticks`` (joint -> [min, max] goal).
 """
 
 from __future__ import annotations
@@ -28,19 +61,27 @@ import io
 import json
 import math
 import signal
+import sys
 import threading
 import time
 
 import numpy as np
 
+from drivers.approach import approach_plan
 from drivers.bus import BusFault, DynamixelBus
 from drivers.config import ServoConfig
+from drivers.limits import JointLimits
+from drivers.motion import StreamPlan
+from drivers.realtime import realtime_section
 from trajgen.errors import InputError
 from trajgen.io import write_atomic
 
 LATE_FRACTION = 0.2          # a cycle is late if it starts > 20 % of a period after its deadline
-SPIN_S = 0.0005              # final part of each wait is spun (yielding), not slept
+SPIN_S = 0.0005              # without real-time priority the final part of each wait is spun (yielding)
 STALL_WINDOW = 10            # cycles over which bus time is summed for the stall check
+SETTLE_MAX_S = 10.0          # longest settling after the last sample
+
+PHASE_APPROACH, PHASE_PLAN, PHASE_SETTLE = 0, 1, 2
 
 
 def sleep_until(deadline: float, spin_s: float = SPIN_S) -> None:
@@ -52,34 +93,50 @@ def sleep_until(deadline: float, spin_s: float = SPIN_S) -> None:
         time.sleep(left - spin_s if left > spin_s else 0)
 
 
+def _stderr_warning(line: str) -> None:
+    print(f"trajgen stream: warning: {line}", file=sys.stderr)
+
+
 @dataclasses.dataclass
 class StreamReport:
-    """What a stream did. Times in s unless ``_ms``; angles in rad."""
+    """What a stream did; every field is defined in the module docstring."""
 
-    samples_total: int                 # trajectory samples planned at the control rate
-    samples_sent: int = 0              # trajectory samples sent (approach not included)
-    skipped_cycles: int = 0            # cycles skipped after stalls longer than a period
-    settle_cycles: int = 0             # final goal repeated until the velocity-clamped goal reached it
-    approach_samples: int = 0          # goals of the approach move
+    samples_total: int
+    samples_sent: int = 0
+    skipped_cycles: int = 0
+    approach_samples: int = 0
+    approach_skipped_cycles: int = 0
     approach_duration_s: float = 0.0
-    rate_hz: float = 0.0               # requested control rate
-    achieved_rate_hz: float = 0.0      # (cycles - 1) / (last cycle start - first cycle start)
-    late_cycles: int = 0               # cycles that started > LATE_FRACTION of a period after their deadline
+    settle_cycles: int = 0
+    rate_hz: float = 0.0
+    source_rate_hz: float = 0.0
+    resampled: bool = False
+    speed_scale: float = 1.0
+    limits: dict = dataclasses.field(default_factory=dict)
+    limits_checked: list = dataclasses.field(default_factory=list)
+    peak_joint_velocity: list | None = None
+    peak_joint_acceleration: list | None = None
+    peak_joint_jerk: list | None = None
+    achieved_rate_hz: float = 0.0
+    late_cycles: int = 0
     late_threshold_ms: float = 0.0
     max_lateness_ms: float = 0.0
     mean_lateness_ms: float = 0.0
-    drift_ms: float = 0.0              # lateness of the final cycle (absolute deadlines: should be ~0)
-    tracking_error_max_rad: float | None = None   # |measured - commanded| over trajectory cycles (read-back)
+    p99_lateness_ms: float = 0.0
+    drift_ms: float = 0.0
+    tracking_error_max_rad: float | None = None
     tracking_error_rms_rad: float | None = None
-    position_clamps: int = 0           # joint-samples moved inside the position limits
-    velocity_clamps: int = 0           # joint-samples whose step was cut to velocity_limit / rate
-    retries: int = 0                   # bus transactions that needed another attempt
-    stop_reason: str | None = None     # None on a clean run
-    stop_kind: str | None = None       # interrupted | comm | port | servo_error | hardware | overrun
-    stop_action: str | None = None     # what the stop policy did (or why it could not)
+    position_clamps: int = 0
+    velocity_clamps: int = 0
+    retries: int = 0
+    realtime: dict = dataclasses.field(default_factory=dict)
+    realtime_warning: str | None = None
+    stop_reason: str | None = None
+    stop_kind: str | None = None
+    stop_action: str | None = None
     dry_run: bool = False
     duration_s: float = 0.0
-    goal_range_ticks: dict = dataclasses.field(default_factory=dict)   # joint -> [min, max] goal sent/planned
+    goal_range_ticks: dict = dataclasses.field(default_factory=dict)
 
     def to_dict(self) -> dict:
         return dataclasses.asdict(self)
@@ -89,220 +146,206 @@ class StreamReport:
 
 
 class GoalLimiter:
-    """Turns desired (float) tick goals into sendable ones: round, clamp into the position limits, then cut
-    the step from the previous goal to the per-period maximum. Counts both kinds of clamp."""
+    """The run-time safety net: whole-tick goals clamped into the position limits, then their change from the
+    previous goal cut to the per-period maximum. Counts both kinds of clamp."""
 
-    def __init__(self, cfg: ServoConfig, start_ticks, rate_hz: float):
-        lims = np.array([j.tick_limits for j in cfg.joints], dtype=np.int64)
-        self.lo, self.hi = lims[:, 0], lims[:, 1]
-        self.max_step = np.array([j.max_step_ticks(rate_hz) for j in cfg.joints], dtype=np.int64)
+    def __init__(self, limits: JointLimits, start_ticks, rate: float):
+        self.lo, self.hi = limits.lo_ticks, limits.hi_ticks
+        self.max_step = limits.max_step_ticks(rate)
         self.last = np.asarray(start_ticks, dtype=np.int64).copy()
         self.position_clamps = 0
         self.velocity_clamps = 0
 
-    def __call__(self, desired) -> np.ndarray:
-        want = np.rint(np.asarray(desired, dtype=float)).astype(np.int64)
+    def __call__(self, want: np.ndarray) -> tuple[np.ndarray, int]:
+        """(goal, number of joints clamped) for the whole-tick goal ``want``."""
+        clamped = 0
         out = (want < self.lo) | (want > self.hi)
         if out.any():
-            self.position_clamps += int(out.sum())
+            clamped = int(out.sum())
+            self.position_clamps += clamped
             want = np.clip(want, self.lo, self.hi)
         step = want - self.last
         fast = np.abs(step) > self.max_step
         if fast.any():
+            clamped += int(fast.sum())
             self.velocity_clamps += int(fast.sum())
             step = np.clip(step, -self.max_step, self.max_step)
         self.last = self.last + step
-        return self.last
-
-
-def resample(joints: np.ndarray, times: np.ndarray, rate_hz: float, speed_scale: float = 1.0) -> np.ndarray:
-    """Joint angles (rad) at the control rate: sample k at trajectory time ``min(k * speed_scale / rate, T)``
-    by linear interpolation; the last sample is the trajectory's last."""
-    joints = np.asarray(joints, dtype=float)
-    times = np.asarray(times, dtype=float) - float(times[0])
-    T = float(times[-1])
-    n = int(math.floor(T / speed_scale * rate_hz + 1e-9)) + 1
-    tau = np.minimum(np.arange(n) * speed_scale / rate_hz, T)
-    if tau[-1] < T - 1e-12:
-        tau = np.append(tau, T)
-    return np.column_stack([np.interp(tau, times, joints[:, i]) for i in range(joints.shape[1])])
-
-
-def approach_plan(start_ticks, first_ticks, cfg: ServoConfig, rate_hz: float) -> np.ndarray:
-    """Rest-to-rest quintic (minimum-jerk) from the present ticks to the first sample, at the control rate,
-    excluding the start point; its peak joint speed is ``cfg.approach_speed`` (peak = 1.875 Δ / T)."""
-    start = np.asarray(start_ticks, dtype=float)
-    goal = np.asarray(first_ticks, dtype=float)
-    tpr = np.array([j.ticks_per_rad for j in cfg.joints])
-    dist = np.abs(goal - start) / tpr
-    duration = float(np.max(1.875 * dist / cfg.approach_speed)) if len(dist) else 0.0
-    n = int(math.ceil(duration * rate_hz - 1e-9))
-    if n <= 0:
-        return np.empty((0, len(start)))
-    u = np.arange(1, n + 1) / n
-    s = u ** 3 * (10 - 15 * u + 6 * u ** 2)
-    return start + (goal - start) * s[:, None]
+        return self.last, clamped
 
 
 class Streamer:
-    """Streams goals to a connected :class:`DynamixelBus` configured by ``cfg``.
+    """Streams a :class:`StreamPlan` to a connected :class:`DynamixelBus` configured by ``cfg``, within
+    ``limits``.
 
-    ``hook(k, streamer)`` (optional) runs at the start of every cycle ``k`` (approach included) inside the
-    loop; tests use it to raise KeyboardInterrupt or signals. ``progress(k, total, report)`` (optional) is
-    called about ten times a second.
+    ``hook(cycle, streamer)`` (optional) runs at the start of every cycle (approach included) inside the loop;
+    tests use it to raise KeyboardInterrupt or signals. ``progress(k, total, report)`` (optional) is called
+    about ten times a second. ``warn(line)`` receives the real-time warning (default: stderr).
     """
 
-    def __init__(self, bus: DynamixelBus, cfg: ServoConfig, *, hook=None, progress=None):
+    def __init__(self, bus: DynamixelBus, cfg: ServoConfig, limits: JointLimits, *, hook=None, progress=None,
+                 warn=_stderr_warning):
         self.bus = bus
         self.cfg = cfg
+        self.limits = limits
         self.hook = hook
         self.progress = progress
-        self.log_columns: list[str] = []
-        self.log: np.ndarray | None = None
-
-    # ------------------------------------------------------------------ planning
-    def plan(self, joints_rad, times, speed_scale: float = 1.0) -> np.ndarray:
-        """Trajectory goals in float ticks at the control rate, shape (M, k)."""
-        joints_rad = np.asarray(joints_rad, dtype=float)
-        k = len(self.cfg.joints)
-        if joints_rad.ndim != 2 or joints_rad.shape[1] != k:
-            raise InputError(f"trajectory has joint shape {joints_rad.shape}, the servos expect (N, {k}); "
-                             f"plan it for this wrist")
-        if not 0 < speed_scale <= 1:
-            raise InputError(f"--speed-scale must be in (0, 1] (found {speed_scale}); e.g. 0.25 for a quarter speed")
-        rad = resample(joints_rad, times, self.cfg.rate_hz, speed_scale)
-        return np.column_stack([j.to_ticks(rad[:, i]) for i, j in enumerate(self.cfg.joints)])
-
-    def _check_start(self, present) -> None:
-        for j, p in zip(self.cfg.joints, present, strict=True):
-            lo, hi = j.tick_limits
-            if not lo <= p <= hi:
-                raise InputError(f"servo {j.name} (ID {j.id}) is at {float(j.to_rad(p)):.3f} rad ({p} ticks), "
-                                 f"outside its position_limits {list(j.position_limits)}; move it inside by hand "
-                                 f"with torque off, or fix zero_offset_ticks/position_limits")
-
-    # ------------------------------------------------------------------ running
-    def run(self, joints_rad, times, *, speed_scale: float = 1.0, log_path=None,
-            dry_run: bool = False) -> StreamReport:
-        cfg, bus = self.cfg, self.bus
-        rate = cfg.rate_hz
-        period = 1.0 / rate
-        goals = self.plan(joints_rad, times, speed_scale)
-        report = StreamReport(samples_total=len(goals), rate_hz=rate, late_threshold_ms=1e3 * LATE_FRACTION * period,
-                              dry_run=dry_run)
-        present = np.array(bus.read_positions(), dtype=np.int64)
-        bus.read_hw_status()
-        self._check_start(present)
-        limiter = GoalLimiter(cfg, present, rate)
-        first = np.clip(np.rint(goals[0]), limiter.lo, limiter.hi)
-        approach = approach_plan(present, first, cfg, rate)
-        report.approach_samples = len(approach)
-        report.approach_duration_s = len(approach) * period
-        plan = np.vstack([approach, goals]) if len(approach) else goals
-        n_app = len(approach)
+        self.warn = warn
         names = cfg.joint_names
-
-        if dry_run:
-            sent = np.array([limiter(g) for g in plan])
-            report.position_clamps, report.velocity_clamps = limiter.position_clamps, limiter.velocity_clamps
-            report.goal_range_ticks = {n: [int(sent[:, i].min()), int(sent[:, i].max())] for i, n in enumerate(names)}
-            report.duration_s = len(plan) * period
-            return report
-
-        k_joints = len(names)
-        self.log_columns = (["cycle", "phase", "t_deadline", "t_start", "lateness_ms"]
+        self.log_columns = (["cycle", "phase", "sample", "t_deadline", "t_start", "lateness_ms", "clamped"]
                             + [f"cmd_{n}" for n in names] + [f"meas_{n}" for n in names]
                             + [f"goal_{n}_ticks" for n in names] + [f"present_{n}_ticks" for n in names])
-        tpr = np.array([j.ticks_per_rad for j in cfg.joints])
-        zero = np.array([j.zero_offset_ticks for j in cfg.joints], dtype=float)
-        sign = np.array([j.direction for j in cfg.joints], dtype=float)
+        self.log: np.ndarray = np.empty((0, len(self.log_columns)))
+
+    # ------------------------------------------------------------------ checks before motion
+    def _check_start(self, present) -> None:
+        lim = self.limits
+        for i, (j, p) in enumerate(zip(self.cfg.joints, present, strict=True)):
+            if not lim.lo_ticks[i] <= p <= lim.hi_ticks[i]:
+                lo, hi = lim.position_limits_rad(i)
+                raise InputError(f"servo {j.name} (ID {j.id}) is at {float(j.to_rad(p)):.3f} rad ({p} ticks), "
+                                 f"outside its limits [{lo:.3f}, {hi:.3f}] rad (position_limits and the wrist's "
+                                 f"range); move it inside by hand with torque off, or fix zero_offset_ticks")
+
+    def _new_report(self, plan: StreamPlan, dry_run: bool) -> StreamReport:
+        return StreamReport(samples_total=len(plan), rate_hz=plan.rate, source_rate_hz=plan.source_rate,
+                            resampled=plan.resampled, speed_scale=plan.speed_scale, limits=self.limits.to_dict(),
+                            late_threshold_ms=1e3 * LATE_FRACTION / plan.rate, dry_run=dry_run, **plan.peaks())
+
+    # ------------------------------------------------------------------ running
+    def run(self, plan: StreamPlan, *, log_path=None, dry_run: bool = False,
+            limits_checked=("position", "velocity", "acceleration")) -> StreamReport:
+        """Stream ``plan`` (see the module for the order of checks and the report's fields)."""
+        report = self._new_report(plan, dry_run)
+        report.limits_checked = list(limits_checked)
+        bus = self.bus
+        try:
+            present = np.array(bus.read_positions(), dtype=np.int64)
+            bus.read_hw_status()
+        except BusFault as exc:
+            report.stop_kind, report.stop_reason = exc.kind, f"{exc.kind}: {exc} (before motion)"
+            report.stop_action = "nothing sent: the servos did not answer the checks before motion"
+            if log_path is not None:
+                self.write_log(log_path)
+            return report
+        self._check_start(present)
+        lim = self.limits
+        goals = np.rint(lim.to_ticks(plan.joints)).astype(np.int64)
+        approach = np.rint(approach_plan(present, goals[0], self.cfg.approach_speed, lim, plan.rate)).astype(np.int64)
+        report.approach_samples = len(approach)
+        report.approach_duration_s = len(approach) / plan.rate
+        schedule = np.vstack([approach, goals]) if len(approach) else goals
+        limiter = GoalLimiter(lim, present, plan.rate)
+        if dry_run:
+            sent = np.array([limiter(g)[0] for g in schedule])
+            report.position_clamps, report.velocity_clamps = limiter.position_clamps, limiter.velocity_clamps
+            report.goal_range_ticks = {n: [int(sent[:, i].min()), int(sent[:, i].max())]
+                                       for i, n in enumerate(self.cfg.joint_names)}
+            report.duration_s = len(schedule) / plan.rate
+            report.stop_action = "dry run: nothing sent"
+            return report
+        self._stream(schedule, len(approach), present, limiter, report, plan.rate)
+        if log_path is not None:
+            self.write_log(log_path)
+        return report
+
+    def _stream(self, schedule, n_app: int, present, limiter: GoalLimiter, report: StreamReport, rate: float):
+        cfg, bus = self.cfg, self.bus
+        period = 1.0 / rate
+        n_plan = len(schedule)
+        kj = len(cfg.joints)
+        settle_max = int(math.ceil(rate * SETTLE_MAX_S))
+        log = np.full((n_plan + settle_max, len(self.log_columns)), np.nan)
+        c_cmd, c_meas, c_goal, c_pres = 7, 7 + kj, 7 + 2 * kj, 7 + 3 * kj
+        lim = self.limits
+        final = np.clip(schedule[-1], lim.lo_ticks, lim.hi_ticks)
         health_every = max(1, int(round(rate / 50)))        # without read-back: status check at 50 Hz
         progress_every = max(1, int(round(rate / 10)))
-        late_thr = LATE_FRACTION * period
-
-        retries0 = bus.retried
-        k = -1
-        sent_rows = 0
-        last_cmd = present.copy()
-        started = False
-        final = np.clip(np.rint(plan[-1]), limiter.lo, limiter.hi).astype(np.int64)
-        settle_max = int(math.ceil(rate * 10))          # at most 10 s of settling
-        n_plan = len(plan)
-        log = np.full((n_plan + settle_max, len(self.log_columns)), np.nan)
         busy = np.zeros(STALL_WINDOW)
         max_stall = cfg.max_stall_ms / 1e3
+        retries0 = bus.retried
+        last_cmd = present.copy()
+        rows = 0
+        k = -1
+        started = False
         try:
-            bus.configure()
+            bus.configure((lim.lo_ticks, lim.hi_ticks))
+            bus.write_goals(present)                # hold where it is: torque-on never jumps to a stale goal
             bus.set_torque(True)
             if cfg.watchdog_ms:
                 bus.set_watchdog(cfg.watchdog_ms)
             started = True
-            t0 = time.perf_counter()
-            k = 0
-            cycle = 0
-            while True:
-                if k >= n_plan and np.array_equal(last_cmd, final):
-                    break
-                if k >= n_plan + settle_max:
-                    break
-                deadline = t0 + k * period
-                sleep_until(deadline)
-                start = time.perf_counter()
-                due = int((start - t0) / period)
-                if due > k:                                   # stalled past the next deadline: skip ahead
-                    if k < n_plan:
-                        due = min(due, n_plan - 1)     # never skip the final sample
-                    report.skipped_cycles += due - k
-                    k = due
+            with realtime_section(cfg.realtime, self.warn) as got:
+                report.realtime = {k_: v for k_, v in dataclasses.asdict(got).items() if k_ != "refused"}
+                report.realtime_warning = got.warning
+                spin = 0.0 if got.priority is not None else SPIN_S
+                k = 0
+                cycle = 0
+                t0 = time.perf_counter()
+                while True:
+                    if k >= n_plan and np.array_equal(last_cmd, final):
+                        break
+                    if k >= n_plan + settle_max:
+                        raise _Settle(f"the goal did not reach the final sample within {SETTLE_MAX_S:g} s")
                     deadline = t0 + k * period
-                late = start - deadline
-                row = log[sent_rows]
-                row[0], row[1], row[2], row[3], row[4] = k, (0 if k < n_app else 1 if k < n_plan else 2), \
-                    k * period, start - t0, 1e3 * late
-                sent_rows += 1
-                if self.hook is not None:
-                    self.hook(cycle, self)
-                cmd = limiter(plan[min(k, n_plan - 1)])
-                bus.write_goals(cmd)
-                last_cmd = cmd
-                row[5:5 + k_joints] = (cmd - zero) * sign / tpr
-                row[5 + 2 * k_joints:5 + 3 * k_joints] = cmd
-                if n_app <= k < n_plan:
-                    report.samples_sent += 1
-                elif k >= n_plan:
-                    report.settle_cycles += 1
-                if cfg.read_back:
-                    meas = np.array(bus.read_positions(), dtype=float)
-                    row[5 + k_joints:5 + 2 * k_joints] = (meas - zero) * sign / tpr
-                    row[5 + 3 * k_joints:5 + 4 * k_joints] = meas
-                elif cycle % health_every == 0:
-                    bus.read_hw_status()
-                busy[cycle % STALL_WINDOW] = time.perf_counter() - start
-                if busy.sum() > max_stall:
-                    raise _Overrun(f"bus transactions of the last {STALL_WINDOW} cycles took "
-                                   f"{1e3 * busy.sum():.0f} ms (max_stall_ms {cfg.max_stall_ms:g}); the host "
-                                   f"cannot keep {rate:g} Hz")
-                if self.progress is not None and cycle % progress_every == 0:
-                    self.progress(min(k, n_plan - 1), n_plan, report)
-                cycle += 1
-                k += 1
+                    sleep_until(deadline, spin)
+                    start = time.perf_counter()
+                    late = start - deadline
+                    due = int((start - t0) / period)
+                    if due > k:                         # woke after the next deadline: send what is due now
+                        if k < n_plan:
+                            due = min(due, n_plan - 1)      # never skip the final sample
+                        report.approach_skipped_cycles += max(0, min(due, n_app) - k)
+                        report.skipped_cycles += max(0, min(due, n_plan) - max(k, n_app))
+                        k = due
+                    phase = PHASE_APPROACH if k < n_app else PHASE_PLAN if k < n_plan else PHASE_SETTLE
+                    if self.hook is not None:
+                        self.hook(cycle, self)
+                    cmd, clamped = limiter(schedule[min(k, n_plan - 1)])
+                    bus.write_goals(cmd)
+                    last_cmd = cmd
+                    row = log[rows]
+                    rows += 1
+                    row[0], row[1], row[2] = cycle, phase, k - (0, n_app, n_plan)[phase]
+                    row[3], row[4], row[5], row[6] = k * period, start - t0, 1e3 * late, clamped
+                    row[c_cmd:c_meas] = lim.to_rad(cmd)
+                    row[c_goal:c_pres] = cmd
+                    if phase == PHASE_PLAN:
+                        report.samples_sent += 1
+                    elif phase == PHASE_SETTLE:
+                        report.settle_cycles += 1
+                    if cfg.read_back:
+                        meas = np.array(bus.read_positions(), dtype=float)
+                        row[c_meas:c_goal] = lim.to_rad(meas)
+                        row[c_pres:c_pres + kj] = meas
+                    elif cycle % health_every == 0:
+                        bus.read_hw_status()
+                    busy[cycle % STALL_WINDOW] = time.perf_counter() - start
+                    if busy.sum() > max_stall:
+                        raise _Overrun(f"bus transactions of the last {STALL_WINDOW} cycles took "
+                                       f"{1e3 * busy.sum():.0f} ms (max_stall_ms {cfg.max_stall_ms:g}); the host "
+                                       f"cannot keep {rate:g} Hz")
+                    if self.progress is not None and cycle % progress_every == 0:
+                        self.progress(min(k, n_plan - 1), n_plan, report)
+                    cycle += 1
+                    k += 1
         except KeyboardInterrupt:
             report.stop_kind, report.stop_reason = "interrupted", f"interrupted (Ctrl-C) at cycle {k}"
         except BusFault as exc:
             report.stop_kind, report.stop_reason = exc.kind, f"{exc.kind}: {exc} (cycle {k})"
         except _Overrun as exc:
             report.stop_kind, report.stop_reason = "overrun", f"overrun: {exc}"
+        except _Settle as exc:
+            report.stop_kind, report.stop_reason = "settle", f"settle: {exc}"
         finally:
             if report.stop_reason is not None or not started:
                 report.stop_action = self._safe_stop(last_cmd, report.stop_kind, started)
             else:
                 report.stop_action = self._clean_end()
             report.retries = bus.retried - retries0
-            self.log = log[:sent_rows]
-            self._summarise(report, limiter, n_app, k_joints, late_thr)
-            if log_path is not None:
-                self.write_log(log_path)
-        return report
+            report.position_clamps, report.velocity_clamps = limiter.position_clamps, limiter.velocity_clamps
+            self.log = log[:rows]
+            self._summarise(report, rate)
 
     # ------------------------------------------------------------------ stopping
     def _clean_end(self) -> str:
@@ -329,7 +372,7 @@ class Streamer:
             else:
                 self.bus.write_goals(last_cmd)
                 action = "hold last goal"
-            if self.cfg.watchdog_ms and kind in ("interrupted", "overrun"):
+            if self.cfg.watchdog_ms and kind in ("interrupted", "overrun", "settle"):
                 try:
                     self.bus.set_watchdog(0)
                 except BusFault:
@@ -342,37 +385,35 @@ class Streamer:
                 signal.signal(signal.SIGINT, restore)
 
     # ------------------------------------------------------------------ results
-    def _summarise(self, report: StreamReport, limiter: GoalLimiter, n_app: int, kj: int, late_thr: float) -> None:
+    def _summarise(self, report: StreamReport, rate: float) -> None:
         log = self.log
-        report.position_clamps, report.velocity_clamps = limiter.position_clamps, limiter.velocity_clamps
-        if log is None or not len(log):
+        if not len(log):
             return
-        lateness = log[:, 4] / 1e3
-        report.late_cycles = int(np.sum(lateness > late_thr))
-        report.max_lateness_ms = float(1e3 * lateness.max())
-        report.mean_lateness_ms = float(1e3 * lateness.mean())
-        report.drift_ms = float(1e3 * lateness[-1])
-        starts = log[:, 3]
-        report.duration_s = float(starts[-1] - starts[0]) if len(starts) > 1 else 0.0
-        if len(starts) > 1 and starts[-1] > starts[0]:
+        kj = len(self.cfg.joints)
+        lateness = log[:, 5]
+        report.late_cycles = int(np.sum(lateness > report.late_threshold_ms))
+        report.max_lateness_ms = float(lateness.max())
+        report.mean_lateness_ms = float(lateness.mean())
+        report.p99_lateness_ms = float(np.percentile(lateness, 99))
+        report.drift_ms = float(lateness[-1])
+        starts = log[:, 4]
+        report.duration_s = float(starts[-1] - starts[0])
+        if starts[-1] > starts[0]:
             report.achieved_rate_hz = float((len(starts) - 1) / (starts[-1] - starts[0]))
-        goals = log[:, 5 + 2 * kj:5 + 3 * kj]
-        ok = ~np.isnan(goals).any(axis=1)
-        if ok.any():
-            report.goal_range_ticks = {n: [int(goals[ok, i].min()), int(goals[ok, i].max())]
-                                       for i, n in enumerate(self.cfg.joint_names)}
-        traj = log[log[:, 1] == 1]
-        err = traj[:, 5 + kj:5 + 2 * kj] - traj[:, 5:5 + kj]
+        goals = log[:, 7 + 2 * kj:7 + 3 * kj]
+        report.goal_range_ticks = {n: [int(goals[:, i].min()), int(goals[:, i].max())]
+                                   for i, n in enumerate(self.cfg.joint_names)}
+        traj = log[log[:, 1] == PHASE_PLAN]
+        err = traj[:, 7 + kj:7 + 2 * kj] - traj[:, 7:7 + kj]
         err = err[~np.isnan(err).any(axis=1)]
         if len(err):
             report.tracking_error_max_rad = float(np.abs(err).max())
             report.tracking_error_rms_rad = float(np.sqrt(np.mean(err ** 2)))
 
     def write_log(self, path) -> None:
-        """The commanded/measured log as CSV, written atomically."""
+        """The commanded/measured log as CSV (columns: :attr:`log_columns`), written atomically."""
         buf = io.StringIO()
-        log = self.log if self.log is not None else np.empty((0, len(self.log_columns)))
-        np.savetxt(buf, log, delimiter=",", header=",".join(self.log_columns), comments="", fmt="%.9g")
+        np.savetxt(buf, self.log, delimiter=",", header=",".join(self.log_columns), comments="", fmt="%.9g")
         write_atomic(path, buf.getvalue())
 
 
@@ -380,4 +421,8 @@ class _Overrun(Exception):
     pass
 
 
-__all__ = ["GoalLimiter", "StreamReport", "Streamer", "approach_plan", "resample", "sleep_until"]
+class _Settle(Exception):
+    pass
+
+
+__all__ = ["GoalLimiter", "StreamReport", "Streamer", "sleep_until"]

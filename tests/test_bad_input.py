@@ -251,7 +251,7 @@ def test_stream_options(env, capsys, good_csv, case):
         "missing-servos": ["stream", g, "--emulate", "--servos", str(env / "in" / "nope.yaml")],
         "servos-malformed": ["stream", g, "--emulate", "--servos", write_in(env, "servos.yaml", "port: [\n")],
         "servos-rate-zero": ["stream", g, "--emulate", "--servos", write_in(
-            env, "servos0.yaml", servos.read_text().replace("rate_hz: 500", "rate_hz: 0"))],
+            env, "servos0.yaml", servos.read_text() + "rate: 0\n")],
         "missing-wrist": ["stream", g, "--emulate", "--wrist", str(env / "in" / "nope.yaml")],
     }[case]
     expect_bad(capsys, env, argv)

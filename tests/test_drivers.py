@@ -1,133 +1,309 @@
-"""Streaming through the real dynamixel_sdk to emulated servos on a pty: clean runs, approach, clamping,
-every fault kind, Ctrl-C, and the CLI. Each test checks what the emulated servos received and what the
-report says. No timing assertions (the bench measures speed)."""
+"""Streaming through the real dynamixel_sdk to emulated servos on a pty: the rate rule, exact resampling, the
+limits, the checks before motion, accounting, every fault kind, Ctrl-C and the CLI. Each test checks what the
+emulated servos received (the emulator records every packet) and what the report says.
 
+No timing assertions (the bench measures speed). A loaded machine may make the loop skip cycles; the tests
+assert what must hold whatever the timing: every goal is the planned sample the log says it sent (or a
+counted clamp, which only a skip can cause), and sent + skipped = total.
+"""
+
+import dataclasses
 import json
 import os
 import signal
 import threading
-import time
 
 import numpy as np
 import pytest
 
+from drivers.approach import approach_duration
 from drivers.bus import DynamixelBus
-from drivers.config import load_servos
+from drivers.bus_budget import check_rate, cycle_bytes, max_rate
+from drivers.config import REALTIME_OFF, load_servos
 from drivers.emulator import Emulator
+from drivers.limits import check_motion, joint_limits
+from drivers.motion import stream_plan
 from drivers.protocol2 import XTable as X
-from drivers.streamer import Streamer
-from trajgen.errors import InputError
+from drivers.streamer import PHASE_APPROACH, PHASE_PLAN, Streamer
+from trajgen.errors import InputError, UnreachableError
 from trajgen.io.configs import config_path
 from trajgen.io.trajectory import Trajectory
+from trajgen.robot.kinematics import forward_kinematics, trajectory_from_joints
+from trajgen.robot.wrist import load_wrist
 
+WRIST = load_wrist()
 # generous stall budget and no bus watchdog: a loaded CI machine must not turn a clean run into a fault
 BASE = load_servos(config_path("servos.yaml")).replace(max_stall_ms=5000.0, watchdog_ms=0, comm_retries=5)
+LIMITS = joint_limits(BASE, WRIST)
+AMP = np.array([0.3, -0.2, 0.25])
 
 
-def wave(duration=1.0, rate=1000.0, amp=(0.3, 0.2, 0.25)):
+def cycloid(t, duration=1.0, amp=AMP):
+    """Rest-to-rest joint path q = A (u − sin(2πu) / 2π), u = t / T, and its exact derivatives (orders 0-3):
+    velocity and acceleration vanish at both ends; not a polynomial, so resampling is really tested."""
+    u = (np.asarray(t, dtype=float) / duration)[:, None]
+    w = 2 * np.pi
+    return (amp * (u - np.sin(w * u) / w), amp / duration * (1 - np.cos(w * u)),
+            amp / duration ** 2 * w * np.sin(w * u), amp / duration ** 3 * w * w * np.cos(w * u))
+
+
+def samples(duration=1.0, rate=200.0, amp=AMP):
     t = np.arange(int(round(duration * rate)) + 1) / rate
-    s = np.sin(np.pi * t / duration) ** 2                  # rest at both ends
-    return t, np.column_stack([a * s for a in amp])
+    return (t, *cycloid(t, duration, amp))
 
 
-def stream(emu, cfg, joints, t, **kw):
+def own_rate_plan(duration=1.0, rate=200.0, amp=AMP):
+    t, q, qd, qdd, qddd = samples(duration, rate, amp)
+    return stream_plan(t, q, qd, qdd, qddd)
+
+
+def stream(emu, cfg, plan, limits=LIMITS, **kw):
     hook = kw.pop("hook", None)
     with DynamixelBus(emu.port_name, cfg.baud, cfg.joints, retries=cfg.comm_retries) as bus:
         bus.ping_check()
-        streamer = Streamer(bus, cfg, hook=hook)
-        report = streamer.run(joints, t, **kw)
+        streamer = Streamer(bus, cfg, limits, hook=hook)
+        report = streamer.run(plan, **kw)
     return report, streamer
 
 
-def check_goals_safe(emu, cfg):
-    """Every goal the servos received lies inside the limits and moves at most max_step per goal."""
-    goals = emu.goals
-    for j in cfg.joints:
-        g = np.array(goals[j.id])
-        lo, hi = j.tick_limits
-        assert g.size and g.min() >= lo and g.max() <= hi
-        assert np.abs(np.diff(g)).max(initial=0) <= j.max_step_ticks(cfg.rate_hz)
+def torque_on_time(emu):
+    return min(t for t, _i, v in emu.torque_writes if v == 1)
 
 
-@pytest.mark.parametrize("rate", [200.0, 1000.0])
-def test_clean_run_reaches_every_sample(rate, tmp_path):
-    cfg = BASE.replace(rate_hz=rate)
-    t, joints = wave(1.0, rate)
-    with Emulator() as emu:
-        report, streamer = stream(emu, cfg, joints, t, log_path=tmp_path / "log.csv")
-        goals = emu.goals
-        check_goals_safe(emu, cfg)
+def goals_after_torque_on(emu, dxl_id):
+    t_on = torque_on_time(emu)
+    return np.array([g for g, t in zip(emu.goals[dxl_id], emu.goal_times[dxl_id], strict=True) if t > t_on])
+
+
+def check_sent_as_logged(emu, cfg, streamer, report):
+    """The bus received exactly the logged goals, one sync write per cycle, in order; the hold-in-place goal
+    (the present position) came before torque-on."""
+    log = streamer.log
+    for i, j in enumerate(cfg.joints):
+        received = goals_after_torque_on(emu, j.id)
+        logged = log[:, 7 + 2 * len(cfg.joints) + i]
+        assert np.array_equal(received, logged)
+    assert report.samples_sent == int(np.sum(log[:, 1] == PHASE_PLAN))
+
+
+def check_plan_goals(streamer, report, expected_ticks, n_joints=3):
+    """Each plan cycle sent the expected ticks of the sample it logged (±1 tick) unless a clamp acted, and
+    clamps only follow skipped cycles; every sample was sent once or counted as skipped."""
+    log = streamer.log
+    plan = log[log[:, 1] == PHASE_PLAN]
+    k = plan[:, 2].astype(int)
+    assert np.all(np.diff(k) >= 1)                              # each sample at most once, in order
+    assert len(k) + report.skipped_cycles == report.samples_total == len(expected_ticks)
+    assert k[-1] == len(expected_ticks) - 1                     # the final sample is never skipped
+    goals = plan[:, 7 + 2 * n_joints:7 + 3 * n_joints]
+    free = plan[:, 6] == 0
+    assert np.abs(goals[free] - expected_ticks[k[free]]).max() <= 1
+    if report.skipped_cycles == 0:
+        assert free.all() and report.velocity_clamps == 0 and report.position_clamps == 0
+
+
+# ------------------------------------------------------------------------------------------ resampling
+
+
+def test_quintic_hermite_is_exact_for_quintics_and_c2_at_the_samples():
+    from drivers.resample import quintic_hermite
+
+    rng = np.random.default_rng(4)
+    coef = rng.normal(size=(6, 2))
+    poly = [np.polynomial.Polynomial(coef[:, i]) for i in range(2)]
+
+    def ev(x, order):
+        return np.column_stack([p.deriv(order)(x) if order else p(x) for p in poly])
+
+    t = np.sort(rng.uniform(0, 2, 9))
+    tau = np.linspace(t[0], t[-1], 777)
+    got = quintic_hermite(t, ev(t, 0), ev(t, 1), ev(t, 2), tau)
+    for order in range(4):
+        scale = np.abs(ev(tau, order)).max()
+        assert np.abs(got[order] - ev(tau, order)).max() <= 1e-9 * scale
+    # a non-polynomial path: equal to the samples at the sample times; velocity and acceleration continuous
+    t = np.linspace(0, 1, 11)
+    _, q, qd, qdd, _ = samples(1.0, 10.0)
+    eps = 1e-9
+    left = quintic_hermite(t, q, qd, qdd, t[1:-1] - eps)
+    right = quintic_hermite(t, q, qd, qdd, t[1:-1] + eps)
+    at = quintic_hermite(t, q, qd, qdd, t)
+    for order, x in enumerate((q, qd, qdd)):
+        assert np.abs(at[order] - x).max() <= 1e-12 * np.abs(x).max()
+        assert np.abs(left[order] - right[order]).max() <= 1e-6
+    # its error on the cycloid is far below a tick (h⁶ f⁽⁶⁾ scale): exact enough for the servos
+    tau = np.linspace(0, 1, 1001)
+    exact = cycloid(tau)
+    got = quintic_hermite(t, q, qd, qdd, tau)
+    assert np.abs(got[0] - exact[0]).max() < 1e-4
+    assert np.abs(got[2] - exact[2]).max() < 0.05
+
+
+def test_own_rate_is_not_resampled_and_other_rates_and_speed_scale_are():
+    t, q, qd, qdd, qddd = samples(1.0, 200.0)
+    own = stream_plan(t, q, qd, qdd, qddd)
+    assert not own.resampled and own.rate == pytest.approx(200.0) and len(own) == len(t)
+    assert own.joints is q or np.array_equal(own.joints, q)
+    same = stream_plan(t, q, qd, qdd, qddd, rate=200.0)
+    assert not same.resampled
+    up = stream_plan(t, q, qd, qdd, rate=500.0)
+    assert up.resampled and up.rate == 500.0 and len(up) == 501
+    exact = cycloid(up.tau)
+    assert np.abs(up.joints - exact[0]).max() < 1e-4
+    slow = stream_plan(t, q, qd, qdd, speed_scale=0.5)
+    assert slow.resampled and slow.rate == pytest.approx(200.0) and len(slow) == 401
+    exact = cycloid(slow.tau)
+    assert np.allclose(slow.joint_vel, 0.5 * exact[1], atol=1e-6)        # velocities × s
+    assert np.allclose(slow.joint_acc, 0.25 * exact[2], atol=1e-3)       # accelerations × s²
+    assert np.allclose(slow.joint_jerk, 0.125 * exact[3], atol=0.5)      # jerk × s³ (piecewise quintic)
+    uneven = t.copy()
+    uneven[5] += 0.002
+    with pytest.raises(InputError, match="not evenly spaced.*--rate"):
+        stream_plan(uneven, q, qd, qdd)
+    assert stream_plan(uneven, q, qd, qdd, rate=200.0).resampled
+
+
+# ------------------------------------------------------------------------------------------ limits and budget
+
+
+def test_limits_combine_servo_and_wrist_and_refuse_naming_sample_and_joint():
+    assert np.array_equal(LIMITS.max_joint_velocity, np.minimum(WRIST.max_joint_velocity, 4.0))
+    assert np.array_equal(LIMITS.max_joint_acceleration, WRIST.max_joint_acceleration)
+    pitch_lo, pitch_hi = LIMITS.position_limits_rad(1)
+    assert -1.7 - 1e-3 <= pitch_lo and pitch_hi <= 1.7 + 1e-3             # servo's ±1.7 inside wrist's ±100°
+    assert check_motion(own_rate_plan(), LIMITS)[:3] == ["position", "velocity", "acceleration"]
+    # in 0.18 s: peak speed 2A/T = 3.3 rad/s is allowed, peak acceleration 2πA/T² = 58 rad/s² on yaw is not
+    t, q, qd, qdd, qddd = samples(0.18, 500.0)
+    with pytest.raises(UnreachableError, match=r"stream sample \d+ \(t = .*joint 'yaw' acceleration .* exceeds"):
+        check_motion(stream_plan(t, q, qd, qdd), LIMITS)
+    far = own_rate_plan(amp=np.array([0.3, 2.0, 0.25]))                   # pitch to 2 rad: outside ±1.7
+    with pytest.raises(UnreachableError, match="joint 'pitch' at .* outside its range"):
+        check_motion(far, LIMITS)
+    moving = stream_plan(*samples(1.0, 200.0)[:4])
+    moving = dataclasses.replace(moving, joint_vel=moving.joint_vel + 0.5)
+    with pytest.raises(UnreachableError, match="starts moving"):
+        check_motion(moving, LIMITS)
+
+
+def test_bus_budget_counts_the_packets_and_refuses_rates_it_cannot_carry():
+    from drivers import protocol2 as p2
+
+    n = 3
+    write = p2.instruction_packet(p2.BROADCAST_ID, p2.SYNC_WRITE, bytes(4 + n * 5))
+    request = p2.instruction_packet(p2.BROADCAST_ID, p2.SYNC_READ, bytes(4 + n))
+    reply4, reply1 = p2.status_packet(1, 0, bytes(4)), p2.status_packet(1, 0, bytes(1))
+    assert cycle_bytes(n, True) == len(write) + len(request) + n * len(reply4)
+    assert cycle_bytes(n, False) == len(write) + len(request) + n * len(reply1)
+    assert 500 <= max_rate(BASE) < 1000                    # 1 Mbps with read-back: 500 Hz yes, 1 kHz no
+    check_rate(BASE, 500.0)
+    with pytest.raises(InputError, match="more than the bus carries.*1000000 baud"):
+        check_rate(BASE, 1000.0)
+    check_rate(BASE.replace(baud=4_000_000), 1000.0)
+
+
+def test_approach_keeps_acceleration_and_jerk_limits_on_short_moves():
+    d = np.array([0.002, 0.0, 0.0])                        # 2 mrad: speed alone would allow 7.5 ms
+    T = approach_duration(d, 0.5, LIMITS)
+    assert T == pytest.approx(max(np.sqrt(10 / np.sqrt(3) * 0.002 / 40.0), np.cbrt(60 * 0.002 / 2000.0)))
+    assert T > 1.875 * 0.002 / 0.5
+
+
+# ------------------------------------------------------------------------------------------ streaming
+
+
+@pytest.mark.parametrize("rate", [200.0, 500.0])
+def test_clean_run_sends_exactly_the_planned_samples_at_their_own_rate(rate, tmp_path):
+    plan = own_rate_plan(1.0, rate)
+    assert not plan.resampled
+    expected = np.rint(LIMITS.to_ticks(plan.joints))
+    with Emulator(cpu=1 if os.cpu_count() > 1 else None) as emu:
+        report, streamer = stream(emu, BASE, plan, log_path=tmp_path / "log.csv")
+        check_sent_as_logged(emu, BASE, streamer, report)
         assert emu.limit_violations == 0
     assert report.stop_reason is None and report.stop_kind is None
-    assert report.samples_total == len(t)
-    assert report.samples_sent + report.skipped_cycles >= report.samples_total
-    # the final goal each servo received is the trajectory's last sample
-    for i, j in enumerate(cfg.joints):
-        assert goals[j.id][-1] == int(np.rint(j.to_ticks(joints[-1, i])))
-    # one sync write per logged cycle, and the log has the read-back columns filled
+    assert report.rate_hz == pytest.approx(rate) and report.resampled is False
+    assert report.samples_total == len(plan)
+    assert report.samples_sent + report.skipped_cycles == report.samples_total
+    check_plan_goals(streamer, report, expected)
     log = np.loadtxt(tmp_path / "log.csv", delimiter=",", skiprows=1, ndmin=2)
-    assert len(log) == len(goals[1]) == len(streamer.log)
-    assert not np.isnan(log[:, 8:11]).any()
+    assert np.allclose(log, streamer.log, rtol=1e-8, atol=1e-9, equal_nan=True)   # %.9g in the file
+    assert not np.isnan(log[:, 10:13]).any()                      # read-back columns filled
     assert report.tracking_error_max_rad is not None and report.tracking_error_max_rad < 0.2
-    assert report.achieved_rate_hz > 0
     assert json.loads(report.to_json())["stop_reason"] is None
 
 
+def test_rate_500_on_100hz_trajectory_is_within_a_tick_of_the_exact_path():
+    t, q, qd, qdd, _ = samples(1.0, 100.0)
+    plan = stream_plan(t, q, qd, qdd, rate=500.0)
+    assert plan.resampled and len(plan) == 501
+    exact = cycloid(plan.tau)
+    assert np.abs(plan.joint_acc - exact[2]).max() < 0.05                # exact accelerations, not a polyline's
+    assert np.all(np.abs(plan.joint_acc) <= LIMITS.max_joint_acceleration)
+    check_motion(plan, LIMITS)
+    with Emulator() as emu:
+        report, streamer = stream(emu, BASE, plan)
+        check_sent_as_logged(emu, BASE, streamer, report)
+    assert report.stop_reason is None and report.resampled and report.rate_hz == 500.0
+    assert report.peak_joint_acceleration == pytest.approx(np.abs(plan.joint_acc).max(axis=0).tolist())
+    check_plan_goals(streamer, report, LIMITS.to_ticks(exact[0]))         # vs the exact path, ±1 tick
+
+
 def test_approach_ramps_smoothly_from_present_position():
-    cfg = BASE.replace(rate_hz=500.0)
-    t, joints = wave(0.5, 500.0)
+    cfg = BASE
+    plan = own_rate_plan(0.5, 500.0)
     start = {1: 2048 + 400, 2: 2048 - 300, 3: 2048}
     with Emulator(initial_positions=start) as emu:
-        report, _ = stream(emu, cfg, joints, t)
-        goals = emu.goals
+        report, streamer = stream(emu, cfg, plan)
+        first_goals = {i: emu.goals[i][0] for i in cfg.ids}
     assert report.stop_reason is None
-    assert report.approach_samples > 0
-    # the quintic takes 1.875 * distance / approach_speed
+    assert first_goals == start                                     # hold in place before torque-on
     dist = 400 / cfg.joints[0].ticks_per_rad
-    assert report.approach_duration_s == pytest.approx(1.875 * dist / cfg.approach_speed, abs=2 / cfg.rate_hz)
-    # cycles skipped after host stalls make the goal catch up at the velocity limit instead
-    smooth = report.skipped_cycles == 0
-    allowed = cfg.approach_speed / cfg.rate_hz * cfg.joints[0].ticks_per_rad + 1   # +1: rounding to ticks
-    n = len(goals[1]) if not smooth else report.approach_samples
-    for j in cfg.joints:
-        g = np.array(goals[j.id][:n])
-        bound = allowed if smooth else j.max_step_ticks(cfg.rate_hz)
-        assert abs(g[0] - start[j.id]) <= bound
-        assert np.abs(np.diff(g)).max(initial=0) <= bound
-    if smooth:
-        assert report.velocity_clamps == 0
-        # rest-to-rest: first and last approach steps are tiny compared with the middle ones
-        g1 = np.diff(goals[1][: report.approach_samples])
-        assert abs(g1[0]) <= 1 and abs(g1[-1]) <= 1 and np.abs(g1).max() >= 2
+    assert report.approach_duration_s == pytest.approx(1.875 * dist / cfg.approach_speed, abs=1 / plan.rate)
+    n = report.approach_samples
+    s = np.arange(1, n + 1) / n
+    s = s ** 3 * (10 - 15 * s + 6 * s ** 2)
+    present = np.array([start[i] for i in cfg.ids])
+    target = np.rint(LIMITS.to_ticks(plan.joints[0]))
+    expected = np.rint(present + (target - present) * s[:, None])
+    log = streamer.log
+    app = log[log[:, 1] == PHASE_APPROACH]
+    k = app[:, 2].astype(int)
+    assert len(k) + report.approach_skipped_cycles == n
+    free = app[:, 6] == 0
+    assert np.array_equal(app[free, 13:16], expected[k[free]])        # the quintic's own goals
+    assert np.abs(np.diff(expected, axis=0)).max() <= cfg.approach_speed / plan.rate * LIMITS.ticks_per_rad[0] + 1
+    assert abs(expected[0] - present).max() <= 1 and abs(expected[-1] - expected[-2]).max() <= 1   # rest to rest
 
 
-def test_goals_are_clamped_to_position_and_velocity_limits():
-    cfg = BASE.replace(rate_hz=500.0)
+def test_runtime_clamps_are_a_counted_safety_net():
     t = np.arange(501) / 500.0
-    joints = np.column_stack([6.0 * np.sin(2 * np.pi * t), 3.0 * t, -20.0 * t])   # far beyond both limits
+    joints = np.column_stack([6.0 * np.sin(2 * np.pi * t), 3.0 * t, -20.0 * t])   # far beyond the limits
+    z = np.zeros_like(joints)
+    plan = stream_plan(t, joints, z, z)                                  # unchecked on purpose
     with Emulator() as emu:
-        report, _ = stream(emu, cfg, joints, t)
-        check_goals_safe(emu, cfg)
+        report, _ = stream(emu, BASE, plan)
+        goals = {i: np.array(emu.goals[i]) for i in BASE.ids}
         assert emu.limit_violations == 0
-        pitch = cfg.joints[1]
-        assert max(emu.goals[pitch.id]) == pitch.tick_limits[1]       # ran into the limit, not past it
-    assert report.stop_reason is None
-    assert report.position_clamps > 0 and report.velocity_clamps > 0
+    step = LIMITS.max_step_ticks(500.0)
+    for i, dxl_id in enumerate(BASE.ids):
+        g = goals[dxl_id]
+        assert g.min() >= LIMITS.lo_ticks[i] and g.max() <= LIMITS.hi_ticks[i]
+        assert np.abs(np.diff(g)).max() <= step[i]
+    assert goals[2].max() == LIMITS.hi_ticks[1]                           # ran into the limit, not past it
+    assert report.stop_reason is None and report.position_clamps > 0 and report.velocity_clamps > 0
 
 
-def test_limit_registers_and_mode_written_with_torque_off():
-    cfg = BASE.replace(rate_hz=200.0)
-    t, joints = wave(0.2, 200.0)
+def test_limit_registers_mode_and_return_delay_written_with_torque_off():
     with Emulator() as emu:
-        stream(emu, cfg, joints, t)
-        pitch = cfg.joints[1]
-        assert emu.register(pitch.id, X.OPERATING_MODE) == 3
-        assert emu.register(pitch.id, X.MIN_POSITION_LIMIT) == pitch.tick_limits[0]
-        assert emu.register(pitch.id, X.MAX_POSITION_LIMIT) == pitch.tick_limits[1]
+        stream(emu, BASE, own_rate_plan(0.2, 200.0))
+        assert emu.register(2, X.OPERATING_MODE) == 3
+        assert emu.register(2, X.MIN_POSITION_LIMIT) == LIMITS.lo_ticks[1]
+        assert emu.register(2, X.MAX_POSITION_LIMIT) == LIMITS.hi_ticks[1]
         assert emu.register(1, X.OPERATING_MODE) == 4
-        writes = [r for r in emu.records if r.instruction == "write" and r.address == X.OPERATING_MODE[0]]
-        first_torque_on = min(t for t, _i, v in emu.torque_writes if v == 1)
-        assert writes and all(r.t < first_torque_on for r in writes)
+        assert all(emu.register(i, X.RETURN_DELAY_TIME) == 0 for i in BASE.ids)
+        eeprom = [r for r in emu.records if r.instruction == "write" and r.address < X.EEPROM_END
+                  and r.address != X.TORQUE_ENABLE[0]]
+        assert eeprom and all(r.t < torque_on_time(emu) for r in eeprom)
 
 
 FAULT_STOP = {"silence": "comm", "crc": "comm", "late": ("comm", "overrun"), "hwerror": "hardware",
@@ -136,15 +312,14 @@ FAULT_STOP = {"silence": "comm", "crc": "comm", "late": ("comm", "overrun"), "hw
 
 @pytest.mark.parametrize("kind", sorted(FAULT_STOP))
 def test_fault_stops_stream_and_applies_torque_off(kind, tmp_path):
-    cfg = BASE.replace(rate_hz=200.0, stop_policy="torque_off", max_stall_ms=150.0)
-    t, joints = wave(2.0, 200.0)
+    cfg = BASE.replace(stop_policy="torque_off", max_stall_ms=150.0)
     with Emulator() as emu:
         emu.schedule(kind, 0.3)
-        report, streamer = stream(emu, cfg, joints, t, log_path=tmp_path / "log.csv")
+        report, streamer = stream(emu, cfg, own_rate_plan(2.0, 200.0), log_path=tmp_path / "log.csv")
         t_fault = emu.fault_time(kind)
         goal_times = emu.goal_times[1]
         torque_writes = emu.torque_writes
-        torque_on = [emu.torque(j.id) for j in cfg.joints] if kind != "vanish" else None
+        torque_on = [emu.torque(i) for i in cfg.ids] if kind != "vanish" else None
     expected = FAULT_STOP[kind]
     assert report.stop_kind in (expected if isinstance(expected, tuple) else (expected,)), report.stop_reason
     assert report.stop_reason and report.samples_sent < report.samples_total
@@ -158,25 +333,35 @@ def test_fault_stops_stream_and_applies_torque_off(kind, tmp_path):
         offs = [tw for tw in torque_writes if tw[2] == 0 and tw[0] > t_fault]
         assert {i for _t, i, _v in offs} == set(cfg.ids) or kind == "hwerror"
         assert torque_on == [False, False, False]
-        # no goal after the torque-off
         t_off = max(tw[0] for tw in torque_writes if tw[2] == 0)
-        assert all(gt <= t_off for gt in goal_times)
+        assert all(gt <= t_off for gt in goal_times)                # no goal after the torque-off
 
 
 def test_hold_policy_keeps_last_goal_after_silence():
-    cfg = BASE.replace(rate_hz=200.0, stop_policy="hold")
-    t, joints = wave(2.0, 200.0)
     with Emulator() as emu:
         emu.schedule("silence", 0.3)
-        report, _ = stream(emu, cfg, joints, t)
+        report, _ = stream(emu, BASE.replace(stop_policy="hold"), own_rate_plan(2.0, 200.0))
         t_fault = emu.fault_time("silence")
         goals, times = np.array(emu.goals[2]), np.array(emu.goal_times[2])
         torque = emu.torque(2)
     assert report.stop_kind == "comm" and report.stop_action == "hold last goal"
     after = goals[times > t_fault]
     assert 1 <= len(after) <= 3               # the cycle in flight + the hold re-send, nothing new
-    assert goals[-1] == goals[-2]              # the hold re-sends the last goal, it does not move
+    assert goals[-1] == goals[-2]             # the hold re-sends the last goal, it does not move
     assert torque
+
+
+@pytest.mark.parametrize("kind", ["silence", "hwerror"])
+def test_fault_on_the_first_read_of_present_positions_moves_nothing(kind, tmp_path):
+    with Emulator() as emu:
+        with DynamixelBus(emu.port_name, BASE.baud, BASE.joints, retries=1) as bus:
+            bus.ping_check()
+            emu.inject(kind)
+            report = Streamer(bus, BASE, LIMITS).run(own_rate_plan(), log_path=tmp_path / "log.csv")
+        assert all(len(g) == 0 for g in emu.goals.values()) and emu.torque_writes == []
+    assert report.stop_kind == ("comm" if kind == "silence" else "hardware")
+    assert "before motion" in report.stop_reason and report.samples_sent == 0
+    assert (tmp_path / "log.csv").read_text().startswith("cycle,phase,sample")
 
 
 def _interrupt_by_signal(at_cycle):
@@ -196,14 +381,13 @@ def _interrupt_from_thread(at_cycle, delay):
 @pytest.mark.parametrize("hook", [_interrupt_by_signal(40), _interrupt_from_thread(5, 0.15)],
                          ids=["raise_signal", "kill_from_thread"])
 def test_ctrl_c_stops_safely_and_bus_stays_usable(hook, tmp_path):
-    cfg = BASE.replace(rate_hz=200.0, stop_policy="torque_off")
-    t, joints = wave(3.0, 200.0)
+    cfg = BASE.replace(stop_policy="torque_off")
+    plan = own_rate_plan(3.0, 200.0)
     with Emulator() as emu:
         with DynamixelBus(emu.port_name, cfg.baud, cfg.joints, retries=cfg.comm_retries) as bus:
             bus.ping_check()
-            report = Streamer(bus, cfg, hook=hook).run(joints, t, log_path=tmp_path / "log.csv")
-            # port.is_using was reset: the SDK still works after the interrupt
-            assert len(bus.read_positions()) == 3
+            report = Streamer(bus, cfg, LIMITS, hook=hook).run(plan, log_path=tmp_path / "log.csv")
+            assert len(bus.read_positions()) == 3            # port.is_using was reset: the SDK still works
         assert not any(emu.torque(i) for i in cfg.ids)
         n_goals = len(emu.goals[1])
     assert report.stop_kind == "interrupted" and report.stop_action == "torque off"
@@ -212,109 +396,228 @@ def test_ctrl_c_stops_safely_and_bus_stays_usable(hook, tmp_path):
 
 
 def test_dry_run_moves_nothing():
-    cfg = BASE.replace(rate_hz=200.0)
-    t, joints = wave(0.5, 200.0)
     with Emulator(initial_positions={1: 2500}) as emu:
-        report, _ = stream(emu, cfg, joints, t, dry_run=True)
+        report, _ = stream(emu, BASE, own_rate_plan(0.5, 200.0), dry_run=True)
         assert all(len(g) == 0 for g in emu.goals.values())
         assert emu.torque_writes == []
     assert report.dry_run and report.approach_samples > 0 and report.samples_sent == 0
 
 
 def test_start_outside_limits_is_refused():
-    cfg = BASE.replace(rate_hz=200.0)
-    t, joints = wave(0.2, 200.0)
     with Emulator(initial_positions={2: 4000}) as emu:       # pitch beyond +1.7 rad
-        with pytest.raises(InputError, match="outside its position_limits"):
-            stream(emu, cfg, joints, t)
-        assert all(len(g) == 0 for g in emu.goals.values())
+        with pytest.raises(InputError, match="outside its limits"):
+            stream(emu, BASE, own_rate_plan(0.2, 200.0))
+        assert all(len(g) == 0 for g in emu.goals.values()) and emu.torque_writes == []
+
+
+def test_realtime_settings_are_restored_and_a_refusal_is_one_warning(monkeypatch):
+    import gc
+
+    from drivers import realtime
+    from drivers.config import RealtimeSettings
+
+    before = os.sched_getscheduler(0), os.sched_getparam(0), os.sched_getaffinity(0), gc.isenabled()
+    cpu = min(os.sched_getaffinity(0))
+    with realtime.realtime_section(RealtimeSettings(priority=10, cpu=cpu)) as got:
+        assert not gc.isenabled() and got.gc_frozen and got.cpu == cpu
+        assert os.sched_getaffinity(0) == {cpu}
+        if got.priority is not None:
+            assert os.sched_getscheduler(0) == os.SCHED_FIFO and os.sched_getparam(0).sched_priority == 10
+    assert (os.sched_getscheduler(0), os.sched_getparam(0), os.sched_getaffinity(0), gc.isenabled()) == before
+
+    def refuse(*_args):
+        raise PermissionError(1, "Operation not permitted")
+
+    monkeypatch.setattr(realtime.os, "sched_setscheduler", refuse)
+    monkeypatch.setattr(realtime, "_lock_memory", lambda: refuse())
+    lines = []
+    with realtime.realtime_section(RealtimeSettings(), lines.append) as got:
+        assert got.priority is None and not got.memory_locked and got.gc_frozen
+    assert len(lines) == 1 and "SCHED_FIFO" in lines[0] and "mlockall" in lines[0] and "\n" not in lines[0]
+    with realtime.realtime_section(REALTIME_OFF, lines.append) as got:
+        assert not got.gc_frozen and gc.isenabled()
+    assert len(lines) == 1
 
 
 # ------------------------------------------------------------------------------------------ config
 
 
-def test_config_rejects_unknown_keys_and_bad_values(tmp_path):
+def test_config_rejects_unknown_renamed_and_bad_keys(tmp_path):
     import yaml
 
     from drivers.config import from_dict
 
     data = yaml.safe_load(config_path("servos.yaml").read_text())
+    assert "rate" not in data                                  # the shipped default: the trajectory's own rate
     with pytest.raises(InputError, match="unknown key.*bauds"):
         from_dict({**data, "bauds": 1})
-    bad = {**data, "joints": [dict(data["joints"][0], direction=2)] + data["joints"][1:]}
+    with pytest.raises(InputError, match="rate_hz is now called rate"):
+        from_dict({**data, "rate_hz": 500})
+    renamed = dict(data["joints"][0], velocity_limit=4.0)
+    with pytest.raises(InputError, match="velocity_limit is now called max_joint_velocity"):
+        from_dict({**data, "joints": [renamed] + data["joints"][1:]})
     with pytest.raises(InputError, match="direction"):
-        from_dict(bad)
-    dup = {**data, "joints": [data["joints"][0], dict(data["joints"][1], id=1), data["joints"][2]]}
+        from_dict({**data, "joints": [dict(data["joints"][0], direction=2)] + data["joints"][1:]})
     with pytest.raises(InputError, match="id 1"):
-        from_dict(dup)
-    one_turn = {**data, "joints": [dict(data["joints"][0], operating_mode=3)] + data["joints"][1:]}
+        from_dict({**data, "joints": [data["joints"][0], dict(data["joints"][1], id=1), data["joints"][2]]})
     with pytest.raises(InputError, match="operating mode 3"):
-        from_dict(one_turn)
+        from_dict({**data, "joints": [dict(data["joints"][0], operating_mode=3)] + data["joints"][1:]})
+    with pytest.raises(InputError, match="priority must be a SCHED_FIFO priority"):
+        from_dict({**data, "realtime": {"priority": 120}})
+    with pytest.raises(InputError, match="unknown key.*prio"):
+        from_dict({**data, "realtime": {"prio": 50}})
+    assert from_dict({**data, "realtime": False}).realtime == REALTIME_OFF
+    assert from_dict({**data, "rate": 250}).rate == 250.0
+    bad = tmp_path / "servos.yaml"
+    bad.write_bytes(b"port: \xff\xfe\n")
+    with pytest.raises(InputError, match="servo config .* not UTF-8"):
+        load_servos(bad)
 
 
 # ------------------------------------------------------------------------------------------ CLI
 
 
+def _write_traj(path, duration=1.5, rate=200.0, amp=AMP, joints=True):
+    t, q, qd, qdd, _ = samples(duration, rate, amp)
+    traj = trajectory_from_joints(WRIST, t, q, qd, qdd)
+    if not joints:
+        traj = Trajectory(traj.t, traj.q, traj.omega, traj.alpha)
+    traj.save(path)
+    return path
+
+
 @pytest.fixture(scope="module")
 def traj_file(tmp_path_factory):
-    t, joints = wave(1.5, 200.0)
-    n = len(t)
-    z = np.zeros((n, 3))
-    path = tmp_path_factory.mktemp("stream") / "traj.csv"
-    Trajectory(t, np.tile([1.0, 0, 0, 0], (n, 1)), z, z, joints=joints).save(path)
-    return path
+    return _write_traj(tmp_path_factory.mktemp("stream") / "traj.csv")
 
 
 def _servos_file(tmp_path, **changes):
     import yaml
 
     data = yaml.safe_load(config_path("servos.yaml").read_text())
-    data.update(rate_hz=200, watchdog_ms=0, **changes)
+    data.update(watchdog_ms=0, **changes)
     path = tmp_path / "servos.yaml"
     path.write_text(yaml.safe_dump(data))
     return str(path)
 
 
-def test_cli_clean_run_writes_json_and_log(traj_file, tmp_path):
+def _main(argv):
     from trajgen.app.cli import main
 
-    rc = main(["stream", str(traj_file), "--emulate", "--servos", _servos_file(tmp_path, max_stall_ms=5000),
-               "--json", str(tmp_path / "r.json"), "--log", str(tmp_path / "log.csv")])
+    return main(argv)
+
+
+def test_cli_clean_run_writes_json_and_log(traj_file, tmp_path):
+    rc = _main(["stream", str(traj_file), "--emulate", "--servos", _servos_file(tmp_path, max_stall_ms=5000),
+                "--json", str(tmp_path / "r.json"), "--log", str(tmp_path / "log.csv")])
     report = json.loads((tmp_path / "r.json").read_text())
     assert rc == 0 and report["stop_reason"] is None
-    for key in ("samples_sent", "late_cycles", "max_lateness_ms", "achieved_rate_hz", "stop_reason"):
-        assert key in report
+    assert report["rate_hz"] == pytest.approx(200.0) and report["resampled"] is False
+    assert report["samples_total"] == 301
+    assert report["samples_sent"] + report["skipped_cycles"] == report["samples_total"]
+    assert report["limits_checked"] == ["position", "velocity", "acceleration"]
     assert (tmp_path / "log.csv").is_file()
+
+
+def test_cli_fills_joints_from_the_wrist_and_resamples_at_rate(tmp_path):
+    src = _write_traj(tmp_path / "noj.csv", 1.0, 100.0, joints=False)
+    traj = Trajectory.load(src)
+    assert traj.joints is None
+    with Emulator() as emu:
+        rc = _main(["stream", str(src), "--port", emu.port_name, "--rate", "250", "--log", str(tmp_path / "l.csv"),
+                    "--json", str(tmp_path / "r.json"), "--servos", _servos_file(tmp_path, max_stall_ms=5000)])
+        goals = np.column_stack([goals_after_torque_on(emu, i) for i in BASE.ids])
+    report = json.loads((tmp_path / "r.json").read_text())
+    assert rc == 0 and report["resampled"] and report["rate_hz"] == 250.0 and report["samples_total"] == 251
+    log = np.loadtxt(tmp_path / "l.csv", delimiter=",", skiprows=1, ndmin=2)
+    plan = log[:, 1] == PHASE_PLAN
+    tau = log[plan, 2] / 250.0
+    # independent of the IK: the wrist's forward kinematics of the goals sent is the planned orientation
+    q_sent = forward_kinematics(WRIST, LIMITS.to_rad(goals[plan]))
+    q_true = forward_kinematics(WRIST, cycloid(tau)[0])
+    angle = 2 * np.arcsin(np.clip(np.linalg.norm(q_sent - q_true * np.sign(np.sum(q_sent * q_true, axis=1,
+                                                                                      keepdims=True)), axis=1) / 2, 0, 1))
+    assert angle.max() <= 3 * 0.5 / LIMITS.ticks_per_rad[0] + 1e-4          # three joints, half a tick each
+
+
+def test_cli_unwritable_outputs_exit_2_before_the_bus_sees_anything(traj_file, tmp_path, capsys):
+    with Emulator() as emu:
+        for opt in ("--log", "--json"):
+            rc = _main(["stream", str(traj_file), "--port", emu.port_name, opt, "/proc/trajgen-out.csv"])
+            err = capsys.readouterr().err.strip().splitlines()
+            assert rc == 2 and len(err) == 1 and opt in err[0]
+        assert emu.packets_received == 0 and emu.torque_writes == [] and all(not g for g in emu.goals.values())
+
+
+def test_cli_trajectory_beyond_acceleration_limit_refused_before_motion(tmp_path, capsys):
+    fast = _write_traj(tmp_path / "fast.csv", 0.18, 300.0)              # peak yaw acceleration 58 rad/s²
+    with Emulator() as emu:
+        rc = _main(["stream", str(fast), "--port", emu.port_name, "--json", str(tmp_path / "r.json")])
+        err = capsys.readouterr().err.strip().splitlines()
+        assert emu.packets_received == 0 and emu.torque_writes == []
+    assert rc == 2 and len(err) == 1 and "acceleration" in err[0] and "'yaw'" in err[0] and "sample" in err[0]
+    assert not (tmp_path / "r.json").exists()
+    # half the speed brings it to 58 / 4 ≈ 15 rad/s²: it streams
+    rc = _main(["stream", str(fast), "--emulate", "--speed-scale", "0.5", "--json", str(tmp_path / "r.json"),
+                "--servos", _servos_file(tmp_path, max_stall_ms=5000)])
+    report = json.loads((tmp_path / "r.json").read_text())
+    assert rc == 0 and report["resampled"] and max(report["peak_joint_acceleration"]) <= 40.0
+
+
+def test_cli_rate_beyond_the_bus_is_refused(traj_file, capsys):
+    assert _main(["stream", str(traj_file), "--emulate", "--rate", "2000"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "more than the bus carries" in err[0]
+
+
+def test_cli_fault_before_motion_exits_1_with_nothing_sent(traj_file, tmp_path):
+    with Emulator() as emu:
+        emu.inject("hwerror")
+        rc = _main(["stream", str(traj_file), "--port", emu.port_name, "--json", str(tmp_path / "r.json"),
+                    "--log", str(tmp_path / "l.csv")])
+        assert emu.torque_writes == [] and all(not g for g in emu.goals.values())
+    report = json.loads((tmp_path / "r.json").read_text())
+    assert rc == 1 and report["stop_kind"] == "hardware" and "before motion" in report["stop_reason"]
+    assert (tmp_path / "l.csv").is_file()
 
 
 @pytest.mark.parametrize("kind", ["silence", "crc", "late", "hwerror", "vanish"])
 def test_cli_fault_exits_1_and_keeps_log(kind, traj_file, tmp_path):
-    from trajgen.app.cli import main
-
-    rc = main(["stream", str(traj_file), "--emulate", "--fault", f"{kind}@0.2",
-               "--servos", _servos_file(tmp_path, max_stall_ms=150),
-               "--json", str(tmp_path / "r.json"), "--log", str(tmp_path / "log.csv")])
+    rc = _main(["stream", str(traj_file), "--emulate", "--fault", f"{kind}@0.2",
+                "--servos", _servos_file(tmp_path, max_stall_ms=150),
+                "--json", str(tmp_path / "r.json"), "--log", str(tmp_path / "log.csv")])
     report = json.loads((tmp_path / "r.json").read_text())
     assert rc == 1 and report["stop_reason"]
     assert (tmp_path / "log.csv").is_file()
 
 
+def test_cli_ctrl_c_exits_130(traj_file, tmp_path, monkeypatch):
+    import drivers.streamer as streamer_module
+
+    original = streamer_module.Streamer.__init__
+
+    def with_interrupt(self, *args, **kw):
+        original(self, *args, **kw)
+        self.hook = _interrupt_by_signal(20)
+
+    monkeypatch.setattr(streamer_module.Streamer, "__init__", with_interrupt)
+    rc = _main(["stream", str(traj_file), "--emulate", "--json", str(tmp_path / "r.json")])
+    report = json.loads((tmp_path / "r.json").read_text())
+    assert rc == 130 and report["stop_kind"] == "interrupted" and report["stop_action"] == "hold last goal"
+
+
 @pytest.mark.parametrize("argv", [["--port", "/dev/null", "--fault", "crc@1"],
                                   ["--emulate", "--fault", "meteor@1"],
-                                  ["--emulate", "--speed-scale", "2"]])
+                                  ["--emulate", "--speed-scale", "2"],
+                                  ["--emulate", "--rate", "0"]])
 def test_cli_bad_input_exits_2(argv, traj_file, capsys):
-    from trajgen.app.cli import main
-
-    assert main(["stream", str(traj_file), *argv]) == 2
+    assert _main(["stream", str(traj_file), *argv]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "error" in err[0]
 
 
 def test_cli_dry_run(traj_file, tmp_path):
-    from trajgen.app.cli import main
-
-    rc = main(["stream", str(traj_file), "--emulate", "--dry-run", "--servos", _servos_file(tmp_path),
-               "--json", str(tmp_path / "r.json")])
+    rc = _main(["stream", str(traj_file), "--emulate", "--dry-run", "--servos", _servos_file(tmp_path),
+                "--json", str(tmp_path / "r.json")])
     report = json.loads((tmp_path / "r.json").read_text())
     assert rc == 0 and report["dry_run"] and report["samples_sent"] == 0
-    time.sleep(0)

@@ -50,7 +50,11 @@ def _parser() -> argparse.ArgumentParser:
     st.add_argument("--log", default=None, help="write the commanded/measured log CSV")
     st.add_argument("--json", default=None, help="write the stream report as JSON")
     st.add_argument("--dry-run", action="store_true", help="connect and check, approach nothing, send no goals")
-    st.add_argument("--speed-scale", type=float, default=1.0, help="slow the trajectory down (0 < s <= 1)")
+    st.add_argument("--rate", type=float, default=None,
+                    help="control rate in Hz; resamples the joint path exactly (default: servos.yaml's rate, "
+                         "else the trajectory's own rate, one goal per sample)")
+    st.add_argument("--speed-scale", type=float, default=1.0,
+                    help="slow the trajectory down (0 < s <= 1), resampled exactly at the control rate")
     st.set_defaults(impl="trajgen.app.stream_command")
 
     co = sub.add_parser("compare", help="plan waypoints four ways and compare them on the wrist")

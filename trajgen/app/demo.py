@@ -9,7 +9,7 @@ Steps (each writes into ``--out``, default ``out/demo/``):
 2. **verify** both in MuJoCo (:func:`sim.verify.verify`) → ``verification.json``, ``tracking.png``,
    ``verification_timed.json``.
 3. **stream** to emulated Dynamixel servos on a pty through the real SDK path (the same bus / streamer
-   classes as ``trajgen stream --emulate``) at :data:`STREAM_RATE_HZ` → ``stream_log.csv``, ``stream.json``.
+   classes as ``trajgen stream --emulate``) at the trajectory's own rate → ``stream_log.csv``, ``stream.json``.
 4. **compare** hermite5, the paper's recursion, scipy RotationSpline and Slerp (:func:`sim.compare.compare`:
    the distinct waypoints timed from the limits by hermite5, the others on the same times; Slerp,
    RotationSpline and the recursion take no dwell) → ``comparison.json``, ``profiles.png``.
@@ -32,8 +32,6 @@ import numpy as np
 
 from trajgen.errors import InputError
 
-#: servo bus rate for the emulated stream (configs/servos.yaml runs 500 Hz; 250 Hz keeps 2-core CI honest)
-STREAM_RATE_HZ = 250.0
 DEFAULT_RATE_HZ = 500.0
 VIDEO_FPS = 25
 LIMIT_SLACK = 1e-6
@@ -154,14 +152,15 @@ def method_metrics(result, wrist, limits) -> dict:
 
 
 # ------------------------------------------------------------------------------------------------ stages
-def stream_emulated(traj, cfg, out: Path, rate_hz: float = STREAM_RATE_HZ):
-    """Stream the joint path to emulated servos exactly as ``trajgen stream --emulate`` does (same bus,
-    streamer, SDK), at ``rate_hz``; returns the report dict."""
+def stream_emulated(traj, cfg, wrist, out: Path):
+    """Stream the trajectory to emulated servos exactly as ``trajgen stream --emulate`` does (same checks,
+    bus, streamer, SDK), at the trajectory's own rate; returns the report dict."""
     from drivers.bus import DynamixelBus
     from drivers.emulator import Emulator
+    from drivers.prepare import prepare
     from drivers.streamer import Streamer
 
-    cfg = cfg.replace(rate_hz=float(rate_hz))
+    ready = prepare(traj, cfg, wrist)
     attempts = []
     for _ in range(2):  # a host overrun (another process took the CPU) is retried once, and reported
         emu = Emulator(cfg.ids, model_number=cfg.joints[0].model_number,
@@ -170,7 +169,8 @@ def stream_emulated(traj, cfg, out: Path, rate_hz: float = STREAM_RATE_HZ):
             bus = DynamixelBus(emu.port_name, cfg.baud, cfg.joints, retries=cfg.comm_retries).open()
             try:
                 bus.ping_check()
-                report = Streamer(bus, cfg).run(traj.joints, traj.t, log_path=out / "stream_log.csv")
+                report = Streamer(bus, cfg, ready.limits).run(ready.plan, log_path=out / "stream_log.csv",
+                                                              limits_checked=ready.checked)
             finally:
                 bus.close()
         finally:
@@ -314,7 +314,7 @@ def run(args) -> int:
 
     # ---- stream to emulated servos
     t0 = time.perf_counter()
-    stream = stream_emulated(traj, cfg, out)
+    stream = stream_emulated(traj, cfg, wrist, out)
     from trajgen.app.figures import profile_figure, stream_figure
 
     try:
@@ -531,5 +531,5 @@ def write_demo_report(c) -> None:
         "trajgen verify trajectory.csv --json verification.json --plot tracking.png\n"
         "trajgen stream trajectory.csv --emulate --log stream_log.csv --json stream.json\n"
         "trajgen compare demo_timed.yaml --json comparison.json</pre>"
-        f"<p>Stage times: {esc(st)}. Stream rate {s['rate_hz']:g} Hz (configs/servos.yaml otherwise).</p>")))
+        f"<p>Stage times: {esc(st)}. Stream rate {s['rate_hz']:g} Hz (the trajectory's own).</p>")))
     write_report(out / "report.html", "trajgen demo report", sections, header_html=head)

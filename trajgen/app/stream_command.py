@@ -1,21 +1,27 @@
 """``trajgen stream``: send a trajectory to the Dynamixel servos (or to emulated ones on a pty).
 
-Exit codes: 0 clean run, 1 stopped by a fault (stop policy applied, log and JSON kept), 130 stopped by
-Ctrl-C (same safe stop), 2 bad input (an InputError; cli.py prints its one line, nothing moves).
+Nothing moves before every check has passed: configs valid, the trajectory's stream plan within the bus
+budget and the joint limits (:func:`drivers.prepare.prepare`), output paths writable, then, on the bus, the
+servos answering with the expected model numbers and their present positions inside the limits
+(:class:`drivers.streamer.Streamer`).
+
+Exit codes: 0 clean run, 1 stopped by a fault (stop policy applied, log and JSON kept; also a fault while
+checking the servos, with nothing sent), 130 stopped by Ctrl-C (same safe stop), 2 bad input (an InputError;
+cli.py prints its one line, nothing moves, nothing is written).
 """
 
 from __future__ import annotations
 
 import sys
-from pathlib import Path
 
 from drivers.bus import DynamixelBus
-from drivers.config import check_joint_names, load_servos
+from drivers.config import MAX_RATE_HZ, load_servos
 from drivers.emulator import FAULT_KINDS, Emulator
+from drivers.prepare import prepare
 from drivers.streamer import Streamer
 from trajgen import Trajectory
 from trajgen.errors import InputError
-from trajgen.io import write_atomic
+from trajgen.io import check_writable, config_path, write_atomic
 
 
 def parse_fault(text: str) -> tuple[str, float]:
@@ -31,31 +37,24 @@ def parse_fault(text: str) -> tuple[str, float]:
     return kind, at
 
 
-def _check_output(path, what: str) -> None:
-    if path is not None and not Path(path).resolve().parent.is_dir():
-        raise InputError(f"{what} {path}: folder {Path(path).parent} does not exist; create it first")
+def _check_options(args) -> list[tuple[str, float]]:
+    if args.fault and not args.emulate:
+        raise InputError("--fault injects faults into the emulator only; add --emulate or drop --fault")
+    faults = [parse_fault(f) for f in args.fault]
+    if not 0 < args.speed_scale <= 1:
+        raise InputError(f"--speed-scale must be in (0, 1] (found {args.speed_scale:g}); e.g. 0.25 for quarter speed")
+    if args.rate is not None and not 0 < args.rate <= MAX_RATE_HZ:
+        raise InputError(f"--rate must be in (0, {MAX_RATE_HZ:g}] Hz (found {args.rate:g})")
+    return faults
 
 
-def _joint_angles(args, traj: Trajectory, cfg):
-    """(N, k) joint angles: the trajectory's own, or from the wrist's inverse kinematics."""
-    from trajgen.io.configs import config_path
-
-    if traj.has_joints and args.wrist is None:
-        return traj.joints
-    from trajgen.robot.kinematics import annotate  # written by the wrist work; imported only when needed
-    from trajgen.robot.wrist import load_wrist
-
-    wrist = load_wrist(args.wrist or config_path("wrist.yaml"))
-    names = getattr(wrist, "joint_names", None)
-    if names is not None:
-        check_joint_names(cfg, names)
-    if traj.has_joints:
-        return traj.joints
-    out = annotate(traj, wrist)
-    joints = out.joints if isinstance(out, Trajectory) else out
-    if joints is None:
-        raise InputError(f"{args.trajectory}: the wrist gave no joint angles for this trajectory")
-    return joints
+def _check_outputs(args) -> None:
+    """Output paths are checked last of the inputs (the check creates and removes a file in the folder), but
+    before the port is opened."""
+    if args.log is not None:
+        check_writable(args.log, "--log")
+    if args.json is not None:
+        check_writable(args.json, "--json")
 
 
 def _progress_printer():
@@ -67,22 +66,30 @@ def _progress_printer():
     return show
 
 
-def run(args) -> int:
-    from trajgen.io.configs import config_path
+def _summary(report, where: str) -> str:
+    how = (f"resampled from {report.source_rate_hz:g} Hz" if report.resampled else "the trajectory's own samples")
+    if report.speed_scale != 1:
+        how += f", speed scale {report.speed_scale:g}"
+    if report.dry_run:
+        return (f"trajgen stream: dry run on {where}: would send {report.approach_samples} approach goals "
+                f"({report.approach_duration_s:.2f} s) and {report.samples_total} trajectory goals at "
+                f"{report.rate_hz:g} Hz ({how}); within the limits ({', '.join(report.limits_checked)}); "
+                f"goal ranges (ticks) {report.goal_range_ticks}")
+    return (f"trajgen stream: {report.samples_sent}/{report.samples_total} samples to {where} at {report.rate_hz:g} Hz "
+            f"({how}; achieved {report.achieved_rate_hz:.1f} Hz), {report.skipped_cycles} skipped, "
+            f"{report.late_cycles} late cycles, max lateness {report.max_lateness_ms:.2f} ms, "
+            f"{report.position_clamps + report.velocity_clamps} clamps")
 
-    if args.fault and not args.emulate:
-        raise InputError("--fault injects faults into the emulator only; add --emulate or drop --fault")
-    faults = [parse_fault(f) for f in args.fault]
-    if not 0 < args.speed_scale <= 1:
-        raise InputError(f"--speed-scale must be in (0, 1] (found {args.speed_scale}); e.g. 0.25 for quarter speed")
-    _check_output(args.log, "--log")
-    _check_output(args.json, "--json")
+
+def run(args) -> int:
+    faults = _check_options(args)
     cfg = load_servos(args.servos or config_path("servos.yaml"))
+    from trajgen.robot.wrist import load_wrist
+
+    wrist = load_wrist(args.wrist or config_path("wrist.yaml"))
     traj = Trajectory.load(args.trajectory)
-    joints = _joint_angles(args, traj, cfg)
-    if joints.shape[1] != len(cfg.joints):
-        raise InputError(f"{args.trajectory}: {joints.shape[1]} joint columns but {len(cfg.joints)} servos in "
-                         f"{cfg.source}; plan the trajectory for this wrist")
+    ready = prepare(traj, cfg, wrist, rate=args.rate, speed_scale=args.speed_scale)
+    _check_outputs(args)
 
     emu = None
     try:
@@ -98,9 +105,8 @@ def run(args) -> int:
         try:
             bus.ping_check()
             show = _progress_printer()
-            streamer = Streamer(bus, cfg, progress=show)
-            report = streamer.run(joints, traj.t, speed_scale=args.speed_scale, log_path=args.log,
-                                  dry_run=args.dry_run)
+            streamer = Streamer(bus, cfg, ready.limits, progress=show)
+            report = streamer.run(ready.plan, log_path=args.log, dry_run=args.dry_run, limits_checked=ready.checked)
             if show is not None:
                 print(file=sys.stderr)
         finally:
@@ -111,16 +117,7 @@ def run(args) -> int:
 
     if args.json:
         write_atomic(args.json, report.to_json() + "\n")
-    where = "emulator" if args.emulate else port
-    if args.dry_run:
-        print(f"trajgen stream: dry run on {where}: would send {report.approach_samples} approach goals "
-              f"({report.approach_duration_s:.2f} s) and {report.samples_total} trajectory goals at "
-              f"{cfg.rate_hz:g} Hz; {report.position_clamps} position / {report.velocity_clamps} velocity clamps; "
-              f"goal ranges (ticks) {report.goal_range_ticks}")
-        return 0
-    line = (f"trajgen stream: {report.samples_sent}/{report.samples_total} samples to {where} at "
-            f"{report.achieved_rate_hz:.1f} Hz, {report.late_cycles} late cycles, max lateness "
-            f"{report.max_lateness_ms:.2f} ms")
+    line = _summary(report, "emulator" if args.emulate else port)
     if report.stop_reason is None:
         print(line)
         return 0

@@ -1,0 +1,106 @@
+"""What will be streamed: the joint path at the control rate, one sample per period.
+
+The rate rule. With no rate given and ``speed_scale == 1`` the trajectory's own samples are streamed, one per
+period at the trajectory's own rate (its samples must be evenly spaced); nothing is resampled. Given a rate
+(``trajgen stream --rate`` or ``rate`` in servos.yaml) different from the trajectory's, or a speed scale
+``s < 1``, the joint path is resampled exactly by :func:`drivers.resample.quintic_hermite` from the
+trajectory's joint angles, velocities and accelerations: stream sample ``k`` at wall time ``k / rate`` is the
+path at trajectory time ``tau_k = min(k s / rate, T)`` (the last sample is the trajectory's last), with
+velocity ``s q'(tau)``, acceleration ``s² q''(tau)`` and jerk ``s³ q'''(tau)``.
+
+Joint columns. A trajectory without joint angles gets them, with their velocities, accelerations (and jerks
+when it carries the angular jerk), from the wrist's inverse kinematics
+(:func:`trajgen.robot.kinematics.annotate`); one with angles but no rates gets the rates from
+:func:`trajgen.robot.kinematics.joint_rates` (exact, from ω, α and the angular jerk).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+
+from drivers.resample import quintic_hermite
+from trajgen.errors import InputError
+
+UNIFORM_TOL = 1e-3          # sample spacing may differ from 1/rate by this fraction of a period (file rounding)
+
+
+@dataclasses.dataclass(frozen=True)
+class StreamPlan:
+    """The joint path as streamed: row ``k`` is sent at ``t[k] = k / rate`` after the first sample."""
+
+    rate: float                      # control rate, Hz
+    resampled: bool                  # False: the trajectory's own samples, one per period
+    speed_scale: float
+    source_rate: float               # the trajectory's sample rate, Hz
+    source_samples: int
+    t: np.ndarray                    # (M,) wall time of each sample from the first, s
+    tau: np.ndarray                  # (M,) trajectory time of each sample, s
+    joints: np.ndarray               # (M, k) rad
+    joint_vel: np.ndarray            # (M, k) rad/s (wall time)
+    joint_acc: np.ndarray            # (M, k) rad/s²
+    joint_jerk: np.ndarray | None    # (M, k) rad/s³, or None when the trajectory carries no jerk
+
+    def __len__(self) -> int:
+        return len(self.t)
+
+    def peaks(self) -> dict:
+        """Per-joint peaks of the streamed path (report fields ``peak_joint_*``)."""
+        def peak(a):
+            return None if a is None else np.abs(a).max(axis=0).tolist()
+        return {"peak_joint_velocity": peak(self.joint_vel), "peak_joint_acceleration": peak(self.joint_acc),
+                "peak_joint_jerk": peak(self.joint_jerk)}
+
+
+def _spacing(t: np.ndarray) -> tuple[float, int, float]:
+    """(mean rate, index of the worst gap, its deviation from the mean period as a fraction)."""
+    if len(t) < 2 or not t[-1] > t[0]:
+        raise InputError("the trajectory has fewer than two samples; nothing to stream")
+    rate = (len(t) - 1) / (t[-1] - t[0])
+    dev = np.abs(np.diff(t) * rate - 1.0)
+    k = int(np.argmax(dev))
+    return float(rate), k, float(dev[k])
+
+
+def stream_plan(t, joints, joint_vel, joint_acc, joint_jerk=None, *, rate: float | None = None,
+                speed_scale: float = 1.0) -> StreamPlan:
+    """The plan for a joint path sampled at times ``t`` (see the module for the rate rule)."""
+    t = np.asarray(t, dtype=float)
+    joints, joint_vel, joint_acc = (np.asarray(a, dtype=float) for a in (joints, joint_vel, joint_acc))
+    if not 0 < speed_scale <= 1:
+        raise InputError(f"--speed-scale must be in (0, 1] (found {speed_scale:g}); e.g. 0.25 for a quarter speed")
+    own, k, dev = _spacing(t)
+    uniform = dev <= UNIFORM_TOL
+    if rate is None and speed_scale == 1 and not uniform:
+        raise InputError(f"trajectory samples are not evenly spaced (t[{k + 1}] - t[{k}] = {t[k + 1] - t[k]:.6g} s, "
+                         f"mean {1 / own:.6g} s): give --rate to resample it")
+    if speed_scale == 1 and uniform and (rate is None or math.isclose(rate, own, rel_tol=1e-9)):
+        jerk = None if joint_jerk is None else np.asarray(joint_jerk, dtype=float)
+        return StreamPlan(own, False, 1.0, own, len(t), np.arange(len(t)) / own, t - t[0], joints, joint_vel,
+                          joint_acc, jerk)
+    rate = own if rate is None else float(rate)
+    T = float(t[-1] - t[0])
+    n = int(math.floor(T * rate / speed_scale + 1e-9)) + 1
+    tau = np.minimum(np.arange(n) * speed_scale / rate, T)
+    if tau[-1] < T - 1e-12:
+        tau = np.append(tau, T)
+    q, qd, qdd, qddd = quintic_hermite(t - t[0], joints, joint_vel, joint_acc, tau)
+    s = speed_scale
+    return StreamPlan(float(rate), True, s, own, len(t), np.arange(len(tau)) / rate, tau, q, s * qd, s * s * qdd,
+                      s ** 3 * qddd)
+
+
+def trajectory_joints(traj, wrist):
+    """``(joints, joint_vel, joint_acc, joint_jerk)`` of a :class:`trajgen.Trajectory` for ``wrist``, from its
+    own columns where it has them, else exactly from the wrist's kinematics (see the module)."""
+    from trajgen.robot.kinematics import annotate, joint_rates
+
+    if traj.joints is None:
+        traj = annotate(traj, wrist)
+    elif traj.joint_vel is None or traj.joint_acc is None:
+        rates = joint_rates(wrist, traj.joints, traj.omega, traj.alpha, traj.jerk)
+        jerk = rates[2] if len(rates) > 2 else None
+        return traj.joints, rates[0], rates[1], jerk
+    return traj.joints, traj.joint_vel, traj.joint_acc, traj.joint_jerk

@@ -1,0 +1,37 @@
+"""Everything checked before the bus is touched: joint columns, the stream plan at its rate, the bus budget
+and the limits (see :mod:`drivers.motion`, :mod:`drivers.bus_budget`, :mod:`drivers.limits`)."""
+
+from __future__ import annotations
+
+import dataclasses
+
+from drivers.bus_budget import check_rate
+from drivers.config import ServoConfig, check_joint_names
+from drivers.limits import JointLimits, check_motion, joint_limits
+from drivers.motion import StreamPlan, stream_plan, trajectory_joints
+from trajgen.errors import InputError
+
+
+@dataclasses.dataclass(frozen=True)
+class Prepared:
+    """A plan that fits the limits and the bus: hand ``plan``, ``limits`` and ``checked`` to the streamer."""
+
+    plan: StreamPlan
+    limits: JointLimits
+    checked: list[str]
+
+
+def prepare(traj, cfg: ServoConfig, wrist, *, rate: float | None = None, speed_scale: float = 1.0) -> Prepared:
+    """The stream of trajectory ``traj`` for ``cfg``'s servos on ``wrist``: at ``rate`` (default
+    ``cfg.rate``, else the trajectory's own), checked against the bus budget and the joint limits.
+    Raises an InputError subclass naming the first problem."""
+    check_joint_names(cfg, wrist.joint_names)
+    joints, vel, acc, jerk = trajectory_joints(traj, wrist)
+    if joints.shape[1] != len(cfg.joints):
+        raise InputError(f"the trajectory has {joints.shape[1]} joint columns but {cfg.source} lists "
+                         f"{len(cfg.joints)} servos; plan it for this wrist")
+    plan = stream_plan(traj.t, joints, vel, acc, jerk, rate=cfg.rate if rate is None else rate,
+                       speed_scale=speed_scale)
+    check_rate(cfg, plan.rate)
+    limits = joint_limits(cfg, wrist)
+    return Prepared(plan, limits, check_motion(plan, limits))
