@@ -24,6 +24,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 BAUD = 4_000_000
+EMULATOR_PRIORITY = 60      # the emulated servos answer like hardware, not after a time slice (real-time runs)
 
 
 def _cores() -> tuple[int | None, int | None]:
@@ -53,7 +54,7 @@ def bench_stream(seconds: float = 10.0, rate: float = 1000.0, realtime: bool = T
     amp = np.array([0.4, 0.3, 0.5])
     s2, c2 = np.sin(2 * w * t)[:, None], np.cos(2 * w * t)[:, None]
     plan = stream_plan(t, amp * np.sin(w * t)[:, None] ** 2, amp * w * s2, 2 * amp * w * w * c2)
-    with Emulator(cfg.ids, cpu=emu_cpu) as emu:
+    with Emulator(cfg.ids, cpu=emu_cpu, priority=EMULATOR_PRIORITY if realtime else None) as emu:
         with DynamixelBus(emu.port_name, cfg.baud, cfg.joints, retries=cfg.comm_retries) as bus:
             bus.ping_check()
             streamer = Streamer(bus, cfg, limits, warn=lambda line: None)

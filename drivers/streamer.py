@@ -7,7 +7,8 @@ any goal is sent it reads the present positions and hardware status (a :class:`B
 with nothing sent) and refuses (InputError) a start outside the position limits. Then it configures the
 servos, writes each servo's present position as its goal (so enabling torque cannot jump to a stale goal),
 enables torque and streams: the approach (:mod:`drivers.approach`), the plan's samples, then the final goal
-repeated (``settle_cycles``) until the clamped goal has reached it.
+repeated (``settle_cycles``) until the clamped goal has reached it. With ``read_back`` each cycle sends its
+goals, then reads the present positions back (a sync read); without it, the hardware status is read at 50 Hz.
 
 Timing. Cycle ``k`` is due at ``t_k = t0 + k / rate`` (``time.perf_counter``); the loop sleeps until the
 deadline (with real-time priority a plain sleep, else a sleep and a sub-millisecond yielding spin), so sleep
@@ -192,7 +193,7 @@ class Streamer:
         self.progress = progress
         self.warn = warn
         names = cfg.joint_names
-        self.log_columns = (["cycle", "phase", "sample", "t_deadline", "t_start", "lateness_ms", "clamped"]
+        self.log_columns = (["cycle", "phase", "sample", "t_deadline", "t_start", "lateness_ms", "clamped", "bus_ms"]
                             + [f"cmd_{n}" for n in names] + [f"meas_{n}" for n in names]
                             + [f"goal_{n}_ticks" for n in names] + [f"present_{n}_ticks" for n in names])
         self.log: np.ndarray = np.empty((0, len(self.log_columns)))
@@ -256,7 +257,7 @@ class Streamer:
         kj = len(cfg.joints)
         settle_max = int(math.ceil(rate * SETTLE_MAX_S))
         log = np.full((n_plan + settle_max, len(self.log_columns)), np.nan)
-        c_cmd, c_meas, c_goal, c_pres = 7, 7 + kj, 7 + 2 * kj, 7 + 3 * kj
+        c_cmd, c_meas, c_goal, c_pres = 8, 8 + kj, 8 + 2 * kj, 8 + 3 * kj
         lim = self.limits
         final = np.clip(schedule[-1], lim.lo_ticks, lim.hi_ticks)
         health_every = max(1, int(round(rate / 50)))        # without read-back: status check at 50 Hz
@@ -317,10 +318,12 @@ class Streamer:
                     if cfg.read_back:
                         meas = np.array(bus.read_positions(), dtype=float)
                         row[c_meas:c_goal] = lim.to_rad(meas)
-                        row[c_pres:c_pres + kj] = meas
+                        row[c_pres:] = meas
                     elif cycle % health_every == 0:
                         bus.read_hw_status()
-                    busy[cycle % STALL_WINDOW] = time.perf_counter() - start
+                    bus_s = time.perf_counter() - start
+                    busy[cycle % STALL_WINDOW] = bus_s
+                    row[7] = 1e3 * bus_s
                     if busy.sum() > max_stall:
                         raise _Overrun(f"bus transactions of the last {STALL_WINDOW} cycles took "
                                        f"{1e3 * busy.sum():.0f} ms (max_stall_ms {cfg.max_stall_ms:g}); the host "
@@ -400,11 +403,11 @@ class Streamer:
         report.duration_s = float(starts[-1] - starts[0])
         if starts[-1] > starts[0]:
             report.achieved_rate_hz = float((len(starts) - 1) / (starts[-1] - starts[0]))
-        goals = log[:, 7 + 2 * kj:7 + 3 * kj]
+        goals = log[:, 8 + 2 * kj:8 + 3 * kj]
         report.goal_range_ticks = {n: [int(goals[:, i].min()), int(goals[:, i].max())]
                                    for i, n in enumerate(self.cfg.joint_names)}
         traj = log[log[:, 1] == PHASE_PLAN]
-        err = traj[:, 7 + kj:7 + 2 * kj] - traj[:, 7:7 + kj]
+        err = traj[:, 8 + kj:8 + 2 * kj] - traj[:, 8:8 + kj]
         err = err[~np.isnan(err).any(axis=1)]
         if len(err):
             report.tracking_error_max_rad = float(np.abs(err).max())

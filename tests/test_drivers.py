@@ -79,14 +79,17 @@ def check_sent_as_logged(emu, cfg, streamer, report):
     """The bus received exactly the logged goals, one sync write per cycle, in order; the hold-in-place goal
     (the present position) came before torque-on."""
     log = streamer.log
-    for i, j in enumerate(cfg.joints):
+    for j in cfg.joints:
         received = goals_after_torque_on(emu, j.id)
-        logged = log[:, 7 + 2 * len(cfg.joints) + i]
-        assert np.array_equal(received, logged)
+        assert np.array_equal(received, log[:, column(streamer, f"goal_{j.name}_ticks")])
     assert report.samples_sent == int(np.sum(log[:, 1] == PHASE_PLAN))
 
 
-def check_plan_goals(streamer, report, expected_ticks, n_joints=3):
+def column(streamer, name):
+    return streamer.log_columns.index(name)
+
+
+def check_plan_goals(streamer, report, expected_ticks):
     """Each plan cycle sent the expected ticks of the sample it logged (±1 tick) unless a clamp acted, and
     clamps only follow skipped cycles; every sample was sent once or counted as skipped."""
     log = streamer.log
@@ -95,8 +98,8 @@ def check_plan_goals(streamer, report, expected_ticks, n_joints=3):
     assert np.all(np.diff(k) >= 1)                              # each sample at most once, in order
     assert len(k) + report.skipped_cycles == report.samples_total == len(expected_ticks)
     assert k[-1] == len(expected_ticks) - 1                     # the final sample is never skipped
-    goals = plan[:, 7 + 2 * n_joints:7 + 3 * n_joints]
-    free = plan[:, 6] == 0
+    goals = plan[:, [column(streamer, f"goal_{n}_ticks") for n in BASE.joint_names]]
+    free = plan[:, column(streamer, "clamped")] == 0
     assert np.abs(goals[free] - expected_ticks[k[free]]).max() <= 1
     if report.skipped_cycles == 0:
         assert free.all() and report.velocity_clamps == 0 and report.position_clamps == 0
@@ -227,7 +230,7 @@ def test_clean_run_sends_exactly_the_planned_samples_at_their_own_rate(rate, tmp
     check_plan_goals(streamer, report, expected)
     log = np.loadtxt(tmp_path / "log.csv", delimiter=",", skiprows=1, ndmin=2)
     assert np.allclose(log, streamer.log, rtol=1e-8, atol=1e-9, equal_nan=True)   # %.9g in the file
-    assert not np.isnan(log[:, 10:13]).any()                      # read-back columns filled
+    assert not np.isnan(log[:, [column(streamer, f"meas_{n}") for n in BASE.joint_names]]).any()   # read-back
     assert report.tracking_error_max_rad is not None and report.tracking_error_max_rad < 0.2
     assert json.loads(report.to_json())["stop_reason"] is None
 
@@ -269,8 +272,9 @@ def test_approach_ramps_smoothly_from_present_position():
     app = log[log[:, 1] == PHASE_APPROACH]
     k = app[:, 2].astype(int)
     assert len(k) + report.approach_skipped_cycles == n
-    free = app[:, 6] == 0
-    assert np.array_equal(app[free, 13:16], expected[k[free]])        # the quintic's own goals
+    free = app[:, column(streamer, "clamped")] == 0
+    goal_cols = [column(streamer, f"goal_{n}_ticks") for n in cfg.joint_names]
+    assert np.array_equal(app[free][:, goal_cols], expected[k[free]])  # the quintic's own goals
     assert np.abs(np.diff(expected, axis=0)).max() <= cfg.approach_speed / plan.rate * LIMITS.ticks_per_rad[0] + 1
     assert abs(expected[0] - present).max() <= 1 and abs(expected[-1] - expected[-2]).max() <= 1   # rest to rest
 
