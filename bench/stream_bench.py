@@ -93,6 +93,55 @@ def bench_bare_loop(seconds: float = 3.0, rate: float = 1000.0, realtime: bool =
             "realtime_warning": got.warning}
 
 
+def bench_pty_floor(n: int = 3000, realtime: bool = True) -> dict:
+    """The emulated bus's own floor: raw round trips of a 17-byte request and 45 bytes of replies through
+    a pty to an echoing child process (no SDK, no emulator), each side on its own core (SCHED_FIFO with
+    ``realtime``). Its tail is the kernel's pty work, done by ordinary-priority kernel threads."""
+    import select
+    import termios
+    import tty
+
+    master, slave = os.openpty()
+    for fd in (master, slave):
+        tty.setraw(fd, termios.TCSANOW)
+    stream_cpu, emu_cpu = _cores()
+    pid = os.fork()
+    if pid == 0:                                    # the echoing "servos"
+        try:
+            if emu_cpu is not None:
+                os.sched_setaffinity(0, {emu_cpu})
+            if realtime:
+                os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(EMULATOR_PRIORITY))
+        except OSError:
+            pass
+        while True:
+            data = os.read(master, 256)
+            if data == b"q":
+                os._exit(0)
+            os.write(master, bytes(45))
+    from drivers.config import REALTIME_OFF, RealtimeSettings
+    from drivers.realtime import realtime_section
+
+    rtt = np.empty(n)
+    settings = RealtimeSettings(cpu=stream_cpu) if realtime else REALTIME_OFF
+    with realtime_section(settings):
+        for i in range(n):
+            t0 = time.perf_counter()
+            os.write(slave, bytes(17))
+            got = 0
+            while got < 45:
+                select.select([slave], [], [], 1.0)
+                got += len(os.read(slave, 256))
+            rtt[i] = time.perf_counter() - t0
+            time.sleep(0.0005)
+    os.write(slave, b"q")
+    os.waitpid(pid, 0)
+    os.close(master)
+    os.close(slave)
+    return {"p50_ms": float(1e3 * np.median(rtt)), "p99_ms": float(1e3 * np.percentile(rtt, 99)),
+            "max_ms": float(1e3 * rtt.max()), "over_1ms": float(np.mean(rtt > 1e-3))}
+
+
 def section(seconds: float = 10.0) -> str:
     """Markdown: the stream with and without real-time, and the bare loop both ways."""
     rows = ["| 1 kHz, 3 servos, 4 Mbps | late cycles | skipped | max lateness | p99 lateness | achieved | drift | "
@@ -112,6 +161,11 @@ def section(seconds: float = 10.0) -> str:
         name = "real-time" if realtime else "without real-time"
         rows.append(f"| bare sleep loop, {name} (no bus) | {100 * b['late_fraction']:.2f} % | "
                     f"{100 * b['over_one_period']:.2f} % over a period | {b['max_lateness_ms']:.2f} ms | | | | |")
+    p = bench_pty_floor()
+    rows.append(f"| pty round trip, no SDK (real-time, the emulated bus's floor) | {100 * p['over_1ms']:.2f} % over "
+                f"1 ms | | {p['max_ms']:.2f} ms | {p['p99_ms']:.2f} ms | median {p['p50_ms']:.3f} ms | | |")
+    load = os.getloadavg()
+    notes.append(f"load average during the run: {load[0]:.1f} on {os.cpu_count()} cores")
     return "\n".join(rows + [""] + [f"Note: {n}" for n in notes]) + "\n"
 
 

@@ -270,14 +270,10 @@ class Streamer:
         k = -1
         started = False
         try:
-            bus.configure((lim.lo_ticks, lim.hi_ticks))
-            bus.write_goals(present)                # hold where it is: torque-on never jumps to a stale goal
-            bus.set_torque(True)
-            if cfg.watchdog_ms:
-                bus.set_watchdog(cfg.watchdog_ms)
+            self._enable(present)
             started = True
             with realtime_section(cfg.realtime, self.warn) as got:
-                report.realtime = {k_: v for k_, v in dataclasses.asdict(got).items() if k_ != "refused"}
+                report.realtime = {name: v for name, v in dataclasses.asdict(got).items() if name != "refused"}
                 report.realtime_warning = got.warning
                 spin = 0.0 if got.priority is not None else SPIN_S
                 k = 0
@@ -294,11 +290,7 @@ class Streamer:
                     late = start - deadline
                     due = int((start - t0) / period)
                     if due > k:                         # woke after the next deadline: send what is due now
-                        if k < n_plan:
-                            due = min(due, n_plan - 1)      # never skip the final sample
-                        report.approach_skipped_cycles += max(0, min(due, n_app) - k)
-                        report.skipped_cycles += max(0, min(due, n_plan) - max(k, n_app))
-                        k = due
+                        k = _skip(k, due, n_app, n_plan, report)
                     phase = PHASE_APPROACH if k < n_app else PHASE_PLAN if k < n_plan else PHASE_SETTLE
                     if self.hook is not None:
                         self.hook(cycle, self)
@@ -349,6 +341,15 @@ class Streamer:
             report.position_clamps, report.velocity_clamps = limiter.position_clamps, limiter.velocity_clamps
             self.log = log[:rows]
             self._summarise(report, rate)
+
+    def _enable(self, present) -> None:
+        """Configure with torque off, hold the present positions, torque on, arm the bus watchdog."""
+        lim = self.limits
+        self.bus.configure((lim.lo_ticks, lim.hi_ticks))
+        self.bus.write_goals(present)           # hold where it is: torque-on never jumps to a stale goal
+        self.bus.set_torque(True)
+        if self.cfg.watchdog_ms:
+            self.bus.set_watchdog(self.cfg.watchdog_ms)
 
     # ------------------------------------------------------------------ stopping
     def _clean_end(self) -> str:
@@ -418,6 +419,16 @@ class Streamer:
         buf = io.StringIO()
         np.savetxt(buf, self.log, delimiter=",", header=",".join(self.log_columns), comments="", fmt="%.9g")
         write_atomic(path, buf.getvalue())
+
+
+def _skip(k: int, due: int, n_app: int, n_plan: int, report: StreamReport) -> int:
+    """Jump from schedule index ``k`` to ``due`` (never past the final plan sample) and count the indices
+    passed over: approach ones in ``approach_skipped_cycles``, plan ones in ``skipped_cycles``."""
+    if k < n_plan:
+        due = min(due, n_plan - 1)
+    report.approach_skipped_cycles += max(0, min(due, n_app) - k)
+    report.skipped_cycles += max(0, min(due, n_plan) - max(k, n_app))
+    return due
 
 
 class _Overrun(Exception):

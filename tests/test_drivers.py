@@ -214,6 +214,28 @@ def test_approach_keeps_acceleration_and_jerk_limits_on_short_moves():
 # ------------------------------------------------------------------------------------------ streaming
 
 
+def test_skipping_accounts_for_every_sample_exactly_once():
+    from drivers.streamer import StreamReport, _skip
+
+    rng = np.random.default_rng(0)
+    for _ in range(300):
+        n_app, n_traj = int(rng.integers(0, 20)), int(rng.integers(1, 50))
+        n_plan = n_app + n_traj
+        report = StreamReport(samples_total=n_traj)
+        k, sent, sent_app, last = 0, 0, 0, None
+        while k < n_plan:                                   # the loop's walk through the schedule
+            if rng.random() < 0.3:
+                k = _skip(k, k + int(rng.integers(1, 12)), n_app, n_plan, report)
+            sent += n_app <= k < n_plan
+            sent_app += k < n_app
+            last = k
+            k += 1
+        assert sent + report.skipped_cycles == n_traj
+        assert sent_app + report.approach_skipped_cycles == n_app
+        assert last == n_plan - 1                          # the final sample is always sent
+
+
+
 @pytest.mark.parametrize("rate", [200.0, 500.0])
 def test_clean_run_sends_exactly_the_planned_samples_at_their_own_rate(rate, tmp_path):
     plan = own_rate_plan(1.0, rate)
