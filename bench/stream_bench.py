@@ -5,7 +5,9 @@ Each stream sends one sync write of goals and one sync read of present positions
 X-series baud rate; 1 kHz with read-back needs more than 1 Mbps, see drivers/bus_budget.py). The streaming
 thread runs on core 0 and the emulator on core 1 when the machine has two. Columns: late cycles (a cycle is
 late when it starts > 20 % of a period after its deadline), skipped cycles (samples passed over after a
-stall), max and 99th-percentile lateness, achieved rate, drift (lateness of the final cycle). Goal with
+stall), max and 99th-percentile lateness, achieved rate, drift (lateness of the final cycle), and the cycles
+whose bus transactions alone took more than 0.8 of a period (late cycles the emulated bus, not the loop,
+caused). The emulated servos run with SCHED_FIFO in both runs, as hardware answers at once. Goal with
 real-time: <= 1 % late and <= 0.1 % skipped.
 
 ``section()`` returns the Markdown table (``bench/run.py`` includes it); run standalone:
@@ -24,7 +26,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 BAUD = 4_000_000
-EMULATOR_PRIORITY = 60      # the emulated servos answer like hardware, not after a time slice (real-time runs)
+EMULATOR_PRIORITY = 60      # the emulated servos answer like hardware, not after a time slice (both runs)
 
 
 def _cores() -> tuple[int | None, int | None]:
@@ -32,7 +34,7 @@ def _cores() -> tuple[int | None, int | None]:
     return (cpus[0], cpus[1]) if len(cpus) >= 2 else (None, None)
 
 
-def bench_stream(seconds: float = 10.0, rate: float = 1000.0, realtime: bool = True) -> dict:
+def bench_stream(seconds: float = 10.0, rate: float = 1000.0, realtime: bool = True, read_back: bool = True) -> dict:
     """One stream of ``seconds`` at ``rate`` to 3 emulated servos; the timing figures of its report."""
     from drivers.bus import DynamixelBus
     from drivers.config import REALTIME_OFF, RealtimeSettings, load_servos
@@ -47,20 +49,22 @@ def bench_stream(seconds: float = 10.0, rate: float = 1000.0, realtime: bool = T
     rt = RealtimeSettings(cpu=stream_cpu) if realtime else REALTIME_OFF
     # this measures timing, not fault handling: allow for the VM's occasional 50–100 ms pauses
     cfg = load_servos(config_path("servos.yaml")).replace(baud=BAUD, max_stall_ms=10_000.0, watchdog_ms=0,
-                                                          comm_retries=6, realtime=rt)
+                                                          comm_retries=6, realtime=rt, read_back=read_back)
     limits = joint_limits(cfg, load_wrist())
     t = np.arange(int(round(seconds * rate)) + 1) / rate
     w = np.pi / seconds                      # q = A sin²(w t): at rest at both ends
     amp = np.array([0.4, 0.3, 0.5])
     s2, c2 = np.sin(2 * w * t)[:, None], np.cos(2 * w * t)[:, None]
     plan = stream_plan(t, amp * np.sin(w * t)[:, None] ** 2, amp * w * s2, 2 * amp * w * w * c2)
-    with Emulator(cfg.ids, cpu=emu_cpu, priority=EMULATOR_PRIORITY if realtime else None) as emu:
+    with Emulator(cfg.ids, cpu=emu_cpu, priority=EMULATOR_PRIORITY) as emu:
         with DynamixelBus(emu.port_name, cfg.baud, cfg.joints, retries=cfg.comm_retries) as bus:
             bus.ping_check()
             streamer = Streamer(bus, cfg, limits, warn=lambda line: None)
             report = streamer.run(plan)
     cycles = len(streamer.log)
+    bus_ms = streamer.log[:, streamer.log_columns.index("bus_ms")]
     return {
+        "slow_bus_fraction": float(np.mean(bus_ms > 0.8e3 / rate)),
         "realtime": report.realtime, "realtime_warning": report.realtime_warning,
         "cycles": cycles, "samples_total": report.samples_total, "samples_sent": report.samples_sent,
         "late_fraction": report.late_cycles / max(cycles, 1),
@@ -145,25 +149,26 @@ def bench_pty_floor(n: int = 3000, realtime: bool = True) -> dict:
 def section(seconds: float = 10.0) -> str:
     """Markdown: the stream with and without real-time, and the bare loop both ways."""
     rows = ["| 1 kHz, 3 servos, 4 Mbps | late cycles | skipped | max lateness | p99 lateness | achieved | drift | "
-            "stop |", "|---|---|---|---|---|---|---|---|"]
+            "bus > 0.8 period | stop |", "|---|---|---|---|---|---|---|---|---|"]
     notes = []
-    for realtime in (True, False):
-        r = bench_stream(seconds, 1000.0, realtime)
-        name = "real-time (SCHED_FIFO 50, mlockall, no GC, pinned)" if realtime else "without real-time"
+    runs = [(True, True, "real-time (SCHED_FIFO 50, mlockall, no GC, pinned)"), (False, True, "without real-time"),
+            (True, False, "real-time, read_back: false (status read at 50 Hz)")]
+    for realtime, read_back, name in runs:
+        r = bench_stream(seconds, 1000.0, realtime, read_back)
         if r["realtime_warning"]:
             notes.append(f"real-time run: {r['realtime_warning']}")
         rows.append(f"| stream, {name} | {100 * r['late_fraction']:.2f} % of {r['cycles']} | "
                     f"{r['skipped_cycles']} ({100 * r['skipped_fraction']:.2f} %) | {r['max_lateness_ms']:.2f} ms | "
                     f"{r['p99_lateness_ms']:.2f} ms | {r['achieved_rate_hz']:.1f} Hz | {r['drift_ms']:.3f} ms | "
-                    f"{r['stop_reason'] or 'clean'} |")
+                    f"{100 * r['slow_bus_fraction']:.2f} % | {r['stop_reason'] or 'clean'} |")
     for realtime in (True, False):
         b = bench_bare_loop(3.0, 1000.0, realtime)
         name = "real-time" if realtime else "without real-time"
         rows.append(f"| bare sleep loop, {name} (no bus) | {100 * b['late_fraction']:.2f} % | "
-                    f"{100 * b['over_one_period']:.2f} % over a period | {b['max_lateness_ms']:.2f} ms | | | | |")
+                    f"{100 * b['over_one_period']:.2f} % over a period | {b['max_lateness_ms']:.2f} ms | | | | | |")
     p = bench_pty_floor()
     rows.append(f"| pty round trip, no SDK (real-time, the emulated bus's floor) | {100 * p['over_1ms']:.2f} % over "
-                f"1 ms | | {p['max_ms']:.2f} ms | {p['p99_ms']:.2f} ms | median {p['p50_ms']:.3f} ms | | |")
+                f"1 ms | | {p['max_ms']:.2f} ms | {p['p99_ms']:.2f} ms | median {p['p50_ms']:.3f} ms | | | |")
     load = os.getloadavg()
     notes.append(f"load average during the run: {load[0]:.1f} on {os.cpu_count()} cores")
     return "\n".join(rows + [""] + [f"Note: {n}" for n in notes]) + "\n"

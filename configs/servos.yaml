@@ -28,7 +28,7 @@ realtime:                   # real-time service for the streaming loop; `realtim
   lock_memory: true         # mlockall: no page faults in the loop; needs CAP_IPC_LOCK or a high RLIMIT_MEMLOCK
   # cpu: 1                  # optional: pin the streaming thread to this core
                             # where the OS refuses one of these, the stream prints one warning and goes on
-                            # (the garbage collector is always kept out of the loop unless realtime: false)
+                            # (the garbage collector is kept out of the loop unless all of these are off)
 
 joints:
   - name: yaw               # wrist joint this servo drives (first wrist joint)
