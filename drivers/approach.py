@@ -7,7 +7,7 @@ u = 0), so joint ``i`` keeps speed ``v``, acceleration ``a`` and jerk ``j`` when
 .. math:: T \\ge \\max\\Big(\\tfrac{15}{8}\\tfrac{|Δ_i|}{v},\\;
           \\sqrt{\\tfrac{10}{\\sqrt3}\\tfrac{|Δ_i|}{a_i}},\\; \\sqrt[3]{60\\tfrac{|Δ_i|}{j_i}}\\Big);
 
-``v`` is ``approach_speed`` (never above the velocity limit, see drivers/config.py). The move takes the longest
+``v`` is ``approach_speed``, or the joint's velocity limit where that is lower. The move takes the longest
 such ``T`` over the joints, rounded up to whole periods, so the limits hold for the sampled move too.
 """
 
@@ -27,6 +27,7 @@ PEAK_JERK = 60.0
 def approach_duration(distance_rad, speed: float, limits: JointLimits) -> float:
     """Shortest ``T`` (s) keeping all joints within ``speed`` and the acceleration and jerk limits."""
     d = np.abs(np.asarray(distance_rad, dtype=float))
+    speed = np.minimum(speed, limits.max_joint_velocity)          # the wrist's limit may be the lower one
     t = [PEAK_SPEED * d / speed, np.sqrt(PEAK_ACCELERATION * d / limits.max_joint_acceleration)]
     if limits.max_joint_jerk is not None:
         t.append(np.cbrt(PEAK_JERK * d / limits.max_joint_jerk))

@@ -174,11 +174,15 @@ def test_limits_combine_servo_and_wrist_and_refuse_naming_sample_and_joint():
     assert np.array_equal(LIMITS.max_joint_acceleration, WRIST.max_joint_acceleration)
     pitch_lo, pitch_hi = LIMITS.position_limits_rad(1)
     assert -1.7 - 1e-3 <= pitch_lo and pitch_hi <= 1.7 + 1e-3             # servo's ±1.7 inside wrist's ±100°
-    assert check_motion(own_rate_plan(), LIMITS)[:3] == ["position", "velocity", "acceleration"]
+    assert check_motion(own_rate_plan(), LIMITS) == ["position", "velocity", "acceleration", "jerk"]
     # in 0.18 s: peak speed 2A/T = 3.3 rad/s is allowed, peak acceleration 2πA/T² = 58 rad/s² on yaw is not
     t, q, qd, qdd, qddd = samples(0.18, 500.0)
     with pytest.raises(UnreachableError, match=r"stream sample \d+ \(t = .*joint 'yaw' acceleration .* exceeds"):
         check_motion(stream_plan(t, q, qd, qdd), LIMITS)
+    # the cycloid's jerk peaks at A (2π)² / T³ = 11.8 rad/s³ on yaw (T = 1 s): a 10 rad/s³ limit refuses it
+    low_jerk = dataclasses.replace(LIMITS, max_joint_jerk=np.array([10.0, 10.0, 10.0]))
+    with pytest.raises(UnreachableError, match="joint 'yaw' jerk 1[01].* rad/s³ exceeds its limit 10"):
+        check_motion(own_rate_plan(), low_jerk)
     far = own_rate_plan(amp=np.array([0.3, 2.0, 0.25]))                   # pitch to 2 rad: outside ±1.7
     with pytest.raises(UnreachableError, match="joint 'pitch' at .* outside its range"):
         check_motion(far, LIMITS)
