@@ -639,7 +639,9 @@ def test_cli_ctrl_c_exits_130(traj_file, tmp_path, monkeypatch):
 @pytest.mark.parametrize("argv", [["--port", "/dev/null", "--fault", "crc@1"],
                                   ["--emulate", "--fault", "meteor@1"],
                                   ["--emulate", "--speed-scale", "2"],
-                                  ["--emulate", "--rate", "0"]])
+                                  ["--emulate", "--rate", "0"],
+                                  ["--emulate", "--dry-run", "--fault", "crc@1"],
+                                  ["--emulate", "--dry-run", "--log", "dry.csv"]])
 def test_cli_bad_input_exits_2(argv, traj_file, capsys):
     assert _main(["stream", str(traj_file), *argv]) == 2
     err = capsys.readouterr().err.strip().splitlines()

@@ -41,6 +41,9 @@ def _check_options(args) -> list[tuple[str, float]]:
     if args.fault and not args.emulate:
         raise InputError("--fault injects faults into the emulator only; add --emulate or drop --fault")
     faults = [parse_fault(f) for f in args.fault]
+    if args.dry_run and (args.fault or args.log):
+        raise InputError(f"--dry-run sends no goals, so {'--fault' if args.fault else '--log'} would do nothing; "
+                         f"drop one of them")
     if not 0 < args.speed_scale <= 1:
         raise InputError(f"--speed-scale must be in (0, 1] (found {args.speed_scale:g}); e.g. 0.25 for quarter speed")
     if args.rate is not None and not 0 < args.rate <= MAX_RATE_HZ:
