@@ -71,7 +71,8 @@ def bench_stream(seconds: float = 10.0, rate: float = 1000.0, realtime: bool = T
         "skipped_fraction": report.skipped_cycles / max(report.samples_total, 1),
         "skipped_cycles": report.skipped_cycles, "max_lateness_ms": report.max_lateness_ms,
         "p99_lateness_ms": report.p99_lateness_ms, "achieved_rate_hz": report.achieved_rate_hz,
-        "drift_ms": report.drift_ms, "retries": report.retries, "stop_reason": report.stop_reason,
+        "drift_ms": report.drift_ms, "retries": report.retries, "read_misses": report.read_misses,
+        "stop_reason": report.stop_reason,
     }
 
 
@@ -149,7 +150,7 @@ def bench_pty_floor(n: int = 3000, realtime: bool = True) -> dict:
 def section(seconds: float = 10.0) -> str:
     """Markdown: the stream with and without real-time, and the bare loop both ways."""
     rows = ["| 1 kHz, 3 servos, 4 Mbps | late cycles | skipped | max lateness | p99 lateness | achieved | drift | "
-            "bus > 0.8 period | stop |", "|---|---|---|---|---|---|---|---|---|"]
+            "bus > 0.8 period | read misses | stop |", "|---|---|---|---|---|---|---|---|---|---|"]
     notes = []
     runs = [(True, True, "real-time (SCHED_FIFO 50, mlockall, no GC, pinned)"), (False, True, "without real-time"),
             (True, False, "real-time, read_back: false (status read at 50 Hz)")]
@@ -160,15 +161,15 @@ def section(seconds: float = 10.0) -> str:
         rows.append(f"| stream, {name} | {100 * r['late_fraction']:.2f} % of {r['cycles']} | "
                     f"{r['skipped_cycles']} ({100 * r['skipped_fraction']:.2f} %) | {r['max_lateness_ms']:.2f} ms | "
                     f"{r['p99_lateness_ms']:.2f} ms | {r['achieved_rate_hz']:.1f} Hz | {r['drift_ms']:.3f} ms | "
-                    f"{100 * r['slow_bus_fraction']:.2f} % | {r['stop_reason'] or 'clean'} |")
+                    f"{100 * r['slow_bus_fraction']:.2f} % | {r['read_misses']} | {r['stop_reason'] or 'clean'} |")
     for realtime in (True, False):
         b = bench_bare_loop(3.0, 1000.0, realtime)
         name = "real-time" if realtime else "without real-time"
         rows.append(f"| bare sleep loop, {name} (no bus) | {100 * b['late_fraction']:.2f} % | "
-                    f"{100 * b['over_one_period']:.2f} % over a period | {b['max_lateness_ms']:.2f} ms | | | | | |")
+                    f"{100 * b['over_one_period']:.2f} % over a period | {b['max_lateness_ms']:.2f} ms | | | | | | |")
     p = bench_pty_floor()
     rows.append(f"| pty round trip, no SDK (real-time, the emulated bus's floor) | {100 * p['over_1ms']:.2f} % over "
-                f"1 ms | | {p['max_ms']:.2f} ms | {p['p99_ms']:.2f} ms | median {p['p50_ms']:.3f} ms | | | |")
+                f"1 ms | | {p['max_ms']:.2f} ms | {p['p99_ms']:.2f} ms | median {p['p50_ms']:.3f} ms | | | | |")
     load = os.getloadavg()
     notes.append(f"load average during the run: {load[0]:.1f} on {os.cpu_count()} cores")
     return "\n".join(rows + [""] + [f"Note: {n}" for n in notes]) + "\n"

@@ -265,6 +265,7 @@ class _Core:
             else:
                 s.vel = 0.0
             s.table[132:136] = p2.u32(int(round(s.pos)))
+            s.table[120:122] = p2.u16(int(now * 1000) % 32768)      # Realtime Tick, ms
             s.table[128:132] = p2.u32(int(round(s.vel / (X.VELOCITY_UNIT_RAD_S * 4096 / (2 * 3.141592653589793)))))
             s.table[X.MOVING[0]] = 1 if abs(s.vel) > 20 else 0
 

@@ -87,6 +87,7 @@ class XTable:
     PROFILE_ACCELERATION = (108, 4)
     PROFILE_VELOCITY = (112, 4)      # unit 0.229 rpm, 0 = unlimited
     GOAL_POSITION = (116, 4)
+    REALTIME_TICK = (120, 2)         # ms, 0..32767 (wraps)
     MOVING = (122, 1)
     PRESENT_VELOCITY = (128, 4)      # unit 0.229 rpm, signed
     PRESENT_POSITION = (132, 4)      # ticks, signed

@@ -8,7 +8,12 @@ with nothing sent) and refuses (InputError) a start outside the position limits.
 servos, writes each servo's present position as its goal (so enabling torque cannot jump to a stale goal),
 enables torque and streams: the approach (:mod:`drivers.approach`), the plan's samples, then the final goal
 repeated (``settle_cycles``) until the clamped goal has reached it. With ``read_back`` each cycle sends its
-goals, then reads the present positions back (a sync read); without it, the hardware status is read at 50 Hz.
+goals, then a sync read request of the present positions; the replies are collected at the start of the next
+cycle, before its goals (:meth:`DynamixelBus.collect_positions`), so a goal never waits for the host to
+deliver a reply. A reply set that is incomplete, corrupt or older than ``STALE_S`` (20 ms, by the servos'
+Realtime Tick, :mod:`drivers.reply_age`) is a read miss; no fresh reply for as long as a blocking read would
+have retried (``(comm_retries + 1) × 34 ms``) is a communication fault. Without read-back the hardware status
+is read (a blocking transaction) at 50 Hz.
 
 Timing. Cycle ``k`` is due at ``t_k = t0 + k / rate`` (``time.perf_counter``); the loop sleeps until the
 deadline (with real-time priority a plain sleep, else a sleep and a sub-millisecond yielding spin), so sleep
@@ -48,6 +53,8 @@ Report fields (:class:`StreamReport`; times in s unless ``_ms``, angles in rad):
 ``tracking_error_max_rad`` / ``tracking_error_rms_rad``  measured − commanded over plan cycles (read-back);
 ``position_clamps`` / ``velocity_clamps``  joint-goals the run-time clamps changed;
 ``retries``                 bus transactions that needed another attempt;
+``read_misses``             read-back replies not complete, or stale, by the next cycle (their row's ``meas_*``
+                            stay empty);
 ``realtime``                what the OS granted: ``priority``, ``memory_locked``, ``cpu``, ``gc_frozen``;
 ``realtime_warning``        the warning printed when it refused something, else None;
 ``stop_reason`` / ``stop_kind`` / ``stop_action``  None on a clean run; kind is interrupted | comm | port |
@@ -74,6 +81,7 @@ from drivers.config import ServoConfig
 from drivers.limits import JointLimits
 from drivers.motion import StreamPlan
 from drivers.realtime import realtime_section
+from drivers.reply_age import ReplyAge
 from trajgen.errors import InputError
 from trajgen.io import write_atomic
 
@@ -81,6 +89,8 @@ LATE_FRACTION = 0.2          # a cycle is late if it starts > 20 % of a period a
 SPIN_S = 0.0005              # without real-time priority the final part of each wait is spun (yielding)
 STALL_WINDOW = 10            # cycles over which bus time is summed for the stall check
 SETTLE_MAX_S = 10.0          # longest settling after the last sample
+STALE_S = 0.02               # a read-back reply older than this (by its Realtime Tick) is not a measurement
+SDK_REPLY_TIMEOUT_S = 0.034  # how long the SDK waits for a reply (its packet timeout at LATENCY_TIMER 16 ms)
 
 PHASE_APPROACH, PHASE_PLAN, PHASE_SETTLE = 0, 1, 2
 
@@ -130,6 +140,7 @@ class StreamReport:
     position_clamps: int = 0
     velocity_clamps: int = 0
     retries: int = 0
+    read_misses: int = 0
     realtime: dict = dataclasses.field(default_factory=dict)
     realtime_warning: str | None = None
     stop_reason: str | None = None
@@ -269,6 +280,9 @@ class Streamer:
         rows = 0
         k = -1
         started = False
+        pending = False
+        self._ages = [ReplyAge() for _ in cfg.joints]
+        self._overdue_s = (cfg.comm_retries + 1) * SDK_REPLY_TIMEOUT_S
         try:
             self._enable(present)
             started = True
@@ -278,7 +292,7 @@ class Streamer:
                 spin = 0.0 if got.priority is not None else SPIN_S
                 k = 0
                 cycle = 0
-                t0 = time.perf_counter()
+                t0 = self._last_fresh = time.perf_counter()
                 while True:
                     if k >= n_plan and np.array_equal(last_cmd, final):
                         break
@@ -295,6 +309,8 @@ class Streamer:
                     if self.hook is not None:
                         self.hook(cycle, self)
                     cmd, clamped = limiter(schedule[min(k, n_plan - 1)])
+                    if pending:                         # before the write: sending flushes the input
+                        self._collect(log[rows - 1], start, report)
                     bus.write_goals(cmd)
                     last_cmd = cmd
                     row = log[rows]
@@ -308,9 +324,8 @@ class Streamer:
                     elif phase == PHASE_SETTLE:
                         report.settle_cycles += 1
                     if cfg.read_back:
-                        meas = np.array(bus.read_positions(), dtype=float)
-                        row[c_meas:c_goal] = lim.to_rad(meas)
-                        row[c_pres:] = meas
+                        bus.request_positions()         # collected at the start of the next cycle
+                        pending = True
                     elif cycle % health_every == 0:
                         bus.read_hw_status()
                     bus_s = time.perf_counter() - start
@@ -324,6 +339,8 @@ class Streamer:
                         self.progress(min(k, n_plan - 1), n_plan, report)
                     cycle += 1
                     k += 1
+                if pending:
+                    self._collect(log[rows - 1], time.perf_counter(), report, wait_s=self._overdue_s)
         except KeyboardInterrupt:
             report.stop_kind, report.stop_reason = "interrupted", f"interrupted (Ctrl-C) at cycle {k}"
         except BusFault as exc:
@@ -341,6 +358,32 @@ class Streamer:
             report.position_clamps, report.velocity_clamps = limiter.position_clamps, limiter.velocity_clamps
             self.log = log[:rows]
             self._summarise(report, rate)
+
+    def _collect(self, row, now: float, report: StreamReport, wait_s: float = 0.0) -> None:
+        """Fill ``row``'s measured columns from the replies to its read request, if they have arrived and are
+        fresh (younger than ``STALE_S`` by their Realtime Tick); otherwise count a read miss. Without a fresh
+        reply for the SDK's reply timeout times the bus's attempts (as long as a blocking read would have
+        retried), the bus is silent, corrupt or late: BusFault."""
+        got = self.bus.collect_positions()
+        end = now + wait_s
+        while got is None and time.perf_counter() < end:
+            time.sleep(0.0002)
+            got = self.bus.collect_positions()
+        if got is not None:
+            at = time.perf_counter()
+            pos, ticks = got
+            if max(a.age(at, c) for a, c in zip(self._ages, ticks, strict=True)) <= STALE_S:
+                self._last_fresh = at
+                meas = np.asarray(pos, dtype=float)
+                kj = len(meas)
+                row[8 + kj:8 + 2 * kj] = self.limits.to_rad(meas)
+                row[8 + 3 * kj:] = meas
+                return
+        report.read_misses += 1
+        if now - self._last_fresh > self._overdue_s:
+            raise BusFault("comm", f"no fresh reply to the present-position reads for "
+                                   f"{1e3 * (now - self._last_fresh):.0f} ms (replies missing, corrupt or older "
+                                   f"than {1e3 * STALE_S:.0f} ms)")
 
     def _enable(self, present) -> None:
         """Configure with torque off, hold the present positions, torque on, arm the bus watchdog."""

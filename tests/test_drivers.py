@@ -24,7 +24,7 @@ from drivers.emulator import Emulator
 from drivers.limits import check_motion, joint_limits
 from drivers.motion import stream_plan
 from drivers.protocol2 import XTable as X
-from drivers.streamer import PHASE_APPROACH, PHASE_PLAN, Streamer
+from drivers.streamer import PHASE_APPROACH, PHASE_PLAN, SDK_REPLY_TIMEOUT_S, Streamer
 from trajgen.errors import InputError, UnreachableError
 from trajgen.io.configs import config_path
 from trajgen.io.trajectory import Trajectory
@@ -166,6 +166,26 @@ def test_own_rate_is_not_resampled_and_other_rates_and_speed_scale_are():
     assert stream_plan(uneven, q, qd, qdd, rate=200.0).resampled
 
 
+def test_reply_age_from_the_servo_clock_survives_offset_wrap_and_drift():
+    from drivers.reply_age import ReplyAge
+
+    age = ReplyAge()
+    servo_zero = 12.345                                   # the servo's clock started at another time
+    def tick(t):                                          # the servo's Realtime Tick at host time t (s)
+        return int((t - servo_zero) * 1e3) % 32768
+
+    assert age.age(100.0, tick(100.0 - 0.0002)) == 0.0   # first reply: the reference
+    for k in range(1, 40_000):                            # 40 s at 1 kHz: the 32.768 s tick wraps once
+        t = 100.0 + k * 1e-3
+        assert age.age(t, tick(t - 0.0003)) <= 0.002      # fresh replies, 0.3 ms in flight
+    t = 140.5
+    assert age.age(t, tick(t - 0.060)) == pytest.approx(0.060, abs=0.002)   # a reply 60 ms late is old
+    drift = ReplyAge()                                     # a servo clock 100 ppm slow: never looks late
+    for k in range(0, 600_000, 50):
+        t = k * 1e-3
+        assert drift.age(t, int(t * (1 - 1e-4) * 1e3) % 32768) <= 0.002
+
+
 # ------------------------------------------------------------------------------------------ limits and budget
 
 
@@ -198,8 +218,8 @@ def test_bus_budget_counts_the_packets_and_refuses_rates_it_cannot_carry():
     n = 3
     write = p2.instruction_packet(p2.BROADCAST_ID, p2.SYNC_WRITE, bytes(4 + n * 5))
     request = p2.instruction_packet(p2.BROADCAST_ID, p2.SYNC_READ, bytes(4 + n))
-    reply4, reply1 = p2.status_packet(1, 0, bytes(4)), p2.status_packet(1, 0, bytes(1))
-    assert cycle_bytes(n, True) == len(write) + len(request) + n * len(reply4)
+    reply16, reply1 = p2.status_packet(1, 0, bytes(16)), p2.status_packet(1, 0, bytes(1))
+    assert cycle_bytes(n, True) == len(write) + len(request) + n * len(reply16)
     assert cycle_bytes(n, False) == len(write) + len(request) + n * len(reply1)
     assert 500 <= max_rate(BASE) < 1000                    # 1 Mbps with read-back: 500 Hz yes, 1 kHz no
     check_rate(BASE, 500.0)
@@ -256,7 +276,9 @@ def test_clean_run_sends_exactly_the_planned_samples_at_their_own_rate(rate, tmp
     check_plan_goals(streamer, report, expected)
     log = np.loadtxt(tmp_path / "log.csv", delimiter=",", skiprows=1, ndmin=2)
     assert np.allclose(log, streamer.log, rtol=1e-8, atol=1e-9, equal_nan=True)   # %.9g in the file
-    assert not np.isnan(log[:, [column(streamer, f"meas_{n}") for n in BASE.joint_names]]).any()   # read-back
+    meas = log[:, [column(streamer, f"meas_{n}") for n in BASE.joint_names]]
+    assert np.isnan(meas).any(axis=1).sum() == report.read_misses      # read back, except the counted misses
+    assert report.read_misses < len(log) / 2
     assert report.tracking_error_max_rad is not None and report.tracking_error_max_rad < 0.2
     assert json.loads(report.to_json())["stop_reason"] is None
 
@@ -376,7 +398,10 @@ def test_hold_policy_keeps_last_goal_after_silence():
         torque = emu.torque(2)
     assert report.stop_kind == "comm" and report.stop_action == "hold last goal"
     after = goals[times > t_fault]
-    assert 1 <= len(after) <= 3               # the cycle in flight + the hold re-send, nothing new
+    # goals go on until the fault is detected (no fresh reply for (retries + 1) SDK timeouts), then only the
+    # hold re-send
+    overdue = (BASE.comm_retries + 1) * SDK_REPLY_TIMEOUT_S
+    assert 1 <= len(after) <= overdue * 200.0 + 3
     assert goals[-1] == goals[-2]             # the hold re-sends the last goal, it does not move
     assert torque
 
