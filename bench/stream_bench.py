@@ -153,7 +153,7 @@ def section(seconds: float = 10.0) -> str:
             "bus > 0.8 period | read misses | stop |", "|---|---|---|---|---|---|---|---|---|---|"]
     notes = []
     runs = [(True, True, "real-time (SCHED_FIFO 50, mlockall, no GC, pinned)"), (False, True, "without real-time"),
-            (True, False, "real-time, read_back: false (status read at 50 Hz)")]
+            (True, False, "real-time, read_back: false (dated status at 50 Hz)")]
     for realtime, read_back, name in runs:
         r = bench_stream(seconds, 1000.0, realtime, read_back)
         if r["realtime_warning"]:

@@ -9,9 +9,9 @@ Rules kept here:
 * both the communication result (``COMM_SUCCESS``) and the servo's status error byte are checked; on the
   alert bit 0x80 the Hardware Error Status (70) is read and reported;
 * failed transactions are retried ``retries`` times, then :class:`BusFault` is raised;
-* while streaming, present positions are read without waiting: :meth:`request_positions` sends the sync
-  read of the telemetry block (Realtime Tick 120 .. Present Position 132, 16 bytes) and returns;
-  :meth:`collect_positions`, in the next cycle, parses whatever replies the port has received
+* while streaming, telemetry is read without waiting: :meth:`request_telemetry` sends the sync read of
+  Realtime Tick 120 .. Present Position 132 (16 bytes; or the tick alone, 2 bytes) and returns;
+  :meth:`collect_telemetry`, in the next cycle, parses whatever replies the port has received
   (:class:`drivers.protocol2.PacketParser`). The servos answer within microseconds, but the host (USB,
   kernel) may take milliseconds to deliver the replies, and a goal must not wait for them. The SDK discards
   unread input before each packet it sends, so a reply set not complete by then is lost; each reply's
@@ -35,6 +35,7 @@ from trajgen.errors import InputError
 
 TELEMETRY_START = X.REALTIME_TICK[0]
 TELEMETRY_SIZE = X.PRESENT_POSITION[0] + 4 - TELEMETRY_START          # 16 bytes: tick .. present position
+CLOCK_SIZE = X.REALTIME_TICK[1]                                        # the tick alone: a dated status
 _POS_AT = X.PRESENT_POSITION[0] - TELEMETRY_START
 
 
@@ -72,6 +73,8 @@ class DynamixelBus:
         self._pos_reader = sdk.GroupSyncRead(self.port, self.ph, X.PRESENT_POSITION[0], 4)
         self._hw_reader = sdk.GroupSyncRead(self.port, self.ph, X.HARDWARE_ERROR_STATUS[0], 1)
         self._telemetry = sdk.GroupSyncRead(self.port, self.ph, TELEMETRY_START, TELEMETRY_SIZE)
+        self._clock = sdk.GroupSyncRead(self.port, self.ph, TELEMETRY_START, CLOCK_SIZE)
+        self._expect = TELEMETRY_SIZE
         self._replies = p2.PacketParser()
         self._pending: dict[int, tuple[bytes, int]] = {}
         for i in self.ids:
@@ -79,6 +82,7 @@ class DynamixelBus:
             self._pos_reader.addParam(i)
             self._hw_reader.addParam(i)
             self._telemetry.addParam(i)
+            self._clock.addParam(i)
 
     # ------------------------------------------------------------------ port
     def open(self) -> DynamixelBus:
@@ -294,27 +298,32 @@ class DynamixelBus:
         """Present Position (132) of every servo, ticks (signed), config order."""
         return [p2.signed(v, 4) for v in self._sync_read(self._pos_reader, 4, "sync read of present positions")]
 
-    def request_positions(self) -> None:
-        """Send the sync read of the telemetry block and return at once; see :meth:`collect_positions`."""
+    def request_telemetry(self, positions: bool = True) -> None:
+        """Send the sync read of the telemetry block (Realtime Tick .. Present Position, or with
+        ``positions=False`` the Realtime Tick alone) and return at once; see :meth:`collect_telemetry`."""
+        reader, self._expect = (self._telemetry, TELEMETRY_SIZE) if positions else (self._clock, CLOCK_SIZE)
         self._replies = p2.PacketParser()           # sending flushes older replies
         self._pending = {}
-        self._transact("sync read request of present positions", lambda: (self._telemetry.txPacket(), None))
+        self._transact("sync read request of telemetry", lambda: (reader.txPacket(), None))
 
-    def collect_positions(self) -> tuple[list[int], list[int]] | None:
-        """``(present positions in ticks, Realtime Ticks in ms)`` in config order from the replies to the last
-        :meth:`request_positions`, if every servo's has arrived, else None; never waits. Checks each servo's
-        error byte (a hardware alert raises BusFault)."""
+    def collect_telemetry(self) -> tuple[list[int] | None, list[int]] | None:
+        """``(present positions in ticks or None, Realtime Ticks in ms)`` in config order from the replies to
+        the last :meth:`request_telemetry`, if every servo's has arrived, else None; never waits. Checks each
+        servo's error byte (a hardware alert raises BusFault)."""
         chunk = self._attempt(lambda: self.port.readPort(4096))
         for pkt in self._replies.feed(bytes(chunk or b"")):
-            if pkt.instruction == p2.STATUS and pkt.id in self.ids and len(pkt.params) == TELEMETRY_SIZE:
+            if pkt.instruction == p2.STATUS and pkt.id in self.ids and len(pkt.params) == self._expect:
                 self._pending[pkt.id] = (pkt.params, pkt.error or 0)
         if len(self._pending) < len(self.ids):
             return None
         replies, self._pending = self._pending, {}
         for i in self.ids:
-            self._check_error(i, replies[i][1], "sync read of present positions")
+            self._check_error(i, replies[i][1], "sync read of telemetry")
+        ticks = [int.from_bytes(replies[i][0][:2], "little") for i in self.ids]
+        if self._expect < TELEMETRY_SIZE:
+            return None, ticks
         pos = [p2.signed(int.from_bytes(replies[i][0][_POS_AT:_POS_AT + 4], "little"), 4) for i in self.ids]
-        return pos, [int.from_bytes(replies[i][0][:2], "little") for i in self.ids]
+        return pos, ticks
 
     def read_hw_status(self) -> list[int]:
         """Hardware Error Status (70) of every servo (also raises on the alert bit)."""

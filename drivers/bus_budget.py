@@ -1,13 +1,13 @@
 """Can the bus carry a control rate? Bytes per cycle at the baud rate plus the host's per-transaction cost.
 
-Every cycle sends one Sync Write of Goal Position and, with ``read_back`` (or, without it, on the status
-check cycles), one Sync Read with one status packet per servo (with read-back the reply is collected in the
-next cycle, but it still occupies the bus in this one). Protocol 2.0 sizes (header 4, ID 1, length 2,
+Every cycle sends one Sync Write of Goal Position and, with ``read_back`` (or, without it, on the 50 Hz
+status cycles), one Sync Read with one status packet per servo (the replies are collected in the next cycle,
+but they occupy the bus in this one). Protocol 2.0 sizes (header 4, ID 1, length 2,
 instruction 1, CRC 2; no byte stuffing in these packets):
 
 * Sync Write, 4 data bytes to ``n`` servos: ``10 + 4 + n (1 + 4)`` bytes (address 2, data length 2, ID + data);
 * Sync Read request: ``10 + 4 + n`` bytes; each status reply: ``11 + d`` bytes (error byte, ``d`` data bytes);
-  ``d = 16`` (Realtime Tick .. Present Position) with read-back, ``d = 1`` (Hardware Error Status) without.
+  ``d = 16`` (Realtime Tick .. Present Position) with read-back, ``d = 2`` (the Realtime Tick) without.
 
 A byte takes 10 bit times on the wire (8N1). Each transaction also costs :data:`HOST_OVERHEAD_S` on the host
 (the SDK's packet handling in Python, the system calls, the adapter's turnaround); the servos' Return Delay
@@ -17,7 +17,7 @@ leaving the rest for the loop itself and for jitter. On USB adapters the latency
 
 from __future__ import annotations
 
-from drivers.bus import TELEMETRY_SIZE
+from drivers.bus import CLOCK_SIZE, TELEMETRY_SIZE
 from drivers.config import MAX_RATE_HZ, ServoConfig
 from trajgen.errors import InputError
 
@@ -30,7 +30,7 @@ def cycle_bytes(n_servos: int, read_back: bool) -> int:
     """Bytes on the wire in the busiest cycle: the goal sync write plus one sync read and its replies."""
     write = 14 + 5 * n_servos
     request = 14 + n_servos
-    replies = n_servos * (11 + (TELEMETRY_SIZE if read_back else 1))
+    replies = n_servos * (11 + (TELEMETRY_SIZE if read_back else CLOCK_SIZE))
     return write + request + replies
 
 

@@ -197,16 +197,34 @@ class _Core:
                 self._watchdog(now)
                 self._flush_delayed(now)
                 if ready:
-                    try:
-                        data = os.read(self._master, 65536)
-                    except BlockingIOError:
-                        data = b""
-                    except OSError:
-                        # slave side closed and reopened by the SDK: nothing to read now
-                        data = b""
-                    if data:
-                        for pkt in self._parser.feed(data):
-                            self._handle(pkt, self.clock())
+                    self._receive()
+
+    def _receive(self) -> bool:
+        """Read and handle what the master has received; False if there was nothing."""
+        try:
+            data = os.read(self._master, 65536)
+        except BlockingIOError:
+            return False
+        except OSError:
+            return False            # slave side closed and reopened by the SDK: nothing to read now
+        for pkt in self._parser.feed(data):
+            self._handle(pkt, self.clock())
+        return bool(data)
+
+    def settle(self, idle_s: float = 0.05, timeout_s: float = 2.0) -> None:
+        """Handle incoming packets until none has arrived for ``idle_s`` (at most ``timeout_s``): the kernel
+        delivers pty bytes asynchronously, so a query right after the host's last write could miss it."""
+        end = self.clock() + timeout_s
+        while self._master_open and self.clock() < end:
+            try:
+                ready, _, _ = select.select([self._master], [], [], idle_s)
+            except (OSError, ValueError):
+                return
+            if not ready:
+                return
+            with self._lock:
+                self._advance(self.clock())
+                self._receive()
 
     def _close_master(self) -> None:
         if self._master_open:
@@ -485,6 +503,7 @@ class Emulator:
             child.close()
             os.close(master)          # only the child holds the master: 'vanish' really closes the port
             self._conn = parent
+            self._call("snapshot", "packets_received")   # the servos are up before the host's first packet
         else:
             self._thread = threading.Thread(target=_thread_main, args=(self._core, cpu, priority), name="dxl-emulator",
                                             daemon=True)
@@ -540,6 +559,11 @@ class Emulator:
         """Start fault ``kind`` ``at`` seconds after the first Goal Position write the emulator receives."""
         _check_kind(kind)
         self._call("schedule", kind, at, ids)
+
+    def settle(self, idle_s: float = 0.05) -> None:
+        """Return once the servos have handled everything sent so far (no byte for ``idle_s``); call it after
+        the host's last write and before asserting on what the servos saw."""
+        self._call("settle", idle_s)
 
     def clear_faults(self) -> None:
         """End silence/crc/late and clear hardware errors (like a reboot); a vanished port stays gone."""

@@ -9,11 +9,12 @@ servos, writes each servo's present position as its goal (so enabling torque can
 enables torque and streams: the approach (:mod:`drivers.approach`), the plan's samples, then the final goal
 repeated (``settle_cycles``) until the clamped goal has reached it. With ``read_back`` each cycle sends its
 goals, then a sync read request of the present positions; the replies are collected at the start of the next
-cycle, before its goals (:meth:`DynamixelBus.collect_positions`), so a goal never waits for the host to
-deliver a reply. A reply set that is incomplete, corrupt or older than ``STALE_S`` (20 ms, by the servos'
-Realtime Tick, :mod:`drivers.reply_age`) is a read miss; no fresh reply for as long as a blocking read would
-have retried (``(comm_retries + 1) × 34 ms``) is a communication fault. Without read-back the hardware status
-is read (a blocking transaction) at 50 Hz.
+cycle, before its goals (:meth:`DynamixelBus.collect_telemetry`), so a goal never waits for the host to
+deliver a reply. Without read-back the same request asks for the Realtime Tick alone, at 50 Hz: every status
+packet carries the servo's error byte, so hardware alerts surface either way. A reply set that is
+incomplete, corrupt or older than ``STALE_S`` (20 ms, by the servos' Realtime Tick, :mod:`drivers.reply_age`)
+is a read miss; no fresh reply for as long as a blocking read would have retried
+(``(comm_retries + 1) × 34 ms``) is a communication fault. No transaction in the loop waits for a reply.
 
 Timing. Cycle ``k`` is due at ``t_k = t0 + k / rate`` (``time.perf_counter``); the loop sleeps until the
 deadline (with real-time priority a plain sleep, else a sleep and a sub-millisecond yielding spin), so sleep
@@ -53,8 +54,8 @@ Report fields (:class:`StreamReport`; times in s unless ``_ms``, angles in rad):
 ``tracking_error_max_rad`` / ``tracking_error_rms_rad``  measured − commanded over plan cycles (read-back);
 ``position_clamps`` / ``velocity_clamps``  joint-goals the run-time clamps changed;
 ``retries``                 bus transactions that needed another attempt;
-``read_misses``             read-back replies not complete, or stale, by the next cycle (their row's ``meas_*``
-                            stay empty);
+``read_misses``             reply sets not complete, or stale, by the next cycle (with read-back their row's
+                            ``meas_*`` stay empty);
 ``realtime``                what the OS granted: ``priority``, ``memory_locked``, ``cpu``, ``gc_frozen``;
 ``realtime_warning``        the warning printed when it refused something, else None;
 ``stop_reason`` / ``stop_kind`` / ``stop_action``  None on a clean run; kind is interrupted | comm | port |
@@ -271,7 +272,7 @@ class Streamer:
         c_cmd, c_meas, c_goal, c_pres = 8, 8 + kj, 8 + 2 * kj, 8 + 3 * kj
         lim = self.limits
         final = np.clip(schedule[-1], lim.lo_ticks, lim.hi_ticks)
-        health_every = max(1, int(round(rate / 50)))        # without read-back: status check at 50 Hz
+        health_every = max(1, int(round(rate / 50)))        # without read-back: dated status at 50 Hz
         progress_every = max(1, int(round(rate / 10)))
         busy = np.zeros(STALL_WINDOW)
         max_stall = cfg.max_stall_ms / 1e3
@@ -311,6 +312,7 @@ class Streamer:
                     cmd, clamped = limiter(schedule[min(k, n_plan - 1)])
                     if pending:                         # before the write: sending flushes the input
                         self._collect(log[rows - 1], start, report)
+                        pending = False
                     bus.write_goals(cmd)
                     last_cmd = cmd
                     row = log[rows]
@@ -323,11 +325,9 @@ class Streamer:
                         report.samples_sent += 1
                     elif phase == PHASE_SETTLE:
                         report.settle_cycles += 1
-                    if cfg.read_back:
-                        bus.request_positions()         # collected at the start of the next cycle
+                    if cfg.read_back or cycle % health_every == 0:
+                        bus.request_telemetry(cfg.read_back)    # collected at the start of the next cycle
                         pending = True
-                    elif cycle % health_every == 0:
-                        bus.read_hw_status()
                     bus_s = time.perf_counter() - start
                     busy[cycle % STALL_WINDOW] = bus_s
                     row[7] = 1e3 * bus_s
@@ -364,16 +364,18 @@ class Streamer:
         fresh (younger than ``STALE_S`` by their Realtime Tick); otherwise count a read miss. Without a fresh
         reply for the SDK's reply timeout times the bus's attempts (as long as a blocking read would have
         retried), the bus is silent, corrupt or late: BusFault."""
-        got = self.bus.collect_positions()
+        got = self.bus.collect_telemetry()
         end = now + wait_s
         while got is None and time.perf_counter() < end:
             time.sleep(0.0002)
-            got = self.bus.collect_positions()
+            got = self.bus.collect_telemetry()
         if got is not None:
             at = time.perf_counter()
             pos, ticks = got
             if max(a.age(at, c) for a, c in zip(self._ages, ticks, strict=True)) <= STALE_S:
                 self._last_fresh = at
+                if pos is None:                         # a status check without read-back
+                    return
                 meas = np.asarray(pos, dtype=float)
                 kj = len(meas)
                 row[8 + kj:8 + 2 * kj] = self.limits.to_rad(meas)

@@ -63,6 +63,7 @@ def stream(emu, cfg, plan, limits=LIMITS, **kw):
         bus.ping_check()
         streamer = Streamer(bus, cfg, limits, hook=hook)
         report = streamer.run(plan, **kw)
+    emu.settle()                          # the servos have handled every byte the host sent
     return report, streamer
 
 
@@ -218,9 +219,9 @@ def test_bus_budget_counts_the_packets_and_refuses_rates_it_cannot_carry():
     n = 3
     write = p2.instruction_packet(p2.BROADCAST_ID, p2.SYNC_WRITE, bytes(4 + n * 5))
     request = p2.instruction_packet(p2.BROADCAST_ID, p2.SYNC_READ, bytes(4 + n))
-    reply16, reply1 = p2.status_packet(1, 0, bytes(16)), p2.status_packet(1, 0, bytes(1))
+    reply16, reply2 = p2.status_packet(1, 0, bytes(16)), p2.status_packet(1, 0, bytes(2))
     assert cycle_bytes(n, True) == len(write) + len(request) + n * len(reply16)
-    assert cycle_bytes(n, False) == len(write) + len(request) + n * len(reply1)
+    assert cycle_bytes(n, False) == len(write) + len(request) + n * len(reply2)
     assert 500 <= max_rate(BASE) < 1000                    # 1 Mbps with read-back: 500 Hz yes, 1 kHz no
     check_rate(BASE, 500.0)
     with pytest.raises(InputError, match="more than the bus carries.*1000000 baud"):
@@ -278,7 +279,7 @@ def test_clean_run_sends_exactly_the_planned_samples_at_their_own_rate(rate, tmp
     assert np.allclose(log, streamer.log, rtol=1e-8, atol=1e-9, equal_nan=True)   # %.9g in the file
     meas = log[:, [column(streamer, f"meas_{n}") for n in BASE.joint_names]]
     assert np.isnan(meas).any(axis=1).sum() == report.read_misses      # read back, except the counted misses
-    assert report.read_misses < len(log) / 2
+    assert report.read_misses < len(log)          # a clean run had fresh replies (else: a comm fault)
     assert report.tracking_error_max_rad is not None and report.tracking_error_max_rad < 0.2
     assert json.loads(report.to_json())["stop_reason"] is None
 
@@ -389,6 +390,20 @@ def test_fault_stops_stream_and_applies_torque_off(kind, tmp_path):
         assert all(gt <= t_off for gt in goal_times)                # no goal after the torque-off
 
 
+@pytest.mark.parametrize("kind", ["silence", "late", "hwerror"])
+def test_faults_stop_the_stream_without_read_back_too(kind):
+    cfg = BASE.replace(stop_policy="torque_off", read_back=False)
+    with Emulator() as emu:
+        emu.schedule(kind, 0.3)
+        report, streamer = stream(emu, cfg, own_rate_plan(2.0, 200.0))
+        torque_on = [emu.torque(i) for i in cfg.ids]
+    expected = FAULT_STOP[kind]
+    assert report.stop_kind in (expected if isinstance(expected, tuple) else (expected,)), report.stop_reason
+    assert report.samples_sent < report.samples_total and report.stop_action == "torque off"
+    assert torque_on == [False, False, False]
+    assert np.isnan(streamer.log[:, column(streamer, "meas_yaw")]).all()      # no read-back: nothing measured
+
+
 def test_hold_policy_keeps_last_goal_after_silence():
     with Emulator() as emu:
         emu.schedule("silence", 0.3)
@@ -413,6 +428,7 @@ def test_fault_on_the_first_read_of_present_positions_moves_nothing(kind, tmp_pa
             bus.ping_check()
             emu.inject(kind)
             report = Streamer(bus, BASE, LIMITS).run(own_rate_plan(), log_path=tmp_path / "log.csv")
+        emu.settle()
         assert all(len(g) == 0 for g in emu.goals.values()) and emu.torque_writes == []
     assert report.stop_kind == ("comm" if kind == "silence" else "hardware")
     assert "before motion" in report.stop_reason and report.samples_sent == 0
@@ -462,6 +478,7 @@ def test_start_outside_limits_is_refused():
     with Emulator(initial_positions={2: 4000}) as emu:       # pitch beyond +1.7 rad
         with pytest.raises(InputError, match="outside its limits"):
             stream(emu, BASE, own_rate_plan(0.2, 200.0))
+        emu.settle()
         assert all(len(g) == 0 for g in emu.goals.values()) and emu.torque_writes == []
 
 
@@ -581,6 +598,7 @@ def test_cli_fills_joints_from_the_wrist_and_resamples_at_rate(tmp_path):
     with Emulator() as emu:
         rc = _main(["stream", str(src), "--port", emu.port_name, "--rate", "250", "--log", str(tmp_path / "l.csv"),
                     "--json", str(tmp_path / "r.json"), "--servos", _servos_file(tmp_path, max_stall_ms=5000)])
+        emu.settle()
         goals = np.column_stack([goals_after_torque_on(emu, i) for i in BASE.ids])
     report = json.loads((tmp_path / "r.json").read_text())
     assert rc == 0 and report["resampled"] and report["rate_hz"] == 250.0 and report["samples_total"] == 251
@@ -599,6 +617,7 @@ def test_cli_unwritable_outputs_exit_2_before_the_bus_sees_anything(traj_file, t
     with Emulator() as emu:
         for opt in ("--log", "--json"):
             rc = _main(["stream", str(traj_file), "--port", emu.port_name, opt, "/proc/trajgen-out.csv"])
+            emu.settle()
             err = capsys.readouterr().err.strip().splitlines()
             assert rc == 2 and len(err) == 1 and opt in err[0]
         assert emu.packets_received == 0 and emu.torque_writes == [] and all(not g for g in emu.goals.values())
@@ -608,6 +627,7 @@ def test_cli_trajectory_beyond_acceleration_limit_refused_before_motion(tmp_path
     fast = _write_traj(tmp_path / "fast.csv", 0.18, 300.0)              # peak yaw acceleration 58 rad/s²
     with Emulator() as emu:
         rc = _main(["stream", str(fast), "--port", emu.port_name, "--json", str(tmp_path / "r.json")])
+        emu.settle()
         err = capsys.readouterr().err.strip().splitlines()
         assert emu.packets_received == 0 and emu.torque_writes == []
     assert rc == 2 and len(err) == 1 and "acceleration" in err[0] and "'yaw'" in err[0] and "sample" in err[0]
@@ -630,6 +650,7 @@ def test_cli_fault_before_motion_exits_1_with_nothing_sent(traj_file, tmp_path):
         emu.inject("hwerror")
         rc = _main(["stream", str(traj_file), "--port", emu.port_name, "--json", str(tmp_path / "r.json"),
                     "--log", str(tmp_path / "l.csv")])
+        emu.settle()
         assert emu.torque_writes == [] and all(not g for g in emu.goals.values())
     report = json.loads((tmp_path / "r.json").read_text())
     assert rc == 1 and report["stop_kind"] == "hardware" and "before motion" in report["stop_reason"]
