@@ -209,6 +209,9 @@ class Streamer:
                             + [f"cmd_{n}" for n in names] + [f"meas_{n}" for n in names]
                             + [f"goal_{n}_ticks" for n in names] + [f"present_{n}_ticks" for n in names])
         self.log: np.ndarray = np.empty((0, len(self.log_columns)))
+        self._ages: list[ReplyAge] = []             # per servo, for dating pipelined replies (_collect)
+        self._last_fresh = 0.0
+        self._overdue_s = (cfg.comm_retries + 1) * SDK_REPLY_TIMEOUT_S
 
     # ------------------------------------------------------------------ checks before motion
     def _check_start(self, present) -> None:
@@ -283,7 +286,6 @@ class Streamer:
         started = False
         pending = False
         self._ages = [ReplyAge() for _ in cfg.joints]
-        self._overdue_s = (cfg.comm_retries + 1) * SDK_REPLY_TIMEOUT_S
         try:
             self._enable(present)
             started = True
