@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import select
 import threading
+import time
 
 import dynamixel_sdk as sdk
 
@@ -37,6 +38,7 @@ TELEMETRY_START = X.REALTIME_TICK[0]
 TELEMETRY_SIZE = X.PRESENT_POSITION[0] + 4 - TELEMETRY_START          # 16 bytes: tick .. present position
 CLOCK_SIZE = X.REALTIME_TICK[1]                                        # the tick alone: a dated status
 _POS_AT = X.PRESENT_POSITION[0] - TELEMETRY_START
+QUARANTINE_S = 0.1          # before retrying the dating read: later replies to a failed attempt arrive first
 
 
 class BusFault(RuntimeError):
@@ -125,10 +127,11 @@ class DynamixelBus:
             finally:
                 self.port.is_using = False
 
-    def _transact(self, what: str, fn):
+    def _transact(self, what: str, fn, retries: int | None = None):
         """Retry ``fn`` (returning ``(comm_result, value)``) until COMM_SUCCESS, at most ``retries`` extra times."""
         last = None
-        for attempt in range(self.retries + 1):
+        retries = self.retries if retries is None else retries
+        for attempt in range(retries + 1):
             if attempt:
                 self.retried += 1
             try:
@@ -262,7 +265,7 @@ class DynamixelBus:
 
         self._transact("sync write of goal positions", once)
 
-    def _sync_read(self, reader, size: int, what: str) -> list[int]:
+    def _sync_read(self, reader, size: int, what: str, retries: int | None = None) -> list[int]:
         """Sync read through GroupSyncRead's instruction, with each status packet received by
         ``readRx`` so the servo error byte is checked too (GroupSyncRead.rxPacket drops it)."""
         def once():
@@ -279,7 +282,7 @@ class DynamixelBus:
                 errors.append(error)
             return sdk.COMM_SUCCESS, (values, errors)
 
-        values, errors = self._transact(what, once)
+        values, errors = self._transact(what, once, retries)
         for i, e in zip(self.ids, errors, strict=True):
             self._check_error(i, e, what)
         return values
@@ -297,6 +300,23 @@ class DynamixelBus:
     def read_positions(self) -> list[int]:
         """Present Position (132) of every servo, ticks (signed), config order."""
         return [p2.signed(v, 4) for v in self._sync_read(self._pos_reader, 4, "sync read of present positions")]
+
+    def read_telemetry(self) -> tuple[list[int], list[int]]:
+        """``(present positions in ticks, Realtime Ticks in ms)`` by a blocking sync read of the telemetry
+        block: a reply no older than the SDK's timeout, which dates the pipelined replies that follow. A failed
+        attempt is retried only after :data:`QUARANTINE_S`, so that a late reply to it arrives before the next
+        request (which discards it) instead of passing for that request's reply."""
+        for attempt in range(self.retries + 1):
+            try:
+                raw = self._sync_read(self._telemetry, TELEMETRY_SIZE, "sync read of present positions", 0)
+                break
+            except BusFault as exc:
+                if exc.kind != "comm" or attempt == self.retries:
+                    raise
+                self.retried += 1
+                time.sleep(QUARANTINE_S)
+        pos = [p2.signed((v >> (8 * _POS_AT)) & 0xFFFFFFFF, 4) for v in raw]
+        return pos, [v & 0xFFFF for v in raw]
 
     def request_telemetry(self, positions: bool = True) -> None:
         """Send the sync read of the telemetry block (Realtime Tick .. Present Position, or with

@@ -4,7 +4,9 @@ For a reply received at host time ``t`` (ms) carrying tick ``c``, the offset ``o
 clock offset plus the reply's delivery delay. The smallest offset seen is the offset of the fastest reply;
 a reply's age is how much later than that it was delivered: ``age = o − o_min``. The minimum may creep up
 by :data:`CREEP` (1 ms per s, far above a crystal's 50 ppm drift) so the two clocks drifting apart never
-look like an ageing bus; a reply faster than the minimum simply becomes the new minimum.
+look like an ageing bus; a reply faster than the minimum simply becomes the new minimum. The first reply
+must be one known to be fresh (the streamer's blocking read before motion, which the SDK waited for at most
+its timeout); otherwise a bus late from the start would look punctual.
 """
 
 from __future__ import annotations

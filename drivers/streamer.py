@@ -236,7 +236,8 @@ class Streamer:
         report.limits_checked = list(limits_checked)
         bus = self.bus
         try:
-            present = np.array(bus.read_positions(), dtype=np.int64)
+            positions, ticks = bus.read_telemetry()
+            at = time.perf_counter()
             bus.read_hw_status()
         except BusFault as exc:
             report.stop_kind, report.stop_reason = exc.kind, f"{exc.kind}: {exc} (before motion)"
@@ -244,7 +245,11 @@ class Streamer:
             if log_path is not None:
                 self.write_log(log_path)
             return report
+        present = np.array(positions, dtype=np.int64)
         self._check_start(present)
+        self._ages = [ReplyAge() for _ in self.cfg.joints]      # dated by a reply the SDK waited for
+        for age, tick in zip(self._ages, ticks, strict=True):
+            age.age(at, tick)
         lim = self.limits
         goals = np.rint(lim.to_ticks(plan.joints)).astype(np.int64)
         approach = np.rint(approach_plan(present, goals[0], self.cfg.approach_speed, lim, plan.rate)).astype(np.int64)
@@ -285,7 +290,6 @@ class Streamer:
         k = -1
         started = False
         pending = False
-        self._ages = [ReplyAge() for _ in cfg.joints]
         try:
             self._enable(present)
             started = True

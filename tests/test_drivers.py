@@ -421,7 +421,7 @@ def test_hold_policy_keeps_last_goal_after_silence():
     assert torque
 
 
-@pytest.mark.parametrize("kind", ["silence", "hwerror"])
+@pytest.mark.parametrize("kind", ["silence", "late", "hwerror"])
 def test_fault_on_the_first_read_of_present_positions_moves_nothing(kind, tmp_path):
     with Emulator() as emu:
         with DynamixelBus(emu.port_name, BASE.baud, BASE.joints, retries=1) as bus:
@@ -430,7 +430,7 @@ def test_fault_on_the_first_read_of_present_positions_moves_nothing(kind, tmp_pa
             report = Streamer(bus, BASE, LIMITS).run(own_rate_plan(), log_path=tmp_path / "log.csv")
         emu.settle()
         assert all(len(g) == 0 for g in emu.goals.values()) and emu.torque_writes == []
-    assert report.stop_kind == ("comm" if kind == "silence" else "hardware")
+    assert report.stop_kind == ("hardware" if kind == "hwerror" else "comm")   # late: older than the SDK waits
     assert "before motion" in report.stop_reason and report.samples_sent == 0
     assert (tmp_path / "log.csv").read_text().startswith("cycle,phase,sample")
 
@@ -663,7 +663,7 @@ def test_cli_fault_exits_1_and_keeps_log(kind, traj_file, tmp_path):
                 "--servos", _servos_file(tmp_path, max_stall_ms=150),
                 "--json", str(tmp_path / "r.json"), "--log", str(tmp_path / "log.csv")])
     report = json.loads((tmp_path / "r.json").read_text())
-    assert rc == 1 and report["stop_reason"]
+    assert rc == 1 and report["stop_reason"], report
     assert (tmp_path / "log.csv").is_file()
 
 
