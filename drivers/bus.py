@@ -8,7 +8,14 @@ Rules kept here:
   COMM_PORT_BUSY forever after one exception, e.g. a Ctrl-C inside a read);
 * both the communication result (``COMM_SUCCESS``) and the servo's status error byte are checked; on the
   alert bit 0x80 the Hardware Error Status (70) is read and reported;
-* failed transactions are retried ``retries`` times, then :class:`BusFault` is raised.
+* failed transactions are retried ``retries`` times, then :class:`BusFault` is raised;
+* while streaming, telemetry is read without waiting: :meth:`request_telemetry` sends the sync read of
+  Realtime Tick 120 .. Present Position 132 (16 bytes; or the tick alone, 2 bytes) and returns;
+  :meth:`collect_telemetry`, in the next cycle, parses whatever replies the port has received
+  (:class:`drivers.protocol2.PacketParser`). The servos answer within microseconds, but the host (USB,
+  kernel) may take milliseconds to deliver the replies, and a goal must not wait for them. The SDK discards
+  unread input before each packet it sends, so a reply set not complete by then is lost; each reply's
+  Realtime Tick tells the streamer how old it is.
 
 Connect-time problems (no port, servo missing, wrong model) are setup errors and raise
 :class:`trajgen.errors.InputError`; faults while running raise :class:`BusFault` (the streamer stops safely).
@@ -18,6 +25,7 @@ from __future__ import annotations
 
 import select
 import threading
+import time
 
 import dynamixel_sdk as sdk
 
@@ -25,6 +33,12 @@ from drivers import protocol2 as p2
 from drivers.config import JointServo
 from drivers.protocol2 import XTable as X
 from trajgen.errors import InputError
+
+TELEMETRY_START = X.REALTIME_TICK[0]
+TELEMETRY_SIZE = X.PRESENT_POSITION[0] + 4 - TELEMETRY_START          # 16 bytes: tick .. present position
+CLOCK_SIZE = X.REALTIME_TICK[1]                                        # the tick alone: a dated status
+_POS_AT = X.PRESENT_POSITION[0] - TELEMETRY_START
+QUARANTINE_S = 0.1          # before retrying the dating read: later replies to a failed attempt arrive first
 
 
 class BusFault(RuntimeError):
@@ -60,10 +74,17 @@ class DynamixelBus:
         self._goal_writer = sdk.GroupSyncWrite(self.port, self.ph, X.GOAL_POSITION[0], 4)
         self._pos_reader = sdk.GroupSyncRead(self.port, self.ph, X.PRESENT_POSITION[0], 4)
         self._hw_reader = sdk.GroupSyncRead(self.port, self.ph, X.HARDWARE_ERROR_STATUS[0], 1)
+        self._telemetry = sdk.GroupSyncRead(self.port, self.ph, TELEMETRY_START, TELEMETRY_SIZE)
+        self._clock = sdk.GroupSyncRead(self.port, self.ph, TELEMETRY_START, CLOCK_SIZE)
+        self._expect = TELEMETRY_SIZE
+        self._replies = p2.PacketParser()
+        self._pending: dict[int, tuple[bytes, int]] = {}
         for i in self.ids:
             self._goal_writer.addParam(i, [0, 0, 0, 0])
             self._pos_reader.addParam(i)
             self._hw_reader.addParam(i)
+            self._telemetry.addParam(i)
+            self._clock.addParam(i)
 
     # ------------------------------------------------------------------ port
     def open(self) -> DynamixelBus:
@@ -106,10 +127,11 @@ class DynamixelBus:
             finally:
                 self.port.is_using = False
 
-    def _transact(self, what: str, fn):
+    def _transact(self, what: str, fn, retries: int | None = None):
         """Retry ``fn`` (returning ``(comm_result, value)``) until COMM_SUCCESS, at most ``retries`` extra times."""
         last = None
-        for attempt in range(self.retries + 1):
+        retries = self.retries if retries is None else retries
+        for attempt in range(retries + 1):
             if attempt:
                 self.retried += 1
             try:
@@ -194,18 +216,21 @@ class DynamixelBus:
             models[j.id] = model
         return models
 
-    def configure(self) -> None:
-        """Torque off, clear the bus watchdog, then write operating mode, limits and profile (EEPROM needs
-        torque off). Min/Max Position Limit are written only in position mode (3): extended mode ignores them."""
+    def configure(self, tick_limits=None) -> None:
+        """Torque off, clear the bus watchdog, then write Return Delay Time 0 (replies at once), operating mode,
+        limits and profile (EEPROM needs torque off). Min/Max Position Limit (``tick_limits``: (lo, hi) arrays
+        in config order, default each servo's ``position_limits``) are written only in position mode (3):
+        extended mode ignores them."""
         self.set_torque(False)
-        for j in self.joints:
+        for i, j in enumerate(self.joints):
             self.write_register(j.id, X.BUS_WATCHDOG, 0)
+            self.write_register(j.id, X.RETURN_DELAY_TIME, 0)
             self.write_register(j.id, X.OPERATING_MODE, j.operating_mode)
             if j.operating_mode == 3:
-                lo, hi = j.tick_limits
+                lo, hi = j.tick_limits if tick_limits is None else (int(tick_limits[0][i]), int(tick_limits[1][i]))
                 self.write_register(j.id, X.MIN_POSITION_LIMIT, lo)
                 self.write_register(j.id, X.MAX_POSITION_LIMIT, hi)
-            units = max(1, int(j.velocity_limit / X.VELOCITY_UNIT_RAD_S))
+            units = max(1, int(j.max_joint_velocity / X.VELOCITY_UNIT_RAD_S))
             self.write_register(j.id, X.VELOCITY_LIMIT, units)
             self.write_register(j.id, X.PROFILE_ACCELERATION, 0)
             self.write_register(j.id, X.PROFILE_VELOCITY, 0)    # 0 = no profile: the stream is the profile
@@ -240,7 +265,7 @@ class DynamixelBus:
 
         self._transact("sync write of goal positions", once)
 
-    def _sync_read(self, reader, size: int, what: str) -> list[int]:
+    def _sync_read(self, reader, size: int, what: str, retries: int | None = None) -> list[int]:
         """Sync read through GroupSyncRead's instruction, with each status packet received by
         ``readRx`` so the servo error byte is checked too (GroupSyncRead.rxPacket drops it)."""
         def once():
@@ -257,7 +282,7 @@ class DynamixelBus:
                 errors.append(error)
             return sdk.COMM_SUCCESS, (values, errors)
 
-        values, errors = self._transact(what, once)
+        values, errors = self._transact(what, once, retries)
         for i, e in zip(self.ids, errors, strict=True):
             self._check_error(i, e, what)
         return values
@@ -275,6 +300,50 @@ class DynamixelBus:
     def read_positions(self) -> list[int]:
         """Present Position (132) of every servo, ticks (signed), config order."""
         return [p2.signed(v, 4) for v in self._sync_read(self._pos_reader, 4, "sync read of present positions")]
+
+    def read_telemetry(self) -> tuple[list[int], list[int]]:
+        """``(present positions in ticks, Realtime Ticks in ms)`` by a blocking sync read of the telemetry
+        block: a reply no older than the SDK's timeout, which dates the pipelined replies that follow. A failed
+        attempt is retried only after :data:`QUARANTINE_S`, so that a late reply to it arrives before the next
+        request (which discards it) instead of passing for that request's reply."""
+        for attempt in range(self.retries + 1):
+            try:
+                raw = self._sync_read(self._telemetry, TELEMETRY_SIZE, "sync read of present positions", 0)
+                break
+            except BusFault as exc:
+                if exc.kind != "comm" or attempt == self.retries:
+                    raise
+                self.retried += 1
+                time.sleep(QUARANTINE_S)
+        pos = [p2.signed((v >> (8 * _POS_AT)) & 0xFFFFFFFF, 4) for v in raw]
+        return pos, [v & 0xFFFF for v in raw]
+
+    def request_telemetry(self, positions: bool = True) -> None:
+        """Send the sync read of the telemetry block (Realtime Tick .. Present Position, or with
+        ``positions=False`` the Realtime Tick alone) and return at once; see :meth:`collect_telemetry`."""
+        reader, self._expect = (self._telemetry, TELEMETRY_SIZE) if positions else (self._clock, CLOCK_SIZE)
+        self._replies = p2.PacketParser()           # sending flushes older replies
+        self._pending = {}
+        self._transact("sync read request of telemetry", lambda: (reader.txPacket(), None))
+
+    def collect_telemetry(self) -> tuple[list[int] | None, list[int]] | None:
+        """``(present positions in ticks or None, Realtime Ticks in ms)`` in config order from the replies to
+        the last :meth:`request_telemetry`, if every servo's has arrived, else None; never waits. Checks each
+        servo's error byte (a hardware alert raises BusFault)."""
+        chunk = self._attempt(lambda: self.port.readPort(4096))
+        for pkt in self._replies.feed(bytes(chunk or b"")):
+            if pkt.instruction == p2.STATUS and pkt.id in self.ids and len(pkt.params) == self._expect:
+                self._pending[pkt.id] = (pkt.params, pkt.error or 0)
+        if len(self._pending) < len(self.ids):
+            return None
+        replies, self._pending = self._pending, {}
+        for i in self.ids:
+            self._check_error(i, replies[i][1], "sync read of telemetry")
+        ticks = [int.from_bytes(replies[i][0][:2], "little") for i in self.ids]
+        if self._expect < TELEMETRY_SIZE:
+            return None, ticks
+        pos = [p2.signed(int.from_bytes(replies[i][0][_POS_AT:_POS_AT + 4], "little"), 4) for i in self.ids]
+        return pos, ticks
 
     def read_hw_status(self) -> list[int]:
         """Hardware Error Status (70) of every servo (also raises on the alert bit)."""

@@ -197,16 +197,34 @@ class _Core:
                 self._watchdog(now)
                 self._flush_delayed(now)
                 if ready:
-                    try:
-                        data = os.read(self._master, 65536)
-                    except BlockingIOError:
-                        data = b""
-                    except OSError:
-                        # slave side closed and reopened by the SDK: nothing to read now
-                        data = b""
-                    if data:
-                        for pkt in self._parser.feed(data):
-                            self._handle(pkt, self.clock())
+                    self._receive()
+
+    def _receive(self) -> bool:
+        """Read and handle what the master has received; False if there was nothing."""
+        try:
+            data = os.read(self._master, 65536)
+        except BlockingIOError:
+            return False
+        except OSError:
+            return False            # slave side closed and reopened by the SDK: nothing to read now
+        for pkt in self._parser.feed(data):
+            self._handle(pkt, self.clock())
+        return bool(data)
+
+    def settle(self, idle_s: float = 0.05, timeout_s: float = 2.0) -> None:
+        """Handle incoming packets until none has arrived for ``idle_s`` (at most ``timeout_s``): the kernel
+        delivers pty bytes asynchronously, so a query right after the host's last write could miss it."""
+        end = self.clock() + timeout_s
+        while self._master_open and self.clock() < end:
+            try:
+                ready, _, _ = select.select([self._master], [], [], idle_s)
+            except (OSError, ValueError):
+                return
+            if not ready:
+                return
+            with self._lock:
+                self._advance(self.clock())
+                self._receive()
 
     def _close_master(self) -> None:
         if self._master_open:
@@ -265,6 +283,7 @@ class _Core:
             else:
                 s.vel = 0.0
             s.table[132:136] = p2.u32(int(round(s.pos)))
+            s.table[120:122] = p2.u16(int(now * 1000) % 32768)      # Realtime Tick, ms
             s.table[128:132] = p2.u32(int(round(s.vel / (X.VELOCITY_UNIT_RAD_S * 4096 / (2 * 3.141592653589793)))))
             s.table[X.MOVING[0]] = 1 if abs(s.vel) > 20 else 0
 
@@ -451,12 +470,15 @@ class Emulator:
     ``process=True`` (default) runs the servos in a forked child process so they do not compete with the
     streaming loop for the GIL (in one process, a busy SDK read loop can starve the emulator thread for a
     GIL switch interval, 5 ms); ``process=False`` runs them in a daemon thread. The API is the same: the
-    recorded attributes (:attr:`records`, :attr:`goals`, ...) are snapshots taken when read.
+    recorded attributes (:attr:`records`, :attr:`goals`, ...) are snapshots taken when read. ``cpu`` pins the
+    emulator to one core (tests and the bench keep it off the streaming loop's core); ``priority`` asks for
+    SCHED_FIFO, so that it answers like hardware, without waiting for a time slice.
     """
 
     def __init__(self, ids=(1, 2, 3), *, model_number: int = 1020, firmware: int = 48,
                  initial_positions=None, tau: float = 0.01, max_speed: float = 6.0, ticks_per_rev: int = 4096,
-                 late_s: float = 0.060, hw_error_bits: int = 0x20, process: bool = True):
+                 late_s: float = 0.060, hw_error_bits: int = 0x20, process: bool = True, cpu: int | None = None,
+                 priority: int | None = None):
         self.ids = list(ids)
         master, self._slave = os.openpty()
         for fd in (master, self._slave):
@@ -474,13 +496,17 @@ class Emulator:
 
             ctx = multiprocessing.get_context("fork")
             parent, child = ctx.Pipe()
-            self._proc = ctx.Process(target=_child_main, args=(self._core, child), name="dxl-emulator", daemon=True)
+            self._proc = ctx.Process(target=_child_main, args=(self._core, child, cpu, priority),
+                                     name="dxl-emulator",
+                                     daemon=True)
             self._proc.start()
             child.close()
             os.close(master)          # only the child holds the master: 'vanish' really closes the port
             self._conn = parent
+            self._call("snapshot", "packets_received")   # the servos are up before the host's first packet
         else:
-            self._thread = threading.Thread(target=self._core.serve, name="dxl-emulator", daemon=True)
+            self._thread = threading.Thread(target=_thread_main, args=(self._core, cpu, priority), name="dxl-emulator",
+                                            daemon=True)
             self._thread.start()
 
     def _call(self, method: str, *args):
@@ -534,6 +560,11 @@ class Emulator:
         _check_kind(kind)
         self._call("schedule", kind, at, ids)
 
+    def settle(self, idle_s: float = 0.05) -> None:
+        """Return once the servos have handled everything sent so far (no byte for ``idle_s``); call it after
+        the host's last write and before asserting on what the servos saw."""
+        self._call("settle", idle_s)
+
     def clear_faults(self) -> None:
         """End silence/crc/late and clear hardware errors (like a reboot); a vanished port stays gone."""
         self._call("clear_faults")
@@ -572,11 +603,33 @@ def _check_kind(kind: str) -> None:
         raise ValueError(f"unknown emulator fault {kind!r}; use one of {', '.join(FAULT_KINDS)}")
 
 
-def _child_main(core: _Core, conn) -> None:
+def _pin(cpu: int | None, priority: int | None = None) -> None:
+    """Keep the emulator on core ``cpu`` (where the streaming loop is not) and give it SCHED_FIFO
+    ``priority`` — real servos answer within microseconds, a time-shared process does not — where the OS
+    allows it."""
+    if cpu is not None:
+        try:
+            os.sched_setaffinity(0, {cpu})
+        except (OSError, ValueError):
+            pass                        # a machine without that core: run unpinned
+    if priority is not None:
+        try:
+            os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(priority))
+        except OSError:
+            pass                        # not permitted: answer at normal priority
+
+
+def _thread_main(core: _Core, cpu: int | None, priority: int | None) -> None:
+    _pin(cpu, priority)
+    core.serve()
+
+
+def _child_main(core: _Core, conn, cpu: int | None = None, priority: int | None = None) -> None:
     """Entry of the forked emulator process."""
     import signal
 
     signal.signal(signal.SIGINT, signal.SIG_IGN)     # Ctrl-C is for the streaming process
+    _pin(cpu, priority)
     try:
         core.serve(conn)
     finally:

@@ -10,7 +10,7 @@ found through the package, :func:`trajgen.io.config_path`, so the demo runs from
 2. **verify** both in MuJoCo (:func:`sim.verify.verify`) → ``verification.json``, ``tracking.png``,
    ``verification_timed.json``.
 3. **stream** to emulated Dynamixel servos on a pty through the real SDK path (the same bus / streamer
-   classes as ``trajgen stream --emulate``) at :data:`STREAM_RATE_HZ` → ``stream_log.csv``, ``stream.json``.
+   classes as ``trajgen stream --emulate``) at the trajectory's own rate → ``stream_log.csv``, ``stream.json``.
 4. **compare** hermite5, the paper's recursion, scipy RotationSpline and Slerp (:func:`sim.compare.compare`:
    the waypoints timed from the limits, dwell included, by hermite5 — the trajectory that is sent — and the
    others through the same waypoint times, the held waypoint twice) → ``comparison.json``, ``profiles.png``.
@@ -34,10 +34,6 @@ import numpy as np
 
 from trajgen.errors import InputError
 
-#: servo bus rate for the emulated stream. configs/servos.yaml runs real servos at 500 Hz; the emulated servos
-#: answer every packet in Python on the same machine as the streamer, and at 250 Hz they answer well within
-#: a period even on a small machine, so a late cycle in the demo points at the streamer, not at the emulator.
-STREAM_RATE_HZ = 250.0
 DEFAULT_RATE_HZ = 500.0
 VIDEO_FPS = 25
 LIMIT_SLACK = 1e-6
@@ -158,14 +154,15 @@ def method_metrics(result, wrist, limits) -> dict:
 
 
 # ------------------------------------------------------------------------------------------------ stages
-def stream_emulated(traj, cfg, out: Path, rate_hz: float = STREAM_RATE_HZ):
-    """Stream the joint path to emulated servos exactly as ``trajgen stream --emulate`` does (same bus,
-    streamer, SDK), at ``rate_hz``; returns the report dict."""
+def stream_emulated(traj, cfg, wrist, out: Path):
+    """Stream the trajectory to emulated servos exactly as ``trajgen stream --emulate`` does (same checks,
+    bus, streamer, SDK), at the trajectory's own rate; returns the report dict."""
     from drivers.bus import DynamixelBus
     from drivers.emulator import Emulator
+    from drivers.prepare import prepare
     from drivers.streamer import Streamer
 
-    cfg = cfg.replace(rate_hz=float(rate_hz))
+    ready = prepare(traj, cfg, wrist)
     attempts = []
     for _ in range(2):  # a host overrun (another process took the CPU) is retried once, and reported
         emu = Emulator(cfg.ids, model_number=cfg.joints[0].model_number,
@@ -174,7 +171,8 @@ def stream_emulated(traj, cfg, out: Path, rate_hz: float = STREAM_RATE_HZ):
             bus = DynamixelBus(emu.port_name, cfg.baud, cfg.joints, retries=cfg.comm_retries).open()
             try:
                 bus.ping_check()
-                report = Streamer(bus, cfg).run(traj.joints, traj.t, log_path=out / "stream_log.csv")
+                report = Streamer(bus, cfg, ready.limits).run(ready.plan, log_path=out / "stream_log.csv",
+                                                              limits_checked=ready.checked)
             finally:
                 bus.close()
         finally:
@@ -317,7 +315,7 @@ def run(args) -> int:
 
     # ---- stream to emulated servos
     t0 = time.perf_counter()
-    stream = stream_emulated(traj, cfg, out)
+    stream = stream_emulated(traj, cfg, wrist, out)
     from trajgen.app.figures import profile_figure, stream_figure
 
     try:
@@ -542,5 +540,5 @@ def write_demo_report(c) -> None:
         "trajgen verify trajectory.csv --json verification.json --plot tracking.png\n"
         "trajgen stream trajectory.csv --emulate --log stream_log.csv --json stream.json\n"
         f"trajgen compare {esc(c['config'])} --rate {c['rate']:g} --json comparison.json</pre>"
-        f"<p>Stage times: {esc(st)}. Stream rate {s['rate_hz']:g} Hz (configs/servos.yaml otherwise).</p>")))
+        f"<p>Stage times: {esc(st)}. Stream rate {s['rate_hz']:g} Hz (the trajectory's own).</p>")))
     write_report(out / "report.html", "trajgen demo report", sections, header_html=head)
