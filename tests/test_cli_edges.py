@@ -177,11 +177,11 @@ class _InterruptingStreamer:
     def __init__(self, real):
         self.real = real
 
-    def __call__(self, bus, cfg, **kw):
+    def __call__(self, bus, cfg, *args, **kw):
         def hook(k, streamer):
             if k == 20:
                 raise KeyboardInterrupt
-        return self.real(bus, cfg, hook=hook, **kw)
+        return self.real(bus, cfg, *args, hook=hook, **kw)
 
 
 def test_ctrl_c_in_the_demo_stream_stops_the_demo(tmp_path, capsys, waypoints, monkeypatch):

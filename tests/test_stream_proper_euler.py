@@ -6,6 +6,7 @@ from __future__ import annotations
 import json
 
 import numpy as np
+import pytest
 import yaml
 
 import trajgen
@@ -64,7 +65,7 @@ def test_stream_an_xyx_trajectory_through_the_emulator(tmp_path):
     k = rows[:, col["cycle"]].astype(int) - report["approach_samples"]
     sent = rows[:, [col[f"cmd_{n}"] for n in NAMES]]
     half_tick = np.pi / 4096
-    assert report["rate_hz"] == 500 and k[-1] == len(traj) - 1      # cycles may be skipped, never the last
+    assert report["rate_hz"] == pytest.approx(500, rel=1e-12) and k[-1] == len(traj) - 1      # cycles may be skipped, never the last
     # a loaded host may skip cycles; the goal after a skip is cut to the velocity limit and catches up within
     # a few cycles, so compare the rows with no skip in the 20 cycles before them
     caught_up = np.array([i >= 20 and k[i] - k[i - 20] == 20 for i in range(len(k))])
