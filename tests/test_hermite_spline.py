@@ -316,6 +316,38 @@ def test_last_resort_without_refinement_keeps_c2_and_short_legs(monkeypatch):
     assert_all(spline, z, times)
 
 
+# --------------------------------------------------------------------------- end jets in closed form
+@st.composite
+def bezier_controls(draw):
+    """A quintic on S^m whose legs are geodesic steps of 0 (a rest end) to 2.5 rad in random directions."""
+    dim = draw(st.sampled_from([3, 4, 6]))
+    legs = draw(st.lists(st.one_of(st.just(0.0), st.floats(0.01, 2.5)), min_size=5, max_size=5))
+    rng = np.random.default_rng(draw(st.integers(0, 2**32 - 1)))
+    x = [rng.normal(size=dim)]
+    x[0] /= np.linalg.norm(x[0])
+    for leg in legs:
+        d = sphere.project_tangent(x[-1], rng.normal(size=dim))
+        x.append(sphere.exp_map(x[-1], leg * d / np.linalg.norm(d)))
+    return np.array(x)
+
+
+@settings(max_examples=120, deadline=None)
+@given(bezier_controls())
+def test_end_jets_match_the_differentiated_recursion(ctrl):
+    """start_jet (exp-log series at t = 0) and the end jerk used by refine against the order-3 recursion:
+    two exact evaluations, so they agree to rounding (amplified at most ~ε/θ by the shortest nonzero leg)."""
+    from trajgen.curves.jet_casteljau import start_jet
+
+    ref = casteljau.evaluate(ctrl[None], np.zeros(1), 3)
+    got = start_jet(ctrl[None])
+    for k in range(4):
+        np.testing.assert_allclose(got[k], ref[k], rtol=0, atol=1e-10 * (1 + np.abs(ref[k]).max()))
+    h = 0.3
+    ends = hermite_spline._end_third_derivatives(ctrl[None], np.array([h]))[0]
+    want = np.concatenate(casteljau.evaluate(np.stack([ctrl, ctrl]), np.array([0.0, 1.0]), 3)[3:]) / h**3
+    np.testing.assert_allclose(ends, want, rtol=0, atol=1e-10 * (1 + np.abs(want).max()))
+
+
 # --------------------------------------------------------------------------- hypothesis: S², S³, S⁵
 @st.composite
 def sphere_data(draw):

@@ -211,3 +211,95 @@ def _combine(weights, a, b):
     """The jets of A a + B b."""
     wa, wb = weights
     return [p + q for p, q in zip(mul(wa, a), mul(wb, b), strict=True)]
+
+
+# --------------------------------------------------------------------------- the jet at an end point
+def start_jet(ctrl):
+    r"""β_n and its first three t-derivatives at t = 0, for curves ``ctrl`` (S, n+1, dim): four (S, dim).
+
+    At t = 0 every level of the recursion sits at its first point, β_L(0; x_j…) = x_j, so only Taylor
+    coefficients are needed and no function of t is summed. Each level is the exponential map of the log
+    vector,
+
+    .. math::  ς(t, a, b) = \cos(tθ)\, a + t\,S(t^2θ^2)\, w,\qquad w = \log_a b = \frac{b − C(u)\, a}{S(u)},
+               \qquad u = θ^2,\ C(u) = \cos\sqrt u,
+
+    so with a = Σ a_k t^k, w = Σ w_k t^k, u = Σ u_k t^k (Taylor coefficients of the moving points)
+
+    .. math::  ς_0 = a_0,\ ς_1 = a_1 + w_0,\ ς_2 = a_2 − \tfrac{u_0}{2} a_0 + w_1,\
+               ς_3 = a_3 − \tfrac{u_0}{2} a_1 − \tfrac{u_1}{2} a_0 + w_2 − \tfrac{u_0}{6} w_0.
+
+    u comes from the chord D = |a − b|² through g (module docstring; beyond θ = π/2 from 4 − |a + b|²), and
+    w from C and 1/S composed with u to second order (C′ = −S/2, C″ = −S′/2). Since a_0 = x_j and b_0 = x_{j+1}
+    at every level, θ, u_0, w_0 and the function values are those of the control legs, computed once. A
+    coefficient of degree k of β_L(·; x_j…) needs degree k of entry j and k − 1 of entry j + 1 one level
+    down, so degree k is kept for j ≤ 3 − k only: four control points enter. Every function is entire in u or
+    analytic in D below π and evaluated by its series near 0, so coincident control points (a rest end) give
+    the exact limit. This is the order-3 recursion restricted to t = 0 (they agree to rounding).
+    """
+    x = np.transpose(np.asarray(ctrl, float), (2, 1, 0))  # (dim, n+1, S), component-major like the jets
+    n = x.shape[1] - 1
+    legs = _Legs(x[:, : min(n, 3)], x[:, 1 : min(n, 3) + 1])
+    # the Taylor coefficients of degree k = 1, 2, 3 of the points, kept for entries j ≤ 3 − k (level 0: fixed)
+    coef = [None] + [np.zeros((x.shape[0], min(n + 1, 4 - k), x.shape[2])) for k in (1, 2, 3)]
+    for level in range(1, n + 1):
+        coef = legs.next_level(coef, min(n - level + 1, 3))
+    scale = (1.0, 2.0, 6.0)  # Taylor coefficients → derivatives
+    return [x[:, 0].T] + [(c * coef[k + 1][:, 0]).T for k, c in enumerate(scale)]
+
+
+def _ip(p, q):
+    return np.einsum("i...,i...->...", p, q)
+
+
+class _Legs:
+    """The control legs' constants (θ, u₀, w₀ and C, 1/S, g with their derivatives) for :func:`start_jet`."""
+
+    def __init__(self, a0, b0):
+        self.a0, self.e0 = a0, a0 - b0
+        dsq = _ip(self.e0, self.e0)
+        theta, sin_th, cos_th = _angle(a0, b0, dsq)
+        self.far = theta > 0.5 * np.pi
+        self.c0 = a0 + b0
+        self.g = angle_sq_derivatives(dsq, theta, sin_th, cos_th)
+        self.u0 = theta * theta
+        self.s = sinc_derivatives(self.u0)
+        s0, s1, s2 = self.s[:3]
+        self.r = (1.0 / s0, -s1 / s0**2, 2 * s1**2 / s0**3 - s2 / s0**2)  # 1/S and its u-derivatives
+        self.cos0 = cos_th
+        self.m0 = b0 - cos_th * a0
+        self.w0 = self.r[0] * self.m0
+
+    def _chord_terms(self, e, c, j):
+        """D's Taylor coefficient from the moving chords' lower coefficients (one term of ⟨·,·⟩)."""
+        return np.where(self.far[j], c, e) if self.far[j].any() else e
+
+    def next_level(self, coef, count):
+        """The coefficients of degree 1–3 of the next level's first ``count`` points from this level's."""
+        m2 = min(count, 2)
+        a1, b1 = coef[1][:, :m2], coef[1][:, 1 : m2 + 1]
+        j2 = slice(0, m2)
+        e1, c1 = a1 - b1, a1 + b1
+        d1 = self._chord_terms(2 * _ip(self.e0[:, j2], e1), -2 * _ip(self.c0[:, j2], c1), j2)
+        u1 = self.g[1][j2] * d1
+        cos1 = -0.5 * self.s[0][j2] * u1
+        inv1 = self.r[1][j2] * u1
+        a0, m0 = self.a0[:, j2], self.m0[:, j2]
+        m1 = b1 - self.cos0[j2] * a1 - cos1 * a0
+        w1 = self.r[0][j2] * m1 + inv1 * m0
+        out2 = coef[2][:, :m2] - 0.5 * self.u0[j2] * a0 + w1
+        # degree 3: the first point only
+        j3 = slice(0, 1)
+        a2, b2 = coef[2][:, :1], coef[2][:, 1:2]
+        e2, c2 = a2 - b2, a2 + b2
+        d2 = self._chord_terms(2 * _ip(self.e0[:, j3], e2) + _ip(e1[:, j3], e1[:, j3]),
+                               -(2 * _ip(self.c0[:, j3], c2) + _ip(c1[:, j3], c1[:, j3])), j3)
+        u1_, u2 = u1[j3], self.g[1][j3] * d2 + 0.5 * self.g[2][j3] * d1[j3] ** 2
+        cos2 = -0.5 * (self.s[0][j3] * u2 + 0.5 * self.s[1][j3] * u1_**2)
+        inv2 = self.r[1][j3] * u2 + 0.5 * self.r[2][j3] * u1_**2
+        m2_ = b2 - self.cos0[j3] * a2 - cos1[j3] * a1[:, j3] - cos2 * a0[:, j3]
+        w2 = self.r[0][j3] * m2_ + inv1[j3] * m1[:, j3] + inv2 * m0[:, j3]
+        out3 = (coef[3][:, :1] - 0.5 * (self.u0[j3] * a1[:, j3] + u1_ * a0[:, j3]) + w2
+                - self.u0[j3] / 6 * self.w0[:, j3])
+        out1 = coef[1][:, :count] + self.w0[:, :count]
+        return [None, out1, out2, out3]

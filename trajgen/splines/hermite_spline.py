@@ -66,7 +66,6 @@ from __future__ import annotations
 import numpy as np
 from scipy.interpolate import make_interp_spline
 
-from trajgen.curves import casteljau
 from trajgen.curves import jet_casteljau as jets
 from trajgen.curves.bezier import controls_from_derivatives
 from trajgen.curves.piecewise import BezierSpline
@@ -236,12 +235,11 @@ def normalised_jet(ambient, t):
 
 
 def _end_third_derivatives(ctrl, h):
-    """β⃛ of each segment at its start and end (one-sided), time-scaled: (S, 2, m+1)."""
+    """β⃛ of each segment at its start and end (one-sided), time-scaled: (S, 2, m+1). The end is the start
+    of the reversed segment, whose odd derivatives change sign (:func:`~trajgen.curves.jet_casteljau.start_jet`)."""
+    both = jets.start_jet(np.concatenate([ctrl, ctrl[:, ::-1]]))[3]
     count = len(ctrl)
-    u = np.tile([0.0, 1.0], count)
-    seg = np.repeat(np.arange(count), 2)
-    third = casteljau.evaluate(ctrl, u, 3, segment=seg, rate=1.0 / h[seg])[3]
-    return third.reshape(count, 2, -1)
+    return np.stack([both[:count], -both[count:]], axis=1) / h[:, None, None] ** 3
 
 
 def _radius_along(ambient, lo, hi, count=9):
