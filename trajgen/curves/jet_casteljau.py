@@ -238,14 +238,27 @@ def start_jet(ctrl):
     the exact limit. This is the order-3 recursion restricted to t = 0 (they agree to rounding).
     """
     x = np.transpose(np.asarray(ctrl, float), (2, 1, 0))  # (dim, n+1, S), component-major like the jets
+    out = [np.empty((x.shape[2], x.shape[0])) for _ in range(4)]
+    for lo in range(0, x.shape[2], _JET_BLOCK):  # blocks that stay in cache
+        block = slice(lo, lo + _JET_BLOCK)
+        for o, r in zip(out, _start_jet_block(x[:, :, block]), strict=True):
+            o[block] = r.T
+    return out
+
+
+#: curves per block in start_jet
+_JET_BLOCK = 2048
+
+
+def _start_jet_block(x):
     n = x.shape[1] - 1
     legs = _Legs(x[:, : min(n, 3)], x[:, 1 : min(n, 3) + 1])
-    # the Taylor coefficients of degree k = 1, 2, 3 of the points, kept for entries j ≤ 3 − k (level 0: fixed)
-    coef = [None] + [np.zeros((x.shape[0], min(n + 1, 4 - k), x.shape[2])) for k in (1, 2, 3)]
-    for level in range(1, n + 1):
+    # Taylor coefficients of degree k = 1, 2, 3 of the points, for entries j ≤ 3 − k; level 1 has fixed ends
+    count = min(n, 3)
+    coef = [None, legs.w0[:, :count], -0.5 * legs.u0[:2] * legs.a0[:, :2], -legs.u0[:1] / 6 * legs.w0[:, :1]]
+    for level in range(2, n + 1):
         coef = legs.next_level(coef, min(n - level + 1, 3))
-    scale = (1.0, 2.0, 6.0)  # Taylor coefficients → derivatives
-    return [x[:, 0].T] + [(c * coef[k + 1][:, 0]).T for k, c in enumerate(scale)]
+    return [x[:, 0], coef[1][:, 0], 2.0 * coef[2][:, 0], 6.0 * coef[3][:, 0]]
 
 
 def _ip(p, q):
@@ -256,11 +269,11 @@ class _Legs:
     """The control legs' constants (θ, u₀, w₀ and C, 1/S, g with their derivatives) for :func:`start_jet`."""
 
     def __init__(self, a0, b0):
-        self.a0, self.e0 = a0, a0 - b0
+        self.a0, self.e0, self.c0 = a0, a0 - b0, a0 + b0
         dsq = _ip(self.e0, self.e0)
         theta, sin_th, cos_th = _angle(a0, b0, dsq)
         self.far = theta > 0.5 * np.pi
-        self.c0 = a0 + b0
+        self.any_far = bool(self.far.any())
         self.g = angle_sq_derivatives(dsq, theta, sin_th, cos_th)
         self.u0 = theta * theta
         self.s = sinc_derivatives(self.u0)
@@ -270,36 +283,34 @@ class _Legs:
         self.m0 = b0 - cos_th * a0
         self.w0 = self.r[0] * self.m0
 
-    def _chord_terms(self, e, c, j):
-        """D's Taylor coefficient from the moving chords' lower coefficients (one term of ⟨·,·⟩)."""
-        return np.where(self.far[j], c, e) if self.far[j].any() else e
+    def _chord(self, j, e, c):
+        """A Taylor coefficient of D from the chords' (callables: from a − b, or beyond π/2 from a + b)."""
+        if self.any_far and self.far[j].any():
+            return np.where(self.far[j], c(), e())
+        return e()
 
     def next_level(self, coef, count):
         """The coefficients of degree 1–3 of the next level's first ``count`` points from this level's."""
-        m2 = min(count, 2)
-        a1, b1 = coef[1][:, :m2], coef[1][:, 1 : m2 + 1]
-        j2 = slice(0, m2)
-        e1, c1 = a1 - b1, a1 + b1
-        d1 = self._chord_terms(2 * _ip(self.e0[:, j2], e1), -2 * _ip(self.c0[:, j2], c1), j2)
-        u1 = self.g[1][j2] * d1
-        cos1 = -0.5 * self.s[0][j2] * u1
-        inv1 = self.r[1][j2] * u1
-        a0, m0 = self.a0[:, j2], self.m0[:, j2]
-        m1 = b1 - self.cos0[j2] * a1 - cos1 * a0
-        w1 = self.r[0][j2] * m1 + inv1 * m0
-        out2 = coef[2][:, :m2] - 0.5 * self.u0[j2] * a0 + w1
-        # degree 3: the first point only
-        j3 = slice(0, 1)
+        j = slice(0, min(count, 2))  # degree 2 for the first two points, degree 3 for the first
+        a1, b1 = coef[1][:, j], coef[1][:, 1 : j.stop + 1]
+        e1 = a1 - b1
+        d1 = self._chord(j, lambda: 2 * _ip(self.e0[:, j], e1), lambda: -2 * _ip(self.c0[:, j], a1 + b1))
+        u1 = self.g[1][j] * d1
+        cos1, inv1 = -0.5 * self.s[0][j] * u1, self.r[1][j] * u1
+        a0, m0 = self.a0[:, j], self.m0[:, j]
+        m1 = b1 - self.cos0[j] * a1 - cos1 * a0
+        w1 = self.r[0][j] * m1 + inv1 * m0
+        out2 = coef[2][:, j] - 0.5 * self.u0[j] * a0 + w1
+
+        f = slice(0, 1)
         a2, b2 = coef[2][:, :1], coef[2][:, 1:2]
-        e2, c2 = a2 - b2, a2 + b2
-        d2 = self._chord_terms(2 * _ip(self.e0[:, j3], e2) + _ip(e1[:, j3], e1[:, j3]),
-                               -(2 * _ip(self.c0[:, j3], c2) + _ip(c1[:, j3], c1[:, j3])), j3)
-        u1_, u2 = u1[j3], self.g[1][j3] * d2 + 0.5 * self.g[2][j3] * d1[j3] ** 2
-        cos2 = -0.5 * (self.s[0][j3] * u2 + 0.5 * self.s[1][j3] * u1_**2)
-        inv2 = self.r[1][j3] * u2 + 0.5 * self.r[2][j3] * u1_**2
-        m2_ = b2 - self.cos0[j3] * a2 - cos1[j3] * a1[:, j3] - cos2 * a0[:, j3]
-        w2 = self.r[0][j3] * m2_ + inv1[j3] * m1[:, j3] + inv2 * m0[:, j3]
-        out3 = (coef[3][:, :1] - 0.5 * (self.u0[j3] * a1[:, j3] + u1_ * a0[:, j3]) + w2
-                - self.u0[j3] / 6 * self.w0[:, j3])
-        out1 = coef[1][:, :count] + self.w0[:, :count]
-        return [None, out1, out2, out3]
+        d2 = self._chord(f, lambda: 2 * _ip(self.e0[:, f], a2 - b2) + _ip(e1[:, f], e1[:, f]),
+                         lambda: -(2 * _ip(self.c0[:, f], a2 + b2) + _ip(a1[:, f] + b1[:, f], a1[:, f] + b1[:, f])))
+        u1f = u1[f]
+        u2 = self.g[1][f] * d2 + 0.5 * self.g[2][f] * d1[f] ** 2
+        cos2 = -0.5 * (self.s[0][f] * u2 + 0.5 * self.s[1][f] * u1f**2)
+        inv2 = self.r[1][f] * u2 + 0.5 * self.r[2][f] * u1f**2
+        m2 = b2 - self.cos0[f] * a2 - cos1[f] * a1[:, f] - cos2 * a0[:, f]
+        w2 = self.r[0][f] * m2 + inv1[f] * m1[:, f] + inv2 * m0[:, f]
+        out3 = coef[3][:, :1] - 0.5 * (self.u0[f] * a1[:, f] + u1f * a0[:, f]) + w2 - self.u0[f] / 6 * self.w0[:, f]
+        return [None, coef[1][:, :count] + self.w0[:, :count], out2, out3]
