@@ -159,7 +159,7 @@ def hermite_controls(points, times, v, a, segments=None):
 LEG_SLACK = 1e-9
 
 
-def _limit_legs(points, times, v, a, halvings=2, more=20, factor=0.25):
+def _limit_legs(points, times, v, a, halvings=2, more=20, factor=0.25, controls=None):
     """The last resort after :func:`refine`: shrink interior knot derivatives until every control leg is at
     most its segment's chord.
 
@@ -171,11 +171,12 @@ def _limit_legs(points, times, v, a, halvings=2, more=20, factor=0.25):
     both, and zero acceleration; its speed is then scaled down further as needed (``more`` times; only a knot
     still over after that passes at rest). Shared by both segments, the modified derivatives keep the curve
     C², and with a non-zero velocity G1 and G2 (zero covariant acceleration means zero geodesic curvature on
-    both sides). Only the segments next to a changed knot are recomputed.
+    both sides). Only the segments next to a changed knot are recomputed; ``controls`` are the segments'
+    :func:`hermite_controls` (control points, longest legs) when the caller has them already.
     """
     z = np.asarray(points, float)
     chord = sphere.distance(z[:-1], z[1:]) * (1 + LEG_SLACK)
-    ctrl, legs = hermite_controls(z, times, v, a)
+    ctrl, legs = hermite_controls(z, times, v, a) if controls is None else controls
     shrunk = np.zeros(len(z), dtype=int)
     turned = np.zeros(len(z), dtype=bool)
     todo = np.arange(len(z) - 1)
@@ -263,37 +264,56 @@ def refine(ambient, z, t, v, a, rest=(False, False)):
     q(τ), q̇(τ) and D/dt q̇(τ) — unless |p| < ``MIN_RADIUS`` on the segment. Both halves are checked again, at most
     ``MAX_DEPTH`` times. Returns the refined ``z, t, v, a`` and a mask of the given knots among them.
     """
+    return _refine(ambient, z, t, v, a, rest)[:5]
+
+
+def _refine(ambient, z, t, v, a, rest):
+    """:func:`refine`, also returning the final segments' :func:`hermite_controls` (control points, legs).
+
+    The criteria are evaluated in order of cost: the legs and end jerks on every segment of a round, q⃛ at the
+    middle only where the end jerk exceeds the bound without it (the bound only grows with |q⃛(τ)|, so
+    no other segment can split) or a leg is long, and |p| along the segment only where it would split.
+    """
     way = np.ones(len(z), dtype=bool)
     jerk = normalised_jet(ambient, t)[3]
     # below a floor (the median |q⃛| at the interior knots) an error is small enough in any case
     floor = np.median(np.linalg.norm(jerk[1:-1], axis=1)) if len(z) > 2 else np.inf
     todo = np.arange(len(z) - 1)
+    ctrl = np.empty((len(z) - 1, DEGREE + 1, z.shape[1]))
+    legs = np.empty(len(z) - 1)
     for _ in range(MAX_DEPTH):
         if not len(todo):
             break
-        ctrl, legs = hermite_controls(z, t, v, a, todo)
-        mid = 0.5 * (t[todo] + t[todo + 1])
-        q, qd, qdd, qddd = normalised_jet(ambient, mid)
+        ctrl[todo], legs[todo] = hermite_controls(z, t, v, a, todo)
         want = np.stack([jerk[todo], jerk[todo + 1]], axis=1)
-        off = np.linalg.norm(_end_third_derivatives(ctrl, t[todo + 1] - t[todo]) - want, axis=2).max(axis=1)
+        off = np.linalg.norm(_end_third_derivatives(ctrl[todo], t[todo + 1] - t[todo]) - want, axis=2).max(axis=1)
         off[(todo == 0) & rest[0]] = 0.0
         off[(todo == len(z) - 2) & rest[1]] = 0.0
-        local = np.maximum(np.linalg.norm(want, axis=2).max(axis=1), np.linalg.norm(qddd, axis=1))
-        scale = JERK_TOL * np.maximum(local, floor)
-        split = (legs > LEG_RATIO * sphere.distance(z[todo], z[todo + 1]) * (1 + LEG_SLACK)) | (off > scale)
-        split &= _radius_along(ambient, t[todo], t[todo + 1]) >= MIN_RADIUS
+        ends = np.linalg.norm(want, axis=2).max(axis=1)
+        long_legs = legs[todo] > LEG_RATIO * sphere.distance(z[todo], z[todo + 1]) * (1 + LEG_SLACK)
+        maybe = np.flatnonzero(long_legs | (off > JERK_TOL * np.maximum(ends, floor)))
+        cand = todo[maybe]
+        mid = 0.5 * (t[cand] + t[cand + 1])
+        q, qd, qdd, qddd = normalised_jet(ambient, mid)
+        scale = JERK_TOL * np.maximum(np.maximum(ends[maybe], np.linalg.norm(qddd, axis=1)), floor)
+        split = long_legs[maybe] | (off[maybe] > scale)
+        split[split] = _radius_along(ambient, t[cand[split]], t[cand[split] + 1]) >= MIN_RADIUS
         if not split.any():
+            todo = todo[:0]
             break
-        long = todo[split]
+        long = cand[split]
         q, qd, qdd, qddd = q[split], qd[split], qdd[split], qddd[split]
         cov = sphere.project_tangent(q, qdd)
         at = long + 1
         z, t, v, a, jerk = (np.insert(x, at, y, axis=0)
                             for x, y in ((z, q), (t, mid[split]), (v, qd), (a, cov), (jerk, qddd)))
+        ctrl, legs = np.insert(ctrl, at, 0.0, axis=0), np.insert(legs, at, 0.0)
         way = np.insert(way, at, False)
         left = long + np.arange(len(long))  # the split segments' new indices: left half, then right half
         todo = np.sort(np.concatenate([left, left + 1]))
-    return z, t, v, a, way
+    if len(todo):  # the depth ran out: the last halves' controls are still to be formed
+        ctrl[todo], legs[todo] = hermite_controls(z, t, v, a, todo)
+    return z, t, v, a, way, ctrl, legs
 
 
 def _imposes_rest(end):
@@ -309,8 +329,8 @@ def _piece(z, t, start, end):
     """
     ambient = ambient_spline(z, t, start, end)
     v, a = _knot_data(ambient, z, t, start, end)
-    z, t, v, a, way = refine(ambient, z, t, v, a, rest=(_imposes_rest(start), _imposes_rest(end)))
-    ctrl, shrunk = _limit_legs(z, t, v, a)
+    z, t, v, a, way, ctrl, legs = _refine(ambient, z, t, v, a, (_imposes_rest(start), _imposes_rest(end)))
+    ctrl, shrunk = _limit_legs(z, t, v, a, controls=(ctrl, legs))
     return ctrl, t, way, shrunk > 0
 
 
