@@ -319,9 +319,11 @@ def test_last_resort_without_refinement_keeps_c2_and_short_legs(monkeypatch):
 # --------------------------------------------------------------------------- end jets in closed form
 @st.composite
 def bezier_controls(draw):
-    """A quintic on S^m whose legs are geodesic steps of 0 (a rest end) to 2.5 rad in random directions."""
+    """A Bézier curve of degree 1-7 (mostly quintic) on S^m whose legs are geodesic steps of 0 (a rest end)
+    to 2.5 rad in random directions."""
     dim = draw(st.sampled_from([3, 4, 6]))
-    legs = draw(st.lists(st.one_of(st.just(0.0), st.floats(0.01, 2.5)), min_size=5, max_size=5))
+    degree = draw(st.one_of(st.just(5), st.integers(1, 7)))
+    legs = draw(st.lists(st.one_of(st.just(0.0), st.floats(0.01, 2.5)), min_size=degree, max_size=degree))
     rng = np.random.default_rng(draw(st.integers(0, 2**32 - 1)))
     x = [rng.normal(size=dim)]
     x[0] /= np.linalg.norm(x[0])

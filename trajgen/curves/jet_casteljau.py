@@ -231,13 +231,16 @@ def start_jet(ctrl):
 
     u comes from the chord D = |a − b|² through g (module docstring; beyond θ = π/2 from 4 − |a + b|²), and
     w from C and 1/S composed with u to second order (C′ = −S/2, C″ = −S′/2). Since a_0 = x_j and b_0 = x_{j+1}
-    at every level, θ, u_0, w_0 and the function values are those of the control legs, computed once. A
-    coefficient of degree k of β_L(·; x_j…) needs degree k of entry j and k − 1 of entry j + 1 one level
-    down, so degree k is kept for j ≤ 3 − k only: four control points enter. Every function is entire in u or
+    at every level, θ, u_0, w_0 and the function values are those of the control legs, computed once. The
+    lower degrees then have closed forms: ς_1 adds w_0 per level, so β_L(·; x_j…) has degree-1 coefficient
+    L w_{0j}; ς_2 is affine in the degree-1 coefficients with constant coefficients, so its degree-2
+    coefficient is −L u_{0j} x_j / 2 + L(L − 1)/2 · W_j, W_j the w_1 of unit degree-1 coefficients
+    (a_1, b_1) = (w_{0j}, w_{0,j+1}). Only the degree-3 coefficient of the first point is carried level by
+    level (it needs degree 2 of the first two points): four control points enter. Every function is entire in u or
     analytic in D below π and evaluated by its series near 0, so coincident control points (a rest end) give
     the exact limit. This is the order-3 recursion restricted to t = 0 (they agree to rounding).
     """
-    x = np.transpose(np.asarray(ctrl, float), (2, 1, 0))  # (dim, n+1, S), component-major like the jets
+    x = np.ascontiguousarray(np.transpose(np.asarray(ctrl, float), (2, 1, 0)))  # (dim, n+1, S) like the jets
     out = [np.empty((x.shape[2], x.shape[0])) for _ in range(4)]
     for lo in range(0, x.shape[2], _JET_BLOCK):  # blocks that stay in cache
         block = slice(lo, lo + _JET_BLOCK)
@@ -253,12 +256,36 @@ _JET_BLOCK = 2048
 def _start_jet_block(x):
     n = x.shape[1] - 1
     legs = _Legs(x[:, : min(n, 3)], x[:, 1 : min(n, 3) + 1])
-    # Taylor coefficients of degree k = 1, 2, 3 of the points, for entries j ≤ 3 − k; level 1 has fixed ends
-    count = min(n, 3)
-    coef = [None, legs.w0[:, :count], -0.5 * legs.u0[:2] * legs.a0[:, :2], -legs.u0[:1] / 6 * legs.w0[:, :1]]
-    for level in range(2, n + 1):
-        coef = legs.next_level(coef, min(n - level + 1, 3))
-    return [x[:, 0], coef[1][:, 0], 2.0 * coef[2][:, 0], 6.0 * coef[3][:, 0]]
+    u0, a0, w0, m0 = legs.u0[0], legs.a0[:, 0], legs.w0[:, 0], legs.m0[:, 0]
+    third = -u0 / 6 * w0  # level 1: fixed ends
+    if n == 1:
+        return [x[:, 0], w0, -u0 * a0, 6.0 * third]
+    # the degree-2 recursion with unit degree-1 coefficients (a₁, b₁) = (w₀ⱼ, w₀ⱼ₊₁), for j = 0 and 1
+    pair = min(n - 1, 2)
+    a1, b1 = legs.w0[:, :pair], legs.w0[:, 1 : pair + 1]
+    e1, c1 = a1 - b1, a1 + b1
+    d1 = legs.chord(slice(0, pair), lambda: 2 * _ip(legs.e0[:, :pair], e1), lambda: -2 * _ip(legs.c0[:, :pair], c1))
+    u1 = legs.g[1][:pair] * d1
+    cos1, inv1 = -0.5 * legs.s[0][:pair] * u1, legs.r[1][:pair] * u1
+    m1 = b1 - legs.cos0[:pair] * a1 - cos1 * legs.a0[:, :pair]
+    unit2 = legs.r[0][:pair] * m1 + inv1 * legs.m0[:, :pair]
+    if pair == 1:  # n = 2: the second point's degree 2 is needed at level 1 only, where unit2 does not enter
+        unit2 = np.concatenate([unit2, 0.0 * unit2], axis=1)
+    ee, cc = _ip(e1[:, 0], e1[:, 0]), _ip(c1[:, 0], c1[:, 0])
+    for lam in range(1, n):  # the step to level lam + 1 from level lam
+        c2 = -0.5 * lam * legs.u0[:2] * legs.a0[:, :2] + 0.5 * lam * (lam - 1) * unit2
+        a2, b2 = c2[:, 0], c2[:, 1]
+        d2 = legs.chord(0, lambda a2=a2, b2=b2, lam=lam: 2 * _ip(legs.e0[:, 0], a2 - b2) + lam * lam * ee,
+                        lambda a2=a2, b2=b2, lam=lam: -(2 * _ip(legs.c0[:, 0], a2 + b2) + lam * lam * cc))
+        u1f, d1f = lam * u1[0], lam * d1[0]
+        u2 = legs.g[1][0] * d2 + 0.5 * legs.g[2][0] * d1f * d1f
+        cos2 = -0.5 * (legs.s[0][0] * u2 + 0.5 * legs.s[1][0] * u1f * u1f)
+        inv2 = legs.r[1][0] * u2 + 0.5 * legs.r[2][0] * u1f * u1f
+        m2 = b2 - legs.cos0[0] * a2 - (lam * lam * cos1[0]) * a1[:, 0] - cos2 * a0
+        w2 = legs.r[0][0] * m2 + (lam * lam * inv1[0]) * m1[:, 0] + inv2 * m0
+        third += w2 - 0.5 * lam * (u0 * a1[:, 0] + u1[0] * a0) - u0 / 6 * w0
+    second = -0.5 * n * u0 * a0 + 0.5 * n * (n - 1) * unit2[:, 0]
+    return [x[:, 0], n * w0, 2.0 * second, 6.0 * third]
 
 
 def _ip(p, q):
@@ -283,34 +310,8 @@ class _Legs:
         self.m0 = b0 - cos_th * a0
         self.w0 = self.r[0] * self.m0
 
-    def _chord(self, j, e, c):
-        """A Taylor coefficient of D from the chords' (callables: from a − b, or beyond π/2 from a + b)."""
+    def chord(self, j, e, c):
+        """A Taylor coefficient of D for legs j from the chords' (callables: from a − b, beyond π/2 a + b)."""
         if self.any_far and self.far[j].any():
             return np.where(self.far[j], c(), e())
         return e()
-
-    def next_level(self, coef, count):
-        """The coefficients of degree 1–3 of the next level's first ``count`` points from this level's."""
-        j = slice(0, min(count, 2))  # degree 2 for the first two points, degree 3 for the first
-        a1, b1 = coef[1][:, j], coef[1][:, 1 : j.stop + 1]
-        e1 = a1 - b1
-        d1 = self._chord(j, lambda: 2 * _ip(self.e0[:, j], e1), lambda: -2 * _ip(self.c0[:, j], a1 + b1))
-        u1 = self.g[1][j] * d1
-        cos1, inv1 = -0.5 * self.s[0][j] * u1, self.r[1][j] * u1
-        a0, m0 = self.a0[:, j], self.m0[:, j]
-        m1 = b1 - self.cos0[j] * a1 - cos1 * a0
-        w1 = self.r[0][j] * m1 + inv1 * m0
-        out2 = coef[2][:, j] - 0.5 * self.u0[j] * a0 + w1
-
-        f = slice(0, 1)
-        a2, b2 = coef[2][:, :1], coef[2][:, 1:2]
-        d2 = self._chord(f, lambda: 2 * _ip(self.e0[:, f], a2 - b2) + _ip(e1[:, f], e1[:, f]),
-                         lambda: -(2 * _ip(self.c0[:, f], a2 + b2) + _ip(a1[:, f] + b1[:, f], a1[:, f] + b1[:, f])))
-        u1f = u1[f]
-        u2 = self.g[1][f] * d2 + 0.5 * self.g[2][f] * d1[f] ** 2
-        cos2 = -0.5 * (self.s[0][f] * u2 + 0.5 * self.s[1][f] * u1f**2)
-        inv2 = self.r[1][f] * u2 + 0.5 * self.r[2][f] * u1f**2
-        m2 = b2 - self.cos0[f] * a2 - cos1[f] * a1[:, f] - cos2 * a0[:, f]
-        w2 = self.r[0][f] * m2 + inv1[f] * m1[:, f] + inv2 * m0[:, f]
-        out3 = coef[3][:, :1] - 0.5 * (self.u0[f] * a1[:, f] + u1f * a0[:, f]) + w2 - self.u0[f] / 6 * self.w0[:, f]
-        return [None, coef[1][:, :count] + self.w0[:, :count], out2, out3]
