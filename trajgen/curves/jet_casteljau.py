@@ -24,7 +24,8 @@ of |β⃛| at δ = 1e-3, where one end of a level moves fast and the other is at
 chord jets are taken from |a + b| there, whose rounding shrinks with δ (the switch is at θ = π/2).
 
 This is the order-3 path of :mod:`trajgen.curves.casteljau`, whose closed forms for orders ≤ 2 are faster;
-the two agree to rounding on orders 0 to 2.
+the two agree to rounding on orders 0 to 2. At an end point alone, :func:`start_jet` gives the same jet from
+Taylor coefficients, without the series in t.
 """
 
 from __future__ import annotations

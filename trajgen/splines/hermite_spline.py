@@ -41,7 +41,9 @@ formulas above with |p| ≠ 1, :func:`normalised_derivatives`). Halving h halves
 and the quintic Hermite segment with exact end data of the smooth curve q differs from it by O(h⁶) in
 position and O(h³) in the third derivative: a segment is also split while its β⃛ at the start or end
 (where the third derivative of that error is largest) differs from q⃛ by more than ``JERK_TOL`` (5 %) of
-the local |q⃛| (at least of the median at the waypoints). The spherical spline so converges to the C⁴ curve p/|p| and keeps at most its roughness. Inserted
+the local |q⃛| (at least of the median at the waypoints); those end values are the exact jets at an end
+point (:func:`trajgen.curves.jet_casteljau.start_jet`, from the first four control points, the segment
+reversed for its end). The spherical spline so converges to the C⁴ curve p/|p| and keeps at most its roughness. Inserted
 knots share their data with both neighbours, so the curve stays C² in time, on the sphere, through the
 waypoints at their times; segments stay quintic spherical Bézier curves of the paper's framework.
 ``info["waypoint_knots"]`` gives the indices of the waypoints among the knots, ``info["inserted_knots"]``
