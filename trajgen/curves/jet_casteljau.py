@@ -236,8 +236,10 @@ def start_jet(ctrl):
     lower degrees then have closed forms: ς_1 adds w_0 per level, so β_L(·; x_j…) has degree-1 coefficient
     L w_{0j}; ς_2 is affine in the degree-1 coefficients with constant coefficients, so its degree-2
     coefficient is −L u_{0j} x_j / 2 + L(L − 1)/2 · W_j, W_j the w_1 of unit degree-1 coefficients
-    (a_1, b_1) = (w_{0j}, w_{0,j+1}). Only the degree-3 coefficient of the first point is carried level by
-    level (it needs degree 2 of the first two points): four control points enter. Every function is entire in u or
+    (a_1, b_1) = (w_{0j}, w_{0,j+1}). The degree-3 coefficient of the first point gains, from level λ to
+    λ + 1, an increment built from degree-2 coefficients (quadratic in λ) and products of degree-1 ones
+    (linear in λ): a quadratic in λ, so it is summed in closed form too (Σλ = n(n−1)/2, Σλ² =
+    (n−1)n(2n−1)/6 over λ < n). Four control points enter. Every function is entire in u or
     analytic in D below π and evaluated by its series near 0, so coincident control points (a rest end) give
     the exact limit. This is the order-3 recursion restricted to t = 0 (they agree to rounding).
     """
@@ -258,9 +260,8 @@ def _start_jet_block(x):
     n = x.shape[1] - 1
     legs = _Legs(x[:, : min(n, 3)], x[:, 1 : min(n, 3) + 1])
     u0, a0, w0, m0 = legs.u0[0], legs.a0[:, 0], legs.w0[:, 0], legs.m0[:, 0]
-    third = -u0 / 6 * w0  # level 1: fixed ends
-    if n == 1:
-        return [x[:, 0], w0, -u0 * a0, 6.0 * third]
+    if n == 1:  # fixed ends
+        return [x[:, 0], w0, -u0 * a0, -u0 * w0]
     # the degree-2 recursion with unit degree-1 coefficients (a₁, b₁) = (w₀ⱼ, w₀ⱼ₊₁), for j = 0 and 1
     pair = min(n - 1, 2)
     a1, b1 = legs.w0[:, :pair], legs.w0[:, 1 : pair + 1]
@@ -272,19 +273,25 @@ def _start_jet_block(x):
     unit2 = legs.r[0][:pair] * m1 + inv1 * legs.m0[:, :pair]
     if pair == 1:  # n = 2: the second point's degree 2 is needed at level 1 only, where unit2 does not enter
         unit2 = np.concatenate([unit2, 0.0 * unit2], axis=1)
+    # level λ's degree-2 coefficients of the first two points: λ·lin + λ²·quad
+    lin, quad = -0.5 * (legs.u0[:2] * legs.a0[:, :2] + unit2), 0.5 * unit2
     ee, cc = _ip(e1[:, 0], e1[:, 0]), _ip(c1[:, 0], c1[:, 0])
-    for lam in range(1, n):  # the step to level lam + 1 from level lam
-        c2 = -0.5 * lam * legs.u0[:2] * legs.a0[:, :2] + 0.5 * lam * (lam - 1) * unit2
-        a2, b2 = c2[:, 0], c2[:, 1]
-        d2 = legs.chord(0, lambda a2=a2, b2=b2, lam=lam: 2 * _ip(legs.e0[:, 0], a2 - b2) + lam * lam * ee,
-                        lambda a2=a2, b2=b2, lam=lam: -(2 * _ip(legs.c0[:, 0], a2 + b2) + lam * lam * cc))
-        u1f, d1f = lam * u1[0], lam * d1[0]
-        u2 = legs.g[1][0] * d2 + 0.5 * legs.g[2][0] * d1f * d1f
-        cos2 = -0.5 * (legs.s[0][0] * u2 + 0.5 * legs.s[1][0] * u1f * u1f)
-        inv2 = legs.r[1][0] * u2 + 0.5 * legs.r[2][0] * u1f * u1f
-        m2 = b2 - legs.cos0[0] * a2 - (lam * lam * cos1[0]) * a1[:, 0] - cos2 * a0
-        w2 = legs.r[0][0] * m2 + (lam * lam * inv1[0]) * m1[:, 0] + inv2 * m0
-        third += w2 - 0.5 * lam * (u0 * a1[:, 0] + u1[0] * a0) - u0 / 6 * w0
+    e0, c0 = legs.e0[:, 0], legs.c0[:, 0]
+    dd1 = legs.chord(0, lambda: 2 * _ip(e0, lin[:, 0] - lin[:, 1]), lambda: -2 * _ip(c0, lin[:, 0] + lin[:, 1]))
+    dd2 = legs.chord(0, lambda: 2 * _ip(e0, quad[:, 0] - quad[:, 1]) + ee,
+                     lambda: -(2 * _ip(c0, quad[:, 0] + quad[:, 1]) + cc))
+    g1, g2, s0, s1 = legs.g[1][0], legs.g[2][0], legs.s[0][0], legs.s[1][0]
+    r0, r1, r2 = (r[0] for r in legs.r)
+    uu = u1[0] * u1[0]
+    v1, v2 = g1 * dd1, g1 * dd2 + 0.5 * g2 * d1[0] * d1[0]  # u₂ = λ v1 + λ² v2
+    k1, k2 = -0.5 * s0 * v1, -0.5 * (s0 * v2 + 0.5 * s1 * uu)  # C's degree 2
+    i1, i2 = r1 * v1, r1 * v2 + 0.5 * r2 * uu  # 1/S's degree 2
+    w2_lin = r0 * (lin[:, 1] - legs.cos0[0] * lin[:, 0] - k1 * a0) + i1 * m0
+    w2_quad = (r0 * (quad[:, 1] - legs.cos0[0] * quad[:, 0] - cos1[0] * a1[:, 0] - k2 * a0)
+               + inv1[0] * m1[:, 0] + i2 * m0)
+    # the step to level λ + 1 adds −u₀w₀/6 + λ (w2_lin − (u₀a₁ + u₁a₀)/2) + λ² w2_quad; summed over λ < n
+    third = (-n * u0 / 6 * w0 + 0.5 * n * (n - 1) * (w2_lin - 0.5 * (u0 * a1[:, 0] + u1[0] * a0))
+             + (n - 1) * n * (2 * n - 1) / 6 * w2_quad)
     second = -0.5 * n * u0 * a0 + 0.5 * n * (n - 1) * unit2[:, 0]
     return [x[:, 0], n * w0, 2.0 * second, 6.0 * third]
 
