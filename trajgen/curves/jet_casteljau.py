@@ -309,7 +309,8 @@ class _Legs:
         theta, sin_th, cos_th = _angle(a0, b0, dsq)
         self.far = theta > 0.5 * np.pi
         self.any_far = bool(self.far.any())
-        self.g = angle_sq_derivatives(dsq, theta, sin_th, cos_th)
+        # g enters through u₁ and u₂, of the first two legs only
+        self.g = angle_sq_derivatives(dsq[:2], theta[:2], sin_th[:2], cos_th[:2])
         self.u0 = theta * theta
         self.s = sinc_derivatives(self.u0)
         s0, s1, s2 = self.s[:3]
