@@ -257,6 +257,7 @@ _JET_BLOCK = 2048
 
 
 def _start_jet_block(x):
+    """:func:`start_jet` on a block ``x`` (dim, n+1, S): [β, β̇, β̈, β⃛] at t = 0, each (dim, S)."""
     n = x.shape[1] - 1
     legs = _Legs(x[:, : min(n, 3)], x[:, 1 : min(n, 3) + 1])
     u0, a0, w0, m0 = legs.u0[0], legs.a0[:, 0], legs.w0[:, 0], legs.m0[:, 0]
