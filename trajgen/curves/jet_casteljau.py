@@ -24,7 +24,8 @@ of |β⃛| at δ = 1e-3, where one end of a level moves fast and the other is at
 chord jets are taken from |a + b| there, whose rounding shrinks with δ (the switch is at θ = π/2).
 
 This is the order-3 path of :mod:`trajgen.curves.casteljau`, whose closed forms for orders ≤ 2 are faster;
-the two agree to rounding on orders 0 to 2.
+the two agree to rounding on orders 0 to 2. At an end point alone, :func:`start_jet` gives the same jet from
+Taylor coefficients, without the series in t.
 """
 
 from __future__ import annotations
@@ -211,3 +212,116 @@ def _combine(weights, a, b):
     """The jets of A a + B b."""
     wa, wb = weights
     return [p + q for p, q in zip(mul(wa, a), mul(wb, b), strict=True)]
+
+
+# --------------------------------------------------------------------------- the jet at an end point
+def start_jet(ctrl):
+    r"""β_n and its first three t-derivatives at t = 0, for curves ``ctrl`` (S, n+1, dim): four (S, dim).
+
+    At t = 0 every level of the recursion sits at its first point, β_L(0; x_j…) = x_j, so only Taylor
+    coefficients are needed and no function of t is summed. Each level is the exponential map of the log
+    vector,
+
+    .. math::  ς(t, a, b) = \cos(tθ)\, a + t\,S(t^2θ^2)\, w,\qquad w = \log_a b = \frac{b − C(u)\, a}{S(u)},
+               \qquad u = θ^2,\ C(u) = \cos\sqrt u,
+
+    so with a = Σ a_k t^k, w = Σ w_k t^k, u = Σ u_k t^k (Taylor coefficients of the moving points)
+
+    .. math::  ς_0 = a_0,\ ς_1 = a_1 + w_0,\ ς_2 = a_2 − \tfrac{u_0}{2} a_0 + w_1,\
+               ς_3 = a_3 − \tfrac{u_0}{2} a_1 − \tfrac{u_1}{2} a_0 + w_2 − \tfrac{u_0}{6} w_0.
+
+    u comes from the chord D = |a − b|² through g (module docstring; beyond θ = π/2 from 4 − |a + b|²), and
+    w from C and 1/S composed with u to second order (C′ = −S/2, C″ = −S′/2). Since a_0 = x_j and b_0 = x_{j+1}
+    at every level, θ, u_0, w_0 and the function values are those of the control legs, computed once. The
+    lower degrees then have closed forms: ς_1 adds w_0 per level, so β_L(·; x_j…) has degree-1 coefficient
+    L w_{0j}; ς_2 is affine in the degree-1 coefficients with constant coefficients, so its degree-2
+    coefficient is −L u_{0j} x_j / 2 + L(L − 1)/2 · W_j, W_j the w_1 of unit degree-1 coefficients
+    (a_1, b_1) = (w_{0j}, w_{0,j+1}). The degree-3 coefficient of the first point gains, from level λ to
+    λ + 1, an increment built from degree-2 coefficients (quadratic in λ) and products of degree-1 ones
+    (linear in λ): a quadratic in λ, so it is summed in closed form too (Σλ = n(n−1)/2, Σλ² =
+    (n−1)n(2n−1)/6 over λ < n). Four control points enter. Every function is entire in u or
+    analytic in D below π and evaluated by its series near 0, so coincident control points (a rest end) give
+    the exact limit. This is the order-3 recursion restricted to t = 0 (they agree to rounding).
+    """
+    x = np.ascontiguousarray(np.transpose(np.asarray(ctrl, float), (2, 1, 0)))  # (dim, n+1, S) like the jets
+    out = [np.empty((x.shape[2], x.shape[0])) for _ in range(4)]
+    for lo in range(0, x.shape[2], _JET_BLOCK):  # blocks that stay in cache
+        block = slice(lo, lo + _JET_BLOCK)
+        for o, r in zip(out, _start_jet_block(x[:, :, block]), strict=True):
+            o[block] = r.T
+    return out
+
+
+#: curves per block in start_jet
+_JET_BLOCK = 2048
+
+
+def _start_jet_block(x):
+    """:func:`start_jet` on a block ``x`` (dim, n+1, S): [β, β̇, β̈, β⃛] at t = 0, each (dim, S)."""
+    n = x.shape[1] - 1
+    legs = _Legs(x[:, : min(n, 3)], x[:, 1 : min(n, 3) + 1])
+    u0, a0, w0, m0 = legs.u0[0], legs.a0[:, 0], legs.w0[:, 0], legs.m0[:, 0]
+    if n == 1:  # fixed ends
+        return [x[:, 0], w0, -u0 * a0, -u0 * w0]
+    # the degree-2 recursion with unit degree-1 coefficients (a₁, b₁) = (w₀ⱼ, w₀ⱼ₊₁), for j = 0 and 1
+    pair = min(n - 1, 2)
+    a1, b1 = legs.w0[:, :pair], legs.w0[:, 1 : pair + 1]
+    e1, c1 = a1 - b1, a1 + b1
+    d1 = legs.chord(slice(0, pair), lambda: 2 * _ip(legs.e0[:, :pair], e1), lambda: -2 * _ip(legs.c0[:, :pair], c1))
+    u1 = legs.g[1][:pair] * d1
+    cos1, inv1 = -0.5 * legs.s[0][:pair] * u1, legs.r[1][:pair] * u1
+    m1 = b1 - legs.cos0[:pair] * a1 - cos1 * legs.a0[:, :pair]
+    unit2 = legs.r[0][:pair] * m1 + inv1 * legs.m0[:, :pair]
+    if pair == 1:  # n = 2: the second point's degree 2 is needed at level 1 only, where unit2 does not enter
+        unit2 = np.concatenate([unit2, 0.0 * unit2], axis=1)
+    # level λ's degree-2 coefficients of the first two points: λ·lin + λ²·quad
+    lin, quad = -0.5 * (legs.u0[:2] * legs.a0[:, :2] + unit2), 0.5 * unit2
+    ee, cc = _ip(e1[:, 0], e1[:, 0]), _ip(c1[:, 0], c1[:, 0])
+    e0, c0 = legs.e0[:, 0], legs.c0[:, 0]
+    dd1 = legs.chord(0, lambda: 2 * _ip(e0, lin[:, 0] - lin[:, 1]), lambda: -2 * _ip(c0, lin[:, 0] + lin[:, 1]))
+    dd2 = legs.chord(0, lambda: 2 * _ip(e0, quad[:, 0] - quad[:, 1]) + ee,
+                     lambda: -(2 * _ip(c0, quad[:, 0] + quad[:, 1]) + cc))
+    g1, g2, s0, s1 = legs.g[1][0], legs.g[2][0], legs.s[0][0], legs.s[1][0]
+    r0, r1, r2 = (r[0] for r in legs.r)
+    uu = u1[0] * u1[0]
+    v1, v2 = g1 * dd1, g1 * dd2 + 0.5 * g2 * d1[0] * d1[0]  # u₂ = λ v1 + λ² v2
+    k1, k2 = -0.5 * s0 * v1, -0.5 * (s0 * v2 + 0.5 * s1 * uu)  # C's degree 2
+    i1, i2 = r1 * v1, r1 * v2 + 0.5 * r2 * uu  # 1/S's degree 2
+    w2_lin = r0 * (lin[:, 1] - legs.cos0[0] * lin[:, 0] - k1 * a0) + i1 * m0
+    w2_quad = (r0 * (quad[:, 1] - legs.cos0[0] * quad[:, 0] - cos1[0] * a1[:, 0] - k2 * a0)
+               + inv1[0] * m1[:, 0] + i2 * m0)
+    # the step to level λ + 1 adds −u₀w₀/6 + λ (w2_lin − (u₀a₁ + u₁a₀)/2) + λ² w2_quad; summed over λ < n
+    third = (-n * u0 / 6 * w0 + 0.5 * n * (n - 1) * (w2_lin - 0.5 * (u0 * a1[:, 0] + u1[0] * a0))
+             + (n - 1) * n * (2 * n - 1) / 6 * w2_quad)
+    second = -0.5 * n * u0 * a0 + 0.5 * n * (n - 1) * unit2[:, 0]
+    return [x[:, 0], n * w0, 2.0 * second, 6.0 * third]
+
+
+def _ip(p, q):
+    return np.einsum("i...,i...->...", p, q)
+
+
+class _Legs:
+    """The control legs' constants (θ, u₀, w₀ and C, 1/S, g with their derivatives) for :func:`start_jet`."""
+
+    def __init__(self, a0, b0):
+        self.a0, self.e0, self.c0 = a0, a0 - b0, a0 + b0
+        dsq = _ip(self.e0, self.e0)
+        theta, sin_th, cos_th = _angle(a0, b0, dsq)
+        self.far = theta > 0.5 * np.pi
+        self.any_far = bool(self.far.any())
+        # g enters through u₁ and u₂, of the first two legs only
+        self.g = angle_sq_derivatives(dsq[:2], theta[:2], sin_th[:2], cos_th[:2])
+        self.u0 = theta * theta
+        self.s = sinc_derivatives(self.u0)
+        s0, s1, s2 = self.s[:3]
+        self.r = (1.0 / s0, -s1 / s0**2, 2 * s1**2 / s0**3 - s2 / s0**2)  # 1/S and its u-derivatives
+        self.cos0 = cos_th
+        self.m0 = b0 - cos_th * a0
+        self.w0 = self.r[0] * self.m0
+
+    def chord(self, j, e, c):
+        """A Taylor coefficient of D for legs j from the chords' (callables: from a − b, beyond π/2 a + b)."""
+        if self.any_far and self.far[j].any():
+            return np.where(self.far[j], c(), e())
+        return e()

@@ -41,7 +41,9 @@ formulas above with |p| ≠ 1, :func:`normalised_derivatives`). Halving h halves
 and the quintic Hermite segment with exact end data of the smooth curve q differs from it by O(h⁶) in
 position and O(h³) in the third derivative: a segment is also split while its β⃛ at the start or end
 (where the third derivative of that error is largest) differs from q⃛ by more than ``JERK_TOL`` (5 %) of
-the local |q⃛| (at least of the median at the waypoints). The spherical spline so converges to the C⁴ curve p/|p| and keeps at most its roughness. Inserted
+the local |q⃛| (at least of the median at the waypoints); those end values are the exact jets at an end
+point (:func:`trajgen.curves.jet_casteljau.start_jet`, from the first four control points, the segment
+reversed for its end). The spherical spline so converges to the C⁴ curve p/|p| and keeps at most its roughness. Inserted
 knots share their data with both neighbours, so the curve stays C² in time, on the sphere, through the
 waypoints at their times; segments stay quintic spherical Bézier curves of the paper's framework.
 ``info["waypoint_knots"]`` gives the indices of the waypoints among the knots, ``info["inserted_knots"]``
@@ -66,7 +68,6 @@ from __future__ import annotations
 import numpy as np
 from scipy.interpolate import make_interp_spline
 
-from trajgen.curves import casteljau
 from trajgen.curves import jet_casteljau as jets
 from trajgen.curves.bezier import controls_from_derivatives
 from trajgen.curves.piecewise import BezierSpline
@@ -160,7 +161,7 @@ def hermite_controls(points, times, v, a, segments=None):
 LEG_SLACK = 1e-9
 
 
-def _limit_legs(points, times, v, a, halvings=2, more=20, factor=0.25):
+def _limit_legs(points, times, v, a, halvings=2, more=20, factor=0.25, controls=None):
     """The last resort after :func:`refine`: shrink interior knot derivatives until every control leg is at
     most its segment's chord.
 
@@ -172,11 +173,12 @@ def _limit_legs(points, times, v, a, halvings=2, more=20, factor=0.25):
     both, and zero acceleration; its speed is then scaled down further as needed (``more`` times; only a knot
     still over after that passes at rest). Shared by both segments, the modified derivatives keep the curve
     C², and with a non-zero velocity G1 and G2 (zero covariant acceleration means zero geodesic curvature on
-    both sides). Only the segments next to a changed knot are recomputed.
+    both sides). Only the segments next to a changed knot are recomputed; ``controls`` are the segments'
+    :func:`hermite_controls` (control points, longest legs) when the caller has them already.
     """
     z = np.asarray(points, float)
     chord = sphere.distance(z[:-1], z[1:]) * (1 + LEG_SLACK)
-    ctrl, legs = hermite_controls(z, times, v, a)
+    ctrl, legs = hermite_controls(z, times, v, a) if controls is None else controls
     shrunk = np.zeros(len(z), dtype=int)
     turned = np.zeros(len(z), dtype=bool)
     todo = np.arange(len(z) - 1)
@@ -236,12 +238,11 @@ def normalised_jet(ambient, t):
 
 
 def _end_third_derivatives(ctrl, h):
-    """β⃛ of each segment at its start and end (one-sided), time-scaled: (S, 2, m+1)."""
+    """β⃛ of each segment at its start and end (one-sided), time-scaled: (S, 2, m+1). The end is the start
+    of the reversed segment, whose odd derivatives change sign (:func:`~trajgen.curves.jet_casteljau.start_jet`)."""
+    both = jets.start_jet(np.concatenate([ctrl, ctrl[:, ::-1]]))[3]
     count = len(ctrl)
-    u = np.tile([0.0, 1.0], count)
-    seg = np.repeat(np.arange(count), 2)
-    third = casteljau.evaluate(ctrl, u, 3, segment=seg, rate=1.0 / h[seg])[3]
-    return third.reshape(count, 2, -1)
+    return np.stack([both[:count], -both[count:]], axis=1) / h[:, None, None] ** 3
 
 
 def _radius_along(ambient, lo, hi, count=9):
@@ -265,37 +266,56 @@ def refine(ambient, z, t, v, a, rest=(False, False)):
     q(τ), q̇(τ) and D/dt q̇(τ) — unless |p| < ``MIN_RADIUS`` on the segment. Both halves are checked again, at most
     ``MAX_DEPTH`` times. Returns the refined ``z, t, v, a`` and a mask of the given knots among them.
     """
+    return _refine(ambient, z, t, v, a, rest)[:5]
+
+
+def _refine(ambient, z, t, v, a, rest):
+    """:func:`refine`, also returning the final segments' :func:`hermite_controls` (control points, legs).
+
+    The criteria are evaluated in order of cost: the legs and end jerks on every segment of a round, q⃛ at the
+    middle only where the end jerk exceeds the bound without it (the bound only grows with |q⃛(τ)|, so
+    no other segment can split) or a leg is long, and |p| along the segment only where it would split.
+    """
     way = np.ones(len(z), dtype=bool)
     jerk = normalised_jet(ambient, t)[3]
     # below a floor (the median |q⃛| at the interior knots) an error is small enough in any case
     floor = np.median(np.linalg.norm(jerk[1:-1], axis=1)) if len(z) > 2 else np.inf
     todo = np.arange(len(z) - 1)
+    ctrl = np.empty((len(z) - 1, DEGREE + 1, z.shape[1]))
+    legs = np.empty(len(z) - 1)
     for _ in range(MAX_DEPTH):
         if not len(todo):
             break
-        ctrl, legs = hermite_controls(z, t, v, a, todo)
-        mid = 0.5 * (t[todo] + t[todo + 1])
-        q, qd, qdd, qddd = normalised_jet(ambient, mid)
+        ctrl[todo], legs[todo] = hermite_controls(z, t, v, a, todo)
         want = np.stack([jerk[todo], jerk[todo + 1]], axis=1)
-        off = np.linalg.norm(_end_third_derivatives(ctrl, t[todo + 1] - t[todo]) - want, axis=2).max(axis=1)
+        off = np.linalg.norm(_end_third_derivatives(ctrl[todo], t[todo + 1] - t[todo]) - want, axis=2).max(axis=1)
         off[(todo == 0) & rest[0]] = 0.0
         off[(todo == len(z) - 2) & rest[1]] = 0.0
-        local = np.maximum(np.linalg.norm(want, axis=2).max(axis=1), np.linalg.norm(qddd, axis=1))
-        scale = JERK_TOL * np.maximum(local, floor)
-        split = (legs > LEG_RATIO * sphere.distance(z[todo], z[todo + 1]) * (1 + LEG_SLACK)) | (off > scale)
-        split &= _radius_along(ambient, t[todo], t[todo + 1]) >= MIN_RADIUS
+        ends = np.linalg.norm(want, axis=2).max(axis=1)
+        long_legs = legs[todo] > LEG_RATIO * sphere.distance(z[todo], z[todo + 1]) * (1 + LEG_SLACK)
+        maybe = np.flatnonzero(long_legs | (off > JERK_TOL * np.maximum(ends, floor)))
+        cand = todo[maybe]
+        mid = 0.5 * (t[cand] + t[cand + 1])
+        q, qd, qdd, qddd = normalised_jet(ambient, mid)
+        scale = JERK_TOL * np.maximum(np.maximum(ends[maybe], np.linalg.norm(qddd, axis=1)), floor)
+        split = long_legs[maybe] | (off[maybe] > scale)
+        split[split] = _radius_along(ambient, t[cand[split]], t[cand[split] + 1]) >= MIN_RADIUS
         if not split.any():
+            todo = todo[:0]
             break
-        long = todo[split]
+        long = cand[split]
         q, qd, qdd, qddd = q[split], qd[split], qdd[split], qddd[split]
         cov = sphere.project_tangent(q, qdd)
         at = long + 1
         z, t, v, a, jerk = (np.insert(x, at, y, axis=0)
                             for x, y in ((z, q), (t, mid[split]), (v, qd), (a, cov), (jerk, qddd)))
+        ctrl, legs = np.insert(ctrl, at, 0.0, axis=0), np.insert(legs, at, 0.0)
         way = np.insert(way, at, False)
         left = long + np.arange(len(long))  # the split segments' new indices: left half, then right half
         todo = np.sort(np.concatenate([left, left + 1]))
-    return z, t, v, a, way
+    if len(todo):  # the depth ran out: the last halves' controls are still to be formed
+        ctrl[todo], legs[todo] = hermite_controls(z, t, v, a, todo)
+    return z, t, v, a, way, ctrl, legs
 
 
 def _imposes_rest(end):
@@ -311,8 +331,8 @@ def _piece(z, t, start, end):
     """
     ambient = ambient_spline(z, t, start, end)
     v, a = _knot_data(ambient, z, t, start, end)
-    z, t, v, a, way = refine(ambient, z, t, v, a, rest=(_imposes_rest(start), _imposes_rest(end)))
-    ctrl, shrunk = _limit_legs(z, t, v, a)
+    z, t, v, a, way, ctrl, legs = _refine(ambient, z, t, v, a, (_imposes_rest(start), _imposes_rest(end)))
+    ctrl, shrunk = _limit_legs(z, t, v, a, controls=(ctrl, legs))
     return ctrl, t, way, shrunk > 0
 
 
