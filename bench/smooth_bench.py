@@ -27,7 +27,7 @@ from walks import rough_walk
 
 RATE = 2000.0
 RS_STEP = 1e-5
-#: what the issue asks of trajgen ÷ RotationSpline: peak |α|, peak jerk, RMS |α|
+#: the targets for trajgen ÷ RotationSpline: peak |α|, peak jerk, RMS |α|
 BOUNDS = (0.9, 1.5, 1.35)
 WALKS = [(seed, (60, 150, 250, 400)[seed % 4]) for seed in range(20)]
 

@@ -1,4 +1,4 @@
-"""The stable C² spherical spline (``trajgen.splines.hermite_spline.spherical_spline``): issue "Stable G2 trajectories".
+"""The stable C² spherical spline (``trajgen.splines.hermite_spline.spherical_spline``): C² in time, on the sphere, through the waypoints, smooth on rough data.
 
 Continuity is checked at every joint by evaluating the two adjacent segments independently with
 ``casteljau.evaluate`` (left at t = 1, right at t = 0) and dividing the k-th t-derivative by h^k. Both sides
@@ -44,10 +44,18 @@ def one_sided(spline):
 
 
 def assert_c2(spline, tol=C2_TOL):
-    """Position, velocity and acceleration continuous at every knot (relative to the largest of each along the curve)."""
+    """Position, velocity and acceleration continuous at every knot (relative to the largest of each along the curve).
+
+    Besides the relative ``tol``, a knot between short segments is allowed the rounding of its own
+    derivatives: the points are stored to ε ≈ 1.1e-16 absolute (unit vectors), and the k-th derivative in
+    time is a combination of them scaled by 1/h^k, so its rounding is ≈ C·ε/h^k (C = 64 covers the
+    de Casteljau levels and the degree factors). Refinement makes h small exactly where the data are rough.
+    """
     if spline.segments < 2:
         return
     left, right = one_sided(spline)
+    h = np.diff(spline.knots)
+    h_knot = np.minimum(h[:-1], h[1:])
     # scale: the largest derivative along the whole curve (knots alone may all be rest points)
     per = 8 if spline.segments < 1000 else 3
     frac = np.linspace(0.0, 1.0, per, endpoint=False)
@@ -57,15 +65,18 @@ def assert_c2(spline, tol=C2_TOL):
         scale = max(np.abs(left[k]).max(), np.abs(right[k]).max(), np.abs(along[k]).max())
         if scale == 0:
             continue
-        jump = np.abs(left[k] - right[k]).max() / scale
-        assert jump <= tol, f"derivative {k} jumps by {jump:.3g} (relative) at a knot"
+        jump = np.abs(left[k] - right[k]).max(axis=1)
+        allowed = tol * scale + 64 * np.finfo(float).eps / h_knot**k
+        i = int(np.argmax(jump / allowed))
+        assert jump[i] <= allowed[i], (f"derivative {k} jumps by {jump[i] / scale:.3g} (relative) at knot {i + 1}, "
+                                       f"allowed {allowed[i] / scale:.3g}")
 
 
 def assert_g2(spline, tol=1e-7):
     """Unit tangent and geodesic curvature vector continuous wherever the curve moves at a knot.
 
-    Follows from C² (G2 is reparametrisation-invariant); checked on its own because G2 is the property
-    the issue names. The frame is formed from derivatives that agree to ~1e-15 relative, so the
+    Follows from C² (G2 is reparametrisation-invariant); checked on its own because G2 is the paper's
+    continuity notion. The frame is formed from derivatives that agree to ~1e-15 relative, so the
     curvature (a quotient by the speed²) agrees to ~1e-15/|speed|²; knots slower than 1e-3 of the fastest
     are skipped (there the curvature itself is ill-conditioned, and C² covers them).
     """
