@@ -55,7 +55,7 @@ def endpoint_tangents(control_points):
 
 
 def lam(control_points):
-    """λ(x) = ⟨x₀, β̇₁(0, x₁, x₂)⟩ (§3.2, with the derivative restored; see NOTES.md)."""
+    """λ(x) = ⟨x₀, β̇₁(0, x₁, x₂)⟩ (§3.2; the printed formula lacks the derivative, restored here)."""
     x = np.asarray(control_points, float)
     return sphere.dot(x[..., 0, :], sphere.geodesic_velocity(0.0, x[..., 1, :], x[..., 2, :]))
 
@@ -116,7 +116,7 @@ def covariant_acceleration(point, velocity, acceleration):
 def controls_from_derivatives(x0, velocity, covariant_acc, degree, *, legs=False):
     r"""The inner control points x₁, x₂ that give β_n a velocity and covariant acceleration at x₀.
 
-    From Theorems 1 and 4 and Lemma 2 (NOTES.md), with θ = d(x₀, x₁), T, T₁ the unit tangents of the
+    From Theorems 1 and 4 and Lemma 2, with θ = d(x₀, x₁), T, T₁ the unit tangents of the
     leg x₀x₁ at its ends and w = log_{x₁}(x₂), λ = ⟨x₀, w⟩:
 
     .. math::  β̇_n(0) = nθT, \qquad
