@@ -296,6 +296,10 @@ class Streamer:
             with realtime_section(cfg.realtime, self.warn) as got:
                 report.realtime = {name: v for name, v in dataclasses.asdict(got).items() if name != "refused"}
                 report.realtime_warning = got.warning
+                # armed last, right before the first goal: locking a large process's memory can take longer
+                # than the watchdog, and a watchdog that trips first makes the servos refuse every goal after it
+                if cfg.watchdog_ms:
+                    bus.set_watchdog(cfg.watchdog_ms)
                 spin = 0.0 if got.priority is not None else SPIN_S
                 k = 0
                 cycle = 0
@@ -394,13 +398,12 @@ class Streamer:
                                    f"than {1e3 * STALE_S:.0f} ms)")
 
     def _enable(self, present) -> None:
-        """Configure with torque off, hold the present positions, torque on, arm the bus watchdog."""
+        """Configure with torque off, hold the present positions, torque on (the bus watchdog is armed later,
+        just before the first cycle)."""
         lim = self.limits
         self.bus.configure((lim.lo_ticks, lim.hi_ticks))
         self.bus.write_goals(present)           # hold where it is: torque-on never jumps to a stale goal
         self.bus.set_torque(True)
-        if self.cfg.watchdog_ms:
-            self.bus.set_watchdog(self.cfg.watchdog_ms)
 
     # ------------------------------------------------------------------ stopping
     def _clean_end(self) -> str:
