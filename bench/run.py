@@ -1,13 +1,12 @@
 """``make bench``: speed and quality of trajgen against scipy, side by side in one run.
 
-Writes ``out/bench.md`` (the table the README quotes) and prints it. Times are the best of several runs
-(``time.perf_counter``) after a warm-up; ratios compare numbers taken in this same run, so they hold on any
-machine while the absolute numbers do not.
+Writes ``out/bench.md`` (the table the README quotes) and prints it, part by part (:func:`sections`).
+Speed rows are ratios of runs interleaved in this same process, reported as their range over the runs
+(:mod:`speed_bench`), so they hold on any machine while the absolute numbers do not.
 
 Sections:
-1. speed — spline construction through 10³ and 10⁴ timed waypoints; ``plan`` at 1 kHz over 10⁴ waypoints
-   (10⁶ samples of q, ω, α) against scipy ``RotationSpline`` construction + calls of order 0, 1, 2 and
-   ``Slerp``; the paper's recursion per segment.
+1. speed and files — ``plan`` at 1 kHz over 10⁴ waypoints against scipy ``RotationSpline`` construction +
+   orders 0, 1, 2; construction; CSV against ``numpy.savetxt``; a 10⁷-sample plan's peak memory.
 2. quality — a known smooth rotation path sampled at 40 uniform and 40 irregular times: largest deviation
    from the true path, RMS and peak |α| in the interior (between the third and the third-last waypoint),
    for trajgen, RotationSpline, the paper's recursion (where it stays finite) and Slerp.
@@ -19,8 +18,6 @@ Sections:
 from __future__ import annotations
 
 import datetime
-import os
-import platform
 import sys
 import time
 from pathlib import Path
@@ -34,19 +31,6 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))  # the sh
 import trajgen
 from trajgen.errors import TrajgenError
 from trajgen.geometry import quaternion as quat
-
-
-def best_times(fns, repeat=3):
-    """Best time of each function, the runs interleaved so that a slow spell of the machine hits all."""
-    for fn in fns:
-        fn()
-    best = [np.inf] * len(fns)
-    for _ in range(repeat):
-        for i, fn in enumerate(fns):
-            t0 = time.perf_counter()
-            fn()
-            best[i] = min(best[i], time.perf_counter() - t0)
-    return best
 
 
 def random_walk(n, rng, lo_deg=1.0, hi_deg=60.0):
@@ -65,35 +49,6 @@ def smooth_path(t):
     """The known smooth path: a rotation vector made of slow sines (|ω| ≲ 1 rad/s)."""
     rv = np.stack([0.8 * np.sin(0.7 * t), 0.5 * np.cos(0.4 * t) - 0.5, 0.6 * np.sin(0.3 * t + 0.5)], -1)
     return Rotation.from_rotvec(rv).as_quat(scalar_first=True)
-
-
-# ----------------------------------------------------------------------------- speed
-def speed_rows():
-    rng = np.random.default_rng(0)
-    rows = []
-    for n in (1_000, 10_000):
-        q = quat.align_signs(random_walk(n, rng, 1, 20))
-        t = np.cumsum(rng.uniform(0.05, 0.15, n))
-        t -= t[0]
-        rot = Rotation.from_quat(q, scalar_first=True)
-        ours, theirs, slerp = best_times([lambda q=q, t=t: trajgen.spherical_spline(q, t),
-                                          lambda t=t, rot=rot: RotationSpline(t, rot),
-                                          lambda t=t, rot=rot: Slerp(t, rot)], repeat=5)
-        rows.append((f"construct {n:,} timed waypoints", ours, theirs,
-                     f"Slerp {slerp * 1e3:.1f} ms"))
-    # plan at 1 kHz over 10^4 waypoints: 10^6 samples with q, ω, α
-    duration = t[-1]
-    tt = np.arange(int(duration * 1000) + 1) / 1000.0
-
-    def rotation_spline_all():
-        s = RotationSpline(t, rot)
-        s(tt), s(tt, 1), s(tt, 2)
-
-    ours, theirs, slerp = best_times([lambda: trajgen.plan(q, t, rate=1000), rotation_spline_all,
-                                      lambda: Slerp(t, rot)(tt)], repeat=5)
-    rows.append((f"plan at 1 kHz, 10^4 waypoints ({len(tt):,} samples, q ω α)", ours, theirs,
-                 f"Slerp q only {slerp:.2f} s"))
-    return rows
 
 
 # ----------------------------------------------------------------------------- quality
@@ -194,18 +149,9 @@ def optional_rows():
     return lines
 
 
-def main():
-    stamp = datetime.date.today().isoformat()
-    head = [f"# trajgen bench, {stamp}", "",
-            f"{platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}, "
-            f"numpy {np.__version__}, scipy {__import__('scipy').__version__}", ""]
-    out = list(head)
-    out += ["## Speed (best of runs, same process)", "",
-            "| task | trajgen | RotationSpline | ratio | other |", "|---|---|---|---|---|"]
-    for name, ours, theirs, other in speed_rows():
-        out.append(f"| {name} | {ours * 1e3:,.1f} ms | {theirs * 1e3:,.1f} ms | {ours / theirs:.2f}× | {other} |")
-    out += ["", "## Quality on a known smooth path (interior: third to third-last waypoint)", "",
-            "| times | method | max deviation | RMS abs(α) | peak abs(α) |", "|---|---|---|---|---|"]
+def quality_section() -> str:
+    out = ["## Quality on a known smooth path (interior: third to third-last waypoint)", "",
+           "| times | method | max deviation | RMS abs(α) | peak abs(α) |", "|---|---|---|---|---|"]
     for kind, res in quality_rows():
         for method, stats in res.items():
             if isinstance(stats, tuple):
@@ -215,18 +161,45 @@ def main():
                 out.append(f"| {kind} | {method} | {dev:.5f}° | {rms_s} | {peak_s} |")
             else:
                 out.append(f"| {kind} | {method} | not finite: {stats} | | |")
-    out += ["", "## Timing from limits (ω ≤ 2 rad/s, α ≤ 8 rad/s²; random walks: 5°–60° steps, random axes)", "",
-            "| waypoints | duration | trapezoid bound | ratio | peak abs(ω) | peak abs(α) | plan time |",
-            "|---|---|---|---|---|---|---|"]
+    return "\n".join(out) + "\n"
+
+
+def timing_section() -> str:
+    out = ["## Timing from limits (ω ≤ 2 rad/s, α ≤ 8 rad/s²; random walks: 5°–60° steps, random axes)", "",
+           "| waypoints | duration | trapezoid bound | ratio | peak abs(ω) | peak abs(α) | plan time |",
+           "|---|---|---|---|---|---|---|"]
     for n, dur, lb, ratio, w, a, dt in timing_rows():
         out.append(f"| {n} | {dur:.2f} s | {lb:.2f} s | {ratio:.2f} | {w:.4f} | {a:.4f} | {dt:.2f} s |")
-    out += ["", "## Paper construction, verifier, streaming", "", "| what | value | detail |", "|---|---|---|"]
-    out += optional_rows()
-    text = "\n".join(out) + "\n"
+    return "\n".join(out) + "\n"
+
+
+def optional_section() -> str:
+    out = ["## Paper construction, verifier, streaming", "", "| what | value | detail |", "|---|---|---|"]
+    return "\n".join(out + optional_rows()) + "\n"
+
+
+def sections():
+    """The bench's parts in order: functions returning markdown. A part is one line here."""
+    import speed_bench
+
+    return [
+        speed_bench.section,
+        quality_section,
+        timing_section,
+        optional_section,
+    ]
+
+
+def main():
+    stamp = datetime.date.today().isoformat()
+    parts = [f"# trajgen bench, {stamp}\n"]
+    for part in sections():
+        parts.append(part())
+        print(parts[-1], flush=True)
+    text = "\n".join(parts)
     path = Path("out") / "bench.md"
     path.parent.mkdir(exist_ok=True)
     path.write_text(text, encoding="utf-8")
-    print(text)
     print(f"written to {path}")
 
 
