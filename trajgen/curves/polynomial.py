@@ -302,18 +302,19 @@ class PolynomialSpline:
             flat = flat[perm]
         # sorted samples: piece p holds breaks[p] ≤ u < breaks[p+1] (the last piece its end too)
         bounds = np.concatenate([[0], np.searchsorted(flat, self.breaks[1:-1], side="left"), [n]])
-        out = np.empty((n, (order + 1) * dim))
+        # component-major, returned as (n, d) views: callers that take components read contiguous memory
+        out = np.empty(((order + 1) * dim, n))
         if n:
             _evaluate_sorted(flat, bounds, self.breaks, self.coef, out)
         for p in np.flatnonzero(self.exact):
             lo, hi = bounds[p], bounds[p + 1]
             if hi > lo:
-                out[lo:hi] = np.hstack(self.source.derivatives(flat[lo:hi], order))
+                out[:, lo:hi] = np.hstack(self.source.derivatives(flat[lo:hi], order)).T
         if perm is not None:
             unsorted = np.empty_like(out)
-            unsorted[perm] = out
+            unsorted[:, perm] = out
             out = unsorted
-        return [out[:, j * dim:(j + 1) * dim].reshape(u.shape + (dim,)) for j in range(order + 1)]
+        return [out[j * dim:(j + 1) * dim].T.reshape(u.shape + (dim,)) for j in range(order + 1)]
 
     def evaluate(self, u, order=0):
         """β(u) (order 0) or its derivative of order 1, 2 or 3."""
@@ -323,8 +324,8 @@ class PolynomialSpline:
 
 
 def _evaluate_sorted(u, bounds, breaks, coef, out):
-    """out[i] = Σ_k s_i^k coef[p, k, :ncol] for sorted u, piece p from ``bounds``: blocks of one piece, batched."""
-    ncol = out.shape[1]
+    """out[:, i] = Σ_k s_i^k coef[p, k, :ncol] for sorted u, piece p from ``bounds``: blocks of one piece, batched."""
+    ncol = out.shape[0]
     deg = coef.shape[1] - 1
     used = np.flatnonzero(bounds[1:] > bounds[:-1])
     starts, stops = bounds[used], bounds[used + 1]
@@ -351,7 +352,7 @@ def _evaluate_sorted(u, bounds, breaks, coef, out):
             np.multiply(powers[:, k - 1], sp, out=powers[:, k])
         res = np.matmul(powers.transpose(0, 2, 1), coef[p, :, :ncol])
         keep = lane < size[lo:hi, None]
-        out[first[lo]:first[hi - 1] + size[hi - 1]] = res[keep]
+        out[:, first[lo]:first[hi - 1] + size[hi - 1]] = res[keep].T
 
     chunks = range(0, len(run), per_chunk)
     if len(chunks) > 1 and _WORKERS > 1:

@@ -148,13 +148,18 @@ class OrientationSpline:
             return self.iter_samples(rate, chunk)
         _check_rate(rate)
         t = sample_times(self.duration, rate)
-        q, omega, alpha, jerk = (np.empty((len(t), w)) for w in (4, 3, 3, 3))
+        # q component-major (the evaluator's layout: contiguous copies), handed out as an (N, 4) view
+        q = np.empty((4, len(t)))
+        omega, alpha, jerk = (np.empty((len(t), 3)) for _ in range(3))
         # in chunks, so q̇, q̈ and q⃛ never exist for the whole trajectory
         for lo in range(0, len(t), CHUNK):
             sl = slice(lo, lo + CHUNK)
-            piece = self._samples(t[sl])
-            q[sl], omega[sl], alpha[sl], jerk[sl] = piece.q, piece.omega, piece.alpha, piece.jerk
-        return Trajectory(t=t, q=q, omega=omega, alpha=alpha, jerk=jerk, spline=self)
+            qc, qd, qdd, qddd = self.derivatives(t[sl], 3)
+            q[:, sl] = qc.T
+            omega[sl] = quat.angular_velocity(qc, qd)
+            alpha[sl] = quat.angular_acceleration(qc, qdd)
+            jerk[sl] = quat.angular_jerk(qc, qd, qdd, qddd)
+        return Trajectory(t=t, q=q.T, omega=omega, alpha=alpha, jerk=jerk, spline=self)
 
     def _samples(self, t) -> Trajectory:
         q, qd, qdd, qddd = self.derivatives(t, 3)
