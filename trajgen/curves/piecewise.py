@@ -86,7 +86,7 @@ class BezierSpline:
     def fast(self):
         """The same curve as one polynomial per piece (:class:`~trajgen.curves.polynomial.PolynomialSpline`):
         same ``knots`` and ``derivatives(u, order)`` (order ≤ 3), values within 10⁻¹² of this recursion, for
-        evaluating many samples. Fitting costs about twenty exact evaluations per segment."""
+        evaluating many samples. Fitting costs the exact jets at seven points per segment."""
         from trajgen.curves.polynomial import PolynomialSpline
 
         return PolynomialSpline.fit(self)

@@ -174,7 +174,8 @@ def _coefficients(frame_ctrl, seg, ta, tb, start, end, sch):
     tn = ta[None, :] + half[None, :] * (sch.nodes[:, None] + 1.0)  # (nodes, P): node-major
     inner = casteljau.evaluate(frame_ctrl, tn.ravel(), sch.jet, segment=np.tile(seg, nodes))
     data = [start.transpose(1, 0, 2) * to_s, end.transpose(1, 0, 2) * to_s]
-    data += [inner[j].reshape(nodes, count, -1) * to_s[j] for j in range(sch.jet + 1)]
+    # the kernel's results are (N, d) views of component-major (d, N) storage: reshape that storage
+    data += [inner[j].T.reshape(-1, nodes, count).transpose(1, 2, 0) * to_s[j] for j in range(sch.jet + 1)]
     data = np.concatenate(data)
     flat = data.reshape(len(data), -1)  # one matrix product for all pieces
     c = sch.inverse @ flat
@@ -245,7 +246,7 @@ class PolynomialSpline:
     knots : (r+1,) the spline's knots.
     breaks : (P+1,) piece boundaries in u (the knots and the points where segments were halved).
     coef : (P, D+1, 4d) monomial coefficients in s of d^j β / du^j, j = 0 … 3, side by side.
-    exact : (P,) pieces left to the exact recursion (none on any spline seen so far; kept as the guarantee).
+    exact : (P,) pieces left to the exact recursion (normally none: the bound holds either way).
     source : the fitted spline.
     info : degree, pieces, halvings, exact pieces.
     """

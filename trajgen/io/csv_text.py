@@ -8,11 +8,14 @@ below 2⁻⁶³, less than 0.02 in D, and a decimal that far from correct roundi
 ratio of half a decimal unit to half an ulp at 17 digits is 0.90 < 1/(1 + 0.04)). Where ``numpy.longdouble``
 has no 64-bit significand, values go through Python's ``repr`` (shortest round-trip), which is exact and slower.
 
-The digits come from D in groups of four (table look-up), and the text of all rows is one byte array that a
-mask compresses: about a tenth of the time of ``numpy.savetxt(fmt='%.17g')``.
+The digits come from D in groups of four (table look-ups of whole 4-byte words), and each block of rows is
+one byte array that a mask compresses; blocks are formatted on two threads.
 """
 
 from __future__ import annotations
+
+import concurrent.futures
+import os
 
 import numpy as np
 
@@ -48,7 +51,8 @@ _TAIL = _words(_TAIL_TEXT, 12)
 _TAIL_KEEP = np.concatenate([_masks([len(t) for t in _EXP_TEXT for _ in (0, 1)], 8), _masks([1] * len(_TAIL_TEXT), 4)], axis=1)
 #: (negative, has fraction digits) → mask of word 0 (pad, sign, digit, point)
 _HEAD_KEEP = np.array([[0, 0, 1, 0], [0, 0, 1, 1], [0, 1, 1, 0], [0, 1, 1, 1]], dtype=np.uint8).view(np.uint32)[:, 0]
-_CHUNK_VALUES = 1 << 17
+_CHUNK_VALUES = 1 << 15
+_WORKERS = min(2, os.cpu_count() or 1)
 _EXACT_LONG = np.finfo(np.longdouble).nmant >= 63
 #: 10^k, k = −_POW10_OFFSET …, each the correctly rounded long double (parsed from its decimal string)
 _POW10_OFFSET = 340
@@ -67,7 +71,12 @@ def format_rows(rows: np.ndarray) -> bytes:
     if not np.all(np.isfinite(rows)):
         raise ValueError("format_rows writes finite values only")
     step = max(1, _CHUNK_VALUES // rows.shape[1])  # temporaries stay in cache
-    return b"".join(_format_block(rows[lo:lo + step]) for lo in range(0, len(rows), step))
+    blocks = [rows[lo:lo + step] for lo in range(0, len(rows), step)]
+    if len(blocks) > 1 and _WORKERS > 1:
+        # numpy releases the GIL inside each operation, so blocks overlap on the machine's cores
+        with concurrent.futures.ThreadPoolExecutor(_WORKERS) as pool:
+            return b"".join(pool.map(_format_block, blocks))
+    return b"".join(map(_format_block, blocks))
 
 
 def _format_block(rows):
