@@ -97,4 +97,5 @@ def test_pieces_that_never_pass_are_left_to_the_exact_recursion(monkeypatch):
     assert fast.exact.all() and fast.info["exact_pieces"] == fast.info["pieces"]
     _, u = _random_times(spline, 5, seed=1)
     for ex, ap in zip(spline.derivatives(u, 3), fast.derivatives(u, 3), strict=True):
-        np.testing.assert_array_equal(ex, ap)
+        # the same recursion on a subset of the points (its blocks differ: rounding only)
+        np.testing.assert_allclose(ap, ex, rtol=1e-14, atol=1e-14 * np.abs(ex).max())

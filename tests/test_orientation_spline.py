@@ -67,7 +67,7 @@ def test_spherical_spline_takes_a_rotation():
 def test_order_three_is_the_time_derivative_of_alpha():
     s = trajgen.plan_spline(WAYPOINTS, TIMES)
     t = np.linspace(0.05, 3.45, 341)
-    t = t[np.all(np.abs(t[:, None] - np.asarray(TIMES)[None]) > 1e-3, axis=1)]  # the jerk jumps at knots
+    t = t[np.all(np.abs(t[:, None] - s.knots[None]) > 1e-3, axis=1)]  # the jerk jumps at knots
     h = 1e-4
     # central difference of the exact α: error h²/6 |α‴| plus rounding ε|α|/h
     fd = (s(t + h, 2, exact=True) - s(t - h, 2, exact=True)) / (2 * h)
