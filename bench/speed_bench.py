@@ -7,7 +7,8 @@ machine, next to the best absolute times of this one. ``python bench/speed_bench
 Rows:
 - ``plan`` of 10⁴ timed waypoints at 1 kHz (10⁶ samples of q, ω, α and the angular jerk) against scipy
   ``RotationSpline`` construction + calls of order 0, 1 and 2 on the same times;
-- spline construction through the same 10⁴ waypoints against ``RotationSpline`` construction;
+- spline construction through the same 10⁴ waypoints against ``RotationSpline`` construction, and the
+  sampling alone (fit of the polynomial form and the 10⁶ samples, from a built spline);
 - writing the 10⁶-sample trajectory to CSV (``Trajectory.save``) against ``numpy.savetxt(fmt='%.17g')``
   of the same array to a file (and NPZ, for scale);
 - a 10⁷-sample plan (2.8 h at 1 kHz) written to CSV and NPZ by ``trajgen plan`` in a subprocess, with
@@ -32,6 +33,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))  # the sh
 
 import trajgen
 from trajgen.geometry import quaternion as quat
+from trajgen.splines.orientation_spline import OrientationSpline
 
 from walks import random_walk_quats
 
@@ -97,6 +99,11 @@ def speed_rows():
                       "RotationSpline + orders 0, 1, 2", "≤ 0.2×"),
             ratio_row("spline construction, 10⁴ timed waypoints", lambda: trajgen.spherical_spline(q, t),
                       lambda: RotationSpline(t, rot), "RotationSpline", "≤ 0.5×")]
+    built = trajgen.spherical_spline(q, t)
+    # the evaluator alone: fit of the polynomial form + the samples, from a constructed spline
+    rows.append(ratio_row("… of which sampling: polynomial fit + 10⁶ samples of q, ω, α and jerk",
+                          lambda: OrientationSpline(built).sample(1000), rotation_spline_all,
+                          "RotationSpline + orders 0, 1, 2", "(evaluator)"))
     traj = trajgen.plan(q, t, rate=1000)
     spline = traj.spline
     fit = min(paired_times(spline.spline.fast, lambda: None, 1)[0])
