@@ -4,8 +4,8 @@ A double v ≠ 0 is written as the decimal d₀.d₁…d₁₆ × 10^e with D = 
 trailing zeros dropped (``1.5``, ``-2.0000000000000004e-05``, ``0``). Seventeen significant digits
 identify a double uniquely when D is the correctly rounded value. D is computed in the x87 80-bit long
 double (64-bit significand), with 10^{16−e} correctly rounded there: the product then has a relative error
-below 2⁻⁶³, less than 0.02 in D, and a decimal that far from correct rounding is still nearer to v than half its ulp (the worst
-ratio of half a decimal unit to half an ulp at 17 digits is 0.90 < 1/(1 + 0.04)). Where ``numpy.longdouble``
+below 2⁻⁶³, less than 0.02 in D, and a decimal that far from correct rounding is still nearer to v than half
+its ulp (the worst ratio of half a decimal unit to half an ulp at 17 digits is 0.90 < 1/(1 + 0.04)). Where ``numpy.longdouble``
 has no 64-bit significand, values go through Python's ``repr`` (shortest round-trip), which is exact and slower.
 
 The digits come from D in groups of four (table look-ups of whole 4-byte words), and each block of rows is
