@@ -148,20 +148,18 @@ class OrientationSpline:
             return self.iter_samples(rate, chunk)
         _check_rate(rate)
         t = sample_times(self.duration, rate)
-        # q component-major (the evaluator's layout: contiguous copies), handed out as an (N, 4) view
-        q = np.empty((4, len(t)))
-        omega, alpha, jerk = (np.empty((len(t), 3)) for _ in range(3))
+        q, omega, alpha, jerk = (np.empty((len(t), w)) for w in (4, 3, 3, 3))  # C order, as callers expect
         # in chunks, so q̇, q̈ and q⃛ never exist for the whole trajectory
         for lo in range(0, len(t), CHUNK):
             sl = slice(lo, lo + CHUNK)
             qc, qd, qdd, qddd = self.derivatives(t[sl], 3)
-            q[:, sl] = qc.T
+            q[sl] = qc
             omega[sl] = quat.angular_velocity(qc, qd)
             alpha[sl] = quat.angular_acceleration(qc, qdd)
             jerk[sl] = quat.angular_jerk(qc, qd, qdd, qddd)
-        return Trajectory(t=t, q=q.T, omega=omega, alpha=alpha, jerk=jerk, spline=self)
+        return Trajectory(t=t, q=q, omega=omega, alpha=alpha, jerk=jerk, spline=self)
 
     def _samples(self, t) -> Trajectory:
         q, qd, qdd, qddd = self.derivatives(t, 3)
-        return Trajectory(t=t, q=q, omega=quat.angular_velocity(q, qd), alpha=quat.angular_acceleration(q, qdd),
+        return Trajectory(t=t, q=np.ascontiguousarray(q), omega=quat.angular_velocity(q, qd), alpha=quat.angular_acceleration(q, qdd),
                           jerk=quat.angular_jerk(q, qd, qdd, qddd), spline=self)
