@@ -131,21 +131,6 @@ def optional_rows():
                      f"demo trajectory, {traj.duration:.1f} s at 500 Hz, 1 ms physics step |")
     except Exception as exc:
         lines.append(f"| MuJoCo verifier | n/a | {type(exc).__name__}: {exc} |")
-    try:
-        from stream_bench import bench_bare_loop, bench_stream
-
-        r = bench_stream(seconds=10, rate=1000)
-        b = bench_bare_loop()
-        lines.append(f"| stream 10 s at 1 kHz to 3 emulated servos (sync write + sync read per cycle) | "
-                     f"late {100 * r['late_fraction']:.2f} % of {r['cycles']} cycles, "
-                     f"{r['skipped_cycles']} skipped, max lateness {r['max_lateness_ms']:.2f} ms, "
-                     f"achieved {r['achieved_rate_hz']:.1f} Hz, drift {r['drift_ms']:.3f} ms, "
-                     f"stop: {r['stop_reason']} | real dynamixel_sdk over a pty; late = > 0.2 ms after deadline |")
-        lines.append(f"| bare 1 kHz sleep loop, no bus (this machine's floor) | late {100 * b['late_fraction']:.1f} %, "
-                     f"{100 * b['over_one_period']:.1f} % over a period, max {b['max_lateness_ms']:.1f} ms | "
-                     "the same sleep_until as the streamer |")
-    except Exception as exc:
-        lines.append(f"| stream bench | n/a | {type(exc).__name__}: {exc} |")
     return lines
 
 
@@ -174,18 +159,24 @@ def timing_section() -> str:
 
 
 def optional_section() -> str:
-    out = ["## Paper construction, verifier, streaming", "", "| what | value | detail |", "|---|---|---|"]
+    out = ["## Paper construction, verifier", "", "| what | value | detail |", "|---|---|---|"]
     return "\n".join(out + optional_rows()) + "\n"
 
 
 def sections():
     """The bench's parts in order: functions returning markdown. A part is one line here."""
+    import smooth_bench
     import speed_bench
+    import stream_bench
+    import timing_bench
 
     return [
         speed_bench.section,
         quality_section,
+        smooth_bench.section,
         timing_section,
+        timing_bench.section,
+        stream_bench.section,
         optional_section,
     ]
 

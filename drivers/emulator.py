@@ -480,6 +480,7 @@ class Emulator:
                  late_s: float = 0.060, hw_error_bits: int = 0x20, process: bool = True, cpu: int | None = None,
                  priority: int | None = None):
         self.ids = list(ids)
+        self.tau = tau                                  # s, the servos' first-order time constant
         master, self._slave = os.openpty()
         for fd in (master, self._slave):
             tty.setraw(fd, termios.TCSANOW)

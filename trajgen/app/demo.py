@@ -5,7 +5,7 @@ found through the package, :func:`trajgen.io.config_path`, so the demo runs from
 
 1. **plan** the demo waypoints (the shipped ``demo.yaml`` unless ``--config``: untimed, timed from its limits and the shipped wrist's
    joint limits, with a dwell) at the file's rate → ``trajectory.csv``. A **timed variant** of the same
-   waypoints (the planned waypoint times with the hold taken out, ``demo_timed.yaml``) is planned through the
+   waypoints (the planned waypoint times with the hold taken out, stretched uniformly until the limits hold, ``demo_timed.yaml``) is planned through the
    timed path of the same schema → ``trajectory_timed.csv``.
 2. **verify** both in MuJoCo (:func:`sim.verify.verify`) → ``verification.json``, ``tracking.png``,
    ``verification_timed.json``.
@@ -77,6 +77,24 @@ def timed_variant(points, knots, labels):
         times.append(float(knots[i]) - offset)
         lab.append(labels[i])
     return np.asarray(points)[keep], np.asarray(times), lab
+
+
+def limit_stretch(traj, limits: dict, wrist) -> float:
+    """The uniform time scaling k ≥ 0 that brings every peak of ``traj`` within the limits (ω/k, α/k², jerk/k³)."""
+    def ratio(values, limit, power):
+        if values is None or limit is None:
+            return 0.0
+        peak = np.abs(values).max(axis=0) if np.ndim(limit) else np.linalg.norm(values, axis=1).max()
+        return float(np.max((peak / np.asarray(limit, float)) ** (1.0 / power)))
+
+    ratios = [ratio(traj.omega, limits.get("angular_velocity"), 1),
+              ratio(traj.alpha, limits.get("angular_acceleration"), 2),
+              ratio(traj.jerk, limits.get("angular_jerk"), 3)]
+    if wrist is not None and traj.joint_vel is not None:
+        ratios += [ratio(traj.joint_vel, wrist.max_joint_velocity, 1),
+                   ratio(traj.joint_acc, wrist.max_joint_acceleration, 2),
+                   ratio(traj.joint_jerk, wrist.max_joint_jerk, 3)]
+    return max(ratios)
 
 
 def timed_document(quats, times, labels, rate) -> dict:
@@ -185,6 +203,12 @@ def stream_emulated(traj, cfg, wrist, out: Path):
     from trajgen.io import write_atomic
 
     data = report.to_dict()
+    # a first-order servo (time constant tau) lags a ramp of speed v by v·tau; twice that plus two ticks of
+    # quantisation is what a servo that follows may show, so a larger read-back error means it did not follow
+    speed = float(np.abs(traj.joint_vel).max()) if traj.joint_vel is not None else 0.0
+    data["following_bound_rad"] = 2 * emu.tau * speed + 2 * 2 * np.pi / 4096
+    error = data["tracking_error_max_rad"]
+    data["following_ok"] = error is not None and error <= data["following_bound_rad"]
     data["attempts"] = len(attempts)
     data["earlier_attempts_stopped"] = attempts[:-1]
     data["emulated"] = True
@@ -281,9 +305,17 @@ def run(args) -> int:
     knots = np.asarray(traj.info["waypoint_times"], float)
     points, ptimes, labels = planned_waypoints(wp, knots)
     tq, tt, tl = timed_variant(points, ptimes, labels)
-    timed_doc = timed_document(tq, tt, tl, rate)
-    timed_wp = wpmod.parse_waypoints(timed_doc, "demo_timed")
-    timed_traj = timed_wp.plan(wrist=wrist)
+    # the time-optimal plan passes its waypoints at full speed; a spline through those waypoints alone, at
+    # those times, takes other (shorter, faster) paths between them. A uniform time scaling by k leaves that
+    # spline's shape unchanged and divides ω, α and jerk by k, k², k³, so one stretch makes it keep the limits.
+    for _ in range(2):
+        timed_doc = timed_document(tq, tt, tl, rate)
+        timed_wp = wpmod.parse_waypoints(timed_doc, "demo_timed")
+        timed_traj = timed_wp.plan(wrist=wrist)
+        stretch = limit_stretch(timed_traj, wp.limits, wrist)
+        if stretch <= 1.0:
+            break
+        tt = tt * stretch * (1 + 1e-6)
     checks_plan = plan_checks(traj, wp, wrist)
     stage_s["plan"] = time.perf_counter() - t0
 
@@ -366,7 +398,9 @@ def run(args) -> int:
         ("timed", bool(rep_timed.passed), "; ".join(rep_timed.reasons) or
          f"timed variant ({len(tt)} waypoints, {timed_traj.duration:.2f} s): simulated max error "
          f"{rep_timed.max_orientation_error_deg:.3f}°, peak |ω| {np.linalg.norm(timed_traj.omega, axis=1).max():.3f} rad/s"),
-        ("stream", stream["stop_reason"] is None, stream["stop_reason"] or
+        ("stream", stream["stop_reason"] is None and stream["following_ok"], stream["stop_reason"] or
+         (None if stream["following_ok"] else f"the emulated servos did not follow: read-back error "
+          f"{np.degrees(stream['tracking_error_max_rad']):.2f}° > {np.degrees(stream['following_bound_rad']):.2f}°") or
          f"{stream['samples_sent']}/{stream['samples_total']} goals at {stream['achieved_rate_hz']:.1f} Hz, "
          f"{stream['late_cycles']} late, {stream['skipped_cycles']} skipped"
          + (f" (attempt {stream['attempts']}: the first stopped on a host overrun)" if stream["attempts"] > 1 else "")),
@@ -496,7 +530,7 @@ def write_demo_report(c) -> None:
         f"from the tool limits (|ω| ≤ {wp.limits.get('angular_velocity', float('nan')):g} rad/s, |α| ≤ "
         f"{wp.limits.get('angular_acceleration', float('nan')):g} rad/s²) and the servo limits, with the dwell held in "
         f"place. It includes a 176° turn (yaw −88° → +88°). The timed variant (<a href=\"demo_timed.yaml\">demo_timed.yaml</a>, "
-        f"the same times with the hold removed) goes through the timed path of the planner: it no longer stops at "
+        f"the same times with the hold removed, stretched uniformly until the limits hold) goes through the timed path of the planner: it no longer stops at "
         f"the grasp, so with the times fixed by hand its peak |ω| is "
         f"{np.linalg.norm(c['timed_traj'].omega, axis=1).max():.3f} rad/s — timing from the limits is what keeps "
         f"them; it still passes in simulation (max error {c['rep_timed'].max_orientation_error_deg:.3f}°).</p>"
