@@ -151,7 +151,7 @@ def long_plan_rows(samples=10_000_000, rate=1000.0):
         write_waypoint_file(wp, q, np.linspace(0.0, seconds, len(q)))
         for suffix in (".csv", ".npz"):
             out = Path(tmp) / f"long{suffix}"
-            cmd = [str(exe), "plan", str(wp), "--rate", f"{rate:g}", "-o", str(out)]
+            cmd = [str(exe), "plan", str(wp), "--rate", f"{rate:g}", "--no-wrist", "-o", str(out)]
             t0 = time.perf_counter()
             # a wrapper process per run, so ru_maxrss of its children is this plan's alone (KiB on Linux)
             proc = subprocess.run([sys.executable, "-c", MEASURE, *cmd], capture_output=True, text=True)

@@ -190,14 +190,20 @@ def plan_spline(quats, times=None, *, rate=None, max_angular_velocity=None, max_
             raise InputError("dwell is for untimed waypoints: with times, repeat the waypoint with a later time")
         checked = _checked_limits(given)
         spline = spherical_spline(q, times, velocity=(v0, v1), acceleration=(a0, a1), method=method)
-        rates = sample_rates(spline, sample_times(spline.knots[-1], check_rate), wrist)
+        result = OrientationSpline(spline)
+        # through the fitted evaluator the samples will use: the peaks are those of what is sampled, and the
+        # exact recursion at every check sample would cost several times the whole plan
+        rates = sample_rates(result.evaluator, sample_times(spline.knots[-1], check_rate), wrist)
         over = violations(rates, checked, wrist)
         if over:
             info["limit_violations"] = over
         knots = spline.knots[waypoint_knots(spline)]  # the construction may insert knots between waypoints
     info.update(peaks(rates))
     info.update(waypoint_times=knots.tolist(), duration_s=float(spline.knots[-1]), spline_info=spline.info)
-    return OrientationSpline(spline, info)
+    if times is None:
+        return OrientationSpline(spline, info)
+    result.info = info
+    return result
 
 
 def _checked_limits(given):
