@@ -62,7 +62,7 @@ def test_stream_an_xyx_trajectory_through_the_emulator(tmp_path):
     log = np.loadtxt(log_path, delimiter=",", skiprows=1, ndmin=2)
     col = {name: i for i, name in enumerate(header)}
     rows = log[log[:, col["phase"]] == 1]
-    k = rows[:, col["cycle"]].astype(int) - report["approach_samples"]
+    k = rows[:, col["sample"]].astype(int)                      # the trajectory sample each row sent
     sent = rows[:, [col[f"cmd_{n}"] for n in NAMES]]
     half_tick = np.pi / 4096
     assert report["rate_hz"] == pytest.approx(500, rel=1e-12) and k[-1] == len(traj) - 1      # cycles may be skipped, never the last
