@@ -149,7 +149,8 @@ def bench_pty_floor(n: int = 3000, realtime: bool = True) -> dict:
 
 def section(seconds: float = 10.0) -> str:
     """Markdown: the stream with and without real-time, and the bare loop both ways."""
-    rows = ["| 1 kHz, 3 servos, 4 Mbps | late cycles | skipped | max lateness | p99 lateness | achieved | drift | "
+    rows = ["## Streaming 10 s at 1 kHz to 3 emulated servos (real dynamixel_sdk over a pty)", "",
+            "| 1 kHz, 3 servos, 4 Mbps | late cycles | skipped | max lateness | p99 lateness | achieved | drift | "
             "bus > 0.8 period | read misses | stop |", "|---|---|---|---|---|---|---|---|---|---|"]
     notes = []
     runs = [(True, True, "real-time (SCHED_FIFO 50, mlockall, no GC, pinned)"), (False, True, "without real-time"),

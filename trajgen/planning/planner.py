@@ -18,6 +18,7 @@ from trajgen.planning.timing import (
     densify,
     limit_ratio,
     lower_bound,
+    peak_rates,
     peaks,
     sample_rates,
     time_path,
@@ -193,7 +194,7 @@ def plan_spline(quats, times=None, *, rate=None, max_angular_velocity=None, max_
         result = OrientationSpline(spline)
         # through the fitted evaluator the samples will use: the peaks are those of what is sampled, and the
         # exact recursion at every check sample would cost several times the whole plan
-        rates = sample_rates(result.evaluator, sample_times(spline.knots[-1], check_rate), wrist)
+        rates = peak_rates(result.evaluator, sample_times(spline.knots[-1], check_rate), wrist)
         over = violations(rates, checked, wrist)
         if over:
             info["limit_violations"] = over

@@ -107,8 +107,25 @@ def jerk_limited(limits: Limits | None, wrist=None) -> bool:
 
 
 # ------------------------------------------------------------------------------------------ rates on samples
-def sample_rates(spline, t, wrist=None, order=3) -> dict:
-    """|ω|, |α|, |dα/dt| (N,) and with a wrist |θ̇|, |θ̈|, |θ⃛| (N, 3) at times t (order 2: no jerks)."""
+def peak_rates(spline, t, wrist=None, chunk=1 << 16) -> dict:
+    """The largest of each of :func:`sample_rates` over the times ``t`` (shapes (1,) and (1, 3)), computed
+    ``chunk`` samples at a time so that memory stays bounded however long the motion (the joint path stays
+    on one branch from chunk to chunk)."""
+    out, previous = {}, None
+    for lo in range(0, len(t), chunk):
+        rates = sample_rates(spline, t[lo:lo + chunk], wrist, previous=previous, keep_joints=True)
+        previous = rates.pop("joints", None)
+        for name, r in rates.items():
+            m = r.max(axis=0, keepdims=True)
+            out[name] = m if name not in out else np.maximum(out[name], m)
+    return out
+
+
+def sample_rates(spline, t, wrist=None, order=3, previous=None, keep_joints=False) -> dict:
+    """|ω|, |α|, |dα/dt| (N,) and with a wrist |θ̇|, |θ̈|, |θ⃛| (N, 3) at times t (order 2: no jerks).
+
+    The joint path starts nearest ``previous`` (default: the wrist's home); with ``keep_joints`` the result
+    also holds ``"joints"``, the last joint angles, for a next call to continue on the same branch."""
     res = spline.derivatives(t, order)
     q = res[0]
     omega, alpha = quat.angular_velocity(q, res[1]), quat.angular_acceleration(q, res[2])
@@ -119,9 +136,12 @@ def sample_rates(spline, t, wrist=None, order=3) -> dict:
     if wrist is not None:
         from trajgen.robot.kinematics import inverse_kinematics, joint_rates
 
-        rates = joint_rates(wrist, inverse_kinematics(wrist, q), omega, alpha, jerk)
+        joints = inverse_kinematics(wrist, q, previous)
+        rates = joint_rates(wrist, joints, omega, alpha, jerk)
         for name, r in zip(("joint_velocity", "joint_acceleration", "joint_jerk"), rates, strict=False):
             out[name] = np.abs(r)
+        if keep_joints:
+            out["joints"] = joints[-1]
     return out
 
 
