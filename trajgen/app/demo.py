@@ -79,30 +79,29 @@ def timed_variant(points, knots, labels):
     return np.asarray(points)[keep], np.asarray(times), lab
 
 
-def limit_stretch(traj, limits: dict, wrist) -> float:
-    """The uniform time scaling k ≥ 0 that brings every peak of ``traj`` within the limits (ω/k, α/k², jerk/k³)."""
-    def ratio(values, limit, power):
-        if values is None or limit is None:
-            return 0.0
-        peak = np.abs(values).max(axis=0) if np.ndim(limit) else np.linalg.norm(values, axis=1).max()
-        return float(np.max((peak / np.asarray(limit, float)) ** (1.0 / power)))
-
-    ratios = [ratio(traj.omega, limits.get("angular_velocity"), 1),
-              ratio(traj.alpha, limits.get("angular_acceleration"), 2),
-              ratio(traj.jerk, limits.get("angular_jerk"), 3)]
-    if wrist is not None and traj.joint_vel is not None:
-        ratios += [ratio(traj.joint_vel, wrist.max_joint_velocity, 1),
-                   ratio(traj.joint_acc, wrist.max_joint_acceleration, 2),
-                   ratio(traj.joint_jerk, wrist.max_joint_jerk, 3)]
-    return max(ratios)
+#: how each limit scales under a uniform time stretch k: ω/k, α/k², jerk/k³
+_STRETCH_POWER = {"velocity": 1, "acceleration": 2, "jerk": 3}
 
 
-def timed_document(quats, times, labels, rate) -> dict:
-    """The timed variant as a waypoint-file document (the schema of :mod:`trajgen.io.waypoints`)."""
+def limit_stretch(info: dict) -> float:
+    """The uniform time stretch k that brings every peak the plan reported over its limit back within it
+    (``info["limit_violations"]``: the planner's own check of limits given with times); 1 when none is over."""
+    stretch = 1.0
+    for key, v in info.get("limit_violations", {}).items():
+        power = _STRETCH_POWER[key.rsplit("_", 1)[1]]
+        ratio = np.asarray(v["peak"], float) / np.asarray(v["limit"], float)
+        stretch = max(stretch, float(np.max(ratio)) ** (1.0 / power))
+    return stretch
+
+
+def timed_document(quats, times, labels, rate, limits) -> dict:
+    """The timed variant as a waypoint-file document (the schema of :mod:`trajgen.io.waypoints`); with times,
+    its ``limits`` are checked on the samples and reported, not used to time the motion."""
     return {
         "name": "demo_timed",
         "description": "the demo waypoints with their planned times, dwell removed (written by trajgen demo)",
         "rate": float(rate),
+        "limits": dict(limits),
         "waypoints": [{"quat": [round(float(c), 12) for c in q], "time": round(float(t), 6), "label": str(lab)}
                       for q, t, lab in zip(quats, times, labels, strict=True)],
     }
@@ -307,15 +306,16 @@ def run(args) -> int:
     tq, tt, tl = timed_variant(points, ptimes, labels)
     # the time-optimal plan passes its waypoints at full speed; a spline through those waypoints alone, at
     # those times, takes other (shorter, faster) paths between them. A uniform time scaling by k leaves that
-    # spline's shape unchanged and divides ω, α and jerk by k, k², k³, so one stretch makes it keep the limits.
-    for _ in range(2):
-        timed_doc = timed_document(tq, tt, tl, rate)
+    # spline's shape unchanged and divides ω, α and jerk by k, k², k³, so one stretch makes it keep the limits
+    # (with a margin for the file's times, written to the microsecond; a second stretch covers what remains).
+    for _ in range(3):
+        timed_doc = timed_document(tq, tt, tl, rate, wp.limits)
         timed_wp = wpmod.parse_waypoints(timed_doc, "demo_timed")
         timed_traj = timed_wp.plan(wrist=wrist)
-        stretch = limit_stretch(timed_traj, wp.limits, wrist)
+        stretch = limit_stretch(timed_traj.info)
         if stretch <= 1.0:
             break
-        tt = tt * stretch * (1 + 1e-6)
+        tt = tt * stretch * (1 + 1e-4)
     checks_plan = plan_checks(traj, wp, wrist)
     stage_s["plan"] = time.perf_counter() - t0
 
