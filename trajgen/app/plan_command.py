@@ -22,7 +22,6 @@ from trajgen.io import check_writable
 def run(args) -> int:
     from trajgen.io.trajectory import write_samples
     from trajgen.io.waypoints import load_waypoints
-    from trajgen.planning.planner import plan_spline
     from trajgen.robot.wrist import load_wrist
 
     out = check_writable(args.output, "output", (".csv", ".npz"))
@@ -35,14 +34,9 @@ def run(args) -> int:
         from trajgen.app.model_wrist import model_wrist
 
         wrist = model_wrist(model, wrist)[1]
-    rate = args.rate if args.rate is not None else wps.rate
-    if rate is None:
-        raise InputError("no control rate: pass --rate HZ (or set `rate:` in the waypoint file)")
     # the plan is sampled and written piece by piece: memory stays bounded however long the motion
-    spline = plan_spline(wps.quats, wps.times, rate=rate, wrist=wrist, method=args.method, dwell=wps.dwell or None,
-                         max_angular_velocity=wps.limits.get("angular_velocity"),
-                         max_angular_acceleration=wps.limits.get("angular_acceleration"),
-                         max_angular_jerk=wps.limits.get("angular_jerk"))
+    spline = wps.plan_spline(rate=args.rate, wrist=wrist, method=args.method)
+    rate = spline.info["rate_hz"]
     count = spline.sample_count(rate)
     write_samples(out, spline.iter_samples(rate, wrist=wrist), total=count, progress=True)
     timing = spline.info.get("timing")

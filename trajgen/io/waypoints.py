@@ -50,13 +50,25 @@ class Waypoints:
         """Plan these waypoints (see :func:`trajgen.plan`)."""
         from trajgen.planning.planner import plan
 
+        return plan(self.quats, self.times, **self._plan_options(rate, options))
+
+    def plan_spline(self, rate=None, **options):
+        """The continuous plan of these waypoints (see :func:`trajgen.plan_spline`); its ``info["rate_hz"]``
+        is the control rate used (``rate``, else the file's)."""
+        from trajgen.planning.planner import plan_spline
+
+        return plan_spline(self.quats, self.times, **self._plan_options(rate, options))
+
+    def _plan_options(self, rate, options: dict) -> dict:
+        """The planner's keywords: the control rate (``rate``, else the file's), the file's limits and dwells
+        unless ``options`` gives them."""
         rate = rate if rate is not None else self.rate
         if rate is None:
             raise InputError("no control rate: pass --rate HZ (or set `rate:` in the waypoint file)")
         options.setdefault("max_angular_velocity", self.limits.get("angular_velocity"))
         options.setdefault("max_angular_acceleration", self.limits.get("angular_acceleration"))
         options.setdefault("max_angular_jerk", self.limits.get("angular_jerk"))
-        return plan(self.quats, self.times, rate=rate, dwell=self.dwell or None, **options)
+        return {"rate": rate, "dwell": self.dwell or None, **options}
 
 
 def _number(value, where, what, positive=False, nonnegative=False):
