@@ -216,12 +216,16 @@ def evaluate(ctrl, t, order=0, segment=None, rate=None):
             if order > 2:
                 np.multiply(res[3], r * r * r, out=out[3][:, lo:hi])
 
-    starts = range(0, n_samples, _BLOCK)
+    run_blocks(run, range(0, n_samples, _BLOCK))
+    return [o.T for o in out]
+
+
+def run_blocks(fn, starts) -> None:
+    """``fn(start)`` for every start, on up to two threads when there is more than one block: numpy releases
+    the GIL inside each ufunc, so the blocks overlap on the machine's cores."""
     if len(starts) > 1 and _WORKERS > 1:
-        # numpy releases the GIL inside each ufunc, so blocks overlap on the machine's cores
         with concurrent.futures.ThreadPoolExecutor(_WORKERS) as pool:
-            list(pool.map(run, starts))
+            list(pool.map(fn, starts))
     else:
         for lo in starts:
-            run(lo)
-    return [o.T for o in out]
+            fn(lo)

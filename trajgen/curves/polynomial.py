@@ -47,10 +47,8 @@ product; samples are grouped in blocks of one piece and multiplied as a batch, i
 
 from __future__ import annotations
 
-import concurrent.futures
 import dataclasses
 import math
-import os
 
 import numpy as np
 from numpy.polynomial import chebyshev as cheb
@@ -72,7 +70,6 @@ MAX_HALVINGS = 6
 #: samples of one piece multiplied together, and samples per chunk (in cache)
 _BLOCK = 16
 _CHUNK = 1 << 12
-_WORKERS = min(2, os.cpu_count() or 1)
 MAX_ORDER = 3
 
 
@@ -355,10 +352,4 @@ def _evaluate_sorted(u, bounds, breaks, coef, out):
         keep = lane < size[lo:hi, None]
         out[:, first[lo]:first[hi - 1] + size[hi - 1]] = res[keep].T
 
-    chunks = range(0, len(run), per_chunk)
-    if len(chunks) > 1 and _WORKERS > 1:
-        with concurrent.futures.ThreadPoolExecutor(_WORKERS) as pool:
-            list(pool.map(run_chunk, chunks))
-    else:
-        for lo in chunks:
-            run_chunk(lo)
+    casteljau.run_blocks(run_chunk, range(0, len(run), per_chunk))
