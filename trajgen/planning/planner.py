@@ -183,7 +183,7 @@ def plan_spline(quats, times=None, *, rate=None, max_angular_velocity=None, max_
         limits = Limits(float(max_angular_velocity), float(max_angular_acceleration),
                         None if max_angular_jerk is None else float(max_angular_jerk))
         pieces, holds, index, piece_infos = _untimed_pieces(q, limits, wrist, dwell, method)
-        spline, rates = _enforce_on_samples(pieces, holds, limits, check_rate, wrist)
+        spline, fast, rates = _enforce_on_samples(pieces, holds, limits, check_rate, wrist)
         info["timing"] = _timing_report(q, spline, holds, limits, piece_infos, index)
         knots = spline.knots[index]
     else:
@@ -191,20 +191,17 @@ def plan_spline(quats, times=None, *, rate=None, max_angular_velocity=None, max_
             raise InputError("dwell is for untimed waypoints: with times, repeat the waypoint with a later time")
         checked = _checked_limits(given)
         spline = spherical_spline(q, times, velocity=(v0, v1), acceleration=(a0, a1), method=method)
-        result = OrientationSpline(spline)
         # through the fitted evaluator the samples will use: the peaks are those of what is sampled, and the
         # exact recursion at every check sample would cost several times the whole plan
-        rates = peak_rates(result.evaluator, sample_times(spline.knots[-1], check_rate), wrist)
+        fast = spline.fast()
+        rates = peak_rates(fast, sample_times(spline.knots[-1], check_rate), wrist)
         over = violations(rates, checked, wrist)
         if over:
             info["limit_violations"] = over
         knots = spline.knots[waypoint_knots(spline)]  # the construction may insert knots between waypoints
     info.update(peaks(rates))
     info.update(waypoint_times=knots.tolist(), duration_s=float(spline.knots[-1]), spline_info=spline.info)
-    if times is None:
-        return OrientationSpline(spline, info)
-    result.info = info
-    return result
+    return OrientationSpline(spline, info, fast=fast)
 
 
 def _checked_limits(given):
@@ -243,19 +240,20 @@ def _enforce_on_samples(pieces, holds, limits, rate, wrist, rounds=8):
     """Re-check the limits on the control-rate samples and slow down the pieces where the search grid missed.
 
     Each piece is rest to rest, so slowing its time law by a factor k keeps its path and divides ω, α and
-    the jerk by k, k² and k³; holds keep their length. Returns the motion and its sampled rates.
+    the jerk by k, k² and k³; holds keep their length. Returns the motion, its fitted fast form (what the samples are taken through) and its sampled rates.
     """
     for k in range(rounds):
         motion = _chain(pieces, holds)
         t = sample_times(motion.knots[-1], rate)
         # the samples are taken through the fast evaluator, as OrientationSpline.sample takes them
-        rates = sample_rates(motion.fast(), t, wrist)
+        fast = motion.fast()
+        rates = sample_rates(fast, t, wrist)
         ratio = limit_ratio(rates, limits, wrist)
         which = motion.piece_of(t) if isinstance(motion, MotionChain) else np.zeros(len(t), dtype=int)
         over = np.zeros(len(pieces))
         np.maximum.at(over, which, ratio)
         if over.max() <= 1.0:
-            return motion, rates
+            return motion, fast, rates
         # the samples move along the stretched law, so aim a little below the limit, more each round
         pieces = [p.scaled(r * (1 + 1e-6 * 4**k)) if r > 1.0 else p for p, r in zip(pieces, over, strict=True)]
     raise InputError(f"could not meet the limits on the {rate:g} Hz samples (still {over.max():.6f}× over "

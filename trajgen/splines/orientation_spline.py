@@ -58,7 +58,8 @@ class OrientationSpline:
 
     spline: object
     info: dict = dataclasses.field(default_factory=dict)
-    _fast: object = dataclasses.field(default=None, init=False, repr=False, compare=False)
+    #: the spline's ``fast()`` form when the caller has already fitted it (else fitted on first use)
+    fast: object = dataclasses.field(default=None, repr=False, compare=False)
 
     @property
     def knots(self) -> np.ndarray:
@@ -71,9 +72,9 @@ class OrientationSpline:
     @property
     def evaluator(self):
         """What evaluates the curve: the spline's ``fast()`` form (fitted once), or the spline itself."""
-        if self._fast is None:
-            self._fast = self.spline.fast() if hasattr(self.spline, "fast") else self.spline
-        return self._fast
+        if self.fast is None:
+            self.fast = self.spline.fast() if hasattr(self.spline, "fast") else self.spline
+        return self.fast
 
     def derivatives(self, t, order=2, *, exact=False):
         """[q, q̇, q̈, q⃛][:order + 1] (scalar-first quaternions and time derivatives), zero rates outside the
