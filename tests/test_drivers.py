@@ -32,7 +32,7 @@ from trajgen.robot.kinematics import forward_kinematics, trajectory_from_joints
 from trajgen.robot.wrist import load_wrist
 
 WRIST = load_wrist()
-# generous stall budget and no bus watchdog: a loaded CI machine must not turn a clean run into a fault
+# generous stall budget and no bus watchdog: a loaded test machine must not turn a clean run into a fault
 BASE = load_servos(config_path("servos.yaml")).replace(max_stall_ms=5000.0, watchdog_ms=0, comm_retries=5)
 LIMITS = joint_limits(BASE, WRIST)
 AMP = np.array([0.3, -0.2, 0.25])
