@@ -136,7 +136,8 @@ def velocity_limit_curve(rates: PathRates, bounds: Bounds, tool, linear) -> np.n
     # where the path almost stops in space (a sharp turn: ω_u → 0) u̇ would grow without bound and the grid
     # could not follow; the speed bound uses at least :data:`CRAWL` of the typical |ω_u|
     cap = bounds.velocity**2 / np.maximum(w2, CRAWL**2 * np.median(w2))
-    cap = np.minimum(cap, np.where(g2 > 0, np.sqrt(big_r / np.where(g2 > 0, g2, 1.0)), np.inf))
+    with np.errstate(over="ignore"):  # a vanishing g2 overflows to +inf: no bound there, as np.inf below
+        cap = np.minimum(cap, np.where(g2 > 0, np.sqrt(big_r / np.where(g2 > 0, g2, 1.0)), np.inf))
     if rates.joint_u is not None:
         du = np.abs(rates.joint_u)
         with np.errstate(divide="ignore"):
