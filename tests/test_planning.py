@@ -384,3 +384,27 @@ def test_limits_with_times_are_checked_and_reported():
     assert set(jerky.info["limit_violations"]) == {"max_angular_jerk"}
     with pytest.raises(InputError, match="max_angular_jerk"):
         plan(q, [0.0, 2.0], rate=RATE, max_angular_jerk=-1.0)
+
+
+def test_plan_and_plan_spline_report_the_same_peaks_and_violations_with_a_wrist():
+    """``plan`` reads the peaks off its own samples (annotated joints included); ``plan_spline`` evaluates the
+    spline and the inverse kinematics at the same times separately. Both must report the same numbers, and
+    ``plan``'s must be the maxima of its columns."""
+    import trajgen
+
+    wrist = trajgen.load_wrist()
+    q, _ = random_walk_quats(12, 5, 5.0, 30.0)
+    times = np.linspace(0.0, 3.0, 12)
+    limits = dict(max_angular_velocity=0.5, max_angular_acceleration=100.0, max_angular_jerk=1e5)
+    traj = plan(q, times, rate=RATE, wrist=wrist, **limits)
+    spline = trajgen.plan_spline(q, times, rate=RATE, wrist=wrist, **limits)
+    columns = {"angular_velocity": np.linalg.norm(traj.omega, axis=1).max(),
+               "angular_acceleration": np.linalg.norm(traj.alpha, axis=1).max(),
+               "angular_jerk": np.linalg.norm(traj.jerk, axis=1).max(),
+               "joint_velocity": np.abs(traj.joint_vel).max(0), "joint_acceleration": np.abs(traj.joint_acc).max(0),
+               "joint_jerk": np.abs(traj.joint_jerk).max(0)}
+    for name, peak in columns.items():
+        np.testing.assert_allclose(traj.info[f"peak_{name}"], peak, rtol=1e-12)
+        np.testing.assert_allclose(spline.info[f"peak_{name}"], peak, rtol=1e-9)
+    assert set(traj.info["limit_violations"]) == set(spline.info["limit_violations"]) >= {"max_angular_velocity"}
+    assert traj.info["min_singularity_distance_deg"] > 0

@@ -22,6 +22,7 @@ from trajgen.planning.timing import (
     peaks,
     sample_rates,
     time_path,
+    trajectory_rates,
     trapezoid_lower_bound,
     violations,
 )
@@ -128,17 +129,22 @@ def plan(quats, times=None, *, rate, max_angular_velocity=None, max_angular_acce
     bounds (trapezoid; double-S with a jerk limit) and the bang-bang optimum on the same path, with ratios;
     ``spline`` is the continuous :class:`OrientationSpline`.
     """
-    spline = plan_spline(quats, times, rate=rate, max_angular_velocity=max_angular_velocity,
-                         max_angular_acceleration=max_angular_acceleration, max_angular_jerk=max_angular_jerk,
-                         wrist=wrist, method=method, scalar_first=scalar_first, normalize=normalize, dwell=dwell,
-                         start_velocity=start_velocity, start_acceleration=start_acceleration,
-                         end_velocity=end_velocity, end_acceleration=end_acceleration)
+    spline, checked = _planned(quats, times, rate=rate, max_angular_velocity=max_angular_velocity,
+                               max_angular_acceleration=max_angular_acceleration,
+                               max_angular_jerk=max_angular_jerk, wrist=wrist, method=method,
+                               scalar_first=scalar_first, normalize=normalize, dwell=dwell,
+                               start_velocity=start_velocity, start_acceleration=start_acceleration,
+                               end_velocity=end_velocity, end_acceleration=end_acceleration)
     traj = spline.sample(rate)
     traj.info = dict(spline.info)
     if wrist is not None:
         from trajgen.robot.kinematics import annotate
 
         traj = annotate(traj, wrist)
+    if checked is not None:
+        # timed: the limits are checked on these very samples, not on a second evaluation of the spline
+        _report_rates(spline.info, trajectory_rates(traj), checked, wrist)
+        traj.info.update(spline.info)
     return traj
 
 
@@ -151,6 +157,33 @@ def plan_spline(quats, times=None, *, rate=None, max_angular_velocity=None, max_
     checked (with times) on the samples at ``rate`` (default :data:`CHECK_RATE_HZ`), where a trajectory
     will be sampled; the peaks in ``info`` are those samples'.
     """
+    spline, checked = _planned(quats, times, rate=rate, max_angular_velocity=max_angular_velocity,
+                               max_angular_acceleration=max_angular_acceleration,
+                               max_angular_jerk=max_angular_jerk, wrist=wrist, method=method,
+                               scalar_first=scalar_first, normalize=normalize, dwell=dwell,
+                               start_velocity=start_velocity, start_acceleration=start_acceleration,
+                               end_velocity=end_velocity, end_acceleration=end_acceleration)
+    if checked is not None:
+        # through the fitted evaluator the samples will use: the peaks are those of what is sampled, and the
+        # exact recursion at every check sample would cost several times the whole plan
+        t = sample_times(spline.duration, rate or CHECK_RATE_HZ)
+        _report_rates(spline.info, peak_rates(spline.evaluator, t, wrist), checked, wrist)
+    return spline
+
+
+def _report_rates(info, rates, checked, wrist):
+    """The peaks of the sampled rates into ``info``, and the limits given with times that they exceed."""
+    over = violations(rates, checked, wrist)
+    if over:
+        info["limit_violations"] = over
+    info.update(peaks(rates))
+
+
+def _planned(quats, times, *, rate, max_angular_velocity, max_angular_acceleration, max_angular_jerk, wrist,
+             method, scalar_first, normalize, dwell, start_velocity, start_acceleration, end_velocity,
+             end_acceleration):
+    """The spline of :func:`plan_spline` and, for timed waypoints, the limits still to check on its samples
+    (None when timed from limits: those were enforced on the samples and their peaks are in ``info``)."""
     if rate is not None and (not np.isfinite(rate) or rate <= 0):
         raise InputError(f"rate must be a positive number of Hz, got {rate}")
     method = method or "hermite5"
@@ -185,23 +218,17 @@ def plan_spline(quats, times=None, *, rate=None, max_angular_velocity=None, max_
         pieces, holds, index, piece_infos = _untimed_pieces(q, limits, wrist, dwell, method)
         spline, fast, rates = _enforce_on_samples(pieces, holds, limits, check_rate, wrist)
         info["timing"] = _timing_report(q, spline, holds, limits, piece_infos, index)
-        knots = spline.knots[index]
+        info.update(peaks(rates))
+        knots, checked = spline.knots[index], None
     else:
         if dwell:
             raise InputError("dwell is for untimed waypoints: with times, repeat the waypoint with a later time")
         checked = _checked_limits(given)
         spline = spherical_spline(q, times, velocity=(v0, v1), acceleration=(a0, a1), method=method)
-        # through the fitted evaluator the samples will use: the peaks are those of what is sampled, and the
-        # exact recursion at every check sample would cost several times the whole plan
-        fast = spline.fast()
-        rates = peak_rates(fast, sample_times(spline.knots[-1], check_rate), wrist)
-        over = violations(rates, checked, wrist)
-        if over:
-            info["limit_violations"] = over
+        fast = None
         knots = spline.knots[waypoint_knots(spline)]  # the construction may insert knots between waypoints
-    info.update(peaks(rates))
     info.update(waypoint_times=knots.tolist(), duration_s=float(spline.knots[-1]), spline_info=spline.info)
-    return OrientationSpline(spline, info, fast=fast)
+    return OrientationSpline(spline, info, fast=fast), checked
 
 
 def _checked_limits(given):

@@ -145,6 +145,19 @@ def sample_rates(spline, t, wrist=None, order=3, previous=None, keep_joints=Fals
     return out
 
 
+def trajectory_rates(traj) -> dict:
+    """The rates of :func:`sample_rates` read off a sampled :class:`~trajgen.io.trajectory.Trajectory` (its ω, α,
+    jerk and, when it has them, joint rates): the same quantities with no second evaluation of the spline."""
+    out = {name: np.sqrt(np.einsum("ij,ij->i", v, v)) for name, v in
+           (("angular_velocity", traj.omega), ("angular_acceleration", traj.alpha), ("angular_jerk", traj.jerk))
+           if v is not None}
+    for name, v in (("joint_velocity", traj.joint_vel), ("joint_acceleration", traj.joint_acc),
+                    ("joint_jerk", traj.joint_jerk)):
+        if v is not None:
+            out[name] = np.abs(v)
+    return out
+
+
 def peaks(rates: dict) -> dict:
     """The info keys ``peak_angular_velocity`` … ``peak_joint_jerk`` (joints per joint, lists)."""
     out = {}
