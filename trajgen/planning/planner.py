@@ -129,12 +129,7 @@ def plan(quats, times=None, *, rate, max_angular_velocity=None, max_angular_acce
     bounds (trapezoid; double-S with a jerk limit) and the bang-bang optimum on the same path, with ratios;
     ``spline`` is the continuous :class:`OrientationSpline`.
     """
-    spline, checked = _planned(quats, times, rate=rate, max_angular_velocity=max_angular_velocity,
-                               max_angular_acceleration=max_angular_acceleration,
-                               max_angular_jerk=max_angular_jerk, wrist=wrist, method=method,
-                               scalar_first=scalar_first, normalize=normalize, dwell=dwell,
-                               start_velocity=start_velocity, start_acceleration=start_acceleration,
-                               end_velocity=end_velocity, end_acceleration=end_acceleration)
+    spline, checked = _planned(**locals())  # the arguments, as given (nothing else is bound yet)
     traj = spline.sample(rate)
     traj.info = dict(spline.info)
     if wrist is not None:
@@ -157,12 +152,7 @@ def plan_spline(quats, times=None, *, rate=None, max_angular_velocity=None, max_
     checked (with times) on the samples at ``rate`` (default :data:`CHECK_RATE_HZ`), where a trajectory
     will be sampled; the peaks in ``info`` are those samples'.
     """
-    spline, checked = _planned(quats, times, rate=rate, max_angular_velocity=max_angular_velocity,
-                               max_angular_acceleration=max_angular_acceleration,
-                               max_angular_jerk=max_angular_jerk, wrist=wrist, method=method,
-                               scalar_first=scalar_first, normalize=normalize, dwell=dwell,
-                               start_velocity=start_velocity, start_acceleration=start_acceleration,
-                               end_velocity=end_velocity, end_acceleration=end_acceleration)
+    spline, checked = _planned(**locals())  # the arguments, as given (nothing else is bound yet)
     if checked is not None:
         # through the fitted evaluator the samples will use: the peaks are those of what is sampled, and the
         # exact recursion at every check sample would cost several times the whole plan
