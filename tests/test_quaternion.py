@@ -82,6 +82,24 @@ def test_rates_round_trip_and_world_frame(q, w, a):
     np.testing.assert_allclose((plus - minus) / (2 * h), qd, atol=1e-8)
 
 
+@settings(max_examples=60, deadline=None)
+@given(st.integers(0, 2**32 - 1), st.integers(1, 40))
+def test_sampler_rates_are_the_vector_part_of_full_products(seed, n):
+    """world_rates_into (the sampler's in-place form) against the full products with the conjugate:
+    ω = 2 vec(q̇ q*), α = 2 vec(q̈ q*), jerk = 2 vec(q⃛ q* + q̈ q̇*), on component-major (strided) inputs."""
+    rng = np.random.default_rng(seed)
+    q, qd, qdd, qddd = (rng.normal(size=(4, n)).T for _ in range(4))  # (n, 4) views, as the evaluators give
+    out = [np.full((n, 3), np.nan) for _ in range(3)]
+    quat.world_rates_into(out, q, qd, qdd, qddd)
+    vec = lambda a, b: quat.multiply(a, quat.conjugate(b))[:, 1:]  # noqa: E731
+    scale = np.abs(np.stack([q, qd, qdd, qddd])).max() ** 2
+    np.testing.assert_allclose(out[0], 2 * vec(qd, q), rtol=0, atol=1e-14 * scale)
+    np.testing.assert_allclose(out[1], 2 * vec(qdd, q), rtol=0, atol=1e-14 * scale)
+    np.testing.assert_allclose(out[2], 2 * (vec(qddd, q) + vec(qdd, qd)), rtol=0, atol=2e-14 * scale)
+    np.testing.assert_array_equal(out[0], quat.angular_velocity(q, qd))
+    np.testing.assert_array_equal(out[2], quat.angular_jerk(q, qd, qdd, qddd))
+
+
 def test_as_quaternions_forms():
     r = Rotation.from_rotvec([[0.1, 0.2, 0.3], [-1.0, 0.5, 2.0], [0, 0, 3.0]])
     wxyz = r.as_quat(scalar_first=True)

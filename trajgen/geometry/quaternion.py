@@ -35,13 +35,34 @@ def conjugate(q):
 def _vec_of_product_with_conjugate(a, q):
     """vec(a ⊗ q*) without forming the full product."""
     a, q = np.asarray(a, float), np.asarray(q, float)
-    aw, ax, ay, az = np.moveaxis(a, -1, 0)
-    qw, qx, qy, qz = np.moveaxis(q, -1, 0)
     out = np.empty(np.broadcast_shapes(a.shape, q.shape)[:-1] + (3,))
-    out[..., 0] = -aw * qx + ax * qw - ay * qz + az * qy
-    out[..., 1] = -aw * qy + ax * qz + ay * qw - az * qx
-    out[..., 2] = -aw * qz - ax * qy + ay * qx + az * qw
+    _add_vec_product(out, a, q, 1.0, first=True)
     return out
+
+
+#: vec(a ⊗ q*)_i = Σ ± a_j q_k over these (sign, j, k), i = x, y, z (scalar-first indices)
+_VEC_TERMS = (((1, 1, 0), (-1, 0, 1), (-1, 2, 3), (1, 3, 2)),
+              ((1, 2, 0), (-1, 0, 2), (1, 1, 3), (-1, 3, 1)),
+              ((1, 3, 0), (-1, 0, 3), (-1, 1, 2), (1, 2, 1)))
+
+
+def _add_vec_product(out, a, q, scale, first):
+    """out (…, 3) = (or +=, unless ``first``) scale · vec(a ⊗ q*), one component at a time through two
+    contiguous buffers, so no (…, 4) temporary is formed and each output column is written once."""
+    a = [a[..., j] for j in range(4)]
+    q = [q[..., k] for k in range(4)]
+    acc = np.empty(np.broadcast_shapes(a[0].shape, q[0].shape))
+    term = np.empty_like(acc)
+    for i, terms in enumerate(_VEC_TERMS):
+        (_, j, k), rest = terms[0], terms[1:]
+        np.multiply(a[j], q[k], out=acc)
+        for sign, j, k in rest:
+            np.multiply(a[j], q[k], out=term)
+            (np.add if sign > 0 else np.subtract)(acc, term, out=acc)
+        if first:
+            np.multiply(acc, scale, out=out[..., i])
+        else:
+            out[..., i] += scale * acc
 
 
 def angular_velocity(q, qdot):
@@ -57,6 +78,18 @@ def angular_acceleration(q, qddot):
 def angular_jerk(q, qdot, qddot, qdddot):
     """World-frame angular jerk dα/dt = 2 vec(q⃛ ⊗ q* + q̈ ⊗ q̇*) (differentiating α = 2 vec(q̈ ⊗ q*))."""
     return 2.0 * (_vec_of_product_with_conjugate(qdddot, q) + _vec_of_product_with_conjugate(qddot, qdot))
+
+
+def world_rates_into(out, q, qdot, qddot=None, qdddot=None):
+    """ω, α and the angular jerk of :func:`angular_velocity`, :func:`angular_acceleration` and
+    :func:`angular_jerk`, written into ``out`` (a sequence of (…, 3) arrays, one per derivative given): the
+    sampler's form, with no temporaries of the sample arrays' size."""
+    _add_vec_product(out[0], qdot, q, 2.0, first=True)
+    if qddot is not None:
+        _add_vec_product(out[1], qddot, q, 2.0, first=True)
+    if qdddot is not None:
+        _add_vec_product(out[2], qdddot, q, 2.0, first=True)
+        _add_vec_product(out[2], qddot, qdot, 2.0, first=False)
 
 
 def derivatives_from_rates(q, omega, alpha):

@@ -24,6 +24,7 @@ import dataclasses
 
 import numpy as np
 
+from trajgen.curves.casteljau import run_blocks
 from trajgen.errors import InputError
 from trajgen.geometry import quaternion as quat
 from trajgen.io.trajectory import Trajectory
@@ -148,19 +149,19 @@ class OrientationSpline:
         if chunk is not None:
             return self.iter_samples(rate, chunk)
         _check_rate(rate)
-        t = sample_times(self.duration, rate)
-        q, omega, alpha, jerk = (np.empty((len(t), w)) for w in (4, 3, 3, 3))  # C order, as callers expect
-        # in chunks, so q̇, q̈ and q⃛ never exist for the whole trajectory
-        for lo in range(0, len(t), CHUNK):
-            sl = slice(lo, lo + CHUNK)
-            qc, qd, qdd, qddd = self.derivatives(t[sl], 3)
-            q[sl] = qc
-            omega[sl] = quat.angular_velocity(qc, qd)
-            alpha[sl] = quat.angular_acceleration(qc, qdd)
-            jerk[sl] = quat.angular_jerk(qc, qd, qdd, qddd)
-        return Trajectory(t=t, q=q, omega=omega, alpha=alpha, jerk=jerk, spline=self)
+        return self._samples(sample_times(self.duration, rate))
 
     def _samples(self, t) -> Trajectory:
-        q, qd, qdd, qddd = self.derivatives(t, 3)
-        return Trajectory(t=t, q=np.ascontiguousarray(q), omega=quat.angular_velocity(q, qd), alpha=quat.angular_acceleration(q, qdd),
-                          jerk=quat.angular_jerk(q, qd, qdd, qddd), spline=self)
+        """q, ω, α and the angular jerk at the times ``t``, a chunk at a time: q̇, q̈ and q⃛ never exist for all
+        of ``t`` at once, and the chunks run on both cores (each writes its own rows)."""
+        q, omega, alpha, jerk = (np.empty((len(t), w)) for w in (4, 3, 3, 3))  # C order, as callers expect
+        self.evaluator  # noqa: B018 (fitted here, once, not by the first two chunks at the same time)
+
+        def chunk(lo):
+            sl = slice(lo, lo + CHUNK)
+            res = self.derivatives(t[sl], 3)
+            q[sl] = res[0]
+            quat.world_rates_into((omega[sl], alpha[sl], jerk[sl]), *res)
+
+        run_blocks(chunk, range(0, len(t), CHUNK))
+        return Trajectory(t=t, q=q, omega=omega, alpha=alpha, jerk=jerk, spline=self)
