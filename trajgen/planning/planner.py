@@ -20,7 +20,6 @@ from trajgen.planning.timing import (
     lower_bound,
     peak_rates,
     peaks,
-    sample_rates,
     time_path,
     trajectory_rates,
     trapezoid_lower_bound,
@@ -257,18 +256,22 @@ def _enforce_on_samples(pieces, holds, limits, rate, wrist, rounds=8):
     """Re-check the limits on the control-rate samples and slow down the pieces where the search grid missed.
 
     Each piece is rest to rest, so slowing its time law by a factor k keeps its path and divides ω, α and
-    the jerk by k, k² and k³; holds keep their length. Returns the motion, its fitted fast form (what the samples are taken through) and its sampled rates.
+    the jerk by k, k² and k³; holds keep their length. Returns the motion, its fitted fast form (what the
+    samples are taken through) and the peaks of its sampled rates (:func:`~trajgen.planning.timing.peak_rates`).
     """
     for k in range(rounds):
         motion = _chain(pieces, holds)
         t = sample_times(motion.knots[-1], rate)
         # the samples are taken through the fast evaluator, as OrientationSpline.sample takes them
         fast = motion.fast()
-        rates = sample_rates(fast, t, wrist)
-        ratio = limit_ratio(rates, limits, wrist)
-        which = motion.piece_of(t) if isinstance(motion, MotionChain) else np.zeros(len(t), dtype=int)
         over = np.zeros(len(pieces))
-        np.maximum.at(over, which, ratio)
+
+        def most_over(tc, rates, motion=motion, over=over):
+            """Per piece, the largest limit ratio of its samples (in chunks: memory stays bounded)."""
+            which = motion.piece_of(tc) if isinstance(motion, MotionChain) else np.zeros(len(tc), dtype=int)
+            np.maximum.at(over, which, limit_ratio(rates, limits, wrist))
+
+        rates = peak_rates(fast, t, wrist, each=most_over)
         if over.max() <= 1.0:
             return motion, fast, rates
         # the samples move along the stretched law, so aim a little below the limit, more each round

@@ -107,14 +107,16 @@ def jerk_limited(limits: Limits | None, wrist=None) -> bool:
 
 
 # ------------------------------------------------------------------------------------------ rates on samples
-def peak_rates(spline, t, wrist=None, chunk=1 << 16) -> dict:
+def peak_rates(spline, t, wrist=None, chunk=1 << 16, each=None) -> dict:
     """The largest of each of :func:`sample_rates` over the times ``t`` (shapes (1,) and (1, 3)), computed
     ``chunk`` samples at a time so that memory stays bounded however long the motion (the joint path stays
-    on one branch from chunk to chunk)."""
+    on one branch from chunk to chunk). ``each(t_chunk, rates)``, when given, sees every chunk's rates."""
     out, previous = {}, None
     for lo in range(0, len(t), chunk):
         rates = sample_rates(spline, t[lo:lo + chunk], wrist, previous=previous, keep_joints=True)
         previous = rates.pop("joints", None)
+        if each is not None:
+            each(t[lo:lo + chunk], rates)
         for name, r in rates.items():
             m = r.max(axis=0, keepdims=True)
             out[name] = m if name not in out else np.maximum(out[name], m)
