@@ -645,6 +645,18 @@ def test_cli_rate_beyond_the_bus_is_refused(traj_file, capsys):
     assert len(err) == 1 and "more than the bus carries" in err[0]
 
 
+def test_cli_servo_of_another_model_is_refused_before_motion(traj_file, tmp_path, capsys):
+    """servos.yaml names the model; a servo answering with another model number (its registers and units
+    differ) is refused with one line naming it, before any torque-enable or goal."""
+    assert all(j.model_number == 1020 for j in BASE.joints)     # the shipped config: XM430-W350
+    with Emulator(model_number=1060) as emu:                     # XL430-W250 answers instead
+        rc = _main(["stream", str(traj_file), "--port", emu.port_name, "--json", str(tmp_path / "r.json")])
+        emu.settle()
+        assert emu.torque_writes == [] and all(not g for g in emu.goals.values())
+    err = capsys.readouterr().err.strip().splitlines()
+    assert rc == 2 and len(err) == 1 and "model number 1060" in err[0] and "1020" in err[0]
+
+
 def test_cli_fault_before_motion_exits_1_with_nothing_sent(traj_file, tmp_path):
     with Emulator() as emu:
         emu.inject("hwerror")
