@@ -68,8 +68,8 @@ TOL_RELATIVE = 5e-10
 SIZE_FLOOR = 1e-6
 MAX_HALVINGS = 6
 #: samples of one piece multiplied together, and samples per chunk (in cache)
-_BLOCK = 16
-_CHUNK = 1 << 12
+_BLOCK = 32
+_CHUNK = 1 << 13
 MAX_ORDER = 3
 
 
@@ -242,7 +242,7 @@ class PolynomialSpline:
     ----------
     knots : (r+1,) the spline's knots.
     breaks : (P+1,) piece boundaries in u (the knots and the points where segments were halved).
-    coef : (P, D+1, 4d) monomial coefficients in s of d^j β / du^j, j = 0 … 3, side by side.
+    coef : (P, 4d, D+1) monomial coefficients in s: row j·d + i holds component i of d^j β / du^j, j = 0 … 3.
     exact : (P,) pieces left to the exact recursion (normally none: the bound holds either way).
     source : the fitted spline.
     info : degree, pieces, halvings, exact pieces.
@@ -272,7 +272,7 @@ class PolynomialSpline:
         mono = (sch.monomial.reshape(-1, rows) @ c.transpose(1, 0, 2).reshape(rows, -1))
         mono = mono.reshape(MAX_ORDER + 1, rows, len(seg), dim)
         mono /= (0.5 * h * (tb - ta))[None, None, :, None] ** np.arange(MAX_ORDER + 1)[:, None, None, None]
-        coef = np.ascontiguousarray(mono.transpose(2, 1, 0, 3)).reshape(len(seg), rows, -1)
+        coef = np.ascontiguousarray(mono.transpose(2, 0, 3, 1)).reshape(len(seg), -1, rows)
         halvings = np.round(np.log2(1.0 / (tb - ta))).astype(int)
         info = {"degree": sch.degree, "pieces": len(seg), "segments": spline.segments,
                 "exact_pieces": int(exact.sum()), "max_halvings": int(halvings.max())}
@@ -284,7 +284,7 @@ class PolynomialSpline:
 
     @property
     def dim(self) -> int:
-        return self.coef.shape[-1] // (MAX_ORDER + 1)
+        return self.coef.shape[1] // (MAX_ORDER + 1)
 
     # ------------------------------------------------------------------ evaluation
     def derivatives(self, u, order=2):
@@ -322,9 +322,14 @@ class PolynomialSpline:
 
 
 def _evaluate_sorted(u, bounds, breaks, coef, out):
-    """out[:, i] = Σ_k s_i^k coef[p, k, :ncol] for sorted u, piece p from ``bounds``: blocks of one piece, batched."""
+    """out[:, i] = Σ_k coef[p, :ncol, k] s_i^k for sorted u, piece p from ``bounds``: blocks of one piece, batched.
+
+    A block holds up to :data:`_BLOCK` samples of one piece; a short block repeats its last sample and only
+    its first ``size`` results are kept. Powers are laid out (D+1, blocks, lanes), so each power is one
+    contiguous product and the matrix product reads them in place; the kept columns are gathered by ``take``.
+    """
     ncol = out.shape[0]
-    deg = coef.shape[1] - 1
+    rows = coef.shape[2]
     used = np.flatnonzero(bounds[1:] > bounds[:-1])
     starts, stops = bounds[used], bounds[used + 1]
     blocks = -(-(stops - starts) // _BLOCK)
@@ -336,20 +341,25 @@ def _evaluate_sorted(u, bounds, breaks, coef, out):
     inv_half = 2.0 / (breaks[1:] - breaks[:-1])
     lane = np.arange(_BLOCK)
     per_chunk = max(1, _CHUNK // _BLOCK)
+    cols = coef[:, :ncol]
 
     def run_chunk(lo):
         hi = min(lo + per_chunk, len(run))
-        p = block_piece[lo:hi]
-        # a short block repeats its last sample; only the first ``size`` rows of each block are kept
-        ii = first[lo:hi, None] + np.minimum(lane, size[lo:hi, None] - 1)
-        sp = (u[ii] - mid[p][:, None]) * inv_half[p][:, None]
-        powers = np.empty((hi - lo, deg + 1, _BLOCK))
-        powers[:, 0] = 1.0
-        powers[:, 1] = sp
-        for k in range(2, deg + 1):
-            np.multiply(powers[:, k - 1], sp, out=powers[:, k])
-        res = np.matmul(powers.transpose(0, 2, 1), coef[p, :, :ncol])
-        keep = lane < size[lo:hi, None]
-        out[:, first[lo]:first[hi - 1] + size[hi - 1]] = res[keep].T
+        p, count = block_piece[lo:hi], size[lo:hi, None]
+        powers = np.empty((rows, hi - lo, _BLOCK))
+        powers[0] = 1.0
+        s = powers[1]
+        np.subtract(u[first[lo:hi, None] + np.minimum(lane, count - 1)], mid[p][:, None], out=s)
+        s *= inv_half[p][:, None]
+        for k in range(2, rows):
+            np.multiply(powers[k - 1], s, out=powers[k])
+        res = np.empty((ncol, hi - lo, _BLOCK))
+        np.matmul(cols[p], powers.transpose(1, 0, 2), out=res.transpose(1, 0, 2))
+        a, b = first[lo], first[hi - 1] + size[hi - 1]
+        flat = res.reshape(ncol, -1)
+        if b - a == flat.shape[1]:
+            out[:, a:b] = flat
+        else:
+            out[:, a:b] = np.take(flat, np.flatnonzero(lane < count), axis=1, mode="clip")
 
     casteljau.run_blocks(run_chunk, range(0, len(run), per_chunk))
