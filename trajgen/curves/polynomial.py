@@ -82,10 +82,11 @@ def _chebyshev_rows(s, order, degree):
 
 
 def _rows(nodes, jet, degree):
-    """Condition rows for the end jets at −1, +1 and the interior ``nodes`` (jets of order ``jet``)."""
-    rows = [_chebyshev_rows(np.array([end]), j, degree) for end in (-1.0, 1.0) for j in range(3)]
-    rows += [_chebyshev_rows(nodes, j, degree) for j in range(jet + 1)]
-    return np.vstack(rows)
+    """Condition rows, order-major: for j = 0, 1, 2 the j-th derivative at −1, +1 and (j ≤ ``jet``) the
+    interior ``nodes``; the order of :func:`_data`."""
+    ends = np.array([-1.0, 1.0])
+    return np.vstack([_chebyshev_rows(np.concatenate([ends, nodes]) if j <= jet else ends, j, degree)
+                      for j in range(3)])
 
 
 def _error_kernel(sch_nodes, jet, degree, inverse):
@@ -129,6 +130,8 @@ class _Scheme:
     inverse: np.ndarray
     error: np.ndarray
     monomial: np.ndarray
+    #: the conditions among the (order, point) pairs of :func:`_data` (all of them when ``jet`` is 2)
+    select: np.ndarray
 
 
 def scheme(interior=INTERIOR, jet=JET) -> _Scheme:
@@ -139,8 +142,10 @@ def scheme(interior=INTERIOR, jet=JET) -> _Scheme:
         nodes = roots_jacobi(interior, 1.0, 1.0)[0]
         cond = _rows(nodes, jet, degree)
         inv = np.linalg.inv(cond)
+        points = 2 + interior
+        select = np.array([j * points + i for j in range(3) for i in range(points if j <= jet else 2)])
         _SCHEMES[key] = _Scheme(degree, nodes, jet, cond, inv, _error_kernel(nodes, jet, degree, inv),
-                                _monomial_maps(degree))
+                                _monomial_maps(degree), select)
     return _SCHEMES[key]
 
 
@@ -157,78 +162,82 @@ def _householder(x0):
     return np.eye(x0.shape[1]) - 2.0 * w[:, :, None] * w[:, None, :] / ww[:, None, None]
 
 
-def _jets(frame_ctrl, seg, t, order):
-    """Exact β, β′, … (t-derivatives of the segment) at local parameters t: (len(t), order + 1, d)."""
-    return np.stack(casteljau.evaluate(frame_ctrl, t, order, segment=seg), axis=1)
-
-
-def _coefficients(frame_ctrl, seg, ta, tb, start, end, sch):
-    """Chebyshev coefficients (D+1, P, d) per unit of s, in the reflected frame, from the end jets
-    ``start``, ``end`` (P, 3, d; t-derivatives) and the exact jets at the interior nodes."""
-    count, nodes = len(seg), len(sch.nodes)
-    half = 0.5 * (tb - ta)
-    to_s = np.stack([np.ones_like(half), half, half * half])[:, :, None]  # d/ds = (t_b − t_a)/2 · d/dt
-    tn = ta[None, :] + half[None, :] * (sch.nodes[:, None] + 1.0)  # (nodes, P): node-major
-    inner = casteljau.evaluate(frame_ctrl, tn.ravel(), sch.jet, segment=np.tile(seg, nodes))
-    data = [start.transpose(1, 0, 2) * to_s, end.transpose(1, 0, 2) * to_s]
+def _jets(frame_ctrl, seg, t):
+    """Exact β, β′, β″ (t-derivatives) of the segments ``seg`` (P,) at local parameters ``t`` (P, m): (3, d, P, m)."""
+    count, m = t.shape
+    jets = casteljau.evaluate(frame_ctrl, t.ravel(), 2, segment=np.repeat(seg, m))
     # the kernel's results are (N, d) views of component-major (d, N) storage: reshape that storage
-    data += [inner[j].T.reshape(-1, nodes, count).transpose(1, 2, 0) * to_s[j] for j in range(sch.jet + 1)]
-    data = np.concatenate(data)
-    flat = data.reshape(len(data), -1)  # one matrix product for all pieces
-    c = sch.inverse @ flat
-    c += sch.inverse @ (flat - sch.conditions @ c)  # one step of refinement: the conditions hold to rounding
-    return c.reshape(data.shape)
+    return np.stack([j.T.reshape(-1, count, m) for j in jets])
 
 
-def _accepted(c, start, end, half, sch):
-    """The a-posteriori test of the module docstring, per piece. Components 1… are the tangent directions at
+def _data(ends, inner, half, sch):
+    """The conditions (P·d, D+1) per unit of s, row p·d + i for component i of piece p, from the end jets
+    ``ends`` (3, d, P, 2) and the interior ones ``inner`` (3, d, P, nodes), both t-derivatives."""
+    pts = np.concatenate([ends, inner], axis=3)
+    pts *= (half[None, :] ** np.arange(3)[:, None])[:, None, :, None]  # d/ds = (t_b − t_a)/2 · d/dt
+    data = pts.transpose(2, 1, 0, 3).reshape(len(half) * pts.shape[1], -1)
+    return data if sch.jet == 2 else data[:, sch.select]
+
+
+def _solve(data, sch):
+    """Chebyshev coefficients (P·d, D+1) of the interpolant of ``data``, with one step of refinement: the
+    conditions hold to rounding."""
+    c = data @ sch.inverse.T
+    c += (data - c @ sch.conditions.T) @ sch.inverse.T
+    return c
+
+
+def _accepted(c, ends, half, dim, sch):
+    """The a-posteriori test of the module docstring, per piece, from the Chebyshev coefficients ``c``
+    (P·d, D+1) in the reflected frame. Components 1… are the tangent directions at
     the reflected start ±e₀; the first one changes only at second order there and is held to size-1 tolerances."""
     deg = sch.degree
-    tail = np.abs(c[deg - 1:deg + 1])  # (2, P, d)
-    tan = np.sqrt((tail[..., 1:] ** 2).sum(-1)).max(0)
-    first = tail[..., 0].max(0)
+    tail = np.abs(c[:, deg - 1:deg + 1]).reshape(-1, dim, 2)
+    tan = np.sqrt((tail[:, 1:] ** 2).sum(1)).max(-1)
+    first = tail[:, 0].max(-1)
     ok = np.maximum(tan, first) * sch.error[0] <= TOL_VALUE
     for j in (1, 2):
-        mid = np.tensordot(sch.monomial[j][0], c, axes=(0, 0))  # p^(j)(0)
-        size = np.maximum.reduce([np.linalg.norm(mid, axis=-1), np.linalg.norm(start[:, j], axis=-1) * half**j,
-                                  np.linalg.norm(end[:, j], axis=-1) * half**j])
+        mid = (c @ sch.monomial[j][0]).reshape(-1, dim)  # p^(j)(0)
+        size = np.maximum(np.linalg.norm(mid, axis=1), np.linalg.norm(ends[j], axis=0).max(-1) * half**j)
         ok &= tan * sch.error[j] <= TOL_RELATIVE * np.maximum(size, SIZE_FLOOR)
         ok &= first * sch.error[j] <= TOL_RELATIVE * np.maximum(size, 1.0)
     return ok
 
 
 def _fit_pieces(frame_ctrl, sch):
-    """Pieces (seg, t_a, t_b), their coefficients (D+1, P, d) and which are left to the exact recursion."""
-    segments = frame_ctrl.shape[0]
+    """Pieces (seg, t_a, t_b), their Chebyshev coefficients (P, d, D+1) per unit of s in the reflected frame,
+    and which are left to the exact recursion."""
+    segments, dim = frame_ctrl.shape[0], frame_ctrl.shape[-1]
     seg = np.arange(segments)
     ta, tb = np.zeros(segments), np.ones(segments)
-    ends = _jets(frame_ctrl, np.concatenate([seg, seg]), np.concatenate([ta, tb]), 2)
-    start, end = ends[:segments], ends[segments:]
+    nodes = 0.5 * (sch.nodes + 1.0)
+    first = _jets(frame_ctrl, seg, np.broadcast_to(np.concatenate([[0.0, 1.0], nodes]), (segments, 2 + len(nodes))))
+    ends, inner = first[..., :2], first[..., 2:]
     kept = []
     for level in range(MAX_HALVINGS + 1):
-        c = _coefficients(frame_ctrl, seg, ta, tb, start, end, sch)
-        ok = _accepted(c, start, end, 0.5 * (tb - ta), sch)
+        half = 0.5 * (tb - ta)
+        if level:
+            inner = _jets(frame_ctrl, seg, ta[:, None] + (tb - ta)[:, None] * nodes)
+        c = _solve(_data(ends, inner, half, sch), sch)
+        ok = _accepted(c, ends, half, dim, sch)
         last = level == MAX_HALVINGS
         take = np.ones_like(ok) if last else ok  # the last round keeps all, failures for the exact recursion
-        kept.append((seg[take], ta[take], tb[take], c[:, take], ~ok[take]))
-        if last:
-            break
+        kept.append((seg[take], ta[take], tb[take], c.reshape(len(seg), dim, -1)[take], ~ok[take]))
         bad = ~ok
-        if not bad.any():
+        if last or not bad.any():
             break
         # halve: the children share the parent's end jets and one new jet at the middle
-        seg, ta, tb, start, end = seg[bad], ta[bad], tb[bad], start[bad], end[bad]
+        seg, ta, tb, ends = seg[bad], ta[bad], tb[bad], ends[:, :, bad]
         mid = 0.5 * (ta + tb)
-        mid_jet = _jets(frame_ctrl, seg, mid, 2)
+        mid_jet = _jets(frame_ctrl, seg, mid[:, None])[..., 0]
+        ends = np.stack([ends[..., 0], mid_jet, mid_jet, ends[..., 1]], axis=-1).reshape(3, dim, -1, 2)
         seg = np.repeat(seg, 2)
         ta, tb = np.column_stack([ta, mid]).ravel(), np.column_stack([mid, tb]).ravel()
-        start = np.stack([start, mid_jet], axis=1).reshape(-1, *start.shape[1:])
-        end = np.stack([mid_jet, end], axis=1).reshape(-1, *end.shape[1:])
-    seg, ta, tb = (np.concatenate([k[i] for k in kept]) for i in range(3))
-    c = np.concatenate([k[3] for k in kept], axis=1)
-    exact = np.concatenate([k[4] for k in kept])
-    order = np.lexsort((ta, seg))
-    return seg[order], ta[order], tb[order], c[:, order], exact[order]
+    seg, ta, tb, c, exact = (np.concatenate([k[i] for k in kept]) for i in range(5))
+    if len(kept) > 1:
+        order = np.lexsort((ta, seg))
+        seg, ta, tb, c, exact = seg[order], ta[order], tb[order], c[order], exact[order]
+    return seg, ta, tb, c, exact
 
 
 @dataclasses.dataclass(frozen=True)
@@ -266,13 +275,14 @@ class PolynomialSpline:
         knots = spline.knots
         h = np.diff(knots)[seg]
         breaks = np.append(knots[seg] + h * ta, knots[-1])
-        # back to the spline's frame (per piece), then monomials of every order, per unit of u
-        c = np.matmul(c.transpose(1, 0, 2), frame[seg])  # (P, D+1, d)
+        # back to the spline's frame (per piece), then monomials of every order per unit of u, rows (order, d)
         rows = sch.degree + 1
-        mono = (sch.monomial.reshape(-1, rows) @ c.transpose(1, 0, 2).reshape(rows, -1))
-        mono = mono.reshape(MAX_ORDER + 1, rows, len(seg), dim)
-        mono /= (0.5 * h * (tb - ta))[None, None, :, None] ** np.arange(MAX_ORDER + 1)[:, None, None, None]
-        coef = np.ascontiguousarray(mono.transpose(2, 0, 3, 1)).reshape(len(seg), -1, rows)
+        c = np.matmul(frame[seg], c).reshape(-1, rows)  # H c: (P·d, D+1)
+        mono = (c @ sch.monomial.reshape(-1, rows).T).reshape(len(seg), dim, MAX_ORDER + 1, rows)
+        scale = (0.5 * h * (tb - ta))[:, None] ** -np.arange(MAX_ORDER + 1.0)
+        coef = np.empty((len(seg), MAX_ORDER + 1, dim, rows))
+        np.multiply(mono.transpose(0, 2, 1, 3), scale[:, :, None, None], out=coef)
+        coef = coef.reshape(len(seg), -1, rows)
         halvings = np.round(np.log2(1.0 / (tb - ta))).astype(int)
         info = {"degree": sch.degree, "pieces": len(seg), "segments": spline.segments,
                 "exact_pieces": int(exact.sum()), "max_halvings": int(halvings.max())}
