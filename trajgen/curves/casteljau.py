@@ -31,23 +31,30 @@ from __future__ import annotations
 
 import concurrent.futures
 import os
+import threading
 
 import numpy as np
 
 from trajgen.curves import jet_casteljau
 from trajgen.errors import InputError
 
-_BLOCK = 1 << 13
+#: samples per block. Measured: at 8192 the level temporaries (MBs) are returned to the system and faulted in
+#: again block after block (glibc's heap trimming), which costs more than the per-call overhead of smaller blocks
+_BLOCK = 1 << 11
 _SMALL = 1e-3
 _WORKERS = min(2, os.cpu_count() or 1)
 
 
 def _weight_pair(t, theta, sin_th, cos_th, order, th1=None, thth1=None, thth2=None):
-    """Jets of A = W(1 − t, θ) and B = W(t, θ) along t (ṡ = −1 and +1); see the module docstring.
+    r"""Jets of A = W(1 − t, θ) and B = W(t, θ) along t (ṡ = −1 and +1); see the module docstring.
 
+    ``t`` is (N,) and broadcasts against the (k, N) level arrays, so what depends on s alone costs one row.
     ``th1`` is None for a constant θ (level 1). The closed forms are evaluated with safe denominators and
     the entries with θ below 10⁻³ are then replaced by their series (only when there are any: this is the
-    hot loop, and ``np.where`` costs more than a multiplication).
+    hot loop, and ``np.where`` costs more than a multiplication). With W_sθ = K cos sθ − sθ·W,
+    K = (1 − θ cot θ)/sin θ, and W_θθ = (1 − s²) W − 2θ cot θ · W_θ/θ, the second derivative is gathered as
+
+    .. math::  \ddot B = W\,[θ'^2 (1 − s^2) − θ^2] + (W_θ/θ)\,[θθ'' − 2θ\cot θ\,θ'^2] + 2ṡθ' W_{sθ}.
     """
     small = theta < _SMALL
     any_small = bool(small.any())
@@ -68,8 +75,9 @@ def _weight_pair(t, theta, sin_th, cos_th, order, th1=None, thth1=None, thth2=No
         inv_sin2_th = inv_sin * inv_sin / (np.where(small, 1.0, theta) if any_small else theta)
         if order > 1:
             th_sq, th1_sq = theta * theta, th1 * th1
-            cos_ratio = theta * cos_th * inv_sin * inv_sin
-            two_cos_tos = 2 * cos_th * th_over_sin
+            k_st = inv_sin - theta * cos_th * inv_sin * inv_sin  # K
+            g_q = thth2 - (2 * cos_th) * th_over_sin * th1_sq  # θθ'' − 2θ cot θ · θ'²
+            two_th1 = 2 * th1
     out = []
     for s, sth, ss, cs, ds in ((1 - t, theta - tth, sa, ca, -1.0), (t, tth, sb, cb, 1.0)):
         w = ss * inv_sin
@@ -81,7 +89,7 @@ def _weight_pair(t, theta, sin_th, cos_th, order, th1=None, thth1=None, thth2=No
             continue
         w_s = cs * th_over_sin
         if th1 is None:  # constant θ
-            jet.append(ds * w_s)
+            jet.append(w_s if ds > 0 else -w_s)
             if order > 1:
                 jet.append(-(theta**2) * w)
             out.append(jet)
@@ -90,13 +98,27 @@ def _weight_pair(t, theta, sin_th, cos_th, order, th1=None, thth1=None, thth2=No
         q = (s * cs * sin_th - ss * cos_th) * inv_sin2_th  # W_θ / θ
         if any_small:
             q[small] = (s * ((1 - s2) / 3 + theta**2 * (7 / 90 - s2 / 9 + s2 * s2 / 30)))[small]
-        jet.append(ds * w_s + q * thth1)
+        jet1 = q * thth1
+        if ds > 0:
+            jet1 += w_s
+        else:
+            jet1 -= w_s
+        jet.append(jet1)
         if order > 1:
-            w_st = (cs - sth * ss) * inv_sin - cs * cos_ratio
+            w_st = cs * k_st
+            w_st -= sth * w
             if any_small:
                 w_st[small] = (theta * (1 - 3 * s2) / 3 + theta**3 * (7 / 90 - s2 / 3 + s2 * s2 / 6))[small]
-            w_tt = (1 - s2) * w - q * two_cos_tos
-            jet.append(w_tt * th1_sq - th_sq * w + (2 * ds) * w_st * th1 + q * thth2)
+            jet2 = th1_sq * (1 - s2)
+            jet2 -= th_sq
+            jet2 *= w
+            jet2 += q * g_q
+            w_st *= two_th1
+            if ds > 0:
+                jet2 += w_st
+            else:
+                jet2 -= w_st
+            jet.append(jet2)
         out.append(jet)
     return out
 
@@ -172,13 +194,13 @@ def evaluate_block(ctrl, t, order):
     d = np.sqrt(np.einsum("i...,i...->...", e, e))
     ch = 0.5 * np.sqrt(np.einsum("i...,i...->...", s, s))
     theta = 2 * np.arctan2(d, 2 * ch)
-    wa, wb = _weight_pair(np.broadcast_to(t, theta.shape), theta, d * ch, ch * ch - 0.25 * d * d, order)
+    wa, wb = _weight_pair(t, theta, d * ch, ch * ch - 0.25 * d * d, order)
     pts = _combine(wa, wb, [a], [b], order)
     for _ in range(n - 1):
         a = [p[:, :-1] for p in pts]
         b = [p[:, 1:] for p in pts]
         theta, (sin_th, cos_th), th1, thth1, thth2 = _distance_jet(a, b, order)
-        wa, wb = _weight_pair(np.broadcast_to(t, theta.shape), theta, sin_th, cos_th, order, th1, thth1, thth2)
+        wa, wb = _weight_pair(t, theta, sin_th, cos_th, order, th1, thth1, thth2)
         pts = _combine(wa, wb, a, b, order)
     return [p[:, 0] for p in pts]
 
@@ -222,10 +244,31 @@ def evaluate(ctrl, t, order=0, segment=None, rate=None):
 
 def run_blocks(fn, starts) -> None:
     """``fn(start)`` for every start, on up to two threads when there is more than one block: numpy releases
-    the GIL inside each ufunc, so the blocks overlap on the machine's cores."""
-    if len(starts) > 1 and _WORKERS > 1:
-        with concurrent.futures.ThreadPoolExecutor(_WORKERS) as pool:
-            list(pool.map(fn, starts))
+    the GIL inside each ufunc, so the blocks overlap on the machine's cores. The threads are started once and
+    kept (starting them costs more than a small evaluation); a call from one of them runs inline, so a block
+    never waits on its own pool."""
+    if len(starts) > 1 and _WORKERS > 1 and not getattr(_IN_POOL, "active", False):
+        list(_pool().map(fn, starts))
     else:
         for lo in starts:
             fn(lo)
+
+
+_POOL: list[concurrent.futures.ThreadPoolExecutor] = []
+_POOL_LOCK = threading.Lock()
+_IN_POOL = threading.local()
+
+
+def _mark_pool_thread() -> None:
+    _IN_POOL.active = True
+
+
+def _pool() -> concurrent.futures.ThreadPoolExecutor:
+    with _POOL_LOCK:
+        if not _POOL:
+            _POOL.append(concurrent.futures.ThreadPoolExecutor(_WORKERS, "trajgen-blocks", _mark_pool_thread))
+        return _POOL[0]
+
+
+# a forked child has none of the parent's threads: it starts its own pool
+os.register_at_fork(after_in_child=_POOL.clear)
