@@ -38,9 +38,7 @@ import numpy as np
 from trajgen.curves import jet_casteljau
 from trajgen.errors import InputError
 
-#: samples per block. Measured: at 8192 the level temporaries (MBs) are returned to the system and faulted in
-#: again block after block (glibc's heap trimming), which costs more than the per-call overhead of smaller blocks
-_BLOCK = 1 << 11
+_BLOCK = 1 << 13
 _SMALL = 1e-3
 _WORKERS = min(2, os.cpu_count() or 1)
 
