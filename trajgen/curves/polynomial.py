@@ -40,9 +40,10 @@ with S_j the size of p^{(j)} on the piece (ends and middle); otherwise it is hal
 
 Evaluation
 ----------
-Coefficients are stored in the monomial basis of s (orders 0 … 3 side by side, scaled to derivatives with
-respect to the spline parameter u), so a sample costs one power basis s⁰ … s^D and a (D + 1) × 4(order + 1)
-product; samples are grouped in blocks of one piece and multiplied as a batch, in chunks that stay in cache.
+Coefficients are stored in the monomial basis of s, one row per order and component (orders 0 … 3, scaled to
+derivatives with respect to the spline parameter u), so a sample costs one power basis s⁰ … s^D and a
+d(order + 1) × (D + 1) product; samples are grouped in blocks of one piece and multiplied as a batch, in
+chunks that stay in cache.
 """
 
 from __future__ import annotations
@@ -278,10 +279,10 @@ class PolynomialSpline:
         # back to the spline's frame (per piece), then monomials of every order per unit of u, rows (order, d)
         rows = sch.degree + 1
         c = np.matmul(frame[seg], c).reshape(-1, rows)  # H c: (P·d, D+1)
-        mono = (c @ sch.monomial.reshape(-1, rows).T).reshape(len(seg), dim, MAX_ORDER + 1, rows)
         scale = (0.5 * h * (tb - ta))[:, None] ** -np.arange(MAX_ORDER + 1.0)
         coef = np.empty((len(seg), MAX_ORDER + 1, dim, rows))
-        np.multiply(mono.transpose(0, 2, 1, 3), scale[:, :, None, None], out=coef)
+        for j in range(MAX_ORDER + 1):  # one product per order: each writes its rows of every piece
+            np.multiply((c @ sch.monomial[j].T).reshape(len(seg), dim, rows), scale[:, j, None, None], out=coef[:, j])
         coef = coef.reshape(len(seg), -1, rows)
         halvings = np.round(np.log2(1.0 / (tb - ta))).astype(int)
         info = {"degree": sch.degree, "pieces": len(seg), "segments": spline.segments,
@@ -302,12 +303,14 @@ class PolynomialSpline:
         if order not in range(MAX_ORDER + 1):
             raise InputError(f"derivative order must be 0 to {MAX_ORDER}, got {order}")
         u = np.asarray(u, float)
-        flat = np.clip(u.reshape(-1), self.knots[0], self.knots[-1])
+        flat = u.reshape(-1)
         n, dim = flat.shape[0], self.dim
         perm = None
         if n > 1 and np.any(flat[1:] < flat[:-1]):
             perm = np.argsort(flat, kind="stable")
             flat = flat[perm]
+        if n and (flat[0] < self.knots[0] or flat[-1] > self.knots[-1]):  # sorted: the ends bound the rest
+            flat = np.clip(flat, self.knots[0], self.knots[-1])
         # sorted samples: piece p holds breaks[p] ≤ u < breaks[p+1] (the last piece its end too)
         bounds = np.concatenate([[0], np.searchsorted(flat, self.breaks[1:-1], side="left"), [n]])
         # component-major, returned as (n, d) views: callers that take components read contiguous memory
