@@ -5,11 +5,13 @@ Bounds (per segment, world frame): q within 1e-12; ω within 1e-9 of the segment
 |jerk| + |ω||α| + |ω|³; C² at every knot to rounding.
 """
 
+import threading
+
 import numpy as np
 import pytest
 from fast_data import CASES, bursts_and_long_steps, rough_walk
 
-from trajgen.curves import polynomial
+from trajgen.curves import casteljau, polynomial
 from trajgen.curves.polynomial import PolynomialSpline
 from trajgen.errors import InputError
 from trajgen.geometry import quaternion as quat
@@ -36,7 +38,11 @@ def _segment_peak(values, seg, count):
 
 def test_matches_the_exact_recursion_at_random_times(case):
     spline, fast = case
-    seg, u = _random_times(spline, 20, seed=7)
+    _assert_within_bounds(spline, fast, seed=7)
+
+
+def _assert_within_bounds(spline, fast, seed):
+    seg, u = _random_times(spline, 20, seed=seed)
     exact, approx = spline.derivatives(u, 3), fast.derivatives(u, 3)
     assert np.abs(approx[0] - exact[0]).max() <= 1e-12
     rates = [quat.angular_velocity(*r[:2]) for r in (exact, approx)]
@@ -99,3 +105,41 @@ def test_pieces_that_never_pass_are_left_to_the_exact_recursion(monkeypatch):
     for ex, ap in zip(spline.derivatives(u, 3), fast.derivatives(u, 3), strict=True):
         # the same recursion on a subset of the points (its blocks differ: rounding only)
         np.testing.assert_allclose(ap, ex, rtol=1e-14, atol=1e-14 * np.abs(ex).max())
+
+
+@pytest.mark.parametrize(("interior", "jet"), [(3, 2), (4, 2), (7, 1)])
+def test_other_schemes_keep_the_bounds_by_halving(interior, jet):
+    """Fewer nodes or lower jets at them: the same error control halves more pieces and the bounds still hold."""
+    spline = CASES["rough walk"]()
+    fast = PolynomialSpline.fit(spline, interior, jet)
+    assert fast.info["degree"] == 5 + interior * (jet + 1)
+    _assert_within_bounds(spline, fast, seed=11)
+    if interior == 3:  # degree 14 is not enough for these segments: the error control must have halved them
+        assert fast.info["pieces"] > PolynomialSpline.fit(spline).info["pieces"]
+
+
+def test_block_runner_covers_every_block_and_runs_nested_calls_inline():
+    """The evaluator's blocks run on a kept pool; a block that runs blocks itself must not wait on that pool."""
+    seen = []
+
+    def inner(lo):
+        seen.append(("inner", lo))
+
+    def outer(lo):
+        casteljau.run_blocks(inner, range(lo, lo + 3))
+        seen.append(("outer", lo))
+
+    # on its own thread, so that a pool waiting on itself fails the test instead of hanging it
+    runner = threading.Thread(target=casteljau.run_blocks, args=(outer, range(0, 40, 10)), daemon=True)
+    runner.start()
+    runner.join(timeout=60)
+    assert not runner.is_alive()
+    assert sorted(seen) == sorted([("outer", lo) for lo in range(0, 40, 10)]
+                                  + [("inner", lo + i) for lo in range(0, 40, 10) for i in range(3)])
+
+    def fails(lo):
+        if lo == 2:
+            raise ValueError(lo)
+
+    with pytest.raises(ValueError):
+        casteljau.run_blocks(fails, range(4))
