@@ -121,14 +121,29 @@ def _weight_pair(t, theta, sin_th, cos_th, order, th1=None, thth1=None, thth2=No
     return out
 
 
+def _chord_angle(e, s):
+    """d = |a − b|, cos(θ/2) = |a + b|/2 and θ from e = a − b, s = a + b (vectors along the first axis).
+
+    |a + b| = 2 cos(θ/2): the arctangent of d/|a + b| keeps full precision at both ends of [0, π] (arcsin
+    loses it near π), at half the cost of atan2; the antipode (|a + b| = 0) gives π, not a division by zero.
+    """
+    d = np.sqrt(np.einsum("i...,i...->...", e, e))
+    cs = np.sqrt(np.einsum("i...,i...->...", s, s))
+    theta = 2 * np.arctan(d / np.maximum(cs, 1e-300))
+    return d, 0.5 * cs, theta
+
+
+def _legs(ctrl):
+    """θ, sin θ, cos θ of the control legs of ``ctrl`` (dim, n+1, N): (3, n, N), constant along each segment."""
+    d, ch, theta = _chord_angle(ctrl[:, :-1] - ctrl[:, 1:], ctrl[:, :-1] + ctrl[:, 1:])
+    return np.stack([theta, d * ch, ch * ch - 0.25 * d * d])
+
+
 def _distance_jet(a, b, order):
     """θ = d(a, b) and the products θ′, θθ′, θθ″ for moving end points (jets of (dim, k, N) arrays)."""
     e0 = a[0] - b[0]
     s0 = a[0] + b[0]
-    d = np.sqrt(np.einsum("i...,i...->...", e0, e0))
-    # |a + b| = 2 cos(θ/2): atan2 keeps full precision at both ends of [0, π] (arcsin loses it near π)
-    ch = 0.5 * np.sqrt(np.einsum("i...,i...->...", s0, s0))
-    theta = 2 * np.arctan2(d, 2 * ch)
+    d, ch, theta = _chord_angle(e0, s0)
     trig = d * ch, ch * ch - 0.25 * d * d  # sin θ = 2 sin(θ/2) cos(θ/2), cos θ = cos²(θ/2) − sin²(θ/2)
     if order == 0:
         return theta, trig, None, None, None
@@ -181,18 +196,16 @@ def _combine(wa, wb, a, b, order):
     return out
 
 
-def evaluate_block(ctrl, t, order):
-    """De Casteljau on a block: ``ctrl`` (dim, n+1, N), ``t`` (N,) → [β, β̇, β̈, β⃛][:order+1], each (dim, N)."""
+def evaluate_block(ctrl, t, order, legs=None):
+    """De Casteljau on a block: ``ctrl`` (dim, n+1, N), ``t`` (N,) → [β, β̇, β̈, β⃛][:order+1], each (dim, N).
+    ``legs`` is :func:`_legs` of ``ctrl`` when the caller has it (computed once per segment)."""
     if order == 3:
         return jet_casteljau.evaluate_block(ctrl, t)
     n = ctrl.shape[1] - 1
     # level 1: fixed end points, θ constant along the segment
     a, b = ctrl[:, :-1], ctrl[:, 1:]
-    e, s = a - b, a + b
-    d = np.sqrt(np.einsum("i...,i...->...", e, e))
-    ch = 0.5 * np.sqrt(np.einsum("i...,i...->...", s, s))
-    theta = 2 * np.arctan2(d, 2 * ch)
-    wa, wb = _weight_pair(t, theta, d * ch, ch * ch - 0.25 * d * d, order)
+    theta, sin_th, cos_th = _legs(ctrl) if legs is None else legs
+    wa, wb = _weight_pair(t, theta, sin_th, cos_th, order)
     pts = _combine(wa, wb, [a], [b], order)
     for _ in range(n - 1):
         a = [p[:, :-1] for p in pts]
@@ -219,6 +232,8 @@ def evaluate(ctrl, t, order=0, segment=None, rate=None):
     n_samples, dim = t.shape[0], ctrl.shape[-1]
     # component-major per segment once, so each block's gather is contiguous along samples
     by_component = np.ascontiguousarray(np.transpose(ctrl, (2, 1, 0)))  # (dim, n+1, r)
+    # the legs' angles once per segment when segments are shared by several samples
+    legs = _legs(by_component) if segment is not None and order < 3 and n_samples > ctrl.shape[0] else None
     # component-major storage, returned as (N, dim) views: callers that take components stay contiguous
     out = [np.empty((dim, n_samples)) for _ in range(order + 1)]
 
@@ -226,7 +241,7 @@ def evaluate(ctrl, t, order=0, segment=None, rate=None):
         hi = min(lo + _BLOCK, n_samples)
         idx = np.arange(lo, hi) if segment is None else segment[lo:hi]
         block = np.take(by_component, idx, axis=2)  # (dim, n+1, N), contiguous
-        res = evaluate_block(block, t[lo:hi], order)
+        res = evaluate_block(block, t[lo:hi], order, None if legs is None else np.take(legs, idx, axis=2))
         out[0][:, lo:hi] = res[0]
         if order > 0:
             r = 1.0 if rate is None else rate[lo:hi]
