@@ -236,9 +236,15 @@ def evaluate(ctrl, t, order=0, segment=None, rate=None):
     legs = _legs(by_component) if segment is not None and order < 3 and n_samples > ctrl.shape[0] else None
     # component-major storage, returned as (N, dim) views: callers that take components stay contiguous
     out = [np.empty((dim, n_samples)) for _ in range(order + 1)]
+    # blocks of at most _BLOCK; more than one, then as many as a multiple of the threads, so that no thread
+    # is left with a last block alone
+    blocks = -(-n_samples // _BLOCK)
+    if blocks > 1:
+        blocks += -blocks % _WORKERS
+    size = max(1, -(-n_samples // max(blocks, 1)))
 
     def run(lo):
-        hi = min(lo + _BLOCK, n_samples)
+        hi = min(lo + size, n_samples)
         idx = np.arange(lo, hi) if segment is None else segment[lo:hi]
         block = np.take(by_component, idx, axis=2)  # (dim, n+1, N), contiguous
         res = evaluate_block(block, t[lo:hi], order, None if legs is None else np.take(legs, idx, axis=2))
@@ -251,7 +257,7 @@ def evaluate(ctrl, t, order=0, segment=None, rate=None):
             if order > 2:
                 np.multiply(res[3], r * r * r, out=out[3][:, lo:hi])
 
-    run_blocks(run, range(0, n_samples, _BLOCK))
+    run_blocks(run, range(0, n_samples, size))
     return [o.T for o in out]
 
 
