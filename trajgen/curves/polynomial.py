@@ -136,7 +136,7 @@ class _Scheme:
 
 
 def scheme(interior=INTERIOR, jet=JET) -> _Scheme:
-    """The fit with ``interior`` Chebyshev–Lobatto nodes s_i = −cos(iπ/(interior + 1)) inside the piece."""
+    """The fit with ``interior`` nodes inside the piece, the zeros of the Jacobi polynomial P^{(1,1)}_interior."""
     key = (interior, jet)
     if key not in _SCHEMES:
         degree = 5 + interior * (jet + 1)
