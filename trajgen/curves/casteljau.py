@@ -31,6 +31,7 @@ from __future__ import annotations
 
 import concurrent.futures
 import os
+import threading
 
 import numpy as np
 
@@ -43,11 +44,15 @@ _WORKERS = min(2, os.cpu_count() or 1)
 
 
 def _weight_pair(t, theta, sin_th, cos_th, order, th1=None, thth1=None, thth2=None):
-    """Jets of A = W(1 − t, θ) and B = W(t, θ) along t (ṡ = −1 and +1); see the module docstring.
+    r"""Jets of A = W(1 − t, θ) and B = W(t, θ) along t (ṡ = −1 and +1); see the module docstring.
 
+    ``t`` is (N,) and broadcasts against the (k, N) level arrays, so what depends on s alone costs one row.
     ``th1`` is None for a constant θ (level 1). The closed forms are evaluated with safe denominators and
     the entries with θ below 10⁻³ are then replaced by their series (only when there are any: this is the
-    hot loop, and ``np.where`` costs more than a multiplication).
+    hot loop, and ``np.where`` costs more than a multiplication). With W_sθ = K cos sθ − sθ·W,
+    K = (1 − θ cot θ)/sin θ, and W_θθ = (1 − s²) W − 2θ cot θ · W_θ/θ, the second derivative is gathered as
+
+    .. math::  \ddot B = W\,[θ'^2 (1 − s^2) − θ^2] + (W_θ/θ)\,[θθ'' − 2θ\cot θ\,θ'^2] + 2ṡθ' W_{sθ}.
     """
     small = theta < _SMALL
     any_small = bool(small.any())
@@ -68,8 +73,9 @@ def _weight_pair(t, theta, sin_th, cos_th, order, th1=None, thth1=None, thth2=No
         inv_sin2_th = inv_sin * inv_sin / (np.where(small, 1.0, theta) if any_small else theta)
         if order > 1:
             th_sq, th1_sq = theta * theta, th1 * th1
-            cos_ratio = theta * cos_th * inv_sin * inv_sin
-            two_cos_tos = 2 * cos_th * th_over_sin
+            k_st = inv_sin - theta * cos_th * inv_sin * inv_sin  # K
+            g_q = thth2 - (2 * cos_th) * th_over_sin * th1_sq  # θθ'' − 2θ cot θ · θ'²
+            two_th1 = 2 * th1
     out = []
     for s, sth, ss, cs, ds in ((1 - t, theta - tth, sa, ca, -1.0), (t, tth, sb, cb, 1.0)):
         w = ss * inv_sin
@@ -81,7 +87,7 @@ def _weight_pair(t, theta, sin_th, cos_th, order, th1=None, thth1=None, thth2=No
             continue
         w_s = cs * th_over_sin
         if th1 is None:  # constant θ
-            jet.append(ds * w_s)
+            jet.append(w_s if ds > 0 else -w_s)
             if order > 1:
                 jet.append(-(theta**2) * w)
             out.append(jet)
@@ -90,25 +96,54 @@ def _weight_pair(t, theta, sin_th, cos_th, order, th1=None, thth1=None, thth2=No
         q = (s * cs * sin_th - ss * cos_th) * inv_sin2_th  # W_θ / θ
         if any_small:
             q[small] = (s * ((1 - s2) / 3 + theta**2 * (7 / 90 - s2 / 9 + s2 * s2 / 30)))[small]
-        jet.append(ds * w_s + q * thth1)
+        jet1 = q * thth1
+        if ds > 0:
+            jet1 += w_s
+        else:
+            jet1 -= w_s
+        jet.append(jet1)
         if order > 1:
-            w_st = (cs - sth * ss) * inv_sin - cs * cos_ratio
+            w_st = cs * k_st
+            w_st -= sth * w
             if any_small:
                 w_st[small] = (theta * (1 - 3 * s2) / 3 + theta**3 * (7 / 90 - s2 / 3 + s2 * s2 / 6))[small]
-            w_tt = (1 - s2) * w - q * two_cos_tos
-            jet.append(w_tt * th1_sq - th_sq * w + (2 * ds) * w_st * th1 + q * thth2)
+            jet2 = th1_sq * (1 - s2)
+            jet2 -= th_sq
+            jet2 *= w
+            jet2 += q * g_q
+            w_st *= two_th1
+            if ds > 0:
+                jet2 += w_st
+            else:
+                jet2 -= w_st
+            jet.append(jet2)
         out.append(jet)
     return out
+
+
+def _chord_angle(e, s):
+    """d = |a − b|, cos(θ/2) = |a + b|/2 and θ from e = a − b, s = a + b (vectors along the first axis).
+
+    |a + b| = 2 cos(θ/2): the arctangent of d/|a + b| keeps full precision at both ends of [0, π] (arcsin
+    loses it near π), at half the cost of atan2; the antipode (|a + b| = 0) gives π, not a division by zero.
+    """
+    d = np.sqrt(np.einsum("i...,i...->...", e, e))
+    cs = np.sqrt(np.einsum("i...,i...->...", s, s))
+    theta = 2 * np.arctan(d / np.maximum(cs, 1e-300))
+    return d, 0.5 * cs, theta
+
+
+def _legs(ctrl):
+    """θ, sin θ, cos θ of the control legs of ``ctrl`` (dim, n+1, N): (3, n, N), constant along each segment."""
+    d, ch, theta = _chord_angle(ctrl[:, :-1] - ctrl[:, 1:], ctrl[:, :-1] + ctrl[:, 1:])
+    return np.stack([theta, d * ch, ch * ch - 0.25 * d * d])
 
 
 def _distance_jet(a, b, order):
     """θ = d(a, b) and the products θ′, θθ′, θθ″ for moving end points (jets of (dim, k, N) arrays)."""
     e0 = a[0] - b[0]
     s0 = a[0] + b[0]
-    d = np.sqrt(np.einsum("i...,i...->...", e0, e0))
-    # |a + b| = 2 cos(θ/2): atan2 keeps full precision at both ends of [0, π] (arcsin loses it near π)
-    ch = 0.5 * np.sqrt(np.einsum("i...,i...->...", s0, s0))
-    theta = 2 * np.arctan2(d, 2 * ch)
+    d, ch, theta = _chord_angle(e0, s0)
     trig = d * ch, ch * ch - 0.25 * d * d  # sin θ = 2 sin(θ/2) cos(θ/2), cos θ = cos²(θ/2) − sin²(θ/2)
     if order == 0:
         return theta, trig, None, None, None
@@ -161,24 +196,22 @@ def _combine(wa, wb, a, b, order):
     return out
 
 
-def evaluate_block(ctrl, t, order):
-    """De Casteljau on a block: ``ctrl`` (dim, n+1, N), ``t`` (N,) → [β, β̇, β̈, β⃛][:order+1], each (dim, N)."""
+def evaluate_block(ctrl, t, order, legs=None):
+    """De Casteljau on a block: ``ctrl`` (dim, n+1, N), ``t`` (N,) → [β, β̇, β̈, β⃛][:order+1], each (dim, N).
+    ``legs`` is :func:`_legs` of ``ctrl`` when the caller has it (computed once per segment)."""
     if order == 3:
         return jet_casteljau.evaluate_block(ctrl, t)
     n = ctrl.shape[1] - 1
     # level 1: fixed end points, θ constant along the segment
     a, b = ctrl[:, :-1], ctrl[:, 1:]
-    e, s = a - b, a + b
-    d = np.sqrt(np.einsum("i...,i...->...", e, e))
-    ch = 0.5 * np.sqrt(np.einsum("i...,i...->...", s, s))
-    theta = 2 * np.arctan2(d, 2 * ch)
-    wa, wb = _weight_pair(np.broadcast_to(t, theta.shape), theta, d * ch, ch * ch - 0.25 * d * d, order)
+    theta, sin_th, cos_th = _legs(ctrl) if legs is None else legs
+    wa, wb = _weight_pair(t, theta, sin_th, cos_th, order)
     pts = _combine(wa, wb, [a], [b], order)
     for _ in range(n - 1):
         a = [p[:, :-1] for p in pts]
         b = [p[:, 1:] for p in pts]
         theta, (sin_th, cos_th), th1, thth1, thth2 = _distance_jet(a, b, order)
-        wa, wb = _weight_pair(np.broadcast_to(t, theta.shape), theta, sin_th, cos_th, order, th1, thth1, thth2)
+        wa, wb = _weight_pair(t, theta, sin_th, cos_th, order, th1, thth1, thth2)
         pts = _combine(wa, wb, a, b, order)
     return [p[:, 0] for p in pts]
 
@@ -199,14 +232,22 @@ def evaluate(ctrl, t, order=0, segment=None, rate=None):
     n_samples, dim = t.shape[0], ctrl.shape[-1]
     # component-major per segment once, so each block's gather is contiguous along samples
     by_component = np.ascontiguousarray(np.transpose(ctrl, (2, 1, 0)))  # (dim, n+1, r)
+    # the legs' angles once per segment when segments are shared by several samples
+    legs = _legs(by_component) if segment is not None and order < 3 and n_samples > ctrl.shape[0] else None
     # component-major storage, returned as (N, dim) views: callers that take components stay contiguous
     out = [np.empty((dim, n_samples)) for _ in range(order + 1)]
+    # blocks of at most _BLOCK; more than one, then as many as a multiple of the threads, so that no thread
+    # is left with a last block alone
+    blocks = -(-n_samples // _BLOCK)
+    if blocks > 1:
+        blocks += -blocks % _WORKERS
+    size = max(1, -(-n_samples // max(blocks, 1)))
 
     def run(lo):
-        hi = min(lo + _BLOCK, n_samples)
+        hi = min(lo + size, n_samples)
         idx = np.arange(lo, hi) if segment is None else segment[lo:hi]
         block = np.take(by_component, idx, axis=2)  # (dim, n+1, N), contiguous
-        res = evaluate_block(block, t[lo:hi], order)
+        res = evaluate_block(block, t[lo:hi], order, None if legs is None else np.take(legs, idx, axis=2))
         out[0][:, lo:hi] = res[0]
         if order > 0:
             r = 1.0 if rate is None else rate[lo:hi]
@@ -216,16 +257,37 @@ def evaluate(ctrl, t, order=0, segment=None, rate=None):
             if order > 2:
                 np.multiply(res[3], r * r * r, out=out[3][:, lo:hi])
 
-    run_blocks(run, range(0, n_samples, _BLOCK))
+    run_blocks(run, range(0, n_samples, size))
     return [o.T for o in out]
 
 
 def run_blocks(fn, starts) -> None:
     """``fn(start)`` for every start, on up to two threads when there is more than one block: numpy releases
-    the GIL inside each ufunc, so the blocks overlap on the machine's cores."""
-    if len(starts) > 1 and _WORKERS > 1:
-        with concurrent.futures.ThreadPoolExecutor(_WORKERS) as pool:
-            list(pool.map(fn, starts))
+    the GIL inside each ufunc, so the blocks overlap on the machine's cores. The threads are started once and
+    kept (starting them costs more than a small evaluation); a call from one of them runs inline, so a block
+    never waits on its own pool."""
+    if len(starts) > 1 and _WORKERS > 1 and not getattr(_IN_POOL, "active", False):
+        list(_pool().map(fn, starts))
     else:
         for lo in starts:
             fn(lo)
+
+
+_POOL: list[concurrent.futures.ThreadPoolExecutor] = []
+_POOL_LOCK = threading.Lock()
+_IN_POOL = threading.local()
+
+
+def _mark_pool_thread() -> None:
+    _IN_POOL.active = True
+
+
+def _pool() -> concurrent.futures.ThreadPoolExecutor:
+    with _POOL_LOCK:
+        if not _POOL:
+            _POOL.append(concurrent.futures.ThreadPoolExecutor(_WORKERS, "trajgen-blocks", _mark_pool_thread))
+        return _POOL[0]
+
+
+# a forked child has none of the parent's threads: it starts its own pool
+os.register_at_fork(after_in_child=_POOL.clear)
