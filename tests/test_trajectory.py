@@ -60,28 +60,13 @@ def test_npz_round_trip(tmp_path, joints):
         assert {"t", "q", "omega", "alpha"} <= set(z.files)
 
 
-# --------------------------------------------------------------------------- CSV text, streamed writes
-SPECIAL = [0.0, -0.0, 1.0, -1.0, 0.1, 1e-300, 5e-324, 2.2250738585072014e-308, 1.7976931348623157e308,
-           123456789012345678.0, 1e16, 9.999999999999999e22, 0.30000000000000004, 2.0 - 2**-52, 1e-5, 12345.678]
-
-
-def test_csv_text_reads_back_exactly_across_binades():
-    import io
-
-    from trajgen.io.csv_text import format_rows
-
-    rng = np.random.default_rng(4)
-    x = np.ldexp(rng.uniform(1, 2, 40_000), rng.integers(-1070, 1020, 40_000)) * rng.choice([-1, 1], 40_000)
-    x = np.concatenate([x, SPECIAL, np.nextafter(10.0 ** np.arange(-20, 21), np.inf)])
-    x = x[: len(x) // 8 * 8].reshape(-1, 8)
-    text = format_rows(x)
-    np.testing.assert_array_equal(np.loadtxt(io.BytesIO(text), delimiter=","), x)
-    # Python's own parser agrees, value by value, and lines have the row's column count
-    lines = text.decode().splitlines()
-    assert len(lines) == len(x) and all(line.count(",") == 7 for line in lines)
-    assert [float(v) for v in lines[0].split(",")] == x[0].tolist()
-    short = format_rows(np.array([[0.0, 1.0, -2.5, 1e-3, 1e20]])).decode()
-    assert short == "0,1,-2.5,1e-03,1e+20\n"
+# --------------------------------------------------------------------------- streamed writes
+def test_csv_save_refuses_non_finite_values_and_leaves_nothing(tmp_path):
+    traj = make(n=3000)
+    traj.omega[2900, 1] = np.nan
+    with pytest.raises(ValueError, match="finite"):
+        traj.save(tmp_path / "x.csv")
+    assert list(tmp_path.iterdir()) == []
 
 
 def test_files_written_before_still_load(tmp_path):

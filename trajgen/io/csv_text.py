@@ -1,57 +1,61 @@
 r"""Rows of doubles as CSV text, vectorised, with 17 significant digits: every value reads back exactly.
 
-A double v ≠ 0 is written as the decimal d₀.d₁…d₁₆ × 10^e with D = d₀d₁…d₁₆ = round(|v| · 10^{16−e}),
-trailing zeros dropped (``1.5``, ``-2.0000000000000004e-05``, ``0``). Seventeen significant digits
-identify a double uniquely when D is the correctly rounded value. D is computed in the x87 80-bit long
-double (64-bit significand), with 10^{16−e} correctly rounded there: the product then has a relative error
-below 2⁻⁶³, less than 0.02 in D, and a decimal that far from correct rounding is still nearer to v than half
-its ulp (the worst ratio of half a decimal unit to half an ulp at 17 digits is 0.90 < 1/(1 + 0.04)). Where ``numpy.longdouble``
-has no 64-bit significand, values go through Python's ``repr`` (shortest round-trip), which is exact and slower.
+A double v ≠ 0 has the decimal D × 10^{e−16}, 10¹⁶ ≤ D < 10¹⁷, D = round(|v| · 10^{16−e}). It is written
+positionally for −4 ≤ e ≤ 3 (``0.0012345678901234567``, ``-123.45678901234568``) and as d₀.d₁…d₁₆e±XX
+otherwise (``2.0000000000000004e-05``), trailing fraction zeros and a bare point dropped (``0``, ``1.5``,
+``120``, ``1e+20``); positional is never longer there, and ``t`` and the unit-quaternion components all fall in
+that range.
 
-The digits come from D in groups of four (table look-ups of whole 4-byte words), and each block of rows is
-one byte array that a mask compresses; blocks are formatted on two threads.
+Exactness. Seventeen significant digits identify a double when D is within (½ + ε) of |v| · 10^{16−e} for
+ε < 0.055: with δ = 10^{e−16} the decimal unit and u the value's ulp, |D δ − |v|| ≤ (½ + ε) δ, and
+δ / u ≤ 2⁵³ / 10¹⁶ = 0.9007 (the bound is reached when 10^e is just under a power of two; subnormals have a
+larger u), so the decimal is nearer to v than u / 2 once (1 + 2ε) · 0.9007 < 1. D is computed in the x87
+80-bit long double (64-bit significand): |v| converts exactly, 10^{16−e} is correctly rounded there (relative
+error ≤ 2⁻⁶⁴) and so is the product, so the scaled value is off by less than 10¹⁷ · 2⁻⁶³ < 0.011 before
+``rint``: ε < 0.011. Splitting D into the digits before and after the point is integer arithmetic, exact.
+Where ``numpy.longdouble`` has no 64-bit significand, values go through Python's ``repr`` (shortest
+round-trip), which is exact and slower.
+
+Text. Each value becomes 32 bytes, four little-endian uint64 slots from tables — the head (sign, the digits
+before the point, the point), the 16 fraction digits as four 4-digit look-ups, the exponent and separator —
+with NUL where nothing is written; one compress of the non-NUL bytes makes the block's text. Blocks of rows
+are formatted on two threads while the caller's thread writes the finished ones in order, so at most a few
+blocks of text exist at once whatever the length of the rows.
 """
 
 from __future__ import annotations
 
+import collections
 import concurrent.futures
 import os
 
 import numpy as np
 
 
-def _words(strings, width):
-    """Byte strings as rows of ``width`` bytes (zero padded), viewed as uint32 words."""
-    out = np.zeros((len(strings), width), dtype=np.uint8)
-    for i, text in enumerate(strings):
-        out[i, :len(text)] = np.frombuffer(text, dtype=np.uint8)
-    return out.view(np.uint32)
+def _table(strings, dtype):
+    """Byte strings, each NUL padded to the size of ``dtype``, as an array of that dtype."""
+    width = np.dtype(dtype).itemsize
+    return np.frombuffer(b"".join(text.ljust(width, b"\0") for text in strings), dtype=dtype)
 
 
-def _masks(lengths, width):
-    """Keep-masks: the first ``length`` bytes of each row of ``width``, as uint32 words of 0/1 bytes."""
-    return (np.arange(width)[None, :] < np.asarray(lengths)[:, None]).astype(np.uint8).view(np.uint32)
-
-
-# A value is 32 bytes, 8 words, before the keep-mask compresses it:
-#   word 0: pad, sign, leading digit, point | words 1–4: 16 fraction digits | words 5–6: exponent | word 7: separator
-_WORD_BYTES = 32
-#: (sign, leading digit) → word 0; the pad byte is never kept
-_HEAD = _words([b"\0" + (b"-" if neg else b"\0") + str(d).encode() + b"." for neg in (0, 1) for d in range(10)], 4)
-_QUADS = _words([f"{i:04d}".encode() for i in range(10_000)], 4)[:, 0]
-_TRAILING_ZEROS = np.array([4 - len(f"{i:04d}".rstrip("0")) for i in range(10_000)], dtype=np.int64)
-#: fraction digits kept (0 … 16) → words 1–4 of the mask
-_FRAC_KEEP = _masks(np.arange(17), 16)
-#: exponents −_EXP_OFFSET … : "e-5" style text and mask (none for 0)
+#: positional for exponents _LOW … _HIGH; integer parts there are below 10^(_HIGH + 1)
+_LOW, _HIGH = -4, 3
+_INT = 10 ** (_HIGH + 1)
+_SIGN = (b"", b"-")
+#: head slot: sign, integer part h ≥ 1, point if fraction digits follow — index h + _INT (point + 2 neg);
+#: then from 4 _INT, positional below one: sign, "0.", zeros, leading digit — index d + 10 (zeros + 5 neg)
+_HEAD = _table([_SIGN[neg] + str(h).encode() + b"." * point for neg in (0, 1) for point in (0, 1) for h in range(_INT)]
+               + [_SIGN[neg] + b"0." + b"0" * zeros + str(d).encode() for neg in (0, 1) for zeros in range(-_LOW)
+                  for d in range(10)], np.uint64)
+_SMALL = 4 * _INT
+#: fraction quads: 0000 … 9999, then the same with trailing zeros as NUL (for the last quad with digits)
+_QUADS = _table([f"{i:04d}".encode() for i in range(10_000)] + [f"{i:04d}".rstrip("0").encode() for i in range(10_000)],
+                np.uint32)
+#: tail slot: exponent text (none for 0) and separator, index 2 (e + _EXP_OFFSET) + (1 at the end of a row)
 _EXP_OFFSET = 400
-_EXP_TEXT = [b"" if e == 0 else f"e{e:+03d}".encode() for e in range(-_EXP_OFFSET, _EXP_OFFSET)]
-#: words 5–7, exponent then separator: index 2 (e + offset) + (1 at the end of a row)
-_TAIL_TEXT = [t.ljust(8, b"\0") + sep + b"\0\0\0" for t in _EXP_TEXT for sep in (b",", b"\n")]
-_TAIL = _words(_TAIL_TEXT, 12)
-_TAIL_KEEP = np.concatenate([_masks([len(t) for t in _EXP_TEXT for _ in (0, 1)], 8), _masks([1] * len(_TAIL_TEXT), 4)], axis=1)
-#: (negative, has fraction digits) → mask of word 0 (pad, sign, digit, point)
-_HEAD_KEEP = np.array([[0, 0, 1, 0], [0, 0, 1, 1], [0, 1, 1, 0], [0, 1, 1, 1]], dtype=np.uint8).view(np.uint32)[:, 0]
-_CHUNK_VALUES = 1 << 15
+_TAIL = _table([(f"e{e:+03d}".encode() if e else b"") + sep for e in range(-_EXP_OFFSET, _EXP_OFFSET)
+                for sep in (b",", b"\n")], np.uint64)
+_CHUNK_VALUES = 1 << 14
 _WORKERS = min(2, os.cpu_count() or 1)
 _EXACT_LONG = np.finfo(np.longdouble).nmant >= 63
 #: 10^k, k = −_POW10_OFFSET …, each the correctly rounded long double (parsed from its decimal string)
@@ -64,47 +68,101 @@ def format_rows(rows: np.ndarray) -> bytes:
     rows = np.asarray(rows, dtype=float)
     if rows.ndim != 2:
         raise ValueError(f"format_rows needs a 2-D array, got shape {rows.shape}")
-    if rows.size == 0:
-        return b""
-    if not _EXACT_LONG:  # pragma: no cover - platforms without the x87 long double
-        return "".join(",".join(map(repr, r)) + "\n" for r in rows.tolist()).encode()
-    if not np.all(np.isfinite(rows)):
-        raise ValueError("format_rows writes finite values only")
-    step = max(1, _CHUNK_VALUES // rows.shape[1])  # temporaries stay in cache
-    blocks = [rows[lo:lo + step] for lo in range(0, len(rows), step)]
-    if len(blocks) > 1 and _WORKERS > 1:
-        # numpy releases the GIL inside each operation, so blocks overlap on the machine's cores
-        with concurrent.futures.ThreadPoolExecutor(_WORKERS) as pool:
-            return b"".join(pool.map(_format_block, blocks))
-    return b"".join(map(_format_block, blocks))
+    return b"".join(_texts([[rows]]))
+
+
+def write_rows(fh, pieces) -> None:
+    """Write the CSV text of ``pieces`` to the binary file ``fh``, in order.
+
+    Each piece is a sequence of 2-D float arrays of equal length, side by side (column groups: row i is the
+    concatenation of their rows i). Pieces are formatted in blocks of rows on worker threads; memory holds a
+    few blocks, not the text of a piece.
+    """
+    for text in _texts(pieces):
+        fh.write(text)
+
+
+def _texts(pieces):
+    """Text of each block of rows of the pieces (uint8 arrays), in order, formatted ahead on the workers."""
+    blocks = _blocks(pieces)
+    if _WORKERS < 2:
+        yield from map(_format_block, blocks)
+        return
+    with concurrent.futures.ThreadPoolExecutor(_WORKERS) as pool:
+        pending = collections.deque()
+        try:
+            for block in blocks:
+                pending.append(pool.submit(_format_block, block))
+                # numpy releases the GIL inside each operation: the workers run while the caller writes
+                if len(pending) > 2 * _WORKERS:
+                    yield pending.popleft().result()
+            while pending:
+                yield pending.popleft().result()
+        finally:
+            for job in pending:
+                job.cancel()
+
+
+def _blocks(pieces):
+    """Blocks of about _CHUNK_VALUES values: the column groups of each piece side by side, as float arrays."""
+    for groups in pieces:
+        groups = [np.asarray(g, dtype=float) for g in groups]
+        n, cols = len(groups[0]), sum(g.shape[1] for g in groups)
+        step = max(1, _CHUNK_VALUES // max(cols, 1))  # temporaries stay in cache
+        for lo in range(0, n, step):
+            yield np.hstack([g[lo:lo + step] for g in groups])
 
 
 def _format_block(rows):
-    n, cols = rows.shape
+    """The text of a block of rows as a uint8 array."""
+    if rows.size == 0:
+        return np.zeros(0, dtype=np.uint8)
     x = rows.reshape(-1)
-    digits, exp10, zero = _decimal(np.abs(x))
-    lead, rest = np.divmod(digits, 10**16)
-    neg = np.signbit(x) & ~zero
-    text = np.empty((x.size, 8), dtype=np.uint32)
-    keep = np.empty((x.size, 8), dtype=np.uint32)
-    text[:, 0] = _HEAD[10 * neg + lead, 0]
-    frac = np.zeros(x.size, dtype=np.int64)
-    for i in range(4, 0, -1):  # least significant quad first
-        rest, q = np.divmod(rest, 10_000)
-        text[:, i] = _QUADS[q]
-        frac = np.where((q != 0) & (frac == 0), 4 * i - _TRAILING_ZEROS[q], frac)
-    # keep: sign if negative, the leading digit, the point only before kept fraction digits
-    keep[:, 0] = _HEAD_KEEP[2 * neg + (frac > 0)]
-    keep[:, 1:5] = _FRAC_KEEP[frac]
-    tail = 2 * (exp10 + _EXP_OFFSET).reshape(n, cols)
+    if not np.all(np.isfinite(x)):
+        raise ValueError("format_rows writes finite values only")
+    if not _EXACT_LONG:  # platforms without the x87 long double
+        return np.frombuffer("".join(",".join(map(repr, r)) + "\n" for r in rows.tolist()).encode(), np.uint8)
+    digits, e = _decimal(np.abs(x))
+    head, rest = _split(digits, e)
+    hi, lo = np.divmod(rest, 10**8)
+    (q1, q2), (q3, q4) = np.divmod(hi.astype(np.int32), 10_000), np.divmod(lo.astype(np.int32), 10_000)
+    slots = np.empty((x.size, 4), dtype=np.uint64)
+    slots[:, 0] = _HEAD[_head_index(head, e, rest != 0, np.signbit(x))]
+    # each quad with only zeros after it comes from the second half of _QUADS (its trailing zeros dropped)
+    last_half = lo == 0
+    quads = slots[:, 1:3].view(np.uint32)
+    quads[:, 0] = _QUADS[q1 + 10_000 * (last_half & (q2 == 0))]
+    quads[:, 1] = _QUADS[q2 + 10_000 * last_half]
+    quads[:, 2] = _QUADS[q3 + 10_000 * (q4 == 0)]
+    quads[:, 3] = _QUADS[q4 + 10_000]
+    tail = 2 * (np.where((e >= _LOW) & (e <= _HIGH), 0, e) + _EXP_OFFSET).reshape(rows.shape)
     tail[:, -1] += 1  # the last value of a row ends the line
-    text[:, 5:8] = _TAIL[tail.ravel()]
-    keep[:, 5:8] = _TAIL_KEEP[tail.ravel()]
-    return text.view(np.uint8)[keep.view(bool)].tobytes()
+    slots[:, 3] = _TAIL[tail.reshape(-1)]
+    text = slots.view(np.uint8).reshape(-1)
+    return np.compress(text != 0, text)
+
+
+def _split(digits, e):
+    """(h, f): D = h · 10^{16−s} + f / 10^s with s = e digits before the point for 1 ≤ e ≤ _HIGH, else s = 0."""
+    head, rest = np.divmod(digits, 10**16)
+    for s in range(1, _HIGH + 1):
+        at = np.flatnonzero(e == s)
+        if len(at):
+            head[at], tail = np.divmod(digits[at], 10 ** (16 - s))
+            rest[at] = tail * 10**s
+    return head, rest
+
+
+def _head_index(head, e, point, neg):
+    """Index into _HEAD: the integer part (with the point if fraction digits follow), or the 0.00d form."""
+    index = head + _INT * (point + 2 * neg)
+    small = np.flatnonzero((e < 0) & (e >= _LOW))
+    index[small] = _SMALL + head[small] + 10 * (-1 - e[small] - _LOW * neg[small])
+    return index
 
 
 def _decimal(a):
-    """(D, e, zero) with 10¹⁶ ≤ D < 10¹⁷ and a ≈ D · 10^{e−16} correctly rounded (D = e = 0 for a = 0)."""
+    """(D, e) with 10¹⁶ ≤ D < 10¹⁷ and a ≈ D · 10^{e−16} as in the module docstring (D = e = 0 for a = 0)."""
     zero = a == 0
     safe = np.where(zero, 1.0, a)
     e = np.floor(np.log10(safe)).astype(np.int64)
@@ -116,7 +174,7 @@ def _decimal(a):
         digits[off] = _scaled(safe[off], 16 - e[off])
     digits[zero] = 0
     e[zero] = 0
-    return digits, e, zero
+    return digits, e
 
 
 def _scaled(a, k):

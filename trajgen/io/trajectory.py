@@ -26,7 +26,7 @@ from pathlib import Path
 import numpy as np
 
 from trajgen.errors import InputError
-from trajgen.io.csv_text import format_rows
+from trajgen.io import csv_text
 from trajgen.io.files import open_atomic
 from trajgen.io.progress import Progress
 
@@ -126,6 +126,10 @@ class Trajectory:
         return names
 
     def as_array(self) -> np.ndarray:
+        return np.hstack(self.column_groups())
+
+    def column_groups(self) -> list[np.ndarray]:
+        """The arrays behind the columns of :meth:`column_names`, in order, each (N, k)."""
         cols = [self.t[:, None], self.q, self.omega, self.alpha]
         if self.jerk is not None:
             cols.append(self.jerk)
@@ -133,7 +137,7 @@ class Trajectory:
             arr = getattr(self, name)
             if self.joints is not None and arr is not None:
                 cols.append(arr)
-        return np.hstack(cols)
+        return cols
 
     # ---------------------------------------------------------------- files
     def save(self, path) -> Path:
@@ -212,11 +216,12 @@ def _pieces(chunks, bar):
 
 
 def _write_csv(path, chunks, bar):
+    pieces = _pieces(chunks, bar)
+    first = next(pieces)
     with open_atomic(path) as fh:
-        for i, piece in enumerate(_pieces(chunks, bar)):
-            if i == 0:
-                fh.write((",".join(piece.column_names()) + "\n").encode())
-            fh.write(format_rows(piece.as_array()))
+        fh.write((",".join(first.column_names()) + "\n").encode())
+        # rows are formatted block by block from the column arrays, without the whole table or text in memory
+        csv_text.write_rows(fh, (piece.column_groups() for piece in itertools.chain([first], pieces)))
 
 
 def _write_npz(path, chunks, bar):
