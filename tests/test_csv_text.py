@@ -62,9 +62,9 @@ def test_edges_of_the_double_range_read_back():
     assert_bits_equal(format_rows(x), x)
 
 
-def test_positional_between_1e_4_and_1e4_scientific_outside():
+def test_positional_between_1e_4_and_1e3_scientific_outside():
     x = np.array([[0.0, -0.0, 1.0, -2.5, 1e-3, 0.0001, 2.0**-15, 123.0, 120.0, 1234.5, 12345.0, 1e20, -1 / 3, 1e-5]])
-    assert format_rows(x).decode() == ("0,-0,1,-2.5,0.001,0.0001,3.0517578125e-05,123,120,1234.5,1.2345e+04,1e+20,"
+    assert format_rows(x).decode() == ("0,-0,1,-2.5,0.001,0.0001,3.0517578125e-05,123,120,1.2345e+03,1.2345e+04,1e+20,"
                                        "-0.33333333333333331,1.0000000000000001e-05\n")
 
 

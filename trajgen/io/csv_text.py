@@ -1,7 +1,7 @@
 r"""Rows of doubles as CSV text, vectorised, with 17 significant digits: every value reads back exactly.
 
 A double v ≠ 0 has the decimal D × 10^{e−16}, 10¹⁶ ≤ D < 10¹⁷, D = round(|v| · 10^{16−e}). It is written
-positionally for −4 ≤ e ≤ 3 (``0.0012345678901234567``, ``-123.45678901234568``) and as d₀.d₁…d₁₆e±XX
+positionally for −4 ≤ e ≤ 2 (``0.0012345678901234567``, ``-123.45678901234568``) and as d₀.d₁…d₁₆e±XX
 otherwise (``2.0000000000000004e-05``), trailing fraction zeros and a bare point dropped (``0``, ``1.5``,
 ``120``, ``1e+20``); positional is never longer there, and ``t`` and the unit-quaternion components all fall in
 that range.
@@ -32,35 +32,43 @@ import os
 import numpy as np
 
 
-def _table(strings, dtype):
-    """Byte strings, each NUL padded to the size of ``dtype``, as an array of that dtype."""
+def _table(strings, dtype, right=False):
+    """Byte strings, each NUL padded to the size of ``dtype`` (on the left if ``right``), as an array of that dtype."""
     width = np.dtype(dtype).itemsize
-    return np.frombuffer(b"".join(text.ljust(width, b"\0") for text in strings), dtype=dtype)
+    return np.frombuffer(b"".join(text.rjust(width, b"\0") if right else text.ljust(width, b"\0")
+                                  for text in strings), dtype=dtype)
 
 
 #: positional for exponents _LOW … _HIGH; integer parts there are below 10^(_HIGH + 1)
-_LOW, _HIGH = -4, 3
+_LOW, _HIGH = -4, 2
 _INT = 10 ** (_HIGH + 1)
-_SIGN = (b"", b"-")
-#: head slot: sign, integer part h ≥ 1, point if fraction digits follow — index h + _INT (point + 2 neg);
-#: then from 4 _INT, positional below one: sign, "0.", zeros, leading digit — index d + 10 (zeros + 5 neg)
-_HEAD = _table([_SIGN[neg] + str(h).encode() + b"." * point for neg in (0, 1) for point in (0, 1) for h in range(_INT)]
-               + [_SIGN[neg] + b"0." + b"0" * zeros + str(d).encode() for neg in (0, 1) for zeros in range(-_LOW)
-                  for d in range(10)], np.uint64)
-_SMALL = 4 * _INT
-#: fraction quads: 0000 … 9999, then the same with trailing zeros as NUL (for the last quad with digits)
+#: tables by exponent are indexed by e + _EXP_OFFSET (|e| ≤ 324 for doubles)
+_EXP_OFFSET = 400
+_EXPONENTS = range(-_EXP_OFFSET, _EXP_OFFSET)
+#: head slot, index h + _INT (point + 2 neg) + _FORM[e]: sign, integer part h, point if fraction digits follow;
+#: for e < 0 positional, in block −e of 4 _INT entries: sign, "0.", −1 − e zeros, leading digit h
+_HEAD = _table([b"-" * neg + (str(h).encode() + b"." * point if form == 0 else
+                               b"0." + b"0" * (form - 1) + str(h).encode() if h < 10 else b"")
+                for form in range(1 - _LOW) for neg in (0, 1) for point in (0, 1) for h in range(_INT)], np.uint64,
+               right=True)
+_FORM = np.array([4 * _INT * -e if _LOW <= e < 0 else 0 for e in _EXPONENTS], dtype=np.int64)
+#: 10^s for the s = e digits moved before the point (1 ≤ e ≤ _HIGH), else 1
+_SHIFT = np.array([10**e if 1 <= e <= _HIGH else 1 for e in _EXPONENTS], dtype=np.uint64)
+#: fraction quads: 0000 … 9999, then from _TRIM the same with trailing zeros as NUL (the last quad with digits)
 _QUADS = _table([f"{i:04d}".encode() for i in range(10_000)] + [f"{i:04d}".rstrip("0").encode() for i in range(10_000)],
                 np.uint32)
-#: tail slot: exponent text (none for 0) and separator, index 2 (e + _EXP_OFFSET) + (1 at the end of a row)
-_EXP_OFFSET = 400
-_TAIL = _table([(f"e{e:+03d}".encode() if e else b"") + sep for e in range(-_EXP_OFFSET, _EXP_OFFSET)
+_TRIM = np.int32(10_000)
+#: tail slot, index 2 (e + _EXP_OFFSET) + (1 at the end of a row): exponent when scientific, separator
+_TAIL = _table([(b"" if _LOW <= e <= _HIGH else f"e{e:+03d}".encode()) + sep for e in _EXPONENTS
                 for sep in (b",", b"\n")], np.uint64)
-_CHUNK_VALUES = 1 << 14
+_CHUNK_VALUES = 1 << 13
 _WORKERS = min(2, os.cpu_count() or 1)
 _EXACT_LONG = np.finfo(np.longdouble).nmant >= 63
 #: 10^k, k = −_POW10_OFFSET …, each the correctly rounded long double (parsed from its decimal string)
 _POW10_OFFSET = 340
 _POW10 = np.array([np.longdouble(f"1e{k}") for k in range(-_POW10_OFFSET, 360)], dtype=np.longdouble)
+#: the same as correctly rounded doubles (0 and inf beyond the double range)
+_POW10_DOUBLE = np.array([float(f"1e{k}") for k in range(-_POW10_OFFSET, 360)])
 
 
 def format_rows(rows: np.ndarray) -> bytes:
@@ -123,53 +131,43 @@ def _format_block(rows):
     if not _EXACT_LONG:  # platforms without the x87 long double
         return np.frombuffer("".join(",".join(map(repr, r)) + "\n" for r in rows.tolist()).encode(), np.uint8)
     digits, e = _decimal(np.abs(x))
-    head, rest = _split(digits, e)
-    hi, lo = np.divmod(rest, 10**8)
-    (q1, q2), (q3, q4) = np.divmod(hi.astype(np.int32), 10_000), np.divmod(lo.astype(np.int32), 10_000)
+    e += _EXP_OFFSET
+    lead, rest = np.divmod(digits.view(np.uint64), 10**16)
+    # positional 1 ≤ e ≤ _HIGH: e digits move before the point (rest · 10^e < 10¹⁹ fits uint64)
+    shift = _SHIFT[e]
+    carry, frac = np.divmod(rest * shift, 10**16)
+    head = (lead * shift + carry).view(np.int64)
     slots = np.empty((x.size, 4), dtype=np.uint64)
-    slots[:, 0] = _HEAD[_head_index(head, e, rest != 0, np.signbit(x))]
+    slots[:, 0] = _HEAD[head + _INT * (frac != 0) + (2 * _INT) * np.signbit(x) + _FORM[e]]
+    hi, lo = np.divmod(frac, 10**8)
+    (q1, q2), (q3, q4) = np.divmod(hi.astype(np.int32), 10_000), np.divmod(lo.astype(np.int32), 10_000)
     # each quad with only zeros after it comes from the second half of _QUADS (its trailing zeros dropped)
     last_half = lo == 0
     quads = slots[:, 1:3].view(np.uint32)
-    quads[:, 0] = _QUADS[q1 + 10_000 * (last_half & (q2 == 0))]
-    quads[:, 1] = _QUADS[q2 + 10_000 * last_half]
-    quads[:, 2] = _QUADS[q3 + 10_000 * (q4 == 0)]
-    quads[:, 3] = _QUADS[q4 + 10_000]
-    tail = 2 * (np.where((e >= _LOW) & (e <= _HIGH), 0, e) + _EXP_OFFSET).reshape(rows.shape)
+    quads[:, 0] = _QUADS[q1 + _TRIM * (last_half & (q2 == 0))]
+    quads[:, 1] = _QUADS[q2 + _TRIM * last_half]
+    quads[:, 2] = _QUADS[q3 + _TRIM * (q4 == 0)]
+    quads[:, 3] = _QUADS[q4 + _TRIM]
+    tail = (2 * e).reshape(rows.shape)
     tail[:, -1] += 1  # the last value of a row ends the line
     slots[:, 3] = _TAIL[tail.reshape(-1)]
     text = slots.view(np.uint8).reshape(-1)
-    return np.compress(text != 0, text)
-
-
-def _split(digits, e):
-    """(h, f): D = h · 10^{16−s} + f / 10^s with s = e digits before the point for 1 ≤ e ≤ _HIGH, else s = 0."""
-    head, rest = np.divmod(digits, 10**16)
-    for s in range(1, _HIGH + 1):
-        at = np.flatnonzero(e == s)
-        if len(at):
-            head[at], tail = np.divmod(digits[at], 10 ** (16 - s))
-            rest[at] = tail * 10**s
-    return head, rest
-
-
-def _head_index(head, e, point, neg):
-    """Index into _HEAD: the integer part (with the point if fraction digits follow), or the 0.00d form."""
-    index = head + _INT * (point + 2 * neg)
-    small = np.flatnonzero((e < 0) & (e >= _LOW))
-    index[small] = _SMALL + head[small] + 10 * (-1 - e[small] - _LOW * neg[small])
-    return index
+    return text[text != 0]
 
 
 def _decimal(a):
     """(D, e) with 10¹⁶ ≤ D < 10¹⁷ and a ≈ D · 10^{e−16} as in the module docstring (D = e = 0 for a = 0)."""
-    zero = a == 0
-    safe = np.where(zero, 1.0, a)
-    e = np.floor(np.log10(safe)).astype(np.int64)
+    zero = np.flatnonzero(a == 0)
+    safe = a.copy()
+    safe[zero] = 1.0
+    # a = m 2^E with ½ ≤ m < 1 puts log10 a in [(E − 1) log10 2, E log10 2), an interval shorter than one:
+    # e is the floor of its start or one more, decided by the correctly rounded 10^{e+1}
+    e = np.floor((np.frexp(safe)[1] - 1) * np.log10(2)).astype(np.int64)
+    e += safe >= _POW10_DOUBLE[e + (1 + _POW10_OFFSET)]
     digits = _scaled(safe, 16 - e)
-    # log10 can be one off next to a power of ten: renormalise once either way
-    off = np.flatnonzero((digits >= 10**17) | (digits < 10**16))
-    if len(off):
+    # e is still one too big when a is the double just under a power of ten; and D rounds up to 10¹⁷ for a
+    # within 5 · 10⁻¹⁸ of the next power: each step moves e towards the range, two steps at most
+    while len(off := np.flatnonzero((digits >= 10**17) | (digits < 10**16))):
         e[off] += np.where(digits[off] >= 10**17, 1, -1)
         digits[off] = _scaled(safe[off], 16 - e[off])
     digits[zero] = 0
