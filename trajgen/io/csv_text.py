@@ -57,7 +57,7 @@ _SHIFT = np.array([10**e if 1 <= e <= _HIGH else 1 for e in _EXPONENTS], dtype=n
 #: fraction quads: 0000 … 9999, then from _TRIM the same with trailing zeros as NUL (the last quad with digits)
 _QUADS = _table([f"{i:04d}".encode() for i in range(10_000)] + [f"{i:04d}".rstrip("0").encode() for i in range(10_000)],
                 np.uint32)
-_TRIM = np.int32(10_000)
+_TRIM = np.uint32(10_000)
 #: tail slot, index 2 (e + _EXP_OFFSET) + (1 at the end of a row): exponent when scientific, separator
 _TAIL = _table([(b"" if _LOW <= e <= _HIGH else f"e{e:+03d}".encode()) + sep for e in _EXPONENTS
                 for sep in (b",", b"\n")], np.uint64)
@@ -132,15 +132,15 @@ def _format_block(rows):
         return np.frombuffer("".join(",".join(map(repr, r)) + "\n" for r in rows.tolist()).encode(), np.uint8)
     digits, e = _decimal(np.abs(x))
     e += _EXP_OFFSET
-    lead, rest = np.divmod(digits.view(np.uint64), 10**16)
+    lead, rest = _divmod(digits.view(np.uint64), 10**16)
     # positional 1 ≤ e ≤ _HIGH: e digits move before the point (rest · 10^e < 10¹⁹ fits uint64)
     shift = _SHIFT[e]
-    carry, frac = np.divmod(rest * shift, 10**16)
+    carry, frac = _divmod(rest * shift, 10**16)
     head = (lead * shift + carry).view(np.int64)
     slots = np.empty((x.size, 4), dtype=np.uint64)
     slots[:, 0] = _HEAD[head + _INT * (frac != 0) + (2 * _INT) * np.signbit(x) + _FORM[e]]
-    hi, lo = np.divmod(frac, 10**8)
-    (q1, q2), (q3, q4) = np.divmod(hi.astype(np.int32), 10_000), np.divmod(lo.astype(np.int32), 10_000)
+    hi, lo = _divmod(frac, 10**8)
+    (q1, q2), (q3, q4) = _divmod(hi.astype(np.uint32), 10_000), _divmod(lo.astype(np.uint32), 10_000)
     # each quad with only zeros after it comes from the second half of _QUADS (its trailing zeros dropped)
     last_half = lo == 0
     quads = slots[:, 1:3].view(np.uint32)
@@ -153,6 +153,12 @@ def _format_block(rows):
     slots[:, 3] = _TAIL[tail.reshape(-1)]
     text = slots.view(np.uint8).reshape(-1)
     return text[text != 0]
+
+
+def _divmod(a, c):
+    """(a // c, a % c) for unsigned a: numpy's divmod does not divide by a constant as fast as ``//`` does."""
+    q = a // c
+    return q, a - q * c
 
 
 def _decimal(a):
