@@ -2,9 +2,9 @@ r"""Rows of doubles as CSV text, vectorised, with 17 significant digits: every v
 
 A double v ≠ 0 has the decimal D × 10^{e−16}, 10¹⁶ ≤ D < 10¹⁷, D = round(|v| · 10^{16−e}). It is written
 positionally for −4 ≤ e ≤ 2 (``0.0012345678901234567``, ``-123.45678901234568``) and as d₀.d₁…d₁₆e±XX
-otherwise (``2.0000000000000004e-05``), trailing fraction zeros and a bare point dropped (``0``, ``1.5``,
-``120``, ``1e+20``); positional is never longer there, and ``t`` and the unit-quaternion components all fall in
-that range.
+otherwise (``2.0000000000000004e-05``), trailing fraction zeros and a bare point dropped (``0``, ``-0``,
+``1.5``, ``120``, ``1e+20``). With all 17 digits the positional form is the shorter one in that range, where
+unit-quaternion components and most rates fall; files come out about as long as ``savetxt('%.17g')``'s.
 
 Exactness. Seventeen significant digits identify a double when D is within (½ + ε) of |v| · 10^{16−e} for
 ε < 0.055: with δ = 10^{e−16} the decimal unit and u the value's ulp, |D δ − |v|| ≤ (½ + ε) δ, and
@@ -12,15 +12,19 @@ Exactness. Seventeen significant digits identify a double when D is within (½ +
 larger u), so the decimal is nearer to v than u / 2 once (1 + 2ε) · 0.9007 < 1. D is computed in the x87
 80-bit long double (64-bit significand): |v| converts exactly, 10^{16−e} is correctly rounded there (relative
 error ≤ 2⁻⁶⁴) and so is the product, so the scaled value is off by less than 10¹⁷ · 2⁻⁶³ < 0.011 before
-``rint``: ε < 0.011. Splitting D into the digits before and after the point is integer arithmetic, exact.
-Where ``numpy.longdouble`` has no 64-bit significand, values go through Python's ``repr`` (shortest
-round-trip), which is exact and slower.
+``rint``: ε < 0.011. The exponent e is first estimated from the binary exponent (it is exact but for the
+values next to a power of ten) and then moved until D lies in [10¹⁶, 10¹⁷), so it never rests on that
+estimate. Splitting D into the digits before and after the point is integer arithmetic, exact. Where
+``numpy.longdouble`` has no 64-bit significand, values go through Python's ``repr`` (shortest round-trip),
+which is exact and slower.
 
 Text. Each value becomes 32 bytes, four little-endian uint64 slots from tables — the head (sign, the digits
-before the point, the point), the 16 fraction digits as four 4-digit look-ups, the exponent and separator —
-with NUL where nothing is written; one compress of the non-NUL bytes makes the block's text. Blocks of rows
-are formatted on two threads while the caller's thread writes the finished ones in order, so at most a few
-blocks of text exist at once whatever the length of the rows.
+before the point, the point; right-aligned), the 16 fraction digits as four 4-digit look-ups, the exponent
+and separator — with NUL where nothing is written, so a value's text is mostly one run of bytes; one
+compress of the non-NUL bytes makes the block's text. Blocks are small enough that their temporaries are
+reused from the heap rather than mapped afresh (page faults cost more than the arithmetic). Blocks of rows
+are formatted on worker threads while the caller's thread writes the finished ones in order, so at most a
+few blocks of text exist at once whatever the length of the rows.
 """
 
 from __future__ import annotations
