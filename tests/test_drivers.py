@@ -689,7 +689,9 @@ def test_cli_ctrl_c_exits_130(traj_file, tmp_path, monkeypatch):
         self.hook = _interrupt_by_signal(20)
 
     monkeypatch.setattr(streamer_module.Streamer, "__init__", with_interrupt)
-    rc = _main(["stream", str(traj_file), "--emulate", "--json", str(tmp_path / "r.json")])
+    # the interrupt is the only fault: retries and stall allowance absorb a busy machine's late replies
+    rc = _main(["stream", str(traj_file), "--emulate", "--json", str(tmp_path / "r.json"),
+                "--servos", _servos_file(tmp_path, max_stall_ms=5000, comm_retries=6)])
     report = json.loads((tmp_path / "r.json").read_text())
     assert rc == 130 and report["stop_kind"] == "interrupted" and report["stop_action"] == "hold last goal"
 
