@@ -243,12 +243,25 @@ def start_jet(ctrl):
     analytic in D below π and evaluated by its series near 0, so coincident control points (a rest end) give
     the exact limit. This is the order-3 recursion restricted to t = 0 (they agree to rounding).
     """
-    x = np.ascontiguousarray(np.transpose(np.asarray(ctrl, float), (2, 1, 0)))  # (dim, n+1, S) like the jets
-    out = [np.empty((x.shape[2], x.shape[0])) for _ in range(4)]
-    for lo in range(0, x.shape[2], _JET_BLOCK):  # blocks that stay in cache
-        block = slice(lo, lo + _JET_BLOCK)
-        for o, r in zip(out, _start_jet_block(x[:, :, block]), strict=True):
-            o[block] = r.T
+    x = np.asarray(ctrl, float)
+    return _blocks(np.transpose(x, (2, 1, 0)), x.shape[1] - 1, range(4))
+
+
+def end_third_derivatives(ctrl):
+    """β⃛ at t = 0 and at t = 1 of curves ``ctrl`` (S, n+1, dim): (S, 2, dim), as :func:`start_jet` gives
+    them. The end is the start of the reversed curve, whose odd derivatives change sign; only the four
+    control points next to each end enter, so only those are gathered."""
+    x = np.asarray(ctrl, float)
+    n, count = x.shape[1] - 1, len(x)
+    near = min(n, 3) + 1
+    # (dim, near, 2S): the first points of every curve, then the last points reversed
+    both = np.empty((x.shape[2], near, 2 * count))
+    both[:, :, :count] = np.transpose(x[:, :near], (2, 1, 0))
+    both[:, :, count:] = np.transpose(x[:, ::-1][:, :near], (2, 1, 0))
+    jerk = _blocks(both, n, (3,))[0]
+    out = np.empty((count, 2, x.shape[2]))
+    out[:, 0] = jerk[:count]
+    np.negative(jerk[count:], out=out[:, 1])
     return out
 
 
@@ -256,9 +269,21 @@ def start_jet(ctrl):
 _JET_BLOCK = 2048
 
 
-def _start_jet_block(x):
-    """:func:`start_jet` on a block ``x`` (dim, n+1, S): [β, β̇, β̈, β⃛] at t = 0, each (dim, S)."""
-    n = x.shape[1] - 1
+def _blocks(x, n, orders):
+    """The jets of ``orders`` at t = 0 for curves of degree n, ``x`` (dim, ≥ min(n, 3) + 1, S) component-major,
+    in blocks that stay in cache: a list of (S, dim)."""
+    out = [np.empty((x.shape[2], x.shape[0])) for _ in orders]
+    for lo in range(0, x.shape[2], _JET_BLOCK):
+        block = slice(lo, lo + _JET_BLOCK)
+        jet = _start_jet_block(np.ascontiguousarray(x[:, :, block]), n)
+        for o, k in zip(out, orders, strict=True):
+            o[block] = jet[k].T
+    return out
+
+
+def _start_jet_block(x, n):
+    """:func:`start_jet` on a block ``x`` (dim, ≥ min(n, 3) + 1, S) of curves of degree n: [β, β̇, β̈, β⃛] at
+    t = 0, each (dim, S)."""
     legs = _Legs(x[:, : min(n, 3)], x[:, 1 : min(n, 3) + 1])
     u0, a0, w0, m0 = legs.u0[0], legs.a0[:, 0], legs.w0[:, 0], legs.m0[:, 0]
     if n == 1:  # fixed ends

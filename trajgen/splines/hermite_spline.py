@@ -131,13 +131,14 @@ def knot_derivatives(points, times, start=(None, None), end=(None, None)):
     Returns ``(v, a)``, each (N, m+1), tangent at the points.
     """
     z = np.asarray(points, float)
-    v, a = _knot_data(ambient_spline(z, times, start, end), z, times, start, end)
-    return v, a
+    spline = ambient_spline(z, times, start, end)
+    return _knot_data(z, spline(times, 1), spline(times, 2), start, end)
 
 
-def _knot_data(spline, z, times, start, end):
-    """(v, a) at the waypoints (|p| = 1 there, so the points themselves are used) with the end values."""
-    _, v, a = normalised_derivatives(z, spline(times, 1), spline(times, 2))
+def _knot_data(z, pd, pdd, start, end):
+    """(v, a) at the waypoints from ṗ, p̈ there (|p| = 1 at a waypoint, so the points themselves are used),
+    with the end values."""
+    _, v, a = normalised_derivatives(z, pd, pdd)
     for idx, (vel, acc) in ((0, start), (-1, end)):
         v[idx] = 0.0 if vel is None else sphere.project_tangent(z[idx], np.asarray(vel, float))
         a[idx] = 0.0 if acc is None else sphere.project_tangent(z[idx], np.asarray(acc, float))
@@ -150,11 +151,23 @@ def hermite_controls(points, times, v, a, segments=None):
     construction needs below π, and the middle leg x₂x₃)."""
     z = np.asarray(points, float)
     i = np.arange(len(z) - 1) if segments is None else np.asarray(segments)
-    h = (times[i + 1] - times[i])[:, None]
-    x1, x2, l01, l12 = controls_from_derivatives(z[i], v[i] * h, a[i] * h**2, DEGREE, legs=True)
-    x4, x3, l54, l43 = controls_from_derivatives(z[i + 1], -v[i + 1] * h, a[i + 1] * h**2, DEGREE, legs=True)
-    longest = np.max([l01, l12, sphere.distance(x2, x3), l43, l54], axis=0)
-    return np.stack([z[i], x1, x2, x3, x4, z[i + 1]], axis=1), longest
+    return _controls(z, times, v, a, i, i + 1)
+
+
+def _controls(z, t, v, a, lo, hi):
+    """:func:`hermite_controls` of the segments from knot ``lo`` to knot ``hi`` (index arrays): both ends'
+    inner control points in one :func:`controls_from_derivatives` call, the end's on the reversed segment."""
+    count = len(lo)
+    h = (t[hi] - t[lo])[:, None]
+    ends = np.concatenate([lo, hi])
+    scale = np.concatenate([h, -h])
+    x1, x2, l1, l2 = controls_from_derivatives(z[ends], v[ends] * scale, a[ends] * scale**2, DEGREE, legs=True)
+    ctrl = np.empty((count, DEGREE + 1, z.shape[1]))
+    ctrl[:, 0], ctrl[:, 1], ctrl[:, 2] = z[lo], x1[:count], x2[:count]
+    ctrl[:, 3], ctrl[:, 4], ctrl[:, 5] = x2[count:], x1[count:], z[hi]
+    middle = sphere.distance(ctrl[:, 2], ctrl[:, 3])
+    longest = np.maximum(np.maximum(np.maximum(l1[:count], l2[:count]), np.maximum(l1[count:], l2[count:])), middle)
+    return ctrl, longest
 
 
 #: relative slack when comparing a control leg with its chord (rounding of the distances)
@@ -230,7 +243,16 @@ MIN_RADIUS = 0.25
 
 def normalised_jet(ambient, t):
     """q = p/|p| and its first three time derivatives at the times t, each (len(t), m+1)."""
-    p = [ambient(t, k).T for k in range(4)]  # component-major for the jet arithmetic
+    return _normalised(_ambient_jet(ambient, t))
+
+
+def _ambient_jet(ambient, t):
+    """p, ṗ, p̈, p⃛ at the times t, component-major (m+1, len(t)) for the jet arithmetic."""
+    return [ambient(t, k).T for k in range(4)]
+
+
+def _normalised(p):
+    """The jet of q = p/|p| from the component-major jet of p, each (len(t), m+1)."""
     rsq = jets.dot(p, p)
     r = np.sqrt(rsq[0])
     root = jets.compose([r, 0.5 / r, -0.25 / r**3, 0.375 / r**5], rsq)  # √x and its derivatives
@@ -238,11 +260,9 @@ def normalised_jet(ambient, t):
 
 
 def _end_third_derivatives(ctrl, h):
-    """β⃛ of each segment at its start and end (one-sided), time-scaled: (S, 2, m+1). The end is the start
-    of the reversed segment, whose odd derivatives change sign (:func:`~trajgen.curves.jet_casteljau.start_jet`)."""
-    both = jets.start_jet(np.concatenate([ctrl, ctrl[:, ::-1]]))[3]
-    count = len(ctrl)
-    return np.stack([both[:count], -both[count:]], axis=1) / h[:, None, None] ** 3
+    """β⃛ of each segment at its start and end (one-sided), time-scaled: (S, 2, m+1)
+    (:func:`~trajgen.curves.jet_casteljau.end_third_derivatives`)."""
+    return jets.end_third_derivatives(ctrl) / h[:, None, None] ** 3
 
 
 def _radius_along(ambient, lo, hi, count=9):
@@ -266,56 +286,78 @@ def refine(ambient, z, t, v, a, rest=(False, False)):
     q(τ), q̇(τ) and D/dt q̇(τ) — unless |p| < ``MIN_RADIUS`` on the segment. Both halves are checked again, at most
     ``MAX_DEPTH`` times. Returns the refined ``z, t, v, a`` and a mask of the given knots among them.
     """
-    return _refine(ambient, z, t, v, a, rest)[:5]
+    return _refine(ambient, z, t, v, a, rest, normalised_jet(ambient, t)[3])[:5]
 
 
-def _refine(ambient, z, t, v, a, rest):
-    """:func:`refine`, also returning the final segments' :func:`hermite_controls` (control points, legs).
+def _refine(ambient, z, t, v, a, rest, jerk):
+    """:func:`refine` given q⃛ at the knots, also returning the final segments' :func:`hermite_controls`
+    (control points, legs).
 
-    The criteria are evaluated in order of cost: the legs and end jerks on every segment of a round, q⃛ at the
-    middle only where the end jerk exceeds the bound without it (the bound only grows with |q⃛(τ)|, so
-    no other segment can split) or a leg is long, and |p| along the segment only where it would split.
+    Knots are appended as they are inserted and the segments still to check are (start, end) knot index
+    pairs, so a round costs only its own segments; knots and segments are put in time order at the end.
     """
-    way = np.ones(len(z), dtype=bool)
-    jerk = normalised_jet(ambient, t)[3]
+    count = len(z)
     # below a floor (the median |q⃛| at the interior knots) an error is small enough in any case
-    floor = np.median(np.linalg.norm(jerk[1:-1], axis=1)) if len(z) > 2 else np.inf
-    todo = np.arange(len(z) - 1)
-    ctrl = np.empty((len(z) - 1, DEGREE + 1, z.shape[1]))
-    legs = np.empty(len(z) - 1)
+    floor = np.median(np.linalg.norm(jerk[1:-1], axis=1)) if count > 2 else np.inf
+    lo = np.arange(count - 1)
+    hi = lo + 1
+    done = []  # (start knots, control points, legs) of the accepted segments, per round
     for _ in range(MAX_DEPTH):
-        if not len(todo):
+        if not len(lo):
             break
-        ctrl[todo], legs[todo] = hermite_controls(z, t, v, a, todo)
-        want = np.stack([jerk[todo], jerk[todo + 1]], axis=1)
-        off = np.linalg.norm(_end_third_derivatives(ctrl[todo], t[todo + 1] - t[todo]) - want, axis=2).max(axis=1)
-        off[(todo == 0) & rest[0]] = 0.0
-        off[(todo == len(z) - 2) & rest[1]] = 0.0
-        ends = np.linalg.norm(want, axis=2).max(axis=1)
-        long_legs = legs[todo] > LEG_RATIO * sphere.distance(z[todo], z[todo + 1]) * (1 + LEG_SLACK)
-        maybe = np.flatnonzero(long_legs | (off > JERK_TOL * np.maximum(ends, floor)))
-        cand = todo[maybe]
-        mid = 0.5 * (t[cand] + t[cand + 1])
-        q, qd, qdd, qddd = normalised_jet(ambient, mid)
-        scale = JERK_TOL * np.maximum(np.maximum(ends[maybe], np.linalg.norm(qddd, axis=1)), floor)
-        split = long_legs[maybe] | (off[maybe] > scale)
-        split[split] = _radius_along(ambient, t[cand[split]], t[cand[split] + 1]) >= MIN_RADIUS
+        ctrl, legs = _controls(z, t, v, a, lo, hi)
+        split, mid, (q, qd, qdd, qddd) = _to_split(ambient, z, t, jerk, lo, hi, ctrl, legs, floor,
+                                                  (rest[0], lo == 0), (rest[1], hi == count - 1))
         if not split.any():
-            todo = todo[:0]
+            done.append((lo, ctrl, legs))
+            lo = lo[:0]
             break
-        long = cand[split]
-        q, qd, qdd, qddd = q[split], qd[split], qdd[split], qddd[split]
-        cov = sphere.project_tangent(q, qdd)
-        at = long + 1
-        z, t, v, a, jerk = (np.insert(x, at, y, axis=0)
-                            for x, y in ((z, q), (t, mid[split]), (v, qd), (a, cov), (jerk, qddd)))
-        ctrl, legs = np.insert(ctrl, at, 0.0, axis=0), np.insert(legs, at, 0.0)
-        way = np.insert(way, at, False)
-        left = long + np.arange(len(long))  # the split segments' new indices: left half, then right half
-        todo = np.sort(np.concatenate([left, left + 1]))
-    if len(todo):  # the depth ran out: the last halves' controls are still to be formed
-        ctrl[todo], legs[todo] = hermite_controls(z, t, v, a, todo)
-    return z, t, v, a, way, ctrl, legs
+        keep = ~split
+        done.append((lo[keep], ctrl[keep], legs[keep]))
+        new = len(z) + np.arange(len(mid))
+        z, t, v, a, jerk = (np.concatenate([x, y]) for x, y in
+                            ((z, q), (t, mid), (v, qd), (a, sphere.project_tangent(q, qdd)), (jerk, qddd)))
+        lo, hi = np.concatenate([lo[split], new]), np.concatenate([new, hi[split]])
+    if len(lo):  # the depth ran out: the last halves' controls are still to be formed
+        done.append((lo, *_controls(z, t, v, a, lo, hi)))
+    return _in_time_order(z, t, v, a, count, done)
+
+
+def _to_split(ambient, z, t, jerk, lo, hi, ctrl, legs, floor, rest_start, rest_end):
+    """Which segments (lo → hi) to bisect, their middle times and q's jet there.
+
+    The criteria are evaluated in order of cost: the legs and end jerks on every segment, q⃛ at the middle
+    only where the end jerk exceeds the bound without it (the bound only grows with |q⃛(τ)|, so no other
+    segment can split) or a leg is long, and |p| along the segment only where it would split. ``rest_start``
+    and ``rest_end`` are (the end knot was set to rest, which segments touch it): there the jerk is not checked.
+    """
+    want = np.stack([jerk[lo], jerk[hi]], axis=1)
+    off = np.linalg.norm(_end_third_derivatives(ctrl, t[hi] - t[lo]) - want, axis=2).max(axis=1)
+    for at_rest, touches in (rest_start, rest_end):
+        if at_rest:
+            off[touches] = 0.0
+    ends = np.linalg.norm(want, axis=2).max(axis=1)
+    long_legs = legs > LEG_RATIO * sphere.distance(z[lo], z[hi]) * (1 + LEG_SLACK)
+    maybe = np.flatnonzero(long_legs | (off > JERK_TOL * np.maximum(ends, floor)))
+    mid = 0.5 * (t[lo[maybe]] + t[hi[maybe]])
+    jet = normalised_jet(ambient, mid)
+    scale = JERK_TOL * np.maximum(np.maximum(ends[maybe], np.linalg.norm(jet[3], axis=1)), floor)
+    cut = long_legs[maybe] | (off[maybe] > scale)
+    cut[cut] = _radius_along(ambient, t[lo[maybe[cut]]], t[hi[maybe[cut]]]) >= MIN_RADIUS
+    split = np.zeros(len(lo), dtype=bool)
+    split[maybe[cut]] = True
+    return split, mid[cut], [x[cut] for x in jet]
+
+
+def _in_time_order(z, t, v, a, given, done):
+    """The knots sorted by time with the mask of the ``given`` first ones (the waypoints), and the accepted
+    segments' control points and legs in the same order."""
+    if len(done) == 1:  # nothing was inserted: already in order
+        return z, t, v, a, np.ones(len(z), dtype=bool), done[0][1], done[0][2]
+    order = np.argsort(t, kind="stable")
+    starts, ctrl, legs = (np.concatenate(x) for x in zip(*done, strict=True))
+    seg = np.argsort(t[starts], kind="stable")
+    return z[order], t[order], v[order], a[order], order < given, ctrl[seg], legs[seg]
 
 
 def _imposes_rest(end):
@@ -330,8 +372,10 @@ def _piece(z, t, start, end):
     the last resort (:func:`_limit_legs`) changed the derivatives.
     """
     ambient = ambient_spline(z, t, start, end)
-    v, a = _knot_data(ambient, z, t, start, end)
-    z, t, v, a, way, ctrl, legs = _refine(ambient, z, t, v, a, (_imposes_rest(start), _imposes_rest(end)))
+    p = _ambient_jet(ambient, t)  # ṗ, p̈ give the knot data, all four q⃛ for the refinement
+    v, a = _knot_data(z, p[1].T, p[2].T, start, end)
+    z, t, v, a, way, ctrl, legs = _refine(ambient, z, t, v, a, (_imposes_rest(start), _imposes_rest(end)),
+                                          _normalised(p)[3])
     ctrl, shrunk = _limit_legs(z, t, v, a, controls=(ctrl, legs))
     return ctrl, t, way, shrunk > 0
 
