@@ -93,7 +93,7 @@ def dot(x, y):
 
 # --------------------------------------------------------------------------- the two analytic functions
 def _series(coef, z):
-    """Σ coef[k, j] z^j for k = 0..3 (Horner), the terms below 1e-17 of the leading one left out (they
+    """Σ coef[k, j] z^j for each row k of ``coef`` (Horner), the terms below 1e-17 of the leading one left out (they
     decay monotonically below the thresholds; close points need only a few)."""
     zmax = float(np.max(z, initial=0.0))
     size = np.abs(coef) * zmax ** np.arange(coef.shape[1])
@@ -101,7 +101,7 @@ def _series(coef, z):
     terms = max(2, int(np.flatnonzero((size > 1e-17 * lead).any(axis=0)).max()) + 1)
     out = [np.full_like(z, c[terms - 1]) for c in coef]
     for j in range(terms - 2, -1, -1):
-        for k in range(4):
+        for k in range(len(coef)):
             out[k] = out[k] * z + coef[k, j]
     return out
 
@@ -120,23 +120,23 @@ _SINC = _derivative_coefficients([(-1) ** j / math.factorial(2 * j + 1) for j in
 _ANGLE_SQ = _derivative_coefficients([0.0] + [2 / (k * k * math.comb(2 * k, k)) for k in range(1, _TERMS + 3)])
 
 
-def sinc_derivatives(v):
-    """S(v) = sin √v / √v and S′, S″, S‴ (d/dv), v ≥ 0: series below 1/2, else the closed forms
-    S′ = (x cos x − sin x)/(2x³), S″ = ((3 − x²) sin x − 3x cos x)/(4x⁵),
+def sinc_derivatives(v, count=4):
+    """S(v) = sin √v / √v and S′, S″, S‴ (d/dv), v ≥ 0, the first ``count`` of them: series below 1/2, else
+    the closed forms S′ = (x cos x − sin x)/(2x³), S″ = ((3 − x²) sin x − 3x cos x)/(4x⁵),
     S‴ = −((15 − 6x²) sin x − (15 − x²) x cos x)/(8x⁷), x = √v (they lose ≲ 1e-12 relative at x = 1/√2)."""
     small = v < _SERIES_V
     if small.all():
-        return _series(_SINC, v)
-    out = _series(_SINC, np.where(small, v, 0.0))
+        return _series(_SINC[:count], v)
+    out = _series(_SINC[:count], np.where(small, v, 0.0))
     big = ~small
     x = np.sqrt(v[big])
     sx, cx, x2 = np.sin(x), np.cos(x), x * x
-    closed = [sx / x,
-              (x * cx - sx) / (2 * x2 * x),
-              ((3 - x2) * sx - 3 * x * cx) / (4 * x2 * x2 * x),
-              -((15 - 6 * x2) * sx - (15 - x2) * x * cx) / (8 * x2 * x2 * x2 * x)]
-    for o, c in zip(out, closed, strict=True):
-        o[big] = c
+    closed = [lambda: sx / x,
+              lambda: (x * cx - sx) / (2 * x2 * x),
+              lambda: ((3 - x2) * sx - 3 * x * cx) / (4 * x2 * x2 * x),
+              lambda: -((15 - 6 * x2) * sx - (15 - x2) * x * cx) / (8 * x2 * x2 * x2 * x)]
+    for o, c in zip(out, closed[:count], strict=True):
+        o[big] = c()
     return out
 
 
@@ -230,7 +230,8 @@ def start_jet(ctrl):
     .. math::  ς_0 = a_0,\ ς_1 = a_1 + w_0,\ ς_2 = a_2 − \tfrac{u_0}{2} a_0 + w_1,\
                ς_3 = a_3 − \tfrac{u_0}{2} a_1 − \tfrac{u_1}{2} a_0 + w_2 − \tfrac{u_0}{6} w_0.
 
-    u comes from the chord D = |a − b|² through g (module docstring; beyond θ = π/2 from 4 − |a + b|²), and
+    u comes from the chord D = |a − b|² through g (module docstring; beyond θ = π/2 from 4 − |a + b|²), whose
+    derivatives are those of 1/S at u: g′ = θ/sin θ = 1/S(u), g″ = (1/S)′(u) g′; and
     w from C and 1/S composed with u to second order (C′ = −S/2, C″ = −S′/2). Since a_0 = x_j and b_0 = x_{j+1}
     at every level, θ, u_0, w_0 and the function values are those of the control legs, computed once. The
     lower degrees then have closed forms: ς_1 adds w_0 per level, so β_L(·; x_j…) has degree-1 coefficient
@@ -293,7 +294,7 @@ def _start_jet_block(x, n):
     a1, b1 = legs.w0[:, :pair], legs.w0[:, 1 : pair + 1]
     e1, c1 = a1 - b1, a1 + b1
     d1 = legs.chord(slice(0, pair), lambda: 2 * _ip(legs.e0[:, :pair], e1), lambda: -2 * _ip(legs.c0[:, :pair], c1))
-    u1 = legs.g[1][:pair] * d1
+    u1 = legs.r[0][:pair] * d1  # g′ = 1/S
     cos1, inv1 = -0.5 * legs.s[0][:pair] * u1, legs.r[1][:pair] * u1
     m1 = b1 - legs.cos0[:pair] * a1 - cos1 * legs.a0[:, :pair]
     unit2 = legs.r[0][:pair] * m1 + inv1 * legs.m0[:, :pair]
@@ -306,8 +307,9 @@ def _start_jet_block(x, n):
     dd1 = legs.chord(0, lambda: 2 * _ip(e0, lin[:, 0] - lin[:, 1]), lambda: -2 * _ip(c0, lin[:, 0] + lin[:, 1]))
     dd2 = legs.chord(0, lambda: 2 * _ip(e0, quad[:, 0] - quad[:, 1]) + ee,
                      lambda: -(2 * _ip(c0, quad[:, 0] + quad[:, 1]) + cc))
-    g1, g2, s0, s1 = legs.g[1][0], legs.g[2][0], legs.s[0][0], legs.s[1][0]
-    r0, r1, r2 = (r[0] for r in legs.r)
+    s0, s1 = legs.s[0][0], legs.s[1][0]
+    r0, r1, r2 = legs.r[0][0], legs.r[1][0], legs.r[2]
+    g1, g2 = r0, r0 * r1  # g′ = 1/S, g″ = −S′/S³
     uu = u1[0] * u1[0]
     v1, v2 = g1 * dd1, g1 * dd2 + 0.5 * g2 * d1[0] * d1[0]  # u₂ = λ v1 + λ² v2
     k1, k2 = -0.5 * s0 * v1, -0.5 * (s0 * v2 + 0.5 * s1 * uu)  # C's degree 2
@@ -327,20 +329,24 @@ def _ip(p, q):
 
 
 class _Legs:
-    """The control legs' constants (θ, u₀, w₀ and C, 1/S, g with their derivatives) for :func:`start_jet`."""
+    """The control legs' constants (θ, u₀, w₀ and C, 1/S with their derivatives) for :func:`start_jet`.
+
+    The derivatives of g(D) = θ² need no series of their own: g′ = θ/sin θ = 1/S(u) and g″ = (1/S)′ g′.
+    1/S is needed on every leg, its first u-derivative on the first two, the second on the first only.
+    """
 
     def __init__(self, a0, b0):
         self.a0, self.e0, self.c0 = a0, a0 - b0, a0 + b0
         dsq = _ip(self.e0, self.e0)
-        theta, sin_th, cos_th = _angle(a0, b0, dsq)
+        theta, _, cos_th = _angle(a0, b0, dsq)
         self.far = theta > 0.5 * np.pi
         self.any_far = bool(self.far.any())
-        # g enters through u₁ and u₂, of the first two legs only
-        self.g = angle_sq_derivatives(dsq[:2], theta[:2], sin_th[:2], cos_th[:2])
         self.u0 = theta * theta
-        self.s = sinc_derivatives(self.u0)
-        s0, s1, s2 = self.s[:3]
-        self.r = (1.0 / s0, -s1 / s0**2, 2 * s1**2 / s0**3 - s2 / s0**2)  # 1/S and its u-derivatives
+        self.s = sinc_derivatives(self.u0, 3)
+        s0, s1, s2 = self.s
+        r0 = 1.0 / s0
+        r1 = -s1[:2] * r0[:2] ** 2
+        self.r = (r0, r1, (2 * s1[0] * s1[0] * r0[0] - s2[0]) * r0[0] ** 2)  # 1/S and its u-derivatives
         self.cos0 = cos_th
         self.m0 = b0 - cos_th * a0
         self.w0 = self.r[0] * self.m0

@@ -434,7 +434,7 @@ def _paper_spline(z, times, normalize):
     taus = np.concatenate([np.hstack([np.full((2, 1), np.nan), b[1]]) if i else b[1]
                            for i, b in enumerate(blocks)], axis=1)
     tau1, tau2 = taus
-    return BezierSpline(ctrl, t, tau1, tau2, info={"method": "paper", "dwells": [int(i) for i in np.flatnonzero(repeat)],
+    return BezierSpline(ctrl, t, tau1, tau2, info={"method": "paper", "dwells": np.flatnonzero(repeat).tolist(),
                                                    "waypoint_knots": list(range(len(t)))})
 
 
@@ -518,7 +518,7 @@ def spherical_spline(points, times=None, *, velocity=(None, None), acceleration=
         shrunk.append(sh)
     ctrl = np.concatenate(segments, axis=0)
     way, shrunk = np.concatenate(way), np.concatenate(shrunk)
-    info = {"method": "hermite5", "degree": DEGREE, "dwells": [int(i) for i in np.flatnonzero(repeat)],
-            "waypoint_knots": [int(i) for i in np.flatnonzero(way)], "inserted_knots": int((~way).sum()),
-            "shrunk_knots": [int(i) for i in np.flatnonzero(shrunk)], "timed": times is not None}
+    info = {"method": "hermite5", "degree": DEGREE, "dwells": np.flatnonzero(repeat).tolist(),
+            "waypoint_knots": np.flatnonzero(way).tolist(), "inserted_knots": int((~way).sum()),
+            "shrunk_knots": np.flatnonzero(shrunk).tolist(), "timed": times is not None}
     return BezierSpline(ctrl, np.concatenate(knots), info=info)
