@@ -245,7 +245,7 @@ def start_jet(ctrl):
     the exact limit. This is the order-3 recursion restricted to t = 0 (they agree to rounding).
     """
     x = np.asarray(ctrl, float)
-    return _blocks(np.transpose(x, (2, 1, 0)), x.shape[1] - 1, range(4))
+    return [o.T for o in _blocks(np.transpose(x, (2, 1, 0)), x.shape[1] - 1, range(4))]
 
 
 def end_third_derivatives(ctrl):
@@ -259,11 +259,17 @@ def end_third_derivatives(ctrl):
     both = np.empty((x.shape[2], near, 2 * count))
     both[:, :, :count] = np.transpose(x[:, :near], (2, 1, 0))
     both[:, :, count:] = np.transpose(x[:, ::-1][:, :near], (2, 1, 0))
-    jerk = _blocks(both, n, (3,))[0]
+    jerk = start_third_derivative(both, n)
     out = np.empty((count, 2, x.shape[2]))
-    out[:, 0] = jerk[:count]
-    np.negative(jerk[count:], out=out[:, 1])
+    out[:, 0] = jerk[:, :count].T
+    np.negative(jerk[:, count:].T, out=out[:, 1])
     return out
+
+
+def start_third_derivative(x, n):
+    """β⃛(0) of curves of degree n from their first min(n, 3) + 1 control points (the others do not enter),
+    given component-major as ``x`` (dim, min(n, 3) + 1, S): (dim, S)."""
+    return _blocks(x, n, (3,))[0]
 
 
 #: curves per block in start_jet
@@ -272,13 +278,13 @@ _JET_BLOCK = 2048
 
 def _blocks(x, n, orders):
     """The jets of ``orders`` at t = 0 for curves of degree n, ``x`` (dim, ≥ min(n, 3) + 1, S) component-major,
-    in blocks that stay in cache: a list of (S, dim)."""
-    out = [np.empty((x.shape[2], x.shape[0])) for _ in orders]
+    in blocks that stay in cache: a list of (dim, S)."""
+    out = [np.empty((x.shape[0], x.shape[2])) for _ in orders]
     for lo in range(0, x.shape[2], _JET_BLOCK):
         block = slice(lo, lo + _JET_BLOCK)
         jet = _start_jet_block(np.ascontiguousarray(x[:, :, block]), n)
         for o, k in zip(out, orders, strict=True):
-            o[block] = jet[k].T
+            o[:, block] = jet[k]
     return out
 
 

@@ -155,19 +155,49 @@ def hermite_controls(points, times, v, a, segments=None):
 
 
 def _controls(z, t, v, a, lo, hi):
-    """:func:`hermite_controls` of the segments from knot ``lo`` to knot ``hi`` (index arrays): both ends'
-    inner control points in one :func:`controls_from_derivatives` call, the end's on the reversed segment."""
+    """:func:`hermite_controls` of the segments from knot ``lo`` to knot ``hi`` (index arrays)."""
+    near, _, longest = _near_points(z, t, v, a, lo, hi)
+    return _assemble(near), longest
+
+
+def _near_points(z, t, v, a, lo, hi):
+    """The four control points next to each end of the segments lo → hi, both ends' inner ones from one
+    :func:`controls_from_derivatives` call (the end's on the reversed segment).
+
+    Returns ``(near, h, longest)``: ``near`` the points x₀, x₁, x₂, x₃ of every segment and then x₅, x₄, x₃, x₂
+    (its reversal), four (2S, m+1); ``h`` the durations; ``longest`` each segment's longest control leg.
+    """
     count = len(lo)
-    h = (t[hi] - t[lo])[:, None]
+    h = t[hi] - t[lo]
     ends = np.concatenate([lo, hi])
-    scale = np.concatenate([h, -h])
-    x1, x2, l1, l2 = controls_from_derivatives(z[ends], v[ends] * scale, a[ends] * scale**2, DEGREE, legs=True)
-    ctrl = np.empty((count, DEGREE + 1, z.shape[1]))
-    ctrl[:, 0], ctrl[:, 1], ctrl[:, 2] = z[lo], x1[:count], x2[:count]
-    ctrl[:, 3], ctrl[:, 4], ctrl[:, 5] = x2[count:], x1[count:], z[hi]
-    middle = sphere.distance(ctrl[:, 2], ctrl[:, 3])
+    scale = np.concatenate([h, -h])[:, None]
+    x0 = z[ends]
+    x1, x2, l1, l2 = controls_from_derivatives(x0, v[ends] * scale, a[ends] * scale**2, DEGREE, legs=True)
+    middle = sphere.distance(x2[:count], x2[count:])
     longest = np.maximum(np.maximum(np.maximum(l1[:count], l2[:count]), np.maximum(l1[count:], l2[count:])), middle)
-    return ctrl, longest
+    return (x0, x1, x2, np.concatenate([x2[count:], x2[:count]])), h, longest
+
+
+def _assemble(near):
+    """Control points (S, 6, m+1) from :func:`_near_points`' ``near``."""
+    count = len(near[0]) // 2
+    ctrl = np.empty((count, DEGREE + 1, near[0].shape[1]))
+    for k in range(3):
+        ctrl[:, k], ctrl[:, DEGREE - k] = near[k][:count], near[k][count:]
+    return ctrl
+
+
+def _end_jerks(near, h):
+    """β⃛ at the start of every segment and then at its end, component-major (m+1, 2S), from
+    :func:`_near_points`: the end's is the start's of the reversed segment with the sign changed, and a
+    t-derivative of order three scales with 1/h³."""
+    cm = np.empty((near[0].shape[1], len(near), len(near[0])))
+    for k, x in enumerate(near):
+        cm[:, k] = x.T
+    jerk = jets.start_third_derivative(cm, DEGREE)
+    cube = h**3
+    jerk /= np.concatenate([cube, -cube])
+    return jerk
 
 
 #: relative slack when comparing a control leg with its chord (rounding of the distances)
@@ -297,17 +327,23 @@ def _refine(ambient, z, t, v, a, rest, jerk):
     pairs, so a round costs only its own segments; knots and segments are put in time order at the end.
     """
     count = len(z)
+    size = np.linalg.norm(jerk, axis=1)
     # below a floor (the median |q⃛| at the interior knots) an error is small enough in any case
-    floor = np.median(np.linalg.norm(jerk[1:-1], axis=1)) if count > 2 else np.inf
+    floor = np.median(size[1:-1]) if count > 2 else np.inf
     lo = np.arange(count - 1)
     hi = lo + 1
     done = []  # (start knots, control points, legs) of the accepted segments, per round
     for _ in range(MAX_DEPTH):
         if not len(lo):
             break
-        ctrl, legs = _controls(z, t, v, a, lo, hi)
-        split, mid, (q, qd, qdd, qddd) = _to_split(ambient, z, t, jerk, lo, hi, ctrl, legs, floor,
-                                                  (rest[0], lo == 0), (rest[1], hi == count - 1))
+        near, h, legs = _near_points(z, t, v, a, lo, hi)
+        ctrl = _assemble(near)
+        off = _jerk_error(near, h, jerk, lo, hi)
+        for at_rest, touches in zip(rest, (lo == 0, hi == count - 1), strict=True):
+            if at_rest:  # that end departs from q on purpose
+                off[touches] = 0.0
+        split, mid, (q, qd, qdd, qddd) = _to_split(ambient, z, t, lo, hi, legs, off,
+                                                  np.maximum(size[lo], size[hi]), floor)
         if not split.any():
             done.append((lo, ctrl, legs))
             lo = lo[:0]
@@ -315,28 +351,31 @@ def _refine(ambient, z, t, v, a, rest, jerk):
         keep = ~split
         done.append((lo[keep], ctrl[keep], legs[keep]))
         new = len(z) + np.arange(len(mid))
-        z, t, v, a, jerk = (np.concatenate([x, y]) for x, y in
-                            ((z, q), (t, mid), (v, qd), (a, sphere.project_tangent(q, qdd)), (jerk, qddd)))
+        z, t, v, a, jerk, size = (np.concatenate([x, y]) for x, y in
+                                  ((z, q), (t, mid), (v, qd), (a, sphere.project_tangent(q, qdd)), (jerk, qddd),
+                                   (size, np.linalg.norm(qddd, axis=1))))
         lo, hi = np.concatenate([lo[split], new]), np.concatenate([new, hi[split]])
     if len(lo):  # the depth ran out: the last halves' controls are still to be formed
         done.append((lo, *_controls(z, t, v, a, lo, hi)))
     return _in_time_order(z, t, v, a, count, done)
 
 
-def _to_split(ambient, z, t, jerk, lo, hi, ctrl, legs, floor, rest_start, rest_end):
-    """Which segments (lo → hi) to bisect, their middle times and q's jet there.
+def _jerk_error(near, h, jerk, lo, hi):
+    """Per segment lo → hi, the larger distance |β⃛ − q⃛| at its two ends."""
+    diff = _end_jerks(near, h)
+    diff -= jerk[np.concatenate([lo, hi])].T
+    sq = np.einsum("ij,ij->j", diff, diff)
+    return np.sqrt(np.maximum(sq[: len(lo)], sq[len(lo):]))
+
+
+def _to_split(ambient, z, t, lo, hi, legs, off, ends, floor):
+    """Which segments (lo → hi) to bisect, their middle times and q's jet there, given their longest legs,
+    end jerk errors ``off`` and largest |q⃛| at the ends.
 
     The criteria are evaluated in order of cost: the legs and end jerks on every segment, q⃛ at the middle
     only where the end jerk exceeds the bound without it (the bound only grows with |q⃛(τ)|, so no other
-    segment can split) or a leg is long, and |p| along the segment only where it would split. ``rest_start``
-    and ``rest_end`` are (the end knot was set to rest, which segments touch it): there the jerk is not checked.
+    segment can split) or a leg is long, and |p| along the segment only where it would split.
     """
-    want = np.stack([jerk[lo], jerk[hi]], axis=1)
-    off = np.linalg.norm(_end_third_derivatives(ctrl, t[hi] - t[lo]) - want, axis=2).max(axis=1)
-    for at_rest, touches in (rest_start, rest_end):
-        if at_rest:
-            off[touches] = 0.0
-    ends = np.linalg.norm(want, axis=2).max(axis=1)
     long_legs = legs > LEG_RATIO * sphere.distance(z[lo], z[hi]) * (1 + LEG_SLACK)
     maybe = np.flatnonzero(long_legs | (off > JERK_TOL * np.maximum(ends, floor)))
     mid = 0.5 * (t[lo[maybe]] + t[hi[maybe]])
