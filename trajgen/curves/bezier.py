@@ -134,31 +134,68 @@ def controls_from_derivatives(x0, velocity, covariant_acc, degree, *, legs=False
     n = int(degree)
     if n < 2:
         raise InputError(f"controls_from_derivatives needs degree ≥ 2, got {n}")
-    x0, v, a = (np.asarray(z, float) for z in (x0, velocity, covariant_acc))
+    x0, v, a = np.broadcast_arrays(*(np.asarray(z, float) for z in (x0, velocity, covariant_acc)))
+    shape = x0.shape
+    x1, x2, theta, wn = inner_controls(*(z.reshape(-1, shape[-1]).T for z in (x0, v, a)), n)
+    x1, x2 = x1.T.reshape(shape), x2.T.reshape(shape)
+    if legs:
+        return x1, x2, theta.reshape(shape[:-1]), wn.reshape(shape[:-1])
+    return x1, x2
+
+
+def inner_controls(x0, v, a, degree):
+    """:func:`controls_from_derivatives` on component-major arrays: points, velocities and covariant
+    accelerations as (m+1, N), returning x₁, x₂ (m+1, N) and the legs |v|/n, |w| (N,).
+
+    The sine and cosine of each leg serve its exponential map and the sinc terms alike (sin θ/θ has no
+    cancellation; θ = 0 is its limit 1).
+    """
+    n = degree
     step = v / n
-    x1 = sphere.exp_map(x0, step)
-    theta = sphere.norm(step)
+    theta = np.sqrt(_dot(step, step))
+    sin_th, cos_th, sinc_th = _sin_cos_sinc(theta)
+    x1 = cos_th * x0 + sinc_th * step
     safe = theta > 0
     ths = np.where(safe, theta, 1.0)
-    T = np.where(safe[..., None], step / ths[..., None], 0.0)
-    rhs = a / (n * (n - 1)) + theta[..., None] * T
+    T = np.where(safe, step / ths, 0.0)
+    rhs = a / (n * (n - 1)) + theta * T
     # (θ/s) w + K λ = rhs with K = θT₁/s² − T/s, where T₁ = cos θ T − sin θ x₀ is the leg's unit tangent
     # at x₁, so K = ((θ cos θ − sin θ)/sin²θ) T − (θ/sin θ) x₀; the first coefficient is −θ/3 + O(θ³),
     # evaluated by the series for small θ.
-    sinc_th = sphere.sinc(theta)
     inv_sinc = 1.0 / sinc_th
-    k_t = sphere.sinc_prime(theta) / sinc_th**2  # (θ cos θ − sin θ)/sin²θ
-    K = k_t[..., None] * T - inv_sinc[..., None] * x0
+    k_t = _sinc_prime(theta, sin_th, cos_th) / sinc_th**2  # (θ cos θ − sin θ)/sin²θ
+    K = k_t * T - inv_sinc * x0
     # x₀-component: (θ/s) λ + ⟨K, x₀⟩ λ = ⟨rhs, x₀⟩, with ⟨K, x₀⟩ = −θ/s, so the λ terms cancel
     # and λ comes from tangency of w at x₁ instead: ⟨w, x₁⟩ = 0.
     # w = (s/θ)(rhs − K λ); ⟨w, x₁⟩ = 0 ⇒ λ = ⟨rhs, x₁⟩ / ⟨K, x₁⟩.
-    lam_ = sphere.dot(rhs, x1) / sphere.dot(K, x1)
-    w = sinc_th[..., None] * (rhs - K * lam_[..., None])
-    w = sphere.project_tangent(x1, w)
-    x2 = sphere.exp_map(x1, w)
-    if legs:
-        return x1, x2, theta, sphere.norm(w)
-    return x1, x2
+    lam_ = _dot(rhs, x1) / _dot(K, x1)
+    w = sinc_th * (rhs - K * lam_)
+    w -= _dot(x1, w) * x1  # tangent at x₁
+    wn = np.sqrt(_dot(w, w))
+    _, cos_w, sinc_w = _sin_cos_sinc(wn)
+    x2 = cos_w * x1 + sinc_w * w
+    return x1, x2, theta, wn
+
+
+def _dot(p, q):
+    """Inner product over the leading (component) axis."""
+    return np.einsum("i...,i...->...", p, q)
+
+
+def _sin_cos_sinc(x):
+    """sin x, cos x and sin x / x (1 at x = 0) for x ≥ 0."""
+    sin, cos = np.sin(x), np.cos(x)
+    return sin, cos, np.divide(sin, x, out=np.ones_like(x), where=x > 0)
+
+
+def _sinc_prime(x, sin, cos):
+    """d/dx sinc x = (x cos x − sin x)/x² from sin x and cos x, by its series below x = 0.1 where the
+    closed form cancels (as :func:`trajgen.geometry.sphere.sinc_prime`)."""
+    small = x < 0.1
+    xs = np.where(small, 1.0, x)
+    x2 = x * x
+    series = x * (-1 / 3 + x2 * (1 / 30 + x2 * (-1 / 840 + x2 / 45360)))
+    return np.where(small, series, (xs * cos - sin) / xs**2)
 
 
 # --------------------------------------------------------------------------- one curve

@@ -69,7 +69,7 @@ import numpy as np
 from scipy.interpolate import make_interp_spline
 
 from trajgen.curves import jet_casteljau as jets
-from trajgen.curves.bezier import controls_from_derivatives
+from trajgen.curves.bezier import inner_controls
 from trajgen.curves.piecewise import BezierSpline
 from trajgen.errors import InputError
 from trajgen.geometry import sphere
@@ -156,34 +156,35 @@ def hermite_controls(points, times, v, a, segments=None):
 
 def _controls(z, t, v, a, lo, hi):
     """:func:`hermite_controls` of the segments from knot ``lo`` to knot ``hi`` (index arrays)."""
-    near, _, longest = _near_points(z, t, v, a, lo, hi)
+    near, _, longest = _near_points(z.T, t, v.T, a.T, lo, hi)
     return _assemble(near), longest
 
 
 def _near_points(z, t, v, a, lo, hi):
     """The four control points next to each end of the segments lo → hi, both ends' inner ones from one
-    :func:`controls_from_derivatives` call (the end's on the reversed segment).
+    :func:`~trajgen.curves.bezier.inner_controls` call (the end's on the reversed segment). The knots'
+    points, velocities and accelerations ``z, v, a`` are component-major (m+1, K), like the results.
 
     Returns ``(near, h, longest)``: ``near`` the points x₀, x₁, x₂, x₃ of every segment and then x₅, x₄, x₃, x₂
-    (its reversal), four (2S, m+1); ``h`` the durations; ``longest`` each segment's longest control leg.
+    (its reversal), four (m+1, 2S); ``h`` the durations; ``longest`` each segment's longest control leg.
     """
     count = len(lo)
     h = t[hi] - t[lo]
     ends = np.concatenate([lo, hi])
-    scale = np.concatenate([h, -h])[:, None]
-    x0 = z[ends]
-    x1, x2, l1, l2 = controls_from_derivatives(x0, v[ends] * scale, a[ends] * scale**2, DEGREE, legs=True)
-    middle = sphere.distance(x2[:count], x2[count:])
+    scale = np.concatenate([h, -h])
+    x0 = np.take(z, ends, axis=1)
+    x1, x2, l1, l2 = inner_controls(x0, np.take(v, ends, axis=1) * scale, np.take(a, ends, axis=1) * scale**2, DEGREE)
+    middle = sphere.distance(x2[:, :count].T, x2[:, count:].T)
     longest = np.maximum(np.maximum(np.maximum(l1[:count], l2[:count]), np.maximum(l1[count:], l2[count:])), middle)
-    return (x0, x1, x2, np.concatenate([x2[count:], x2[:count]])), h, longest
+    return (x0, x1, x2, np.concatenate([x2[:, count:], x2[:, :count]], axis=1)), h, longest
 
 
-def _assemble(near):
-    """Control points (S, 6, m+1) from :func:`_near_points`' ``near``."""
-    count = len(near[0]) // 2
-    ctrl = np.empty((count, DEGREE + 1, near[0].shape[1]))
+def _assemble(near, ctrl=None):
+    """Control points (S, 6, m+1) from :func:`_near_points`' ``near`` (into ``ctrl`` if given)."""
+    count = near[0].shape[1] // 2
+    ctrl = np.empty((count, DEGREE + 1, len(near[0]))) if ctrl is None else ctrl
     for k in range(3):
-        ctrl[:, k], ctrl[:, DEGREE - k] = near[k][:count], near[k][count:]
+        ctrl[:, k], ctrl[:, DEGREE - k] = near[k][:, :count].T, near[k][:, count:].T
     return ctrl
 
 
@@ -191,9 +192,9 @@ def _end_jerks(near, h):
     """β⃛ at the start of every segment and then at its end, component-major (m+1, 2S), from
     :func:`_near_points`: the end's is the start's of the reversed segment with the sign changed, and a
     t-derivative of order three scales with 1/h³."""
-    cm = np.empty((near[0].shape[1], len(near), len(near[0])))
+    cm = np.empty((len(near[0]), len(near), near[0].shape[1]))
     for k, x in enumerate(near):
-        cm[:, k] = x.T
+        cm[:, k] = x
     jerk = jets.start_third_derivative(cm, DEGREE)
     cube = h**3
     jerk /= np.concatenate([cube, -cube])
@@ -273,7 +274,7 @@ MIN_RADIUS = 0.25
 
 def normalised_jet(ambient, t):
     """q = p/|p| and its first three time derivatives at the times t, each (len(t), m+1)."""
-    return _normalised(_ambient_jet(ambient, t))
+    return [x.T for x in _normalised(_ambient_jet(ambient, t))]
 
 
 def _ambient_jet(ambient, t):
@@ -282,11 +283,11 @@ def _ambient_jet(ambient, t):
 
 
 def _normalised(p):
-    """The jet of q = p/|p| from the component-major jet of p, each (len(t), m+1)."""
+    """The jet of q = p/|p| from the component-major jet of p, component-major too: each (m+1, len(t))."""
     rsq = jets.dot(p, p)
     r = np.sqrt(rsq[0])
     root = jets.compose([r, 0.5 / r, -0.25 / r**3, 0.375 / r**5], rsq)  # √x and its derivatives
-    return [x.T for x in jets.div(p, root)]
+    return jets.div(p, root)
 
 
 def _end_third_derivatives(ctrl, h):
@@ -325,9 +326,11 @@ def _refine(ambient, z, t, v, a, rest, jerk):
 
     Knots are appended as they are inserted and the segments still to check are (start, end) knot index
     pairs, so a round costs only its own segments; knots and segments are put in time order at the end.
+    The knot data are held component-major (m+1, K), as the control point and jet arithmetic wants them.
     """
     count = len(z)
-    size = np.linalg.norm(jerk, axis=1)
+    z, v, a, jerk = (np.ascontiguousarray(x.T) for x in (z, v, a, jerk))
+    size = np.sqrt(np.einsum("ij,ij->j", jerk, jerk))
     # below a floor (the median |q⃛| at the interior knots) an error is small enough in any case
     floor = np.median(size[1:-1]) if count > 2 else np.inf
     lo = np.arange(count - 1)
@@ -336,9 +339,7 @@ def _refine(ambient, z, t, v, a, rest, jerk):
     for _ in range(MAX_DEPTH):
         if not len(lo):
             break
-        near, h, legs = _near_points(z, t, v, a, lo, hi)
-        ctrl = _assemble(near)
-        off = _jerk_error(near, h, jerk, lo, hi)
+        ctrl, legs, off = _round(z, t, v, a, jerk, lo, hi)
         for at_rest, touches in zip(rest, (lo == 0, hi == count - 1), strict=True):
             if at_rest:  # that end departs from q on purpose
                 off[touches] = 0.0
@@ -350,33 +351,54 @@ def _refine(ambient, z, t, v, a, rest, jerk):
             break
         keep = ~split
         done.append((lo[keep], ctrl[keep], legs[keep]))
-        new = len(z) + np.arange(len(mid))
-        z, t, v, a, jerk, size = (np.concatenate([x, y]) for x, y in
-                                  ((z, q), (t, mid), (v, qd), (a, sphere.project_tangent(q, qdd)), (jerk, qddd),
-                                   (size, np.linalg.norm(qddd, axis=1))))
+        new = len(t) + np.arange(len(mid))
+        z, v, a, jerk, size = (np.concatenate([x, y], axis=-1) for x, y in
+                               ((z, q.T), (v, qd.T), (a, sphere.project_tangent(q, qdd).T), (jerk, qddd.T),
+                                (size, np.linalg.norm(qddd, axis=1))))
+        t = np.concatenate([t, mid])
         lo, hi = np.concatenate([lo[split], new]), np.concatenate([new, hi[split]])
     if len(lo):  # the depth ran out: the last halves' controls are still to be formed
-        done.append((lo, *_controls(z, t, v, a, lo, hi)))
-    return _in_time_order(z, t, v, a, count, done)
+        near, _, legs = _near_points(z, t, v, a, lo, hi)
+        done.append((lo, _assemble(near), legs))
+    return _in_time_order(z.T, t, v.T, a.T, count, done)
+
+
+#: segments per block of a refinement round: the temporaries of a block stay in cache and are reused
+#: instead of being fetched from the system afresh for every whole-array operation
+ROUND_BLOCK = 2048
+
+
+def _round(z, t, v, a, jerk, lo, hi):
+    """Control points, longest legs and end jerk errors (:func:`_jerk_error`) of the segments lo → hi, in
+    blocks of ``ROUND_BLOCK`` segments."""
+    ctrl = np.empty((len(lo), DEGREE + 1, len(z)))
+    legs, off = np.empty(len(lo)), np.empty(len(lo))
+    for start in range(0, len(lo), ROUND_BLOCK):
+        block = slice(start, start + ROUND_BLOCK)
+        near, h, legs[block] = _near_points(z, t, v, a, lo[block], hi[block])
+        _assemble(near, ctrl[block])
+        off[block] = _jerk_error(near, h, jerk, lo[block], hi[block])
+    return ctrl, legs, off
 
 
 def _jerk_error(near, h, jerk, lo, hi):
-    """Per segment lo → hi, the larger distance |β⃛ − q⃛| at its two ends."""
+    """Per segment lo → hi, the larger distance |β⃛ − q⃛| at its two ends (``jerk`` q⃛ at the knots,
+    component-major)."""
     diff = _end_jerks(near, h)
-    diff -= jerk[np.concatenate([lo, hi])].T
+    diff -= np.take(jerk, np.concatenate([lo, hi]), axis=1)
     sq = np.einsum("ij,ij->j", diff, diff)
     return np.sqrt(np.maximum(sq[: len(lo)], sq[len(lo):]))
 
 
 def _to_split(ambient, z, t, lo, hi, legs, off, ends, floor):
-    """Which segments (lo → hi) to bisect, their middle times and q's jet there, given their longest legs,
-    end jerk errors ``off`` and largest |q⃛| at the ends.
+    """Which segments (lo → hi) to bisect, their middle times and q's jet there, given the knots' points
+    ``z`` (component-major), the segments' longest legs, end jerk errors ``off`` and largest |q⃛| at the ends.
 
     The criteria are evaluated in order of cost: the legs and end jerks on every segment, q⃛ at the middle
     only where the end jerk exceeds the bound without it (the bound only grows with |q⃛(τ)|, so no other
     segment can split) or a leg is long, and |p| along the segment only where it would split.
     """
-    long_legs = legs > LEG_RATIO * sphere.distance(z[lo], z[hi]) * (1 + LEG_SLACK)
+    long_legs = legs > LEG_RATIO * sphere.distance(z[:, lo].T, z[:, hi].T) * (1 + LEG_SLACK)
     maybe = np.flatnonzero(long_legs | (off > JERK_TOL * np.maximum(ends, floor)))
     mid = 0.5 * (t[lo[maybe]] + t[hi[maybe]])
     jet = normalised_jet(ambient, mid)
@@ -414,7 +436,7 @@ def _piece(z, t, start, end):
     p = _ambient_jet(ambient, t)  # ṗ, p̈ give the knot data, all four q⃛ for the refinement
     v, a = _knot_data(z, p[1].T, p[2].T, start, end)
     z, t, v, a, way, ctrl, legs = _refine(ambient, z, t, v, a, (_imposes_rest(start), _imposes_rest(end)),
-                                          _normalised(p)[3])
+                                          _normalised(p)[3].T)
     ctrl, shrunk = _limit_legs(z, t, v, a, controls=(ctrl, legs))
     return ctrl, t, way, shrunk > 0
 
