@@ -335,7 +335,7 @@ def _refine(ambient, z, t, v, a, rest, jerk):
     floor = np.median(size[1:-1]) if count > 2 else np.inf
     lo = np.arange(count - 1)
     hi = lo + 1
-    done = []  # (start knots, control points, legs) of the accepted segments, per round
+    done = []  # per round: (start knots, control points, legs) of its segments and which of them are accepted
     for _ in range(MAX_DEPTH):
         if not len(lo):
             break
@@ -346,11 +346,11 @@ def _refine(ambient, z, t, v, a, rest, jerk):
         split, mid, (q, qd, qdd, qddd) = _to_split(ambient, z, t, lo, hi, legs, off,
                                                   np.maximum(size[lo], size[hi]), floor)
         if not split.any():
-            done.append((lo, ctrl, legs))
+            done.append((lo, ctrl, legs, None))
             lo = lo[:0]
             break
         keep = ~split
-        done.append((lo[keep], ctrl[keep], legs[keep]))
+        done.append((lo, ctrl, legs, np.flatnonzero(keep)))
         new = len(t) + np.arange(len(mid))
         z, v, a, jerk, size = (np.concatenate([x, y], axis=-1) for x, y in
                                ((z, q.T), (v, qd.T), (a, sphere.project_tangent(q, qdd).T), (jerk, qddd.T),
@@ -359,8 +359,8 @@ def _refine(ambient, z, t, v, a, rest, jerk):
         lo, hi = np.concatenate([lo[split], new]), np.concatenate([new, hi[split]])
     if len(lo):  # the depth ran out: the last halves' controls are still to be formed
         near, _, legs = _near_points(z, t, v, a, lo, hi)
-        done.append((lo, _assemble(near), legs))
-    return _in_time_order(z.T, t, v.T, a.T, count, done)
+        done.append((lo, _assemble(near), legs, None))
+    return _in_time_order(z, t, v, a, count, done)
 
 
 #: segments per block of a refinement round: the temporaries of a block stay in cache and are reused
@@ -411,14 +411,40 @@ def _to_split(ambient, z, t, lo, hi, legs, off, ends, floor):
 
 
 def _in_time_order(z, t, v, a, given, done):
-    """The knots sorted by time with the mask of the ``given`` first ones (the waypoints), and the accepted
-    segments' control points and legs in the same order."""
+    """The knots (``z, v, a`` component-major) sorted by time, row-major, with the mask of the ``given``
+    first ones (the waypoints), and the accepted segments' control points and legs in the same order
+    (``done`` as :func:`_refine` collects it: a round's segments and the indices of those accepted, None
+    for all)."""
     if len(done) == 1:  # nothing was inserted: already in order
-        return z, t, v, a, np.ones(len(z), dtype=bool), done[0][1], done[0][2]
+        return z.T, t, v.T, a.T, np.ones(len(t), dtype=bool), done[0][1], done[0][2]
     order = np.argsort(t, kind="stable")
-    starts, ctrl, legs = (np.concatenate(x) for x in zip(*done, strict=True))
-    seg = np.argsort(t[starts], kind="stable")
-    return z[order], t[order], v[order], a[order], order < given, ctrl[seg], legs[seg]
+    accepted = [np.arange(len(lo)) if keep is None else keep for lo, _, _, keep in done]
+    starts = np.concatenate([lo[keep] for (lo, *_), keep in zip(done, accepted, strict=True)])
+    rank = np.empty(len(starts), dtype=int)
+    rank[np.argsort(t[starts], kind="stable")] = np.arange(len(starts))
+    ctrl = np.empty((len(starts), DEGREE + 1, len(z)))
+    legs = np.empty(len(starts))
+    offset = 0
+    for (_, round_ctrl, round_legs, _), keep in zip(done, accepted, strict=True):
+        where = rank[offset : offset + len(keep)]
+        legs[where] = round_legs[keep]
+        _copy_rows(ctrl, where, round_ctrl, keep)
+        offset += len(keep)
+    z, v, a = (np.take(x, order, axis=1).T for x in (z, v, a))
+    return z, t[order], v, a, order < given, ctrl, legs
+
+
+def _copy_rows(out, where, src, rows, runs=64):
+    """out[where] = src[rows] for increasing index arrays, as slice copies when both run in few stretches
+    of consecutive indices (a round where few segments split) — without the temporary copy of src[rows]."""
+    if not len(rows):
+        return
+    cut = np.flatnonzero((np.diff(where) != 1) | (np.diff(rows) != 1)) + 1
+    if len(cut) > runs:
+        out[where] = src[rows]
+        return
+    for lo, hi in zip(np.concatenate([[0], cut]).tolist(), np.concatenate([cut, [len(rows)]]).tolist(), strict=True):
+        out[where[lo] : where[lo] + hi - lo] = src[rows[lo] : rows[lo] + hi - lo]
 
 
 def _imposes_rest(end):
