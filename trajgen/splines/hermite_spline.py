@@ -139,10 +139,37 @@ def _knot_data(z, pd, pdd, start, end):
     """(v, a) at the waypoints from ṗ, p̈ there (|p| = 1 at a waypoint, so the points themselves are used),
     with the end values."""
     _, v, a = normalised_derivatives(z, pd, pdd)
+    _set_ends(z, v, a, start, end)
+    return v, a
+
+
+def _set_ends(z, v, a, start, end):
+    """The given (or rest) end values into the knot data ``v, a`` (row-major, in place)."""
     for idx, (vel, acc) in ((0, start), (-1, end)):
         v[idx] = 0.0 if vel is None else sphere.project_tangent(z[idx], np.asarray(vel, float))
         a[idx] = 0.0 if acc is None else sphere.project_tangent(z[idx], np.asarray(acc, float))
-    return v, a
+
+
+#: knots per block when the ambient spline's jets at the knots are evaluated
+KNOT_BLOCK = 2048
+
+
+def _knot_jets(ambient, z, t):
+    """The knot data (v, a) from the ambient spline's derivatives (:func:`normalised_derivatives`, without
+    the end values) and q⃛ = (p/|p|)‴ at the knots, all component-major (m+1, K).
+
+    p interpolates, so p = z at the knots; ṗ, p̈, p⃛ are the spline's derivatives as splines of degree 4, 3, 2
+    (cheaper to evaluate than the derivatives of the quintic). Each is evaluated once, in blocks of knots,
+    so the temporaries stay in cache."""
+    rates = [ambient.derivative()]
+    rates += [rates[-1].derivative(), rates[-1].derivative(2)]
+    v, a, jerk = (np.empty((z.shape[1], len(z))) for _ in range(3))
+    for lo in range(0, len(z), KNOT_BLOCK):
+        block = slice(lo, lo + KNOT_BLOCK)
+        p = [z[block].T] + [rate(t[block]).T for rate in rates]
+        _, vb, ab = normalised_derivatives(z[block], p[1].T, p[2].T)
+        v[:, block], a[:, block], jerk[:, block] = vb.T, ab.T, _normalised(p)[3]
+    return v, a, jerk
 
 
 def hermite_controls(points, times, v, a, segments=None):
@@ -218,11 +245,13 @@ def _limit_legs(points, times, v, a, halvings=2, more=20, factor=0.25, controls=
     still over after that passes at rest). Shared by both segments, the modified derivatives keep the curve
     C², and with a non-zero velocity G1 and G2 (zero covariant acceleration means zero geodesic curvature on
     both sides). Only the segments next to a changed knot are recomputed; ``controls`` are the segments'
-    :func:`hermite_controls` (control points, longest legs) when the caller has them already.
+    :func:`hermite_controls` (control points, longest legs) and the chords when the caller has them already.
     """
     z = np.asarray(points, float)
-    chord = sphere.distance(z[:-1], z[1:]) * (1 + LEG_SLACK)
-    ctrl, legs = hermite_controls(z, times, v, a) if controls is None else controls
+    if controls is None:
+        controls = (*hermite_controls(z, times, v, a), sphere.distance(z[:-1], z[1:]))
+    ctrl, legs, chord = controls
+    chord = chord * (1 + LEG_SLACK)
     shrunk = np.zeros(len(z), dtype=int)
     turned = np.zeros(len(z), dtype=bool)
     todo = np.arange(len(z) - 1)
@@ -317,40 +346,40 @@ def refine(ambient, z, t, v, a, rest=(False, False)):
     q(τ), q̇(τ) and D/dt q̇(τ) — unless |p| < ``MIN_RADIUS`` on the segment. Both halves are checked again, at most
     ``MAX_DEPTH`` times. Returns the refined ``z, t, v, a`` and a mask of the given knots among them.
     """
-    return _refine(ambient, z, t, v, a, rest, normalised_jet(ambient, t)[3])[:5]
+    z, v, a, jerk = (np.asarray(x, float).T for x in (z, v, a, normalised_jet(ambient, t)[3]))
+    return _refine(ambient, z, t, v, a, rest, jerk)[:5]
 
 
 def _refine(ambient, z, t, v, a, rest, jerk):
     """:func:`refine` given q⃛ at the knots, also returning the final segments' :func:`hermite_controls`
-    (control points, legs).
+    (control points, legs) and chords. The knot data ``z, v, a`` and ``jerk`` come component-major (m+1, K), as the
+    control point and jet arithmetic wants them; the results are row-major.
 
     Knots are appended as they are inserted and the segments still to check are (start, end) knot index
     pairs, so a round costs only its own segments; knots and segments are put in time order at the end.
-    The knot data are held component-major (m+1, K), as the control point and jet arithmetic wants them.
     """
-    count = len(z)
-    z, v, a, jerk = (np.ascontiguousarray(x.T) for x in (z, v, a, jerk))
+    count = len(t)
     size = np.sqrt(np.einsum("ij,ij->j", jerk, jerk))
     # below a floor (the median |q⃛| at the interior knots) an error is small enough in any case
     floor = np.median(size[1:-1]) if count > 2 else np.inf
     lo = np.arange(count - 1)
     hi = lo + 1
-    done = []  # per round: (start knots, control points, legs) of its segments and which of them are accepted
+    done = []  # per round: (start knots, control points, legs, chords) of its segments, which are accepted
     for _ in range(MAX_DEPTH):
         if not len(lo):
             break
-        ctrl, legs, off = _round(z, t, v, a, jerk, lo, hi)
+        ctrl, legs, chord, off = _round(z, t, v, a, jerk, lo, hi)
         for at_rest, touches in zip(rest, (lo == 0, hi == count - 1), strict=True):
             if at_rest:  # that end departs from q on purpose
                 off[touches] = 0.0
-        split, mid, (q, qd, qdd, qddd) = _to_split(ambient, z, t, lo, hi, legs, off,
+        split, mid, (q, qd, qdd, qddd) = _to_split(ambient, t, lo, hi, legs > LEG_RATIO * chord * (1 + LEG_SLACK), off,
                                                   np.maximum(size[lo], size[hi]), floor)
         if not split.any():
-            done.append((lo, ctrl, legs, None))
+            done.append((lo, ctrl, legs, chord, None))
             lo = lo[:0]
             break
         keep = ~split
-        done.append((lo, ctrl, legs, np.flatnonzero(keep)))
+        done.append((lo, ctrl, legs, chord, np.flatnonzero(keep)))
         new = len(t) + np.arange(len(mid))
         z, v, a, jerk, size = (np.concatenate([x, y], axis=-1) for x, y in
                                ((z, q.T), (v, qd.T), (a, sphere.project_tangent(q, qdd).T), (jerk, qddd.T),
@@ -359,7 +388,7 @@ def _refine(ambient, z, t, v, a, rest, jerk):
         lo, hi = np.concatenate([lo[split], new]), np.concatenate([new, hi[split]])
     if len(lo):  # the depth ran out: the last halves' controls are still to be formed
         near, _, legs = _near_points(z, t, v, a, lo, hi)
-        done.append((lo, _assemble(near), legs, None))
+        done.append((lo, _assemble(near), legs, _chords(near), None))
     return _in_time_order(z, t, v, a, count, done)
 
 
@@ -369,16 +398,23 @@ ROUND_BLOCK = 2048
 
 
 def _round(z, t, v, a, jerk, lo, hi):
-    """Control points, longest legs and end jerk errors (:func:`_jerk_error`) of the segments lo → hi, in
-    blocks of ``ROUND_BLOCK`` segments."""
+    """Control points, longest legs, chords and end jerk errors (:func:`_jerk_error`) of the segments
+    lo → hi, in blocks of ``ROUND_BLOCK`` segments."""
     ctrl = np.empty((len(lo), DEGREE + 1, len(z)))
-    legs, off = np.empty(len(lo)), np.empty(len(lo))
+    legs, chord, off = np.empty(len(lo)), np.empty(len(lo)), np.empty(len(lo))
     for start in range(0, len(lo), ROUND_BLOCK):
         block = slice(start, start + ROUND_BLOCK)
         near, h, legs[block] = _near_points(z, t, v, a, lo[block], hi[block])
         _assemble(near, ctrl[block])
+        chord[block] = _chords(near)
         off[block] = _jerk_error(near, h, jerk, lo[block], hi[block])
-    return ctrl, legs, off
+    return ctrl, legs, chord, off
+
+
+def _chords(near):
+    """The segments' chords d(x₀, x₅) from :func:`_near_points`' ``near``."""
+    count = near[0].shape[1] // 2
+    return sphere.distance(near[0][:, :count].T, near[0][:, count:].T)
 
 
 def _jerk_error(near, h, jerk, lo, hi):
@@ -390,15 +426,14 @@ def _jerk_error(near, h, jerk, lo, hi):
     return np.sqrt(np.maximum(sq[: len(lo)], sq[len(lo):]))
 
 
-def _to_split(ambient, z, t, lo, hi, legs, off, ends, floor):
-    """Which segments (lo → hi) to bisect, their middle times and q's jet there, given the knots' points
-    ``z`` (component-major), the segments' longest legs, end jerk errors ``off`` and largest |q⃛| at the ends.
+def _to_split(ambient, t, lo, hi, long_legs, off, ends, floor):
+    """Which segments (lo → hi) to bisect, their middle times and q's jet there, given which have a leg
+    longer than the bound, their end jerk errors ``off`` and largest |q⃛| at the ends.
 
     The criteria are evaluated in order of cost: the legs and end jerks on every segment, q⃛ at the middle
     only where the end jerk exceeds the bound without it (the bound only grows with |q⃛(τ)|, so no other
     segment can split) or a leg is long, and |p| along the segment only where it would split.
     """
-    long_legs = legs > LEG_RATIO * sphere.distance(z[:, lo].T, z[:, hi].T) * (1 + LEG_SLACK)
     maybe = np.flatnonzero(long_legs | (off > JERK_TOL * np.maximum(ends, floor)))
     mid = 0.5 * (t[lo[maybe]] + t[hi[maybe]])
     jet = normalised_jet(ambient, mid)
@@ -412,26 +447,26 @@ def _to_split(ambient, z, t, lo, hi, legs, off, ends, floor):
 
 def _in_time_order(z, t, v, a, given, done):
     """The knots (``z, v, a`` component-major) sorted by time, row-major, with the mask of the ``given``
-    first ones (the waypoints), and the accepted segments' control points and legs in the same order
+    first ones (the waypoints), and the accepted segments' control points, legs and chords in the same order
     (``done`` as :func:`_refine` collects it: a round's segments and the indices of those accepted, None
     for all)."""
     if len(done) == 1:  # nothing was inserted: already in order
-        return z.T, t, v.T, a.T, np.ones(len(t), dtype=bool), done[0][1], done[0][2]
+        return z.T, t, v.T, a.T, np.ones(len(t), dtype=bool), *done[0][1:4]
     order = np.argsort(t, kind="stable")
-    accepted = [np.arange(len(lo)) if keep is None else keep for lo, _, _, keep in done]
+    accepted = [np.arange(len(lo)) if keep is None else keep for lo, *_, keep in done]
     starts = np.concatenate([lo[keep] for (lo, *_), keep in zip(done, accepted, strict=True)])
     rank = np.empty(len(starts), dtype=int)
     rank[np.argsort(t[starts], kind="stable")] = np.arange(len(starts))
     ctrl = np.empty((len(starts), DEGREE + 1, len(z)))
-    legs = np.empty(len(starts))
+    legs, chord = np.empty(len(starts)), np.empty(len(starts))
     offset = 0
-    for (_, round_ctrl, round_legs, _), keep in zip(done, accepted, strict=True):
+    for (_, round_ctrl, round_legs, round_chord, _), keep in zip(done, accepted, strict=True):
         where = rank[offset : offset + len(keep)]
-        legs[where] = round_legs[keep]
+        legs[where], chord[where] = round_legs[keep], round_chord[keep]
         _copy_rows(ctrl, where, round_ctrl, keep)
         offset += len(keep)
     z, v, a = (np.take(x, order, axis=1).T for x in (z, v, a))
-    return z, t[order], v, a, order < given, ctrl, legs
+    return z, t[order], v, a, order < given, ctrl, legs, chord
 
 
 def _copy_rows(out, where, src, rows, runs=64):
@@ -459,11 +494,10 @@ def _piece(z, t, start, end):
     the last resort (:func:`_limit_legs`) changed the derivatives.
     """
     ambient = ambient_spline(z, t, start, end)
-    p = _ambient_jet(ambient, t)  # ṗ, p̈ give the knot data, all four q⃛ for the refinement
-    v, a = _knot_data(z, p[1].T, p[2].T, start, end)
-    z, t, v, a, way, ctrl, legs = _refine(ambient, z, t, v, a, (_imposes_rest(start), _imposes_rest(end)),
-                                          _normalised(p)[3].T)
-    ctrl, shrunk = _limit_legs(z, t, v, a, controls=(ctrl, legs))
+    v, a, jerk = _knot_jets(ambient, z, t)
+    _set_ends(z, v.T, a.T, start, end)
+    z, t, v, a, way, *controls = _refine(ambient, z.T, t, v, a, (_imposes_rest(start), _imposes_rest(end)), jerk)
+    ctrl, shrunk = _limit_legs(z, t, v, a, controls=controls)
     return ctrl, t, way, shrunk > 0
 
 
