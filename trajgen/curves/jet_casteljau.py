@@ -92,18 +92,32 @@ def dot(x, y):
 
 
 # --------------------------------------------------------------------------- the two analytic functions
-def _series(coef, z):
+def _series(coef, z, ratios):
     """Σ coef[k, j] z^j for each row k of ``coef`` (Horner), the terms below 1e-17 of the leading one left out (they
-    decay monotonically below the thresholds; close points need only a few)."""
-    zmax = float(np.max(z, initial=0.0))
-    size = np.abs(coef) * zmax ** np.arange(coef.shape[1])
-    lead = np.abs(coef[:, :1]) + (coef[:, :1] == 0) * np.abs(coef[:, 1:2])
-    terms = max(2, int(np.flatnonzero((size > 1e-17 * lead).any(axis=0)).max()) + 1)
-    out = [np.full_like(z, c[terms - 1]) for c in coef]
-    for j in range(terms - 2, -1, -1):
-        for k in range(len(coef)):
-            out[k] = out[k] * z + coef[k, j]
+    decay monotonically below the thresholds; close points need only a few). ``ratios`` are the table's
+    :func:`_term_ratios`."""
+    zmax = float(z.max(initial=0.0))
+    terms, power = 2, 1.0
+    for j, ratio in enumerate(ratios):
+        if ratio * power > 1e-17:
+            terms = max(terms, j + 1)
+        power *= zmax
+    out = []
+    for c in coef:  # in place after the first step: no new array per term
+        o = c[terms - 1] * z
+        o += c[terms - 2]
+        for j in range(terms - 3, -1, -1):
+            o *= z
+            o += c[j]
+        out.append(o)
     return out
+
+
+def _term_ratios(coef):
+    """Per power j, the largest |coef[k, j]| relative to its row's leading coefficient (the first nonzero
+    of the two lowest): where that times z^j falls below 1e-17 the term is left out."""
+    lead = np.abs(coef[:, :1]) + (coef[:, :1] == 0) * np.abs(coef[:, 1:2])
+    return (np.abs(coef) / lead).max(axis=0).tolist()
 
 
 def _derivative_coefficients(a):
@@ -118,6 +132,9 @@ def _derivative_coefficients(a):
 
 _SINC = _derivative_coefficients([(-1) ** j / math.factorial(2 * j + 1) for j in range(_TERMS + 3)])
 _ANGLE_SQ = _derivative_coefficients([0.0] + [2 / (k * k * math.comb(2 * k, k)) for k in range(1, _TERMS + 3)])
+#: _term_ratios of the tables (of _SINC by how many of its leading rows are summed)
+_SINC_RATIOS = {rows: _term_ratios(_SINC[:rows]) for rows in range(1, 5)}
+_ANGLE_SQ_RATIOS = _term_ratios(_ANGLE_SQ)
 
 
 def sinc_derivatives(v, count=4):
@@ -126,8 +143,8 @@ def sinc_derivatives(v, count=4):
     S‴ = −((15 − 6x²) sin x − (15 − x²) x cos x)/(8x⁷), x = √v (they lose ≲ 1e-12 relative at x = 1/√2)."""
     small = v < _SERIES_V
     if small.all():
-        return _series(_SINC[:count], v)
-    out = _series(_SINC[:count], np.where(small, v, 0.0))
+        return _series(_SINC[:count], v, _SINC_RATIOS[count])
+    out = _series(_SINC[:count], np.where(small, v, 0.0), _SINC_RATIOS[count])
     big = ~small
     x = np.sqrt(v[big])
     sx, cx, x2 = np.sin(x), np.cos(x), x * x
@@ -143,7 +160,7 @@ def sinc_derivatives(v, count=4):
 def angle_sq_derivatives(dsq, theta, sin_th, cos_th):
     """g(D) = θ² and g′, g″, g‴ (d/dD) at D = |a − b|², given θ and its sine and cosine (module docstring)."""
     small = dsq < _SERIES_D
-    out = _series(_ANGLE_SQ, np.where(small, dsq, 0.0))
+    out = _series(_ANGLE_SQ, np.where(small, dsq, 0.0), _ANGLE_SQ_RATIOS)
     out[0] = theta * theta
     if small.all():
         return out
@@ -343,8 +360,10 @@ class _Legs:
 
     def __init__(self, a0, b0):
         self.a0, self.e0, self.c0 = a0, a0 - b0, a0 + b0
-        dsq = _ip(self.e0, self.e0)
-        theta, _, cos_th = _angle(a0, b0, dsq)
+        dsq, csq = _ip(self.e0, self.e0), _ip(self.c0, self.c0)
+        # θ = 2 atan2(|a − b|, |a + b|) as in _angle, full precision at both ends; cos θ = ⟨a, b⟩
+        theta = 2 * np.arctan(np.sqrt(dsq / np.maximum(csq, np.finfo(float).tiny)))
+        cos_th = 0.25 * (csq - dsq)
         self.far = theta > 0.5 * np.pi
         self.any_far = bool(self.far.any())
         self.u0 = theta * theta
