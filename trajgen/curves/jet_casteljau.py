@@ -299,15 +299,15 @@ def _blocks(x, n, orders):
     out = [np.empty((x.shape[0], x.shape[2])) for _ in orders]
     for lo in range(0, x.shape[2], _JET_BLOCK):
         block = slice(lo, lo + _JET_BLOCK)
-        jet = _start_jet_block(np.ascontiguousarray(x[:, :, block]), n)
+        jet = _start_jet_block(np.ascontiguousarray(x[:, :, block]), n, lower=min(orders) < 3)
         for o, k in zip(out, orders, strict=True):
             o[:, block] = jet[k]
     return out
 
 
-def _start_jet_block(x, n):
+def _start_jet_block(x, n, lower=True):
     """:func:`start_jet` on a block ``x`` (dim, ≥ min(n, 3) + 1, S) of curves of degree n: [β, β̇, β̈, β⃛] at
-    t = 0, each (dim, S)."""
+    t = 0, each (dim, S); with ``lower=False`` only β⃛ (the others None)."""
     legs = _Legs(x[:, : min(n, 3)], x[:, 1 : min(n, 3) + 1])
     u0, a0, w0, m0 = legs.u0[0], legs.a0[:, 0], legs.w0[:, 0], legs.m0[:, 0]
     if n == 1:  # fixed ends
@@ -315,21 +315,17 @@ def _start_jet_block(x, n):
     # the degree-2 recursion with unit degree-1 coefficients (a₁, b₁) = (w₀ⱼ, w₀ⱼ₊₁), for j = 0 and 1
     pair = min(n - 1, 2)
     a1, b1 = legs.w0[:, :pair], legs.w0[:, 1 : pair + 1]
-    e1, c1 = a1 - b1, a1 + b1
-    d1 = legs.chord(slice(0, pair), lambda: 2 * _ip(legs.e0[:, :pair], e1), lambda: -2 * _ip(legs.c0[:, :pair], c1))
+    e1 = a1 - b1
+    d1 = legs.chord(slice(0, pair), lambda: 2 * _ip(legs.e0[:, :pair], e1), lambda: -2 * _ip(legs.c0[:, :pair], a1 + b1))
     u1 = legs.r[0][:pair] * d1  # g′ = 1/S
     cos1, inv1 = -0.5 * legs.s[0][:pair] * u1, legs.r[1][:pair] * u1
     m1 = b1 - legs.cos0[:pair] * a1 - cos1 * legs.a0[:, :pair]
     unit2 = legs.r[0][:pair] * m1 + inv1 * legs.m0[:, :pair]
-    if pair == 1:  # n = 2: the second point's degree 2 is needed at level 1 only, where unit2 does not enter
-        unit2 = np.concatenate([unit2, 0.0 * unit2], axis=1)
-    # level λ's degree-2 coefficients of the first two points: λ·lin + λ²·quad
-    lin, quad = -0.5 * (legs.u0[:2] * legs.a0[:, :2] + unit2), 0.5 * unit2
-    ee, cc = _ip(e1[:, 0], e1[:, 0]), _ip(c1[:, 0], c1[:, 0])
-    e0, c0 = legs.e0[:, 0], legs.c0[:, 0]
-    dd1 = legs.chord(0, lambda: 2 * _ip(e0, lin[:, 0] - lin[:, 1]), lambda: -2 * _ip(c0, lin[:, 0] + lin[:, 1]))
-    dd2 = legs.chord(0, lambda: 2 * _ip(e0, quad[:, 0] - quad[:, 1]) + ee,
-                     lambda: -(2 * _ip(c0, quad[:, 0] + quad[:, 1]) + cc))
+    # level λ's degree-2 coefficients of the first two points x₀, x₁ are λ·lin + λ²·quad with
+    # lin = −(u₀x + unit2)/2 and quad = unit2/2 (n = 2: the second point's unit2 does not enter, zero)
+    p0, p1 = unit2[:, 0], (unit2[:, 1] if pair == 2 else np.zeros_like(a0))
+    x1 = legs.a0[:, 1]
+    dd1, dd2 = _second_chord(legs, p0, p1, x1, e1[:, 0], a1[:, 0] + b1[:, 0])  # u₂ = λ v1 + λ² v2 via g
     s0, s1 = legs.s[0][0], legs.s[1][0]
     r0, r1, r2 = legs.r[0][0], legs.r[1][0], legs.r[2]
     g1, g2 = r0, r0 * r1  # g′ = 1/S, g″ = −S′/S³
@@ -337,14 +333,42 @@ def _start_jet_block(x, n):
     v1, v2 = g1 * dd1, g1 * dd2 + 0.5 * g2 * d1[0] * d1[0]  # u₂ = λ v1 + λ² v2
     k1, k2 = -0.5 * s0 * v1, -0.5 * (s0 * v2 + 0.5 * s1 * uu)  # C's degree 2
     i1, i2 = r1 * v1, r1 * v2 + 0.5 * r2 * uu  # 1/S's degree 2
-    w2_lin = r0 * (lin[:, 1] - legs.cos0[0] * lin[:, 0] - k1 * a0) + i1 * m0
-    w2_quad = (r0 * (quad[:, 1] - legs.cos0[0] * quad[:, 0] - cos1[0] * a1[:, 0] - k2 * a0)
-               + inv1[0] * m1[:, 0] + i2 * m0)
-    # the step to level λ + 1 adds −u₀w₀/6 + λ (w2_lin − (u₀a₁ + u₁a₀)/2) + λ² w2_quad; summed over λ < n
-    third = (-n * u0 / 6 * w0 + 0.5 * n * (n - 1) * (w2_lin - 0.5 * (u0 * a1[:, 0] + u1[0] * a0))
-             + (n - 1) * n * (2 * n - 1) / 6 * w2_quad)
-    second = -0.5 * n * u0 * a0 + 0.5 * n * (n - 1) * unit2[:, 0]
-    return [x[:, 0], n * w0, 2.0 * second, 6.0 * third]
+    # The step to level λ + 1 adds −u₀w₀/6 + λ (w2_lin − (u₀a₁ + u₁a₀)/2) + λ² w2_quad, with w2_lin and
+    # w2_quad w's degree-2 coefficients from lin and quad; summed over λ < n (Σλ = B, Σλ² = C) and
+    # collected by the vectors they multiply, with Q = quad₁-part: unit2₁ − cos θ₀ unit2₀.
+    big_b, big_c, cos0 = 0.5 * n * (n - 1), (n - 1) * n * (2 * n - 1) / 6, legs.cos0[0]
+    third = (r0 * (0.5 * (big_c - big_b))) * (p1 - cos0 * p0)
+    for coef, vec in (((-0.5 * big_b) * r0 * legs.u0[1], x1),
+                      (r0 * ((0.5 * big_b) * cos0 * u0 - big_b * k1 - big_c * k2) - (0.5 * big_b) * u1[0], a0),
+                      ((-n / 6 - 0.5 * big_b) * u0 - big_c * r0 * cos1[0], w0),
+                      (big_b * i1 + big_c * i2, m0),
+                      (big_c * inv1[0], m1[:, 0])):
+        third += coef * vec
+    third *= 6.0
+    if not lower:
+        return [None, None, None, third]
+    second = -0.5 * n * u0 * a0 + big_b * p0
+    return [x[:, 0], n * w0, 2.0 * second, third]
+
+
+def _second_chord(legs, p0, p1, x1, e1, c1):
+    """The degree-2 Taylor coefficient of the first leg's chord D at level λ, λ·dd1 + λ²·dd2, from the
+    degree-2 coefficients λ·lin + λ²·quad of its end points (lin = −(u₀x + p)/2, quad = p/2 with p = ``p0``,
+    ``p1``) and the unit degree-1 chord ``e1`` (``c1`` for the other chord beyond π/2, :meth:`_Legs.chord`)."""
+    e0, c0, x0, u0 = legs.e0[:, 0], legs.c0[:, 0], legs.a0[:, 0], legs.u0
+
+    def near():
+        ed = _ip(e0, p0 - p1)
+        return -(u0[0] * _ip(e0, x0) - u0[1] * _ip(e0, x1) + ed), ed + _ip(e1, e1)
+
+    def far():
+        cs = _ip(c0, p0 + p1)
+        return u0[0] * _ip(c0, x0) + u0[1] * _ip(c0, x1) + cs, -(cs + _ip(c1, c1))
+
+    if legs.any_far and legs.far[0].any():
+        (n1, n2), (f1, f2) = near(), far()
+        return np.where(legs.far[0], f1, n1), np.where(legs.far[0], f2, n2)
+    return near()
 
 
 def _ip(p, q):
