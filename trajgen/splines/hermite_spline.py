@@ -155,8 +155,8 @@ KNOT_BLOCK = 2048
 
 
 def _knot_jets(ambient, z, t):
-    """The knot data (v, a) from the ambient spline's derivatives (:func:`normalised_derivatives`, without
-    the end values) and q⃛ = (p/|p|)‴ at the knots, all component-major (m+1, K).
+    """The knot data (v, a) of :func:`normalised_derivatives` (without the end values) and q⃛ at the knots,
+    all component-major (m+1, K), from the jet of q = p/|p|: v = q̇ and a = P q̈.
 
     p interpolates, so p = z at the knots; ṗ, p̈, p⃛ are the spline's derivatives as splines of degree 4, 3, 2
     (cheaper to evaluate than the derivatives of the quintic). Each is evaluated once, in blocks of knots,
@@ -166,9 +166,9 @@ def _knot_jets(ambient, z, t):
     v, a, jerk = (np.empty((z.shape[1], len(z))) for _ in range(3))
     for lo in range(0, len(z), KNOT_BLOCK):
         block = slice(lo, lo + KNOT_BLOCK)
-        p = [z[block].T] + [rate(t[block]).T for rate in rates]
-        _, vb, ab = normalised_derivatives(z[block], p[1].T, p[2].T)
-        v[:, block], a[:, block], jerk[:, block] = vb.T, ab.T, _normalised(p)[3]
+        q = _normalised([z[block].T] + [rate(t[block]).T for rate in rates])
+        v[:, block], jerk[:, block] = q[1], q[3]
+        a[:, block] = q[2] - np.einsum("ij,ij->j", q[0], q[2]) * q[0]
     return v, a, jerk
 
 
