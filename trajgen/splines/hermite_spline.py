@@ -154,19 +154,16 @@ def _set_ends(z, v, a, start, end):
 KNOT_BLOCK = 2048
 
 
-def _knot_jets(ambient, z, t):
+def _knot_jets(splines, z, t):
     """The knot data (v, a) of :func:`normalised_derivatives` (without the end values) and q⃛ at the knots,
     all component-major (m+1, K), from the jet of q = p/|p|: v = q̇ and a = P q̈.
 
-    p interpolates, so p = z at the knots; ṗ, p̈, p⃛ are the spline's derivatives as splines of degree 4, 3, 2
-    (cheaper to evaluate than the derivatives of the quintic). Each is evaluated once, in blocks of knots,
-    so the temporaries stay in cache."""
-    rates = [ambient.derivative()]
-    rates += [rates[-1].derivative(), rates[-1].derivative(2)]
+    p interpolates, so p = z at the knots; ṗ, p̈, p⃛ come from the :func:`_derivative_splines` ``splines``,
+    each evaluated once, in blocks of knots, so the temporaries stay in cache."""
     v, a, jerk = (np.empty((z.shape[1], len(z))) for _ in range(3))
     for lo in range(0, len(z), KNOT_BLOCK):
         block = slice(lo, lo + KNOT_BLOCK)
-        q = _normalised([z[block].T] + [rate(t[block]).T for rate in rates])
+        q = _normalised([z[block].T] + [spline(t[block]).T for spline in splines[1:]])
         v[:, block], jerk[:, block] = q[1], q[3]
         a[:, block] = q[2] - np.einsum("ij,ij->j", q[0], q[2]) * q[0]
     return v, a, jerk
@@ -311,6 +308,13 @@ def _ambient_jet(ambient, t):
     return [ambient(t, k).T for k in range(4)]
 
 
+def _derivative_splines(ambient):
+    """p and its derivatives ṗ, p̈, p⃛ as splines (of degree 4, 3, 2 for the quintic: cheaper to evaluate
+    than the derivatives of p, the same to rounding)."""
+    out = [ambient, ambient.derivative()]
+    return out + [out[-1].derivative(), out[-1].derivative(2)]
+
+
 def _normalised(p):
     """The jet of q = p/|p| from the component-major jet of p, component-major too: each (m+1, len(t))."""
     rsq = jets.dot(p, p)
@@ -325,11 +329,15 @@ def _end_third_derivatives(ctrl, h):
     return jets.end_third_derivatives(ctrl) / h[:, None, None] ** 3
 
 
-def _radius_along(ambient, lo, hi, count=9):
-    """The smallest |p| at ``count`` equally spaced times on each segment [lo, hi]."""
-    frac = np.linspace(0.0, 1.0, count)
+def _radius_along(ambient, lo, hi, middle, count=9):
+    """The smallest |p| at ``count`` (odd) equally spaced times on each segment [lo, hi], given it at the
+    ``middle``. The ends are knots, where |p| is 1 (waypoints) or was at the middle of a segment that
+    passed, so only the times strictly between them and the middle are evaluated."""
+    frac = np.linspace(0.0, 1.0, count)[1:-1]
+    frac = frac[np.abs(frac - 0.5) > 0.25 / count]
     u = (lo[:, None] + (hi - lo)[:, None] * frac).ravel()
-    return np.linalg.norm(ambient(u), axis=1).reshape(len(lo), count).min(axis=1)
+    inner = np.linalg.norm(ambient(u), axis=1).reshape(len(lo), len(frac)).min(axis=1)
+    return np.minimum(inner, middle)
 
 
 def refine(ambient, z, t, v, a, rest=(False, False)):
@@ -347,49 +355,78 @@ def refine(ambient, z, t, v, a, rest=(False, False)):
     ``MAX_DEPTH`` times. Returns the refined ``z, t, v, a`` and a mask of the given knots among them.
     """
     z, v, a, jerk = (np.asarray(x, float).T for x in (z, v, a, normalised_jet(ambient, t)[3]))
-    return _refine(ambient, z, t, v, a, rest, jerk)[:5]
+    return _refine(_derivative_splines(ambient), z, t, v, a, rest, jerk)[:5]
 
 
-def _refine(ambient, z, t, v, a, rest, jerk):
-    """:func:`refine` given q⃛ at the knots, also returning the final segments' :func:`hermite_controls`
-    (control points, legs) and chords. The knot data ``z, v, a`` and ``jerk`` come component-major (m+1, K), as the
-    control point and jet arithmetic wants them; the results are row-major.
+def _refine(splines, z, t, v, a, rest, jerk):
+    """:func:`refine` given p's :func:`_derivative_splines` and q⃛ at the knots, also returning the final
+    segments' :func:`hermite_controls` (control points, legs) and chords. The knot data ``z, v, a`` and
+    ``jerk`` come component-major (m+1, K), as the control point and jet arithmetic wants them; the results
+    are row-major.
 
-    Knots are appended as they are inserted and the segments still to check are (start, end) knot index
-    pairs, so a round costs only its own segments; knots and segments are put in time order at the end.
+    Knots are appended as they are inserted (:class:`_Knots`) and the segments still to check are (start,
+    end) knot index pairs, so a round costs only its own segments; knots and segments are put in time order
+    at the end.
     """
     count = len(t)
-    size = np.sqrt(np.einsum("ij,ij->j", jerk, jerk))
+    knots = _Knots(z, t, v, a, jerk)
     # below a floor (the median |q⃛| at the interior knots) an error is small enough in any case
-    floor = np.median(size[1:-1]) if count > 2 else np.inf
+    floor = np.median(knots.size[1 : count - 1]) if count > 2 else np.inf
     lo = np.arange(count - 1)
     hi = lo + 1
     done = []  # per round: (start knots, control points, legs, chords) of its segments, which are accepted
     for _ in range(MAX_DEPTH):
         if not len(lo):
             break
-        ctrl, legs, chord, off = _round(z, t, v, a, jerk, lo, hi)
+        ctrl, legs, chord, off = _round(knots, lo, hi)
         for at_rest, touches in zip(rest, (lo == 0, hi == count - 1), strict=True):
             if at_rest:  # that end departs from q on purpose
                 off[touches] = 0.0
-        split, mid, (q, qd, qdd, qddd) = _to_split(ambient, t, lo, hi, legs > LEG_RATIO * chord * (1 + LEG_SLACK), off,
-                                                  np.maximum(size[lo], size[hi]), floor)
+        split, mid, jet = _to_split(splines, knots.t, lo, hi, legs > LEG_RATIO * chord * (1 + LEG_SLACK), off,
+                                    np.maximum(knots.size[lo], knots.size[hi]), floor)
         if not split.any():
             done.append((lo, ctrl, legs, chord, None))
             lo = lo[:0]
             break
-        keep = ~split
-        done.append((lo, ctrl, legs, chord, np.flatnonzero(keep)))
-        new = len(t) + np.arange(len(mid))
-        z, v, a, jerk, size = (np.concatenate([x, y], axis=-1) for x, y in
-                               ((z, q.T), (v, qd.T), (a, sphere.project_tangent(q, qdd).T), (jerk, qddd.T),
-                                (size, np.linalg.norm(qddd, axis=1))))
-        t = np.concatenate([t, mid])
+        done.append((lo, ctrl, legs, chord, np.flatnonzero(~split)))
+        new = knots.append(mid, jet)
         lo, hi = np.concatenate([lo[split], new]), np.concatenate([new, hi[split]])
     if len(lo):  # the depth ran out: the last halves' controls are still to be formed
-        near, _, legs = _near_points(z, t, v, a, lo, hi)
+        near, _, legs = _near_points(knots.z, knots.t, knots.v, knots.a, lo, hi)
         done.append((lo, _assemble(near), legs, _chords(near), None))
-    return _in_time_order(z, t, v, a, count, done)
+    return _in_time_order(*knots.used(), count, done)
+
+
+class _Knots:
+    """The knots of a refinement, with room to append: points, velocities, covariant accelerations and q⃛
+    component-major (``z, v, a, jerk``, (m+1, capacity)), times ``t`` and |q⃛| ``size``; the first ``count``
+    entries are in use (a knot's index stays valid while more are appended)."""
+
+    def __init__(self, z, t, v, a, jerk):
+        self.count = len(t)
+        self.z, self.v, self.a, self.jerk = (np.array(x, float, order="C") for x in (z, v, a, jerk))
+        self.t = np.array(t, float)
+        self.size = np.sqrt(np.einsum("ij,ij->j", self.jerk, self.jerk))
+
+    def append(self, t, jet):
+        """Append knots at the times t on q with its jet (q, q̇, q̈, q⃛ component-major); their indices."""
+        q, qd, qdd, qddd = jet
+        new = self.count + np.arange(len(t))
+        if new[-1] >= len(self.t):  # grow by doubling, so appending stays O(knots) in all
+            grow = max(len(self.t), len(t))
+            for name in ("z", "v", "a", "jerk", "t", "size"):
+                x = getattr(self, name)
+                setattr(self, name, np.concatenate([x, np.empty(x.shape[:-1] + (grow,))], axis=-1))
+        self.z[:, new], self.v[:, new], self.jerk[:, new], self.t[new] = q, qd, qddd, t
+        self.a[:, new] = qdd - np.einsum("ij,ij->j", q, qdd) * q  # covariant: tangent part
+        self.size[new] = np.sqrt(np.einsum("ij,ij->j", qddd, qddd))
+        self.count += len(t)
+        return new
+
+    def used(self):
+        """``z, t, v, a`` of the knots in use."""
+        used = slice(0, self.count)
+        return self.z[:, used], self.t[used], self.v[:, used], self.a[:, used]
 
 
 #: segments per block of a refinement round: the temporaries of a block stay in cache and are reused
@@ -397,17 +434,17 @@ def _refine(ambient, z, t, v, a, rest, jerk):
 ROUND_BLOCK = 2048
 
 
-def _round(z, t, v, a, jerk, lo, hi):
+def _round(knots, lo, hi):
     """Control points, longest legs, chords and end jerk errors (:func:`_jerk_error`) of the segments
-    lo → hi, in blocks of ``ROUND_BLOCK`` segments."""
-    ctrl = np.empty((len(lo), DEGREE + 1, len(z)))
+    lo → hi between ``knots`` (:class:`_Knots`), in blocks of ``ROUND_BLOCK`` segments."""
+    ctrl = np.empty((len(lo), DEGREE + 1, len(knots.z)))
     legs, chord, off = np.empty(len(lo)), np.empty(len(lo)), np.empty(len(lo))
     for start in range(0, len(lo), ROUND_BLOCK):
         block = slice(start, start + ROUND_BLOCK)
-        near, h, legs[block] = _near_points(z, t, v, a, lo[block], hi[block])
+        near, h, legs[block] = _near_points(knots.z, knots.t, knots.v, knots.a, lo[block], hi[block])
         _assemble(near, ctrl[block])
         chord[block] = _chords(near)
-        off[block] = _jerk_error(near, h, jerk, lo[block], hi[block])
+        off[block] = _jerk_error(near, h, knots.jerk, lo[block], hi[block])
     return ctrl, legs, chord, off
 
 
@@ -426,9 +463,10 @@ def _jerk_error(near, h, jerk, lo, hi):
     return np.sqrt(np.maximum(sq[: len(lo)], sq[len(lo):]))
 
 
-def _to_split(ambient, t, lo, hi, long_legs, off, ends, floor):
+def _to_split(splines, t, lo, hi, long_legs, off, ends, floor):
     """Which segments (lo → hi) to bisect, their middle times and q's jet there, given which have a leg
-    longer than the bound, their end jerk errors ``off`` and largest |q⃛| at the ends.
+    longer than the bound, their end jerk errors ``off`` and largest |q⃛| at the ends; ``splines`` are p's
+    :func:`_derivative_splines`, and the jet is component-major.
 
     The criteria are evaluated in order of cost: the legs and end jerks on every segment, q⃛ at the middle
     only where the end jerk exceeds the bound without it (the bound only grows with |q⃛(τ)|, so no other
@@ -436,13 +474,15 @@ def _to_split(ambient, t, lo, hi, long_legs, off, ends, floor):
     """
     maybe = np.flatnonzero(long_legs | (off > JERK_TOL * np.maximum(ends, floor)))
     mid = 0.5 * (t[lo[maybe]] + t[hi[maybe]])
-    jet = normalised_jet(ambient, mid)
-    scale = JERK_TOL * np.maximum(np.maximum(ends[maybe], np.linalg.norm(jet[3], axis=1)), floor)
+    p = [spline(mid).T for spline in splines]
+    jet = _normalised(p)
+    scale = JERK_TOL * np.maximum(np.maximum(ends[maybe], np.sqrt(np.einsum("ij,ij->j", jet[3], jet[3]))), floor)
     cut = long_legs[maybe] | (off[maybe] > scale)
-    cut[cut] = _radius_along(ambient, t[lo[maybe[cut]]], t[hi[maybe[cut]]]) >= MIN_RADIUS
+    middle = np.sqrt(np.einsum("ij,ij->j", p[0][:, cut], p[0][:, cut]))
+    cut[cut] = _radius_along(splines[0], t[lo[maybe[cut]]], t[hi[maybe[cut]]], middle) >= MIN_RADIUS
     split = np.zeros(len(lo), dtype=bool)
     split[maybe[cut]] = True
-    return split, mid[cut], [x[cut] for x in jet]
+    return split, mid[cut], [x[:, cut] for x in jet]
 
 
 def _in_time_order(z, t, v, a, given, done):
@@ -493,10 +533,10 @@ def _piece(z, t, start, end):
     Returns ``(control points, knot times, waypoint mask, shrunk mask)``; the shrunk mask marks knots where
     the last resort (:func:`_limit_legs`) changed the derivatives.
     """
-    ambient = ambient_spline(z, t, start, end)
-    v, a, jerk = _knot_jets(ambient, z, t)
+    splines = _derivative_splines(ambient_spline(z, t, start, end))
+    v, a, jerk = _knot_jets(splines, z, t)
     _set_ends(z, v.T, a.T, start, end)
-    z, t, v, a, way, *controls = _refine(ambient, z.T, t, v, a, (_imposes_rest(start), _imposes_rest(end)), jerk)
+    z, t, v, a, way, *controls = _refine(splines, z.T, t, v, a, (_imposes_rest(start), _imposes_rest(end)), jerk)
     ctrl, shrunk = _limit_legs(z, t, v, a, controls=controls)
     return ctrl, t, way, shrunk > 0
 
