@@ -677,7 +677,7 @@ def spherical_spline(points, times=None, *, velocity=(None, None), acceleration=
         knots.append(kt)
         way.append(w)
         shrunk.append(sh)
-    ctrl = np.concatenate(segments, axis=0)
+    ctrl = segments[0] if len(segments) == 1 else np.concatenate(segments, axis=0)  # no copy of one piece
     way, shrunk = np.concatenate(way), np.concatenate(shrunk)
     info = {"method": "hermite5", "degree": DEGREE, "dwells": np.flatnonzero(repeat).tolist(),
             "waypoint_knots": np.flatnonzero(way).tolist(), "inserted_knots": int((~way).sum()),
