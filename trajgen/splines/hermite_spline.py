@@ -378,7 +378,7 @@ def _refine(splines, z, t, v, a, rest, jerk):
     for _ in range(MAX_DEPTH):
         if not len(lo):
             break
-        ctrl, legs, chord, off = _round(knots, lo, hi)
+        ctrl, legs, chord, off = _round(knots, lo, hi, spare=0 if done else len(lo) // 32 + 16)
         for at_rest, touches in zip(rest, (lo == 0, hi == count - 1), strict=True):
             if at_rest:  # that end departs from q on purpose
                 off[touches] = 0.0
@@ -434,10 +434,11 @@ class _Knots:
 ROUND_BLOCK = 2048
 
 
-def _round(knots, lo, hi):
+def _round(knots, lo, hi, spare=0):
     """Control points, longest legs, chords and end jerk errors (:func:`_jerk_error`) of the segments
-    lo → hi between ``knots`` (:class:`_Knots`), in blocks of ``ROUND_BLOCK`` segments."""
-    ctrl = np.empty((len(lo), DEGREE + 1, len(knots.z)))
+    lo → hi between ``knots`` (:class:`_Knots`), in blocks of ``ROUND_BLOCK`` segments. The control points
+    are the first rows of a buffer with ``spare`` rows more, room for the segments that splitting adds."""
+    ctrl = np.empty((len(lo) + spare, DEGREE + 1, len(knots.z)))[: len(lo)]
     legs, chord, off = np.empty(len(lo)), np.empty(len(lo)), np.empty(len(lo))
     for start in range(0, len(lo), ROUND_BLOCK):
         block = slice(start, start + ROUND_BLOCK)
@@ -497,7 +498,10 @@ def _in_time_order(z, t, v, a, given, done):
     starts = np.concatenate([lo[keep] for (lo, *_), keep in zip(done, accepted, strict=True)])
     rank = np.empty(len(starts), dtype=int)
     rank[np.argsort(t[starts], kind="stable")] = np.arange(len(starts))
-    ctrl = np.empty((len(starts), DEGREE + 1, len(z)))
+    first = done[0][1]
+    # the first round's buffer when it has room: its rows only move towards the end, in place
+    room = first.base is not None and first.base.shape[0] >= len(starts) and _runs(rank[: len(accepted[0])], accepted[0])
+    ctrl = first.base[: len(starts)] if room else np.empty((len(starts), DEGREE + 1, len(z)))
     legs, chord = np.empty(len(starts)), np.empty(len(starts))
     offset = 0
     for (_, round_ctrl, round_legs, round_chord, _), keep in zip(done, accepted, strict=True):
@@ -509,17 +513,30 @@ def _in_time_order(z, t, v, a, given, done):
     return z, t[order], v, a, order < given, ctrl, legs, chord
 
 
-def _copy_rows(out, where, src, rows, runs=64):
-    """out[where] = src[rows] for increasing index arrays, as slice copies when both run in few stretches
-    of consecutive indices (a round where few segments split) — without the temporary copy of src[rows]."""
+def _runs(where, rows, most=64):
+    """The stretches (start, end) in which the increasing index arrays ``where`` and ``rows`` both run
+    consecutively, or None when there are more than ``most``."""
+    cut = np.flatnonzero((np.diff(where) != 1) | (np.diff(rows) != 1)) + 1
+    if len(cut) > most:
+        return None
+    return list(zip(np.concatenate([[0], cut]).tolist(), np.concatenate([cut, [len(rows)]]).tolist(), strict=True))
+
+
+def _copy_rows(out, where, src, rows):
+    """out[where] = src[rows] for increasing index arrays, as slice copies where both run in few stretches
+    (a round where few segments split), without the temporary copy of src[rows]. ``src`` may be the start
+    of ``out``'s own buffer with rows ≤ where: the stretches are then copied from the last one, each as one
+    flat stretch of memory, which numpy copies in place (the rows move towards the end)."""
     if not len(rows):
         return
-    cut = np.flatnonzero((np.diff(where) != 1) | (np.diff(rows) != 1)) + 1
-    if len(cut) > runs:
+    runs = _runs(where, rows)
+    if runs is None:
         out[where] = src[rows]
         return
-    for lo, hi in zip(np.concatenate([[0], cut]).tolist(), np.concatenate([cut, [len(rows)]]).tolist(), strict=True):
-        out[where[lo] : where[lo] + hi - lo] = src[rows[lo] : rows[lo] + hi - lo]
+    flat_out, flat_src, width = out.reshape(-1), src.reshape(-1), out[0].size
+    for lo, hi in reversed(runs):
+        dst, at, count = where[lo] * width, rows[lo] * width, (hi - lo) * width
+        flat_out[dst : dst + count] = flat_src[at : at + count]
 
 
 def _imposes_rest(end):
