@@ -317,10 +317,19 @@ def _derivative_splines(ambient):
 
 def _normalised(p):
     """The jet of q = p/|p| from the component-major jet of p, component-major too: each (m+1, len(t))."""
-    rsq = jets.dot(p, p)
+    rsq = _squared_norm(p)
     r = np.sqrt(rsq[0])
     root = jets.compose([r, 0.5 / r, -0.25 / r**3, 0.375 / r**5], rsq)  # √x and its derivatives
     return jets.div(p, root)
+
+
+def _squared_norm(p):
+    """The jet of |p|² (Leibniz with the symmetric terms once: :func:`~trajgen.curves.jet_casteljau.dot`)."""
+    def ip(x, y):
+        return np.einsum("i...,i...->...", x, y)
+
+    return [ip(p[0], p[0]), 2 * ip(p[1], p[0]), 2 * ip(p[2], p[0]) + 2 * ip(p[1], p[1]),
+            2 * ip(p[3], p[0]) + 6 * ip(p[2], p[1])]
 
 
 def _end_third_derivatives(ctrl, h):
@@ -354,7 +363,7 @@ def refine(ambient, z, t, v, a, rest=(False, False)):
     q(τ), q̇(τ) and D/dt q̇(τ) — unless |p| < ``MIN_RADIUS`` on the segment. Both halves are checked again, at most
     ``MAX_DEPTH`` times. Returns the refined ``z, t, v, a`` and a mask of the given knots among them.
     """
-    z, v, a, jerk = (np.asarray(x, float).T for x in (z, v, a, normalised_jet(ambient, t)[3]))
+    z, v, a, jerk = (np.array(x, float).T for x in (z, v, a, normalised_jet(ambient, t)[3]))  # copies
     return _refine(_derivative_splines(ambient), z, t, v, a, rest, jerk)[:5]
 
 
@@ -404,7 +413,8 @@ class _Knots:
 
     def __init__(self, z, t, v, a, jerk):
         self.count = len(t)
-        self.z, self.v, self.a, self.jerk = (np.array(x, float, order="C") for x in (z, v, a, jerk))
+        # taken over (copied only where not already contiguous): appending grows them into new arrays
+        self.z, self.v, self.a, self.jerk = (np.ascontiguousarray(x, float) for x in (z, v, a, jerk))
         self.t = np.array(t, float)
         self.size = np.sqrt(np.einsum("ij,ij->j", self.jerk, self.jerk))
 
