@@ -538,3 +538,72 @@ def test_no_knots_where_the_ambient_curve_nears_the_centre(monkeypatch):
     # an inserted knot is the middle of a segment that stayed outside the radius, so it is outside too
     assert np.linalg.norm(ambient(spline.knots[inserted]), axis=1).min() >= 0.9
     assert_all(spline, z, times)
+
+
+# --------------------------------------------------------------------------- the refinement's bookkeeping
+@pytest.mark.parametrize("data", ["one split", "rough"])
+def test_refined_controls_are_the_hermite_segments_of_the_refined_knots(data):
+    """The refinement appends knots and reorders at the end (in place when few segments split); its
+    control points, legs and chords must be those of the returned knots in time order, computed afresh."""
+    if data == "rough":
+        q, times = rough_walk(2, 300)
+        z = quat.align_signs(q)
+    else:  # a smooth walk with one long step: a split or two among many segments
+        z, _ = random_walk_quats(400, 8, 1.0, 5.0)
+        z = quat.align_signs(z)
+        times = np.arange(len(z)) * 0.1
+        times[200:] += 5.0
+    splines = hermite_spline._derivative_splines(ambient_spline(z, times))
+    v, a, jerk = hermite_spline._knot_jets(splines, z, times)
+    kz, kt, kv, ka, way, ctrl, legs, chord = hermite_spline._refine(splines, z.T, times, v, a, (False, False), jerk)
+    assert 0 < (~way).sum() and np.all(np.diff(kt) > 0)
+    np.testing.assert_array_equal(kt[way], times)
+    np.testing.assert_array_equal(kz[way], z)
+    fresh, fresh_legs = hermite_spline.hermite_controls(kz, kt, kv, ka)
+    np.testing.assert_allclose(ctrl, fresh, rtol=0, atol=1e-15)
+    np.testing.assert_allclose(legs, fresh_legs, rtol=1e-13, atol=1e-15)
+    np.testing.assert_allclose(chord, sphere.distance(kz[:-1], kz[1:]), rtol=1e-13, atol=1e-15)
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.integers(1, 40), st.integers(0, 2**32 - 1))
+def test_copy_rows_in_place_moves_rows_like_fancy_indexing(count, seed):
+    """Rows of a buffer's start moving towards its end (where ≥ rows, both increasing) land as with a
+    fancy-indexed copy from a separate array."""
+    rng = np.random.default_rng(seed)
+    rows = np.sort(rng.choice(count + 5, size=count, replace=False))
+    where = rows + np.cumsum(rng.integers(0, 3, size=count))  # increasing, never left of the source
+    buffer = rng.normal(size=(int(where[-1]) + 3, 3, 2))
+    want = buffer[rows].copy()
+    hermite_spline._copy_rows(buffer, where, buffer[: int(rows[-1]) + 1], rows)
+    np.testing.assert_array_equal(buffer[where], want)
+
+
+def test_end_jerks_from_the_near_points_are_those_of_the_assembled_segments():
+    """The rounds take β⃛ at both ends from the four points next to each end as the inner controls give them;
+    they must be the end jerks of the assembled segments (start_jet on their control points)."""
+    q, times = rough_walk(5, 80)
+    z = quat.align_signs(q)
+    v, a = hermite_spline.knot_derivatives(z, times)
+    lo = np.arange(len(z) - 1)
+    near, h, _ = hermite_spline._near_points(z.T, times, v.T, a.T, lo, lo + 1)
+    got = hermite_spline._end_jerks(near, h)
+    want = hermite_spline._end_third_derivatives(hermite_spline._assemble(near), h)
+    np.testing.assert_allclose(got[:, : len(lo)].T, want[:, 0], rtol=0, atol=1e-12 * np.abs(want).max())
+    np.testing.assert_allclose(got[:, len(lo):].T, want[:, 1], rtol=0, atol=1e-12 * np.abs(want).max())
+
+
+def test_radius_along_is_the_smallest_of_nine_samples():
+    """|p| is evaluated only strictly inside a segment, off its middle, which is given: the minimum over the
+    nine equally spaced samples whenever the ends are not lower (they are knots: on the sphere or checked)."""
+    q, times = rough_walk(0, 60)
+    ambient = ambient_spline(quat.align_signs(q), times)
+    lo, hi = times[:-1], times[1:]
+    mid = 0.5 * (lo + hi)
+    got = hermite_spline._radius_along(ambient, lo, hi, np.linalg.norm(ambient(mid), axis=1))
+    samples = lo[:, None] + (hi - lo)[:, None] * np.linspace(0.0, 1.0, 9)
+    want = np.linalg.norm(ambient(samples.ravel()), axis=1).reshape(samples.shape).min(axis=1)
+    ends = np.minimum(np.linalg.norm(ambient(lo), axis=1), np.linalg.norm(ambient(hi), axis=1))
+    inner = want < ends
+    assert inner.any()
+    np.testing.assert_allclose(got[inner], want[inner], rtol=1e-15)
