@@ -135,6 +135,7 @@ _ANGLE_SQ = _derivative_coefficients([0.0] + [2 / (k * k * math.comb(2 * k, k)) 
 #: _term_ratios of the tables (of _SINC by how many of its leading rows are summed)
 _SINC_RATIOS = {rows: _term_ratios(_SINC[:rows]) for rows in range(1, 5)}
 _ANGLE_SQ_RATIOS = _term_ratios(_ANGLE_SQ)
+_ANGLE_SQ_VALUE_RATIOS = _term_ratios(_ANGLE_SQ[:1])
 
 
 def sinc_derivatives(v, count=4):
@@ -385,12 +386,15 @@ class _Legs:
     def __init__(self, a0, b0):
         self.a0, self.e0, self.c0 = a0, a0 - b0, a0 + b0
         dsq, csq = _ip(self.e0, self.e0), _ip(self.c0, self.c0)
-        # θ = 2 atan2(|a − b|, |a + b|) as in _angle, full precision at both ends; cos θ = ⟨a, b⟩
-        theta = 2 * np.arctan(np.sqrt(dsq / np.maximum(csq, np.finfo(float).tiny)))
-        cos_th = 0.25 * (csq - dsq)
-        self.far = theta > 0.5 * np.pi
-        self.any_far = bool(self.far.any())
-        self.u0 = theta * theta
+        cos_th = 0.25 * (csq - dsq)  # ⟨a, b⟩
+        if dsq.max(initial=0.0) < _SERIES_D:  # short legs (the usual case): u = g(D) by its series
+            self.u0 = _series(_ANGLE_SQ[:1], dsq, _ANGLE_SQ_VALUE_RATIOS)[0]
+            self.far, self.any_far = np.zeros(dsq.shape, dtype=bool), False
+        else:  # θ = 2 atan2(|a − b|, |a + b|) as in _angle, full precision at both ends
+            theta = 2 * np.arctan(np.sqrt(dsq / np.maximum(csq, np.finfo(float).tiny)))
+            self.far = theta > 0.5 * np.pi
+            self.any_far = bool(self.far.any())
+            self.u0 = theta * theta
         self.s = sinc_derivatives(self.u0, 3)
         s0, s1, s2 = self.s
         r0 = 1.0 / s0
