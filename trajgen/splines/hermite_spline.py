@@ -311,8 +311,10 @@ def _ambient_jet(ambient, t):
 def _derivative_splines(ambient):
     """p and its derivatives ṗ, p̈, p⃛ as splines (of degree 4, 3, 2 for the quintic: cheaper to evaluate
     than the derivatives of p, the same to rounding)."""
-    out = [ambient, ambient.derivative()]
-    return out + [out[-1].derivative(), out[-1].derivative(2)]
+    out = [ambient]
+    for _ in range(3):
+        out.append(out[-1].derivative())
+    return out
 
 
 def _normalised(p):
