@@ -512,7 +512,8 @@ def _in_time_order(z, t, v, a, given, done):
     rank[np.argsort(t[starts], kind="stable")] = np.arange(len(starts))
     first = done[0][1]
     # the first round's buffer when it has room: its rows only move towards the end, in place
-    room = first.base is not None and first.base.shape[0] >= len(starts) and _runs(rank[: len(accepted[0])], accepted[0])
+    room = (first.base is not None and first.base.shape[0] >= len(starts)
+            and _runs(rank[: len(accepted[0])], accepted[0]) is not None)
     ctrl = first.base[: len(starts)] if room else np.empty((len(starts), DEGREE + 1, len(z)))
     legs, chord = np.empty(len(starts)), np.empty(len(starts))
     offset = 0
@@ -624,7 +625,7 @@ def _paper_spline(z, times, normalize):
     taus = np.concatenate([np.hstack([np.full((2, 1), np.nan), b[1]]) if i else b[1]
                            for i, b in enumerate(blocks)], axis=1)
     tau1, tau2 = taus
-    return BezierSpline(ctrl, t, tau1, tau2, info={"method": "paper", "dwells": np.flatnonzero(repeat).tolist(),
+    return BezierSpline(ctrl, t, tau1, tau2, info={"method": "paper", "dwells": [int(i) for i in np.flatnonzero(repeat)],
                                                    "waypoint_knots": list(range(len(t)))})
 
 
