@@ -336,7 +336,8 @@ def _start_jet_block(x, n, lower=True):
     i1, i2 = r1 * v1, r1 * v2 + 0.5 * r2 * uu  # 1/S's degree 2
     # The step to level λ + 1 adds −u₀w₀/6 + λ (w2_lin − (u₀a₁ + u₁a₀)/2) + λ² w2_quad, with w2_lin and
     # w2_quad w's degree-2 coefficients from lin and quad; summed over λ < n (Σλ = B, Σλ² = C) and
-    # collected by the vectors they multiply, with Q = quad₁-part: unit2₁ − cos θ₀ unit2₀.
+    # collected by the vectors they multiply: unit2 enters through lin₁ − cos θ₀ lin₀ and quad₁ − cos θ₀ quad₀,
+    # both in Q = unit2₁ − cos θ₀ unit2₀ (the first term).
     big_b, big_c, cos0 = 0.5 * n * (n - 1), (n - 1) * n * (2 * n - 1) / 6, legs.cos0[0]
     third = (r0 * (0.5 * (big_c - big_b))) * (p1 - cos0 * p0)
     for coef, vec in (((-0.5 * big_b) * r0 * legs.u0[1], x1),
