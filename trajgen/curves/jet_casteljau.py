@@ -92,18 +92,32 @@ def dot(x, y):
 
 
 # --------------------------------------------------------------------------- the two analytic functions
-def _series(coef, z):
-    """Σ coef[k, j] z^j for k = 0..3 (Horner), the terms below 1e-17 of the leading one left out (they
-    decay monotonically below the thresholds; close points need only a few)."""
-    zmax = float(np.max(z, initial=0.0))
-    size = np.abs(coef) * zmax ** np.arange(coef.shape[1])
-    lead = np.abs(coef[:, :1]) + (coef[:, :1] == 0) * np.abs(coef[:, 1:2])
-    terms = max(2, int(np.flatnonzero((size > 1e-17 * lead).any(axis=0)).max()) + 1)
-    out = [np.full_like(z, c[terms - 1]) for c in coef]
-    for j in range(terms - 2, -1, -1):
-        for k in range(4):
-            out[k] = out[k] * z + coef[k, j]
+def _series(coef, z, ratios):
+    """Σ coef[k, j] z^j for each row k of ``coef`` (Horner), the terms below 1e-17 of the leading one left out (they
+    decay monotonically below the thresholds; close points need only a few). ``ratios`` are the table's
+    :func:`_term_ratios`."""
+    zmax = float(z.max(initial=0.0))
+    terms, power = 2, 1.0
+    for j, ratio in enumerate(ratios):
+        if ratio * power > 1e-17:
+            terms = max(terms, j + 1)
+        power *= zmax
+    out = []
+    for c in coef:  # in place after the first step: no new array per term
+        o = c[terms - 1] * z
+        o += c[terms - 2]
+        for j in range(terms - 3, -1, -1):
+            o *= z
+            o += c[j]
+        out.append(o)
     return out
+
+
+def _term_ratios(coef):
+    """Per power j, the largest |coef[k, j]| relative to its row's leading coefficient (the first nonzero
+    of the two lowest): where that times z^j falls below 1e-17 the term is left out."""
+    lead = np.abs(coef[:, :1]) + (coef[:, :1] == 0) * np.abs(coef[:, 1:2])
+    return (np.abs(coef) / lead).max(axis=0).tolist()
 
 
 def _derivative_coefficients(a):
@@ -118,32 +132,36 @@ def _derivative_coefficients(a):
 
 _SINC = _derivative_coefficients([(-1) ** j / math.factorial(2 * j + 1) for j in range(_TERMS + 3)])
 _ANGLE_SQ = _derivative_coefficients([0.0] + [2 / (k * k * math.comb(2 * k, k)) for k in range(1, _TERMS + 3)])
+#: _term_ratios of the tables (of _SINC by how many of its leading rows are summed)
+_SINC_RATIOS = {rows: _term_ratios(_SINC[:rows]) for rows in range(1, 5)}
+_ANGLE_SQ_RATIOS = _term_ratios(_ANGLE_SQ)
+_ANGLE_SQ_VALUE_RATIOS = _term_ratios(_ANGLE_SQ[:1])
 
 
-def sinc_derivatives(v):
-    """S(v) = sin √v / √v and S′, S″, S‴ (d/dv), v ≥ 0: series below 1/2, else the closed forms
-    S′ = (x cos x − sin x)/(2x³), S″ = ((3 − x²) sin x − 3x cos x)/(4x⁵),
+def sinc_derivatives(v, count=4):
+    """S(v) = sin √v / √v and S′, S″, S‴ (d/dv), v ≥ 0, the first ``count`` of them: series below 1/2, else
+    the closed forms S′ = (x cos x − sin x)/(2x³), S″ = ((3 − x²) sin x − 3x cos x)/(4x⁵),
     S‴ = −((15 − 6x²) sin x − (15 − x²) x cos x)/(8x⁷), x = √v (they lose ≲ 1e-12 relative at x = 1/√2)."""
     small = v < _SERIES_V
     if small.all():
-        return _series(_SINC, v)
-    out = _series(_SINC, np.where(small, v, 0.0))
+        return _series(_SINC[:count], v, _SINC_RATIOS[count])
+    out = _series(_SINC[:count], np.where(small, v, 0.0), _SINC_RATIOS[count])
     big = ~small
     x = np.sqrt(v[big])
     sx, cx, x2 = np.sin(x), np.cos(x), x * x
-    closed = [sx / x,
-              (x * cx - sx) / (2 * x2 * x),
-              ((3 - x2) * sx - 3 * x * cx) / (4 * x2 * x2 * x),
-              -((15 - 6 * x2) * sx - (15 - x2) * x * cx) / (8 * x2 * x2 * x2 * x)]
-    for o, c in zip(out, closed, strict=True):
-        o[big] = c
+    closed = [lambda: sx / x,
+              lambda: (x * cx - sx) / (2 * x2 * x),
+              lambda: ((3 - x2) * sx - 3 * x * cx) / (4 * x2 * x2 * x),
+              lambda: -((15 - 6 * x2) * sx - (15 - x2) * x * cx) / (8 * x2 * x2 * x2 * x)]
+    for o, c in zip(out, closed[:count], strict=True):
+        o[big] = c()
     return out
 
 
 def angle_sq_derivatives(dsq, theta, sin_th, cos_th):
     """g(D) = θ² and g′, g″, g‴ (d/dD) at D = |a − b|², given θ and its sine and cosine (module docstring)."""
     small = dsq < _SERIES_D
-    out = _series(_ANGLE_SQ, np.where(small, dsq, 0.0))
+    out = _series(_ANGLE_SQ, np.where(small, dsq, 0.0), _ANGLE_SQ_RATIOS)
     out[0] = theta * theta
     if small.all():
         return out
@@ -230,7 +248,8 @@ def start_jet(ctrl):
     .. math::  ς_0 = a_0,\ ς_1 = a_1 + w_0,\ ς_2 = a_2 − \tfrac{u_0}{2} a_0 + w_1,\
                ς_3 = a_3 − \tfrac{u_0}{2} a_1 − \tfrac{u_1}{2} a_0 + w_2 − \tfrac{u_0}{6} w_0.
 
-    u comes from the chord D = |a − b|² through g (module docstring; beyond θ = π/2 from 4 − |a + b|²), and
+    u comes from the chord D = |a − b|² through g (module docstring; beyond θ = π/2 from 4 − |a + b|²), whose
+    derivatives are those of 1/S at u: g′ = θ/sin θ = 1/S(u), g″ = (1/S)′(u) g′; and
     w from C and 1/S composed with u to second order (C′ = −S/2, C″ = −S′/2). Since a_0 = x_j and b_0 = x_{j+1}
     at every level, θ, u_0, w_0 and the function values are those of the control legs, computed once. The
     lower degrees then have closed forms: ς_1 adds w_0 per level, so β_L(·; x_j…) has degree-1 coefficient
@@ -243,22 +262,53 @@ def start_jet(ctrl):
     analytic in D below π and evaluated by its series near 0, so coincident control points (a rest end) give
     the exact limit. This is the order-3 recursion restricted to t = 0 (they agree to rounding).
     """
-    x = np.ascontiguousarray(np.transpose(np.asarray(ctrl, float), (2, 1, 0)))  # (dim, n+1, S) like the jets
-    out = [np.empty((x.shape[2], x.shape[0])) for _ in range(4)]
-    for lo in range(0, x.shape[2], _JET_BLOCK):  # blocks that stay in cache
-        block = slice(lo, lo + _JET_BLOCK)
-        for o, r in zip(out, _start_jet_block(x[:, :, block]), strict=True):
-            o[block] = r.T
+    x = np.asarray(ctrl, float)
+    return [o.T for o in _blocks(np.transpose(x, (2, 1, 0)), x.shape[1] - 1, range(4))]
+
+
+def end_third_derivatives(ctrl):
+    """β⃛ at t = 0 and at t = 1 of curves ``ctrl`` (S, n+1, dim): (S, 2, dim), as :func:`start_jet` gives
+    them. The end is the start of the reversed curve, whose odd derivatives change sign; only the four
+    control points next to each end enter, so only those are gathered."""
+    x = np.asarray(ctrl, float)
+    n, count = x.shape[1] - 1, len(x)
+    near = min(n, 3) + 1
+    # (dim, near, 2S): the first points of every curve, then the last points reversed
+    both = np.empty((x.shape[2], near, 2 * count))
+    both[:, :, :count] = np.transpose(x[:, :near], (2, 1, 0))
+    both[:, :, count:] = np.transpose(x[:, ::-1][:, :near], (2, 1, 0))
+    jerk = start_third_derivative(both, n)
+    out = np.empty((count, 2, x.shape[2]))
+    out[:, 0] = jerk[:, :count].T
+    np.negative(jerk[:, count:].T, out=out[:, 1])
     return out
+
+
+def start_third_derivative(x, n):
+    """β⃛(0) of curves of degree n from their first min(n, 3) + 1 control points (the others do not enter),
+    given component-major as ``x`` (dim, min(n, 3) + 1, S): (dim, S)."""
+    return _blocks(x, n, (3,))[0]
 
 
 #: curves per block in start_jet
 _JET_BLOCK = 2048
 
 
-def _start_jet_block(x):
-    """:func:`start_jet` on a block ``x`` (dim, n+1, S): [β, β̇, β̈, β⃛] at t = 0, each (dim, S)."""
-    n = x.shape[1] - 1
+def _blocks(x, n, orders):
+    """The jets of ``orders`` at t = 0 for curves of degree n, ``x`` (dim, ≥ min(n, 3) + 1, S) component-major,
+    in blocks that stay in cache: a list of (dim, S)."""
+    out = [np.empty((x.shape[0], x.shape[2])) for _ in orders]
+    for lo in range(0, x.shape[2], _JET_BLOCK):
+        block = slice(lo, lo + _JET_BLOCK)
+        jet = _start_jet_block(np.ascontiguousarray(x[:, :, block]), n, lower=min(orders) < 3)
+        for o, k in zip(out, orders, strict=True):
+            o[:, block] = jet[k]
+    return out
+
+
+def _start_jet_block(x, n, lower=True):
+    """:func:`start_jet` on a block ``x`` (dim, ≥ min(n, 3) + 1, S) of curves of degree n: [β, β̇, β̈, β⃛] at
+    t = 0, each (dim, S); with ``lower=False`` only β⃛ (the others None)."""
     legs = _Legs(x[:, : min(n, 3)], x[:, 1 : min(n, 3) + 1])
     u0, a0, w0, m0 = legs.u0[0], legs.a0[:, 0], legs.w0[:, 0], legs.m0[:, 0]
     if n == 1:  # fixed ends
@@ -266,35 +316,61 @@ def _start_jet_block(x):
     # the degree-2 recursion with unit degree-1 coefficients (a₁, b₁) = (w₀ⱼ, w₀ⱼ₊₁), for j = 0 and 1
     pair = min(n - 1, 2)
     a1, b1 = legs.w0[:, :pair], legs.w0[:, 1 : pair + 1]
-    e1, c1 = a1 - b1, a1 + b1
-    d1 = legs.chord(slice(0, pair), lambda: 2 * _ip(legs.e0[:, :pair], e1), lambda: -2 * _ip(legs.c0[:, :pair], c1))
-    u1 = legs.g[1][:pair] * d1
+    e1 = a1 - b1
+    d1 = legs.chord(slice(0, pair), lambda: 2 * _ip(legs.e0[:, :pair], e1), lambda: -2 * _ip(legs.c0[:, :pair], a1 + b1))
+    u1 = legs.r[0][:pair] * d1  # g′ = 1/S
     cos1, inv1 = -0.5 * legs.s[0][:pair] * u1, legs.r[1][:pair] * u1
     m1 = b1 - legs.cos0[:pair] * a1 - cos1 * legs.a0[:, :pair]
     unit2 = legs.r[0][:pair] * m1 + inv1 * legs.m0[:, :pair]
-    if pair == 1:  # n = 2: the second point's degree 2 is needed at level 1 only, where unit2 does not enter
-        unit2 = np.concatenate([unit2, 0.0 * unit2], axis=1)
-    # level λ's degree-2 coefficients of the first two points: λ·lin + λ²·quad
-    lin, quad = -0.5 * (legs.u0[:2] * legs.a0[:, :2] + unit2), 0.5 * unit2
-    ee, cc = _ip(e1[:, 0], e1[:, 0]), _ip(c1[:, 0], c1[:, 0])
-    e0, c0 = legs.e0[:, 0], legs.c0[:, 0]
-    dd1 = legs.chord(0, lambda: 2 * _ip(e0, lin[:, 0] - lin[:, 1]), lambda: -2 * _ip(c0, lin[:, 0] + lin[:, 1]))
-    dd2 = legs.chord(0, lambda: 2 * _ip(e0, quad[:, 0] - quad[:, 1]) + ee,
-                     lambda: -(2 * _ip(c0, quad[:, 0] + quad[:, 1]) + cc))
-    g1, g2, s0, s1 = legs.g[1][0], legs.g[2][0], legs.s[0][0], legs.s[1][0]
-    r0, r1, r2 = (r[0] for r in legs.r)
+    # level λ's degree-2 coefficients of the first two points x₀, x₁ are λ·lin + λ²·quad with
+    # lin = −(u₀x + unit2)/2 and quad = unit2/2 (n = 2: the second point's unit2 does not enter, zero)
+    p0, p1 = unit2[:, 0], (unit2[:, 1] if pair == 2 else np.zeros_like(a0))
+    x1 = legs.a0[:, 1]
+    dd1, dd2 = _second_chord(legs, p0, p1, x1, e1[:, 0], a1[:, 0] + b1[:, 0])  # u₂ = λ v1 + λ² v2 via g
+    s0, s1 = legs.s[0][0], legs.s[1][0]
+    r0, r1, r2 = legs.r[0][0], legs.r[1][0], legs.r[2]
+    g1, g2 = r0, r0 * r1  # g′ = 1/S, g″ = −S′/S³
     uu = u1[0] * u1[0]
     v1, v2 = g1 * dd1, g1 * dd2 + 0.5 * g2 * d1[0] * d1[0]  # u₂ = λ v1 + λ² v2
     k1, k2 = -0.5 * s0 * v1, -0.5 * (s0 * v2 + 0.5 * s1 * uu)  # C's degree 2
     i1, i2 = r1 * v1, r1 * v2 + 0.5 * r2 * uu  # 1/S's degree 2
-    w2_lin = r0 * (lin[:, 1] - legs.cos0[0] * lin[:, 0] - k1 * a0) + i1 * m0
-    w2_quad = (r0 * (quad[:, 1] - legs.cos0[0] * quad[:, 0] - cos1[0] * a1[:, 0] - k2 * a0)
-               + inv1[0] * m1[:, 0] + i2 * m0)
-    # the step to level λ + 1 adds −u₀w₀/6 + λ (w2_lin − (u₀a₁ + u₁a₀)/2) + λ² w2_quad; summed over λ < n
-    third = (-n * u0 / 6 * w0 + 0.5 * n * (n - 1) * (w2_lin - 0.5 * (u0 * a1[:, 0] + u1[0] * a0))
-             + (n - 1) * n * (2 * n - 1) / 6 * w2_quad)
-    second = -0.5 * n * u0 * a0 + 0.5 * n * (n - 1) * unit2[:, 0]
-    return [x[:, 0], n * w0, 2.0 * second, 6.0 * third]
+    # The step to level λ + 1 adds −u₀w₀/6 + λ (w2_lin − (u₀a₁ + u₁a₀)/2) + λ² w2_quad, with w2_lin and
+    # w2_quad w's degree-2 coefficients from lin and quad; summed over λ < n (Σλ = B, Σλ² = C) and
+    # collected by the vectors they multiply: unit2 enters through lin₁ − cos θ₀ lin₀ and quad₁ − cos θ₀ quad₀,
+    # both in Q = unit2₁ − cos θ₀ unit2₀ (the first term).
+    big_b, big_c, cos0 = 0.5 * n * (n - 1), (n - 1) * n * (2 * n - 1) / 6, legs.cos0[0]
+    third = (r0 * (0.5 * (big_c - big_b))) * (p1 - cos0 * p0)
+    for coef, vec in (((-0.5 * big_b) * r0 * legs.u0[1], x1),
+                      (r0 * ((0.5 * big_b) * cos0 * u0 - big_b * k1 - big_c * k2) - (0.5 * big_b) * u1[0], a0),
+                      ((-n / 6 - 0.5 * big_b) * u0 - big_c * r0 * cos1[0], w0),
+                      (big_b * i1 + big_c * i2, m0),
+                      (big_c * inv1[0], m1[:, 0])):
+        third += coef * vec
+    third *= 6.0
+    if not lower:
+        return [None, None, None, third]
+    second = -0.5 * n * u0 * a0 + big_b * p0
+    return [x[:, 0], n * w0, 2.0 * second, third]
+
+
+def _second_chord(legs, p0, p1, x1, e1, c1):
+    """The degree-2 Taylor coefficient of the first leg's chord D at level λ, λ·dd1 + λ²·dd2, from the
+    degree-2 coefficients λ·lin + λ²·quad of its end points (lin = −(u₀x + p)/2, quad = p/2 with p = ``p0``,
+    ``p1``) and the unit degree-1 chord ``e1`` (``c1`` for the other chord beyond π/2, :meth:`_Legs.chord`)."""
+    e0, c0, x0, u0 = legs.e0[:, 0], legs.c0[:, 0], legs.a0[:, 0], legs.u0
+
+    def near():
+        ed = _ip(e0, p0 - p1)
+        return -(u0[0] * _ip(e0, x0) - u0[1] * _ip(e0, x1) + ed), ed + _ip(e1, e1)
+
+    def far():
+        cs = _ip(c0, p0 + p1)
+        return u0[0] * _ip(c0, x0) + u0[1] * _ip(c0, x1) + cs, -(cs + _ip(c1, c1))
+
+    if legs.any_far and legs.far[0].any():
+        (n1, n2), (f1, f2) = near(), far()
+        return np.where(legs.far[0], f1, n1), np.where(legs.far[0], f2, n2)
+    return near()
 
 
 def _ip(p, q):
@@ -302,20 +378,29 @@ def _ip(p, q):
 
 
 class _Legs:
-    """The control legs' constants (θ, u₀, w₀ and C, 1/S, g with their derivatives) for :func:`start_jet`."""
+    """The control legs' constants (θ, u₀, w₀ and C, 1/S with their derivatives) for :func:`start_jet`.
+
+    The derivatives of g(D) = θ² need no series of their own: g′ = θ/sin θ = 1/S(u) and g″ = (1/S)′ g′.
+    1/S is needed on every leg, its first u-derivative on the first two, the second on the first only.
+    """
 
     def __init__(self, a0, b0):
         self.a0, self.e0, self.c0 = a0, a0 - b0, a0 + b0
-        dsq = _ip(self.e0, self.e0)
-        theta, sin_th, cos_th = _angle(a0, b0, dsq)
-        self.far = theta > 0.5 * np.pi
-        self.any_far = bool(self.far.any())
-        # g enters through u₁ and u₂, of the first two legs only
-        self.g = angle_sq_derivatives(dsq[:2], theta[:2], sin_th[:2], cos_th[:2])
-        self.u0 = theta * theta
-        self.s = sinc_derivatives(self.u0)
-        s0, s1, s2 = self.s[:3]
-        self.r = (1.0 / s0, -s1 / s0**2, 2 * s1**2 / s0**3 - s2 / s0**2)  # 1/S and its u-derivatives
+        dsq, csq = _ip(self.e0, self.e0), _ip(self.c0, self.c0)
+        cos_th = 0.25 * (csq - dsq)  # ⟨a, b⟩
+        if dsq.max(initial=0.0) < _SERIES_D:  # short legs (the usual case): u = g(D) by its series
+            self.u0 = _series(_ANGLE_SQ[:1], dsq, _ANGLE_SQ_VALUE_RATIOS)[0]
+            self.far, self.any_far = np.zeros(dsq.shape, dtype=bool), False
+        else:  # θ = 2 atan2(|a − b|, |a + b|) as in _angle, full precision at both ends
+            theta = 2 * np.arctan(np.sqrt(dsq / np.maximum(csq, np.finfo(float).tiny)))
+            self.far = theta > 0.5 * np.pi
+            self.any_far = bool(self.far.any())
+            self.u0 = theta * theta
+        self.s = sinc_derivatives(self.u0, 3)
+        s0, s1, s2 = self.s
+        r0 = 1.0 / s0
+        r1 = -s1[:2] * r0[:2] ** 2
+        self.r = (r0, r1, (2 * s1[0] * s1[0] * r0[0] - s2[0]) * r0[0] ** 2)  # 1/S and its u-derivatives
         self.cos0 = cos_th
         self.m0 = b0 - cos_th * a0
         self.w0 = self.r[0] * self.m0

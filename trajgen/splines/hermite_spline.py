@@ -69,7 +69,7 @@ import numpy as np
 from scipy.interpolate import make_interp_spline
 
 from trajgen.curves import jet_casteljau as jets
-from trajgen.curves.bezier import controls_from_derivatives
+from trajgen.curves.bezier import inner_controls
 from trajgen.curves.piecewise import BezierSpline
 from trajgen.errors import InputError
 from trajgen.geometry import sphere
@@ -131,17 +131,42 @@ def knot_derivatives(points, times, start=(None, None), end=(None, None)):
     Returns ``(v, a)``, each (N, m+1), tangent at the points.
     """
     z = np.asarray(points, float)
-    v, a = _knot_data(ambient_spline(z, times, start, end), z, times, start, end)
+    spline = ambient_spline(z, times, start, end)
+    return _knot_data(z, spline(times, 1), spline(times, 2), start, end)
+
+
+def _knot_data(z, pd, pdd, start, end):
+    """(v, a) at the waypoints from ṗ, p̈ there (|p| = 1 at a waypoint, so the points themselves are used),
+    with the end values."""
+    _, v, a = normalised_derivatives(z, pd, pdd)
+    _set_ends(z, v, a, start, end)
     return v, a
 
 
-def _knot_data(spline, z, times, start, end):
-    """(v, a) at the waypoints (|p| = 1 there, so the points themselves are used) with the end values."""
-    _, v, a = normalised_derivatives(z, spline(times, 1), spline(times, 2))
+def _set_ends(z, v, a, start, end):
+    """The given (or rest) end values into the knot data ``v, a`` (row-major, in place)."""
     for idx, (vel, acc) in ((0, start), (-1, end)):
         v[idx] = 0.0 if vel is None else sphere.project_tangent(z[idx], np.asarray(vel, float))
         a[idx] = 0.0 if acc is None else sphere.project_tangent(z[idx], np.asarray(acc, float))
-    return v, a
+
+
+#: knots per block when the ambient spline's jets at the knots are evaluated
+KNOT_BLOCK = 2048
+
+
+def _knot_jets(splines, z, t):
+    """The knot data (v, a) of :func:`normalised_derivatives` (without the end values) and q⃛ at the knots,
+    all component-major (m+1, K), from the jet of q = p/|p|: v = q̇ and a = P q̈.
+
+    p interpolates, so p = z at the knots; ṗ, p̈, p⃛ come from the :func:`_derivative_splines` ``splines``,
+    each evaluated once, in blocks of knots, so the temporaries stay in cache."""
+    v, a, jerk = (np.empty((z.shape[1], len(z))) for _ in range(3))
+    for lo in range(0, len(z), KNOT_BLOCK):
+        block = slice(lo, lo + KNOT_BLOCK)
+        q = _normalised([z[block].T] + [spline(t[block]).T for spline in splines[1:]])
+        v[:, block], jerk[:, block] = q[1], q[3]
+        a[:, block] = q[2] - np.einsum("ij,ij->j", q[0], q[2]) * q[0]
+    return v, a, jerk
 
 
 def hermite_controls(points, times, v, a, segments=None):
@@ -150,11 +175,54 @@ def hermite_controls(points, times, v, a, segments=None):
     construction needs below π, and the middle leg x₂x₃)."""
     z = np.asarray(points, float)
     i = np.arange(len(z) - 1) if segments is None else np.asarray(segments)
-    h = (times[i + 1] - times[i])[:, None]
-    x1, x2, l01, l12 = controls_from_derivatives(z[i], v[i] * h, a[i] * h**2, DEGREE, legs=True)
-    x4, x3, l54, l43 = controls_from_derivatives(z[i + 1], -v[i + 1] * h, a[i + 1] * h**2, DEGREE, legs=True)
-    longest = np.max([l01, l12, sphere.distance(x2, x3), l43, l54], axis=0)
-    return np.stack([z[i], x1, x2, x3, x4, z[i + 1]], axis=1), longest
+    return _controls(z, times, v, a, i, i + 1)
+
+
+def _controls(z, t, v, a, lo, hi):
+    """:func:`hermite_controls` of the segments from knot ``lo`` to knot ``hi`` (index arrays)."""
+    near, _, longest = _near_points(z.T, t, v.T, a.T, lo, hi)
+    return _assemble(near), longest
+
+
+def _near_points(z, t, v, a, lo, hi):
+    """The four control points next to each end of the segments lo → hi, both ends' inner ones from one
+    :func:`~trajgen.curves.bezier.inner_controls` call (the end's on the reversed segment). The knots'
+    points, velocities and accelerations ``z, v, a`` are component-major (m+1, K), like the results.
+
+    Returns ``(near, h, longest)``: ``near`` the points x₀, x₁, x₂, x₃ of every segment and then x₅, x₄, x₃, x₂
+    (its reversal), four (m+1, 2S); ``h`` the durations; ``longest`` each segment's longest control leg.
+    """
+    count = len(lo)
+    h = t[hi] - t[lo]
+    ends = np.concatenate([lo, hi])
+    scale = np.concatenate([h, -h])
+    x0 = np.take(z, ends, axis=1)
+    x1, x2, l1, l2 = inner_controls(x0, np.take(v, ends, axis=1) * scale, np.take(a, ends, axis=1) * scale**2, DEGREE)
+    middle = sphere.distance(x2[:, :count].T, x2[:, count:].T)
+    longest = np.maximum(np.maximum(np.maximum(l1[:count], l2[:count]), np.maximum(l1[count:], l2[count:])), middle)
+    return (x0, x1, x2, np.concatenate([x2[:, count:], x2[:, :count]], axis=1)), h, longest
+
+
+def _assemble(near, ctrl=None):
+    """Control points (S, 6, m+1) from :func:`_near_points`' ``near`` (into ``ctrl`` if given)."""
+    count = near[0].shape[1] // 2
+    ctrl = np.empty((count, DEGREE + 1, len(near[0]))) if ctrl is None else ctrl
+    for k in range(3):
+        ctrl[:, k], ctrl[:, DEGREE - k] = near[k][:, :count].T, near[k][:, count:].T
+    return ctrl
+
+
+def _end_jerks(near, h):
+    """β⃛ at the start of every segment and then at its end, component-major (m+1, 2S), from
+    :func:`_near_points`: the end's is the start's of the reversed segment with the sign changed, and a
+    t-derivative of order three scales with 1/h³."""
+    cm = np.empty((len(near[0]), len(near), near[0].shape[1]))
+    for k, x in enumerate(near):
+        cm[:, k] = x
+    jerk = jets.start_third_derivative(cm, DEGREE)
+    cube = h**3
+    jerk /= np.concatenate([cube, -cube])
+    return jerk
 
 
 #: relative slack when comparing a control leg with its chord (rounding of the distances)
@@ -174,11 +242,13 @@ def _limit_legs(points, times, v, a, halvings=2, more=20, factor=0.25, controls=
     still over after that passes at rest). Shared by both segments, the modified derivatives keep the curve
     C², and with a non-zero velocity G1 and G2 (zero covariant acceleration means zero geodesic curvature on
     both sides). Only the segments next to a changed knot are recomputed; ``controls`` are the segments'
-    :func:`hermite_controls` (control points, longest legs) when the caller has them already.
+    :func:`hermite_controls` (control points, longest legs) and the chords when the caller has them already.
     """
     z = np.asarray(points, float)
-    chord = sphere.distance(z[:-1], z[1:]) * (1 + LEG_SLACK)
-    ctrl, legs = hermite_controls(z, times, v, a) if controls is None else controls
+    if controls is None:
+        controls = (*hermite_controls(z, times, v, a), sphere.distance(z[:-1], z[1:]))
+    ctrl, legs, chord = controls
+    chord = chord * (1 + LEG_SLACK)
     shrunk = np.zeros(len(z), dtype=int)
     turned = np.zeros(len(z), dtype=bool)
     todo = np.arange(len(z) - 1)
@@ -230,26 +300,55 @@ MIN_RADIUS = 0.25
 
 def normalised_jet(ambient, t):
     """q = p/|p| and its first three time derivatives at the times t, each (len(t), m+1)."""
-    p = [ambient(t, k).T for k in range(4)]  # component-major for the jet arithmetic
-    rsq = jets.dot(p, p)
+    return [x.T for x in _normalised(_ambient_jet(ambient, t))]
+
+
+def _ambient_jet(ambient, t):
+    """p, ṗ, p̈, p⃛ at the times t, component-major (m+1, len(t)) for the jet arithmetic."""
+    return [ambient(t, k).T for k in range(4)]
+
+
+def _derivative_splines(ambient):
+    """p and its derivatives ṗ, p̈, p⃛ as splines (of degree 4, 3, 2 for the quintic: cheaper to evaluate
+    than the derivatives of p, the same to rounding)."""
+    out = [ambient]
+    for _ in range(3):
+        out.append(out[-1].derivative())
+    return out
+
+
+def _normalised(p):
+    """The jet of q = p/|p| from the component-major jet of p, component-major too: each (m+1, len(t))."""
+    rsq = _squared_norm(p)
     r = np.sqrt(rsq[0])
     root = jets.compose([r, 0.5 / r, -0.25 / r**3, 0.375 / r**5], rsq)  # √x and its derivatives
-    return [x.T for x in jets.div(p, root)]
+    return jets.div(p, root)
+
+
+def _squared_norm(p):
+    """The jet of |p|² (Leibniz with the symmetric terms once: :func:`~trajgen.curves.jet_casteljau.dot`)."""
+    def ip(x, y):
+        return np.einsum("i...,i...->...", x, y)
+
+    return [ip(p[0], p[0]), 2 * ip(p[1], p[0]), 2 * ip(p[2], p[0]) + 2 * ip(p[1], p[1]),
+            2 * ip(p[3], p[0]) + 6 * ip(p[2], p[1])]
 
 
 def _end_third_derivatives(ctrl, h):
-    """β⃛ of each segment at its start and end (one-sided), time-scaled: (S, 2, m+1). The end is the start
-    of the reversed segment, whose odd derivatives change sign (:func:`~trajgen.curves.jet_casteljau.start_jet`)."""
-    both = jets.start_jet(np.concatenate([ctrl, ctrl[:, ::-1]]))[3]
-    count = len(ctrl)
-    return np.stack([both[:count], -both[count:]], axis=1) / h[:, None, None] ** 3
+    """β⃛ of each segment at its start and end (one-sided), time-scaled: (S, 2, m+1)
+    (:func:`~trajgen.curves.jet_casteljau.end_third_derivatives`)."""
+    return jets.end_third_derivatives(ctrl) / h[:, None, None] ** 3
 
 
-def _radius_along(ambient, lo, hi, count=9):
-    """The smallest |p| at ``count`` equally spaced times on each segment [lo, hi]."""
-    frac = np.linspace(0.0, 1.0, count)
+def _radius_along(ambient, lo, hi, middle, count=9):
+    """The smallest |p| at ``count`` (odd) equally spaced times on each segment [lo, hi], given it at the
+    ``middle``. The ends are knots, where |p| is 1 (waypoints) or was at the middle of a segment that
+    passed, so only the times strictly between them and the middle are evaluated."""
+    frac = np.linspace(0.0, 1.0, count)[1:-1]
+    frac = frac[np.abs(frac - 0.5) > 0.25 / count]
     u = (lo[:, None] + (hi - lo)[:, None] * frac).ravel()
-    return np.linalg.norm(ambient(u), axis=1).reshape(len(lo), count).min(axis=1)
+    inner = np.linalg.norm(ambient(u), axis=1).reshape(len(lo), len(frac)).min(axis=1)
+    return np.minimum(inner, middle)
 
 
 def refine(ambient, z, t, v, a, rest=(False, False)):
@@ -266,56 +365,191 @@ def refine(ambient, z, t, v, a, rest=(False, False)):
     q(τ), q̇(τ) and D/dt q̇(τ) — unless |p| < ``MIN_RADIUS`` on the segment. Both halves are checked again, at most
     ``MAX_DEPTH`` times. Returns the refined ``z, t, v, a`` and a mask of the given knots among them.
     """
-    return _refine(ambient, z, t, v, a, rest)[:5]
+    z, v, a, jerk = (np.array(x, float).T for x in (z, v, a, normalised_jet(ambient, t)[3]))  # copies
+    return _refine(_derivative_splines(ambient), z, t, v, a, rest, jerk)[:5]
 
 
-def _refine(ambient, z, t, v, a, rest):
-    """:func:`refine`, also returning the final segments' :func:`hermite_controls` (control points, legs).
+def _refine(splines, z, t, v, a, rest, jerk):
+    """:func:`refine` given p's :func:`_derivative_splines` and q⃛ at the knots, also returning the final
+    segments' :func:`hermite_controls` (control points, legs) and chords. The knot data ``z, v, a`` and
+    ``jerk`` come component-major (m+1, K), as the control point and jet arithmetic wants them; the results
+    are row-major.
 
-    The criteria are evaluated in order of cost: the legs and end jerks on every segment of a round, q⃛ at the
-    middle only where the end jerk exceeds the bound without it (the bound only grows with |q⃛(τ)|, so
-    no other segment can split) or a leg is long, and |p| along the segment only where it would split.
+    Knots are appended as they are inserted (:class:`_Knots`) and the segments still to check are (start,
+    end) knot index pairs, so a round costs only its own segments; knots and segments are put in time order
+    at the end.
     """
-    way = np.ones(len(z), dtype=bool)
-    jerk = normalised_jet(ambient, t)[3]
+    count = len(t)
+    knots = _Knots(z, t, v, a, jerk)
     # below a floor (the median |q⃛| at the interior knots) an error is small enough in any case
-    floor = np.median(np.linalg.norm(jerk[1:-1], axis=1)) if len(z) > 2 else np.inf
-    todo = np.arange(len(z) - 1)
-    ctrl = np.empty((len(z) - 1, DEGREE + 1, z.shape[1]))
-    legs = np.empty(len(z) - 1)
+    floor = np.median(knots.size[1 : count - 1]) if count > 2 else np.inf
+    lo = np.arange(count - 1)
+    hi = lo + 1
+    done = []  # per round: (start knots, control points, legs, chords) of its segments, which are accepted
     for _ in range(MAX_DEPTH):
-        if not len(todo):
+        if not len(lo):
             break
-        ctrl[todo], legs[todo] = hermite_controls(z, t, v, a, todo)
-        want = np.stack([jerk[todo], jerk[todo + 1]], axis=1)
-        off = np.linalg.norm(_end_third_derivatives(ctrl[todo], t[todo + 1] - t[todo]) - want, axis=2).max(axis=1)
-        off[(todo == 0) & rest[0]] = 0.0
-        off[(todo == len(z) - 2) & rest[1]] = 0.0
-        ends = np.linalg.norm(want, axis=2).max(axis=1)
-        long_legs = legs[todo] > LEG_RATIO * sphere.distance(z[todo], z[todo + 1]) * (1 + LEG_SLACK)
-        maybe = np.flatnonzero(long_legs | (off > JERK_TOL * np.maximum(ends, floor)))
-        cand = todo[maybe]
-        mid = 0.5 * (t[cand] + t[cand + 1])
-        q, qd, qdd, qddd = normalised_jet(ambient, mid)
-        scale = JERK_TOL * np.maximum(np.maximum(ends[maybe], np.linalg.norm(qddd, axis=1)), floor)
-        split = long_legs[maybe] | (off[maybe] > scale)
-        split[split] = _radius_along(ambient, t[cand[split]], t[cand[split] + 1]) >= MIN_RADIUS
+        ctrl, legs, chord, off = _round(knots, lo, hi, spare=0 if done else len(lo) // 32 + 16)
+        for at_rest, touches in zip(rest, (lo == 0, hi == count - 1), strict=True):
+            if at_rest:  # that end departs from q on purpose
+                off[touches] = 0.0
+        split, mid, jet = _to_split(splines, knots.t, lo, hi, legs > LEG_RATIO * chord * (1 + LEG_SLACK), off,
+                                    np.maximum(knots.size[lo], knots.size[hi]), floor)
         if not split.any():
-            todo = todo[:0]
+            done.append((lo, ctrl, legs, chord, None))
+            lo = lo[:0]
             break
-        long = cand[split]
-        q, qd, qdd, qddd = q[split], qd[split], qdd[split], qddd[split]
-        cov = sphere.project_tangent(q, qdd)
-        at = long + 1
-        z, t, v, a, jerk = (np.insert(x, at, y, axis=0)
-                            for x, y in ((z, q), (t, mid[split]), (v, qd), (a, cov), (jerk, qddd)))
-        ctrl, legs = np.insert(ctrl, at, 0.0, axis=0), np.insert(legs, at, 0.0)
-        way = np.insert(way, at, False)
-        left = long + np.arange(len(long))  # the split segments' new indices: left half, then right half
-        todo = np.sort(np.concatenate([left, left + 1]))
-    if len(todo):  # the depth ran out: the last halves' controls are still to be formed
-        ctrl[todo], legs[todo] = hermite_controls(z, t, v, a, todo)
-    return z, t, v, a, way, ctrl, legs
+        done.append((lo, ctrl, legs, chord, np.flatnonzero(~split)))
+        new = knots.append(mid, jet)
+        lo, hi = np.concatenate([lo[split], new]), np.concatenate([new, hi[split]])
+    if len(lo):  # the depth ran out: the last halves' controls are still to be formed
+        near, _, legs = _near_points(knots.z, knots.t, knots.v, knots.a, lo, hi)
+        done.append((lo, _assemble(near), legs, _chords(near), None))
+    return _in_time_order(*knots.used(), count, done)
+
+
+class _Knots:
+    """The knots of a refinement, with room to append: points, velocities, covariant accelerations and q⃛
+    component-major (``z, v, a, jerk``, (m+1, capacity)), times ``t`` and |q⃛| ``size``; the first ``count``
+    entries are in use (a knot's index stays valid while more are appended)."""
+
+    def __init__(self, z, t, v, a, jerk):
+        self.count = len(t)
+        # taken over (copied only where not already contiguous): appending grows them into new arrays
+        self.z, self.v, self.a, self.jerk = (np.ascontiguousarray(x, float) for x in (z, v, a, jerk))
+        self.t = np.array(t, float)
+        self.size = np.sqrt(np.einsum("ij,ij->j", self.jerk, self.jerk))
+
+    def append(self, t, jet):
+        """Append knots at the times t on q with its jet (q, q̇, q̈, q⃛ component-major); their indices."""
+        q, qd, qdd, qddd = jet
+        new = self.count + np.arange(len(t))
+        if new[-1] >= len(self.t):  # grow by doubling, so appending stays O(knots) in all
+            grow = max(len(self.t), len(t))
+            for name in ("z", "v", "a", "jerk", "t", "size"):
+                x = getattr(self, name)
+                setattr(self, name, np.concatenate([x, np.empty(x.shape[:-1] + (grow,))], axis=-1))
+        self.z[:, new], self.v[:, new], self.jerk[:, new], self.t[new] = q, qd, qddd, t
+        self.a[:, new] = qdd - np.einsum("ij,ij->j", q, qdd) * q  # covariant: tangent part
+        self.size[new] = np.sqrt(np.einsum("ij,ij->j", qddd, qddd))
+        self.count += len(t)
+        return new
+
+    def used(self):
+        """``z, t, v, a`` of the knots in use."""
+        used = slice(0, self.count)
+        return self.z[:, used], self.t[used], self.v[:, used], self.a[:, used]
+
+
+#: segments per block of a refinement round: the temporaries of a block stay in cache and are reused
+#: instead of being fetched from the system afresh for every whole-array operation
+ROUND_BLOCK = 2048
+
+
+def _round(knots, lo, hi, spare=0):
+    """Control points, longest legs, chords and end jerk errors (:func:`_jerk_error`) of the segments
+    lo → hi between ``knots`` (:class:`_Knots`), in blocks of ``ROUND_BLOCK`` segments. The control points
+    are the first rows of a buffer with ``spare`` rows more, room for the segments that splitting adds."""
+    ctrl = np.empty((len(lo) + spare, DEGREE + 1, len(knots.z)))[: len(lo)]
+    legs, chord, off = np.empty(len(lo)), np.empty(len(lo)), np.empty(len(lo))
+    for start in range(0, len(lo), ROUND_BLOCK):
+        block = slice(start, start + ROUND_BLOCK)
+        near, h, legs[block] = _near_points(knots.z, knots.t, knots.v, knots.a, lo[block], hi[block])
+        _assemble(near, ctrl[block])
+        chord[block] = _chords(near)
+        off[block] = _jerk_error(near, h, knots.jerk, lo[block], hi[block])
+    return ctrl, legs, chord, off
+
+
+def _chords(near):
+    """The segments' chords d(x₀, x₅) from :func:`_near_points`' ``near``."""
+    count = near[0].shape[1] // 2
+    return sphere.distance(near[0][:, :count].T, near[0][:, count:].T)
+
+
+def _jerk_error(near, h, jerk, lo, hi):
+    """Per segment lo → hi, the larger distance |β⃛ − q⃛| at its two ends (``jerk`` q⃛ at the knots,
+    component-major)."""
+    diff = _end_jerks(near, h)
+    diff -= np.take(jerk, np.concatenate([lo, hi]), axis=1)
+    sq = np.einsum("ij,ij->j", diff, diff)
+    return np.sqrt(np.maximum(sq[: len(lo)], sq[len(lo):]))
+
+
+def _to_split(splines, t, lo, hi, long_legs, off, ends, floor):
+    """Which segments (lo → hi) to bisect, their middle times and q's jet there, given which have a leg
+    longer than the bound, their end jerk errors ``off`` and largest |q⃛| at the ends; ``splines`` are p's
+    :func:`_derivative_splines`, and the jet is component-major.
+
+    The criteria are evaluated in order of cost: the legs and end jerks on every segment, q⃛ at the middle
+    only where the end jerk exceeds the bound without it (the bound only grows with |q⃛(τ)|, so no other
+    segment can split) or a leg is long, and |p| along the segment only where it would split.
+    """
+    maybe = np.flatnonzero(long_legs | (off > JERK_TOL * np.maximum(ends, floor)))
+    mid = 0.5 * (t[lo[maybe]] + t[hi[maybe]])
+    p = [spline(mid).T for spline in splines]
+    jet = _normalised(p)
+    scale = JERK_TOL * np.maximum(np.maximum(ends[maybe], np.sqrt(np.einsum("ij,ij->j", jet[3], jet[3]))), floor)
+    cut = long_legs[maybe] | (off[maybe] > scale)
+    middle = np.sqrt(np.einsum("ij,ij->j", p[0][:, cut], p[0][:, cut]))
+    cut[cut] = _radius_along(splines[0], t[lo[maybe[cut]]], t[hi[maybe[cut]]], middle) >= MIN_RADIUS
+    split = np.zeros(len(lo), dtype=bool)
+    split[maybe[cut]] = True
+    return split, mid[cut], [x[:, cut] for x in jet]
+
+
+def _in_time_order(z, t, v, a, given, done):
+    """The knots (``z, v, a`` component-major) sorted by time, row-major, with the mask of the ``given``
+    first ones (the waypoints), and the accepted segments' control points, legs and chords in the same order
+    (``done`` as :func:`_refine` collects it: a round's segments and the indices of those accepted, None
+    for all)."""
+    if len(done) == 1:  # nothing was inserted: already in order
+        return z.T, t, v.T, a.T, np.ones(len(t), dtype=bool), *done[0][1:4]
+    order = np.argsort(t, kind="stable")
+    accepted = [np.arange(len(lo)) if keep is None else keep for lo, *_, keep in done]
+    starts = np.concatenate([lo[keep] for (lo, *_), keep in zip(done, accepted, strict=True)])
+    rank = np.empty(len(starts), dtype=int)
+    rank[np.argsort(t[starts], kind="stable")] = np.arange(len(starts))
+    first = done[0][1]
+    # the first round's buffer when it has room: its rows only move towards the end, in place
+    room = (first.base is not None and first.base.shape[0] >= len(starts)
+            and _runs(rank[: len(accepted[0])], accepted[0]) is not None)
+    ctrl = first.base[: len(starts)] if room else np.empty((len(starts), DEGREE + 1, len(z)))
+    legs, chord = np.empty(len(starts)), np.empty(len(starts))
+    offset = 0
+    for (_, round_ctrl, round_legs, round_chord, _), keep in zip(done, accepted, strict=True):
+        where = rank[offset : offset + len(keep)]
+        legs[where], chord[where] = round_legs[keep], round_chord[keep]
+        _copy_rows(ctrl, where, round_ctrl, keep)
+        offset += len(keep)
+    z, v, a = (np.take(x, order, axis=1).T for x in (z, v, a))
+    return z, t[order], v, a, order < given, ctrl, legs, chord
+
+
+def _runs(where, rows, most=64):
+    """The stretches (start, end) in which the increasing index arrays ``where`` and ``rows`` both run
+    consecutively, or None when there are more than ``most``."""
+    cut = np.flatnonzero((np.diff(where) != 1) | (np.diff(rows) != 1)) + 1
+    if len(cut) > most:
+        return None
+    return list(zip(np.concatenate([[0], cut]).tolist(), np.concatenate([cut, [len(rows)]]).tolist(), strict=True))
+
+
+def _copy_rows(out, where, src, rows):
+    """out[where] = src[rows] for increasing index arrays, as slice copies where both run in few stretches
+    (a round where few segments split), without the temporary copy of src[rows]. ``src`` may be the start
+    of ``out``'s own buffer with rows ≤ where: the stretches are then copied from the last one, each as one
+    flat stretch of memory, which numpy copies in place (the rows move towards the end)."""
+    if not len(rows):
+        return
+    runs = _runs(where, rows)
+    if runs is None:
+        out[where] = src[rows]
+        return
+    flat_out, flat_src, width = out.reshape(-1), src.reshape(-1), out[0].size
+    for lo, hi in reversed(runs):
+        dst, at, count = where[lo] * width, rows[lo] * width, (hi - lo) * width
+        flat_out[dst : dst + count] = flat_src[at : at + count]
 
 
 def _imposes_rest(end):
@@ -329,10 +563,11 @@ def _piece(z, t, start, end):
     Returns ``(control points, knot times, waypoint mask, shrunk mask)``; the shrunk mask marks knots where
     the last resort (:func:`_limit_legs`) changed the derivatives.
     """
-    ambient = ambient_spline(z, t, start, end)
-    v, a = _knot_data(ambient, z, t, start, end)
-    z, t, v, a, way, ctrl, legs = _refine(ambient, z, t, v, a, (_imposes_rest(start), _imposes_rest(end)))
-    ctrl, shrunk = _limit_legs(z, t, v, a, controls=(ctrl, legs))
+    splines = _derivative_splines(ambient_spline(z, t, start, end))
+    v, a, jerk = _knot_jets(splines, z, t)
+    _set_ends(z, v.T, a.T, start, end)
+    z, t, v, a, way, *controls = _refine(splines, z.T, t, v, a, (_imposes_rest(start), _imposes_rest(end)), jerk)
+    ctrl, shrunk = _limit_legs(z, t, v, a, controls=controls)
     return ctrl, t, way, shrunk > 0
 
 
@@ -472,9 +707,9 @@ def spherical_spline(points, times=None, *, velocity=(None, None), acceleration=
         knots.append(kt)
         way.append(w)
         shrunk.append(sh)
-    ctrl = np.concatenate(segments, axis=0)
+    ctrl = segments[0] if len(segments) == 1 else np.concatenate(segments, axis=0)  # no copy of one piece
     way, shrunk = np.concatenate(way), np.concatenate(shrunk)
-    info = {"method": "hermite5", "degree": DEGREE, "dwells": [int(i) for i in np.flatnonzero(repeat)],
-            "waypoint_knots": [int(i) for i in np.flatnonzero(way)], "inserted_knots": int((~way).sum()),
-            "shrunk_knots": [int(i) for i in np.flatnonzero(shrunk)], "timed": times is not None}
+    info = {"method": "hermite5", "degree": DEGREE, "dwells": np.flatnonzero(repeat).tolist(),
+            "waypoint_knots": np.flatnonzero(way).tolist(), "inserted_knots": int((~way).sum()),
+            "shrunk_knots": np.flatnonzero(shrunk).tolist(), "timed": times is not None}
     return BezierSpline(ctrl, np.concatenate(knots), info=info)
