@@ -55,7 +55,7 @@ import numpy as np
 from numpy.polynomial import chebyshev as cheb
 from scipy.special import roots_jacobi
 
-from trajgen.curves import casteljau
+from trajgen.curves import casteljau, jet_casteljau
 from trajgen.errors import InputError
 
 #: interior nodes of a piece and the order of the exact jet taken at each (degree 5 + interior·(jet + 1))
@@ -171,6 +171,17 @@ def _jets(frame_ctrl, seg, t):
     return np.stack([j.T.reshape(-1, count, m) for j in jets])
 
 
+def _end_jets(frame_ctrl):
+    """β, β′, β″ (t-derivatives) at t = 0 and t = 1 of every segment: (3, d, S, 2). At an end the recursion
+    has a closed form (:func:`trajgen.curves.jet_casteljau.start_jet`, which agrees with it to rounding); the
+    end t = 1 is the start of the reversed segment, whose odd derivatives change sign."""
+    out = np.empty((3, frame_ctrl.shape[-1], frame_ctrl.shape[0], 2))
+    for side, ctrl in enumerate((frame_ctrl, frame_ctrl[:, ::-1])):
+        for j, jet in enumerate(jet_casteljau.start_jet(ctrl)[:3]):
+            np.multiply(jet.T, -1.0 if side and j == 1 else 1.0, out=out[j, :, :, side])
+    return out
+
+
 def _data(ends, inner, half, sch):
     """The conditions (P·d, D+1) per unit of s, row p·d + i for component i of piece p, from the end jets
     ``ends`` (3, d, P, 2) and the interior ones ``inner`` (3, d, P, nodes), both t-derivatives."""
@@ -212,8 +223,8 @@ def _fit_pieces(frame_ctrl, sch):
     seg = np.arange(segments)
     ta, tb = np.zeros(segments), np.ones(segments)
     nodes = 0.5 * (sch.nodes + 1.0)
-    first = _jets(frame_ctrl, seg, np.broadcast_to(np.concatenate([[0.0, 1.0], nodes]), (segments, 2 + len(nodes))))
-    ends, inner = first[..., :2], first[..., 2:]
+    ends = _end_jets(frame_ctrl)
+    inner = _jets(frame_ctrl, seg, np.broadcast_to(nodes, (segments, len(nodes))))
     kept = []
     for level in range(MAX_HALVINGS + 1):
         half = 0.5 * (tb - ta)

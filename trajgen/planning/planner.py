@@ -21,7 +21,7 @@ from trajgen.planning.timing import (
     peak_rates,
     peaks,
     time_path,
-    trajectory_rates,
+    trajectory_peaks,
     trapezoid_lower_bound,
     violations,
 )
@@ -137,7 +137,7 @@ def plan(quats, times=None, *, rate, max_angular_velocity=None, max_angular_acce
         traj = annotate(traj, wrist)
     if checked is not None:
         # timed: the limits are checked on these very samples, not on a second evaluation of the spline
-        _report_rates(spline.info, trajectory_rates(traj), checked, wrist)
+        _report_rates(spline.info, trajectory_peaks(traj), checked, wrist)
         traj.info.update(spline.info)
     return traj
 

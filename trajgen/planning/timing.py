@@ -147,17 +147,30 @@ def sample_rates(spline, t, wrist=None, order=3, previous=None, keep_joints=Fals
     return out
 
 
-def trajectory_rates(traj) -> dict:
-    """The rates of :func:`sample_rates` read off a sampled :class:`~trajgen.io.trajectory.Trajectory` (its ω, α,
-    jerk and, when it has them, joint rates): the same quantities with no second evaluation of the spline."""
-    out = {name: np.sqrt(np.einsum("ij,ij->i", v, v)) for name, v in
+def trajectory_peaks(traj) -> dict:
+    """The maxima of :func:`sample_rates` read off a sampled :class:`~trajgen.io.trajectory.Trajectory` (its ω,
+    α, jerk and, when it has them, joint rates), shaped as :func:`peak_rates` gives them: the same numbers
+    with no second evaluation of the spline (and no per-sample norms: the largest squared norm is taken)."""
+    out = {name: np.sqrt([_largest_square_norm(v)]) for name, v in
            (("angular_velocity", traj.omega), ("angular_acceleration", traj.alpha), ("angular_jerk", traj.jerk))
            if v is not None}
     for name, v in (("joint_velocity", traj.joint_vel), ("joint_acceleration", traj.joint_acc),
                     ("joint_jerk", traj.joint_jerk)):
         if v is not None:
-            out[name] = np.abs(v)
+            out[name] = np.maximum(v.max(axis=0), -v.min(axis=0))[None]
     return out
+
+
+def _largest_square_norm(v, chunk=1 << 16) -> float:
+    """max_i |v_i|² of (N, 3) rows, a cache-sized chunk of columns at a time."""
+    largest = 0.0
+    for lo in range(0, len(v), chunk):
+        x, y, z = v[lo:lo + chunk].T
+        s = x * x
+        s += y * y
+        s += z * z
+        largest = np.maximum(largest, s.max())  # a NaN stays a NaN (Python's max would drop it)
+    return float(largest)
 
 
 def peaks(rates: dict) -> dict:
