@@ -143,3 +143,26 @@ def test_block_runner_covers_every_block_and_runs_nested_calls_inline():
 
     with pytest.raises(ValueError):
         casteljau.run_blocks(fails, range(4))
+
+
+def test_waypoints_of_a_very_fast_motion_are_their_own_values():
+    """Half turns every 2 ms (≈ 1,500 rad/s on S³): at such speeds the rounding of the sample time alone,
+    |u| ε ≈ 4e-15 s, moves q by ≈ 5e-12, so the fast form must place a knot at s = −1 exactly, as the
+    recursion's local t is 0 there. At every waypoint time both give the waypoint to rounding."""
+    from scipy.spatial.transform import Rotation
+
+    from trajgen.splines.hermite_spline import spherical_spline
+
+    rng = np.random.default_rng(7)
+    axes = rng.normal(size=(40, 3))
+    steps = Rotation.from_rotvec(0.9999 * np.pi * axes / np.linalg.norm(axes, axis=1, keepdims=True))
+    q = [np.array([1.0, 0.0, 0.0, 0.0])]
+    for s in steps.as_quat(scalar_first=True):
+        q.append(quat.multiply(s, q[-1]))
+    q = quat.align_signs(np.array(q))
+    times = 16.0 + 0.002 * np.arange(len(q))       # far from 0, so that |u| ε is large against the steps
+    spline = spherical_spline(q, times)
+    fast = spline.fast()
+    at = fast.derivatives(times, 0)[0]
+    assert np.abs(at - spline.derivatives(times, 0)[0]).max() <= 1e-12
+    assert np.abs(at - q).max() <= 1e-12

@@ -361,7 +361,10 @@ def _evaluate_sorted(u, bounds, breaks, coef, out):
     first = starts[run] + _BLOCK * (np.arange(len(run)) - np.repeat(np.cumsum(blocks) - blocks, blocks))
     size = np.minimum(stops[run] - first, _BLOCK)
     block_piece = used[run]
-    mid = 0.5 * (breaks[:-1] + breaks[1:])
+    # s = (u − start)·2/width − 1 rather than (u − middle)·2/width: at a piece's start (a knot, a waypoint) s is
+    # −1 exactly, as the recursion's local t is 0 there, so a waypoint's sample is its value to rounding even
+    # where the motion is so fast that the rounding of u − middle alone would move it
+    start = breaks[:-1]
     inv_half = 2.0 / (breaks[1:] - breaks[:-1])
     lane = np.arange(_BLOCK)
     per_chunk = max(1, _CHUNK // _BLOCK)
@@ -373,8 +376,9 @@ def _evaluate_sorted(u, bounds, breaks, coef, out):
         powers = np.empty((rows, hi - lo, _BLOCK))
         powers[0] = 1.0
         s = powers[1]
-        np.subtract(u[first[lo:hi, None] + np.minimum(lane, count - 1)], mid[p][:, None], out=s)
+        np.subtract(u[first[lo:hi, None] + np.minimum(lane, count - 1)], start[p][:, None], out=s)
         s *= inv_half[p][:, None]
+        s -= 1.0
         for k in range(2, rows):
             np.multiply(powers[k - 1], s, out=powers[k])
         res = np.empty((ncol, hi - lo, _BLOCK))
