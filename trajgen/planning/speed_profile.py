@@ -31,6 +31,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from typing import NamedTuple
 
 import numpy as np
 
@@ -158,61 +159,127 @@ def velocity_limit_curve(rates: PathRates, bounds: Bounds, tool, linear) -> np.n
     return lo_x
 
 
-def constraints(rates: PathRates, bounds: Bounds):
-    """The limits on the grid as the profile uses them: tool terms, linear terms, limit curve."""
+class Constraints(NamedTuple):
+    """The limits on the grid as the profile uses them: tool terms, linear terms, limit curve, and the
+    per-interval constants of the two passes (:func:`_sweep_terms`)."""
+
+    tool: tuple
+    linear: tuple
+    cap: np.ndarray
+    sweep: tuple
+
+
+def constraints(rates: PathRates, bounds: Bounds) -> Constraints:
+    """The limits on the grid as the profile uses them (see :class:`Constraints`)."""
     tool = _tool_terms(rates, bounds.acceleration)
     linear = _linear_terms(rates, bounds, tool)
-    return tool, linear, velocity_limit_curve(rates, bounds, tool, linear)
+    cap = velocity_limit_curve(rates, bounds, tool, linear)
+    return Constraints(tool, linear, cap, _sweep_terms(np.asarray(rates.u, float), tool, linear))
+
+
+def _pairs(first, second, active):
+    """Per row, the tuple of (first, second) where ``active``: the finite terms of one grid interval."""
+    rows = zip(first.tolist(), second.tolist(), active.tolist(), strict=True)
+    return [tuple((f, g) for f, g, a in zip(fr, gr, ar, strict=True) if a) for fr, gr, ar in rows]
+
+
+def _sweep_terms(u, tool, linear):
+    """What the backward and forward passes need of each interval j, computed once for all calls with the same
+    constraints (the same floating-point operations as evaluating them inside the loops, so the same bits).
+
+    Backward, with h = 2Δu_j, c = h / |ω_u|², m = 1 − cβ: the tool bound (m K + √disc) / (m² + c² g²) with
+    disc = c² (m² R − g² K² + c² g² R) where m > 0, else the K-free c √(R / (m² + c² g²)); each finite linear
+    term (K + h e) / (1 − h r) where 1 − h r > 0, else the K-free h e / (h r − 1). The K-free ones are folded
+    into one ``static`` bound. Forward: the linear upper bounds e − r x, those with r = 0 folded into ``flat``.
+    """
+    w2, beta, g2, big_r = (a[:-1] for a in tool)
+    r, e = linear[0][:-1], linear[1][:-1]
+    h2 = 2.0 * np.diff(u)
+    c = h2 / w2
+    m = 1.0 - c * beta
+    qa = m * m + c * c * g2
+    cc = c * c
+    rising = m > 0
+    with np.errstate(invalid="ignore", divide="ignore"):
+        static = np.where(rising, np.inf, c * np.sqrt(big_r / qa))
+        slope = 1.0 - h2[:, None] * r
+        he = h2[:, None] * e
+        finite = np.isfinite(e)
+        static = np.minimum(static, np.where(finite & (slope <= 0), he / -slope, np.inf).min(axis=1))
+    tool_back = list(zip(rising.tolist(), m.tolist(), qa.tolist(), cc.tolist(), (m * m * big_r).tolist(),
+                         g2.tolist(), (c * c * g2 * big_r).tolist(), strict=True))
+    back = _pairs(he, slope, finite & (slope > 0))
+    flat = np.where(finite & (r == 0), e, np.inf).min(axis=1)
+    fore = _pairs(e, r, finite & (r != 0))
+    return static, tool_back, back, flat, fore, h2.tolist()
+
+
+def _backward(capl, sweep):
+    """The largest controllable x_j from rest at the end (see the module docstring)."""
+    _, tool_back, back, _, _, _ = sweep
+    n = len(capl) - 1
+    big_k = [0.0] * (n + 1)
+    k_next = 0.0
+    for j in range(n - 1, -1, -1):
+        best = capl[j]
+        rising, m, qa, cc, mmr, g2, ccgr = tool_back[j]
+        if rising:
+            disc = cc * (mmr - g2 * k_next * k_next + ccgr)
+            if disc >= 0:
+                t = (m * k_next + math.sqrt(disc)) / qa
+                if t < best:
+                    best = t
+        for he, slope in back[j]:
+            t = (k_next + he) / slope
+            if t < best:
+                best = t
+        k_next = 0.0 if best < 0.0 else best  # max(best, 0.0)
+        big_k[j] = k_next
+    return big_k
+
+
+def _forward(big_k, tool, sweep):
+    """The largest admissible ü at every step, within the controllable set."""
+    _, _, _, flat, fore, h2l = sweep
+    w2, beta, g2, big_r = (a.tolist() for a in tool)
+    flatl = flat.tolist()
+    n = len(big_k) - 1
+    x = [0.0] * (n + 1)
+    xj = 0.0
+    for j in range(n):
+        h2 = h2l[j]
+        root = big_r[j] - g2[j] * xj * xj
+        hi = (-beta[j] * xj + math.sqrt(0.0 if root < 0.0 else root)) / w2[j]
+        if flatl[j] < hi:
+            hi = flatl[j]
+        for e, r in fore[j]:
+            t = e - r * xj
+            if t < hi:
+                hi = t
+        k = big_k[j + 1]
+        a = (k - xj) / h2
+        if not a < hi:
+            a = hi
+        nxt = xj + h2 * a
+        if nxt < 0.0:
+            nxt = 0.0
+        if k < nxt:
+            nxt = k
+        x[j + 1] = xj = nxt
+    return x
 
 
 def time_optimal_profile(rates: PathRates, bounds: Bounds, extra_cap=None, prepared=None) -> SpeedProfile:
     """The bang-bang profile from rest to rest (see the module docstring), x ≤ the limit curve everywhere
     and ≤ ``extra_cap`` (N+1,) if given; ``prepared`` is :func:`constraints` of the same rates and bounds."""
     u = np.asarray(rates.u, float)
-    du = np.diff(u)
-    tool, linear, cap = prepared if prepared is not None else constraints(rates, bounds)
-    if extra_cap is not None:
-        cap = np.minimum(cap, extra_cap)
-    w2, beta, g2, big_r = (a.tolist() for a in tool)
-    jr, je = linear[0].tolist(), linear[1].tolist()
-    n = len(u) - 1
-    big_k = [0.0] * (n + 1)  # largest controllable x (rest at the end)
-    capl, dul = cap.tolist(), du.tolist()
-    for j in range(n - 1, -1, -1):
-        k_next, h2 = big_k[j + 1], 2.0 * dul[j]
-        best = capl[j]
-        # tool: (1 − cβ) x − c √(R − g² x²) ≤ K with c = 2Δu / |ω_u|²
-        c = h2 / w2[j]
-        m = 1.0 - c * beta[j]
-        qa = m * m + c * c * g2[j]
-        if m > 0:
-            disc = c * c * (m * m * big_r[j] - g2[j] * k_next * k_next + c * c * g2[j] * big_r[j])
-            if disc >= 0:
-                best = min(best, (m * k_next + math.sqrt(disc)) / qa)
-        else:
-            # and not overshooting rest: (1 − cβ) x + c √(R − g² x²) ≥ 0, i.e. the braking is not forced
-            best = min(best, c * math.sqrt(big_r[j] / qa))
-        for r, e in zip(jr[j], je[j], strict=True):
-            slope = 1.0 - h2 * r
-            if not math.isfinite(e):
-                continue
-            if slope > 0:
-                best = min(best, (k_next + h2 * e) / slope)
-            else:
-                best = min(best, h2 * e / -slope)
-        big_k[j] = max(best, 0.0)
-    x = [0.0] * (n + 1)
-    acc = [0.0] * n
-    for j in range(n):
-        xj, h2 = x[j], 2.0 * dul[j]
-        root = math.sqrt(max(big_r[j] - g2[j] * xj * xj, 0.0))
-        hi = (-beta[j] * xj + root) / w2[j]
-        for r, e in zip(jr[j], je[j], strict=True):
-            hi = min(hi, e - r * xj)
-        a = min(hi, (big_k[j + 1] - xj) / h2)
-        nxt = min(max(xj + h2 * a, 0.0), big_k[j + 1])
-        acc[j] = (nxt - xj) / h2
-        x[j + 1] = nxt
-    x[n] = 0.0
-    acc[n - 1] = -x[n - 1] / (2.0 * dul[n - 1])
-    return SpeedProfile(u=u, x=np.asarray(x), acc=np.asarray(acc))
+    prepared = prepared if prepared is not None else constraints(rates, bounds)
+    cap = prepared.cap if extra_cap is None else np.minimum(prepared.cap, extra_cap)
+    static = prepared.sweep[0]
+    big_k = _backward(np.concatenate([np.minimum(cap[:-1], static), cap[-1:]]).tolist(), prepared.sweep)
+    x = np.asarray(_forward(big_k, prepared.tool, prepared.sweep))
+    x[-1] = 0.0
+    h2 = 2.0 * np.diff(u)
+    acc = (x[1:] - x[:-1]) / h2
+    acc[-1] = -x[-2] / h2[-1]
+    return SpeedProfile(u=u, x=x, acc=acc)

@@ -376,10 +376,15 @@ def time_path(points, limits: Limits, *, wrist=None, method="hermite5"):
 
     jerky = jerk_limited(limits, wrist)
 
+    start = {}  # per bounds object: its constraints on the grid and its unlowered profile, the same every round
+
     def follow(bounds, tau):
         """The τ-averaged law, with the profile lowered where the average breaks a limit (LOCAL rounds)."""
-        prepared = constraints(rates, bounds)
-        profile = optimum if bounds is full else time_optimal_profile(rates, bounds, prepared=prepared)
+        if id(bounds) not in start:
+            prepared = constraints(rates, bounds)
+            start[id(bounds)] = (bounds, prepared, optimum if bounds is full else
+                                 time_optimal_profile(rates, bounds, prepared=prepared))
+        _, prepared, profile = start[id(bounds)]
         extra = None
         for _ in range(LOCAL):
             law = TimeLaw.from_profile(profile, tau)
