@@ -63,12 +63,6 @@ def _quat_to_mat(q: np.ndarray) -> np.ndarray:
         np.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], -1)], -2)
 
 
-def _rotate(axis: np.ndarray, angle: np.ndarray, v: np.ndarray) -> np.ndarray:
-    """Rodrigues: rotate vectors ``v`` (N, 3) about unit ``axis`` (3,) by ``angle`` (N,)."""
-    c, s = np.cos(angle)[:, None], np.sin(angle)[:, None]
-    return v * c + np.cross(axis, v) * s + axis * (v @ axis)[:, None] * (1 - c)
-
-
 def _joints_array(joints, name="joints") -> np.ndarray:
     arr = np.asarray(joints, dtype=float)
     if arr.ndim == 1:
@@ -218,26 +212,81 @@ def _polish(wrist: Wrist, q: np.ndarray, joints: np.ndarray, steps: int = 2) -> 
 
 
 # ------------------------------------------------------------------------------------------ rates
+# Per-sample 3-vectors are held as (3, N) component rows here: numpy's cross, solve and det carry a fixed
+# overhead per call and per tiny matrix that dominates at these sizes; component arithmetic does not.
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """a × b of (3, N) component rows (either may be a (3, 1) constant)."""
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
+
+
+def _dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+
+
+def _rodrigues(axis: np.ndarray, angle: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """v c + (a × v) s + a (a · v)(1 − c): ``v`` (3, N) or a (3, 1) constant rotated about unit ``axis`` (3, 1)."""
+    c, s = np.cos(angle), np.sin(angle)
+    return v * c + _cross(axis, v) * s + axis * (_dot(axis, v) * (1 - c))
+
+
+def _axes_rows(wrist: Wrist, j: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The current world axes u_1 (3, 1), u_2, u_3 (3, N) as component rows."""
+    rb = _quat_to_mat(wrist.base_quat)
+    w0, w1, w2 = (np.asarray(w, float)[:, None] for w in wrist.axes)
+    u2 = _rodrigues(w0, j[:, 0], w1)
+    u3 = _rodrigues(w0, j[:, 0], _rodrigues(w1, j[:, 1], w2))
+    return rb @ w0, rb @ u2, rb @ u3
+
+
 def _world_axes(wrist: Wrist, j: np.ndarray) -> np.ndarray:
     """Current world axes u_k (N, 3, 3), one per column."""
-    N = len(j)
-    w = wrist.axes
-    u1 = np.broadcast_to(w[0], (N, 3))
-    u2 = _rotate(w[0], j[:, 0], np.broadcast_to(w[1], (N, 3)))
-    u3 = _rotate(w[0], j[:, 0], _rotate(w[1], j[:, 1], np.broadcast_to(w[2], (N, 3))))
-    return _quat_to_mat(wrist.base_quat) @ np.stack([u1, u2, u3], axis=-1)
+    u1, u2, u3 = _axes_rows(wrist, j)
+    return np.stack([np.broadcast_to(u1, u2.shape), u2, u3]).transpose(2, 1, 0)
 
 
-def _solve(J: np.ndarray, rhs: np.ndarray) -> np.ndarray:
-    """``J⁻¹ rhs`` per sample; at exactly singular J (|det| ≤ 1e-12) the minimum-norm least-squares ``J⁺ rhs``."""
-    ok = np.abs(np.linalg.det(J)) > 1e-12
-    if np.all(ok):
-        return np.linalg.solve(J, rhs[..., None])[..., 0]
-    out = np.empty(rhs.shape)
-    if np.any(ok):
-        out[ok] = np.linalg.solve(J[ok], rhs[ok][..., None])[..., 0]
-    out[~ok] = np.einsum("nij,nj->ni", np.linalg.pinv(J[~ok]), rhs[~ok])
-    return out
+class _Inverse:
+    """``J⁻¹ rhs`` per sample for J = [u_1 u_2 u_3], one J for several right-hand sides: LU (LAPACK, as
+    ``np.linalg.solve``); at exactly singular J (|det J| ≤ 1e-12, det J = u_1 · (u_2 × u_3)) the minimum-norm
+    least-squares J⁺ rhs instead (see the module docstring)."""
+
+    def __init__(self, u1, u2, u3):
+        self.J = np.stack([np.broadcast_to(u1, u2.shape), u2, u3]).transpose(2, 1, 0)
+        self.ok = np.abs(_dot(u1, _cross(u2, u3))) > 1e-12
+        self.all_ok = bool(self.ok.all())
+        if not self.all_ok:
+            self.pinv = np.linalg.pinv(self.J[~self.ok])
+            self.J_ok = self.J[self.ok]
+
+    def __call__(self, rhs: np.ndarray) -> np.ndarray:
+        """J⁻¹ rhs for rhs (3, N) rows, as rows."""
+        rhs = rhs.T
+        if self.all_ok:
+            return np.linalg.solve(self.J, rhs[..., None])[..., 0].T
+        out = np.empty(rhs.shape)
+        if len(self.J_ok):
+            out[self.ok] = np.linalg.solve(self.J_ok, rhs[self.ok][..., None])[..., 0]
+        out[~self.ok] = np.einsum("nij,nj->ni", self.pinv, rhs[~self.ok])
+        return out.T
+
+
+def _axis_rates(u1, u2, u3, qd):
+    """u̇_2 = w_1 × u_2, u̇_3 = w_2 × u_3 with w_1 = q̇_1 u_1, w_2 = w_1 + q̇_2 u_2 (rows; qd (3, N))."""
+    w1 = qd[0] * u1
+    w2 = w1 + qd[1] * u2
+    return w1, w2, _cross(w1, u2), _cross(w2, u3)
+
+
+def _axis_accelerations(u1, u2, u3, qd, qdd):
+    """ü_2 = ẇ_1 × u_2 + w_1 × u̇_2, ü_3 = ẇ_2 × u_3 + w_2 × u̇_3, ẇ_1 = q̈_1 u_1, ẇ_2 = ẇ_1 + q̈_2 u_2 + q̇_2 u̇_2."""
+    w1, w2, u2d, u3d = _axis_rates(u1, u2, u3, qd)
+    w1d = qdd[0] * u1
+    w2d = w1d + qdd[1] * u2 + qd[1] * u2d
+    return _cross(w1d, u2) + _cross(w1, u2d), _cross(w2d, u3) + _cross(w2, u3d)
+
+
+def _columns(c2: np.ndarray, c3: np.ndarray) -> np.ndarray:
+    """(N, 3, 3) with columns 0, c2, c3 (rows (3, N))."""
+    return np.stack([np.zeros_like(c2), c2, c3]).transpose(2, 1, 0)
 
 
 def jacobian(wrist: Wrist, joints) -> np.ndarray:
@@ -248,12 +297,8 @@ def jacobian(wrist: Wrist, joints) -> np.ndarray:
 def jacobian_dot(wrist: Wrist, joints, joint_vel) -> np.ndarray:
     """Time derivative of :func:`jacobian` (N, 3, 3): columns ``0``, ``(q̇1 u1) × u2``, ``(q̇1 u1 + q̇2 u2) × u3``."""
     j = _joints_array(joints)
-    qd = _joints_array(joint_vel, "joint_vel")
-    J = _world_axes(wrist, j)
-    u1, u2, u3 = J[:, :, 0], J[:, :, 1], J[:, :, 2]
-    w1 = qd[:, :1] * u1
-    w2 = w1 + qd[:, 1:2] * u2
-    return np.stack([np.zeros_like(u1), np.cross(w1, u2), np.cross(w2, u3)], axis=-1)
+    qd = _joints_array(joint_vel, "joint_vel").T
+    return _columns(*_axis_rates(*_axes_rows(wrist, j), qd)[2:])
 
 
 def jacobian_ddot(wrist: Wrist, joints, joint_vel, joint_acc) -> np.ndarray:
@@ -264,18 +309,9 @@ def jacobian_ddot(wrist: Wrist, joints, joint_vel, joint_acc) -> np.ndarray:
     ẇ₂ = ẇ₁ + q̈₂u₂ + q̇₂u̇₂ (u₁ is fixed).
     """
     j = _joints_array(joints)
-    qd = _joints_array(joint_vel, "joint_vel")
-    qdd = _joints_array(joint_acc, "joint_acc")
-    J = _world_axes(wrist, j)
-    u1, u2, u3 = J[:, :, 0], J[:, :, 1], J[:, :, 2]
-    w1 = qd[:, :1] * u1
-    w2 = w1 + qd[:, 1:2] * u2
-    u2d, u3d = np.cross(w1, u2), np.cross(w2, u3)
-    w1d = qdd[:, :1] * u1
-    w2d = w1d + qdd[:, 1:2] * u2 + qd[:, 1:2] * u2d
-    u2dd = np.cross(w1d, u2) + np.cross(w1, u2d)
-    u3dd = np.cross(w2d, u3) + np.cross(w2, u3d)
-    return np.stack([np.zeros_like(u1), u2dd, u3dd], axis=-1)
+    qd = _joints_array(joint_vel, "joint_vel").T
+    qdd = _joints_array(joint_acc, "joint_acc").T
+    return _columns(*_axis_accelerations(*_axes_rows(wrist, j), qd, qdd))
 
 
 def joint_rates(wrist: Wrist, joints, omega, alpha, jerk=None):
@@ -287,18 +323,19 @@ def joint_rates(wrist: Wrist, joints, omega, alpha, jerk=None):
     ``J⁻¹`` is the pseudo-inverse (see the module docstring): finite, never NaN.
     """
     j = _joints_array(joints)
-    omega = _joints_array(omega, "omega")
-    alpha = _joints_array(alpha, "alpha")
-    J = _world_axes(wrist, j)
-    qd = _solve(J, omega)
-    Jd = jacobian_dot(wrist, j, qd)
-    qdd = _solve(J, alpha - np.einsum("nij,nj->ni", Jd, qd))
+    omega = _joints_array(omega, "omega").T
+    alpha = _joints_array(alpha, "alpha").T
+    u = _axes_rows(wrist, j)
+    inverse = _Inverse(*u)
+    qd = inverse(omega)
+    _, _, u2d, u3d = _axis_rates(*u, qd)
+    qdd = inverse(alpha - (qd[1] * u2d + qd[2] * u3d))        # J̇ q̇: J̇'s first column is zero
     if jerk is None:
-        return qd, qdd
-    jerk = _joints_array(jerk, "jerk")
-    Jdd = jacobian_ddot(wrist, j, qd, qdd)
-    rhs = jerk - 2.0 * np.einsum("nij,nj->ni", Jd, qdd) - np.einsum("nij,nj->ni", Jdd, qd)
-    return qd, qdd, _solve(J, rhs)
+        return qd.T, qdd.T
+    jerk = _joints_array(jerk, "jerk").T
+    u2dd, u3dd = _axis_accelerations(*u, qd, qdd)
+    rhs = jerk - 2.0 * (qdd[1] * u2d + qdd[2] * u3d) - (qd[1] * u2dd + qd[2] * u3dd)
+    return qd.T, qdd.T, inverse(rhs).T
 
 
 def singularity_distance(wrist: Wrist, joints) -> np.ndarray:
