@@ -32,14 +32,6 @@ def conjugate(q):
     return q * np.array([1.0, -1.0, -1.0, -1.0])
 
 
-def _vec_of_product_with_conjugate(a, q):
-    """vec(a ⊗ q*) without forming the full product."""
-    a, q = np.asarray(a, float), np.asarray(q, float)
-    out = np.empty(np.broadcast_shapes(a.shape, q.shape)[:-1] + (3,))
-    _add_vec_product(out, a, q, 1.0, first=True)
-    return out
-
-
 #: vec(a ⊗ q*)_i = Σ ± a_j q_k over these (sign, j, k), i = x, y, z (scalar-first indices)
 _VEC_TERMS = (((1, 1, 0), (-1, 0, 1), (-1, 2, 3), (1, 3, 2)),
               ((1, 2, 0), (-1, 0, 2), (1, 1, 3), (-1, 3, 1)),
@@ -65,31 +57,46 @@ def _add_vec_product(out, a, q, scale, first):
             out[..., i] += scale * acc
 
 
+def _rate_into(out, a, q, b=None, p=None):
+    """out = 2 vec(a ⊗ q*) (+ 2 vec(b ⊗ p*)): a world-frame rate from quaternion derivatives."""
+    _add_vec_product(out, a, q, 2.0, first=True)
+    if b is not None:
+        _add_vec_product(out, b, p, 2.0, first=False)
+    return out
+
+
+def _rate(a, q, b=None, p=None):
+    """:func:`_rate_into` as a new (…, 3) array."""
+    a, q = np.asarray(a, float), np.asarray(q, float)
+    if b is not None:
+        b, p = np.asarray(b, float), np.asarray(p, float)
+    return _rate_into(np.empty(np.broadcast_shapes(a.shape, q.shape)[:-1] + (3,)), a, q, b, p)
+
+
 def angular_velocity(q, qdot):
     """World-frame ω = 2 vec(q̇ ⊗ q*)."""
-    return 2.0 * _vec_of_product_with_conjugate(qdot, q)
+    return _rate(qdot, q)
 
 
 def angular_acceleration(q, qddot):
     """World-frame α = 2 vec(q̈ ⊗ q*)."""
-    return 2.0 * _vec_of_product_with_conjugate(qddot, q)
+    return _rate(qddot, q)
 
 
 def angular_jerk(q, qdot, qddot, qdddot):
     """World-frame angular jerk dα/dt = 2 vec(q⃛ ⊗ q* + q̈ ⊗ q̇*) (differentiating α = 2 vec(q̈ ⊗ q*))."""
-    return 2.0 * (_vec_of_product_with_conjugate(qdddot, q) + _vec_of_product_with_conjugate(qddot, qdot))
+    return _rate(qdddot, q, qddot, qdot)
 
 
 def world_rates_into(out, q, qdot, qddot=None, qdddot=None):
     """ω, α and the angular jerk of :func:`angular_velocity`, :func:`angular_acceleration` and
     :func:`angular_jerk`, written into ``out`` (a sequence of (…, 3) arrays, one per derivative given): the
     sampler's form, with no temporaries of the sample arrays' size."""
-    _add_vec_product(out[0], qdot, q, 2.0, first=True)
+    _rate_into(out[0], qdot, q)
     if qddot is not None:
-        _add_vec_product(out[1], qddot, q, 2.0, first=True)
+        _rate_into(out[1], qddot, q)
     if qdddot is not None:
-        _add_vec_product(out[2], qdddot, q, 2.0, first=True)
-        _add_vec_product(out[2], qddot, qdot, 2.0, first=False)
+        _rate_into(out[2], qdddot, q, qddot, qdot)
 
 
 def derivatives_from_rates(q, omega, alpha):
