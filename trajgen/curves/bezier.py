@@ -152,7 +152,7 @@ def inner_controls(x0, v, a, degree):
     """
     n = degree
     step = v / n
-    theta = np.sqrt(_dot(step, step))
+    theta = np.sqrt(sphere.dot_rows(step, step))
     sin_th, cos_th, sinc_th = _sin_cos_sinc(theta)
     x1 = cos_th * x0 + sinc_th * step
     safe = theta > 0
@@ -163,39 +163,24 @@ def inner_controls(x0, v, a, degree):
     # at x₁, so K = ((θ cos θ − sin θ)/sin²θ) T − (θ/sin θ) x₀; the first coefficient is −θ/3 + O(θ³),
     # evaluated by the series for small θ.
     inv_sinc = 1.0 / sinc_th
-    k_t = _sinc_prime(theta, sin_th, cos_th) / sinc_th**2  # (θ cos θ − sin θ)/sin²θ
+    k_t = sphere.sinc_prime(theta, sin_th, cos_th) / sinc_th**2  # (θ cos θ − sin θ)/sin²θ
     K = k_t * T - inv_sinc * x0
     # x₀-component: (θ/s) λ + ⟨K, x₀⟩ λ = ⟨rhs, x₀⟩, with ⟨K, x₀⟩ = −θ/s, so the λ terms cancel
     # and λ comes from tangency of w at x₁ instead: ⟨w, x₁⟩ = 0.
     # w = (s/θ)(rhs − K λ); ⟨w, x₁⟩ = 0 ⇒ λ = ⟨rhs, x₁⟩ / ⟨K, x₁⟩.
-    lam_ = _dot(rhs, x1) / _dot(K, x1)
+    lam_ = sphere.dot_rows(rhs, x1) / sphere.dot_rows(K, x1)
     w = sinc_th * (rhs - K * lam_)
-    w -= _dot(x1, w) * x1  # tangent at x₁
-    wn = np.sqrt(_dot(w, w))
+    w -= sphere.dot_rows(x1, w) * x1  # tangent at x₁
+    wn = np.sqrt(sphere.dot_rows(w, w))
     _, cos_w, sinc_w = _sin_cos_sinc(wn)
     x2 = cos_w * x1 + sinc_w * w
     return x1, x2, theta, wn
-
-
-def _dot(p, q):
-    """Inner product over the leading (component) axis."""
-    return np.einsum("i...,i...->...", p, q)
 
 
 def _sin_cos_sinc(x):
     """sin x, cos x and sin x / x (1 at x = 0) for x ≥ 0."""
     sin, cos = np.sin(x), np.cos(x)
     return sin, cos, np.divide(sin, x, out=np.ones_like(x), where=x > 0)
-
-
-def _sinc_prime(x, sin, cos):
-    """d/dx sinc x = (x cos x − sin x)/x² from sin x and cos x, by its series below x = 0.1 where the
-    closed form cancels (as :func:`trajgen.geometry.sphere.sinc_prime`)."""
-    small = x < 0.1
-    xs = np.where(small, 1.0, x)
-    x2 = x * x
-    series = x * (-1 / 3 + x2 * (1 / 30 + x2 * (-1 / 840 + x2 / 45360)))
-    return np.where(small, series, (xs * cos - sin) / xs**2)
 
 
 # --------------------------------------------------------------------------- one curve

@@ -37,6 +37,7 @@ import numpy as np
 
 from trajgen.curves import jet_casteljau
 from trajgen.errors import InputError
+from trajgen.geometry.sphere import dot_rows
 
 _BLOCK = 1 << 13
 _SMALL = 1e-3
@@ -127,8 +128,8 @@ def _chord_angle(e, s):
     |a + b| = 2 cos(θ/2): the arctangent of d/|a + b| keeps full precision at both ends of [0, π] (arcsin
     loses it near π), at half the cost of atan2; the antipode (|a + b| = 0) gives π, not a division by zero.
     """
-    d = np.sqrt(np.einsum("i...,i...->...", e, e))
-    cs = np.sqrt(np.einsum("i...,i...->...", s, s))
+    d = np.sqrt(dot_rows(e, e))
+    cs = np.sqrt(dot_rows(s, s))
     theta = 2 * np.arctan(d / np.maximum(cs, 1e-300))
     return d, 0.5 * cs, theta
 
@@ -151,8 +152,8 @@ def _distance_jet(a, b, order):
     any_zero = bool(zero.any())
     d_safe = np.where(zero, 1.0, d) if any_zero else d
     e1 = a[1] - b[1]
-    e1e1 = np.einsum("i...,i...->...", e1, e1)
-    d1 = np.einsum("i...,i...->...", e0, e1) / d_safe
+    e1e1 = dot_rows(e1, e1)
+    d1 = dot_rows(e0, e1) / d_safe
     th_over_d = theta / d_safe
     if any_zero:  # coincident end points: θ′ is the speed of separation, θ/d → 1
         d1[zero] = np.sqrt(e1e1[zero])
@@ -164,7 +165,7 @@ def _distance_jet(a, b, order):
     if order > 1:
         e2 = a[2] - b[2]
         perp2 = np.maximum(e1e1 - d1 * d1, 0.0)
-        dd2 = th_over_d * (perp2 + np.einsum("i...,i...->...", e0, e2))  # θ·d″
+        dd2 = th_over_d * (perp2 + dot_rows(e0, e2))  # θ·d″
         thth2 = (dd2 + theta * d * d1 * d1 * 0.25 * inv_ch * inv_ch) * inv_ch
         if any_zero:
             thth2[zero] = 0.0

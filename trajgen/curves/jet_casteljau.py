@@ -34,6 +34,8 @@ import math
 
 import numpy as np
 
+from trajgen.geometry.sphere import dot_rows
+
 #: below these arguments the series are used (relative truncation error < 1e-17 with the terms kept)
 _SERIES_V = 0.5
 _SERIES_D = 0.0625
@@ -82,13 +84,18 @@ def compose(f, a):
 
 def dot(x, y):
     """The jet of ⟨x, y⟩ over the leading (component) axis."""
-    def ip(p, q):
-        return np.einsum("i...,i...->...", p, q)
-
+    ip = dot_rows
     return [ip(x[0], y[0]),
             ip(x[1], y[0]) + ip(x[0], y[1]),
             ip(x[2], y[0]) + 2 * ip(x[1], y[1]) + ip(x[0], y[2]),
             ip(x[3], y[0]) + 3 * (ip(x[2], y[1]) + ip(x[1], y[2])) + ip(x[0], y[3])]
+
+
+def squared_norm(x):
+    """The jet of |x|², as :func:`dot` (x, x) with the symmetric terms taken once (the same to rounding)."""
+    ip = dot_rows
+    return [ip(x[0], x[0]), 2 * ip(x[1], x[0]), 2 * ip(x[2], x[0]) + 2 * ip(x[1], x[1]),
+            2 * ip(x[3], x[0]) + 6 * ip(x[2], x[1])]
 
 
 # --------------------------------------------------------------------------- the two analytic functions
@@ -178,7 +185,7 @@ def _angle(a, b, dsq):
     """θ = d(a, b) with its sine and cosine from the chords |a − b| = 2 sin(θ/2), |a + b| = 2 cos(θ/2)
     (full precision at both ends of [0, π])."""
     d = np.sqrt(dsq)
-    ch = 0.5 * np.sqrt(np.einsum("i...,i...->...", a + b, a + b))
+    ch = 0.5 * np.sqrt(dot_rows(a + b, a + b))
     return 2 * np.arctan2(d, 2 * ch), d * ch, ch * ch - 0.25 * dsq
 
 
@@ -216,7 +223,7 @@ def evaluate_block(ctrl, t):
     a, b = ctrl[:, :-1], ctrl[:, 1:]
     zero = [0.0, 0.0, 0.0]
     # level 1: the end points are control points, so u is a constant of the segment
-    theta = _angle(a, b, np.einsum("i...,i...->...", a - b, a - b))[0]
+    theta = _angle(a, b, dot_rows(a - b, a - b))[0]
     u = [theta * theta] + zero
     pts = _combine(_weight_jets(t, u), [a] + zero, [b] + zero)
     for _ in range(ctrl.shape[1] - 2):
@@ -317,7 +324,7 @@ def _start_jet_block(x, n, lower=True):
     pair = min(n - 1, 2)
     a1, b1 = legs.w0[:, :pair], legs.w0[:, 1 : pair + 1]
     e1 = a1 - b1
-    d1 = legs.chord(slice(0, pair), lambda: 2 * _ip(legs.e0[:, :pair], e1), lambda: -2 * _ip(legs.c0[:, :pair], a1 + b1))
+    d1 = legs.chord(slice(0, pair), lambda: 2 * dot_rows(legs.e0[:, :pair], e1), lambda: -2 * dot_rows(legs.c0[:, :pair], a1 + b1))
     u1 = legs.r[0][:pair] * d1  # g′ = 1/S
     cos1, inv1 = -0.5 * legs.s[0][:pair] * u1, legs.r[1][:pair] * u1
     m1 = b1 - legs.cos0[:pair] * a1 - cos1 * legs.a0[:, :pair]
@@ -360,21 +367,17 @@ def _second_chord(legs, p0, p1, x1, e1, c1):
     e0, c0, x0, u0 = legs.e0[:, 0], legs.c0[:, 0], legs.a0[:, 0], legs.u0
 
     def near():
-        ed = _ip(e0, p0 - p1)
-        return -(u0[0] * _ip(e0, x0) - u0[1] * _ip(e0, x1) + ed), ed + _ip(e1, e1)
+        ed = dot_rows(e0, p0 - p1)
+        return -(u0[0] * dot_rows(e0, x0) - u0[1] * dot_rows(e0, x1) + ed), ed + dot_rows(e1, e1)
 
     def far():
-        cs = _ip(c0, p0 + p1)
-        return u0[0] * _ip(c0, x0) + u0[1] * _ip(c0, x1) + cs, -(cs + _ip(c1, c1))
+        cs = dot_rows(c0, p0 + p1)
+        return u0[0] * dot_rows(c0, x0) + u0[1] * dot_rows(c0, x1) + cs, -(cs + dot_rows(c1, c1))
 
     if legs.any_far and legs.far[0].any():
         (n1, n2), (f1, f2) = near(), far()
         return np.where(legs.far[0], f1, n1), np.where(legs.far[0], f2, n2)
     return near()
-
-
-def _ip(p, q):
-    return np.einsum("i...,i...->...", p, q)
 
 
 class _Legs:
@@ -386,7 +389,7 @@ class _Legs:
 
     def __init__(self, a0, b0):
         self.a0, self.e0, self.c0 = a0, a0 - b0, a0 + b0
-        dsq, csq = _ip(self.e0, self.e0), _ip(self.c0, self.c0)
+        dsq, csq = dot_rows(self.e0, self.e0), dot_rows(self.c0, self.c0)
         cos_th = 0.25 * (csq - dsq)  # ⟨a, b⟩
         if dsq.max(initial=0.0) < _SERIES_D:  # short legs (the usual case): u = g(D) by its series
             self.u0 = _series(_ANGLE_SQ[:1], dsq, _ANGLE_SQ_VALUE_RATIOS)[0]

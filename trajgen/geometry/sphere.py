@@ -26,6 +26,11 @@ def dot(a, b):
     return np.einsum("...i,...i->...", a, b)
 
 
+def dot_rows(a, b):
+    """Inner product over the leading axis, of component-major (m+1, …) arrays (:func:`dot` is over the last)."""
+    return np.einsum("i...,i...->...", a, b)
+
+
 def norm(a):
     return np.sqrt(dot(a, a))
 
@@ -35,14 +40,17 @@ def sinc(x):
     return np.sinc(np.asarray(x) / np.pi)
 
 
-def sinc_prime(x):
-    """d/dx sinc x = (x cos x − sin x)/x², by its series below |x| = 0.1 where the closed form cancels."""
+def sinc_prime(x, sin=None, cos=None):
+    """d/dx sinc x = (x cos x − sin x)/x², by its series below |x| = 0.1 where the closed form cancels; ``sin``
+    and ``cos`` are sin x and cos x when the caller has them already."""
     x = np.asarray(x, float)
     small = np.abs(x) < 0.1
     xs = np.where(small, 1.0, x)
     x2 = x * x
     series = x * (-1 / 3 + x2 * (1 / 30 + x2 * (-1 / 840 + x2 / 45360)))
-    return np.where(small, series, (xs * np.cos(xs) - np.sin(xs)) / xs**2)
+    if sin is None:
+        sin, cos = np.sin(xs), np.cos(xs)
+    return np.where(small, series, (xs * cos - sin) / xs**2)
 
 
 def distance(p, q):

@@ -319,19 +319,10 @@ def _derivative_splines(ambient):
 
 def _normalised(p):
     """The jet of q = p/|p| from the component-major jet of p, component-major too: each (m+1, len(t))."""
-    rsq = _squared_norm(p)
+    rsq = jets.squared_norm(p)
     r = np.sqrt(rsq[0])
     root = jets.compose([r, 0.5 / r, -0.25 / r**3, 0.375 / r**5], rsq)  # √x and its derivatives
     return jets.div(p, root)
-
-
-def _squared_norm(p):
-    """The jet of |p|² (Leibniz with the symmetric terms once: :func:`~trajgen.curves.jet_casteljau.dot`)."""
-    def ip(x, y):
-        return np.einsum("i...,i...->...", x, y)
-
-    return [ip(p[0], p[0]), 2 * ip(p[1], p[0]), 2 * ip(p[2], p[0]) + 2 * ip(p[1], p[1]),
-            2 * ip(p[3], p[0]) + 6 * ip(p[2], p[1])]
 
 
 def _end_third_derivatives(ctrl, h):
