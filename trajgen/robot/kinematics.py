@@ -276,9 +276,10 @@ def _axis_rates(u1, u2, u3, qd):
     return w1, w2, _cross(w1, u2), _cross(w2, u3)
 
 
-def _axis_accelerations(u1, u2, u3, qd, qdd):
-    """ü_2 = ẇ_1 × u_2 + w_1 × u̇_2, ü_3 = ẇ_2 × u_3 + w_2 × u̇_3, ẇ_1 = q̈_1 u_1, ẇ_2 = ẇ_1 + q̈_2 u_2 + q̇_2 u̇_2."""
-    w1, w2, u2d, u3d = _axis_rates(u1, u2, u3, qd)
+def _axis_accelerations(u1, u2, u3, qd, qdd, rates):
+    """ü_2 = ẇ_1 × u_2 + w_1 × u̇_2, ü_3 = ẇ_2 × u_3 + w_2 × u̇_3, ẇ_1 = q̈_1 u_1, ẇ_2 = ẇ_1 + q̈_2 u_2 + q̇_2 u̇_2;
+    ``rates`` are :func:`_axis_rates` of the same axes and q̇."""
+    w1, w2, u2d, u3d = rates
     w1d = qdd[0] * u1
     w2d = w1d + qdd[1] * u2 + qd[1] * u2d
     return _cross(w1d, u2) + _cross(w1, u2d), _cross(w2d, u3) + _cross(w2, u3d)
@@ -311,7 +312,8 @@ def jacobian_ddot(wrist: Wrist, joints, joint_vel, joint_acc) -> np.ndarray:
     j = _joints_array(joints)
     qd = _joints_array(joint_vel, "joint_vel").T
     qdd = _joints_array(joint_acc, "joint_acc").T
-    return _columns(*_axis_accelerations(*_axes_rows(wrist, j), qd, qdd))
+    u = _axes_rows(wrist, j)
+    return _columns(*_axis_accelerations(*u, qd, qdd, _axis_rates(*u, qd)))
 
 
 def joint_rates(wrist: Wrist, joints, omega, alpha, jerk=None):
@@ -328,12 +330,13 @@ def joint_rates(wrist: Wrist, joints, omega, alpha, jerk=None):
     u = _axes_rows(wrist, j)
     inverse = _Inverse(*u)
     qd = inverse(omega)
-    _, _, u2d, u3d = _axis_rates(*u, qd)
+    rates = _axis_rates(*u, qd)
+    u2d, u3d = rates[2:]
     qdd = inverse(alpha - (qd[1] * u2d + qd[2] * u3d))        # J̇ q̇: J̇'s first column is zero
     if jerk is None:
         return qd.T, qdd.T
     jerk = _joints_array(jerk, "jerk").T
-    u2dd, u3dd = _axis_accelerations(*u, qd, qdd)
+    u2dd, u3dd = _axis_accelerations(*u, qd, qdd, rates)
     rhs = jerk - 2.0 * (qdd[1] * u2d + qdd[2] * u3d) - (qd[1] * u2dd + qd[2] * u3dd)
     return qd.T, qdd.T, inverse(rhs).T
 
