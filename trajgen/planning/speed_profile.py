@@ -159,6 +159,19 @@ def velocity_limit_curve(rates: PathRates, bounds: Bounds, tool, linear) -> np.n
     return lo_x
 
 
+class Sweep(NamedTuple):
+    """Per-interval constants of the backward and forward passes (:func:`_sweep_terms`): the K-free bound
+    ``static`` (N,), the tool terms and K-dependent linear pairs of the backward pass, the r = 0 bound
+    ``flat`` and the other linear pairs of the forward pass, and 2Δu per interval."""
+
+    static: np.ndarray
+    tool_back: list
+    back: list
+    flat: np.ndarray
+    fore: list
+    h2: list
+
+
 class Constraints(NamedTuple):
     """The limits on the grid as the profile uses them: tool terms, linear terms, limit curve, and the
     per-interval constants of the two passes (:func:`_sweep_terms`)."""
@@ -166,7 +179,7 @@ class Constraints(NamedTuple):
     tool: tuple
     linear: tuple
     cap: np.ndarray
-    sweep: tuple
+    sweep: Sweep
 
 
 def constraints(rates: PathRates, bounds: Bounds) -> Constraints:
@@ -211,12 +224,12 @@ def _sweep_terms(u, tool, linear):
     back = _pairs(he, slope, finite & (slope > 0))
     flat = np.where(finite & (r == 0), e, np.inf).min(axis=1)
     fore = _pairs(e, r, finite & (r != 0))
-    return static, tool_back, back, flat, fore, h2.tolist()
+    return Sweep(static, tool_back, back, flat, fore, h2.tolist())
 
 
 def _backward(capl, sweep):
     """The largest controllable x_j from rest at the end (see the module docstring)."""
-    _, tool_back, back, _, _, _ = sweep
+    tool_back, back = sweep.tool_back, sweep.back
     n = len(capl) - 1
     big_k = [0.0] * (n + 1)
     k_next = 0.0
@@ -240,7 +253,7 @@ def _backward(capl, sweep):
 
 def _forward(big_k, tool, sweep):
     """The largest admissible ü at every step, within the controllable set."""
-    _, _, _, flat, fore, h2l = sweep
+    flat, fore, h2l = sweep.flat, sweep.fore, sweep.h2
     w2, beta, g2, big_r = (a.tolist() for a in tool)
     flatl = flat.tolist()
     n = len(big_k) - 1
@@ -275,8 +288,7 @@ def time_optimal_profile(rates: PathRates, bounds: Bounds, extra_cap=None, prepa
     u = np.asarray(rates.u, float)
     prepared = prepared if prepared is not None else constraints(rates, bounds)
     cap = prepared.cap if extra_cap is None else np.minimum(prepared.cap, extra_cap)
-    static = prepared.sweep[0]
-    big_k = _backward(np.concatenate([np.minimum(cap[:-1], static), cap[-1:]]).tolist(), prepared.sweep)
+    big_k = _backward(np.concatenate([np.minimum(cap[:-1], prepared.sweep.static), cap[-1:]]).tolist(), prepared.sweep)
     x = np.asarray(_forward(big_k, prepared.tool, prepared.sweep))
     x[-1] = 0.0
     h2 = 2.0 * np.diff(u)
