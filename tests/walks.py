@@ -56,3 +56,77 @@ def rough_walk(seed, count):
         gaps.extend(rng.uniform(0.04, 0.08, rng.integers(3, 9)))
     times = np.concatenate([[0.0], np.cumsum(gaps[: count - 1])])
     return q * np.where(np.arange(count) % 2 == 1, -1.0, 1.0)[:, None], times
+
+
+def coarse_walk(rng, count, lo_deg=5.0, hi_deg=140.0):
+    """Taught-pose waypoints: ``count`` orientations with steps of lo..hi degrees about random axes, random
+    quaternion signs (scalar-first (count, 4))."""
+    ang = np.deg2rad(rng.uniform(lo_deg, hi_deg, count - 1))
+    axes = rng.normal(size=(count - 1, 3))
+    axes /= np.linalg.norm(axes, axis=1, keepdims=True)
+    steps = Rotation.from_rotvec(ang[:, None] * axes)
+    r = [Rotation.random(random_state=rng)]
+    for s in steps:
+        r.append(s * r[-1])
+    q = Rotation.concatenate(r).as_quat(scalar_first=True)
+    return q * rng.choice([-1.0, 1.0], size=count)[:, None]
+
+
+def waypoint_times(rng, q, kind, speed=1.0):
+    """Waypoint times from 0 for orientations ``q``: "chord" (proportional to the rotation angle of each
+    step at ``speed`` rad/s, at least 1 ms), "uniform" (the mean chord time each) or "irregular" (chord
+    times scaled by 0.3-3 at random)."""
+    steps = rotation_steps(q)
+    gaps = np.maximum(steps / speed, 1e-3)
+    if kind == "uniform":
+        gaps = np.full_like(gaps, gaps.mean())
+    elif kind == "irregular":
+        gaps = gaps * rng.uniform(0.3, 3.0, gaps.size)
+    elif kind != "chord":
+        raise ValueError(f"unknown time kind {kind!r}")
+    return np.concatenate([[0.0], np.cumsum(gaps)])
+
+
+def rotation_steps(q):
+    """Rotation angle (rad) of each step between consecutive scalar-first quaternions."""
+    d = np.abs(np.einsum("ij,ij->i", q[:-1], q[1:]))
+    return 2.0 * np.arccos(np.clip(d, 0.0, 1.0))
+
+
+def polygon_stray(path, waypoints, chunk=4096):
+    """Largest rotation angle (rad) from the samples ``path`` (M, 4) to the geodesic polygon of
+    ``waypoints`` (N, 4), both scalar-first, signs free.
+
+    On S³ the nearest point of the great circle through a and b to x is the normalised projection of x onto
+    span(a, b); where it falls outside the arc the nearest point is an end. The rotation angle is twice the
+    S³ angle, minimised over ±x (q and −q are one rotation).
+    """
+    w = np.array(waypoints, float)
+    w /= np.linalg.norm(w, axis=1, keepdims=True)
+    for i in range(1, len(w)):                           # shortest arcs between neighbours
+        if w[i - 1] @ w[i] < 0:
+            w[i] = -w[i]
+    a, b = w[:-1], w[1:]
+    # orthonormal basis (a, e) of each segment's plane
+    e = b - np.einsum("ij,ij->i", a, b)[:, None] * a
+    en = np.linalg.norm(e, axis=1)
+    e = np.where(en[:, None] > 1e-15, e / np.where(en > 1e-15, en, 1.0)[:, None], 0.0)
+    arc = np.arctan2(en, np.einsum("ij,ij->i", a, b))
+    worst = 0.0
+    x_all = np.asarray(path, float)
+    x_all = x_all / np.linalg.norm(x_all, axis=1, keepdims=True)
+    for lo in range(0, len(x_all), chunk):
+        x = x_all[lo:lo + chunk]
+        ca, ce = x @ a.T, x @ e.T                       # (M, N) coordinates in each plane
+        best = np.full(len(x), np.inf)
+        for sign in (1.0, -1.0):
+            phi = np.arctan2(sign * ce, sign * ca)       # angle of the projection along the arc
+            r = np.hypot(ca, ce)
+            inside = (phi >= 0) & (phi <= arc[None, :])
+            d_in = np.arccos(np.clip(r, 0.0, 1.0))
+            d_a = np.arccos(np.clip(sign * ca, -1.0, 1.0))
+            d_b = np.arccos(np.clip(sign * (x @ b.T), -1.0, 1.0))
+            d = np.where(inside, d_in, np.minimum(d_a, d_b))
+            best = np.minimum(best, d.min(axis=1))
+        worst = max(worst, float(best.max()))
+    return 2.0 * worst
