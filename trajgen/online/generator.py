@@ -1,0 +1,490 @@
+r"""Online orientation generation: follow a target that may change every cycle, from any safe state, within
+norm limits on the true angular velocity, acceleration and jerk, exactly on SO(3).
+
+Each call of :meth:`OnlineGenerator.step` advances one period :math:`h = 1/\text{rate}` with a constant world
+angular jerk :math:`u`, so :math:`α` is piecewise linear and :math:`ω` piecewise quadratic in time, continuous
+(no jumps, whatever the target does). The orientation is integrated from :math:`\dot q = \tfrac12 ω ⊗ q` by
+the Magnus expansion of the polynomial ω over the period (Iserles & Nørsett 1999),
+
+.. math:: q_{k+1} = \exp\!\big(\tfrac12 Ω\big) ⊗ q_k,\qquad
+          Ω = ω h + α \tfrac{h^2}2 + u \tfrac{h^3}6
+              - \tfrac{h^3}{12}\, ω × α - \tfrac{h^4}{24}\, ω × u - \tfrac{h^5}{120}\, α × u,
+
+the exact first two Magnus terms (the integral of ω and half the double integral of its commutators); the
+rest is :math:`O(h^5 |ω|^2 |α|)` per period — 1e-13 rad at 500 Hz and 5 rad/s. So the reported ω, α and jerk
+*are* the rates of the sampled orientation; the limits are held on them (:mod:`trajgen.online.laws`: every
+cycle starts and ends in the safe set, which bounds |ω|, |α| and |jerk| everywhere in between), not on a
+chart's rates.
+
+Choice of the jerk, recomputed every cycle from the state (model-predictive; nothing stored between cycles):
+
+1. the error :math:`e = \log(q_T ⊗ q^{-1})`, the world rotation vector from the output to the target, of
+   angle at most π (the short way; the same for :math:`q_T` and :math:`-q_T`, and never a turn more), and
+   the relative rate :math:`ν = ω - ω_T`;
+2. if the three-cycle dead-beat jerks landing :math:`(-e, ν, α)` on zero keep every limit, the first of
+   them — the exact landing;
+3. otherwise along :math:`\hat e` the one-axis time-optimal law (full jerk while the time-optimal stop still
+   ends short of the target, full braking jerk once it would overshoot, the secant between the two on the
+   switching cycle) and, across :math:`\hat e`, a jerk turning the sideways rate ν⊥ to zero; then the safety
+   filter of :mod:`trajgen.online.laws`.
+
+A rest-to-rest move along a geodesic keeps :math:`\hat e` fixed, ν⊥ = 0, and is the one-axis double-S
+profile sampled on the cycle grid. A target given with a rate ω_T moves on at that rate (``exp(½ ω_T t) ⊗
+q_T``) until the next :meth:`~OnlineGenerator.set_target`; the generator catches it and moves with it.
+
+With a ``wrist`` every target is checked by the wrist's inverse kinematics before it is accepted (inside the
+joint ranges and outside ``singularity_margin``; :class:`~trajgen.errors.UnreachableError` otherwise, the
+previous target kept), and every sample carries the joint angles (continuous from the previous sample) and
+their exact velocity, acceleration and jerk (:func:`trajgen.robot.kinematics.joint_rates`).
+"""
+
+from __future__ import annotations
+
+import math
+
+from trajgen.errors import InputError, UnreachableError
+from trajgen.online import laws
+from trajgen.online.rotations import conjugate, exp_rotvec, log_short, multiply, normalized
+
+#: the target counts as reached when the error angle, relative rate and acceleration are below these
+REACHED_ANGLE = 1e-9       # rad
+REACHED_RATE = 1e-9        # rad/s, rad/s²
+UNIT_TOL = 1e-6            # a target quaternion's norm may differ from 1 by this much (then it is normalised)
+BISECTION_STEPS = 12
+DEADBEAT_CYCLES = (3, 5, 8)  # landings tried, shortest first
+PLAN_SLACK = 10 * laws.REL_TOL
+ORBIT_FRACTION = 0.3       # stop first when braking would drift sideways by more than this share of |e|
+E_NOISE = 1e-14            # rad: the rounding of the error vector e from unit quaternions (with margin)       # blend resolution of the safety filter: 2⁻¹² of the jerk change
+
+
+def _advance(q, w, a, u, h):
+    """``(q, ω, α)`` after ``h`` seconds of constant jerk ``u`` from ``(q, ω, α)``: the Magnus step of the
+    module docstring for the orientation, exact polynomials for the rates."""
+    wx, wy, wz = w
+    ax, ay, az = a
+    ux, uy, uz = u
+    h2, h3 = h * h, h * h * h
+    c1, c2, c3 = h3 / 12.0, h2 * h2 / 24.0, h2 * h3 / 120.0
+    ox = wx * h + ax * h2 / 2 + ux * h3 / 6 - c1 * (wy * az - wz * ay) - c2 * (wy * uz - wz * uy) - c3 * (ay * uz - az * uy)
+    oy = wy * h + ay * h2 / 2 + uy * h3 / 6 - c1 * (wz * ax - wx * az) - c2 * (wz * ux - wx * uz) - c3 * (az * ux - ax * uz)
+    oz = wz * h + az * h2 / 2 + uz * h3 / 6 - c1 * (wx * ay - wy * ax) - c2 * (wx * uy - wy * ux) - c3 * (ax * uy - ay * ux)
+    return (multiply(exp_rotvec(ox, oy, oz), q),
+            (wx + ax * h + ux * h2 / 2, wy + ay * h + uy * h2 / 2, wz + az * h + uz * h2 / 2),
+            (ax + ux * h, ay + uy * h, az + uz * h))
+
+
+def _clip(x, y, z, limit):
+    """The vector cut to norm ``limit``."""
+    n = math.sqrt(x * x + y * y + z * z)
+    if n <= limit:
+        return (x, y, z)
+    f = limit / n
+    return (x * f, y * f, z * f)
+
+
+def _norm_cross(ax, ay, az, bx, by, bz):
+    return math.sqrt((ay * bz - az * by) ** 2 + (az * bx - ax * bz) ** 2 + (ax * by - ay * bx) ** 2)
+
+
+def _root(f, lo, hi, flo, fhi, steps=40):
+    """A root of ``f`` in [lo, hi] with f(lo) < 0 < f(hi) (Illinois regula falsi, to rounding)."""
+    side = 0
+    for _ in range(steps):
+        x = (lo * fhi - hi * flo) / (fhi - flo)
+        fx = f(x)
+        if fx > 0.0:
+            hi, fhi = x, fx
+            if side == 1:
+                flo *= 0.5
+            side = 1
+        elif fx < 0.0:
+            lo, flo = x, fx
+            if side == -1:
+                fhi *= 0.5
+            side = -1
+        else:
+            return x
+        if hi - lo <= 1e-15 * (1.0 + abs(hi)):
+            break
+    return lo
+
+
+class OnlineSample:
+    """One output sample: time ``t`` (s since :meth:`OnlineGenerator.reset`), orientation ``q`` (w, x, y, z),
+    world-frame ``omega``, ``alpha``, ``jerk`` (the jerk held over the period that ended here) as tuples,
+    ``reached``; with a wrist also ``joints``, ``joint_velocity``, ``joint_acceleration``, ``joint_jerk``
+    (tuples, rad and its rates), else None."""
+
+    __slots__ = ("t", "q", "omega", "alpha", "jerk", "reached", "joints", "joint_velocity",
+                 "joint_acceleration", "joint_jerk")
+
+    def __init__(self, t, q, omega, alpha, jerk, reached, joints=None, joint_velocity=None,
+                 joint_acceleration=None, joint_jerk=None):
+        self.t, self.q, self.omega, self.alpha, self.jerk, self.reached = t, q, omega, alpha, jerk, reached
+        self.joints, self.joint_velocity = joints, joint_velocity
+        self.joint_acceleration, self.joint_jerk = joint_acceleration, joint_jerk
+
+    def __repr__(self) -> str:
+        return (f"OnlineSample(t={self.t:.6g}, q={self.q}, omega={self.omega}, alpha={self.alpha}, "
+                f"jerk={self.jerk}, reached={self.reached})")
+
+
+def _positive(value, name: str) -> float:
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        v = float("nan")
+    if not (math.isfinite(v) and v > 0):
+        raise InputError(f"{name} must be a positive finite number, got {value!r}")
+    return v
+
+
+def _vector(value, name: str) -> tuple[float, float, float]:
+    if value is None:
+        return (0.0, 0.0, 0.0)
+    try:
+        x, y, z = (float(c) for c in value)
+    except (TypeError, ValueError):
+        raise InputError(f"{name} must be 3 numbers (x, y, z) in rad/s or rad/s², got {value!r}") from None
+    if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(z)):
+        raise InputError(f"{name} must be finite, got {value!r}")
+    return (x, y, z)
+
+
+def unit_quaternion(value, name: str = "target") -> tuple[float, float, float, float]:
+    """``value`` as a unit quaternion tuple (w, x, y, z); InputError unless 4 finite numbers of norm 1 ± 1e-6."""
+    try:
+        w, x, y, z = (float(c) for c in value)
+    except (TypeError, ValueError):
+        raise InputError(f"{name} must be 4 numbers [w, x, y, z], got {value!r}") from None
+    n = math.sqrt(w * w + x * x + y * y + z * z)
+    if not (math.isfinite(n) and abs(n - 1.0) <= UNIT_TOL):
+        raise InputError(f"{name} must be a unit quaternion [w, x, y, z] (norm {n:.6g}); normalise it")
+    return (w / n, x / n, y / n, z / n)
+
+
+class OnlineGenerator:
+    """Jerk-limited online orientation generator at ``rate`` Hz (see the module docstring).
+
+    ``max_angular_velocity``, ``max_angular_acceleration`` and ``max_angular_jerk`` bound the norms of the
+    world-frame ω, α and jerk of the output. Call :meth:`reset` with the present state, :meth:`set_target`
+    whenever a target arrives, and :meth:`step` once per period.
+    """
+
+    def __init__(self, rate, *, max_angular_velocity, max_angular_acceleration, max_angular_jerk, wrist=None):
+        self.rate = _positive(rate, "rate")
+        self.max_angular_velocity = _positive(max_angular_velocity, "max_angular_velocity")
+        self.max_angular_acceleration = _positive(max_angular_acceleration, "max_angular_acceleration")
+        self.max_angular_jerk = _positive(max_angular_jerk, "max_angular_jerk")
+        self.period = 1.0 / self.rate
+        self._gains = tuple(laws.deadbeat_gains(self.period, n) for n in DEADBEAT_CYCLES)
+        self.wrist = wrist
+        if wrist is not None:
+            import dataclasses
+
+            import numpy as np
+
+            self._free_wrist = dataclasses.replace(wrist, ranges=np.array([[-np.inf, np.inf]] * 3))
+        self.reset((1.0, 0.0, 0.0, 0.0))
+
+    # ------------------------------------------------------------------ state and target
+    def reset(self, q, omega=None, alpha=None) -> None:
+        """Start from orientation ``q`` with world rates ``omega`` (rad/s) and ``alpha`` (rad/s²), default
+        rest; the target becomes ``q`` itself. The state must lie in the safe set (braking at full jerk keeps
+        |ω| within its limit; :mod:`trajgen.online.laws`), else InputError."""
+        q = unit_quaternion(q, "reset orientation")
+        w = _vector(omega, "reset omega")
+        a = _vector(alpha, "reset alpha")
+        V, A, J = self.max_angular_velocity, self.max_angular_acceleration, self.max_angular_jerk
+        slack = 1.0 + laws.REL_TOL
+        na, nw = math.sqrt(sum(c * c for c in a)), math.sqrt(sum(c * c for c in w))
+        reach = laws.braking_reach(*w, *a, J, self.period)
+        if na > A * slack or nw > V * slack or reach > V * slack:
+            raise InputError(f"reset state |omega| = {nw:.6g} rad/s, |alpha| = {na:.6g} rad/s² cannot be kept "
+                             f"within the limits ({V:g} rad/s, {A:g} rad/s², {J:g} rad/s³): braking at full jerk "
+                             f"would reach {reach:.6g} rad/s; start slower or raise max_angular_jerk")
+        self.t = 0.0
+        self._q, self._w, self._a, self._u = q, w, a, (0.0, 0.0, 0.0)
+        self._target, self._target_w = q, (0.0, 0.0, 0.0)
+        self._joints = None
+        if self.wrist is not None:
+            self._joints = self._ik(q, None)
+        self._reached = nw == 0.0 and na == 0.0
+
+    def set_target(self, q, omega=None) -> None:
+        """Follow orientation ``q`` (w, x, y, z; ``q`` and ``−q`` are the same target), moving on at world rate
+        ``omega`` (rad/s, default at rest). Refused with InputError (UnreachableError with a wrist whose
+        kinematics cannot reach it) without changing the current target."""
+        q = unit_quaternion(q)
+        w = _vector(omega, "target omega")
+        if math.sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]) > self.max_angular_velocity:
+            raise InputError(f"target omega {w} exceeds max_angular_velocity {self.max_angular_velocity:g} rad/s")
+        if self.wrist is not None:
+            self._ik(q, self._joints)           # raises UnreachableError
+        self._target, self._target_w = q, w
+        self._reached = False
+
+    @property
+    def target(self):
+        """The target now (moved on at its rate since it was set), (w, x, y, z)."""
+        return self._target
+
+    @property
+    def reached(self) -> bool:
+        """True once the output sits on the target: error ≤ 1e-9 rad, rate and acceleration ≤ 1e-9."""
+        return self._reached
+
+    @property
+    def state(self):
+        """``(q, omega, alpha)`` of the last sample."""
+        return self._q, self._w, self._a
+
+    # ------------------------------------------------------------------ one period
+    def step(self) -> OnlineSample:
+        """Advance one period and return the new sample (see the module docstring for the law)."""
+        h = self.period
+        q, (wx, wy, wz), (ax, ay, az) = self._q, self._w, self._a
+        tx, ty, tz = self._target_w
+        if self._reached and tx == 0.0 and ty == 0.0 and tz == 0.0:
+            self.t += h
+            self._u = (0.0, 0.0, 0.0)
+            return self._sample()
+        ex, ey, ez = log_short(multiply(self._target, conjugate(q)))
+        nx, ny, nz = wx - tx, wy - ty, wz - tz
+        pieces = self._pieces(ex, ey, ez, nx, ny, nz)
+        w, a = self._w, self._a
+        for tau, u in pieces:
+            q, w, a = _advance(q, w, a, u, tau)
+        self._q, self._w, self._a, self._u = normalized(q), w, a, u
+        if tx != 0.0 or ty != 0.0 or tz != 0.0:
+            self._target = normalized(multiply(exp_rotvec(tx * h, ty * h, tz * h), self._target))
+        self.t += h
+        self._reached = self._landed(ex, ey, ez, nx, ny, nz, ax, ay, az, pieces)
+        if self._reached and tx == 0.0 and ty == 0.0 and tz == 0.0:
+            self._w = self._a = (0.0, 0.0, 0.0)        # at rest: below 1e-9, exactly zero from here on
+        return self._sample()
+
+    # ------------------------------------------------------------------ the laws
+    def _landed(self, ex, ey, ez, nx, ny, nz, bx, by, bz, pieces) -> bool:
+        """Whether the state after this cycle's ``pieces`` (predicted by the linear relative model, exact to
+        O(|e| |ν| h) — far below the tolerance at these sizes) is on the target."""
+        px, py, pz, vx, vy, vz = -ex, -ey, -ez, nx, ny, nz
+        for tau, (ux, uy, uz) in pieces:
+            px += tau * (vx + tau * (bx / 2 + tau * ux / 6))
+            py += tau * (vy + tau * (by / 2 + tau * uy / 6))
+            pz += tau * (vz + tau * (bz / 2 + tau * uz / 6))
+            vx, vy, vz = vx + tau * (bx + tau * ux / 2), vy + tau * (by + tau * uy / 2), vz + tau * (bz + tau * uz / 2)
+            bx, by, bz = bx + tau * ux, by + tau * uy, bz + tau * uz
+        if px * px + py * py + pz * pz > REACHED_ANGLE ** 2:
+            return False
+        r2 = REACHED_RATE ** 2
+        return vx * vx + vy * vy + vz * vz <= r2 and bx * bx + by * by + bz * bz <= r2
+
+    def _last_stop(self, ex, ey, ez, nx, ny, nz, d):
+        """The stop that ends within two cycles along a straight line (ν ∥ α ∥ e to rounding), as pieces; the
+        dead-beat lands in three cycles and would need more than the jerk limit to match it. None otherwise.
+        The line is ν's: near the end |e| is so small that its direction is rounding noise."""
+        h, J, A = self.period, self.max_angular_jerk, self.max_angular_acceleration
+        ax, ay, az = self._a
+        nn = math.sqrt(nx * nx + ny * ny + nz * nz)
+        if nn == 0.0:
+            return None
+        na = math.sqrt(ax * ax + ay * ay + az * az)
+        if (_norm_cross(nx, ny, nz, ax, ay, az) > 1e-9 * nn * na
+                or _norm_cross(ex, ey, ez, nx, ny, nz) > (1e-9 * d + E_NOISE) * nn):
+            return None
+        dx, dy, dz = nx / nn, ny / nn, nz / nn
+        a = ax * dx + ay * dy + az * dz
+        if laws.stop_duration(nn, a, J, A) > 2.0 * h:
+            return None
+        if laws.stop_displacement(nn, a, J, A) < (ex * dx + ey * dy + ez * dz) * (1.0 - 1e-12) - 1e-15:
+            return None
+        return tuple((tau, (j * dx, j * dy, j * dz)) for tau, j in laws.stop_pieces(nn, a, J, A, h))
+
+    def _deadbeat(self, ex, ey, ez, nx, ny, nz):
+        """The first jerk of the shortest landing (:data:`DEADBEAT_CYCLES`) that keeps every limit, else None."""
+        ax, ay, az = self._a
+        J2 = (self.max_angular_jerk * (1.0 + laws.REL_TOL)) ** 2
+        h = self.period
+        for gains in self._gains:
+            gx, gv, ga = gains[0]
+            u0 = (-gx * ex + gv * nx + ga * ax, -gx * ey + gv * ny + ga * ay, -gx * ez + gv * nz + ga * az)
+            if u0[0] * u0[0] + u0[1] * u0[1] + u0[2] * u0[2] > J2:
+                continue
+            w, a = self._w, self._a
+            for gx, gv, ga in gains:        # the whole landing within the limits, every state safe
+                u = (-gx * ex + gv * nx + ga * ax, -gx * ey + gv * ny + ga * ay, -gx * ez + gv * nz + ga * az)
+                if u[0] * u[0] + u[1] * u[1] + u[2] * u[2] > J2:
+                    break
+                w = (w[0] + h * (a[0] + h * u[0] / 2), w[1] + h * (a[1] + h * u[1] / 2), w[2] + h * (a[2] + h * u[2] / 2))
+                a = (a[0] + h * u[0], a[1] + h * u[1], a[2] + h * u[2])
+                if not self._safe(w, a):
+                    break
+            else:
+                return u0
+        return None
+
+    def _safe(self, w, a, slack=laws.REL_TOL) -> bool:
+        """(ω, α) in the safe set (:mod:`trajgen.online.laws`), up to the relative rounding ``slack``."""
+        V = self.max_angular_velocity * (1.0 + slack)
+        A = self.max_angular_acceleration * (1.0 + slack)
+        if a[0] * a[0] + a[1] * a[1] + a[2] * a[2] > A * A or w[0] * w[0] + w[1] * w[1] + w[2] * w[2] > V * V:
+            return False
+        return laws.braking_reach(*w, *a, self.max_angular_jerk, self.period) <= V
+
+    def _pieces(self, ex, ey, ez, nx, ny, nz):
+        """This cycle's jerk, as ``((duration, jerk), ...)``: the dead-beat landing when it keeps the limits
+        and the stop under way would not end sooner; else along ê the one-axis time-optimal law — the
+        time-optimal stop, followed exactly (its switches inside the cycle), once it no longer ends short of
+        the target, else full jerk through the safety filter until the cycle's instant where the stop
+        would end on the target — and across ê a jerk turning the sideways rate ν⊥ to zero. A plan whose
+        piece ends leave the safe set falls back to one filtered jerk for the whole cycle."""
+        h, J, A = self.period, self.max_angular_jerk, self.max_angular_acceleration
+        ax, ay, az = self._a
+        d = math.sqrt(ex * ex + ey * ey + ez * ez)
+        nn = math.sqrt(nx * nx + ny * ny + nz * nz)
+        if nn > 0.0 and _norm_cross(ex, ey, ez, nx, ny, nz) <= (1e-9 * d + E_NOISE) * nn:
+            # e lies on the line of the relative motion to within its rounding (|e| carries an absolute
+            # error of ~1e-16 rad, so near the end its own direction is noise): the line is ν's
+            f = (1.0 if ex * nx + ey * ny + ez * nz >= 0.0 else -1.0) / nn
+            dx, dy, dz = f * nx, f * ny, f * nz
+        elif d > 0.0:
+            dx, dy, dz = ex / d, ey / d, ez / d
+        else:
+            n = math.sqrt(ax * ax + ay * ay + az * az) or 1.0
+            dx, dy, dz = -ax / n, -ay / n, -az / n
+        v = nx * dx + ny * dy + nz * dz
+        a = ax * dx + ay * dy + az * dz
+        # across ê: the sideways rate ν⊥ as a position, α⊥ as its rate, jerk as its acceleration, on the
+        # time-optimal braking curve α⊥ = −ν̂⊥ (√(J²h²/4 + 2J|ν⊥|) − Jh/2)
+        sx, sy, sz = nx - v * dx, ny - v * dy, nz - v * dz
+        bx, by, bz = ax - a * dx, ay - a * dy, az - a * dz
+        s = math.sqrt(sx * sx + sy * sy + sz * sz)
+        g = min(A, math.sqrt(0.25 * J * J * h * h + 2.0 * J * s) - 0.5 * J * h) / s if s > 0.0 else 0.0
+        px, py, pz = (-g * sx - bx) / h, (-g * sy - by) / h, (-g * sz - bz) / h
+        on_stop = laws.stop_displacement(v, a, J, A) >= d * (1.0 - 1e-12) - 1e-15
+        landing = self._last_stop(ex, ey, ez, nx, ny, nz, d)
+        if landing is not None:
+            self._law = "landing"
+            return landing
+        u = self._deadbeat(ex, ey, ez, nx, ny, nz)
+        if u is not None:
+            self._law = "dead-beat"
+            return ((h, u),)
+        if s > 1e-6 * nn and s * (nn / A + A / J + h) > ORBIT_FRACTION * d:
+            # braking now would still drift sideways by a good part of the distance: the error direction
+            # would turn faster than the line law can follow (and could orbit the target); stop first
+            self._law = "stopping"
+            return ((h, self._filtered(self._stopping(nx, ny, nz))),)
+        if on_stop:
+            plan = [(tau, _clip(j * dx + px, j * dy + py, j * dz + pz, J)) for tau, j in laws.stop_pieces(v, a, J, A, h)]
+        else:
+            u = self._filtered((J * dx + px, J * dy + py, J * dz + pz))
+            up = u[0] * dx + u[1] * dy + u[2] * dz
+
+            def short(t):                   # > 0 once the stop from time t would overshoot
+                return (laws.stop_displacement(v + t * (a + t * up / 2), a + t * up, J, A)
+                        - d + t * (v + t * (a / 2 + t * up / 6)))
+
+            hi = short(h)
+            if hi <= 0.0:
+                self._law = "line"
+                return ((h, u),)
+            ts = _root(short, 0.0, h, short(0.0), hi)
+            vs, as_ = v + ts * (a + ts * up / 2), a + ts * up
+            plan = [(ts, u)] + [(tau, _clip(j * dx + px, j * dy + py, j * dz + pz, J))
+                                for tau, j in laws.stop_pieces(vs, as_, J, A, h - ts)]
+        w, b = self._w, self._a
+        for tau, (ux, uy, uz) in plan:
+            w = (w[0] + tau * (b[0] + tau * ux / 2), w[1] + tau * (b[1] + tau * uy / 2), w[2] + tau * (b[2] + tau * uz / 2))
+            b = (b[0] + tau * ux, b[1] + tau * uy, b[2] + tau * uz)
+            # a plan of pieces is checked with ten times the filter's rounding slack: the filter keeps states
+            # within that slack, and a stop from a state at the limit must not be refused for its rounding
+            if ux * ux + uy * uy + uz * uz > (J * (1 + laws.REL_TOL)) ** 2 or not self._safe(w, b, PLAN_SLACK):
+                self._law = "fallback"
+                return ((h, self._filtered(plan[0][1])),)
+        self._law = "stop" if on_stop else "switch"
+        return plan
+
+    def _stopping(self, nx, ny, nz):
+        """The jerk bringing the relative rate ν and α to rest: in rate space ν is a position and α its rate,
+        braked along ν̂ on the time-optimal curve, α across ν̂ turned to zero."""
+        h, J, A = self.period, self.max_angular_jerk, self.max_angular_acceleration
+        ax, ay, az = self._a
+        nn = math.sqrt(nx * nx + ny * ny + nz * nz)
+        if nn == 0.0:
+            return (-ax / h, -ay / h, -az / h)
+        kx, ky, kz = nx / nn, ny / nn, nz / nn
+        a = ax * kx + ay * ky + az * kz
+        want = -min(A, math.sqrt(0.25 * J * J * h * h + 2.0 * J * nn) - 0.5 * J * h)
+        uk = (want - a) / h
+        return (uk * kx - (ax - a * kx) / h, uk * ky - (ay - a * ky) / h, uk * kz - (az - a * kz) / h)
+
+    def _filtered(self, want):
+        """``want`` cut to the jerk limit and the acceleration ball, then blended towards braking until the
+        next state is safe (:mod:`trajgen.online.laws`)."""
+        h, J, A = self.period, self.max_angular_jerk, self.max_angular_acceleration
+        (wx, wy, wz), (ax, ay, az) = self._w, self._a
+        ux, uy, uz = want
+        n = math.sqrt(ux * ux + uy * uy + uz * uz)
+        if n > J:
+            ux, uy, uz = ux * J / n, uy * J / n, uz * J / n
+        bx, by, bz = ax + ux * h, ay + uy * h, az + uz * h
+        nb = math.sqrt(bx * bx + by * by + bz * bz)
+        if nb > A:                          # radial projection onto the α ball: never a larger jerk
+            f = A / nb
+            ux, uy, uz = (bx * f - ax) / h, (by * f - ay) / h, (bz * f - az) / h
+
+        def nxt(cx, cy, cz):
+            return ((wx + h * (ax + h * cx / 2), wy + h * (ay + h * cy / 2), wz + h * (az + h * cz / 2)),
+                    (ax + h * cx, ay + h * cy, az + h * cz))
+
+        if self._safe(*nxt(ux, uy, uz)):
+            return (ux, uy, uz)
+        nw = math.sqrt(wx * wx + wy * wy + wz * wz)
+        r = (ux * wx + uy * wy + uz * wz) / nw if nw > 0.0 else 0.0
+        if r > 0.0:                         # at the speed limit: keep the turn, drop the push outwards
+            ux, uy, uz = ux - r * wx / nw, uy - r * wy / nw, uz - r * wz / nw
+            if self._safe(*nxt(ux, uy, uz)):
+                return (ux, uy, uz)
+        na = math.sqrt(ax * ax + ay * ay + az * az)
+        k = -min(J, na / h) / na if na > 0.0 else 0.0
+        kx, ky, kz = k * ax, k * ay, k * az            # braking: safe from a safe state
+        lo, hi = 0.0, 1.0
+        for _ in range(BISECTION_STEPS):
+            mid = 0.5 * (lo + hi)
+            if self._safe(*nxt(kx + mid * (ux - kx), ky + mid * (uy - ky), kz + mid * (uz - kz))):
+                lo = mid
+            else:
+                hi = mid
+        return (kx + lo * (ux - kx), ky + lo * (uy - ky), kz + lo * (uz - kz))
+
+    # ------------------------------------------------------------------ samples and the wrist
+    def _sample(self) -> OnlineSample:
+        if self.wrist is None:
+            return OnlineSample(self.t, self._q, self._w, self._a, self._u, self._reached)
+
+        from trajgen.robot import kinematics
+
+        # the path between targets is not checked against the ranges here: the joints stay continuous and
+        # the caller (e.g. the servo follower) holds its own limits
+        self._joints = tuple(kinematics.inverse_kinematics(self._free_wrist, [self._q], self._joints)[0].tolist())
+        qd, qdd, qddd = kinematics.joint_rates(self.wrist, [self._joints], [self._w], [self._a], [self._u])
+        return OnlineSample(self.t, self._q, self._w, self._a, self._u, self._reached, self._joints,
+                            tuple(qd[0].tolist()), tuple(qdd[0].tolist()), tuple(qddd[0].tolist()))
+
+    def _ik(self, q, previous):
+        """Joint angles of ``q`` nearest ``previous`` (home when None), inside the ranges and the singularity
+        margin; UnreachableError otherwise."""
+        from trajgen.robot import kinematics
+
+        joints = kinematics.inverse_kinematics(self.wrist, [q], previous)[0]
+        dist = float(kinematics.singularity_distance(self.wrist, joints)[0])
+        if dist < self.wrist.singularity_margin:
+            raise UnreachableError(f"target {tuple(round(c, 6) for c in q)} puts the wrist {math.degrees(dist):.2f} "
+                                   f"deg from its singularity, inside the margin "
+                                   f"{math.degrees(self.wrist.singularity_margin):.1f} deg")
+        return tuple(joints.tolist())
+
+
+__all__ = ["OnlineGenerator", "OnlineSample", "unit_quaternion"]
