@@ -38,6 +38,9 @@ _LAZY = {
     "OrientationSpline": ("trajgen.splines.orientation_spline", "OrientationSpline"),
     "Limits": ("trajgen.planning.timing", "Limits"),
     "load_waypoints": ("trajgen.io.waypoints", "load_waypoints"),
+    # online generation
+    "OnlineGenerator": ("trajgen.online.generator", "OnlineGenerator"),
+    "online": ("trajgen.online", None),
     # wrist
     "load_wrist": ("trajgen.robot.wrist", "load_wrist"),
     "Wrist": ("trajgen.robot.wrist", "Wrist"),

@@ -50,7 +50,7 @@ from trajgen.online.rotations import conjugate, exp_rotvec, log_short, multiply,
 REACHED_ANGLE = 1e-9       # rad
 REACHED_RATE = 1e-9        # rad/s, rad/s²
 UNIT_TOL = 1e-6            # a target quaternion's norm may differ from 1 by this much (then it is normalised)
-BISECTION_STEPS = 12
+BLEND_STEPS = 6            # regula falsi steps of the safety filter's blend towards braking
 DEADBEAT_CYCLES = (3, 5, 8)  # landings tried, shortest first
 PLAN_SLACK = 10 * laws.REL_TOL
 ORBIT_FRACTION = 0.3       # stop first when braking would drift sideways by more than this share of |e|
@@ -297,16 +297,18 @@ class OnlineGenerator:
         a = ax * dx + ay * dy + az * dz
         if laws.stop_duration(nn, a, J, A) > 2.0 * h:
             return None
-        if laws.stop_displacement(nn, a, J, A) < (ex * dx + ey * dy + ez * dz) * (1.0 - 1e-12) - 1e-15:
-            return None
+        d_line = ex * dx + ey * dy + ez * dz
+        if abs(laws.stop_displacement(nn, a, J, A) - d_line) > 1e-9 * d + E_NOISE:
+            return None                     # this stop would not end on the target
         return tuple((tau, (j * dx, j * dy, j * dz)) for tau, j in laws.stop_pieces(nn, a, J, A, h))
 
-    def _deadbeat(self, ex, ey, ez, nx, ny, nz):
-        """The first jerk of the shortest landing (:data:`DEADBEAT_CYCLES`) that keeps every limit, else None."""
+    def _deadbeat(self, ex, ey, ez, nx, ny, nz, landings):
+        """The first jerk of the shortest of ``landings`` (gains, :data:`DEADBEAT_CYCLES`) that keeps every
+        limit, else None."""
         ax, ay, az = self._a
         J2 = (self.max_angular_jerk * (1.0 + laws.REL_TOL)) ** 2
         h = self.period
-        for gains in self._gains:
+        for gains in landings:
             gx, gv, ga = gains[0]
             u0 = (-gx * ex + gv * nx + ga * ax, -gx * ey + gv * ny + ga * ay, -gx * ez + gv * nz + ga * az)
             if u0[0] * u0[0] + u0[1] * u0[1] + u0[2] * u0[2] > J2:
@@ -367,7 +369,12 @@ class OnlineGenerator:
         if landing is not None:
             self._law = "landing"
             return landing
-        u = self._deadbeat(ex, ey, ez, nx, ny, nz)
+        u = self._deadbeat(ex, ey, ez, nx, ny, nz, self._gains[:1])
+        if u is not None:
+            self._law = "dead-beat"
+            return ((h, u),)
+        # the longer landings only where the line law is not simply following its stop: they are slower
+        u = None if on_stop else self._deadbeat(ex, ey, ez, nx, ny, nz, self._gains[1:])
         if u is not None:
             self._law = "dead-beat"
             return ((h, u),)
@@ -401,6 +408,10 @@ class OnlineGenerator:
             # a plan of pieces is checked with ten times the filter's rounding slack: the filter keeps states
             # within that slack, and a stop from a state at the limit must not be refused for its rounding
             if ux * ux + uy * uy + uz * uz > (J * (1 + laws.REL_TOL)) ** 2 or not self._safe(w, b, PLAN_SLACK):
+                u = self._deadbeat(ex, ey, ez, nx, ny, nz, self._gains[1:]) if on_stop else None
+                if u is not None:
+                    self._law = "dead-beat"
+                    return ((h, u),)
                 self._law = "fallback"
                 return ((h, self._filtered(plan[0][1])),)
         self._law = "stop" if on_stop else "switch"
@@ -435,29 +446,49 @@ class OnlineGenerator:
             f = A / nb
             ux, uy, uz = (bx * f - ax) / h, (by * f - ay) / h, (bz * f - az) / h
 
-        def nxt(cx, cy, cz):
-            return ((wx + h * (ax + h * cx / 2), wy + h * (ay + h * cy / 2), wz + h * (az + h * cz / 2)),
-                    (ax + h * cx, ay + h * cy, az + h * cz))
+        V, Jt = self.max_angular_velocity * (1.0 + laws.REL_TOL), self.max_angular_jerk
+        A = A * (1.0 + laws.REL_TOL)
+        c2 = 0.5 * h * h
 
-        if self._safe(*nxt(ux, uy, uz)):
+        def excess(cx, cy, cz):             # > 0 when the next state leaves the safe set (relative)
+            bx, by, bz = ax + h * cx, ay + h * cy, az + h * cz
+            vx, vy, vz = wx + h * ax + c2 * cx, wy + h * ay + c2 * cy, wz + h * az + c2 * cz
+            na = math.sqrt(bx * bx + by * by + bz * bz)
+            c = na / (2.0 * Jt) + 0.5 * h
+            return max(na / A, math.sqrt(vx * vx + vy * vy + vz * vz) / V,
+                       math.sqrt((vx + c * bx) ** 2 + (vy + c * by) ** 2 + (vz + c * bz) ** 2) / V) - 1.0
+
+        if excess(ux, uy, uz) <= 0.0:
             return (ux, uy, uz)
         nw = math.sqrt(wx * wx + wy * wy + wz * wz)
         r = (ux * wx + uy * wy + uz * wz) / nw if nw > 0.0 else 0.0
         if r > 0.0:                         # at the speed limit: keep the turn, drop the push outwards
             ux, uy, uz = ux - r * wx / nw, uy - r * wy / nw, uz - r * wz / nw
-            if self._safe(*nxt(ux, uy, uz)):
+            hi_ex = excess(ux, uy, uz)
+            if hi_ex <= 0.0:
                 return (ux, uy, uz)
+        else:
+            hi_ex = excess(ux, uy, uz)
         na = math.sqrt(ax * ax + ay * ay + az * az)
         k = -min(J, na / h) / na if na > 0.0 else 0.0
         kx, ky, kz = k * ax, k * ay, k * az            # braking: safe from a safe state
-        lo, hi = 0.0, 1.0
-        for _ in range(BISECTION_STEPS):
-            mid = 0.5 * (lo + hi)
-            if self._safe(*nxt(kx + mid * (ux - kx), ky + mid * (uy - ky), kz + mid * (uz - kz))):
-                lo = mid
+        dx, dy, dz = ux - kx, uy - ky, uz - kz
+        lo, hi, flo, fhi = 0.0, 1.0, min(excess(kx, ky, kz), -1e-300), hi_ex
+        side = 0
+        for _ in range(BLEND_STEPS):        # Illinois regula falsi on the blend; ``lo`` stays safe
+            x = (lo * fhi - hi * flo) / (fhi - flo)
+            fx = excess(kx + x * dx, ky + x * dy, kz + x * dz)
+            if fx <= 0.0:
+                lo, flo = x, fx
+                if side == -1:
+                    fhi *= 0.5
+                side = -1
             else:
-                hi = mid
-        return (kx + lo * (ux - kx), ky + lo * (uy - ky), kz + lo * (uz - kz))
+                hi, fhi = x, fx
+                if side == 1:
+                    flo *= 0.5
+                side = 1
+        return (kx + lo * dx, ky + lo * dy, kz + lo * dz)
 
     # ------------------------------------------------------------------ samples and the wrist
     def _sample(self) -> OnlineSample:

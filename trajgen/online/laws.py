@@ -22,7 +22,7 @@ segment from ω to the old end point, which lies in the (convex) ball. The middl
 :math:`ω_k + \tfrac h2 α_k` lies on the same segment (:math:`B(a) ≥ a h/2`). Hence a cycle whose start and end
 states lie in S keeps all three limits everywhere inside it, and braking is always available: the generator
 takes the wanted jerk when its next state lies in S and otherwise the largest blend towards it from braking
-that does (bisection; braking itself always qualifies). Every state the generator visits lies in S.
+that does (regula falsi; braking itself always qualifies). Every state the generator visits lies in S.
 
 **Stopping displacement.** One axis, speed v and acceleration a towards a point at distance d: the
 time-optimal stop ramps the acceleration to :math:`-a_p` at :math:`-j_\max`, holds it (only if
