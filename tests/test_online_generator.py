@@ -182,7 +182,7 @@ def test_q_and_minus_q_give_the_same_motion():
     gens = [OnlineGenerator(500, max_angular_velocity=2, max_angular_acceleration=8, max_angular_jerk=80)
             for _ in range(2)]
     qt = Rotation.from_rotvec([0.3, -1.1, 0.4]).as_quat(scalar_first=True)
-    for g, sign in zip(gens, (1, -1)):
+    for g, sign in zip(gens, (1, -1), strict=True):
         g.reset((0.0, 0.0, 0.0, 1.0))                          # a half-turn about z, as (w, x, y, z)
         g.set_target(sign * qt)
     for _ in range(400):

@@ -55,7 +55,8 @@ def build_parser() -> argparse.ArgumentParser:
     ve.set_defaults(impl="trajgen.app.verify_command")
 
     st = sub.add_parser("stream", help="stream a trajectory to Dynamixel servos (or the emulator)")
-    st.add_argument("trajectory", help="trajectory CSV or NPZ (with or without joint columns)")
+    st.add_argument("trajectory", nargs="?", default=None,
+                    help="trajectory CSV or NPZ (with or without joint columns); omit it with --follow")
     st.add_argument("--wrist", default=None, help=f"wrist YAML (default: shipped {SHIPPED_WRIST})")
     st.add_argument("--servos", default=None, help=f"servo YAML (default: shipped {SHIPPED_SERVOS})")
     where = st.add_mutually_exclusive_group(required=True)
@@ -71,6 +72,17 @@ def build_parser() -> argparse.ArgumentParser:
                          "else the trajectory's own rate, one goal per sample)")
     st.add_argument("--speed-scale", type=float, default=1.0,
                     help="slow the trajectory down (0 < s <= 1), resampled exactly at the control rate")
+    st.add_argument("--follow", default=None, metavar="SOURCE",
+                    help="follow live targets instead of a trajectory: '-' (JSON lines {\"quat\": [w, x, y, z]} "
+                         "on standard input, optional \"omega\") or udp://127.0.0.1:PORT")
+    st.add_argument("--allow", action="append", default=[], metavar="HOST",
+                    help="with a UDP --follow source: accept datagrams from HOST (default: the first sender)")
+    st.add_argument("--idle", type=float, default=0.5, metavar="SECONDS",
+                    help="with --follow: bring a moving target to rest after this long without targets")
+    for name, unit in (("velocity", "rad/s"), ("acceleration", "rad/s²"), ("jerk", "rad/s³")):
+        st.add_argument(f"--max-angular-{name}", type=float, default=None,
+                        help=f"with --follow: the limit on |{name}| of the tool ({unit}; default: from the joint "
+                             f"limits)")
     st.set_defaults(impl="trajgen.app.stream_command")
 
     co = sub.add_parser("compare", help="plan waypoints four ways and compare them on the wrist")

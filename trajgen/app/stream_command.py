@@ -5,6 +5,10 @@ budget and the joint limits (:func:`drivers.prepare.prepare`), output paths writ
 servos answering with the expected model numbers and their present positions inside the limits
 (:class:`drivers.streamer.Streamer`).
 
+With ``--follow SOURCE`` live targets replace the trajectory (:mod:`drivers.follow`): the same checks before
+motion (configs, the bus budget at the control rate, output paths, the source opened — a UDP port bound —
+then the servos), the same safety net, stop policy, log and report, plus the targets' counts and latency.
+
 Exit codes: 0 clean run, 1 stopped by a fault (stop policy applied, log and JSON kept; also a fault while
 checking the servos, with nothing sent), 130 stopped by Ctrl-C (same safe stop), 2 bad input (an InputError;
 cli.py prints its one line, nothing moves, nothing is written).
@@ -38,6 +42,26 @@ def parse_fault(text: str) -> tuple[str, float]:
 
 
 def _check_options(args) -> list[tuple[str, float]]:
+    follow = getattr(args, "follow", None)
+    if (args.trajectory is None) == (follow is None):
+        raise InputError("trajgen stream needs a trajectory file or --follow SOURCE (one of them)")
+    if follow is None:
+        given = [o for o, v in (("--allow", args.allow), ("--max-angular-velocity", args.max_angular_velocity),
+                                ("--max-angular-acceleration", args.max_angular_acceleration),
+                                ("--max-angular-jerk", args.max_angular_jerk)) if v]
+        if given or args.idle != 0.5:
+            raise InputError(f"{(given or ['--idle'])[0]} applies to --follow only; drop it or add --follow SOURCE")
+    else:
+        if args.speed_scale != 1 or args.dry_run:
+            raise InputError("--follow takes no --speed-scale or --dry-run: the targets set the motion")
+        if args.allow and not follow.startswith("udp://"):
+            raise InputError("--allow applies to a UDP --follow source only")
+        if not args.idle > 0:
+            raise InputError(f"--idle must be > 0 s (found {args.idle:g})")
+        for name in ("max_angular_velocity", "max_angular_acceleration", "max_angular_jerk"):
+            v = getattr(args, name)
+            if v is not None and not (v > 0 and v < float("inf")):
+                raise InputError(f"--{name.replace('_', '-')} must be a positive number (found {v:g})")
     if args.fault and not args.emulate:
         raise InputError("--fault injects faults into the emulator only; add --emulate or drop --fault")
     faults = [parse_fault(f) for f in args.fault]
@@ -84,8 +108,73 @@ def _summary(report, where: str) -> str:
             f"{report.position_clamps + report.velocity_clamps} clamps")
 
 
+def _follow_summary(report, where: str) -> str:
+    lat = ("" if report.peak_target_latency_ms is None else
+           f", target-to-goal latency mean {report.mean_target_latency_ms:.2f} ms, peak "
+           f"{report.peak_target_latency_ms:.2f} ms")
+    return (f"trajgen stream --follow: {report.targets_received} targets ({report.targets_rejected} rejected, "
+            f"{report.senders_rejected} from other senders) to {where}, {report.samples_sent} cycles"
+            f"{lat}, {report.late_cycles} late cycles, {report.position_clamps + report.velocity_clamps} clamps")
+
+
+def _run_follow(args, faults) -> int:
+    from drivers.bus_budget import check_rate
+    from drivers.config import check_joint_names
+    from drivers.follow import Follower, default_limits
+    from drivers.limits import joint_limits
+    from drivers.targets import open_source
+    from trajgen.online import OnlineGenerator
+    from trajgen.robot.wrist import load_wrist
+
+    cfg = load_servos(args.servos or config_path("servos.yaml"))
+    wrist = load_wrist(args.wrist or config_path("wrist.yaml"))
+    check_joint_names(cfg, wrist.joint_names)
+    rate = args.rate if args.rate is not None else cfg.rate
+    if rate is None:
+        raise InputError("--follow needs a control rate: give --rate HZ or set rate in the servo config")
+    check_rate(cfg, rate)
+    limits = joint_limits(cfg, wrist)
+    v, a, j = default_limits(limits, cfg)
+    gen = OnlineGenerator(rate, max_angular_velocity=args.max_angular_velocity or v,
+                          max_angular_acceleration=args.max_angular_acceleration or a,
+                          max_angular_jerk=args.max_angular_jerk or j, wrist=wrist)
+    _check_outputs(args)
+    source = open_source(args.follow, args.allow).open()
+    emu = None
+    try:
+        if args.emulate:
+            emu = Emulator(cfg.ids, model_number=cfg.joints[0].model_number,
+                           initial_positions={jt.id: jt.zero_offset_ticks for jt in cfg.joints})
+            for kind, at in faults:
+                emu.schedule(kind, at)
+            port = emu.port_name
+        else:
+            port = args.port or cfg.port
+        bus = DynamixelBus(port, cfg.baud, cfg.joints, retries=cfg.comm_retries).open()
+        try:
+            bus.ping_check()
+            report = Follower(bus, cfg, limits).run_follow(gen, source, rate=rate, log_path=args.log,
+                                                           idle_s=args.idle)
+        finally:
+            bus.close()
+    finally:
+        source.close()
+        if emu is not None:
+            emu.close()
+    if args.json:
+        write_atomic(args.json, report.to_json() + "\n")
+    line = _follow_summary(report, "emulator" if args.emulate else port)
+    if report.stop_reason is None:
+        print(line)
+        return 0
+    print(f"{line}; STOPPED: {report.stop_reason}; {report.stop_action}", file=sys.stderr)
+    return 130 if report.stop_kind == "interrupted" else 1
+
+
 def run(args) -> int:
     faults = _check_options(args)
+    if args.follow is not None:
+        return _run_follow(args, faults)
     cfg = load_servos(args.servos or config_path("servos.yaml"))
     from trajgen.robot.wrist import load_wrist
 

@@ -188,9 +188,10 @@ class OnlineGenerator:
         self.reset((1.0, 0.0, 0.0, 0.0))
 
     # ------------------------------------------------------------------ state and target
-    def reset(self, q, omega=None, alpha=None) -> None:
+    def reset(self, q, omega=None, alpha=None, *, joints=None) -> None:
         """Start from orientation ``q`` with world rates ``omega`` (rad/s) and ``alpha`` (rad/s²), default
-        rest; the target becomes ``q`` itself. The state must lie in the safe set (braking at full jerk keeps
+        rest; the target becomes ``q`` itself. With a wrist, ``joints`` (its present angles) picks the inverse
+        kinematics branch and turn the joint path starts from (default: the wrist's home). The state must lie in the safe set (braking at full jerk keeps
         |ω| within its limit; :mod:`trajgen.online.laws`), else InputError."""
         q = unit_quaternion(q, "reset orientation")
         w = _vector(omega, "reset omega")
@@ -208,7 +209,7 @@ class OnlineGenerator:
         self._target, self._target_w = q, (0.0, 0.0, 0.0)
         self._joints = None
         if self.wrist is not None:
-            self._joints = self._ik(q, None)
+            self._joints = self._ik(q, None if joints is None else tuple(float(c) for c in joints))
         self._reached = nw == 0.0 and na == 0.0
 
     def set_target(self, q, omega=None) -> None:
@@ -228,6 +229,11 @@ class OnlineGenerator:
     def target(self):
         """The target now (moved on at its rate since it was set), (w, x, y, z)."""
         return self._target
+
+    @property
+    def target_omega(self):
+        """The target's world rate (rad/s), (0, 0, 0) for a target at rest."""
+        return self._target_w
 
     @property
     def reached(self) -> bool:

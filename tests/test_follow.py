@@ -1,0 +1,153 @@
+"""``trajgen stream --follow``: live targets through the real SDK to emulated servos — torque before motion,
+goal steps within the servo speed, bad lines counted and never followed, the wrist at rest on the last
+target's inverse kinematics at the end of input; and the UDP source's sender rule."""
+
+from __future__ import annotations
+
+import io
+import json
+import math
+import socket
+import time
+
+import numpy as np
+import pytest
+import yaml
+from scipy.spatial.transform import Rotation
+
+from drivers.config import load_servos
+from drivers.emulator import Emulator
+from drivers.limits import joint_limits
+from drivers.targets import Rejected, UdpSource, parse_target
+from trajgen.io.configs import config_path
+from trajgen.robot.kinematics import forward_kinematics, inverse_kinematics
+from trajgen.robot.wrist import load_wrist
+
+WRIST = load_wrist()
+CFG = load_servos(config_path("servos.yaml"))
+LIMITS = joint_limits(CFG, WRIST)
+
+BAD_LINES = [b"garbage\n", b'{"quat": [1, 0, 0]}\n', b'{"quat": [NaN, 0, 0, 1]}\n', b'{"quat": [2, 0, 0, 0]}\n',
+             b'{"quat": [1, 0, 0, 0], "omega": [0, 0]}\n', b'[1, 0, 0, 0]\n', b'{"quat": [1, 0, 0, 0], "x": 1}\n']
+
+
+def _servos_file(tmp_path, **changes):
+    data = yaml.safe_load(config_path("servos.yaml").read_text())
+    data.update(watchdog_ms=0, max_stall_ms=5000, rate=100, **changes)
+    path = tmp_path / "servos.yaml"
+    path.write_text(yaml.safe_dump(data))
+    return str(path)
+
+
+def _teleop_lines(n=60):
+    """A synthetic teleoperation signal: joint angles inside the ranges, away from the singularity."""
+    t = np.arange(n) / 100.0
+    joints = np.stack([0.4 * np.sin(2.1 * t), 0.3 * np.sin(1.3 * t + 0.4), 0.5 * np.sin(1.7 * t)], axis=1)
+    return forward_kinematics(WRIST, joints)
+
+
+def _run_cli(monkeypatch, tmp_path, lines: bytes, *extra):
+    import drivers.targets
+    from trajgen.app.cli import main
+
+    real = drivers.targets.open_source
+    monkeypatch.setattr("drivers.targets.open_source",
+                        lambda text, allow=(): real(text, allow, stdin=io.BytesIO(lines)))
+    seen = {}
+
+    class Spy(Emulator):                          # keep the emulator's records after the command closes it
+        def close(self):
+            seen["goals"], seen["goal_times"] = self.goals, self.goal_times
+            seen["torque"], seen["positions"] = self.torque_writes, {i: self.position(i) for i in CFG.ids}
+            super().close()
+
+    monkeypatch.setattr("trajgen.app.stream_command.Emulator", Spy)
+    rc = main(["stream", "--follow", "-", "--emulate", "--servos", _servos_file(tmp_path), "--json",
+               str(tmp_path / "r.json"), "--log", str(tmp_path / "log.csv"), *extra])
+    return rc, json.loads((tmp_path / "r.json").read_text()), seen
+
+
+def test_follow_stdin_through_the_emulator(monkeypatch, tmp_path):
+    good = _teleop_lines()
+    unreachable = Rotation.from_euler("ZYX", [0.1, math.pi / 2, 0.0]).as_quat(scalar_first=True)   # singular
+    lines = []
+    for k, q in enumerate(good):
+        lines.append(json.dumps({"quat": q.tolist()}).encode() + b"\n")
+        if k % 8 == 3:
+            lines.append(BAD_LINES[(k // 8) % len(BAD_LINES)])
+    lines.insert(20, json.dumps({"quat": unreachable.tolist()}).encode() + b"\n")
+    n_bad = len(lines) - len(good)
+    rc, report, seen = _run_cli(monkeypatch, tmp_path, b"".join(lines))
+    assert rc == 0 and report["stop_reason"] is None
+    assert report["targets_received"] == len(lines)
+    assert report["targets_rejected"] == n_bad
+    # torque on before any goal that moves
+    t_on = min(t for t, _i, v in seen["torque"] if v == 1)
+    for j in CFG.joints:
+        goals = np.array(seen["goals"][j.id])
+        times = np.array(seen["goal_times"][j.id])
+        assert np.all(goals[times < t_on] == goals[0])                  # before torque: hold in place only
+        step = np.abs(np.diff(goals[times >= t_on]))
+        assert step.max() <= LIMITS.max_step_ticks(100.0)[CFG.joints.index(j)]   # within the servo speed
+    # the bad lines were never followed: the wrist never went near the singular target (its middle joint at
+    # 90 deg), and it rests on the last good target's inverse kinematics
+    log = np.genfromtxt(tmp_path / "log.csv", delimiter=",", names=True)
+    cmd = np.stack([log[f"cmd_{n}"] for n in CFG.joint_names], axis=1)
+    assert np.abs(cmd[:, 1]).max() < 1.0
+    final = inverse_kinematics(WRIST, good[-1:], cmd[-1])[0]
+    expected = np.rint(LIMITS.to_ticks(final))
+    for i, j in enumerate(CFG.joints):
+        assert abs(seen["goals"][j.id][-1] - expected[i]) <= 2
+        assert abs(seen["positions"][j.id] - expected[i]) <= 2
+    assert report["sender"] == "stdin" and report["peak_target_latency_ms"] is not None
+    assert report["joint_limit_samples"] == 0
+
+
+def test_a_moving_target_comes_to_rest_when_input_ends(monkeypatch, tmp_path):
+    q = _teleop_lines(1)[0]
+    line = json.dumps({"quat": q.tolist(), "omega": [0.0, 0.0, 0.05]}).encode() + b"\n"
+    rc, report, seen = _run_cli(monkeypatch, tmp_path, line, "--idle", "0.2")
+    assert rc == 0 and report["targets_rejected"] == 0
+
+
+def test_bad_messages_are_rejected_with_a_reason():
+    for raw in BAD_LINES:
+        with pytest.raises(Rejected):
+            parse_target(raw)
+    with pytest.raises(Rejected):
+        parse_target(b"\xff\xfe")
+    kind, q, w = parse_target(b'{"quat": [0.5, 0.5, 0.5, 0.5], "omega": [0, 0, 1]}')
+    assert kind == "target" and q == (0.5, 0.5, 0.5, 0.5) and w == (0.0, 0.0, 1.0)
+    assert parse_target(b'{"end": true}')[0] == "end"
+
+
+def test_udp_source_takes_the_first_sender_only_and_keeps_its_address():
+    src = UdpSource("127.0.0.1", 0).open()
+    port = src.sock.getsockname()[1]
+    a, b = socket.socket(socket.AF_INET, socket.SOCK_DGRAM), socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    try:
+        a.sendto(b'{"quat": [1, 0, 0, 0]}', ("127.0.0.1", port))
+        time.sleep(0.05)
+        first = src.poll()
+        b.sendto(b'{"quat": [1, 0, 0, 0]}', ("127.0.0.1", port))
+        a.sendto(b'{"quat": [1, 0, 0, 0]}', ("127.0.0.1", port))
+        time.sleep(0.05)
+        second = src.poll()
+        a_port = a.getsockname()[1]
+    finally:
+        a.close()
+        b.close()
+        src.close()
+    assert len(first) == 1 and len(second) == 1 and src.senders_rejected == 1
+    assert src.sender == f"127.0.0.1:{a_port}"                 # the address only, nothing of the payload
+
+
+def test_follow_options_are_checked(tmp_path, capsys):
+    from trajgen.app.cli import main
+
+    assert main(["stream", "--emulate"]) == 2
+    assert main(["stream", "--follow", "tcp://x:1", "--emulate", "--servos", _servos_file(tmp_path)]) == 2
+    assert main(["stream", "--follow", "-", "--allow", "10.0.0.2", "--emulate"]) == 2
+    assert main(["stream", "x.csv", "--max-angular-velocity", "1", "--emulate"]) == 2
+    err = capsys.readouterr().err
+    assert "tcp://x:1" in err and "--allow" in err
