@@ -51,8 +51,6 @@ from drivers.streamer import (
     GoalLimiter,
     Streamer,
     StreamReport,
-    Overrun,
-    Settle,
     sleep_until,
 )
 from drivers.targets import Rejected, parse_target
