@@ -11,7 +11,7 @@ Sections:
    from the true path, RMS and peak |α| in the interior (between the third and the third-last waypoint),
    for trajgen, RotationSpline, the paper's recursion (where it stays finite) and Slerp.
 3. timing from limits — duration against the trapezoid lower bound.
-4. the paper's G² construction, the MuJoCo verifier's real-time factor and the servo stream (when the
+4. online generation against ruckig (:mod:`online_bench`), the paper's G² construction, the MuJoCo verifier's real-time factor and the servo stream (when the
    ``sim`` and ``drivers`` parts are installed).
 """
 
@@ -165,6 +165,7 @@ def optional_section() -> str:
 
 def sections():
     """The bench's parts in order: functions returning markdown. A part is one line here."""
+    import online_bench
     import smooth_bench
     import speed_bench
     import stream_bench
@@ -177,6 +178,7 @@ def sections():
         timing_section,
         timing_bench.section,
         stream_bench.section,
+        online_bench.section,
         optional_section,
     ]
 

@@ -154,7 +154,8 @@ def _vector(value, name: str) -> tuple[float, float, float]:
 def unit_quaternion(value, name: str = "target") -> tuple[float, float, float, float]:
     """``value`` as a unit quaternion tuple (w, x, y, z); InputError unless 4 finite numbers of norm 1 ± 1e-6."""
     try:
-        w, x, y, z = (float(c) for c in value)
+        w, x, y, z = value
+        w, x, y, z = float(w), float(x), float(y), float(z)
     except (TypeError, ValueError):
         raise InputError(f"{name} must be 4 numbers [w, x, y, z], got {value!r}") from None
     n = math.sqrt(w * w + x * x + y * y + z * z)
@@ -217,8 +218,11 @@ class OnlineGenerator:
         ``omega`` (rad/s, default at rest). Refused with InputError (UnreachableError with a wrist whose
         kinematics cannot reach it) without changing the current target."""
         q = unit_quaternion(q)
-        w = _vector(omega, "target omega")
-        if math.sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]) > self.max_angular_velocity:
+        if omega is None:
+            w = (0.0, 0.0, 0.0)
+        else:
+            w = _vector(omega, "target omega")
+        if w[0] * w[0] + w[1] * w[1] + w[2] * w[2] > self.max_angular_velocity ** 2:
             raise InputError(f"target omega {w} exceeds max_angular_velocity {self.max_angular_velocity:g} rad/s")
         if self.wrist is not None:
             self._ik(q, self._joints)           # raises UnreachableError
