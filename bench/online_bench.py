@@ -26,10 +26,10 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from scipy.spatial.transform import Rotation  # noqa: E402
+from scipy.spatial.transform import Rotation
 
-from trajgen import OnlineGenerator  # noqa: E402
-from trajgen.planning.double_s import double_s_duration  # noqa: E402
+from trajgen import OnlineGenerator
+from trajgen.planning.double_s import double_s_duration
 
 RUNS = 3
 CYCLES = 5000
