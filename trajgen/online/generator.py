@@ -308,7 +308,7 @@ class OnlineGenerator:
         if laws.stop_duration(nn, a, J, A) > 2.0 * h:
             return None
         d_line = ex * dx + ey * dy + ez * dz
-        if abs(laws.stop_displacement(nn, a, J, A) - d_line) > 1e-9 * d + E_NOISE:
+        if abs(laws.stop_displacement(nn, a, J, A) - d_line) > 1e-5 * d + E_NOISE:
             return None                     # this stop would not end on the target
         return tuple((tau, (j * dx, j * dy, j * dz)) for tau, j in laws.stop_pieces(nn, a, J, A, h))
 
@@ -411,21 +411,33 @@ class OnlineGenerator:
             vs, as_ = v + ts * (a + ts * up / 2), a + ts * up
             plan = [(ts, u)] + [(tau, _clip(j * dx + px, j * dy + py, j * dz + pz, J))
                                 for tau, j in laws.stop_pieces(vs, as_, J, A, h - ts)]
+        if self._plan_safe(plan):
+            self._law = "stop" if on_stop else "switch"
+            return plan
+        if not on_stop:                     # the switch inside the cycle left the safe set: stop from now
+            plan = [(tau, _clip(j * dx + px, j * dy + py, j * dz + pz, J)) for tau, j in laws.stop_pieces(v, a, J, A, h)]
+            if self._plan_safe(plan):
+                self._law = "early stop"
+                return plan
+        u = self._deadbeat(ex, ey, ez, nx, ny, nz, self._gains[1:]) if on_stop else None
+        if u is not None:
+            self._law = "dead-beat"
+            return ((h, u),)
+        self._law = "fallback"
+        return ((h, self._filtered(plan[0][1])),)
+
+    def _plan_safe(self, plan) -> bool:
+        """Every piece within the jerk limit and every piece end in the safe set. A plan of pieces is checked
+        with ten times the filter's rounding slack: the filter keeps states within that slack, and a stop
+        from a state at the limit must not be refused for its rounding."""
+        J2 = (self.max_angular_jerk * (1 + laws.REL_TOL)) ** 2
         w, b = self._w, self._a
         for tau, (ux, uy, uz) in plan:
             w = (w[0] + tau * (b[0] + tau * ux / 2), w[1] + tau * (b[1] + tau * uy / 2), w[2] + tau * (b[2] + tau * uz / 2))
             b = (b[0] + tau * ux, b[1] + tau * uy, b[2] + tau * uz)
-            # a plan of pieces is checked with ten times the filter's rounding slack: the filter keeps states
-            # within that slack, and a stop from a state at the limit must not be refused for its rounding
-            if ux * ux + uy * uy + uz * uz > (J * (1 + laws.REL_TOL)) ** 2 or not self._safe(w, b, PLAN_SLACK):
-                u = self._deadbeat(ex, ey, ez, nx, ny, nz, self._gains[1:]) if on_stop else None
-                if u is not None:
-                    self._law = "dead-beat"
-                    return ((h, u),)
-                self._law = "fallback"
-                return ((h, self._filtered(plan[0][1])),)
-        self._law = "stop" if on_stop else "switch"
-        return plan
+            if ux * ux + uy * uy + uz * uz > J2 or not self._safe(w, b, PLAN_SLACK):
+                return False
+        return True
 
     def _stopping(self, nx, ny, nz):
         """The jerk bringing the relative rate ν and α to rest: in rate space ν is a position and α its rate,
