@@ -29,8 +29,9 @@ and velocity in any case.
 Report fields beyond :class:`~drivers.streamer.StreamReport`'s: ``targets_received``, ``targets_rejected``,
 ``senders_rejected`` (UDP datagrams from another sender), ``sender`` (the sender's address only),
 ``peak_target_latency_ms`` / ``mean_target_latency_ms`` (from a target's arrival to the first goal sent
-towards it), ``joint_limit_samples``, ``max_angular_velocity`` / ``max_angular_acceleration`` /
-``max_angular_jerk`` (the generator's limits) and ``last_rejection`` (why the last bad message was refused).
+towards it), ``joint_limit_samples`` (samples whose exact joint rates exceeded a joint limit) and
+``last_rejection`` (why the last bad message was refused); ``limits`` also holds the generator's
+``max_angular_velocity``, ``max_angular_acceleration`` and ``max_angular_jerk``.
 """
 
 from __future__ import annotations
@@ -68,9 +69,6 @@ class FollowReport(StreamReport):
     peak_target_latency_ms: float | None = None
     mean_target_latency_ms: float | None = None
     joint_limit_samples: int = 0
-    max_angular_velocity: float = 0.0
-    max_angular_acceleration: float = 0.0
-    max_angular_jerk: float = 0.0
     last_rejection: str | None = None
 
 
@@ -79,10 +77,10 @@ class Follower(Streamer):
     :class:`~trajgen.online.OnlineGenerator` built for the wrist, on a connected bus."""
 
     def run_follow(self, generator, source, *, rate: float, log_path=None, idle_s: float = 0.5) -> FollowReport:
-        report = FollowReport(samples_total=0, late_threshold_ms=1e3 * 0.2 / rate, limits=self.limits.to_dict(),
-                              max_angular_velocity=generator.max_angular_velocity,
-                              max_angular_acceleration=generator.max_angular_acceleration,
-                              max_angular_jerk=generator.max_angular_jerk)
+        limits = {**self.limits.to_dict(), "max_angular_velocity": generator.max_angular_velocity,
+                  "max_angular_acceleration": generator.max_angular_acceleration,
+                  "max_angular_jerk": generator.max_angular_jerk}
+        report = FollowReport(samples_total=0, late_threshold_ms=1e3 * 0.2 / rate, limits=limits)
         self._set_rate(report, rate)
         report.limits_checked = ["position", "velocity", "acceleration", "jerk"]
         try:

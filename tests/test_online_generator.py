@@ -220,3 +220,29 @@ def test_a_moving_target_is_caught_and_followed_at_its_rate():
     assert err.magnitude() <= 1e-8
     s = gen.step()                                                    # and moves on with it
     assert np.allclose(s.omega, rate_t, atol=1e-8)
+
+
+def test_with_a_wrist_targets_out_of_reach_are_refused_and_samples_carry_the_joints():
+    from trajgen import load_wrist
+    from trajgen.errors import UnreachableError
+    from trajgen.robot.kinematics import forward_kinematics, jacobian
+
+    wrist = load_wrist()
+    gen = OnlineGenerator(200, max_angular_velocity=1.5, max_angular_acceleration=8, max_angular_jerk=80, wrist=wrist)
+    home = forward_kinematics(wrist, [[0.1, 0.2, -0.1]])[0]
+    gen.reset(home, joints=[0.1, 0.2, -0.1])
+    singular = Rotation.from_euler("ZYX", [0.2, math.pi / 2, 0.1]).as_quat(scalar_first=True)
+    with pytest.raises(UnreachableError, match="singularity"):
+        gen.set_target(singular)
+    assert gen.target == tuple(home)                                 # the previous target is kept
+    goal = forward_kinematics(wrist, [[0.6, -0.4, 0.8]])[0]
+    gen.set_target(goal)
+    samples = _run(gen)
+    joints = np.array([s.joints for s in samples])
+    assert np.allclose(forward_kinematics(wrist, joints) * np.sign(forward_kinematics(wrist, joints)[:, :1]),
+                       np.array([s.q for s in samples]) * np.sign(np.array([s.q for s in samples])[:, :1]),
+                       atol=1e-9)
+    J = jacobian(wrist, joints)                                      # ω = J q̇ (MuJoCo-free closed form)
+    assert np.allclose(np.einsum("nij,nj->ni", J, np.array([s.joint_velocity for s in samples])),
+                       np.array([s.omega for s in samples]), atol=1e-9)
+    assert np.allclose(joints[-1], [0.6, -0.4, 0.8], atol=1e-7)

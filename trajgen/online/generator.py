@@ -374,8 +374,9 @@ class OnlineGenerator:
         s = math.sqrt(sx * sx + sy * sy + sz * sz)
         g = min(A, math.sqrt(0.25 * J * J * h * h + 2.0 * J * s) - 0.5 * J * h) / s if s > 0.0 else 0.0
         px, py, pz = (-g * sx - bx) / h, (-g * sy - by) / h, (-g * sz - bz) / h
-        on_stop = laws.stop_displacement(v, a, J, A) >= d * (1.0 - 1e-12) - 1e-15
-        landing = self._last_stop(ex, ey, ez, nx, ny, nz, d)
+        stop = laws.stop_displacement(v, a, J, A)
+        on_stop = stop >= d * (1.0 - 1e-12) - 1e-15
+        landing = self._last_stop(ex, ey, ez, nx, ny, nz, d) if stop >= d * (1.0 - 1e-5) - E_NOISE else None
         if landing is not None:
             self._law = "landing"
             return landing
