@@ -278,6 +278,10 @@ class OnlineGenerator:
     def _landed(self, ex, ey, ez, nx, ny, nz, bx, by, bz, pieces) -> bool:
         """Whether the state after this cycle's ``pieces`` (predicted by the linear relative model, exact to
         O(|e| |ν| h) — far below the tolerance at these sizes) is on the target."""
+        h, J = self.period, self.max_angular_jerk
+        reach = h * (abs(nx) + abs(ny) + abs(nz) + h * (abs(bx) + abs(by) + abs(bz) + h * J))
+        if abs(ex) + abs(ey) + abs(ez) > 2.0 * (reach + REACHED_ANGLE):   # L1 ≤ √3 |e|: a sound bound
+            return False                    # too far to land within this cycle
         px, py, pz, vx, vy, vz = -ex, -ey, -ez, nx, ny, nz
         for tau, (ux, uy, uz) in pieces:
             px += tau * (vx + tau * (bx / 2 + tau * ux / 6))
