@@ -412,7 +412,7 @@ class OnlineGenerator:
             if hi <= 0.0:
                 self._law = "line"
                 return ((h, u),)
-            ts = _root(short, 0.0, h, short(0.0), hi)
+            ts = _root(short, 0.0, h, stop - d, hi)     # short(0) is the stop computed above
             vs, as_ = v + ts * (a + ts * up / 2), a + ts * up
             plan = [(ts, u)] + [(tau, _clip(j * dx + px, j * dy + py, j * dz + pz, J))
                                 for tau, j in laws.stop_pieces(vs, as_, J, A, h - ts)]
