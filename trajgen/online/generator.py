@@ -21,12 +21,20 @@ Choice of the jerk, recomputed every cycle from the state (model-predictive; not
 1. the error :math:`e = \log(q_T ⊗ q^{-1})`, the world rotation vector from the output to the target, of
    angle at most π (the short way; the same for :math:`q_T` and :math:`-q_T`, and never a turn more), and
    the relative rate :math:`ν = ω - ω_T`;
-2. if the three-cycle dead-beat jerks landing :math:`(-e, ν, α)` on zero keep every limit, the first of
-   them — the exact landing;
-3. otherwise along :math:`\hat e` the one-axis time-optimal law (full jerk while the time-optimal stop still
-   ends short of the target, full braking jerk once it would overshoot, the secant between the two on the
-   switching cycle) and, across :math:`\hat e`, a jerk turning the sideways rate ν⊥ to zero; then the safety
-   filter of :mod:`trajgen.online.laws`.
+2. a stop under way along a straight line (ν ∥ α ∥ e) that ends on the target within two cycles is followed
+   exactly, its switches inside the cycle;
+3. else, if the three-cycle dead-beat jerks landing :math:`(-e, ν, α)` on zero keep every limit, the first of
+   them — the exact landing (:mod:`trajgen.online.laws`); the least-squares landings over 5 and 8 cycles
+   where the line law is not following its stop;
+4. else, where braking would still drift sideways by more than 30 % of |e| (the error direction would turn
+   faster than the line law follows, and could orbit the target), the relative rate is first brought to
+   rest;
+5. else along :math:`\hat e` the one-axis time-optimal law — full jerk while the time-optimal stop from the
+   next state still ends short of the target, the stop itself (followed exactly, its switches inside the
+   cycle) once it would not, the switching instant found by regula falsi — and, across :math:`\hat e`, a jerk
+   braking the sideways rate ν⊥ on its time-optimal curve; a plan whose pieces leave the safe set starts the
+   stop at the cycle's start, or falls back to one filtered jerk. Every jerk that is not a checked plan goes
+   through the safety filter of :mod:`trajgen.online.laws`.
 
 A rest-to-rest move along a geodesic keeps :math:`\hat e` fixed, ν⊥ = 0, and is the one-axis double-S
 profile sampled on the cycle grid. A target given with a rate ω_T moves on at that rate (``exp(½ ω_T t) ⊗
@@ -381,7 +389,7 @@ class OnlineGenerator:
         stop = laws.stop_displacement(v, a, J, A)
         on_stop = stop >= d * (1.0 - 1e-12) - 1e-15
         landing = self._last_stop(ex, ey, ez, nx, ny, nz, d) if stop >= d * (1.0 - 1e-5) - E_NOISE else None
-        if landing is not None:
+        if landing is not None and self._plan_safe(landing):
             self._law = "landing"
             return landing
         u = self._deadbeat(ex, ey, ez, nx, ny, nz, self._gains[:1])
