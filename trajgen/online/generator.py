@@ -62,6 +62,7 @@ BLEND_STEPS = 6            # regula falsi steps of the safety filter's blend tow
 DEADBEAT_CYCLES = (3, 5, 8)  # landings tried, shortest first
 PLAN_SLACK = 10 * laws.REL_TOL
 ORBIT_FRACTION = 0.3       # stop first when braking would drift sideways by more than this share of |e|
+LANDING_TOL = 1e-12        # rad: a straight stop may end this far from the target (then reached at once)
 E_NOISE = 1e-14            # rad: the rounding of the error vector e from unit quaternions (with margin)       # blend resolution of the safety filter: 2⁻¹² of the jerk change
 
 
@@ -320,7 +321,7 @@ class OnlineGenerator:
         if laws.stop_duration(nn, a, J, A) > 2.0 * h:
             return None
         d_line = ex * dx + ey * dy + ez * dz
-        if abs(laws.stop_displacement(nn, a, J, A) - d_line) > 1e-5 * d + E_NOISE:
+        if abs(laws.stop_displacement(nn, a, J, A) - d_line) > 1e-5 * d + LANDING_TOL:
             return None                     # this stop would not end on the target
         return tuple((tau, (j * dx, j * dy, j * dz)) for tau, j in laws.stop_pieces(nn, a, J, A, h))
 
@@ -388,7 +389,7 @@ class OnlineGenerator:
         px, py, pz = (-g * sx - bx) / h, (-g * sy - by) / h, (-g * sz - bz) / h
         stop = laws.stop_displacement(v, a, J, A)
         on_stop = stop >= d * (1.0 - 1e-12) - 1e-15
-        landing = self._last_stop(ex, ey, ez, nx, ny, nz, d) if stop >= d * (1.0 - 1e-5) - E_NOISE else None
+        landing = self._last_stop(ex, ey, ez, nx, ny, nz, d) if stop >= d * (1.0 - 1e-5) - LANDING_TOL else None
         if landing is not None and self._plan_safe(landing):
             self._law = "landing"
             return landing
