@@ -56,7 +56,8 @@ from trajgen.online.rotations import conjugate, exp_rotvec, log_short, multiply,
 
 #: the target counts as reached when the error angle, relative rate and acceleration are below these
 REACHED_ANGLE = 1e-9       # rad
-REACHED_RATE = 1e-9        # rad/s, rad/s²
+REACHED_RATE = 1e-9        # rad/s
+REACHED_ACCELERATION = 1e-7  # rad/s²: the landing's SO(3) remainder (|e| |ν| h) is of this order
 UNIT_TOL = 1e-6            # a target quaternion's norm may differ from 1 by this much (then it is normalised)
 BLEND_STEPS = 6            # regula falsi steps of the safety filter's blend towards braking
 DEADBEAT_CYCLES = (3, 5, 8)  # landings tried, shortest first
@@ -250,7 +251,8 @@ class OnlineGenerator:
 
     @property
     def reached(self) -> bool:
-        """True once the output sits on the target: error ≤ 1e-9 rad, rate and acceleration ≤ 1e-9."""
+        """True once the output sits on the target: error ≤ 1e-9 rad, relative rate ≤ 1e-9 rad/s and
+        acceleration ≤ 1e-7 rad/s² (then, for a target at rest, exactly at rest from the next sample on)."""
         return self._reached
 
     @property
@@ -300,8 +302,8 @@ class OnlineGenerator:
             bx, by, bz = bx + tau * ux, by + tau * uy, bz + tau * uz
         if px * px + py * py + pz * pz > REACHED_ANGLE ** 2:
             return False
-        r2 = REACHED_RATE ** 2
-        return vx * vx + vy * vy + vz * vz <= r2 and bx * bx + by * by + bz * bz <= r2
+        return (vx * vx + vy * vy + vz * vz <= REACHED_RATE ** 2
+                and bx * bx + by * by + bz * bz <= REACHED_ACCELERATION ** 2)
 
     def _last_stop(self, ex, ey, ez, nx, ny, nz, d):
         """The stop that ends within two cycles along a straight line (ν ∥ α ∥ e to rounding), as pieces; the
