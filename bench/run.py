@@ -104,7 +104,7 @@ def timing_rows():
         traj = trajgen.plan(q, rate=500, max_angular_velocity=2.0, max_angular_acceleration=8.0)
         dt = time.perf_counter() - t0
         info = traj.info["timing"]
-        rows.append((n, info["duration_s"], info["lower_bound_s"], info["ratio_to_lower_bound"],
+        rows.append((n, info["duration"], info["lower_bound"], info["ratio_to_lower_bound"],
                      float(np.linalg.norm(traj.omega, axis=1).max()),
                      float(np.linalg.norm(traj.alpha, axis=1).max()), dt))
     return rows

@@ -69,8 +69,8 @@ def bench_stream(seconds: float = 10.0, rate: float = 1000.0, realtime: bool = T
         "cycles": cycles, "samples_total": report.samples_total, "samples_sent": report.samples_sent,
         "late_fraction": report.late_cycles / max(cycles, 1),
         "skipped_fraction": report.skipped_cycles / max(report.samples_total, 1),
-        "skipped_cycles": report.skipped_cycles, "max_lateness_ms": report.max_lateness_ms,
-        "p99_lateness_ms": report.p99_lateness_ms, "achieved_rate_hz": report.achieved_rate_hz,
+        "skipped_cycles": report.skipped_cycles, "peak_lateness_ms": report.peak_lateness_ms,
+        "p99_lateness_ms": report.p99_lateness_ms, "achieved_rate": report.achieved_rate,
         "drift_ms": report.drift_ms, "retries": report.retries, "read_misses": report.read_misses,
         "stop_reason": report.stop_reason,
     }
@@ -94,7 +94,7 @@ def bench_bare_loop(seconds: float = 3.0, rate: float = 1000.0, realtime: bool =
             sleep_until(deadline, spin)
             late[k] = time.perf_counter() - deadline
     return {"late_fraction": float(np.mean(late > LATE_FRACTION * period)),
-            "over_one_period": float(np.mean(late > period)), "max_lateness_ms": float(1e3 * late.max()),
+            "over_one_period": float(np.mean(late > period)), "peak_lateness_ms": float(1e3 * late.max()),
             "realtime_warning": got.warning}
 
 
@@ -160,14 +160,14 @@ def section(seconds: float = 10.0) -> str:
         if r["realtime_warning"]:
             notes.append(f"real-time run: {r['realtime_warning']}")
         rows.append(f"| stream, {name} | {100 * r['late_fraction']:.2f} % of {r['cycles']} | "
-                    f"{r['skipped_cycles']} ({100 * r['skipped_fraction']:.2f} %) | {r['max_lateness_ms']:.2f} ms | "
-                    f"{r['p99_lateness_ms']:.2f} ms | {r['achieved_rate_hz']:.1f} Hz | {r['drift_ms']:.3f} ms | "
+                    f"{r['skipped_cycles']} ({100 * r['skipped_fraction']:.2f} %) | {r['peak_lateness_ms']:.2f} ms | "
+                    f"{r['p99_lateness_ms']:.2f} ms | {r['achieved_rate']:.1f} Hz | {r['drift_ms']:.3f} ms | "
                     f"{100 * r['slow_bus_fraction']:.2f} % | {r['read_misses']} | {r['stop_reason'] or 'clean'} |")
     for realtime in (True, False):
         b = bench_bare_loop(3.0, 1000.0, realtime)
         name = "real-time" if realtime else "without real-time"
         rows.append(f"| bare sleep loop, {name} (no bus) | {100 * b['late_fraction']:.2f} % | "
-                    f"{100 * b['over_one_period']:.2f} % over a period | {b['max_lateness_ms']:.2f} ms | | | | | | |")
+                    f"{100 * b['over_one_period']:.2f} % over a period | {b['peak_lateness_ms']:.2f} ms | | | | | | |")
     p = bench_pty_floor()
     rows.append(f"| pty round trip, no SDK (real-time, the emulated bus's floor) | {100 * p['over_1ms']:.2f} % over "
                 f"1 ms | | {p['max_ms']:.2f} ms | {p['p99_ms']:.2f} ms | median {p['p50_ms']:.3f} ms | | | | |")

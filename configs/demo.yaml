@@ -9,8 +9,8 @@ name: demo
 description: 13-waypoint wrist tour with a dwell and a 176-degree turn, timed from limits
 rate: 500                                   # Hz, the servo bus rate (configs/servos.yaml)
 limits:
-  angular_velocity: 2.5                     # rad/s, |ω| of the tool
-  angular_acceleration: 10.0                # rad/s², |α| of the tool
+  max_angular_velocity: 2.5                     # rad/s, |ω| of the tool
+  max_angular_acceleration: 10.0                # rad/s², |α| of the tool
 waypoints:
   - {euler: [0, 0, 0], seq: ZYX, degrees: true, label: home}
   - {euler: [0, 35, 0], seq: ZYX, degrees: true, label: look-down}

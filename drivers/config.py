@@ -14,7 +14,7 @@ import numpy as np
 
 from trajgen.errors import InputError
 from trajgen.io import check_number as number
-from trajgen.io import read_yaml
+from trajgen.io import read_yaml, renamed_key
 
 # baud rates the SDK's PortHandler accepts (PortHandler.getCFlagBaud); others make openPort() fail
 SDK_BAUDS = (9600, 19200, 38400, 57600, 115200, 230400, 460800, 500000, 576000, 921600, 1000000, 1152000,
@@ -135,7 +135,7 @@ def _reject_unknown(where: str, data: dict, allowed: set) -> None:
     unknown = sorted(map(str, set(data) - allowed))
     renamed = [k for k in unknown if k in _RENAMED]
     if renamed:
-        raise InputError(f"{where}: key {renamed[0]} is now called {_RENAMED[renamed[0]]}; rename it")
+        raise InputError(renamed_key(where, renamed[0], _RENAMED[renamed[0]]))
     if unknown:
         raise InputError(f"{where}: unknown key(s) {', '.join(map(str, unknown))}; allowed: {', '.join(sorted(allowed))}")
 

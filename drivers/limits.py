@@ -56,7 +56,7 @@ class JointLimits:
         """Largest change of whole-tick goals per period of a path within the velocity limit (see module)."""
         return np.floor(self.max_joint_velocity * self.ticks_per_rad / rate + 1 + 1e-9).astype(np.int64)
 
-    def position_limits_rad(self, i: int) -> tuple[float, float]:
+    def position_limits(self, i: int) -> tuple[float, float]:
         """Joint ``i``'s tick range in rad, low-high."""
         a, b = (float(x) for x in self.to_rad(np.array([self.lo_ticks, self.hi_ticks], dtype=float))[:, i])
         return min(a, b), max(a, b)
@@ -64,7 +64,7 @@ class JointLimits:
     def to_dict(self) -> dict:
         """The limits as report fields (shared names), per joint."""
         jerk = None if self.max_joint_jerk is None else self.max_joint_jerk.tolist()
-        return {"position_limits_rad": [list(self.position_limits_rad(i)) for i in range(len(self.names))],
+        return {"position_limits": [list(self.position_limits(i)) for i in range(len(self.names))],
                 "max_joint_velocity": self.max_joint_velocity.tolist(),
                 "max_joint_acceleration": self.max_joint_acceleration.tolist(), "max_joint_jerk": jerk}
 
@@ -117,11 +117,11 @@ def check_motion(plan, limits: JointLimits) -> list[str]:
     if outside.any():
         i = int(np.argmax(outside.any(axis=1)))
         jn = int(np.argmax(outside[i]))
-        lo, hi = limits.position_limits_rad(jn)
+        lo, hi = limits.position_limits(jn)
         fail(i, jn, f"at {plan.joints[i, jn]:.4f} rad ({ticks[i, jn]} ticks) is outside its range "
                     f"[{lo:.4f}, {hi:.4f}] rad", "keep the path inside the servo and wrist joint ranges")
-    checks = [("velocity", plan.joint_vel, limits.max_joint_velocity, "rad/s"),
-              ("acceleration", plan.joint_acc, limits.max_joint_acceleration, "rad/s²")]
+    checks = [("velocity", plan.joint_velocity, limits.max_joint_velocity, "rad/s"),
+              ("acceleration", plan.joint_acceleration, limits.max_joint_acceleration, "rad/s²")]
     if limits.max_joint_jerk is not None and plan.joint_jerk is not None:
         checks.append(("jerk", plan.joint_jerk, limits.max_joint_jerk, "rad/s³"))
     for what, values, limit, unit in checks:
@@ -132,11 +132,11 @@ def check_motion(plan, limits: JointLimits) -> list[str]:
                  "slow it down (--speed-scale) or re-plan it within the wrist's limits")
     # the approach ends at rest and the final goal is held: the velocity steps there take one period
     for i, edge in ((0, "starts"), (len(plan) - 1, "ends")):
-        hit = _first_over(plan.joint_vel[i:i + 1] * plan.rate, limits.max_joint_acceleration)
+        hit = _first_over(plan.joint_velocity[i:i + 1] * plan.rate, limits.max_joint_acceleration)
         if hit is not None:
             jn = hit[1]
-            fail(i, jn, f"{edge} moving at {plan.joint_vel[i, jn]:.4g} rad/s, a step of "
-                        f"{abs(plan.joint_vel[i, jn]) * plan.rate:.4g} rad/s² in one period (limit "
+            fail(i, jn, f"{edge} moving at {plan.joint_velocity[i, jn]:.4g} rad/s, a step of "
+                        f"{abs(plan.joint_velocity[i, jn]) * plan.rate:.4g} rad/s² in one period (limit "
                         f"{limits.max_joint_acceleration[jn]:.4g} rad/s²)", "start and end the trajectory at rest")
     step = np.abs(np.diff(ticks, axis=0))
     max_step = limits.max_step_ticks(plan.rate)

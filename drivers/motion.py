@@ -39,8 +39,8 @@ class StreamPlan:
     t: np.ndarray                    # (M,) wall time of each sample from the first, s
     tau: np.ndarray                  # (M,) trajectory time of each sample, s
     joints: np.ndarray               # (M, k) rad
-    joint_vel: np.ndarray            # (M, k) rad/s (wall time)
-    joint_acc: np.ndarray            # (M, k) rad/s²
+    joint_velocity: np.ndarray            # (M, k) rad/s (wall time)
+    joint_acceleration: np.ndarray            # (M, k) rad/s²
     joint_jerk: np.ndarray | None    # (M, k) rad/s³, or None when the trajectory carries no jerk
 
     def __len__(self) -> int:
@@ -50,7 +50,7 @@ class StreamPlan:
         """Per-joint peaks of the streamed path (report fields ``peak_joint_*``)."""
         def peak(a):
             return None if a is None else np.abs(a).max(axis=0).tolist()
-        return {"peak_joint_velocity": peak(self.joint_vel), "peak_joint_acceleration": peak(self.joint_acc),
+        return {"peak_joint_velocity": peak(self.joint_velocity), "peak_joint_acceleration": peak(self.joint_acceleration),
                 "peak_joint_jerk": peak(self.joint_jerk)}
 
 
@@ -64,11 +64,11 @@ def _spacing(t: np.ndarray) -> tuple[float, int, float]:
     return float(rate), k, float(dev[k])
 
 
-def stream_plan(t, joints, joint_vel, joint_acc, joint_jerk=None, *, rate: float | None = None,
+def stream_plan(t, joints, joint_velocity, joint_acceleration, joint_jerk=None, *, rate: float | None = None,
                 speed_scale: float = 1.0) -> StreamPlan:
     """The plan for a joint path sampled at times ``t`` (see the module for the rate rule)."""
     t = np.asarray(t, dtype=float)
-    joints, joint_vel, joint_acc = (np.asarray(a, dtype=float) for a in (joints, joint_vel, joint_acc))
+    joints, joint_velocity, joint_acceleration = (np.asarray(a, dtype=float) for a in (joints, joint_velocity, joint_acceleration))
     if not 0 < speed_scale <= 1:
         raise InputError(f"--speed-scale must be in (0, 1] (found {speed_scale:g}); e.g. 0.25 for a quarter speed")
     own, k, dev = _spacing(t)
@@ -78,29 +78,29 @@ def stream_plan(t, joints, joint_vel, joint_acc, joint_jerk=None, *, rate: float
                          f"mean {1 / own:.6g} s): give --rate to resample it")
     if speed_scale == 1 and uniform and (rate is None or math.isclose(rate, own, rel_tol=1e-9)):
         jerk = None if joint_jerk is None else np.asarray(joint_jerk, dtype=float)
-        return StreamPlan(own, False, 1.0, own, len(t), np.arange(len(t)) / own, t - t[0], joints, joint_vel,
-                          joint_acc, jerk)
+        return StreamPlan(own, False, 1.0, own, len(t), np.arange(len(t)) / own, t - t[0], joints, joint_velocity,
+                          joint_acceleration, jerk)
     rate = own if rate is None else float(rate)
     T = float(t[-1] - t[0])
     n = int(math.floor(T * rate / speed_scale + 1e-9)) + 1
     tau = np.minimum(np.arange(n) * speed_scale / rate, T)
     if tau[-1] < T - 1e-12:
         tau = np.append(tau, T)
-    q, qd, qdd, qddd = quintic_hermite(t - t[0], joints, joint_vel, joint_acc, tau)
+    q, qd, qdd, qddd = quintic_hermite(t - t[0], joints, joint_velocity, joint_acceleration, tau)
     s = speed_scale
     return StreamPlan(float(rate), True, s, own, len(t), np.arange(len(tau)) / rate, tau, q, s * qd, s * s * qdd,
                       s ** 3 * qddd)
 
 
 def trajectory_joints(traj, wrist):
-    """``(joints, joint_vel, joint_acc, joint_jerk)`` of a :class:`trajgen.Trajectory` for ``wrist``, from its
+    """``(joints, joint_velocity, joint_acceleration, joint_jerk)`` of a :class:`trajgen.Trajectory` for ``wrist``, from its
     own columns where it has them, else exactly from the wrist's kinematics (see the module)."""
     from trajgen.robot.kinematics import annotate, joint_rates
 
     if traj.joints is None:
         traj = annotate(traj, wrist)
-    elif traj.joint_vel is None or traj.joint_acc is None:
+    elif traj.joint_velocity is None or traj.joint_acceleration is None:
         rates = joint_rates(wrist, traj.joints, traj.omega, traj.alpha, traj.jerk)
         jerk = rates[2] if len(rates) > 2 else None
         return traj.joints, rates[0], rates[1], jerk
-    return traj.joints, traj.joint_vel, traj.joint_acc, traj.joint_jerk
+    return traj.joints, traj.joint_velocity, traj.joint_acceleration, traj.joint_jerk

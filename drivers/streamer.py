@@ -32,26 +32,26 @@ communication failure (after the bus's retries), a servo error or a hardware ale
 and applies the stop policy (``hold``: re-send the last goal; ``torque_off``: torque off by sync write, which
 needs no reply); the log is written either way.
 
-Report fields (:class:`StreamReport`; times in s unless ``_ms``, angles in rad):
+Report fields (:class:`StreamReport`; SI units — s, Hz, rad — unless the name ends in ``_ms`` or ``_ticks``):
 
 ``samples_total``           samples of the plan (at the control rate);
 ``samples_sent``            plan samples sent; on a clean run ``samples_sent + skipped_cycles == samples_total``;
 ``skipped_cycles``          plan samples passed over because the loop woke after their successor's deadline;
 ``approach_samples``        goals of the approach move; ``approach_skipped_cycles`` those passed over;
-``approach_duration_s``     its planned duration;
+``approach_duration``       its planned duration;
 ``settle_cycles``           final goal repeated after the last sample until the clamped goal reached it;
-``rate_hz``                 control rate; ``source_rate_hz`` the trajectory's own sample rate;
+``rate``                    control rate; ``source_rate`` the trajectory's own sample rate;
 ``resampled``               False: the trajectory's samples one per period; True: resampled (quintic Hermite);
 ``speed_scale``             time scale applied (1: as planned);
-``limits``                  the limits applied (``position_limits_rad``, ``max_joint_velocity``, ...);
+``limits``                  the limits applied (``position_limits``, ``max_joint_velocity``, ...);
 ``limits_checked``          quantities checked before motion (position, velocity, acceleration[, jerk]);
 ``peak_joint_velocity`` / ``peak_joint_acceleration`` / ``peak_joint_jerk``  per-joint peaks of the plan;
-``achieved_rate_hz``        (cycles − 1) / (last cycle start − first cycle start);
+``achieved_rate``           (cycles − 1) / (last cycle start − first cycle start);
 ``late_cycles``             cycles that started more than ``late_threshold_ms`` (20 % of a period) after the
                             deadline of the cycle due next;
-``max_lateness_ms`` / ``mean_lateness_ms`` / ``p99_lateness_ms``  that lateness over all cycles;
+``peak_lateness_ms`` / ``mean_lateness_ms`` / ``p99_lateness_ms``  that lateness over all cycles;
 ``drift_ms``                lateness of the final cycle (absolute deadlines: about 0);
-``tracking_error_max_rad`` / ``tracking_error_rms_rad``  measured − commanded over plan cycles (read-back);
+``peak_tracking_error`` / ``rms_tracking_error``  measured − commanded over plan cycles (read-back);
 ``position_clamps`` / ``velocity_clamps``  joint-goals the run-time clamps changed;
 ``retries``                 bus transactions that needed another attempt;
 ``read_misses``             reply sets not complete, or stale, by the next cycle (with read-back their row's
@@ -60,7 +60,7 @@ Report fields (:class:`StreamReport`; times in s unless ``_ms``, angles in rad):
 ``realtime_warning``        the warning printed when it refused something, else None;
 ``stop_reason`` / ``stop_kind`` / ``stop_action``  None on a clean run; kind is interrupted | comm | port |
                             servo_error | hardware | overrun | settle; action says what the stop policy did;
-``dry_run``, ``duration_s`` (first to last cycle start), ``goal_range_ticks`` (joint -> [min, max] goal).
+``dry_run``, ``duration`` (first to last cycle start), ``goal_range_ticks`` (joint -> [min, max] goal).
 """
 
 from __future__ import annotations
@@ -118,10 +118,10 @@ class StreamReport:
     skipped_cycles: int = 0
     approach_samples: int = 0
     approach_skipped_cycles: int = 0
-    approach_duration_s: float = 0.0
+    approach_duration: float = 0.0
     settle_cycles: int = 0
-    rate_hz: float = 0.0
-    source_rate_hz: float = 0.0
+    rate: float = 0.0
+    source_rate: float = 0.0
     resampled: bool = False
     speed_scale: float = 1.0
     limits: dict = dataclasses.field(default_factory=dict)
@@ -129,15 +129,15 @@ class StreamReport:
     peak_joint_velocity: list | None = None
     peak_joint_acceleration: list | None = None
     peak_joint_jerk: list | None = None
-    achieved_rate_hz: float = 0.0
+    achieved_rate: float = 0.0
     late_cycles: int = 0
     late_threshold_ms: float = 0.0
-    max_lateness_ms: float = 0.0
+    peak_lateness_ms: float = 0.0
     mean_lateness_ms: float = 0.0
     p99_lateness_ms: float = 0.0
     drift_ms: float = 0.0
-    tracking_error_max_rad: float | None = None
-    tracking_error_rms_rad: float | None = None
+    peak_tracking_error: float | None = None
+    rms_tracking_error: float | None = None
     position_clamps: int = 0
     velocity_clamps: int = 0
     retries: int = 0
@@ -148,7 +148,7 @@ class StreamReport:
     stop_kind: str | None = None
     stop_action: str | None = None
     dry_run: bool = False
-    duration_s: float = 0.0
+    duration: float = 0.0
     goal_range_ticks: dict = dataclasses.field(default_factory=dict)
 
     def to_dict(self) -> dict:
@@ -218,13 +218,13 @@ class Streamer:
         lim = self.limits
         for i, (j, p) in enumerate(zip(self.cfg.joints, present, strict=True)):
             if not lim.lo_ticks[i] <= p <= lim.hi_ticks[i]:
-                lo, hi = lim.position_limits_rad(i)
+                lo, hi = lim.position_limits(i)
                 raise InputError(f"servo {j.name} (ID {j.id}) is at {float(j.to_rad(p)):.3f} rad ({p} ticks), "
                                  f"outside its limits [{lo:.3f}, {hi:.3f}] rad (position_limits and the wrist's "
                                  f"range); move it inside by hand with torque off, or fix zero_offset_ticks")
 
     def _new_report(self, plan: StreamPlan, dry_run: bool) -> StreamReport:
-        return StreamReport(samples_total=len(plan), rate_hz=plan.rate, source_rate_hz=plan.source_rate,
+        return StreamReport(samples_total=len(plan), rate=plan.rate, source_rate=plan.source_rate,
                             resampled=plan.resampled, speed_scale=plan.speed_scale, limits=self.limits.to_dict(),
                             late_threshold_ms=1e3 * LATE_FRACTION / plan.rate, dry_run=dry_run, **plan.peaks())
 
@@ -254,7 +254,7 @@ class Streamer:
         goals = np.rint(lim.to_ticks(plan.joints)).astype(np.int64)
         approach = np.rint(approach_plan(present, goals[0], self.cfg.approach_speed, lim, plan.rate)).astype(np.int64)
         report.approach_samples = len(approach)
-        report.approach_duration_s = len(approach) / plan.rate
+        report.approach_duration = len(approach) / plan.rate
         schedule = np.vstack([approach, goals]) if len(approach) else goals
         limiter = GoalLimiter(lim, present, plan.rate)
         if dry_run:
@@ -262,7 +262,7 @@ class Streamer:
             report.position_clamps, report.velocity_clamps = limiter.position_clamps, limiter.velocity_clamps
             report.goal_range_ticks = {n: [int(sent[:, i].min()), int(sent[:, i].max())]
                                        for i, n in enumerate(self.cfg.joint_names)}
-            report.duration_s = len(schedule) / plan.rate
+            report.duration = len(schedule) / plan.rate
             report.stop_action = "dry run: nothing sent"
             return report
         self._stream(schedule, len(approach), present, limiter, report, plan.rate)
@@ -450,14 +450,14 @@ class Streamer:
         kj = len(self.cfg.joints)
         lateness = log[:, 5]
         report.late_cycles = int(np.sum(lateness > report.late_threshold_ms))
-        report.max_lateness_ms = float(lateness.max())
+        report.peak_lateness_ms = float(lateness.max())
         report.mean_lateness_ms = float(lateness.mean())
         report.p99_lateness_ms = float(np.percentile(lateness, 99))
         report.drift_ms = float(lateness[-1])
         starts = log[:, 4]
-        report.duration_s = float(starts[-1] - starts[0])
+        report.duration = float(starts[-1] - starts[0])
         if starts[-1] > starts[0]:
-            report.achieved_rate_hz = float((len(starts) - 1) / (starts[-1] - starts[0]))
+            report.achieved_rate = float((len(starts) - 1) / (starts[-1] - starts[0]))
         goals = log[:, 8 + 2 * kj:8 + 3 * kj]
         report.goal_range_ticks = {n: [int(goals[:, i].min()), int(goals[:, i].max())]
                                    for i, n in enumerate(self.cfg.joint_names)}
@@ -465,8 +465,8 @@ class Streamer:
         err = traj[:, 8 + kj:8 + 2 * kj] - traj[:, 8:8 + kj]
         err = err[~np.isnan(err).any(axis=1)]
         if len(err):
-            report.tracking_error_max_rad = float(np.abs(err).max())
-            report.tracking_error_rms_rad = float(np.sqrt(np.mean(err ** 2)))
+            report.peak_tracking_error = float(np.abs(err).max())
+            report.rms_tracking_error = float(np.sqrt(np.mean(err ** 2)))
 
     def write_log(self, path) -> None:
         """The commanded/measured log as CSV (columns: :attr:`log_columns`), written atomically."""

@@ -54,7 +54,7 @@ def main():
                         max_angular_acceleration=8.0, wrist=wrist)
     report = verify(traj, wrist, model=model, joint_names=joints, site="flange")
     print(f"{len(traj)} samples, {traj.duration:.2f} s: {'PASS' if report.passed else 'FAIL'}, max orientation "
-          f"error {report.max_orientation_error_deg:.3f} deg, peak torque {report.peak_torque_overall_nm:.3f} N·m")
+          f"error {report.peak_orientation_error_deg:.3f} deg, peak torque {report.peak_torque_overall:.3f} N·m")
     return 0 if report.passed else 1
 
 

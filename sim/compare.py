@@ -49,7 +49,7 @@ class CompareResult:
     waypoint_times: np.ndarray
 
     def to_json(self) -> dict:
-        return {"waypoint_times_s": self.waypoint_times.tolist(), "methods": self.rows}
+        return {"waypoint_times": self.waypoint_times.tolist(), "methods": self.rows}
 
 
 def held_waypoints(quats, dwell=None) -> tuple[np.ndarray, np.ndarray]:
@@ -96,18 +96,23 @@ def peak_jerk(traj: Trajectory) -> float:
     return float(np.max(np.linalg.norm(np.diff(traj.alpha, axis=0), axis=1)) * traj.rate) if len(traj) > 1 else 0.0
 
 
-def compare(quats, times=None, *, rate: float = 500.0, wrist: Wrist | None = None, max_angular_velocity=None,
-            max_angular_acceleration=None, dwell=None) -> CompareResult:
+def compare(quats, times=None, *, rate: float = 500.0, wrist: Wrist | None = None, model=None, joint_names=None,
+            site=None, keyframe=None, **plan_options) -> CompareResult:
     """Plan ``quats`` ((N, 4), scalar-first) four ways (see the module docstring), verify each on ``wrist``
-    (default: the shipped one), return the table. ``times``, the limits and ``dwell`` mean what they mean for
-    :func:`trajgen.plan`, which makes the ``hermite5`` row; the other methods run through the waypoint times
-    it reports (:func:`held_waypoints`)."""
+    (default: the shipped one), return the table. ``times``, ``rate`` and ``plan_options`` (the limits
+    ``max_angular_velocity``, ``max_angular_acceleration``, ``max_angular_jerk``, ``dwell``, ... — what
+    :meth:`trajgen.Waypoints.planner_options` gives) mean what they mean for :func:`trajgen.plan`, which makes
+    the ``hermite5`` row; the other methods run through the waypoint times it reports (:func:`held_waypoints`).
+    ``model``, ``joint_names``, ``site`` and ``keyframe`` verify on a user's MuJoCo model, as
+    :func:`sim.verify.verify` does; ``wrist`` is then that model's wrist (its joint columns and limits)."""
     import trajgen
     from sim.verify import verify
 
     wrist = wrist if wrist is not None else load_wrist()
-    default = trajgen.plan(quats, times, rate=rate, wrist=wrist, max_angular_velocity=max_angular_velocity,
-                           max_angular_acceleration=max_angular_acceleration, dwell=dwell)
+    on_model = {} if model is None else {"model": model, "joint_names": joint_names, "site": site,
+                                         "keyframe": keyframe}
+    dwell = plan_options.get("dwell")
+    default = trajgen.plan(quats, times, rate=rate, wrist=wrist, **plan_options)
     quats, _ = held_waypoints(quats, dwell)
     knots = np.asarray(default.info["waypoint_times"], float)
     trajectories: dict = {"hermite5": default}
@@ -134,30 +139,31 @@ def compare(quats, times=None, *, rate: float = 500.0, wrist: Wrist | None = Non
             continue
         traj = trajectories[name]
         try:
-            rep = verify(traj, wrist)
+            rep = verify(traj, wrist, **on_model)
         except UnreachableError as exc:
             row.update(status=f"unreachable: {exc}", passed=False)
             rows.append(row)
             continue
         reports[name] = rep
         row.update(status="ok", passed=rep.passed, reasons=rep.reasons,
-                   max_error_deg=rep.max_orientation_error_deg, rms_error_deg=rep.rms_orientation_error_deg,
-                   peak_torque_nm=rep.peak_torque_overall_nm, peak_joint_velocity=rep.peak_joint_speed_overall_rad_s,
-                   peak_angular_jerk=peak_jerk(traj), duration_s=traj.duration)
+                   peak_orientation_error_deg=rep.peak_orientation_error_deg,
+                   rms_orientation_error_deg=rep.rms_orientation_error_deg,
+                   peak_torque=rep.peak_torque_overall, peak_joint_velocity=rep.peak_joint_velocity_overall,
+                   peak_angular_jerk=peak_jerk(traj), duration=traj.duration)
         rows.append(row)
     return CompareResult(rows=rows, trajectories=trajectories, reports=reports, waypoint_times=knots)
 
 
 def format_table(result: CompareResult) -> str:
-    head = f"{'method':<16}{'max err °':>10}{'RMS err °':>10}{'peak τ N·m':>12}{'peak jerk':>12}{'duration s':>12}  result"
+    head = f"{'method':<16}{'peak err °':>10}{'RMS err °':>10}{'peak τ N·m':>12}{'peak jerk':>12}{'duration s':>12}  result"
     lines = [head, "-" * len(head)]
     for r in result.rows:
         if r["status"] != "ok":
             lines.append(f"{r['method']:<16}{'—':>10}{'—':>10}{'—':>12}{'—':>12}{'—':>12}  {r['status'][:70]}")
             continue
         verdict = "pass" if r["passed"] else "FAIL: " + "; ".join(r["reasons"])[:60]
-        lines.append(f"{r['method']:<16}{r['max_error_deg']:>10.3f}{r['rms_error_deg']:>10.3f}"
-                     f"{r['peak_torque_nm']:>12.3f}{r['peak_angular_jerk']:>12.4g}{r['duration_s']:>12.3f}  {verdict}")
+        lines.append(f"{r['method']:<16}{r['peak_orientation_error_deg']:>10.3f}{r['rms_orientation_error_deg']:>10.3f}"
+                     f"{r['peak_torque']:>12.3f}{r['peak_angular_jerk']:>12.4g}{r['duration']:>12.3f}  {verdict}")
     return "\n".join(lines)
 
 

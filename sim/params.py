@@ -55,8 +55,8 @@ class SimParams:
     kv: np.ndarray = _full(0.9)                         # N·m·s/rad
     acceleration_feedforward: bool = True
     max_orientation_error_deg: float = 1.0
-    torque_limit_nm: float = 3.5
-    speed_limit_rad_s: float = 4.8
+    max_torque: float = 3.5
+    max_joint_velocity: float = 4.8
     max_saturated_fraction: float = 0.0
     timestep: float = 0.001                             # s
     gravity: bool = True
@@ -88,19 +88,25 @@ def _validate(p: SimParams) -> None:
         raise InputError(f"{where}: link inertias must be positive principal moments")
     if not 0 <= p.max_saturated_fraction <= 1:
         raise InputError(f"{where}: thresholds.max_saturated_fraction must lie in [0, 1]")
-    for name in ("max_orientation_error_deg", "torque_limit_nm", "speed_limit_rad_s", "timestep"):
+    for name in ("max_orientation_error_deg", "max_torque", "max_joint_velocity", "timestep"):
         val = getattr(p, name)
         if not (math.isfinite(val) and val > 0):
             raise InputError(f"{where}: {name} must be positive, got {val}")
 
 
 # ------------------------------------------------------------------------------------------ YAML loading
-_SECTION = {"timestep_s", "gravity", "links", "tool_pos_m", "servo", "thresholds"}
-_LINK = {"pos_m": "joint_pos", "mass_kg": "link_mass", "com_m": "link_com", "inertia_kg_m2": "link_inertia"}
-_SERVO = {"stall_torque_nm": "stall_torque", "no_load_speed_rad_s": "no_load_speed",
-          "armature_kg_m2": "armature", "damping_nm_s_rad": "damping", "frictionloss_nm": "frictionloss",
-          "kp_nm_rad": "kp", "kv_nm_s_rad": "kv", "acceleration_feedforward": "acceleration_feedforward"}
-_THRESH = ("max_orientation_error_deg", "torque_limit_nm", "speed_limit_rad_s", "max_saturated_fraction")
+_SECTION = {"timestep", "gravity", "links", "tool_pos", "servo", "thresholds"}
+_LINK = {"pos": "joint_pos", "mass": "link_mass", "com": "link_com", "inertia": "link_inertia"}
+_SERVO = {"stall_torque": "stall_torque", "no_load_speed": "no_load_speed",
+          "armature": "armature", "damping": "damping", "frictionloss": "frictionloss",
+          "kp": "kp", "kv": "kv", "acceleration_feedforward": "acceleration_feedforward"}
+_THRESH = ("max_orientation_error_deg", "max_torque", "max_joint_velocity", "max_saturated_fraction")
+#: keys of an earlier layout (a unit suffix on SI values, limits not named max_), refused with their new name
+_RENAMED = {"timestep_s": "timestep", "tool_pos_m": "tool_pos", "pos_m": "pos", "mass_kg": "mass", "com_m": "com",
+            "inertia_kg_m2": "inertia", "stall_torque_nm": "stall_torque", "no_load_speed_rad_s": "no_load_speed",
+            "armature_kg_m2": "armature", "damping_nm_s_rad": "damping", "frictionloss_nm": "frictionloss",
+            "kp_nm_rad": "kp", "kv_nm_s_rad": "kv", "torque_limit_nm": "max_torque",
+            "speed_limit_rad_s": "max_joint_velocity"}
 
 
 def load_sim_params(path=None) -> SimParams:
@@ -111,23 +117,23 @@ def load_sim_params(path=None) -> SimParams:
     doc = read_yaml(path, "wrist config")
     if not isinstance(doc, dict):
         raise InputError(f"{src} must be a mapping of keys to values")
-    sec = check_keys(doc.get("simulation", {}), _SECTION, f"{src}: simulation")
+    sec = check_keys(doc.get("simulation", {}), _SECTION, f"{src}: simulation", _RENAMED)
     w = f"{src}: simulation"
     kw: dict = {"source": src}
-    if "timestep_s" in sec:
-        kw["timestep"] = float(check_number(sec["timestep_s"], f"{w}.timestep_s"))
+    if "timestep" in sec:
+        kw["timestep"] = float(check_number(sec["timestep"], f"{w}.timestep"))
     if "gravity" in sec:
         kw["gravity"] = check_flag(sec["gravity"], f"{w}.gravity")
     if "links" in sec:
         kw.update(_links(sec["links"], f"{w}.links"))
-    if "tool_pos_m" in sec:
-        kw["tool_pos"] = check_vector(sec["tool_pos_m"], 3, f"{w}.tool_pos_m")
-    servo = check_keys(sec.get("servo", {}), _SERVO, f"{w}.servo")
+    if "tool_pos" in sec:
+        kw["tool_pos"] = check_vector(sec["tool_pos"], 3, f"{w}.tool_pos")
+    servo = check_keys(sec.get("servo", {}), _SERVO, f"{w}.servo", _RENAMED)
     for key, field in _SERVO.items():
         if key in servo:
             kw[field] = (check_flag(servo[key], f"{w}.servo.{key}") if field == "acceleration_feedforward"
                          else check_per_joint(servo[key], f"{w}.servo.{key}"))
-    thresholds = check_keys(sec.get("thresholds", {}), _THRESH, f"{w}.thresholds")
+    thresholds = check_keys(sec.get("thresholds", {}), _THRESH, f"{w}.thresholds", _RENAMED)
     for key in _THRESH:
         if key in thresholds:
             kw[key] = float(check_number(thresholds[key], f"{w}.thresholds.{key}"))
@@ -140,11 +146,11 @@ def _links(links, where: str) -> dict:
     defaults = SimParams()
     cols: dict = {field: list(getattr(defaults, field)) for field in _LINK.values()}
     for k, link in enumerate(links):
-        link = check_keys(link, _LINK, f"{where}[{k}]")
+        link = check_keys(link, _LINK, f"{where}[{k}]", _RENAMED)
         for key, field in _LINK.items():
             if key in link:
                 at = f"{where}[{k}].{key}"
-                cols[field][k] = (float(check_number(link[key], at)) if key == "mass_kg"
+                cols[field][k] = (float(check_number(link[key], at)) if key == "mass"
                                   else check_vector(link[key], 3, at))
     return cols
 

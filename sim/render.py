@@ -109,14 +109,14 @@ def plot_tracking(report, path) -> Path:
     axes[1].set_ylabel("orientation error (deg)")
     axes[1].legend(fontsize=8)
     for s in (1, -1):
-        axes[2].axhline(s * report.limits["torque_limit_nm"], color="r", ls=":")
+        axes[2].axhline(s * report.limits["max_torque"], color="r", ls=":")
     axes[2].set_ylabel("torque (N·m)")
     axes[2].set_xlabel("time (s)")
     axes[2].legend(ncol=3, fontsize=8)
     import textwrap
 
     verdict = "PASS" if report.passed else "FAIL: " + "; ".join(report.reasons)
-    title = (f"max error {report.max_orientation_error_deg:.3f} deg, RMS {report.rms_orientation_error_deg:.3f} "
+    title = (f"max error {report.peak_orientation_error_deg:.3f} deg, RMS {report.rms_orientation_error_deg:.3f} "
              f"deg — {verdict}")
     fig.suptitle("\n".join(textwrap.wrap(title, 130)), fontsize=8)
     fig.tight_layout()

@@ -54,22 +54,22 @@ class VerifyReport:
 
     passed: bool
     reasons: list[str]
-    max_orientation_error_deg: float
+    peak_orientation_error_deg: float
     rms_orientation_error_deg: float
-    time_of_max_error_s: float
-    peak_torque_nm: list[float]            # per joint
-    peak_torque_overall_nm: float
-    peak_joint_speed_rad_s: list[float]     # per joint
-    peak_joint_speed_overall_rad_s: float
-    saturated_time_s: float
+    peak_orientation_error_time: float
+    peak_torque: list[float]            # per joint
+    peak_torque_overall: float
+    peak_joint_velocity: list[float]     # per joint
+    peak_joint_velocity_overall: float
+    saturated_time: float
     saturated_fraction: float
     limits: dict
     real_time_factor: float
-    duration_s: float
-    control_rate_hz: float
-    timestep_s: float
+    duration: float
+    rate: float
+    timestep: float
     joint_names: list[str]
-    min_singularity_distance_deg: float | None
+    least_singularity_distance_deg: float | None
     #: the wrist's actuators (name, joint, inputs, kp, kv, forcerange) and the inputs fed to each
     actuators: list[dict] = dataclasses.field(default_factory=list)
     #: every other actuator of the model, held at its keyframe (or zero) control
@@ -81,17 +81,17 @@ class VerifyReport:
     q_sim: np.ndarray = dataclasses.field(repr=False, default=None)
     joints_cmd: np.ndarray = dataclasses.field(repr=False, default=None)
     joints_sim: np.ndarray = dataclasses.field(repr=False, default=None)
-    joint_speed_sim: np.ndarray = dataclasses.field(repr=False, default=None)
+    joint_velocity_sim: np.ndarray = dataclasses.field(repr=False, default=None)
     torque: np.ndarray = dataclasses.field(repr=False, default=None)
     error_deg: np.ndarray = dataclasses.field(repr=False, default=None)
 
     def to_json(self) -> dict:
         """The scalar fields as a JSON-ready dict (arrays left out)."""
-        keys = ("passed", "reasons", "max_orientation_error_deg", "rms_orientation_error_deg",
-                "time_of_max_error_s", "peak_torque_nm", "peak_torque_overall_nm", "peak_joint_speed_rad_s",
-                "peak_joint_speed_overall_rad_s", "saturated_time_s", "saturated_fraction", "limits",
-                "real_time_factor", "duration_s", "control_rate_hz", "timestep_s", "joint_names",
-                "min_singularity_distance_deg", "actuators", "held", "keyframe")
+        keys = ("passed", "reasons", "peak_orientation_error_deg", "rms_orientation_error_deg",
+                "peak_orientation_error_time", "peak_torque", "peak_torque_overall", "peak_joint_velocity",
+                "peak_joint_velocity_overall", "saturated_time", "saturated_fraction", "limits",
+                "real_time_factor", "duration", "rate", "timestep", "joint_names",
+                "least_singularity_distance_deg", "actuators", "held", "keyframe")
         return {k: getattr(self, k) for k in keys}
 
 
@@ -164,7 +164,7 @@ def _with_joints(trajectory: Trajectory, wrist: Wrist) -> Trajectory:
     else an InputError naming the first sample that does not; annotated when it has none."""
     if trajectory.has_joints and trajectory.joints.shape[1] != 3:
         raise InputError(f"trajectory has {trajectory.joints.shape[1]} joint columns, the wrist has 3")
-    if not trajectory.has_joints or trajectory.joint_vel is None or trajectory.joint_acc is None:
+    if not trajectory.has_joints or trajectory.joint_velocity is None or trajectory.joint_acceleration is None:
         return annotate(trajectory, wrist)
     off = rotation_angle(forward_kinematics(wrist, trajectory.joints), trajectory.q)
     if np.max(off) > JOINTS_MATCH_RAD:
@@ -182,7 +182,7 @@ class Run:
     t: np.ndarray
     q_sim: np.ndarray
     joints: np.ndarray
-    joint_vel: np.ndarray
+    joint_velocity: np.ndarray
     torque: np.ndarray
     saturated: np.ndarray           # (N,) bool: some wrist actuator at its force limit
     timestep: float
@@ -195,7 +195,7 @@ class Run:
 def command_table(m, trajectory: Trajectory, jids, base_ctrl: np.ndarray, inertia: np.ndarray):
     """Controls (N, nu): ``base_ctrl`` everywhere, the wrist actuators' inputs from the trajectory; and the
     report entries of the wrist actuators with the inputs fed."""
-    cols = {POS: trajectory.joints, VEL: trajectory.joint_vel, FF: trajectory.joint_acc * inertia}
+    cols = {POS: trajectory.joints, VEL: trajectory.joint_velocity, FF: trajectory.joint_acceleration * inertia}
     ctrl = np.tile(base_ctrl, (len(trajectory), 1))
     for k, pairs in enumerate(servo_inputs(m, jids)):
         for idx, bit, gear in pairs:
@@ -208,7 +208,7 @@ def command_table(m, trajectory: Trajectory, jids, base_ctrl: np.ndarray, inerti
             entry = describe_actuator(m, a)
             entry["fed"] = {n: fed[n] for n in entry["inputs"]}
             if "ff" in entry["inputs"]:
-                entry["ff_inertia_kg_m2"] = float(inertia[k])
+                entry["ff_inertia"] = float(inertia[k])
             used.append(entry)
     return ctrl, used
 
@@ -238,7 +238,7 @@ def simulate(m, trajectory: Trajectory, joint_names, site: str, *, keyframe=None
                                                     + m.actuator_ctrlnum[a]].tolist())
             for a in range(m.nactuator) if a not in wrist_act]
     d.qpos[qadr] = trajectory.joints[0]
-    d.qvel[vadr] = trajectory.joint_vel[0]
+    d.qvel[vadr] = trajectory.joint_velocity[0]
     mujoco.mj_forward(m, d)
 
     h = float(m.opt.timestep)
@@ -273,13 +273,13 @@ def simulate(m, trajectory: Trajectory, joint_names, site: str, *, keyframe=None
     sat[-1] = False
     stall = [max((abs(float(x)) for a in actuators_on(m, jid) if m.actuator_forcelimited[a]
                   for x in m.actuator_forcerange[a]), default=None) for jid in jids]   # None: not clamped
-    return Run(t=t, q_sim=q_sim, joints=qpos[:, qadr], joint_vel=qvel[:, vadr], torque=qfrc[:, vadr],
+    return Run(t=t, q_sim=q_sim, joints=qpos[:, qadr], joint_velocity=qvel[:, vadr], torque=qfrc[:, vadr],
                saturated=sat, timestep=h, wall_s=wall, actuators=used, held=held, stall_torque=stall)
 
 
 def _judge(trajectory: Trajectory, wrist: Wrist, p: SimParams, run: Run, names, keyframe) -> VerifyReport:
     t = run.t
-    min_sing = trajectory.info.get("min_singularity_distance_deg")
+    min_sing = trajectory.info.get("least_singularity_distance_deg")
     if min_sing is None:
         min_sing = float(np.degrees(singularity_distance(wrist, trajectory.joints).min()))
     err = geodesic_deg(trajectory.q, run.q_sim)
@@ -287,37 +287,37 @@ def _judge(trajectory: Trajectory, wrist: Wrist, p: SimParams, run: Run, names, 
     interval = np.append(np.diff(t), 0.0)
     saturated_time = float(np.sum(interval[run.saturated]))
     peak_tau = np.max(np.abs(run.torque), axis=0)
-    peak_speed = np.max(np.abs(run.joint_vel), axis=0)
+    peak_speed = np.max(np.abs(run.joint_velocity), axis=0)
     kmax = int(np.argmax(err))
     limits = {"max_orientation_error_deg": p.max_orientation_error_deg,
-              "torque_limit_nm": p.torque_limit_nm, "speed_limit_rad_s": p.speed_limit_rad_s,
-              "max_saturated_fraction": p.max_saturated_fraction, "stall_torque_nm": run.stall_torque,
+              "max_torque": p.max_torque, "max_joint_velocity": p.max_joint_velocity,
+              "max_saturated_fraction": p.max_saturated_fraction, "stall_torque": run.stall_torque,
               "singularity_margin_deg": math.degrees(wrist.singularity_margin)}
     reasons = []
     if err[kmax] > p.max_orientation_error_deg:
         reasons.append(f"orientation error {err[kmax]:.3g} deg at t = {t[kmax]:.3f} s exceeds "
                        f"{p.max_orientation_error_deg:g} deg")
     jt = int(np.argmax(peak_tau))
-    if peak_tau[jt] > p.torque_limit_nm:
+    if peak_tau[jt] > p.max_torque:
         reasons.append(f"torque {peak_tau[jt]:.3g} N·m on joint {names[jt]!r} exceeds the limit "
-                       f"{p.torque_limit_nm:g} N·m")
+                       f"{p.max_torque:g} N·m")
     js = int(np.argmax(peak_speed))
-    if peak_speed[js] > p.speed_limit_rad_s:
+    if peak_speed[js] > p.max_joint_velocity:
         reasons.append(f"speed {peak_speed[js]:.3g} rad/s on joint {names[js]!r} exceeds the limit "
-                       f"{p.speed_limit_rad_s:g} rad/s")
+                       f"{p.max_joint_velocity:g} rad/s")
     frac = saturated_time / duration if duration > 0 else 0.0
     if frac > p.max_saturated_fraction:
         reasons.append(f"torque saturated at the force limit for {saturated_time:.3g} s "
                        f"({100 * frac:.2g}% of the run, allowed {100 * p.max_saturated_fraction:.2g}%)")
     return VerifyReport(
         passed=not reasons, reasons=reasons,
-        max_orientation_error_deg=float(err[kmax]), rms_orientation_error_deg=float(np.sqrt(np.mean(err ** 2))),
-        time_of_max_error_s=float(t[kmax]),
-        peak_torque_nm=peak_tau.tolist(), peak_torque_overall_nm=float(peak_tau.max()),
-        peak_joint_speed_rad_s=peak_speed.tolist(), peak_joint_speed_overall_rad_s=float(peak_speed.max()),
-        saturated_time_s=saturated_time, saturated_fraction=frac, limits=limits,
+        peak_orientation_error_deg=float(err[kmax]), rms_orientation_error_deg=float(np.sqrt(np.mean(err ** 2))),
+        peak_orientation_error_time=float(t[kmax]),
+        peak_torque=peak_tau.tolist(), peak_torque_overall=float(peak_tau.max()),
+        peak_joint_velocity=peak_speed.tolist(), peak_joint_velocity_overall=float(peak_speed.max()),
+        saturated_time=saturated_time, saturated_fraction=frac, limits=limits,
         real_time_factor=float(duration / run.wall_s) if run.wall_s > 0 else float("inf"),
-        duration_s=duration, control_rate_hz=trajectory.rate, timestep_s=run.timestep, joint_names=list(names),
-        min_singularity_distance_deg=min_sing, actuators=run.actuators, held=run.held, keyframe=keyframe,
+        duration=duration, rate=trajectory.rate, timestep=run.timestep, joint_names=list(names),
+        least_singularity_distance_deg=min_sing, actuators=run.actuators, held=run.held, keyframe=keyframe,
         t=t, q_cmd=trajectory.q.copy(), q_sim=run.q_sim, joints_cmd=trajectory.joints.copy(),
-        joints_sim=run.joints, joint_speed_sim=run.joint_vel, torque=run.torque, error_deg=err)
+        joints_sim=run.joints, joint_velocity_sim=run.joint_velocity, torque=run.torque, error_deg=err)

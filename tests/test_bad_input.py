@@ -24,43 +24,43 @@ waypoints:
   - {quat: [1, 0, 0, 0]}
   - {euler: [30, 20, 0], seq: ZYX, degrees: true}
   - {euler: [60, 0, 10], seq: ZYX, degrees: true}
-limits: {angular_velocity: 2.0, angular_acceleration: 8.0}
+limits: {max_angular_velocity: 2.0, max_angular_acceleration: 8.0}
 """
 
 #: waypoint files that every waypoint-reading command (plan, compare, demo) must reject
 BAD_WAYPOINTS = {
-    "quat-nan": "waypoints:\n  - {quat: [.nan, 0, 0, 0]}\n  - {quat: [1, 0, 0, 0]}\nlimits: {angular_velocity: 1, angular_acceleration: 1}\n",
-    "quat-inf": "waypoints:\n  - {quat: [1, 0, 0, 0]}\n  - {quat: [.inf, 0, 0, 0]}\nlimits: {angular_velocity: 1, angular_acceleration: 1}\n",
-    "quat-zero": "waypoints:\n  - {quat: [0, 0, 0, 0]}\n  - {quat: [1, 0, 0, 0]}\nlimits: {angular_velocity: 1, angular_acceleration: 1}\n",
-    "quat-3-numbers": "waypoints:\n  - {quat: [1, 0, 0]}\n  - {quat: [1, 0, 0, 0]}\nlimits: {angular_velocity: 1, angular_acceleration: 1}\n",
-    "quat-5-numbers": "waypoints:\n  - {quat: [1, 0, 0, 0, 0]}\n  - {quat: [1, 0, 0, 0]}\nlimits: {angular_velocity: 1, angular_acceleration: 1}\n",
-    "quat-not-unit": "waypoints:\n  - {quat: [2, 0, 0, 0]}\n  - {quat: [1, 0, 0, 0]}\nlimits: {angular_velocity: 1, angular_acceleration: 1}\n",
-    "quat-strings": "waypoints:\n  - {quat: [a, b, c, d]}\n  - {quat: [1, 0, 0, 0]}\nlimits: {angular_velocity: 1, angular_acceleration: 1}\n",
+    "quat-nan": "waypoints:\n  - {quat: [.nan, 0, 0, 0]}\n  - {quat: [1, 0, 0, 0]}\nlimits: {max_angular_velocity: 1, max_angular_acceleration: 1}\n",
+    "quat-inf": "waypoints:\n  - {quat: [1, 0, 0, 0]}\n  - {quat: [.inf, 0, 0, 0]}\nlimits: {max_angular_velocity: 1, max_angular_acceleration: 1}\n",
+    "quat-zero": "waypoints:\n  - {quat: [0, 0, 0, 0]}\n  - {quat: [1, 0, 0, 0]}\nlimits: {max_angular_velocity: 1, max_angular_acceleration: 1}\n",
+    "quat-3-numbers": "waypoints:\n  - {quat: [1, 0, 0]}\n  - {quat: [1, 0, 0, 0]}\nlimits: {max_angular_velocity: 1, max_angular_acceleration: 1}\n",
+    "quat-5-numbers": "waypoints:\n  - {quat: [1, 0, 0, 0, 0]}\n  - {quat: [1, 0, 0, 0]}\nlimits: {max_angular_velocity: 1, max_angular_acceleration: 1}\n",
+    "quat-not-unit": "waypoints:\n  - {quat: [2, 0, 0, 0]}\n  - {quat: [1, 0, 0, 0]}\nlimits: {max_angular_velocity: 1, max_angular_acceleration: 1}\n",
+    "quat-strings": "waypoints:\n  - {quat: [a, b, c, d]}\n  - {quat: [1, 0, 0, 0]}\nlimits: {max_angular_velocity: 1, max_angular_acceleration: 1}\n",
     "duplicate-no-dwell": ("waypoints:\n  - {quat: [1, 0, 0, 0]}\n  - {rotvec: [0, 0, 0.5]}\n  - {rotvec: [0, 0, 0.5]}\n"
-                           "limits: {angular_velocity: 1, angular_acceleration: 1}\n"),
+                           "limits: {max_angular_velocity: 1, max_angular_acceleration: 1}\n"),
     "times-unsorted": "waypoints:\n  - {quat: [1, 0, 0, 0], time: 0}\n  - {rotvec: [0, 0, 0.5], time: 2}\n  - {rotvec: [0, 0, 1], time: 1}\n",
     "times-equal": "waypoints:\n  - {quat: [1, 0, 0, 0], time: 0}\n  - {rotvec: [0, 0, 0.5], time: 1}\n  - {rotvec: [0, 0, 1], time: 1}\n",
     "time-negative": "waypoints:\n  - {quat: [1, 0, 0, 0], time: -1}\n  - {rotvec: [0, 0, 0.5], time: 1}\n",
     "time-nan": "waypoints:\n  - {quat: [1, 0, 0, 0], time: .nan}\n  - {rotvec: [0, 0, 0.5], time: 1}\n",
     "times-partial": "waypoints:\n  - {quat: [1, 0, 0, 0], time: 0}\n  - {rotvec: [0, 0, 0.5]}\n",
-    "single-waypoint": "waypoints:\n  - {quat: [1, 0, 0, 0]}\nlimits: {angular_velocity: 1, angular_acceleration: 1}\n",
-    "no-waypoints": "limits: {angular_velocity: 1, angular_acceleration: 1}\n",
+    "single-waypoint": "waypoints:\n  - {quat: [1, 0, 0, 0]}\nlimits: {max_angular_velocity: 1, max_angular_acceleration: 1}\n",
+    "no-waypoints": "limits: {max_angular_velocity: 1, max_angular_acceleration: 1}\n",
     "empty-file": "",
     "malformed-yaml": "waypoints:\n  - {quat: [1, 0, 0, 0]\n  - {quat: [1, 0, 0, 0]}\n",
     "yaml-tabs": "waypoints:\n\t- {quat: [1, 0, 0, 0]}\n",
     "not-a-mapping": "- 1\n- 2\n",
     "unknown-top-key": GOOD + "speed: 3\n",
-    "unknown-waypoint-key": "waypoints:\n  - {quat: [1, 0, 0, 0], tme: 0}\n  - {rotvec: [0, 0, 0.5]}\nlimits: {angular_velocity: 1, angular_acceleration: 1}\n",
-    "unknown-limit-key": "waypoints:\n  - {quat: [1, 0, 0, 0]}\n  - {rotvec: [0, 0, 0.5]}\nlimits: {angular_velocity: 1, angular_speed: 1}\n",
-    "two-orientations": "waypoints:\n  - {quat: [1, 0, 0, 0], rotvec: [0, 0, 0]}\n  - {rotvec: [0, 0, 0.5]}\nlimits: {angular_velocity: 1, angular_acceleration: 1}\n",
-    "euler-no-seq": "waypoints:\n  - {euler: [0, 0, 0]}\n  - {rotvec: [0, 0, 0.5]}\nlimits: {angular_velocity: 1, angular_acceleration: 1}\n",
+    "unknown-waypoint-key": "waypoints:\n  - {quat: [1, 0, 0, 0], tme: 0}\n  - {rotvec: [0, 0, 0.5]}\nlimits: {max_angular_velocity: 1, max_angular_acceleration: 1}\n",
+    "unknown-limit-key": "waypoints:\n  - {quat: [1, 0, 0, 0]}\n  - {rotvec: [0, 0, 0.5]}\nlimits: {max_angular_velocity: 1, angular_speed: 1}\n",
+    "two-orientations": "waypoints:\n  - {quat: [1, 0, 0, 0], rotvec: [0, 0, 0]}\n  - {rotvec: [0, 0, 0.5]}\nlimits: {max_angular_velocity: 1, max_angular_acceleration: 1}\n",
+    "euler-no-seq": "waypoints:\n  - {euler: [0, 0, 0]}\n  - {rotvec: [0, 0, 0.5]}\nlimits: {max_angular_velocity: 1, max_angular_acceleration: 1}\n",
     "matrix-not-rotation": ("waypoints:\n  - {matrix: [[1, 0, 0], [0, 1, 0], [0, 0, 2]]}\n  - {rotvec: [0, 0, 0.5]}\n"
-                            "limits: {angular_velocity: 1, angular_acceleration: 1}\n"),
-    "limit-zero": "waypoints:\n  - {quat: [1, 0, 0, 0]}\n  - {rotvec: [0, 0, 0.5]}\nlimits: {angular_velocity: 0, angular_acceleration: 1}\n",
-    "limit-negative": "waypoints:\n  - {quat: [1, 0, 0, 0]}\n  - {rotvec: [0, 0, 0.5]}\nlimits: {angular_velocity: 1, angular_acceleration: -8}\n",
-    "limit-string": "waypoints:\n  - {quat: [1, 0, 0, 0]}\n  - {rotvec: [0, 0, 0.5]}\nlimits: {angular_velocity: fast, angular_acceleration: 1}\n",
+                            "limits: {max_angular_velocity: 1, max_angular_acceleration: 1}\n"),
+    "limit-zero": "waypoints:\n  - {quat: [1, 0, 0, 0]}\n  - {rotvec: [0, 0, 0.5]}\nlimits: {max_angular_velocity: 0, max_angular_acceleration: 1}\n",
+    "limit-negative": "waypoints:\n  - {quat: [1, 0, 0, 0]}\n  - {rotvec: [0, 0, 0.5]}\nlimits: {max_angular_velocity: 1, max_angular_acceleration: -8}\n",
+    "limit-string": "waypoints:\n  - {quat: [1, 0, 0, 0]}\n  - {rotvec: [0, 0, 0.5]}\nlimits: {max_angular_velocity: fast, max_angular_acceleration: 1}\n",
     "untimed-no-limits": "waypoints:\n  - {quat: [1, 0, 0, 0]}\n  - {rotvec: [0, 0, 0.5]}\n",
-    "dwell-negative": "waypoints:\n  - {quat: [1, 0, 0, 0], dwell: -1}\n  - {rotvec: [0, 0, 0.5]}\nlimits: {angular_velocity: 1, angular_acceleration: 1}\n",
+    "dwell-negative": "waypoints:\n  - {quat: [1, 0, 0, 0], dwell: -1}\n  - {rotvec: [0, 0, 0.5]}\nlimits: {max_angular_velocity: 1, max_angular_acceleration: 1}\n",
     "dwell-with-times": "waypoints:\n  - {quat: [1, 0, 0, 0], time: 0, dwell: 1}\n  - {rotvec: [0, 0, 0.5], time: 1}\n",
     "rate-zero-in-file": GOOD + "rate: 0\n",
     "quat-order-bad": GOOD + "quat_order: zyxw\n",
@@ -70,10 +70,10 @@ BAD_WAYPOINTS = {
 UNREACHABLE = {
     # pitch exactly +90°: the wrist's singularity (closer than the 5° margin)
     "wrist-singular": "waypoints:\n  - {quat: [1, 0, 0, 0]}\n  - {euler: [0, 90, 0], seq: ZYX, degrees: true}\n"
-                      "limits: {angular_velocity: 1, angular_acceleration: 4}\n",
+                      "limits: {max_angular_velocity: 1, max_angular_acceleration: 4}\n",
     # yaw keeps turning the same way to 330°: the yaw joint (±270°) must break its range
     "joint-range": ("waypoints:\n" + "".join(f"  - {{euler: [{a}, 0, 0], seq: ZYX, degrees: true}}\n" for a in (0, 110, 220, 330))
-                    + "limits: {angular_velocity: 2, angular_acceleration: 8}\n"),
+                    + "limits: {max_angular_velocity: 2, max_angular_acceleration: 8}\n"),
 }
 
 
@@ -176,12 +176,12 @@ def test_plan_files(env, capsys, case):
 # ------------------------------------------------------------------------------------------------ verify
 BAD_CSV = {
     "garbage": "hello world\n1,2,3\n",
-    "header-only": "t,qw,qx,qy,qz,wx,wy,wz,ax,ay,az\n",
-    "nan-sample": "t,qw,qx,qy,qz,wx,wy,wz,ax,ay,az\n0,1,0,0,0,0,0,0,0,0,0\n0.01,nan,0,0,0,0,0,0,0,0,0\n",
-    "zero-quat": "t,qw,qx,qy,qz,wx,wy,wz,ax,ay,az\n0,1,0,0,0,0,0,0,0,0,0\n0.01,0,0,0,0,0,0,0,0,0,0\n",
-    "short-row": "t,qw,qx,qy,qz,wx,wy,wz,ax,ay,az\n0,1,0,0,0,0,0,0,0,0,0\n0.01,1,0,0\n",
-    "times-unsorted": "t,qw,qx,qy,qz,wx,wy,wz,ax,ay,az\n0.02,1,0,0,0,0,0,0,0,0,0\n0.01,1,0,0,0,0,0,0,0,0,0\n",
-    "single-sample": "t,qw,qx,qy,qz,wx,wy,wz,ax,ay,az\n0,1,0,0,0,0,0,0,0,0,0\n",
+    "header-only": "t,q.w,q.x,q.y,q.z,omega.x,omega.y,omega.z,alpha.x,alpha.y,alpha.z\n",
+    "nan-sample": "t,q.w,q.x,q.y,q.z,omega.x,omega.y,omega.z,alpha.x,alpha.y,alpha.z\n0,1,0,0,0,0,0,0,0,0,0\n0.01,nan,0,0,0,0,0,0,0,0,0\n",
+    "zero-quat": "t,q.w,q.x,q.y,q.z,omega.x,omega.y,omega.z,alpha.x,alpha.y,alpha.z\n0,1,0,0,0,0,0,0,0,0,0\n0.01,0,0,0,0,0,0,0,0,0,0\n",
+    "short-row": "t,q.w,q.x,q.y,q.z,omega.x,omega.y,omega.z,alpha.x,alpha.y,alpha.z\n0,1,0,0,0,0,0,0,0,0,0\n0.01,1,0,0\n",
+    "times-unsorted": "t,q.w,q.x,q.y,q.z,omega.x,omega.y,omega.z,alpha.x,alpha.y,alpha.z\n0.02,1,0,0,0,0,0,0,0,0,0\n0.01,1,0,0,0,0,0,0,0,0,0\n",
+    "single-sample": "t,q.w,q.x,q.y,q.z,omega.x,omega.y,omega.z,alpha.x,alpha.y,alpha.z\n0,1,0,0,0,0,0,0,0,0,0\n",
 }
 
 
@@ -191,7 +191,7 @@ def singular_csv(root: Path) -> str:
 
     t = np.arange(0, 1.001, 0.01)
     q = Rotation.from_euler("y", np.linspace(0, np.pi / 2, len(t))[:, None]).as_quat(scalar_first=True)
-    rows = ["t,qw,qx,qy,qz,wx,wy,wz,ax,ay,az"]
+    rows = ["t,q.w,q.x,q.y,q.z,omega.x,omega.y,omega.z,alpha.x,alpha.y,alpha.z"]
     rows += [",".join(f"{v:.17g}" for v in (tk, *qk, 0, np.pi / 2, 0, 0, 0, 0)) for tk, qk in zip(t, q, strict=True)]
     return write_in(root, "singular.csv", "\n".join(rows) + "\n")
 

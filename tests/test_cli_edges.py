@@ -29,7 +29,7 @@ waypoints:
   - {euler: [40, 20, 0], seq: ZYX, degrees: true, dwell: 0.5}
   - {euler: [-30, 10, 20], seq: ZYX, degrees: true}
   - {quat: [1, 0, 0, 0]}
-limits: {angular_velocity: 2.0, angular_acceleration: 8.0}
+limits: {max_angular_velocity: 2.0, max_angular_acceleration: 8.0}
 rate: 200
 """
 NOT_UTF8 = b"joints:\n  - name: \xff\xfe yaw\n"  # Latin-1 bytes: not UTF-8
@@ -243,7 +243,7 @@ def test_installed_command_runs_outside_the_checkout(tmp_path):
     proc = subprocess.run([*cmd, "plan", "wp.yaml", "-o", "t.csv"], cwd=tmp_path, capture_output=True,
                           text=True, timeout=120)
     assert proc.returncode == 0, proc.stderr
-    assert "wrist.yaml" in proc.stderr and (tmp_path / "t.csv").read_text().startswith("t,qw")
+    assert "wrist.yaml" in proc.stderr and (tmp_path / "t.csv").read_text().startswith("t,q.w")
 
 
 # ------------------------------------------------------------------------------------------------ configs
@@ -300,5 +300,5 @@ def test_compare_honours_dwell(tmp_path, capsys, waypoints):
     out = tmp_path / "c.json"
     assert main(["compare", str(waypoints), "--json", str(out)]) == 0
     table = json.loads(out.read_text())
-    assert len(table["waypoint_times_s"]) == 5
-    assert table["methods"][0]["duration_s"] == pytest.approx(knots[-1], abs=1 / 200)
+    assert len(table["waypoint_times"]) == 5
+    assert table["methods"][0]["duration"] == pytest.approx(knots[-1], abs=1 / 200)

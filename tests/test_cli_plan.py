@@ -8,8 +8,8 @@ from trajgen.app import cli
 from trajgen.geometry import quaternion as quat
 from trajgen.io.trajectory import Trajectory
 
-HEADER = "t,qw,qx,qy,qz,wx,wy,wz,ax,ay,az"
-JOINT_HEADER = HEADER + ",jx,jy,jz,j1,j2,j3,j1_vel,j2_vel,j3_vel,j1_acc,j2_acc,j3_acc,j1_jerk,j2_jerk,j3_jerk"
+HEADER = "t,q.w,q.x,q.y,q.z,omega.x,omega.y,omega.z,alpha.x,alpha.y,alpha.z"
+JOINT_HEADER = HEADER + ",jerk.x,jerk.y,jerk.z," + ",".join(f"{f}.{j}" for f in ("joints", "joint_velocity", "joint_acceleration", "joint_jerk") for j in ("yaw", "pitch", "roll"))
 
 TIMED = """\
 waypoints:
@@ -24,7 +24,7 @@ waypoints:
   - {quat: [1, 0, 0, 0]}
   - {rotvec: [0.4, 0, 0], dwell: 0.3}
   - {rotvec: [0.4, 0.6, 0]}
-limits: {angular_velocity: 2.0, angular_acceleration: 5.0}
+limits: {max_angular_velocity: 2.0, max_angular_acceleration: 5.0}
 """
 
 
@@ -100,7 +100,7 @@ def test_default_wrist_is_the_shipped_one(tmp_path, capsys):
     assert code == 0 and "tool only" in err
     assert default.read_bytes() == shipped.read_bytes()
     assert default.read_text().splitlines()[0] == JOINT_HEADER
-    assert tool.read_text().splitlines()[0] == HEADER + ",jx,jy,jz"
+    assert tool.read_text().splitlines()[0] == HEADER + ",jerk.x,jerk.y,jerk.z"
     # the wrist's joint limits shape the timing (the tool-only plan need not respect them)
     assert len(Trajectory.load(default)) >= len(Trajectory.load(tool))
 
@@ -116,7 +116,7 @@ def test_wrist_and_no_wrist_exclude_each_other(tmp_path, capsys):
 
 Q = "{quat: [1, 0, 0, 0], time: 0}"
 Q2 = "{quat: [0, 1, 0, 0], time: 1}"
-LIM = "limits: {angular_velocity: 1, angular_acceleration: 1}\n"
+LIM = "limits: {max_angular_velocity: 1, max_angular_acceleration: 1}\n"
 
 BAD = {
     "non_finite_quat": f"waypoints:\n  - {Q}\n  - {{quat: [0, .nan, 0, 1], time: 1}}\n",
@@ -138,11 +138,11 @@ BAD = {
     "unknown_top_key": f"waypoints:\n  - {Q}\n  - {Q2}\nspeed: 3\n",
     "unknown_waypoint_key": f"waypoints:\n  - {Q}\n  - {{quat: [0, 1, 0, 0], time: 1, tim: 2}}\n",
     "unknown_limits_key": "waypoints:\n  - {quat: [1, 0, 0, 0]}\n  - {quat: [0, 1, 0, 0]}\n"
-                          "limits: {angular_velocity: 1, angular_acceleration: 1, angular_speed: 1}\n",
+                          "limits: {max_angular_velocity: 1, max_angular_acceleration: 1, angular_speed: 1}\n",
     "zero_limit": "waypoints:\n  - {quat: [1, 0, 0, 0]}\n  - {quat: [0, 1, 0, 0]}\n"
-                  "limits: {angular_velocity: 0, angular_acceleration: 1}\n",
+                  "limits: {max_angular_velocity: 0, max_angular_acceleration: 1}\n",
     "negative_limit": "waypoints:\n  - {quat: [1, 0, 0, 0]}\n  - {quat: [0, 1, 0, 0]}\n"
-                      "limits: {angular_velocity: 1, angular_acceleration: -1}\n",
+                      "limits: {max_angular_velocity: 1, max_angular_acceleration: -1}\n",
     "missing_limits": "waypoints:\n  - {quat: [1, 0, 0, 0]}\n  - {quat: [0, 1, 0, 0]}\n",
     "mixed_times": f"waypoints:\n  - {Q}\n  - {{quat: [0, 1, 0, 0]}}\n",
     "bad_matrix": f"waypoints:\n  - {Q}\n  - {{matrix: [[1, 0, 0], [0, 1, 0], [0, 0, -1]], time: 1}}\n",

@@ -14,7 +14,7 @@ from trajgen.app.report import local_links
 SHORT = """\
 name: short demo
 rate: 250
-limits: {angular_velocity: 2.0, angular_acceleration: 8.0}
+limits: {max_angular_velocity: 2.0, max_angular_acceleration: 8.0}
 waypoints:
   - {euler: [0, 0, 0], seq: ZYX, degrees: true, label: home}
   - {euler: [-80, 20, 0], seq: ZYX, degrees: true, dwell: 0.3, label: left}
@@ -67,17 +67,17 @@ def test_demo_files_and_json(demo_run):
         assert (out / name).is_file() and (out / name).stat().st_size > 0, name
     assert (out / "wrist.mp4").is_file() == video
     ver = json.loads((out / "verification.json").read_text())
-    assert {"passed", "max_orientation_error_deg", "peak_torque_overall_nm", "reasons"} <= ver.keys()
+    assert {"passed", "peak_orientation_error_deg", "peak_torque_overall", "reasons"} <= ver.keys()
     stream = json.loads((out / "stream.json").read_text())
-    assert {"samples_total", "samples_sent", "achieved_rate_hz", "stop_reason", "emulated"} <= stream.keys()
+    assert {"samples_total", "samples_sent", "achieved_rate", "stop_reason", "emulated"} <= stream.keys()
     comp = json.loads((out / "comparison.json").read_text())
     assert [m["method"] for m in comp["methods"]] == ["hermite5", "paper", "rotation_spline", "slerp"]
     assert comp["methods"][0]["status"] == "ok" and "metrics" in comp["methods"][0]
     plan = json.loads((out / "plan.json").read_text())
     assert plan["checks"]["passed"] and plan["waypoints"] == 4
     # the methods are compared on the plan that is sent: its waypoint times, the dwell held
-    assert comp["waypoint_times_s"] == pytest.approx(plan["waypoint_times_s"]) and len(plan["waypoint_times_s"]) == 5
-    assert comp["methods"][0]["duration_s"] == pytest.approx(plan["duration_s"], abs=1 / 250)
+    assert comp["waypoint_times"] == pytest.approx(plan["waypoint_times"]) and len(plan["waypoint_times"]) == 5
+    assert comp["methods"][0]["duration"] == pytest.approx(plan["duration"], abs=1 / 250)
     # the timed variant is a valid waypoint file of the same schema
     from trajgen.io.waypoints import load_waypoints
 
@@ -113,4 +113,4 @@ def test_shipped_demo_config_plans():
     turns = np.degrees(rotation_angle(wp.quats[:-1], wp.quats[1:]))
     assert np.any((turns >= 170) & (turns <= 178))
     traj = wp.plan(wrist=trajgen.load_wrist())
-    assert traj.info["min_singularity_distance_deg"] >= 5.0
+    assert traj.info["least_singularity_distance_deg"] >= 5.0

@@ -157,8 +157,8 @@ def test_own_rate_is_not_resampled_and_other_rates_and_speed_scale_are():
     slow = stream_plan(t, q, qd, qdd, speed_scale=0.5)
     assert slow.resampled and slow.rate == pytest.approx(200.0) and len(slow) == 401
     exact = cycloid(slow.tau)
-    assert np.allclose(slow.joint_vel, 0.5 * exact[1], atol=1e-6)        # velocities × s
-    assert np.allclose(slow.joint_acc, 0.25 * exact[2], atol=1e-3)       # accelerations × s²
+    assert np.allclose(slow.joint_velocity, 0.5 * exact[1], atol=1e-6)        # velocities × s
+    assert np.allclose(slow.joint_acceleration, 0.25 * exact[2], atol=1e-3)       # accelerations × s²
     assert np.allclose(slow.joint_jerk, 0.125 * exact[3], atol=0.5)      # jerk × s³ (piecewise quintic)
     uneven = t.copy()
     uneven[5] += 0.002
@@ -193,7 +193,7 @@ def test_reply_age_from_the_servo_clock_survives_offset_wrap_and_drift():
 def test_limits_combine_servo_and_wrist_and_refuse_naming_sample_and_joint():
     assert np.array_equal(LIMITS.max_joint_velocity, np.minimum(WRIST.max_joint_velocity, 4.0))
     assert np.array_equal(LIMITS.max_joint_acceleration, WRIST.max_joint_acceleration)
-    pitch_lo, pitch_hi = LIMITS.position_limits_rad(1)
+    pitch_lo, pitch_hi = LIMITS.position_limits(1)
     assert -1.7 - 1e-3 <= pitch_lo and pitch_hi <= 1.7 + 1e-3             # servo's ±1.7 inside wrist's ±100°
     assert check_motion(own_rate_plan(), LIMITS) == ["position", "velocity", "acceleration", "jerk"]
     # in 0.18 s: peak speed 2A/T = 3.3 rad/s is allowed, peak acceleration 2πA/T² = 58 rad/s² on yaw is not
@@ -208,7 +208,7 @@ def test_limits_combine_servo_and_wrist_and_refuse_naming_sample_and_joint():
     with pytest.raises(UnreachableError, match="joint 'pitch' at .* outside its range"):
         check_motion(far, LIMITS)
     moving = stream_plan(*samples(1.0, 200.0)[:4])
-    moving = dataclasses.replace(moving, joint_vel=moving.joint_vel + 0.5)
+    moving = dataclasses.replace(moving, joint_velocity=moving.joint_velocity + 0.5)
     with pytest.raises(UnreachableError, match="starts moving"):
         check_motion(moving, LIMITS)
 
@@ -271,7 +271,7 @@ def test_clean_run_sends_exactly_the_planned_samples_at_their_own_rate(rate, tmp
         check_sent_as_logged(emu, BASE, streamer, report)
         assert emu.limit_violations == 0
     assert report.stop_reason is None and report.stop_kind is None
-    assert report.rate_hz == pytest.approx(rate) and report.resampled is False
+    assert report.rate == pytest.approx(rate) and report.resampled is False
     assert report.samples_total == len(plan)
     assert report.samples_sent + report.skipped_cycles == report.samples_total
     check_plan_goals(streamer, report, expected)
@@ -280,7 +280,7 @@ def test_clean_run_sends_exactly_the_planned_samples_at_their_own_rate(rate, tmp
     meas = log[:, [column(streamer, f"meas_{n}") for n in BASE.joint_names]]
     assert np.isnan(meas).any(axis=1).sum() == report.read_misses      # read back, except the counted misses
     assert report.read_misses < len(log)          # a clean run had fresh replies (else: a comm fault)
-    assert report.tracking_error_max_rad is not None and report.tracking_error_max_rad < 0.2
+    assert report.peak_tracking_error is not None and report.peak_tracking_error < 0.2
     assert json.loads(report.to_json())["stop_reason"] is None
 
 
@@ -289,14 +289,14 @@ def test_rate_500_on_100hz_trajectory_is_within_a_tick_of_the_exact_path():
     plan = stream_plan(t, q, qd, qdd, rate=500.0)
     assert plan.resampled and len(plan) == 501
     exact = cycloid(plan.tau)
-    assert np.abs(plan.joint_acc - exact[2]).max() < 0.05                # exact accelerations, not a polyline's
-    assert np.all(np.abs(plan.joint_acc) <= LIMITS.max_joint_acceleration)
+    assert np.abs(plan.joint_acceleration - exact[2]).max() < 0.05                # exact accelerations, not a polyline's
+    assert np.all(np.abs(plan.joint_acceleration) <= LIMITS.max_joint_acceleration)
     check_motion(plan, LIMITS)
     with Emulator() as emu:
         report, streamer = stream(emu, BASE, plan)
         check_sent_as_logged(emu, BASE, streamer, report)
-    assert report.stop_reason is None and report.resampled and report.rate_hz == 500.0
-    assert report.peak_joint_acceleration == pytest.approx(np.abs(plan.joint_acc).max(axis=0).tolist())
+    assert report.stop_reason is None and report.resampled and report.rate == 500.0
+    assert report.peak_joint_acceleration == pytest.approx(np.abs(plan.joint_acceleration).max(axis=0).tolist())
     check_plan_goals(streamer, report, LIMITS.to_ticks(exact[0]))         # vs the exact path, ±1 tick
 
 
@@ -310,7 +310,7 @@ def test_approach_ramps_smoothly_from_present_position():
     assert report.stop_reason is None
     assert first_goals == start                                     # hold in place before torque-on
     dist = 400 / cfg.joints[0].ticks_per_rad
-    assert report.approach_duration_s == pytest.approx(1.875 * dist / cfg.approach_speed, abs=1 / plan.rate)
+    assert report.approach_duration == pytest.approx(1.875 * dist / cfg.approach_speed, abs=1 / plan.rate)
     n = report.approach_samples
     s = np.arange(1, n + 1) / n
     s = s ** 3 * (10 - 15 * s + 6 * s ** 2)
@@ -523,10 +523,10 @@ def test_config_rejects_unknown_renamed_and_bad_keys(tmp_path):
     assert "rate" not in data                                  # the shipped default: the trajectory's own rate
     with pytest.raises(InputError, match="unknown key.*bauds"):
         from_dict({**data, "bauds": 1})
-    with pytest.raises(InputError, match="rate_hz is now called rate"):
+    with pytest.raises(InputError, match="rate_hz.* renamed: use rate"):
         from_dict({**data, "rate_hz": 500})
     renamed = dict(data["joints"][0], velocity_limit=4.0)
-    with pytest.raises(InputError, match="velocity_limit is now called max_joint_velocity"):
+    with pytest.raises(InputError, match="velocity_limit.* renamed: use max_joint_velocity"):
         from_dict({**data, "joints": [renamed] + data["joints"][1:]})
     with pytest.raises(InputError, match="direction"):
         from_dict({**data, "joints": [dict(data["joints"][0], direction=2)] + data["joints"][1:]})
@@ -584,7 +584,7 @@ def test_cli_clean_run_writes_json_and_log(traj_file, tmp_path):
                 "--json", str(tmp_path / "r.json"), "--log", str(tmp_path / "log.csv")])
     report = json.loads((tmp_path / "r.json").read_text())
     assert rc == 0 and report["stop_reason"] is None
-    assert report["rate_hz"] == pytest.approx(200.0) and report["resampled"] is False
+    assert report["rate"] == pytest.approx(200.0) and report["resampled"] is False
     assert report["samples_total"] == 301
     assert report["samples_sent"] + report["skipped_cycles"] == report["samples_total"]
     assert report["limits_checked"] == ["position", "velocity", "acceleration"]
@@ -601,7 +601,7 @@ def test_cli_fills_joints_from_the_wrist_and_resamples_at_rate(tmp_path):
         emu.settle()
         goals = np.column_stack([goals_after_torque_on(emu, i) for i in BASE.ids])
     report = json.loads((tmp_path / "r.json").read_text())
-    assert rc == 0 and report["resampled"] and report["rate_hz"] == 250.0 and report["samples_total"] == 251
+    assert rc == 0 and report["resampled"] and report["rate"] == 250.0 and report["samples_total"] == 251
     log = np.loadtxt(tmp_path / "l.csv", delimiter=",", skiprows=1, ndmin=2)
     plan = log[:, 1] == PHASE_PLAN
     tau = log[plan, 2] / 250.0

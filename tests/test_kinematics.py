@@ -270,9 +270,9 @@ def test_annotate_recovers_joint_path_and_rates():
     out = annotate(bare, WRIST)
     assert out is not bare and bare.joints is None
     assert np.max(np.abs(out.joints - ref.joints)) <= 1e-12
-    assert np.max(np.abs(out.joint_vel - ref.joint_vel)) <= 1e-11
-    assert np.max(np.abs(out.joint_acc - ref.joint_acc)) <= 1e-10
-    assert out.info["min_singularity_distance_deg"] == pytest.approx(30.0, abs=1e-6)
+    assert np.max(np.abs(out.joint_velocity - ref.joint_velocity)) <= 1e-11
+    assert np.max(np.abs(out.joint_acceleration - ref.joint_acceleration)) <= 1e-10
+    assert out.info["least_singularity_distance_deg"] == pytest.approx(30.0, abs=1e-6)
 
 
 def test_annotate_refuses_near_singular_path():
@@ -296,8 +296,8 @@ def test_annotate_refuses_path_near_the_proper_euler_singularity_naming_the_samp
     assert "\n" not in str(exc.value)
     out = annotate(Trajectory(t=t, q=ref.q, omega=ref.omega, alpha=ref.alpha), dataclasses.replace(
         RPR, singularity_margin=math.radians(2.9)))
-    assert out.info["min_singularity_distance_deg"] == pytest.approx(3.0, abs=1e-9)
-    assert np.max(np.abs(out.joints - j)) <= 1e-12 and np.max(np.abs(out.joint_vel - jd)) <= 1e-10
+    assert out.info["least_singularity_distance_deg"] == pytest.approx(3.0, abs=1e-9)
+    assert np.max(np.abs(out.joints - j)) <= 1e-12 and np.max(np.abs(out.joint_velocity - jd)) <= 1e-10
 
 
 def test_planning_from_the_singular_zero_pose_of_a_proper_euler_wrist_is_refused_at_sample_0():
@@ -326,7 +326,7 @@ def test_shipped_wrist_config():
 
 
 @pytest.mark.parametrize("edit, match", [
-    (lambda s: s.replace("\ntool:", "\ntool:\n  pos_m: [0, 0, 0]"), "unknown key 'pos_m'"),
+    (lambda s: s.replace("\ntool:", "\ntool:\n  pos: [0, 0, 0]"), "unknown key 'pos'"),
     (lambda s: s.replace("singularity_margin_deg: 5.0", "singularity_margin_deg: 5.0\nbogus: 1"),
      "unknown key 'bogus'"),
     (lambda s: s.replace("axis: [0, 1, 0]", "axis: [0, 1, 1]"), "fit neither wrist family"),
@@ -396,9 +396,9 @@ def test_planner_slows_down_near_the_proper_euler_singularity_and_refuses_within
     for mid in (0.6, 0.3, 0.15):                  # closest approach of wrist_angle to 0, rad
         q = forward_kinematics(w, [[0, 0.6, 0], [0.5, mid, -0.5], [1.0, 0.6, -1.0]])
         traj = trajgen.plan(q, rate=500, max_angular_velocity=3.0, max_angular_acceleration=20.0, wrist=w)
-        assert np.all(np.abs(traj.joint_vel) <= w.max_joint_velocity * (1 + 1e-6))
-        assert np.all(np.abs(traj.joint_acc) <= w.max_joint_acceleration * (1 + 1e-6))
-        assert traj.info["min_singularity_distance_deg"] >= 5.0
+        assert np.all(np.abs(traj.joint_velocity) <= w.max_joint_velocity * (1 + 1e-6))
+        assert np.all(np.abs(traj.joint_acceleration) <= w.max_joint_acceleration * (1 + 1e-6))
+        assert traj.info["least_singularity_distance_deg"] >= 5.0
         durations.append(traj.duration)
     assert durations[0] < durations[1] < durations[2]
     q = forward_kinematics(w, [[0, 0.6, 0], [0.5, 0.03, -0.5], [1.0, 0.6, -1.0]])

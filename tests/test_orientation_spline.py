@@ -106,7 +106,7 @@ def test_chunked_joint_columns_continue_across_pieces():
     s = trajgen.plan_spline(WAYPOINTS, TIMES)
     whole = annotate(s.sample(100), wrist)
     pieces = list(s.iter_samples(100, chunk=64, wrist=wrist))
-    for name in ("joints", "joint_vel", "joint_acc"):
+    for name in ("joints", "joint_velocity", "joint_acceleration"):
         joined = np.concatenate([getattr(p, name) for p in pieces])
         np.testing.assert_allclose(joined, getattr(whole, name), rtol=0, atol=1e-10)
 

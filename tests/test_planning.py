@@ -65,7 +65,7 @@ def test_samples_are_k_over_rate_through_the_last_waypoint(smooth):
     np.testing.assert_array_equal(traj.t, np.arange(len(traj)) / RATE)
     assert traj.t[-1] >= times[-1] and traj.t[-2] < times[-1]
     assert np.all(np.isfinite(traj.as_array()))
-    assert traj.info["duration_s"] == times[-1]
+    assert traj.info["duration"] == times[-1]
     np.testing.assert_array_equal(traj.info["waypoint_times"], times)
 
 
@@ -401,10 +401,10 @@ def test_plan_and_plan_spline_report_the_same_peaks_and_violations_with_a_wrist(
     columns = {"angular_velocity": np.linalg.norm(traj.omega, axis=1).max(),
                "angular_acceleration": np.linalg.norm(traj.alpha, axis=1).max(),
                "angular_jerk": np.linalg.norm(traj.jerk, axis=1).max(),
-               "joint_velocity": np.abs(traj.joint_vel).max(0), "joint_acceleration": np.abs(traj.joint_acc).max(0),
+               "joint_velocity": np.abs(traj.joint_velocity).max(0), "joint_acceleration": np.abs(traj.joint_acceleration).max(0),
                "joint_jerk": np.abs(traj.joint_jerk).max(0)}
     for name, peak in columns.items():
         np.testing.assert_allclose(traj.info[f"peak_{name}"], peak, rtol=1e-12)
         np.testing.assert_allclose(spline.info[f"peak_{name}"], peak, rtol=1e-9)
     assert set(traj.info["limit_violations"]) == set(spline.info["limit_violations"]) >= {"max_angular_velocity"}
-    assert traj.info["min_singularity_distance_deg"] > 0
+    assert traj.info["least_singularity_distance_deg"] > 0

@@ -75,9 +75,9 @@ def with_step(traj: Trajectory, deg=20.0, at=2.0) -> Trajectory:
 def test_smooth_trajectory_passes_under_one_degree(smooth_report):
     r = smooth_report
     assert r.passed, r.reasons
-    assert r.max_orientation_error_deg < 1.0
-    assert r.rms_orientation_error_deg <= r.max_orientation_error_deg
-    assert r.peak_torque_overall_nm < PARAMS.torque_limit_nm and r.saturated_time_s == 0.0
+    assert r.peak_orientation_error_deg < 1.0
+    assert r.rms_orientation_error_deg <= r.peak_orientation_error_deg
+    assert r.peak_torque_overall < PARAMS.max_torque and r.saturated_time == 0.0
     assert r.real_time_factor > 0
     # the report's error is the geodesic angle between its own arrays
     assert np.allclose(r.error_deg, geodesic_deg(r.q_cmd, r.q_sim))
@@ -88,11 +88,11 @@ def test_smooth_trajectory_passes_under_one_degree(smooth_report):
 def test_twenty_degree_step_fails_with_reasons(smooth):
     r = sim.verify(with_step(smooth), WRIST)
     assert not r.passed
-    assert r.max_orientation_error_deg > 15.0
-    assert r.time_of_max_error_s == pytest.approx(2.0, abs=0.01)
+    assert r.peak_orientation_error_deg > 15.0
+    assert r.peak_orientation_error_time == pytest.approx(2.0, abs=0.01)
     text = " ".join(r.reasons)
     assert "orientation error" in text and "saturated" in text
-    assert r.saturated_time_s > 0 and max(r.peak_torque_nm) == pytest.approx(4.1, rel=1e-6)
+    assert r.saturated_time > 0 and max(r.peak_torque) == pytest.approx(4.1, rel=1e-6)
 
 
 def test_path_near_singularity_is_refused():
@@ -148,7 +148,7 @@ def test_users_own_model_with_its_joint_and_site_names():
     traj = bare(trajectory_from_joints(w, t, j, jd, jdd))
     r = sim.verify(traj, model=m, joint_names=OWN_JOINTS, site="ee")
     assert r.joint_names == OWN_JOINTS
-    assert r.max_orientation_error_deg < 1.0, r.reasons
+    assert r.peak_orientation_error_deg < 1.0, r.reasons
     assert np.max(np.abs(r.joints_cmd - j)) < 1e-9          # annotate found the same joint path
     with pytest.raises(InputError, match="no joint 'wrist_1'"):
         sim.verify(traj, model=m, joint_names=["wrist_1", "elbow_turn", "flange"], site="ee")
@@ -165,10 +165,10 @@ def test_cli_exit_codes_and_json(tmp_path, smooth):
     out = tmp_path / "report.json"
     assert main(["verify", str(good), "--json", str(out)]) == 0
     rep = json.loads(out.read_text())
-    for key in ("passed", "max_orientation_error_deg", "rms_orientation_error_deg", "peak_torque_nm",
-                "peak_joint_speed_rad_s", "reasons", "real_time_factor", "saturated_time_s", "limits"):
+    for key in ("passed", "peak_orientation_error_deg", "rms_orientation_error_deg", "peak_torque",
+                "peak_joint_velocity", "reasons", "real_time_factor", "saturated_time", "limits"):
         assert key in rep
-    assert rep["passed"] is True and rep["max_orientation_error_deg"] < 1.0 and len(rep["peak_torque_nm"]) == 3
+    assert rep["passed"] is True and rep["peak_orientation_error_deg"] < 1.0 and len(rep["peak_torque"]) == 3
 
     out1 = tmp_path / "step.json"
     assert main(["verify", str(step), "--json", str(out1)]) == 1
@@ -261,11 +261,11 @@ def test_compare_four_methods(tmp_path):
     rows = {r["method"]: r for r in res.rows}
     assert list(rows) == ["hermite5", "paper", "rotation_spline", "slerp"]
     h = rows["hermite5"]
-    assert h["status"] == "ok" and h["passed"] and h["max_error_deg"] < 1.0
+    assert h["status"] == "ok" and h["passed"] and h["peak_orientation_error_deg"] < 1.0
     s = rows["slerp"]
     # slerp's velocity jumps: the command jerk and the joint torques are far higher than the C² spline's
-    assert s["peak_angular_jerk"] > 100 * h["peak_angular_jerk"] and s["peak_torque_nm"] > 5 * h["peak_torque_nm"]
-    assert all(r["duration_s"] == pytest.approx(h["duration_s"]) for r in rows.values() if r["status"] == "ok")
+    assert s["peak_angular_jerk"] > 100 * h["peak_angular_jerk"] and s["peak_torque"] > 5 * h["peak_torque"]
+    assert all(r["duration"] == pytest.approx(h["duration"]) for r in rows.values() if r["status"] == "ok")
     assert "hermite5" in format_table(res)
     plot_comparison(res, tmp_path / "cmp.png")
     assert (tmp_path / "cmp.png").read_bytes()[:4] == b"\x89PNG"
@@ -295,7 +295,7 @@ def test_simulation_section_belongs_to_sim(tmp_path):
     assert PARAMS.link_mass.tolist() == [0.25, 0.20, 0.10] and PARAMS.timestep == 0.001
     assert sim.SimParams().link_mass.tolist() == PARAMS.link_mass.tolist()   # defaults = shipped values
     bad = tmp_path / "w.yaml"
-    bad.write_text(text.replace("kp_nm_rad: 60.0", "kp_nm_rad: -1"))
+    bad.write_text(text.replace("kp: 60.0", "kp: -1"))
     assert load_wrist(bad).joint_names == WRIST.joint_names
     with pytest.raises(InputError, match=r"simulation.*kp must be positive"):
         sim.load_sim_params(bad)
@@ -303,7 +303,7 @@ def test_simulation_section_belongs_to_sim(tmp_path):
     with pytest.raises(InputError, match=r"simulation\.servo: unknown key 'kd_nm_rad'"):
         sim.load_sim_params(bad)
     # a wrist read from a file takes that file's simulation section
-    bad.write_text(text.replace("kp_nm_rad: 60.0", "kp_nm_rad: 45.0"))
+    bad.write_text(text.replace("kp: 60.0", "kp: 45.0"))
     assert sim.sim_params_for(load_wrist(bad)).kp.tolist() == [45.0] * 3
 
 

@@ -65,7 +65,7 @@ def test_stream_an_xyx_trajectory_through_the_emulator(tmp_path):
     k = rows[:, col["sample"]].astype(int)                      # the trajectory sample each row sent
     sent = rows[:, [col[f"cmd_{n}"] for n in NAMES]]
     half_tick = np.pi / 4096
-    assert report["rate_hz"] == pytest.approx(500, rel=1e-12) and k[-1] == len(traj) - 1      # cycles may be skipped, never the last
+    assert report["rate"] == pytest.approx(500, rel=1e-12) and k[-1] == len(traj) - 1      # cycles may be skipped, never the last
     # a loaded host may skip cycles; the goal after a skip is cut to the velocity limit and catches up within
     # a few cycles, so compare the rows with no skip in the 20 cycles before them
     caught_up = np.array([i >= 20 and k[i] - k[i - 20] == 20 for i in range(len(k))])

@@ -103,16 +103,16 @@ def test_untimed_50_waypoints_shape_and_bound(seed):
     q, traj = _walk_plan(seed)
     info = traj.info
     timing = info["timing"]
-    assert {"ratio_to_lower_bound", "lower_bound_s", "duration_s"} <= timing.keys()
+    assert {"ratio_to_lower_bound", "lower_bound", "duration"} <= timing.keys()
     times = np.asarray(info["waypoint_times"])
     assert len(times) == len(q) and times[0] == 0 and np.all(np.diff(times) > 0)
     # duration at least the trapezoid bound of the waypoints' total angle (any path through them is longer)
     angle = quat.rotation_angle(q[:-1], q[1:]).sum()
     bound = trapezoid_lower_bound(angle, Limits(W, A))
-    assert timing["lower_bound_s"] >= bound * (1 - 1e-12)
-    assert info["duration_s"] >= timing["lower_bound_s"]
+    assert timing["lower_bound"] >= bound * (1 - 1e-12)
+    assert info["duration"] >= timing["lower_bound"]
     assert timing["ratio_to_lower_bound"] >= 1.0
-    assert info["duration_s"] == pytest.approx(times[-1], rel=1e-12)
+    assert info["duration"] == pytest.approx(times[-1], rel=1e-12)
     # rest to rest, unit norm, and ω continuous on the samples: |Δω| ≤ h·max|α| (mean value theorem;
     # the sampled max of α underestimates the true one by O(h·jerk), 10 % covers it)
     h = 1 / 50
@@ -137,11 +137,11 @@ def test_reported_ratio_matches_the_planned_duration():
     bad = []
     for seed in range(3):
         _, traj = _walk_plan(seed)
-        timing, duration = traj.info["timing"], traj.info["duration_s"]
-        ratio = duration / timing["lower_bound_s"]
-        if abs(timing["duration_s"] - duration) > 1e-12 * duration or abs(timing["ratio_to_lower_bound"] - ratio) \
+        timing, duration = traj.info["timing"], traj.info["duration"]
+        ratio = duration / timing["lower_bound"]
+        if abs(timing["duration"] - duration) > 1e-12 * duration or abs(timing["ratio_to_lower_bound"] - ratio) \
                 > 1e-12 * ratio:
-            bad.append((seed, timing["duration_s"], duration, timing["ratio_to_lower_bound"], ratio))
+            bad.append((seed, timing["duration"], duration, timing["ratio_to_lower_bound"], ratio))
     assert not bad, bad
 
 
@@ -152,7 +152,7 @@ def test_two_waypoints_single_axis_near_the_bound(rate):
     traj = plan(q, None, rate=rate, max_angular_velocity=1.0, max_angular_acceleration=2.0)
     assert_within_limits(traj, 1.0, 2.0)
     bound = trapezoid_lower_bound(2.5, Limits(1.0, 2.0))
-    assert bound <= traj.info["duration_s"] <= 2 * bound
+    assert bound <= traj.info["duration"] <= 2 * bound
     np.testing.assert_allclose(traj.omega[:, :2], 0, atol=1e-12)
 
 
@@ -180,8 +180,8 @@ def test_dwell_dict_holds_still():
         assert np.abs(traj.omega[a:b + 1]).max() <= 1e-12
         assert np.abs(traj.alpha[a:b + 1]).max() <= 1e-12
     timing = traj.info["timing"]
-    assert timing["lower_bound_s"] >= 0.75  # the holds count towards the bound
-    assert traj.info["duration_s"] >= timing["lower_bound_s"]
+    assert timing["lower_bound"] >= 0.75  # the holds count towards the bound
+    assert traj.info["duration"] >= timing["lower_bound"]
     assert np.linalg.norm(traj.omega, axis=1).max() <= W * (1 + SLACK)
 
 
@@ -372,10 +372,10 @@ def test_geodesic_matches_the_double_s_optimum(steps, total, jerk):
                 max_angular_jerk=jerk)
     _assert_sampled_limits(traj, W, A, jerk)
     best = double_s_duration(total, W, A, jerk)
-    assert best * (1 - 1e-6) <= traj.info["duration_s"] <= 1.02 * best
+    assert best * (1 - 1e-6) <= traj.info["duration"] <= 1.02 * best
     timing = traj.info["timing"]
-    assert timing["double_s_bound_s"] == pytest.approx(best, rel=1e-12)
-    assert timing["ratio_to_double_s"] == pytest.approx(traj.info["duration_s"] / best, rel=1e-12)
+    assert timing["double_s_bound"] == pytest.approx(best, rel=1e-12)
+    assert timing["ratio_to_double_s"] == pytest.approx(traj.info["duration"] / best, rel=1e-12)
 
 
 @pytest.mark.parametrize("seed", [3, 4])
@@ -383,7 +383,7 @@ def test_jerk_limited_random_walk_holds_every_limit(seed):
     q, _ = random_walk_quats(10, seed=seed, lo_deg=5, hi_deg=60)
     traj = plan(q, None, rate=250, max_angular_velocity=W, max_angular_acceleration=A, max_angular_jerk=40.0)
     _assert_sampled_limits(traj, W, A, 40.0)
-    assert traj.info["duration_s"] >= traj.info["timing"]["double_s_bound_s"]
+    assert traj.info["duration"] >= traj.info["timing"]["double_s_bound"]
 
 
 def test_untimed_motion_is_c2_at_every_knot_and_breakpoint():

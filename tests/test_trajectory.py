@@ -10,22 +10,23 @@ from trajgen.errors import InputError
 from trajgen.io.files import write_atomic
 from trajgen.io.trajectory import BASE_COLUMNS, Trajectory
 
-HEADER = "t,qw,qx,qy,qz,wx,wy,wz,ax,ay,az"
+HEADER = "t,q.w,q.x,q.y,q.z,omega.x,omega.y,omega.z,alpha.x,alpha.y,alpha.z"
 
 
-def make(n=25, joints=0, seed=0):
+def make(n=25, joints=0, seed=0, names=None):
     rng = np.random.default_rng(seed)
     t = np.arange(n) / 100.0
     q = Rotation.random(n, random_state=seed).as_quat(scalar_first=True)
     kw = {"t": t, "q": q, "omega": rng.normal(size=(n, 3)), "alpha": rng.normal(size=(n, 3))}
     if joints:
-        kw.update(joints=rng.normal(size=(n, joints)), joint_vel=rng.normal(size=(n, joints)),
-                  joint_acc=rng.normal(size=(n, joints)))
+        kw.update(joints=rng.normal(size=(n, joints)), joint_velocity=rng.normal(size=(n, joints)),
+                  joint_acceleration=rng.normal(size=(n, joints)), joint_names=names)
     return Trajectory(**kw)
 
 
 def assert_same(a, b):
-    for name in ("t", "q", "omega", "alpha", "joints", "joint_vel", "joint_acc"):
+    assert a.joint_names == b.joint_names
+    for name in ("t", "q", "omega", "alpha", "joints", "joint_velocity", "joint_acceleration"):
         x, y = getattr(a, name), getattr(b, name)
         if x is None:
             assert y is None, name
@@ -37,23 +38,31 @@ def test_header_is_pinned():
     assert ",".join(BASE_COLUMNS) == HEADER
 
 
-@pytest.mark.parametrize("joints", [0, 3])
-def test_csv_round_trip(tmp_path, joints):
-    traj = make(joints=joints)
+@pytest.mark.parametrize("joints, names", [(0, None), (3, None), (3, ("forearm roll", "wrist.angle", "rotate_2"))])
+def test_csv_round_trip(tmp_path, joints, names):
+    traj = make(joints=joints, names=names)
     path = traj.save(tmp_path / "out.csv")
     lines = path.read_text().splitlines()
     expected = HEADER
     if joints:
-        expected += "," + ",".join([f"j{i}" for i in (1, 2, 3)] + [f"j{i}_vel" for i in (1, 2, 3)]
-                                   + [f"j{i}_acc" for i in (1, 2, 3)])
+        names = names or ("j1", "j2", "j3")
+        expected += "," + ",".join(f"{field}.{n}" for field in ("joints", "joint_velocity", "joint_acceleration")
+                                   for n in names)
     assert lines[0] == expected
+    # any CSV reader takes the file: one header line, the rest numbers, the joint names in the column names
+    import csv
+
+    with open(path, newline="") as fh:
+        rows = list(csv.DictReader(fh))
+    assert len(rows) == len(traj) and all(float(rows[5][f"joints.{n}"]) == traj.joints[5, i]
+                                          for i, n in enumerate(names or ()))
     assert len(lines) == len(traj) + 1
     assert_same(Trajectory.load(path), traj)
 
 
-@pytest.mark.parametrize("joints", [0, 2])
-def test_npz_round_trip(tmp_path, joints):
-    traj = make(joints=joints)
+@pytest.mark.parametrize("joints, names", [(0, None), (2, None), (2, ("elbow", "wrist"))])
+def test_npz_round_trip(tmp_path, joints, names):
+    traj = make(joints=joints, names=names)
     path = traj.save(tmp_path / "out.npz")
     assert_same(Trajectory.load(path), traj)
     with np.load(path) as z:
@@ -84,7 +93,7 @@ def test_written_in_pieces_equals_written_at_once(tmp_path, suffix):
     traj.jerk = np.random.default_rng(1).normal(size=(103, 3))
     cuts = [0, 1, 40, 41, 103]
     pieces = [Trajectory(**{name: getattr(traj, name)[a:b] for name in
-                            ("t", "q", "omega", "alpha", "jerk", "joints", "joint_vel", "joint_acc")})
+                            ("t", "q", "omega", "alpha", "jerk", "joints", "joint_velocity", "joint_acceleration")})
               for a, b in zip(cuts[:-1], cuts[1:], strict=True)]
     path = write_samples(tmp_path / f"p{suffix}", iter(pieces), total=len(traj), progress=True)
     back = Trajectory.load(path)
@@ -136,6 +145,16 @@ def test_properties():
     assert traj.rate == pytest.approx(100.0)
     assert not traj.has_joints
     np.testing.assert_allclose(traj.rotations().as_quat(scalar_first=True), traj.q)
+
+
+def test_joint_names_are_checked():
+    with pytest.raises(InputError, match="2 distinct"):
+        make(joints=2, names=("a", "a"))
+    with pytest.raises(InputError, match="comma"):
+        make(joints=2, names=("a,b", "c"))
+    with pytest.raises(InputError, match="without joint arrays"):
+        Trajectory(t=[0, 1], q=[[1, 0, 0, 0]] * 2, omega=np.zeros((2, 3)), alpha=np.zeros((2, 3)), joint_names=("a",))
+    assert make(joints=3).joint_names == ("j1", "j2", "j3")
 
 
 def test_shape_checks():
@@ -227,6 +246,8 @@ ROW2 = "0.01,1,0,0,0,0,0,0,0,0,0"
     (HEADER + "\n" + GOOD_ROW + "\n0.01,1,0,zz,0,0,0,0,0,0,0\n", "malformed"),
     (HEADER + "\n" + GOOD_ROW + "\n0.01,1,0,0,0,0,0,0,0,0\n", "malformed"),
     (HEADER + ",j1\n" + GOOD_ROW + "\n" + ROW2 + "\n", "header names"),
+    ("t,qw,qx,qy,qz,wx,wy,wz,ax,ay,az\n" + GOOD_ROW + "\n" + ROW2 + "\n", "columns renamed: .*plan the trajectory again"),
+    (HEADER + ",j1\n" + GOOD_ROW + ",0\n" + ROW2 + ",0\n", "unknown CSV column 'j1'"),
     (HEADER + "\n" + GOOD_ROW + "\n", "at least 2"),
     (HEADER + "\n" + GOOD_ROW + "\n0.01,nan,0,0,0,0,0,0,0,0,0\n", "non-finite"),
     (HEADER + "\n" + GOOD_ROW + "\n0,1,0,0,0,0,0,0,0,0,0\n", "increase"),

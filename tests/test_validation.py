@@ -12,8 +12,8 @@ from trajgen.io import check_flag, check_keys, check_number, check_per_joint, ch
 @pytest.mark.parametrize("value", [[1, 2], [1, 2, 3, 4], "abc", None, 3.0, [1, float("nan"), 2],
                                    [1, float("inf"), 2], [True, 0, 0], [[1, 2, 3]], ["a", "b", "c"], {"x": 1}])
 def test_vector_refuses_what_is_not_n_finite_numbers(value):
-    with pytest.raises(InputError, match=r"^w\.yaml: tool_pos_m must be a list of 3 finite numbers, got ") as exc:
-        check_vector(value, 3, "w.yaml: tool_pos_m")
+    with pytest.raises(InputError, match=r"^w\.yaml: tool_pos must be a list of 3 finite numbers, got ") as exc:
+        check_vector(value, 3, "w.yaml: tool_pos")
     assert "\n" not in str(exc.value)
 
 

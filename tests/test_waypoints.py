@@ -45,7 +45,7 @@ def test_euler_radians_and_extrinsic(tmp_path):
         waypoints:
           - {euler: [0.1, 0.2, 0.3], seq: xyz}
           - {euler: [0.3, 0.2, 0.1], seq: XYZ}
-        limits: {angular_velocity: 1, angular_acceleration: 2}
+        limits: {max_angular_velocity: 1, max_angular_acceleration: 2}
     """)
     wp = load_waypoints(p)
     assert wp.times is None
@@ -53,7 +53,7 @@ def test_euler_radians_and_extrinsic(tmp_path):
         scalar_first=True)) <= 1e-12
     assert quat.rotation_angle(wp.quats[1], Rotation.from_euler("XYZ", [0.3, 0.2, 0.1]).as_quat(
         scalar_first=True)) <= 1e-12
-    assert wp.limits == {"angular_velocity": 1.0, "angular_acceleration": 2.0}
+    assert wp.limits == {"max_angular_velocity": 1.0, "max_angular_acceleration": 2.0}
 
 
 def test_scalar_last_order_and_normalize(tmp_path):
@@ -75,7 +75,7 @@ def test_dwell_and_plan(tmp_path):
           - {rotvec: [0, 0, 0]}
           - {rotvec: [0.5, 0, 0], dwell: 0.4}
           - {rotvec: [0.5, 0.5, 0]}
-        limits: {angular_velocity: 2.0, angular_acceleration: 6.0}
+        limits: {max_angular_velocity: 2.0, max_angular_acceleration: 6.0}
         rate: 100
     """)
     wp = load_waypoints(p)
@@ -111,12 +111,12 @@ def test_plan_needs_a_rate(tmp_path):
 
 BAD_DOCS = [
     # (yaml, expected message fragment)
-    ("waypoints: [{quat: [1, 0, 0, 0]}]\nlimits: {angular_velocity: 1, angular_acceleration: 1}",
+    ("waypoints: [{quat: [1, 0, 0, 0]}]\nlimits: {max_angular_velocity: 1, max_angular_acceleration: 1}",
      "at least two"),
     (("waypoints:\n  - {quat: [1, 0, 0, 0]}\n  - {quat: [1, 0, 0, 0]}\n"
-     "limits: {angular_velocity: 1, angular_acceleration: 1}"), "repeats waypoint 0 with no time"),
+     "limits: {max_angular_velocity: 1, max_angular_acceleration: 1}"), "repeats waypoint 0 with no time"),
     (("waypoints:\n  - {quat: [1, 0, 0, 0]}\n  - {quat: [-1, 0, 0, 0]}\n"
-     "limits: {angular_velocity: 1, angular_acceleration: 1}"), "repeats"),
+     "limits: {max_angular_velocity: 1, max_angular_acceleration: 1}"), "repeats"),
     ("waypoints:\n  - {quat: [1, 0, 0, 0], time: 0}\n  - {quat: [0, 1, 0, 0], time: 0}", "times must increase"),
     ("waypoints:\n  - {quat: [1, 0, 0, 0], time: 1}\n  - {quat: [0, 1, 0, 0], time: 0.5}", "times must increase"),
     ("waypoints:\n  - {quat: [1, 0, 0, 0], time: -1}\n  - {quat: [0, 1, 0, 0], time: 0.5}", "negative"),
@@ -131,23 +131,25 @@ BAD_DOCS = [
      "unknown key 'speed'"),
     ("waypoints:\n  - {quat: [1, 0, 0, 0], time: 0}\n  - {quat: [0, 1, 0, 0], time: 1}\nfoo: 1", "unknown key 'foo'"),
     (("waypoints:\n  - {quat: [1, 0, 0, 0]}\n  - {quat: [0, 1, 0, 0]}\n"
-     "limits: {angular_velocity: 1, angular_acceleration: 1, jerk: 3}"), "limits: unknown key 'jerk'"),
+     "limits: {max_angular_velocity: 1, max_angular_acceleration: 1, jerk: 3}"), "limits: unknown key 'jerk'"),
     (("waypoints:\n  - {quat: [1, 0, 0, 0]}\n  - {quat: [0, 1, 0, 0]}\n"
-     "limits: {angular_velocity: 0, angular_acceleration: 1}"), "positive"),
+     "limits: {max_angular_velocity: 0, max_angular_acceleration: 1}"), "positive"),
     (("waypoints:\n  - {quat: [1, 0, 0, 0]}\n  - {quat: [0, 1, 0, 0]}\n"
-     "limits: {angular_velocity: 1, angular_acceleration: -2}"), "positive"),
+     "limits: {max_angular_velocity: 1, max_angular_acceleration: -2}"), "positive"),
     (("waypoints:\n  - {quat: [1, 0, 0, 0]}\n  - {quat: [0, 1, 0, 0]}\n"
-     "limits: {angular_velocity: 1, angular_acceleration: 2, angular_jerk: 0}"), "angular_jerk"),
+     "limits: {max_angular_velocity: 1, max_angular_acceleration: 2, max_angular_jerk: 0}"), "angular_jerk"),
     (("waypoints:\n  - {quat: [1, 0, 0, 0]}\n  - {quat: [0, 1, 0, 0]}\n"
-     "limits: {angular_velocity: 1, angular_jerk: 3}"), "angular_acceleration"),
-    ("waypoints:\n  - {quat: [1, 0, 0, 0]}\n  - {quat: [0, 1, 0, 0]}\nlimits: {angular_velocity: 1}",
+     "limits: {max_angular_velocity: 1, max_angular_jerk: 3}"), "angular_acceleration"),
+    ("waypoints:\n  - {quat: [1, 0, 0, 0]}\n  - {quat: [0, 1, 0, 0]}\nlimits: {max_angular_velocity: 1}",
      "angular_acceleration"),
     ("waypoints:\n  - {quat: [1, 0, 0, 0]}\n  - {quat: [0, 1, 0, 0]}", "limits"),
+    ("waypoints:\n  - {quat: [1, 0, 0, 0]}\n  - {quat: [0, 1, 0, 0]}\nlimits: {angular_velocity: 1, max_angular_acceleration: 1}",
+     "limits: key 'angular_velocity' renamed: use max_angular_velocity$"),
     ("waypoints:\n  - {quat: [1, 0, 0, 0], time: 0}\n  - {quat: [0, 1, 0, 0], time: 1}\nrate: 0", "positive"),
     ("waypoints:\n  - {quat: [1, 0, 0, 0], time: 0}\n  - {quat: [0, 1, 0, 0], time: 1}\nrate: -100", "positive"),
     ("waypoints:\n  - {quat: [1, 0, 0, 0], time: 0}\n  - {quat: [0, 1, 0, 0], time: 1, dwell: 1}", "dwell"),
     (("waypoints:\n  - {quat: [1, 0, 0, 0]}\n  - {quat: [0, 1, 0, 0], dwell: -1}\n"
-     "limits: {angular_velocity: 1, angular_acceleration: 1}"), "negative"),
+     "limits: {max_angular_velocity: 1, max_angular_acceleration: 1}"), "negative"),
     ("waypoints:\n  - {quat: [1, 0, 0, 0], rotvec: [0, 0, 1], time: 0}\n  - {quat: [0, 1, 0, 0], time: 1}",
      "exactly one"),
     ("waypoints:\n  - {time: 0}\n  - {quat: [0, 1, 0, 0], time: 1}", "exactly one"),
@@ -204,18 +206,18 @@ waypoints:
   - {rotvec: [0, 0, 0]}
   - {rotvec: [0, 0, 1.2]}
   - {rotvec: [0.6, 0, 1.2]}
-limits: {angular_velocity: 2.0, angular_acceleration: 6.0, angular_jerk: 30.0}
+limits: {max_angular_velocity: 2.0, max_angular_acceleration: 6.0, max_angular_jerk: 30.0}
 rate: 400
 """)
     wp = load_waypoints(path)
-    assert wp.limits["angular_jerk"] == 30.0
+    assert wp.limits["max_angular_jerk"] == 30.0
     traj = wp.plan()
     assert traj.info["max_angular_jerk"] == 30.0
     jerk = traj.spline.spline.derivatives(traj.t, 3)
     peak = np.linalg.norm(angular_jerk(*jerk), axis=1).max()
     assert 0.9 * 30.0 <= peak <= 30.0 * (1 + 1e-9)  # limited, and the limit is what shapes the timing
     assert traj.info["peak_angular_jerk"] == pytest.approx(peak, rel=1e-9)
-    unlimited = load_waypoints(write(tmp_path, path.read_text().replace(", angular_jerk: 30.0", ""), "b.yaml")).plan()
+    unlimited = load_waypoints(write(tmp_path, path.read_text().replace(", max_angular_jerk: 30.0", ""), "b.yaml")).plan()
     assert unlimited.info["peak_angular_jerk"] > 2 * 30.0
     assert unlimited.duration < traj.duration
 
@@ -228,7 +230,7 @@ def test_timed_file_with_limits_warns_on_the_command_line(tmp_path, capsys):
 waypoints:
   - {rotvec: [0, 0, 0], time: 0}
   - {rotvec: [0, 0, 1.5], time: 2}
-limits: {angular_velocity: 0.01, angular_acceleration: 100}
+limits: {max_angular_velocity: 0.01, max_angular_acceleration: 100}
 """)
     out = tmp_path / "p.csv"
     assert main(["plan", str(path), "--rate", "100", "-o", str(out)]) == 0

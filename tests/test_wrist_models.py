@@ -232,12 +232,12 @@ def _independent_run(traj):
     mujoco.mj_fullM(m, home, M)
     inertia = M[4, 4]                                   # wrist_rotate's dof
     d.qpos[qadr] = traj.joints[0]
-    d.qvel[qadr] = traj.joint_vel[0]
+    d.qvel[qadr] = traj.joint_velocity[0]
     mujoco.mj_forward(m, d)
     sid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, "pinch")
     q = [d.site_xquat[sid].copy()]
     steps = int(round(1.0 / (traj.rate * m.opt.timestep)))
-    j, v, a = traj.joints, traj.joint_vel, traj.joint_acc
+    j, v, a = traj.joints, traj.joint_velocity, traj.joint_acceleration
     for k in range(len(traj) - 1):
         # ctrl layout: shoulder, elbow, forearm_roll, wrist_angle (pos vel), wrist_rotate (pos vel ff)
         d.ctrl[:] = [0.4, -0.9, j[k, 0], j[k, 1], v[k, 1], j[k, 2], v[k, 2], inertia * a[k, 2]]
@@ -253,9 +253,9 @@ def test_verify_on_the_arm_agrees_with_an_independent_simulation(arm_plan):
     r = sim.verify(arm_plan, HOME, model=ARM, joint_names=XYX_JOINTS, site="pinch", keyframe="home")
     err, d = _independent_run(arm_plan)
     # required: within 5 %; the same physics read at the same instants agrees to rounding
-    assert r.max_orientation_error_deg == pytest.approx(err.max(), rel=1e-6)
+    assert r.peak_orientation_error_deg == pytest.approx(err.max(), rel=1e-6)
     assert np.allclose(r.error_deg, err, atol=1e-9)
-    assert 0.05 < r.max_orientation_error_deg            # the position-only forearm_roll servo lags: not trivial
+    assert 0.05 < r.peak_orientation_error_deg            # the position-only forearm_roll servo lags: not trivial
     # the report names the servos it drove, their inputs and gains, and the actuators it held
     used = {a["name"]: a for a in r.actuators}
     assert used["forearm_roll"]["inputs"] == ["pos"] and used["forearm_roll"]["kp"] == 60.0
@@ -323,7 +323,7 @@ def test_the_examples_run_end_to_end(tmp_path, capsys):
     text = capsys.readouterr().out
     assert "proper_euler wrist" in text and "verify: PASS" in text and "held at keyframe 'home'" in text
     report = json.loads((tmp_path / "roll_pitch_roll_arm" / "verify.json").read_text())
-    assert report["passed"] and report["max_orientation_error_deg"] < 1.0
+    assert report["passed"] and report["peak_orientation_error_deg"] < 1.0
 
 
 def test_plan_imports_mujoco_only_with_model(tmp_path):
@@ -363,6 +363,6 @@ def test_verify_drives_geared_servos_in_their_own_units():
         m = mujoco.MjModel.from_xml_string(text)
         wrist = sim.wrist_from_mujoco(m, ["j0", "j1", "j2"], "tool")
         r = sim.verify(trajectory_from_joints(wrist, t, j, jd, jdd), wrist, model=m, joint_names=["j0", "j1", "j2"])
-        errors.append(r.max_orientation_error_deg)
+        errors.append(r.peak_orientation_error_deg)
         assert r.actuators[1]["gear"] == (2.0 if text is geared else 1.0)
     assert errors[0] < 1.0 and errors[1] == pytest.approx(errors[0], rel=1e-6)   # same joint-space servo

@@ -1,11 +1,14 @@
-"""``trajgen compare WAYPOINTS.yaml``: the four planners side by side on the MuJoCo wrist (exit 0; 2 on bad
-input, writing nothing). The waypoints are planned as ``trajgen plan`` plans them — their times, or their
-limits and dwells — at ``--rate`` (default: the file's ``rate:``, else 500 Hz)."""
+"""``trajgen compare WAYPOINTS.yaml [--model XML --joints A,B,C --site S [--keyframe K]]``: the four planners
+side by side on the MuJoCo wrist, or on the wrist of a user's model (exit 0; 2 on bad input, writing nothing).
+The waypoints are planned as ``trajgen plan`` plans them — the same keywords
+(:meth:`trajgen.Waypoints.planner_options`: their times, or every limit of the file and the dwells) — at
+``--rate`` (default: the file's ``rate:``, else 500 Hz)."""
 
 from __future__ import annotations
 
 import json
 
+from trajgen.app.model_wrist import model_options, model_wrist
 from trajgen.app.verify_command import check_output
 from trajgen.io import write_atomic
 from trajgen.robot.wrist import load_wrist
@@ -18,15 +21,18 @@ def run(args) -> int:
 
     fig_path = check_output(args.figure, ".png", "figure")
     json_path = check_output(args.json, ".json", "JSON table")
+    model = model_options(args)
     wp = trajgen.load_waypoints(args.waypoints)
     wrist = load_wrist(args.wrist)
-    rate = next(r for r in (args.rate, wp.rate, DEFAULT_RATE_HZ) if r is not None)
+    on_model = {}
+    if model:
+        m, wrist = model_wrist(model, wrist)
+        on_model = dict(model, model=m)
+    options = wp.planner_options(next(r for r in (args.rate, wp.rate, DEFAULT_RATE_HZ) if r is not None))
 
     from sim.compare import compare, format_table, plot_comparison
 
-    result = compare(wp.quats, wp.times, rate=rate, wrist=wrist, dwell=wp.dwell or None,
-                     max_angular_velocity=wp.limits.get("angular_velocity"),
-                     max_angular_acceleration=wp.limits.get("angular_acceleration"))
+    result = compare(wp.quats, wp.times, wrist=wrist, **on_model, **options)
     print(format_table(result))
     if json_path is not None:
         write_atomic(json_path, json.dumps(result.to_json(), indent=2) + "\n")

@@ -115,23 +115,23 @@ def plan_checks(traj, wp, wrist) -> dict:
         "peak_angular_velocity": float(w.max()),
         "peak_angular_acceleration": float(a.max()),
         "start_end_angular_velocity": [float(w[0]), float(w[-1])],
-        "max_angular_acceleration_step": float(np.max(np.linalg.norm(np.diff(traj.alpha, axis=0), axis=1))),
-        "peak_joint_velocity": np.abs(traj.joint_vel).max(axis=0).tolist(),
-        "peak_joint_acceleration": np.abs(traj.joint_acc).max(axis=0).tolist(),
+        "peak_angular_acceleration_step": float(np.max(np.linalg.norm(np.diff(traj.alpha, axis=0), axis=1))),
+        "peak_joint_velocity": np.abs(traj.joint_velocity).max(axis=0).tolist(),
+        "peak_joint_acceleration": np.abs(traj.joint_acceleration).max(axis=0).tolist(),
         "max_joint_velocity": np.asarray(wrist.max_joint_velocity, float).tolist(),
         "max_joint_acceleration": np.asarray(wrist.max_joint_acceleration, float).tolist(),
-        "min_singularity_distance_deg": traj.info.get("min_singularity_distance_deg"),
+        "least_singularity_distance_deg": traj.info.get("least_singularity_distance_deg"),
         "limits": dict(wp.limits),
     }
     reasons = []
-    lw, la = wp.limits.get("angular_velocity"), wp.limits.get("angular_acceleration")
+    lw, la = wp.limits.get("max_angular_velocity"), wp.limits.get("max_angular_acceleration")
     if wp.times is None:  # timed from the limits: they must hold on the samples
         if lw is not None and w.max() > lw * (1 + LIMIT_SLACK):
             reasons.append(f"|ω| {w.max():.4g} rad/s exceeds the limit {lw:g}")
         if la is not None and a.max() > la * (1 + LIMIT_SLACK):
             reasons.append(f"|α| {a.max():.4g} rad/s² exceeds the limit {la:g}")
-        jv = np.abs(traj.joint_vel).max(axis=0) > np.asarray(wrist.max_joint_velocity) * (1 + LIMIT_SLACK)
-        ja = np.abs(traj.joint_acc).max(axis=0) > np.asarray(wrist.max_joint_acceleration) * (1 + LIMIT_SLACK)
+        jv = np.abs(traj.joint_velocity).max(axis=0) > np.asarray(wrist.max_joint_velocity) * (1 + LIMIT_SLACK)
+        ja = np.abs(traj.joint_acceleration).max(axis=0) > np.asarray(wrist.max_joint_acceleration) * (1 + LIMIT_SLACK)
         for k in np.flatnonzero(jv):
             reasons.append(f"joint {wrist.joint_names[k]} speed exceeds {wrist.max_joint_velocity[k]:g} rad/s")
         for k in np.flatnonzero(ja):
@@ -153,14 +153,14 @@ def method_metrics(result, wrist, limits) -> dict:
         a = np.linalg.norm(tr.alpha, axis=1)
         m = {"peak_angular_velocity": float(w.max()), "peak_angular_acceleration": float(a.max()),
              "start_angular_velocity": float(w[0]), "end_angular_velocity": float(w[-1]),
-             "max_angular_acceleration_step": float(np.max(np.linalg.norm(np.diff(tr.alpha, axis=0), axis=1)))}
+             "peak_angular_acceleration_step": float(np.max(np.linalg.norm(np.diff(tr.alpha, axis=0), axis=1)))}
         try:
-            ann = tr if tr.joint_vel is not None else annotate(tr, wrist)
-            m["peak_joint_velocity"] = float(np.abs(ann.joint_vel).max())
-            m["peak_joint_acceleration"] = float(np.abs(ann.joint_acc).max())
+            ann = tr if tr.joint_velocity is not None else annotate(tr, wrist)
+            m["peak_joint_velocity"] = float(np.abs(ann.joint_velocity).max())
+            m["peak_joint_acceleration"] = float(np.abs(ann.joint_acceleration).max())
             m["joint_limits_respected"] = bool(
-                np.all(np.abs(ann.joint_vel) <= np.asarray(wrist.max_joint_velocity) * (1 + 1e-3))
-                and np.all(np.abs(ann.joint_acc) <= np.asarray(wrist.max_joint_acceleration) * (1 + 1e-3)))
+                np.all(np.abs(ann.joint_velocity) <= np.asarray(wrist.max_joint_velocity) * (1 + 1e-3))
+                and np.all(np.abs(ann.joint_acceleration) <= np.asarray(wrist.max_joint_acceleration) * (1 + 1e-3)))
         except ValueError as exc:
             m["joint_limits_respected"] = False
             m["unreachable"] = str(exc)
@@ -204,9 +204,9 @@ def stream_emulated(traj, cfg, wrist, out: Path):
     data = report.to_dict()
     # a first-order servo (time constant tau) lags a ramp of speed v by v·tau; twice that plus two ticks of
     # quantisation is what a servo that follows may show, so a larger read-back error means it did not follow
-    speed = float(np.abs(traj.joint_vel).max()) if traj.joint_vel is not None else 0.0
+    speed = float(np.abs(traj.joint_velocity).max()) if traj.joint_velocity is not None else 0.0
     data["following_bound_rad"] = 2 * emu.tau * speed + 2 * 2 * np.pi / 4096
-    error = data["tracking_error_max_rad"]
+    error = data["peak_tracking_error"]
     data["following_ok"] = error is not None and error <= data["following_bound_rad"]
     data["attempts"] = len(attempts)
     data["earlier_attempts_stopped"] = attempts[:-1]
@@ -289,7 +289,7 @@ def run(args) -> int:
     from trajgen.robot.wrist import load_wrist
 
     wall0 = time.perf_counter()
-    stage_s = {}
+    stage_times = {}
 
     # ---- validate everything and plan before writing anything
     out = check_folder(args.out, "output folder")
@@ -317,7 +317,7 @@ def run(args) -> int:
             break
         tt = tt * stretch * (1 + 1e-4)
     checks_plan = plan_checks(traj, wp, wrist)
-    stage_s["plan"] = time.perf_counter() - t0
+    stage_times["plan"] = time.perf_counter() - t0
 
     make_folder(out)
     import yaml
@@ -327,10 +327,10 @@ def run(args) -> int:
     write_atomic(out / "demo_timed.yaml", "# timed variant of the demo waypoints (trajgen demo)\n"
                  + yaml.safe_dump(timed_doc, sort_keys=False, width=140))
     write_atomic(out / "plan.json", json.dumps({
-        "config": str(config), "waypoints": len(wp.quats), "dwell_s": {str(k): v for k, v in wp.dwell.items()},
-        "rate_hz": rate, "samples": len(traj), "duration_s": traj.duration,
-        "waypoint_times_s": knots.tolist(), "timing": traj.info.get("timing"), "checks": checks_plan,
-        "timed_variant": {"waypoint_times_s": tt.tolist(), "duration_s": timed_traj.duration},
+        "config": str(config), "waypoints": len(wp.quats), "dwell": {str(k): v for k, v in wp.dwell.items()},
+        "rate": rate, "samples": len(traj), "duration": traj.duration,
+        "waypoint_times": knots.tolist(), "timing": traj.info.get("timing"), "checks": checks_plan,
+        "timed_variant": {"waypoint_times": tt.tolist(), "duration": timed_traj.duration},
     }, indent=2, default=float) + "\n")
 
     # ---- MuJoCo verification
@@ -343,7 +343,7 @@ def run(args) -> int:
     plot_tracking(rep, out / "tracking.png")
     rep_timed = verify(timed_traj, wrist)
     write_atomic(out / "verification_timed.json", json.dumps(rep_timed.to_json(), indent=2, default=float) + "\n")
-    stage_s["verify"] = time.perf_counter() - t0
+    stage_times["verify"] = time.perf_counter() - t0
 
     # ---- stream to emulated servos
     t0 = time.perf_counter()
@@ -354,17 +354,15 @@ def run(args) -> int:
         stream_figure(out / "stream.png", out / "stream_log.csv")
     except (OSError, ValueError):
         pass
-    stage_s["stream"] = time.perf_counter() - t0
+    stage_times["stream"] = time.perf_counter() - t0
 
     # ---- compare the methods on the same waypoint times
     from sim.compare import compare
 
     t0 = time.perf_counter()
     with contextlib.redirect_stdout(io.StringIO()):
-        result = compare(wp.quats, wp.times, rate=rate, wrist=wrist, dwell=wp.dwell or None,
-                         max_angular_velocity=wp.limits.get("angular_velocity"),
-                         max_angular_acceleration=wp.limits.get("angular_acceleration"))
-    lim = (wp.limits.get("angular_velocity"), wp.limits.get("angular_acceleration"))
+        result = compare(wp.quats, wp.times, wrist=wrist, **wp.planner_options(rate))
+    lim = (wp.limits.get("max_angular_velocity"), wp.limits.get("max_angular_acceleration"))
     lim = lim if None not in lim else None
     metrics = method_metrics(result, wrist, lim)
     comparison = result.to_json()
@@ -373,19 +371,19 @@ def run(args) -> int:
     write_atomic(out / "comparison.json", json.dumps(comparison, indent=2, default=float) + "\n")
     profile_figure(out / "profiles.png", result.trajectories, limits=lim, knots=result.waypoint_times,
                    title="The demo waypoints planned four ways on the same times: commanded tool speed and acceleration")
-    stage_s["compare"] = time.perf_counter() - t0
+    stage_times["compare"] = time.perf_counter() - t0
 
     # ---- figures, video, report
     t0 = time.perf_counter()
     demo_sphere(out, traj, traj.spline.spline, tq, tl)
     paper = paper_figures(out)
-    stage_s["figures"] = time.perf_counter() - t0
+    stage_times["figures"] = time.perf_counter() - t0
     t0 = time.perf_counter()
     if args.no_video:
         video, poster, why = None, None, "skipped (--no-video)"
     else:
         video, poster, why = render(rep, wrist, out)
-    stage_s["video"] = time.perf_counter() - t0
+    stage_times["video"] = time.perf_counter() - t0
 
     rows = {r["method"]: r for r in comparison["methods"]}
     checks = [
@@ -393,15 +391,15 @@ def run(args) -> int:
          f"peak |ω| {checks_plan['peak_angular_velocity']:.3f} rad/s, |α| "
          f"{checks_plan['peak_angular_acceleration']:.3f} rad/s², joints within limits, rest to rest"),
         ("simulate", bool(rep.passed), "; ".join(rep.reasons) or
-         f"max error {rep.max_orientation_error_deg:.3f}° (RMS {rep.rms_orientation_error_deg:.3f}°), "
-         f"peak torque {rep.peak_torque_overall_nm:.3f} N·m"),
+         f"max error {rep.peak_orientation_error_deg:.3f}° (RMS {rep.rms_orientation_error_deg:.3f}°), "
+         f"peak torque {rep.peak_torque_overall:.3f} N·m"),
         ("timed", bool(rep_timed.passed), "; ".join(rep_timed.reasons) or
          f"timed variant ({len(tt)} waypoints, {timed_traj.duration:.2f} s): simulated max error "
-         f"{rep_timed.max_orientation_error_deg:.3f}°, peak |ω| {np.linalg.norm(timed_traj.omega, axis=1).max():.3f} rad/s"),
+         f"{rep_timed.peak_orientation_error_deg:.3f}°, peak |ω| {np.linalg.norm(timed_traj.omega, axis=1).max():.3f} rad/s"),
         ("stream", stream["stop_reason"] is None and stream["following_ok"], stream["stop_reason"] or
          (None if stream["following_ok"] else f"the emulated servos did not follow: read-back error "
-          f"{np.degrees(stream['tracking_error_max_rad']):.2f}° > {np.degrees(stream['following_bound_rad']):.2f}°") or
-         f"{stream['samples_sent']}/{stream['samples_total']} goals at {stream['achieved_rate_hz']:.1f} Hz, "
+          f"{np.degrees(stream['peak_tracking_error']):.2f}° > {np.degrees(stream['following_bound_rad']):.2f}°") or
+         f"{stream['samples_sent']}/{stream['samples_total']} goals at {stream['achieved_rate']:.1f} Hz, "
          f"{stream['late_cycles']} late, {stream['skipped_cycles']} skipped"
          + (f" (attempt {stream['attempts']}: the first stopped on a host overrun)" if stream["attempts"] > 1 else "")),
         ("compare", bool(rows.get("hermite5", {}).get("passed")), "hermite5 " +
@@ -411,7 +409,7 @@ def run(args) -> int:
     total = time.perf_counter() - wall0
     ctx = dict(args=args, wp=wp, traj=traj, rep=rep, stream=stream, comparison=comparison, metrics=metrics,
                checks=checks, checks_plan=checks_plan, passed=passed, video=video, poster=poster, why=why,
-               paper=paper, rep_timed=rep_timed, timed_traj=timed_traj, stage_s=stage_s, total_s=total, lim=lim, timed_times=tt, rate=rate, out=out, cfg=cfg,
+               paper=paper, rep_timed=rep_timed, timed_traj=timed_traj, stage_times=stage_times, total_time=total, lim=lim, timed_times=tt, rate=rate, out=out, cfg=cfg,
                wrist=wrist, config=config)
     write_demo_report(ctx)
     print(summary(ctx))
@@ -434,12 +432,12 @@ def summary(c) -> str:
         st = ("pass" if r["passed"] else "FAIL") if r["status"] == "ok" else r["status"].split(":")[0]
         others.append(f"{r['method']} {st}")
     lines.append(f"  methods   {', '.join(others)} (details in comparison.json)")
-    lines.append(f"  stream    read-back error max {np.degrees(s['tracking_error_max_rad'] or 0):.2f}° "
+    lines.append(f"  stream    read-back error max {np.degrees(s['peak_tracking_error'] or 0):.2f}° "
                  f"(emulated servo lag), {s['velocity_clamps']} velocity clamps")
     lines.append("  video     " + (c["video"] if c["video"] else f"none — {c['why']}"))
     lines.append(f"  report    {c['out'] / 'report.html'}")
     lines.append(f"trajgen demo: {'PASS' if c['passed'] else 'FAIL'} "
-                 f"({sum(ok for _, ok, _ in c['checks'])}/{len(c['checks'])} checks) in {c['total_s']:.0f} s")
+                 f"({sum(ok for _, ok, _ in c['checks'])}/{len(c['checks'])} checks) in {c['total_time']:.0f} s")
     return "\n".join(lines)
 
 
@@ -460,28 +458,28 @@ def write_demo_report(c) -> None:
             return [name, "—", "—", "—", "—", "—", "—", "—", "—", verdict(False, (r.get("status") or "not run").split(":")[0]),
                     r.get("status", "")[:220]]
         return [name, f"{mm['peak_angular_velocity']:.3f}", f"{mm['peak_angular_acceleration']:.3g}",
-                f"{mm['start_angular_velocity']:.3f}", f"{mm['max_angular_acceleration_step']:.3g}",
+                f"{mm['start_angular_velocity']:.3f}", f"{mm['peak_angular_acceleration_step']:.3g}",
                 f"{mm.get('peak_joint_velocity', float('nan')):.3f}",
                 "yes" if mm.get("joint_limits_respected") and mm.get("tool_limits_respected", True) else "no",
-                f"{r['max_error_deg']:.3f}", f"{r['peak_torque_nm']:.3f}", verdict(bool(r["passed"])),
+                f"{r['peak_orientation_error_deg']:.3f}", f"{r['peak_torque']:.3f}", verdict(bool(r["passed"])),
                 "; ".join(r.get("reasons") or [])[:220]]
 
     why_html = []
     why_html.append(
         f"<p>The trajectory sent (trajgen's <b>hermite5</b> plan) is a C² quintic spherical spline: ω and α are "
         f"continuous, so the servos never see an acceleration step (largest change of α between two {c['rate']:g} Hz "
-        f"samples {c['checks_plan']['max_angular_acceleration_step']:.3g} rad/s²). It starts and ends at rest, its timing comes "
+        f"samples {c['checks_plan']['peak_angular_acceleration_step']:.3g} rad/s²). It starts and ends at rest, its timing comes "
         f"from the limits — peak |ω| {c['checks_plan']['peak_angular_velocity']:.3f} of "
-        f"{wp.limits.get('angular_velocity', float('nan')):g} rad/s, peak |α| "
-        f"{c['checks_plan']['peak_angular_acceleration']:.3f} of {wp.limits.get('angular_acceleration', float('nan')):g} "
+        f"{wp.limits.get('max_angular_velocity', float('nan')):g} rad/s, peak |α| "
+        f"{c['checks_plan']['peak_angular_acceleration']:.3f} of {wp.limits.get('max_angular_acceleration', float('nan')):g} "
         f"rad/s², every joint inside its speed and acceleration limits — and the whole {traj.duration:.2f} s motion "
         f"takes {timing.get('ratio_to_lower_bound', float('nan')):.2f}× the trapezoid lower bound.</p>")
     why_html.append(
-        f"<p>In MuJoCo the simulated wrist follows it within {rep.max_orientation_error_deg:.3f}° "
+        f"<p>In MuJoCo the simulated wrist follows it within {rep.peak_orientation_error_deg:.3f}° "
         f"(RMS {rep.rms_orientation_error_deg:.3f}°, threshold {rep.limits['max_orientation_error_deg']:g}°) with peak "
-        f"torque {rep.peak_torque_overall_nm:.3f} N·m of {rep.limits['torque_limit_nm']:g} N·m, staying "
-        f"{rep.min_singularity_distance_deg:.1f}° from the pitch singularity. On the emulated servo bus it ran "
-        f"{s['samples_sent']}/{s['samples_total']} goals at {s['achieved_rate_hz']:.1f} Hz without a stop.</p>")
+        f"torque {rep.peak_torque_overall:.3f} N·m of {rep.limits['max_torque']:g} N·m, staying "
+        f"{rep.least_singularity_distance_deg:.1f}° from the pitch singularity. On the emulated servo bus it ran "
+        f"{s['samples_sent']}/{s['samples_total']} goals at {s['achieved_rate']:.1f} Hz without a stop.</p>")
     alt = []
     if sl:
         alt.append(f"Slerp is only C⁰ in velocity: each waypoint is a velocity jump (peak sampled |α| "
@@ -498,7 +496,7 @@ def write_demo_report(c) -> None:
         lim_txt = ("its peaks happen to stay inside the limits here, but nothing enforces them" if not broken
                    else "its peaks break the limits (" + ", ".join(broken) + ")")
         alt.append(f"scipy's RotationSpline is C² and tracks about as well (max error "
-                   f"{rows['rotation_spline'].get('max_error_deg', float('nan')):.3f}°), but it neither starts nor ends "
+                   f"{rows['rotation_spline'].get('peak_orientation_error_deg', float('nan')):.3f}°), but it neither starts nor ends "
                    f"at rest (|ω| = {rs['start_angular_velocity']:.3f} rad/s at t = 0 and {rs['end_angular_velocity']:.3f} rad/s "
                    f"at the end: velocity steps when the wrist starts from and returns to rest), and {lim_txt}")
     pr = rows.get("paper", {})
@@ -518,7 +516,7 @@ def write_demo_report(c) -> None:
     head = (f"<p>{verdict(c['passed'], 'ALL CHECKS PASS' if c['passed'] else 'A CHECK FAILED')} &nbsp; "
             f"waypoints <code>{esc(c['config'])}</code> · shipped wrist <code>{esc(c['wrist'].source)}</code> · "
             f"{len(traj)} samples at {c['rate']:g} Hz · {traj.duration:.2f} s of motion · demo ran in "
-            f"{c['total_s']:.0f} s</p>")
+            f"{c['total_time']:.0f} s</p>")
     sections = [("Why this trajectory is the one to send", '<div class="why">' + "\n".join(why_html) + "</div>")]
     sections.append(("Checks", table(["check", "result", "detail"],
                                      [[n, verdict(ok), d] for n, ok, d in c["checks"]])))
@@ -527,13 +525,13 @@ def write_demo_report(c) -> None:
         wrows.append([i, lab, f"{wp.dwell[i]:g} s" if i in wp.dwell else ""])
     sections.append(("The motion", (
         f"<p>{len(wp.quats)} waypoints of the shipped yaw–pitch–roll wrist, untimed: trajgen chose the waypoint times "
-        f"from the tool limits (|ω| ≤ {wp.limits.get('angular_velocity', float('nan')):g} rad/s, |α| ≤ "
-        f"{wp.limits.get('angular_acceleration', float('nan')):g} rad/s²) and the servo limits, with the dwell held in "
+        f"from the tool limits (|ω| ≤ {wp.limits.get('max_angular_velocity', float('nan')):g} rad/s, |α| ≤ "
+        f"{wp.limits.get('max_angular_acceleration', float('nan')):g} rad/s²) and the servo limits, with the dwell held in "
         f"place. It includes a 176° turn (yaw −88° → +88°). The timed variant (<a href=\"demo_timed.yaml\">demo_timed.yaml</a>, "
         f"the same times with the hold removed, stretched uniformly until the limits hold) goes through the timed path of the planner: it no longer stops at "
         f"the grasp, so with the times fixed by hand its peak |ω| is "
         f"{np.linalg.norm(c['timed_traj'].omega, axis=1).max():.3f} rad/s — timing from the limits is what keeps "
-        f"them; it still passes in simulation (max error {c['rep_timed'].max_orientation_error_deg:.3f}°).</p>"
+        f"them; it still passes in simulation (max error {c['rep_timed'].peak_orientation_error_deg:.3f}°).</p>"
         + table(["#", "label", "dwell"], wrows)
         + figure(out, "sphere.png", "(a) The tool's pointing axis (body x, blue) and its z axis (orange, the roll) "
                  "on the unit sphere, with the waypoints (numbered) and the control polygon of each quintic "
@@ -551,7 +549,7 @@ def write_demo_report(c) -> None:
         out, "tracking.png", "(c) MuJoCo: commanded (solid) and simulated (dashed) joint angles, orientation error "
         "with its threshold, joint torques.") + figure(
         out, "stream.png", "Emulated Dynamixel bus: goals sent and positions read back each cycle "
-        f"({s['achieved_rate_hz']:.1f} Hz, {s['late_cycles']} late cycles, max lateness {s['max_lateness_ms']:.2f} ms; "
+        f"({s['achieved_rate']:.1f} Hz, {s['late_cycles']} late cycles, max lateness {s['peak_lateness_ms']:.2f} ms; "
         "the read-back lags by the emulated servo's time constant).")))
     sections.append(("The wrist", video(out, c["video"], c["poster"],
                                         "(d) The simulated wrist running the trajectory (MuJoCo, offscreen)", c["why"])))
@@ -567,12 +565,12 @@ def write_demo_report(c) -> None:
     files = [f for f in ("trajectory.csv", "trajectory_timed.csv", "demo_timed.yaml", "plan.json",
                          "verification.json", "stream_log.csv", "stream.json", "comparison.json", "wrist.mp4")
              if (out / f).is_file()]
-    st = ", ".join(f"{k} {v:.1f} s" for k, v in c["stage_s"].items())
+    st = ", ".join(f"{k} {v:.1f} s" for k, v in c["stage_times"].items())
     sections.append(("Files and reproduction", (
         "<p>" + " · ".join(f'<a href="{esc(f)}">{esc(f)}</a>' for f in files) + "</p>"
         f"<pre>trajgen plan {esc(c['config'])} --rate {c['rate']:g} -o trajectory.csv\n"
         "trajgen verify trajectory.csv --json verification.json --plot tracking.png\n"
         "trajgen stream trajectory.csv --emulate --log stream_log.csv --json stream.json\n"
         f"trajgen compare {esc(c['config'])} --rate {c['rate']:g} --json comparison.json</pre>"
-        f"<p>Stage times: {esc(st)}. Stream rate {s['rate_hz']:g} Hz (the trajectory's own).</p>")))
+        f"<p>Stage times: {esc(st)}. Stream rate {s['rate']:g} Hz (the trajectory's own).</p>")))
     write_report(out / "report.html", "trajgen demo report", sections, header_html=head)

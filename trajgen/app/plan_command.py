@@ -36,13 +36,13 @@ def run(args) -> int:
         wrist = model_wrist(model, wrist)[1]
     # the plan is sampled and written piece by piece: memory stays bounded however long the motion
     spline = wps.plan_spline(rate=args.rate, wrist=wrist, method=args.method)
-    rate = spline.info["rate_hz"]
+    rate = spline.info["rate"]
     count = spline.sample_count(rate)
     write_samples(out, spline.iter_samples(rate, wrist=wrist), total=count, progress=True)
     timing = spline.info.get("timing")
     line = f"planned {len(wps.quats)} waypoints → {count} samples at {rate:g} Hz, {spline.duration:.3f} s"
     if timing:
-        line += f" ({timing['ratio_to_lower_bound']:.2f}× the trapezoid bound {timing['lower_bound_s']:.3f} s)"
+        line += f" ({timing['ratio_to_lower_bound']:.2f}× the trapezoid bound {timing['lower_bound']:.3f} s)"
     line += ", tool only" if wrist is None else f", joints of {wrist.source}"
     print(f"{line} → {out}", file=sys.stderr)
     over = spline.info.get("limit_violations")

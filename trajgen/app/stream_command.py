@@ -70,17 +70,17 @@ def _progress_printer():
 
 
 def _summary(report, where: str) -> str:
-    how = (f"resampled from {report.source_rate_hz:g} Hz" if report.resampled else "the trajectory's own samples")
+    how = (f"resampled from {report.source_rate:g} Hz" if report.resampled else "the trajectory's own samples")
     if report.speed_scale != 1:
         how += f", speed scale {report.speed_scale:g}"
     if report.dry_run:
         return (f"trajgen stream: dry run on {where}: would send {report.approach_samples} approach goals "
-                f"({report.approach_duration_s:.2f} s) and {report.samples_total} trajectory goals at "
-                f"{report.rate_hz:g} Hz ({how}); within the limits ({', '.join(report.limits_checked)}); "
+                f"({report.approach_duration:.2f} s) and {report.samples_total} trajectory goals at "
+                f"{report.rate:g} Hz ({how}); within the limits ({', '.join(report.limits_checked)}); "
                 f"goal ranges (ticks) {report.goal_range_ticks}")
-    return (f"trajgen stream: {report.samples_sent}/{report.samples_total} samples to {where} at {report.rate_hz:g} Hz "
-            f"({how}; achieved {report.achieved_rate_hz:.1f} Hz), {report.skipped_cycles} skipped, "
-            f"{report.late_cycles} late cycles, max lateness {report.max_lateness_ms:.2f} ms, "
+    return (f"trajgen stream: {report.samples_sent}/{report.samples_total} samples to {where} at {report.rate:g} Hz "
+            f"({how}; achieved {report.achieved_rate:.1f} Hz), {report.skipped_cycles} skipped, "
+            f"{report.late_cycles} late cycles, max lateness {report.peak_lateness_ms:.2f} ms, "
             f"{report.position_clamps + report.velocity_clamps} clamps")
 
 

@@ -42,9 +42,9 @@ def check_renderer(video_path) -> None:
 
 def summary(report) -> str:
     head = (f"verify: {'PASS' if report.passed else 'FAIL'} — max orientation error "
-            f"{report.max_orientation_error_deg:.3f} deg (RMS {report.rms_orientation_error_deg:.3f}), "
-            f"peak torque {report.peak_torque_overall_nm:.3f} N·m, peak joint speed "
-            f"{report.peak_joint_speed_overall_rad_s:.3f} rad/s, saturated {report.saturated_time_s:.3g} s, "
+            f"{report.peak_orientation_error_deg:.3f} deg (RMS {report.rms_orientation_error_deg:.3f}), "
+            f"peak torque {report.peak_torque_overall:.3f} N·m, peak joint speed "
+            f"{report.peak_joint_velocity_overall:.3f} rad/s, saturated {report.saturated_time:.3g} s, "
             f"{report.real_time_factor:.0f}x real time")
     lines = [head]
     for a in getattr(report, "actuators", []):

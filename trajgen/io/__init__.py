@@ -8,8 +8,8 @@ Public helpers for the layers above the core (``sim``, ``drivers``, the applicat
 
 from trajgen.io.configs import config_path, read_yaml
 from trajgen.io.files import check_folder, check_writable, make_folder, write_atomic
-from trajgen.io.validation import check_flag, check_keys, check_per_joint, check_vector
+from trajgen.io.validation import check_flag, check_keys, check_per_joint, check_vector, renamed_key
 from trajgen.io.validation import number as check_number
 
 __all__ = ["check_flag", "check_folder", "check_keys", "check_number", "check_per_joint", "check_vector",
-           "check_writable", "config_path", "make_folder", "read_yaml", "write_atomic"]
+           "check_writable", "config_path", "make_folder", "read_yaml", "renamed_key", "write_atomic"]

@@ -4,10 +4,14 @@ Conventions: quaternions scalar-first ``[w, x, y, z]``; ``omega`` and ``alpha`` 
 acceleration in the world frame, ``q̇ = ½ ω ⊗ q``; SI units. Joint columns are present only when the
 trajectory was planned (or annotated) for a wrist.
 
-CSV layout: the pinned header ``t,qw,qx,qy,qz,wx,wy,wz,ax,ay,az`` followed by the angular jerk ``jx,jy,jz``
-when present and, when joints are present, by ``j1..jk``, ``j1_vel..jk_vel``, ``j1_acc..jk_acc`` and
-``j1_jerk..jk_jerk``. Values have 17 significant digits and read back exactly (:mod:`trajgen.io.csv_text`).
-NPZ holds one array per field (``t``, ``q``, ``omega``, ``alpha``, ``jerk``, ``joints``, ...).
+CSV layout: one header line, then one row per sample. A column is named ``field.component`` — the
+:class:`Trajectory` field, a dot, the component (``w x y z`` of the quaternion, ``x y z`` of a vector, the joint's
+name for a joint array): ``t,q.w,q.x,q.y,q.z,omega.x,omega.y,omega.z,alpha.x,alpha.y,alpha.z``, then
+``jerk.x,jerk.y,jerk.z`` when present and, when joints are present, ``joints.NAME`` per joint followed by
+``joint_velocity.NAME``, ``joint_acceleration.NAME`` and ``joint_jerk.NAME`` (each group when present). The
+header is the only non-data line, so any CSV reader takes the file, and the joint names read back exactly.
+Values have 17 significant digits and read back exactly (:mod:`trajgen.io.csv_text`). NPZ holds one array
+per field (``t``, ``q``, ``omega``, ``alpha``, ``jerk``, ``joints``, ..., ``joint_names``).
 
 Files are written atomically (temporary file in the same folder, then ``os.replace``), so a failed run never
 leaves a partial output, and in pieces (:func:`write_samples`), so a plan of any length is written in
@@ -30,11 +34,19 @@ from trajgen.io import csv_text
 from trajgen.io.files import open_atomic
 from trajgen.io.progress import Progress
 
-BASE_COLUMNS = ("t", "qw", "qx", "qy", "qz", "wx", "wy", "wz", "ax", "ay", "az")
-JERK_COLUMNS = ("jx", "jy", "jz")
-#: joint arrays and the suffix of their CSV columns (j1, j1_vel, j1_acc, j1_jerk, ...)
-JOINT_FIELDS = ("joints", "joint_vel", "joint_acc", "joint_jerk")
-JOINT_SUFFIXES = ("", "_vel", "_acc", "_jerk")
+BASE_COLUMNS = ("t", "q.w", "q.x", "q.y", "q.z", "omega.x", "omega.y", "omega.z", "alpha.x", "alpha.y", "alpha.z")
+JERK_COLUMNS = ("jerk.x", "jerk.y", "jerk.z")
+#: joint arrays, in column order; their columns are ``FIELD.NAME`` for each joint name
+JOINT_FIELDS = ("joints", "joint_velocity", "joint_acceleration", "joint_jerk")
+
+
+#: the header of files written before the columns were named ``field.component``
+_OLD_BASE_COLUMNS = ("t", "qw", "qx", "qy", "qz", "wx", "wy", "wz", "ax", "ay", "az")
+
+
+def generic_joint_names(k: int) -> tuple[str, ...]:
+    """``j1 … jk``: the names of joints that were given no names."""
+    return tuple(f"j{i + 1}" for i in range(k))
 
 
 @dataclasses.dataclass
@@ -48,8 +60,9 @@ class Trajectory:
     omega : (N, 3) world-frame angular velocity, rad/s.
     alpha : (N, 3) world-frame angular acceleration, rad/s².
     jerk : (N, 3) world-frame angular jerk dα/dt, rad/s³, or None.
-    joints, joint_vel, joint_acc, joint_jerk : (N, k) wrist joint angles (rad) and their first three time
-        derivatives, or None.
+    joints, joint_velocity, joint_acceleration, joint_jerk : (N, k) wrist joint angles (rad) and their first
+        three time derivatives, or None.
+    joint_names : the k joint names, base to tool (default ``j1 … jk``); saved in the CSV header.
     info : free-form metadata (method, duration bound, limits used, ...); not saved to CSV.
     spline : the continuous spline behind the samples, when planned; not saved.
     """
@@ -59,10 +72,11 @@ class Trajectory:
     omega: np.ndarray
     alpha: np.ndarray
     joints: np.ndarray | None = None
-    joint_vel: np.ndarray | None = None
-    joint_acc: np.ndarray | None = None
+    joint_velocity: np.ndarray | None = None
+    joint_acceleration: np.ndarray | None = None
     jerk: np.ndarray | None = None
     joint_jerk: np.ndarray | None = None
+    joint_names: tuple[str, ...] | None = None
     info: dict = dataclasses.field(default_factory=dict)
     #: the :class:`~trajgen.splines.orientation_spline.OrientationSpline` the samples came from, when planned (not saved)
     spline: object = dataclasses.field(default=None, repr=False, compare=False)
@@ -87,12 +101,29 @@ class Trajectory:
                 if arr.ndim != 2 or arr.shape[0] != n:
                     raise InputError(f"Trajectory.{name} has shape {arr.shape}, expected ({n}, k)")
                 setattr(self, name, arr)
+        if self.joints is None:
+            if self.joint_names is not None:
+                raise InputError("Trajectory.joint_names given without joint arrays")
+            return
+        k = self.joints.shape[1]
+        names = generic_joint_names(k) if self.joint_names is None else tuple(str(n) for n in self.joint_names)
+        if len(names) != k or len(set(names)) != k or not all(names):
+            raise InputError(f"Trajectory.joint_names must be {k} distinct non-empty names, got {list(names)}")
+        if any("," in n or "\n" in n or n != n.strip() for n in names):
+            raise InputError(f"Trajectory.joint_names {list(names)}: a name may not hold a comma, a line break or "
+                             "leading or trailing spaces (it becomes a CSV column)")
+        for name in JOINT_FIELDS[1:]:
+            arr = getattr(self, name)
+            if arr is not None and arr.shape[1] != k:
+                raise InputError(f"Trajectory.{name} has {arr.shape[1]} columns, joints has {k}")
+        self.joint_names = names
 
     def __len__(self) -> int:
         return self.t.shape[0]
 
     @property
     def duration(self) -> float:
+        """``t[-1] − t[0]``, s."""
         return float(self.t[-1] - self.t[0]) if len(self) else 0.0
 
     @property
@@ -118,11 +149,9 @@ class Trajectory:
         if self.jerk is not None:
             names += list(JERK_COLUMNS)
         if self.joints is not None:
-            k = self.joints.shape[1]
-            names += [f"j{i + 1}" for i in range(k)]
-            for field, suffix in zip(JOINT_FIELDS[1:], JOINT_SUFFIXES[1:], strict=True):
+            for field in JOINT_FIELDS:
                 if getattr(self, field) is not None:
-                    names += [f"j{i + 1}{suffix}" for i in range(k)]
+                    names += [f"{field}.{joint}" for joint in self.joint_names]
         return names
 
     def as_array(self) -> np.ndarray:
@@ -155,6 +184,8 @@ class Trajectory:
             try:
                 with np.load(path) as z:
                     kw = {k: z[k] for k in z.files if k in NPZ_FIELDS}
+                    if "joint_names" in z.files:
+                        kw["joint_names"] = tuple(str(n) for n in z["joint_names"])
             except Exception as exc:
                 raise InputError(f"{path}: not a readable NPZ trajectory ({exc})") from None
             missing = {"t", "q", "omega", "alpha"} - kw.keys()
@@ -227,9 +258,10 @@ def _write_csv(path, chunks, bar):
 def _write_npz(path, chunks, bar):
     folder = path.parent if str(path.parent) else Path(".")
     with tempfile.TemporaryDirectory(dir=folder, prefix=f".{path.name}.") as spool:
-        files, widths, rows = {}, {}, 0
+        files, widths, rows, first_names = {}, {}, 0, None
         try:
             for piece in _pieces(chunks, bar):
+                first_names = piece.joint_names
                 for name in NPZ_FIELDS:
                     arr = getattr(piece, name)
                     if arr is None:
@@ -248,6 +280,9 @@ def _write_npz(path, chunks, bar):
                 with zf.open(f"{name}.npy", "w", force_zip64=True) as member, open(Path(spool) / name, "rb") as raw:
                     np.lib.format.write_array_header_1_0(member, header)
                     shutil.copyfileobj(raw, member, 1 << 22)
+            if first_names is not None:
+                with zf.open("joint_names.npy", "w") as member:
+                    np.lib.format.write_array(member, np.array(first_names, dtype=str), allow_pickle=False)
 
 
 def _load_csv(path: Path, cls) -> Trajectory:
@@ -257,6 +292,9 @@ def _load_csv(path: Path, cls) -> Trajectory:
     except UnicodeDecodeError:
         raise InputError(f"{path}: not a text CSV file (it is not UTF-8)") from None
     names = [h.strip() for h in header.split(",")]
+    if tuple(names[: len(BASE_COLUMNS)]) == _OLD_BASE_COLUMNS:
+        raise InputError(f"{path}: columns renamed: the header starts t,qw,…,az, now {','.join(BASE_COLUMNS)} "
+                         "(and jerk.x…, joints.NAME…); plan the trajectory again")
     if tuple(names[: len(BASE_COLUMNS)]) != BASE_COLUMNS:
         raise InputError(f"{path}: CSV header must start with {','.join(BASE_COLUMNS)} (found {header[:80]!r})")
     with open(path, encoding="utf-8") as fh:
@@ -273,14 +311,18 @@ def _load_csv(path: Path, cls) -> Trajectory:
     kw = dict(t=data[:, 0], q=data[:, 1:5], omega=data[:, 5:8], alpha=data[:, 8:11])
     if all(c in col for c in JERK_COLUMNS):
         kw["jerk"] = data[:, [col[c] for c in JERK_COLUMNS]]
-    k = 0
-    while f"j{k + 1}" in col:
-        k += 1
-    if k:
-        kw["joints"] = data[:, [col[f"j{i + 1}"] for i in range(k)]]
-        for suffix, key in zip(JOINT_SUFFIXES[1:], JOINT_FIELDS[1:], strict=True):
-            if all(f"j{i + 1}{suffix}" in col for i in range(k)):
-                kw[key] = data[:, [col[f"j{i + 1}{suffix}"] for i in range(k)]]
+    joints = [n.split(".", 1)[1] for n in names if n.startswith("joints.")]
+    if joints:
+        kw["joint_names"] = tuple(joints)
+        for field in JOINT_FIELDS:
+            wanted = [f"{field}.{joint}" for joint in joints]
+            if all(c in col for c in wanted):
+                kw[field] = data[:, [col[c] for c in wanted]]
+    known = set(BASE_COLUMNS) | set(JERK_COLUMNS) | {f"{f}.{j}" for f in JOINT_FIELDS for j in joints}
+    unknown = [n for n in names if n not in known]
+    if unknown:
+        raise InputError(f"{path}: unknown CSV column {unknown[0]!r} (columns are t, q.w…, omega.x…, alpha.x…, "
+                         "jerk.x…, joints.NAME, joint_velocity.NAME, joint_acceleration.NAME, joint_jerk.NAME)")
     return cls(**kw)
 
 

@@ -29,14 +29,23 @@ def number(value, where: str, *, integer: bool = False, positive: bool = False, 
     return value
 
 
-def check_keys(mapping, allowed, where: str) -> dict:
-    """``mapping`` itself if it is a dict whose keys all lie in ``allowed``; a typo is named, never ignored."""
+def check_keys(mapping, allowed, where: str, renamed: dict | None = None) -> dict:
+    """``mapping`` itself if it is a dict whose keys all lie in ``allowed``; a typo is named, never ignored, and
+    a key of ``renamed`` (old name -> new name, see ``docs/vocabulary.md``) is named with its new name."""
     if not isinstance(mapping, dict):
         raise InputError(f"{where} must be a mapping of keys to values, got {type(mapping).__name__}")
     unknown = sorted(set(mapping) - set(allowed), key=str)
+    old = [k for k in unknown if k in (renamed or {})]
+    if old:
+        raise InputError(renamed_key(where, old[0], renamed[old[0]]))
     if unknown:
         raise InputError(f"{where}: unknown key {unknown[0]!r}; allowed keys are {', '.join(sorted(allowed))}")
     return mapping
+
+
+def renamed_key(where: str, old, new: str) -> str:
+    """The one line that refuses a key renamed since an earlier version."""
+    return f"{where}: key {old!r} renamed: use {new}"
 
 
 def check_vector(value, n: int, where: str) -> np.ndarray:

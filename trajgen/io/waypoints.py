@@ -8,9 +8,10 @@ Schema (unknown keys are rejected by name)::
       - {matrix: [[1, 0, 0], [0, 1, 0], [0, 0, 1]]}
       - {rotvec: [0, 0, 0.5]}                          # axis × angle, rad
       - {quat: [...], dwell: 1.5}                      # untimed only: hold 1.5 s here
-    limits: {angular_velocity: 2.0, angular_acceleration: 8.0, angular_jerk: 80.0}
-                                     # rad/s, rad/s², rad/s³: the first two needed without times, the jerk
-                                     # optional; with times the limits are checked and violations reported
+    limits: {max_angular_velocity: 2.0, max_angular_acceleration: 8.0, max_angular_jerk: 80.0}
+                                     # rad/s, rad/s², rad/s³ (the keywords of trajgen.plan): the first two
+                                     # needed without times, the jerk optional; with times the limits are
+                                     # checked and violations reported
     quat_order: wxyz                 # or xyzw (scipy's default order)
     normalize: false                 # true: accept quaternions whose norm is off 1 and normalise them
     rate: 500                        # optional default control rate, Hz
@@ -27,17 +28,23 @@ from pathlib import Path
 import numpy as np
 
 from trajgen.errors import InputError
-from trajgen.io.validation import number
+from trajgen.io.validation import number, renamed_key
 
 TOP_KEYS = {"waypoints", "limits", "quat_order", "normalize", "rate", "name", "description"}
 WAYPOINT_KEYS = {"quat", "euler", "matrix", "rotvec", "time", "dwell", "seq", "degrees", "label"}
-LIMIT_KEYS = {"angular_velocity", "angular_acceleration", "angular_jerk"}
+#: the limits a waypoint file may give: the names of :func:`trajgen.plan`'s keywords
+LIMIT_KEYS = ("max_angular_velocity", "max_angular_acceleration", "max_angular_jerk")
+#: limit keys of an earlier layout, refused with their new name
+RENAMED_LIMIT_KEYS = {k.removeprefix("max_"): k for k in LIMIT_KEYS}
 ORIENTATION_KEYS = ("quat", "euler", "matrix", "rotvec")
 
 
 @dataclasses.dataclass
 class Waypoints:
-    """Validated waypoints: scalar-first unit quaternions (N, 4), times (N,) or None, dwells, limits."""
+    """Validated waypoints: scalar-first unit quaternions (N, 4), times (N,) or None, dwells, limits.
+
+    ``limits`` maps the keywords of :func:`trajgen.plan` (``max_angular_velocity`` …) to their values;
+    :meth:`planner_options` is the one translation of a waypoint file into planner keywords."""
 
     quats: np.ndarray
     times: np.ndarray | None = None
@@ -50,25 +57,25 @@ class Waypoints:
         """Plan these waypoints (see :func:`trajgen.plan`)."""
         from trajgen.planning.planner import plan
 
-        return plan(self.quats, self.times, **self._plan_options(rate, options))
+        return plan(self.quats, self.times, **self.planner_options(rate, **options))
 
     def plan_spline(self, rate=None, **options):
-        """The continuous plan of these waypoints (see :func:`trajgen.plan_spline`); its ``info["rate_hz"]``
+        """The continuous plan of these waypoints (see :func:`trajgen.plan_spline`); its ``info["rate"]``
         is the control rate used (``rate``, else the file's)."""
         from trajgen.planning.planner import plan_spline
 
-        return plan_spline(self.quats, self.times, **self._plan_options(rate, options))
+        return plan_spline(self.quats, self.times, **self.planner_options(rate, **options))
 
-    def _plan_options(self, rate, options: dict) -> dict:
-        """The planner's keywords: the control rate (``rate``, else the file's), the file's limits and dwells
-        unless ``options`` gives them."""
+    def planner_options(self, rate=None, **options) -> dict:
+        """The keywords of :func:`trajgen.plan` for these waypoints, times aside: the control rate (``rate``,
+        else the file's), every limit of the file (``max_angular_velocity``, ``max_angular_acceleration``,
+        ``max_angular_jerk``) and the dwells, each unless ``options`` gives it, and ``options`` themselves.
+        Every command that plans a waypoint file plans it with these."""
         rate = rate if rate is not None else self.rate
         if rate is None:
             raise InputError("no control rate: pass --rate HZ (or set `rate:` in the waypoint file)")
-        options.setdefault("max_angular_velocity", self.limits.get("angular_velocity"))
-        options.setdefault("max_angular_acceleration", self.limits.get("angular_acceleration"))
-        options.setdefault("max_angular_jerk", self.limits.get("angular_jerk"))
-        return {"rate": rate, "dwell": self.dwell or None, **options}
+        limits = {key: self.limits.get(key) for key in LIMIT_KEYS}
+        return {"rate": rate, "dwell": self.dwell or None, **limits, **options}
 
 
 def _number(value, where, what, positive=False, nonnegative=False):
@@ -188,14 +195,16 @@ def parse_waypoints(doc, source="waypoints") -> Waypoints:
                              "remove it, or give times (a repeat with a later time is a dwell) or a `dwell`")
     limits = doc.get("limits", {}) or {}
     if not isinstance(limits, dict):
-        raise InputError(f"{source}: limits must be a mapping such as {{angular_velocity: 2.0, ...}}")
-    unknown = sorted(set(limits) - LIMIT_KEYS)
+        raise InputError(f"{source}: limits must be a mapping such as {{max_angular_velocity: 2.0, ...}}")
+    unknown = sorted(set(limits) - set(LIMIT_KEYS), key=str)
+    if unknown and unknown[0] in RENAMED_LIMIT_KEYS:
+        raise InputError(renamed_key(f"{source}: limits", unknown[0], RENAMED_LIMIT_KEYS[unknown[0]]))
     if unknown:
         raise InputError(f"{source}: limits: unknown key {unknown[0]!r} (allowed: {', '.join(sorted(LIMIT_KEYS))})")
     lim = {k: _number(v, f"{source}: limits", k, positive=True) for k, v in limits.items()}
-    if t is None and not {"angular_velocity", "angular_acceleration"} <= set(lim):
-        raise InputError(f"{source}: waypoints have no times, so `limits` needs angular_velocity and "
-                         "angular_acceleration (rad/s, rad/s²)")
+    if t is None and not {"max_angular_velocity", "max_angular_acceleration"} <= set(lim):
+        raise InputError(f"{source}: waypoints have no times, so `limits` needs max_angular_velocity and "
+                         "max_angular_acceleration (rad/s, rad/s²)")
     rate = _number(doc["rate"], source, "rate", positive=True) if "rate" in doc else None
     return Waypoints(quats=q, times=t, dwell=dwell, limits=lim, rate=rate, labels=labels)
 

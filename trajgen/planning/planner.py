@@ -185,7 +185,7 @@ def _planned(quats, times, *, rate, max_angular_velocity, max_angular_accelerati
     v1, a1 = _boundary(q[-1], end_velocity, end_acceleration)
     info = {"method": method}
     if rate is not None:
-        info["rate_hz"] = float(rate)
+        info["rate"] = float(rate)
     check_rate = rate or CHECK_RATE_HZ
     given = {"max_angular_velocity": max_angular_velocity, "max_angular_acceleration": max_angular_acceleration,
              "max_angular_jerk": max_angular_jerk}
@@ -193,7 +193,7 @@ def _planned(quats, times, *, rate, max_angular_velocity, max_angular_accelerati
     if times is None:
         if max_angular_velocity is None or max_angular_acceleration is None:
             raise InputError("waypoints have no times: give max_angular_velocity and max_angular_acceleration "
-                             "(limits: {angular_velocity: ..., angular_acceleration: ...}) or a time for each")
+                             "(limits: {max_angular_velocity: ..., max_angular_acceleration: ...}) or a time for each")
         if any(x is not None for x in (v0, v1, a0, a1)):
             raise InputError("boundary angular velocity/acceleration apply to timed waypoints; "
                              "a plan from limits goes from rest to rest")
@@ -216,7 +216,7 @@ def _planned(quats, times, *, rate, max_angular_velocity, max_angular_accelerati
         spline = spherical_spline(q, times, velocity=(v0, v1), acceleration=(a0, a1), method=method)
         fast = None
         knots = spline.knots[waypoint_knots(spline)]  # the construction may insert knots between waypoints
-    info.update(waypoint_times=knots.tolist(), duration_s=float(spline.knots[-1]), spline_info=spline.info)
+    info.update(waypoint_times=knots.tolist(), duration=float(spline.knots[-1]), spline_info=spline.info)
     return OrientationSpline(spline, info, fast=fast), checked
 
 
@@ -241,14 +241,14 @@ def _timing_report(q, spline, holds, limits, piece_infos, index):
         bounds_ds.append(lower_bound(total, limits))
     duration = float(spline.knots[-1])
     trap = sum(bounds_trap) + held
-    report = {"duration_s": duration, "lower_bound_s": trap, "ratio_to_lower_bound": duration / trap,
-              "time_optimal_s": sum(i["time_optimal_s"] for i in piece_infos) + held,
-              "total_angle_rad": float(angles.sum()), "waypoint_index": index,
+    report = {"duration": duration, "lower_bound": trap, "ratio_to_lower_bound": duration / trap,
+              "time_optimal": sum(i["time_optimal"] for i in piece_infos) + held,
+              "total_angle": float(angles.sum()), "waypoint_index": index,
               "pieces": piece_infos}
-    report["ratio_to_time_optimal"] = duration / report["time_optimal_s"]
+    report["ratio_to_time_optimal"] = duration / report["time_optimal"]
     if limits.max_angular_jerk is not None:
         ds = sum(bounds_ds) + held
-        report.update(double_s_bound_s=ds, ratio_to_double_s=duration / ds)
+        report.update(double_s_bound=ds, ratio_to_double_s=duration / ds)
     return report
 
 

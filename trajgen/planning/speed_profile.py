@@ -56,10 +56,10 @@ class PathRates:
 class Bounds:
     """Limits as data: tool speed and acceleration, per-joint speed and acceleration (None: no joints)."""
 
-    velocity: float
-    acceleration: float
-    joint_velocity: np.ndarray | None = None
-    joint_acceleration: np.ndarray | None = None
+    max_angular_velocity: float
+    max_angular_acceleration: float
+    max_joint_velocity: np.ndarray | None = None
+    max_joint_acceleration: np.ndarray | None = None
 
 
 @dataclasses.dataclass(frozen=True)
@@ -124,10 +124,10 @@ def _crawl_terms(tool, a_max, n):
 
 
 def _linear_terms(rates: PathRates, bounds: Bounds, tool):
-    crawl = _crawl_terms(tool, bounds.acceleration, len(rates.u))
+    crawl = _crawl_terms(tool, bounds.max_angular_acceleration, len(rates.u))
     if rates.joint_u is None:
         return crawl
-    joints = _joint_terms(rates, bounds.joint_acceleration)
+    joints = _joint_terms(rates, bounds.max_joint_acceleration)
     return (np.hstack([joints[0], crawl[0]]), np.hstack([joints[1], crawl[1]]), joints[2])
 
 
@@ -136,13 +136,13 @@ def velocity_limit_curve(rates: PathRates, bounds: Bounds, tool, linear) -> np.n
     w2, _, g2, big_r = tool
     # where the path almost stops in space (a sharp turn: ω_u → 0) u̇ would grow without bound and the grid
     # could not follow; the speed bound uses at least :data:`CRAWL` of the typical |ω_u|
-    cap = bounds.velocity**2 / np.maximum(w2, CRAWL**2 * np.median(w2))
+    cap = bounds.max_angular_velocity**2 / np.maximum(w2, CRAWL**2 * np.median(w2))
     with np.errstate(over="ignore"):  # a vanishing g2 overflows to +inf: no bound there, as np.inf below
         cap = np.minimum(cap, np.where(g2 > 0, np.sqrt(big_r / np.where(g2 > 0, g2, 1.0)), np.inf))
     if rates.joint_u is not None:
         du = np.abs(rates.joint_u)
         with np.errstate(divide="ignore"):
-            cap = np.minimum(cap, np.min((bounds.joint_velocity / du) ** 2, axis=1))
+            cap = np.minimum(cap, np.min((bounds.max_joint_velocity / du) ** 2, axis=1))
     cap = np.minimum(cap, linear[2])
     # the tool's and the linear ü intervals must overlap: lo − hi is convex in x and negative at 0,
     # so the admissible x form [0, x̄]; bisection for x̄ on the whole grid at once
@@ -184,7 +184,7 @@ class Constraints(NamedTuple):
 
 def constraints(rates: PathRates, bounds: Bounds) -> Constraints:
     """The limits on the grid as the profile uses them (see :class:`Constraints`)."""
-    tool = _tool_terms(rates, bounds.acceleration)
+    tool = _tool_terms(rates, bounds.max_angular_acceleration)
     linear = _linear_terms(rates, bounds, tool)
     cap = velocity_limit_curve(rates, bounds, tool, linear)
     return Constraints(tool, linear, cap, _sweep_terms(np.asarray(rates.u, float), tool, linear))

@@ -32,7 +32,7 @@ Method:
 
 The duration is reported against the trapezoid bound and, with a jerk limit, the double-S bound for the
 waypoints' total rotation angle (:mod:`trajgen.planning.double_s`), and against the bang-bang profile's own
-time on the same path (``time_optimal_s``), the floor that no C² law reaches.
+time on the same path (``time_optimal``), the floor that no C² law reaches.
 """
 
 from __future__ import annotations
@@ -154,7 +154,7 @@ def trajectory_peaks(traj) -> dict:
     out = {name: np.sqrt([_largest_square_norm(v)]) for name, v in
            (("angular_velocity", traj.omega), ("angular_acceleration", traj.alpha), ("angular_jerk", traj.jerk))
            if v is not None}
-    for name, v in (("joint_velocity", traj.joint_vel), ("joint_acceleration", traj.joint_acc),
+    for name, v in (("joint_velocity", traj.joint_velocity), ("joint_acceleration", traj.joint_acceleration),
                     ("joint_jerk", traj.joint_jerk)):
         if v is not None:
             out[name] = np.maximum(v.max(axis=0), -v.min(axis=0))[None]
@@ -315,9 +315,9 @@ def _right_end_excess(rates: PathRates, profile, bounds: Bounds) -> np.ndarray:
     """Intervals whose ü breaks the acceleration limits at their right end (the profile imposes them at the
     left end), by more than :data:`ROUGH_LIMIT`."""
     x, acc = profile.x[1:, None], profile.acc[:, None]
-    tool = np.linalg.norm(rates.alpha_u[1:] * x + rates.omega_u[1:] * acc, axis=1) / bounds.acceleration
+    tool = np.linalg.norm(rates.alpha_u[1:] * x + rates.omega_u[1:] * acc, axis=1) / bounds.max_angular_acceleration
     if rates.joint_u is not None:
-        joint = np.abs(rates.joint_uu[1:] * x + rates.joint_u[1:] * acc) / bounds.joint_acceleration
+        joint = np.abs(rates.joint_uu[1:] * x + rates.joint_u[1:] * acc) / bounds.max_joint_acceleration
         tool = np.maximum(tool, joint.max(axis=1))
     return tool > 1 + ROUGH_LIMIT
 
@@ -432,6 +432,6 @@ def time_path(points, limits: Limits, *, wrist=None, method="hermite5"):
                 best, best_ratio, best_tau = spline, ratio, trial
                 trial *= step
     best = RetimedSpline(exact, best.law, point_u)
-    info = {"time_optimal_s": optimum.duration, "window_s": best.law.window * best.law.scale,
-            "path_angle_rad": total, "search_ratio": best_ratio, "grid_points": len(u)}
+    info = {"time_optimal": optimum.duration, "window": best.law.window * best.law.scale,
+            "path_angle": total, "search_ratio": best_ratio, "grid_points": len(u)}
     return best, info

@@ -295,14 +295,14 @@ def jacobian(wrist: Wrist, joints) -> np.ndarray:
     return _world_axes(wrist, _joints_array(joints))
 
 
-def jacobian_dot(wrist: Wrist, joints, joint_vel) -> np.ndarray:
+def jacobian_dot(wrist: Wrist, joints, joint_velocity) -> np.ndarray:
     """Time derivative of :func:`jacobian` (N, 3, 3): columns ``0``, ``(q̇1 u1) × u2``, ``(q̇1 u1 + q̇2 u2) × u3``."""
     j = _joints_array(joints)
-    qd = _joints_array(joint_vel, "joint_vel").T
+    qd = _joints_array(joint_velocity, "joint_velocity").T
     return _columns(*_axis_rates(*_axes_rows(wrist, j), qd)[2:])
 
 
-def jacobian_ddot(wrist: Wrist, joints, joint_vel, joint_acc) -> np.ndarray:
+def jacobian_ddot(wrist: Wrist, joints, joint_velocity, joint_acceleration) -> np.ndarray:
     """Second time derivative of :func:`jacobian` (N, 3, 3).
 
     With w₁ = q̇₁u₁, w₂ = w₁ + q̇₂u₂ (the angular velocities carrying u₂ and u₃): u̇₂ = w₁ × u₂,
@@ -310,8 +310,8 @@ def jacobian_ddot(wrist: Wrist, joints, joint_vel, joint_acc) -> np.ndarray:
     ẇ₂ = ẇ₁ + q̈₂u₂ + q̇₂u̇₂ (u₁ is fixed).
     """
     j = _joints_array(joints)
-    qd = _joints_array(joint_vel, "joint_vel").T
-    qdd = _joints_array(joint_acc, "joint_acc").T
+    qd = _joints_array(joint_velocity, "joint_velocity").T
+    qdd = _joints_array(joint_acceleration, "joint_acceleration").T
     u = _axes_rows(wrist, j)
     return _columns(*_axis_accelerations(*u, qd, qdd, _axis_rates(*u, qd)))
 
@@ -349,13 +349,14 @@ def singularity_distance(wrist: Wrist, joints) -> np.ndarray:
 
 # ------------------------------------------------------------------------------------------ annotate
 def annotate(trajectory: Trajectory, wrist: Wrist, *, previous=None, check_rates: bool = False) -> Trajectory:
-    """A copy of ``trajectory`` with ``joints``, ``joint_vel``, ``joint_acc`` for ``wrist``.
+    """A copy of ``trajectory`` with ``joints``, ``joint_velocity``, ``joint_acceleration`` for ``wrist``.
 
     The first sample starts nearest ``previous`` (default: the trajectory's own first joint row if it has
     one, else ``wrist.home_joints``). Raises :class:`UnreachableError` naming the sample and time if the path breaks a joint
     range, or comes closer to the singularity than ``wrist.singularity_margin`` (joint speeds would grow
     without bound there). With ``check_rates`` also when a joint exceeds ``max_joint_velocity``,
-    ``max_joint_acceleration`` or ``max_joint_jerk``. ``info["min_singularity_distance_deg"]`` records the closest approach.
+    ``max_joint_acceleration`` or ``max_joint_jerk``. ``info["least_singularity_distance_deg"]`` records the
+    closest approach; ``joint_names`` are the wrist's.
     """
     t = trajectory.t
     if previous is None and trajectory.joints is not None and trajectory.joints.shape[1] == 3:
@@ -386,18 +387,19 @@ def annotate(trajectory: Trajectory, wrist: Wrist, *, previous=None, check_rates
                     f"{_where(i, t)}: joint {wrist.joint_names[jn]!r} {what} {abs(arr[i, jn]):.3g} {unit} exceeds "
                     f"its limit {lim[jn]:.3g} {unit}: slow the trajectory down")
     info = dict(trajectory.info)
-    info["min_singularity_distance_deg"] = float(np.degrees(dist[k]))
-    info["wrist_joints"] = list(wrist.joint_names)
-    return dataclasses.replace(trajectory, joints=joints, joint_vel=qd, joint_acc=qdd, joint_jerk=qddd, info=info)
+    info["least_singularity_distance_deg"] = float(np.degrees(dist[k]))
+    return dataclasses.replace(trajectory, joints=joints, joint_velocity=qd, joint_acceleration=qdd, joint_jerk=qddd,
+                               joint_names=tuple(wrist.joint_names), info=info)
 
 
-def trajectory_from_joints(wrist: Wrist, t, joints, joint_vel, joint_acc, info: dict | None = None) -> Trajectory:
+def trajectory_from_joints(wrist: Wrist, t, joints, joint_velocity, joint_acceleration,
+                           info: dict | None = None) -> Trajectory:
     """The orientation trajectory of a joint path: ``q = FK(j)``, ``ω = J q̇``, ``α = J q̈ + J̇ q̇`` (exact)."""
     j = _joints_array(joints)
-    qd = _joints_array(joint_vel, "joint_vel")
-    qdd = _joints_array(joint_acc, "joint_acc")
+    qd = _joints_array(joint_velocity, "joint_velocity")
+    qdd = _joints_array(joint_acceleration, "joint_acceleration")
     J = _world_axes(wrist, j)
     omega = np.einsum("nij,nj->ni", J, qd)
     alpha = np.einsum("nij,nj->ni", J, qdd) + np.einsum("nij,nj->ni", jacobian_dot(wrist, j, qd), qd)
-    return Trajectory(t=t, q=forward_kinematics(wrist, j), omega=omega, alpha=alpha, joints=j, joint_vel=qd,
-                      joint_acc=qdd, info=dict(info or {}))
+    return Trajectory(t=t, q=forward_kinematics(wrist, j), omega=omega, alpha=alpha, joints=j, joint_velocity=qd,
+                      joint_acceleration=qdd, joint_names=tuple(wrist.joint_names), info=dict(info or {}))

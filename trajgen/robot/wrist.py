@@ -124,8 +124,9 @@ def _validate(w: Wrist) -> None:
 #: ``simulation`` belongs to ``sim`` (masses, servos, thresholds, physics): accepted here, not read
 _TOP = {"family", "joints", "base", "tool", "limits", "singularity_margin_deg", "simulation"}
 #: planning limits per joint (scalar or a list of 3): YAML key -> Wrist field
-_LIMITS = {"joint_velocity": "max_joint_velocity", "joint_acceleration": "max_joint_acceleration",
-           "joint_jerk": "max_joint_jerk"}
+_LIMITS = ("max_joint_velocity", "max_joint_acceleration", "max_joint_jerk")
+_RENAMED_LIMITS = {"joint_velocity": "max_joint_velocity", "joint_acceleration": "max_joint_acceleration",
+                   "joint_jerk": "max_joint_jerk"}
 _JOINT = {"name", "axis", "range_deg", "home_deg"}
 _REQUIRED = ("name", "axis", "range_deg")
 _FRAME = {"quat_wxyz"}
@@ -160,11 +161,11 @@ def load_wrist(path=None) -> Wrist:
     for key in ("base", "tool"):
         frame = check_keys(doc.get(key, {}), _FRAME, f"{src}: {key}")
         kw[f"{key}_quat"] = check_vector(frame.get("quat_wxyz", IDENTITY), 4, f"{src}: {key}.quat_wxyz")
-    limits = check_keys(doc.get("limits", {}), _LIMITS, f"{src}: limits")
-    for key, field in _LIMITS.items():
+    limits = check_keys(doc.get("limits", {}), _LIMITS, f"{src}: limits", _RENAMED_LIMITS)
+    for key in _LIMITS:
         if key in limits:
-            kw[field] = check_per_joint(limits[key], f"{src}: limits.{key}")
-        elif key != "joint_jerk":
+            kw[key] = check_per_joint(limits[key], f"{src}: limits.{key}")
+        elif key != "max_joint_jerk":
             raise InputError(f"{src}: limits.{key} is required (per-joint planning limit, a number or a list of 3)")
     if "singularity_margin_deg" in doc:
         kw["singularity_margin"] = math.radians(check_number(doc["singularity_margin_deg"],
