@@ -21,11 +21,30 @@ class Prepared:
     checked: list[str]
 
 
+def generic_names(k: int) -> list[str]:
+    """``j1 … jk``: the names of joints given no names (a Trajectory's and a servos.yaml's default)."""
+    return [f"j{i + 1}" for i in range(k)]
+
+
+def check_trajectory_joints(traj, cfg: ServoConfig, wrist_names) -> None:
+    """A trajectory with joint columns names its joints (the CSV header carries them): they must be the
+    joints the servos drive, in order, unless they are the generic ``j1 … jk`` of a trajectory built without
+    names. Checked before anything else touches the bus."""
+    names = getattr(traj, "joint_names", None)
+    if traj.joints is None or names is None or list(names) == generic_names(len(names)):
+        return
+    if list(names) != list(wrist_names):
+        raise InputError(f"the trajectory's joints are {', '.join(names)} but {cfg.source} drives "
+                         f"{', '.join(wrist_names)}: plan the trajectory for this wrist (--wrist, or --model "
+                         "with --joints) or stream it with the wrist it was planned for")
+
+
 def prepare(traj, cfg: ServoConfig, wrist, *, rate: float | None = None, speed_scale: float = 1.0) -> Prepared:
     """The stream of trajectory ``traj`` for ``cfg``'s servos on ``wrist``: at ``rate`` (default
     ``cfg.rate``, else the trajectory's own), checked against the bus budget and the joint limits.
     Raises an InputError subclass naming the first problem."""
     check_joint_names(cfg, wrist.joint_names)
+    check_trajectory_joints(traj, cfg, wrist.joint_names)
     joints, vel, acc, jerk = trajectory_joints(traj, wrist)
     if joints.shape[1] != len(cfg.joints):
         raise InputError(f"the trajectory has {joints.shape[1]} joint columns but {cfg.source} lists "

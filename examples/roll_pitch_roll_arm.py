@@ -96,7 +96,7 @@ def main(out: Path) -> int:
     quats = (home * turns).as_quat(scalar_first=True)
     (out / "waypoints.yaml").write_text(yaml.safe_dump({
         "waypoints": [{"quat": [round(float(x), 12) for x in q]} for q in quats],
-        "limits": {"angular_velocity": 1.5, "angular_acceleration": 6.0}}))
+        "limits": {"max_angular_velocity": 1.5, "max_angular_acceleration": 6.0}}))
     flags = ["--model", str(out / "arm.xml"), "--joints", ",".join(JOINTS), "--site", "pinch", "--keyframe", "home"]
     code = cli(["plan", str(out / "waypoints.yaml"), "--rate", "500", "-o", str(out / "plan.csv"), *flags])
     if code:

@@ -206,14 +206,14 @@ def test_verify_unreachable(env, capsys):
     expect_bad(capsys, env, ["verify", singular_csv(env), "--json", str(env / "out" / "r.json")])
 
 
-@pytest.mark.parametrize("case", ["missing-input", "json-missing-folder", "plot-missing-folder", "video-bad-suffix",
+@pytest.mark.parametrize("case", ["missing-input", "json-missing-folder", "figure-missing-folder", "video-bad-suffix",
                                   "json-under-file", "bad-extension", "missing-wrist"])
 def test_verify_files(env, capsys, good_csv, case):
     g = str(good_csv)
     argv = {
         "missing-input": ["verify", str(env / "in" / "nope.csv")],
         "json-missing-folder": ["verify", g, "--json", "/nonexistent/dir/r.json"],
-        "plot-missing-folder": ["verify", g, "--plot", "/nonexistent/dir/p.png"],
+        "figure-missing-folder": ["verify", g, "--figure", "/nonexistent/dir/p.png"],
         "video-bad-suffix": ["verify", g, "--video", str(env / "out" / "v.avi")],
         "json-under-file": ["verify", g, "--json", str(env / "in" / "a_file" / "r.json")],
         "bad-extension": ["verify", write_in(env, "t.txt", "1,2,3\n")],
@@ -358,7 +358,7 @@ documents = st.one_of(
     values,
     st.fixed_dictionaries(
         {"waypoints": st.one_of(st.lists(waypoint, max_size=5), values)},
-        optional={"limits": st.one_of(values, st.fixed_dictionaries({"angular_velocity": scalars, "angular_acceleration": scalars})),
+        optional={"limits": st.one_of(values, st.fixed_dictionaries({"max_angular_velocity": scalars, "max_angular_acceleration": scalars})),
                   "quat_order": st.one_of(st.sampled_from(["wxyz", "xyzw"]), scalars),
                   "normalize": st.one_of(st.booleans(), scalars), "rate": scalars, "name": scalars, "extra": scalars}),
 )

@@ -106,7 +106,7 @@ def test_version(capsys):
 @needs_proc
 def test_verify_checks_every_output_before_simulating(tmp_path, capsys, trajectory):
     report = tmp_path / "v.json"
-    rc = main(["verify", str(trajectory), "--json", str(report), "--plot", str(UNWRITABLE.parent / "p.png")])
+    rc = main(["verify", str(trajectory), "--json", str(report), "--figure", str(UNWRITABLE.parent / "p.png")])
     assert rc == EXIT_BAD_INPUT
     assert "/proc/p.png" in one_error_line(capsys, "verify")
     assert not report.exists()
@@ -302,3 +302,23 @@ def test_compare_honours_dwell(tmp_path, capsys, waypoints):
     table = json.loads(out.read_text())
     assert len(table["waypoint_times"]) == 5
     assert table["methods"][0]["duration"] == pytest.approx(knots[-1], abs=1 / 200)
+
+
+def test_compare_plans_the_file_as_plan_does_every_limit_included(tmp_path):
+    """One translation of a waypoint file into planner keywords for every command: with a jerk limit in the
+    file, compare's hermite5 row has exactly the duration `trajgen plan` gives."""
+    from trajgen import Trajectory
+
+    with_jerk, without = tmp_path / "jerk.yaml", tmp_path / "free.yaml"
+    with_jerk.write_text(UNTIMED.replace("limits: {", "limits: {max_angular_jerk: 4.0, "))
+    without.write_text(UNTIMED)
+    durations = {}
+    for path in (with_jerk, without):
+        out, table = tmp_path / f"{path.stem}.csv", tmp_path / f"{path.stem}.json"
+        assert main(["plan", str(path), "-o", str(out)]) == 0
+        assert main(["compare", str(path), "--json", str(table)]) == 0
+        row = json.loads(table.read_text())["methods"][0]
+        durations[path.stem] = Trajectory.load(out).duration
+        assert row["method"] == "hermite5" and row["duration"] == durations[path.stem]
+    # the jerk limit is in force in both commands: it lengthens the plan
+    assert durations["jerk"] > 1.1 * durations["free"]

@@ -277,7 +277,7 @@ def test_compare_cli(tmp_path):
 
     path = tmp_path / "wp.yaml"
     path.write_text(yaml.safe_dump({"waypoints": [{"quat": [float(x) for x in q]} for q in _waypoints()],
-                                    "limits": {"angular_velocity": 2.0, "angular_acceleration": 10.0}}))
+                                    "limits": {"max_angular_velocity": 2.0, "max_angular_acceleration": 10.0}}))
     out = tmp_path / "cmp.json"
     code = main(["compare", str(path), "--json", str(out), "--figure", str(tmp_path / "cmp.png")])
     assert code == 0

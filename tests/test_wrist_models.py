@@ -283,7 +283,7 @@ def test_plan_and_verify_with_model_on_the_command_line(tmp_path, capsys):
     wp = tmp_path / "wp.yaml"
     quats = forward_kinematics(HOME, WAYPOINT_JOINTS)
     wp.write_text(yaml.safe_dump({"waypoints": [{"quat": [float(x) for x in q]} for q in quats],
-                                  "limits": {"angular_velocity": 2.0, "angular_acceleration": 8.0}}))
+                                  "limits": {"max_angular_velocity": 2.0, "max_angular_acceleration": 8.0}}))
     out = tmp_path / "t.csv"
     flags = ["--model", str(xml), "--joints", ",".join(XYX_JOINTS), "--site", "pinch", "--keyframe", "home"]
     assert main(["plan", str(wp), "--rate", "500", "-o", str(out), *flags]) == 0
@@ -335,7 +335,7 @@ def test_plan_imports_mujoco_only_with_model(tmp_path):
     wp = tmp_path / "wp.yaml"
     quats = forward_kinematics(HOME, WAYPOINT_JOINTS[:2])
     wp.write_text(yaml.safe_dump({"waypoints": [{"quat": [float(x) for x in q]} for q in quats],
-                                  "limits": {"angular_velocity": 2.0, "angular_acceleration": 8.0}}))
+                                  "limits": {"max_angular_velocity": 2.0, "max_angular_acceleration": 8.0}}))
     probe = ("import sys; from trajgen.app.cli import main; rc = main(sys.argv[1:]); "
              "print(rc, 'mujoco' in sys.modules)")
     base = [sys.executable, "-c", probe, "plan", str(wp), "--rate", "200", "-o", str(tmp_path / "t.csv")]

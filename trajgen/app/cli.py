@@ -48,7 +48,8 @@ def build_parser() -> argparse.ArgumentParser:
     ve.add_argument("trajectory", help="trajectory CSV or NPZ")
     ve.add_argument("--wrist", default=None, help=f"wrist YAML (default: shipped {SHIPPED_WRIST})")
     ve.add_argument("--json", default=None, help="write the report as JSON")
-    ve.add_argument("--plot", default=None, help="write commanded vs simulated plot (PNG)")
+    ve.add_argument("--figure", default=None, help="write the commanded vs simulated figure (PNG)")
+    ve.add_argument("--plot", action=_Renamed, new="--figure", help=argparse.SUPPRESS)
     ve.add_argument("--video", default=None, help="write an MP4 of the wrist (offscreen rendering)")
     ve.add_argument("--viewer", action="store_true", help="open the interactive MuJoCo viewer")
     _model_arguments(ve, "simulate on this MuJoCo model with its own actuators (limits, thresholds from --wrist)")
@@ -71,6 +72,8 @@ def build_parser() -> argparse.ArgumentParser:
                          "else the trajectory's own rate, one goal per sample)")
     st.add_argument("--speed-scale", type=float, default=1.0,
                     help="slow the trajectory down (0 < s <= 1), resampled exactly at the control rate")
+    _model_arguments(st, "stream to the wrist joints of this MuJoCo model (limits from --wrist; the servos and "
+                         "the trajectory's joints must be the model's --joints)")
     st.set_defaults(impl="trajgen.app.stream_command")
 
     co = sub.add_parser("compare", help="plan waypoints four ways and compare them on the wrist")
@@ -80,6 +83,8 @@ def build_parser() -> argparse.ArgumentParser:
     co.add_argument("--wrist", default=None, help=f"wrist YAML (default: shipped {SHIPPED_WRIST})")
     co.add_argument("--figure", default=None, help="write the comparison figure (PNG)")
     co.add_argument("--json", default=None, help="write the comparison table as JSON")
+    _model_arguments(co, "plan for and simulate on the wrist of this MuJoCo model with its own actuators "
+                         "(limits, thresholds from --wrist)")
     co.set_defaults(impl="trajgen.app.compare_command")
 
     pa = sub.add_parser("paper", help="recompute the paper's Examples 1 and 2 beside the published values")
@@ -111,6 +116,17 @@ def _model_arguments(parser: argparse.ArgumentParser, model_help: str) -> None:
     g.add_argument("--site", default=None, help="the model's tool site")
     g.add_argument("--keyframe", default=None, metavar="K",
                    help="pose the rest of the model by this keyframe (name or index; default qpos0)")
+
+
+class _Renamed(argparse.Action):
+    """An option renamed since an earlier version: refused with one line naming the new spelling."""
+
+    def __init__(self, option_strings, dest, new, **kwargs):
+        super().__init__(option_strings, dest, nargs="?", **kwargs)
+        self.new = new
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        parser.error(f"{option_string} renamed: use {self.new}")
 
 
 def main(argv: list[str] | None = None) -> int:

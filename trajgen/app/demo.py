@@ -569,7 +569,7 @@ def write_demo_report(c) -> None:
     sections.append(("Files and reproduction", (
         "<p>" + " · ".join(f'<a href="{esc(f)}">{esc(f)}</a>' for f in files) + "</p>"
         f"<pre>trajgen plan {esc(c['config'])} --rate {c['rate']:g} -o trajectory.csv\n"
-        "trajgen verify trajectory.csv --json verification.json --plot tracking.png\n"
+        "trajgen verify trajectory.csv --json verification.json --figure tracking.png\n"
         "trajgen stream trajectory.csv --emulate --log stream_log.csv --json stream.json\n"
         f"trajgen compare {esc(c['config'])} --rate {c['rate']:g} --json comparison.json</pre>"
         f"<p>Stage times: {esc(st)}. Stream rate {s['rate']:g} Hz (the trajectory's own).</p>")))

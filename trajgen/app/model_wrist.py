@@ -1,4 +1,5 @@
-"""``--model XML --joints A,B,C --site S [--keyframe K]``: the wrist of a user's MuJoCo model, for plan and verify.
+"""``--model XML --joints A,B,C --site S [--keyframe K]``: the wrist of a user's MuJoCo model, for every command
+that plans, simulates or streams (plan, verify, compare, stream), with the same meaning on each.
 
 MuJoCo is imported only here, and only when ``--model`` is given.
 """

@@ -1,9 +1,11 @@
 """``trajgen stream``: send a trajectory to the Dynamixel servos (or to emulated ones on a pty).
 
-Nothing moves before every check has passed: configs valid, the trajectory's stream plan within the bus
-budget and the joint limits (:func:`drivers.prepare.prepare`), output paths writable, then, on the bus, the
-servos answering with the expected model numbers and their present positions inside the limits
-(:class:`drivers.streamer.Streamer`).
+Nothing moves before every check has passed: configs valid, the trajectory's joints (named in its CSV header)
+those the servos drive, its stream plan within the bus budget and the joint limits
+(:func:`drivers.prepare.prepare`), output paths writable, then, on the bus, the servos answering with the
+expected model numbers and their present positions inside the limits (:class:`drivers.streamer.Streamer`).
+With ``--model XML --joints A,B,C --site S [--keyframe K]`` the wrist is that of a user's MuJoCo model, as for
+``plan`` and ``verify`` (planning limits from ``--wrist``): the servos drive the model's joints.
 
 Exit codes: 0 clean run, 1 stopped by a fault (stop policy applied, log and JSON kept; also a fault while
 checking the servos, with nothing sent), 130 stopped by Ctrl-C (same safe stop), 2 bad input (an InputError;
@@ -20,6 +22,7 @@ from drivers.emulator import FAULT_KINDS, Emulator
 from drivers.prepare import prepare
 from drivers.streamer import Streamer
 from trajgen import Trajectory
+from trajgen.app.model_wrist import model_options
 from trajgen.errors import InputError
 from trajgen.io import check_writable, config_path, write_atomic
 
@@ -90,6 +93,11 @@ def run(args) -> int:
     from trajgen.robot.wrist import load_wrist
 
     wrist = load_wrist(args.wrist or config_path("wrist.yaml"))
+    model = model_options(args)
+    if model:
+        from trajgen.app.model_wrist import model_wrist
+
+        wrist = model_wrist(model, wrist)[1]
     traj = Trajectory.load(args.trajectory)
     ready = prepare(traj, cfg, wrist, rate=args.rate, speed_scale=args.speed_scale)
     _check_outputs(args)

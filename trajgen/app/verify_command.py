@@ -1,6 +1,6 @@
 """``trajgen verify TRAJECTORY``: simulate on the MuJoCo wrist; exit 0 pass, 1 fail, 2 bad input.
 
-Every output path (``--json``, ``--plot``, ``--video``) is checked writable, and ``--video`` and ``--viewer``
+Every output path (``--json``, ``--figure``, ``--video``) is checked writable, and ``--video`` and ``--viewer``
 checked for what they need (an OpenGL backend, a display), before the simulation runs, so bad input (exit 2)
 writes nothing; every file is written atomically. A progress line is drawn on stderr only when it is a
 terminal.
@@ -86,7 +86,7 @@ def replay_in_viewer(report, wrist, model=None) -> None:
 
 def run(args) -> int:
     json_path = check_output(args.json, ".json", "JSON report")
-    plot_path = check_output(args.plot, ".png", "plot")
+    plot_path = check_output(args.figure, ".png", "figure")
     video_path = check_output(args.video, ".mp4", "video")
     check_display(args.viewer)
     check_renderer(video_path)
