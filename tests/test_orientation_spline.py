@@ -118,3 +118,57 @@ def test_bad_chunk_and_rate(chunk):
         list(s.iter_samples(100, chunk=chunk))
     with pytest.raises(trajgen.InputError, match="rate"):
         list(s.iter_samples(0))
+
+
+# ------------------------------------------------------------------------------------------ frames
+class _ScipyCurve:
+    """A scipy ``RotationSpline`` as a curve on S³ for :class:`trajgen.OrientationSpline`: q from its rotations,
+    q̇ = ½ q ⊗ ω_b and q̈ = ½ (q̇ ⊗ ω_b + q ⊗ ω̇_b) from its body-frame order 1 and 2 (scipy's own definition
+    of what it returns, checked here by differences of its rotations)."""
+
+    def __init__(self, spline):
+        self.scipy, self.knots = spline, np.asarray(spline.times, float)
+
+    def derivatives(self, u, order):
+        q = self.scipy(u).as_quat(scalar_first=True)
+        pure = [np.concatenate([np.zeros((len(u), 1)), self.scipy(u, k)], axis=1) for k in (1, 2)]
+        qd = 0.5 * quat.multiply(q, pure[0])
+        qdd = 0.5 * (quat.multiply(qd, pure[0]) + quat.multiply(q, pure[1]))
+        return [q, qd, qdd][:order + 1]
+
+
+def test_body_frame_is_what_scipys_rotation_spline_returns():
+    from scipy.spatial.transform import RotationSpline
+
+    rs = RotationSpline(TIMES, WAYPOINTS)
+    t = np.linspace(0.01, 3.49, 349)
+    # what scipy returns, independently of trajgen: order 1 is R(t)ᵀ Ṙ(t) (body), order 2 its time derivative
+    h = 1e-6
+    np.testing.assert_allclose(rs(t, 1), (rs(t).inv() * rs(t + h)).as_rotvec() / h, atol=1e-4)
+    np.testing.assert_allclose(rs(t, 2), (rs(t + h, 1) - rs(t - h, 1)) / (2 * h), atol=1e-6)
+    s = trajgen.OrientationSpline(_ScipyCurve(rs))
+    for order in (1, 2):
+        np.testing.assert_allclose(s(t, order, frame="body"), rs(t, order), atol=1e-12)
+        # the world-frame default is R times scipy's value, not scipy's value
+        np.testing.assert_allclose(s(t, order), rs(t).apply(rs(t, order)), atol=1e-12)
+    assert np.abs(s(t, 1) - rs(t, 1)).max() > 0.5
+    with pytest.raises(trajgen.InputError, match="frame must be"):
+        s(t, 1, frame="tool")
+
+
+def test_body_rates_of_the_samples_and_the_body_jerk():
+    traj = trajgen.plan(WAYPOINTS, TIMES, rate=200)
+    s, t = traj.spline, traj.t
+    wb, ab, jb = traj.body_rates()
+    R = traj.rotations()
+    np.testing.assert_allclose(wb, R.inv().apply(traj.omega), atol=1e-13)
+    np.testing.assert_allclose(ab, R.inv().apply(traj.alpha), atol=1e-12)
+    for k, rate in enumerate((wb, ab, jb)):
+        np.testing.assert_allclose(s(t, k + 1, frame="body"), rate, atol=1e-12)
+    # order 3 in the body frame is the time derivative of order 2 there (away from the knots, where it jumps)
+    inner = t[np.all(np.abs(t[:, None] - s.knots[None]) > 1e-3, axis=1)]
+    h = 1e-4
+    fd = (s(inner + h, 2, exact=True, frame="body") - s(inner - h, 2, exact=True, frame="body")) / (2 * h)
+    np.testing.assert_allclose(s(inner, 3, exact=True, frame="body"), fd, atol=1e-5)
+    tool_only = trajgen.Trajectory(t=t, q=traj.q, omega=traj.omega, alpha=traj.alpha)
+    assert tool_only.body_rates()[2] is None

@@ -310,6 +310,64 @@ def test_plan_and_verify_with_model_on_the_command_line(tmp_path, capsys):
     assert not never.exists()
 
 
+def _model_plan(tmp_path):
+    """A plan for the arm's wrist through the command line, and the flags that name that wrist."""
+    xml = tmp_path / "arm.xml"
+    xml.write_text(XYX_ARM)
+    wp = tmp_path / "wp.yaml"
+    quats = forward_kinematics(HOME, WAYPOINT_JOINTS[:3])
+    wp.write_text(yaml.safe_dump({"waypoints": [{"quat": [float(x) for x in q]} for q in quats],
+                                  "limits": {"max_angular_velocity": 2.0, "max_angular_acceleration": 8.0}}))
+    flags = ["--model", str(xml), "--joints", ",".join(XYX_JOINTS), "--site", "pinch", "--keyframe", "home"]
+    out = tmp_path / "t.csv"
+    assert main(["plan", str(wp), "--rate", "200", "-o", str(out), *flags]) == 0
+    return wp, out, flags
+
+
+def _servos_for(tmp_path, names):
+    doc = yaml.safe_load(trajgen.config_path("servos.yaml").read_text())
+    for joint, name in zip(doc["joints"], names, strict=True):
+        joint["name"] = name
+    path = tmp_path / f"servos-{names[0]}.yaml"
+    path.write_text(yaml.safe_dump(doc))
+    return path
+
+
+def test_stream_on_the_model_and_refused_onto_other_joints(tmp_path, capsys):
+    wp, out, flags = _model_plan(tmp_path)
+    header = out.read_text().splitlines()[0].split(",")
+    assert [c for c in header if c.startswith("joints.")] == [f"joints.{n}" for n in XYX_JOINTS]
+    report = tmp_path / "s.json"
+    servos = _servos_for(tmp_path, XYX_JOINTS)
+    assert main(["stream", str(out), "--emulate", "--dry-run", "--servos", str(servos), "--json", str(report),
+                 *flags]) == 0
+    assert json.loads(report.read_text())["samples_total"] == len(Trajectory.load(out))
+    # onto servos of the shipped yaw–pitch–roll wrist: one line naming both joint lists, before anything moves
+    capsys.readouterr()
+    never = tmp_path / "never.json"
+    assert main(["stream", str(out), "--emulate", "--json", str(never)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "the trajectory's joints are forearm_roll, wrist_angle, wrist_rotate" in err[0]
+    assert "drives yaw, pitch, roll" in err[0] and not never.exists()
+    # servos named for the model, the shipped wrist: the servo check names the mismatch first
+    assert main(["stream", str(out), "--emulate", "--servos", str(servos)]) == 2
+    assert "do not match the wrist's" in capsys.readouterr().err
+
+
+def test_compare_on_the_model(tmp_path):
+    wp, _, flags = _model_plan(tmp_path)
+    table = tmp_path / "c.json"
+    assert main(["compare", str(wp), "--rate", "200", "--json", str(table), *flags]) == 0
+    rows = {r["method"]: r for r in json.loads(table.read_text())["methods"]}
+    api = trajgen.plan(forward_kinematics(HOME, WAYPOINT_JOINTS[:3]), rate=200, max_angular_velocity=2.0,
+                       max_angular_acceleration=8.0, wrist=HOME)
+    assert rows["hermite5"]["status"] == "ok" and rows["hermite5"]["duration"] == api.duration
+    # simulated on the model: the report of the same trajectory verified on the model directly
+    rep = sim.verify(api, HOME, model=ARM, joint_names=XYX_JOINTS, site="pinch", keyframe="home")
+    assert rows["hermite5"]["peak_orientation_error_deg"] == pytest.approx(rep.peak_orientation_error_deg,
+                                                                           rel=1e-9)
+
+
 def test_the_examples_run_end_to_end(tmp_path, capsys):
     import importlib.util
     from pathlib import Path

@@ -99,6 +99,32 @@ def world_rates_into(out, q, qdot, qddot=None, qdddot=None):
         _rate_into(out[2], qdddot, q, qddot, qdot)
 
 
+def rotate_inverse(q, v):
+    """``R(q)ᵀ v``: world vectors ``v`` (…, 3) in the frame of ``q`` (…, 4), scalar-first unit quaternions.
+
+    With q = (w, u): Rᵀ v = v − 2w (u × v) + 2 u × (u × v)."""
+    q, v = np.asarray(q, float), np.asarray(v, float)
+    w, u = q[..., :1], q[..., 1:]
+    uv = np.cross(u, v)
+    return v - 2.0 * w * uv + 2.0 * np.cross(u, uv)
+
+
+def body_rates(q, omega, alpha=None, jerk=None):
+    r"""Body-frame rates from world-frame ones — what scipy's ``RotationSpline(t, 1)`` and ``(t, 2)`` return.
+
+    With Ṙ = [ω]× R = R [ω_b]×: the body rate :math:`ω_b = Rᵀω` (:math:`q̇ = ½ q ⊗ ω_b`), its derivative
+    :math:`α_b = \dot ω_b = Rᵀα` (the term :math:`−ω_b × Rᵀω` vanishes) and
+    :math:`\dot α_b = Rᵀ\dot α − ω_b × α_b`. Returns ``[ω_b, α_b, α̇_b]`` for the arguments given."""
+    wb = rotate_inverse(q, omega)
+    out = [wb]
+    if alpha is not None:
+        ab = rotate_inverse(q, alpha)
+        out.append(ab)
+        if jerk is not None:
+            out.append(rotate_inverse(q, jerk) - np.cross(wb, ab))
+    return out
+
+
 def derivatives_from_rates(q, omega, alpha):
     """q̇ = ½ ω ⊗ q and q̈ = ½ (α ⊗ q + ω ⊗ q̇), ω and α world-frame (3-vectors)."""
     q = np.asarray(q, float)

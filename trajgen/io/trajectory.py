@@ -137,6 +137,16 @@ class Trajectory:
     def has_joints(self) -> bool:
         return self.joints is not None
 
+    def body_rates(self):
+        """``[ω_b, α_b, α̇_b]``: the angular velocity, acceleration and jerk in the body frame (the last None
+        without ``jerk``). ``omega``, ``alpha`` and ``jerk`` are world-frame (q̇ = ½ ω ⊗ q); scipy's
+        ``RotationSpline(t, 1)`` and ``(t, 2)`` are these body-frame ω_b = Rᵀω and dω_b/dt = Rᵀα
+        (:func:`trajgen.quaternion.body_rates`)."""
+        from trajgen.geometry.quaternion import body_rates
+
+        rates = body_rates(self.q, self.omega, self.alpha, self.jerk)
+        return rates if self.jerk is not None else [*rates, None]
+
     def rotations(self):
         """The samples as a scipy ``Rotation``."""
         from scipy.spatial.transform import Rotation

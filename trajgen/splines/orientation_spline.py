@@ -2,9 +2,14 @@ r"""A timed orientation spline: the continuous object behind a planned trajector
 
 Wraps a spline on S³ (unit quaternions, scalar-first, knots in seconds; a
 :class:`~trajgen.curves.piecewise.BezierSpline` or anything with its ``knots`` and ``derivatives(u, order)``)
-with the rotation-level interface of scipy's ``RotationSpline``: ``spline(t)`` is a ``Rotation``,
-``spline(t, 1)`` the world-frame angular velocity ω, ``spline(t, 2)`` the angular acceleration α and
-``spline(t, 3)`` the angular jerk dα/dt, from q̇ = ½ ω ⊗ q:
+with the call signature of scipy's ``RotationSpline``: ``spline(t)`` is a ``Rotation``, ``spline(t, 1)`` the
+angular velocity ω, ``spline(t, 2)`` the angular acceleration α and ``spline(t, 3)`` the angular jerk dα/dt.
+
+**Frames.** trajgen's ω, α and jerk are in the *world* frame, q̇ = ½ ω ⊗ q. scipy's ``RotationSpline(t, 1)``
+is the *body*-frame rate ω_b = Rᵀω (q̇ = ½ q ⊗ ω_b) and ``RotationSpline(t, 2)`` its derivative dω_b/dt = Rᵀα;
+they differ from the world-frame values whenever the orientation is not the identity. ``spline(t, order,
+frame="body")`` returns scipy's quantities (and for order 3 d²ω_b/dt², :func:`trajgen.quaternion.body_rates`),
+so code written for ``RotationSpline`` switches over unchanged. World frame:
 
 .. math::  ω = 2\,\mathrm{vec}(\dot q ⊗ q^*),\quad α = 2\,\mathrm{vec}(\ddot q ⊗ q^*),\quad
            \dot α = 2\,\mathrm{vec}(\dddot q ⊗ q^* + \ddot q ⊗ \dot q^*)
@@ -29,6 +34,8 @@ from trajgen.errors import InputError
 from trajgen.geometry import quaternion as quat
 from trajgen.io.trajectory import Trajectory
 
+#: the frames rates are given in: trajgen's (world, q̇ = ½ ω ⊗ q) and scipy RotationSpline's (body, q̇ = ½ q ⊗ ω_b)
+FRAMES = ("world", "body")
 #: samples evaluated together (bounds the temporaries: q and three derivatives, 4 × 4 doubles a sample)
 CHUNK = 1 << 16
 
@@ -92,26 +99,46 @@ class OrientationSpline:
     def quaternions(self, t, *, exact=False) -> np.ndarray:
         return self.derivatives(t, 0, exact=exact)[0]
 
-    def angular_velocity(self, t, *, exact=False) -> np.ndarray:
-        q, qd = self.derivatives(t, 1, exact=exact)
-        return quat.angular_velocity(q, qd)
+    def angular_velocity(self, t, *, exact=False, frame="world") -> np.ndarray:
+        """ω (rad/s) in the world frame, or ω_b = Rᵀω with ``frame="body"`` (scipy's ``RotationSpline(t, 1)``)."""
+        return self._rates(t, 1, exact, frame)
 
-    def angular_acceleration(self, t, *, exact=False) -> np.ndarray:
-        q, _, qdd = self.derivatives(t, 2, exact=exact)
-        return quat.angular_acceleration(q, qdd)
+    def angular_acceleration(self, t, *, exact=False, frame="world") -> np.ndarray:
+        """α (rad/s²) in the world frame, or dω_b/dt = Rᵀα with ``frame="body"`` (``RotationSpline(t, 2)``)."""
+        return self._rates(t, 2, exact, frame)
 
-    def angular_jerk(self, t, *, exact=False) -> np.ndarray:
-        return quat.angular_jerk(*self.derivatives(t, 3, exact=exact))
+    def angular_jerk(self, t, *, exact=False, frame="world") -> np.ndarray:
+        """dα/dt (rad/s³) in the world frame, or d²ω_b/dt² with ``frame="body"``."""
+        return self._rates(t, 3, exact, frame)
 
-    def evaluate(self, t, order=0, *, exact=False):
+    def _rates(self, t, order, exact, frame):
+        if frame not in FRAMES:
+            raise InputError(f"frame must be 'world' (trajgen's ω, α, jerk) or 'body' (scipy RotationSpline's), "
+                             f"got {frame!r}")
+        res = self.derivatives(t, order, exact=exact)
+        q = res[0]
+        if frame == "world":  # only the rate asked for
+            if order == 1:
+                return quat.angular_velocity(q, res[1])
+            return quat.angular_acceleration(q, res[2]) if order == 2 else quat.angular_jerk(*res)
+        world = [quat.angular_velocity(q, res[1])]
+        if order >= 2:
+            world.append(quat.angular_acceleration(q, res[2]))
+        if order == 3:
+            world.append(quat.angular_jerk(*res))
+        return quat.body_rates(q, *world)[order - 1]
+
+    def evaluate(self, t, order=0, *, exact=False, frame="world"):
         """Like ``RotationSpline.__call__``: order 0 a ``Rotation``, 1 ω (rad/s), 2 α (rad/s²), 3 the angular
-        jerk dα/dt (rad/s³), all world frame; for a scalar t a single rotation or 3-vector."""
+        jerk dα/dt (rad/s³), world frame; with ``frame="body"`` the body-frame rate ω_b and its derivatives,
+        which is what ``RotationSpline`` returns for orders 1 and 2. For a scalar t a single rotation or
+        3-vector."""
         _check_order(order)
         if order == 0:
             from scipy.spatial.transform import Rotation
 
             return Rotation.from_quat(self.quaternions(t, exact=exact), scalar_first=True)
-        return (self.angular_velocity, self.angular_acceleration, self.angular_jerk)[order - 1](t, exact=exact)
+        return self._rates(t, order, exact, frame)
 
     __call__ = evaluate
 
