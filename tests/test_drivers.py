@@ -715,14 +715,10 @@ def test_cli_dry_run(traj_file, tmp_path):
     assert rc == 0 and report["dry_run"] and report["samples_sent"] == 0
 
 
-def test_every_report_field_is_defined_in_the_docstring_and_readme():
-    from pathlib import Path
-
+def test_every_report_field_is_defined_in_the_docstring():
+    """(docs/vocabulary.md holds the same fields: tests/test_vocabulary.py.)"""
     import drivers.streamer as streamer_module
     from drivers.streamer import StreamReport
 
-    readme = (Path(__file__).parents[1] / "README.md").read_text(encoding="utf-8")
-    section = readme[readme.index("## Streaming to real Dynamixel servos"):]
     for field in dataclasses.fields(StreamReport):
         assert f"``{field.name}``" in streamer_module.__doc__, field.name
-        assert f"`{field.name}`" in section, field.name

@@ -219,38 +219,6 @@ def test_readme_api_table_names_exist():
         assert callable(resolve(name)) or hasattr(resolve(name), "__path__") or hasattr(resolve(name), "__file__"), name
 
 
-def test_readme_vocabulary_fields_exist():
-    import dataclasses
-    import re
-
-    import trajgen
-
-    section = readme_section("## Vocabulary", "## Planning from a script")
-    fields = {"Trajectory": {f.name for f in dataclasses.fields(trajgen.Trajectory)},
-              "Wrist": {f.name for f in dataclasses.fields(trajgen.Wrist)}}
-    used = re.findall(r"`(Trajectory|Wrist)\.(\w+)`((?:, `\w+`)*)", section)
-    assert len(used) >= 5
-    for cls, first, more in used:
-        for name in [first, *re.findall(r"`(\w+)`", more)]:
-            assert name in fields[cls], f"{cls}.{name}"
-
-
-def test_readme_command_table_matches_the_parser(capsys):
-    import re
-
-    from trajgen.app.cli import main
-
-    section = readme_section("| command | does | options |", "**The wrist.**")
-    rows = re.findall(r"^\| `(\w+)` \| [^|]*(?:\\\|[^|]*)* \| (.*) \|$", section, re.MULTILINE)
-    assert {cmd for cmd, _ in rows} == {"plan", "verify", "stream", "compare", "paper", "demo"}
-    for cmd, options in rows:
-        with pytest.raises(SystemExit):
-            main([cmd, "--help"])
-        help_text = capsys.readouterr().out
-        for option in re.findall(r"(?<![\w-])(--?[a-z][a-z-]*)", options):
-            assert re.search(rf"(?<![\w-]){re.escape(option)}\b", help_text), f"{cmd} {option}"
-
-
 def test_public_names():
     """The names users' scripts import, at the top of each package, with the meaning they have always had."""
     import sim

@@ -212,7 +212,7 @@ rate: 400
     wp = load_waypoints(path)
     assert wp.limits["max_angular_jerk"] == 30.0
     traj = wp.plan()
-    assert traj.info["max_angular_jerk"] == 30.0
+    assert traj.info["limits"]["max_angular_jerk"] == 30.0
     jerk = traj.spline.spline.derivatives(traj.t, 3)
     peak = np.linalg.norm(angular_jerk(*jerk), axis=1).max()
     assert 0.9 * 30.0 <= peak <= 30.0 * (1 + 1e-9)  # limited, and the limit is what shapes the timing

@@ -297,7 +297,7 @@ class PolynomialSpline:
         coef = coef.reshape(len(seg), -1, rows)
         halvings = np.round(np.log2(1.0 / (tb - ta))).astype(int)
         info = {"degree": sch.degree, "pieces": len(seg), "segments": spline.segments,
-                "exact_pieces": int(exact.sum()), "max_halvings": int(halvings.max())}
+                "exact_pieces": int(exact.sum()), "peak_halvings": int(halvings.max())}
         return cls(knots, breaks, coef, exact, spline, info)
 
     @property

@@ -189,7 +189,7 @@ def _planned(quats, times, *, rate, max_angular_velocity, max_angular_accelerati
     check_rate = rate or CHECK_RATE_HZ
     given = {"max_angular_velocity": max_angular_velocity, "max_angular_acceleration": max_angular_acceleration,
              "max_angular_jerk": max_angular_jerk}
-    info.update({k: float(v) for k, v in given.items() if v is not None})
+    info["limits"] = {k: float(v) for k, v in given.items() if v is not None}
     if times is None:
         if max_angular_velocity is None or max_angular_acceleration is None:
             raise InputError("waypoints have no times: give max_angular_velocity and max_angular_acceleration "

@@ -316,7 +316,7 @@ def _construct(points, start, *, mode, normalize, eps, degree, tau1=None):
         "active_14": act14,
         "active_15": act15,
         "sigma_norm": signorm,
-        "max_leg": sphere.distance(cps[:, :-1], cps[:, 1:]).max(axis=1),
+        "peak_leg": sphere.distance(cps[:, :-1], cps[:, 1:]).max(axis=1),
         "joints": [{"joint": j, "tau1": float(t1[j - 1]), "tau2": float(t2[j - 1]),
                     "active_14": bool(act14[j - 1]), "active_15": bool(act15[j - 1]),
                     "sigma_norm": float(signorm[j - 1])} for j in range(1, r)],
@@ -356,7 +356,7 @@ def g2_spline(points, start=None, *, normalize=False, eps=1e-3, degree=3) -> Bez
     The recursion is unstable over many segments: the control legs roughly double per segment (30 points of
     a small circle: largest leg/chord 0.33 → 2.6 → 6.4 → 12). Constraints (14) and (15) then become active
     and hold every leg at or below sqrt(π² − ε), so the result stays finite and G², but such a curve swings
-    far from the data (on a smooth 40-point path it strays up to 180° from it; see ``info["max_leg"]``);
+    far from the data (on a smooth 40-point path it strays up to 180° from it; see ``info["peak_leg"]``);
     where no feasible shape parameter remains, or a leg would pass the limit, this raises naming the segment.
     It suits a handful of segments; for long paths use :func:`trajgen.spherical_spline`, whose segments are
     local and cannot grow.
