@@ -3,11 +3,12 @@
 #
 # Units: SI (rad, rad/s, s, Hz) except where the key says `_ticks` or `_ms`.
 # Limits on what is sent: each joint's position range is the intersection of `position_limits` below and the
-# wrist's joint range (configs/wrist.yaml); its speed limit the smaller of `max_joint_velocity` below and the
-# wrist's `limits: joint_velocity`; acceleration and jerk limits are the wrist's (`joint_acceleration`,
-# `joint_jerk`). A trajectory that breaks any of them is refused before anything moves.
+# wrist's joint range (configs/wrist.yaml); its velocity limit the smaller of `max_joint_velocity` below and the
+# wrist's `limits: max_joint_velocity`; acceleration and jerk limits are the wrist's (`max_joint_acceleration`,
+# `max_joint_jerk`). A trajectory that breaks any of them is refused before anything moves.
 # Joints map to the wrist's joints BY ORDER (first entry = first wrist joint); names must equal the wrist's
-# joint names (configs/wrist.yaml) or be the generic j1, j2, j3.
+# joint names (configs/wrist.yaml) or be the generic j1, j2, j3. A trajectory names its joints (CSV header
+# `joints.NAME`, ...): they must be these joints too, or the stream is refused before anything moves.
 
 port: /dev/ttyUSB0          # serial device of the U2D2 (overridden by `trajgen stream --port`)
 baud: 1000000               # bus baud rate, must match the servos' Baud Rate (8) setting; 1 Mbps = value 3

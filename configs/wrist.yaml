@@ -52,34 +52,34 @@ singularity_margin_deg: 5.0
 
 # ---- MuJoCo verification (read by sim.load_sim_params; trajgen's planner ignores this section) ----------
 simulation:
-  timestep: 0.001                # MuJoCo step; commands are held (zero-order hold) between control samples
+  timestep: 0.001                  # MuJoCo step; commands are held (zero-order hold) between control samples
   gravity: true                    # gravity along −z of the world
 
   # Links, one per joint in the order of `joints`: the body each joint moves (servo horn + bracket + next servo).
   links:
-    - pos: [0, 0, 0.04]          # joint/body origin in the parent body frame (geometry only, not orientation)
-      mass: 0.25                # kg
-      com: [0, 0, 0.03]          # centre of mass in the body frame, m
+    - pos: [0, 0, 0.04]            # joint/body origin in the parent body frame (geometry only, not orientation)
+      mass: 0.25                   # kg
+      com: [0, 0, 0.03]            # centre of mass in the body frame, m
       inertia: [1.6e-4, 1.6e-4, 1.0e-4]  # principal moments about the COM along the body axes, kg·m²
     - pos: [0, 0, 0.06]
       mass: 0.20
       com: [0, 0, 0.03]
       inertia: [1.2e-4, 1.2e-4, 0.8e-4]
     - pos: [0, 0, 0.06]
-      mass: 0.10                # roll flange + tool
+      mass: 0.10                   # roll flange + tool
       com: [0.02, 0, 0]
       inertia: [3.0e-5, 5.0e-5, 5.0e-5]
-  tool_pos: [0.05, 0, 0]         # tool site in the last body frame, m (the site "tool" in MuJoCo)
+  tool_pos: [0.05, 0, 0]           # tool site in the last body frame, m (the site "tool" in MuJoCo)
 
   # Servo: Dynamixel XM430-W350 class, one per joint (scalars apply to all three joints, or give a list of 3).
   servo:
-    stall_torque: 4.1           # N·m at 12 V; the actuator force is clamped here, so saturation is real
-    no_load_speed: 4.8       # rad/s (46 rev/min at 12 V)
-    armature: 2.0e-3         # rotor inertia reflected through the 353.5:1 gearbox, kg·m²
-    damping: 0.02         # viscous gearbox friction, N·m·s/rad
-    frictionloss: 0.01          # dry (Coulomb) gearbox friction, N·m
-    kp: 60.0                # position gain of the servo's PD loop, N·m/rad
-    kv: 0.9               # velocity-error gain, N·m·s/rad; joint inertia at home 2.0–2.8e-3 kg·m² gives
+    stall_torque: 4.1              # N·m at 12 V; the actuator force is clamped here, so saturation is real
+    no_load_speed: 4.8             # rad/s (46 rev/min at 12 V)
+    armature: 2.0e-3               # rotor inertia reflected through the 353.5:1 gearbox, kg·m²
+    damping: 0.02                  # viscous gearbox friction, N·m·s/rad
+    frictionloss: 0.01             # dry (Coulomb) gearbox friction, N·m
+    kp: 60.0                       # position gain of the servo's PD loop, N·m/rad
+    kv: 0.9                        # velocity-error gain, N·m·s/rad; joint inertia at home 2.0–2.8e-3 kg·m² gives
                                    # ζ ≈ 1.1–1.3 and a ≈ 25 Hz closed loop with kp (max error 0.2° at 500 Hz)
     acceleration_feedforward: true # add (constant joint inertia at home) × commanded joint acceleration as torque,
                                    # on this wrist and on any model actuator taking a feed-forward input
@@ -87,6 +87,6 @@ simulation:
   # Pass/fail thresholds of `trajgen verify` (also applied to a user's MuJoCo model).
   thresholds:
     max_orientation_error_deg: 1.0 # geodesic angle between commanded q and the simulated tool orientation
-    max_torque: 3.5           # peak actuator torque allowed on any wrist joint, N·m (≤ stall torque)
-    max_joint_velocity: 4.8         # peak joint speed allowed, rad/s (the servo's no-load speed)
+    max_torque: 3.5                # peak actuator torque allowed on any wrist joint, N·m (≤ stall torque)
+    max_joint_velocity: 4.8        # peak joint speed allowed, rad/s (the servo's no-load speed)
     max_saturated_fraction: 0.0    # fraction of the run any wrist actuator may sit at its force limit, 0..1

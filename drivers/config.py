@@ -2,7 +2,7 @@
 
 Every problem raises :class:`trajgen.errors.InputError` with one line naming the file, the key and the fix;
 unknown keys are rejected by name so a typo never silently falls back to a default (keys renamed since an
-earlier layout, ``rate_hz`` and ``velocity_limit``, are named with their new name).
+earlier layout, ``rate_hz`` and ``velocity_limit``, are refused with their new name; ``docs/vocabulary.md``).
 """
 
 from __future__ import annotations

@@ -51,6 +51,7 @@ BAD_WAYPOINTS = {
     "not-a-mapping": "- 1\n- 2\n",
     "unknown-top-key": GOOD + "speed: 3\n",
     "unknown-waypoint-key": "waypoints:\n  - {quat: [1, 0, 0, 0], tme: 0}\n  - {rotvec: [0, 0, 0.5]}\nlimits: {max_angular_velocity: 1, max_angular_acceleration: 1}\n",
+    "renamed-limit-key": "waypoints:\n  - {quat: [1, 0, 0, 0]}\n  - {rotvec: [0, 0, 0.5]}\nlimits: {angular_velocity: 1, max_angular_acceleration: 1}\n",
     "unknown-limit-key": "waypoints:\n  - {quat: [1, 0, 0, 0]}\n  - {rotvec: [0, 0, 0.5]}\nlimits: {max_angular_velocity: 1, angular_speed: 1}\n",
     "two-orientations": "waypoints:\n  - {quat: [1, 0, 0, 0], rotvec: [0, 0, 0]}\n  - {rotvec: [0, 0, 0.5]}\nlimits: {max_angular_velocity: 1, max_angular_acceleration: 1}\n",
     "euler-no-seq": "waypoints:\n  - {euler: [0, 0, 0]}\n  - {rotvec: [0, 0, 0.5]}\nlimits: {max_angular_velocity: 1, max_angular_acceleration: 1}\n",
