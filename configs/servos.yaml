@@ -20,7 +20,7 @@ protocol: 2.0               # Dynamixel protocol version; only 2.0 is supported
 operating_mode: 4           # default Operating Mode (11): 3 = position (one turn), 4 = extended position (multi-turn)
 stop_policy: hold           # on a fault or Ctrl-C: hold = keep the last goal with torque on, torque_off = release
 comm_retries: 2             # extra attempts of a failed transaction before the stream stops (each waits the SDK timeout)
-approach_speed: 0.5         # rad/s, peak joint speed of the smooth move from the present pose to the first sample
+max_approach_velocity: 0.5  # rad/s, peak joint velocity of the smooth move from the present pose to the first sample
 read_back: true             # read present positions every cycle (collected the next cycle) and log them;
                             # false: only a dated status read at 50 Hz (less bus time per cycle)
 watchdog_ms: 100            # Bus Watchdog (98) while streaming: servos stop if the host is silent this long; 0 = off

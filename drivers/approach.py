@@ -7,7 +7,7 @@ u = 0), so joint ``i`` keeps speed ``v``, acceleration ``a`` and jerk ``j`` when
 .. math:: T \\ge \\max\\Big(\\tfrac{15}{8}\\tfrac{|Δ_i|}{v},\\;
           \\sqrt{\\tfrac{10}{\\sqrt3}\\tfrac{|Δ_i|}{a_i}},\\; \\sqrt[3]{60\\tfrac{|Δ_i|}{j_i}}\\Big);
 
-``v`` is ``approach_speed``, or the joint's velocity limit where that is lower. The move takes the longest
+``v`` is ``max_approach_velocity``, or the joint's velocity limit where that is lower. The move takes the longest
 such ``T`` over the joints, rounded up to whole periods, so the limits hold for the sampled move too.
 """
 

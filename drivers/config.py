@@ -30,12 +30,12 @@ EXTENDED_RANGE_TICKS = 1_048_575   # extended position mode: ±256 revolutions
 DEFAULT_RT_PRIORITY = 50          # SCHED_FIFO priority of the streaming loop unless servos.yaml says otherwise
 
 _TOP_KEYS = {"port", "baud", "protocol", "rate", "operating_mode", "stop_policy", "comm_retries",
-             "approach_speed", "read_back", "watchdog_ms", "max_stall_ms", "realtime", "joints"}
+             "max_approach_velocity", "read_back", "watchdog_ms", "max_stall_ms", "realtime", "joints"}
 _OPTIONAL_TOP = {"rate", "watchdog_ms", "max_stall_ms", "realtime"}
 _JOINT_KEYS = {"name", "id", "model", "model_number", "zero_offset_ticks", "direction", "ticks_per_rev",
                "position_limits", "max_joint_velocity", "operating_mode"}
 _REALTIME_KEYS = {"priority", "lock_memory", "cpu"}
-_RENAMED = {"rate_hz": "rate", "velocity_limit": "max_joint_velocity"}
+_RENAMED = {"rate_hz": "rate", "velocity_limit": "max_joint_velocity", "approach_speed": "max_approach_velocity"}
 
 
 @dataclasses.dataclass(frozen=True)
@@ -104,7 +104,7 @@ class ServoConfig:
     operating_mode: int
     stop_policy: str
     comm_retries: int
-    approach_speed: float
+    max_approach_velocity: float
     read_back: bool
     watchdog_ms: int
     max_stall_ms: float
@@ -220,9 +220,9 @@ def validate(cfg: ServoConfig) -> None:
                              f"zero_offset_ticks or use operating_mode 4")
         if abs(tlo) > EXTENDED_RANGE_TICKS or abs(thi) > EXTENDED_RANGE_TICKS:
             raise InputError(f"{where}: position_limits exceed the extended-position range of ±256 turns")
-        if cfg.approach_speed > j.max_joint_velocity:
-            raise InputError(f"{src}: approach_speed {cfg.approach_speed} rad/s exceeds {j.name}'s "
-                             f"max_joint_velocity {j.max_joint_velocity} rad/s; lower approach_speed")
+        if cfg.max_approach_velocity > j.max_joint_velocity:
+            raise InputError(f"{src}: max_approach_velocity {cfg.max_approach_velocity} rad/s exceeds {j.name}'s "
+                             f"max_joint_velocity {j.max_joint_velocity} rad/s; lower max_approach_velocity")
 
 
 def from_dict(data, source: str = "<servos>") -> ServoConfig:
@@ -248,7 +248,7 @@ def from_dict(data, source: str = "<servos>") -> ServoConfig:
         operating_mode=mode,
         stop_policy=data["stop_policy"],
         comm_retries=_num(f"{source}: comm_retries", data["comm_retries"], integer=True, nonneg=True),
-        approach_speed=float(_num(f"{source}: approach_speed", data["approach_speed"], positive=True)),
+        max_approach_velocity=float(_num(f"{source}: max_approach_velocity", data["max_approach_velocity"], positive=True)),
         read_back=data["read_back"],
         watchdog_ms=_num(f"{source}: watchdog_ms", data.get("watchdog_ms", 0), integer=True, nonneg=True),
         max_stall_ms=float(_num(f"{source}: max_stall_ms", data.get("max_stall_ms", 100.0), positive=True)),

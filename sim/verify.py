@@ -287,7 +287,7 @@ def _judge(trajectory: Trajectory, wrist: Wrist, p: SimParams, run: Run, names, 
     interval = np.append(np.diff(t), 0.0)
     saturated_time = float(np.sum(interval[run.saturated]))
     peak_tau = np.max(np.abs(run.torque), axis=0)
-    peak_speed = np.max(np.abs(run.joint_velocity), axis=0)
+    peak_velocity = np.max(np.abs(run.joint_velocity), axis=0)
     kmax = int(np.argmax(err))
     limits = {"max_orientation_error_deg": p.max_orientation_error_deg,
               "max_torque": p.max_torque, "max_joint_velocity": p.max_joint_velocity,
@@ -301,9 +301,9 @@ def _judge(trajectory: Trajectory, wrist: Wrist, p: SimParams, run: Run, names, 
     if peak_tau[jt] > p.max_torque:
         reasons.append(f"torque {peak_tau[jt]:.3g} N·m on joint {names[jt]!r} exceeds the limit "
                        f"{p.max_torque:g} N·m")
-    js = int(np.argmax(peak_speed))
-    if peak_speed[js] > p.max_joint_velocity:
-        reasons.append(f"speed {peak_speed[js]:.3g} rad/s on joint {names[js]!r} exceeds the limit "
+    js = int(np.argmax(peak_velocity))
+    if peak_velocity[js] > p.max_joint_velocity:
+        reasons.append(f"joint velocity {peak_velocity[js]:.3g} rad/s on joint {names[js]!r} exceeds the limit "
                        f"{p.max_joint_velocity:g} rad/s")
     frac = saturated_time / duration if duration > 0 else 0.0
     if frac > p.max_saturated_fraction:
@@ -314,7 +314,7 @@ def _judge(trajectory: Trajectory, wrist: Wrist, p: SimParams, run: Run, names, 
         peak_orientation_error_deg=float(err[kmax]), rms_orientation_error_deg=float(np.sqrt(np.mean(err ** 2))),
         peak_orientation_error_time=float(t[kmax]),
         peak_torque=peak_tau.tolist(), peak_torque_overall=float(peak_tau.max()),
-        peak_joint_velocity=peak_speed.tolist(), peak_joint_velocity_overall=float(peak_speed.max()),
+        peak_joint_velocity=peak_velocity.tolist(), peak_joint_velocity_overall=float(peak_velocity.max()),
         saturated_time=saturated_time, saturated_fraction=frac, limits=limits,
         real_time_factor=float(duration / run.wall_s) if run.wall_s > 0 else float("inf"),
         duration=duration, rate=trajectory.rate, timestep=run.timestep, joint_names=list(names),

@@ -310,7 +310,7 @@ def test_approach_ramps_smoothly_from_present_position():
     assert report.stop_reason is None
     assert first_goals == start                                     # hold in place before torque-on
     dist = 400 / cfg.joints[0].ticks_per_rad
-    assert report.approach_duration == pytest.approx(1.875 * dist / cfg.approach_speed, abs=1 / plan.rate)
+    assert report.approach_duration == pytest.approx(1.875 * dist / cfg.max_approach_velocity, abs=1 / plan.rate)
     n = report.approach_samples
     s = np.arange(1, n + 1) / n
     s = s ** 3 * (10 - 15 * s + 6 * s ** 2)
@@ -324,7 +324,7 @@ def test_approach_ramps_smoothly_from_present_position():
     free = app[:, column(streamer, "clamped")] == 0
     goal_cols = [column(streamer, f"goal_{n}_ticks") for n in cfg.joint_names]
     assert np.array_equal(app[free][:, goal_cols], expected[k[free]])  # the quintic's own goals
-    assert np.abs(np.diff(expected, axis=0)).max() <= cfg.approach_speed / plan.rate * LIMITS.ticks_per_rad[0] + 1
+    assert np.abs(np.diff(expected, axis=0)).max() <= cfg.max_approach_velocity / plan.rate * LIMITS.ticks_per_rad[0] + 1
     assert abs(expected[0] - present).max() <= 1 and abs(expected[-1] - expected[-2]).max() <= 1   # rest to rest
 
 

@@ -312,7 +312,7 @@ def test_planning_from_the_singular_zero_pose_of_a_proper_euler_wrist_is_refused
 
 def test_annotate_check_rates():
     ref = _trajectory(WRIST, 30.0, T=0.5)
-    with pytest.raises(UnreachableError, match="speed"):
+    with pytest.raises(UnreachableError, match="velocity .* exceeds its limit"):
         annotate(ref, WRIST, check_rates=True)
 
 

@@ -123,6 +123,7 @@ def test_simulation_keys_and_thresholds():
     ("wrist", ["simulation", "thresholds"], "torque_limit_nm", "max_torque"),
     ("wrist", ["simulation", "thresholds"], "speed_limit_rad_s", "max_joint_velocity"),
     ("servos", [], "rate_hz", "rate"),
+    ("servos", [], "approach_speed", "max_approach_velocity"),
 ])
 def test_an_old_key_is_refused_with_its_new_name(tmp_path, doc, where, old, new):
     from drivers.config import load_servos

@@ -374,7 +374,7 @@ def annotate(trajectory: Trajectory, wrist: Wrist, *, previous=None, check_rates
     qd, qdd = rates[:2]
     qddd = rates[2] if len(rates) > 2 else None
     if check_rates:
-        checks = [(qd, wrist.max_joint_velocity, "speed", "rad/s"),
+        checks = [(qd, wrist.max_joint_velocity, "velocity", "rad/s"),
                   (qdd, wrist.max_joint_acceleration, "acceleration", "rad/s²")]
         if qddd is not None and wrist.max_joint_jerk is not None:
             checks.append((qddd, wrist.max_joint_jerk, "jerk", "rad/s³"))
