@@ -96,6 +96,48 @@ def test_limit_names_are_the_fields_and_keys_that_hold_them(tmp_path):
     assert set(LIMIT_KEYS) <= set(params)
 
 
+def yaml_keys(title: str) -> set[str]:
+    """The YAML keys of a config table, ``joints[k].axis`` as ``joints.axis``."""
+    return {n.replace("[k]", "") for row in table(title) for n in names(row[0])}
+
+
+def test_waypoint_file_keys():
+    from trajgen.io.waypoints import LIMIT_KEYS, TOP_KEYS, WAYPOINT_KEYS
+
+    keys = yaml_keys("Waypoint file")
+    assert {k.split(".")[0] for k in keys} == set(TOP_KEYS)
+    assert {k.split(".", 1)[1] for k in keys if k.startswith("waypoints.")} == set(WAYPOINT_KEYS)
+    assert {k.split(".", 1)[1] for k in keys if k.startswith("limits.")} == set(LIMIT_KEYS)
+
+
+def test_wrist_file_keys():
+    from trajgen.robot import wrist as wrist_module
+
+    keys = yaml_keys("Wrist file")
+    assert {k for k in keys if "." not in k} | {"joints", "base", "tool", "limits"} == wrist_module._TOP
+    assert {k.split(".", 1)[1] for k in keys if k.startswith("joints.")} == wrist_module._JOINT
+    assert {k.split(".", 1)[1] for k in keys if k.startswith("limits.")} == set(wrist_module._LIMITS)
+    fields = {f.name for f in dataclasses.fields(trajgen.Wrist)}
+    for row in table("Wrist file"):
+        targets = [n.split("[")[0] for n in names(row[1]) if n != "sim.SimParams"]
+        assert set(targets) <= fields | {"same names"}, row
+    # every key of the shipped file is one of them
+    shipped = yaml.safe_load(trajgen.config_path("wrist.yaml").read_text())
+    assert set(shipped) <= {k.split(".")[0] for k in keys}
+    assert {f"joints.{k}" for j in shipped["joints"] for k in j} <= keys
+
+
+def test_servo_file_keys():
+    from drivers import config
+
+    keys = yaml_keys("Servo file")
+    assert {k.split(".")[0] for k in keys} == config._TOP_KEYS
+    assert {k.split(".", 1)[1] for k in keys if k.startswith("joints.")} == config._JOINT_KEYS
+    assert {k.split(".", 1)[1] for k in keys if k.startswith("realtime.")} == config._REALTIME_KEYS
+    fields = {f.name for cls in (config.ServoConfig, config.JointServo) for f in dataclasses.fields(cls)}
+    assert {k.split(".")[-1] for k in keys} - {"priority", "lock_memory", "cpu"} <= fields
+
+
 def test_simulation_keys_and_thresholds():
     from sim.params import SimParams, load_sim_params
 
