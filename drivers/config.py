@@ -35,7 +35,8 @@ _OPTIONAL_TOP = {"rate", "watchdog_ms", "max_stall_ms", "realtime"}
 _JOINT_KEYS = {"name", "id", "model", "model_number", "zero_offset_ticks", "direction", "ticks_per_rev",
                "position_limits", "max_joint_velocity", "operating_mode"}
 _REALTIME_KEYS = {"priority", "lock_memory", "cpu"}
-_RENAMED = {"rate_hz": "rate", "velocity_limit": "max_joint_velocity", "approach_speed": "max_approach_velocity"}
+_RENAMED = {"rate_hz": "rate", "velocity_limit": "max_joint_velocity",
+            "approach_speed": "max_approach_velocity"}
 
 
 @dataclasses.dataclass(frozen=True)
@@ -248,7 +249,8 @@ def from_dict(data, source: str = "<servos>") -> ServoConfig:
         operating_mode=mode,
         stop_policy=data["stop_policy"],
         comm_retries=_num(f"{source}: comm_retries", data["comm_retries"], integer=True, nonneg=True),
-        max_approach_velocity=float(_num(f"{source}: max_approach_velocity", data["max_approach_velocity"], positive=True)),
+        max_approach_velocity=float(_num(f"{source}: max_approach_velocity", data["max_approach_velocity"],
+                                         positive=True)),
         read_back=data["read_back"],
         watchdog_ms=_num(f"{source}: watchdog_ms", data.get("watchdog_ms", 0), integer=True, nonneg=True),
         max_stall_ms=float(_num(f"{source}: max_stall_ms", data.get("max_stall_ms", 100.0), positive=True)),

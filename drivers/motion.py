@@ -39,8 +39,8 @@ class StreamPlan:
     t: np.ndarray                    # (M,) wall time of each sample from the first, s
     tau: np.ndarray                  # (M,) trajectory time of each sample, s
     joints: np.ndarray               # (M, k) rad
-    joint_velocity: np.ndarray            # (M, k) rad/s (wall time)
-    joint_acceleration: np.ndarray            # (M, k) rad/s²
+    joint_velocity: np.ndarray       # (M, k) rad/s (wall time)
+    joint_acceleration: np.ndarray   # (M, k) rad/s²
     joint_jerk: np.ndarray | None    # (M, k) rad/s³, or None when the trajectory carries no jerk
 
     def __len__(self) -> int:
@@ -50,7 +50,8 @@ class StreamPlan:
         """Per-joint peaks of the streamed path (report fields ``peak_joint_*``)."""
         def peak(a):
             return None if a is None else np.abs(a).max(axis=0).tolist()
-        return {"peak_joint_velocity": peak(self.joint_velocity), "peak_joint_acceleration": peak(self.joint_acceleration),
+        return {"peak_joint_velocity": peak(self.joint_velocity),
+                "peak_joint_acceleration": peak(self.joint_acceleration),
                 "peak_joint_jerk": peak(self.joint_jerk)}
 
 
@@ -68,7 +69,8 @@ def stream_plan(t, joints, joint_velocity, joint_acceleration, joint_jerk=None, 
                 speed_scale: float = 1.0) -> StreamPlan:
     """The plan for a joint path sampled at times ``t`` (see the module for the rate rule)."""
     t = np.asarray(t, dtype=float)
-    joints, joint_velocity, joint_acceleration = (np.asarray(a, dtype=float) for a in (joints, joint_velocity, joint_acceleration))
+    joints, joint_velocity, joint_acceleration = (np.asarray(a, dtype=float)
+                                                  for a in (joints, joint_velocity, joint_acceleration))
     if not 0 < speed_scale <= 1:
         raise InputError(f"--speed-scale must be in (0, 1] (found {speed_scale:g}); e.g. 0.25 for a quarter speed")
     own, k, dev = _spacing(t)
@@ -93,8 +95,8 @@ def stream_plan(t, joints, joint_velocity, joint_acceleration, joint_jerk=None, 
 
 
 def trajectory_joints(traj, wrist):
-    """``(joints, joint_velocity, joint_acceleration, joint_jerk)`` of a :class:`trajgen.Trajectory` for ``wrist``, from its
-    own columns where it has them, else exactly from the wrist's kinematics (see the module)."""
+    """``(joints, joint_velocity, joint_acceleration, joint_jerk)`` of a :class:`trajgen.Trajectory` for
+    ``wrist``, from its own columns where it has them, else exactly from the wrist's kinematics (see the module)."""
     from trajgen.robot.kinematics import annotate, joint_rates
 
     if traj.joints is None:

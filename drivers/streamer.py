@@ -252,7 +252,8 @@ class Streamer:
             age.age(at, tick)
         lim = self.limits
         goals = np.rint(lim.to_ticks(plan.joints)).astype(np.int64)
-        approach = np.rint(approach_plan(present, goals[0], self.cfg.max_approach_velocity, lim, plan.rate)).astype(np.int64)
+        approach = np.rint(approach_plan(present, goals[0], self.cfg.max_approach_velocity, lim,
+                                         plan.rate)).astype(np.int64)
         report.approach_samples = len(approach)
         report.approach_duration = len(approach) / plan.rate
         schedule = np.vstack([approach, goals]) if len(approach) else goals
