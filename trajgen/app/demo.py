@@ -118,10 +118,9 @@ def plan_checks(traj, wp, wrist) -> dict:
         "peak_angular_acceleration_step": float(np.max(np.linalg.norm(np.diff(traj.alpha, axis=0), axis=1))),
         "peak_joint_velocity": np.abs(traj.joint_velocity).max(axis=0).tolist(),
         "peak_joint_acceleration": np.abs(traj.joint_acceleration).max(axis=0).tolist(),
-        "max_joint_velocity": np.asarray(wrist.max_joint_velocity, float).tolist(),
-        "max_joint_acceleration": np.asarray(wrist.max_joint_acceleration, float).tolist(),
         "least_singularity_distance_deg": traj.info.get("least_singularity_distance_deg"),
-        "limits": dict(wp.limits),
+        "limits": {**wp.limits, "max_joint_velocity": np.asarray(wrist.max_joint_velocity, float).tolist(),
+                   "max_joint_acceleration": np.asarray(wrist.max_joint_acceleration, float).tolist()},
     }
     reasons = []
     lw, la = wp.limits.get("max_angular_velocity"), wp.limits.get("max_angular_acceleration")
@@ -133,7 +132,7 @@ def plan_checks(traj, wp, wrist) -> dict:
         jv = np.abs(traj.joint_velocity).max(axis=0) > np.asarray(wrist.max_joint_velocity) * (1 + LIMIT_SLACK)
         ja = np.abs(traj.joint_acceleration).max(axis=0) > np.asarray(wrist.max_joint_acceleration) * (1 + LIMIT_SLACK)
         for k in np.flatnonzero(jv):
-            reasons.append(f"joint {wrist.joint_names[k]} speed exceeds {wrist.max_joint_velocity[k]:g} rad/s")
+            reasons.append(f"joint {wrist.joint_names[k]} velocity exceeds {wrist.max_joint_velocity[k]:g} rad/s")
         for k in np.flatnonzero(ja):
             reasons.append(f"joint {wrist.joint_names[k]} acceleration exceeds {wrist.max_joint_acceleration[k]:g} rad/s²")
     if max(w[0], w[-1]) > 1e-6:
@@ -205,9 +204,9 @@ def stream_emulated(traj, cfg, wrist, out: Path):
     # a first-order servo (time constant tau) lags a ramp of speed v by v·tau; twice that plus two ticks of
     # quantisation is what a servo that follows may show, so a larger read-back error means it did not follow
     speed = float(np.abs(traj.joint_velocity).max()) if traj.joint_velocity is not None else 0.0
-    data["following_bound_rad"] = 2 * emu.tau * speed + 2 * 2 * np.pi / 4096
+    data["following_bound"] = 2 * emu.tau * speed + 2 * 2 * np.pi / 4096
     error = data["peak_tracking_error"]
-    data["following_ok"] = error is not None and error <= data["following_bound_rad"]
+    data["following_ok"] = error is not None and error <= data["following_bound"]
     data["attempts"] = len(attempts)
     data["earlier_attempts_stopped"] = attempts[:-1]
     data["emulated"] = True
@@ -398,7 +397,7 @@ def run(args) -> int:
          f"{rep_timed.peak_orientation_error_deg:.3f}°, peak |ω| {np.linalg.norm(timed_traj.omega, axis=1).max():.3f} rad/s"),
         ("stream", stream["stop_reason"] is None and stream["following_ok"], stream["stop_reason"] or
          (None if stream["following_ok"] else f"the emulated servos did not follow: read-back error "
-          f"{np.degrees(stream['peak_tracking_error']):.2f}° > {np.degrees(stream['following_bound_rad']):.2f}°") or
+          f"{np.degrees(stream['peak_tracking_error']):.2f}° > {np.degrees(stream['following_bound']):.2f}°") or
          f"{stream['samples_sent']}/{stream['samples_total']} goals at {stream['achieved_rate']:.1f} Hz, "
          f"{stream['late_cycles']} late, {stream['skipped_cycles']} skipped"
          + (f" (attempt {stream['attempts']}: the first stopped on a host overrun)" if stream["attempts"] > 1 else "")),

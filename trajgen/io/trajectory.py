@@ -303,8 +303,9 @@ def _load_csv(path: Path, cls) -> Trajectory:
         raise InputError(f"{path}: not a text CSV file (it is not UTF-8)") from None
     names = [h.strip() for h in header.split(",")]
     if tuple(names[: len(BASE_COLUMNS)]) == _OLD_BASE_COLUMNS:
-        raise InputError(f"{path}: columns renamed: the header starts t,qw,…,az, now {','.join(BASE_COLUMNS)} "
-                         "(and jerk.x…, joints.NAME…); plan the trajectory again")
+        raise InputError(f"{path}: columns renamed: write the header t,qw,…,az as {','.join(BASE_COLUMNS)} "
+                         "(jx → jerk.x, j1 → joints.j1, j1_vel → joint_velocity.j1, j1_acc → joint_acceleration.j1, "
+                         "j1_jerk → joint_jerk.j1, …) or plan the trajectory again")
     if tuple(names[: len(BASE_COLUMNS)]) != BASE_COLUMNS:
         raise InputError(f"{path}: CSV header must start with {','.join(BASE_COLUMNS)} (found {header[:80]!r})")
     with open(path, encoding="utf-8") as fh:
