@@ -88,5 +88,5 @@ simulation:
   thresholds:
     max_orientation_error_deg: 1.0 # geodesic angle between commanded q and the simulated tool orientation
     max_torque: 3.5                # peak actuator torque allowed on any wrist joint, N·m (≤ stall torque)
-    max_joint_velocity: 4.8        # peak joint speed allowed, rad/s (the servo's no-load speed)
+    max_joint_velocity: 4.8        # peak joint velocity allowed, rad/s (the servo's no-load speed)
     max_saturated_fraction: 0.0    # fraction of the run any wrist actuator may sit at its force limit, 0..1

@@ -29,9 +29,9 @@ def test_per_joint_spreads_a_number_or_takes_one_per_joint(value, expected):
 
 @pytest.mark.parametrize("value", [True, float("nan"), [1, 2], "4", None])
 def test_per_joint_says_both_forms(value):
-    with pytest.raises(InputError, match=r"^limits\.joint_velocity must be (a number or a list of 3 finite numbers "
+    with pytest.raises(InputError, match=r"^limits\.max_joint_velocity must be (a number or a list of 3 finite numbers "
                                          r"\(one per joint\)|finite)"):
-        check_per_joint(value, "limits.joint_velocity")
+        check_per_joint(value, "limits.max_joint_velocity")
 
 
 def test_keys_names_the_first_unknown_key_and_the_allowed_ones():

@@ -1,7 +1,7 @@
 """Checks of config and input values, one clear line each (shared by the YAML loaders of the core and ``sim``).
 
 Every check returns the value in the form the caller needs or raises :class:`~trajgen.errors.InputError` with
-one line: ``where`` (file and key, e.g. ``"wrist.yaml: limits.joint_velocity"``), what is wrong, and what to
+one line: ``where`` (file and key, e.g. ``"wrist.yaml: limits.max_joint_velocity"``), what is wrong, and what to
 give instead. ``trajgen.io`` exports them as :func:`check_number`, :func:`check_keys`, :func:`check_vector`,
 :func:`check_per_joint` and :func:`check_flag`.
 """

@@ -197,8 +197,9 @@ def parse_waypoints(doc, source="waypoints") -> Waypoints:
     if not isinstance(limits, dict):
         raise InputError(f"{source}: limits must be a mapping such as {{max_angular_velocity: 2.0, ...}}")
     unknown = sorted(set(limits) - set(LIMIT_KEYS), key=str)
-    if unknown and unknown[0] in RENAMED_LIMIT_KEYS:
-        raise InputError(renamed_key(f"{source}: limits", unknown[0], RENAMED_LIMIT_KEYS[unknown[0]]))
+    old = [k for k in unknown if k in RENAMED_LIMIT_KEYS]
+    if old:
+        raise InputError(renamed_key(f"{source}: limits", old[0], RENAMED_LIMIT_KEYS[old[0]]))
     if unknown:
         raise InputError(f"{source}: limits: unknown key {unknown[0]!r} (allowed: {', '.join(sorted(LIMIT_KEYS))})")
     lim = {k: _number(v, f"{source}: limits", k, positive=True) for k, v in limits.items()}
