@@ -147,3 +147,27 @@ def test_zero_rejected_even_with_normalize():
 def test_bad_matrices(m, match):
     with pytest.raises(InputError, match=match):
         quat.as_quaternions(np.stack([np.eye(3), m]))
+
+
+@settings(max_examples=300, deadline=None)
+@given(unit_quats, st.lists(st.floats(-10, 10), min_size=9, max_size=9))
+def test_body_rates_are_scipys_inverse_rotation_and_the_rates_of_the_body_frame(q, v):
+    """ω_b = Rᵀω, α_b = Rᵀα and α̇_b = Rᵀα̇ − ω_b × α_b, against scipy's rotation and against the body rates
+    computed from the quaternion derivatives directly: ω_b = 2 vec(q* ⊗ q̇), α_b = 2 vec(q* ⊗ q̈),
+    α̇_b = 2 vec(q* ⊗ q⃛ + q̇* ⊗ q̈)."""
+    q = np.asarray(q) / np.linalg.norm(q)
+    omega, alpha, jerk = np.reshape(v, (3, 3))
+    wb, ab, jb = quat.body_rates(q, omega, alpha, jerk)
+    R = Rotation.from_quat(q, scalar_first=True)
+    np.testing.assert_allclose(wb, R.inv().apply(omega), atol=1e-12)
+    np.testing.assert_allclose(ab, R.inv().apply(alpha), atol=1e-12)
+    # quaternion derivatives of these world rates (q̇ = ½ ω ⊗ q, differentiated twice), then the body form
+    pure = [np.concatenate([[0.0], x]) for x in (omega, alpha, jerk)]
+    qd = 0.5 * quat.multiply(pure[0], q)
+    qdd = 0.5 * (quat.multiply(pure[1], q) + quat.multiply(pure[0], qd))
+    qddd = 0.5 * (quat.multiply(pure[2], q) + 2 * quat.multiply(pure[1], qd) + quat.multiply(pure[0], qdd))
+    c = quat.conjugate(q)
+    np.testing.assert_allclose(wb, 2 * quat.multiply(c, qd)[1:], atol=1e-11)
+    np.testing.assert_allclose(ab, 2 * quat.multiply(c, qdd)[1:], atol=1e-10)
+    np.testing.assert_allclose(jb, 2 * (quat.multiply(c, qddd) + quat.multiply(quat.conjugate(qd), qdd))[1:],
+                               atol=1e-9)
