@@ -1,18 +1,19 @@
-# The two commands: `make demo` and `make test`. Both create .venv with nothing but Python 3.11+.
+# The two commands: `make demo` and `make test`. Both create .venv with nothing but Python 3.11+ and install
+# what they need: the demo the `sim` and `servo` extras, the tests every extra but the cluster and the bench.
 PY ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
 GL_PACKAGES := libegl1 libgl1-mesa-dri libopengl0
 export MUJOCO_GL ?= egl
 
-.PHONY: demo test bench gl clean
+.PHONY: demo test test-fast docs bench gl clean
 
 $(BIN)/python:
 	$(PY) -m venv $(VENV)
 	$(BIN)/python -m pip install -q --upgrade pip
 
 $(VENV)/.installed: $(BIN)/python pyproject.toml
-	$(BIN)/python -m pip install -q -e '.[dev]'
+	$(BIN)/python -m pip install -q -e '.[dev,sim,servo,docs]'
 	touch $@
 
 # Headless rendering for the demo video needs Debian's EGL/Mesa libraries. As root with apt-get they are
@@ -30,6 +31,14 @@ demo: $(VENV)/.installed gl
 test: $(VENV)/.installed
 	$(BIN)/ruff check .
 	$(BIN)/python -m pytest
+
+# the inner loop: the tests not marked slow (under a minute)
+test-fast: $(VENV)/.installed
+	$(BIN)/python -m pytest -q -m "not slow"
+
+# the Sphinx site: API reference from the docstrings, the guides, the bench tables; warnings are errors
+docs: $(VENV)/.installed
+	$(BIN)/python -m sphinx -W --keep-going -n -q -b html docs docs/_build/html
 
 # the anchors the bench measures against (toppra, ruckig) are a bench extra, not runtime dependencies
 $(VENV)/.bench: $(VENV)/.installed

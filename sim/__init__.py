@@ -9,8 +9,12 @@ import os
 if "DISPLAY" not in os.environ:
     os.environ.setdefault("MUJOCO_GL", "egl")
 
-from sim.mujoco_wrist import wrist_from_mujoco
-from sim.params import SimParams, load_sim_params, sim_params_for
-from sim.verify import VerifyReport, verify
+from trajgen.extras import require
+
+require("mujoco", "sim (MuJoCo verification)")
+
+from sim.mujoco_wrist import wrist_from_mujoco  # noqa: E402
+from sim.params import SimParams, load_sim_params, sim_params_for  # noqa: E402
+from sim.verify import VerifyReport, verify  # noqa: E402
 
 __all__ = ["SimParams", "VerifyReport", "load_sim_params", "sim_params_for", "verify", "wrist_from_mujoco"]

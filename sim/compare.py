@@ -33,6 +33,7 @@ import numpy as np
 
 from trajgen import Trajectory, sample_times
 from trajgen.errors import InfeasibleSplineError, UnreachableError
+from trajgen.extras import require
 from trajgen.io import write_atomic
 from trajgen.robot import Wrist, load_wrist
 
@@ -163,7 +164,7 @@ def format_table(result: CompareResult) -> str:
 
 def plot_comparison(result: CompareResult, path) -> None:
     """PNG with commanded |ω|, orientation error and peak joint torque over time, one line per method."""
-    import matplotlib
+    matplotlib = require("matplotlib", "the comparison figure")
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt

@@ -19,6 +19,7 @@ import numpy as np
 
 from trajgen import Trajectory
 from trajgen.errors import InputError
+from trajgen.extras import require
 from trajgen.io import write_atomic
 from trajgen.robot import Wrist
 
@@ -40,8 +41,9 @@ def render_video(report_or_trajectory, wrist: Wrist, path, fps: int = 30, *, mod
                  width: int = 640, height: int = 480, camera: str | None = "side") -> Path:
     """Write an MP4 of the wrist moving: the simulated joints of a :class:`~sim.verify.VerifyReport`, or the
     commanded joints of a :class:`Trajectory` (annotated for ``wrist`` when it has none), at ``fps``."""
-    import imageio.v2 as imageio
     import mujoco
+
+    imageio = require("imageio.v2", "the wrist video")
 
     from sim.model import build_model
     from sim.mujoco_wrist import joint_ids, posed_data
@@ -87,7 +89,7 @@ def render_video(report_or_trajectory, wrist: Wrist, path, fps: int = 30, *, mod
 
 def plot_tracking(report, path) -> Path:
     """PNG: commanded vs simulated joint angles, orientation error with its threshold, and joint torques."""
-    import matplotlib
+    matplotlib = require("matplotlib", "the tracking plot")
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt

@@ -19,3 +19,11 @@ class InfeasibleSplineError(TrajgenError):
 
 class UnreachableError(TrajgenError):
     """A trajectory leaves the wrist's reachable set or breaks its joint limits."""
+
+
+class MissingExtraError(ImportError):
+    """An optional dependency is not installed; the message is one line naming the ``pip install`` command.
+
+    An ``ImportError`` rather than a :class:`TrajgenError`: the input is fine, the installation lacks an
+    extra. The command line reports it like bad input (one line, exit 2).
+    """

@@ -17,7 +17,7 @@ import importlib
 import os
 import sys
 
-from trajgen.errors import TrajgenError
+from trajgen.errors import MissingExtraError, TrajgenError
 
 SHIPPED_WRIST = "configs/wrist.yaml"
 SHIPPED_SERVOS = "configs/servos.yaml"
@@ -126,7 +126,7 @@ def _run(args) -> int:
     try:
         module = importlib.import_module(args.impl)
         code = int(module.run(args) or 0)
-    except TrajgenError as exc:
+    except (TrajgenError, MissingExtraError) as exc:  # bad input, or an extra the command needs is missing
         print(f"trajgen {args.command}: error: {exc}", file=sys.stderr)
         code = EXIT_BAD_INPUT
     except KeyboardInterrupt:

@@ -7,6 +7,7 @@ from __future__ import annotations
 import json
 
 from trajgen.app.verify_command import check_output
+from trajgen.extras import require
 from trajgen.io import write_atomic
 from trajgen.robot.wrist import load_wrist
 
@@ -16,7 +17,10 @@ DEFAULT_RATE_HZ = 500.0
 def run(args) -> int:
     import trajgen
 
+    require("mujoco", "trajgen compare")
     fig_path = check_output(args.figure, ".png", "figure")
+    if fig_path is not None:
+        require("matplotlib", "--figure")
     json_path = check_output(args.json, ".json", "JSON table")
     wp = trajgen.load_waypoints(args.waypoints)
     wrist = load_wrist(args.wrist)

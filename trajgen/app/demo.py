@@ -33,6 +33,7 @@ from pathlib import Path
 import numpy as np
 
 from trajgen.errors import InputError
+from trajgen.extras import require_all
 
 DEFAULT_RATE_HZ = 500.0
 VIDEO_FPS = 25
@@ -283,6 +284,7 @@ def paper_figures(out: Path) -> dict:
 
 # ------------------------------------------------------------------------------------------------ run
 def run(args) -> int:
+    require_all(("mujoco", "dynamixel_sdk", "matplotlib"), "trajgen demo")
     from drivers.config import check_joint_names, load_servos
     from trajgen.io import check_folder, config_path, make_folder, write_atomic
     from trajgen.io import waypoints as wpmod

@@ -17,11 +17,12 @@ from pathlib import Path
 
 import numpy as np
 
+from trajgen.extras import require
 from trajgen.io import write_atomic
 
 
 def _plt():
-    import matplotlib
+    matplotlib = require("matplotlib", "the figures")
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt

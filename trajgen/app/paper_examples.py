@@ -20,6 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from trajgen.errors import InfeasibleSplineError
+from trajgen.extras import require
 
 #: Example 1's interpolation points z_0 … z_4 (from [20]), as printed in the paper.
 Z = np.array([
@@ -125,6 +126,8 @@ def run(args) -> int:
     from trajgen.io import check_folder, make_folder
 
     folder = None if args.figures is None else check_folder(args.figures, "figures folder")
+    if folder is not None:
+        require("matplotlib", "--figures")
     sp1 = example1()
     lines, worst1 = table_lines(sp1, (TABLE1, TABLE1_TAU1, TABLE1_TAU2))
     ok1 = worst1 <= TOLERANCE

@@ -14,6 +14,7 @@ from pathlib import Path
 
 from trajgen import Trajectory
 from trajgen.errors import InputError
+from trajgen.extras import require
 from trajgen.io import check_writable, write_atomic
 from trajgen.robot.wrist import load_wrist
 
@@ -85,9 +86,14 @@ def replay_in_viewer(report, wrist, model=None) -> None:
 
 
 def run(args) -> int:
+    require("mujoco", "trajgen verify")
     json_path = check_output(args.json, ".json", "JSON report")
     plot_path = check_output(args.plot, ".png", "plot")
     video_path = check_output(args.video, ".mp4", "video")
+    if plot_path is not None:
+        require("matplotlib", "--plot")
+    if video_path is not None:
+        require("imageio", "--video")
     check_display(args.viewer)
     check_renderer(video_path)
     from trajgen.app.model_wrist import load_model, model_options

@@ -1,27 +1,43 @@
-"""Where the shipped YAML configs live: ``configs/`` in a source checkout (and an editable install),
-``share/trajgen/configs`` under the environment's prefix when installed as a wheel, or under the user base
-for ``pip install --user`` (all from the same files; see ``[tool.setuptools.data-files]``)."""
+"""The shipped YAML configs, and reading a YAML file with one-line errors.
+
+The shipped files are trajgen's package data ``trajgen/configs/*.yaml``, found through
+:mod:`importlib.resources`, so they are the same from a source checkout, an editable install and a wheel
+(in the repository ``trajgen/configs`` links to the top-level ``configs/`` folder that holds them).
+"""
 
 from __future__ import annotations
 
-import site
-import sys
+from importlib import resources
 from pathlib import Path
 
 from trajgen.errors import InputError
 
 
 def config_path(name: str) -> Path:
-    """Path of a shipped config file, e.g. ``config_path("wrist.yaml")``."""
-    candidates = [
-        Path(__file__).resolve().parents[2] / "configs" / name,
-        Path(sys.prefix) / "share" / "trajgen" / "configs" / name,
-        Path(site.getuserbase()) / "share" / "trajgen" / "configs" / name,
-    ]
-    for path in candidates:
-        if path.is_file():
-            return path
-    raise InputError(f"shipped config {name} not found (looked in {', '.join(map(str, candidates))})")
+    """Path of a shipped config file.
+
+    Parameters
+    ----------
+    name : str
+        A file of the shipped ``configs/`` folder, e.g. ``"wrist.yaml"``, ``"servos.yaml"``, ``"demo.yaml"``.
+
+    Returns
+    -------
+    pathlib.Path
+        The installed file (the package's data is on disk: trajgen is not imported from a zip).
+
+    Examples
+    --------
+    >>> from trajgen.io import config_path
+    >>> config_path("wrist.yaml").name
+    'wrist.yaml'
+    """
+    folder = Path(str(resources.files("trajgen") / "configs"))
+    path = folder / name
+    if not path.is_file():
+        shipped = sorted(p.name for p in folder.glob("*.yaml"))
+        raise InputError(f"no shipped config named {name!r} in {folder}: choose one of {', '.join(shipped)}")
+    return path
 
 
 def read_yaml(path, what: str):
