@@ -1,6 +1,8 @@
 """``make bench``: speed and quality of trajgen against scipy, side by side in one run.
 
-Writes ``out/bench.md`` (the table the README quotes) and prints it, part by part (:func:`sections`).
+Prints the tables part by part (:func:`sections`) and writes them to ``out/bench.md`` and to
+``docs/bench/tables.md``, the file the documentation's bench page includes, so the site shows the last run as
+it came out.
 Speed rows are ratios of runs interleaved in this same process, reported as their range over the runs
 (:mod:`speed_bench`), so they hold on any machine while the absolute numbers do not.
 
@@ -31,6 +33,10 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))  # the sh
 import trajgen
 from trajgen.errors import TrajgenError
 from trajgen.geometry import quaternion as quat
+from trajgen.io import write_atomic
+
+#: the bench page of the documentation includes this file
+DOCS_TABLES = Path(__file__).resolve().parents[1] / "docs" / "bench" / "tables.md"
 
 
 def random_walk(n, rng, lo_deg=1.0, hi_deg=60.0):
@@ -188,10 +194,11 @@ def main():
         parts.append(part())
         print(parts[-1], flush=True)
     text = "\n".join(parts)
-    path = Path("out") / "bench.md"
-    path.parent.mkdir(exist_ok=True)
-    path.write_text(text, encoding="utf-8")
-    print(f"written to {path}")
+    out = Path("out") / "bench.md"
+    out.parent.mkdir(exist_ok=True)
+    for path in (out, DOCS_TABLES):
+        write_atomic(path, text)
+        print(f"written to {path}")
 
 
 if __name__ == "__main__":

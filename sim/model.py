@@ -97,7 +97,7 @@ def build_mjcf(wrist: Wrist, params: SimParams | None = None) -> str:
 
 
 def build_model(wrist: Wrist, params: SimParams | None = None):
-    """Compiled ``mujoco.MjModel`` of :func:`build_mjcf`."""
+    """Compiled ``mujoco.MjModel`` of ``build_mjcf``."""
     import mujoco
 
     return mujoco.MjModel.from_xml_string(build_mjcf(wrist, params))

@@ -113,7 +113,7 @@ def _check_chain(model, jids, sid) -> None:
 
 
 def wrist_from_mujoco(model, joint_names, site: str, keyframe=None, *, defaults: Wrist | None = None) -> Wrist:
-    """A :class:`Wrist` with the model's axes, ranges, base and tool orientation, the rest of the model posed by
+    """A :class:`~trajgen.Wrist` with the model's axes, ranges, base and tool orientation, the rest of the model posed by
     ``keyframe`` (name or index; default ``qpos0``), and as ``home_joints`` the wrist joints of that pose (paths
     start on the branch nearest it). Planning limits and the singularity margin come from
     ``defaults`` (default: the shipped ``configs/wrist.yaml``): MuJoCo models carry no joint speed limits."""

@@ -126,9 +126,9 @@ def verify(trajectory: Trajectory, wrist: Wrist | None = None, *, params: SimPar
     one) and ``params``. With ``model`` (an ``MjModel``, an XML path or XML text), ``joint_names`` (default: the
     wrist's) and the tool ``site`` (default ``"tool"``) the model's own bodies and actuators are used, the rest
     of the model posed and held by ``keyframe`` (name or index; default qpos0 and zero controls); the kinematics
-    come from :func:`sim.mujoco_wrist.wrist_from_mujoco` and the planning limits from ``wrist``. ``params``
-    (default: :func:`sim.params.sim_params_for` the wrist) supplies the thresholds and, for a built wrist, the
-    servos. Without joint columns the trajectory is annotated with :func:`trajgen.robot.annotate` (raising
+    come from :func:`sim.wrist_from_mujoco` and the planning limits from ``wrist``. ``params``
+    (default: :func:`sim.sim_params_for` the wrist) supplies the thresholds and, for a built wrist, the
+    servos. Without joint columns the trajectory is annotated with :func:`trajgen.robot.kinematics.annotate` (raising
     :class:`~trajgen.errors.UnreachableError` when the wrist cannot follow it).
     """
     if len(trajectory) < 2:

@@ -125,7 +125,7 @@ def test_unit_norm_dense_and_broadcast():
 
 
 def test_near_antipodal_leg_stays_on_sphere():
-    """Regression: a control leg within 6e-4 of π (reached by the paper's constraint (15)) must still give
+    """A control leg within 6e-4 of π (reached by the paper's constraint (15)) must still give
     a unit-norm curve that matches eq. (1) (θ must not come from asin(|a − b|/2), which loses half the digits
     near π, amplified by 1/sin θ in the weights)."""
     x = random_controls(3, 3, 2, 0.3, 0.5)

@@ -715,14 +715,13 @@ def test_cli_dry_run(traj_file, tmp_path):
     assert rc == 0 and report["dry_run"] and report["samples_sent"] == 0
 
 
-def test_every_report_field_is_defined_in_the_docstring_and_readme():
+def test_every_report_field_is_defined_in_the_docstring_and_the_streaming_guide():
     from pathlib import Path
 
     import drivers.streamer as streamer_module
     from drivers.streamer import StreamReport
 
-    readme = (Path(__file__).parents[1] / "README.md").read_text(encoding="utf-8")
-    section = readme[readme.index("## Streaming to real Dynamixel servos"):]
+    section = (Path(__file__).parents[1] / "docs" / "guides" / "streaming.md").read_text(encoding="utf-8")
     for field in dataclasses.fields(StreamReport):
         assert f"``{field.name}``" in streamer_module.__doc__, field.name
         assert f"`{field.name}`" in section, field.name

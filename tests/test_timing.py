@@ -78,7 +78,7 @@ def test_untimed_50_waypoints_respect_limits(seed):
 
 
 # Limits on the samples for a whole family of inputs (no single input pinned: which ones are hard depends on
-# the timing search). Regression: the sample re-check used to stop over the limit or refuse feasible input.
+# the timing search). The sample re-check must end within the limits and never refuse feasible input.
 SWEEP = [(rate, seed) for rate in (10, 50) for seed in range(8)]
 
 

@@ -45,7 +45,7 @@ def planned_waypoints(wp, knots):
     """(points, times, labels) of the waypoints as planned: sign-aligned quaternions with their times.
 
     ``knots`` is the plan's ``info["waypoint_times"]``: one time per waypoint, and for a held waypoint a
-    second one (the end of the dwell), as :func:`trajgen.planning.planner.waypoint_times` reports them."""
+    second one (the end of the dwell), as :func:`trajgen.plan` reports them."""
     from trajgen.geometry import quaternion as quat
 
     q = quat.align_signs(wp.quats)

@@ -24,7 +24,7 @@ of |β⃛| at δ = 1e-3, where one end of a level moves fast and the other is at
 chord jets are taken from |a + b| there, whose rounding shrinks with δ (the switch is at θ = π/2).
 
 This is the order-3 path of :mod:`trajgen.curves.casteljau`, whose closed forms for orders ≤ 2 are faster;
-the two agree to rounding on orders 0 to 2. At an end point alone, :func:`start_jet` gives the same jet from
+the two agree to rounding on orders 0 to 2. At an end point alone, :func:`~trajgen.curves.jet_casteljau.start_jet` gives the same jet from
 Taylor coefficients, without the series in t.
 """
 
@@ -274,7 +274,7 @@ def start_jet(ctrl):
 
 
 def end_third_derivatives(ctrl):
-    """β⃛ at t = 0 and at t = 1 of curves ``ctrl`` (S, n+1, dim): (S, 2, dim), as :func:`start_jet` gives
+    """β⃛ at t = 0 and at t = 1 of curves ``ctrl`` (S, n+1, dim): (S, 2, dim), as :func:`~trajgen.curves.jet_casteljau.start_jet` gives
     them. The end is the start of the reversed curve, whose odd derivatives change sign; only the four
     control points next to each end enter, so only those are gathered."""
     x = np.asarray(ctrl, float)
@@ -314,7 +314,7 @@ def _blocks(x, n, orders):
 
 
 def _start_jet_block(x, n, lower=True):
-    """:func:`start_jet` on a block ``x`` (dim, ≥ min(n, 3) + 1, S) of curves of degree n: [β, β̇, β̈, β⃛] at
+    """:func:`~trajgen.curves.jet_casteljau.start_jet` on a block ``x`` (dim, ≥ min(n, 3) + 1, S) of curves of degree n: [β, β̇, β̈, β⃛] at
     t = 0, each (dim, S); with ``lower=False`` only β⃛ (the others None)."""
     legs = _Legs(x[:, : min(n, 3)], x[:, 1 : min(n, 3) + 1])
     u0, a0, w0, m0 = legs.u0[0], legs.a0[:, 0], legs.w0[:, 0], legs.m0[:, 0]
@@ -381,7 +381,7 @@ def _second_chord(legs, p0, p1, x1, e1, c1):
 
 
 class _Legs:
-    """The control legs' constants (θ, u₀, w₀ and C, 1/S with their derivatives) for :func:`start_jet`.
+    """The control legs' constants (θ, u₀, w₀ and C, 1/S with their derivatives) for :func:`~trajgen.curves.jet_casteljau.start_jet`.
 
     The derivatives of g(D) = θ² need no series of their own: g′ = θ/sin θ = 1/S(u) and g″ = (1/S)′ g′.
     1/S is needed on every leg, its first u-derivative on the first two, the second on the first only.

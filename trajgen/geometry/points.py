@@ -45,7 +45,7 @@ def _ragged_index(points):
 def as_points(points, *, normalize=False, name="points"):
     """Validate ``points`` as r+1 ≥ 2 unit vectors of one dimension m+1 ≥ 2; return a new float array.
 
-    Raises :class:`InputError` naming the first bad index for: mixed dimensions / wrong shape, fewer than two
+    Raises :class:`~trajgen.errors.InputError` naming the first bad index for: mixed dimensions / wrong shape, fewer than two
     points, non-finite values, norm off 1 by more than ``NORM_TOL`` (unless ``normalize``), consecutive
     duplicates (distance < ``DUPLICATE_TOL``) and antipodal neighbours (distance within ``ANTIPODAL_TOL`` of π).
     """

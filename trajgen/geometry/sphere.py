@@ -54,7 +54,19 @@ def sinc_prime(x, sin=None, cos=None):
 
 
 def distance(p, q):
-    """Geodesic distance d(p, q) = arccos<p, q>, computed as 2·atan2(|p − q|, |p + q|)."""
+    """Geodesic distance d(p, q) = arccos<p, q>, computed as 2·atan2(|p − q|, |p + q|).
+
+    Examples
+    --------
+    Full relative precision for close points, where ``arccos`` would return 0 or lose half the digits:
+
+    >>> import numpy as np
+    >>> float(distance(np.array([1.0, 0, 0]), np.array([0, 1.0, 0])))
+    1.5707963267948966
+    >>> p = np.array([1.0, 1e-9, 0]) / np.hypot(1.0, 1e-9)
+    >>> float(distance(np.array([1.0, 0, 0]), p))
+    1e-09
+    """
     return 2.0 * np.arctan2(norm(p - q), norm(p + q))
 
 

@@ -42,7 +42,7 @@ def config_path(name: str) -> Path:
 
 def read_yaml(path, what: str):
     """The parsed YAML document at ``path``; a missing file, bytes that are not UTF-8 and YAML syntax errors
-    each raise one :class:`InputError` line naming ``what`` (e.g. "wrist config") and the file."""
+    each raise one :class:`~trajgen.errors.InputError` line naming ``what`` (e.g. "wrist config") and the file."""
     import yaml
 
     path = Path(path)

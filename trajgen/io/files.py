@@ -24,7 +24,7 @@ def _folder(path: Path) -> Path:
 
 
 def check_writable(path, what: str = "output", suffixes: tuple[str, ...] | None = None) -> Path:
-    """``path`` as a Path once a file can be written there, else an :class:`InputError` naming ``what``.
+    """``path`` as a Path once a file can be written there, else an :class:`~trajgen.errors.InputError` naming ``what``.
 
     ``suffixes`` (lower case, with the dot), when given, are the endings the file may have.
     """
@@ -48,7 +48,7 @@ def check_writable(path, what: str = "output", suffixes: tuple[str, ...] | None 
 
 def check_folder(folder, what: str = "output folder") -> Path:
     """``folder`` as a Path once files can be written in it (creating it and its parents if need be), else an
-    :class:`InputError` naming ``what``. Nothing is left behind: the folder itself is created later, by the
+    :class:`~trajgen.errors.InputError` naming ``what``. Nothing is left behind: the folder itself is created later, by the
     first write (see :func:`make_folder`)."""
     folder = Path(folder)
     if folder.exists() and not folder.is_dir():
@@ -68,7 +68,7 @@ def check_folder(folder, what: str = "output folder") -> Path:
 
 
 def make_folder(folder, what: str = "output folder") -> Path:
-    """Create ``folder`` with its parents (a one-line :class:`InputError` if that fails)."""
+    """Create ``folder`` with its parents (a one-line :class:`~trajgen.errors.InputError` if that fails)."""
     folder = Path(folder)
     try:
         folder.mkdir(parents=True, exist_ok=True)

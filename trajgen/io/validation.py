@@ -2,8 +2,8 @@
 
 Every check returns the value in the form the caller needs or raises :class:`~trajgen.errors.InputError` with
 one line: ``where`` (file and key, e.g. ``"wrist.yaml: limits.joint_velocity"``), what is wrong, and what to
-give instead. ``trajgen.io`` exports them as :func:`check_number`, :func:`check_keys`, :func:`check_vector`,
-:func:`check_per_joint` and :func:`check_flag`.
+give instead. ``trajgen.io`` exports them as :func:`~trajgen.io.check_number`, :func:`~trajgen.io.check_keys`,
+:func:`~trajgen.io.check_vector`, :func:`~trajgen.io.check_per_joint` and :func:`~trajgen.io.check_flag`.
 """
 
 from __future__ import annotations
@@ -16,7 +16,7 @@ from trajgen.errors import InputError
 
 
 def number(value, where: str, *, integer: bool = False, positive: bool = False, nonnegative: bool = False):
-    """``value`` as a finite number (int when ``integer``), or an :class:`InputError` naming ``where``."""
+    """``value`` as a finite number (int when ``integer``), or an :class:`~trajgen.errors.InputError` naming ``where``."""
     if isinstance(value, bool) or not isinstance(value, (int, float)) or (integer and not isinstance(value, int)):
         kind = "an integer" if integer else "a number"
         raise InputError(f"{where} must be {kind}, got {value!r}")

@@ -127,6 +127,23 @@ def plan(quats, times=None, *, rate, max_angular_velocity=None, max_angular_acce
     ``peak_joint_velocity/acceleration/jerk`` per joint) and, timed from limits, ``info["timing"]``: the
     bounds (trapezoid; double-S with a jerk limit) and the bang-bang optimum on the same path, with ratios;
     ``spline`` is the continuous :class:`OrientationSpline`.
+
+    Examples
+    --------
+    >>> import numpy as np, trajgen
+    >>> from scipy.spatial.transform import Rotation
+    >>> waypoints = Rotation.from_rotvec([[0, 0, 0], [0, 0, np.pi / 2], [np.pi / 2, 0, 0]])
+    >>> traj = trajgen.plan(waypoints, [0.0, 1.0, 2.0], rate=100)
+    >>> traj.q.shape, float(traj.t[-1])
+    ((201, 4), 2.0)
+    >>> bool(np.abs(traj.omega[[0, -1]]).max() < 1e-12)  # rest to rest
+    True
+
+    Without times, the motion is timed from the limits, which hold on the samples:
+
+    >>> fast = trajgen.plan(waypoints, rate=100, max_angular_velocity=1.0, max_angular_acceleration=4.0)
+    >>> bool(fast.info["peak_angular_velocity"] <= 1.0 and fast.info["peak_angular_acceleration"] <= 4.0)
+    True
     """
     spline, checked = _planned(**locals())  # the arguments, as given (nothing else is bound yet)
     traj = spline.sample(rate)
@@ -148,8 +165,19 @@ def plan_spline(quats, times=None, *, rate=None, max_angular_velocity=None, max_
     """The continuous :class:`~trajgen.splines.orientation_spline.OrientationSpline` that :func:`plan` samples.
 
     Same arguments as :func:`plan`; ``rate`` is optional here. The limits are enforced (without times) or
-    checked (with times) on the samples at ``rate`` (default :data:`CHECK_RATE_HZ`), where a trajectory
+    checked (with times) on the samples at ``rate`` (default :data:`~trajgen.planning.planner.CHECK_RATE_HZ`), where a trajectory
     will be sampled; the peaks in ``info`` are those samples'.
+
+    Examples
+    --------
+    >>> import numpy as np, trajgen
+    >>> from scipy.spatial.transform import Rotation
+    >>> waypoints = Rotation.from_rotvec([[0, 0, 0], [0, 0, np.pi / 2], [np.pi / 2, 0, 0]])
+    >>> spline = trajgen.plan_spline(waypoints, [0.0, 1.0, 2.0])
+    >>> spline(1.0).as_rotvec().round(6)  # a scipy Rotation: the waypoint at its time
+    array([0.      , 0.      , 1.570796])
+    >>> bool(np.abs(spline(0.0, 1)).max() < 1e-12)  # ω (world frame) at the start: at rest
+    True
     """
     spline, checked = _planned(**locals())  # the arguments, as given (nothing else is bound yet)
     if checked is not None:

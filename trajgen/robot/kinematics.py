@@ -167,7 +167,7 @@ def inverse_kinematics(wrist: Wrist, q, previous=None, *, times=None) -> np.ndar
 
     The first sample takes the solution inside the joint ranges nearest ``previous`` (default: the wrist's
     ``home_joints``); every later sample the branch and turn nearest its predecessor, so angles are unwrapped
-    across ±180°. Raises :class:`UnreachableError` naming the first sample (and its time, if ``times`` is given)
+    across ±180°. Raises :class:`~trajgen.errors.UnreachableError` naming the first sample (and its time, if ``times`` is given)
     whose continuous solution leaves the joint ranges. Exact to rounding (≈1e-15 rad away from the
     singularity, where the first and third angles are ill-conditioned like eps / |det J|).
     """
@@ -352,7 +352,7 @@ def annotate(trajectory: Trajectory, wrist: Wrist, *, previous=None, check_rates
     """A copy of ``trajectory`` with ``joints``, ``joint_vel``, ``joint_acc`` for ``wrist``.
 
     The first sample starts nearest ``previous`` (default: the trajectory's own first joint row if it has
-    one, else ``wrist.home_joints``). Raises :class:`UnreachableError` naming the sample and time if the path breaks a joint
+    one, else ``wrist.home_joints``). Raises :class:`~trajgen.errors.UnreachableError` naming the sample and time if the path breaks a joint
     range, or comes closer to the singularity than ``wrist.singularity_margin`` (joint speeds would grow
     without bound there). With ``check_rates`` also when a joint exceeds ``max_joint_velocity``,
     ``max_joint_acceleration`` or ``max_joint_jerk``. ``info["min_singularity_distance_deg"]`` records the closest approach.

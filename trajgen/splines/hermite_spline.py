@@ -639,7 +639,7 @@ def spherical_spline(points, times=None, *, velocity=(None, None), acceleration=
         R^{m+1}). None (the default) is rest — robots start and stop at rest — imposed at the end knot only,
         so the rest of the curve follows the data as the free spline would; given vectors (zeros included)
         clamp the whole spline, which spreads the start-up over several segments (lower jerk; used by plans
-        from limits, :func:`trajgen.planning.timing.rest_to_rest`).
+        from limits, whose path :func:`trajgen.planning.timing.geometric_path` is given its free end derivatives).
     method : "hermite5" (this module, the default) or "paper" (Luo & Wang's greedy G2 recursion with
         the paper's shape parameters, knots at the times; G2 but not C² in time, and unstable over many
         segments).
@@ -648,8 +648,22 @@ def spherical_spline(points, times=None, *, velocity=(None, None), acceleration=
     -------
     BezierSpline whose knots are the times plus those inserted on rough data; ``info`` records the method,
     the dwells (waypoint indices i where z_i repeats as z_{i+1}), ``waypoint_knots`` (indices of the
-    waypoints in ``knots``, see :func:`waypoint_knots`), ``inserted_knots`` (how many were added) and
+    waypoints in ``knots``, see :func:`~trajgen.splines.hermite_spline.waypoint_knots`), ``inserted_knots`` (how many were added) and
     ``shrunk_knots`` (indices in ``knots`` where the last resort changed the derivatives).
+
+    Examples
+    --------
+    Any S^m: here three points of S², at rest at both ends, every sample on the sphere.
+
+    >>> import numpy as np
+    >>> spline = spherical_spline(np.eye(3), [0.0, 1.0, 2.0])
+    >>> spline(1.0)
+    array([0., 1., 0.])
+    >>> t = np.linspace(0.0, 2.0, 101)
+    >>> bool(np.abs(np.linalg.norm(spline(t), axis=1) - 1).max() < 1e-14)
+    True
+    >>> bool(np.abs(spline(np.array([0.0, 2.0]), 1)).max() < 1e-14)  # velocity at the ends
+    True
     """
     from trajgen.geometry.points import as_points
 

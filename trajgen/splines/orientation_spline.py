@@ -34,7 +34,13 @@ CHUNK = 1 << 16
 
 
 def sample_times(duration, rate):
-    """t_k = k / rate from 0 through ``duration`` (the last sample is the first at or after it)."""
+    """t_k = k / rate from 0 through ``duration`` (the last sample is the first at or after it).
+
+    Examples
+    --------
+    >>> sample_times(0.05, 100)
+    array([0.  , 0.01, 0.02, 0.03, 0.04, 0.05])
+    """
     return np.arange(sample_count(duration, rate)) / rate
 
 

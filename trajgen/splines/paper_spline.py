@@ -349,7 +349,7 @@ def g2_spline(points, start=None, *, normalize=False, eps=1e-3, degree=3) -> Bez
     Raises
     ------
     InputError for invalid points/start/eps/degree. InfeasibleSplineError naming the segment or joint when a
-    control leg exceeds sqrt(π² − eps) (:func:`leg_limit`), when (14)/(9) cannot be met, or a non-finite value would appear.
+    control leg exceeds sqrt(π² − eps) (:func:`~trajgen.splines.paper_spline.leg_limit`), when (14)/(9) cannot be met, or a non-finite value would appear.
 
     Notes
     -----
@@ -360,6 +360,15 @@ def g2_spline(points, start=None, *, normalize=False, eps=1e-3, degree=3) -> Bez
     where no feasible shape parameter remains, or a leg would pass the limit, this raises naming the segment.
     It suits a handful of segments; for long paths use :func:`trajgen.spherical_spline`, whose segments are
     local and cannot grow.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> spline = g2_spline(np.eye(3))  # one unit of parameter per segment
+    >>> spline.knots
+    array([0., 1., 2.])
+    >>> spline(1.0)
+    array([0., 1., 0.])
     """
     return _construct(points, start, mode="g2", normalize=normalize, eps=eps, degree=degree)
 

@@ -13,7 +13,7 @@ The same steps on the command line, with the files this script writes::
     trajgen verify OUT/plan.csv --model OUT/arm.xml \\
         --joints forearm_roll,wrist_angle,wrist_rotate --site pinch --keyframe home
 
-Run: ``.venv/bin/python examples/roll_pitch_roll_arm.py [OUT]`` (default ``out/roll_pitch_roll``).
+Run: ``python examples/08_wrist_on_an_arm.py [OUT]`` (default ``out/08_wrist_on_an_arm``); needs the ``sim`` extra.
 """
 
 import sys
@@ -109,4 +109,4 @@ def main(out: Path) -> int:
 
 
 if __name__ == "__main__":
-    raise SystemExit(main(Path(sys.argv[1]) if len(sys.argv) > 1 else Path("out/roll_pitch_roll")))
+    raise SystemExit(main(Path(sys.argv[1]) if len(sys.argv) > 1 else Path("out/08_wrist_on_an_arm")))

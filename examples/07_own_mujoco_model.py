@@ -4,8 +4,8 @@ The model below is a roll–pitch–yaw (Tait–Bryan) wrist written from scratc
 actuators of type ``pid`` taking position, velocity and feed-forward). ``sim.wrist_from_mujoco`` reads the
 joint axes, ranges and tool orientation from the compiled model; the planning limits and the verifier's
 pass/fail thresholds come from the shipped configs/wrist.yaml, the servos and inertias from the model itself.
-For a roll–pitch–roll wrist on an arm posed by a keyframe see ``examples/roll_pitch_roll_arm.py``.
-Run from the repository root: ``.venv/bin/python examples/own_mujoco_model.py``.
+For a roll–pitch–roll wrist on an arm posed by a keyframe see ``08_wrist_on_an_arm.py``. Needs the ``sim``
+extra.
 """
 import numpy as np
 from scipy.spatial.transform import Rotation
