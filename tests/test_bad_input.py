@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 import os
+import re
 from pathlib import Path
 
 import numpy as np
@@ -18,6 +19,7 @@ from hypothesis import strategies as st
 
 from trajgen.app.cli import main
 from trajgen.errors import InputError
+from trajgen.io import config_path
 
 GOOD = """\
 waypoints:
@@ -106,8 +108,62 @@ def good_csv(tmp_path_factory):
     return path
 
 
-def expect_bad(capsys, root: Path, argv: list[str]) -> str:
-    """Run the CLI; assert exit 2, one stderr line without a traceback, and no file written under root."""
+# ------------------------------------------------------------------------------------------------ the catalogue
+DOC = Path(__file__).resolve().parents[1] / "docs" / "bad-input.md"
+#: a row of the catalogue: | `command …` | case | message |
+ROW = re.compile(r"^\| `(\w+)[^`]*` \| ([a-z0-9-]+) \| (.*) \|$", re.MULTILINE)
+#: TRAJGEN_UPDATE_BAD_INPUT=1 rewrites the message of each row the code no longer prints as written
+UPDATE = os.environ.get("TRAJGEN_UPDATE_BAD_INPUT") == "1"
+
+
+def catalogue() -> dict[tuple[str, str], str]:
+    return {(cmd, case): msg.replace("\\|", "|") for cmd, case, msg in ROW.findall(DOC.read_text(encoding="utf-8"))}
+
+
+def as_documented(line: str, root: Path, command: str, case: str) -> str:
+    """The message of a stderr line as the catalogue writes it: after ``trajgen COMMAND: error: `` and the
+    waypoint file's own path, with the test's temporary folder written TMP."""
+    message = line.split(f"trajgen {command}: error: ", 1)[1]
+    message = message.removeprefix(f"{root / 'in' / case}.yaml: ")
+    return message.replace(str(root), "TMP")
+
+
+def check_catalogued(command: str, case: str, message: str) -> None:
+    """The row (command, case) of docs/bad-input.md says exactly what the command printed. A waypoint-file
+    case tested with compare or demo has the plan row's message unless it has its own row."""
+    rows = catalogue()
+    key = (command, case)
+    if key not in rows and command in ("compare", "demo") and case in BAD_WAYPOINTS:
+        key = ("plan", case)
+    assert key in rows, f"docs/bad-input.md has no row for {command} {case}: add `| `{command}` | {case} | {message} |`"
+    if rows[key] != message and UPDATE:
+        text = DOC.read_text(encoding="utf-8")
+        old = next(m for m in ROW.finditer(text) if (m.group(1), m.group(2)) == key)
+        row = old.group(0)[: old.start(3) - old.start(0)] + message.replace("|", "\\|") + " |"
+        DOC.write_text(text[: old.start()] + row + text[old.end():], encoding="utf-8")
+        return
+    assert rows[key] == message, f"docs/bad-input.md, row {key}: the command prints {message!r}"
+
+
+def test_the_catalogue_check_catches_a_changed_message():
+    assert catalogue()[("plan", "single-waypoint")] == "need at least two waypoints, found 1"
+    if not UPDATE:
+        with pytest.raises(AssertionError, match="the command prints"):
+            check_catalogued("plan", "single-waypoint", "need at least two waypoints, found one")
+    with pytest.raises(AssertionError, match="no row for plan no-such-case"):
+        check_catalogued("plan", "no-such-case", "x")
+
+
+def test_every_catalogue_row_is_a_case_here():
+    source = Path(__file__).read_text(encoding="utf-8")
+    rows = catalogue()
+    assert len(rows) >= 90
+    assert [key for key in rows if f'"{key[1]}"' not in source] == []
+
+
+def expect_bad(capsys, root: Path, argv: list[str], case: str) -> str:
+    """Run the CLI; assert exit 2, one stderr line without a traceback, no file written under root, and the
+    message the catalogue documents for ``case``."""
     import warnings
 
     before = tree(root)
@@ -123,6 +179,7 @@ def expect_bad(capsys, root: Path, argv: list[str]) -> str:
     assert "Traceback" not in err and lines[0].startswith(f"trajgen {argv[0]}: error: "), lines[0]
     assert len(lines[0]) > len(f"trajgen {argv[0]}: error: ") + 10, lines[0]
     assert tree(root) == before, f"{argv}: files changed: {set(tree(root)) ^ set(before)}"
+    check_catalogued(argv[0], case, as_documented(lines[0], root, argv[0], case))
     return lines[0]
 
 
@@ -136,15 +193,14 @@ def write_in(root: Path, name: str, text: str) -> str:
 @pytest.mark.parametrize("case", sorted(BAD_WAYPOINTS))
 def test_plan_bad_waypoints(env, capsys, case):
     src = write_in(env, f"{case}.yaml", BAD_WAYPOINTS[case])
-    expect_bad(capsys, env, ["plan", src, "--rate", "100", "-o", str(env / "out" / "x.csv")])
+    expect_bad(capsys, env, ["plan", src, "--rate", "100", "-o", str(env / "out" / "x.csv")], case)
 
 
 @pytest.mark.parametrize("case", sorted(UNREACHABLE))
 def test_plan_unreachable_for_wrist(env, capsys, case):
     src = write_in(env, f"{case}.yaml", UNREACHABLE[case])
-    expect_bad(capsys, env, ["plan", src, "--rate", "100", "--wrist", "configs/wrist.yaml" if Path(
-        "configs/wrist.yaml").exists() else str(Path(__file__).parents[1] / "configs" / "wrist.yaml"),
-        "-o", str(env / "out" / "x.csv")])
+    expect_bad(capsys, env, ["plan", src, "--rate", "100", "--wrist", str(config_path("wrist.yaml")),
+                             "-o", str(env / "out" / "x.csv")], case)
 
 
 @pytest.mark.parametrize("argv_tail, case", [
@@ -155,7 +211,8 @@ def test_plan_unreachable_for_wrist(env, capsys, case):
     (["--rate", "100", "--method", "cubic"], "unknown-method"),
 ])
 def test_plan_bad_options(env, capsys, argv_tail, case):
-    expect_bad(capsys, env, ["plan", str(env / "in" / "good.yaml"), *argv_tail, "-o", str(env / "out" / "x.csv")])
+    expect_bad(capsys, env, ["plan", str(env / "in" / "good.yaml"), *argv_tail, "-o", str(env / "out" / "x.csv")],
+               case)
 
 
 @pytest.mark.parametrize("case", ["missing-input", "output-missing-folder", "output-under-file",
@@ -170,7 +227,7 @@ def test_plan_files(env, capsys, case):
         "input-is-folder": ["plan", str(env / "in"), "--rate", "100", "-o", out],
         "missing-wrist": ["plan", good, "--rate", "100", "--wrist", str(env / "in" / "nope.yaml"), "-o", out],
     }[case]
-    expect_bad(capsys, env, argv)
+    expect_bad(capsys, env, argv, case)
 
 
 # ------------------------------------------------------------------------------------------------ verify
@@ -199,11 +256,11 @@ def singular_csv(root: Path) -> str:
 @pytest.mark.parametrize("case", sorted(BAD_CSV))
 def test_verify_bad_trajectory(env, capsys, case):
     src = write_in(env, f"{case}.csv", BAD_CSV[case])
-    expect_bad(capsys, env, ["verify", src, "--json", str(env / "out" / "r.json")])
+    expect_bad(capsys, env, ["verify", src, "--json", str(env / "out" / "r.json")], case)
 
 
 def test_verify_unreachable(env, capsys):
-    expect_bad(capsys, env, ["verify", singular_csv(env), "--json", str(env / "out" / "r.json")])
+    expect_bad(capsys, env, ["verify", singular_csv(env), "--json", str(env / "out" / "r.json")], "singular-trajectory")
 
 
 @pytest.mark.parametrize("case", ["missing-input", "json-missing-folder", "plot-missing-folder", "video-bad-suffix",
@@ -219,7 +276,7 @@ def test_verify_files(env, capsys, good_csv, case):
         "bad-extension": ["verify", write_in(env, "t.txt", "1,2,3\n")],
         "missing-wrist": ["verify", g, "--wrist", str(env / "in" / "nope.yaml")],
     }[case]
-    expect_bad(capsys, env, argv)
+    expect_bad(capsys, env, argv, case)
 
 
 # ------------------------------------------------------------------------------------------------ stream
@@ -227,11 +284,12 @@ def test_verify_files(env, capsys, good_csv, case):
 def test_stream_bad_trajectory(env, capsys, case):
     src = write_in(env, f"{case}.csv", BAD_CSV[case])
     expect_bad(capsys, env, ["stream", src, "--emulate", "--log", str(env / "out" / "l.csv"),
-                             "--json", str(env / "out" / "s.json")])
+                             "--json", str(env / "out" / "s.json")], case)
 
 
 def test_stream_unreachable(env, capsys):
-    expect_bad(capsys, env, ["stream", singular_csv(env), "--emulate", "--json", str(env / "out" / "s.json")])
+    expect_bad(capsys, env, ["stream", singular_csv(env), "--emulate", "--json", str(env / "out" / "s.json")],
+               "singular-trajectory")
 
 
 @pytest.mark.parametrize("case", ["missing-input", "log-missing-folder", "json-missing-folder", "speed-scale-zero",
@@ -257,7 +315,7 @@ def test_stream_options(env, capsys, good_csv, case):
             env, "servos0.yaml", servos.read_text() + "rate: 0\n")],
         "missing-wrist": ["stream", g, "--emulate", "--wrist", str(env / "in" / "nope.yaml")],
     }[case]
-    expect_bad(capsys, env, argv)
+    expect_bad(capsys, env, argv, case)
 
 
 # ------------------------------------------------------------------------------------------------ compare
@@ -268,13 +326,13 @@ COMPARE_CASES = ["quat-nan", "quat-zero", "quat-3-numbers", "duplicate-no-dwell"
 @pytest.mark.parametrize("case", COMPARE_CASES)
 def test_compare_bad_waypoints(env, capsys, case):
     src = write_in(env, f"{case}.yaml", BAD_WAYPOINTS[case])
-    expect_bad(capsys, env, ["compare", src, "--json", str(env / "out" / "c.json")])
+    expect_bad(capsys, env, ["compare", src, "--json", str(env / "out" / "c.json")], case)
 
 
 @pytest.mark.parametrize("case", sorted(UNREACHABLE))
 def test_compare_unreachable(env, capsys, case):
     src = write_in(env, f"{case}.yaml", UNREACHABLE[case])
-    expect_bad(capsys, env, ["compare", src, "--json", str(env / "out" / "c.json")])
+    expect_bad(capsys, env, ["compare", src, "--json", str(env / "out" / "c.json")], case)
 
 
 @pytest.mark.parametrize("case", ["missing-input", "rate-zero", "rate-negative", "json-missing-folder",
@@ -289,7 +347,7 @@ def test_compare_options(env, capsys, case):
         "figure-missing-folder": ["compare", good, "--figure", "/nonexistent/dir/c.png"],
         "figure-bad-suffix": ["compare", good, "--figure", str(env / "out" / "c.jpg")],
     }[case]
-    expect_bad(capsys, env, argv)
+    expect_bad(capsys, env, argv, case)
 
 
 # ------------------------------------------------------------------------------------------------ demo
@@ -301,13 +359,13 @@ DEMO_CASES = ["quat-nan", "quat-zero", "quat-5-numbers", "duplicate-no-dwell", "
 @pytest.mark.parametrize("case", DEMO_CASES)
 def test_demo_bad_config(env, capsys, case):
     src = write_in(env, f"{case}.yaml", BAD_WAYPOINTS[case])
-    expect_bad(capsys, env, ["demo", "--config", src, "--out", str(env / "out" / "demo"), "--no-video"])
+    expect_bad(capsys, env, ["demo", "--config", src, "--out", str(env / "out" / "demo"), "--no-video"], case)
 
 
 @pytest.mark.parametrize("case", sorted(UNREACHABLE))
 def test_demo_unreachable(env, capsys, case):
     src = write_in(env, f"{case}.yaml", UNREACHABLE[case])
-    expect_bad(capsys, env, ["demo", "--config", src, "--out", str(env / "out" / "demo"), "--no-video"])
+    expect_bad(capsys, env, ["demo", "--config", src, "--out", str(env / "out" / "demo"), "--no-video"], case)
 
 
 @pytest.mark.parametrize("case", ["missing-config", "out-under-file", "out-is-file"])
@@ -318,25 +376,21 @@ def test_demo_files(env, capsys, case):
         "out-under-file": ["demo", "--config", good, "--out", str(env / "in" / "a_file" / "demo")],
         "out-is-file": ["demo", "--config", good, "--out", str(env / "in" / "a_file")],
     }[case]
-    expect_bad(capsys, env, [*argv, "--no-video"])
+    expect_bad(capsys, env, [*argv, "--no-video"], case)
 
 
-@pytest.mark.skipif(os.geteuid() == 0, reason="root can write into a read-only folder")
+@pytest.mark.skipif(not Path("/proc/self").is_dir(), reason="needs Linux /proc")
 def test_demo_out_not_writable(env, capsys):
-    ro = env / "ro"
-    ro.mkdir()
-    ro.chmod(0o500)
-    try:
-        expect_bad(capsys, env, ["demo", "--config", str(env / "in" / "good.yaml"), "--out", str(ro / "d"), "--no-video"])
-    finally:
-        ro.chmod(0o700)
+    """/proc refuses a new folder even to root (a chmod-ed folder would not stop root)."""
+    expect_bad(capsys, env, ["demo", "--config", str(env / "in" / "good.yaml"), "--out", "/proc/trajgen-demo",
+                             "--no-video"], "out-not-writable")
 
 
 # ------------------------------------------------------------------------------------------------ paper
 @pytest.mark.parametrize("case", ["figures-under-file", "figures-is-file"])
 def test_paper_figures_folder(env, capsys, case):
     target = env / "in" / "a_file" / "figs" if case == "figures-under-file" else env / "in" / "a_file"
-    expect_bad(capsys, env, ["paper", "--figures", str(target)])
+    expect_bad(capsys, env, ["paper", "--figures", str(target)], case)
 
 
 # ------------------------------------------------------------------------------------------------ fuzzing
@@ -364,58 +418,178 @@ documents = st.one_of(
 )
 
 
-@settings(max_examples=400, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(documents)
-def test_fuzz_parse_waypoints_only_input_errors(doc):
+def unit(v):
+    """A random 4-vector of norm ≥ 0.1 (so its direction is well defined) as a unit quaternion, rounded as a
+    file would hold it (12 digits: its norm stays within NORM_TOL of 1)."""
+    v = np.asarray(v, float)
+    return [round(float(x), 12) for x in v / np.linalg.norm(v)]
+
+
+vector4 = st.lists(st.floats(-1, 1), min_size=4, max_size=4).filter(lambda v: np.linalg.norm(v) >= 0.1)
+valid_orientation = st.one_of(
+    vector4.map(lambda v: {"quat": unit(v)}),
+    st.lists(st.floats(-3, 3), min_size=3, max_size=3).map(lambda r: {"rotvec": r}),
+    st.builds(lambda e, s: {"euler": e, "seq": s, "degrees": True},
+              st.lists(st.floats(-180, 180), min_size=3, max_size=3), st.sampled_from(["ZYX", "xyz", "ZYZ", "xzx"])),
+)
+
+
+def rotation_of(entry):
+    from scipy.spatial.transform import Rotation
+
+    if "quat" in entry:
+        return Rotation.from_quat(entry["quat"], scalar_first=True)
+    if "rotvec" in entry:
+        return Rotation.from_rotvec(entry["rotvec"])
+    return Rotation.from_euler(entry["seq"], entry["euler"], degrees=True)
+
+
+def distinct_neighbours(entries) -> bool:
+    """No waypoint repeats the one before it (a repeat without times is refused: it would be a dwell)."""
+    return all((rotation_of(a).inv() * rotation_of(b)).magnitude() > 1e-6 for a, b in zip(entries[:-1], entries[1:], strict=True))
+
+
+@st.composite
+def valid_documents(draw):
+    """Waypoint files the loader must accept: 2–6 orientations, each unlike the one before, times for all or
+    none (then limits), sometimes a dwell, a rate, the other quaternion order."""
+    entries = draw(st.lists(valid_orientation, min_size=2, max_size=6).filter(distinct_neighbours))
+    doc = {"waypoints": entries}
+    if draw(st.booleans()):
+        steps = draw(st.lists(st.floats(0.05, 3.0), min_size=len(entries), max_size=len(entries)))
+        for entry, t in zip(entries, np.cumsum(steps) - steps[0], strict=True):
+            entry["time"] = round(float(t), 9)
+    else:
+        doc["limits"] = {"angular_velocity": draw(st.floats(0.1, 10)), "angular_acceleration": draw(st.floats(0.1, 50))}
+        if draw(st.booleans()):
+            entries[draw(st.integers(0, len(entries) - 1))]["dwell"] = draw(st.floats(0, 2))
+    if draw(st.booleans()):
+        doc["rate"] = draw(st.floats(1, 2000))
+    if draw(st.booleans()):
+        doc["quat_order"] = "xyzw"
+        for entry in entries:
+            if "quat" in entry:
+                entry["quat"] = entry["quat"][1:] + entry["quat"][:1]
+    return doc
+
+
+def parse_outcome(doc) -> str:
+    """"accepted" (with the properties checked), or "refused" with a one-line InputError; anything else fails."""
     from trajgen.io.waypoints import Waypoints, parse_waypoints
 
     try:
         wp = parse_waypoints(doc)
     except InputError as exc:
         assert str(exc) and "\n" not in str(exc)
-        return
+        return "refused"
     assert isinstance(wp, Waypoints)
     assert wp.quats.ndim == 2 and wp.quats.shape[1] == 4 and len(wp.quats) >= 2
     assert np.all(np.isfinite(wp.quats))
     np.testing.assert_allclose(np.linalg.norm(wp.quats, axis=1), 1.0, atol=1e-9)
     if wp.times is not None:
         assert np.all(np.diff(wp.times) > 0) and wp.times[0] >= 0
+    return "accepted"
 
 
-@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(st.lists(st.lists(st.floats(-1, 1), min_size=4, max_size=4), min_size=2, max_size=5),
-       st.floats(0.5, 5), st.floats(1, 30))
-def test_fuzz_plan_geometry(quats, vmax, amax):
+def test_fuzz_parse_waypoints_only_input_errors():
+    """Arbitrary documents, valid ones, and valid ones with one entry corrupted: each is accepted with finite
+    unit quaternions and increasing times, or refused with one line. Both outcomes must occur often."""
+    outcomes = []
+
+    @settings(max_examples=400, deadline=None, suppress_health_check=[HealthCheck.too_slow], database=None)
+    @given(st.one_of(valid_documents(), valid_documents(), st.builds(lambda d, w, k: {**d, "waypoints": [
+        *d["waypoints"][:k], w, *d["waypoints"][k + 1:]]}, valid_documents(), waypoint, st.integers(0, 1)),
+        documents))
+    def check(doc):
+        outcomes.append(parse_outcome(doc))
+
+    check()
+    accepted = outcomes.count("accepted")
+    assert accepted >= 0.2 * len(outcomes) and len(outcomes) - accepted >= 0.2 * len(outcomes), (
+        f"{accepted} of {len(outcomes)} accepted")
+
+
+def test_the_valid_documents_are_valid():
+    """The generator of valid files, checked on its own: every document it makes is accepted."""
+    outcomes = []
+
+    @settings(max_examples=100, deadline=None, database=None)
+    @given(valid_documents())
+    def check(doc):
+        outcomes.append(parse_outcome(doc))
+
+    check()
+    assert set(outcomes) == {"accepted"}
+
+
+def test_fuzz_plan_geometry():
     """Random (possibly degenerate) quaternions through the planner: a unit-quaternion trajectory within the
-    limits, or an InputError — never another exception, never NaN."""
+    limits, or an InputError — never another exception, never NaN. Most random inputs are plannable."""
     from trajgen.planning.planner import plan
 
-    try:
-        traj = plan(np.asarray(quats), rate=50, max_angular_velocity=vmax, max_angular_acceleration=amax,
-                    normalize=True)
-    except InputError as exc:
-        assert str(exc) and "\n" not in str(exc)
-        return
-    arr = traj.as_array()
-    assert np.all(np.isfinite(arr))
-    np.testing.assert_allclose(np.linalg.norm(traj.q, axis=1), 1.0, atol=1e-9)
-    assert np.linalg.norm(traj.omega, axis=1).max() <= vmax * (1 + 1e-6)
-    assert np.linalg.norm(traj.alpha, axis=1).max() <= amax * (1 + 1e-6)
+    outcomes = []
+
+    @settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow], database=None)
+    @given(st.lists(st.lists(st.floats(-1, 1), min_size=4, max_size=4), min_size=2, max_size=5),
+           st.floats(0.5, 5), st.floats(1, 30))
+    def check(quats, vmax, amax):
+        try:
+            traj = plan(np.asarray(quats), rate=50, max_angular_velocity=vmax, max_angular_acceleration=amax,
+                        normalize=True)
+        except InputError as exc:
+            assert str(exc) and "\n" not in str(exc)
+            outcomes.append("refused")
+            return
+        arr = traj.as_array()
+        assert np.all(np.isfinite(arr))
+        np.testing.assert_allclose(np.linalg.norm(traj.q, axis=1), 1.0, atol=1e-9)
+        assert np.linalg.norm(traj.omega, axis=1).max() <= vmax * (1 + 1e-6)
+        assert np.linalg.norm(traj.alpha, axis=1).max() <= amax * (1 + 1e-6)
+        outcomes.append("planned")
+
+    check()
+    assert outcomes.count("planned") >= 0.5 * len(outcomes), f"{outcomes.count('planned')} of {len(outcomes)}"
 
 
-@settings(max_examples=100, deadline=None)
-@given(st.lists(st.floats(allow_nan=True, allow_infinity=True, width=32), min_size=0, max_size=13))
-def test_fuzz_geometry_points(values):
-    """trajgen.geometry.points.as_points on arbitrary arrays: validated unit points or an InputError."""
+@st.composite
+def point_arrays(draw):
+    """(r+1, m+1) arrays: unit rows (valid), or arbitrary numbers (NaN, inf, any norm), or unit rows with
+    one value replaced, in random shapes."""
+    rows, dim = draw(st.integers(0, 5)), draw(st.integers(1, 5))
+    kind = draw(st.sampled_from(["unit", "unit", "arbitrary", "one-bad"]))
+    if kind == "arbitrary":
+        flat = draw(st.lists(st.floats(allow_nan=True, allow_infinity=True, width=32), min_size=rows * dim,
+                             max_size=rows * dim))
+        return np.asarray(flat, float).reshape(rows, dim)
+    vecs = [draw(st.lists(st.floats(-1, 1), min_size=dim, max_size=dim).filter(lambda v: np.linalg.norm(v) >= 0.1))
+            for _ in range(rows)]
+    arr = np.asarray(vecs, float).reshape(rows, dim)
+    arr = arr / np.linalg.norm(arr, axis=1, keepdims=True) if rows else arr
+    if kind == "one-bad" and arr.size:
+        arr.flat[draw(st.integers(0, arr.size - 1))] = draw(st.sampled_from([np.nan, np.inf, 0.0, 3.0]))
+    return arr
+
+
+def test_fuzz_geometry_points():
+    """trajgen.geometry.points.as_points on arbitrary arrays: validated unit points or an InputError; both
+    outcomes must occur often."""
     from trajgen.geometry.points import as_points
 
-    arr = np.asarray(values, float)
-    shapes = [arr, arr.reshape(-1, 1)] + ([arr[: len(arr) // 3 * 3].reshape(-1, 3)] if len(arr) >= 3 else [])
-    for a in shapes:
+    outcomes = []
+
+    @settings(max_examples=300, deadline=None, database=None)
+    @given(point_arrays())
+    def check(arr):
         try:
-            z = as_points(a)
+            z = as_points(arr)
         except InputError as exc:  # refused: with a one-line message, not a numpy error or a NaN result
             assert str(exc) and "\n" not in str(exc)
+            outcomes.append("refused")
         else:
-            assert np.all(np.isfinite(z))
+            assert np.all(np.isfinite(z)) and z.shape == arr.shape
             assert math.isclose(float(np.max(np.abs(np.linalg.norm(z, axis=-1) - 1))), 0.0, abs_tol=1e-6)
+            outcomes.append("accepted")
+
+    check()
+    accepted = outcomes.count("accepted")
+    assert 0.2 * len(outcomes) <= accepted <= 0.8 * len(outcomes), f"{accepted} of {len(outcomes)} accepted"

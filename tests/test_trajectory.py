@@ -1,6 +1,7 @@
 """Trajectory files: CSV (pinned header) and NPZ round trips, atomic writes, malformed input."""
 
 import os
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -197,17 +198,12 @@ def test_write_atomic_keeps_old_file_on_error(tmp_path, monkeypatch):
     assert [x.name for x in tmp_path.iterdir()] == ["f.csv"]
 
 
-@pytest.mark.skipif(os.geteuid() == 0, reason="root can write into read-only folders")
-def test_write_atomic_unwritable_folder(tmp_path):
-    ro = tmp_path / "ro"
-    ro.mkdir()
-    ro.chmod(0o500)
-    try:
-        with pytest.raises(InputError, match="cannot write"):
-            write_atomic(ro / "f.csv", b"x")
-        assert list(ro.iterdir()) == []
-    finally:
-        ro.chmod(0o700)
+@pytest.mark.skipif(not Path("/proc/self").is_dir(), reason="needs Linux /proc")
+def test_write_atomic_unwritable_folder():
+    """/proc refuses new files even to root (a chmod-ed folder would not stop root)."""
+    with pytest.raises(InputError, match="cannot write /proc/trajgen-f.csv"):
+        write_atomic("/proc/trajgen-f.csv", b"x")
+    assert not [p for p in Path("/proc").iterdir() if "trajgen-f" in p.name]
 
 
 # --------------------------------------------------------------------------- malformed files

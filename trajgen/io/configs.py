@@ -46,6 +46,8 @@ def read_yaml(path, what: str):
     import yaml
 
     path = Path(path)
+    if path.is_dir():
+        raise InputError(f"{what} {path} is a folder: give the path of a YAML file")
     if not path.is_file():
         raise InputError(f"{what} {path} does not exist: give the path of a YAML file")
     try:

@@ -32,6 +32,8 @@ def check_writable(path, what: str = "output", suffixes: tuple[str, ...] | None 
     if suffixes is not None and path.suffix.lower() not in suffixes:
         raise InputError(f"{what} {path} must end in {' or '.join(suffixes)}")
     folder = _folder(path)
+    if folder.exists() and not folder.is_dir():
+        raise InputError(f"cannot write {what} {path}: {folder} is a file, not a folder")
     if not folder.is_dir():
         raise InputError(f"cannot write {what} {path}: folder {folder} does not exist; create it first")
     if path.is_dir():

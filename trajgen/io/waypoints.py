@@ -205,8 +205,10 @@ def load_waypoints(path) -> Waypoints:
     import yaml
 
     path = Path(path)
+    if path.is_dir():
+        raise InputError(f"waypoint file {path} is a folder: give the path of a YAML file")
     if not path.is_file():
-        raise InputError(f"waypoint file {path} does not exist")
+        raise InputError(f"waypoint file {path} does not exist: give the path of a YAML file")
     try:
         text = path.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as exc:
