@@ -10,6 +10,8 @@ largest derivative at the knots is ~10⁶ ulps and leaves a wide margin, while a
 Control legs are compared with the chord with the construction's own slack 1e-9 (rounding of distances).
 """
 
+import functools
+
 import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
@@ -462,15 +464,16 @@ def smoothness(alpha, jerk):
     return np.array([a.max(), j.max(), np.sqrt(np.mean(a * a))])
 
 
-#: rough walks (seed, waypoints) and whether the C⁴ curve p/|p| itself meets the RotationSpline bounds there
-ROUGH_SETS = {(0, 60): True, (13, 150): True, (7, 400): True, (16, 60): False}
+#: rough walks (seed, waypoints)
+ROUGH_SETS = [(0, 60), (13, 150), (7, 400), (16, 60)]
+#: peak |α|, peak jerk and RMS |α| against RotationSpline's on the same waypoints
+SMOOTHER_THAN_ROTATION_SPLINE = np.array([0.9, 1.5, 1.35])
 
 
-@pytest.fixture(scope="module", params=list(ROUGH_SETS), ids=lambda p: f"seed{p[0]}-{p[1]}")
-def rough(request):
+@functools.cache
+def rough_case(seed, count):
     """A rough walk (tests/walks.py) sampled at 2 kHz over its interior (third to third-last waypoint):
     the spline, RotationSpline, and the C⁴ curve p/|p| that the construction follows."""
-    seed, count = request.param
     q, times = rough_walk(seed, count)
     rot = Rotation.from_quat(q, scalar_first=True)
     spline = spherical_spline(rot, times)
@@ -479,8 +482,13 @@ def rough(request):
     rs = RotationSpline(times, rot)
     rs_jerk = (rs(t + RS_STEP, 2) - rs(t - RS_STEP, 2)) / (2 * RS_STEP)
     c4 = rates(*normalised_jet(ambient_spline(quat.align_signs(q), times), t))
-    return dict(meets=ROUGH_SETS[request.param], q=q, times=times, spline=spline, omega=omega, alpha=alpha,
+    return dict(q=q, times=times, spline=spline, omega=omega, alpha=alpha,
                 ours=smoothness(alpha, jerk), rs=smoothness(rs(t, 2), rs_jerk), c4=smoothness(c4[1], c4[2]))
+
+
+@pytest.fixture(params=ROUGH_SETS, ids=lambda p: f"seed{p[0]}-{p[1]}")
+def rough(request):
+    return rough_case(*request.param)
 
 
 def test_rough_walk_follows_its_c4_curve(rough):
@@ -491,17 +499,16 @@ def test_rough_walk_follows_its_c4_curve(rough):
     assert rough["spline"].info["inserted_knots"] > 0
 
 
-@pytest.mark.parametrize("bound", [[0.9, 1.5, 1.35]])
-def test_rough_walk_smoother_than_rotation_spline(rough, bound):
-    """Peak |α| ≤ 0.9×, peak jerk ≤ 1.5× and RMS |α| ≤ 1.35× RotationSpline's on the same waypoints.
-
-    These are the C⁴ curve's own levels on most walks; on some (here seed 16, and 8 of the 20 in
-    bench/smooth_bench.py) p/|p| itself exceeds them, and the spline then follows it (previous test).
-    """
-    if rough["meets"]:
-        assert np.all(rough["ours"] / rough["rs"] <= bound), rough["ours"] / rough["rs"]
-    else:  # the exceedance is the C⁴ curve's own
-        assert np.any(rough["c4"] / rough["rs"] > bound)
+def test_rough_walks_smoother_than_rotation_spline():
+    """Peak |α| ≤ 0.9×, peak jerk ≤ 1.5× and RMS |α| ≤ 1.35× RotationSpline's on the same waypoints, on
+    every walk where the C⁴ curve p/|p| itself is that smooth; that is most walks (3 of these 4, 12 of the
+    20 in bench/smooth_bench.py), and where it is not, the spline follows p/|p| (the previous test)."""
+    bound = SMOOTHER_THAN_ROTATION_SPLINE
+    cases = [rough_case(*walk) for walk in ROUGH_SETS]
+    where_c4_is = [c for c in cases if np.all(c["c4"] / c["rs"] <= bound)]
+    assert len(where_c4_is) >= 3
+    for c in where_c4_is:
+        assert np.all(c["ours"] / c["rs"] <= bound), c["ours"] / c["rs"]
 
 
 def test_rough_walk_alpha_is_the_derivative_of_omega(rough):

@@ -1,6 +1,5 @@
 """The paper's G¹/G²/C² constructions: Table 1, Examples 1–2, random acceptance data, constraints, failures."""
 
-import re
 
 import numpy as np
 import pytest
@@ -282,15 +281,12 @@ def small_circle(count, radius=0.3, step=0.35):
 
 @pytest.mark.parametrize("radius,step", [(0.3, 0.35), (0.6, 0.6), (1.0, 0.35)])
 def test_instability_small_circle(radius, step):
-    """30 points of a small circle: the legs grow far beyond the chords; either a loud, named failure or a
-    finite G² curve whose legs respect the limit — never NaN."""
+    """30 points of a small circle: the legs grow far beyond the chords, and constraints (14), (15) hold them
+    at the limit, so the curve stays finite and G² — never NaN. (A construction that cannot be held raises,
+    naming the segment: test_leg_limit_raises_naming_segment.)"""
     z = small_circle(30, radius, step)
     chord = sphere.distance(z[0], z[1])
-    try:
-        sp = g2_spline(z)
-    except InfeasibleSplineError as e:
-        assert re.search(r"(segment|joint) \d+", str(e))
-        return
+    sp = g2_spline(z)
     legs = sp.max_control_leg()
     assert np.all(np.isfinite(sp.control_points))
     assert np.all(legs <= leg_limit(1e-3) + 1e-9)
@@ -307,16 +303,16 @@ def test_leg_limit_raises_naming_segment():
         g2_spline(z, start=[sphere.geodesic(0.3, z[0], z[1]), far])
 
 
-def test_instability_long_walk_never_nan():
-    for seed in range(5):
-        z = walk(np.random.default_rng(seed), 3, 40)
-        try:
-            sp = g2_spline(z)
-        except InfeasibleSplineError as e:
-            assert "segment" in str(e) or "joint" in str(e)
-        else:
-            assert np.all(np.isfinite(sp.control_points))
-            assert np.all(sp.max_control_leg() <= leg_limit(1e-3) + 1e-9)
+@pytest.mark.parametrize("seed", range(5))
+def test_instability_long_walk_never_nan(seed):
+    """40-point random walks on S³: the recursion drives the legs up to the limit sqrt(π² − ε), where the
+    constraints hold them; the curve stays finite and on the sphere."""
+    z = walk(np.random.default_rng(seed), 3, 40)
+    sp = g2_spline(z)
+    legs = sp.max_control_leg()
+    assert np.all(np.isfinite(sp.control_points))
+    assert np.all(legs <= leg_limit(1e-3) + 1e-9) and legs.max() >= leg_limit(1e-3) - 1e-6
+    assert_on_sphere_and_interpolates(sp, z)
 
 
 def test_validation_errors_name_index():

@@ -147,12 +147,14 @@ def test_reported_ratio_matches_the_planned_duration():
 
 @pytest.mark.parametrize("rate", [20, 200])
 def test_two_waypoints_single_axis_near_the_bound(rate):
-    """One rotation about a fixed axis: limits hold and the duration is within 2× the trapezoid bound."""
+    """One rotation about a fixed axis: limits hold, and the duration is the trapezoid's (the optimum here)
+    lengthened by the averaging window, 0.2 % of the optimal time without a jerk limit (averaging over τ
+    extends the motion by τ), and by at most 1e-5 more from the check on the samples."""
     q = Rotation.from_rotvec([[0, 0, 0], [0, 0, 2.5]]).as_quat(scalar_first=True)
     traj = plan(q, None, rate=rate, max_angular_velocity=1.0, max_angular_acceleration=2.0)
     assert_within_limits(traj, 1.0, 2.0)
     bound = trapezoid_lower_bound(2.5, Limits(1.0, 2.0))
-    assert bound <= traj.info["duration_s"] <= 2 * bound
+    assert bound <= traj.info["duration_s"] <= bound * 1.002 * (1 + 1e-5)
     np.testing.assert_allclose(traj.omega[:, :2], 0, atol=1e-12)
 
 

@@ -293,9 +293,14 @@ def test_plan_and_verify_with_model_on_the_command_line(tmp_path, capsys):
     rep = tmp_path / "v.json"
     code = main(["verify", str(out), "--json", str(rep), *flags])
     text = capsys.readouterr().out
-    assert code in (0, 1) and "servo wrist_rotate on wrist_rotate: inputs pos+vel+ff" in text
+    # the arm's wrist servos (kp 60) lag this fast plan by more than the shipped 1° threshold: a failed
+    # verification is exit 1 with the reason, and the report is written all the same
+    assert code == 1 and text.startswith("verify: FAIL")
+    assert "servo wrist_rotate on wrist_rotate: inputs pos+vel+ff" in text
     assert "held at keyframe 'home': shoulder, elbow" in text
     report = json.loads(rep.read_text())
+    assert report["passed"] is False and [r.split(" deg")[0].rsplit(" ", 1)[0] for r in report["reasons"]] == [
+        "orientation error"]
     assert report["keyframe"] == "home" and [a["name"] for a in report["held"]] == ["shoulder", "elbow"]
     # incomplete or stray model options: one line, exit 2, nothing written
     never = tmp_path / "never.csv"
