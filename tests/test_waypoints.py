@@ -105,8 +105,23 @@ def test_plan_needs_a_rate(tmp_path):
           - {quat: [1, 0, 0, 0], time: 0}
           - {rotvec: [0, 0, 1], time: 1}
     """)
-    with pytest.raises(InputError, match="rate"):
+    with pytest.raises(InputError, match="rate") as api:
         load_waypoints(p).plan()
+    assert "rate=HZ" in str(api.value) and "--" not in str(api.value)  # the API speaks of its own keyword
+
+
+def test_plan_command_needs_a_rate(tmp_path, capsys):
+    from trajgen.app.cli import main
+
+    p = write(tmp_path, """
+        waypoints:
+          - {quat: [1, 0, 0, 0], time: 0}
+          - {rotvec: [0, 0, 1], time: 1}
+    """)
+    assert main(["plan", str(p), "-o", str(tmp_path / "t.csv")]) == 2
+    (line,) = capsys.readouterr().err.strip().splitlines()
+    assert line.endswith("no control rate: pass --rate HZ (or set `rate:` in the waypoint file)")
+    assert not (tmp_path / "t.csv").exists()
 
 
 BAD_DOCS = [

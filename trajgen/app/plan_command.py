@@ -29,6 +29,8 @@ def run(args) -> int:
     if model and args.no_wrist:
         raise InputError("--no-wrist plans no joints, --model plans the model's wrist joints: give one of them")
     wps = load_waypoints(args.waypoints)
+    if args.rate is None and wps.rate is None:
+        raise InputError(f"{args.waypoints}: no control rate: pass --rate HZ (or set `rate:` in the waypoint file)")
     wrist = None if args.no_wrist else load_wrist(args.wrist)
     if model:
         from trajgen.app.model_wrist import model_wrist

@@ -35,13 +35,15 @@ import threading
 
 import numpy as np
 
+from trajgen.cores import usable_cores
 from trajgen.curves import jet_casteljau
 from trajgen.errors import InputError
 from trajgen.geometry.sphere import dot_rows
 
 _BLOCK = 1 << 13
 _SMALL = 1e-3
-_WORKERS = min(2, os.cpu_count() or 1)
+#: threads of the block evaluation: one per core this process may use
+_WORKERS = usable_cores()
 
 
 def _weight_pair(t, theta, sin_th, cos_th, order, th1=None, thth1=None, thth2=None):
@@ -263,8 +265,8 @@ def evaluate(ctrl, t, order=0, segment=None, rate=None):
 
 
 def run_blocks(fn, starts) -> None:
-    """``fn(start)`` for every start, on up to two threads when there is more than one block: numpy releases
-    the GIL inside each ufunc, so the blocks overlap on the machine's cores. The threads are started once and
+    """``fn(start)`` for every start, on one thread per usable core when there is more than one block: numpy
+    releases the GIL inside each ufunc, so the blocks overlap on the cores. The threads are started once and
     kept (starting them costs more than a small evaluation); a call from one of them runs inline, so a block
     never waits on its own pool."""
     if len(starts) > 1 and _WORKERS > 1 and not getattr(_IN_POOL, "active", False):

@@ -31,9 +31,10 @@ from __future__ import annotations
 
 import collections
 import concurrent.futures
-import os
 
 import numpy as np
+
+from trajgen.cores import usable_cores
 
 
 def _table(strings, dtype, right=False):
@@ -66,7 +67,8 @@ _TRIM = np.uint32(10_000)
 _TAIL = _table([(b"" if _LOW <= e <= _HIGH else f"e{e:+03d}".encode()) + sep for e in _EXPONENTS
                 for sep in (b",", b"\n")], np.uint64)
 _CHUNK_VALUES = 1 << 13
-_WORKERS = min(2, os.cpu_count() or 1)
+#: threads formatting blocks while the caller writes: one per core this process may use
+_WORKERS = usable_cores()
 _EXACT_LONG = np.finfo(np.longdouble).nmant >= 63
 #: 10^k, k = −_POW10_OFFSET …, each the correctly rounded long double (parsed from its decimal string)
 _POW10_OFFSET = 340

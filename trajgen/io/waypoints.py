@@ -64,7 +64,7 @@ class Waypoints:
         unless ``options`` gives them."""
         rate = rate if rate is not None else self.rate
         if rate is None:
-            raise InputError("no control rate: pass --rate HZ (or set `rate:` in the waypoint file)")
+            raise InputError("no control rate: give rate=HZ (or set `rate:` in the waypoint file)")
         options.setdefault("max_angular_velocity", self.limits.get("angular_velocity"))
         options.setdefault("max_angular_acceleration", self.limits.get("angular_acceleration"))
         options.setdefault("max_angular_jerk", self.limits.get("angular_jerk"))

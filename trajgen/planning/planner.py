@@ -145,7 +145,11 @@ def plan(quats, times=None, *, rate, max_angular_velocity=None, max_angular_acce
     >>> bool(fast.info["peak_angular_velocity"] <= 1.0 and fast.info["peak_angular_acceleration"] <= 4.0)
     True
     """
-    spline, checked = _planned(**locals())  # the arguments, as given (nothing else is bound yet)
+    spline, checked = _planned(
+        quats, times, rate=rate, max_angular_velocity=max_angular_velocity,
+        max_angular_acceleration=max_angular_acceleration, max_angular_jerk=max_angular_jerk, wrist=wrist,
+        method=method, scalar_first=scalar_first, normalize=normalize, dwell=dwell, start_velocity=start_velocity,
+        start_acceleration=start_acceleration, end_velocity=end_velocity, end_acceleration=end_acceleration)
     traj = spline.sample(rate)
     traj.info = dict(spline.info)
     if wrist is not None:
@@ -179,7 +183,11 @@ def plan_spline(quats, times=None, *, rate=None, max_angular_velocity=None, max_
     >>> bool(np.abs(spline(0.0, 1)).max() < 1e-12)  # ω (world frame) at the start: at rest
     True
     """
-    spline, checked = _planned(**locals())  # the arguments, as given (nothing else is bound yet)
+    spline, checked = _planned(
+        quats, times, rate=rate, max_angular_velocity=max_angular_velocity,
+        max_angular_acceleration=max_angular_acceleration, max_angular_jerk=max_angular_jerk, wrist=wrist,
+        method=method, scalar_first=scalar_first, normalize=normalize, dwell=dwell, start_velocity=start_velocity,
+        start_acceleration=start_acceleration, end_velocity=end_velocity, end_acceleration=end_acceleration)
     if checked is not None:
         # through the fitted evaluator the samples will use: the peaks are those of what is sampled, and the
         # exact recursion at every check sample would cost several times the whole plan

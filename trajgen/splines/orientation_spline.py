@@ -159,7 +159,7 @@ class OrientationSpline:
 
     def _samples(self, t) -> Trajectory:
         """q, ω, α and the angular jerk at the times ``t``, a chunk at a time: q̇, q̈ and q⃛ never exist for all
-        of ``t`` at once, and the chunks run on both cores (each writes its own rows)."""
+        of ``t`` at once, and the chunks run on the usable cores (each writes its own rows)."""
         q, omega, alpha, jerk = (np.empty((len(t), w)) for w in (4, 3, 3, 3))  # C order, as callers expect
         self.evaluator  # noqa: B018 (fitted here, once, not by the first two chunks at the same time)
 
