@@ -50,10 +50,10 @@ def test_planning_loads_no_outer_layer():
     assert result["loaded"] == []
 
 
-def imported_modules(path: Path) -> set[str]:
+def imported_modules(path: Path, root: Path = ROOT) -> set[str]:
     """Absolute names of every module ``path`` imports, anywhere in the file (functions included)."""
     tree = ast.parse(path.read_text(encoding="utf-8"), filename=str(path))
-    package = ".".join(path.relative_to(ROOT).with_suffix("").parts[:-1])
+    package = ".".join(path.relative_to(root).with_suffix("").parts[:-1])
     names = set()
     for node in ast.walk(tree):
         if isinstance(node, ast.Import):
@@ -97,6 +97,72 @@ def test_parser_sees_imports_inside_functions(tmp_path):
 ])
 def test_no_import_crosses_a_layer(folder, forbidden, skip):
     assert offending(folder, forbidden, skip) == {}
+
+
+def stage_graph(root: Path) -> dict[str, set[str]]:
+    """The core's stages (the subpackages of ``trajgen`` but the application) and, for each, the stages its
+    files import anywhere (functions included)."""
+    graph: dict[str, set[str]] = {}
+    for path in sorted(root.rglob("*.py")):
+        parts = path.relative_to(root.parent).with_suffix("").parts
+        if len(parts) < 3 or parts[1] == "app":  # trajgen/x.py modules (errors, cores, extras) are not stages
+            continue
+        stage = parts[1]
+        graph.setdefault(stage, set())
+        for module in imported_modules(path, root.parent):
+            bits = module.split(".")
+            if bits[0] == "trajgen" and len(bits) > 1 and (root / bits[1]).is_dir() and bits[1] not in (stage, "app"):
+                graph[stage].add(bits[1])
+    return graph
+
+
+def cycles(graph: dict[str, set[str]]) -> list[list[str]]:
+    """The import cycles among the stages: the strongly connected components with more than one stage."""
+    index, low, stack, on, found, counter = {}, {}, [], set(), [], [0]
+
+    def visit(v):
+        index[v] = low[v] = counter[0]
+        counter[0] += 1
+        stack.append(v)
+        on.add(v)
+        for w in sorted(graph.get(v, ())):
+            if w not in index:
+                visit(w)
+                low[v] = min(low[v], low[w])
+            elif w in on:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            component = []
+            while True:
+                w = stack.pop()
+                on.discard(w)
+                component.append(w)
+                if w == v:
+                    break
+            if len(component) > 1:
+                found.append(sorted(component))
+
+    for v in sorted(graph):
+        if v not in index:
+            visit(v)
+    return found
+
+
+def test_the_stages_import_one_way():
+    """No import cycle among the core's stages (geometry, curves, splines, planning, robot, samples, io,
+    waypoints): each stage builds on those below it only."""
+    graph = stage_graph(ROOT / "trajgen")
+    assert {"geometry", "curves", "splines", "planning", "robot", "io"} <= set(graph)
+    assert cycles(graph) == []
+
+
+def test_a_cycle_between_stages_is_found(tmp_path):
+    for stage, imports in (("alpha", "from trajgen.beta import x"), ("beta", "import trajgen.gamma.y"),
+                           ("gamma", "def f():\n    from trajgen.alpha import z"), ("delta", "import trajgen.alpha")):
+        (tmp_path / "trajgen" / stage).mkdir(parents=True)
+        (tmp_path / "trajgen" / stage / "m.py").write_text(imports + "\n")
+    graph = stage_graph(tmp_path / "trajgen")
+    assert graph["delta"] == {"alpha"} and cycles(graph) == [["alpha", "beta", "gamma"]]
 
 
 def private_uses(path: Path) -> list[str]:

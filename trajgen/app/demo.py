@@ -64,37 +64,6 @@ def planned_waypoints(wp, knots):
     return np.asarray(pts), np.asarray(times), lab
 
 
-def timed_variant(points, knots, labels):
-    """Distinct waypoints with times: every hold (a repeat with a later time) is taken out and the later
-    times moved back by its length. Returns (quats (M, 4), times (M,), labels)."""
-    from trajgen.geometry.quaternion import rotation_angle
-
-    keep, times, lab, offset = [0], [float(knots[0])], [labels[0]], 0.0
-    for i in range(1, len(points)):
-        if rotation_angle(points[i - 1][None], points[i][None])[0] < 1e-9:
-            offset += float(knots[i] - knots[i - 1])
-            continue
-        keep.append(i)
-        times.append(float(knots[i]) - offset)
-        lab.append(labels[i])
-    return np.asarray(points)[keep], np.asarray(times), lab
-
-
-#: how each limit scales under a uniform time stretch k: ω/k, α/k², jerk/k³
-_STRETCH_POWER = {"velocity": 1, "acceleration": 2, "jerk": 3}
-
-
-def limit_stretch(info: dict) -> float:
-    """The uniform time stretch k that brings every peak the plan reported over its limit back within it
-    (``info["limit_violations"]``: the planner's own check of limits given with times); 1 when none is over."""
-    stretch = 1.0
-    for key, v in info.get("limit_violations", {}).items():
-        power = _STRETCH_POWER[key.rsplit("_", 1)[1]]
-        ratio = np.asarray(v["peak"], float) / np.asarray(v["limit"], float)
-        stretch = max(stretch, float(np.max(ratio)) ** (1.0 / power))
-    return stretch
-
-
 def timed_document(quats, times, labels, rate, limits) -> dict:
     """The timed variant as a waypoint-file document (the schema of :mod:`trajgen.io.waypoints`); with times,
     its ``limits`` are checked on the samples and reported, not used to time the motion."""
@@ -279,7 +248,7 @@ def paper_figures(out: Path) -> dict:
     sp2 = pe.example2()
     failure = pe.example2_c2_failure()
     files = [p.name for p in pe.example_figures(out, sp1, sp1c2, sp2)]
-    return {"table1_max_diff": worst, "c2_example2_failure": failure, "files": files}
+    return {"table1_max_diff": worst, "tolerance": pe.TOLERANCE, "c2_example2_failure": failure, "files": files}
 
 
 # ------------------------------------------------------------------------------------------------ run
@@ -288,6 +257,7 @@ def run(args) -> int:
     from drivers.config import check_joint_names, load_servos
     from trajgen.io import check_folder, config_path, make_folder, write_atomic
     from trajgen.io import waypoints as wpmod
+    from trajgen.planning.timed_waypoints import stretch_to_limits, without_holds
     from trajgen.robot.wrist import load_wrist
 
     wall0 = time.perf_counter()
@@ -305,19 +275,14 @@ def run(args) -> int:
     traj = wp.plan(rate=rate, wrist=wrist)
     knots = np.asarray(traj.info["waypoint_times"], float)
     points, ptimes, labels = planned_waypoints(wp, knots)
-    tq, tt, tl = timed_variant(points, ptimes, labels)
-    # the time-optimal plan passes its waypoints at full speed; a spline through those waypoints alone, at
-    # those times, takes other (shorter, faster) paths between them. A uniform time scaling by k leaves that
-    # spline's shape unchanged and divides ω, α and jerk by k, k², k³, so one stretch makes it keep the limits
-    # (with a margin for the file's times, written to the microsecond; a second stretch covers what remains).
-    for _ in range(3):
-        timed_doc = timed_document(tq, tt, tl, rate, wp.limits)
-        timed_wp = wpmod.parse_waypoints(timed_doc, "demo_timed")
-        timed_traj = timed_wp.plan(wrist=wrist)
-        stretch = limit_stretch(timed_traj.info)
-        if stretch <= 1.0:
-            break
-        tt = tt * stretch * (1 + 1e-4)
+    # the timed variant: the planned waypoint times without the hold, stretched until the limits hold; the
+    # file written from them (times to the microsecond, within the stretch's margin) is what gets planned
+    tq, tt, tl = without_holds(points, ptimes, labels)
+    tt, _ = stretch_to_limits(tq, tt, rate=rate, wrist=wrist, max_angular_velocity=wp.limits.get("angular_velocity"),
+                              max_angular_acceleration=wp.limits.get("angular_acceleration"),
+                              max_angular_jerk=wp.limits.get("angular_jerk"))
+    timed_doc = timed_document(tq, tt, tl, rate, wp.limits)
+    timed_traj = wpmod.parse_waypoints(timed_doc, "demo_timed").plan(wrist=wrist)
     checks_plan = plan_checks(traj, wp, wrist)
     stage_s["plan"] = time.perf_counter() - t0
 
@@ -393,7 +358,8 @@ def run(args) -> int:
     checks = [
         ("plan", checks_plan["passed"], "; ".join(checks_plan["reasons"]) or
          f"peak |ω| {checks_plan['peak_angular_velocity']:.3f} rad/s, |α| "
-         f"{checks_plan['peak_angular_acceleration']:.3f} rad/s², joints within limits, rest to rest"),
+         f"{checks_plan['peak_angular_acceleration']:.3f} rad/s², "
+         f"{joint_limits_phrase(checks_plan, wrist.joint_names)}, rest to rest"),
         ("simulate", bool(rep.passed), "; ".join(rep.reasons) or
          f"max error {rep.max_orientation_error_deg:.3f}° (RMS {rep.rms_orientation_error_deg:.3f}°), "
          f"peak torque {rep.peak_torque_overall_nm:.3f} N·m"),
@@ -445,6 +411,71 @@ def summary(c) -> str:
     return "\n".join(lines)
 
 
+# ------------------------------------------------------------------------------------------------ prose
+# Each sentence of the report that states an outcome is written from that outcome.
+def joint_limits_phrase(checks_plan: dict, names) -> str:
+    """Whether every joint stayed inside its speed and acceleration limits, naming the ones that did not."""
+    over = []
+    for kind in ("velocity", "acceleration"):
+        peaks = np.asarray(checks_plan[f"peak_joint_{kind}"], float)
+        limits = np.asarray(checks_plan[f"max_joint_{kind}"], float)
+        over += [f"{names[k]} {'speed' if kind == 'velocity' else 'acceleration'} {peaks[k]:.3g} of {limits[k]:g}"
+                 for k in np.flatnonzero(peaks > limits * (1 + LIMIT_SLACK))]
+    return ("every joint inside its speed and acceleration limits" if not over
+            else "over a joint limit: " + ", ".join(over))
+
+
+def rest_phrase(checks_plan: dict) -> str:
+    w0, w1 = checks_plan["start_end_angular_velocity"]
+    return ("It starts and ends at rest" if max(w0, w1) <= 1e-6
+            else f"It does not start and end at rest (|ω| {w0:.3g} and {w1:.3g} rad/s)")
+
+
+def stream_phrase(stream: dict) -> str:
+    """How the emulated stream ended: all goals without a stop, or where and why it stopped."""
+    sent = f"{stream['samples_sent']}/{stream['samples_total']} goals at {stream['achieved_rate_hz']:.1f} Hz"
+    if stream.get("stop_reason") is None:
+        return f"{sent} without a stop"
+    return f"{sent}, then stopped: {stream['stop_reason']}"
+
+
+def tracking_phrase(report) -> str:
+    """The simulated tracking against its threshold, pass or fail."""
+    threshold = report.limits["max_orientation_error_deg"]
+    verb = "follows it within" if report.passed else "does not pass: it strays up to"
+    text = (f"the simulated wrist {verb} {report.max_orientation_error_deg:.3f}° "
+            f"(RMS {report.rms_orientation_error_deg:.3f}°, threshold {threshold:g}°)")
+    if not report.passed:
+        text += " — " + "; ".join(report.reasons)
+    return text
+
+
+def largest_turn_phrase(quats) -> str:
+    from trajgen.geometry.quaternion import rotation_angle
+
+    turns = np.degrees(rotation_angle(quats[:-1], quats[1:]))
+    k = int(np.argmax(turns))
+    return f"Its largest turn between two waypoints is {turns[k]:.0f}° (waypoints {k} → {k + 1})"
+
+
+def timed_variant_phrase(wp, timed_traj, rep_timed) -> str:
+    stops = "it no longer stops at the held waypoint, so " if wp.dwell else ""
+    outcome = ("it passes in simulation" if rep_timed.passed else
+               "it fails in simulation (" + "; ".join(rep_timed.reasons) + ")")
+    return (f"{stops}with the times fixed its peak |ω| is {np.linalg.norm(timed_traj.omega, axis=1).max():.3f} "
+            f"rad/s; {outcome} (max error {rep_timed.max_orientation_error_deg:.3f}°)")
+
+
+def paper_phrase(p: dict) -> str:
+    table = (f"Table 1 reproduced to {p['table1_max_diff']:.1e} (tolerance {p['tolerance']:g})"
+             if p["table1_max_diff"] <= p["tolerance"] else
+             f"Table 1 NOT reproduced: largest difference {p['table1_max_diff']:.1e} (tolerance {p['tolerance']:g})")
+    failure = p["c2_example2_failure"]
+    example2 = ("Example 2: the G² spline exists; the C² spline of [20] does not — <code>" + failure + "</code>"
+                if failure else "Example 2: the C² spline of [20] was constructed, unlike in the paper")
+    return f"{table}. {example2}."
+
+
 def write_demo_report(c) -> None:
     from trajgen.app.report import esc, figure, table, verdict, video, write_report
 
@@ -472,18 +503,19 @@ def write_demo_report(c) -> None:
     why_html.append(
         f"<p>The trajectory sent (trajgen's <b>hermite5</b> plan) is a C² quintic spherical spline: ω and α are "
         f"continuous, so the servos never see an acceleration step (largest change of α between two {c['rate']:g} Hz "
-        f"samples {c['checks_plan']['max_angular_acceleration_step']:.3g} rad/s²). It starts and ends at rest, its timing comes "
-        f"from the limits — peak |ω| {c['checks_plan']['peak_angular_velocity']:.3f} of "
+        f"samples {c['checks_plan']['max_angular_acceleration_step']:.3g} rad/s²). {rest_phrase(c['checks_plan'])}, "
+        + ("its timing comes from the limits" if wp.times is None else "its times are the file's")
+        + f" — peak |ω| {c['checks_plan']['peak_angular_velocity']:.3f} of "
         f"{wp.limits.get('angular_velocity', float('nan')):g} rad/s, peak |α| "
         f"{c['checks_plan']['peak_angular_acceleration']:.3f} of {wp.limits.get('angular_acceleration', float('nan')):g} "
-        f"rad/s², every joint inside its speed and acceleration limits — and the whole {traj.duration:.2f} s motion "
-        f"takes {timing.get('ratio_to_lower_bound', float('nan')):.2f}× the trapezoid lower bound.</p>")
+        f"rad/s², {joint_limits_phrase(c['checks_plan'], c['wrist'].joint_names)} — and the whole "
+        f"{traj.duration:.2f} s motion takes {timing.get('ratio_to_lower_bound', float('nan')):.2f}× the trapezoid "
+        "lower bound.</p>")
     why_html.append(
-        f"<p>In MuJoCo the simulated wrist follows it within {rep.max_orientation_error_deg:.3f}° "
-        f"(RMS {rep.rms_orientation_error_deg:.3f}°, threshold {rep.limits['max_orientation_error_deg']:g}°) with peak "
+        f"<p>In MuJoCo {tracking_phrase(rep)}, with peak "
         f"torque {rep.peak_torque_overall_nm:.3f} N·m of {rep.limits['torque_limit_nm']:g} N·m, staying "
         f"{rep.min_singularity_distance_deg:.1f}° from the pitch singularity. On the emulated servo bus it ran "
-        f"{s['samples_sent']}/{s['samples_total']} goals at {s['achieved_rate_hz']:.1f} Hz without a stop.</p>")
+        f"{stream_phrase(s)}.</p>")
     alt = []
     if sl:
         alt.append(f"Slerp is only C⁰ in velocity: each waypoint is a velocity jump (peak sampled |α| "
@@ -531,11 +563,9 @@ def write_demo_report(c) -> None:
         f"<p>{len(wp.quats)} waypoints of the shipped yaw–pitch–roll wrist, untimed: trajgen chose the waypoint times "
         f"from the tool limits (|ω| ≤ {wp.limits.get('angular_velocity', float('nan')):g} rad/s, |α| ≤ "
         f"{wp.limits.get('angular_acceleration', float('nan')):g} rad/s²) and the servo limits, with the dwell held in "
-        f"place. It includes a 176° turn (yaw −88° → +88°). The timed variant (<a href=\"demo_timed.yaml\">demo_timed.yaml</a>, "
-        f"the same times with the hold removed, stretched uniformly until the limits hold) goes through the timed path of the planner: it no longer stops at "
-        f"the grasp, so with the times fixed by hand its peak |ω| is "
-        f"{np.linalg.norm(c['timed_traj'].omega, axis=1).max():.3f} rad/s — timing from the limits is what keeps "
-        f"them; it still passes in simulation (max error {c['rep_timed'].max_orientation_error_deg:.3f}°).</p>"
+        f"place. {largest_turn_phrase(wp.quats)}. The timed variant (<a href=\"demo_timed.yaml\">demo_timed.yaml</a>, "
+        "the same times with the hold removed, stretched uniformly until the limits hold) goes through the timed "
+        f"path of the planner: {timed_variant_phrase(wp, c['timed_traj'], c['rep_timed'])}.</p>"
         + table(["#", "label", "dwell"], wrows)
         + figure(out, "sphere.png", "(a) The tool's pointing axis (body x, blue) and its z axis (orange, the roll) "
                  "on the unit sphere, with the waypoints (numbered) and the control polygon of each quintic "
@@ -559,10 +589,8 @@ def write_demo_report(c) -> None:
                                         "(d) The simulated wrist running the trajectory (MuJoCo, offscreen)", c["why"])))
     p = c["paper"]
     sections.append(("The paper's examples", (
-        f"<p>Luo &amp; Wang's Example 1 recomputed: Table 1 reproduced to {p['table1_max_diff']:.1e} (tolerance 3e-4). "
-        "Example 2: our G² spline exists; the C² spline of [20] does not — "
-        f"<code>{esc(p['c2_example2_failure'] or 'unexpectedly constructed')}</code>. Run <code>trajgen paper</code> "
-        "for the full tables.</p><div class=\"grid\">"
+        f"<p>Luo &amp; Wang's examples recomputed: {paper_phrase({**p, 'c2_example2_failure': esc(p['c2_example2_failure'] or '')})} "
+        "Run <code>trajgen paper</code> for the full tables.</p><div class=\"grid\">"
         + figure(out, "fig1_example1_g2.png", "Example 1, G² (cf. Figure 1)")
         + figure(out, "fig2_example1_c2.png", "Example 1, C² of [20] (cf. Figure 2)")
         + figure(out, "fig4_example2_g2.png", "Example 2, G² (cf. Figure 4)") + "</div>")))
