@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import importlib
 
-from trajgen.errors import InfeasibleSplineError, InputError, TrajgenError, UnreachableError
+from trajgen.errors import InfeasibleSplineError, InputError, MissingExtraError, TrajgenError, UnreachableError
 from trajgen.io.trajectory import Trajectory
 
 _LAZY = {
@@ -44,7 +44,8 @@ _LAZY = {
     "config_path": ("trajgen.io.configs", "config_path"),
 }
 
-__all__ = ["InfeasibleSplineError", "InputError", "TrajgenError", "UnreachableError", "Trajectory", *_LAZY]
+__all__ = ["InfeasibleSplineError", "InputError", "MissingExtraError", "TrajgenError", "UnreachableError", "Trajectory",
+           *_LAZY]
 
 
 def __getattr__(name):
