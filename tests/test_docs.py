@@ -8,6 +8,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -45,8 +46,10 @@ def test_readme_waypoint_file_plans(tmp_path):
     path.write_text(block, encoding="utf-8")
     wp = trajgen.load_waypoints(path)
     traj = wp.plan(wrist=None)
-    assert wp.dwell == {1: 0.5} and wp.rate == 500
-    assert traj.t[1] == pytest.approx(1 / 500) and traj.duration > 0.5
+    assert wp.rate == 500 and list(wp.times) == [0.0, 1.0, 1.5, 2.5]
+    assert traj.t[1] == pytest.approx(1 / 500) and traj.t[-1] == pytest.approx(2.5)
+    held = (traj.t >= 1.0) & (traj.t <= 1.5)
+    assert np.abs(traj.omega[held]).max() < 1e-9  # the repeat is a hold
 
 
 def test_readme_commands_parse():

@@ -320,14 +320,14 @@ def test_the_examples_run_end_to_end(tmp_path, capsys):
     from pathlib import Path
 
     root = Path(__file__).resolve().parents[1] / "examples"
-    for name in ("roll_pitch_roll_arm", "own_mujoco_model"):
+    for name in ("08_wrist_on_an_arm", "07_own_mujoco_model"):
         spec = importlib.util.spec_from_file_location(name, root / f"{name}.py")
         module = importlib.util.module_from_spec(spec)
         spec.loader.exec_module(module)
-        assert (module.main(tmp_path / name) if name == "roll_pitch_roll_arm" else module.main()) == 0
+        assert (module.main(tmp_path / name) if name == "08_wrist_on_an_arm" else module.main()) == 0
     text = capsys.readouterr().out
     assert "proper_euler wrist" in text and "verify: PASS" in text and "held at keyframe 'home'" in text
-    report = json.loads((tmp_path / "roll_pitch_roll_arm" / "verify.json").read_text())
+    report = json.loads((tmp_path / "08_wrist_on_an_arm" / "verify.json").read_text())
     assert report["passed"] and report["max_orientation_error_deg"] < 1.0
 
 
