@@ -7,7 +7,13 @@ from __future__ import annotations
 
 import importlib
 
-from trajgen.errors import InfeasibleSplineError, InputError, MissingExtraError, TrajgenError, UnreachableError
+from trajgen.errors import (
+    InfeasibleSplineError,
+    InputError,
+    MissingExtraError,
+    TrajgenError,
+    UnreachableError,
+)
 from trajgen.io.trajectory import Trajectory
 
 _LAZY = {
