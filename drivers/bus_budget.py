@@ -12,7 +12,7 @@ instruction 1, CRC 2; no byte stuffing in these packets):
 A byte takes 10 bit times on the wire (8N1). Each transaction also costs :data:`HOST_OVERHEAD_S` on the host
 (the SDK's packet handling in Python, the system calls, the adapter's turnaround); the servos' Return Delay
 Time is set to 0 when the bus is configured. The cycle's bus time must fit in :data:`BUS_SHARE` of a period,
-leaving the rest for the loop itself and for jitter. On USB adapters the latency timer must be 1 ms (README).
+leaving the rest for the loop itself and for jitter. On USB adapters the latency timer must be 1 ms (the streaming guide, docs/guides/streaming.md).
 """
 
 from __future__ import annotations
