@@ -1,5 +1,5 @@
 # The two commands: `make demo` and `make test`. Both create .venv with nothing but Python 3.11+ and install
-# what they need: the demo the `sim` and `servo` extras, the tests every extra but the cluster and the bench.
+# what they need: the demo the `sim` and `servo` extras, the tests every extra but the bench.
 PY ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
@@ -13,7 +13,7 @@ $(BIN)/python:
 	$(BIN)/python -m pip install -q --upgrade pip
 
 $(VENV)/.installed: $(BIN)/python pyproject.toml
-	$(BIN)/python -m pip install -q -e '.[dev,sim,servo,docs]'
+	$(BIN)/python -m pip install -q -e '.[dev,sim,servo,cluster,docs]'
 	touch $@
 
 # Headless rendering for the demo video needs Debian's EGL/Mesa libraries. As root with apt-get they are
