@@ -501,8 +501,9 @@ def test_rough_walk_follows_its_c4_curve(rough):
 
 def test_rough_walks_smoother_than_rotation_spline():
     """Peak |α| ≤ 0.9×, peak jerk ≤ 1.5× and RMS |α| ≤ 1.35× RotationSpline's on the same waypoints, on
-    every walk where the C⁴ curve p/|p| itself is that smooth; that is most walks (3 of these 4, 12 of the
-    20 in bench/smooth_bench.py), and where it is not, the spline follows p/|p| (the previous test)."""
+    every walk where the ambient curve p/|p| itself is that smooth, which must be most of them (the bench's
+    smoothness table counts them over more walks); where it is not, the spline follows p/|p| (the
+    previous test). Which walks qualify is computed, never labelled."""
     bound = SMOOTHER_THAN_ROTATION_SPLINE
     cases = [rough_case(*walk) for walk in ROUGH_SETS]
     where_c4_is = [c for c in cases if np.all(c["c4"] / c["rs"] <= bound)]
