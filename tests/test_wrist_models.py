@@ -293,9 +293,14 @@ def test_plan_and_verify_with_model_on_the_command_line(tmp_path, capsys):
     rep = tmp_path / "v.json"
     code = main(["verify", str(out), "--json", str(rep), *flags])
     text = capsys.readouterr().out
-    assert code in (0, 1) and "servo wrist_rotate on wrist_rotate: inputs pos+vel+ff" in text
+    # the arm's wrist servos (kp 60) lag this fast plan by more than the shipped 1° threshold: a failed
+    # verification is exit 1 with the reason, and the report is written all the same
+    assert code == 1 and text.startswith("verify: FAIL")
+    assert "servo wrist_rotate on wrist_rotate: inputs pos+vel+ff" in text
     assert "held at keyframe 'home': shoulder, elbow" in text
     report = json.loads(rep.read_text())
+    assert report["passed"] is False and [r.split(" deg")[0].rsplit(" ", 1)[0] for r in report["reasons"]] == [
+        "orientation error"]
     assert report["keyframe"] == "home" and [a["name"] for a in report["held"]] == ["shoulder", "elbow"]
     # incomplete or stray model options: one line, exit 2, nothing written
     never = tmp_path / "never.csv"
@@ -373,14 +378,14 @@ def test_the_examples_run_end_to_end(tmp_path, capsys):
     from pathlib import Path
 
     root = Path(__file__).resolve().parents[1] / "examples"
-    for name in ("roll_pitch_roll_arm", "own_mujoco_model"):
+    for name in ("08_wrist_on_an_arm", "07_own_mujoco_model"):
         spec = importlib.util.spec_from_file_location(name, root / f"{name}.py")
         module = importlib.util.module_from_spec(spec)
         spec.loader.exec_module(module)
-        assert (module.main(tmp_path / name) if name == "roll_pitch_roll_arm" else module.main()) == 0
+        assert (module.main(tmp_path / name) if name == "08_wrist_on_an_arm" else module.main()) == 0
     text = capsys.readouterr().out
     assert "proper_euler wrist" in text and "verify: PASS" in text and "held at keyframe 'home'" in text
-    report = json.loads((tmp_path / "roll_pitch_roll_arm" / "verify.json").read_text())
+    report = json.loads((tmp_path / "08_wrist_on_an_arm" / "verify.json").read_text())
     assert report["passed"] and report["peak_orientation_error_deg"] < 1.0
 
 

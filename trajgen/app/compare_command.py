@@ -10,6 +10,7 @@ import json
 
 from trajgen.app.model_wrist import model_options, model_wrist
 from trajgen.app.verify_command import check_output
+from trajgen.extras import require
 from trajgen.io import write_atomic
 from trajgen.robot.wrist import load_wrist
 
@@ -19,7 +20,10 @@ DEFAULT_RATE_HZ = 500.0
 def run(args) -> int:
     import trajgen
 
+    require("mujoco", "trajgen compare")
     fig_path = check_output(args.figure, ".png", "figure")
+    if fig_path is not None:
+        require("matplotlib", "--figure")
     json_path = check_output(args.json, ".json", "JSON table")
     model = model_options(args)
     wp = trajgen.load_waypoints(args.waypoints)

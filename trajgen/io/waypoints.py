@@ -73,7 +73,7 @@ class Waypoints:
         Every command that plans a waypoint file plans it with these."""
         rate = rate if rate is not None else self.rate
         if rate is None:
-            raise InputError("no control rate: pass --rate HZ (or set `rate:` in the waypoint file)")
+            raise InputError("no control rate: give rate=HZ (or set `rate:` in the waypoint file)")
         limits = {key: self.limits.get(key) for key in LIMIT_KEYS}
         return {"rate": rate, "dwell": self.dwell or None, **limits, **options}
 
@@ -215,8 +215,10 @@ def load_waypoints(path) -> Waypoints:
     import yaml
 
     path = Path(path)
+    if path.is_dir():
+        raise InputError(f"waypoint file {path} is a folder: give the path of a YAML file")
     if not path.is_file():
-        raise InputError(f"waypoint file {path} does not exist")
+        raise InputError(f"waypoint file {path} does not exist: give the path of a YAML file")
     try:
         text = path.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as exc:

@@ -41,7 +41,13 @@ CHUNK = 1 << 16
 
 
 def sample_times(duration, rate):
-    """t_k = k / rate from 0 through ``duration`` (the last sample is the first at or after it)."""
+    """t_k = k / rate from 0 through ``duration`` (the last sample is the first at or after it).
+
+    Examples
+    --------
+    >>> sample_times(0.05, 100)
+    array([0.  , 0.01, 0.02, 0.03, 0.04, 0.05])
+    """
     return np.arange(sample_count(duration, rate)) / rate
 
 
@@ -180,7 +186,7 @@ class OrientationSpline:
 
     def _samples(self, t) -> Trajectory:
         """q, ω, α and the angular jerk at the times ``t``, a chunk at a time: q̇, q̈ and q⃛ never exist for all
-        of ``t`` at once, and the chunks run on both cores (each writes its own rows)."""
+        of ``t`` at once, and the chunks run on the usable cores (each writes its own rows)."""
         q, omega, alpha, jerk = (np.empty((len(t), w)) for w in (4, 3, 3, 3))  # C order, as callers expect
         self.evaluator  # noqa: B018 (fitted here, once, not by the first two chunks at the same time)
 
