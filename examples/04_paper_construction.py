@@ -20,4 +20,4 @@ chord = np.arccos(np.clip(np.einsum("ij,ij->i", points[:-1], points[1:]), -1, 1)
 for name, spline in (("paper (G2)", paper), ("hermite5 (C2)", stable)):
     print(f"{name:14s} peak speed {np.linalg.norm(spline(u, 1), axis=1).max():.3f} per unit of parameter "
           f"(the largest chord is {chord:.3f} rad)")
-print(f"the paper's control legs per segment: {np.round(paper.info['max_leg'], 3).tolist()}")
+print(f"the paper's control legs per segment: {np.round(paper.info['peak_leg'], 3).tolist()}")

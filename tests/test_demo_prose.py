@@ -15,13 +15,13 @@ NAMES = ["yaw", "pitch", "roll"]
 
 
 def checks(joint_velocity=(1.0, 1.0, 1.0), ends=(0.0, 0.0)):
-    return {"peak_joint_velocity": list(joint_velocity), "max_joint_velocity": [2.0, 2.0, 2.0],
-            "peak_joint_acceleration": [1.0, 1.0, 1.0], "max_joint_acceleration": [5.0, 5.0, 5.0],
+    return {"peak_joint_velocity": list(joint_velocity), "peak_joint_acceleration": [1.0, 1.0, 1.0],
+            "limits": {"max_joint_velocity": [2.0, 2.0, 2.0], "max_joint_acceleration": [5.0, 5.0, 5.0]},
             "start_end_angular_velocity": list(ends)}
 
 
 def report(passed, error=0.4):
-    return types.SimpleNamespace(passed=passed, max_orientation_error_deg=error, rms_orientation_error_deg=0.1,
+    return types.SimpleNamespace(passed=passed, peak_orientation_error_deg=error, rms_orientation_error_deg=0.1,
                                  limits={"max_orientation_error_deg": 1.0},
                                  reasons=[] if passed else [f"orientation error {error} deg exceeds 1 deg"])
 

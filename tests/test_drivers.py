@@ -724,3 +724,4 @@ def test_every_report_field_is_defined_in_the_docstring_and_the_streaming_guide(
     section = (Path(__file__).parents[1] / "docs" / "guides" / "streaming.md").read_text(encoding="utf-8")
     for field in dataclasses.fields(StreamReport):
         assert f"``{field.name}``" in streamer_module.__doc__, field.name
+        assert f"`{field.name}`" in section, field.name

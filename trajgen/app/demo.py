@@ -415,7 +415,7 @@ def joint_limits_phrase(checks_plan: dict, names) -> str:
     over = []
     for kind in ("velocity", "acceleration"):
         peaks = np.asarray(checks_plan[f"peak_joint_{kind}"], float)
-        limits = np.asarray(checks_plan[f"max_joint_{kind}"], float)
+        limits = np.asarray(checks_plan["limits"][f"max_joint_{kind}"], float)
         over += [f"{names[k]} {'speed' if kind == 'velocity' else 'acceleration'} {peaks[k]:.3g} of {limits[k]:g}"
                  for k in np.flatnonzero(peaks > limits * (1 + LIMIT_SLACK))]
     return ("every joint inside its speed and acceleration limits" if not over
