@@ -141,7 +141,7 @@ class Trajectory:
         """``[ω_b, α_b, α̇_b]``: the angular velocity, acceleration and jerk in the body frame (the last None
         without ``jerk``). ``omega``, ``alpha`` and ``jerk`` are world-frame (q̇ = ½ ω ⊗ q); scipy's
         ``RotationSpline(t, 1)`` and ``(t, 2)`` are these body-frame ω_b = Rᵀω and dω_b/dt = Rᵀα
-        (:func:`trajgen.quaternion.body_rates`)."""
+        (:func:`trajgen.geometry.quaternion.body_rates`)."""
         from trajgen.geometry.quaternion import body_rates
 
         rates = body_rates(self.q, self.omega, self.alpha, self.jerk)

@@ -8,7 +8,7 @@ angular velocity ω, ``spline(t, 2)`` the angular acceleration α and ``spline(t
 **Frames.** trajgen's ω, α and jerk are in the *world* frame, q̇ = ½ ω ⊗ q. scipy's ``RotationSpline(t, 1)``
 is the *body*-frame rate ω_b = Rᵀω (q̇ = ½ q ⊗ ω_b) and ``RotationSpline(t, 2)`` its derivative dω_b/dt = Rᵀα;
 they differ from the world-frame values whenever the orientation is not the identity. ``spline(t, order,
-frame="body")`` returns scipy's quantities (and for order 3 d²ω_b/dt², :func:`trajgen.quaternion.body_rates`),
+frame="body")`` returns scipy's quantities (and for order 3 d²ω_b/dt², :func:`trajgen.geometry.quaternion.body_rates`),
 so code written for ``RotationSpline`` switches over unchanged. World frame:
 
 .. math::  ω = 2\,\mathrm{vec}(\dot q ⊗ q^*),\quad α = 2\,\mathrm{vec}(\ddot q ⊗ q^*),\quad
