@@ -110,9 +110,7 @@ class Follower(Streamer):
 
     @staticmethod
     def _set_rate(report, rate: float) -> None:
-        for name in ("rate", "rate_hz", "source_rate", "source_rate_hz"):
-            if hasattr(report, name):
-                setattr(report, name, rate)
+        report.rate = report.source_rate = rate
 
     def _accept(self, generator, source, report, now) -> float | None:
         """Parse what arrived; set the newest good target. Returns its arrival time, or None."""
@@ -255,8 +253,8 @@ class Settle(Exception):
 def default_limits(limits, cfg) -> tuple[float, float, float]:
     """Cartesian limits for following when none are given: half the smallest joint limits (a joint rate is
     |ω| / σ at worst, σ the Jacobian's smallest singular value, near 1 away from the singularity), the
-    velocity also at most ``approach_speed``."""
-    v = 0.5 * min(float(np.min(limits.max_joint_velocity)), cfg.approach_speed)
+    velocity also at most ``max_approach_velocity``."""
+    v = 0.5 * min(float(np.min(limits.max_joint_velocity)), cfg.max_approach_velocity)
     a = 0.5 * float(np.min(limits.max_joint_acceleration))
     j = 0.5 * float(np.min(limits.max_joint_jerk)) if limits.max_joint_jerk is not None else 10.0 * a
     return v, a, j

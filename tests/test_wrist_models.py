@@ -232,12 +232,12 @@ def _independent_run(traj):
     mujoco.mj_fullM(m, home, M)
     inertia = M[4, 4]                                   # wrist_rotate's dof
     d.qpos[qadr] = traj.joints[0]
-    d.qvel[qadr] = traj.joint_vel[0]
+    d.qvel[qadr] = traj.joint_velocity[0]
     mujoco.mj_forward(m, d)
     sid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, "pinch")
     q = [d.site_xquat[sid].copy()]
     steps = int(round(1.0 / (traj.rate * m.opt.timestep)))
-    j, v, a = traj.joints, traj.joint_vel, traj.joint_acc
+    j, v, a = traj.joints, traj.joint_velocity, traj.joint_acceleration
     for k in range(len(traj) - 1):
         # ctrl layout: shoulder, elbow, forearm_roll, wrist_angle (pos vel), wrist_rotate (pos vel ff)
         d.ctrl[:] = [0.4, -0.9, j[k, 0], j[k, 1], v[k, 1], j[k, 2], v[k, 2], inertia * a[k, 2]]
@@ -253,9 +253,9 @@ def test_verify_on_the_arm_agrees_with_an_independent_simulation(arm_plan):
     r = sim.verify(arm_plan, HOME, model=ARM, joint_names=XYX_JOINTS, site="pinch", keyframe="home")
     err, d = _independent_run(arm_plan)
     # required: within 5 %; the same physics read at the same instants agrees to rounding
-    assert r.max_orientation_error_deg == pytest.approx(err.max(), rel=1e-6)
+    assert r.peak_orientation_error_deg == pytest.approx(err.max(), rel=1e-6)
     assert np.allclose(r.error_deg, err, atol=1e-9)
-    assert 0.05 < r.max_orientation_error_deg            # the position-only forearm_roll servo lags: not trivial
+    assert 0.05 < r.peak_orientation_error_deg            # the position-only forearm_roll servo lags: not trivial
     # the report names the servos it drove, their inputs and gains, and the actuators it held
     used = {a["name"]: a for a in r.actuators}
     assert used["forearm_roll"]["inputs"] == ["pos"] and used["forearm_roll"]["kp"] == 60.0
@@ -283,7 +283,7 @@ def test_plan_and_verify_with_model_on_the_command_line(tmp_path, capsys):
     wp = tmp_path / "wp.yaml"
     quats = forward_kinematics(HOME, WAYPOINT_JOINTS)
     wp.write_text(yaml.safe_dump({"waypoints": [{"quat": [float(x) for x in q]} for q in quats],
-                                  "limits": {"angular_velocity": 2.0, "angular_acceleration": 8.0}}))
+                                  "limits": {"max_angular_velocity": 2.0, "max_angular_acceleration": 8.0}}))
     out = tmp_path / "t.csv"
     flags = ["--model", str(xml), "--joints", ",".join(XYX_JOINTS), "--site", "pinch", "--keyframe", "home"]
     assert main(["plan", str(wp), "--rate", "500", "-o", str(out), *flags]) == 0
@@ -293,9 +293,14 @@ def test_plan_and_verify_with_model_on_the_command_line(tmp_path, capsys):
     rep = tmp_path / "v.json"
     code = main(["verify", str(out), "--json", str(rep), *flags])
     text = capsys.readouterr().out
-    assert code in (0, 1) and "servo wrist_rotate on wrist_rotate: inputs pos+vel+ff" in text
+    # the arm's wrist servos (kp 60) lag this fast plan by more than the shipped 1° threshold: a failed
+    # verification is exit 1 with the reason, and the report is written all the same
+    assert code == 1 and text.startswith("verify: FAIL")
+    assert "servo wrist_rotate on wrist_rotate: inputs pos+vel+ff" in text
     assert "held at keyframe 'home': shoulder, elbow" in text
     report = json.loads(rep.read_text())
+    assert report["passed"] is False and [r.split(" deg")[0].rsplit(" ", 1)[0] for r in report["reasons"]] == [
+        "orientation error"]
     assert report["keyframe"] == "home" and [a["name"] for a in report["held"]] == ["shoulder", "elbow"]
     # incomplete or stray model options: one line, exit 2, nothing written
     never = tmp_path / "never.csv"
@@ -310,20 +315,78 @@ def test_plan_and_verify_with_model_on_the_command_line(tmp_path, capsys):
     assert not never.exists()
 
 
+def _model_plan(tmp_path):
+    """A plan for the arm's wrist through the command line, and the flags that name that wrist."""
+    xml = tmp_path / "arm.xml"
+    xml.write_text(XYX_ARM)
+    wp = tmp_path / "wp.yaml"
+    quats = forward_kinematics(HOME, WAYPOINT_JOINTS[:3])
+    wp.write_text(yaml.safe_dump({"waypoints": [{"quat": [float(x) for x in q]} for q in quats],
+                                  "limits": {"max_angular_velocity": 2.0, "max_angular_acceleration": 8.0}}))
+    flags = ["--model", str(xml), "--joints", ",".join(XYX_JOINTS), "--site", "pinch", "--keyframe", "home"]
+    out = tmp_path / "t.csv"
+    assert main(["plan", str(wp), "--rate", "200", "-o", str(out), *flags]) == 0
+    return wp, out, flags
+
+
+def _servos_for(tmp_path, names):
+    doc = yaml.safe_load(trajgen.config_path("servos.yaml").read_text())
+    for joint, name in zip(doc["joints"], names, strict=True):
+        joint["name"] = name
+    path = tmp_path / f"servos-{names[0]}.yaml"
+    path.write_text(yaml.safe_dump(doc))
+    return path
+
+
+def test_stream_on_the_model_and_refused_onto_other_joints(tmp_path, capsys):
+    wp, out, flags = _model_plan(tmp_path)
+    header = out.read_text().splitlines()[0].split(",")
+    assert [c for c in header if c.startswith("joints.")] == [f"joints.{n}" for n in XYX_JOINTS]
+    report = tmp_path / "s.json"
+    servos = _servos_for(tmp_path, XYX_JOINTS)
+    assert main(["stream", str(out), "--emulate", "--dry-run", "--servos", str(servos), "--json", str(report),
+                 *flags]) == 0
+    assert json.loads(report.read_text())["samples_total"] == len(Trajectory.load(out))
+    # onto servos of the shipped yaw–pitch–roll wrist: one line naming both joint lists, before anything moves
+    capsys.readouterr()
+    never = tmp_path / "never.json"
+    assert main(["stream", str(out), "--emulate", "--json", str(never)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "the trajectory's joints are forearm_roll, wrist_angle, wrist_rotate" in err[0]
+    assert "drives yaw, pitch, roll" in err[0] and not never.exists()
+    # servos named for the model, the shipped wrist: the servo check names the mismatch first
+    assert main(["stream", str(out), "--emulate", "--servos", str(servos)]) == 2
+    assert "do not match the wrist's" in capsys.readouterr().err
+
+
+def test_compare_on_the_model(tmp_path):
+    wp, _, flags = _model_plan(tmp_path)
+    table = tmp_path / "c.json"
+    assert main(["compare", str(wp), "--rate", "200", "--json", str(table), *flags]) == 0
+    rows = {r["method"]: r for r in json.loads(table.read_text())["methods"]}
+    api = trajgen.plan(forward_kinematics(HOME, WAYPOINT_JOINTS[:3]), rate=200, max_angular_velocity=2.0,
+                       max_angular_acceleration=8.0, wrist=HOME)
+    assert rows["hermite5"]["status"] == "ok" and rows["hermite5"]["duration"] == api.duration
+    # simulated on the model: the report of the same trajectory verified on the model directly
+    rep = sim.verify(api, HOME, model=ARM, joint_names=XYX_JOINTS, site="pinch", keyframe="home")
+    assert rows["hermite5"]["peak_orientation_error_deg"] == pytest.approx(rep.peak_orientation_error_deg,
+                                                                           rel=1e-9)
+
+
 def test_the_examples_run_end_to_end(tmp_path, capsys):
     import importlib.util
     from pathlib import Path
 
     root = Path(__file__).resolve().parents[1] / "examples"
-    for name in ("roll_pitch_roll_arm", "own_mujoco_model"):
+    for name in ("08_wrist_on_an_arm", "07_own_mujoco_model"):
         spec = importlib.util.spec_from_file_location(name, root / f"{name}.py")
         module = importlib.util.module_from_spec(spec)
         spec.loader.exec_module(module)
-        assert (module.main(tmp_path / name) if name == "roll_pitch_roll_arm" else module.main()) == 0
+        assert (module.main(tmp_path / name) if name == "08_wrist_on_an_arm" else module.main()) == 0
     text = capsys.readouterr().out
     assert "proper_euler wrist" in text and "verify: PASS" in text and "held at keyframe 'home'" in text
-    report = json.loads((tmp_path / "roll_pitch_roll_arm" / "verify.json").read_text())
-    assert report["passed"] and report["max_orientation_error_deg"] < 1.0
+    report = json.loads((tmp_path / "08_wrist_on_an_arm" / "verify.json").read_text())
+    assert report["passed"] and report["peak_orientation_error_deg"] < 1.0
 
 
 def test_plan_imports_mujoco_only_with_model(tmp_path):
@@ -335,7 +398,7 @@ def test_plan_imports_mujoco_only_with_model(tmp_path):
     wp = tmp_path / "wp.yaml"
     quats = forward_kinematics(HOME, WAYPOINT_JOINTS[:2])
     wp.write_text(yaml.safe_dump({"waypoints": [{"quat": [float(x) for x in q]} for q in quats],
-                                  "limits": {"angular_velocity": 2.0, "angular_acceleration": 8.0}}))
+                                  "limits": {"max_angular_velocity": 2.0, "max_angular_acceleration": 8.0}}))
     probe = ("import sys; from trajgen.app.cli import main; rc = main(sys.argv[1:]); "
              "print(rc, 'mujoco' in sys.modules)")
     base = [sys.executable, "-c", probe, "plan", str(wp), "--rate", "200", "-o", str(tmp_path / "t.csv")]
@@ -363,6 +426,6 @@ def test_verify_drives_geared_servos_in_their_own_units():
         m = mujoco.MjModel.from_xml_string(text)
         wrist = sim.wrist_from_mujoco(m, ["j0", "j1", "j2"], "tool")
         r = sim.verify(trajectory_from_joints(wrist, t, j, jd, jdd), wrist, model=m, joint_names=["j0", "j1", "j2"])
-        errors.append(r.max_orientation_error_deg)
+        errors.append(r.peak_orientation_error_deg)
         assert r.actuators[1]["gear"] == (2.0 if text is geared else 1.0)
     assert errors[0] < 1.0 and errors[1] == pytest.approx(errors[0], rel=1e-6)   # same joint-space servo

@@ -1,9 +1,11 @@
 """``trajgen stream``: send a trajectory to the Dynamixel servos (or to emulated ones on a pty).
 
-Nothing moves before every check has passed: configs valid, the trajectory's stream plan within the bus
-budget and the joint limits (:func:`drivers.prepare.prepare`), output paths writable, then, on the bus, the
-servos answering with the expected model numbers and their present positions inside the limits
-(:class:`drivers.streamer.Streamer`).
+Nothing moves before every check has passed: configs valid, the trajectory's joints (named in its CSV header)
+those the servos drive, its stream plan within the bus budget and the joint limits
+(:func:`drivers.prepare.prepare`), output paths writable, then, on the bus, the servos answering with the
+expected model numbers and their present positions inside the limits (:class:`drivers.streamer.Streamer`).
+With ``--model XML --joints A,B,C --site S [--keyframe K]`` the wrist is that of a user's MuJoCo model, as for
+``plan`` and ``verify`` (planning limits from ``--wrist``): the servos drive the model's joints.
 
 With ``--follow SOURCE`` live targets replace the trajectory (:mod:`drivers.follow`): the same checks before
 motion (configs, the bus budget at the control rate, output paths, the source opened — a UDP port bound —
@@ -24,6 +26,7 @@ from drivers.emulator import FAULT_KINDS, Emulator
 from drivers.prepare import prepare
 from drivers.streamer import Streamer
 from trajgen import Trajectory
+from trajgen.app.model_wrist import model_options
 from trajgen.errors import InputError
 from trajgen.io import check_writable, config_path, write_atomic
 
@@ -94,17 +97,17 @@ def _progress_printer():
 
 
 def _summary(report, where: str) -> str:
-    how = (f"resampled from {report.source_rate_hz:g} Hz" if report.resampled else "the trajectory's own samples")
+    how = (f"resampled from {report.source_rate:g} Hz" if report.resampled else "the trajectory's own samples")
     if report.speed_scale != 1:
         how += f", speed scale {report.speed_scale:g}"
     if report.dry_run:
         return (f"trajgen stream: dry run on {where}: would send {report.approach_samples} approach goals "
-                f"({report.approach_duration_s:.2f} s) and {report.samples_total} trajectory goals at "
-                f"{report.rate_hz:g} Hz ({how}); within the limits ({', '.join(report.limits_checked)}); "
+                f"({report.approach_duration:.2f} s) and {report.samples_total} trajectory goals at "
+                f"{report.rate:g} Hz ({how}); within the limits ({', '.join(report.limits_checked)}); "
                 f"goal ranges (ticks) {report.goal_range_ticks}")
-    return (f"trajgen stream: {report.samples_sent}/{report.samples_total} samples to {where} at {report.rate_hz:g} Hz "
-            f"({how}; achieved {report.achieved_rate_hz:.1f} Hz), {report.skipped_cycles} skipped, "
-            f"{report.late_cycles} late cycles, max lateness {report.max_lateness_ms:.2f} ms, "
+    return (f"trajgen stream: {report.samples_sent}/{report.samples_total} samples to {where} at {report.rate:g} Hz "
+            f"({how}; achieved {report.achieved_rate:.1f} Hz), {report.skipped_cycles} skipped, "
+            f"{report.late_cycles} late cycles, max lateness {report.peak_lateness_ms:.2f} ms, "
             f"{report.position_clamps + report.velocity_clamps} clamps")
 
 
@@ -128,6 +131,11 @@ def _run_follow(args, faults) -> int:
 
     cfg = load_servos(args.servos or config_path("servos.yaml"))
     wrist = load_wrist(args.wrist or config_path("wrist.yaml"))
+    model = model_options(args)
+    if model:
+        from trajgen.app.model_wrist import model_wrist
+
+        wrist = model_wrist(model, wrist)[1]
     check_joint_names(cfg, wrist.joint_names)
     rate = args.rate if args.rate is not None else cfg.rate
     if rate is None:
@@ -179,6 +187,11 @@ def run(args) -> int:
     from trajgen.robot.wrist import load_wrist
 
     wrist = load_wrist(args.wrist or config_path("wrist.yaml"))
+    model = model_options(args)
+    if model:
+        from trajgen.app.model_wrist import model_wrist
+
+        wrist = model_wrist(model, wrist)[1]
     traj = Trajectory.load(args.trajectory)
     ready = prepare(traj, cfg, wrist, rate=args.rate, speed_scale=args.speed_scale)
     _check_outputs(args)

@@ -1,9 +1,9 @@
 """Checks of config and input values, one clear line each (shared by the YAML loaders of the core and ``sim``).
 
 Every check returns the value in the form the caller needs or raises :class:`~trajgen.errors.InputError` with
-one line: ``where`` (file and key, e.g. ``"wrist.yaml: limits.joint_velocity"``), what is wrong, and what to
-give instead. ``trajgen.io`` exports them as :func:`check_number`, :func:`check_keys`, :func:`check_vector`,
-:func:`check_per_joint` and :func:`check_flag`.
+one line: ``where`` (file and key, e.g. ``"wrist.yaml: limits.max_joint_velocity"``), what is wrong, and what to
+give instead. ``trajgen.io`` exports them as :func:`~trajgen.io.check_number`, :func:`~trajgen.io.check_keys`,
+:func:`~trajgen.io.check_vector`, :func:`~trajgen.io.check_per_joint` and :func:`~trajgen.io.check_flag`.
 """
 
 from __future__ import annotations
@@ -16,7 +16,7 @@ from trajgen.errors import InputError
 
 
 def number(value, where: str, *, integer: bool = False, positive: bool = False, nonnegative: bool = False):
-    """``value`` as a finite number (int when ``integer``), or an :class:`InputError` naming ``where``."""
+    """``value`` as a finite number (int when ``integer``), or an :class:`~trajgen.errors.InputError` naming ``where``."""
     if isinstance(value, bool) or not isinstance(value, (int, float)) or (integer and not isinstance(value, int)):
         kind = "an integer" if integer else "a number"
         raise InputError(f"{where} must be {kind}, got {value!r}")
@@ -29,14 +29,23 @@ def number(value, where: str, *, integer: bool = False, positive: bool = False, 
     return value
 
 
-def check_keys(mapping, allowed, where: str) -> dict:
-    """``mapping`` itself if it is a dict whose keys all lie in ``allowed``; a typo is named, never ignored."""
+def check_keys(mapping, allowed, where: str, renamed: dict | None = None) -> dict:
+    """``mapping`` itself if it is a dict whose keys all lie in ``allowed``; a typo is named, never ignored, and
+    a key of ``renamed`` (old name -> new name, see ``docs/vocabulary.md``) is named with its new name."""
     if not isinstance(mapping, dict):
         raise InputError(f"{where} must be a mapping of keys to values, got {type(mapping).__name__}")
     unknown = sorted(set(mapping) - set(allowed), key=str)
+    old = [k for k in unknown if k in (renamed or {})]
+    if old:
+        raise InputError(renamed_key(where, old[0], renamed[old[0]]))
     if unknown:
         raise InputError(f"{where}: unknown key {unknown[0]!r}; allowed keys are {', '.join(sorted(allowed))}")
     return mapping
+
+
+def renamed_key(where: str, old, new: str) -> str:
+    """The one line that refuses a key renamed since an earlier version."""
+    return f"{where}: key {old!r} renamed: use {new}"
 
 
 def check_vector(value, n: int, where: str) -> np.ndarray:
