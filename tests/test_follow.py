@@ -151,3 +151,18 @@ def test_follow_options_are_checked(tmp_path, capsys):
     assert main(["stream", "x.csv", "--max-angular-velocity", "1", "--emulate"]) == 2
     err = capsys.readouterr().err
     assert "tcp://x:1" in err and "--allow" in err
+
+
+def test_follow_report_keys_are_the_vocabulary_s():
+    import dataclasses
+    from pathlib import Path
+
+    from drivers.follow import FollowReport
+    from drivers.streamer import StreamReport
+
+    text = (Path(__file__).resolve().parents[1] / "docs" / "vocabulary.md").read_text()
+    section = text.split("## Follow report", 1)[1].split("\n## ", 1)[0]
+    listed = {name for row in section.splitlines() if row.startswith("| `")
+              for name in row.split("|")[1].replace("`", "").replace(" ", "").split(",")}
+    extra = {f.name for f in dataclasses.fields(FollowReport)} - {f.name for f in dataclasses.fields(StreamReport)}
+    assert listed == extra

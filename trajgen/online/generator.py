@@ -1,9 +1,9 @@
 r"""Online orientation generation: follow a target that may change every cycle, from any safe state, within
 norm limits on the true angular velocity, acceleration and jerk, exactly on SO(3).
 
-Each call of :meth:`OnlineGenerator.step` advances one period :math:`h = 1/\text{rate}` with a constant world
-angular jerk :math:`u`, so :math:`α` is piecewise linear and :math:`ω` piecewise quadratic in time, continuous
-(no jumps, whatever the target does). The orientation is integrated from :math:`\dot q = \tfrac12 ω ⊗ q` by
+Each call of :meth:`trajgen.OnlineGenerator.step` advances one period :math:`h = 1/\text{rate}` with a
+piecewise-constant world angular jerk :math:`u`, so :math:`α` is piecewise linear and :math:`ω` piecewise
+quadratic in time, both continuous (no jumps, whatever the target does). The orientation is integrated from :math:`\dot q = \tfrac12 ω ⊗ q` by
 the Magnus expansion of the polynomial ω over the period (Iserles & Nørsett 1999),
 
 .. math:: q_{k+1} = \exp\!\big(\tfrac12 Ω\big) ⊗ q_k,\qquad
@@ -38,7 +38,7 @@ Choice of the jerk, recomputed every cycle from the state (model-predictive; not
 
 A rest-to-rest move along a geodesic keeps :math:`\hat e` fixed, ν⊥ = 0, and is the one-axis double-S
 profile sampled on the cycle grid. A target given with a rate ω_T moves on at that rate (``exp(½ ω_T t) ⊗
-q_T``) until the next :meth:`~OnlineGenerator.set_target`; the generator catches it and moves with it.
+q_T``) until the next :meth:`~trajgen.OnlineGenerator.set_target`; the generator catches it and moves with it.
 
 With a ``wrist`` every target is checked by the wrist's inverse kinematics before it is accepted (inside the
 joint ranges and outside ``singularity_margin``; :class:`~trajgen.errors.UnreachableError` otherwise, the
@@ -120,8 +120,8 @@ def _root(f, lo, hi, flo, fhi, steps=40):
 
 
 class OnlineSample:
-    """One output sample: time ``t`` (s since :meth:`OnlineGenerator.reset`), orientation ``q`` (w, x, y, z),
-    world-frame ``omega``, ``alpha``, ``jerk`` (the jerk held over the period that ended here) as tuples,
+    """One output sample: time ``t`` (s since :meth:`trajgen.OnlineGenerator.reset`), orientation ``q``
+    (w, x, y, z), world-frame ``omega``, ``alpha``, ``jerk`` (the jerk held over the period that ended here) as tuples,
     ``reached``; with a wrist also ``joints``, ``joint_velocity``, ``joint_acceleration``, ``joint_jerk``
     (tuples, rad and its rates), else None."""
 
