@@ -3,8 +3,9 @@ norm limits on the true angular velocity, acceleration and jerk, exactly on SO(3
 
 Each call of :meth:`trajgen.OnlineGenerator.step` advances one period :math:`h = 1/\text{rate}` with a
 piecewise-constant world angular jerk :math:`u`, so :math:`α` is piecewise linear and :math:`ω` piecewise
-quadratic in time, both continuous (no jumps, whatever the target does). The orientation is integrated from :math:`\dot q = \tfrac12 ω ⊗ q` by
-the Magnus expansion of the polynomial ω over the period (Iserles & Nørsett 1999),
+quadratic in time, both continuous (no jumps, whatever the target does). The orientation is integrated
+from :math:`\dot q = \tfrac12 ω ⊗ q` by the Magnus expansion of the polynomial ω over each piece (Iserles &
+Nørsett 1999),
 
 .. math:: q_{k+1} = \exp\!\big(\tfrac12 Ω\big) ⊗ q_k,\qquad
           Ω = ω h + α \tfrac{h^2}2 + u \tfrac{h^3}6
@@ -64,7 +65,7 @@ DEADBEAT_CYCLES = (3, 5, 8)  # landings tried, shortest first
 PLAN_SLACK = 10 * laws.REL_TOL
 ORBIT_FRACTION = 0.3       # stop first when braking would drift sideways by more than this share of |e|
 LANDING_TOL = 1e-12        # rad: a straight stop may end this far from the target (then reached at once)
-E_NOISE = 1e-14            # rad: the rounding of the error vector e from unit quaternions (with margin)       # blend resolution of the safety filter: 2⁻¹² of the jerk change
+E_NOISE = 1e-14            # rad: the rounding of the error vector e from unit quaternions (with margin)
 
 
 def _advance(q, w, a, u, h):
@@ -75,9 +76,12 @@ def _advance(q, w, a, u, h):
     ux, uy, uz = u
     h2, h3 = h * h, h * h * h
     c1, c2, c3 = h3 / 12.0, h2 * h2 / 24.0, h2 * h3 / 120.0
-    ox = wx * h + ax * h2 / 2 + ux * h3 / 6 - c1 * (wy * az - wz * ay) - c2 * (wy * uz - wz * uy) - c3 * (ay * uz - az * uy)
-    oy = wy * h + ay * h2 / 2 + uy * h3 / 6 - c1 * (wz * ax - wx * az) - c2 * (wz * ux - wx * uz) - c3 * (az * ux - ax * uz)
-    oz = wz * h + az * h2 / 2 + uz * h3 / 6 - c1 * (wx * ay - wy * ax) - c2 * (wx * uy - wy * ux) - c3 * (ax * uy - ay * ux)
+    ox = (wx * h + ax * h2 / 2 + ux * h3 / 6
+          - c1 * (wy * az - wz * ay) - c2 * (wy * uz - wz * uy) - c3 * (ay * uz - az * uy))
+    oy = (wy * h + ay * h2 / 2 + uy * h3 / 6
+          - c1 * (wz * ax - wx * az) - c2 * (wz * ux - wx * uz) - c3 * (az * ux - ax * uz))
+    oz = (wz * h + az * h2 / 2 + uz * h3 / 6
+          - c1 * (wx * ay - wy * ax) - c2 * (wx * uy - wy * ux) - c3 * (ax * uy - ay * ux))
     return (multiply(exp_rotvec(ox, oy, oz), q),
             (wx + ax * h + ux * h2 / 2, wy + ay * h + uy * h2 / 2, wz + az * h + uz * h2 / 2),
             (ax + ux * h, ay + uy * h, az + uz * h))
