@@ -186,8 +186,8 @@ class Follower(Streamer):
                         self._collect(rows[-1], start, report)
                         pending = False
                     bus.write_goals(cmd)
-                    if waiting is not None:
-                        latencies.append(time.perf_counter() - waiting)
+                    if waiting is not None:             # a target queued before the first cycle waits from t0
+                        latencies.append(time.perf_counter() - max(waiting, t0))
                         waiting = None
                     last_cmd = cmd
                     row = np.full(len(self.log_columns), np.nan)

@@ -14,7 +14,7 @@ ROOT = Path(__file__).resolve().parents[1]
 EXAMPLES = sorted((ROOT / "examples").glob("*.py"))
 #: examples that need an extra, by the module they import
 NEEDS = {"07_own_mujoco_model.py": "mujoco", "08_wrist_on_an_arm.py": "mujoco",
-         "09_stream_to_emulated_servos.py": "dynamixel_sdk"}
+         "09_stream_to_emulated_servos.py": "dynamixel_sdk", "10_follow_teleop.py": "dynamixel_sdk"}
 
 
 def test_examples_are_numbered_one_feature_each():

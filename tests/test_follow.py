@@ -33,7 +33,7 @@ BAD_LINES = [b"garbage\n", b'{"quat": [1, 0, 0]}\n', b'{"quat": [NaN, 0, 0, 1]}\
 
 def _servos_file(tmp_path, **changes):
     data = yaml.safe_load(config_path("servos.yaml").read_text())
-    data.update(watchdog_ms=0, max_stall_ms=5000, rate=100, **changes)
+    data.update(watchdog_ms=0, max_stall_ms=5000, rate=100, comm_retries=5, **changes)
     path = tmp_path / "servos.yaml"
     path.write_text(yaml.safe_dump(data))
     return str(path)
