@@ -183,7 +183,9 @@ class OnlineGenerator:
 
     ``max_angular_velocity``, ``max_angular_acceleration`` and ``max_angular_jerk`` bound the norms of the
     world-frame ω, α and jerk of the output. Call :meth:`reset` with the present state, :meth:`set_target`
-    whenever a target arrives, and :meth:`step` once per period.
+    whenever a target arrives, and :meth:`step` once per period. ``last_law`` names the law that chose the
+    last cycle's jerk (``landing``, ``dead-beat``, ``stopping``, ``line``, ``switch``, ``stop``, ``early stop``,
+    ``fallback`` or ``rest``; see the module docstring), for diagnostics.
     """
 
     def __init__(self, rate, *, max_angular_velocity, max_angular_acceleration, max_angular_jerk, wrist=None):
@@ -220,6 +222,7 @@ class OnlineGenerator:
                              f"within the limits ({V:g} rad/s, {A:g} rad/s², {J:g} rad/s³): braking at full jerk "
                              f"would reach {reach:.6g} rad/s; start slower or raise max_angular_jerk")
         self.t = 0.0
+        self.last_law = "rest"          # which law chose the last cycle's jerk (diagnostics)
         self._q, self._w, self._a, self._u = q, w, a, (0.0, 0.0, 0.0)
         self._target, self._target_w = q, (0.0, 0.0, 0.0)
         self._joints = None
@@ -271,6 +274,7 @@ class OnlineGenerator:
         q, (wx, wy, wz), (ax, ay, az) = self._q, self._w, self._a
         tx, ty, tz = self._target_w
         if self._reached and tx == 0.0 and ty == 0.0 and tz == 0.0:
+            self.last_law = "rest"
             self.t += h
             self._u = (0.0, 0.0, 0.0)
             return self._sample()
@@ -397,21 +401,21 @@ class OnlineGenerator:
         on_stop = stop >= d * (1.0 - 1e-12) - 1e-15
         landing = self._last_stop(ex, ey, ez, nx, ny, nz, d) if stop >= d * (1.0 - 1e-5) - LANDING_TOL else None
         if landing is not None and self._plan_safe(landing):
-            self._law = "landing"
+            self.last_law = "landing"
             return landing
         u = self._deadbeat(ex, ey, ez, nx, ny, nz, self._gains[:1])
         if u is not None:
-            self._law = "dead-beat"
+            self.last_law = "dead-beat"
             return ((h, u),)
         # the longer landings only where the line law is not simply following its stop: they are slower
         u = None if on_stop else self._deadbeat(ex, ey, ez, nx, ny, nz, self._gains[1:])
         if u is not None:
-            self._law = "dead-beat"
+            self.last_law = "dead-beat"
             return ((h, u),)
         if s > 1e-6 * nn and s * (nn / A + A / J + h) > ORBIT_FRACTION * d:
             # braking now would still drift sideways by a good part of the distance: the error direction
             # would turn faster than the line law can follow (and could orbit the target); stop first
-            self._law = "stopping"
+            self.last_law = "stopping"
             return ((h, self._filtered(self._stopping(nx, ny, nz))),)
         if on_stop:
             plan = [(tau, _clip(j * dx + px, j * dy + py, j * dz + pz, J)) for tau, j in laws.stop_pieces(v, a, J, A, h)]
@@ -425,25 +429,25 @@ class OnlineGenerator:
 
             hi = short(h)
             if hi <= 0.0:
-                self._law = "line"
+                self.last_law = "line"
                 return ((h, u),)
             ts = _root(short, 0.0, h, stop - d, hi)     # short(0) is the stop computed above
             vs, as_ = v + ts * (a + ts * up / 2), a + ts * up
             plan = [(ts, u)] + [(tau, _clip(j * dx + px, j * dy + py, j * dz + pz, J))
                                 for tau, j in laws.stop_pieces(vs, as_, J, A, h - ts)]
         if self._plan_safe(plan):
-            self._law = "stop" if on_stop else "switch"
+            self.last_law = "stop" if on_stop else "switch"
             return plan
         if not on_stop:                     # the switch inside the cycle left the safe set: stop from now
             plan = [(tau, _clip(j * dx + px, j * dy + py, j * dz + pz, J)) for tau, j in laws.stop_pieces(v, a, J, A, h)]
             if self._plan_safe(plan):
-                self._law = "early stop"
+                self.last_law = "early stop"
                 return plan
         u = self._deadbeat(ex, ey, ez, nx, ny, nz, self._gains[1:]) if on_stop else None
         if u is not None:
-            self._law = "dead-beat"
+            self.last_law = "dead-beat"
             return ((h, u),)
-        self._law = "fallback"
+        self.last_law = "fallback"
         return ((h, self._filtered(plan[0][1])),)
 
     def _plan_safe(self, plan) -> bool:
