@@ -322,3 +322,11 @@ def test_compare_plans_the_file_as_plan_does_every_limit_included(tmp_path):
         assert row["method"] == "hermite5" and row["duration"] == durations[path.stem]
     # the jerk limit is in force in both commands: it lengthens the plan
     assert durations["jerk"] > 1.1 * durations["free"]
+
+
+def test_a_renamed_option_names_its_new_spelling(capsys, trajectory):
+    with pytest.raises(SystemExit) as exc:
+        main(["verify", str(trajectory), "--plot", "p.png"])
+    assert exc.value.code == EXIT_BAD_INPUT
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err[-1] == "trajgen verify: error: --plot renamed: use --figure"
