@@ -8,7 +8,7 @@ angular velocity ω, ``spline(t, 2)`` the angular acceleration α and ``spline(t
 **Frames.** trajgen's ω, α and jerk are in the *world* frame, q̇ = ½ ω ⊗ q. scipy's ``RotationSpline(t, 1)``
 is the *body*-frame rate ω_b = Rᵀω (q̇ = ½ q ⊗ ω_b) and ``RotationSpline(t, 2)`` its derivative dω_b/dt = Rᵀα;
 they differ from the world-frame values whenever the orientation is not the identity. ``spline(t, order,
-frame="body")`` returns scipy's quantities (and for order 3 d²ω_b/dt², :func:`trajgen.quaternion.body_rates`),
+frame="body")`` returns scipy's quantities (and for order 3 d²ω_b/dt², :func:`trajgen.geometry.quaternion.body_rates`),
 so code written for ``RotationSpline`` switches over unchanged. World frame:
 
 .. math::  ω = 2\,\mathrm{vec}(\dot q ⊗ q^*),\quad α = 2\,\mathrm{vec}(\ddot q ⊗ q^*),\quad
@@ -41,7 +41,13 @@ CHUNK = 1 << 16
 
 
 def sample_times(duration, rate):
-    """t_k = k / rate from 0 through ``duration`` (the last sample is the first at or after it)."""
+    """t_k = k / rate from 0 through ``duration`` (the last sample is the first at or after it).
+
+    Examples
+    --------
+    >>> sample_times(0.05, 100)
+    array([0.  , 0.01, 0.02, 0.03, 0.04, 0.05])
+    """
     return np.arange(sample_count(duration, rate)) / rate
 
 
@@ -180,7 +186,7 @@ class OrientationSpline:
 
     def _samples(self, t) -> Trajectory:
         """q, ω, α and the angular jerk at the times ``t``, a chunk at a time: q̇, q̈ and q⃛ never exist for all
-        of ``t`` at once, and the chunks run on both cores (each writes its own rows)."""
+        of ``t`` at once, and the chunks run on the usable cores (each writes its own rows)."""
         q, omega, alpha, jerk = (np.empty((len(t), w)) for w in (4, 3, 3, 3))  # C order, as callers expect
         self.evaluator  # noqa: B018 (fitted here, once, not by the first two chunks at the same time)
 
