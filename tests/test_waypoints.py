@@ -215,7 +215,7 @@ def test_parse_waypoints_directly():
 
 
 def test_angular_jerk_limit_is_applied(tmp_path):
-    """`limits: {angular_jerk}` limits the tool jerk of the plan (rad/s³), and plan info reports the peak."""
+    """`limits: {max_angular_jerk}` limits the tool jerk of the plan (rad/s³), and plan info reports the peak."""
     path = write(tmp_path, """
 waypoints:
   - {rotvec: [0, 0, 0]}
