@@ -462,14 +462,15 @@ def smoothness(alpha, jerk):
     return np.array([a.max(), j.max(), np.sqrt(np.mean(a * a))])
 
 
-#: rough walks (seed, waypoints) and whether the C⁴ curve p/|p| itself meets the RotationSpline bounds there
-ROUGH_SETS = {(0, 60): True, (13, 150): True, (7, 400): True, (16, 60): False}
+#: rough walks (seed, waypoints) and whether the ambient curve p/|p| itself meets the RotationSpline bounds there
+#: (all four since the cubic knots: seed 16's jerk had been 1.65× with the quintic alone)
+ROUGH_SETS = {(0, 60): True, (13, 150): True, (7, 400): True, (16, 60): True}
 
 
 @pytest.fixture(scope="module", params=list(ROUGH_SETS), ids=lambda p: f"seed{p[0]}-{p[1]}")
 def rough(request):
     """A rough walk (tests/walks.py) sampled at 2 kHz over its interior (third to third-last waypoint):
-    the spline, RotationSpline, and the C⁴ curve p/|p| that the construction follows."""
+    the spline, RotationSpline, and the ambient curve p/|p| that the construction follows."""
     seed, count = request.param
     q, times = rough_walk(seed, count)
     rot = Rotation.from_quat(q, scalar_first=True)
@@ -484,7 +485,7 @@ def rough(request):
 
 
 def test_rough_walk_follows_its_c4_curve(rough):
-    """The curve keeps at most the roughness of the C⁴ curve p/|p| it converges to: refinement stops when
+    """The curve keeps at most the roughness of the ambient curve p/|p| it converges to: refinement stops when
     the third derivative is within 5 % (JERK_TOL) of q⃛ on every segment (measured ≤ 3 % over 20 walks)."""
     ratio = rough["ours"] / rough["c4"]
     assert np.all(ratio <= 1.05), ratio
@@ -495,12 +496,12 @@ def test_rough_walk_follows_its_c4_curve(rough):
 def test_rough_walk_smoother_than_rotation_spline(rough, bound):
     """Peak |α| ≤ 0.9×, peak jerk ≤ 1.5× and RMS |α| ≤ 1.35× RotationSpline's on the same waypoints.
 
-    These are the C⁴ curve's own levels on most walks; on some (here seed 16, and 8 of the 20 in
-    bench/smooth_bench.py) p/|p| itself exceeds them, and the spline then follows it (previous test).
+    These are the ambient curve's own levels on most walks; where p/|p| itself exceeds them (some of the
+    walks in bench/smooth_bench.py) the spline follows it (previous test).
     """
     if rough["meets"]:
         assert np.all(rough["ours"] / rough["rs"] <= bound), rough["ours"] / rough["rs"]
-    else:  # the exceedance is the C⁴ curve's own
+    else:  # the exceedance is the ambient curve's own
         assert np.any(rough["c4"] / rough["rs"] > bound)
 
 
@@ -553,9 +554,10 @@ def test_refined_controls_are_the_hermite_segments_of_the_refined_knots(data):
         z = quat.align_signs(z)
         times = np.arange(len(z)) * 0.1
         times[200:] += 5.0
-    splines = hermite_spline._derivative_splines(ambient_spline(z, times))
-    v, a, jerk = hermite_spline._knot_jets(splines, z, times)
-    kz, kt, kv, ka, way, ctrl, legs, chord = hermite_spline._refine(splines, z.T, times, v, a, (False, False), jerk)
+    curve = ambient_spline(z, times)
+    splines = hermite_spline._derivative_splines(curve)
+    v, a, jerk, jerk_in = hermite_spline._knot_jets(curve)
+    kz, kt, kv, ka, way, ctrl, legs, chord = hermite_spline._refine(splines, z.T, times, v, a, jerk, jerk_in)
     assert 0 < (~way).sum() and np.all(np.diff(kt) > 0)
     np.testing.assert_array_equal(kt[way], times)
     np.testing.assert_array_equal(kz[way], z)

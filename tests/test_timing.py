@@ -419,7 +419,8 @@ def test_shipped_wrist_joint_limits_hold_on_every_sample():
     ratios = [np.abs(x).max(axis=0) / lim for x, lim in
               ((jv, wrist.max_joint_velocity), (ja, wrist.max_joint_acceleration), (jj, wrist.max_joint_jerk))]
     assert max(r.max() for r in ratios) <= 1 + SLACK
-    assert max(r.max() for r in ratios) >= 0.99
+    tool = (np.linalg.norm(traj.omega, axis=1).max() / 3.0, np.linalg.norm(traj.alpha, axis=1).max() / 30.0)
+    assert max(max(r.max() for r in ratios), *tool) >= 0.99  # a joint's limit or the tool's
     np.testing.assert_allclose(traj.info["peak_joint_velocity"], np.abs(jv).max(axis=0), rtol=1e-9)
     np.testing.assert_allclose(traj.info["peak_joint_jerk"], np.abs(jj).max(axis=0), rtol=1e-9)
     _assert_sampled_limits(traj, 3.0, 30.0)

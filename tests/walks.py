@@ -130,3 +130,29 @@ def polygon_stray(path, waypoints, chunk=4096):
             best = np.minimum(best, d.min(axis=1))
         worst = max(worst, float(best.max()))
     return 2.0 * worst
+
+
+def coarse_cases(rng, count, lo_count=4, hi_count=16, kinds=("chord", "uniform"), lo_deg=5.0, hi_deg=140.0):
+    """``count`` coarse taught-pose walks of ``lo_count``–``hi_count`` waypoints (:func:`coarse_walk`), timed
+    by turns with each of ``kinds`` (:func:`waypoint_times`): a list of (quaternions, times, kind)."""
+    cases = []
+    for i in range(count):
+        q = coarse_walk(rng, int(rng.integers(lo_count, hi_count + 1)), lo_deg, hi_deg)
+        kind = kinds[i % len(kinds)]
+        cases.append((q, waypoint_times(rng, q, kind), kind))
+    return cases
+
+
+def world_rate_by_differences(rotations, dt):
+    """ω (M−2, 3) of sampled scipy ``Rotation``s at a step ``dt`` by central differences of the rotations
+    themselves, log(R_{k+1} R_{k−1}ᵀ) / 2dt (world frame), independent of any derivative code."""
+    return (rotations[2:] * rotations[:-2].inv()).as_rotvec() / (2.0 * dt)
+
+
+def proper_euler_middle_distance(rotations):
+    """Distance (rad) of a roll–pitch–roll (x, y, x) wrist's middle joint from its singularity, for a wrist
+    with base and tool frames at the identity: R = Rx(a) Ry(b) Rx(c) has R₀₀ = cos b, singular at b = 0, π,
+    so the distance is min(b, π − b) with b = arccos R₀₀ (read here as atan2 of |R x̂ × x̂| and R₀₀)."""
+    m = rotations.as_matrix()
+    b = np.arctan2(np.hypot(m[:, 1, 0], m[:, 2, 0]), m[:, 0, 0])
+    return np.minimum(b, np.pi - b)

@@ -19,15 +19,19 @@ Neighbouring segments share v_i and a_i, hence position, velocity and accelerati
 every joint: the curve is C² in time, so in particular G1 and G2 (Theorems 3 and 5) with equal speeds.
 Every segment depends only on its own two waypoints' data, so nothing can grow along the chain.
 
-The waypoint derivatives are chosen globally, in O(N) with a banded solve: the quintic C⁴ interpolating
-spline p(t) of the points in the ambient space R^{m+1} (the minimiser of ∫|p‴|², clamped to the boundary
-velocity and acceleration), read through the normalisation q = p/|p| onto the sphere. At a knot |p| = 1 and
+The waypoint derivatives are chosen globally, in O(N): an interpolating curve p(t) of the points in the
+ambient space R^{m+1} (:mod:`trajgen.splines.ambient_curve`: piecewise quintic, C⁴ where it is the quintic
+spline and C² where a knot takes the cubic spline's data, chosen knot by knot so that no piece strays from
+its chord much more than the cubic's; at rest at an end knot unless end data are given), read through the
+normalisation q = p/|p| onto the sphere. At a knot |p| = 1 and
 
 .. math::  v = P\dot p,\qquad a = P\ddot p − 2⟨z, \dot p⟩ v,\qquad P = I − z z^⊤,
 
 the velocity and covariant acceleration of the normalised curve. Because normalisation is smooth near the
-sphere these inherit the quintic spline's accuracy (O(h⁵) for v, O(h⁴) for a on smooth data), so the
-spherical curve follows a smooth path far more closely than a cubic construction.
+sphere these inherit the quintic spline's accuracy on smooth data (O(h⁵) for v, O(h⁴) for a), so the
+spherical curve follows a smooth path far more closely than a cubic construction, and the cubic's shape
+where taught poses turn sharply. The curve q satisfies the end conditions itself, so the refinement below
+converges toward a curve that starts and stops as asked, ends included.
 
 Knots on the curve where the data are rough
 --------------------------------------------
@@ -66,13 +70,13 @@ continuous. A repeat without a time in between is an error.
 from __future__ import annotations
 
 import numpy as np
-from scipy.interpolate import make_interp_spline
 
 from trajgen.curves import jet_casteljau as jets
 from trajgen.curves.bezier import inner_controls
 from trajgen.curves.piecewise import BezierSpline
 from trajgen.errors import InputError
 from trajgen.geometry import sphere
+from trajgen.splines.ambient_curve import ambient_curve
 
 DEGREE = 5
 #: steps shorter than this (rad) count as a repeated waypoint
@@ -80,31 +84,13 @@ REPEAT_TOL = 1e-12
 
 
 def ambient_spline(points, times, start=(None, None), end=(None, None)):
-    """The C⁴ quintic interpolating spline p(t) of the points in R^{m+1} (a scipy ``BSpline``).
+    """The ambient curve p(t) of the points in R^{m+1} (:func:`trajgen.splines.ambient_curve.ambient_curve`):
+    callable as ``p(t, nu)`` like a scipy spline, with its knot data.
 
-    ``start`` and ``end`` are (velocity, covariant acceleration) at the ends, tangent there, or None.
-    Given values clamp the spline (they are data); with none given the ends are not-a-knot (below six
-    points a natural cubic); opposite a given end the spline is natural (p‴ = p⁗ = 0).
+    ``start`` and ``end`` are (velocity, covariant acceleration) at the ends, tangent there, or None; given
+    values clamp the curve (they are data); with none given it is at rest at that end knot.
     """
-    z = np.asarray(points, float)
-    dim = z.shape[1]
-
-    def ambient_bc(point, vel, acc):
-        if vel is None and acc is None:
-            return None
-        vel = np.zeros(dim) if vel is None else np.asarray(vel, float)
-        acc = np.zeros(dim) if acc is None else np.asarray(acc, float)
-        # ambient second derivative of a curve on the sphere: covariant part minus |v|² z
-        return [(1, vel), (2, acc - np.dot(vel, vel) * point)]
-
-    given = (ambient_bc(z[0], *start), ambient_bc(z[-1], *end))
-    if given == (None, None):
-        # not-a-knot quintic; below six points the natural cubic (a geodesic-like chord for two)
-        degree, bc = (DEGREE, None) if len(z) >= DEGREE + 1 else (3, "natural")
-    else:
-        free = [(3, np.zeros(dim)), (4, np.zeros(dim))]
-        degree, bc = DEGREE, tuple(free if g is None else g for g in given)
-    return make_interp_spline(times, z, k=degree, bc_type=bc)
+    return ambient_curve(points, times, start, end)
 
 
 def normalised_derivatives(p, pd, pdd):
@@ -121,24 +107,14 @@ def normalised_derivatives(p, pd, pdd):
 
 
 def knot_derivatives(points, times, start=(None, None), end=(None, None)):
-    """Velocities and covariant accelerations at the knots from the ambient C⁴ quintic spline.
+    """Velocities and covariant accelerations at the knots of q = p/|p| (:func:`ambient_spline`).
 
-    ``start`` and ``end`` are (velocity, covariant acceleration) at the ends, tangent there, or None
-    (:func:`ambient_spline`); given values are returned exactly at the ends. An end left None is estimated
-    like the interior and then set to rest *at that knot only*: the derivative estimates inside are those of
-    the free spline, so the rest-to-rest default changes only the first and last segment instead of bending
-    the whole curve (boundary effects of a quintic spline decay only by ≈ 0.43 per knot).
-    Returns ``(v, a)``, each (N, m+1), tangent at the points.
+    ``start`` and ``end`` are (velocity, covariant acceleration) at the ends, tangent there, or None (rest);
+    given values are returned exactly at the ends. Returns ``(v, a)``, each (N, m+1), tangent at the points.
     """
     z = np.asarray(points, float)
-    spline = ambient_spline(z, times, start, end)
-    return _knot_data(z, spline(times, 1), spline(times, 2), start, end)
-
-
-def _knot_data(z, pd, pdd, start, end):
-    """(v, a) at the waypoints from ṗ, p̈ there (|p| = 1 at a waypoint, so the points themselves are used),
-    with the end values."""
-    _, v, a = normalised_derivatives(z, pd, pdd)
+    curve = ambient_spline(z, times, start, end)
+    _, v, a = normalised_derivatives(z, curve.velocity, curve.acceleration)
     _set_ends(z, v, a, start, end)
     return v, a
 
@@ -150,23 +126,18 @@ def _set_ends(z, v, a, start, end):
         a[idx] = 0.0 if acc is None else sphere.project_tangent(z[idx], np.asarray(acc, float))
 
 
-#: knots per block when the ambient spline's jets at the knots are evaluated
-KNOT_BLOCK = 2048
+def _knot_jets(curve):
+    """The knot data (v, a) of :func:`normalised_derivatives` (without the end values) and q⃛ leaving and
+    arriving at the knots, all component-major (m+1, K), from the jet of q = p/|p|: v = q̇ and a = P q̈.
 
-
-def _knot_jets(splines, z, t):
-    """The knot data (v, a) of :func:`normalised_derivatives` (without the end values) and q⃛ at the knots,
-    all component-major (m+1, K), from the jet of q = p/|p|: v = q̇ and a = P q̈.
-
-    p interpolates, so p = z at the knots; ṗ, p̈, p⃛ come from the :func:`_derivative_splines` ``splines``,
-    each evaluated once, in blocks of knots, so the temporaries stay in cache."""
-    v, a, jerk = (np.empty((z.shape[1], len(z))) for _ in range(3))
-    for lo in range(0, len(z), KNOT_BLOCK):
-        block = slice(lo, lo + KNOT_BLOCK)
-        q = _normalised([z[block].T] + [spline(t[block]).T for spline in splines[1:]])
-        v[:, block], jerk[:, block] = q[1], q[3]
-        a[:, block] = q[2] - np.einsum("ij,ij->j", q[0], q[2]) * q[0]
-    return v, a, jerk
+    p interpolates, so p = z at the knots, where the curve holds ṗ and p̈; p⃛ is one-sided (it jumps at a
+    knot with the cubic's data), so q⃛ is formed with the piece after the knot and with the piece before it."""
+    start, end = curve.third_derivatives()
+    base = [curve.z.T, curve.velocity.T, curve.acceleration.T]
+    leaving = _normalised(base + [np.vstack([start, end[-1:]]).T])
+    arriving = _normalised(base + [np.vstack([start[:1], end]).T])[3]
+    q, qd, qdd = leaving[:3]
+    return qd, qdd - np.einsum("ij,ij->j", q, qdd) * q, leaving[3], arriving
 
 
 def hermite_controls(points, times, v, a, segments=None):
@@ -309,9 +280,9 @@ def _ambient_jet(ambient, t):
 
 
 def _derivative_splines(ambient):
-    """p and its derivatives ṗ, p̈, p⃛ as splines (of degree 4, 3, 2 for the quintic: cheaper to evaluate
-    than the derivatives of p, the same to rounding)."""
-    out = [ambient]
+    """p and its derivatives ṗ, p̈, p⃛ as piecewise polynomials (of degree 4, 3, 2 for the quintic: cheaper to
+    evaluate than the derivatives of p, the same to rounding)."""
+    out = [getattr(ambient, "ppoly", ambient)]
     for _ in range(3):
         out.append(out[-1].derivative())
     return out
@@ -342,38 +313,38 @@ def _radius_along(ambient, lo, hi, middle, count=9):
     return np.minimum(inner, middle)
 
 
-def refine(ambient, z, t, v, a, rest=(False, False)):
+def refine(ambient):
     """Bisect the segments that do not follow q = p/|p| closely, inserting knots on q.
 
-    ``ambient`` is p(t) (:func:`ambient_spline`); ``z, t, v, a`` the knots' points, times, velocities and
-    covariant accelerations; ``rest`` says whether the first / last knot's data were set to rest (then the
-    segment there departs from q on purpose and only its legs are checked). A segment is split at its
-    middle time τ when its longest leg exceeds ``LEG_RATIO`` × its chord, or when its β⃛ at the start or
-    end departs from q⃛ by more than ``JERK_TOL`` × the largest |q⃛| at its ends and middle (or, if larger,
-    × the median |q⃛| at the interior knots, below which errors are small in any case). The ends are where the quintic
-    Hermite error e = q⁽⁶⁾ t³(h − t)³/720 has its largest third derivative (e‴(0) = q⁽⁶⁾h³/120, e‴(h/2) = 0).
-    The new knot carries
-    q(τ), q̇(τ) and D/dt q̇(τ) — unless |p| < ``MIN_RADIUS`` on the segment. Both halves are checked again, at most
-    ``MAX_DEPTH`` times. Returns the refined ``z, t, v, a`` and a mask of the given knots among them.
+    ``ambient`` is p(t) (:func:`ambient_spline`, an :class:`~trajgen.splines.ambient_curve.AmbientCurve`),
+    whose knots and knot data start the refinement. A segment is split at its middle time τ when its longest
+    leg exceeds ``LEG_RATIO`` × its chord, or when its β⃛ at the start or end departs from q⃛ there by more
+    than ``JERK_TOL`` × the largest |q⃛| at its ends and middle (or, if larger, × the median |q⃛| at the
+    waypoints, below which errors are small in any case). The ends are where the quintic Hermite error
+    e = q⁽⁶⁾ t³(h − t)³/720 has its largest third derivative (e‴(0) = q⁽⁶⁾h³/120, e‴(h/2) = 0). The end
+    segments are checked like the others: q itself satisfies the end conditions. The new knot carries
+    q(τ), q̇(τ) and D/dt q̇(τ) — unless |p| < ``MIN_RADIUS`` on the segment. Both halves are checked again, at
+    most ``MAX_DEPTH`` times. Returns the refined ``z, t, v, a`` and a mask of the given knots among them.
     """
-    z, v, a, jerk = (np.array(x, float).T for x in (z, v, a, normalised_jet(ambient, t)[3]))  # copies
-    return _refine(_derivative_splines(ambient), z, t, v, a, rest, jerk)[:5]
+    v, a, jerk, jerk_in = _knot_jets(ambient)
+    return _refine(_derivative_splines(ambient), ambient.z.T.copy(), ambient.t, v, a, jerk, jerk_in)[:5]
 
 
-def _refine(splines, z, t, v, a, rest, jerk):
-    """:func:`refine` given p's :func:`_derivative_splines` and q⃛ at the knots, also returning the final
-    segments' :func:`hermite_controls` (control points, legs) and chords. The knot data ``z, v, a`` and
-    ``jerk`` come component-major (m+1, K), as the control point and jet arithmetic wants them; the results
-    are row-major.
+def _refine(splines, z, t, v, a, jerk, jerk_in):
+    """:func:`refine` given p's :func:`_derivative_splines` and q⃛ leaving (``jerk``) and arriving
+    (``jerk_in``) at the knots, also returning the final segments' :func:`hermite_controls` (control points,
+    legs) and chords. The knot data ``z, v, a`` and the jerks come component-major (m+1, K), as the control
+    point and jet arithmetic wants them; the results are row-major.
 
     Knots are appended as they are inserted (:class:`_Knots`) and the segments still to check are (start,
     end) knot index pairs, so a round costs only its own segments; knots and segments are put in time order
     at the end.
     """
     count = len(t)
-    knots = _Knots(z, t, v, a, jerk)
-    # below a floor (the median |q⃛| at the interior knots) an error is small enough in any case
-    floor = np.median(knots.size[1 : count - 1]) if count > 2 else np.inf
+    knots = _Knots(z, t, v, a, jerk, jerk_in)
+    # below a floor (the median |q⃛| at the waypoints, ends included: with three waypoints one interior
+    # knot alone can be nearly still) an error is small enough in any case
+    floor = np.median(knots.size[:count]) if count > 2 else np.inf
     lo = np.arange(count - 1)
     hi = lo + 1
     done = []  # per round: (start knots, control points, legs, chords) of its segments, which are accepted
@@ -381,9 +352,6 @@ def _refine(splines, z, t, v, a, rest, jerk):
         if not len(lo):
             break
         ctrl, legs, chord, off = _round(knots, lo, hi, spare=0 if done else len(lo) // 32 + 16)
-        for at_rest, touches in zip(rest, (lo == 0, hi == count - 1), strict=True):
-            if at_rest:  # that end departs from q on purpose
-                off[touches] = 0.0
         split, mid, jet = _to_split(splines, knots.t, lo, hi, legs > LEG_RATIO * chord * (1 + LEG_SLACK), off,
                                     np.maximum(knots.size[lo], knots.size[hi]), floor)
         if not split.any():
@@ -401,15 +369,19 @@ def _refine(splines, z, t, v, a, rest, jerk):
 
 class _Knots:
     """The knots of a refinement, with room to append: points, velocities, covariant accelerations and q⃛
-    component-major (``z, v, a, jerk``, (m+1, capacity)), times ``t`` and |q⃛| ``size``; the first ``count``
-    entries are in use (a knot's index stays valid while more are appended)."""
+    leaving and arriving at the knot, component-major (``z, v, a, jerk, jerk_in``, (m+1, capacity); the two
+    q⃛ differ only at waypoints with the cubic's data, and are one at an inserted knot), times ``t`` and the
+    larger |q⃛| ``size``; the first ``count`` entries are in use (a knot's index stays valid while more are
+    appended)."""
 
-    def __init__(self, z, t, v, a, jerk):
+    def __init__(self, z, t, v, a, jerk, jerk_in):
         self.count = len(t)
         # taken over (copied only where not already contiguous): appending grows them into new arrays
-        self.z, self.v, self.a, self.jerk = (np.ascontiguousarray(x, float) for x in (z, v, a, jerk))
+        self.z, self.v, self.a, self.jerk, self.jerk_in = (np.ascontiguousarray(x, float)
+                                                           for x in (z, v, a, jerk, jerk_in))
         self.t = np.array(t, float)
-        self.size = np.sqrt(np.einsum("ij,ij->j", self.jerk, self.jerk))
+        self.size = np.sqrt(np.maximum(np.einsum("ij,ij->j", self.jerk, self.jerk),
+                                       np.einsum("ij,ij->j", self.jerk_in, self.jerk_in)))
 
     def append(self, t, jet):
         """Append knots at the times t on q with its jet (q, q̇, q̈, q⃛ component-major); their indices."""
@@ -417,10 +389,10 @@ class _Knots:
         new = self.count + np.arange(len(t))
         if new[-1] >= len(self.t):  # grow by doubling, so appending stays O(knots) in all
             grow = max(len(self.t), len(t))
-            for name in ("z", "v", "a", "jerk", "t", "size"):
+            for name in ("z", "v", "a", "jerk", "jerk_in", "t", "size"):
                 x = getattr(self, name)
                 setattr(self, name, np.concatenate([x, np.empty(x.shape[:-1] + (grow,))], axis=-1))
-        self.z[:, new], self.v[:, new], self.jerk[:, new], self.t[new] = q, qd, qddd, t
+        self.z[:, new], self.v[:, new], self.jerk[:, new], self.jerk_in[:, new], self.t[new] = q, qd, qddd, qddd, t
         self.a[:, new] = qdd - np.einsum("ij,ij->j", q, qdd) * q  # covariant: tangent part
         self.size[new] = np.sqrt(np.einsum("ij,ij->j", qddd, qddd))
         self.count += len(t)
@@ -448,7 +420,7 @@ def _round(knots, lo, hi, spare=0):
         near, h, legs[block] = _near_points(knots.z, knots.t, knots.v, knots.a, lo[block], hi[block])
         _assemble(near, ctrl[block])
         chord[block] = _chords(near)
-        off[block] = _jerk_error(near, h, knots.jerk, lo[block], hi[block])
+        off[block] = _jerk_error(near, h, knots, lo[block], hi[block])
     return ctrl, legs, chord, off
 
 
@@ -458,11 +430,12 @@ def _chords(near):
     return sphere.distance(near[0][:, :count].T, near[0][:, count:].T)
 
 
-def _jerk_error(near, h, jerk, lo, hi):
-    """Per segment lo → hi, the larger distance |β⃛ − q⃛| at its two ends (``jerk`` q⃛ at the knots,
-    component-major)."""
+def _jerk_error(near, h, knots, lo, hi):
+    """Per segment lo → hi, the larger distance |β⃛ − q⃛| at its two ends (q⃛ leaving its first knot and
+    arriving at its last, from the :class:`_Knots` ``knots``)."""
     diff = _end_jerks(near, h)
-    diff -= np.take(jerk, np.concatenate([lo, hi]), axis=1)
+    diff[:, : len(lo)] -= np.take(knots.jerk, lo, axis=1)
+    diff[:, len(lo):] -= np.take(knots.jerk_in, hi, axis=1)
     sq = np.einsum("ij,ij->j", diff, diff)
     return np.sqrt(np.maximum(sq[: len(lo)], sq[len(lo):]))
 
@@ -543,21 +516,17 @@ def _copy_rows(out, where, src, rows):
         flat_out[dst : dst + count] = flat_src[at : at + count]
 
 
-def _imposes_rest(end):
-    """True when neither derivative is given at that end: it is set to rest there, departing from p."""
-    return all(x is None for x in end)
-
-
 def _piece(z, t, start, end):
     """One piece between dwells: its refined knots and control points.
 
     Returns ``(control points, knot times, waypoint mask, shrunk mask)``; the shrunk mask marks knots where
     the last resort (:func:`_limit_legs`) changed the derivatives.
     """
-    splines = _derivative_splines(ambient_spline(z, t, start, end))
-    v, a, jerk = _knot_jets(splines, z, t)
+    curve = ambient_curve(z, t, start, end)
+    splines = _derivative_splines(curve)
+    v, a, jerk, jerk_in = _knot_jets(curve)
     _set_ends(z, v.T, a.T, start, end)
-    z, t, v, a, way, *controls = _refine(splines, z.T, t, v, a, (_imposes_rest(start), _imposes_rest(end)), jerk)
+    z, t, v, a, way, *controls = _refine(splines, z.T, t, v, a, jerk, jerk_in)
     ctrl, shrunk = _limit_legs(z, t, v, a, controls=controls)
     return ctrl, t, way, shrunk > 0
 
@@ -636,10 +605,10 @@ def spherical_spline(points, times=None, *, velocity=(None, None), acceleration=
     times : (N,) strictly increasing, or None for the chord-length parameter (cumulative geodesic distance).
         A point repeated with a later time is a dwell.
     velocity, acceleration : (start, end) boundary velocity and covariant acceleration (tangent vectors in
-        R^{m+1}). None (the default) is rest — robots start and stop at rest — imposed at the end knot only,
-        so the rest of the curve follows the data as the free spline would; given vectors (zeros included)
-        clamp the whole spline, which spreads the start-up over several segments (lower jerk; used by plans
-        from limits, :func:`trajgen.planning.timing.rest_to_rest`).
+        R^{m+1}). None (the default) is rest — robots start and stop at rest — taken by the ambient curve at
+        the end knot itself, so the rest of the curve follows the data as the free construction would; given
+        vectors (zeros included) clamp the whole construction, which spreads the start-up over several
+        segments (lower jerk).
     method : "hermite5" (this module, the default) or "paper" (Luo & Wang's greedy G2 recursion with
         the paper's shape parameters, knots at the times; G2 but not C² in time, and unstable over many
         segments).

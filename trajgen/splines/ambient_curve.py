@@ -1,0 +1,462 @@
+r"""The ambient curve p(t) in R^{m+1} whose normalisation p/|p| the spherical spline follows.
+
+:mod:`trajgen.splines.hermite_spline` builds the spherical spline from a velocity and covariant acceleration
+at every knot and refines it toward q = p/|p|. This module builds p: a piecewise quintic in Hermite form,
+each piece on [t_i, t_{i+1}] fixed by p, ṗ, p̈ at its two ends, so p is C² everywhere and interpolates.
+The knot derivatives come from one of two global constructions, chosen knot by knot.
+
+The two constructions
+---------------------
+* **Q, the quintic spline** (the minimiser of ∫|p‴|², C⁴): at every interior free knot the third and fourth
+  derivatives of the two pieces agree. With Δ_L = z_i − z_{i−1}, Δ_R = z_{i+1} − z_i and the durations
+  h_L, h_R of the pieces before and after knot i, these are the two rows
+
+  .. math::  −\tfrac{24}{h_L^2}v_{i−1} − \tfrac{3}{h_L}a_{i−1} + 36(\tfrac{1}{h_R^2} − \tfrac{1}{h_L^2})v_i
+             + 9(\tfrac{1}{h_L} + \tfrac{1}{h_R})a_i + \tfrac{24}{h_R^2}v_{i+1} − \tfrac{3}{h_R}a_{i+1}
+             = 60(\tfrac{Δ_R}{h_R^3} − \tfrac{Δ_L}{h_L^3}),
+
+  .. math::  −\tfrac{168}{h_L^3}v_{i−1} − \tfrac{24}{h_L^2}a_{i−1} − 192(\tfrac{1}{h_L^3} + \tfrac{1}{h_R^3})v_i
+             + 36(\tfrac{1}{h_L^2} − \tfrac{1}{h_R^2})a_i − \tfrac{168}{h_R^3}v_{i+1} + \tfrac{24}{h_R^2}a_{i+1}
+             = −360(\tfrac{Δ_L}{h_L^4} + \tfrac{Δ_R}{h_R^4})
+
+  (v = ṗ, a = p̈; from the third and fourth derivatives of the quintic Hermite piece at its ends). A knot
+  whose data are given has the rows v_i = given, a_i = given instead; a free end is not-a-knot (p⁽⁵⁾
+  continuous across the two knots next to it, as scipy's ``make_interp_spline``; below six points, or
+  where those knots are not free, natural: p‴ = p⁗ = 0). One banded solve (bandwidth ≤ 6) over the
+  unknowns (v₀, a₀, v₁, a₁, …), O(N). On smooth data it is accurate to O(h⁶) (a deviation a tenth of
+  RotationSpline's), and on rough data its acceleration is low (peak |α| ≈ 0.75× RotationSpline's).
+* **C, the cubic spline** (the minimiser of ∫|p̈|², C²): the tridiagonal system
+  v_{i−1}/h_L + 2(1/h_L + 1/h_R) v_i + v_{i+1}/h_R = 3(Δ_L/h_L² + Δ_R/h_R²), natural ends (p̈ = 0) unless
+  an end velocity is given; a_i is the cubic piece's p̈ there. A cubic is a quintic, so the quintic Hermite
+  piece between two knots with C's data *is* the cubic. It overshoots less where the waypoints turn sharply
+  between long steps (the taught poses of a robot program), by about a third at the median.
+
+The local choice
+----------------
+Each interior knot takes Q's or C's data, l_i ∈ {Q, C}; a piece's shape depends on the labels of its two
+ends only. For every piece and each of the four label pairs the **stray** s_i(l_i, l_{i+1}) is measured:
+the largest chordal distance of p/|p| (at t = ¼, ½, ¾ of the piece) from the piece's geodesic arc z_i z_{i+1}
+(from the arc's nearest point when the projection falls on it, else from the nearer end; chordal
+2 sin(d/2), no trigonometry). The labels minimise
+
+.. math::  \sum_i \max\bigl(0,\ s_i(l_i, l_{i+1}) − σ\, s_i(C, C)\bigr) + κ \sum_i [l_i = C]\, c_i,
+
+with σ = ``STRAY_SLACK`` = 1.4 the stray tolerated beyond the cubic's and κ = ``CUBIC_PENALTY`` = 0.003
+times the knot's mean chord c_i: the quintic everywhere its pieces stray at most 1.4× the cubic's, and
+the cubic on as few knots as make them so. A chain of two-state costs is minimised exactly in O(N)
+(dynamic programming, here as a min-plus prefix scan, :func:`choose_labels`). Smooth data: no piece comes
+near the tolerance, so all of p is Q. Then p is solved once more with the C knots *given* (their data
+are the cubic's) and the Q knots free: between cubic knots the quintic is C⁴ again, clamped to the cubic's
+data, so the change of construction makes no jerk spike at a Q knot. That solve moves the Q knots' data,
+so every piece is checked again with the solved data; one now over its tolerance takes the cubic at both
+ends and p is solved again (at most ``RECHECKS`` rounds; the cubic knots only grow).
+
+Ends
+----
+An end with given derivatives is a given knot in both constructions (the whole spline is clamped to it).
+An end at rest (none given) takes ṗ = p̈ = 0 at the end knot itself and the free construction beside it,
+so the first and last pieces of p start and stop at rest: the curve the spherical spline is refined toward
+satisfies the end conditions, and the rest does not bend the interior (a clamped quintic's boundary
+effect decays only by ≈ 0.43 per knot). The stray of those pieces takes part in the choice like any
+other, so where the free data would brake hard within a short last piece, the cubic's are taken.
+
+Shape-preserving alternatives (documented, not used): a centripetal parameterisation (Yuksel, Schaefer &
+Keyser, *Parameterization and applications of Catmull–Rom curves*, 2011) needs free times, but the
+times here are the user's; tension splines (Renka, TSPACK, ACM TOMS 716, 1993) choose a tension per
+interval by a shape test much like the one above, at the cost of exponential pieces.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from math import factorial
+
+import numpy as np
+from scipy.interpolate import PPoly
+from scipy.linalg import solve_banded
+
+#: stray of a piece tolerated beyond the cubic's before a knot takes the cubic's data
+STRAY_SLACK = 1.4
+#: rounds of re-checking the pieces after the solve with the cubic knots given
+RECHECKS = 3
+#: cost of a cubic knot, in units of its mean chord (so the quintic is kept on ties)
+CUBIC_PENALTY = 0.003
+#: where on each piece the stray is measured (fractions of its duration)
+STRAY_SAMPLES = np.array([0.25, 0.5, 0.75])
+
+
+def _hermite_inverse():
+    """M⁻¹: power coefficients c₀ … c₅ in s ∈ [0, 1] of the quintic with value, first and second
+    s-derivative (P₀, V₀, A₀) at 0 and (P₁, V₁, A₁) at 1."""
+    def row(s, d):
+        return [factorial(k) / factorial(k - d) * s ** (k - d) if k >= d else 0.0 for k in range(6)]
+
+    return np.linalg.inv(np.array([row(0, 0), row(0, 1), row(0, 2), row(1, 0), row(1, 1), row(1, 2)]))
+
+
+HERMITE = _hermite_inverse()
+
+
+@dataclasses.dataclass
+class AmbientCurve:
+    """p(t): knot times ``t``, points ``z`` (N, m+1) and ṗ, p̈ there (``velocity``, ``acceleration``), with
+    ``cubic`` marking the knots that took the cubic's data. Callable like a scipy spline: ``curve(t, nu)``."""
+
+    t: np.ndarray
+    z: np.ndarray
+    velocity: np.ndarray
+    acceleration: np.ndarray
+    cubic: np.ndarray
+    _ppoly: PPoly | None = dataclasses.field(default=None, repr=False)
+
+    @property
+    def ppoly(self) -> PPoly:
+        """The pieces as a scipy ``PPoly`` (power basis in t − t_i)."""
+        if self._ppoly is None:
+            self._ppoly = PPoly(power_coefficients(self.t, self.z, self.velocity, self.acceleration), self.t)
+        return self._ppoly
+
+    def __call__(self, t, nu=0):
+        return self.ppoly(t, nu)
+
+    def derivative(self, nu=1) -> PPoly:
+        return self.ppoly.derivative(nu)
+
+    def third_derivatives(self):
+        """p⃛ at the start (right limit) and at the end (left limit) of every piece, (S, m+1) each:
+        the rows s = 0 and s = 1 of M⁻¹'s third derivative, over h³."""
+        h = np.diff(self.t)[:, None]
+        dz = self.z[1:] - self.z[:-1]
+        v0, v1, a0, a1 = self.velocity[:-1], self.velocity[1:], self.acceleration[:-1], self.acceleration[1:]
+        start = (60 * dz - h * (36 * v0 + 24 * v1) - h * h * (9 * a0 - 3 * a1)) / h**3
+        end = (60 * dz - h * (24 * v0 + 36 * v1) - h * h * (3 * a0 - 9 * a1)) / h**3
+        return start, end
+
+
+def _piece_data(t, z, v, a):
+    """(S, 6, m+1): P₀, hV₀, h²A₀, P₁, hV₁, h²A₁ of every piece (s-derivatives)."""
+    h = np.diff(t)[:, None]
+    hh = h * h
+    return np.stack([z[:-1], h * v[:-1], hh * a[:-1], z[1:], h * v[1:], hh * a[1:]], axis=1)
+
+
+def power_coefficients(t, z, v, a):
+    """``PPoly`` coefficients (6, S, m+1), highest power first, of the quintic Hermite pieces."""
+    c = np.einsum("kj,sjd->ksd", HERMITE, _piece_data(t, z, v, a))
+    c /= np.diff(t)[None, :, None] ** np.arange(6)[:, None, None]
+    return c[::-1]
+
+
+# ------------------------------------------------------------------------------------------ the quintic
+class _Rows:
+    """A banded system over the unknowns (v₀, a₀, v₁, a₁, …), filled by kind of equation.
+
+    Unknown 2k is v_k and 2k+1 is a_k, scaled by the knot's time scale H_k (solved for H_k v_k, H_k² a_k),
+    and every row is divided by its largest coefficient, so durations from milliseconds to minutes give a
+    well-scaled system. ``lower``, ``upper`` are its bandwidths."""
+
+    def __init__(self, n, dim, scale, lower, upper):
+        self.inv = (1.0 / scale, 1.0 / scale**2)
+        self.upper = upper
+        self.band = np.zeros((lower + upper + 1, 2 * n))
+        self.rhs = np.empty((2 * n, dim))
+
+    def put(self, rows, first, coef, rhs):
+        """Rows ``rows`` with coefficients ``coef`` (E, 2w) on the (v, a) of the knots first … first + w − 1."""
+        width = coef.shape[1] // 2
+        knots = first[:, None] + np.arange(width)[None, :]
+        coef = coef.copy()
+        coef[:, 0::2] *= self.inv[0][knots]
+        coef[:, 1::2] *= self.inv[1][knots]
+        size = np.abs(coef).max(axis=1)
+        coef /= size[:, None]
+        cols = 2 * first
+        for j in range(2 * width):
+            self.band[self.upper + rows - cols - j, cols + j] = coef[:, j]
+        self.rhs[rows] = rhs / size[:, None]
+
+    def solve(self):
+        lower = self.band.shape[0] - 1 - self.upper
+        x = solve_banded((lower, self.upper), self.band, self.rhs, overwrite_ab=True, overwrite_b=True,
+                         check_finite=False)
+        return x[0::2] * self.inv[0][:, None], x[1::2] * self.inv[1][:, None]
+
+
+def quintic_knot_derivatives(z, t, given, velocity, acceleration, ends=("given", "given")):
+    """ṗ, p̈ (N, m+1) at the knots of the piecewise quintic through ``z`` at ``t`` that is C⁴ at every
+    interior knot not ``given`` and takes ``velocity``, ``acceleration`` at those that are. ``ends`` says per
+    end "given", "not-a-knot" or "natural" (see the module docstring; not-a-knot falls back to natural
+    below six knots or where the two knots next to the end are given)."""
+    n, dim = z.shape
+    h = np.diff(t)
+    scale = np.empty(n)
+    scale[1:-1] = np.minimum(h[:-1], h[1:])
+    scale[0], scale[-1] = h[0], h[-1]
+    free = ~np.asarray(given, bool)
+    kinds = list(ends)
+    for side, near in ((0, [1, 2]), (1, [-2, -3])):
+        if kinds[side] == "not-a-knot" and (n < 6 or not free[near].all()):
+            kinds[side] = "natural"
+        if kinds[side] == "natural" and n < 4:
+            raise ValueError("a free quintic end needs at least four knots")
+    free[0], free[-1] = kinds[0] != "given", kinds[1] != "given"
+    wide = "not-a-knot" in kinds  # its rows reach three knots past the end: bandwidth 6
+    rows = _Rows(n, dim, scale, 6 if wide else 3, 6 if wide else 3)
+    i = np.flatnonzero(free[1:-1]) + 1
+    if len(i):
+        hl, hr = h[i - 1], h[i]
+        dl, dr = z[i] - z[i - 1], z[i + 1] - z[i]
+        e3 = np.stack([-24 / hl**2, -3 / hl, 36 * (1 / hr**2 - 1 / hl**2), 9 * (1 / hl + 1 / hr), 24 / hr**2,
+                       -3 / hr], 1)
+        e4 = np.stack([-168 / hl**3, -24 / hl**2, -192 * (1 / hl**3 + 1 / hr**3), 36 * (1 / hl**2 - 1 / hr**2),
+                       -168 / hr**3, 24 / hr**2], 1)
+        # p⁗'s row on v_i and p‴'s on a_i: each has its largest entry there (192, 9), so the banded
+        # elimination needs few row exchanges
+        rows.put(2 * i, i - 1, e4, -360 * (dl / hl[:, None] ** 4 + dr / hr[:, None] ** 4))
+        rows.put(2 * i + 1, i - 1, e3, 60 * (dr / hr[:, None] ** 3 - dl / hl[:, None] ** 3))
+    for side, kind in enumerate(kinds):
+        k = 0 if side == 0 else n - 1
+        if kind == "natural":  # p‴ = p⁗ = 0 at the end (rows of M⁻¹'s derivatives at s = 0 or 1)
+            hh, d = (h[0], z[1] - z[0]) if side == 0 else (h[-1], z[-1] - z[-2])
+            if side == 0:
+                coef = [[-36 / hh**2, -9 / hh, -24 / hh**2, 3 / hh], [192 / hh**3, 36 / hh**2, 168 / hh**3, -24 / hh**2]]
+                rhs = [-60 * d / hh**3, 360 * d / hh**4]
+            else:
+                coef = [[-24 / hh**2, -3 / hh, -36 / hh**2, 9 / hh], [-168 / hh**3, -24 / hh**2, -192 / hh**3, 36 / hh**2]]
+                rhs = [-60 * d / hh**3, -360 * d / hh**4]
+            first = np.full(2, 0 if side == 0 else n - 2)
+            rows.put(np.array([2 * k, 2 * k + 1]), first, np.array(coef), np.array(rhs))
+        elif kind == "not-a-knot":  # p⁽⁵⁾ = 120 c₅/h⁵ continuous at the two knots next to the end
+            at = np.array([1, 2]) if side == 0 else np.array([n - 3, n - 2])
+            hl, hr = h[at - 1], h[at]
+            dl, dr = z[at] - z[at - 1], z[at + 1] - z[at]
+            coef = np.stack([-3 / hl**4, -0.5 / hl**3, 3 * (1 / hr**4 - 1 / hl**4), 0.5 * (1 / hl**3 + 1 / hr**3),
+                             3 / hr**4, -0.5 / hr**3], 1)
+            rows.put(np.array([2 * k, 2 * k + 1]), at - 1, coef, 6 * (dr / hr[:, None] ** 5 - dl / hl[:, None] ** 5))
+    j = np.flatnonzero(~free)
+    if len(j):  # v_k = given, a_k = given, in the scaled unknowns
+        rows.band[rows.upper, 2 * j] = rows.band[rows.upper, 2 * j + 1] = 1.0
+        rows.rhs[2 * j] = velocity[j] * scale[j, None]
+        rows.rhs[2 * j + 1] = acceleration[j] * scale[j, None] ** 2
+    v, a = rows.solve()
+    v[j], a[j] = velocity[j], acceleration[j]  # given data exactly
+    return v, a
+
+
+# ------------------------------------------------------------------------------------------ the cubic
+def cubic_knot_derivatives(z, t, v_start=None, v_end=None):
+    """ṗ, p̈ (N, m+1) at the knots of the C² cubic spline through ``z`` at ``t``, with the given end
+    velocities (None: a natural end, p̈ = 0, from 2v₀ + v₁ = 3Δ/h)."""
+    n, dim = z.shape
+    h = np.diff(t)
+    d = np.diff(z, axis=0)
+    band = np.zeros((3, n))  # rows: upper, diagonal, lower
+    rhs = np.empty((n, dim))
+    hl, hr = h[:-1], h[1:]
+    band[1, 1:-1] = 2 * (1 / hl + 1 / hr)
+    band[0, 2:] = 1 / hr
+    band[2, :-2] = 1 / hl
+    rhs[1:-1] = 3 * (d[:-1] / hl[:, None] ** 2 + d[1:] / hr[:, None] ** 2)
+    for k, nb, v, dd, hh in ((0, (0, 1), v_start, d[0], h[0]), (n - 1, (2, n - 2), v_end, d[-1], h[-1])):
+        if v is None:
+            band[1, k], band[nb] = 2.0, 1.0
+            rhs[k] = 3 * dd / hh
+        else:
+            band[1, k] = 1.0
+            rhs[k] = v
+    v = solve_banded((1, 1), band, rhs, overwrite_ab=True, overwrite_b=True, check_finite=False)
+    a = np.empty_like(v)
+    a[:-1] = (6 * d / h[:, None] - 4 * v[:-1] - 2 * v[1:]) / h[:, None]
+    a[-1] = (-6 * d[-1] / h[-1] + 2 * v[-2] + 4 * v[-1]) / h[-1]
+    return v, a
+
+
+# ------------------------------------------------------------------------------------------ the choice
+def _sample_weights(s):
+    """Weights (M, 6) of P₀, V₀, A₀, P₁, V₁, A₁ in the quintic Hermite piece at the fractions s."""
+    return (np.asarray(s, float)[:, None] ** np.arange(6)) @ HERMITE
+
+
+WEIGHTS = _sample_weights(STRAY_SAMPLES)
+
+
+def piece_stray(z0, z1, start, end):
+    """Per piece, the largest chordal distance 2 sin(d/2) of p/|p| at ``STRAY_SAMPLES`` from its geodesic arc.
+
+    ``start``, ``end`` are each piece's (hV, h²A) pairs at its ends, (S, 2, m+1). With e the unit tangent
+    of the arc at z₀ (sin ϑ e = z₁ − cos ϑ z₀) and x a unit sample, (x·z₀, x·e) are its coordinates in the
+    arc's plane, r their norm; the sample projects inside the arc when x·e ≥ 0 and (x·z₀) sin ϑ ≥ (x·e) cos ϑ,
+    and its nearest point is then the projection's direction, at chordal distance √(2 − 2r); otherwise
+    the nearer end, at √(2 − 2 max(x·z₀, x·z₁)).
+    """
+    w = WEIGHTS
+    x = (w[:, 0, None, None] * z0 + w[:, 3, None, None] * z1
+         + w[:, 1, None, None] * start[:, 0] + w[:, 2, None, None] * start[:, 1]
+         + w[:, 4, None, None] * end[:, 0] + w[:, 5, None, None] * end[:, 1])  # (M, S, m+1)
+    x /= np.sqrt(np.einsum("msd,msd->ms", x, x))[..., None]
+    cos = np.einsum("sd,sd->s", z0, z1)
+    e = z1 - cos[:, None] * z0
+    sin = np.sqrt(np.einsum("sd,sd->s", e, e))
+    e /= np.where(sin > 0, sin, 1.0)[:, None]
+    ca, ce = np.einsum("msd,sd->ms", x, z0), np.einsum("msd,sd->ms", x, e)
+    inside = (ce >= 0) & (ca * sin >= ce * cos)
+    near = np.where(inside, np.sqrt(ca * ca + ce * ce), np.maximum(ca, ca * cos + ce * sin))
+    return np.sqrt(np.maximum(0.0, 2.0 - 2.0 * near.min(axis=0)))
+
+
+def _min_plus(a, b):
+    """Min-plus products of stacks of 2×2 matrices: (a ⊗ b)[i, k] = min_j a[i, j] + b[j, k]."""
+    out = np.empty(np.broadcast_shapes(a.shape, b.shape))
+    for i in (0, 1):
+        for k in (0, 1):
+            np.minimum(a[..., i, 0] + b[..., 0, k], a[..., i, 1] + b[..., 1, k], out=out[..., i, k])
+    return out
+
+
+def _scan(m, reverse=False):
+    """Inclusive min-plus prefix products m₀ ⊗ … ⊗ m_i (or suffix products m_i ⊗ … ⊗ m_last), by doubling:
+    ⌈log₂ S⌉ vectorised rounds."""
+    out = m.copy()
+    step = 1
+    while step < len(out):
+        if reverse:
+            out[:-step] = _min_plus(out[:-step], out[step:])
+        else:
+            out[step:] = _min_plus(out[:-step], out[step:])
+        step *= 2
+    return out
+
+
+def choose_labels(cost, penalty):
+    """Labels l (K,) in {0, 1} minimising Σ_i cost[i, l_i, l_{i+1}] + Σ_i penalty[i, l_i].
+
+    ``cost`` (K−1, 2, 2), ``penalty`` (K, 2) (inf forbids a label). With m_i = cost_i + penalty_{i+1} (on the
+    second label), the cheapest prefix ending in label l at knot i is F_i = penalty₀ ⊗ m₀ ⊗ … ⊗ m_{i−1}
+    and the cheapest suffix from it B_i = m_i ⊗ … ⊗ m_last ⊗ 0; each knot takes the label of smaller
+    F_i + B_i (the cheapest whole labelling through it), label 0 on ties.
+    """
+    m = cost + penalty[1:, None, :]
+    forward, backward = np.empty_like(penalty), np.zeros_like(penalty)
+    forward[0] = penalty[0]
+    if len(m):
+        prefix = _scan(m)
+        forward[1:] = np.minimum(penalty[0, 0] + prefix[:, 0], penalty[0, 1] + prefix[:, 1])
+        backward[:-1] = _scan(m, reverse=True).min(axis=2)
+    total = forward + backward
+    scale = np.abs(total[np.isfinite(total)]).max(initial=1.0)
+    return (total[:, 1] < total[:, 0] - 1e-12 * scale).astype(int)
+
+
+def _stray_costs(t, z, candidates):
+    """s_i(l_i, l_{i+1}) (S, 2, 2) for the candidates' knot data [(v, a) of Q, (v, a) of C]."""
+    h = np.diff(t)[:, None]
+    starts = [np.stack([h * v[:-1], h * h * a[:-1]], axis=1) for v, a in candidates]
+    ends = [np.stack([h * v[1:], h * h * a[1:]], axis=1) for v, a in candidates]
+    cost = np.empty((len(t) - 1, 2, 2))
+    for l0 in (0, 1):
+        for l1 in (0, 1):
+            cost[:, l0, l1] = piece_stray(z[:-1], z[1:], starts[l0], ends[l1])
+    return cost
+
+
+def _cubic_knots(t, z, quintic, cubic):
+    """The knots that take the cubic's data (the module docstring's minimisation), and each piece's
+    tolerated stray σ s_i(C, C).
+
+    Only the knots of the pieces whose quintic strays beyond its tolerance and their neighbours take part,
+    with the pieces touching them; every other knot keeps the quintic, whose pieces there cost nothing (a
+    piece between a neighbour taking the cubic and such a knot is not costed here: the check after the
+    solve catches it). The knots taking part form runs; consecutive runs are joined by a zero cost, which
+    cuts the chain, so the runs placed end to end are labelled in one pass. The mixed pieces' strays are
+    measured for these pieces only."""
+    n = len(t)
+    h = np.diff(t)[:, None]
+    starts = [np.stack([h * v[:-1], h * h * a[:-1]], axis=1) for v, a in (quintic, cubic)]
+    ends = [np.stack([h * v[1:], h * h * a[1:]], axis=1) for v, a in (quintic, cubic)]
+    z0, z1 = z[:-1], z[1:]
+    both_q = piece_stray(z0, z1, starts[0], ends[0])
+    both_c = piece_stray(z0, z1, starts[1], ends[1])
+    allowed = STRAY_SLACK * both_c
+    over = both_q > allowed
+    if not over.any():
+        return np.zeros(n, dtype=bool), allowed
+    # the knots of the pieces over the tolerance, and their neighbours' pieces (which their labels change)
+    near = np.zeros(n, dtype=bool)
+    near[:-1] |= over
+    near[1:] |= over
+    pieces = np.flatnonzero(near[:-1] | near[1:])
+    cost = np.zeros((len(pieces), 2, 2))
+    cost[:, 0, 0] = both_q[pieces] - allowed[pieces]
+    cost[:, 0, 1] = piece_stray(z0[pieces], z1[pieces], starts[0][pieces], ends[1][pieces]) - allowed[pieces]
+    cost[:, 1, 0] = piece_stray(z0[pieces], z1[pieces], starts[1][pieces], ends[0][pieces]) - allowed[pieces]
+    cost[:, 1, 1] = both_c[pieces] - allowed[pieces]
+    np.maximum(cost, 0.0, out=cost)
+    # the knots these pieces join, in order; consecutive pieces share a knot, others are cut apart by a
+    # piece of zero cost (whatever its labels)
+    knots = np.union1d(pieces, pieces + 1)
+    m = np.zeros((len(knots) - 1, 2, 2))
+    joined = np.searchsorted(knots, pieces)
+    m[joined] = cost
+    chord = _chords(z)
+    mean_chord = np.concatenate([chord[:1], 0.5 * (chord[:-1] + chord[1:]), chord[-1:]])
+    penalty = np.stack([np.zeros(len(knots)), CUBIC_PENALTY * mean_chord[knots]], axis=1)
+    penalty[(knots == 0) | (knots == n - 1), 1] = np.inf  # the ends keep their own data
+    out = np.zeros(n, dtype=bool)
+    out[knots] = choose_labels(m, penalty).astype(bool)
+    return out, allowed
+
+
+def _chords(z):
+    return 2.0 * np.arctan2(np.linalg.norm(z[1:] - z[:-1], axis=1), np.linalg.norm(z[1:] + z[:-1], axis=1))
+
+
+def ambient_curve(points, times, start=(None, None), end=(None, None)) -> AmbientCurve:
+    """The ambient curve p of the module docstring through ``points`` (N, m+1) at ``times``.
+
+    ``start`` and ``end`` are (velocity, covariant acceleration) at the ends, tangent there, or both None
+    (rest: ṗ = p̈ = 0 at that end knot). A given end clamps both constructions; a missing half of it is zero.
+    """
+    z = np.asarray(points, float)
+    t = np.asarray(times, float)
+    n, dim = z.shape
+    data, rest = [], []
+    for point, (vel, acc) in ((z[0], start), (z[-1], end)):
+        rest.append(vel is None and acc is None)
+        vel = np.zeros(dim) if vel is None else np.asarray(vel, float)
+        acc = np.zeros(dim) if acc is None else np.asarray(acc, float)
+        # the ambient second derivative of a curve on the sphere: covariant part minus |v|² z
+        data.append((vel, acc - np.dot(vel, vel) * point))
+    (v0, a0), (v1, a1) = data
+    given = np.zeros(n, dtype=bool)
+    given[[0, -1]] = True
+    if n < 4:  # no free quintic: the quintic through the ends' data (the geodesic for two at rest)
+        v, a = np.zeros((n, dim)), np.zeros((n, dim))
+        v[0], a[0], v[-1], a[-1] = v0, a0, v1, a1
+        if n == 3:
+            v, a = quintic_knot_derivatives(z, t, given, v, a)
+        return AmbientCurve(t, z, v, a, np.zeros(n, dtype=bool))
+    ends = tuple("not-a-knot" if r else "given" for r in rest)
+    vc, ac = cubic_knot_derivatives(z, t, None if rest[0] else v0, None if rest[1] else v1)
+    vc[0], ac[0], vc[-1], ac[-1] = v0, a0, v1, a1
+    vq, aq = quintic_knot_derivatives(z, t, given, vc, ac, ends)
+    vq[0], aq[0], vq[-1], aq[-1] = v0, a0, v1, a1
+    cubic, allowed = _cubic_knots(t, z, (vq, aq), (vc, ac))
+    v, a = vq, aq
+    for _ in range(RECHECKS + 1):
+        if not cubic.any():
+            break
+        v, a = quintic_knot_derivatives(z, t, cubic | given, np.where(cubic[:, None], vc, vq),
+                                        np.where(cubic[:, None], ac, aq), ends)
+        v[0], a[0], v[-1], a[-1] = v0, a0, v1, a1
+        # the quintic knots moved with the solve: a piece now over its tolerance takes the cubic at both ends
+        h = np.diff(t)[:, None]
+        stray = piece_stray(z[:-1], z[1:], np.stack([h * v[:-1], h * h * a[:-1]], 1),
+                            np.stack([h * v[1:], h * h * a[1:]], 1))
+        over = np.flatnonzero(stray > allowed * (1 + 1e-9))
+        grown = cubic.copy()
+        grown[over], grown[over + 1] = True, True
+        grown[[0, -1]] = False
+        if np.array_equal(grown, cubic):
+            break
+        cubic = grown
+    return AmbientCurve(t, z, v, a, cubic)
