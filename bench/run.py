@@ -10,8 +10,11 @@ Sections:
 2. quality — a known smooth rotation path sampled at 40 uniform and 40 irregular times: largest deviation
    from the true path, RMS and peak |α| in the interior (between the third and the third-last waypoint),
    for trajgen, RotationSpline, the paper's recursion (where it stays finite) and Slerp.
-3. timing from limits — duration against the trapezoid lower bound.
-4. the paper's G² construction, the MuJoCo verifier's real-time factor and the servo stream (when the
+3. coarse waypoints (:mod:`coarse_bench`) — the whole path's stray from the waypoints' geodesic polygon
+   and peak |ω| against RotationSpline at the same times, untimed plans against stop-and-go, a
+   roll–pitch–roll wrist's closest approach to its singularity.
+4. timing from limits — duration against the trapezoid lower bound.
+5. the paper's G² construction, the MuJoCo verifier's real-time factor and the servo stream (when the
    ``sim`` and ``drivers`` parts are installed).
 """
 
@@ -165,6 +168,7 @@ def optional_section() -> str:
 
 def sections():
     """The bench's parts in order: functions returning markdown. A part is one line here."""
+    import coarse_bench
     import smooth_bench
     import speed_bench
     import stream_bench
@@ -174,6 +178,7 @@ def sections():
         speed_bench.section,
         quality_section,
         smooth_bench.section,
+        coarse_bench.section,
         timing_section,
         timing_bench.section,
         stream_bench.section,

@@ -7,8 +7,9 @@ machine, next to the best absolute times of this one. ``python bench/speed_bench
 Rows:
 - ``plan`` of 10⁴ timed waypoints at 1 kHz (10⁶ samples of q, ω, α and the angular jerk) against scipy
   ``RotationSpline`` construction + calls of order 0, 1 and 2 on the same times;
-- spline construction through the same 10⁴ waypoints against ``RotationSpline`` construction, and the
-  sampling alone (fit of the polynomial form and the 10⁶ samples, from a built spline);
+- spline construction through the same 10⁴ waypoints against ``RotationSpline`` construction, the same on a
+  coarser walk (10⁴ waypoints 0.1 s apart, 1°–40° steps), and the sampling alone (fit of the polynomial form
+  and the 10⁶ samples, from a built spline);
 - writing the 10⁶-sample trajectory to CSV (``Trajectory.save``) against ``numpy.savetxt(fmt='%.17g')``
   of the same array to a file (and NPZ, for scale);
 - a 10⁷-sample plan (2.8 h at 1 kHz) written to CSV and NPZ by ``trajgen plan`` in a subprocess, with
@@ -85,6 +86,12 @@ def waypoints(n=10_000, seed=0):
     return quat.align_signs(q), t
 
 
+def coarse_waypoints(n=10_000, seed=1):
+    """A coarser walk: 1°–40° steps, 0.1 s apart."""
+    q, _ = random_walk_quats(n, seed, 1.0, 40.0)
+    return quat.align_signs(q), np.arange(n) * 0.1
+
+
 def speed_rows():
     q, t = waypoints()
     rot = Rotation.from_quat(q, scalar_first=True)
@@ -99,6 +106,11 @@ def speed_rows():
                       "RotationSpline + orders 0, 1, 2", "≤ 0.2×"),
             ratio_row("spline construction, 10⁴ timed waypoints", lambda: trajgen.spherical_spline(q, t),
                       lambda: RotationSpline(t, rot), "RotationSpline", "≤ 0.5×")]
+    qc, tc = coarse_waypoints()
+    rot_c = Rotation.from_quat(qc, scalar_first=True)
+    rows.append(ratio_row("spline construction, 10⁴ waypoints 0.1 s apart, 1°–40° steps",
+                          lambda: trajgen.spherical_spline(qc, tc), lambda: RotationSpline(tc, rot_c),
+                          "RotationSpline", "≤ 0.5×"))
     built = trajgen.spherical_spline(q, t)
     # the evaluator alone: fit of the polynomial form + the samples, from a constructed spline
     rows.append(ratio_row("… of which sampling: polynomial fit + 10⁶ samples of q, ω, α and jerk",

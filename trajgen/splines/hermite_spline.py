@@ -519,8 +519,9 @@ def _copy_rows(out, where, src, rows):
 def _piece(z, t, start, end):
     """One piece between dwells: its refined knots and control points.
 
-    Returns ``(control points, knot times, waypoint mask, shrunk mask)``; the shrunk mask marks knots where
-    the last resort (:func:`_limit_legs`) changed the derivatives.
+    Returns ``(control points, knot times, waypoint mask, shrunk mask, cubic mask)``; the shrunk mask marks
+    knots where the last resort (:func:`_limit_legs`) changed the derivatives, the cubic mask the waypoints
+    that took the cubic spline's data (:mod:`trajgen.splines.ambient_curve`).
     """
     curve = ambient_curve(z, t, start, end)
     splines = _derivative_splines(curve)
@@ -528,7 +529,7 @@ def _piece(z, t, start, end):
     _set_ends(z, v.T, a.T, start, end)
     z, t, v, a, way, *controls = _refine(splines, z.T, t, v, a, jerk, jerk_in)
     ctrl, shrunk = _limit_legs(z, t, v, a, controls=controls)
-    return ctrl, t, way, shrunk > 0
+    return ctrl, t, way, shrunk > 0, curve.cubic
 
 
 def waypoint_knots(spline):
@@ -617,8 +618,10 @@ def spherical_spline(points, times=None, *, velocity=(None, None), acceleration=
     -------
     BezierSpline whose knots are the times plus those inserted on rough data; ``info`` records the method,
     the dwells (waypoint indices i where z_i repeats as z_{i+1}), ``waypoint_knots`` (indices of the
-    waypoints in ``knots``, see :func:`waypoint_knots`), ``inserted_knots`` (how many were added) and
-    ``shrunk_knots`` (indices in ``knots`` where the last resort changed the derivatives).
+    waypoints in ``knots``, see :func:`waypoint_knots`), ``inserted_knots`` (how many were added),
+    ``shrunk_knots`` (indices in ``knots`` where the last resort changed the derivatives) and
+    ``cubic_waypoints`` (indices of the waypoints whose derivatives are the cubic spline's, where the
+    quintic's would stray: :mod:`trajgen.splines.ambient_curve`).
     """
     from trajgen.geometry.points import as_points
 
@@ -650,7 +653,7 @@ def spherical_spline(points, times=None, *, velocity=(None, None), acceleration=
         if len(pieces) == len(z):
             raise InputError("all waypoints are the same point: nothing to interpolate")
 
-    segments, knots, way, shrunk = [], [], [], []
+    segments, knots, way, shrunk, cubic = [], [], [], [], []
     for k, (lo, hi) in enumerate(pieces):
         if k > 0:  # the dwell: hold z[lo] from t[lo-1] to t[lo]
             segments.append(np.repeat(z[lo][None, None], DEGREE + 1, axis=1))
@@ -662,7 +665,8 @@ def spherical_spline(points, times=None, *, velocity=(None, None), acceleration=
         first, last = k == 0, k == len(pieces) - 1
         start = (velocity[0], acceleration[0]) if first else (None, None)
         end = (velocity[1], acceleration[1]) if last else (None, None)
-        ctrl, kt, w, sh = _piece(z[lo:hi], t[lo:hi], start, end)
+        ctrl, kt, w, sh, cubic_here = _piece(z[lo:hi], t[lo:hi], start, end)
+        cubic.extend((lo + np.flatnonzero(cubic_here)).tolist())
         segments.append(ctrl)
         knots.append(kt)
         way.append(w)
@@ -671,5 +675,6 @@ def spherical_spline(points, times=None, *, velocity=(None, None), acceleration=
     way, shrunk = np.concatenate(way), np.concatenate(shrunk)
     info = {"method": "hermite5", "degree": DEGREE, "dwells": np.flatnonzero(repeat).tolist(),
             "waypoint_knots": np.flatnonzero(way).tolist(), "inserted_knots": int((~way).sum()),
-            "shrunk_knots": np.flatnonzero(shrunk).tolist(), "timed": times is not None}
+            "shrunk_knots": np.flatnonzero(shrunk).tolist(), "cubic_waypoints": cubic,
+            "timed": times is not None}
     return BezierSpline(ctrl, np.concatenate(knots), info=info)

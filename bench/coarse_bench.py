@@ -1,0 +1,142 @@
+"""Coarse waypoints: how far the whole path strays from the waypoints, against scipy's RotationSpline.
+
+The data are taught-pose walks (``tests/walks.coarse_cases``: 4–16 waypoints, 5–140° steps about random
+axes), timed at chord-length times (1 rad/s) and at uniform times, and untimed (planned from limits). The
+stray of a path is the largest rotation angle of any of its samples (64 per segment, ends included) from
+the geodesic polygon of the waypoints (``tests/walks.polygon_stray``); RotationSpline is sampled at the same
+times. Peak |ω| of both comes from central differences of the sampled rotations. Untimed plans are compared
+with RotationSpline at chord-length times, and their duration with stopping at every waypoint along the
+geodesics (the sum of each step's own trapezoid time, the stop-and-go floor). On a roll–pitch–roll wrist
+(x–y–x, base and tool at the identity) the taught sets keep the middle joint ≥ 15° from its singularity at
+the waypoints and along the geodesics; the table gives how much closer trajgen's path comes than
+RotationSpline's. ``python bench/coarse_bench.py`` prints the section.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+from scipy.spatial.transform import Rotation, RotationSpline, Slerp
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))  # the shared random data
+
+import trajgen
+from trajgen.geometry import quaternion as quat
+from trajgen.planning.timing import Limits, trapezoid_lower_bound
+
+from walks import (
+    coarse_cases,
+    coarse_walk,
+    polygon_stray,
+    proper_euler_middle_distance,
+    rotation_steps,
+    waypoint_times,
+    world_rate_by_differences,
+)
+
+PER_SEGMENT = 64
+TIMED, UNTIMED, WRIST = 2000, 100, 300
+LIMITS = Limits(2.0, 8.0)
+
+
+def _samples(t, per=PER_SEGMENT):
+    return np.linspace(t[0], t[-1], per * (len(t) - 1) + 1)
+
+
+def timed_rows(count=TIMED, seed=0):
+    """Per walk: our stray, RotationSpline's, our peak |ω|, theirs, the time kind, construction seconds."""
+    rows = []
+    for q, t, kind in coarse_cases(np.random.default_rng(seed), count):
+        tt = _samples(t)
+        t0 = time.perf_counter()
+        spline = trajgen.spherical_spline(quat.align_signs(q), t)
+        build = time.perf_counter() - t0
+        ours = Rotation.from_quat(spline.evaluate(tt), scalar_first=True)
+        theirs = RotationSpline(t, Rotation.from_quat(q, scalar_first=True))(tt)
+        dt = tt[1] - tt[0]
+        rows.append((*(polygon_stray(r.as_quat(scalar_first=True), q) for r in (ours, theirs)),
+                     *(np.linalg.norm(world_rate_by_differences(r, dt), axis=1).max() for r in (ours, theirs)),
+                     kind, build))
+    return rows
+
+
+def untimed_rows(count=UNTIMED, seed=1):
+    """Per walk planned from LIMITS: stray, RotationSpline's at chord-length times, duration ÷ stop-and-go."""
+    rows = []
+    for q, t, _ in coarse_cases(np.random.default_rng(seed), count, kinds=("chord",)):
+        traj = trajgen.plan(q, None, rate=200, max_angular_velocity=LIMITS.max_angular_velocity,
+                            max_angular_acceleration=LIMITS.max_angular_acceleration)
+        theirs = polygon_stray(RotationSpline(t, Rotation.from_quat(q, scalar_first=True))(_samples(t))
+                               .as_quat(scalar_first=True), q)
+        stop_and_go = sum(trapezoid_lower_bound(a, LIMITS) for a in rotation_steps(q))
+        rows.append((polygon_stray(traj.q, q), theirs, traj.info["timing"]["duration_s"] / stop_and_go))
+    return rows
+
+
+def wrist_rows(count=WRIST, seed=11):
+    """Per taught set: RotationSpline's closest approach to the singularity minus ours (degrees)."""
+    rng = np.random.default_rng(seed)
+    rows = []
+    while len(rows) < count:
+        n = int(rng.integers(4, 11))
+        q = coarse_walk(rng, n, 5.0, 90.0)
+        rot = Rotation.from_quat(q, scalar_first=True)
+        if proper_euler_middle_distance(Slerp(np.arange(n), rot)(np.linspace(0, n - 1, 60 * (n - 1) + 1))).min() \
+                < np.radians(15):
+            continue
+        t = waypoint_times(rng, q, ("chord", "uniform")[len(rows) % 2])
+        tt = _samples(t, 100)
+        ours = Rotation.from_quat(trajgen.spherical_spline(quat.align_signs(q), t).evaluate(tt), scalar_first=True)
+        rows.append(np.degrees(proper_euler_middle_distance(RotationSpline(t, rot)(tt)).min()
+                               - proper_euler_middle_distance(ours).min()))
+    return np.array(rows)
+
+
+def _span(x, fmt="{:.2f}"):
+    return f"median {fmt.format(np.median(x))}, worst {fmt.format(np.max(x))}"
+
+
+def section(timed=TIMED, untimed=UNTIMED, wrist=WRIST) -> str:
+    rows = timed_rows(timed)
+    ours, theirs, w_ours, w_theirs = (np.array([r[k] for r in rows]) for k in range(4))
+    kinds = np.array([r[4] for r in rows])
+    bound = np.maximum(1.75 * theirs, theirs + np.radians(3.0))
+    lines = [
+        "## Coarse waypoints: stray from the waypoints' geodesic polygon against RotationSpline",
+        "",
+        f"{timed} taught-pose walks (tests/walks.coarse_cases: 4–16 waypoints, 5–140° steps), half at chord-length "
+        f"and half at uniform times; {untimed} more planned from limits (ω ≤ {LIMITS.max_angular_velocity:g} rad/s, "
+        f"α ≤ {LIMITS.max_angular_acceleration:g} rad/s²). Whole path, ends included, {PER_SEGMENT} samples per "
+        "segment.",
+        "",
+        "| data | stray ÷ RotationSpline's | beyond max(1.75×, +3°) | peak \\|ω\\| ÷ RotationSpline's | target |",
+        "|---|---|---|---|---|",
+    ]
+    for kind in ("chord", "uniform"):
+        k = kinds == kind
+        lines.append(f"| timed, {kind} times | {_span(ours[k] / theirs[k])} | {int(np.sum(ours[k] > bound[k]))} of "
+                     f"{int(k.sum())} | {_span(w_ours[k] / w_theirs[k])} | median ≤ 1.1, none beyond, ω ≤ 2× |")
+    if untimed:
+        un = np.array(untimed_rows(untimed))
+        un_bound = np.maximum(1.75 * un[:, 1], un[:, 1] + np.radians(3.0))
+        lines.append(f"| untimed (from limits) | {_span(un[:, 0] / un[:, 1])} | {int(np.sum(un[:, 0] > un_bound))} of "
+                     f"{len(un)} | | |")
+    lines.append("")
+    if untimed:
+        lines.append(f"- Untimed plans: duration ÷ stopping at every waypoint along the geodesics: "
+                     f"{_span(un[:, 2], '{:.3f}')} (≤ 1 means faster than stop-and-go).")
+    if wrist:
+        closer = wrist_rows(wrist)
+        lines.append(f"- Roll–pitch–roll wrist, {wrist} taught sets kept ≥ 15° from the singularity: trajgen's path "
+                     f"comes closer to it than RotationSpline's by {_span(closer, '{:.1f}°')}; "
+                     f"{int(np.sum(closer > 2.0))} sets beyond the 2° target.")
+    build = np.array([r[5] for r in rows])
+    lines += [f"- Construction per walk: median {1e3 * np.median(build):.1f} ms.", ""]
+    return "\n".join(lines)
+
+
+if __name__ == "__main__":
+    print(section())
