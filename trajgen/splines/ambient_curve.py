@@ -49,7 +49,7 @@ near the tolerance, so all of p is Q. Then p is solved once more with the C knot
 are the cubic's) and the Q knots free: between cubic knots the quintic is C⁴ again, clamped to the cubic's
 data, so the change of construction makes no jerk spike at a Q knot. That solve moves the Q knots' data,
 so every piece is checked again with the solved data; one now over its tolerance takes the cubic at both
-ends and p is solved again (at most ``RECHECKS`` rounds; the cubic knots only grow).
+ends and p is solved again (``RECHECKS`` rounds; the cubic knots only grow).
 
 Ends
 ----
@@ -78,7 +78,7 @@ from scipy.linalg import solve_banded
 #: stray of a piece tolerated beyond the cubic's before a knot takes the cubic's data
 STRAY_SLACK = 1.4
 #: rounds of re-checking the pieces after the solve with the cubic knots given
-RECHECKS = 3
+RECHECKS = 1
 #: cost of a cubic knot, in units of its mean chord (so the quintic is kept on ties)
 CUBIC_PENALTY = 0.003
 #: where on each piece the stray is measured (fractions of its duration)
@@ -148,62 +148,40 @@ def power_coefficients(t, z, v, a):
 
 
 # ------------------------------------------------------------------------------------------ the quintic
-class _Rows:
-    """A banded system over the unknowns (v₀, a₀, v₁, a₁, …), filled by kind of equation.
+def _time_scale(t):
+    """H_k per knot: the shorter duration beside it (the ends: their own)."""
+    h = np.diff(t)
+    scale = np.empty(len(t))
+    scale[1:-1] = np.minimum(h[:-1], h[1:])
+    scale[0], scale[-1] = h[0], h[-1]
+    return scale
+
+
+def _scaled_rows(first, coef, rhs, inv):
+    """Rows with coefficients ``coef`` (E, 2w) on the (v, a) of the knots first … first + w − 1, in the
+    scaled unknowns and divided by their largest coefficient, and their right sides."""
+    width = coef.shape[1] // 2
+    knots = first[:, None] + np.arange(width)[None, :]
+    coef = coef * np.stack([inv[0][knots], inv[1][knots]], axis=2).reshape(len(first), 2 * width)
+    size = np.abs(coef).max(axis=1)
+    return coef / size[:, None], rhs / size[:, None]
+
+
+class QuinticRows:
+    """The rows of the quintic's banded system over the unknowns (v₀, a₀, v₁, a₁, …) for knots ``z`` at ``t``.
 
     Unknown 2k is v_k and 2k+1 is a_k, scaled by the knot's time scale H_k (solved for H_k v_k, H_k² a_k),
     and every row is divided by its largest coefficient, so durations from milliseconds to minutes give a
-    well-scaled system. ``lower``, ``upper`` are its bandwidths."""
+    well-scaled system. The interior rows (C³ and C⁴ at every interior knot) are formed once; each
+    :meth:`solve` takes those of its free knots."""
 
-    def __init__(self, n, dim, scale, lower, upper):
-        self.inv = (1.0 / scale, 1.0 / scale**2)
-        self.upper = upper
-        self.band = np.zeros((lower + upper + 1, 2 * n))
-        self.rhs = np.empty((2 * n, dim))
-
-    def put(self, rows, first, coef, rhs):
-        """Rows ``rows`` with coefficients ``coef`` (E, 2w) on the (v, a) of the knots first … first + w − 1."""
-        width = coef.shape[1] // 2
-        knots = first[:, None] + np.arange(width)[None, :]
-        coef = coef.copy()
-        coef[:, 0::2] *= self.inv[0][knots]
-        coef[:, 1::2] *= self.inv[1][knots]
-        size = np.abs(coef).max(axis=1)
-        coef /= size[:, None]
-        cols = 2 * first
-        for j in range(2 * width):
-            self.band[self.upper + rows - cols - j, cols + j] = coef[:, j]
-        self.rhs[rows] = rhs / size[:, None]
-
-    def solve(self):
-        lower = self.band.shape[0] - 1 - self.upper
-        x = solve_banded((lower, self.upper), self.band, self.rhs, overwrite_ab=True, overwrite_b=True,
-                         check_finite=False)
-        return x[0::2] * self.inv[0][:, None], x[1::2] * self.inv[1][:, None]
-
-
-def quintic_knot_derivatives(z, t, given, velocity, acceleration, ends=("given", "given")):
-    """ṗ, p̈ (N, m+1) at the knots of the piecewise quintic through ``z`` at ``t`` that is C⁴ at every
-    interior knot not ``given`` and takes ``velocity``, ``acceleration`` at those that are. ``ends`` says per
-    end "given", "not-a-knot" or "natural" (see the module docstring; not-a-knot falls back to natural
-    below six knots or where the two knots next to the end are given)."""
-    n, dim = z.shape
-    h = np.diff(t)
-    scale = np.empty(n)
-    scale[1:-1] = np.minimum(h[:-1], h[1:])
-    scale[0], scale[-1] = h[0], h[-1]
-    free = ~np.asarray(given, bool)
-    kinds = list(ends)
-    for side, near in ((0, [1, 2]), (1, [-2, -3])):
-        if kinds[side] == "not-a-knot" and (n < 6 or not free[near].all()):
-            kinds[side] = "natural"
-        if kinds[side] == "natural" and n < 4:
-            raise ValueError("a free quintic end needs at least four knots")
-    free[0], free[-1] = kinds[0] != "given", kinds[1] != "given"
-    wide = "not-a-knot" in kinds  # its rows reach three knots past the end: bandwidth 6
-    rows = _Rows(n, dim, scale, 6 if wide else 3, 6 if wide else 3)
-    i = np.flatnonzero(free[1:-1]) + 1
-    if len(i):
+    def __init__(self, z, t):
+        self.z, self.t = np.asarray(z, float), np.asarray(t, float)
+        self.h = np.diff(self.t)
+        self.scale = _time_scale(self.t)
+        self.inv = (1.0 / self.scale, 1.0 / self.scale**2)
+        z, h, n = self.z, self.h, len(self.t)
+        i = np.arange(1, n - 1)
         hl, hr = h[i - 1], h[i]
         dl, dr = z[i] - z[i - 1], z[i + 1] - z[i]
         e3 = np.stack([-24 / hl**2, -3 / hl, 36 * (1 / hr**2 - 1 / hl**2), 9 * (1 / hl + 1 / hr), 24 / hr**2,
@@ -212,11 +190,15 @@ def quintic_knot_derivatives(z, t, given, velocity, acceleration, ends=("given",
                        -168 / hr**3, 24 / hr**2], 1)
         # p⁗'s row on v_i and p‴'s on a_i: each has its largest entry there (192, 9), so the banded
         # elimination needs few row exchanges
-        rows.put(2 * i, i - 1, e4, -360 * (dl / hl[:, None] ** 4 + dr / hr[:, None] ** 4))
-        rows.put(2 * i + 1, i - 1, e3, 60 * (dr / hr[:, None] ** 3 - dl / hl[:, None] ** 3))
-    for side, kind in enumerate(kinds):
-        k = 0 if side == 0 else n - 1
-        if kind == "natural":  # p‴ = p⁗ = 0 at the end (rows of M⁻¹'s derivatives at s = 0 or 1)
+        self.fourth = _scaled_rows(i - 1, e4, -360 * (dl / hl[:, None] ** 4 + dr / hr[:, None] ** 4), self.inv)
+        self.third = _scaled_rows(i - 1, e3, 60 * (dr / hr[:, None] ** 3 - dl / hl[:, None] ** 3), self.inv)
+
+    def _end_rows(self, side, kind):
+        """The two rows of an end that is "natural" (p‴ = p⁗ = 0 there: rows of M⁻¹'s derivatives at s = 0
+        or 1) or "not-a-knot" (p⁽⁵⁾ = 120 c₅/h⁵ continuous at the two knots next to it): (first knots,
+        coefficients, right sides), scaled."""
+        z, h, n = self.z, self.h, len(self.t)
+        if kind == "natural":
             hh, d = (h[0], z[1] - z[0]) if side == 0 else (h[-1], z[-1] - z[-2])
             if side == 0:
                 coef = [[-36 / hh**2, -9 / hh, -24 / hh**2, 3 / hh], [192 / hh**3, 36 / hh**2, 168 / hh**3, -24 / hh**2]]
@@ -225,22 +207,60 @@ def quintic_knot_derivatives(z, t, given, velocity, acceleration, ends=("given",
                 coef = [[-24 / hh**2, -3 / hh, -36 / hh**2, 9 / hh], [-168 / hh**3, -24 / hh**2, -192 / hh**3, 36 / hh**2]]
                 rhs = [-60 * d / hh**3, -360 * d / hh**4]
             first = np.full(2, 0 if side == 0 else n - 2)
-            rows.put(np.array([2 * k, 2 * k + 1]), first, np.array(coef), np.array(rhs))
-        elif kind == "not-a-knot":  # p⁽⁵⁾ = 120 c₅/h⁵ continuous at the two knots next to the end
-            at = np.array([1, 2]) if side == 0 else np.array([n - 3, n - 2])
-            hl, hr = h[at - 1], h[at]
-            dl, dr = z[at] - z[at - 1], z[at + 1] - z[at]
-            coef = np.stack([-3 / hl**4, -0.5 / hl**3, 3 * (1 / hr**4 - 1 / hl**4), 0.5 * (1 / hl**3 + 1 / hr**3),
-                             3 / hr**4, -0.5 / hr**3], 1)
-            rows.put(np.array([2 * k, 2 * k + 1]), at - 1, coef, 6 * (dr / hr[:, None] ** 5 - dl / hl[:, None] ** 5))
-    j = np.flatnonzero(~free)
-    if len(j):  # v_k = given, a_k = given, in the scaled unknowns
-        rows.band[rows.upper, 2 * j] = rows.band[rows.upper, 2 * j + 1] = 1.0
-        rows.rhs[2 * j] = velocity[j] * scale[j, None]
-        rows.rhs[2 * j + 1] = acceleration[j] * scale[j, None] ** 2
-    v, a = rows.solve()
-    v[j], a[j] = velocity[j], acceleration[j]  # given data exactly
-    return v, a
+            return (first, *_scaled_rows(first, np.array(coef), np.array(rhs), self.inv))
+        at = np.array([1, 2]) if side == 0 else np.array([n - 3, n - 2])
+        hl, hr = h[at - 1], h[at]
+        dl, dr = z[at] - z[at - 1], z[at + 1] - z[at]
+        coef = np.stack([-3 / hl**4, -0.5 / hl**3, 3 * (1 / hr**4 - 1 / hl**4), 0.5 * (1 / hl**3 + 1 / hr**3),
+                         3 / hr**4, -0.5 / hr**3], 1)
+        return (at - 1, *_scaled_rows(at - 1, coef, 6 * (dr / hr[:, None] ** 5 - dl / hl[:, None] ** 5), self.inv))
+
+    def solve(self, given, velocity, acceleration, ends=("given", "given")):
+        """:func:`quintic_knot_derivatives` on these knots."""
+        n, dim = self.z.shape
+        free = ~np.asarray(given, bool)
+        kinds = list(ends)
+        for side, near in ((0, [1, 2]), (1, [-2, -3])):
+            if kinds[side] == "not-a-knot" and (n < 6 or not free[near].all()):
+                kinds[side] = "natural"
+            if kinds[side] == "natural" and n < 4:
+                raise ValueError("a free quintic end needs at least four knots")
+        free[0], free[-1] = kinds[0] != "given", kinds[1] != "given"
+        upper = 6 if "not-a-knot" in kinds else 3  # its rows reach three knots past the end
+        band = np.zeros((2 * upper + 1, 2 * n))
+        rhs = np.empty((2 * n, dim))
+
+        def put(rows, first, coef, right):
+            cols = 2 * first
+            for j in range(coef.shape[1]):
+                band[upper + rows - cols - j, cols + j] = coef[:, j]
+            rhs[rows] = right
+
+        i = np.flatnonzero(free[1:-1])  # into the interior rows
+        if len(i):
+            put(2 * (i + 1), i, self.fourth[0][i], self.fourth[1][i])
+            put(2 * (i + 1) + 1, i, self.third[0][i], self.third[1][i])
+        for side, kind in enumerate(kinds):
+            if kind != "given":
+                k = 0 if side == 0 else n - 1
+                put(np.array([2 * k, 2 * k + 1]), *self._end_rows(side, kind))
+        j = np.flatnonzero(~free)
+        if len(j):  # v_k = given, a_k = given, in the scaled unknowns
+            band[upper, 2 * j] = band[upper, 2 * j + 1] = 1.0
+            rhs[2 * j] = velocity[j] * self.scale[j, None]
+            rhs[2 * j + 1] = acceleration[j] * self.scale[j, None] ** 2
+        x = solve_banded((upper, upper), band, rhs, overwrite_ab=True, overwrite_b=True, check_finite=False)
+        v, a = x[0::2] * self.inv[0][:, None], x[1::2] * self.inv[1][:, None]
+        v[j], a[j] = velocity[j], acceleration[j]  # given data exactly
+        return v, a
+
+
+def quintic_knot_derivatives(z, t, given, velocity, acceleration, ends=("given", "given")):
+    """ṗ, p̈ (N, m+1) at the knots of the piecewise quintic through ``z`` at ``t`` that is C⁴ at every
+    interior knot not ``given`` and takes ``velocity``, ``acceleration`` at those that are. ``ends`` says per
+    end "given", "not-a-knot" or "natural" (see the module docstring; not-a-knot falls back to natural
+    below six knots or where the two knots next to the end are given)."""
+    return QuinticRows(z, t).solve(given, velocity, acceleration, ends)
 
 
 # ------------------------------------------------------------------------------------------ the cubic
@@ -433,20 +453,21 @@ def ambient_curve(points, times, start=(None, None), end=(None, None)) -> Ambien
         v, a = np.zeros((n, dim)), np.zeros((n, dim))
         v[0], a[0], v[-1], a[-1] = v0, a0, v1, a1
         if n == 3:
-            v, a = quintic_knot_derivatives(z, t, given, v, a)
+            v, a = QuinticRows(z, t).solve(given, v, a)
         return AmbientCurve(t, z, v, a, np.zeros(n, dtype=bool))
     ends = tuple("not-a-knot" if r else "given" for r in rest)
     vc, ac = cubic_knot_derivatives(z, t, None if rest[0] else v0, None if rest[1] else v1)
     vc[0], ac[0], vc[-1], ac[-1] = v0, a0, v1, a1
-    vq, aq = quintic_knot_derivatives(z, t, given, vc, ac, ends)
+    quintic = QuinticRows(z, t)
+    vq, aq = quintic.solve(given, vc, ac, ends)
     vq[0], aq[0], vq[-1], aq[-1] = v0, a0, v1, a1
     cubic, allowed = _cubic_knots(t, z, (vq, aq), (vc, ac))
     v, a = vq, aq
     for _ in range(RECHECKS + 1):
         if not cubic.any():
             break
-        v, a = quintic_knot_derivatives(z, t, cubic | given, np.where(cubic[:, None], vc, vq),
-                                        np.where(cubic[:, None], ac, aq), ends)
+        v, a = quintic.solve(cubic | given, np.where(cubic[:, None], vc, vq), np.where(cubic[:, None], ac, aq),
+                             ends)
         v[0], a[0], v[-1], a[-1] = v0, a0, v1, a1
         # the quintic knots moved with the solve: a piece now over its tolerance takes the cubic at both ends
         h = np.diff(t)[:, None]
