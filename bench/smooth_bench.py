@@ -1,10 +1,10 @@
-"""Smoothness on rough waypoints: trajgen against scipy's RotationSpline and against the C⁴ curve p/|p|.
+"""Smoothness on rough waypoints: trajgen against scipy's RotationSpline and against the ambient curve p/|p| it follows.
 
 The data are rough random walks like teleoperation recordings (``tests/walks.rough_walk``: 60-400 waypoints,
 2-80° steps about random axes, bursts 40-80 ms apart between long steps, alternating quaternion signs). Each
 is sampled at 2 kHz over its interior (third to third-last waypoint); the table gives, over the walks, the
 range of peak |α|, peak jerk and RMS |α| of trajgen divided by RotationSpline's on the same times, the same
-for the ambient C⁴ quintic read on the sphere (p/|p|, which trajgen's construction converges to), and
+for the ambient curve read on the sphere (p/|p|, which trajgen's construction converges to), and
 trajgen divided by p/|p|. Jerk: trajgen's and p/|p|'s exact; RotationSpline's the central difference of its
 exact α at a 10 µs step (scipy gives no third derivative). ``python bench/smooth_bench.py`` prints it.
 """
@@ -88,7 +88,7 @@ def section(walks=WALKS) -> str:
                      f"| ≤ {BOUNDS[k]}× |")
     lines += [
         "",
-        f"- All three bounds met on {int(meets.sum())} of {len(walks)} walks; the C⁴ curve p/|p| itself meets "
+        f"- All three bounds met on {int(meets.sum())} of {len(walks)} walks; the ambient curve p/|p| itself meets "
         f"them on {int(c4_meets.sum())}. The smallest |p| along the interior is "
         f"{_span([r['min_radius'] for r, ok in zip(rows, c4_meets, strict=True) if ok])} where p/|p| meets "
         f"them and {_span([r['min_radius'] for r, ok in zip(rows, c4_meets, strict=True) if not ok] or [np.nan])} "
