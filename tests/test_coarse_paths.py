@@ -259,4 +259,5 @@ def test_piece_stray_is_the_distance_from_the_arc(data):
     for i in range(n - 1):
         x = curve(t[i] + ac.STRAY_SAMPLES * h[i])
         d = polygon_stray(x, z[i:i + 2]) / 2.0
-        assert got[i] == pytest.approx(2.0 * np.sin(d / 2.0), abs=1e-12)
+        # both lose digits near the arc: arccos r and √(2 − 2r) at r ≈ 1 − d²/2 are good to ≈ ε/d
+        assert got[i] == pytest.approx(2.0 * np.sin(d / 2.0), abs=1e-12 + 4 * np.finfo(float).eps / max(d, 1e-12))
