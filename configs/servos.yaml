@@ -3,11 +3,12 @@
 #
 # Units: SI (rad, rad/s, s, Hz) except where the key says `_ticks` or `_ms`.
 # Limits on what is sent: each joint's position range is the intersection of `position_limits` below and the
-# wrist's joint range (configs/wrist.yaml); its speed limit the smaller of `max_joint_velocity` below and the
-# wrist's `limits: joint_velocity`; acceleration and jerk limits are the wrist's (`joint_acceleration`,
-# `joint_jerk`). A trajectory that breaks any of them is refused before anything moves.
+# wrist's joint range (configs/wrist.yaml); its velocity limit the smaller of `max_joint_velocity` below and the
+# wrist's `limits: max_joint_velocity`; acceleration and jerk limits are the wrist's (`max_joint_acceleration`,
+# `max_joint_jerk`). A trajectory that breaks any of them is refused before anything moves.
 # Joints map to the wrist's joints BY ORDER (first entry = first wrist joint); names must equal the wrist's
-# joint names (configs/wrist.yaml) or be the generic j1, j2, j3.
+# joint names (configs/wrist.yaml) or be the generic j1, j2, j3. A trajectory names its joints (CSV header
+# `joints.NAME`, ...): they must be these joints too, or the stream is refused before anything moves.
 
 port: /dev/ttyUSB0          # serial device of the U2D2 (overridden by `trajgen stream --port`)
 baud: 1000000               # bus baud rate, must match the servos' Baud Rate (8) setting; 1 Mbps = value 3
@@ -19,7 +20,7 @@ protocol: 2.0               # Dynamixel protocol version; only 2.0 is supported
 operating_mode: 4           # default Operating Mode (11): 3 = position (one turn), 4 = extended position (multi-turn)
 stop_policy: hold           # on a fault or Ctrl-C: hold = keep the last goal with torque on, torque_off = release
 comm_retries: 2             # extra attempts of a failed transaction before the stream stops (each waits the SDK timeout)
-approach_speed: 0.5         # rad/s, peak joint speed of the smooth move from the present pose to the first sample
+max_approach_velocity: 0.5  # rad/s, peak joint velocity of the smooth move from the present pose to the first sample
 read_back: true             # read present positions every cycle (collected the next cycle) and log them;
                             # false: only a dated status read at 50 Hz (less bus time per cycle)
 watchdog_ms: 100            # Bus Watchdog (98) while streaming: servos stop if the host is silent this long; 0 = off

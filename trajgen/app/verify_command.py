@@ -1,6 +1,6 @@
 """``trajgen verify TRAJECTORY``: simulate on the MuJoCo wrist; exit 0 pass, 1 fail, 2 bad input.
 
-Every output path (``--json``, ``--plot``, ``--video``) is checked writable, and ``--video`` and ``--viewer``
+Every output path (``--json``, ``--figure``, ``--video``) is checked writable, and ``--video`` and ``--viewer``
 checked for what they need (an OpenGL backend, a display), before the simulation runs, so bad input (exit 2)
 writes nothing; every file is written atomically. A progress line is drawn on stderr only when it is a
 terminal.
@@ -14,6 +14,7 @@ from pathlib import Path
 
 from trajgen import Trajectory
 from trajgen.errors import InputError
+from trajgen.extras import require
 from trajgen.io import check_writable, write_atomic
 from trajgen.robot.wrist import load_wrist
 
@@ -42,9 +43,9 @@ def check_renderer(video_path) -> None:
 
 def summary(report) -> str:
     head = (f"verify: {'PASS' if report.passed else 'FAIL'} — max orientation error "
-            f"{report.max_orientation_error_deg:.3f} deg (RMS {report.rms_orientation_error_deg:.3f}), "
-            f"peak torque {report.peak_torque_overall_nm:.3f} N·m, peak joint speed "
-            f"{report.peak_joint_speed_overall_rad_s:.3f} rad/s, saturated {report.saturated_time_s:.3g} s, "
+            f"{report.peak_orientation_error_deg:.3f} deg (RMS {report.rms_orientation_error_deg:.3f}), "
+            f"peak torque {report.peak_torque_overall:.3f} N·m, peak joint speed "
+            f"{report.peak_joint_velocity_overall:.3f} rad/s, saturated {report.saturated_time:.3g} s, "
             f"{report.real_time_factor:.0f}x real time")
     lines = [head]
     for a in getattr(report, "actuators", []):
@@ -85,9 +86,14 @@ def replay_in_viewer(report, wrist, model=None) -> None:
 
 
 def run(args) -> int:
+    require("mujoco", "trajgen verify")
     json_path = check_output(args.json, ".json", "JSON report")
-    plot_path = check_output(args.plot, ".png", "plot")
+    plot_path = check_output(args.figure, ".png", "figure")
     video_path = check_output(args.video, ".mp4", "video")
+    if plot_path is not None:
+        require("matplotlib", "--figure")
+    if video_path is not None:
+        require("imageio", "--video")
     check_display(args.viewer)
     check_renderer(video_path)
     from trajgen.app.model_wrist import load_model, model_options

@@ -13,7 +13,7 @@ The same steps on the command line, with the files this script writes::
     trajgen verify OUT/plan.csv --model OUT/arm.xml \\
         --joints forearm_roll,wrist_angle,wrist_rotate --site pinch --keyframe home
 
-Run: ``.venv/bin/python examples/roll_pitch_roll_arm.py [OUT]`` (default ``out/roll_pitch_roll``).
+Run: ``python examples/08_wrist_on_an_arm.py [OUT]`` (default ``out/08_wrist_on_an_arm``); needs the ``sim`` extra.
 """
 
 import sys
@@ -96,7 +96,7 @@ def main(out: Path) -> int:
     quats = (home * turns).as_quat(scalar_first=True)
     (out / "waypoints.yaml").write_text(yaml.safe_dump({
         "waypoints": [{"quat": [round(float(x), 12) for x in q]} for q in quats],
-        "limits": {"angular_velocity": 1.5, "angular_acceleration": 6.0}}))
+        "limits": {"max_angular_velocity": 1.5, "max_angular_acceleration": 6.0}}))
     flags = ["--model", str(out / "arm.xml"), "--joints", ",".join(JOINTS), "--site", "pinch", "--keyframe", "home"]
     code = cli(["plan", str(out / "waypoints.yaml"), "--rate", "500", "-o", str(out / "plan.csv"), *flags])
     if code:
@@ -109,4 +109,4 @@ def main(out: Path) -> int:
 
 
 if __name__ == "__main__":
-    raise SystemExit(main(Path(sys.argv[1]) if len(sys.argv) > 1 else Path("out/roll_pitch_roll")))
+    raise SystemExit(main(Path(sys.argv[1]) if len(sys.argv) > 1 else Path("out/08_wrist_on_an_arm")))
