@@ -178,8 +178,8 @@ def plan_spline(quats, times=None, *, rate=None, max_angular_velocity=None, max_
     >>> from scipy.spatial.transform import Rotation
     >>> waypoints = Rotation.from_rotvec([[0, 0, 0], [0, 0, np.pi / 2], [np.pi / 2, 0, 0]])
     >>> spline = trajgen.plan_spline(waypoints, [0.0, 1.0, 2.0])
-    >>> spline(1.0).as_rotvec().round(6)  # a scipy Rotation: the waypoint at its time
-    array([0.      , 0.      , 1.570796])
+    >>> bool(np.allclose(spline(1.0).as_rotvec(), [0, 0, np.pi / 2], atol=1e-12))  # the waypoint at its time
+    True
     >>> bool(np.abs(spline(0.0, 1)).max() < 1e-12)  # ω (world frame) at the start: at rest
     True
     """

@@ -1,6 +1,6 @@
 r"""The ambient curve p(t) in R^{m+1} whose normalisation p/|p| the spherical spline follows.
 
-:mod:`trajgen.splines.hermite_spline` builds the spherical spline from a velocity and covariant acceleration
+``trajgen.splines.hermite_spline`` builds the spherical spline from a velocity and covariant acceleration
 at every knot and refines it toward q = p/|p|. This module builds p: a piecewise quintic in Hermite form,
 each piece on [t_i, t_{i+1}] fixed by p, ṗ, p̈ at its two ends, so p is C² everywhere and interpolates.
 The knot derivatives come from one of two global constructions, chosen knot by knot.
@@ -430,8 +430,9 @@ def _chords(z):
     return 2.0 * np.arctan2(np.linalg.norm(z[1:] - z[:-1], axis=1), np.linalg.norm(z[1:] + z[:-1], axis=1))
 
 
-def ambient_curve(points, times, start=(None, None), end=(None, None)) -> AmbientCurve:
-    """The ambient curve p of the module docstring through ``points`` (N, m+1) at ``times``.
+def ambient_curve(points, times, start=(None, None), end=(None, None)):
+    """The ambient curve p of the module docstring through ``points`` (N, m+1) at ``times``: an
+    ``AmbientCurve`` (knot times, points, ṗ and p̈ there, the cubic knots), callable as ``p(t, nu)``.
 
     ``start`` and ``end`` are (velocity, covariant acceleration) at the ends, tangent there, or both None
     (rest: ṗ = p̈ = 0 at that end knot). A given end clamps both constructions; a missing half of it is zero.
