@@ -72,7 +72,7 @@ def untimed_rows(count=UNTIMED, seed=1):
         theirs = polygon_stray(RotationSpline(t, Rotation.from_quat(q, scalar_first=True))(_samples(t))
                                .as_quat(scalar_first=True), q)
         stop_and_go = sum(trapezoid_lower_bound(a, LIMITS) for a in rotation_steps(q))
-        rows.append((polygon_stray(traj.q, q), theirs, traj.info["timing"]["duration_s"] / stop_and_go))
+        rows.append((polygon_stray(traj.q, q), theirs, traj.info["timing"]["duration"] / stop_and_go))
     return rows
 
 
