@@ -419,7 +419,14 @@ def test_shipped_wrist_joint_limits_hold_on_every_sample():
     ratios = [np.abs(x).max(axis=0) / lim for x, lim in
               ((jv, wrist.max_joint_velocity), (ja, wrist.max_joint_acceleration), (jj, wrist.max_joint_jerk))]
     assert max(r.max() for r in ratios) <= 1 + SLACK
-    assert max(r.max() for r in ratios) >= 0.99
+    # no slower than needed: some limit is reached, the tool's too (its jerk limit implied by the rate)
+    jerk = np.linalg.norm(quat.angular_jerk(*d), axis=1).max()
+    implied = traj.info["timing"]["implied_jerk"]["max_angular_jerk"]
+    assert implied == pytest.approx(0.09 * 30.0 * 250)
+    tool = [np.linalg.norm(traj.omega, axis=1).max() / 3.0, np.linalg.norm(traj.alpha, axis=1).max() / 30.0,
+            jerk / implied]
+    assert max(tool) <= 1 + SLACK
+    assert max(max(r.max() for r in ratios), max(tool)) >= 0.99
     np.testing.assert_allclose(traj.info["peak_joint_velocity"], np.abs(jv).max(axis=0), rtol=1e-9)
     np.testing.assert_allclose(traj.info["peak_joint_jerk"], np.abs(jj).max(axis=0), rtol=1e-9)
     _assert_sampled_limits(traj, 3.0, 30.0)

@@ -12,9 +12,11 @@ import numpy as np
 
 from trajgen.errors import InputError
 from trajgen.geometry import quaternion as quat
+from trajgen.planning.geodesic_move import time_geodesic
 from trajgen.planning.retimed import MotionChain
 from trajgen.planning.timing import (
     Limits,
+    control_rate_limits,
     densify,
     limit_ratio,
     lower_bound,
@@ -63,8 +65,10 @@ def _untimed_pieces(q, limits, wrist, dwell, method):
     """Rest-to-rest retimed pieces between dwells, the holds (before, between, after) and the waypoints'
     positions among the knots of the chained motion (a held waypoint twice: arrival and departure).
 
-    Each piece is timed by :func:`trajgen.planning.timing.time_path` on the points of
-    :func:`trajgen.planning.timing.densify`.
+    A piece of one step without a wrist is the closed-form double-S along its geodesic
+    (:func:`trajgen.planning.geodesic_move.time_geodesic`); any other piece is timed by
+    :func:`trajgen.planning.timing.time_path` on the points of :func:`trajgen.planning.timing.densify`.
+    ``limits`` and ``wrist`` carry their jerk limits (:func:`trajgen.planning.timing.control_rate_limits`).
     """
     n = len(q)
     holds = _dwell_holds(n, dwell)
@@ -76,8 +80,13 @@ def _untimed_pieces(q, limits, wrist, dwell, method):
         index.append(0)
         count = 1
     for lo, hi in zip(bounds[:-1], bounds[1:], strict=True):
-        dense, orig = densify(q[lo:hi + 1])
-        piece, piece_info = time_path(dense, limits, wrist=wrist, method=method)
+        if hi == lo + 1 and wrist is None:
+            dense, orig = q[lo:hi + 1], [0, 1]
+            piece, piece_info = time_geodesic(q[lo], q[hi], limits.max_angular_velocity,
+                                              limits.max_angular_acceleration, limits.max_angular_jerk)
+        else:
+            dense, orig = densify(q[lo:hi + 1])
+            piece, piece_info = time_path(dense, limits, wrist=wrist, method=method)
         piece_info["waypoints"] = [lo, hi]
         pieces.append(piece)
         infos.append(piece_info)
@@ -202,11 +211,15 @@ def _planned(quats, times, *, rate, max_angular_velocity, max_angular_accelerati
             i = int(np.argmax(same)) + 1
             raise InputError(f"waypoint {i} repeats waypoint {i - 1} with no time in between: remove it, "
                              "or hold there with dwell={%d: seconds}" % (i - 1))
-        limits = Limits(float(max_angular_velocity), float(max_angular_acceleration),
-                        None if max_angular_jerk is None else float(max_angular_jerk))
-        pieces, holds, index, piece_infos = _untimed_pieces(q, limits, wrist, dwell, method)
-        spline, fast, rates = _enforce_on_samples(pieces, holds, limits, check_rate, wrist)
-        info["timing"] = _timing_report(q, spline, holds, limits, piece_infos, index)
+        given_limits = Limits(float(max_angular_velocity), float(max_angular_acceleration),
+                              None if max_angular_jerk is None else float(max_angular_jerk))
+        # without a jerk limit the control rate implies one, so that α steps by at most a tenth of its limit
+        limits, timing_wrist, implied = control_rate_limits(given_limits, wrist, check_rate)
+        pieces, holds, index, piece_infos = _untimed_pieces(q, limits, timing_wrist, dwell, method)
+        spline, fast, rates = _enforce_on_samples(pieces, holds, limits, check_rate, timing_wrist)
+        info["timing"] = _timing_report(q, spline, holds, given_limits, piece_infos, index)
+        if implied:
+            info["timing"]["implied_jerk"] = implied
         info.update(peaks(rates))
         knots, checked = spline.knots[index], None
     else:
@@ -274,7 +287,9 @@ def _enforce_on_samples(pieces, holds, limits, rate, wrist, rounds=8):
         rates = peak_rates(fast, t, wrist, each=most_over)
         if over.max() <= 1.0:
             return motion, fast, rates
-        # the samples move along the stretched law, so aim a little below the limit, more each round
-        pieces = [p.scaled(r * (1 + 1e-6 * 4**k)) if r > 1.0 else p for p, r in zip(pieces, over, strict=True)]
+        # the samples move along the stretched law and may sit nearer its peaks: aim below the limit by as much
+        # as the samples were over it (the slow-down r² is continuous in r, so the duration does not jump with
+        # the number of rounds), and by a rounding margin that grows each round
+        pieces = [p.scaled(r * max(r, 1 + 1e-12 * 4**k)) if r > 1.0 else p for p, r in zip(pieces, over, strict=True)]
     raise InputError(f"could not meet the limits on the {rate:g} Hz samples (still {over.max():.6f}× over "
                      "after rescaling); raise the limits or the rate")

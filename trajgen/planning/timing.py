@@ -38,6 +38,7 @@ time on the same path (``time_optimal_s``), the floor that no C² law reaches.
 from __future__ import annotations
 
 import dataclasses
+import math
 
 import numpy as np
 
@@ -59,16 +60,19 @@ ROUGH = 0.3
 REFINE = 6
 #: relative excess of a limit at an interval's right end that calls for a finer grid
 ROUGH_LIMIT = 0.1
-#: without a jerk limit, the averaging window as a fraction of the optimal time
-DEFAULT_WINDOW = 0.002
-#: the window search: first guesses as factors of the jerk time a/j, then steps from the best
-WINDOW_STARTS = (1.0, 0.99, 1.26, 1.59)
-WINDOW_STEPS = (0.8, 1.25, 0.97)
-#: rounds of lowering the profile where its average breaks a limit, and the excess tolerated meanwhile
+#: the candidate windows τ as factors of the targets' jerk time: 1 is the double-S's own; longer ones serve
+#: paths whose profile switches straight from accelerating to braking (a jump of 2a in ü*)
+WINDOWS = (1.0, 1.26, 1.59, 2.0)
+#: the double-S target's cruise is kept this share longer than the window (see :func:`_targets`)
+CRUISE_MARGIN = 0.01
+#: rounds of lowering the profile where its average breaks a limit
 LOCAL = 8
-LOCAL_SLACK = 0.003
-#: the profile x is lowered by ratio^-LOWER_POWER where the averaged law exceeds a limit by that ratio
-LOWER_POWER = 1.0
+#: without a jerk limit, α may change by at most this share of its limit between two control samples
+ALPHA_STEP = 0.1
+#: the implied jerk limit keeps this share of that step (jerk peaks between samples are not sampled)
+ALPHA_STEP_MARGIN = 0.9
+#: the control rate assumed by :func:`time_path` when no jerk limit and no rate are given (Hz)
+DEFAULT_RATE_HZ = 1000.0
 
 
 @dataclasses.dataclass(frozen=True)
@@ -362,75 +366,153 @@ def _window_guess(limits: Limits, wrist, sa) -> float:
     return tau
 
 
+def control_rate_limits(limits: Limits, wrist, rate):
+    r"""The limits and wrist with the jerk limits that the control rate implies where none is given.
+
+    A C² law without a jerk limit may still ramp its acceleration in a few microseconds: bang-bang at the
+    servo. Between two samples h = 1/rate apart, |α(t + h) − α(t)| ≤ h max|dα/dt|, so the jerk limit
+
+    .. math::  j = \text{ALPHA\_STEP\_MARGIN} · \text{ALPHA\_STEP} · α_{max} · \text{rate}
+
+    keeps every sampled step of α within :data:`ALPHA_STEP` of its limit (the margin covers jerk peaks that
+    fall between samples); the joints likewise with θ̈_max. Returns ``(limits, wrist, implied)``, ``implied``
+    naming the jerk limits added (empty when all were given).
+    """
+    share = ALPHA_STEP_MARGIN * ALPHA_STEP * float(rate)
+    implied = {}
+    if limits.max_angular_jerk is None:
+        implied["max_angular_jerk"] = share * limits.max_angular_acceleration
+        limits = dataclasses.replace(limits, max_angular_jerk=implied["max_angular_jerk"])
+    if wrist is not None and getattr(wrist, "max_joint_jerk", None) is None:
+        jerk = share * np.asarray(wrist.max_joint_acceleration, float)
+        implied["max_joint_jerk"] = jerk.tolist()
+        wrist = dataclasses.replace(wrist, max_joint_jerk=jerk)
+    return limits, wrist, implied
+
+
+def _targets(total, limits: Limits, wrist):
+    r"""The speed profiles to average: ``(bounds, window, switches)`` with the window τ (before the factors
+    :data:`WINDOWS`) and the angles along the path where the bang-bang law switches on a geodesic.
+
+    Two targets: the full limits, and the double-S optimum's peaks v′, a′ for the path's total angle Φ (exact
+    along a geodesic, τ = a′/j). The double-S trapezoid cruises for Φ/v′ − v′/a′, which is exactly τ when the
+    move never reaches v_max (and nearly so just beyond): the averaging window would then see the
+    acceleration and the braking at once for a sliver of time, with twice the jerk. So v′ is lowered to keep
+    the cruise at least (1 + :data:`CRUISE_MARGIN`) τ: v′ ≤ the positive root of v²/a′ + (1 + m) τ v = Φ, at a
+    cost of about m τ²/T² of the duration. Every quantity is continuous in Φ and the limits (the double-S
+    peaks are continuous across its cases), so the candidates are too."""
+    v, a = limits.max_angular_velocity, limits.max_angular_acceleration
+    full = _bounds(limits, wrist, 1.0, 1.0)
+    ramp = min(v * v / (2.0 * a), total / 2.0)
+    out = [(full, _window_guess(limits, wrist, 1.0), (ramp, total - ramp))]
+    ds = double_s(total, v, a, limits.max_angular_jerk)
+    sa = ds.peak_acceleration / a
+    tau = _window_guess(limits, wrist, sa)
+    aa, reach = ds.peak_acceleration, (1.0 + CRUISE_MARGIN) * tau
+    sv = min(ds.peak_velocity, 0.5 * aa * (math.sqrt(reach * reach + 4.0 * total / aa) - reach)) / v
+    if sv < 1 or sa < 1:  # else the same bounds again: the same laws
+        ramp = (sv * v) ** 2 / (2.0 * aa)
+        out.append((_bounds(limits, wrist, sv, sa), tau, (ramp, total - ramp)))
+    return out
+
+
+def _with_switches(path, rates: PathRates, angles, wrist=None) -> PathRates:
+    """The grid with points added where the path's angle (∫|ω_u| du) reaches ``angles``: a bang-bang law
+    that switches there (as on a geodesic) then switches at a grid point, and its cruise has its exact
+    length. Points within 1e-9 of the path's length from a grid point are not added (they would make an
+    empty interval); the rest move continuously with the path."""
+    u = rates.u
+    arc = np.concatenate([[0.0], np.cumsum(0.5 * np.diff(u) * (np.linalg.norm(rates.omega_u[1:], axis=1)
+                                                             + np.linalg.norm(rates.omega_u[:-1], axis=1)))])
+    new = np.interp(np.clip(angles, 0.0, arc[-1]), arc, u)
+    gap = np.min(np.abs(new[:, None] - u[None, :]), axis=1)
+    new = np.unique(new[gap > 1e-9 * (u[-1] - u[0])])
+    if not len(new):
+        return rates
+    grid = np.union1d(u, new)
+    return path_rates(path, grid, wrist)
+
+
+def _lowering(u, lo, hi, ratio):
+    """Per grid point, the factor min_k (1 − w_k (1 − 1/ρ_k)) for the samples k over their limits (ρ_k > 1),
+    w_k = 1 on the stretch [lo_k, hi_k] of path that sample's window averaged and tapering linearly to 0 over
+    half the stretch's length beyond it: a continuous function of the samples, so the law does not jump
+    when a sample crosses its limit or a stretch end crosses a grid point."""
+    factor = np.ones(len(u))
+    keep = ratio > 1.0
+    lo, hi, gain = lo[keep], hi[keep], 1.0 - 1.0 / ratio[keep]
+    taper = np.maximum(0.5 * (hi - lo), 1e-12 * (u[-1] - u[0]))
+    first = np.searchsorted(u, lo - taper, side="right")
+    count = np.searchsorted(u, hi + taper, side="left") - first
+    owner = np.repeat(np.arange(len(lo)), count)          # the sample each (sample, grid point) pair is of
+    idx = np.arange(count.sum()) - np.repeat(np.cumsum(count) - count, count) + first[owner]
+    near = u[idx]
+    w = np.clip(1.0 - np.maximum(np.maximum(lo[owner] - near, near - hi[owner]), 0.0) / taper[owner], 0.0, 1.0)
+    np.minimum.at(factor, idx, 1.0 - w * gain[owner])
+    return factor
+
+
+#: where a law's limits are checked: these fractions of every interval between its breakpoints (the law's
+#: jerk jumps at each, so both one-sided limits; the path's own rates vary inside)
+CHECK_FRACTIONS = (1e-9, 0.5, 1.0 - 1e-9)
+
+
+def _check_times(law: TimeLaw) -> np.ndarray:
+    """Times at which :func:`time_path` checks a law: near both sides of every breakpoint and between them."""
+    b = law.breakpoints()
+    return (b[:-1, None] + np.diff(b)[:, None] * np.asarray(CHECK_FRACTIONS)[None, :]).ravel()
+
+
 def time_path(points, limits: Limits, *, wrist=None, method="hermite5"):
     """The retimed motion through ``points`` (aligned, already densified), rest to rest, within ``limits``.
 
-    Returns ``(RetimedSpline, info)``; the spline's ``knots`` are the times of ``points``.
+    ``limits`` (and the wrist) must carry their jerk limits: :func:`control_rate_limits` supplies them where
+    none were given. The duration is the least of the candidate laws of :func:`_targets` × :data:`WINDOWS`,
+    a fixed set each continuous in the path, so it is continuous in the input too. Returns
+    ``(RetimedSpline, info)``; the spline's ``knots`` are the times of ``points``.
     """
+    if limits.max_angular_jerk is None:
+        limits, wrist, _ = control_rate_limits(limits, wrist, DEFAULT_RATE_HZ)
     exact, point_u = geometric_path(points, method)
     # the search evaluates the path many times: through its fast evaluator when it has one
     path = exact.fast() if hasattr(exact, "fast") else exact
-    rates, optimum = refined_profile(path, point_u, _bounds(limits, wrist, 1.0, 1.0), wrist)
+    full = _bounds(limits, wrist, 1.0, 1.0)
+    rates, _ = refined_profile(path, point_u, full, wrist)
+    total = float(np.trapezoid(np.linalg.norm(rates.omega_u, axis=1), rates.u))
+    targets = _targets(total, limits, wrist)
+    rates = _with_switches(path, rates, np.concatenate([t[2] for t in targets]), wrist)
     u = rates.u
-    total = float(np.trapezoid(np.linalg.norm(rates.omega_u, axis=1), u))
+    optimum = time_optimal_profile(rates, full)
 
-    jerky = jerk_limited(limits, wrist)
-
-    start = {}  # per bounds object: its constraints on the grid and its unlowered profile, the same every round
-
-    def follow(bounds, tau):
-        """The τ-averaged law, with the profile lowered where the average breaks a limit (LOCAL rounds)."""
-        if id(bounds) not in start:
-            prepared = constraints(rates, bounds)
-            start[id(bounds)] = (bounds, prepared, optimum if bounds is full else
-                                 time_optimal_profile(rates, bounds, prepared=prepared))
-        _, prepared, profile = start[id(bounds)]
-        extra = None
+    def follow(bounds, prepared, start, tau):
+        """The fastest of the τ-averaged laws, each slowed by its ρ, as the profile is lowered where the
+        average breaks a limit (:data:`LOCAL` rounds): every round is a feasible law, and a lowering can cost
+        more than the uniform slow-down it saves (a cap inside a ramp adds a plateau)."""
+        profile, extra, best = start, None, None
         for _ in range(LOCAL):
             law = TimeLaw.from_profile(profile, tau)
             spline = RetimedSpline(path, law, point_u)
-            t = law.breakpoints()  # the jerk is constant between them: its extremes sit near them
-            ratio = limit_ratio(sample_rates(spline, t, wrist, 3 if jerky else 2), limits, wrist)
-            over = ratio > 1.0 + LOCAL_SLACK
-            if not over.any():
-                break
+            t = _check_times(law)
+            ratio = limit_ratio(sample_rates(spline, t, wrist, 3), limits, wrist)
+            rho = float(ratio.max())
+            if best is None or spline.duration * rho < best[0].duration:
+                best = (spline.scaled(rho), rho)
+            if not rho > 1.0:
+                break  # nothing to lower: further rounds would give this same law
             # a sample at t averages the bang-bang law over [t − τ, t]: lower it on that stretch of path
-            factor = np.ones(len(u))
-            lo = np.searchsorted(u, law.bang_bang(t[over] - tau, 1)[1], side="right") - 1
-            hi = np.searchsorted(u, law.bang_bang(t[over], 1)[1], side="left")
-            for a, b, r in zip(lo.tolist(), hi.tolist(), ratio[over].tolist(), strict=True):
-                np.minimum(factor[max(a, 0):b + 1], r ** -LOWER_POWER, out=factor[max(a, 0):b + 1])
-            extra = profile.x * factor if extra is None else np.minimum(extra, profile.x * factor)
+            over = ratio > 1.0
+            lo, hi = law.bang_bang(t[over] - tau, 1)[1], law.bang_bang(t[over], 1)[1]
+            lowered = profile.x * _lowering(u, lo, hi, ratio[over])
+            extra = lowered if extra is None else np.minimum(extra, lowered)
             profile = time_optimal_profile(rates, bounds, extra, prepared)
-        return spline.scaled(float(ratio.max())), float(ratio.max())
+        return best
 
-    full = _bounds(limits, wrist, 1.0, 1.0)
-    if not jerky:
-        best, best_ratio = follow(full, DEFAULT_WINDOW * optimum.duration)
-    else:
-        targets = [(full, 1.0)]
-        if limits.max_angular_jerk is not None:
-            ds = double_s(total, limits.max_angular_velocity, limits.max_angular_acceleration, limits.max_angular_jerk)
-            sv, sa = ds.peak_velocity / limits.max_angular_velocity, ds.peak_acceleration / limits.max_angular_acceleration
-            if sv < 1 or sa < 1:
-                targets.append((_bounds(limits, wrist, sv, sa), sa))
-        tried = []
-        for bounds, sa in targets:
-            tau = _window_guess(limits, wrist, sa)
-            # the guess, a hair below it (the profile's cruise is then not a sliver shorter than τ), and longer
-            # windows for paths whose profile switches straight from accelerating to braking (a jump of 2a)
-            tried += [(follow(bounds, f * tau), bounds, f * tau) for f in WINDOW_STARTS]
-        (best, best_ratio), bounds, tau = min(tried, key=lambda c: c[0][0].duration)
-        # then the window: a step each way, and on while it helps
-        best_tau = tau
-        for step in WINDOW_STEPS:
-            trial = best_tau * step
-            while True:
-                spline, ratio = follow(bounds, trial)
-                if spline.duration >= best.duration:
-                    break
-                best, best_ratio, best_tau = spline, ratio, trial
-                trial *= step
+    tried = []
+    for bounds, tau, _ in targets:
+        prepared = constraints(rates, bounds)
+        start = optimum if bounds is full else time_optimal_profile(rates, bounds, prepared=prepared)
+        tried += [(*follow(bounds, prepared, start, f * tau), f * tau) for f in WINDOWS]
+    best, best_ratio, _ = min(tried, key=lambda c: c[0].duration)
     best = RetimedSpline(exact, best.law, point_u)
     info = {"time_optimal_s": optimum.duration, "window_s": best.law.window * best.law.scale,
             "path_angle_rad": total, "search_ratio": best_ratio, "grid_points": len(u)}
