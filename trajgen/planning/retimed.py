@@ -50,8 +50,10 @@ class RetimedSpline:
 
     @functools.cached_property
     def knots(self) -> np.ndarray:
-        t = self.law.inverse(self.point_u - self.point_u[0])
-        t[0], t[-1] = 0.0, self.law.duration
+        t = np.empty(len(self.point_u))
+        t[0], t[-1] = 0.0, self.law.duration  # the ends exactly, with no inversion
+        if len(t) > 2:
+            t[1:-1] = self.law.inverse(self.point_u[1:-1] - self.point_u[0])
         return t
 
     @property

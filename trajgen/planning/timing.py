@@ -67,6 +67,8 @@ WINDOWS = (1.0, 1.26, 1.59, 2.0)
 CRUISE_MARGIN = 0.01
 #: rounds of lowering the profile where its average breaks a limit
 LOCAL = 8
+#: the profile x is lowered by ρ^-LOWER_POWER where the averaged law exceeds a limit by ρ
+LOWER_POWER = 1.0
 #: without a jerk limit, α may change by at most this share of its limit between two control samples
 ALPHA_STEP = 0.1
 #: the implied jerk limit keeps this share of that step (jerk peaks between samples are not sampled)
@@ -440,7 +442,7 @@ def _lowering(u, lo, hi, ratio):
     when a sample crosses its limit or a stretch end crosses a grid point."""
     factor = np.ones(len(u))
     keep = ratio > 1.0
-    lo, hi, gain = lo[keep], hi[keep], 1.0 - 1.0 / ratio[keep]
+    lo, hi, gain = lo[keep], hi[keep], 1.0 - ratio[keep] ** -LOWER_POWER
     taper = np.maximum(0.5 * (hi - lo), 1e-12 * (u[-1] - u[0]))
     first = np.searchsorted(u, lo - taper, side="right")
     count = np.searchsorted(u, hi + taper, side="left") - first
