@@ -10,7 +10,9 @@ Sections:
 2. quality — a known smooth rotation path sampled at 40 uniform and 40 irregular times: largest deviation
    from the true path, RMS and peak |α| in the interior (between the third and the third-last waypoint),
    for trajgen, RotationSpline, the paper's recursion (where it stays finite) and Slerp.
-3. timing from limits — duration against the trapezoid lower bound.
+3. timing from limits — duration against the trapezoid lower bound, against toppra on the same path
+   (:mod:`timing_bench`), and over random inputs: single moves against the independent optimum and ruckig,
+   continuity, α at the control rate, coarse waypoints against stop-and-go (:mod:`moves_bench`).
 4. the paper's G² construction, the MuJoCo verifier's real-time factor and the servo stream (when the
    ``sim`` and ``drivers`` parts are installed).
 """
@@ -165,6 +167,7 @@ def optional_section() -> str:
 
 def sections():
     """The bench's parts in order: functions returning markdown. A part is one line here."""
+    import moves_bench
     import smooth_bench
     import speed_bench
     import stream_bench
@@ -176,6 +179,7 @@ def sections():
         smooth_bench.section,
         timing_section,
         timing_bench.section,
+        moves_bench.section,
         stream_bench.section,
         optional_section,
     ]

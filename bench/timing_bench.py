@@ -1,4 +1,4 @@
-"""Timing from limits against the optimum: trajgen against toppra on the same path, and against ruckig.
+"""Timing from limits against the optimum: trajgen against toppra on the same path.
 
 1. **toppra** (time-optimal path parametrisation, bang-bang: a floor no C² law reaches) on the *same* geometric
    path: the planner's own free-end chord-length spline γ(u) through the densified waypoints, handed to
@@ -12,11 +12,10 @@
      exact; boxes, as toppra takes them. toppra has no jerk limit; trajgen's plan keeps the wrist's joint jerk
      limit too (and is shown without it).
    Ratio = trajgen's planned duration (sampled at 1 kHz, all limits met on the samples) ÷ toppra's.
-2. **ruckig** (time-optimal jerk-limited motion, one DoF) for rest-to-rest single moves: its duration against
-   the closed-form double-S duration (:mod:`trajgen.planning.double_s`) and against ``trajgen.plan`` along a
-   geodesic through the same angle (one step and ten steps).
 
-Run alone: ``python bench/timing_bench.py`` (needs the ``bench`` extra: toppra, ruckig).
+Single moves against ruckig, and the random-input measures, are in :mod:`moves_bench`.
+
+Run alone: ``python bench/timing_bench.py`` (needs the ``bench`` extra: toppra).
 """
 
 from __future__ import annotations
@@ -35,7 +34,6 @@ from scipy.spatial.transform import Rotation
 
 from trajgen.geometry import quaternion as quat
 from trajgen.planning import timing
-from trajgen.planning.double_s import double_s_duration
 from trajgen.planning.planner import plan
 
 DIRECTIONS = 200
@@ -168,58 +166,18 @@ def timing_table():
     return rows, summary, gap
 
 
-def ruckig_duration(angle, v, a, j):
-    from ruckig import InputParameter, Result, Ruckig, Trajectory
-
-    inp = InputParameter(1)
-    inp.current_position, inp.current_velocity, inp.current_acceleration = [0.0], [0.0], [0.0]
-    inp.target_position, inp.target_velocity, inp.target_acceleration = [angle], [0.0], [0.0]
-    inp.max_velocity, inp.max_acceleration, inp.max_jerk = [v], [a], [j]
-    traj = Trajectory(1)
-    if Ruckig(1).calculate(inp, traj) not in (Result.Working, Result.Finished):
-        raise RuntimeError("ruckig failed")
-    return float(traj.duration)
-
-
-def geodesic(steps, total):
-    rv = np.outer(np.linspace(0, total, steps + 1), [0.3, -0.4, np.sqrt(0.75)])
-    return Rotation.from_rotvec(rv).as_quat(scalar_first=True)
-
-
-def jerk_table():
-    rows = ["| move | limits ω, α, jerk | ruckig (s) | double-S formula ÷ ruckig | plan, 1 step ÷ ruckig | "
-            "plan, 10 steps ÷ ruckig |", "|---|---|---|---|---|---|"]
-    ratios = []
-    for angle, v, a, j in ((np.pi / 2, 2.0, 5.0, 50.0), (np.pi / 2, 2.0, 5.0, 5.0), (np.radians(200), 2.0, 5.0, 20.0),
-                           (0.3, 2.0, 5.0, 50.0), (np.radians(120), 1.0, 10.0, 30.0)):
-        ref = ruckig_duration(angle, v, a, j)
-        formula = double_s_duration(angle, v, a, j) / ref
-        # one step of more than 180° would be planned the short way round
-        one = plan(geodesic(1, angle), None, rate=RATE, max_angular_velocity=v, max_angular_acceleration=a,
-                   max_angular_jerk=j).duration / ref if angle < np.pi else float("nan")
-        ten = plan(geodesic(10, angle), None, rate=RATE, max_angular_velocity=v, max_angular_acceleration=a,
-                   max_angular_jerk=j).duration / ref
-        ratios += [r for r in (one, ten) if np.isfinite(r)]
-        one_text = f"{one:.4f}" if np.isfinite(one) else "— (one step > 180° goes the short way)"
-        rows.append(f"| {np.degrees(angle):.0f}° | {v:g}, {a:g}, {j:g} | {ref:.4f} | {formula:.6f} | {one_text} | "
-                    f"{ten:.4f} |")
-    return rows, f"plan ÷ ruckig {min(ratios):.4f}–{max(ratios):.4f}×"
-
-
 def section() -> str:
     """The Markdown section of ``make bench``."""
     rows, summary, gap = timing_table()
-    jrows, jsummary = jerk_table()
     return "\n".join([
-        "## Timing from limits against toppra and ruckig", "",
+        "## Timing from limits against toppra", "",
         f"trajgen's duration ÷ toppra's optimum on the same geometric path ({summary}). toppra is bang-bang, a "
         f"floor no C² motion reaches; tool norms are given to it as {DIRECTIONS} directional limits (an outer "
         f"polytope, at most {1 / np.cos(gap) - 1:.2%} beyond the ball), so its time is a lower bound. "
-        f"Samples at {RATE:g} Hz; limits in rad/s, rad/s², wrist: configs/wrist.yaml.", "",
-        *rows, "",
-        f"Jerk-limited rest-to-rest single moves against ruckig's time-optimal 1-DoF profile ({jsummary}); the "
-        "plans run along one geodesic (1 or 10 waypoint steps) with all limits met on the samples.", "",
-        *jrows, ""])
+        f"Samples at {RATE:g} Hz; limits in rad/s, rad/s², wrist: configs/wrist.yaml. Without a jerk limit "
+        "(the tool rows, and the wrist without its joint-jerk limit) the control rate implies one "
+        "(`timing.control_rate_limits`).", "",
+        *rows, ""])
 
 
 if __name__ == "__main__":
