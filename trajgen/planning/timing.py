@@ -3,8 +3,17 @@ r"""Timing from limits: a C² time law along the geometric path, close to the ti
 Limits are data (:class:`Limits`): the world-frame angular speed |ω| ≤ ω_max, acceleration |α| ≤ α_max and,
 optionally, jerk |dα/dt| ≤ j_max; with a wrist each joint's speed, acceleration and (if set) jerk.
 
+The duration must be a function of the path, not of rounding: the same move from any frame, or with its
+input moved by one ulp, takes the same time. So nothing below picks between alternatives by comparing
+numbers that rounding can reorder with a jump in the result: every candidate is continuous in the input,
+and the result is their minimum, which is continuous too.
+
 Method:
 
+0. **The jerk limit.** Without one, the control rate implies j = 0.09 α_max · rate (joints alike), so that
+   α changes by at most :data:`ALPHA_STEP` of its limit between two samples (:func:`control_rate_limits`);
+   every law below is jerk-limited. A single step without a wrist is the closed-form double-S along its
+   geodesic (:mod:`trajgen.planning.geodesic_move`); everything else comes here.
 1. **The path.** Points are added, evenly in angle, on the C² spline through the waypoints so that no step
    exceeds :data:`MAX_STEP` (:func:`densify`); the geometric C² curve γ(u) is the spherical quintic spline
    through all of them with chord-length knots u (radians on S³) and free ends (γ′ ≠ 0 there). Its parameter
@@ -12,23 +21,27 @@ Method:
 2. **The optimal speed profile** u̇*(u) under the limits, on a grid of :data:`GRID` points per segment
    (:func:`trajgen.planning.speed_profile.time_optimal_profile`): bang-bang, as toppra's.
 3. **A C² law** u(t): the bang-bang law averaged over a window of τ seconds
-   (:class:`trajgen.planning.time_law.TimeLaw`), piecewise cubic in t, exactly C², rest to rest. An average
-   mixes speeds from both sides of a dip of the limit curve, so where the averaged law exceeds a limit by
-   ρ (checked at every joint of its cubic pieces) the profile is lowered by ρ^-:data:`LOWER_POWER` on the
-   stretch of path the window covered, and solved again (:data:`LOCAL` rounds).
-   Without a jerk limit τ is :data:`DEFAULT_WINDOW` of the optimal time: the acceleration still ramps
-   continuously (a C² motion, finite jerk, reported) at a cost of that fraction in time. With a jerk limit
-   the speed and acceleration targets of the profile and τ start from the double-S optimum for the path's
-   total angle (exactly optimal along a geodesic: the τ-average of a trapezoid is a double-S) and from the
-   full limits with τ = α_max / j_max (joints: the largest θ̈_max / θ⃛_max); τ is then searched in steps
-   (:data:`WINDOW_STEPS`) while the duration drops.
-4. **Feasible exactly**: the candidate's limit ratio
+   (:class:`trajgen.planning.time_law.TimeLaw`), piecewise cubic in t, exactly C², rest to rest, its jerk
+   (max ü* − min ü*)/τ. Along a geodesic the profile is a trapezoid and its τ-average is a double-S, the
+   jerk-limited optimum, when the trapezoid's peaks are the double-S's v′, a′ and τ = a′/j: the three
+   moving averages of Biagiotti & Melchiorri (lengths Φ/v′, v′/a′, a′/j), the profile applying the first
+   two. The candidates (:func:`_targets`): the full limits, and the double-S peaks for the path's total
+   angle with the cruise kept a little longer than τ (else the window would see acceleration and braking at
+   once, twice the jerk), each with the windows :data:`WINDOWS` × its jerk time a′/j (joints: the largest
+   θ̈_max / θ⃛_max); longer windows serve paths whose profile switches straight from accelerating to
+   braking. Grid points are added where these profiles switch on a geodesic (:func:`_with_switches`), so
+   that their cruise has its exact length.
+4. **Lowered where the average breaks a limit.** An average mixes speeds from both sides of a dip of the
+   limit curve; where the law exceeds a limit by ρ_k at a check time (both sides of every joint of its cubic
+   pieces, and between: :data:`CHECK_FRACTIONS`) the profile is lowered on the stretch of path the window
+   covered, by a factor tapering continuously to 1 beyond it (:func:`_lowering`), and solved again
+   (:data:`LOCAL` rounds). Each round is a feasible law once slowed by its own ratio
 
    .. math::  ρ = \max_t \max\Bigl(\frac{|ω|}{ω_{max}}, \sqrt{\frac{|α|}{α_{max}}},
               \sqrt[3]{\frac{|\dot α|}{j_{max}}}, \text{and the joints alike}\Bigr)
 
-   on the composed motion is the factor by which slowing the whole law (t ↦ ρ t) makes it just touch its
-   limits; :func:`trajgen.planning.planner.plan` re-checks it on the control-rate samples.
+   (slowing the whole law, t ↦ ρ t, makes it just touch its limits): the fastest round of the fastest
+   candidate is the result. :func:`trajgen.planning.planner.plan` re-checks it on the control-rate samples.
 
 The duration is reported against the trapezoid bound and, with a jerk limit, the double-S bound for the
 waypoints' total rotation angle (:mod:`trajgen.planning.double_s`), and against the bang-bang profile's own
@@ -105,11 +118,6 @@ def lower_bound(total_angle, limits: Limits) -> float:
         return trapezoid_lower_bound(total_angle, limits)
     return double_s(total_angle, limits.max_angular_velocity, limits.max_angular_acceleration,
                     limits.max_angular_jerk).duration
-
-
-def jerk_limited(limits: Limits | None, wrist=None) -> bool:
-    return (limits is not None and limits.max_angular_jerk is not None) or \
-        (wrist is not None and getattr(wrist, "max_joint_jerk", None) is not None)
 
 
 # ------------------------------------------------------------------------------------------ rates on samples
@@ -436,10 +444,11 @@ def _with_switches(path, rates: PathRates, angles, wrist=None) -> PathRates:
 
 
 def _lowering(u, lo, hi, ratio):
-    """Per grid point, the factor min_k (1 − w_k (1 − 1/ρ_k)) for the samples k over their limits (ρ_k > 1),
-    w_k = 1 on the stretch [lo_k, hi_k] of path that sample's window averaged and tapering linearly to 0 over
-    half the stretch's length beyond it: a continuous function of the samples, so the law does not jump
-    when a sample crosses its limit or a stretch end crosses a grid point."""
+    """Per grid point, the factor min_k (1 − w_k (1 − ρ_k^-p)), p = :data:`LOWER_POWER`, over the check times k
+    that exceed their limits (ρ_k > 1); w_k = 1 on the stretch [lo_k, hi_k] of path that time's window
+    averaged, tapering linearly to 0 over half the stretch's length beyond it. A continuous function of the
+    check times' rates and stretches, so the law does not jump when one crosses its limit or a stretch end
+    crosses a grid point."""
     factor = np.ones(len(u))
     keep = ratio > 1.0
     lo, hi, gain = lo[keep], hi[keep], 1.0 - ratio[keep] ** -LOWER_POWER
