@@ -69,6 +69,8 @@ class SpeedProfile:
     u: np.ndarray
     x: np.ndarray
     acc: np.ndarray
+    #: the passes' caps, controllable K and x as lists, for a next solve with other caps (see time_optimal_profile)
+    passes: tuple | None = dataclasses.field(default=None, repr=False, compare=False)
 
     @property
     def speed(self) -> np.ndarray:
@@ -162,13 +164,15 @@ def velocity_limit_curve(rates: PathRates, bounds: Bounds, tool, linear) -> np.n
 class Sweep(NamedTuple):
     """Per-interval constants of the backward and forward passes (:func:`_sweep_terms`): the K-free bound
     ``static`` (N,), the tool terms and K-dependent linear pairs of the backward pass, the r = 0 bound
-    ``flat`` and the other linear pairs of the forward pass, and 2Δu per interval."""
+    ``flat`` and the other linear pairs of the forward pass with the tool terms it reads (lists), and 2Δu
+    per interval."""
 
     static: np.ndarray
     tool_back: list
     back: list
-    flat: np.ndarray
+    flat: list
     fore: list
+    tool_fore: tuple
     h2: list
 
 
@@ -224,16 +228,27 @@ def _sweep_terms(u, tool, linear):
     back = _pairs(he, slope, finite & (slope > 0))
     flat = np.where(finite & (r == 0), e, np.inf).min(axis=1)
     fore = _pairs(e, r, finite & (r != 0))
-    return Sweep(static, tool_back, back, flat, fore, h2.tolist())
+    return Sweep(static, tool_back, back, flat.tolist(), fore, tuple(a.tolist() for a in (w2, beta, g2, big_r)),
+                 h2.tolist())
 
 
-def _backward(capl, sweep):
-    """The largest controllable x_j from rest at the end (see the module docstring)."""
+def _backward(capl, sweep, reuse=None):
+    """The largest controllable x_j from rest at the end (see the module docstring).
+
+    ``reuse`` is ``(caps, K)`` of an earlier pass with the same sweep: K_j depends only on cap_j and K_{j+1},
+    so only the stretch below the last changed cap is recomputed, down to where K agrees again below the
+    first one (the same operations on the same numbers: the same bits as a full pass)."""
     tool_back, back = sweep.tool_back, sweep.back
     n = len(capl) - 1
-    big_k = [0.0] * (n + 1)
-    k_next = 0.0
-    for j in range(n - 1, -1, -1):
+    first, start, big_k = -1, n - 1, [0.0] * (n + 1)
+    if reuse is not None:
+        changed = np.flatnonzero(np.asarray(capl) != np.asarray(reuse[0]))
+        big_k = list(reuse[1])
+        if not len(changed):
+            return big_k
+        first, start = int(changed[0]), min(int(changed[-1]), n - 1)
+    k_next = big_k[start + 1]
+    for j in range(start, -1, -1):
         best = capl[j]
         rising, m, qa, cc, mmr, g2, ccgr = tool_back[j]
         if rising:
@@ -247,19 +262,29 @@ def _backward(capl, sweep):
             if t < best:
                 best = t
         k_next = 0.0 if best < 0.0 else best  # max(best, 0.0)
+        if j < first and k_next == big_k[j]:
+            break  # below every change and equal again: the rest is as before
         big_k[j] = k_next
     return big_k
 
 
-def _forward(big_k, tool, sweep):
-    """The largest admissible ü at every step, within the controllable set."""
-    flat, fore, h2l = sweep.flat, sweep.fore, sweep.h2
-    w2, beta, g2, big_r = (a.tolist() for a in tool)
-    flatl = flat.tolist()
+def _forward(big_k, sweep, reuse=None):
+    """The largest admissible ü at every step, within the controllable set.
+
+    ``reuse`` is ``(K, x)`` of an earlier pass with the same sweep: x_{j+1} depends only on x_j and K_{j+1},
+    so the pass starts just before the first changed K and stops where x agrees again past the last one."""
+    flatl, fore, h2l = sweep.flat, sweep.fore, sweep.h2
+    w2, beta, g2, big_r = sweep.tool_fore
     n = len(big_k) - 1
-    x = [0.0] * (n + 1)
-    xj = 0.0
-    for j in range(n):
+    x, start, last = [0.0] * (n + 1), 0, n + 1
+    if reuse is not None:
+        changed = np.flatnonzero(np.asarray(big_k) != np.asarray(reuse[0]))
+        x = list(reuse[1])
+        if not len(changed):
+            return x
+        start, last = max(int(changed[0]) - 1, 0), int(changed[-1])
+    xj = x[start]
+    for j in range(start, n):
         h2 = h2l[j]
         root = big_r[j] - g2[j] * xj * xj
         hi = (-beta[j] * xj + math.sqrt(0.0 if root < 0.0 else root)) / w2[j]
@@ -278,20 +303,28 @@ def _forward(big_k, tool, sweep):
             nxt = 0.0
         if k < nxt:
             nxt = k
+        if j + 1 > last and nxt == x[j + 1]:
+            break  # past every change and equal again: the rest is as before
         x[j + 1] = xj = nxt
     return x
 
 
-def time_optimal_profile(rates: PathRates, bounds: Bounds, extra_cap=None, prepared=None) -> SpeedProfile:
+def time_optimal_profile(rates: PathRates, bounds: Bounds, extra_cap=None, prepared=None,
+                         previous: SpeedProfile | None = None) -> SpeedProfile:
     """The bang-bang profile from rest to rest (see the module docstring), x ≤ the limit curve everywhere
-    and ≤ ``extra_cap`` (N+1,) if given; ``prepared`` is :func:`constraints` of the same rates and bounds."""
+    and ≤ ``extra_cap`` (N+1,) if given; ``prepared`` is :func:`constraints` of the same rates and bounds.
+    ``previous``, a profile from the same ``prepared``, lets the passes recompute only what a change of
+    ``extra_cap`` reaches (same result)."""
     u = np.asarray(rates.u, float)
     prepared = prepared if prepared is not None else constraints(rates, bounds)
     cap = prepared.cap if extra_cap is None else np.minimum(prepared.cap, extra_cap)
-    big_k = _backward(np.concatenate([np.minimum(cap[:-1], prepared.sweep.static), cap[-1:]]).tolist(), prepared.sweep)
-    x = np.asarray(_forward(big_k, prepared.tool, prepared.sweep))
+    capl = np.concatenate([np.minimum(cap[:-1], prepared.sweep.static), cap[-1:]]).tolist()
+    reuse = previous is not None and previous.passes is not None
+    big_k = _backward(capl, prepared.sweep, previous.passes[:2] if reuse else None)
+    xl = _forward(big_k, prepared.sweep, previous.passes[1:] if reuse else None)
+    x = np.asarray(xl)
     x[-1] = 0.0
     h2 = 2.0 * np.diff(u)
     acc = (x[1:] - x[:-1]) / h2
     acc[-1] = -x[-2] / h2[-1]
-    return SpeedProfile(u=u, x=x, acc=acc)
+    return SpeedProfile(u=u, x=x, acc=acc, passes=(capl, big_k, xl))

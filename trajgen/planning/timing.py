@@ -493,7 +493,8 @@ def time_path(points, limits: Limits, *, wrist=None, method="hermite5"):
     targets = _targets(total, limits, wrist)
     rates = _with_switches(path, rates, np.concatenate([t[2] for t in targets]), wrist)
     u = rates.u
-    optimum = time_optimal_profile(rates, full)
+    prepared_full = constraints(rates, full)
+    optimum = time_optimal_profile(rates, full, prepared=prepared_full)
 
     def follow(bounds, prepared, start, tau):
         """The fastest of the τ-averaged laws, each slowed by its ρ, as the profile is lowered where the
@@ -515,12 +516,12 @@ def time_path(points, limits: Limits, *, wrist=None, method="hermite5"):
             lo, hi = law.bang_bang(t[over] - tau, 1)[1], law.bang_bang(t[over], 1)[1]
             lowered = profile.x * _lowering(u, lo, hi, ratio[over])
             extra = lowered if extra is None else np.minimum(extra, lowered)
-            profile = time_optimal_profile(rates, bounds, extra, prepared)
+            profile = time_optimal_profile(rates, bounds, extra, prepared, previous=profile)
         return best
 
     tried = []
     for bounds, tau, _ in targets:
-        prepared = constraints(rates, bounds)
+        prepared = prepared_full if bounds is full else constraints(rates, bounds)
         start = optimum if bounds is full else time_optimal_profile(rates, bounds, prepared=prepared)
         tried += [(*follow(bounds, prepared, start, f * tau), f * tau) for f in WINDOWS]
     best, best_ratio, _ = min(tried, key=lambda c: c[0].duration)
