@@ -421,7 +421,7 @@ def test_shipped_wrist_joint_limits_hold_on_every_sample():
     assert max(r.max() for r in ratios) <= 1 + SLACK
     # no slower than needed: some limit is reached, the tool's too (its jerk limit implied by the rate)
     jerk = np.linalg.norm(quat.angular_jerk(*d), axis=1).max()
-    implied = traj.info["timing"]["implied_jerk"]["max_angular_jerk"]
+    implied = traj.info["timing"]["implied_limits"]["max_angular_jerk"]
     assert implied == pytest.approx(0.09 * 30.0 * 250)
     tool = [np.linalg.norm(traj.omega, axis=1).max() / 3.0, np.linalg.norm(traj.alpha, axis=1).max() / 30.0,
             jerk / implied]

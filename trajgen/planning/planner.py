@@ -219,7 +219,7 @@ def _planned(quats, times, *, rate, max_angular_velocity, max_angular_accelerati
         spline, fast, rates = _enforce_on_samples(pieces, holds, limits, check_rate, timing_wrist)
         info["timing"] = _timing_report(q, spline, holds, given_limits, piece_infos, index)
         if implied:
-            info["timing"]["implied_jerk"] = implied
+            info["timing"]["implied_limits"] = implied
         info.update(peaks(rates))
         knots, checked = spline.knots[index], None
     else:
