@@ -290,6 +290,6 @@ def _enforce_on_samples(pieces, holds, limits, rate, wrist, rounds=8):
         # the samples move along the stretched law and may sit nearer its peaks: aim below the limit by as much
         # as the samples were over it (the slow-down r² is continuous in r, so the duration does not jump with
         # the number of rounds), and by a rounding margin that grows each round
-        pieces = [p.scaled(r * max(r, 1 + 1e-12 * 4**k)) if r > 1.0 else p for p, r in zip(pieces, over, strict=True)]
+        pieces = [p.scaled(r * max(r, 1 + 1e-12 * 16**k)) if r > 1.0 else p for p, r in zip(pieces, over, strict=True)]
     raise InputError(f"could not meet the limits on the {rate:g} Hz samples (still {over.max():.6f}× over "
                      "after rescaling); raise the limits or the rate")

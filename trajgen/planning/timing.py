@@ -485,7 +485,7 @@ def time_path(points, limits: Limits, *, wrist=None, method="hermite5"):
     if limits.max_angular_jerk is None:
         limits, wrist, _ = control_rate_limits(limits, wrist, DEFAULT_RATE_HZ)
     exact, point_u = geometric_path(points, method)
-    # the search evaluates the path many times: through its fast evaluator when it has one
+    # the candidates evaluate the path many times: through its fast evaluator when it has one
     path = exact.fast() if hasattr(exact, "fast") else exact
     full = _bounds(limits, wrist, 1.0, 1.0)
     rates, _ = refined_profile(path, point_u, full, wrist)
@@ -501,7 +501,7 @@ def time_path(points, limits: Limits, *, wrist=None, method="hermite5"):
         average breaks a limit (:data:`LOCAL` rounds): every round is a feasible law, and a lowering can cost
         more than the uniform slow-down it saves (a cap inside a ramp adds a plateau)."""
         profile, extra, best = start, None, None
-        for _ in range(LOCAL):
+        for round_ in range(LOCAL):
             law = TimeLaw.from_profile(profile, tau)
             spline = RetimedSpline(path, law, point_u)
             t = _check_times(law)
@@ -509,8 +509,8 @@ def time_path(points, limits: Limits, *, wrist=None, method="hermite5"):
             rho = float(ratio.max())
             if best is None or spline.duration * rho < best[0].duration:
                 best = (spline.scaled(rho), rho)
-            if not rho > 1.0:
-                break  # nothing to lower: further rounds would give this same law
+            if not rho > 1.0 or round_ == LOCAL - 1:
+                break  # nothing to lower (further rounds would give this same law), or no round left
             # a sample at t averages the bang-bang law over [t − τ, t]: lower it on that stretch of path
             over = ratio > 1.0
             lo, hi = law.bang_bang(t[over] - tau, 1)[1], law.bang_bang(t[over], 1)[1]
@@ -523,8 +523,8 @@ def time_path(points, limits: Limits, *, wrist=None, method="hermite5"):
     for bounds, tau, _ in targets:
         prepared = prepared_full if bounds is full else constraints(rates, bounds)
         start = optimum if bounds is full else time_optimal_profile(rates, bounds, prepared=prepared)
-        tried += [(*follow(bounds, prepared, start, f * tau), f * tau) for f in WINDOWS]
-    best, best_ratio, _ = min(tried, key=lambda c: c[0].duration)
+        tried += [follow(bounds, prepared, start, f * tau) for f in WINDOWS]
+    best, best_ratio = min(tried, key=lambda c: c[0].duration)
     best = RetimedSpline(exact, best.law, point_u)
     info = {"time_optimal_s": optimum.duration, "window_s": best.law.window * best.law.scale,
             "path_angle_rad": total, "search_ratio": best_ratio, "grid_points": len(u)}
