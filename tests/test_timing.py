@@ -367,12 +367,12 @@ def _assert_sampled_limits(traj, w, a, j=None):
 @pytest.mark.parametrize("jerk", [50.0, 5.0])
 def test_geodesic_matches_the_double_s_optimum(steps, total, jerk):
     """Rest to rest along one geodesic: the averaged trapezoid is the double-S, so the duration is the
-    optimum's (the bound is 1.15×; the construction is exact up to the grid and the sample check)."""
+    optimum's (one step: the closed form; ten: the averaged law, exact up to the grid and the sample check)."""
     traj = plan(_geodesic_quats(steps, total), None, rate=500, max_angular_velocity=W, max_angular_acceleration=A,
                 max_angular_jerk=jerk)
     _assert_sampled_limits(traj, W, A, jerk)
     best = double_s_duration(total, W, A, jerk)
-    assert best * (1 - 1e-6) <= traj.info["duration_s"] <= 1.02 * best
+    assert best * (1 - 1e-6) <= traj.info["duration_s"] <= 1.01 * best
     timing = traj.info["timing"]
     assert timing["double_s_bound_s"] == pytest.approx(best, rel=1e-12)
     assert timing["ratio_to_double_s"] == pytest.approx(traj.info["duration_s"] / best, rel=1e-12)

@@ -116,3 +116,20 @@ def test_without_a_jerk_limit_alpha_steps_by_at_most_a_tenth_of_its_limit(seed):
         if step > ALPHA_STEP or peak > 1 + 1e-12 or rest > 1e-12:
             bad.append((case, len(q), rate, step, peak, rest))
     assert not bad, bad
+
+
+def test_without_a_joint_jerk_limit_joint_accelerations_step_by_at_most_a_tenth():
+    """The shipped wrist without its joint-jerk limit: each joint's acceleration steps by at most
+    ALPHA_STEP of its limit between consecutive samples, as the tool's α does."""
+    import dataclasses
+
+    from trajgen.robot.wrist import load_wrist
+
+    wrist = dataclasses.replace(load_wrist(), max_joint_jerk=None)
+    rng = np.random.default_rng(90)
+    rv = np.cumsum(rng.uniform(-0.35, 0.35, size=(5, 3)), axis=0)  # near home, where the wrist reaches
+    q = Rotation.from_rotvec(np.vstack([np.zeros(3), rv])).as_quat(scalar_first=True)
+    traj = plan(q, None, rate=250, max_angular_velocity=3.0, max_angular_acceleration=30.0, wrist=wrist)
+    step = np.abs(np.diff(traj.joint_acc, axis=0)).max(axis=0) / wrist.max_joint_acceleration
+    assert step.max() <= ALPHA_STEP
+    assert np.linalg.norm(np.diff(traj.alpha, axis=0), axis=1).max() <= ALPHA_STEP * 30.0
