@@ -235,20 +235,21 @@ def _sweep_terms(u, tool, linear):
 def _backward(capl, sweep, reuse=None):
     """The largest controllable x_j from rest at the end (see the module docstring).
 
-    ``reuse`` is ``(caps, K)`` of an earlier pass with the same sweep: K_j depends only on cap_j and K_{j+1},
-    so only the stretch below the last changed cap is recomputed, down to where K agrees again below the
-    first one (the same operations on the same numbers: the same bits as a full pass)."""
+    ``reuse`` is ``(caps, K)`` of an earlier pass with the same sweep. K_j depends only on cap_j and K_{j+1}:
+    where K_{j+1} is as before and cap_j too, so is K_j. So the pass runs down from each changed cap only as
+    far as K differs from before, then skips to the next change below (the same operations on the same
+    numbers as a full pass: the same bits)."""
     tool_back, back = sweep.tool_back, sweep.back
     n = len(capl) - 1
-    first, start, big_k = -1, n - 1, [0.0] * (n + 1)
-    if reuse is not None:
-        changed = np.flatnonzero(np.asarray(capl) != np.asarray(reuse[0]))
+    if reuse is None:
+        big_k, changed = [0.0] * (n + 1), [n - 1]
+    else:
         big_k = list(reuse[1])
-        if not len(changed):
-            return big_k
-        first, start = int(changed[0]), min(int(changed[-1]), n - 1)
-    k_next = big_k[start + 1]
-    for j in range(start, -1, -1):
+        changed = np.flatnonzero(np.asarray(capl[:-1]) != np.asarray(reuse[0][:-1])).tolist()
+    pos = len(changed) - 1
+    j = changed[pos] if pos >= 0 else -1
+    while j >= 0:
+        k_next = big_k[j + 1]
         best = capl[j]
         rising, m, qa, cc, mmr, g2, ccgr = tool_back[j]
         if rising:
@@ -261,30 +262,35 @@ def _backward(capl, sweep, reuse=None):
             t = (k_next + he) / slope
             if t < best:
                 best = t
-        k_next = 0.0 if best < 0.0 else best  # max(best, 0.0)
-        if j < first and k_next == big_k[j]:
-            break  # below every change and equal again: the rest is as before
-        big_k[j] = k_next
+        k = 0.0 if best < 0.0 else best  # max(best, 0.0)
+        while pos >= 0 and changed[pos] >= j:
+            pos -= 1
+        if reuse is not None and k == big_k[j]:
+            j = changed[pos] if pos >= 0 else -1  # as before from here down to the next change
+            continue
+        big_k[j] = k
+        j -= 1
     return big_k
 
 
 def _forward(big_k, sweep, reuse=None):
     """The largest admissible ü at every step, within the controllable set.
 
-    ``reuse`` is ``(K, x)`` of an earlier pass with the same sweep: x_{j+1} depends only on x_j and K_{j+1},
-    so the pass starts just before the first changed K and stops where x agrees again past the last one."""
+    ``reuse`` is ``(K, x)`` of an earlier pass with the same sweep. x_{j+1} depends only on x_j and K_{j+1}:
+    the pass runs up from just before each changed K only as far as x differs from before, then skips to
+    the next change above (the same bits as a full pass)."""
     flatl, fore, h2l = sweep.flat, sweep.fore, sweep.h2
     w2, beta, g2, big_r = sweep.tool_fore
     n = len(big_k) - 1
-    x, start, last = [0.0] * (n + 1), 0, n + 1
-    if reuse is not None:
-        changed = np.flatnonzero(np.asarray(big_k) != np.asarray(reuse[0]))
+    if reuse is None:
+        x, changed = [0.0] * (n + 1), [1]
+    else:
         x = list(reuse[1])
-        if not len(changed):
-            return x
-        start, last = max(int(changed[0]) - 1, 0), int(changed[-1])
-    xj = x[start]
-    for j in range(start, n):
+        changed = np.flatnonzero(np.asarray(big_k) != np.asarray(reuse[0])).tolist()
+    pos = 0
+    j = max(changed[0] - 1, 0) if changed else n
+    while j < n:
+        xj = x[j]
         h2 = h2l[j]
         root = big_r[j] - g2[j] * xj * xj
         hi = (-beta[j] * xj + math.sqrt(0.0 if root < 0.0 else root)) / w2[j]
@@ -303,9 +309,13 @@ def _forward(big_k, sweep, reuse=None):
             nxt = 0.0
         if k < nxt:
             nxt = k
-        if j + 1 > last and nxt == x[j + 1]:
-            break  # past every change and equal again: the rest is as before
-        x[j + 1] = xj = nxt
+        while pos < len(changed) and changed[pos] <= j + 1:
+            pos += 1
+        if reuse is not None and nxt == x[j + 1]:
+            j = changed[pos] - 1 if pos < len(changed) else n  # as before up to the next change
+            continue
+        x[j + 1] = nxt
+        j += 1
     return x
 
 

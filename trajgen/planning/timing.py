@@ -514,7 +514,10 @@ def time_path(points, limits: Limits, *, wrist=None, method="hermite5"):
             # a sample at t averages the bang-bang law over [t − τ, t]: lower it on that stretch of path
             over = ratio > 1.0
             lo, hi = law.bang_bang(t[over] - tau, 1)[1], law.bang_bang(t[over], 1)[1]
-            lowered = profile.x * _lowering(u, lo, hi, ratio[over])
+            # capped only where lowered: elsewhere the caps stay, and the new profile, solved under caps no
+            # higher than before, stays below this one anyway (the passes then redo only what changed)
+            factor = _lowering(u, lo, hi, ratio[over])
+            lowered = np.where(factor < 1.0, profile.x * factor, np.inf)
             extra = lowered if extra is None else np.minimum(extra, lowered)
             profile = time_optimal_profile(rates, bounds, extra, prepared, previous=profile)
         return best
