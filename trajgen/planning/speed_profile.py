@@ -287,7 +287,7 @@ def _forward(big_k, sweep, reuse=None):
     else:
         x = list(reuse[1])
         changed = np.flatnonzero(np.asarray(big_k) != np.asarray(reuse[0])).tolist()
-    pos = 0
+    pos, count = 0, len(changed)
     j = max(changed[0] - 1, 0) if changed else n
     while j < n:
         xj = x[j]
@@ -309,10 +309,10 @@ def _forward(big_k, sweep, reuse=None):
             nxt = 0.0
         if k < nxt:
             nxt = k
-        while pos < len(changed) and changed[pos] <= j + 1:
+        while pos < count and changed[pos] <= j + 1:
             pos += 1
         if reuse is not None and nxt == x[j + 1]:
-            j = changed[pos] - 1 if pos < len(changed) else n  # as before up to the next change
+            j = changed[pos] - 1 if pos < count else n  # as before up to the next change
             continue
         x[j + 1] = nxt
         j += 1
