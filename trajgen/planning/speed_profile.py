@@ -195,9 +195,13 @@ def constraints(rates: PathRates, bounds: Bounds) -> Constraints:
 
 
 def _pairs(first, second, active):
-    """Per row, the tuple of (first, second) where ``active``: the finite terms of one grid interval."""
-    rows = zip(first.tolist(), second.tolist(), active.tolist(), strict=True)
-    return [tuple((f, g) for f, g, a in zip(fr, gr, ar, strict=True) if a) for fr, gr, ar in rows]
+    """Per row, the tuple of (first, second) where ``active``, in column order: the finite terms of one grid
+    interval (the active entries gathered at once, then cut per row)."""
+    rows, cols = np.nonzero(active)
+    pairs = list(zip(first[rows, cols].tolist(), second[rows, cols].tolist(), strict=True))
+    ends = np.cumsum(np.bincount(rows, minlength=len(active))).tolist()
+    starts = [0, *ends[:-1]][:len(ends)]
+    return [tuple(pairs[a:b]) for a, b in zip(starts, ends, strict=True)]
 
 
 def _sweep_terms(u, tool, linear):
