@@ -117,7 +117,7 @@ def single_moves(n):
         best = optimal_duration(phi, v, a, j)
         traj = plan(q, None, rate=rng.uniform(50, 400) / best, max_angular_velocity=v, max_angular_acceleration=a,
                     max_angular_jerk=j)
-        ratios.append(traj.info["duration_s"] / best)
+        ratios.append(traj.info["duration"] / best)
         jerk = np.linalg.norm(traj.spline.angular_jerk(traj.t), axis=1).max()
         peak = max(np.linalg.norm(traj.omega, axis=1).max() / v, np.linalg.norm(traj.alpha, axis=1).max() / a,
                    jerk / j)
@@ -232,9 +232,9 @@ def stop_and_go(n):
             floor = sum(trapezoid_duration(x, 2.0, 5.0) if jerk is None else double_s_duration(x, 2.0, 5.0, jerk)
                         for x in steps)
             timing = traj.info["timing"]
-            ratios.append(traj.info["duration_s"] / floor)
-            lengths.append(sum(p["path_angle_rad"] for p in timing["pieces"]) / steps.sum())
-            shape.append(timing["time_optimal_s"] / sum(trapezoid_duration(x, 2.0, 5.0) for x in steps))
+            ratios.append(traj.info["duration"] / floor)
+            lengths.append(sum(p["path_angle"] for p in timing["pieces"]) / steps.sum())
+            shape.append(timing["time_optimal"] / sum(trapezoid_duration(x, 2.0, 5.0) for x in steps))
         out[jerk] = (np.array(ratios), np.array(lengths), np.array(shape))
     return out
 

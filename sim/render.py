@@ -19,6 +19,7 @@ import numpy as np
 
 from trajgen import Trajectory
 from trajgen.errors import InputError
+from trajgen.extras import require
 from trajgen.io import write_atomic
 from trajgen.robot import Wrist
 
@@ -40,8 +41,9 @@ def render_video(report_or_trajectory, wrist: Wrist, path, fps: int = 30, *, mod
                  width: int = 640, height: int = 480, camera: str | None = "side") -> Path:
     """Write an MP4 of the wrist moving: the simulated joints of a :class:`~sim.verify.VerifyReport`, or the
     commanded joints of a :class:`Trajectory` (annotated for ``wrist`` when it has none), at ``fps``."""
-    import imageio.v2 as imageio
     import mujoco
+
+    imageio = require("imageio.v2", "the wrist video")
 
     from sim.model import build_model
     from sim.mujoco_wrist import joint_ids, posed_data
@@ -87,7 +89,7 @@ def render_video(report_or_trajectory, wrist: Wrist, path, fps: int = 30, *, mod
 
 def plot_tracking(report, path) -> Path:
     """PNG: commanded vs simulated joint angles, orientation error with its threshold, and joint torques."""
-    import matplotlib
+    matplotlib = require("matplotlib", "the tracking plot")
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -109,14 +111,14 @@ def plot_tracking(report, path) -> Path:
     axes[1].set_ylabel("orientation error (deg)")
     axes[1].legend(fontsize=8)
     for s in (1, -1):
-        axes[2].axhline(s * report.limits["torque_limit_nm"], color="r", ls=":")
+        axes[2].axhline(s * report.limits["max_torque"], color="r", ls=":")
     axes[2].set_ylabel("torque (N·m)")
     axes[2].set_xlabel("time (s)")
     axes[2].legend(ncol=3, fontsize=8)
     import textwrap
 
     verdict = "PASS" if report.passed else "FAIL: " + "; ".join(report.reasons)
-    title = (f"max error {report.max_orientation_error_deg:.3f} deg, RMS {report.rms_orientation_error_deg:.3f} "
+    title = (f"max error {report.peak_orientation_error_deg:.3f} deg, RMS {report.rms_orientation_error_deg:.3f} "
              f"deg — {verdict}")
     fig.suptitle("\n".join(textwrap.wrap(title, 130)), fontsize=8)
     fig.tight_layout()

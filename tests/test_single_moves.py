@@ -59,7 +59,7 @@ def test_random_single_moves_are_optimal_and_within_every_limit(seed):
         q, phi, v, a, j, rate = random_move(rng)
         traj = plan(q, None, rate=rate, max_angular_velocity=v, max_angular_acceleration=a, max_angular_jerk=j)
         best = optimal_duration(phi, v, a, j)
-        duration = traj.info["duration_s"]
+        duration = traj.info["duration"]
         jerk = np.linalg.norm(traj.spline.angular_jerk(traj.t), axis=1)
         end = quat.rotation_angle(traj.q[-1], q[1])
         peaks = (np.linalg.norm(traj.omega, axis=1).max() / v, np.linalg.norm(traj.alpha, axis=1).max() / a,

@@ -130,6 +130,6 @@ def test_without_a_joint_jerk_limit_joint_accelerations_step_by_at_most_a_tenth(
     rv = np.cumsum(rng.uniform(-0.35, 0.35, size=(5, 3)), axis=0)  # near home, where the wrist reaches
     q = Rotation.from_rotvec(np.vstack([np.zeros(3), rv])).as_quat(scalar_first=True)
     traj = plan(q, None, rate=250, max_angular_velocity=3.0, max_angular_acceleration=30.0, wrist=wrist)
-    step = np.abs(np.diff(traj.joint_acc, axis=0)).max(axis=0) / wrist.max_joint_acceleration
+    step = np.abs(np.diff(traj.joint_acceleration, axis=0)).max(axis=0) / wrist.max_joint_acceleration
     assert step.max() <= ALPHA_STEP
     assert np.linalg.norm(np.diff(traj.alpha, axis=0), axis=1).max() <= ALPHA_STEP * 30.0

@@ -102,6 +102,6 @@ def time_geodesic(q0, q1, max_velocity, max_acceleration, max_jerk):
     ds = double_s(path.angle, max_velocity, max_acceleration, max_jerk)
     spline = RetimedSpline(path, double_s_law(ds), path.knots)
     # the bang-bang floor of the same path without the jerk limit, as time_path reports it
-    info = {"time_optimal_s": trapezoid_duration(path.angle, max_velocity, max_acceleration), "window_s": ds.jerk_time, "path_angle_rad": path.angle,
+    info = {"time_optimal": trapezoid_duration(path.angle, max_velocity, max_acceleration), "window": ds.jerk_time, "path_angle": path.angle,
             "search_ratio": 1.0, "grid_points": 0, "closed_form": "double-S along the geodesic"}
     return spline, info
