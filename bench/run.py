@@ -15,7 +15,9 @@ Sections:
 3. coarse waypoints (:mod:`coarse_bench`) — the whole path's stray from the waypoints' geodesic polygon
    and peak |ω| against RotationSpline at the same times, untimed plans against stop-and-go, a
    roll–pitch–roll wrist's closest approach to its singularity.
-4. timing from limits — duration against the trapezoid lower bound.
+4. timing from limits — duration against the trapezoid lower bound, against toppra on the same path
+   (:mod:`timing_bench`), and over random inputs: single moves against the independent optimum and ruckig,
+   continuity, α at the control rate, coarse waypoints against stop-and-go (:mod:`moves_bench`).
 5. online generation against ruckig (:mod:`online_bench`), the paper's G² construction, the MuJoCo
    verifier's real-time factor and the servo stream (when the
    ``sim`` and ``drivers`` parts are installed).
@@ -176,6 +178,7 @@ def optional_section() -> str:
 def sections():
     """The bench's parts in order: functions returning markdown. A part is one line here."""
     import coarse_bench
+    import moves_bench
     import online_bench
     import smooth_bench
     import speed_bench
@@ -189,6 +192,7 @@ def sections():
         coarse_bench.section,
         timing_section,
         timing_bench.section,
+        moves_bench.section,
         stream_bench.section,
         online_bench.section,
         optional_section,
