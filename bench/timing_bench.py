@@ -114,7 +114,7 @@ def toppra_duration(q, w, a, wrist=None):
 
 def timing_cases():
     from trajgen.io.configs import config_path
-    from trajgen.io.waypoints import load_waypoints
+    from trajgen.waypoints.waypoint_file import load_waypoints
 
     from walks import random_walk_quats
 

@@ -102,7 +102,7 @@ def compare(quats, times=None, *, rate: float = 500.0, wrist: Wrist | None = Non
     """Plan ``quats`` ((N, 4), scalar-first) four ways (see the module docstring), verify each on ``wrist``
     (default: the shipped one), return the table. ``times``, ``rate`` and ``plan_options`` (the limits
     ``max_angular_velocity``, ``max_angular_acceleration``, ``max_angular_jerk``, ``dwell``, ... — what
-    :meth:`trajgen.io.waypoints.Waypoints.planner_options` gives) mean what they mean for
+    :meth:`trajgen.waypoints.waypoint_file.Waypoints.planner_options` gives) mean what they mean for
     :func:`trajgen.plan`, which makes the ``hermite5`` row; the other methods run through the waypoint times it
     reports (:func:`held_waypoints`). ``model``, ``joint_names``, ``site`` and ``keyframe`` verify on a user's
     MuJoCo model, as :func:`sim.verify.verify` does; ``wrist`` is then that model's wrist (its joint columns

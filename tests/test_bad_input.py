@@ -104,7 +104,9 @@ def good_csv(tmp_path_factory):
     import trajgen
 
     path = tmp_path_factory.mktemp("traj") / "good.csv"
-    wp = trajgen.io.waypoints.parse_waypoints(__import__("yaml").safe_load(GOOD))
+    from trajgen.waypoints.waypoint_file import parse_waypoints
+
+    wp = parse_waypoints(__import__("yaml").safe_load(GOOD))
     wp.plan(rate=200, wrist=trajgen.load_wrist()).save(path)
     return path
 
@@ -476,7 +478,7 @@ def valid_documents(draw):
 
 def parse_outcome(doc) -> str:
     """"accepted" (with the properties checked), or "refused" with a one-line InputError; anything else fails."""
-    from trajgen.io.waypoints import Waypoints, parse_waypoints
+    from trajgen.waypoints.waypoint_file import Waypoints, parse_waypoints
 
     try:
         wp = parse_waypoints(doc)

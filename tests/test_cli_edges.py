@@ -60,7 +60,7 @@ def trajectory(tmp_path_factory) -> Path:
     import yaml
 
     import trajgen
-    from trajgen.io.waypoints import parse_waypoints
+    from trajgen.waypoints.waypoint_file import parse_waypoints
 
     path = tmp_path_factory.mktemp("traj") / "t.csv"
     parse_waypoints(yaml.safe_load(UNTIMED)).plan(wrist=trajgen.load_wrist()).save(path)
@@ -280,7 +280,7 @@ def test_compare_honours_dwell(tmp_path, capsys, waypoints):
     import yaml
 
     from sim.compare import compare
-    from trajgen.io.waypoints import parse_waypoints
+    from trajgen.waypoints.waypoint_file import parse_waypoints
 
     wp = parse_waypoints(yaml.safe_load(UNTIMED))
     res = compare(wp.quats, rate=200, dwell=wp.dwell, max_angular_velocity=2.0, max_angular_acceleration=8.0)

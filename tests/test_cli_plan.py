@@ -6,7 +6,7 @@ import pytest
 
 from trajgen.app import cli
 from trajgen.geometry import quaternion as quat
-from trajgen.io.trajectory import Trajectory
+from trajgen.samples.trajectory import Trajectory
 
 HEADER = "t,q.w,q.x,q.y,q.z,omega.x,omega.y,omega.z,alpha.x,alpha.y,alpha.z"
 JOINT_HEADER = HEADER + ",jerk.x,jerk.y,jerk.z," + ",".join(f"{f}.{j}" for f in ("joints", "joint_velocity", "joint_acceleration", "joint_jerk") for j in ("yaw", "pitch", "roll"))

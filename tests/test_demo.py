@@ -79,7 +79,7 @@ def test_demo_files_and_json(demo_run):
     assert comp["waypoint_times"] == pytest.approx(plan["waypoint_times"]) and len(plan["waypoint_times"]) == 5
     assert comp["methods"][0]["duration"] == pytest.approx(plan["duration"], abs=1 / 250)
     # the timed variant is a valid waypoint file of the same schema
-    from trajgen.io.waypoints import load_waypoints
+    from trajgen.waypoints.waypoint_file import load_waypoints
 
     timed = load_waypoints(out / "demo_timed.yaml")
     assert timed.times is not None and len(timed.quats) == 4

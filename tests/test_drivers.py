@@ -27,9 +27,9 @@ from drivers.protocol2 import XTable as X
 from drivers.streamer import PHASE_APPROACH, PHASE_PLAN, SDK_REPLY_TIMEOUT_S, Streamer
 from trajgen.errors import InputError, UnreachableError
 from trajgen.io.configs import config_path
-from trajgen.io.trajectory import Trajectory
 from trajgen.robot.kinematics import forward_kinematics, trajectory_from_joints
 from trajgen.robot.wrist import load_wrist
+from trajgen.samples.trajectory import Trajectory
 
 WRIST = load_wrist()
 # generous stall budget and no bus watchdog: a loaded test machine must not turn a clean run into a fault

@@ -12,7 +12,6 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from trajgen.errors import InputError, UnreachableError
-from trajgen.io.trajectory import Trajectory
 from trajgen.robot.kinematics import (
     annotate,
     forward_kinematics,
@@ -24,6 +23,7 @@ from trajgen.robot.kinematics import (
     trajectory_from_joints,
 )
 from trajgen.robot.wrist import Wrist, load_wrist
+from trajgen.samples.trajectory import Trajectory
 
 WRIST = load_wrist()
 # a non-default wrist: other axis order, a left-handed axis triple, a rotated tool frame

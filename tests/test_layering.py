@@ -261,6 +261,6 @@ def test_public_names():
                  "load_waypoints", "config_path"):
         assert callable(getattr(trajgen, name)) and name in trajgen.__all__, name
     assert issubclass(trajgen.InfeasibleSplineError, TrajgenError) and issubclass(TrajgenError, ValueError)
-    assert trajgen.Trajectory.__module__ == "trajgen.io.trajectory"
+    assert trajgen.Trajectory.__module__ == "trajgen.samples.trajectory"
     assert {"verify", "wrist_from_mujoco", "SimParams", "load_sim_params", "sim_params_for"} <= set(sim.__all__)
     assert sim.wrist_from_mujoco.__module__ == "sim.mujoco_wrist" and sim.verify.__module__ == "sim.verify"

@@ -23,9 +23,9 @@ from sim.mujoco_wrist import wrist_from_mujoco
 from sim.verify import geodesic_deg
 from trajgen.app.cli import main
 from trajgen.errors import InputError, UnreachableError
-from trajgen.io.trajectory import Trajectory
 from trajgen.robot.kinematics import forward_kinematics, trajectory_from_joints
 from trajgen.robot.wrist import load_wrist
+from trajgen.samples.trajectory import Trajectory
 
 WRIST = load_wrist()
 PARAMS = sim.load_sim_params()

@@ -9,7 +9,7 @@ from scipy.spatial.transform import Rotation
 
 from trajgen.errors import InputError
 from trajgen.io.files import write_atomic
-from trajgen.io.trajectory import BASE_COLUMNS, Trajectory
+from trajgen.samples.trajectory import BASE_COLUMNS, Trajectory
 
 HEADER = "t,q.w,q.x,q.y,q.z,omega.x,omega.y,omega.z,alpha.x,alpha.y,alpha.z"
 
@@ -88,7 +88,7 @@ def test_files_written_before_still_load(tmp_path):
 
 @pytest.mark.parametrize("suffix", [".csv", ".npz"])
 def test_written_in_pieces_equals_written_at_once(tmp_path, suffix):
-    from trajgen.io.trajectory import write_samples
+    from trajgen.samples.trajectory import write_samples
 
     traj = make(n=103, joints=3)
     traj.jerk = np.random.default_rng(1).normal(size=(103, 3))
@@ -104,7 +104,7 @@ def test_written_in_pieces_equals_written_at_once(tmp_path, suffix):
 
 
 def test_a_failing_piece_leaves_nothing(tmp_path):
-    from trajgen.io.trajectory import write_samples
+    from trajgen.samples.trajectory import write_samples
 
     def pieces():
         yield make(n=10)

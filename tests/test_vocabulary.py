@@ -70,10 +70,10 @@ def test_csv_columns():
 
 def test_limit_names_are_the_fields_and_keys_that_hold_them(tmp_path):
     from drivers.config import JointServo, ServoConfig
-    from trajgen.io.waypoints import LIMIT_KEYS
     from trajgen.planning.speed_profile import Bounds
     from trajgen.planning.timing import Limits
     from trajgen.robot.wrist import Wrist
+    from trajgen.waypoints.waypoint_file import LIMIT_KEYS
 
     rows = table("Limits")
     where = {name: row[3] for row in rows for name in names(row[0])}
@@ -102,7 +102,7 @@ def yaml_keys(title: str) -> set[str]:
 
 
 def test_waypoint_file_keys():
-    from trajgen.io.waypoints import LIMIT_KEYS, TOP_KEYS, WAYPOINT_KEYS
+    from trajgen.waypoints.waypoint_file import LIMIT_KEYS, TOP_KEYS, WAYPOINT_KEYS
 
     keys = yaml_keys("Waypoint file")
     assert {k.split(".")[0] for k in keys} == set(TOP_KEYS)
@@ -170,7 +170,7 @@ def test_simulation_keys_and_thresholds():
 def test_an_old_key_is_refused_with_its_new_name(tmp_path, doc, where, old, new):
     from drivers.config import load_servos
     from sim.params import load_sim_params
-    from trajgen.io.waypoints import load_waypoints
+    from trajgen.waypoints.waypoint_file import load_waypoints
 
     if doc == "waypoints":
         data = {"waypoints": [{"quat": [1, 0, 0, 0]}, {"rotvec": [0, 0, 1]}],

@@ -1,4 +1,4 @@
-"""The waypoint YAML schema (``trajgen.io.waypoints``): forms, times, dwells, limits, and every rejection."""
+"""The waypoint YAML schema (``trajgen.waypoints.waypoint_file``): forms, times, dwells, limits, and every rejection."""
 
 import textwrap
 
@@ -9,7 +9,7 @@ from scipy.spatial.transform import Rotation
 from trajgen.errors import InputError
 from trajgen.geometry import quaternion as quat
 from trajgen.geometry.quaternion import angular_jerk
-from trajgen.io.waypoints import load_waypoints, parse_waypoints
+from trajgen.waypoints.waypoint_file import load_waypoints, parse_waypoints
 
 
 def write(tmp_path, text, name="wp.yaml"):

@@ -23,8 +23,8 @@ import sim
 import trajgen
 from trajgen.app.cli import main
 from trajgen.errors import InputError
-from trajgen.io.trajectory import Trajectory
 from trajgen.robot import families, forward_kinematics, inverse_kinematics, jacobian, singularity_distance
+from trajgen.samples.trajectory import Trajectory
 
 ARM = mujoco.MjModel.from_xml_string(XYX_ARM)
 HOME = sim.wrist_from_mujoco(ARM, XYX_JOINTS, "pinch", "home")

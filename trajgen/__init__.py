@@ -14,7 +14,7 @@ from trajgen.errors import (
     TrajgenError,
     UnreachableError,
 )
-from trajgen.io.trajectory import Trajectory
+from trajgen.samples.trajectory import Trajectory
 
 _LAZY = {
     # the stages, one subpackage each
@@ -23,6 +23,8 @@ _LAZY = {
     "splines": ("trajgen.splines", None),
     "planning": ("trajgen.planning", None),
     "robot": ("trajgen.robot", None),
+    "samples": ("trajgen.samples", None),
+    "waypoints": ("trajgen.waypoints", None),
     "io": ("trajgen.io", None),
     "quaternion": ("trajgen.geometry.quaternion", None),
     "kinematics": ("trajgen.robot.kinematics", None),
@@ -43,7 +45,7 @@ _LAZY = {
     "sample_times": ("trajgen.splines.orientation_spline", "sample_times"),
     "OrientationSpline": ("trajgen.splines.orientation_spline", "OrientationSpline"),
     "Limits": ("trajgen.planning.timing", "Limits"),
-    "load_waypoints": ("trajgen.io.waypoints", "load_waypoints"),
+    "load_waypoints": ("trajgen.waypoints.waypoint_file", "load_waypoints"),
     # wrist
     "load_wrist": ("trajgen.robot.wrist", "load_wrist"),
     "Wrist": ("trajgen.robot.wrist", "Wrist"),

@@ -1,7 +1,7 @@
 """``trajgen compare WAYPOINTS.yaml [--model XML --joints A,B,C --site S [--keyframe K]]``: the four planners
 side by side on the MuJoCo wrist, or on the wrist of a user's model (exit 0; 2 on bad input, writing nothing).
 The waypoints are planned as ``trajgen plan`` plans them, with the same keywords
-(:meth:`trajgen.io.waypoints.Waypoints.planner_options`: their times, or every limit of the file and the
+(:meth:`trajgen.waypoints.waypoint_file.Waypoints.planner_options`: their times, or every limit of the file and the
 dwells), at ``--rate`` (default: the file's ``rate:``, else 500 Hz)."""
 
 from __future__ import annotations

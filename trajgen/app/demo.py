@@ -65,7 +65,7 @@ def planned_waypoints(wp, knots):
 
 
 def timed_document(quats, times, labels, rate, limits) -> dict:
-    """The timed variant as a waypoint-file document (the schema of :mod:`trajgen.io.waypoints`); with times,
+    """The timed variant as a waypoint-file document (the schema of :mod:`trajgen.waypoints.waypoint_file`); with times,
     its ``limits`` are checked on the samples and reported, not used to time the motion."""
     return {
         "name": "demo_timed",
@@ -255,9 +255,9 @@ def run(args) -> int:
     require_all(("mujoco", "dynamixel_sdk", "matplotlib"), "trajgen demo")
     from drivers.config import check_joint_names, load_servos
     from trajgen.io import check_folder, config_path, make_folder, write_atomic
-    from trajgen.io import waypoints as wpmod
     from trajgen.planning.timed_waypoints import stretch_to_limits, without_holds
     from trajgen.robot.wrist import load_wrist
+    from trajgen.waypoints import waypoint_file as wpmod
 
     wall0 = time.perf_counter()
     stage_times = {}

@@ -20,9 +20,9 @@ from trajgen.io import check_writable
 
 
 def run(args) -> int:
-    from trajgen.io.trajectory import write_samples
-    from trajgen.io.waypoints import load_waypoints
     from trajgen.robot.wrist import load_wrist
+    from trajgen.samples.trajectory import write_samples
+    from trajgen.waypoints.waypoint_file import load_waypoints
 
     out = check_writable(args.output, "output", (".csv", ".npz"))
     model = model_options(args)

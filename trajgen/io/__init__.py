@@ -1,4 +1,4 @@
-"""Files in and out: trajectory CSV/NPZ, waypoint YAML, the shipped configs, value checks, atomic writes.
+"""Files: atomic writes, YAML reading, the shipped configs, one-line value checks, the CSV number text.
 
 Public helpers for the layers above the core (``sim``, ``drivers``, the application):
 :func:`write_atomic`, :func:`check_writable`, :func:`check_folder`, :func:`make_folder`, :func:`config_path`,

@@ -148,7 +148,7 @@ def sample_rates(spline, t, wrist=None, order=3, previous=None, keep_joints=Fals
 
 
 def trajectory_peaks(traj) -> dict:
-    """The maxima of :func:`sample_rates` read off a sampled :class:`~trajgen.io.trajectory.Trajectory` (its ω,
+    """The maxima of :func:`sample_rates` read off a sampled :class:`~trajgen.samples.trajectory.Trajectory` (its ω,
     α, jerk and, when it has them, joint rates), shaped as :func:`peak_rates` gives them: the same numbers
     with no second evaluation of the spline (and no per-sample norms: the largest squared norm is taken)."""
     out = {name: np.sqrt([_largest_square_norm(v)]) for name, v in

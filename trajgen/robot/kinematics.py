@@ -41,10 +41,10 @@ import numpy as np
 
 from trajgen.errors import InputError, UnreachableError
 from trajgen.geometry.quaternion import multiply as _qmul
-from trajgen.io.trajectory import Trajectory
 from trajgen.robot import families
 from trajgen.robot.families import basis, euler_angles, wrap
 from trajgen.robot.wrist import Wrist
+from trajgen.samples.trajectory import Trajectory
 
 TWO_PI = 2.0 * np.pi
 

@@ -180,7 +180,7 @@ class Trajectory:
 
     # ---------------------------------------------------------------- files
     def save(self, path) -> Path:
-        """Write CSV (``.csv``) or NPZ (``.npz``) atomically; returns the path (see :func:`~trajgen.io.trajectory.write_samples`)."""
+        """Write CSV (``.csv``) or NPZ (``.npz``) atomically; returns the path (see :func:`~trajgen.samples.trajectory.write_samples`)."""
         return write_samples(path, [self])
 
     @classmethod

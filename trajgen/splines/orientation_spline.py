@@ -32,7 +32,7 @@ import numpy as np
 from trajgen.curves.casteljau import run_blocks
 from trajgen.errors import InputError
 from trajgen.geometry import quaternion as quat
-from trajgen.io.trajectory import Trajectory
+from trajgen.samples.trajectory import Trajectory
 
 #: the frames rates are given in: trajgen's (world, q̇ = ½ ω ⊗ q) and scipy RotationSpline's (body, q̇ = ½ q ⊗ ω_b)
 FRAMES = ("world", "body")

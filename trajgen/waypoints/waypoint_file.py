@@ -44,7 +44,7 @@ class Waypoints:
     """Validated waypoints: scalar-first unit quaternions (N, 4), times (N,) or None, dwells, limits.
 
     ``limits`` maps the keywords of :func:`trajgen.plan` (``max_angular_velocity`` …) to their values;
-    :meth:`~trajgen.io.waypoints.Waypoints.planner_options` is the one translation of a waypoint file into planner keywords."""
+    :meth:`~trajgen.waypoints.waypoint_file.Waypoints.planner_options` is the one translation of a waypoint file into planner keywords."""
 
     quats: np.ndarray
     times: np.ndarray | None = None
