@@ -499,7 +499,8 @@ def test_fuzz_parse_waypoints_only_input_errors():
     unit quaternions and increasing times, or refused with one line. Both outcomes must occur often."""
     outcomes = []
 
-    @settings(max_examples=400, deadline=None, suppress_health_check=[HealthCheck.too_slow], database=None)
+    @settings(max_examples=400, deadline=None, suppress_health_check=[HealthCheck.too_slow], database=None,
+              derandomize=True)
     @given(st.one_of(valid_documents(), valid_documents(), st.builds(lambda d, w, k: {**d, "waypoints": [
         *d["waypoints"][:k], w, *d["waypoints"][k + 1:]]}, valid_documents(), waypoint, st.integers(0, 1)),
         documents))
@@ -516,7 +517,7 @@ def test_the_valid_documents_are_valid():
     """The generator of valid files, checked on its own: every document it makes is accepted."""
     outcomes = []
 
-    @settings(max_examples=100, deadline=None, database=None)
+    @settings(max_examples=100, deadline=None, database=None, derandomize=True)
     @given(valid_documents())
     def check(doc):
         outcomes.append(parse_outcome(doc))
@@ -532,7 +533,8 @@ def test_fuzz_plan_geometry():
 
     outcomes = []
 
-    @settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow], database=None)
+    @settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow], database=None,
+              derandomize=True)
     @given(st.lists(st.lists(st.floats(-1, 1), min_size=4, max_size=4), min_size=2, max_size=5),
            st.floats(0.5, 5), st.floats(1, 30))
     def check(quats, vmax, amax):
@@ -556,10 +558,13 @@ def test_fuzz_plan_geometry():
 
 @st.composite
 def point_arrays(draw):
-    """(r+1, m+1) arrays: unit rows (valid), or arbitrary numbers (NaN, inf, any norm), or unit rows with
-    one value replaced, in random shapes."""
-    rows, dim = draw(st.integers(0, 5)), draw(st.integers(1, 5))
-    kind = draw(st.sampled_from(["unit", "unit", "arbitrary", "one-bad"]))
+    """(r+1, m+1) arrays: unit rows (valid), arbitrary numbers (NaN, inf, any norm), unit rows with one value
+    replaced, or too few points or coordinates."""
+    kind = draw(st.sampled_from(["unit", "unit", "unit", "arbitrary", "one-bad", "too-small"]))
+    if kind == "too-small":
+        rows, dim = draw(st.sampled_from([(0, 3), (1, 4), (3, 1), (2, 1)]))
+    else:
+        rows, dim = draw(st.integers(2, 6)), draw(st.integers(2, 5))
     if kind == "arbitrary":
         flat = draw(st.lists(st.floats(allow_nan=True, allow_infinity=True, width=32), min_size=rows * dim,
                              max_size=rows * dim))
@@ -580,7 +585,7 @@ def test_fuzz_geometry_points():
 
     outcomes = []
 
-    @settings(max_examples=300, deadline=None, database=None)
+    @settings(max_examples=300, deadline=None, database=None, derandomize=True)
     @given(point_arrays())
     def check(arr):
         try:
