@@ -329,8 +329,9 @@ def test_other_plan_errors():
         plan(q * 1.1, [0, 1], rate=10)
     with pytest.raises(InputError, match="increase"):
         plan(q, [1, 0], rate=10)
-    with pytest.raises(InputError, match="negative"):
-        plan(q, [-1, 0], rate=10)
+    # times are on the caller's clock: a negative origin is a time base like any other
+    traj = plan(q, [-1, 0], rate=10)
+    assert traj.t[0] == -1.0 and traj.t[-1] == 0.0 and len(traj) == 11
 
 
 def test_paper_method_still_runs():

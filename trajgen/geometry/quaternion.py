@@ -132,24 +132,33 @@ def rotation_angle(p, q):
 
 
 def as_quaternions(data, *, scalar_first=True, normalize=False, name="waypoint"):
-    """Scalar-first unit quaternions (N, 4) from quaternions, a scipy ``Rotation`` or rotation matrices.
+    """Scalar-first unit quaternions (N, 4) from quaternions, scipy ``Rotation`` objects or rotation matrices.
 
-    ``data`` may be an (N, 4) array (scalar-first unless ``scalar_first=False``), an (N, 3, 3) array of
-    rotation matrices, or a ``scipy.spatial.transform.Rotation``. Quaternions whose norm is off 1 by more than
-    1e-6 are rejected with the norm shown, unless ``normalize=True``.
+    ``data`` may be an (N, 4) array or nested list (scalar-first ``[w, x, y, z]`` unless
+    ``scalar_first=False``), an (N, 3, 3) array of rotation matrices, a ``scipy.spatial.transform.Rotation``
+    (single or stacked), or a list or tuple of ``Rotation`` objects (each single or stacked, concatenated in
+    order). Quaternions whose norm is off 1 by more than 1e-6 are rejected with the norm shown, unless
+    ``normalize=True``. Anything else — another shape, ragged rows, values that are not numbers, NaN or
+    infinity, a zero quaternion — is an :class:`~trajgen.errors.InputError` naming the shape or the entry and
+    what is expected. The number of entries is the caller's to check (N may be 0 or 1 here).
     """
-    try:
-        from scipy.spatial.transform import Rotation
-    except ImportError:  # pragma: no cover - scipy is a dependency
-        Rotation = ()
+    from scipy.spatial.transform import Rotation
+
     if isinstance(data, Rotation):
-        return np.atleast_2d(data.as_quat(scalar_first=True))
-    arr = np.asarray(data, dtype=float)
+        return _rotation_quaternions(data)
+    if isinstance(data, (list, tuple)) and any(isinstance(r, Rotation) for r in data):
+        other = next(i for i, r in enumerate(data) if not isinstance(r, Rotation)) \
+            if not all(isinstance(r, Rotation) for r in data) else None
+        if other is not None:
+            raise InputError(f"{name} {other} is a {type(data[other]).__name__} among scipy Rotations: give all "
+                             "waypoints as Rotations (or one stacked Rotation) or all as quaternions")
+        return np.concatenate([_rotation_quaternions(r) for r in data])
+    arr = _numbers(data, name)
     if arr.ndim == 3 and arr.shape[1:] == (3, 3):
         return rotations_from_matrices(arr, name=name)
     if arr.ndim != 2 or arr.shape[1] != 4:
-        raise InputError(f"{name}s must be an (N, 4) array of quaternions, (N, 3, 3) matrices or a Rotation; "
-                         f"got shape {arr.shape}")
+        raise InputError(f"{name}s must be an (N, 4) array of quaternions {_ORDER[scalar_first]}, (N, 3, 3) "
+                         f"rotation matrices or a scipy Rotation; got shape {arr.shape}{_shape_hint(arr.shape)}")
     bad = ~np.all(np.isfinite(arr), axis=1)
     if bad.any():
         i = int(np.argmax(bad))
@@ -159,7 +168,7 @@ def as_quaternions(data, *, scalar_first=True, normalize=False, name="waypoint")
     norms = np.linalg.norm(arr, axis=1)
     if np.any(norms < 1e-12):
         i = int(np.argmax(norms < 1e-12))
-        raise InputError(f"{name} {i}: quaternion is zero; give a unit quaternion [w, x, y, z]")
+        raise InputError(f"{name} {i}: quaternion is zero; give a unit quaternion {_ORDER[scalar_first]}")
     off = np.abs(norms - 1.0) > 1e-6
     if off.any() and not normalize:
         i = int(np.argmax(off))
@@ -168,10 +177,61 @@ def as_quaternions(data, *, scalar_first=True, normalize=False, name="waypoint")
     return arr / norms[:, None]
 
 
+_ORDER = {True: "[w, x, y, z]", False: "[x, y, z, w]"}
+
+
+def _rotation_quaternions(rot):
+    """A ``Rotation``'s quaternions as (N, 4) rows, scalar-first (a single rotation is one row)."""
+    return np.asarray(rot.as_quat(scalar_first=True), float).reshape(-1, 4)
+
+
+def _numbers(data, name):
+    """``data`` as a float array, or an InputError for ragged rows and values that are not real numbers."""
+    try:
+        raw = np.asarray(data)
+    except ValueError:  # numpy refuses ragged nesting
+        raw = None
+    if raw is None or raw.dtype == object:
+        rows = _row_lengths(data)
+        if rows is not None:
+            k = next((i for i, n in enumerate(rows) if n != rows[0]), None)
+            if k is not None:
+                raise InputError(f"{name}s are ragged: {name} {k} has {rows[k]} values, {name} 0 has {rows[0]}; "
+                                 "give every waypoint as 4 numbers [w, x, y, z] (or a 3×3 matrix)")
+    if raw is None or raw.dtype.kind not in "iuf":
+        kind = "nested sequences" if raw is None else f"{raw.dtype}"
+        raise InputError(f"{name}s must be real numbers (an (N, 4) array of quaternions, (N, 3, 3) matrices or "
+                         f"a scipy Rotation), got {type(data).__name__} of {kind}")
+    return raw.astype(float)
+
+
+def _row_lengths(data):
+    """The length of each entry of ``data`` (None when it is not a sequence of sequences)."""
+    try:
+        return [len(row) for row in data]
+    except TypeError:
+        return None
+
+
+def _shape_hint(shape):
+    """What an array of this shape probably is, and how to pass it."""
+    if len(shape) == 1 and shape[0] == 4:
+        return " (one quaternion: give at least two waypoints, as rows of an (N, 4) array)"
+    if len(shape) >= 1 and 0 in shape:
+        return " (no waypoints)"
+    if shape == (3, 3):
+        return " (one rotation matrix: give at least two as an (N, 3, 3) array)"
+    if len(shape) == 2 and shape[1] == 3:
+        return " (rotation vectors? pass scipy's Rotation.from_rotvec(...))"
+    return ""
+
+
 def rotations_from_matrices(mats, *, name="waypoint", label=None):
     """Quaternions from (N, 3, 3) rotation matrices, rejecting non-rotations; ``label(i)`` names entry i."""
     label = label or (lambda i: f"{name} {i}")
     mats = np.asarray(mats, float)
+    if not len(mats):
+        return np.empty((0, 4))
     if not np.all(np.isfinite(mats)):
         i = int(np.argmax(~np.all(np.isfinite(mats.reshape(len(mats), -1)), axis=1)))
         raise InputError(f"{label(i)}: rotation matrix has a non-finite value")

@@ -2,11 +2,20 @@ r"""``plan``: waypoint orientations → a timed C² spline → samples at the co
 
 The flow is one way: quaternions (or rotations) → sign-aligned points on S³ → waypoint times (given, or
 from limits by :mod:`trajgen.planning.timing`) → the spline (:mod:`trajgen.splines.hermite_spline` by default) →
-samples q, ω, α at t_k = k / rate (→ wrist joints, when a wrist is given). Timed from limits, the spline is a
-geometric path with a C² time law (:class:`trajgen.planning.retimed.RetimedSpline`).
+samples q, ω, α at t_k = t₀ + k / rate (→ wrist joints, when a wrist is given). Timed from limits, the spline is
+a geometric path with a C² time law (:class:`trajgen.planning.retimed.RetimedSpline`).
+
+The time base: waypoint times are seconds on the caller's clock (any origin: 0, 10⁴ s, a Unix timestamp).
+The spline is built and evaluated in *local* time τ = t − t₀ from the first waypoint time t₀, which the
+:class:`OrientationSpline` keeps apart (``start_time``): at t₀ = 1.7·10⁹ s a float64 time is only good to
+2.4·10⁻⁷ s, but τ is exact, so q, ω and α are those of the exact sample instants, and the work and memory
+are those of the same motion at 0. Waypoints that are all one attitude plan as a hold
+(:class:`trajgen.splines.hold.Hold`).
 """
 
 from __future__ import annotations
+
+import numbers
 
 import numpy as np
 
@@ -25,12 +34,56 @@ from trajgen.planning.timing import (
     trapezoid_lower_bound,
     violations,
 )
-from trajgen.splines.hermite_spline import spherical_spline, waypoint_knots
+from trajgen.splines.hermite_spline import REPEAT_TOL, spherical_spline, waypoint_knots
+from trajgen.splines.hold import Hold
 from trajgen.splines.orientation_spline import OrientationSpline, sample_times
 
 METHODS = ("hermite5", "paper")
 #: where plan_spline checks the limits when no control rate is given (Hz)
 CHECK_RATE_HZ = 1000.0
+#: untimed neighbours closer than this (rad of rotation) repeat each other
+SAME_ANGLE = 1e-9
+#: the units of each limit, for messages
+LIMIT_UNITS = {"max_angular_velocity": "rad/s", "max_angular_acceleration": "rad/s²", "max_angular_jerk": "rad/s³"}
+
+
+def _positive(value, name, unit):
+    """``value`` as a positive finite float, or an InputError naming it (numpy scalars accepted, bools not)."""
+    ok = isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_))
+    if not ok or not np.isfinite(float(value)) or float(value) <= 0:
+        raise InputError(f"{name} must be a positive number ({unit}), got {value!r}")
+    return float(value)
+
+
+def _time_base(times, n):
+    """(t₀, local times τ_i = t_i − t₀) from the waypoint times, validated: n finite, strictly increasing
+    numbers (seconds, any origin). τ is exact where t_i ≤ 2 t₀ (Sterbenz) and otherwise rounded relative to
+    t_i, never reordered: a step that rounds away is refused."""
+    try:
+        raw = np.asarray(times)
+    except ValueError:  # ragged nesting
+        raw = None
+    if raw is None or raw.dtype.kind not in "iuf":
+        what = "nested sequences of different lengths" if raw is None else f"{raw.dtype} values"
+        raise InputError(f"times must be {n} numbers (seconds, one per waypoint), got {what}")
+    t = raw.astype(float)
+    if t.shape != (n,):
+        raise InputError(f"times has shape {t.shape}, expected ({n},): one time per waypoint (seconds)")
+    bad = ~np.isfinite(t)
+    if bad.any():
+        i = int(np.argmax(bad))
+        raise InputError(f"time of waypoint {i} is {t[i]}: waypoint times must be finite seconds")
+    step = np.diff(t)
+    if np.any(step <= 0):
+        i = int(np.argmax(step <= 0)) + 1
+        raise InputError(f"times must increase strictly: waypoint {i} has time {t[i]:.17g} s after "
+                         f"{t[i - 1]:.17g} s (repeat a waypoint with a later time to hold there)")
+    local = t - t[0]
+    if np.any(np.diff(local) <= 0):  # pragma: no cover - needs times ≥ 2⁵² steps from their origin
+        i = int(np.argmax(np.diff(local) <= 0)) + 1
+        raise InputError(f"waypoint {i}: its time {t[i]:.17g} s is too close to the one before for the clock's "
+                         f"origin {t[0]:.17g} s; give times with a nearer origin")
+    return float(t[0]), local
 
 
 def _boundary(q, omega, alpha):
@@ -96,16 +149,20 @@ def _chain(pieces, holds):
 
 def plan(quats, times=None, *, rate, max_angular_velocity=None, max_angular_acceleration=None,
          max_angular_jerk=None, wrist=None, method=None, scalar_first=True, normalize=False, dwell=None,
-         start_velocity=None, start_acceleration=None, end_velocity=None, end_acceleration=None):
+         start_velocity=None, start_acceleration=None, end_velocity=None, end_acceleration=None, start_time=None):
     """Plan a trajectory through orientation waypoints and sample it at ``rate`` Hz.
 
     Parameters
     ----------
-    quats : (N, 4) quaternions (scalar-first unless ``scalar_first=False``), (N, 3, 3) rotation matrices, or
-        a scipy ``Rotation``. Signs are aligned for the shortest rotation between neighbours
-        (:func:`trajgen.geometry.quaternion.align_signs`).
-    times : (N,) waypoint times in seconds (strictly increasing, ≥ 0; a repeated waypoint with a later time
-        is a dwell), or None to time the motion from the limits.
+    quats : (N ≥ 2, 4) quaternions (scalar-first unless ``scalar_first=False``), (N, 3, 3) rotation matrices,
+        a scipy ``Rotation`` (stacked) or a list or tuple of ``Rotation`` objects (single or stacked, in order).
+        Signs are aligned for the shortest rotation between neighbours
+        (:func:`trajgen.geometry.quaternion.align_signs`). Waypoints that are all one attitude are a hold: for
+        the given times, or without times for the dwells given (a motion of duration zero, one sample, when
+        there are none). Any other shape is an :class:`~trajgen.errors.InputError` naming it.
+    times : (N,) waypoint times in seconds on the caller's clock (strictly increasing, any origin: 0, 10⁴ s,
+        a Unix timestamp; a repeated waypoint with a later time is a dwell), or None to time the motion
+        from the limits.
     rate : control rate in Hz.
     max_angular_velocity, max_angular_acceleration, max_angular_jerk : tool limits in rad/s, rad/s², rad/s³.
         Without times the first two are required and the motion is timed to respect all given limits (and
@@ -118,11 +175,14 @@ def plan(quats, times=None, *, rate, max_angular_velocity=None, max_angular_acce
     method : "hermite5" (default, stable and C² in time) or "paper" (Luo & Wang's recursion).
     dwell : without times, {waypoint index: seconds} to hold still at those waypoints.
     start_velocity, ... : boundary ω and α (world frame) for timed waypoints; default rest to rest.
+    start_time : without times, the time of the first sample on the caller's clock (default 0 s).
 
     Returns
     -------
-    Trajectory with t (k / rate, from 0 through the last waypoint time), q, ω, α (world frame) and, with a
-    wrist, joint angles and rates. ``info`` has the waypoint times, the duration, the peaks on the samples
+    Trajectory with t = t₀ + k / rate on the caller's clock (t₀ the first waypoint time, or ``start_time``,
+    through the last waypoint time), q, ω, α (world frame, evaluated at the exact local times k / rate) and,
+    with a wrist, joint angles and rates. ``info`` has ``start_time_s`` (t₀), the waypoint times (on the
+    caller's clock), the duration, the peaks on the samples
     (``peak_angular_velocity``, ``peak_angular_acceleration``, ``peak_angular_jerk`` and with a wrist
     ``peak_joint_velocity/acceleration/jerk`` per joint) and, timed from limits, ``info["timing"]``: the
     bounds (trapezoid; double-S with a jerk limit) and the bang-bang optimum on the same path, with ratios;
@@ -144,7 +204,8 @@ def plan(quats, times=None, *, rate, max_angular_velocity=None, max_angular_acce
 
 def plan_spline(quats, times=None, *, rate=None, max_angular_velocity=None, max_angular_acceleration=None,
                 max_angular_jerk=None, wrist=None, method=None, scalar_first=True, normalize=False, dwell=None,
-                start_velocity=None, start_acceleration=None, end_velocity=None, end_acceleration=None):
+                start_velocity=None, start_acceleration=None, end_velocity=None, end_acceleration=None,
+                start_time=None):
     """The continuous :class:`~trajgen.splines.orientation_spline.OrientationSpline` that :func:`plan` samples.
 
     Same arguments as :func:`plan`; ``rate`` is optional here. The limits are enforced (without times) or
@@ -170,62 +231,104 @@ def _report_rates(info, rates, checked, wrist):
 
 def _planned(quats, times, *, rate, max_angular_velocity, max_angular_acceleration, max_angular_jerk, wrist,
              method, scalar_first, normalize, dwell, start_velocity, start_acceleration, end_velocity,
-             end_acceleration):
+             end_acceleration, start_time):
     """The spline of :func:`plan_spline` and, for timed waypoints, the limits still to check on its samples
     (None when timed from limits: those were enforced on the samples and their peaks are in ``info``)."""
-    if rate is not None and (not np.isfinite(rate) or rate <= 0):
-        raise InputError(f"rate must be a positive number of Hz, got {rate}")
+    if rate is not None:
+        rate = _positive(rate, "rate", "Hz")
     method = method or "hermite5"
     if method not in METHODS:
         raise InputError(f"unknown method {method!r}: use one of {', '.join(METHODS)}")
     q = quat.align_signs(quat.as_quaternions(quats, scalar_first=scalar_first, normalize=normalize))
     if len(q) < 2:
-        raise InputError(f"need at least two waypoints, got {len(q)}")
+        raise InputError(f"need at least two waypoints, got {len(q)}"
+                         + (" (a single Rotation: stack two or more)" if len(q) == 1 and hasattr(quats, "as_quat")
+                            else ""))
     v0, a0 = _boundary(q[0], start_velocity, start_acceleration)
     v1, a1 = _boundary(q[-1], end_velocity, end_acceleration)
     info = {"method": method}
     if rate is not None:
-        info["rate_hz"] = float(rate)
+        info["rate_hz"] = rate
     check_rate = rate or CHECK_RATE_HZ
     given = {"max_angular_velocity": max_angular_velocity, "max_angular_acceleration": max_angular_acceleration,
              "max_angular_jerk": max_angular_jerk}
-    info.update({k: float(v) for k, v in given.items() if v is not None})
+    given = {k: None if v is None else _positive(v, k, LIMIT_UNITS[k]) for k, v in given.items()}
+    info.update({k: v for k, v in given.items() if v is not None})
+    if times is not None and start_time is not None:
+        raise InputError("start_time is for untimed waypoints: with times, the first waypoint's time is the start")
     if times is None:
+        t0 = 0.0 if start_time is None else _finite(start_time, "start_time")
         if max_angular_velocity is None or max_angular_acceleration is None:
             raise InputError("waypoints have no times: give max_angular_velocity and max_angular_acceleration "
                              "(limits: {angular_velocity: ..., angular_acceleration: ...}) or a time for each")
         if any(x is not None for x in (v0, v1, a0, a1)):
             raise InputError("boundary angular velocity/acceleration apply to timed waypoints; "
                              "a plan from limits goes from rest to rest")
-        same = quat.rotation_angle(q[:-1], q[1:]) < 1e-9
+        same = quat.rotation_angle(q[:-1], q[1:]) < SAME_ANGLE
+        if same.all():  # one attitude throughout: a hold
+            spline, info["timing"] = _untimed_hold(q, given["max_angular_jerk"], dwell, t0)
+            info.update(peaks(peak_rates(spline, np.zeros(1), wrist)))
+            return _finish(spline, info, spline.info["waypoint_times"], t0, None), None
         if same.any():
             i = int(np.argmax(same)) + 1
             raise InputError(f"waypoint {i} repeats waypoint {i - 1} with no time in between: remove it, "
                              "or hold there with dwell={%d: seconds}" % (i - 1))
-        limits = Limits(float(max_angular_velocity), float(max_angular_acceleration),
-                        None if max_angular_jerk is None else float(max_angular_jerk))
+        limits = Limits(given["max_angular_velocity"], given["max_angular_acceleration"], given["max_angular_jerk"])
         pieces, holds, index, piece_infos = _untimed_pieces(q, limits, wrist, dwell, method)
         spline, fast, rates = _enforce_on_samples(pieces, holds, limits, check_rate, wrist)
         info["timing"] = _timing_report(q, spline, holds, limits, piece_infos, index)
         info.update(peaks(rates))
-        knots, checked = spline.knots[index], None
+        knots, checked = t0 + spline.knots[index], None
     else:
         if dwell:
             raise InputError("dwell is for untimed waypoints: with times, repeat the waypoint with a later time")
-        checked = _checked_limits(given)
-        spline = spherical_spline(q, times, velocity=(v0, v1), acceleration=(a0, a1), method=method)
+        checked = given
+        t0, local = _time_base(times, len(q))
+        if np.all(np.linalg.norm(np.diff(q, axis=0), axis=1) < REPEAT_TOL):
+            # one attitude throughout: held over the given times (the spline has no direction to take)
+            spline = Hold(q[0], local, info={"method": "hold", "waypoint_knots": list(range(len(q))), "timed": True})
+        else:
+            spline = spherical_spline(q, local, velocity=(v0, v1), acceleration=(a0, a1), method=method)
         fast = None
-        knots = spline.knots[waypoint_knots(spline)]  # the construction may insert knots between waypoints
-    info.update(waypoint_times=knots.tolist(), duration_s=float(spline.knots[-1]), spline_info=spline.info)
-    return OrientationSpline(spline, info, fast=fast), checked
+        knots = np.asarray(times, float)  # the waypoint times as given: the construction may insert knots
+    return _finish(spline, info, knots, t0, fast), checked
 
 
-def _checked_limits(given):
-    """The limits given with times, validated (positive and finite) before they are checked."""
-    for name, value in given.items():
-        if value is not None and (not np.isfinite(value) or value <= 0):
-            raise InputError(f"{name} must be a positive number (rad/s, rad/s² or rad/s³), got {value}")
-    return given
+def _finish(spline, info, knots, t0, fast):
+    """The OrientationSpline on the time base t₀, with the time entries of ``info``."""
+    info.update(start_time_s=t0, waypoint_times=np.asarray(knots, float).tolist(),
+                duration_s=float(spline.knots[-1]), spline_info=spline.info)
+    return OrientationSpline(spline, info, fast=fast, start_time=t0)
+
+
+def _finite(value, name):
+    """``value`` as a finite float (seconds), or an InputError naming it."""
+    if not isinstance(value, numbers.Real) or isinstance(value, (bool, np.bool_)) or not np.isfinite(float(value)):
+        raise InputError(f"{name} must be a finite number of seconds, got {value!r}")
+    return float(value)
+
+
+def _untimed_hold(q, max_angular_jerk, dwell, t0):
+    """The plan of untimed waypoints that are all one attitude: held for the dwells given (summed, in order),
+    a motion of duration zero when there are none. Returns the :class:`Hold` (``info["waypoint_times"]``: each
+    waypoint's arrival and, where held, departure, on the caller's clock) and its timing report."""
+    holds = _dwell_holds(len(q), dwell)
+    arrive, times, index = 0.0, [], []
+    for i in range(len(q)):
+        times.append(arrive)
+        index.append(len(times) - 1)
+        if i in holds:
+            arrive += holds[i]
+            times.append(arrive)
+    held = float(sum(holds.values()))
+    knots = [0.0, held] if held > 0 else [0.0]
+    spline = Hold(q[0], knots, info={"method": "hold", "timed": False})
+    spline.info["waypoint_times"] = (t0 + np.asarray(times)).tolist()
+    timing = {"duration_s": held, "lower_bound_s": held, "ratio_to_lower_bound": 1.0, "time_optimal_s": held,
+              "ratio_to_time_optimal": 1.0, "total_angle_rad": 0.0, "waypoint_index": index, "pieces": []}
+    if max_angular_jerk is not None:
+        timing.update(double_s_bound_s=held, ratio_to_double_s=1.0)
+    return spline, timing
 
 
 def _timing_report(q, spline, holds, limits, piece_infos, index):

@@ -14,6 +14,12 @@ with the rotation-level interface of scipy's ``RotationSpline``: ``spline(t)`` i
 derivatives within 10⁻⁹ of their size), built on first use and kept; ``exact=True`` asks the de Casteljau
 recursion itself. Before the first knot and after the last the orientation holds still (rates zero).
 
+The time base. The wrapped spline runs in *local* time τ = t − t₀ (its knots start at 0); ``start_time`` is
+t₀ on the caller's clock (the first waypoint time: 0, 10⁴ s, a Unix timestamp). ``spline(t)`` takes times
+on the caller's clock; the samples are taken at the exact local times τ_k = k / rate and carry
+t_k = t₀ + k / rate. So a plan at t₀ = 1.7·10⁹ s costs what it costs at 0, and its q, ω, α are those of the
+exact instants, although a float64 t there is only good to 2.4·10⁻⁷ s.
+
 Long plans are sampled in chunks (:meth:`OrientationSpline.iter_samples`), so memory stays bounded however
 long the motion; :meth:`OrientationSpline.sample` assembles them.
 """
@@ -33,9 +39,11 @@ from trajgen.io.trajectory import Trajectory
 CHUNK = 1 << 16
 
 
-def sample_times(duration, rate):
-    """t_k = k / rate from 0 through ``duration`` (the last sample is the first at or after it)."""
-    return np.arange(sample_count(duration, rate)) / rate
+def sample_times(duration, rate, start=0.0):
+    """t_k = start + k / rate from ``start`` through ``start + duration`` (the last sample is the first at or
+    after it). With the default ``start = 0`` these are the exact local times of the samples."""
+    local = np.arange(sample_count(duration, rate)) / rate
+    return local + start if start else local
 
 
 def sample_count(duration, rate) -> int:
@@ -55,20 +63,35 @@ def _check_order(order):
 
 @dataclasses.dataclass
 class OrientationSpline:
-    """Orientation as a function of time. ``info`` holds what the planner decided (times, timing, method)."""
+    """Orientation as a function of time. ``info`` holds what the planner decided (times, timing, method).
+
+    ``spline`` runs in local time from 0; ``start_time`` is where local 0 lies on the caller's clock."""
 
     spline: object
     info: dict = dataclasses.field(default_factory=dict)
     #: the spline's ``fast()`` form when the caller has already fitted it (else fitted on first use)
     fast: object = dataclasses.field(default=None, repr=False, compare=False)
+    #: t₀, seconds on the caller's clock at the spline's local time 0
+    start_time: float = 0.0
 
     @property
     def knots(self) -> np.ndarray:
-        return self.spline.knots
+        """The knot times on the caller's clock (t₀ + the local knots)."""
+        return self.start_time + self.spline.knots
 
     @property
     def duration(self) -> float:
-        return float(self.spline.knots[-1])
+        return float(self.spline.knots[-1] - self.spline.knots[0])
+
+    @property
+    def end_time(self) -> float:
+        """The time of the last knot on the caller's clock."""
+        return self.start_time + float(self.spline.knots[-1])
+
+    def local_times(self, t) -> np.ndarray:
+        """τ = t − t₀: the caller's times as the spline's local times."""
+        t = np.asarray(t, float)
+        return t - self.start_time if self.start_time else t
 
     @property
     def evaluator(self):
@@ -78,12 +101,17 @@ class OrientationSpline:
         return self.fast
 
     def derivatives(self, t, order=2, *, exact=False):
-        """[q, q̇, q̈, q⃛][:order + 1] (scalar-first quaternions and time derivatives), zero rates outside the
-        knots. ``exact=True`` evaluates the spline's own recursion instead of its fast form."""
+        """[q, q̇, q̈, q⃛][:order + 1] (scalar-first quaternions and time derivatives) at times ``t`` on the
+        caller's clock, zero rates outside the knots. ``exact=True`` evaluates the spline's own recursion
+        instead of its fast form."""
         _check_order(order)
-        t = np.asarray(t, float)
+        return self._local_derivatives(self.local_times(t), order, exact)
+
+    def _local_derivatives(self, t, order, exact=False):
+        """:meth:`derivatives` at local times ``t`` (an array)."""
         res = (self.spline if exact else self.evaluator).derivatives(t, order)
-        outside = (t < self.knots[0]) | (t > self.knots[-1])
+        knots = self.spline.knots
+        outside = (t < knots[0]) | (t > knots[-1])
         if order and np.any(outside):
             for r in res[1:]:
                 r[outside] = 0.0
@@ -130,7 +158,7 @@ class OrientationSpline:
         count = sample_count(self.duration, rate)
         previous = None
         for lo in range(0, count, int(chunk)):
-            piece = self._samples(np.arange(lo, min(lo + chunk, count)) / rate)
+            piece = self._samples(np.arange(lo, min(lo + chunk, count)) / rate, self.start_time)
             if wrist is not None:
                 piece = annotate(piece, wrist, previous=previous)
                 previous = piece.joints[-1]
@@ -142,26 +170,28 @@ class OrientationSpline:
         return sample_count(self.duration, rate)
 
     def sample(self, rate, chunk=None):
-        """Samples at t_k = k / rate from 0 through the last knot: q, ω, α and the angular jerk (world frame).
+        """Samples at t_k = t₀ + k / rate from the first knot through the last: q, ω, α and the angular jerk
+        (world frame), evaluated at the exact local times k / rate.
 
         With ``chunk`` (a number of samples) an iterator of :class:`Trajectory` pieces instead
         (:meth:`iter_samples`)."""
         if chunk is not None:
             return self.iter_samples(rate, chunk)
         _check_rate(rate)
-        return self._samples(sample_times(self.duration, rate))
+        return self._samples(sample_times(self.duration, rate), self.start_time)
 
-    def _samples(self, t) -> Trajectory:
-        """q, ω, α and the angular jerk at the times ``t``, a chunk at a time: q̇, q̈ and q⃛ never exist for all
-        of ``t`` at once, and the chunks run on both cores (each writes its own rows)."""
+    def _samples(self, t, start) -> Trajectory:
+        """q, ω, α and the angular jerk at the local times ``t``, a chunk at a time: q̇, q̈ and q⃛ never exist for
+        all of ``t`` at once, and the chunks run on both cores (each writes its own rows). The trajectory's
+        times are ``start + t``."""
         q, omega, alpha, jerk = (np.empty((len(t), w)) for w in (4, 3, 3, 3))  # C order, as callers expect
         self.evaluator  # noqa: B018 (fitted here, once, not by the first two chunks at the same time)
 
         def chunk(lo):
             sl = slice(lo, lo + CHUNK)
-            res = self.derivatives(t[sl], 3)
+            res = self._local_derivatives(t[sl], 3)
             q[sl] = res[0]
             quat.world_rates_into((omega[sl], alpha[sl], jerk[sl]), *res)
 
         run_blocks(chunk, range(0, len(t), CHUNK))
-        return Trajectory(t=t, q=q, omega=omega, alpha=alpha, jerk=jerk, spline=self)
+        return Trajectory(t=t + start if start else t, q=q, omega=omega, alpha=alpha, jerk=jerk, spline=self)
