@@ -66,8 +66,8 @@ def rotation_spline_trajectory(quats, times, rate) -> Trajectory:
 
     rots = Rotation.from_quat(np.asarray(quats, float), scalar_first=True)
     spline = RotationSpline(np.asarray(times, float), rots)
-    t = sample_times(times[-1] - times[0], rate)
-    te = np.minimum(times[0] + t, times[-1])
+    t = sample_times(times[-1] - times[0], rate, times[0])  # on the waypoints' clock, as trajgen.plan's
+    te = np.minimum(t, times[-1])
     R = spline(te)
     omega = R.apply(spline(te, 1))
     alpha = R.apply(spline(te, 2))
@@ -80,8 +80,8 @@ def slerp_trajectory(quats, times, rate) -> Trajectory:
 
     times = np.asarray(times, float)
     rots = Rotation.from_quat(np.asarray(quats, float), scalar_first=True)
-    t = sample_times(times[-1] - times[0], rate)
-    te = np.minimum(times[0] + t, times[-1])
+    t = sample_times(times[-1] - times[0], rate, times[0])
+    te = np.minimum(t, times[-1])
     R = Slerp(times, rots)(te)
     seg_omega = (rots[1:] * rots[:-1].inv()).as_rotvec() / np.diff(times)[:, None]
     seg = np.clip(np.searchsorted(times, te, side="right") - 1, 0, len(times) - 2)

@@ -130,3 +130,49 @@ def polygon_stray(path, waypoints, chunk=4096):
             best = np.minimum(best, d.min(axis=1))
         worst = max(worst, float(best.max()))
     return 2.0 * worst
+
+
+def steps_walk(rng, angles):
+    """Orientations (len(angles) + 1, 4), scalar-first, from a random start by steps of the given rotation
+    angles (rad) about random axes, signs aligned (flip them with :func:`flip_signs`)."""
+    axes = rng.normal(size=(len(angles), 3))
+    axes /= np.linalg.norm(axes, axis=1, keepdims=True)
+    r = [Rotation.random(random_state=rng)]
+    for s in Rotation.from_rotvec(np.asarray(angles)[:, None] * axes):
+        r.append(s * r[-1])
+    return quat.align_signs(Rotation.concatenate(r).as_quat(scalar_first=True))
+
+
+def flip_signs(rng, q, p=0.5):
+    """q with each row negated at random (probability ``p``): the same rotations, the other cover."""
+    return q * np.where(rng.random(len(q)) < p, -1.0, 1.0)[:, None]
+
+
+def micro_walk(rng, count, lo=1e-6, hi=1e-3):
+    """Tiny steps of ``lo``..``hi`` rad (log-uniform): a sensor's jitter, a nearly still recording."""
+    return steps_walk(rng, np.exp(rng.uniform(np.log(lo), np.log(hi), count - 1)))
+
+
+def half_turn_walk(rng, count, lo_deg=170.0, hi_deg=179.9):
+    """Steps just short of a half turn, where the shortest rotation is about to change direction."""
+    return steps_walk(rng, np.deg2rad(rng.uniform(lo_deg, hi_deg, count - 1)))
+
+
+def burst_times(rng, count, fast=(0.005, 0.05), slow=(0.3, 2.0)):
+    """Waypoint times from 0 in bursts: runs of 2-8 gaps of ``fast`` seconds between single ``slow`` gaps."""
+    gaps = []
+    while len(gaps) < count - 1:
+        gaps.append(rng.uniform(*slow))
+        gaps.extend(rng.uniform(*fast, rng.integers(2, 9)))
+    return np.concatenate([[0.0], np.cumsum(gaps[: count - 1])])
+
+
+def with_dwells(rng, q, times, count):
+    """Up to ``count`` waypoints repeated with a later time (0.1-1 s later): timed dwells. Returns (q, times)
+    with the repeats inserted and every later time moved by the holds."""
+    q, times = list(q), list(times)
+    for i in sorted(rng.choice(len(q), size=min(count, len(q)), replace=False), reverse=True):
+        hold = rng.uniform(0.1, 1.0)
+        q.insert(i + 1, q[i])
+        times = times[: i + 1] + [times[i] + hold] + [t + hold for t in times[i + 1:]]
+    return np.array(q), np.array(times)

@@ -41,6 +41,8 @@ def run(args) -> int:
     write_samples(out, spline.iter_samples(rate, wrist=wrist), total=count, progress=True)
     timing = spline.info.get("timing")
     line = f"planned {len(wps.quats)} waypoints → {count} samples at {rate:g} Hz, {spline.duration:.3f} s"
+    if spline.start_time:
+        line += f" from t = {spline.start_time:.6f} s"
     if timing:
         line += f" ({timing['ratio_to_lower_bound']:.2f}× the trapezoid bound {timing['lower_bound_s']:.3f} s)"
     line += ", tool only" if wrist is None else f", joints of {wrist.source}"

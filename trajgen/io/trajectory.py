@@ -43,7 +43,11 @@ class Trajectory:
 
     Attributes
     ----------
-    t : (N,) sample times in seconds, ``t[k] = k / rate``.
+    t : (N,) sample times in seconds on the waypoints' clock: ``t[k] = t₀ + k / rate``, t₀ = ``t[0]`` the first
+        waypoint time (0 for a plan from limits unless ``start_time`` was given). Stored as float64, so far
+        from 0 they carry that clock's resolution (2.4·10⁻⁷ s at a Unix timestamp of 1.7·10⁹ s); the other
+        columns of a planned trajectory are evaluated at the exact instants t₀ + k / rate, and the spacing
+        is better read as ``1 / rate`` (or from ``t - t[0]``) than from ``np.diff(t)``.
     q : (N, 4) unit quaternions, scalar-first.
     omega : (N, 3) world-frame angular velocity, rad/s.
     alpha : (N, 3) world-frame angular acceleration, rad/s².

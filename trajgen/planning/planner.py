@@ -34,7 +34,7 @@ from trajgen.planning.timing import (
     trapezoid_lower_bound,
     violations,
 )
-from trajgen.splines.hermite_spline import REPEAT_TOL, spherical_spline, waypoint_knots
+from trajgen.splines.hermite_spline import REPEAT_TOL, spherical_spline
 from trajgen.splines.hold import Hold
 from trajgen.splines.orientation_spline import OrientationSpline, sample_times
 

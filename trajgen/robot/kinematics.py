@@ -106,7 +106,12 @@ def _nearest_on_singular(x: np.ndarray, prev: np.ndarray, sigma: float, kappa: f
 
 
 def _where(k: int, times) -> str:
-    return f"sample {k}" + (f" (t = {float(times[k]):.4g} s)" if times is not None else "")
+    return f"sample {k}" + (f" (t = {_seconds(float(times[k]))} s)" if times is not None else "")
+
+
+def _seconds(t: float) -> str:
+    """A time for a message: four significant digits, or milliseconds on a clock far from 0 (a timestamp)."""
+    return f"{t:.4g}" if abs(t) < 1e4 else f"{t:.3f}"
 
 
 def _unit_quats(q, times) -> np.ndarray:
