@@ -92,11 +92,6 @@ def timed_input(seed, kind, times, count, origin, dwells):
 
 
 # ------------------------------------------------------------------------------------------------ checks
-def rates_of(traj):
-    """|q̇|-free world rates the FD checks compare: (ω, α, jerk) of the samples."""
-    return traj.omega, traj.alpha, traj.jerk
-
-
 def along(spline, local=(), per=8):
     """Local times that see every piece of the motion: ``per`` per knot interval and per time-law interval
     (a motion may last less than one control period), the knots, and the given ones."""
@@ -364,7 +359,6 @@ def test_files_keep_the_time_base(tmp_path, suffix):
 
 def test_stream_plan_runs_from_the_first_sample_on_an_offset_clock():
     from drivers.motion import stream_plan, trajectory_joints
-
     from trajgen.robot.wrist import load_wrist
 
     wrist = load_wrist()
@@ -380,10 +374,8 @@ def test_stream_plan_runs_from_the_first_sample_on_an_offset_clock():
 
 
 def test_verify_and_compare_on_an_offset_clock():
-    pytest.importorskip("mujoco")
     from sim.compare import compare
     from sim.verify import verify
-
     from trajgen.robot.wrist import load_wrist
 
     wrist = load_wrist()
