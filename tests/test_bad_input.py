@@ -40,7 +40,6 @@ BAD_WAYPOINTS = {
                            "limits: {angular_velocity: 1, angular_acceleration: 1}\n"),
     "times-unsorted": "waypoints:\n  - {quat: [1, 0, 0, 0], time: 0}\n  - {rotvec: [0, 0, 0.5], time: 2}\n  - {rotvec: [0, 0, 1], time: 1}\n",
     "times-equal": "waypoints:\n  - {quat: [1, 0, 0, 0], time: 0}\n  - {rotvec: [0, 0, 0.5], time: 1}\n  - {rotvec: [0, 0, 1], time: 1}\n",
-    "time-negative": "waypoints:\n  - {quat: [1, 0, 0, 0], time: -1}\n  - {rotvec: [0, 0, 0.5], time: 1}\n",
     "time-nan": "waypoints:\n  - {quat: [1, 0, 0, 0], time: .nan}\n  - {rotvec: [0, 0, 0.5], time: 1}\n",
     "times-partial": "waypoints:\n  - {quat: [1, 0, 0, 0], time: 0}\n  - {rotvec: [0, 0, 0.5]}\n",
     "single-waypoint": "waypoints:\n  - {quat: [1, 0, 0, 0]}\nlimits: {angular_velocity: 1, angular_acceleration: 1}\n",
@@ -261,7 +260,7 @@ def test_stream_options(env, capsys, good_csv, case):
 
 
 # ------------------------------------------------------------------------------------------------ compare
-COMPARE_CASES = ["quat-nan", "quat-zero", "quat-3-numbers", "duplicate-no-dwell", "times-unsorted", "time-negative",
+COMPARE_CASES = ["quat-nan", "quat-zero", "quat-3-numbers", "duplicate-no-dwell", "times-unsorted",
                  "single-waypoint", "malformed-yaml", "unknown-top-key", "limit-zero", "limit-negative"]
 
 
@@ -293,7 +292,7 @@ def test_compare_options(env, capsys, case):
 
 
 # ------------------------------------------------------------------------------------------------ demo
-DEMO_CASES = ["quat-nan", "quat-zero", "quat-5-numbers", "duplicate-no-dwell", "times-unsorted", "time-negative",
+DEMO_CASES = ["quat-nan", "quat-zero", "quat-5-numbers", "duplicate-no-dwell", "times-unsorted",
               "single-waypoint", "malformed-yaml", "unknown-top-key", "unknown-waypoint-key", "limit-zero",
               "limit-negative", "rate-zero-in-file"]
 

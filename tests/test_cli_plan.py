@@ -129,7 +129,6 @@ BAD = {
                          "  - {quat: [0, 1, 0, 0]}\n" + LIM,
     "unsorted_times": f"waypoints:\n  - {{quat: [1, 0, 0, 0], time: 2}}\n  - {Q2}\n",
     "equal_times": f"waypoints:\n  - {{quat: [1, 0, 0, 0], time: 1}}\n  - {Q2}\n",
-    "negative_time": f"waypoints:\n  - {{quat: [1, 0, 0, 0], time: -0.5}}\n  - {Q2}\n",
     "single_waypoint": f"waypoints:\n  - {Q}\n",
     "no_waypoints": "waypoints: []\n",
     "malformed_yaml": "waypoints:\n  - {quat: [1, 0, 0, 0]\n  - : : [\n",

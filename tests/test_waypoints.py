@@ -86,6 +86,19 @@ def test_dwell_and_plan(tmp_path):
     assert np.abs(traj.omega[at]).max() <= 1e-12 and np.abs(traj.alpha[at]).max() <= 1e-12
 
 
+def test_times_on_any_clock_and_one_attitude_untimed():
+    """Negative times and a Unix timestamp are clocks like 0; untimed waypoints of one attitude are a hold."""
+    for first in (-1.0, 1.7e9):
+        wp = parse_waypoints({"waypoints": [{"quat": [1, 0, 0, 0], "time": first},
+                                            {"rotvec": [0, 0, 0.5], "time": first + 1.5}]})
+        traj = wp.plan(rate=100)
+        assert traj.t[0] == first and len(traj) == 151
+    held = parse_waypoints({"waypoints": [{"quat": [1, 0, 0, 0], "dwell": 0.5}, {"quat": [-1, 0, 0, 0]}],
+                            "limits": {"angular_velocity": 1, "angular_acceleration": 1}})
+    traj = held.plan(rate=100)
+    assert len(traj) == 51 and not traj.omega.any()
+
+
 def test_timed_repeat_is_a_dwell(tmp_path):
     p = write(tmp_path, """
         waypoints:
@@ -113,13 +126,12 @@ BAD_DOCS = [
     # (yaml, expected message fragment)
     ("waypoints: [{quat: [1, 0, 0, 0]}]\nlimits: {angular_velocity: 1, angular_acceleration: 1}",
      "at least two"),
-    (("waypoints:\n  - {quat: [1, 0, 0, 0]}\n  - {quat: [1, 0, 0, 0]}\n"
+    (("waypoints:\n  - {quat: [1, 0, 0, 0]}\n  - {quat: [1, 0, 0, 0]}\n  - {quat: [0, 1, 0, 0]}\n"
      "limits: {angular_velocity: 1, angular_acceleration: 1}"), "repeats waypoint 0 with no time"),
-    (("waypoints:\n  - {quat: [1, 0, 0, 0]}\n  - {quat: [-1, 0, 0, 0]}\n"
+    (("waypoints:\n  - {quat: [0, 1, 0, 0]}\n  - {quat: [1, 0, 0, 0]}\n  - {quat: [-1, 0, 0, 0]}\n"
      "limits: {angular_velocity: 1, angular_acceleration: 1}"), "repeats"),
     ("waypoints:\n  - {quat: [1, 0, 0, 0], time: 0}\n  - {quat: [0, 1, 0, 0], time: 0}", "times must increase"),
     ("waypoints:\n  - {quat: [1, 0, 0, 0], time: 1}\n  - {quat: [0, 1, 0, 0], time: 0.5}", "times must increase"),
-    ("waypoints:\n  - {quat: [1, 0, 0, 0], time: -1}\n  - {quat: [0, 1, 0, 0], time: 0.5}", "negative"),
     ("waypoints:\n  - {quat: [1, 0, 0, 0], time: 0}\n  - {quat: [0, 1, 0, 0]}", "for all waypoints or for none"),
     ("waypoints:\n  - {quat: [1, 0, 0, 0], time: 0}\n  - {quat: [0, 1, 0, .nan], time: 1}", "non-finite"),
     ("waypoints:\n  - {quat: [1, 0, 0, 0], time: 0}\n  - {quat: [0, .inf, 0, 0], time: 1}", "non-finite"),

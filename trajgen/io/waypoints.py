@@ -15,8 +15,10 @@ Schema (unknown keys are rejected by name)::
     normalize: false                 # true: accept quaternions whose norm is off 1 and normalise them
     rate: 500                        # optional default control rate, Hz
 
-``time`` is given for all waypoints or for none. A waypoint repeated with a later time is a dwell; with no
-times, use ``dwell``. Each waypoint has exactly one of quat / euler / matrix / rotvec.
+``time`` is given for all waypoints or for none, in seconds on any clock (0, a Unix timestamp, negative):
+the trajectory's samples are on the same clock. A waypoint repeated with a later time is a dwell; with no
+times, use ``dwell``. Waypoints that are all one attitude are a hold (over their times, or untimed over their
+dwells, a single sample without any). Each waypoint has exactly one of quat / euler / matrix / rotvec.
 """
 
 from __future__ import annotations
@@ -160,7 +162,7 @@ def parse_waypoints(doc, source="waypoints") -> Waypoints:
         if unknown:
             raise InputError(f"{where}: unknown key {unknown[0]!r} (allowed: {', '.join(sorted(WAYPOINT_KEYS))})")
         quats.append(_orientation(entry, where, order == "wxyz", normalize))
-        times.append(_number(entry["time"], where, "time", nonnegative=True) if "time" in entry else None)
+        times.append(_number(entry["time"], where, "time") if "time" in entry else None)
         if "dwell" in entry:
             dwell[i] = _number(entry["dwell"], where, "dwell", nonnegative=True)
         labels.append(str(entry.get("label", i)))
@@ -182,7 +184,7 @@ def parse_waypoints(doc, source="waypoints") -> Waypoints:
         from trajgen.geometry.quaternion import rotation_angle
 
         same = rotation_angle(q[:-1], q[1:]) < 1e-9
-        if np.any(same):
+        if np.any(same) and not np.all(same):  # all one attitude is a hold, planned as such
             i = int(np.argmax(same)) + 1
             raise InputError(f"{source}: waypoint {i} repeats waypoint {i - 1} with no time in between; "
                              "remove it, or give times (a repeat with a later time is a dwell) or a `dwell`")
