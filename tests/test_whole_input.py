@@ -390,6 +390,25 @@ def test_verify_and_compare_on_an_offset_clock():
         assert traj.t[-1] == pytest.approx(1.7e9 + 1.0, abs=1e-6), name
 
 
+def test_demo_timed_variant_stays_on_the_plan_clock():
+    """The demo's timed variant (the plan's waypoints at their planned times, stretched until it keeps the
+    limits) on a Unix clock: stretched about its first time, so it starts where the plan starts."""
+    from trajgen.app.demo import planned_waypoints, timed_plan, timed_variant
+    from trajgen.io.waypoints import parse_waypoints
+    from trajgen.robot.wrist import load_wrist
+
+    doc = {"waypoints": [{"euler": e, "seq": "ZYX", "degrees": True, "time": 1.7e9 + t}
+                         for e, t in (([0, 0, 0], 0.0), ([-60, 20, 0], 0.6), ([60, -10, 30], 1.0), ([0, 0, 0], 1.5))],
+           "limits": {"angular_velocity": 2.0, "angular_acceleration": 8.0}}
+    wp, wrist = parse_waypoints(doc), load_wrist()
+    traj = wp.plan(rate=250.0, wrist=wrist)
+    points, times, labels = planned_waypoints(wp, np.asarray(traj.info["waypoint_times"]))
+    tq, tt, tl = timed_variant(points, times, labels)
+    timed_doc, timed = timed_plan(tq, tt, tl, 250.0, wp.limits, wrist)
+    assert timed.t[0] == traj.t[0] == 1.7e9
+    assert "limit_violations" not in timed.info and timed.duration >= traj.duration
+
+
 def test_cli_plan_writes_the_time_base(tmp_path, capsys):
     from trajgen.app.cli import main
 

@@ -107,6 +107,27 @@ def timed_document(quats, times, labels, rate, limits) -> dict:
     }
 
 
+def timed_plan(quats, times, labels, rate, limits, wrist):
+    """The timed variant's document and plan, stretched about its first time until it keeps the limits.
+
+    The time-optimal plan passes its waypoints at full speed; a spline through those waypoints alone, at
+    those times, takes other (shorter, faster) paths between them. A uniform time scaling by k leaves that
+    spline's shape unchanged and divides ω, α and jerk by k, k², k³, so one stretch makes it keep the limits
+    (with a margin for the file's times, written to the microsecond; a second stretch covers what remains).
+    The stretch keeps the first time: the variant stays on the plan's clock."""
+    from trajgen.io import waypoints as wpmod
+
+    times = np.asarray(times, float)
+    for _ in range(3):
+        doc = timed_document(quats, times, labels, rate, limits)
+        traj = wpmod.parse_waypoints(doc, "demo_timed").plan(wrist=wrist)
+        stretch = limit_stretch(traj.info)
+        if stretch <= 1.0:
+            break
+        times = times[0] + (times - times[0]) * stretch * (1 + 1e-4)
+    return doc, traj
+
+
 def plan_checks(traj, wp, wrist) -> dict:
     """Limits, rest-to-rest and continuity of the planned samples."""
     w = np.linalg.norm(traj.omega, axis=1)
@@ -304,18 +325,7 @@ def run(args) -> int:
     knots = np.asarray(traj.info["waypoint_times"], float)
     points, ptimes, labels = planned_waypoints(wp, knots)
     tq, tt, tl = timed_variant(points, ptimes, labels)
-    # the time-optimal plan passes its waypoints at full speed; a spline through those waypoints alone, at
-    # those times, takes other (shorter, faster) paths between them. A uniform time scaling by k leaves that
-    # spline's shape unchanged and divides ω, α and jerk by k, k², k³, so one stretch makes it keep the limits
-    # (with a margin for the file's times, written to the microsecond; a second stretch covers what remains).
-    for _ in range(3):
-        timed_doc = timed_document(tq, tt, tl, rate, wp.limits)
-        timed_wp = wpmod.parse_waypoints(timed_doc, "demo_timed")
-        timed_traj = timed_wp.plan(wrist=wrist)
-        stretch = limit_stretch(timed_traj.info)
-        if stretch <= 1.0:
-            break
-        tt = tt * stretch * (1 + 1e-4)
+    timed_doc, timed_traj = timed_plan(tq, tt, tl, rate, wp.limits, wrist)
     checks_plan = plan_checks(traj, wp, wrist)
     stage_s["plan"] = time.perf_counter() - t0
 

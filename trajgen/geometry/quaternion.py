@@ -199,10 +199,16 @@ def _numbers(data, name):
                 raise InputError(f"{name}s are ragged: {name} {k} has {rows[k]} values, {name} 0 has {rows[0]}; "
                                  "give every waypoint as 4 numbers [w, x, y, z] (or a 3×3 matrix)")
     if raw is None or raw.dtype.kind not in "iuf":
-        kind = "nested sequences" if raw is None else f"{raw.dtype}"
+        kind = "nested sequences of different depths" if raw is None else kind_of(raw)
         raise InputError(f"{name}s must be real numbers (an (N, 4) array of quaternions, (N, 3, 3) matrices or "
-                         f"a scipy Rotation), got {type(data).__name__} of {kind}")
+                         f"a scipy Rotation), got {kind}")
     return raw.astype(float)
+
+
+def kind_of(arr) -> str:
+    """What an array that is not real numbers holds, for a message."""
+    return {"U": "text", "S": "text", "c": "complex numbers", "b": "booleans", "M": "dates",
+            "m": "time spans"}.get(arr.dtype.kind, "values that are not numbers (None or other objects)")
 
 
 def _row_lengths(data):

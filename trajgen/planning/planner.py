@@ -44,14 +44,15 @@ CHECK_RATE_HZ = 1000.0
 #: untimed neighbours closer than this (rad of rotation) repeat each other
 SAME_ANGLE = 1e-9
 #: the units of each limit, for messages
-LIMIT_UNITS = {"max_angular_velocity": "rad/s", "max_angular_acceleration": "rad/s²", "max_angular_jerk": "rad/s³"}
+LIMIT_UNITS = {"max_angular_velocity": "(rad/s)", "max_angular_acceleration": "(rad/s²)",
+               "max_angular_jerk": "(rad/s³)"}
 
 
 def _positive(value, name, unit):
     """``value`` as a positive finite float, or an InputError naming it (numpy scalars accepted, bools not)."""
     ok = isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_))
     if not ok or not np.isfinite(float(value)) or float(value) <= 0:
-        raise InputError(f"{name} must be a positive number ({unit}), got {value!r}")
+        raise InputError(f"{name} must be a positive number {unit}, got {value!r}")
     return float(value)
 
 
@@ -64,7 +65,7 @@ def _time_base(times, n):
     except ValueError:  # ragged nesting
         raw = None
     if raw is None or raw.dtype.kind not in "iuf":
-        what = "nested sequences of different lengths" if raw is None else f"{raw.dtype} values"
+        what = "nested sequences of different lengths" if raw is None else quat.kind_of(raw)
         raise InputError(f"times must be {n} numbers (seconds, one per waypoint), got {what}")
     t = raw.astype(float)
     if t.shape != (n,):
@@ -235,7 +236,7 @@ def _planned(quats, times, *, rate, max_angular_velocity, max_angular_accelerati
     """The spline of :func:`plan_spline` and, for timed waypoints, the limits still to check on its samples
     (None when timed from limits: those were enforced on the samples and their peaks are in ``info``)."""
     if rate is not None:
-        rate = _positive(rate, "rate", "Hz")
+        rate = _positive(rate, "rate", "of Hz")
     method = method or "hermite5"
     if method not in METHODS:
         raise InputError(f"unknown method {method!r}: use one of {', '.join(METHODS)}")
