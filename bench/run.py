@@ -13,6 +13,9 @@ Sections:
 3. timing from limits — duration against the trapezoid lower bound.
 4. the paper's G² construction, the MuJoCo verifier's real-time factor and the servo stream (when the
    ``sim`` and ``drivers`` parts are installed).
+
+After the speed part, the time base (:mod:`time_base_bench`): a motion with its times at 10⁴ s and at a Unix
+timestamp against the same at 0, and its peak memory alone in a process.
 """
 
 from __future__ import annotations
@@ -168,10 +171,12 @@ def sections():
     import smooth_bench
     import speed_bench
     import stream_bench
+    import time_base_bench
     import timing_bench
 
     return [
         speed_bench.section,
+        time_base_bench.section,
         quality_section,
         smooth_bench.section,
         timing_section,

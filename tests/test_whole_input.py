@@ -201,7 +201,7 @@ def assert_waypoints_hit(spline, quats, times):
 
 
 # ------------------------------------------------------------------------------------------------ timed
-@PROPERTY
+@settings(PROPERTY, max_examples=200)
 @given(seed=st.integers(0, 2**31), kind=st.sampled_from(WALKS), times=st.sampled_from(TIMES),
        count=st.integers(2, 24), origin=st.sampled_from(ORIGINS), dwells=st.integers(0, 2))
 def test_timed_plans_hold_on_the_whole_path(seed, kind, times, count, origin, dwells):
@@ -477,6 +477,40 @@ def test_lists_and_tuples_of_rotations_are_waypoints():
         trajgen.plan(rots[0], [0.0], rate=RATE)
 
 
+CONTAINERS = ("array", "list", "xyzw", "matrices", "stacked", "rotation-list", "rotation-tuple", "chunks")
+
+
+@settings(PROPERTY, max_examples=1000)
+@given(seed=st.integers(0, 2**31), count=st.integers(0, 9), container=st.sampled_from(CONTAINERS))
+def test_every_container_of_rotations_reads_as_scipys_quaternions(seed, count, container):
+    """However the rotations come (arrays, nested lists, scalar-last, matrices, a stacked Rotation, lists and
+    tuples of single or stacked ones), they read as scipy's own quaternions, each up to its sign, exactly."""
+    rng = np.random.default_rng(seed)
+    rots = Rotation.random(count, random_state=rng) if count else Rotation.from_quat(np.empty((0, 4)))
+    want = rots.as_quat(scalar_first=True).reshape(-1, 4)
+    data, kw = {
+        "array": lambda: (want * rng.choice([-1.0, 1.0], (count, 1)), {}),
+        "list": lambda: (want.tolist(), {}),
+        "xyzw": lambda: (rots.as_quat().reshape(-1, 4), {"scalar_first": False}),
+        "matrices": lambda: (rots.as_matrix().reshape(-1, 3, 3), {}),
+        "stacked": lambda: (rots, {}),
+        "rotation-list": lambda: ([rots[i] for i in range(count)], {}),
+        "rotation-tuple": lambda: (tuple(rots[i] for i in range(count)), {}),
+        "chunks": lambda: ([rots[i:i + 2] for i in range(0, count, 2)], {}),
+    }[container]()
+    if container in ("rotation-list", "rotation-tuple", "chunks") and count == 0:
+        data = []  # an empty list has no Rotations in it: it is an empty array
+    try:
+        got = quat.as_quaternions(data, **kw)
+    except InputError as exc:  # only the empty inputs have no (N, 4) reading
+        assert count == 0 and "\n" not in str(exc)
+        return
+    assert got.shape == (count, 4)
+    sign = np.where(np.einsum("ij,ij->i", got, want) < 0, -1.0, 1.0)[:, None]
+    tol = 4 * EPS if container != "matrices" else 1e-15 * 16
+    np.testing.assert_allclose(got * sign, want, rtol=0, atol=tol)
+
+
 BAD_WAYPOINTS = {
     "stack-2x3x4": (np.ones((2, 3, 4)), r"got shape \(2, 3, 4\)"),
     "rotvecs-Nx3": (np.zeros((5, 3)), r"shape \(5, 3\) \(rotation vectors"),
@@ -590,8 +624,9 @@ def coarse_cases(n=40):
         yield seed, q, waypoint_times(rng, q, ("chord", "uniform")[seed % 2])
 
 
-@pytest.mark.xfail(strict=True, raises=AssertionError, reason="construction: coarse waypoints loop and overshoot (end segments brake "
-                                       "from the free spline's speed; the quintic overshoots in the interior)")
+@pytest.mark.xfail(strict=True, raises=AssertionError, reason=(
+    "construction: coarse waypoints loop and overshoot (end segments brake "
+    "from the free spline's speed; the quintic overshoots in the interior)"))
 def test_coarse_paths_stay_with_their_waypoints_like_rotation_spline():
     ratios, worst = [], []
     for _, q, t in coarse_cases():
@@ -605,8 +640,9 @@ def test_coarse_paths_stay_with_their_waypoints_like_rotation_spline():
     assert all(worst)
 
 
-@pytest.mark.xfail(strict=True, raises=AssertionError, reason="construction: 2-5 smooth waypoints get extra knots (the natural cubic's "
-                                       "jerk can never meet the refinement's criterion)")
+@pytest.mark.xfail(strict=True, raises=AssertionError, reason=(
+    "construction: 2-5 smooth waypoints get extra knots (the natural cubic's "
+    "jerk can never meet the refinement's criterion)"))
 @pytest.mark.parametrize("count", [4, 5])
 def test_few_smooth_waypoints_get_no_extra_knots(count):
     t = np.linspace(0.0, 2.0, count)
@@ -615,8 +651,9 @@ def test_few_smooth_waypoints_get_no_extra_knots(count):
     assert spline.info["spline_info"]["inserted_knots"] == 0
 
 
-@pytest.mark.xfail(strict=True, raises=AssertionError, reason="timing: without a jerk limit the C² law's window is 0.2 % of the motion, "
-                                       "so α swings by up to 2·α_max within one control sample")
+@pytest.mark.xfail(strict=True, raises=AssertionError, reason=(
+    "timing: without a jerk limit the C² law's window is 0.2 % of the motion, "
+    "so α swings by up to 2·α_max within one control sample"))
 def test_alpha_steps_at_most_a_tenth_of_its_limit_per_sample():
     for seed in range(4):
         rng = np.random.default_rng(300 + seed)
@@ -657,8 +694,9 @@ def test_independent_double_s_formula_matches_trajgens():
         assert double_s_duration(angle, v, a, j) == pytest.approx(double_s(angle, v, a, j).duration, rel=1e-12)
 
 
-@pytest.mark.xfail(strict=True, raises=AssertionError, reason="timing: the window search jumps between candidates, up to 1.14× the "
-                                       "double-S optimum on single jerk-limited moves")
+@pytest.mark.xfail(strict=True, raises=AssertionError, reason=(
+    "timing: the window search jumps between candidates, up to 1.14× the "
+    "double-S optimum on single jerk-limited moves"))
 def test_single_jerk_limited_moves_within_one_percent_of_double_s():
     for rots, angle, (v, a, j), _ in single_moves():
         traj = trajgen.plan_spline(rots, rate=500.0, max_angular_velocity=v, max_angular_acceleration=a,
@@ -666,7 +704,8 @@ def test_single_jerk_limited_moves_within_one_percent_of_double_s():
         assert traj.duration <= 1.01 * double_s_duration(angle, v, a, j)
 
 
-@pytest.mark.xfail(strict=True, raises=AssertionError, reason="timing: the same move takes 0.507-0.577 s depending on its start frame")
+@pytest.mark.xfail(strict=True, raises=AssertionError, reason=(
+    "timing: the same move takes 0.507-0.577 s depending on its start frame"))
 def test_the_same_move_from_twenty_start_frames_within_half_a_percent():
     rng = np.random.default_rng(5)
     move = Rotation.from_rotvec([0.0, 0.0, np.radians(11.0)])
@@ -679,8 +718,9 @@ def test_the_same_move_from_twenty_start_frames_within_half_a_percent():
     assert max(durations) <= 1.005 * min(durations)
 
 
-@pytest.mark.xfail(strict=True, raises=AssertionError, reason="timing: a change of one ulp in the input moves a plan's duration by up "
-                                       "to 30 % (the window search picks another candidate)")
+@pytest.mark.xfail(strict=True, raises=AssertionError, reason=(
+    "timing: a change of one ulp in the input moves a plan's duration by up "
+    "to 30 % (the window search picks another candidate)"))
 def test_durations_are_continuous_in_the_input():
     for seed in range(6):
         rng = np.random.default_rng(40 + seed)
@@ -691,8 +731,9 @@ def test_durations_are_continuous_in_the_input():
         assert abs(b - a) <= 1e-3 * a, f"seed {seed}: {a:.6f} s became {b:.6f} s"
 
 
-@pytest.mark.xfail(strict=True, raises=AssertionError, reason="construction and timing: untimed plans on coarse waypoints take longer "
-                                       "than stopping at every waypoint along the geodesics")
+@pytest.mark.xfail(strict=True, raises=AssertionError, reason=(
+    "construction and timing: untimed plans on coarse waypoints take longer "
+    "than stopping at every waypoint along the geodesics"))
 def test_untimed_coarse_plans_no_slower_than_stop_and_go():
     from trajgen.planning.double_s import trapezoid_duration
 

@@ -40,7 +40,8 @@ def run(args) -> int:
     count = spline.sample_count(rate)
     write_samples(out, spline.iter_samples(rate, wrist=wrist), total=count, progress=True)
     timing = spline.info.get("timing")
-    line = f"planned {len(wps.quats)} waypoints → {count} samples at {rate:g} Hz, {spline.duration:.3f} s"
+    line = (f"planned {len(wps.quats)} waypoints → {count} sample{'s' if count != 1 else ''} at {rate:g} Hz, "
+            f"{spline.duration:.3f} s")
     if spline.start_time:
         line += f" from t = {spline.start_time:.6f} s"
     if timing:

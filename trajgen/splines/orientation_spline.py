@@ -83,11 +83,6 @@ class OrientationSpline:
     def duration(self) -> float:
         return float(self.spline.knots[-1] - self.spline.knots[0])
 
-    @property
-    def end_time(self) -> float:
-        """The time of the last knot on the caller's clock."""
-        return self.start_time + float(self.spline.knots[-1])
-
     def local_times(self, t) -> np.ndarray:
         """τ = t − t₀: the caller's times as the spline's local times."""
         t = np.asarray(t, float)
