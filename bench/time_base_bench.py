@@ -23,16 +23,20 @@ WAYPOINTS = Rotation.from_rotvec([[0, 0, 0], [0.5, 0.2, 0], [0.6, 0.9, 0.1], [1.
 LOCAL = np.array([0.0, 1.0, 2.0, 3.0])
 RATE = 1000.0
 
+#: the plan alone; its peak memory is VmHWM, its own address space's (getrusage's ru_maxrss would carry the
+#: peak of the bench process it was forked from)
 ALONE = """
-import json, resource, time
+import json, time
 import numpy as np
 import trajgen
 from scipy.spatial.transform import Rotation
 q = Rotation.from_rotvec({rotvec})
 start = time.perf_counter()
 traj = trajgen.plan(q, {origin!r} + np.array({local}), rate={rate!r})
-print(json.dumps({{"seconds": time.perf_counter() - start, "samples": len(traj), "first": traj.t[0],
-                   "peak_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}}))
+seconds = time.perf_counter() - start
+with open("/proc/self/status") as fh:
+    peak = next(int(line.split()[1]) for line in fh if line.startswith("VmHWM:")) / 1024
+print(json.dumps({{"seconds": seconds, "samples": len(traj), "first": traj.t[0], "peak_mb": peak}}))
 """
 
 

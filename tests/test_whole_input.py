@@ -289,9 +289,42 @@ def test_two_hundred_waypoints_from_limits():
     assert np.linalg.norm(traj.alpha, axis=1).max() <= 8.0 * (1 + 1e-12)
 
 
+@pytest.mark.parametrize("timed", [True, False])
+def test_exact_half_turns(timed):
+    """Steps of exactly 180° (90° on S³, where the sign rule has no shortest direction and keeps the one
+    given): a plan through them, on the whole path."""
+    rng = np.random.default_rng(21)
+    axes = rng.normal(size=(5, 3))
+    axes /= np.linalg.norm(axes, axis=1, keepdims=True)
+    q = [Rotation.random(random_state=rng).as_quat(scalar_first=True)]
+    for axis in axes:
+        q.append(quat.multiply(np.concatenate([[0.0], axis]), q[-1]))
+    q = np.array(q)
+    if timed:
+        t = waypoint_times(rng, q, "chord")
+        traj = trajgen.plan(q, t, rate=RATE)
+        assert_waypoints_hit(traj.spline, q, t)
+        assert_c2(traj.spline)
+    else:
+        traj = trajgen.plan(q, rate=RATE, max_angular_velocity=2.0, max_angular_acceleration=8.0)
+        assert np.linalg.norm(traj.omega, axis=1).max() <= 2.0 * (1 + 1e-12)
+    assert_whole_path(traj)
+
+
 # ------------------------------------------------------------------------------------------------ time base
-BIG_PLAN = """
-import json, resource, sys, time
+#: the process's own peak resident memory: VmHWM belongs to its address space, made afresh at exec (getrusage's
+#: ru_maxrss keeps the peak of the process image it was forked from, here the whole test session's)
+PEAK_MB = """
+def peak_mb():
+    try:
+        with open("/proc/self/status") as fh:
+            return next(int(line.split()[1]) for line in fh if line.startswith("VmHWM:")) / 1024
+    except (OSError, StopIteration):
+        import resource
+        return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+"""
+BIG_PLAN = PEAK_MB + """
+import json, sys, time
 import numpy as np
 import trajgen
 q = np.array({q})
@@ -299,7 +332,7 @@ start = time.perf_counter()
 traj = trajgen.plan(q, {t0} + np.array([0.0, 1.0, 2.0, 3.0]), rate=1000.0)
 elapsed = time.perf_counter() - start
 print(json.dumps({{"samples": len(traj), "t0": traj.t[0], "t1": traj.t[-1], "seconds": elapsed,
-                   "peak_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}}))
+                   "peak_mb": peak_mb()}}))
 """
 
 
