@@ -55,11 +55,14 @@ class StreamPlan:
 
 
 def _spacing(t: np.ndarray) -> tuple[float, int, float]:
-    """(mean rate, index of the worst gap, its deviation from the mean period as a fraction)."""
+    """(mean rate, index of the worst gap, its deviation from the mean period as a fraction, less what the
+    clock's own float64 resolution explains: on a clock far from 0, such as a Unix timestamp, every time is
+    rounded to its spacing, 2.4e-7 s at 1.7e9 s, and so is each gap, by up to one spacing)."""
     if len(t) < 2 or not t[-1] > t[0]:
         raise InputError("the trajectory has fewer than two samples; nothing to stream")
     rate = (len(t) - 1) / (t[-1] - t[0])
-    dev = np.abs(np.diff(t) * rate - 1.0)
+    clock = np.spacing(max(abs(float(t[0])), abs(float(t[-1])))) * rate
+    dev = np.maximum(np.abs(np.diff(t) * rate - 1.0) - clock, 0.0)
     k = int(np.argmax(dev))
     return float(rate), k, float(dev[k])
 

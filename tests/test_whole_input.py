@@ -406,6 +406,20 @@ def test_stream_plan_runs_from_the_first_sample_on_an_offset_clock():
     np.testing.assert_allclose(plans[1].tau, plans[0].tau, atol=np.spacing(1.7e9))
 
 
+@pytest.mark.parametrize("rate", [1000.0, 8000.0])
+def test_a_fast_stream_on_a_unix_clock_is_evenly_spaced(rate):
+    """At 8 kHz a period is 125 µs, and a Unix timestamp's rounding (2.4e-7 s) is 0.2 % of it: still the
+    trajectory's own samples, streamed one per period, not a refusal as uneven."""
+    from drivers.motion import stream_plan
+
+    k = np.arange(4001)
+    t = 1.7e9 + k / rate
+    joints = np.zeros((len(t), 3))
+    plan = stream_plan(t, joints, joints, joints)
+    assert not plan.resampled and plan.rate == pytest.approx(rate, rel=1e-9)
+    np.testing.assert_allclose(plan.t, k / rate, rtol=0, atol=1e-12)
+
+
 def test_verify_and_compare_on_an_offset_clock():
     from sim.compare import compare
     from sim.verify import verify
