@@ -366,6 +366,15 @@ def test_samples_on_an_offset_clock_are_those_at_zero(t0):
     assert quat.rotation_angle(there.spline.quaternions(probe), at_zero.spline.quaternions(probe - t0)).max() <= res
 
 
+def test_nanosecond_timestamps_are_refused_before_any_allocation():
+    """Times in nanoseconds (a pandas or ROS habit) make a 3 s motion last 3·10⁹ s: 3·10¹² samples at 1 kHz.
+    Refused in one line that says why, instead of a MemoryError (or a machine brought to its knees)."""
+    q = coarse_walk(np.random.default_rng(6), 4)
+    t = 1_700_000_000_000_000_000 + np.array([0, 1, 2, 3]) * 1_000_000_000
+    with pytest.raises(InputError, match="check that the times are in seconds"):
+        trajgen.plan(q, t, rate=1000.0)
+
+
 def test_untimed_start_time_and_its_misuse():
     q = coarse_walk(np.random.default_rng(4), 3)
     a = trajgen.plan(q, rate=RATE, max_angular_velocity=1.0, max_angular_acceleration=4.0)

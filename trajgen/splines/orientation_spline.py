@@ -27,6 +27,7 @@ long the motion; :meth:`OrientationSpline.sample` assembles them.
 from __future__ import annotations
 
 import dataclasses
+import os
 
 import numpy as np
 
@@ -39,11 +40,36 @@ from trajgen.io.trajectory import Trajectory
 CHUNK = 1 << 16
 
 
+#: bytes a sample takes when a whole plan is held at once: t, q, ω, α and the angular jerk (float64)
+SAMPLE_BYTES = 8 * (1 + 4 + 3 + 3 + 3)
+
+
 def sample_times(duration, rate, start=0.0):
     """t_k = start + k / rate from ``start`` through ``start + duration`` (the last sample is the first at or
     after it). With the default ``start = 0`` these are the exact local times of the samples."""
-    local = np.arange(sample_count(duration, rate)) / rate
+    count = sample_count(duration, rate)
+    check_memory(count, 8, duration, rate)
+    local = np.arange(count) / rate
     return local + start if start else local
+
+
+def check_memory(count, bytes_per_sample, duration, rate):
+    """Refuse, before anything is allocated, ``count`` samples that would not fit in this machine's memory
+    (most often times that are not seconds: nanosecond timestamps make a 3 s motion last 95 years)."""
+    need = count * bytes_per_sample
+    total = _physical_memory()
+    if total is not None and need > total:
+        raise InputError(f"{count:,} samples ({duration:.6g} s at {rate:g} Hz) need {need / 1e9:,.3g} GB at once, "
+                         f"more than this machine's {total / 1e9:,.3g} GB: check that the times are in seconds, "
+                         "lower the rate, or take the samples in pieces (iter_samples)")
+
+
+def _physical_memory():
+    """This machine's memory in bytes, or None where the system does not say."""
+    try:
+        return os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+    except (AttributeError, OSError, ValueError):
+        return None
 
 
 def sample_count(duration, rate) -> int:
@@ -173,6 +199,7 @@ class OrientationSpline:
         if chunk is not None:
             return self.iter_samples(rate, chunk)
         _check_rate(rate)
+        check_memory(sample_count(self.duration, rate), SAMPLE_BYTES, self.duration, rate)
         return self._samples(sample_times(self.duration, rate), self.start_time)
 
     def _samples(self, t, start) -> Trajectory:
