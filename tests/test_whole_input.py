@@ -605,6 +605,8 @@ BAD_OPTIONS = {
     "times-ragged": (dict(times=[0.0, [1.0, 2.0], 3.0]), "times must be 3 numbers"),
     "times-strings": (dict(times=["0", "1", "2"]), "times must be 3 numbers"),
     "times-nan": (dict(times=[0.0, np.nan, 2.0]), "time of waypoint 1 is nan"),
+    "times-dates": (dict(times=np.array(["2026-12-19T20:00:00", "2026-12-19T20:00:01", "2026-12-19T20:00:02"],
+                                        dtype="datetime64[s]")), "got dates; convert them to seconds"),
     "times-equal": (dict(times=[0.0, 1.0, 1.0]), "times must increase strictly: waypoint 2"),
     "rate-string": (dict(times=[0.0, 1.0, 2.0], rate="fast"), "rate must be a positive number"),
     "rate-bool": (dict(times=[0.0, 1.0, 2.0], rate=True), "rate must be a positive number"),

@@ -66,6 +66,8 @@ def _time_base(times, n):
         raw = None
     if raw is None or raw.dtype.kind not in "iuf":
         what = "nested sequences of different lengths" if raw is None else quat.kind_of(raw)
+        if raw is not None and raw.dtype.kind in "Mm":
+            what += "; convert them to seconds, e.g. t.astype('datetime64[ns]').astype('int64') / 1e9"
         raise InputError(f"times must be {n} numbers (seconds, one per waypoint), got {what}")
     t = raw.astype(float)
     if t.shape != (n,):
