@@ -491,6 +491,10 @@ def test_a_constant_attitude_with_times_holds_for_them(origin, count):
     assert quat.rotation_angle(traj.q, q[0]).max() == 0.0
     assert not np.any(traj.omega) and not np.any(traj.alpha) and not np.any(traj.jerk)
     assert traj.info["waypoint_times"] == t.tolist()
+    at_rest = trajgen.plan(q, t, rate=RATE, start_velocity=[0.0, 0.0, 0.0])
+    np.testing.assert_array_equal(at_rest.q, traj.q)
+    with pytest.raises(InputError, match="all one attitude, a hold at rest"):
+        trajgen.plan(q, t, rate=RATE, end_velocity=[0.0, 0.1, 0.0])
 
 
 def test_a_constant_attitude_from_limits_is_one_sample_or_its_dwells():

@@ -289,6 +289,9 @@ def _planned(quats, times, *, rate, max_angular_velocity, max_angular_accelerati
         t0, local = _time_base(times, len(q))
         if np.all(np.linalg.norm(np.diff(q, axis=0), axis=1) < REPEAT_TOL):
             # one attitude throughout: held over the given times (the spline has no direction to take)
+            if any(x is not None and np.any(x) for x in (v0, v1, a0, a1)):
+                raise InputError("the waypoints are all one attitude, a hold at rest: boundary angular velocity "
+                                 "and acceleration other than zero need waypoints that move")
             spline = Hold(q[0], local, info={"method": "hold", "waypoint_knots": list(range(len(q))), "timed": True})
         else:
             spline = spherical_spline(q, local, velocity=(v0, v1), acceleration=(a0, a1), method=method)
