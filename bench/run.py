@@ -1,6 +1,8 @@
 """``make bench``: speed and quality of trajgen against scipy, side by side in one run.
 
-Writes ``out/bench.md`` (the table the README quotes) and prints it, part by part (:func:`sections`).
+Prints the tables part by part (:func:`sections`) and writes them to ``out/bench.md`` and to
+``docs/bench/tables.md``, the file the documentation's bench page includes, so the site shows the last run as
+it came out.
 Speed rows are ratios of runs interleaved in this same process, reported as their range over the runs
 (:mod:`speed_bench`), so they hold on any machine while the absolute numbers do not.
 
@@ -34,6 +36,10 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))  # the sh
 import trajgen
 from trajgen.errors import TrajgenError
 from trajgen.geometry import quaternion as quat
+from trajgen.io import write_atomic
+
+#: the bench page of the documentation includes this file
+DOCS_TABLES = Path(__file__).resolve().parents[1] / "docs" / "bench" / "tables.md"
 
 
 def random_walk(n, rng, lo_deg=1.0, hi_deg=60.0):
@@ -107,7 +113,7 @@ def timing_rows():
         traj = trajgen.plan(q, rate=500, max_angular_velocity=2.0, max_angular_acceleration=8.0)
         dt = time.perf_counter() - t0
         info = traj.info["timing"]
-        rows.append((n, info["duration_s"], info["lower_bound_s"], info["ratio_to_lower_bound"],
+        rows.append((n, info["duration"], info["lower_bound"], info["ratio_to_lower_bound"],
                      float(np.linalg.norm(traj.omega, axis=1).max()),
                      float(np.linalg.norm(traj.alpha, axis=1).max()), dt))
     return rows
@@ -193,10 +199,11 @@ def main():
         parts.append(part())
         print(parts[-1], flush=True)
     text = "\n".join(parts)
-    path = Path("out") / "bench.md"
-    path.parent.mkdir(exist_ok=True)
-    path.write_text(text, encoding="utf-8")
-    print(f"written to {path}")
+    out = Path("out") / "bench.md"
+    out.parent.mkdir(exist_ok=True)
+    for path in (out, DOCS_TABLES):
+        write_atomic(path, text)
+        print(f"written to {path}")
 
 
 if __name__ == "__main__":

@@ -208,7 +208,7 @@ def test_timed_plans_hold_on_the_whole_path(seed, kind, times, count, origin, dw
     q, t = timed_input(seed, kind, times, count, origin, dwells)
     traj = trajgen.plan(q, t, rate=RATE)
     assert traj.info["waypoint_times"] == t.tolist()
-    assert traj.spline.start_time == t[0] and traj.info["start_time_s"] == t[0]
+    assert traj.spline.start_time == t[0] and traj.info["start_time"] == t[0]
     assert_time_base(traj, t[0], float(t[-1] - t[0]))
     assert_whole_path(traj)
     assert_waypoints_hit(traj.spline, q, t)
@@ -313,7 +313,7 @@ def test_exact_half_turns(timed):
 
 # ------------------------------------------------------------------------------------------------ time base
 #: the process's own peak resident memory: VmHWM belongs to its address space, made afresh at exec (getrusage's
-#: ru_maxrss keeps the peak of the process image it was forked from, here the whole test session's)
+#: ru_maxrss keeps the peak of the process image it was forked from, here the whole pytest process)
 PEAK_MB = """
 def peak_mb():
     try:
@@ -439,7 +439,7 @@ def test_verify_and_compare_on_an_offset_clock():
     reps = [verify(trajgen.plan(q, t0 + np.array([0.0, 0.5, 1.0]), rate=500.0, wrist=wrist), wrist)
             for t0 in (0.0, 1.7e9)]
     assert reps[1].passed == reps[0].passed
-    assert reps[1].max_orientation_error_deg == pytest.approx(reps[0].max_orientation_error_deg, rel=1e-6, abs=1e-9)
+    assert reps[1].peak_orientation_error_deg == pytest.approx(reps[0].peak_orientation_error_deg, rel=1e-6, abs=1e-9)
     result = compare(q, 1.7e9 + np.array([0.0, 0.5, 1.0]), rate=500.0, wrist=wrist)
     for name, traj in result.trajectories.items():
         assert traj.t[0] == 1.7e9, name
@@ -447,21 +447,22 @@ def test_verify_and_compare_on_an_offset_clock():
 
 
 def test_demo_timed_variant_stays_on_the_plan_clock():
-    """The demo's timed variant (the plan's waypoints at their planned times, stretched until it keeps the
-    limits) on a Unix clock: stretched about its first time, so it starts where the plan starts."""
-    from trajgen.app.demo import planned_waypoints, timed_plan, timed_variant
+    """The demo's timed variant (the plan's waypoints at their planned times without the hold, stretched until
+    it keeps the limits) on a Unix clock: stretched about its first time, so it starts where the plan starts."""
+    from trajgen.app.demo import planned_waypoints
     from trajgen.io.waypoints import parse_waypoints
+    from trajgen.planning.timed_waypoints import stretch_to_limits, without_holds
     from trajgen.robot.wrist import load_wrist
 
     doc = {"waypoints": [{"euler": e, "seq": "ZYX", "degrees": True, "time": 1.7e9 + t}
                          for e, t in (([0, 0, 0], 0.0), ([-60, 20, 0], 0.6), ([60, -10, 30], 1.0), ([0, 0, 0], 1.5))],
-           "limits": {"angular_velocity": 2.0, "angular_acceleration": 8.0}}
+           "limits": {"max_angular_velocity": 2.0, "max_angular_acceleration": 8.0}}
     wp, wrist = parse_waypoints(doc), load_wrist()
     traj = wp.plan(rate=250.0, wrist=wrist)
     points, times, labels = planned_waypoints(wp, np.asarray(traj.info["waypoint_times"]))
-    tq, tt, tl = timed_variant(points, times, labels)
-    timed_doc, timed = timed_plan(tq, tt, tl, 250.0, wp.limits, wrist)
-    assert timed.t[0] == traj.t[0] == 1.7e9
+    tq, tt, _ = without_holds(points, times, labels)
+    stretched, timed = stretch_to_limits(tq, tt, rate=250.0, wrist=wrist, **wp.limits)
+    assert stretched[0] == timed.t[0] == traj.t[0] == 1.7e9
     assert "limit_violations" not in timed.info and timed.duration >= traj.duration
 
 
@@ -503,7 +504,7 @@ def test_a_constant_attitude_from_limits_is_one_sample_or_its_dwells():
     still = trajgen.plan(q, rate=RATE, **limits)
     assert len(still) == 1 and still.duration == 0.0 and still.t[0] == 0.0
     assert quat.rotation_angle(still.q[0], q[0].as_quat(scalar_first=True)) == 0.0
-    assert still.info["timing"]["duration_s"] == 0.0 and still.info["peak_angular_velocity"] == 0.0
+    assert still.info["timing"]["duration"] == 0.0 and still.info["peak_angular_velocity"] == 0.0
     held = trajgen.plan(q, rate=RATE, dwell={0: 0.25, 2: 0.5}, start_time=10.0, **limits)
     assert len(held) == 151 and held.t[0] == 10.0 and held.t[-1] == 10.75
     assert held.info["waypoint_times"] == [10.0, 10.25, 10.25, 10.25, 10.75]
@@ -515,7 +516,7 @@ def test_a_constant_attitude_with_a_wrist_and_through_the_cli(tmp_path):
     from trajgen.robot.wrist import load_wrist
 
     traj = trajgen.plan([[1.0, 0, 0, 0]] * 2, [0.0, 1.0], rate=RATE, wrist=load_wrist())
-    assert traj.has_joints and not np.any(traj.joint_vel)
+    assert traj.has_joints and not np.any(traj.joint_velocity)
     src = tmp_path / "hold.yaml"
     src.write_text("waypoints:\n  - {quat: [1, 0, 0, 0], time: 0}\n  - {quat: [-1, 0, 0, 0], time: 1}\n")
     assert main(["plan", str(src), "--rate", "100", "-o", str(tmp_path / "h.csv")]) == 0

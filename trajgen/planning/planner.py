@@ -184,14 +184,42 @@ def plan(quats, times=None, *, rate, max_angular_velocity=None, max_angular_acce
     -------
     Trajectory with t = t₀ + k / rate on the caller's clock (t₀ the first waypoint time, or ``start_time``,
     through the last waypoint time), q, ω, α (world frame, evaluated at the exact local times k / rate) and,
-    with a wrist, joint angles and rates. ``info`` has ``start_time_s`` (t₀), the waypoint times (on the
+    with a wrist, joint angles and rates. ``info`` has ``start_time`` (t₀), the waypoint times (on the
     caller's clock), the duration, the peaks on the samples
     (``peak_angular_velocity``, ``peak_angular_acceleration``, ``peak_angular_jerk`` and with a wrist
     ``peak_joint_velocity/acceleration/jerk`` per joint) and, timed from limits, ``info["timing"]``: the
     bounds (trapezoid; double-S with a jerk limit) and the bang-bang optimum on the same path, with ratios;
     ``spline`` is the continuous :class:`OrientationSpline`.
+
+    Examples
+    --------
+    >>> import numpy as np, trajgen
+    >>> from scipy.spatial.transform import Rotation
+    >>> waypoints = Rotation.from_rotvec([[0, 0, 0], [0, 0, np.pi / 2], [np.pi / 2, 0, 0]])
+    >>> traj = trajgen.plan(waypoints, [0.0, 1.0, 2.0], rate=100)
+    >>> traj.q.shape, float(traj.t[-1])
+    ((201, 4), 2.0)
+    >>> bool(np.abs(traj.omega[[0, -1]]).max() < 1e-12)  # rest to rest
+    True
+
+    Times are seconds on your clock: the same motion at a Unix timestamp has the same samples, there.
+
+    >>> late = trajgen.plan(waypoints, 1.7e9 + np.array([0.0, 1.0, 2.0]), rate=100)
+    >>> float(late.t[0]), len(late), bool(np.array_equal(late.q, traj.q))
+    (1700000000.0, 201, True)
+
+    Without times, the motion is timed from the limits, which hold on the samples:
+
+    >>> fast = trajgen.plan(waypoints, rate=100, max_angular_velocity=1.0, max_angular_acceleration=4.0)
+    >>> bool(fast.info["peak_angular_velocity"] <= 1.0 and fast.info["peak_angular_acceleration"] <= 4.0)
+    True
     """
-    spline, checked = _planned(**locals())  # the arguments, as given (nothing else is bound yet)
+    spline, checked = _planned(
+        quats, times, rate=rate, max_angular_velocity=max_angular_velocity,
+        max_angular_acceleration=max_angular_acceleration, max_angular_jerk=max_angular_jerk, wrist=wrist,
+        method=method, scalar_first=scalar_first, normalize=normalize, dwell=dwell, start_velocity=start_velocity,
+        start_acceleration=start_acceleration, end_velocity=end_velocity, end_acceleration=end_acceleration,
+        start_time=start_time)
     traj = spline.sample(rate)
     traj.info = dict(spline.info)
     if wrist is not None:
@@ -212,10 +240,26 @@ def plan_spline(quats, times=None, *, rate=None, max_angular_velocity=None, max_
     """The continuous :class:`~trajgen.splines.orientation_spline.OrientationSpline` that :func:`plan` samples.
 
     Same arguments as :func:`plan`; ``rate`` is optional here. The limits are enforced (without times) or
-    checked (with times) on the samples at ``rate`` (default :data:`CHECK_RATE_HZ`), where a trajectory
+    checked (with times) on the samples at ``rate`` (default :data:`~trajgen.planning.planner.CHECK_RATE_HZ`), where a trajectory
     will be sampled; the peaks in ``info`` are those samples'.
+
+    Examples
+    --------
+    >>> import numpy as np, trajgen
+    >>> from scipy.spatial.transform import Rotation
+    >>> waypoints = Rotation.from_rotvec([[0, 0, 0], [0, 0, np.pi / 2], [np.pi / 2, 0, 0]])
+    >>> spline = trajgen.plan_spline(waypoints, [0.0, 1.0, 2.0])
+    >>> spline(1.0).as_rotvec().round(6)  # a scipy Rotation: the waypoint at its time
+    array([0.      , 0.      , 1.570796])
+    >>> bool(np.abs(spline(0.0, 1)).max() < 1e-12)  # ω (world frame) at the start: at rest
+    True
     """
-    spline, checked = _planned(**locals())  # the arguments, as given (nothing else is bound yet)
+    spline, checked = _planned(
+        quats, times, rate=rate, max_angular_velocity=max_angular_velocity,
+        max_angular_acceleration=max_angular_acceleration, max_angular_jerk=max_angular_jerk, wrist=wrist,
+        method=method, scalar_first=scalar_first, normalize=normalize, dwell=dwell, start_velocity=start_velocity,
+        start_acceleration=start_acceleration, end_velocity=end_velocity, end_acceleration=end_acceleration,
+        start_time=start_time)
     if checked is not None:
         # through the fitted evaluator the samples will use: the peaks are those of what is sampled, and the
         # exact recursion at every check sample would cost several times the whole plan
@@ -251,19 +295,19 @@ def _planned(quats, times, *, rate, max_angular_velocity, max_angular_accelerati
     v1, a1 = _boundary(q[-1], end_velocity, end_acceleration)
     info = {"method": method}
     if rate is not None:
-        info["rate_hz"] = rate
+        info["rate"] = rate
     check_rate = rate or CHECK_RATE_HZ
     given = {"max_angular_velocity": max_angular_velocity, "max_angular_acceleration": max_angular_acceleration,
              "max_angular_jerk": max_angular_jerk}
     given = {k: None if v is None else _positive(v, k, LIMIT_UNITS[k]) for k, v in given.items()}
-    info.update({k: v for k, v in given.items() if v is not None})
+    info["limits"] = {k: v for k, v in given.items() if v is not None}
     if times is not None and start_time is not None:
         raise InputError("start_time is for untimed waypoints: with times, the first waypoint's time is the start")
     if times is None:
         t0 = 0.0 if start_time is None else _finite(start_time, "start_time")
         if max_angular_velocity is None or max_angular_acceleration is None:
             raise InputError("waypoints have no times: give max_angular_velocity and max_angular_acceleration "
-                             "(limits: {angular_velocity: ..., angular_acceleration: ...}) or a time for each")
+                             "(limits: {max_angular_velocity: ..., max_angular_acceleration: ...}) or a time for each")
         if any(x is not None for x in (v0, v1, a0, a1)):
             raise InputError("boundary angular velocity/acceleration apply to timed waypoints; "
                              "a plan from limits goes from rest to rest")
@@ -302,8 +346,8 @@ def _planned(quats, times, *, rate, max_angular_velocity, max_angular_accelerati
 
 def _finish(spline, info, knots, t0, fast):
     """The OrientationSpline on the time base t₀, with the time entries of ``info``."""
-    info.update(start_time_s=t0, waypoint_times=np.asarray(knots, float).tolist(),
-                duration_s=float(spline.knots[-1]), spline_info=spline.info)
+    info.update(start_time=t0, waypoint_times=np.asarray(knots, float).tolist(),
+                duration=float(spline.knots[-1]), spline_info=spline.info)
     return OrientationSpline(spline, info, fast=fast, start_time=t0)
 
 
@@ -330,10 +374,10 @@ def _untimed_hold(q, max_angular_jerk, dwell, t0):
     knots = [0.0, held] if held > 0 else [0.0]
     spline = Hold(q[0], knots, info={"method": "hold", "timed": False})
     spline.info["waypoint_times"] = (t0 + np.asarray(times)).tolist()
-    timing = {"duration_s": held, "lower_bound_s": held, "ratio_to_lower_bound": 1.0, "time_optimal_s": held,
-              "ratio_to_time_optimal": 1.0, "total_angle_rad": 0.0, "waypoint_index": index, "pieces": []}
+    timing = {"duration": held, "lower_bound": held, "ratio_to_lower_bound": 1.0, "time_optimal": held,
+              "ratio_to_time_optimal": 1.0, "total_angle": 0.0, "waypoint_index": index, "pieces": []}
     if max_angular_jerk is not None:
-        timing.update(double_s_bound_s=held, ratio_to_double_s=1.0)
+        timing.update(double_s_bound=held, ratio_to_double_s=1.0)
     return spline, timing
 
 
@@ -350,14 +394,14 @@ def _timing_report(q, spline, holds, limits, piece_infos, index):
         bounds_ds.append(lower_bound(total, limits))
     duration = float(spline.knots[-1])
     trap = sum(bounds_trap) + held
-    report = {"duration_s": duration, "lower_bound_s": trap, "ratio_to_lower_bound": duration / trap,
-              "time_optimal_s": sum(i["time_optimal_s"] for i in piece_infos) + held,
-              "total_angle_rad": float(angles.sum()), "waypoint_index": index,
+    report = {"duration": duration, "lower_bound": trap, "ratio_to_lower_bound": duration / trap,
+              "time_optimal": sum(i["time_optimal"] for i in piece_infos) + held,
+              "total_angle": float(angles.sum()), "waypoint_index": index,
               "pieces": piece_infos}
-    report["ratio_to_time_optimal"] = duration / report["time_optimal_s"]
+    report["ratio_to_time_optimal"] = duration / report["time_optimal"]
     if limits.max_angular_jerk is not None:
         ds = sum(bounds_ds) + held
-        report.update(double_s_bound_s=ds, ratio_to_double_s=duration / ds)
+        report.update(double_s_bound=ds, ratio_to_double_s=duration / ds)
     return report
 
 
