@@ -473,7 +473,7 @@ SMOOTHER_THAN_ROTATION_SPLINE = np.array([0.9, 1.5, 1.35])
 @functools.cache
 def rough_case(seed, count):
     """A rough walk (tests/walks.py) sampled at 2 kHz over its interior (third to third-last waypoint):
-    the spline, RotationSpline, and the C⁴ curve p/|p| that the construction follows."""
+    the spline, RotationSpline, and the ambient curve p/|p| that the construction follows."""
     q, times = rough_walk(seed, count)
     rot = Rotation.from_quat(q, scalar_first=True)
     spline = spherical_spline(rot, times)
@@ -492,7 +492,7 @@ def rough(request):
 
 
 def test_rough_walk_follows_its_c4_curve(rough):
-    """The curve keeps at most the roughness of the C⁴ curve p/|p| it converges to: refinement stops when
+    """The curve keeps at most the roughness of the ambient curve p/|p| it converges to: refinement stops when
     the third derivative is within 5 % (JERK_TOL) of q⃛ on every segment (measured ≤ 3 % over 20 walks)."""
     ratio = rough["ours"] / rough["c4"]
     assert np.all(ratio <= 1.05), ratio
@@ -561,9 +561,10 @@ def test_refined_controls_are_the_hermite_segments_of_the_refined_knots(data):
         z = quat.align_signs(z)
         times = np.arange(len(z)) * 0.1
         times[200:] += 5.0
-    splines = hermite_spline._derivative_splines(ambient_spline(z, times))
-    v, a, jerk = hermite_spline._knot_jets(splines, z, times)
-    kz, kt, kv, ka, way, ctrl, legs, chord = hermite_spline._refine(splines, z.T, times, v, a, (False, False), jerk)
+    curve = ambient_spline(z, times)
+    splines = hermite_spline._derivative_splines(curve)
+    v, a, jerk, jerk_in = hermite_spline._knot_jets(curve)
+    kz, kt, kv, ka, way, ctrl, legs, chord = hermite_spline._refine(splines, z.T, times, v, a, jerk, jerk_in)
     assert 0 < (~way).sum() and np.all(np.diff(kt) > 0)
     np.testing.assert_array_equal(kt[way], times)
     np.testing.assert_array_equal(kz[way], z)
