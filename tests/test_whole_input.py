@@ -44,6 +44,7 @@ from trajgen.geometry import quaternion as quat
 
 from walks import (
     burst_times,
+    coarse_cases,
     coarse_walk,
     flip_signs,
     half_turn_walk,
@@ -680,19 +681,11 @@ def rotation_spline_samples(q, t, rate=RATE):
     return s(ts).as_quat(scalar_first=True), np.linalg.norm(s(ts, 1), axis=1).max()
 
 
-def coarse_cases(n=40):
-    for seed in range(n):
-        rng = np.random.default_rng(1000 + seed)
-        q = coarse_walk(rng, int(rng.integers(4, 17)))
-        yield seed, q, waypoint_times(rng, q, ("chord", "uniform")[seed % 2])
-
-
-@pytest.mark.xfail(strict=True, raises=AssertionError, reason=(
-    "construction: coarse waypoints loop and overshoot (end segments brake "
-    "from the free spline's speed; the quintic overshoots in the interior)"))
 def test_coarse_paths_stay_with_their_waypoints_like_rotation_spline():
+    """40 taught-pose walks (4-16 waypoints, 5-140° steps) at chord and uniform times: the whole path's stray
+    from the waypoints' geodesic polygon against RotationSpline's at the same times, and no loop (peak |ω|)."""
     ratios, worst = [], []
-    for _, q, t in coarse_cases():
+    for q, t, _ in coarse_cases(np.random.default_rng(1000), 40):
         ours = trajgen.plan(q, t, rate=RATE)
         ref, ref_speed = rotation_spline_samples(q, t)
         mine, theirs = polygon_stray(ours.q, q), polygon_stray(ref, q)
@@ -703,9 +696,6 @@ def test_coarse_paths_stay_with_their_waypoints_like_rotation_spline():
     assert all(worst)
 
 
-@pytest.mark.xfail(strict=True, raises=AssertionError, reason=(
-    "construction: 2-5 smooth waypoints get extra knots (the natural cubic's "
-    "jerk can never meet the refinement's criterion)"))
 @pytest.mark.parametrize("count", [4, 5])
 def test_few_smooth_waypoints_get_no_extra_knots(count):
     t = np.linspace(0.0, 2.0, count)
@@ -794,9 +784,6 @@ def test_durations_are_continuous_in_the_input():
         assert abs(b - a) <= 1e-3 * a, f"seed {seed}: {a:.6f} s became {b:.6f} s"
 
 
-@pytest.mark.xfail(strict=True, raises=AssertionError, reason=(
-    "construction and timing: untimed plans on coarse waypoints take longer "
-    "than stopping at every waypoint along the geodesics"))
 def test_untimed_coarse_plans_no_slower_than_stop_and_go():
     from trajgen.planning.double_s import trapezoid_duration
 
