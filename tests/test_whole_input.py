@@ -451,7 +451,7 @@ def test_demo_timed_variant_stays_on_the_plan_clock():
     """The demo's timed variant (the plan's waypoints at their planned times without the hold, stretched until
     it keeps the limits) on a Unix clock: stretched about its first time, so it starts where the plan starts."""
     from trajgen.app.demo import planned_waypoints
-    from trajgen.io.waypoints import parse_waypoints
+    from trajgen.waypoints.waypoint_file import parse_waypoints
     from trajgen.planning.timed_waypoints import stretch_to_limits, without_holds
     from trajgen.robot.wrist import load_wrist
 
@@ -704,9 +704,6 @@ def test_few_smooth_waypoints_get_no_extra_knots(count):
     assert spline.info["spline_info"]["inserted_knots"] == 0
 
 
-@pytest.mark.xfail(strict=True, raises=AssertionError, reason=(
-    "timing: without a jerk limit the C² law's window is 0.2 % of the motion, "
-    "so α swings by up to 2·α_max within one control sample"))
 def test_alpha_steps_at_most_a_tenth_of_its_limit_per_sample():
     for seed in range(4):
         rng = np.random.default_rng(300 + seed)
@@ -747,9 +744,6 @@ def test_independent_double_s_formula_matches_trajgens():
         assert double_s_duration(angle, v, a, j) == pytest.approx(double_s(angle, v, a, j).duration, rel=1e-12)
 
 
-@pytest.mark.xfail(strict=True, raises=AssertionError, reason=(
-    "timing: the window search jumps between candidates, up to 1.14× the "
-    "double-S optimum on single jerk-limited moves"))
 def test_single_jerk_limited_moves_within_one_percent_of_double_s():
     for rots, angle, (v, a, j), _ in single_moves():
         traj = trajgen.plan_spline(rots, rate=500.0, max_angular_velocity=v, max_angular_acceleration=a,
@@ -757,8 +751,6 @@ def test_single_jerk_limited_moves_within_one_percent_of_double_s():
         assert traj.duration <= 1.01 * double_s_duration(angle, v, a, j)
 
 
-@pytest.mark.xfail(strict=True, raises=AssertionError, reason=(
-    "timing: the same move takes 0.507-0.577 s depending on its start frame"))
 def test_the_same_move_from_twenty_start_frames_within_half_a_percent():
     rng = np.random.default_rng(5)
     move = Rotation.from_rotvec([0.0, 0.0, np.radians(11.0)])
@@ -771,9 +763,6 @@ def test_the_same_move_from_twenty_start_frames_within_half_a_percent():
     assert max(durations) <= 1.005 * min(durations)
 
 
-@pytest.mark.xfail(strict=True, raises=AssertionError, reason=(
-    "timing: a change of one ulp in the input moves a plan's duration by up "
-    "to 30 % (the window search picks another candidate)"))
 def test_durations_are_continuous_in_the_input():
     for seed in range(6):
         rng = np.random.default_rng(40 + seed)
