@@ -451,9 +451,9 @@ def test_demo_timed_variant_stays_on_the_plan_clock():
     """The demo's timed variant (the plan's waypoints at their planned times without the hold, stretched until
     it keeps the limits) on a Unix clock: stretched about its first time, so it starts where the plan starts."""
     from trajgen.app.demo import planned_waypoints
-    from trajgen.waypoints.waypoint_file import parse_waypoints
     from trajgen.planning.timed_waypoints import stretch_to_limits, without_holds
     from trajgen.robot.wrist import load_wrist
+    from trajgen.waypoints.waypoint_file import parse_waypoints
 
     doc = {"waypoints": [{"euler": e, "seq": "ZYX", "degrees": True, "time": 1.7e9 + t}
                          for e, t in (([0, 0, 0], 0.0), ([-60, 20, 0], 0.6), ([60, -10, 30], 1.0), ([0, 0, 0], 1.5))],
