@@ -12,6 +12,7 @@ import numpy as np
 
 from trajgen.errors import InputError
 from trajgen.geometry import quaternion as quat
+from trajgen.planning.bounded import bounded_pieces, check_max_deviation
 from trajgen.planning.retimed import MotionChain
 from trajgen.planning.timing import (
     Limits,
@@ -96,7 +97,8 @@ def _chain(pieces, holds):
 
 def plan(quats, times=None, *, rate, max_angular_velocity=None, max_angular_acceleration=None,
          max_angular_jerk=None, wrist=None, method=None, scalar_first=True, normalize=False, dwell=None,
-         start_velocity=None, start_acceleration=None, end_velocity=None, end_acceleration=None):
+         start_velocity=None, start_acceleration=None, end_velocity=None, end_acceleration=None,
+         max_deviation=None):
     """Plan a trajectory through orientation waypoints and sample it at ``rate`` Hz.
 
     Parameters
@@ -118,6 +120,11 @@ def plan(quats, times=None, *, rate, max_angular_velocity=None, max_angular_acce
     method : "hermite5" (default, stable and C² in time) or "paper" (Luo & Wang's recursion).
     dwell : without times, {waypoint index: seconds} to hold still at those waypoints.
     start_velocity, ... : boundary ω and α (world frame) for timed waypoints; default rest to rest.
+    max_deviation : without times, the largest rotation angle (rad) the path may stray from the geodesic
+        polygon of the waypoints: geodesics between blend zones at the corners, within that angle of every
+        waypoint, through the first and last at rest (:mod:`trajgen.planning.bounded`); ``info["bounded"]``
+        has the deviation used at each waypoint. With times it is refused (the path would not pass the
+        waypoints at their times).
 
     Returns
     -------
@@ -144,7 +151,8 @@ def plan(quats, times=None, *, rate, max_angular_velocity=None, max_angular_acce
 
 def plan_spline(quats, times=None, *, rate=None, max_angular_velocity=None, max_angular_acceleration=None,
                 max_angular_jerk=None, wrist=None, method=None, scalar_first=True, normalize=False, dwell=None,
-                start_velocity=None, start_acceleration=None, end_velocity=None, end_acceleration=None):
+                start_velocity=None, start_acceleration=None, end_velocity=None, end_acceleration=None,
+                max_deviation=None):
     """The continuous :class:`~trajgen.splines.orientation_spline.OrientationSpline` that :func:`plan` samples.
 
     Same arguments as :func:`plan`; ``rate`` is optional here. The limits are enforced (without times) or
@@ -170,11 +178,13 @@ def _report_rates(info, rates, checked, wrist):
 
 def _planned(quats, times, *, rate, max_angular_velocity, max_angular_acceleration, max_angular_jerk, wrist,
              method, scalar_first, normalize, dwell, start_velocity, start_acceleration, end_velocity,
-             end_acceleration):
+             end_acceleration, max_deviation):
     """The spline of :func:`plan_spline` and, for timed waypoints, the limits still to check on its samples
     (None when timed from limits: those were enforced on the samples and their peaks are in ``info``)."""
     if rate is not None and (not np.isfinite(rate) or rate <= 0):
         raise InputError(f"rate must be a positive number of Hz, got {rate}")
+    if max_deviation is not None:
+        max_deviation = _bounded_options(max_deviation, times, method)
     method = method or "hermite5"
     if method not in METHODS:
         raise InputError(f"unknown method {method!r}: use one of {', '.join(METHODS)}")
@@ -204,7 +214,12 @@ def _planned(quats, times, *, rate, max_angular_velocity, max_angular_accelerati
                              "or hold there with dwell={%d: seconds}" % (i - 1))
         limits = Limits(float(max_angular_velocity), float(max_angular_acceleration),
                         None if max_angular_jerk is None else float(max_angular_jerk))
-        pieces, holds, index, piece_infos = _untimed_pieces(q, limits, wrist, dwell, method)
+        if max_deviation is None:
+            pieces, holds, index, piece_infos = _untimed_pieces(q, limits, wrist, dwell, method)
+        else:
+            pieces, holds, index, piece_infos, info["bounded"] = bounded_pieces(
+                q, limits, wrist, _dwell_holds(len(q), dwell), max_deviation, check_rate)
+            info["method"] = "blended"
         spline, fast, rates = _enforce_on_samples(pieces, holds, limits, check_rate, wrist)
         info["timing"] = _timing_report(q, spline, holds, limits, piece_infos, index)
         info.update(peaks(rates))
@@ -218,6 +233,18 @@ def _planned(quats, times, *, rate, max_angular_velocity, max_angular_accelerati
         knots = spline.knots[waypoint_knots(spline)]  # the construction may insert knots between waypoints
     info.update(waypoint_times=knots.tolist(), duration_s=float(spline.knots[-1]), spline_info=spline.info)
     return OrientationSpline(spline, info, fast=fast), checked
+
+
+def _bounded_options(max_deviation, times, method):
+    """``max_deviation`` validated against the other options: it shapes plans from limits only."""
+    if times is not None:
+        raise InputError("max_deviation bounds plans from limits, whose path leaves the waypoints inside "
+                         "the zones: leave out the times, or leave out max_deviation to pass every waypoint "
+                         "at its time")
+    if method is not None:
+        raise InputError(f"method {method!r} names an interpolating spline; with max_deviation the path is "
+                         "the blended geodesic polygon: leave out one of them")
+    return check_max_deviation(max_deviation)
 
 
 def _checked_limits(given):

@@ -368,6 +368,13 @@ def time_path(points, limits: Limits, *, wrist=None, method="hermite5"):
     Returns ``(RetimedSpline, info)``; the spline's ``knots`` are the times of ``points``.
     """
     exact, point_u = geometric_path(points, method)
+    return time_geometric(exact, point_u, limits, wrist=wrist)
+
+
+def time_geometric(exact, point_u, limits: Limits, *, wrist=None, min_window=0.0):
+    """The retimed motion along any C² path γ(u) (``derivatives(u, order)``, u over ``point_u``, the knots
+    the grid starts from), rest to rest, within ``limits``; without a jerk limit the averaging window is at
+    least ``min_window`` seconds (before the final rescaling). Returns ``(RetimedSpline, info)``."""
     # the search evaluates the path many times: through its fast evaluator when it has one
     path = exact.fast() if hasattr(exact, "fast") else exact
     rates, optimum = refined_profile(path, point_u, _bounds(limits, wrist, 1.0, 1.0), wrist)
@@ -406,7 +413,7 @@ def time_path(points, limits: Limits, *, wrist=None, method="hermite5"):
 
     full = _bounds(limits, wrist, 1.0, 1.0)
     if not jerky:
-        best, best_ratio = follow(full, DEFAULT_WINDOW * optimum.duration)
+        best, best_ratio = follow(full, max(DEFAULT_WINDOW * optimum.duration, min_window))
     else:
         targets = [(full, 1.0)]
         if limits.max_angular_jerk is not None:
