@@ -215,3 +215,15 @@ def blended_path(q, zones: Zones, grid_per_blend=4) -> BlendedPath:
     grid = np.asarray(grid)
     grid[-1] = knots[-1]
     return BlendedPath(spline, grid, np.asarray(index, dtype=int))
+
+
+def stretches(q, zones: Zones):
+    """The rest-to-rest stretches between the stops of ``zones``: ``(lo, hi, BlendedPath)`` for waypoints
+    lo … hi, each resting at both ends."""
+    cuts = np.flatnonzero(zones.stop)
+    out = []
+    for lo, hi in zip(cuts[:-1].tolist(), cuts[1:].tolist(), strict=True):
+        length = zones.length[lo:hi + 1].copy()
+        length[[0, -1]] = 0.0
+        out.append((lo, hi, blended_path(q[lo:hi + 1], dataclasses.replace(zones, length=length))))
+    return out
