@@ -45,7 +45,7 @@ def check_max_deviation(value):
     try:
         value = float(value)
     except (TypeError, ValueError):
-        raise InputError(f"max_deviation must be an angle in rad (max_deviation_deg in degrees), got {value!r}")
+        raise InputError(f"max_deviation must be an angle in rad (max_deviation_deg in degrees), got {value!r}") from None
     if not np.isfinite(value) or value < 0:
         raise InputError(f"max_deviation must be a non-negative angle in rad, got {value}")
     return value

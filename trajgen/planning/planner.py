@@ -98,7 +98,7 @@ def _chain(pieces, holds):
 def plan(quats, times=None, *, rate, max_angular_velocity=None, max_angular_acceleration=None,
          max_angular_jerk=None, wrist=None, method=None, scalar_first=True, normalize=False, dwell=None,
          start_velocity=None, start_acceleration=None, end_velocity=None, end_acceleration=None,
-         max_deviation=None):
+         max_deviation=None, smoothing=None):
     """Plan a trajectory through orientation waypoints and sample it at ``rate`` Hz.
 
     Parameters
@@ -125,6 +125,9 @@ def plan(quats, times=None, *, rate, max_angular_velocity=None, max_angular_acce
         waypoint, through the first and last at rest (:mod:`trajgen.planning.bounded`); ``info["bounded"]``
         has the deviation used at each waypoint. With times it is refused (the path would not pass the
         waypoints at their times).
+    smoothing : with times, a tolerance (rotation angle, rad; one, or one per waypoint): the path is the
+        least-jerk fit of the waypoints that passes within it of each (:mod:`trajgen.splines.smoothing`), for
+        noisy recordings; ``info["smoothing"]`` has the tolerance, the residuals, their RMS and maximum.
 
     Returns
     -------
@@ -152,7 +155,7 @@ def plan(quats, times=None, *, rate, max_angular_velocity=None, max_angular_acce
 def plan_spline(quats, times=None, *, rate=None, max_angular_velocity=None, max_angular_acceleration=None,
                 max_angular_jerk=None, wrist=None, method=None, scalar_first=True, normalize=False, dwell=None,
                 start_velocity=None, start_acceleration=None, end_velocity=None, end_acceleration=None,
-                max_deviation=None):
+                max_deviation=None, smoothing=None):
     """The continuous :class:`~trajgen.splines.orientation_spline.OrientationSpline` that :func:`plan` samples.
 
     Same arguments as :func:`plan`; ``rate`` is optional here. The limits are enforced (without times) or
@@ -178,13 +181,16 @@ def _report_rates(info, rates, checked, wrist):
 
 def _planned(quats, times, *, rate, max_angular_velocity, max_angular_acceleration, max_angular_jerk, wrist,
              method, scalar_first, normalize, dwell, start_velocity, start_acceleration, end_velocity,
-             end_acceleration, max_deviation):
+             end_acceleration, max_deviation, smoothing):
     """The spline of :func:`plan_spline` and, for timed waypoints, the limits still to check on its samples
     (None when timed from limits: those were enforced on the samples and their peaks are in ``info``)."""
     if rate is not None and (not np.isfinite(rate) or rate <= 0):
         raise InputError(f"rate must be a positive number of Hz, got {rate}")
     if max_deviation is not None:
         max_deviation = _bounded_options(max_deviation, times, method)
+    if smoothing is not None:
+        _smoothing_options(times, method, max_deviation, (start_velocity, start_acceleration, end_velocity,
+                                                          end_acceleration))
     method = method or "hermite5"
     if method not in METHODS:
         raise InputError(f"unknown method {method!r}: use one of {', '.join(METHODS)}")
@@ -228,7 +234,10 @@ def _planned(quats, times, *, rate, max_angular_velocity, max_angular_accelerati
         if dwell:
             raise InputError("dwell is for untimed waypoints: with times, repeat the waypoint with a later time")
         checked = _checked_limits(given)
-        spline = spherical_spline(q, times, velocity=(v0, v1), acceleration=(a0, a1), method=method)
+        if smoothing is None:
+            spline = spherical_spline(q, times, velocity=(v0, v1), acceleration=(a0, a1), method=method)
+        else:
+            spline = _smoothed(q, times, smoothing, info)
         fast = None
         knots = spline.knots[waypoint_knots(spline)]  # the construction may insert knots between waypoints
     info.update(waypoint_times=knots.tolist(), duration_s=float(spline.knots[-1]), spline_info=spline.info)
@@ -245,6 +254,35 @@ def _bounded_options(max_deviation, times, method):
         raise InputError(f"method {method!r} names an interpolating spline; with max_deviation the path is "
                          "the blended geodesic polygon: leave out one of them")
     return check_max_deviation(max_deviation)
+
+
+def _smoothing_options(times, method, max_deviation, boundary):
+    """``smoothing`` fits timed recordings, resting at both ends: refuse what it cannot honour."""
+    if times is None:
+        raise InputError("smoothing fits timed recordings: give a time for each waypoint (or leave out "
+                         "smoothing and plan from the limits)")
+    if max_deviation is not None:
+        raise InputError("smoothing (timed recordings) and max_deviation (plans from limits) exclude each "
+                         "other: give one of them")
+    if method is not None:
+        raise InputError(f"method {method!r} names an interpolating spline; with smoothing the path is the "
+                         "least-jerk fit: leave out one of them")
+    if any(b is not None for b in boundary):
+        raise InputError("the smoothed path rests at both ends: leave out the boundary angular velocity and "
+                         "acceleration, or leave out smoothing")
+
+
+def _smoothed(q, times, smoothing, info):
+    """The smoothed path through timed waypoints, its report into ``info``."""
+    from trajgen.splines.smoothing import smooth
+
+    t = np.asarray(times, float)
+    if t.shape != (len(q),) or not np.all(np.isfinite(t)) or np.any(np.diff(t) <= 0):
+        raise InputError(f"smoothing needs one finite, strictly increasing time per waypoint ({len(q)})")
+    fitted = smooth(q, t, smoothing)
+    info["smoothing"] = fitted.info
+    info["method"] = "smoothed"
+    return fitted.path
 
 
 def _checked_limits(given):
