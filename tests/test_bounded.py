@@ -158,3 +158,70 @@ def test_times_and_methods_are_refused_with_max_deviation():
     for bad in (-0.1, float("nan"), "x"):
         with pytest.raises(InputError, match="max_deviation"):
             plan(q, rate=RATE, max_angular_velocity=1.0, max_angular_acceleration=1.0, max_deviation=bad)
+
+
+# ------------------------------------------------------------------------------------------ wrist singularity
+def rpr_wrist():
+    from trajgen.robot.wrist import Wrist
+
+    return Wrist(joint_names=("roll", "pitch", "roll2"), axes=[[1, 0, 0], [0, 1, 0], [1, 0, 0]],
+                 ranges=[[-np.inf, np.inf], [-np.pi, np.pi], [-np.inf, np.inf]], max_joint_velocity=4.0,
+                 max_joint_acceleration=40.0, base_quat=[0.8, 0.1, 0.3, -0.2], tool_quat=[0.9, 0.2, 0.0, 0.1])
+
+
+def pitch_room(wrist, q):
+    """The middle joint's distance from 0 and 180° (rad) of orientations q, from scipy: for axes x, y, x the
+    wrist's own rotation R_w = R_base⁻¹ R R_tool⁻¹ = R_x(a) R_y(b) R_x(c) has R_w[0, 0] = cos b."""
+    base = Rotation.from_quat(wrist.base_quat, scalar_first=True)
+    tool = Rotation.from_quat(wrist.tool_quat, scalar_first=True)
+    m = (base.inv() * Rotation.from_quat(q, scalar_first=True) * tool.inv()).as_matrix()
+    return np.arccos(np.clip(np.abs(m[:, 0, 0]), 0.0, 1.0))
+
+
+def taught_sets_near_the_singularity(wrist, count, seed):
+    """Waypoints taught with the middle joint 12–45° from singular whose geodesic polygon passes 1–4.5° from
+    it: inside the 5° margin, reachable with 5° of deviation."""
+    from trajgen.robot.kinematics import forward_kinematics
+
+    rng = np.random.default_rng(seed)
+    while count:
+        n = int(rng.integers(3, 7))
+        j = np.column_stack([rng.uniform(-2, 2, n), rng.choice([-1, 1], n) * np.radians(rng.uniform(12, 45, n)),
+                             rng.uniform(-2, 2, n)])
+        q = quat.align_signs(forward_kinematics(wrist, j))
+        s = np.linspace(0.0, 1.0, 400)[:, None]
+        # the polygon, densely (slerp by scipy's formula-free route: the geodesic of each pair)
+        legs = [Rotation.from_quat(q[i], scalar_first=True) * Rotation.from_rotvec(
+            s * (Rotation.from_quat(q[i], scalar_first=True).inv() *
+                 Rotation.from_quat(q[i + 1], scalar_first=True)).as_rotvec()) for i in range(n - 1)]
+        closest = pitch_room(wrist, Rotation.concatenate(legs).as_quat(scalar_first=True)).min()
+        if np.radians(1.0) < closest < np.radians(4.5):
+            count -= 1
+            yield q, closest
+
+
+def test_a_roll_pitch_roll_wrist_bends_around_its_singularity_within_the_bound():
+    from trajgen.errors import UnreachableError
+
+    wrist = rpr_wrist()
+    bound = np.radians(5.0)
+    refusals = []
+    for q, closest in taught_sets_near_the_singularity(wrist, 6, seed=0):
+        # the interpolating default takes its own path: where that enters the margin, the refusal names the option
+        try:
+            plan(q, rate=RATE, max_angular_velocity=2.0, max_angular_acceleration=8.0, wrist=wrist)
+        except UnreachableError as exc:
+            refusals.append(str(exc))
+        traj = plan(q, rate=RATE, max_angular_velocity=2.0, max_angular_acceleration=8.0, wrist=wrist,
+                    max_deviation=bound)
+        assert pitch_room(wrist, traj.q).min() >= wrist.singularity_margin
+        assert polygon_stray(traj.q, q) <= bound * (1 + 1e-6)
+        at = traj.spline.quaternions(np.asarray(traj.info["waypoint_times"]))
+        assert (2.0 * np.arccos(np.clip(np.abs(np.einsum("ij,ij->i", at, q)), 0, 1))).max() <= bound * (1 + 1e-6)
+        room = traj.info["bounded"]["singularity_room"]
+        assert room and all(r["deviation"] <= bound for r in room)
+        # the bend is at least what the polygon lacked
+        assert max(r["deviation"] for r in room) >= wrist.singularity_margin - closest - 1e-9
+        for k in (0, -1):
+            assert 2 * np.arccos(min(1.0, abs(traj.q[k] @ q[k]))) <= 1e-7
+    assert refusals and all("max_deviation" in r and "\n" not in r for r in refusals)

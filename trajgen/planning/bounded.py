@@ -20,6 +20,8 @@ piece is slowed by k = (peak / allowed)^{1/3} where it is above the allowed :dat
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 
 from trajgen.errors import InputError
@@ -30,6 +32,46 @@ from trajgen.splines.blended import stretches, zone_lengths
 ALPHA_SAMPLES = 25
 #: the largest α step between control samples, as a fraction of α_max, that a piece is timed for
 ALPHA_STEP = 0.095
+
+
+def _paths(q, max_deviation, stops, wrist):
+    """Zones, the rest-to-rest stretches and, with a wrist whose singularity margin the path would enter, the
+    stretches bent out of it (:mod:`trajgen.planning.wrist_room`) with the blends' bound lowered by the bend,
+    so that blend and bend together stay within ``max_deviation`` (the distances add at most).
+
+    Returns the zones, ``[(lo, hi, BlendedPath)]`` and the report of the bends: per bent stretch its
+    waypoints, the legs (pairs of waypoints) the bend reaches and the largest displacement (rotation angle)."""
+    bound = max_deviation
+    for _ in range(4):
+        zones = zone_lengths(q, bound, stops)
+        parts = stretches(q, zones)
+        if wrist is None:
+            return zones, parts, []
+        from trajgen.planning.wrist_room import make_room
+
+        bent, room = [], []
+        for lo, hi, path in parts:
+            spline, moved, eps = make_room(path.spline, wrist)
+            bent.append((lo, hi, dataclasses.replace(path, spline=spline)))
+            if moved > 0:
+                room.append({"waypoints": [lo, hi], "legs": _legs_reached(path, eps, lo), "deviation": moved})
+        moved = max((r["deviation"] for r in room), default=0.0)
+        if moved == 0.0 or zones.deviation.max() + moved <= max_deviation:
+            return zones, bent, room
+        bound = max_deviation - 1.05 * moved
+        if bound <= 0:
+            break
+    raise InputError(f"keeping the wrist out of its singularity margin moves the path "
+                     f"{np.degrees(moved):.2f} deg, more than max_deviation {np.degrees(max_deviation):.2f} deg "
+                     "allows: raise max_deviation or move the waypoints away from the singularity")
+
+
+def _legs_reached(path, eps, lo):
+    """The legs [i, i + 1] (waypoint indices of the whole plan) on which a bend moves the chain's joints."""
+    way_u = path.grid_u[path.waypoint_index]
+    moved_u = path.spline.knots[eps > 0]
+    legs = np.unique(np.clip(np.searchsorted(way_u, moved_u, side="right") - 1, 0, len(way_u) - 2))
+    return [[int(lo + i), int(lo + i + 1)] for i in legs]
 
 
 def _ramped(piece, limits, rate):
@@ -58,14 +100,14 @@ def bounded_pieces(q, limits, wrist, holds, max_deviation, rate):
     ``holds`` is {waypoint index: seconds} (validated); the motion rests at held waypoints and at corners
     that turn back on themselves."""
     n = len(q)
-    zones = zone_lengths(q, max_deviation, stops=[i for i in holds if 0 < i < n - 1])
+    zones, parts, room = _paths(q, max_deviation, [i for i in holds if 0 < i < n - 1], wrist)
     cuts = [i for i in range(1, n - 1) if zones.stop[i]]
     pieces, infos, index = [], [], []
     count = 0
     if holds.get(0, 0) > 0:
         index.append(0)
         count = 1
-    for lo, hi, path in stretches(q, zones):
+    for lo, hi, path in parts:
         piece, info = time_geometric(path.spline, path.grid_u, limits, wrist=wrist, min_window=ALPHA_SAMPLES / rate)
         if limits.max_angular_jerk is None:
             piece, info["alpha_ramp_slowdown"] = _ramped(piece, limits, rate)
@@ -79,5 +121,7 @@ def bounded_pieces(q, limits, wrist, holds, max_deviation, rate):
     gaps = [holds.get(0, 0.0), *(holds.get(c, 0.0) for c in cuts), holds.get(n - 1, 0.0)]
     report = {"max_deviation": float(max_deviation), "deviation_used": zones.deviation.tolist(),
               "zone_length": (2.0 * zones.length).tolist(), "stops": [int(i) for i in np.flatnonzero(zones.stop)]}
+    if room:
+        report["singularity_room"] = room
     return pieces, gaps, [int(i) for i in index], infos, report
 

@@ -368,7 +368,8 @@ def annotate(trajectory: Trajectory, wrist: Wrist, *, previous=None, check_rates
         raise UnreachableError(
             f"{_where(k, t)}: the wrist passes {np.degrees(dist[k]):.2f} deg from its singularity "
             f"(joint {wrist.joint_names[1]!r} at {where}), closer than the margin "
-            f"{np.degrees(wrist.singularity_margin):.1f} deg: keep {wrist.joint_names[1]} away from {where}")
+            f"{np.degrees(wrist.singularity_margin):.1f} deg: keep {wrist.joint_names[1]} away from {where}, "
+            "or plan from limits with max_deviation (--max-deviation-deg) to let the path bend around it")
     rates = joint_rates(wrist, joints, trajectory.omega, trajectory.alpha, trajectory.jerk)
     qd, qdd = rates[:2]
     qddd = rates[2] if len(rates) > 2 else None

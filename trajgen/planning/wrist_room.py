@@ -1,0 +1,156 @@
+r"""Room around a wrist singularity: bending a blended path out of the singularity margin, within a bound.
+
+A spherical wrist is singular where its first and third axes line up (:mod:`trajgen.robot.families`). With
+M = Bᵀ R_baseᵀ R R_toolᵀ B the wrist's rotation in its canonical frame, the middle joint's distance from its
+singular values is the angle of a unit vector d from the poles ±p:
+
+* proper Euler (x–y–x): d = M e_x, p = e_x (cos b = d·p), singular at b = 0, π;
+* Tait–Bryan (x–y–z): d = Mᵀ e_x, p = e_z (sin b = d·p), singular at b = ±π/2;
+
+so the distance is arccos|d·p|. A rotation by ε about ã = (p′ × d)/|p′ × d| (p′ = the nearer pole) moves d
+straight away from it by ε: applied on the left of M for proper Euler (R ↦ E R, E = R_base B Rot(ã, ε) Bᵀ
+R_baseᵀ, a world-frame rotation), on the right for Tait–Bryan (R ↦ R F, F = R_toolᵀ B Rot(ã, −ε) Bᵀ R_tool,
+a tool-frame one, since d′ = F̃ᵀ d there). Either way the orientation moves by exactly ε.
+
+The blended path is a chain of degree-6 spherical Bézier segments (:mod:`trajgen.splines.blended`). Each
+joint j of the chain gets one correction ρ_j = ε_j ã_j (a canonical rotation vector), applied to the six
+control points around it — the joint and the two on either side, which alone carry the C² joining
+conditions — and the middle control point of a segment gets the mean of its two joints' corrections. One
+isometry applied to all the points a joining condition involves keeps it, so the bent path is still C²; a
+Bézier curve moves with its control points, so it moves by about ε (measured, and reported exactly).
+
+The corrections: the path's distance from the poles is sampled (:data:`SAMPLES` points per segment); every
+sample closer than the margin (plus :data:`SAFETY`) wants its deficit, spread to the joints around it by the
+bump (1 − (Δu/W)²)³ over :data:`WIDTH` of arc (a smooth bend, not a kink), in the direction away from the pole
+at that sample. The bent path is sampled again and what is still missing is added, a few rounds. The first
+and last waypoints never move (ε = 0 there).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+from trajgen.errors import InputError
+from trajgen.geometry import quaternion as quat
+from trajgen.geometry import sphere
+from trajgen.robot.families import PROPER_EULER, basis
+
+#: samples per Bézier segment where the distance from the singularity is checked
+SAMPLES = 24
+#: kept beyond the margin: relative, and absolute (rad)
+SAFETY = (0.02, 1e-4)
+#: the half-width (S³ rad along the path) over which a correction fades to zero
+WIDTH = np.radians(12.0)
+#: rounds of adding what is still missing
+ROUNDS = 12
+
+
+def _mat(q):
+    from trajgen.robot.kinematics import _quat_to_mat
+
+    return _quat_to_mat(q)
+
+
+@dataclasses.dataclass(frozen=True)
+class _Frame:
+    """What the correction needs of a wrist: canonical basis, base and tool rotations, family."""
+
+    B: np.ndarray
+    base: np.ndarray
+    tool: np.ndarray
+    left: bool
+    pole: np.ndarray
+
+    @classmethod
+    def of(cls, wrist):
+        B, _ = basis(wrist.axes, wrist.family)
+        left = wrist.family == PROPER_EULER
+        return cls(B, _mat(wrist.base_quat), _mat(wrist.tool_quat), left,
+                   np.array([1.0, 0.0, 0.0]) if left else np.array([0.0, 0.0, 1.0]))
+
+    def direction(self, q):
+        """d (N, 3) of orientations q (see the module docstring)."""
+        M = self.B.T @ self.base.T @ _mat(q) @ self.tool.T @ self.B
+        return M[:, :, 0] if self.left else M[:, 0, :]
+
+    def apply(self, x, rho):
+        """Control points x (N, 4) moved by the canonical rotation vectors rho (N, 3)."""
+        angle = np.linalg.norm(rho, axis=1)
+        if self.left:
+            axis, frame = rho, self.base @ self.B
+        else:
+            axis, frame = -rho, self.tool.T @ self.B
+        world = axis @ frame.T
+        half = 0.5 * angle
+        e = np.column_stack([np.cos(half), np.sinc(half / np.pi)[:, None] * 0.5 * world])
+        return quat.multiply(e, x) if self.left else quat.multiply(x, e)
+
+
+def distance_from_singularity(frame, q):
+    """arccos|d·p| (N,), rad, and the unit push axes ã (N, 3) away from the nearer pole."""
+    d = frame.direction(q)
+    c = d @ frame.pole
+    nearer = np.where(c >= 0, 1.0, -1.0)[:, None] * frame.pole
+    axis = np.cross(nearer, d)
+    size = np.linalg.norm(axis, axis=1)
+    dist = np.arctan2(size, np.abs(c))
+    axis = np.where(size[:, None] > 1e-12, axis / np.where(size > 0, size, 1.0)[:, None], 0.0)
+    return dist, axis
+
+
+def _sample_u(knots):
+    frac = (np.arange(SAMPLES) + 0.5) / SAMPLES
+    return (knots[:-1, None] + np.diff(knots)[:, None] * frac).ravel()
+
+
+def _bent(spline, rho, frame):
+    """The chain with joint corrections rho (r + 1, 3) applied as in the module docstring."""
+    ctrl = spline.control_points.copy()
+    r = len(ctrl)
+    per_point = np.empty((r, 7, 3))
+    per_point[:, :3] = rho[:-1, None]
+    per_point[:, 4:] = rho[1:, None]
+    per_point[:, 3] = 0.5 * (rho[:-1] + rho[1:])
+    moved = frame.apply(ctrl.reshape(-1, 4), per_point.reshape(-1, 3)).reshape(ctrl.shape)
+    moved *= np.sign(np.sum(moved * ctrl, axis=2))[..., None]  # the same sheet as before
+    return dataclasses.replace(spline, control_points=moved)
+
+
+def make_room(spline, wrist):
+    """The blended chain ``spline`` bent out of ``wrist``'s singularity margin; returns the bent spline, the
+    largest displacement of the path (rad, rotation angle, measured on the samples) and the corrections per
+    joint of the chain (rad) — or the spline itself and zeros when the path keeps out of the margin."""
+    frame = _Frame.of(wrist)
+    knots = spline.knots
+    u = _sample_u(knots)
+    target = wrist.singularity_margin * (1 + SAFETY[0]) + SAFETY[1]
+    dist, axis = distance_from_singularity(frame, spline.evaluate(u))
+    r = len(knots)
+    if dist.min() >= target:
+        return spline, 0.0, np.zeros(r)
+    want = np.zeros(len(u))
+    axes = axis.copy()
+    bent = spline
+    for _ in range(ROUNDS):
+        deficit = np.maximum(target - dist, 0.0)
+        if not deficit.any():
+            break
+        want = want + 1.2 * deficit
+        # per joint, the strongest wish among the samples within the bump's reach, and its direction
+        gap = (knots[:, None] - u[None, :]) / WIDTH
+        bump = np.where(np.abs(gap) < 1, (1 - gap**2) ** 3, 0.0) * want[None, :]
+        k = np.argmax(bump, axis=1)
+        eps = bump[np.arange(r), k]
+        eps[[0, -1]] = 0.0
+        rho = eps[:, None] * axes[k]
+        bent = _bent(spline, rho, frame)
+        dist, _ = distance_from_singularity(frame, bent.evaluate(u))
+    if dist.min() < wrist.singularity_margin:
+        raise InputError(f"the path cannot be bent out of the wrist's singularity margin "
+                         f"({np.degrees(wrist.singularity_margin):.1f} deg) without moving its first or last "
+                         "waypoint: move that waypoint away from the singularity")
+    grid = np.union1d(u, knots)
+    moved = 2.0 * sphere.distance(bent.evaluate(grid), spline.evaluate(grid)).max()
+    return bent, float(moved), eps
