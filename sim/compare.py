@@ -1,4 +1,4 @@
-"""The same waypoints planned four ways and run through the MuJoCo wrist.
+"""The same waypoints planned five ways and run through the MuJoCo wrist.
 
 Methods (all on the waypoint times that trajgen's default plan chose, so only the curve differs):
 
@@ -9,6 +9,9 @@ Methods (all on the waypoint times that trajgen's default plan chose, so only th
   first and second derivatives are the *body*-frame rate :math:`\\omega_b` and its derivative (checked
   numerically against :math:`2 q^{*} \\otimes \\dot q`); the world-frame values are :math:`\\omega = R\\omega_b`
   and :math:`\\alpha = R\\dot\\omega_b + \\omega \\times R\\omega_b = R\\dot\\omega_b`.
+* ``bounded`` — :func:`trajgen.plan` with ``max_deviation`` (default :data:`BOUNDED_DEG`): geodesics with
+  blend zones at the corners, timed from the limits on its own path (so its duration differs); untimed
+  waypoints only, a timed file reports it as not applicable.
 * ``slerp`` — ``scipy`` ``Slerp``: geodesic segments at constant world-frame
   :math:`\\omega_i = \\log(R_{i+1} R_i^{T}) / (t_{i+1} - t_i)`; :math:`\\alpha = 0` except at the sample where a
   waypoint is crossed, which carries the velocity jump as :math:`\\Delta\\omega \\cdot \\text{rate}` (the
@@ -36,7 +39,9 @@ from trajgen.errors import InfeasibleSplineError, UnreachableError
 from trajgen.io import write_atomic
 from trajgen.robot import Wrist, load_wrist
 
-METHODS = ("hermite5", "paper", "rotation_spline", "slerp")
+METHODS = ("hermite5", "paper", "rotation_spline", "slerp", "bounded")
+#: the bounded row's max_deviation when none is given, degrees
+BOUNDED_DEG = 2.0
 
 
 @dataclasses.dataclass
@@ -97,8 +102,8 @@ def peak_jerk(traj: Trajectory) -> float:
 
 
 def compare(quats, times=None, *, rate: float = 500.0, wrist: Wrist | None = None, max_angular_velocity=None,
-            max_angular_acceleration=None, dwell=None) -> CompareResult:
-    """Plan ``quats`` ((N, 4), scalar-first) four ways (see the module docstring), verify each on ``wrist``
+            max_angular_acceleration=None, dwell=None, max_deviation=None) -> CompareResult:
+    """Plan ``quats`` ((N, 4), scalar-first) five ways (see the module docstring), verify each on ``wrist``
     (default: the shipped one), return the table. ``times``, the limits and ``dwell`` mean what they mean for
     :func:`trajgen.plan`, which makes the ``hermite5`` row; the other methods run through the waypoint times
     it reports (:func:`held_waypoints`)."""
@@ -108,6 +113,7 @@ def compare(quats, times=None, *, rate: float = 500.0, wrist: Wrist | None = Non
     wrist = wrist if wrist is not None else load_wrist()
     default = trajgen.plan(quats, times, rate=rate, wrist=wrist, max_angular_velocity=max_angular_velocity,
                            max_angular_acceleration=max_angular_acceleration, dwell=dwell)
+    original = quats
     quats, _ = held_waypoints(quats, dwell)
     knots = np.asarray(default.info["waypoint_times"], float)
     trajectories: dict = {"hermite5": default}
@@ -117,6 +123,13 @@ def compare(quats, times=None, *, rate: float = 500.0, wrist: Wrist | None = Non
         "rotation_spline": lambda: rotation_spline_trajectory(quats, knots, rate),
         "slerp": lambda: slerp_trajectory(quats, knots, rate),
     }
+    bound = np.radians(BOUNDED_DEG) if max_deviation is None else float(max_deviation)
+    if times is None:
+        builders["bounded"] = lambda: trajgen.plan(
+            original, rate=rate, wrist=wrist, max_angular_velocity=max_angular_velocity,
+            max_angular_acceleration=max_angular_acceleration, dwell=dwell, max_deviation=bound)
+    else:
+        errors["bounded"] = "not applicable: max_deviation plans from limits, and these waypoints have times"
     for name, build in builders.items():
         try:
             traj = build()
@@ -144,6 +157,9 @@ def compare(quats, times=None, *, rate: float = 500.0, wrist: Wrist | None = Non
                    max_error_deg=rep.max_orientation_error_deg, rms_error_deg=rep.rms_orientation_error_deg,
                    peak_torque_nm=rep.peak_torque_overall_nm, peak_joint_velocity=rep.peak_joint_speed_overall_rad_s,
                    peak_angular_jerk=peak_jerk(traj), duration_s=traj.duration)
+        if name == "bounded":
+            row.update(max_deviation_deg=float(np.degrees(bound)),
+                       deviation_used_deg=float(np.degrees(max(traj.info["bounded"]["deviation_used"]))))
         rows.append(row)
     return CompareResult(rows=rows, trajectories=trajectories, reports=reports, waypoint_times=knots)
 
@@ -183,7 +199,7 @@ def plot_comparison(result: CompareResult, path) -> None:
     axes[2].set_xlabel("time (s)")
     for ax in axes:
         ax.legend(fontsize=8)
-    fig.suptitle("Same waypoints, four planners, simulated wrist", fontsize=10)
+    fig.suptitle("Same waypoints, five planners, simulated wrist", fontsize=10)
     fig.tight_layout()
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=110)

@@ -254,12 +254,15 @@ def test_scipy_baselines_are_world_frame_and_consistent():
     assert np.max(np.abs(tr.alpha[np.all(np.abs(tr.t[:, None] - times) > 2e-3, axis=1)])) == 0.0
 
 
-def test_compare_four_methods(tmp_path):
+def test_compare_five_methods(tmp_path):
     from sim.compare import compare, format_table, plot_comparison
 
     res = compare(_waypoints(), rate=500.0, wrist=WRIST, max_angular_velocity=2.0, max_angular_acceleration=10.0)
     rows = {r["method"]: r for r in res.rows}
-    assert list(rows) == ["hermite5", "paper", "rotation_spline", "slerp"]
+    assert list(rows) == ["hermite5", "paper", "rotation_spline", "slerp", "bounded"]
+    # the bounded row is timed on its own path, within its bound of the polygon
+    b = rows.pop("bounded")
+    assert b["status"] == "ok" and b["deviation_used_deg"] <= b["max_deviation_deg"] == 2.0
     h = rows["hermite5"]
     assert h["status"] == "ok" and h["passed"] and h["max_error_deg"] < 1.0
     s = rows["slerp"]

@@ -41,6 +41,12 @@ def build_parser() -> argparse.ArgumentParser:
                      help=f"wrist YAML: joint columns, joint limits respected (default: shipped {SHIPPED_WRIST})")
     arm.add_argument("--no-wrist", action="store_true", help="plan the tool orientation only, no joint columns")
     pl.add_argument("--method", default=None, help="spline construction (default: hermite5)")
+    pl.add_argument("--max-deviation-deg", type=float, default=None, metavar="DEG",
+                    help="untimed waypoints: blend the corners, the path within DEG of the geodesic polygon "
+                         "(default: the file's max_deviation_deg, else interpolate)")
+    pl.add_argument("--smoothing-deg", type=float, default=None, metavar="DEG",
+                    help="timed recordings: a least-jerk fit within DEG of every waypoint "
+                         "(default: the file's smoothing_deg, else interpolate)")
     _model_arguments(pl, "plan for the wrist of this MuJoCo model (limits from --wrist)")
     pl.set_defaults(impl="trajgen.app.plan_command")
 
@@ -73,13 +79,15 @@ def build_parser() -> argparse.ArgumentParser:
                     help="slow the trajectory down (0 < s <= 1), resampled exactly at the control rate")
     st.set_defaults(impl="trajgen.app.stream_command")
 
-    co = sub.add_parser("compare", help="plan waypoints four ways and compare them on the wrist")
+    co = sub.add_parser("compare", help="plan waypoints five ways and compare them on the wrist")
     co.add_argument("waypoints", help="waypoints YAML file")
     co.add_argument("--rate", type=float, default=None,
                     help="control rate in Hz (default: the waypoint file's `rate:`, else 500)")
     co.add_argument("--wrist", default=None, help=f"wrist YAML (default: shipped {SHIPPED_WRIST})")
     co.add_argument("--figure", default=None, help="write the comparison figure (PNG)")
     co.add_argument("--json", default=None, help="write the comparison table as JSON")
+    co.add_argument("--max-deviation-deg", type=float, default=None, metavar="DEG",
+                    help="the bounded row's max_deviation (default: the file's max_deviation_deg, else 2)")
     co.set_defaults(impl="trajgen.app.compare_command")
 
     pa = sub.add_parser("paper", help="recompute the paper's Examples 1 and 2 beside the published values")

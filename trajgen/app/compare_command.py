@@ -1,4 +1,4 @@
-"""``trajgen compare WAYPOINTS.yaml``: the four planners side by side on the MuJoCo wrist (exit 0; 2 on bad
+"""``trajgen compare WAYPOINTS.yaml``: the five planners side by side on the MuJoCo wrist (exit 0; 2 on bad
 input, writing nothing). The waypoints are planned as ``trajgen plan`` plans them — their times, or their
 limits and dwells — at ``--rate`` (default: the file's ``rate:``, else 500 Hz)."""
 
@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import json
 
+from trajgen.app.plan_command import path_options
 from trajgen.app.verify_command import check_output
 from trajgen.io import write_atomic
 from trajgen.robot.wrist import load_wrist
@@ -26,7 +27,8 @@ def run(args) -> int:
 
     result = compare(wp.quats, wp.times, rate=rate, wrist=wrist, dwell=wp.dwell or None,
                      max_angular_velocity=wp.limits.get("angular_velocity"),
-                     max_angular_acceleration=wp.limits.get("angular_acceleration"))
+                     max_angular_acceleration=wp.limits.get("angular_acceleration"),
+                     max_deviation=path_options(args).get("max_deviation", wp.path_options.get("max_deviation")))
     print(format_table(result))
     if json_path is not None:
         write_atomic(json_path, json.dumps(result.to_json(), indent=2) + "\n")

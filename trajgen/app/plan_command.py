@@ -19,6 +19,19 @@ from trajgen.errors import InputError
 from trajgen.io import check_writable
 
 
+def path_options(args) -> dict:
+    """``--max-deviation-deg`` and ``--smoothing-deg`` as planner keywords in rad (only those given: the
+    waypoint file's own values stand otherwise)."""
+    out = {}
+    for flag, key in (("max_deviation_deg", "max_deviation"), ("smoothing_deg", "smoothing")):
+        value = getattr(args, flag, None)
+        if value is not None:
+            if not np.isfinite(value) or value < 0:
+                raise InputError(f"--{flag.replace('_', '-')} must be a non-negative angle in degrees, got {value}")
+            out[key] = float(np.radians(value))
+    return out
+
+
 def run(args) -> int:
     from trajgen.io.trajectory import write_samples
     from trajgen.io.waypoints import load_waypoints
@@ -35,7 +48,7 @@ def run(args) -> int:
 
         wrist = model_wrist(model, wrist)[1]
     # the plan is sampled and written piece by piece: memory stays bounded however long the motion
-    spline = wps.plan_spline(rate=args.rate, wrist=wrist, method=args.method)
+    spline = wps.plan_spline(rate=args.rate, wrist=wrist, method=args.method, **path_options(args))
     rate = spline.info["rate_hz"]
     count = spline.sample_count(rate)
     write_samples(out, spline.iter_samples(rate, wrist=wrist), total=count, progress=True)
@@ -45,6 +58,19 @@ def run(args) -> int:
         line += f" ({timing['ratio_to_lower_bound']:.2f}× the trapezoid bound {timing['lower_bound_s']:.3f} s)"
     line += ", tool only" if wrist is None else f", joints of {wrist.source}"
     print(f"{line} → {out}", file=sys.stderr)
+    bounded = spline.info.get("bounded")
+    if bounded:
+        used = np.degrees(max(bounded["deviation_used"]))
+        line = f"max_deviation {np.degrees(bounded['max_deviation']):g} deg: {used:.3g} deg used at most"
+        if bounded.get("singularity_room"):
+            line += ", " + "; ".join(f"{np.degrees(r['deviation']):.3g} deg of room around the wrist "
+                                     f"singularity on legs {r['legs']}" for r in bounded["singularity_room"])
+        print(line, file=sys.stderr)
+    smoothing = spline.info.get("smoothing")
+    if smoothing:
+        print(f"smoothing {np.degrees(np.max(smoothing['smoothing'])):g} deg: residuals RMS "
+              f"{np.degrees(smoothing['residual_rms']):.3g} deg, max {np.degrees(smoothing['residual_max']):.3g} deg",
+              file=sys.stderr)
     over = spline.info.get("limit_violations")
     if over:
         what = ", ".join(f"{k} {max(np.atleast_1d(v['peak'])):.4g} > {min(np.atleast_1d(v['limit'])):.4g}"

@@ -14,6 +14,8 @@ Schema (unknown keys are rejected by name)::
     quat_order: wxyz                 # or xyzw (scipy's default order)
     normalize: false                 # true: accept quaternions whose norm is off 1 and normalise them
     rate: 500                        # optional default control rate, Hz
+    max_deviation_deg: 2.0           # untimed only: blend the corners, the path within 2° of the polygon
+    smoothing_deg: 1.5               # timed only: a least-jerk fit within 1.5° of every waypoint
 
 ``time`` is given for all waypoints or for none. A waypoint repeated with a later time is a dwell; with no
 times, use ``dwell``. Each waypoint has exactly one of quat / euler / matrix / rotvec.
@@ -29,7 +31,10 @@ import numpy as np
 from trajgen.errors import InputError
 from trajgen.io.validation import number
 
-TOP_KEYS = {"waypoints", "limits", "quat_order", "normalize", "rate", "name", "description"}
+TOP_KEYS = {"waypoints", "limits", "quat_order", "normalize", "rate", "name", "description", "max_deviation_deg",
+            "smoothing_deg"}
+#: top-level keys in degrees and the planner keywords (rad) they become
+PATH_KEYS = {"max_deviation_deg": "max_deviation", "smoothing_deg": "smoothing"}
 WAYPOINT_KEYS = {"quat", "euler", "matrix", "rotvec", "time", "dwell", "seq", "degrees", "label"}
 LIMIT_KEYS = {"angular_velocity", "angular_acceleration", "angular_jerk"}
 ORIENTATION_KEYS = ("quat", "euler", "matrix", "rotvec")
@@ -45,6 +50,8 @@ class Waypoints:
     limits: dict = dataclasses.field(default_factory=dict)
     rate: float | None = None
     labels: list = dataclasses.field(default_factory=list)
+    #: the file's path options as planner keywords in rad (``max_deviation``, ``smoothing``)
+    path_options: dict = dataclasses.field(default_factory=dict)
 
     def plan(self, rate=None, **options):
         """Plan these waypoints (see :func:`trajgen.plan`)."""
@@ -68,6 +75,8 @@ class Waypoints:
         options.setdefault("max_angular_velocity", self.limits.get("angular_velocity"))
         options.setdefault("max_angular_acceleration", self.limits.get("angular_acceleration"))
         options.setdefault("max_angular_jerk", self.limits.get("angular_jerk"))
+        for key, value in self.path_options.items():
+            options.setdefault(key, value)
         return {"rate": rate, "dwell": self.dwell or None, **options}
 
 
@@ -197,7 +206,8 @@ def parse_waypoints(doc, source="waypoints") -> Waypoints:
         raise InputError(f"{source}: waypoints have no times, so `limits` needs angular_velocity and "
                          "angular_acceleration (rad/s, rad/s²)")
     rate = _number(doc["rate"], source, "rate", positive=True) if "rate" in doc else None
-    return Waypoints(quats=q, times=t, dwell=dwell, limits=lim, rate=rate, labels=labels)
+    path = {PATH_KEYS[k]: np.radians(_number(doc[k], source, k, nonnegative=True)) for k in PATH_KEYS if k in doc}
+    return Waypoints(quats=q, times=t, dwell=dwell, limits=lim, rate=rate, labels=labels, path_options=path)
 
 
 def load_waypoints(path) -> Waypoints:

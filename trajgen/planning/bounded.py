@@ -4,7 +4,7 @@ Each rest-to-rest stretch (between dwells and the corners where the motion must 
 timed by :func:`trajgen.planning.timing.time_geometric`: the time-optimal speed profile on the path, averaged
 into a C² law.
 
-Without a jerk limit α must still ramp at the control rate (its step between samples at most
+Without a jerk limit (tool or joints) α must still ramp at the control rate (its step between samples at most
 :data:`ALPHA_STEP` of α_max). α = α_u u̇² + ω_u ü changes through both terms:
 
 * the averaged law's ü changes by at most (max ü* − min ü*) Δt / τ per sample Δt, and |ω_u| |ü*| ≤ α_max, so
@@ -25,7 +25,7 @@ import dataclasses
 import numpy as np
 
 from trajgen.errors import InputError
-from trajgen.planning.timing import sample_rates, time_geometric
+from trajgen.planning.timing import jerk_limited, sample_rates, time_geometric
 from trajgen.splines.blended import stretches, zone_lengths
 
 #: the smallest averaging window, in control samples (see the module docstring)
@@ -109,7 +109,7 @@ def bounded_pieces(q, limits, wrist, holds, max_deviation, rate):
         count = 1
     for lo, hi, path in parts:
         piece, info = time_geometric(path.spline, path.grid_u, limits, wrist=wrist, min_window=ALPHA_SAMPLES / rate)
-        if limits.max_angular_jerk is None:
+        if not jerk_limited(limits, wrist):  # a jerk limit (tool or joints) bounds the steps of α itself
             piece, info["alpha_ramp_slowdown"] = _ramped(piece, limits, rate)
         info["waypoints"] = [lo, hi]
         pieces.append(piece)
