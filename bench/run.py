@@ -165,6 +165,7 @@ def optional_section() -> str:
 
 def sections():
     """The bench's parts in order: functions returning markdown. A part is one line here."""
+    import bounded_bench
     import smooth_bench
     import speed_bench
     import stream_bench
@@ -176,6 +177,7 @@ def sections():
         smooth_bench.section,
         timing_section,
         timing_bench.section,
+        bounded_bench.section,
         stream_bench.section,
         optional_section,
     ]

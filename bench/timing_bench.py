@@ -58,15 +58,21 @@ def hemisphere(n):
 
 def toppra_duration(q, w, a, wrist=None):
     """toppra's optimal time on the planner's path through ``q`` (see the module docstring)."""
+    q = quat.align_signs(q)
+    dense, _ = timing.densify(q)
+    path, point_u = timing.geometric_path(dense)
+    return toppra_on_path(path, point_u, w, a, wrist)
+
+
+def toppra_on_path(path, point_u, w, a, wrist=None):
+    """toppra's optimal time along any geometric path γ(u) (``derivatives(u, 2)``) over the knots ``point_u``,
+    on the planner's own grid for it."""
     import toppra as ta
     import toppra.algorithm as algo
     import toppra.constraint as constraint
 
     from trajgen.robot.kinematics import inverse_kinematics, joint_rates
 
-    q = quat.align_signs(q)
-    dense, _ = timing.densify(q)
-    path, point_u = timing.geometric_path(dense)
     limits = timing.Limits(w, a)
     rates, _ = timing.refined_profile(path, point_u, timing._bounds(limits, wrist, 1.0, 1.0), wrist)
     d, _ = hemisphere(DIRECTIONS)

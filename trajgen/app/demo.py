@@ -13,7 +13,9 @@ found through the package, :func:`trajgen.io.config_path`, so the demo runs from
    classes as ``trajgen stream --emulate``) at the trajectory's own rate → ``stream_log.csv``, ``stream.json``.
 4. **compare** hermite5, the paper's recursion, scipy RotationSpline and Slerp (:func:`sim.compare.compare`:
    the waypoints timed from the limits, dwell included, by hermite5 — the trajectory that is sent — and the
-   others through the same waypoint times, the held waypoint twice) → ``comparison.json``, ``profiles.png``.
+   others through the same waypoint times, the held waypoint twice) → ``comparison.json``, ``profiles.png``;
+   and the **bounded** variant of the tour (``max_deviation`` 2°: geodesics with blend zones at the corners,
+   timed from the same limits on its own path), simulated alike.
 5. figures (``sphere.png``, the paper's examples), the **video** ``wrist.mp4`` (+ ``wrist_poster.png``), and
    ``report.html``.
 
@@ -372,7 +374,8 @@ def run(args) -> int:
         row["metrics"] = metrics.get(row["method"])
     write_atomic(out / "comparison.json", json.dumps(comparison, indent=2, default=float) + "\n")
     profile_figure(out / "profiles.png", result.trajectories, limits=lim, knots=result.waypoint_times,
-                   title="The demo waypoints planned four ways on the same times: commanded tool speed and acceleration")
+                   title="The demo waypoints planned five ways (four on the same times, bounded on its own): "
+                         "commanded tool speed and acceleration")
     stage_s["compare"] = time.perf_counter() - t0
 
     # ---- figures, video, report
@@ -406,6 +409,7 @@ def run(args) -> int:
          + (f" (attempt {stream['attempts']}: the first stopped on a host overrun)" if stream["attempts"] > 1 else "")),
         ("compare", bool(rows.get("hermite5", {}).get("passed")), "hermite5 " +
          ("passes" if rows.get("hermite5", {}).get("passed") else "fails") + " on the simulated wrist"),
+        ("bounded", bool(rows.get("bounded", {}).get("passed")), bounded_summary(rows.get("bounded", {}), traj)),
     ]
     passed = all(ok for _, ok, _ in checks)
     total = time.perf_counter() - wall0
@@ -416,6 +420,16 @@ def run(args) -> int:
     write_demo_report(ctx)
     print(summary(ctx))
     return 0 if passed else 1
+
+
+def bounded_summary(row, traj) -> str:
+    """One line on the bounded variant: its bound, the deviation it used, its duration against the sent plan's."""
+    if row.get("status") != "ok":
+        return row.get("status", "not run")
+    verdict = "passes" if row["passed"] else "fails: " + "; ".join(row.get("reasons") or [])[:120]
+    return (f"max_deviation {row['max_deviation_deg']:g}°: within it of the geodesic polygon, "
+            f"{row['deviation_used_deg']:.3g}° used at most, {row['duration_s']:.2f} s against hermite5's "
+            f"{traj.duration:.2f} s; {verdict} on the simulated wrist")
 
 
 def summary(c) -> str:
@@ -542,8 +556,12 @@ def write_demo_report(c) -> None:
                  "through the x axis)."))))
     comp = table(["method", "peak |ω| rad/s", "peak |α| rad/s²", "|ω(0)| rad/s", "max α step rad/s²",
                   "peak joint speed rad/s", "limits respected", "sim max err °", "sim peak τ N·m", "sim", "notes"],
-                 [mrow(n) for n in ("hermite5", "paper", "rotation_spline", "slerp")], numeric=range(1, 9))
-    sections.append(("Four ways to interpolate the same waypoints", comp + figure(
+                 [mrow(n) for n in ("hermite5", "paper", "rotation_spline", "slerp", "bounded")], numeric=range(1, 9))
+    bounded = next((ok_detail for name, _, ok_detail in c["checks"] if name == "bounded"), "")
+    comp += (f"<p><b>bounded</b> is the same tour with <code>max_deviation</code>: the path follows the geodesics "
+             f"between the waypoints and blends each corner inside a zone, never farther than the bound from the "
+             f"geodesic polygon ({esc(bounded)}). See docs/bounded.md.</p>")
+    sections.append(("Five ways to plan the same waypoints", comp + figure(
         out, "profiles.png", "(b) |ω| and |α| of each method's command: the waypoints timed from the limits, dwell included, by "
         "trajgen and the same waypoint times for the others (dotted red: the limits; grey: waypoint times). "
         "Slerp's |α| is an impulse at every waypoint (clipped; peak in the legend).")))

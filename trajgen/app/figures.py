@@ -8,6 +8,10 @@ display. Every function returns the path it wrote.
 * :func:`profile_figure` — |ω| and |α| over time for several trajectories, with the limits.
 * :func:`bezier_on_s2` — dense samples and control polygon of a :class:`~trajgen.curves.piecewise.BezierSpline` on S².
 * :func:`tool_axis_path` — the image of a body axis under a quaternion path (the tool axis on S²).
+* :func:`blended_corner_figure` — one corner of a bounded path (``max_deviation``): the geodesic legs, the
+  blend zones for several bounds, and the speed along the path against stopping at the corner.
+
+``python -m trajgen.app.figures blended-corner OUT.png`` writes that figure (the docs build runs it).
 """
 
 from __future__ import annotations
@@ -187,3 +191,58 @@ def stream_figure(path, log_csv) -> Path | None:
     ax.set_title("Streamed to the emulated Dynamixel servos: goals vs read-back positions", fontsize=10)
     fig.tight_layout()
     return _save(fig, path)
+
+
+def blended_corner_figure(path, bounds_deg=(2.0, 5.0, 10.0), turn_deg=90.0, leg_deg=80.0) -> Path:
+    """Left: one corner in the rotation-vector chart at the corner waypoint (geodesics through it are straight
+    lines there): legs along z and y, the blended paths for ``bounds_deg``, a circle of each bound around
+    the corner. Right: |ω| along the 5° path against stopping at the corner (max_deviation 0), same limits."""
+    from scipy.spatial.transform import Rotation
+
+    from trajgen.planning.planner import plan
+    from trajgen.splines.blended import stretches, zone_lengths
+
+    plt = _plt()
+    lead = np.radians(leg_deg)
+    turn = np.radians(turn_deg)
+    axis_out = np.array([0.0, np.sin(turn), np.cos(turn)])  # turned by `turn` from going straight on along z
+    rv = np.array([[0.0, 0.0, -lead], [0.0, 0.0, 0.0], lead * axis_out])
+    q = Rotation.from_rotvec(rv).as_quat(scalar_first=True)
+    fig, (ax, ax2) = plt.subplots(1, 2, figsize=(10, 4.4))
+    ax.plot(np.degrees(rv[:, 1]), np.degrees(rv[:, 2]), "k-", lw=1, label="geodesic polygon")
+    ax.plot(np.degrees(rv[:, 1]), np.degrees(rv[:, 2]), "ko", ms=4)
+    for deg in bounds_deg:
+        zones = zone_lengths(q, np.radians(deg))
+        (_, _, blended), = stretches(q, zones)
+        u = np.linspace(0.0, blended.spline.knots[-1], 800)
+        chart = Rotation.from_quat(blended.spline.evaluate(u), scalar_first=True).as_rotvec()
+        line, = ax.plot(np.degrees(chart[:, 1]), np.degrees(chart[:, 2]), lw=1.5,
+                        label=f"max_deviation {deg:g}° (zone {np.degrees(2 * zones.length[1]):.1f}° of each leg)")
+        circle = np.linspace(0, 2 * np.pi, 100)
+        ax.plot(deg * np.cos(circle), deg * np.sin(circle), ":", color=line.get_color(), lw=0.8)
+    ax.set_aspect("equal")
+    ax.set_xlim(-0.15 * leg_deg, 0.6 * leg_deg)
+    ax.set_ylim(-0.6 * leg_deg, 0.15 * leg_deg)
+    ax.set_xlabel("rotation vector y (deg), chart at the corner")
+    ax.set_ylabel("rotation vector z (deg)")
+    ax.legend(fontsize=7, loc="lower left")
+    ax.set_title(f"A {turn_deg:g}° corner between {leg_deg:g}° legs", fontsize=9)
+    limits = dict(max_angular_velocity=1.5, max_angular_acceleration=6.0)
+    for deg, style in ((5.0, "-"), (0.0, "--")):
+        traj = plan(q, rate=500.0, max_deviation=np.radians(deg), **limits)
+        label = f"max_deviation {deg:g}°: {traj.duration:.2f} s" if deg else f"stop at the corner: {traj.duration:.2f} s"
+        ax2.plot(traj.t, np.linalg.norm(traj.omega, axis=1), style, lw=1.2, label=label)
+    ax2.set_xlabel("time (s)")
+    ax2.set_ylabel("|ω| (rad/s)")
+    ax2.legend(fontsize=8)
+    ax2.set_title("|ω| along the path (|ω| ≤ 1.5 rad/s, |α| ≤ 6 rad/s²)", fontsize=9)
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+if __name__ == "__main__":
+    import sys
+
+    if len(sys.argv) != 3 or sys.argv[1] != "blended-corner":
+        sys.exit("usage: python -m trajgen.app.figures blended-corner OUT.png")
+    print(blended_corner_figure(sys.argv[2]))
