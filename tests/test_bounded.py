@@ -225,3 +225,43 @@ def test_a_roll_pitch_roll_wrist_bends_around_its_singularity_within_the_bound()
         for k in (0, -1):
             assert 2 * np.arccos(min(1.0, abs(traj.q[k] @ q[k]))) <= 1e-7
     assert refusals and all("max_deviation" in r and "\n" not in r for r in refusals)
+
+
+# ------------------------------------------------------------------------------------------ command line
+def _write_waypoints(path, q, **top):
+    import yaml
+
+    doc = {"waypoints": [{"quat": [float(x) for x in w]} for w in q], **top}
+    path.write_text(yaml.safe_dump(doc))
+    return path
+
+
+def test_plan_command_and_waypoint_file_take_the_bound(tmp_path, capsys):
+    from trajgen.app import cli
+    from trajgen.io.trajectory import Trajectory
+
+    q = quat.align_signs(coarse_walk(np.random.default_rng(4), 6))
+    limits = {"angular_velocity": 1.5, "angular_acceleration": 6.0}
+    wp = _write_waypoints(tmp_path / "wp.yaml", q, limits=limits, rate=200)
+    out = tmp_path / "t.csv"
+    assert cli.main(["plan", str(wp), "--no-wrist", "--max-deviation-deg", "3", "-o", str(out)]) == 0
+    assert "max_deviation 3 deg" in capsys.readouterr().err
+    assert polygon_stray(Trajectory.load(out).q, q) <= np.radians(3.0) * (1 + 1e-6)
+    # the file's own max_deviation_deg, when the command line gives none
+    wp2 = _write_waypoints(tmp_path / "wp2.yaml", q, limits=limits, rate=200, max_deviation_deg=1.0)
+    assert cli.main(["plan", str(wp2), "--no-wrist", "-o", str(out)]) == 0
+    assert polygon_stray(Trajectory.load(out).q, q) <= np.radians(1.0) * (1 + 1e-6)
+    assert "max_deviation 1 deg" in capsys.readouterr().err
+    # bad values and options that do not apply: one line, exit 2, nothing written
+    out.unlink()
+    for extra in (["--max-deviation-deg", "-1"], ["--smoothing-deg", "2"]):
+        assert cli.main(["plan", str(wp), "--no-wrist", *extra, "-o", str(out)]) == 2
+        err = capsys.readouterr().err
+        assert err.count("\n") == 1 and "error:" in err and not out.exists()
+    import yaml
+
+    timed = tmp_path / "timed.yaml"
+    timed.write_text(yaml.safe_dump({"waypoints": [{"quat": [float(x) for x in w], "time": float(i)}
+                                                   for i, w in enumerate(q)], "max_deviation_deg": 2.0}))
+    assert cli.main(["plan", str(timed), "--rate", "100", "--no-wrist", "-o", str(out)]) == 2
+    assert "leave out the times" in capsys.readouterr().err and not out.exists()
