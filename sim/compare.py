@@ -158,8 +158,7 @@ def compare(quats, times=None, *, rate: float = 500.0, wrist: Wrist | None = Non
                    peak_torque_nm=rep.peak_torque_overall_nm, peak_joint_velocity=rep.peak_joint_speed_overall_rad_s,
                    peak_angular_jerk=peak_jerk(traj), duration_s=traj.duration)
         if name == "bounded":
-            row.update(max_deviation_deg=float(np.degrees(bound)),
-                       deviation_used_deg=float(np.degrees(max(traj.info["bounded"]["deviation_used"]))))
+            row.update(limits={"max_deviation": bound}, peak_deviation=max(traj.info["bounded"]["deviation_used"]))
         rows.append(row)
     return CompareResult(rows=rows, trajectories=trajectories, reports=reports, waypoint_times=knots)
 

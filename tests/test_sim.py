@@ -262,7 +262,7 @@ def test_compare_five_methods(tmp_path):
     assert list(rows) == ["hermite5", "paper", "rotation_spline", "slerp", "bounded"]
     # the bounded row is timed on its own path, within its bound of the polygon
     b = rows.pop("bounded")
-    assert b["status"] == "ok" and b["deviation_used_deg"] <= b["max_deviation_deg"] == 2.0
+    assert b["status"] == "ok" and b["peak_deviation"] <= b["limits"]["max_deviation"] == pytest.approx(np.radians(2.0))
     h = rows["hermite5"]
     assert h["status"] == "ok" and h["passed"] and h["max_error_deg"] < 1.0
     s = rows["slerp"]

@@ -70,7 +70,7 @@ def test_noisy_recordings_are_closer_to_the_truth_and_no_rougher(seed):
     at = Rotation.from_quat(spline.quaternions(t), scalar_first=True)
     res = (at * Rotation.from_quat(q, scalar_first=True).inv()).magnitude()
     assert np.allclose(res, info["residuals"], atol=1e-9)
-    assert res.max() <= tolerance * (1 + 1e-9) and info["residual_max"] == pytest.approx(res.max(), abs=1e-9)
+    assert res.max() <= tolerance * (1 + 1e-9) and info["peak_residual"] == pytest.approx(res.max(), abs=1e-9)
 
 
 def test_a_tight_tolerance_holds_at_every_waypoint():

@@ -427,8 +427,8 @@ def bounded_summary(row, traj) -> str:
     if row.get("status") != "ok":
         return row.get("status", "not run")
     verdict = "passes" if row["passed"] else "fails: " + "; ".join(row.get("reasons") or [])[:120]
-    return (f"max_deviation {row['max_deviation_deg']:g}°: within it of the geodesic polygon, "
-            f"{row['deviation_used_deg']:.3g}° used at most, {row['duration_s']:.2f} s against hermite5's "
+    return (f"max_deviation {np.degrees(row['limits']['max_deviation']):g}°: within it of the geodesic polygon, "
+            f"{np.degrees(row['peak_deviation']):.3g}° used at most, {row['duration_s']:.2f} s against hermite5's "
             f"{traj.duration:.2f} s; {verdict} on the simulated wrist")
 
 

@@ -61,7 +61,7 @@ def run(args) -> int:
     bounded = spline.info.get("bounded")
     if bounded:
         used = np.degrees(max(bounded["deviation_used"]))
-        line = f"max_deviation {np.degrees(bounded['max_deviation']):g} deg: {used:.3g} deg used at most"
+        line = f"max_deviation {np.degrees(bounded['limits']['max_deviation']):g} deg: {used:.3g} deg used at most"
         if bounded.get("singularity_room"):
             line += ", " + "; ".join(f"{np.degrees(r['deviation']):.3g} deg of room around the wrist "
                                      f"singularity on legs {r['legs']}" for r in bounded["singularity_room"])
@@ -69,7 +69,7 @@ def run(args) -> int:
     smoothing = spline.info.get("smoothing")
     if smoothing:
         print(f"smoothing {np.degrees(np.max(smoothing['smoothing'])):g} deg: residuals RMS "
-              f"{np.degrees(smoothing['residual_rms']):.3g} deg, max {np.degrees(smoothing['residual_max']):.3g} deg",
+              f"{np.degrees(smoothing['rms_residual']):.3g} deg, peak {np.degrees(smoothing['peak_residual']):.3g} deg",
               file=sys.stderr)
     over = spline.info.get("limit_violations")
     if over:

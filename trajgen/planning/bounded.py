@@ -119,7 +119,7 @@ def bounded_pieces(q, limits, wrist, holds, max_deviation, rate):
     if holds.get(n - 1, 0) > 0:
         index.append(count)
     gaps = [holds.get(0, 0.0), *(holds.get(c, 0.0) for c in cuts), holds.get(n - 1, 0.0)]
-    report = {"max_deviation": float(max_deviation), "deviation_used": zones.deviation.tolist(),
+    report = {"limits": {"max_deviation": float(max_deviation)}, "deviation_used": zones.deviation.tolist(),
               "zone_length": (2.0 * zones.length).tolist(), "stops": [int(i) for i in np.flatnonzero(zones.stop)]}
     if room:
         report["singularity_room"] = room

@@ -27,8 +27,10 @@ differences (on pure noise each is σ times a unit-norm weight vector), robustly
 
 **The tolerance** (rotation angle per waypoint) is a hard bound: where a waypoint is farther than it from
 the path, its weight grows by 4 (r_i / tol_i)² and the fit is solved again, until none is (weights → ∞
-interpolate, so this ends). The report gives the tolerance, the residuals (rotation angles
-2 d_{S³}(q(t_i), y_i)), their RMS and maximum, λ and the noise estimate.
+interpolate, so this ends). The report (``info["smoothing"]``) gives the tolerance
+``smoothing``, the ``residuals`` (rotation angles 2 d_{S³}(q(t_i), y_i)), ``rms_residual``,
+``peak_residual``, λ (``penalty_weight``), the noise estimate ``rms_noise`` (rotation angle) and the
+``tolerance_rounds``.
 """
 
 from __future__ import annotations
@@ -219,8 +221,8 @@ def smooth(q, t, tolerance) -> Smoothed:
                          f"tolerance {np.degrees(tolerance[i]):.3g} deg: raise the tolerance")
     path = SmoothedPath(BSpline(fit.knots + t[0], c, DEGREE), t.copy())
     info = {"smoothing": tolerance.tolist() if np.ptp(tolerance) else float(tolerance[0]),
-            "residual_rms": float(np.sqrt(np.mean(r**2))), "residual_max": float(r.max()),
-            "residuals": r.tolist(), "lambda": lam, "noise_rms": float(2.0 * np.sqrt(sigma2)),
+            "rms_residual": float(np.sqrt(np.mean(r**2))), "peak_residual": float(r.max()),
+            "residuals": r.tolist(), "penalty_weight": lam, "rms_noise": float(2.0 * np.sqrt(sigma2)),
             "tolerance_rounds": rounds}
     path.info.update(method="smoothed", smoothing=info)
     return Smoothed(path, r, info)
