@@ -52,8 +52,8 @@ def test_demo_exit_and_summary(demo_run):
     lines = text.strip().splitlines()
     assert 6 <= len(lines) <= 14, text
     assert rc == 0, text
-    assert lines[-1].startswith("trajgen demo: PASS (5/5 checks)"), text
-    for name in ("plan", "simulate", "timed", "stream", "compare"):
+    assert lines[-1].startswith("trajgen demo: PASS (6/6 checks)"), text
+    for name in ("plan", "simulate", "timed", "stream", "compare", "bounded"):
         assert re.search(rf"^  {name}\s+PASS  \S", text, re.MULTILINE), (name, text)
     assert "FAIL" not in "\n".join(line for line in lines if not line.startswith("  methods")), text
 
@@ -71,7 +71,10 @@ def test_demo_files_and_json(demo_run):
     stream = json.loads((out / "stream.json").read_text())
     assert {"samples_total", "samples_sent", "achieved_rate_hz", "stop_reason", "emulated"} <= stream.keys()
     comp = json.loads((out / "comparison.json").read_text())
-    assert [m["method"] for m in comp["methods"]] == ["hermite5", "paper", "rotation_spline", "slerp"]
+    assert [m["method"] for m in comp["methods"]] == ["hermite5", "paper", "rotation_spline", "slerp", "bounded"]
+    # the bounded variant: timed on its own path, within its bound of the geodesic polygon
+    bounded = comp["methods"][-1]
+    assert bounded["status"] == "ok" and bounded["peak_deviation"] <= bounded["limits"]["max_deviation"]
     assert comp["methods"][0]["status"] == "ok" and "metrics" in comp["methods"][0]
     plan = json.loads((out / "plan.json").read_text())
     assert plan["checks"]["passed"] and plan["waypoints"] == 4
