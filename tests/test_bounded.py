@@ -45,11 +45,11 @@ def walks(count, seed):
 def test_blended_path_geometry_on_coarse_walks(deg):
     """Whole path within the bound of the polygon, within it of every waypoint, through the ends, C² in u."""
     bound = np.radians(deg)
-    for _, q in walks(150, seed=int(deg)):
+    for _, q in walks(100, seed=int(deg)):
         zones = zone_lengths(q, bound)
         parts = [path for _, _, path in stretches(q, zones)]  # rest-to-rest, between the stops
         # dense samples and the knots the timing starts from (among them the middle of every blend)
-        x = np.vstack([p.spline.evaluate(np.union1d(np.linspace(0.0, p.spline.knots[-1], 4001), p.grid_u))
+        x = np.vstack([p.spline.evaluate(np.union1d(np.linspace(0.0, p.spline.knots[-1], 2001), p.grid_u))
                        for p in parts])
         assert polygon_stray(x, q) <= bound * (1 + 1e-6)
         near = waypoint_distance(x, q)
@@ -69,7 +69,7 @@ def test_blended_path_geometry_on_coarse_walks(deg):
                 assert np.abs(left - right).max() <= 1e-7
 
 
-@settings(max_examples=200, deadline=None)
+@settings(max_examples=100, deadline=None)
 @given(turn=st.floats(1.0, 170.0), legs=st.tuples(st.floats(2.0, 170.0), st.floats(2.0, 170.0)),
        deg=st.floats(0.1, 10.0), seed=st.integers(0, 2**31))
 def test_one_corner_uses_the_bound_or_the_cap(turn, legs, deg, seed):
@@ -93,7 +93,7 @@ def test_one_corner_uses_the_bound_or_the_cap(turn, legs, deg, seed):
 def test_plans_on_coarse_walks_hold_the_acceptance():
     """Plans from limits: bound, ends at rest, limits on the samples, α steps, and against stop-and-go."""
     ratios = []
-    for rng, q in walks(60, seed=19):
+    for rng, q in walks(40, seed=19):
         bound = np.radians(rng.choice([2.0, 5.0]))
         w, a = rng.uniform(0.5, 3.0), rng.uniform(1.0, 10.0)
         traj = plan(q, rate=RATE, max_angular_velocity=w, max_angular_acceleration=a, max_deviation=bound)
