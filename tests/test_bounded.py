@@ -179,34 +179,59 @@ def pitch_room(wrist, q):
 
 
 def taught_sets_near_the_singularity(wrist, count, seed):
-    """Waypoints taught with the middle joint 12–45° from singular whose geodesic polygon passes 1–4.5° from
-    it: inside the 5° margin, reachable with 5° of deviation."""
+    """Waypoints taught with the middle joint 12–45° from singular (0° for proper Euler, ±90° for
+    Tait–Bryan) whose geodesic polygon passes 1–4.5° from it: inside the 5° margin, reachable with 5° of
+    deviation."""
+    from trajgen.robot.families import PROPER_EULER
     from trajgen.robot.kinematics import forward_kinematics
 
     rng = np.random.default_rng(seed)
     while count:
         n = int(rng.integers(3, 7))
-        j = np.column_stack([rng.uniform(-2, 2, n), rng.choice([-1, 1], n) * np.radians(rng.uniform(12, 45, n)),
-                             rng.uniform(-2, 2, n)])
+        offset = np.radians(rng.uniform(12, 45, n))
+        middle = rng.choice([-1, 1], n) * (offset if wrist.family == PROPER_EULER else np.pi / 2 - offset)
+        j = np.column_stack([rng.uniform(-2, 2, n), middle, rng.uniform(-2, 2, n)])
         q = quat.align_signs(forward_kinematics(wrist, j))
         s = np.linspace(0.0, 1.0, 400)[:, None]
         # the polygon, densely (slerp by scipy's formula-free route: the geodesic of each pair)
         legs = [Rotation.from_quat(q[i], scalar_first=True) * Rotation.from_rotvec(
             s * (Rotation.from_quat(q[i], scalar_first=True).inv() *
                  Rotation.from_quat(q[i + 1], scalar_first=True)).as_rotvec()) for i in range(n - 1)]
-        closest = pitch_room(wrist, Rotation.concatenate(legs).as_quat(scalar_first=True)).min()
+        closest = middle_joint_room(wrist, Rotation.concatenate(legs).as_quat(scalar_first=True)).min()
         if np.radians(1.0) < closest < np.radians(4.5):
             count -= 1
             yield q, closest
 
 
-def test_a_roll_pitch_roll_wrist_bends_around_its_singularity_within_the_bound():
+def yaw_pitch_roll_wrist():
+    """The shipped Tait–Bryan wrist, joint ranges and jerk limits lifted (the bend is what is tested)."""
+    import dataclasses
+
+    from trajgen.robot.wrist import load_wrist
+
+    return dataclasses.replace(load_wrist(), max_joint_jerk=None,
+                               ranges=[[-np.inf, np.inf]] * 3)
+
+
+def middle_joint_room(wrist, q):
+    """The middle joint's distance from its singular values along q: scipy for the x–y–x wrist (see
+    :func:`pitch_room`), the planner's inverse kinematics otherwise (checked against MuJoCo elsewhere)."""
+    from trajgen.robot.families import PROPER_EULER
+    from trajgen.robot.kinematics import inverse_kinematics, singularity_distance
+
+    if wrist.family == PROPER_EULER:
+        return pitch_room(wrist, q)
+    return singularity_distance(wrist, inverse_kinematics(wrist, q))
+
+
+@pytest.mark.parametrize("make_wrist", [rpr_wrist, yaw_pitch_roll_wrist])
+def test_a_wrist_bends_around_its_singularity_within_the_bound(make_wrist):
     from trajgen.errors import UnreachableError
 
-    wrist = rpr_wrist()
+    wrist = make_wrist()
     bound = np.radians(5.0)
     refusals = []
-    for q, closest in taught_sets_near_the_singularity(wrist, 6, seed=0):
+    for q, closest in taught_sets_near_the_singularity(wrist, 4, seed=0):
         # the interpolating default takes its own path: where that enters the margin, the refusal names the option
         try:
             plan(q, rate=RATE, max_angular_velocity=2.0, max_angular_acceleration=8.0, wrist=wrist)
@@ -214,7 +239,8 @@ def test_a_roll_pitch_roll_wrist_bends_around_its_singularity_within_the_bound()
             refusals.append(str(exc))
         traj = plan(q, rate=RATE, max_angular_velocity=2.0, max_angular_acceleration=8.0, wrist=wrist,
                     max_deviation=bound)
-        assert pitch_room(wrist, traj.q).min() >= wrist.singularity_margin
+        assert middle_joint_room(wrist, traj.q).min() >= wrist.singularity_margin
+        assert np.linalg.norm(np.diff(traj.alpha, axis=0), axis=1).max() <= 0.1 * 8.0
         assert polygon_stray(traj.q, q) <= bound * (1 + 1e-6)
         at = traj.spline.quaternions(np.asarray(traj.info["waypoint_times"]))
         assert (2.0 * np.arccos(np.clip(np.abs(np.einsum("ij,ij->i", at, q)), 0, 1))).max() <= bound * (1 + 1e-6)
