@@ -123,8 +123,7 @@ def zone_lengths(q, max_deviation, stops=()):
         return Zones(length, used, stop)
     legs = sphere.distance(q[:-1], q[1:])
     a, b, turn = corner_tangents(q)
-    inner = np.zeros(n - 2, bool)
-    inner[:] = (turn <= REVERSAL) & (max_deviation > 0)
+    inner = (turn <= REVERSAL) & (max_deviation > 0)
     for s in stops:
         if 0 < s < n - 1:
             inner[s - 1] = False
