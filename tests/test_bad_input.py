@@ -64,6 +64,12 @@ BAD_WAYPOINTS = {
     "dwell-with-times": "waypoints:\n  - {quat: [1, 0, 0, 0], time: 0, dwell: 1}\n  - {rotvec: [0, 0, 0.5], time: 1}\n",
     "rate-zero-in-file": GOOD + "rate: 0\n",
     "quat-order-bad": GOOD + "quat_order: zyxw\n",
+    "max-deviation-negative": GOOD + "max_deviation_deg: -1\n",
+    "max-deviation-with-times": ("waypoints:\n  - {quat: [1, 0, 0, 0], time: 0}\n  - {rotvec: [0, 0, 0.5], time: 1}\n"
+                                 "  - {rotvec: [0, 0.5, 0.5], time: 2}\nmax_deviation_deg: 2\n"),
+    "smoothing-untimed": GOOD + "smoothing_deg: 2\n",
+    "smoothing-few-waypoints": ("waypoints:\n  - {quat: [1, 0, 0, 0], time: 0}\n  - {rotvec: [0, 0, 0.5], time: 1}\n"
+                                "  - {rotvec: [0, 0.5, 0.5], time: 2}\nsmoothing_deg: 2\n"),
 }
 
 #: waypoint files that parse but that the shipped wrist cannot follow (with a wrist: plan --wrist, compare, demo)
@@ -153,6 +159,9 @@ def test_plan_unreachable_for_wrist(env, capsys, case):
     (["--rate", "nan"], "rate-nan"),
     (["--rate", "inf"], "rate-inf"),
     (["--rate", "100", "--method", "cubic"], "unknown-method"),
+    (["--rate", "100", "--max-deviation-deg", "-2"], "max-deviation-option-negative"),
+    (["--rate", "100", "--max-deviation-deg", "2", "--method", "paper"], "max-deviation-with-method"),
+    (["--rate", "100", "--smoothing-deg", "nan"], "smoothing-option-nan"),
 ])
 def test_plan_bad_options(env, capsys, argv_tail, case):
     expect_bad(capsys, env, ["plan", str(env / "in" / "good.yaml"), *argv_tail, "-o", str(env / "out" / "x.csv")])
@@ -278,7 +287,7 @@ def test_compare_unreachable(env, capsys, case):
 
 
 @pytest.mark.parametrize("case", ["missing-input", "rate-zero", "rate-negative", "json-missing-folder",
-                                  "figure-missing-folder", "figure-bad-suffix"])
+                                  "figure-missing-folder", "figure-bad-suffix", "smoothing-in-file"])
 def test_compare_options(env, capsys, case):
     good = str(env / "in" / "good.yaml")
     argv = {
@@ -288,6 +297,7 @@ def test_compare_options(env, capsys, case):
         "json-missing-folder": ["compare", good, "--json", "/nonexistent/dir/c.json"],
         "figure-missing-folder": ["compare", good, "--figure", "/nonexistent/dir/c.png"],
         "figure-bad-suffix": ["compare", good, "--figure", str(env / "out" / "c.jpg")],
+        "smoothing-in-file": ["compare", write_in(env, "s.yaml", BAD_WAYPOINTS["smoothing-untimed"])],
     }[case]
     expect_bad(capsys, env, argv)
 

@@ -8,6 +8,7 @@ import json
 
 from trajgen.app.plan_command import path_options
 from trajgen.app.verify_command import check_output
+from trajgen.errors import InputError
 from trajgen.io import write_atomic
 from trajgen.robot.wrist import load_wrist
 
@@ -22,6 +23,9 @@ def run(args) -> int:
     wp = trajgen.load_waypoints(args.waypoints)
     wrist = load_wrist(args.wrist)
     rate = next(r for r in (args.rate, wp.rate, DEFAULT_RATE_HZ) if r is not None)
+    if "smoothing" in wp.path_options:
+        raise InputError(f"{args.waypoints}: compare plans the waypoints themselves; smoothing_deg fits a "
+                         "recording: plan it with trajgen plan, or leave smoothing_deg out to compare")
 
     from sim.compare import compare, format_table, plot_comparison
 
