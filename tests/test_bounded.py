@@ -145,6 +145,11 @@ def test_stops_at_dwells_and_reversals():
     assert 2 in info["stops"] and 4 in info["stops"]
     assert info["deviation_used"][2] == 0.0 and info["deviation_used"][4] == 0.0
     assert waypoint_distance(traj.q, q)[[2, 4]].max() <= 1e-7
+    # one time per waypoint, the held one twice (arrival and departure, 0.5 s apart)
+    times = np.asarray(traj.info["waypoint_times"])
+    assert len(times) == len(q) + 1 and times[5] - times[4] == pytest.approx(0.5)
+    at = traj.spline.quaternions(times)
+    assert np.abs(np.abs(np.einsum("ij,ij->i", at[[2, 4, 5]], q[[2, 4, 4]])) - 1).max() <= 1e-12
     assert polygon_stray(traj.q, q) <= np.radians(3.0) * (1 + 1e-6)
 
 

@@ -114,7 +114,9 @@ def bounded_pieces(q, limits, wrist, holds, max_deviation, rate):
         info["waypoints"] = [lo, hi]
         pieces.append(piece)
         infos.append(info)
-        index.extend(count + path.waypoint_index)
+        # a waypoint where the motion stops without a hold is passed once (a held one twice: arrival, departure)
+        start = 1 if lo > 0 and holds.get(lo, 0) == 0 else 0
+        index.extend(count + path.waypoint_index[start:])
         count += len(path.grid_u)
     if holds.get(n - 1, 0) > 0:
         index.append(count)
