@@ -36,13 +36,14 @@ ALPHA_STEP = 0.095
 
 def _paths(q, max_deviation, stops, wrist):
     """Zones, the rest-to-rest stretches and, with a wrist whose singularity margin the path would enter, the
-    stretches bent out of it (:mod:`trajgen.planning.wrist_room`) with the blends' bound lowered by the bend,
-    so that blend and bend together stay within ``max_deviation`` (the distances add at most).
+    stretches bent out of it (:mod:`trajgen.planning.wrist_room`). Near a bend the blends' bound is lowered by
+    the bend (down to a stop at the corner), so that blend and bend together stay within ``max_deviation``:
+    the distances add at most, corner by corner.
 
     Returns the zones, ``[(lo, hi, BlendedPath)]`` and the report of the bends: per bent stretch its
     waypoints, the legs (pairs of waypoints) the bend reaches and the largest displacement (rotation angle)."""
-    bound = max_deviation
-    for _ in range(4):
+    bound = np.full(len(q), float(max_deviation))
+    for _ in range(6):
         zones = zone_lengths(q, bound, stops)
         parts = stretches(q, zones)
         if wrist is None:
@@ -50,17 +51,28 @@ def _paths(q, max_deviation, stops, wrist):
         from trajgen.planning.wrist_room import make_room
 
         bent, room = [], []
+        moved_at = np.zeros(len(q))  # per waypoint, the largest bend reaching a leg next to it
+        failed = None
         for lo, hi, path in parts:
-            spline, moved, eps = make_room(path.spline, wrist)
+            spline, moved, eps, why = make_room(path.spline, wrist)
+            if why is not None and not np.any(eps > 0):
+                raise InputError(why)
+            failed = failed or why
             bent.append((lo, hi, dataclasses.replace(path, spline=spline)))
             if moved > 0:
-                room.append({"waypoints": [lo, hi], "legs": _legs_reached(path, eps, lo), "deviation": moved})
-        moved = max((r["deviation"] for r in room), default=0.0)
-        if moved == 0.0 or zones.deviation.max() + moved <= max_deviation:
+                legs = _legs_reached(path, eps, lo)
+                room.append({"waypoints": [lo, hi], "legs": legs, "deviation": moved})
+                for leg in legs:
+                    moved_at[leg] = np.maximum(moved_at[leg], moved)
+        moved = float(moved_at.max())
+        over = zones.deviation + moved_at > max_deviation
+        if not over.any():
             return zones, bent, room
-        bound = max_deviation - 1.05 * moved
-        if bound <= 0:
-            break
+        if not np.any(bound[over] > 0):
+            break  # the corners near the bend already stop: the polygon itself needs more room than allowed
+        bound = np.where(over, np.maximum(max_deviation - 1.05 * moved_at, 0.0), bound)
+    if failed:
+        raise InputError(failed)
     raise InputError(f"keeping the wrist out of its singularity margin moves the path "
                      f"{np.degrees(moved):.2f} deg, more than max_deviation {np.degrees(max_deviation):.2f} deg "
                      "allows: raise max_deviation or move the waypoints away from the singularity")

@@ -15,14 +15,15 @@ a tool-frame one, since d′ = F̃ᵀ d there). Either way the orientation moves
 The blended path is a chain of degree-6 spherical Bézier segments (:mod:`trajgen.splines.blended`). Each
 joint j of the chain gets one correction ρ_j = ε_j ã_j (a canonical rotation vector), applied to the six
 control points around it — the joint and the two on either side, which alone carry the C² joining
-conditions — and the middle control point of a segment gets the mean of its two joints' corrections. One
-isometry applied to all the points a joining condition involves keeps it, so the bent path is still C²; a
-Bézier curve moves with its control points, so it moves by about ε (measured, and reported exactly).
+conditions — and the middle control point of each segment, which no joining condition involves, gets its
+own. One isometry applied to all the points a joining condition involves keeps it, so the bent path is still
+C²; a Bézier curve moves with its control points, so it moves by about ε (measured, and reported exactly).
 
 The corrections: the path's distance from the poles is sampled (:data:`SAMPLES` points per segment); every
-sample closer than the margin (plus :data:`SAFETY`) wants its deficit, spread to the joints around it by the
-bump (1 − (Δu/W)²)³ over :data:`WIDTH` of arc (a smooth bend, not a kink), in the direction away from the pole
-at that sample. The bent path is sampled again and what is still missing is added, a few rounds. The first
+sample closer than the margin (plus :data:`SAFETY`) wants its deficit, spread to the joints and middle
+points around it by the bump (1 − (Δu/W)²)³ over :data:`WIDTH` of arc or its segment's length if longer (a
+smooth bend, not a kink), in the direction away from the pole at that sample. That profile is scaled by the least factor s whose bent path clears the margin (plus the
+safety), found by regula falsi on s (the least bend that does it: the displacement is what the room costs). The first
 and last waypoints never move (ε = 0 there).
 """
 
@@ -32,7 +33,6 @@ import dataclasses
 
 import numpy as np
 
-from trajgen.errors import InputError
 from trajgen.geometry import quaternion as quat
 from trajgen.geometry import sphere
 from trajgen.robot.families import PROPER_EULER, basis
@@ -43,8 +43,10 @@ SAMPLES = 24
 SAFETY = (0.02, 1e-4)
 #: the half-width (S³ rad along the path) over which a correction fades to zero
 WIDTH = np.radians(12.0)
-#: rounds of adding what is still missing
-ROUNDS = 12
+#: steps of the search for the bend's scale, and the largest scale tried (the joints sit between the samples,
+#: and the curve follows its joints' corrections in part, so a scale above 1 can be needed)
+ROUNDS = 30
+MAX_SCALE = 8.0
 
 
 def _mat(q):
@@ -105,14 +107,15 @@ def _sample_u(knots):
     return (knots[:-1, None] + np.diff(knots)[:, None] * frac).ravel()
 
 
-def _bent(spline, rho, frame):
-    """The chain with joint corrections rho (r + 1, 3) applied as in the module docstring."""
+def _bent(spline, rho, rho_mid, frame):
+    """The chain with joint corrections rho (r + 1, 3) and middle-point corrections rho_mid (r, 3) applied as
+    in the module docstring."""
     ctrl = spline.control_points.copy()
     r = len(ctrl)
     per_point = np.empty((r, 7, 3))
     per_point[:, :3] = rho[:-1, None]
     per_point[:, 4:] = rho[1:, None]
-    per_point[:, 3] = 0.5 * (rho[:-1] + rho[1:])
+    per_point[:, 3] = rho_mid
     moved = frame.apply(ctrl.reshape(-1, 4), per_point.reshape(-1, 3)).reshape(ctrl.shape)
     moved *= np.sign(np.sum(moved * ctrl, axis=2))[..., None]  # the same sheet as before
     return dataclasses.replace(spline, control_points=moved)
@@ -120,8 +123,9 @@ def _bent(spline, rho, frame):
 
 def make_room(spline, wrist):
     """The blended chain ``spline`` bent out of ``wrist``'s singularity margin; returns the bent spline, the
-    largest displacement of the path (rad, rotation angle, measured on the samples) and the corrections per
-    joint of the chain (rad) — or the spline itself and zeros when the path keeps out of the margin."""
+    largest displacement of the path (rad, rotation angle, measured on the samples), the corrections per
+    joint of the chain (rad) and None — or the spline itself, zeros and None when the path keeps out of the
+    margin; where no bend clears it, an infinite displacement and the reason as one line."""
     frame = _Frame.of(wrist)
     knots = spline.knots
     u = _sample_u(knots)
@@ -129,28 +133,56 @@ def make_room(spline, wrist):
     dist, axis = distance_from_singularity(frame, spline.evaluate(u))
     r = len(knots)
     if dist.min() >= target:
-        return spline, 0.0, np.zeros(r)
-    want = np.zeros(len(u))
-    axes = axis.copy()
-    bent = spline
-    for _ in range(ROUNDS):
-        deficit = np.maximum(target - dist, 0.0)
-        if not deficit.any():
-            break
-        want = want + 1.2 * deficit
-        # per joint, the strongest wish among the samples within the bump's reach, and its direction
-        gap = (knots[:, None] - u[None, :]) / WIDTH
-        bump = np.where(np.abs(gap) < 1, (1 - gap**2) ** 3, 0.0) * want[None, :]
-        k = np.argmax(bump, axis=1)
-        eps = bump[np.arange(r), k]
-        eps[[0, -1]] = 0.0
-        rho = eps[:, None] * axes[k]
-        bent = _bent(spline, rho, frame)
-        dist, _ = distance_from_singularity(frame, bent.evaluate(u))
+        return spline, 0.0, np.zeros(r), None
+    # the bend wanted at each sample: its deficit times one scale s, the least s that clears the margin
+    shape = np.maximum(target - dist, 0.0)
+    width = np.maximum(WIDTH, np.repeat(np.diff(knots), SAMPLES))  # a long blend bends as a whole
+    mids = 0.5 * (knots[:-1] + knots[1:])
+
+    def spread(at):
+        """Per point ``at`` (u), the strongest wish of the samples within reach, and its direction."""
+        gap = (at[:, None] - u[None, :]) / width[None, :]
+        reach = np.where(np.abs(gap) < 1, (1 - gap**2) ** 3, 0.0) * shape[None, :]
+        k = np.argmax(reach, axis=1)
+        return reach[np.arange(len(at)), k], axis[k]
+
+    profile, axes = spread(knots)
+    profile[[0, -1]] = 0.0
+    profile_mid, axes_mid = spread(mids)
+
+    def bend(scale):
+        eps = scale * profile
+        bent = _bent(spline, eps[:, None] * axes, (scale * profile_mid)[:, None] * axes_mid, frame)
+        return bent, eps, distance_from_singularity(frame, bent.evaluate(u))[0].min() - target
+
+    lo, hi = 0.0, 1.0
+    bent, eps, f_hi = bend(hi)
+    f_lo = float(dist.min() - target)
+    while f_hi < 0 and hi < MAX_SCALE:
+        lo, f_lo = hi, f_hi
+        hi *= 1.6
+        bent, eps, f_hi = bend(hi)
+    if f_hi >= 0:
+        for _ in range(ROUNDS):  # regula falsi on the scale, keeping the clearing end
+            mid = hi - f_hi * (hi - lo) / (f_hi - f_lo) if f_hi != f_lo else 0.5 * (lo + hi)
+            mid = min(max(mid, lo + 0.05 * (hi - lo)), hi - 0.05 * (hi - lo))
+            trial, trial_eps, f_mid = bend(mid)
+            if f_mid >= 0:
+                hi, f_hi, bent, eps = mid, f_mid, trial, trial_eps
+            else:
+                lo, f_lo = mid, f_mid
+            if hi - lo < 1e-3 * hi:
+                break
+    dist = distance_from_singularity(frame, bent.evaluate(u))[0]
     if dist.min() < wrist.singularity_margin:
-        raise InputError(f"the path cannot be bent out of the wrist's singularity margin "
-                         f"({np.degrees(wrist.singularity_margin):.1f} deg) without moving its first or last "
-                         "waypoint: move that waypoint away from the singularity")
+        k = int(np.argmin(dist))
+        near_end = min(u[k] - knots[0], knots[-1] - u[k]) < WIDTH
+        return bent, np.inf, eps, (
+            f"the path cannot be bent out of the wrist's singularity margin "
+            f"({np.degrees(wrist.singularity_margin):.1f} deg; it stays {np.degrees(dist[k]):.2f} deg from the "
+            "singularity) " + ("without moving its first or last waypoint: move that waypoint away from the "
+                               "singularity" if near_end else "within max_deviation: raise it or move the "
+                               "waypoints away from the singularity"))
     grid = np.union1d(u, knots)
     moved = 2.0 * sphere.distance(bent.evaluate(grid), spline.evaluate(grid)).max()
-    return bent, float(moved), eps
+    return bent, float(moved), eps, None

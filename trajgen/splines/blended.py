@@ -109,7 +109,8 @@ def corner_deviation(c, a, b, d):
 
 
 def zone_lengths(q, max_deviation, stops=()):
-    """The :class:`Zones` of aligned waypoints ``q`` (N, 4) for a deviation bound (rotation angle, rad).
+    """The :class:`Zones` of aligned waypoints ``q`` (N, 4) for a deviation bound (rotation angle, rad; one,
+    or one per waypoint).
 
     Zone lengths start from the planar estimate d = 8δ/(5 sin(ψ/2)) (S³ units: δ/2 over 5/16 sin(ψ/2)), are
     capped at half of each neighbouring leg, and corrected by a secant step on the exact deviation, then
@@ -123,12 +124,13 @@ def zone_lengths(q, max_deviation, stops=()):
         return Zones(length, used, stop)
     legs = sphere.distance(q[:-1], q[1:])
     a, b, turn = corner_tangents(q)
-    inner = (turn <= REVERSAL) & (max_deviation > 0)
+    limit = np.broadcast_to(np.asarray(max_deviation, float), (n,))[1:-1]
+    inner = (turn <= REVERSAL) & (limit > 0)
     for s in stops:
         if 0 < s < n - 1:
             inner[s - 1] = False
     cap = 0.5 * np.minimum(legs[:-1], legs[1:])
-    bound = max_deviation * (1.0 - MARGIN)
+    bound = limit * (1.0 - MARGIN)
     d = np.where(inner, np.minimum(cap, 8.0 * bound / (5.0 * np.maximum(np.sin(turn / 2), 1e-12))), 0.0)
     c = q[1:-1]
     act = np.flatnonzero(inner & (d > 0))
@@ -139,10 +141,10 @@ def zone_lengths(q, max_deviation, stops=()):
         mid, legs_dev = corner_deviation(c[act], a[act], b[act], d[act])
         e = np.maximum(mid, legs_dev)
         dev[act] = e
-        over = e > bound
+        over = e > bound[act]
         # a secant step through the origin (e ∝ d to first order), never beyond the cap
-        grow = (~over) & (d[act] < cap[act]) & (e < bound * (1 - 1e-6))
-        scale = np.where(over | grow, bound / np.maximum(e, 1e-300), 1.0)
+        grow = (~over) & (d[act] < cap[act]) & (e < bound[act] * (1 - 1e-6))
+        scale = np.where(over | grow, bound[act] / np.maximum(e, 1e-300), 1.0)
         scale = np.where(over, scale * (1 - 1e-7), scale)
         if not (over.any() or grow.any()):
             break
@@ -153,7 +155,7 @@ def zone_lengths(q, max_deviation, stops=()):
             break
         mid, legs_dev = corner_deviation(c[act], a[act], b[act], d[act])
         dev[act] = np.maximum(mid, legs_dev)
-        over = dev[act] > bound
+        over = dev[act] > bound[act]
         if not over.any():
             break
         d[act[over]] *= 0.9
