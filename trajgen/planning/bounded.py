@@ -54,13 +54,11 @@ def _paths(q, max_deviation, stops, wrist):
         moved_at = np.zeros(len(q))  # per waypoint, the largest bend reaching a leg next to it
         failed = None
         for lo, hi, path in parts:
-            spline, moved, eps, why = make_room(path.spline, wrist)
-            if why is not None and not np.any(eps > 0):
-                raise InputError(why)
+            spline, moved, where, why = make_room(path.spline, wrist)
             failed = failed or why
             bent.append((lo, hi, dataclasses.replace(path, spline=spline)))
             if moved > 0:
-                legs = _legs_reached(path, eps, lo)
+                legs = _legs_reached(path, where, lo)
                 room.append({"waypoints": [lo, hi], "legs": legs, "deviation": moved})
                 for leg in legs:
                     moved_at[leg] = np.maximum(moved_at[leg], moved)
@@ -78,11 +76,10 @@ def _paths(q, max_deviation, stops, wrist):
                      "allows: raise max_deviation or move the waypoints away from the singularity")
 
 
-def _legs_reached(path, eps, lo):
-    """The legs [i, i + 1] (waypoint indices of the whole plan) on which a bend moves the chain's joints."""
+def _legs_reached(path, where, lo):
+    """The legs [i, i + 1] (waypoint indices of the whole plan) that hold the parameters ``where`` of the path."""
     way_u = path.grid_u[path.waypoint_index]
-    moved_u = path.spline.knots[eps > 0]
-    legs = np.unique(np.clip(np.searchsorted(way_u, moved_u, side="right") - 1, 0, len(way_u) - 2))
+    legs = np.unique(np.clip(np.searchsorted(way_u, where, side="right") - 1, 0, len(way_u) - 2))
     return [[int(lo + i), int(lo + i + 1)] for i in legs]
 
 

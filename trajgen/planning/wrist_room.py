@@ -19,7 +19,8 @@ conditions — and the middle control point of each segment, which no joining co
 own. One isometry applied to all the points a joining condition involves keeps it, so the bent path is still
 C²; a Bézier curve moves with its control points, so it moves by about ε (measured, and reported exactly).
 
-The corrections: the path's distance from the poles is sampled (:data:`SAMPLES` points per segment); every
+The corrections: the path's distance from the poles is sampled (:data:`SAMPLES` points per segment, at most
+:data:`STEP` apart); every
 sample closer than the margin (plus :data:`SAFETY`) wants its deficit, spread to the joints and middle
 points around it by the bump (1 − (Δu/W)²)³ over :data:`WIDTH` of arc or its segment's length if longer (a
 smooth bend, not a kink), in the direction away from the pole at that sample. That profile is scaled by the least factor s whose bent path clears the margin (plus the
@@ -37,8 +38,10 @@ from trajgen.geometry import quaternion as quat
 from trajgen.geometry import sphere
 from trajgen.robot.families import PROPER_EULER, basis
 
-#: samples per Bézier segment where the distance from the singularity is checked
+#: samples per Bézier segment where the distance from the singularity is checked, and their largest gap
+#: (S³ rad: 0.5° of rotation)
 SAMPLES = 24
+STEP = np.radians(0.25)
 #: kept beyond the margin: relative, and absolute (rad)
 SAFETY = (0.02, 1e-4)
 #: the half-width (S³ rad along the path) over which a correction fades to zero
@@ -103,8 +106,14 @@ def distance_from_singularity(frame, q):
 
 
 def _sample_u(knots):
-    frac = (np.arange(SAMPLES) + 0.5) / SAMPLES
-    return (knots[:-1, None] + np.diff(knots)[:, None] * frac).ravel()
+    """Sample parameters: :data:`SAMPLES` per segment, more on long ones (no gap above :data:`STEP`), and the
+    segment of each."""
+    h = np.diff(knots)
+    counts = np.maximum(SAMPLES, np.ceil(h / STEP).astype(int))
+    seg = np.repeat(np.arange(len(h)), counts)
+    start = np.concatenate([[0], np.cumsum(counts)[:-1]])
+    frac = (np.arange(len(seg)) - start[seg] + 0.5) / counts[seg]
+    return knots[seg] + h[seg] * frac, seg
 
 
 def _bent(spline, rho, rho_mid, frame):
@@ -123,20 +132,20 @@ def _bent(spline, rho, rho_mid, frame):
 
 def make_room(spline, wrist):
     """The blended chain ``spline`` bent out of ``wrist``'s singularity margin; returns the bent spline, the
-    largest displacement of the path (rad, rotation angle, measured on the samples), the corrections per
-    joint of the chain (rad) and None — or the spline itself, zeros and None when the path keeps out of the
-    margin; where no bend clears it, an infinite displacement and the reason as one line."""
+    largest displacement of the path (rad, rotation angle, measured on the samples), the parameters u where
+    the path moved, and None — or the spline itself, 0, none and None when the path keeps out of the
+    margin; where no bend clears it, an infinite displacement, the u where the path is too close, and the
+    reason as one line."""
     frame = _Frame.of(wrist)
     knots = spline.knots
-    u = _sample_u(knots)
+    u, seg = _sample_u(knots)
     target = wrist.singularity_margin * (1 + SAFETY[0]) + SAFETY[1]
     dist, axis = distance_from_singularity(frame, spline.evaluate(u))
-    r = len(knots)
     if dist.min() >= target:
-        return spline, 0.0, np.zeros(r), None
+        return spline, 0.0, np.zeros(0), None
     # the bend wanted at each sample: its deficit times one scale s, the least s that clears the margin
     shape = np.maximum(target - dist, 0.0)
-    width = np.maximum(WIDTH, np.repeat(np.diff(knots), SAMPLES))  # a long blend bends as a whole
+    width = np.maximum(WIDTH, np.diff(knots)[seg])  # a long blend bends as a whole
     mids = 0.5 * (knots[:-1] + knots[1:])
 
     def spread(at):
@@ -151,24 +160,24 @@ def make_room(spline, wrist):
     profile_mid, axes_mid = spread(mids)
 
     def bend(scale):
-        eps = scale * profile
-        bent = _bent(spline, eps[:, None] * axes, (scale * profile_mid)[:, None] * axes_mid, frame)
-        return bent, eps, distance_from_singularity(frame, bent.evaluate(u))[0].min() - target
+        """The chain bent by ``scale`` times the profile, and its clearance of the target."""
+        bent = _bent(spline, (scale * profile)[:, None] * axes, (scale * profile_mid)[:, None] * axes_mid, frame)
+        return bent, distance_from_singularity(frame, bent.evaluate(u))[0].min() - target
 
     lo, hi = 0.0, 1.0
-    bent, eps, f_hi = bend(hi)
+    bent, f_hi = bend(hi)
     f_lo = float(dist.min() - target)
     while f_hi < 0 and hi < MAX_SCALE:
         lo, f_lo = hi, f_hi
         hi *= 1.6
-        bent, eps, f_hi = bend(hi)
+        bent, f_hi = bend(hi)
     if f_hi >= 0:
         for _ in range(ROUNDS):  # regula falsi on the scale, keeping the clearing end
             mid = hi - f_hi * (hi - lo) / (f_hi - f_lo) if f_hi != f_lo else 0.5 * (lo + hi)
             mid = min(max(mid, lo + 0.05 * (hi - lo)), hi - 0.05 * (hi - lo))
-            trial, trial_eps, f_mid = bend(mid)
+            trial, f_mid = bend(mid)
             if f_mid >= 0:
-                hi, f_hi, bent, eps = mid, f_mid, trial, trial_eps
+                hi, f_hi, bent = mid, f_mid, trial
             else:
                 lo, f_lo = mid, f_mid
             if hi - lo < 1e-3 * hi:
@@ -177,12 +186,12 @@ def make_room(spline, wrist):
     if dist.min() < wrist.singularity_margin:
         k = int(np.argmin(dist))
         near_end = min(u[k] - knots[0], knots[-1] - u[k]) < WIDTH
-        return bent, np.inf, eps, (
+        return bent, np.inf, u[shape > 0], (
             f"the path cannot be bent out of the wrist's singularity margin "
             f"({np.degrees(wrist.singularity_margin):.1f} deg; it stays {np.degrees(dist[k]):.2f} deg from the "
             "singularity) " + ("without moving its first or last waypoint: move that waypoint away from the "
                                "singularity" if near_end else "within max_deviation: raise it or move the "
                                "waypoints away from the singularity"))
     grid = np.union1d(u, knots)
-    moved = 2.0 * sphere.distance(bent.evaluate(grid), spline.evaluate(grid)).max()
-    return bent, float(moved), eps, None
+    shift = 2.0 * sphere.distance(bent.evaluate(grid), spline.evaluate(grid))
+    return bent, float(shift.max()), grid[shift > 1e-12], None
