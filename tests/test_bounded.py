@@ -110,7 +110,7 @@ def test_plans_on_coarse_walks_hold_the_acceptance():
         assert np.linalg.norm(np.diff(traj.alpha, axis=0), axis=1).max() <= 0.1 * a
         used = traj.info["bounded"]["deviation_used"]
         assert len(used) == len(q) and used[0] == used[-1] == 0.0 and max(used) <= bound
-        ratios.append(traj.info["duration_s"] / stop_and_go(q, w, a))
+        ratios.append(traj.info["duration"] / stop_and_go(q, w, a))
     assert np.median(ratios) <= 0.9
     assert max(ratios) <= 1.05
 
@@ -130,7 +130,7 @@ def test_plans_with_jerk_and_wrist_limits_hold_them():
                     max_deviation=bound, wrist=wrist)
         assert np.linalg.norm(traj.jerk, axis=1).max() <= j * (1 + 1e-9)
         for name in ("velocity", "acceleration"):
-            peak = np.abs(getattr(traj, f"joint_{name[:3]}")).max(axis=0)
+            peak = np.abs(getattr(traj, f"joint_{name}")).max(axis=0)
             assert np.all(peak <= np.asarray(getattr(wrist, f"max_joint_{name}")) * (1 + 1e-9))
         assert polygon_stray(traj.q, q) <= bound * (1 + 1e-6)
 
@@ -272,7 +272,7 @@ def test_plan_command_and_waypoint_file_take_the_bound(tmp_path, capsys):
     from trajgen.io.trajectory import Trajectory
 
     q = quat.align_signs(coarse_walk(np.random.default_rng(4), 6))
-    limits = {"angular_velocity": 1.5, "angular_acceleration": 6.0}
+    limits = {"max_angular_velocity": 1.5, "max_angular_acceleration": 6.0}
     wp = _write_waypoints(tmp_path / "wp.yaml", q, limits=limits, rate=200)
     out = tmp_path / "t.csv"
     assert cli.main(["plan", str(wp), "--no-wrist", "--max-deviation-deg", "3", "-o", str(out)]) == 0

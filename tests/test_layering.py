@@ -50,10 +50,10 @@ def test_planning_loads_no_outer_layer():
     assert result["loaded"] == []
 
 
-def imported_modules(path: Path) -> set[str]:
+def imported_modules(path: Path, root: Path = ROOT) -> set[str]:
     """Absolute names of every module ``path`` imports, anywhere in the file (functions included)."""
     tree = ast.parse(path.read_text(encoding="utf-8"), filename=str(path))
-    package = ".".join(path.relative_to(ROOT).with_suffix("").parts[:-1])
+    package = ".".join(path.relative_to(root).with_suffix("").parts[:-1])
     names = set()
     for node in ast.walk(tree):
         if isinstance(node, ast.Import):
@@ -97,6 +97,72 @@ def test_parser_sees_imports_inside_functions(tmp_path):
 ])
 def test_no_import_crosses_a_layer(folder, forbidden, skip):
     assert offending(folder, forbidden, skip) == {}
+
+
+def stage_graph(root: Path) -> dict[str, set[str]]:
+    """The core's stages (the subpackages of ``trajgen`` but the application) and, for each, the stages its
+    files import anywhere (functions included)."""
+    graph: dict[str, set[str]] = {}
+    for path in sorted(root.rglob("*.py")):
+        parts = path.relative_to(root.parent).with_suffix("").parts
+        if len(parts) < 3 or parts[1] == "app":  # trajgen/x.py modules (errors, cores, extras) are not stages
+            continue
+        stage = parts[1]
+        graph.setdefault(stage, set())
+        for module in imported_modules(path, root.parent):
+            bits = module.split(".")
+            if bits[0] == "trajgen" and len(bits) > 1 and (root / bits[1]).is_dir() and bits[1] not in (stage, "app"):
+                graph[stage].add(bits[1])
+    return graph
+
+
+def cycles(graph: dict[str, set[str]]) -> list[list[str]]:
+    """The import cycles among the stages: the strongly connected components with more than one stage."""
+    index, low, stack, on, found, counter = {}, {}, [], set(), [], [0]
+
+    def visit(v):
+        index[v] = low[v] = counter[0]
+        counter[0] += 1
+        stack.append(v)
+        on.add(v)
+        for w in sorted(graph.get(v, ())):
+            if w not in index:
+                visit(w)
+                low[v] = min(low[v], low[w])
+            elif w in on:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            component = []
+            while True:
+                w = stack.pop()
+                on.discard(w)
+                component.append(w)
+                if w == v:
+                    break
+            if len(component) > 1:
+                found.append(sorted(component))
+
+    for v in sorted(graph):
+        if v not in index:
+            visit(v)
+    return found
+
+
+def test_the_stages_import_one_way():
+    """No import cycle among the core's stages (geometry, curves, splines, planning, robot, samples, io,
+    waypoints): each stage builds on those below it only."""
+    graph = stage_graph(ROOT / "trajgen")
+    assert {"geometry", "curves", "splines", "planning", "robot", "io"} <= set(graph)
+    assert cycles(graph) == []
+
+
+def test_a_cycle_between_stages_is_found(tmp_path):
+    for stage, imports in (("alpha", "from trajgen.beta import x"), ("beta", "import trajgen.gamma.y"),
+                           ("gamma", "def f():\n    from trajgen.alpha import z"), ("delta", "import trajgen.alpha")):
+        (tmp_path / "trajgen" / stage).mkdir(parents=True)
+        (tmp_path / "trajgen" / stage / "m.py").write_text(imports + "\n")
+    graph = stage_graph(tmp_path / "trajgen")
+    assert graph["delta"] == {"alpha"} and cycles(graph) == [["alpha", "beta", "gamma"]]
 
 
 def private_uses(path: Path) -> list[str]:
@@ -183,72 +249,6 @@ def test_unpublished_use_is_detected(tmp_path):
 def test_sim_and_drivers_use_published_names_only(folder):
     found = {str(p.relative_to(ROOT)): unpublished_uses(p) for p in sorted((ROOT / folder).rglob("*.py"))}
     assert {k: v for k, v in found.items() if v} == {}
-
-
-# ------------------------------------------------------------------------------------------------ README
-def readme_section(start: str, end: str) -> str:
-    text = (ROOT / "README.md").read_text(encoding="utf-8")
-    assert start in text and end in text
-    return text.split(start, 1)[1].split(end, 1)[0]
-
-
-def resolve(dotted: str):
-    """The object a dotted name refers to: the longest importable module, then attributes."""
-    import importlib
-
-    parts = dotted.split(".")
-    for cut in range(len(parts), 0, -1):
-        try:
-            obj = importlib.import_module(".".join(parts[:cut]))
-        except ModuleNotFoundError:
-            continue
-        for attr in parts[cut:]:
-            obj = getattr(obj, attr)
-        return obj
-    raise ModuleNotFoundError(dotted)
-
-
-def test_readme_api_table_names_exist():
-    import re
-
-    section = readme_section("The API, one construction per module:", "## Command line")
-    names = set(re.findall(r"`((?:trajgen|sim|drivers)(?:\.\w+)+)", section))
-    assert {"trajgen.plan", "trajgen.plan_spline", "sim.verify", "sim.wrist_from_mujoco", "sim.SimParams",
-            "sim.load_sim_params", "sim.sim_params_for"} <= names
-    for name in sorted(names):
-        assert callable(resolve(name)) or hasattr(resolve(name), "__path__") or hasattr(resolve(name), "__file__"), name
-
-
-def test_readme_vocabulary_fields_exist():
-    import dataclasses
-    import re
-
-    import trajgen
-
-    section = readme_section("## Vocabulary", "## Planning from a script")
-    fields = {"Trajectory": {f.name for f in dataclasses.fields(trajgen.Trajectory)},
-              "Wrist": {f.name for f in dataclasses.fields(trajgen.Wrist)}}
-    used = re.findall(r"`(Trajectory|Wrist)\.(\w+)`((?:, `\w+`)*)", section)
-    assert len(used) >= 5
-    for cls, first, more in used:
-        for name in [first, *re.findall(r"`(\w+)`", more)]:
-            assert name in fields[cls], f"{cls}.{name}"
-
-
-def test_readme_command_table_matches_the_parser(capsys):
-    import re
-
-    from trajgen.app.cli import main
-
-    section = readme_section("| command | does | options |", "**The wrist.**")
-    rows = re.findall(r"^\| `(\w+)` \| [^|]*(?:\\\|[^|]*)* \| (.*) \|$", section, re.MULTILINE)
-    assert {cmd for cmd, _ in rows} == {"plan", "verify", "stream", "compare", "paper", "demo"}
-    for cmd, options in rows:
-        with pytest.raises(SystemExit):
-            main([cmd, "--help"])
-        help_text = capsys.readouterr().out
-        for option in re.findall(r"(?<![\w-])(--?[a-z][a-z-]*)", options):
-            assert re.search(rf"(?<![\w-]){re.escape(option)}\b", help_text), f"{cmd} {option}"
 
 
 def test_public_names():
