@@ -51,5 +51,16 @@ def escape_bars(app, what, name, obj, options, lines):
         lines[i] = "``".join(p.replace("|", r"\|") if k % 2 == 0 else p for k, p in enumerate(parts))
 
 
+def make_figures(app):
+    """The figures the pages show, drawn by the code (no committed binaries): docs/_static/*.png."""
+    from trajgen.app.figures import blended_corner_figure
+
+    target = Path(app.srcdir) / "_static" / "blended_corner.png"
+    if not target.is_file():
+        target.parent.mkdir(exist_ok=True)
+        blended_corner_figure(target)
+
+
 def setup(app):
+    app.connect("builder-inited", make_figures)
     app.connect("autodoc-process-docstring", escape_bars)

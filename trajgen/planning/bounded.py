@@ -1,7 +1,7 @@
 r"""Plans from limits with a bounded deviation: the blended geodesic polygon (:mod:`trajgen.splines.blended`), timed.
 
 Each rest-to-rest stretch (between dwells and the corners where the motion must stop) is one blended path,
-timed by :func:`trajgen.planning.timing.time_geometric`: the time-optimal speed profile on the path, averaged
+timed by ``trajgen.planning.timing.time_geometric``: the time-optimal speed profile on the path, averaged
 into a C² law.
 
 Without a jerk limit (tool or joints) α must still ramp at the control rate (its step between samples at most
@@ -104,7 +104,7 @@ def check_max_deviation(value):
 
 def bounded_pieces(q, limits, wrist, holds, max_deviation, rate):
     """Rest-to-rest retimed pieces of the blended path through aligned waypoints ``q`` and their holds (as
-    :func:`trajgen.planning.planner._untimed_pieces` returns them), and the deviation report for ``info``.
+    the planner's untimed pieces are), and the deviation report for ``info``.
 
     ``holds`` is {waypoint index: seconds} (validated); the motion rests at held waypoints and at corners
     that turn back on themselves."""

@@ -38,9 +38,9 @@ from trajgen.geometry import quaternion as quat
 from trajgen.geometry import sphere
 from trajgen.robot.families import PROPER_EULER, basis
 
-#: samples per Bézier segment where the distance from the singularity is checked, and their largest gap
-#: (S³ rad: 0.5° of rotation)
+#: samples per Bézier segment where the distance from the singularity is checked
 SAMPLES = 24
+#: the largest gap between those samples (S³ rad: 0.5° of rotation)
 STEP = np.radians(0.25)
 #: kept beyond the margin: relative, and absolute (rad)
 SAFETY = (0.02, 1e-4)
