@@ -180,6 +180,7 @@ def optional_section() -> str:
 
 def sections():
     """The bench's parts in order: functions returning markdown. A part is one line here."""
+    import bounded_bench
     import coarse_bench
     import moves_bench
     import online_bench
@@ -198,6 +199,7 @@ def sections():
         timing_section,
         timing_bench.section,
         moves_bench.section,
+        bounded_bench.section,
         stream_bench.section,
         online_bench.section,
         optional_section,

@@ -485,6 +485,13 @@ def time_path(points, limits: Limits, *, wrist=None, method="hermite5"):
     if limits.max_angular_jerk is None:
         limits, wrist, _ = control_rate_limits(limits, wrist, DEFAULT_RATE_HZ)
     exact, point_u = geometric_path(points, method)
+    return time_geometric(exact, point_u, limits, wrist=wrist)
+
+
+def time_geometric(exact, point_u, limits: Limits, *, wrist=None):
+    """The retimed motion along any C² path γ(u) (``derivatives(u, order)``, u over ``point_u``, the knots
+    the grid starts from), rest to rest, within ``limits``, which carry their jerk limits (as for
+    :func:`time_path`). Returns ``(RetimedSpline, info)``."""
     # the candidates evaluate the path many times: through its fast evaluator when it has one
     path = exact.fast() if hasattr(exact, "fast") else exact
     full = _bounds(limits, wrist, 1.0, 1.0)

@@ -15,6 +15,8 @@ Schema (unknown keys are rejected by name)::
     quat_order: wxyz                 # or xyzw (scipy's default order)
     normalize: false                 # true: accept quaternions whose norm is off 1 and normalise them
     rate: 500                        # optional default control rate, Hz
+    max_deviation_deg: 2.0           # untimed only: blend the corners, the path within 2° of the polygon
+    smoothing_deg: 1.5               # timed only: a least-jerk fit within 1.5° of every waypoint
 
 ``time`` is given for all waypoints or for none, in seconds on any clock (0, a Unix timestamp, negative):
 the trajectory's samples are on the same clock. A waypoint repeated with a later time is a dwell; with no
@@ -32,7 +34,10 @@ import numpy as np
 from trajgen.errors import InputError
 from trajgen.io.validation import number, renamed_key
 
-TOP_KEYS = {"waypoints", "limits", "quat_order", "normalize", "rate", "name", "description"}
+TOP_KEYS = {"waypoints", "limits", "quat_order", "normalize", "rate", "name", "description", "max_deviation_deg",
+            "smoothing_deg"}
+#: top-level keys in degrees and the planner keywords (rad) they become
+PATH_KEYS = {"max_deviation_deg": "max_deviation", "smoothing_deg": "smoothing"}
 WAYPOINT_KEYS = {"quat", "euler", "matrix", "rotvec", "time", "dwell", "seq", "degrees", "label"}
 #: the limits a waypoint file may give: the names of :func:`trajgen.plan`'s keywords
 LIMIT_KEYS = ("max_angular_velocity", "max_angular_acceleration", "max_angular_jerk")
@@ -54,6 +59,8 @@ class Waypoints:
     limits: dict = dataclasses.field(default_factory=dict)
     rate: float | None = None
     labels: list = dataclasses.field(default_factory=list)
+    #: the file's path options as planner keywords in rad (``max_deviation``, ``smoothing``)
+    path_options: dict = dataclasses.field(default_factory=dict)
 
     def plan(self, rate=None, **options):
         """Plan these waypoints (see :func:`trajgen.plan`)."""
@@ -71,13 +78,14 @@ class Waypoints:
     def planner_options(self, rate=None, **options) -> dict:
         """The keywords of :func:`trajgen.plan` for these waypoints, times aside: the control rate (``rate``,
         else the file's), every limit of the file (``max_angular_velocity``, ``max_angular_acceleration``,
-        ``max_angular_jerk``) and the dwells, each unless ``options`` gives it, and ``options`` themselves.
-        Every command that plans a waypoint file plans it with these."""
+        ``max_angular_jerk``), the dwells and the path bounds (``max_deviation``, ``smoothing``, from
+        ``max_deviation_deg`` and ``smoothing_deg``), each unless ``options`` gives it, and ``options``
+        themselves. Every command that plans a waypoint file plans it with these."""
         rate = rate if rate is not None else self.rate
         if rate is None:
             raise InputError("no control rate: give rate=HZ (or set `rate:` in the waypoint file)")
         limits = {key: self.limits.get(key) for key in LIMIT_KEYS}
-        return {"rate": rate, "dwell": self.dwell or None, **limits, **options}
+        return {"rate": rate, "dwell": self.dwell or None, **limits, **self.path_options, **options}
 
 
 def _number(value, where, what, positive=False, nonnegative=False):
@@ -209,7 +217,8 @@ def parse_waypoints(doc, source="waypoints") -> Waypoints:
         raise InputError(f"{source}: waypoints have no times, so `limits` needs max_angular_velocity and "
                          "max_angular_acceleration (rad/s, rad/s²)")
     rate = _number(doc["rate"], source, "rate", positive=True) if "rate" in doc else None
-    return Waypoints(quats=q, times=t, dwell=dwell, limits=lim, rate=rate, labels=labels)
+    path = {PATH_KEYS[k]: np.radians(_number(doc[k], source, k, nonnegative=True)) for k in PATH_KEYS if k in doc}
+    return Waypoints(quats=q, times=t, dwell=dwell, limits=lim, rate=rate, labels=labels, path_options=path)
 
 
 def load_waypoints(path) -> Waypoints:
