@@ -22,6 +22,7 @@ each failure adds one line to ``reasons``.
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 import math
 import sys
@@ -130,9 +131,43 @@ def verify(trajectory: Trajectory, wrist: Wrist | None = None, *, params: SimPar
     (default: :func:`sim.params.sim_params_for` the wrist) supplies the thresholds and, for a built wrist, the
     servos. Without joint columns the trajectory is annotated with :func:`trajgen.robot.annotate` (raising
     :class:`~trajgen.errors.UnreachableError` when the wrist cannot follow it).
+
+    The three stages are :func:`setup` (the model side), :func:`commands` (the controls and the initial
+    state), :func:`step` (MuJoCo) and :func:`judge` (the report); :func:`sim.verify_many` runs the same first
+    and last stages around MuJoCo's batched stepping.
     """
-    if len(trajectory) < 2:
-        raise InputError("trajectory needs at least 2 samples to simulate")
+    s = setup(wrist, params=params, model=model, joint_names=joint_names, site=site, keyframe=keyframe)
+    c = commands(s, trajectory)
+    return judge(s, c, step(s, c, progress=progress))
+
+
+@dataclasses.dataclass
+class Setup:
+    """The model side of a verification: the same for every trajectory run on it."""
+
+    model: object                   # mujoco.MjModel
+    wrist: Wrist                    # the simulated wrist's kinematics (a user's model's own)
+    params: SimParams
+    joint_names: list[str]
+    site: str
+    keyframe: str | int | None
+    jids: list[int]
+    sid: int
+    qadr: np.ndarray                # wrist joints' qpos addresses
+    vadr: np.ndarray                # and dof addresses
+    base_ctrl: np.ndarray           # (nu,) the pose's controls: the keyframe's, or zero
+    inertia: np.ndarray             # (3,) feed-forward inertia per joint; zero without acceleration feed-forward
+    wrist_actuators: list[int]
+    actuators: list[dict]           # report entries of the wrist actuators, with the inputs fed
+    held: list[dict]                # report entries of every other actuator, with its held control
+    stall_torque: list[float | None]
+
+
+def setup(wrist: Wrist | None = None, *, params: SimParams | None = None, model=None, joint_names=None,
+          site=None, keyframe=None) -> Setup:
+    """The model, wrist, thresholds and actuators of a verification (the keywords of :func:`verify`)."""
+    import mujoco
+
     base = wrist if wrist is not None else load_wrist()
     params = params if params is not None else sim_params_for(base)
     if model is None:
@@ -148,10 +183,29 @@ def verify(trajectory: Trajectory, wrist: Wrist | None = None, *, params: SimPar
         names = list(joint_names) if joint_names is not None else list(base.joint_names)
         site = site or "tool"
         wrist = wrist_from_mujoco(m, names, site, keyframe, defaults=base)
-    trajectory = _with_joints(trajectory, wrist)
-    run = simulate(m, trajectory, names, site, keyframe=keyframe,
-                   acceleration_feedforward=params.acceleration_feedforward, progress=progress)
-    return _judge(trajectory, wrist, params, run, names, keyframe)
+    jids = joint_ids(m, names)
+    qadr = np.array([m.jnt_qposadr[j] for j in jids])
+    vadr = np.array([m.jnt_dofadr[j] for j in jids])
+    d = posed_data(m, keyframe)
+    inertia = np.zeros(3)
+    if params.acceleration_feedforward:          # constant joint inertia at home (wrist joints 0), with armature
+        home = posed_data(m, keyframe)
+        home.qpos[qadr] = 0.0
+        mujoco.mj_forward(m, home)
+        M = np.zeros((m.nv, m.nv))
+        mujoco.mj_fullM(m, home, M)
+        inertia = M[vadr, vadr]
+    servo_inputs(m, jids)                        # every wrist joint takes a position setpoint
+    wrist_act = sorted({a for jid in jids for a in actuators_on(m, jid)})
+    held = [dict(describe_actuator(m, a), ctrl=d.ctrl[m.actuator_ctrladr[a]:m.actuator_ctrladr[a]
+                                                    + m.actuator_ctrlnum[a]].tolist())
+            for a in range(m.nactuator) if a not in wrist_act]
+    stall = [max((abs(float(x)) for a in actuators_on(m, jid) if m.actuator_forcelimited[a]
+                  for x in m.actuator_forcerange[a]), default=None) for jid in jids]   # None: not clamped
+    return Setup(model=m, wrist=wrist, params=params, joint_names=names, site=site, keyframe=keyframe, jids=jids,
+                 sid=site_id(m, site), qadr=qadr, vadr=vadr, base_ctrl=d.ctrl.copy(), inertia=inertia,
+                 wrist_actuators=wrist_act, actuators=fed_actuators(m, jids, inertia), held=held,
+                 stall_torque=stall)
 
 
 #: joint columns whose orientation is farther than this from the trajectory's own were planned for another
@@ -176,30 +230,59 @@ def _with_joints(trajectory: Trajectory, wrist: Wrist) -> Trajectory:
 
 
 @dataclasses.dataclass
-class Run:
-    """Raw arrays of one simulation, one row per command sample."""
+class Commands:
+    """What one trajectory sends to the setup: the controls of each control period, held for its physics steps,
+    and the state the run starts from."""
 
-    t: np.ndarray
-    q_sim: np.ndarray
-    joints: np.ndarray
-    joint_vel: np.ndarray
-    torque: np.ndarray
-    saturated: np.ndarray           # (N,) bool: some wrist actuator at its force limit
-    timestep: float
-    wall_s: float
-    actuators: list[dict]
-    held: list[dict]
-    stall_torque: list[float | None]
+    trajectory: Trajectory          # with joint columns for the setup's wrist
+    t: np.ndarray                   # (N,) sample times from 0
+    ctrl: np.ndarray                # (N, nu): row k held from t_k to t_{k+1}
+    nsteps: np.ndarray              # (N − 1,) physics steps of each control period
+    state: np.ndarray               # the initial state, a mjSTATE_INTEGRATION vector (all MuJoCo steps from)
+
+    @property
+    def total_steps(self) -> int:
+        return int(self.nsteps.sum())
 
 
-def command_table(m, trajectory: Trajectory, jids, base_ctrl: np.ndarray, inertia: np.ndarray):
-    """Controls (N, nu): ``base_ctrl`` everywhere, the wrist actuators' inputs from the trajectory; and the
-    report entries of the wrist actuators with the inputs fed."""
+def commands(s: Setup, trajectory: Trajectory) -> Commands:
+    """The controls and the initial state of ``trajectory`` on setup ``s``: its joint path (annotated when it
+    has none), from the keyframe pose with the wrist at the first sample and its joint rates."""
+    import mujoco
+
+    if len(trajectory) < 2:
+        raise InputError("trajectory needs at least 2 samples to simulate")
+    m = s.model
+    trajectory = _with_joints(trajectory, s.wrist)
+    h = float(m.opt.timestep)
+    t = trajectory.t - trajectory.t[0]
+    nsteps = np.diff(np.round(t / h).astype(np.int64))
+    if np.any(nsteps < 1):
+        k = int(np.argmax(nsteps < 1))
+        raise InputError(f"control interval at sample {k} is shorter than the physics step {h:g} s: "
+                         "resample the trajectory at a lower rate")
+    d = posed_data(m, s.keyframe)
+    d.qpos[s.qadr] = trajectory.joints[0]
+    d.qvel[s.vadr] = trajectory.joint_vel[0]
+    spec = mujoco.mjtState.mjSTATE_INTEGRATION
+    state = np.empty(mujoco.mj_stateSize(m, spec))
+    mujoco.mj_getState(m, d, state, spec)
+    return Commands(trajectory=trajectory, t=t, ctrl=command_table(m, trajectory, s.jids, s.base_ctrl, s.inertia),
+                    nsteps=nsteps, state=state)
+
+
+def command_table(m, trajectory: Trajectory, jids, base_ctrl: np.ndarray, inertia: np.ndarray) -> np.ndarray:
+    """Controls (N, nu): ``base_ctrl`` everywhere, the wrist actuators' inputs from the trajectory."""
     cols = {POS: trajectory.joints, VEL: trajectory.joint_vel, FF: trajectory.joint_acc * inertia}
     ctrl = np.tile(base_ctrl, (len(trajectory), 1))
     for k, pairs in enumerate(servo_inputs(m, jids)):
         for idx, bit, gear in pairs:
             ctrl[:, idx] = cols[bit][:, k] / gear if bit == FF else gear * cols[bit][:, k]
+    return ctrl
+
+
+def fed_actuators(m, jids, inertia: np.ndarray) -> list[dict]:
+    """Report entries of the wrist actuators with the inputs :func:`command_table` feeds them."""
     fed = {"pos": "joint angle", "vel": "joint rate",
            "ff": "inertia × joint acceleration" if np.any(inertia) else "zero"}
     used = []
@@ -210,53 +293,40 @@ def command_table(m, trajectory: Trajectory, jids, base_ctrl: np.ndarray, inerti
             if "ff" in entry["inputs"]:
                 entry["ff_inertia_kg_m2"] = float(inertia[k])
             used.append(entry)
-    return ctrl, used
+    return used
 
 
-def simulate(m, trajectory: Trajectory, joint_names, site: str, *, keyframe=None,
-             acceleration_feedforward: bool = True, progress: bool = False) -> Run:
-    """Run the joint commands of ``trajectory`` through model ``m`` (zero-order hold per control period)."""
+@dataclasses.dataclass
+class Run:
+    """What MuJoCo recorded, one row per command sample: the state after each control period's last physics
+    step (row 0: the initial state), the tool orientation at that state, and the actuator forces of that last
+    step (row k: period k; the last row repeats the one before)."""
+
+    q_sim: np.ndarray               # (N, 4) site_xquat
+    qpos: np.ndarray                # (N, nq)
+    qvel: np.ndarray                # (N, nv)
+    qfrc_actuator: np.ndarray       # (N, nv)
+    actuator_force: np.ndarray      # (N, nactuator)
+    wall_s: float                   # wall time of the stepping
+
+
+def step(s: Setup, c: Commands, *, progress: bool = False) -> Run:
+    """Run ``c`` on ``s.model`` with one ``MjData``, a control period per ``mj_step(nstep=…)`` call."""
     import mujoco
 
-    jids = joint_ids(m, joint_names)
-    sid = site_id(m, site)
-    qadr = np.array([m.jnt_qposadr[j] for j in jids])
-    vadr = np.array([m.jnt_dofadr[j] for j in jids])
-    d = posed_data(m, keyframe)
-    base_ctrl = d.ctrl.copy()
-    inertia = np.zeros(3)
-    if acceleration_feedforward:                 # constant joint inertia at home (wrist joints 0), with armature
-        home = posed_data(m, keyframe)
-        home.qpos[qadr] = 0.0
-        mujoco.mj_forward(m, home)
-        M = np.zeros((m.nv, m.nv))
-        mujoco.mj_fullM(m, home, M)
-        inertia = M[vadr, vadr]
-    ctrl, used = command_table(m, trajectory, jids, base_ctrl, inertia)
-    wrist_act = sorted({a for jid in jids for a in actuators_on(m, jid)})
-    held = [dict(describe_actuator(m, a), ctrl=d.ctrl[m.actuator_ctrladr[a]:m.actuator_ctrladr[a]
-                                                    + m.actuator_ctrlnum[a]].tolist())
-            for a in range(m.nactuator) if a not in wrist_act]
-    d.qpos[qadr] = trajectory.joints[0]
-    d.qvel[vadr] = trajectory.joint_vel[0]
+    m, sid = s.model, s.sid
+    d = mujoco.MjData(m)
+    mujoco.mj_setState(m, d, c.state, mujoco.mjtState.mjSTATE_INTEGRATION)
     mujoco.mj_forward(m, d)
-
-    h = float(m.opt.timestep)
-    t = trajectory.t - trajectory.t[0]
-    nsteps = np.diff(np.round(t / h).astype(np.int64))
-    if np.any(nsteps < 1):
-        k = int(np.argmax(nsteps < 1))
-        raise InputError(f"control interval at sample {k} is shorter than the physics step {h:g} s: "
-                         "resample the trajectory at a lower rate")
-    N = len(trajectory)
+    N = len(c.t)
     q_sim, qpos, qvel = np.empty((N, 4)), np.empty((N, m.nq)), np.empty((N, m.nv))
     qfrc, force = np.zeros((N, m.nv)), np.zeros((N, m.nactuator))
     q_sim[0], qpos[0], qvel[0] = d.site_xquat[sid], d.qpos, d.qvel
     show = progress and sys.stderr.isatty()
     wall0 = time.perf_counter()
     for k in range(N - 1):                     # the only per-command Python: set, step, read
-        d.ctrl[:] = ctrl[k]
-        mujoco.mj_step(m, d, nstep=int(nsteps[k]))
+        d.ctrl[:] = c.ctrl[k]
+        mujoco.mj_step(m, d, nstep=int(c.nsteps[k]))
         mujoco.mj_kinematics(m, d)
         q_sim[k + 1], qpos[k + 1], qvel[k + 1] = d.site_xquat[sid], d.qpos, d.qvel
         qfrc[k], force[k] = d.qfrc_actuator, d.actuator_force
@@ -266,32 +336,38 @@ def simulate(m, trajectory: Trajectory, joint_names, site: str, *, keyframe=None
     if show:
         print("\rverify: 100.0%", file=sys.stderr)
     qfrc[-1], force[-1] = qfrc[-2], force[-2]
-    fr = m.actuator_forcerange[wrist_act]
-    flim = m.actuator_forcelimited[wrist_act].astype(bool)
-    f = force[:, wrist_act]
+    return Run(q_sim=q_sim, qpos=qpos, qvel=qvel, qfrc_actuator=qfrc, actuator_force=force, wall_s=wall)
+
+
+def saturated(s: Setup, run: Run) -> np.ndarray:
+    """(N,) bool: some wrist actuator at its force limit over the period starting at the sample."""
+    m, act = s.model, s.wrist_actuators
+    fr = m.actuator_forcerange[act]
+    flim = m.actuator_forcelimited[act].astype(bool)
+    f = run.actuator_force[:, act]
     sat = np.any(flim & ((f <= fr[:, 0] * (1 - 1e-9)) | (f >= fr[:, 1] * (1 - 1e-9))), axis=1)
     sat[-1] = False
-    stall = [max((abs(float(x)) for a in actuators_on(m, jid) if m.actuator_forcelimited[a]
-                  for x in m.actuator_forcerange[a]), default=None) for jid in jids]   # None: not clamped
-    return Run(t=t, q_sim=q_sim, joints=qpos[:, qadr], joint_vel=qvel[:, vadr], torque=qfrc[:, vadr],
-               saturated=sat, timestep=h, wall_s=wall, actuators=used, held=held, stall_torque=stall)
+    return sat
 
 
-def _judge(trajectory: Trajectory, wrist: Wrist, p: SimParams, run: Run, names, keyframe) -> VerifyReport:
-    t = run.t
+def judge(s: Setup, c: Commands, run: Run) -> VerifyReport:
+    """The report of ``run``: the tracking error, torques, speeds and saturation against the thresholds."""
+    trajectory, wrist, p, names, t = c.trajectory, s.wrist, s.params, s.joint_names, c.t
+    torque, joint_vel = run.qfrc_actuator[:, s.vadr], run.qvel[:, s.vadr]
+    is_saturated = saturated(s, run)
     min_sing = trajectory.info.get("min_singularity_distance_deg")
     if min_sing is None:
         min_sing = float(np.degrees(singularity_distance(wrist, trajectory.joints).min()))
     err = geodesic_deg(trajectory.q, run.q_sim)
     duration = float(t[-1])
     interval = np.append(np.diff(t), 0.0)
-    saturated_time = float(np.sum(interval[run.saturated]))
-    peak_tau = np.max(np.abs(run.torque), axis=0)
-    peak_speed = np.max(np.abs(run.joint_vel), axis=0)
+    saturated_time = float(np.sum(interval[is_saturated]))
+    peak_tau = np.max(np.abs(torque), axis=0)
+    peak_speed = np.max(np.abs(joint_vel), axis=0)
     kmax = int(np.argmax(err))
     limits = {"max_orientation_error_deg": p.max_orientation_error_deg,
               "torque_limit_nm": p.torque_limit_nm, "speed_limit_rad_s": p.speed_limit_rad_s,
-              "max_saturated_fraction": p.max_saturated_fraction, "stall_torque_nm": run.stall_torque,
+              "max_saturated_fraction": p.max_saturated_fraction, "stall_torque_nm": s.stall_torque,
               "singularity_margin_deg": math.degrees(wrist.singularity_margin)}
     reasons = []
     if err[kmax] > p.max_orientation_error_deg:
@@ -317,7 +393,8 @@ def _judge(trajectory: Trajectory, wrist: Wrist, p: SimParams, run: Run, names, 
         peak_joint_speed_rad_s=peak_speed.tolist(), peak_joint_speed_overall_rad_s=float(peak_speed.max()),
         saturated_time_s=saturated_time, saturated_fraction=frac, limits=limits,
         real_time_factor=float(duration / run.wall_s) if run.wall_s > 0 else float("inf"),
-        duration_s=duration, control_rate_hz=trajectory.rate, timestep_s=run.timestep, joint_names=list(names),
-        min_singularity_distance_deg=min_sing, actuators=run.actuators, held=run.held, keyframe=keyframe,
-        t=t, q_cmd=trajectory.q.copy(), q_sim=run.q_sim, joints_cmd=trajectory.joints.copy(),
-        joints_sim=run.joints, joint_speed_sim=run.joint_vel, torque=run.torque, error_deg=err)
+        duration_s=duration, control_rate_hz=trajectory.rate, timestep_s=float(s.model.opt.timestep),
+        joint_names=list(names), min_singularity_distance_deg=min_sing, actuators=copy.deepcopy(s.actuators),
+        held=copy.deepcopy(s.held), keyframe=s.keyframe, t=t, q_cmd=trajectory.q.copy(), q_sim=run.q_sim,
+        joints_cmd=trajectory.joints.copy(), joints_sim=run.qpos[:, s.qadr], joint_speed_sim=joint_vel,
+        torque=torque, error_deg=err)
