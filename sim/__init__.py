@@ -12,5 +12,7 @@ if "DISPLAY" not in os.environ:
 from sim.mujoco_wrist import wrist_from_mujoco
 from sim.params import SimParams, load_sim_params, sim_params_for
 from sim.verify import VerifyReport, verify
+from sim.verify_many import verify_many
 
-__all__ = ["SimParams", "VerifyReport", "load_sim_params", "sim_params_for", "verify", "wrist_from_mujoco"]
+__all__ = ["SimParams", "VerifyReport", "load_sim_params", "sim_params_for", "verify", "verify_many",
+           "wrist_from_mujoco"]

@@ -44,10 +44,18 @@ def build_parser() -> argparse.ArgumentParser:
     _model_arguments(pl, "plan for the wrist of this MuJoCo model (limits from --wrist)")
     pl.set_defaults(impl="trajgen.app.plan_command")
 
-    ve = sub.add_parser("verify", help="run a trajectory through the MuJoCo wrist; exit 0 pass, 1 fail")
-    ve.add_argument("trajectory", help="trajectory CSV or NPZ")
+    ve = sub.add_parser("verify", help="run trajectories through the MuJoCo wrist; exit 0 all pass, 1 any fails")
+    ve.add_argument("trajectory", nargs="+", help="trajectory CSV or NPZ files")
     ve.add_argument("--wrist", default=None, help=f"wrist YAML (default: shipped {SHIPPED_WRIST})")
-    ve.add_argument("--json", default=None, help="write the report as JSON")
+    ve.add_argument("--json", default=None, metavar="PATH",
+                    help="write the reports as JSON: FILE.json for one trajectory, or a folder with one "
+                         "<trajectory name>.json per trajectory")
+    ve.add_argument("--summary", default=None, metavar="CSV",
+                    help="write one row per trajectory: path, passed, peak error, peak torque, reasons")
+    ve.add_argument("--jobs", type=int, default=None, metavar="N",
+                    help="MuJoCo threads (default: every core); with --ray, threads of each Ray task (default 1)")
+    ve.add_argument("--ray", default=None, metavar="ADDRESS",
+                    help="run on Ray: 'local' starts Ray on this machine, else the address of a cluster to join")
     ve.add_argument("--plot", default=None, help="write commanded vs simulated plot (PNG)")
     ve.add_argument("--video", default=None, help="write an MP4 of the wrist (offscreen rendering)")
     ve.add_argument("--viewer", action="store_true", help="open the interactive MuJoCo viewer")

@@ -1,21 +1,31 @@
-"""``trajgen verify TRAJECTORY``: simulate on the MuJoCo wrist; exit 0 pass, 1 fail, 2 bad input.
+"""``trajgen verify A.csv [B.csv …]``: simulate on the MuJoCo wrist; exit 0 all pass, 1 any fails, 2 bad input.
 
-Every output path (``--json``, ``--plot``, ``--video``) is checked writable, and ``--video`` and ``--viewer``
-checked for what they need (an OpenGL backend, a display), before the simulation runs, so bad input (exit 2)
-writes nothing; every file is written atomically. A progress line is drawn on stderr only when it is a
-terminal.
+One trajectory runs as :func:`sim.verify`; several (or ``--jobs``, ``--ray``) as :func:`sim.verify_many`, on
+every core or on Ray, with one summary line per file and a progress bar. ``--json`` is a ``.json`` file for one
+trajectory, or a folder that gets one ``<file name>.json`` per trajectory; ``--summary S.csv`` gets one row per
+trajectory (:data:`SUMMARY_COLUMNS`). ``--plot``, ``--video`` and ``--viewer`` show one trajectory.
+
+Every output path (``--json``, ``--summary``, ``--plot``, ``--video``) is checked writable, and ``--video`` and
+``--viewer`` checked for what they need (an OpenGL backend, a display), and every input file loaded and checked,
+before the simulation runs, so bad input (exit 2) writes nothing; every file is written atomically. Progress
+is drawn on stderr only when it is a terminal.
 """
 
 from __future__ import annotations
 
+import csv
+import io
 import json
 import os
 from pathlib import Path
 
 from trajgen import Trajectory
 from trajgen.errors import InputError
-from trajgen.io import check_writable, write_atomic
+from trajgen.io import check_folder, check_writable, make_folder, write_atomic
 from trajgen.robot.wrist import load_wrist
+
+#: the columns of ``--summary``, one row per trajectory
+SUMMARY_COLUMNS = ("path", "passed", "peak_orientation_error_deg", "peak_torque", "reasons")
 
 
 def check_output(path, suffix: str, what: str) -> Path | None:
@@ -84,26 +94,110 @@ def replay_in_viewer(report, wrist, model=None) -> None:
                 time.sleep(lag)
 
 
+def json_targets(arg, paths: list[Path]) -> list[Path] | None:
+    """The JSON file of each trajectory: ``arg`` itself for one trajectory when it ends in ``.json``, else
+    ``arg/<file name>.json`` in the folder ``arg`` (checked now, created when the reports are written)."""
+    if arg is None:
+        return None
+    target = Path(arg)
+    if target.suffix.lower() == ".json":
+        if len(paths) > 1:
+            raise InputError(f"--json {arg} names one file for {len(paths)} trajectories: give a folder "
+                             "(e.g. --json reports) for one <file name>.json per trajectory")
+        return [check_output(target, ".json", "JSON report")]
+    if target.suffix and not target.is_dir():
+        raise InputError(f"JSON report {arg} must end in .json (one trajectory) or be a folder")
+    folder = check_folder(target, "JSON report folder")
+    files = [folder / f"{p.stem}.json" for p in paths]
+    seen: dict[Path, Path] = {}
+    for p, f in zip(paths, files, strict=True):
+        if f in seen:
+            raise InputError(f"{seen[f]} and {p} would both write {f}: give the trajectories different file names")
+        seen[f] = p
+        if folder.is_dir():
+            check_output(f, ".json", "JSON report")
+    return files
+
+
+def check_not_inputs(outputs: list[Path], paths: list[Path]) -> None:
+    inputs = {p.resolve() for p in paths}
+    for out in outputs:
+        if out.resolve() in inputs:
+            raise InputError(f"output {out} is one of the trajectories given: choose another file name")
+
+
+def check_one_trajectory(args, count: int) -> None:
+    """--plot, --video and --viewer show one trajectory: with several, they are refused (never ignored)."""
+    if count > 1:
+        for flag, value in (("--plot", args.plot), ("--video", args.video), ("--viewer", args.viewer)):
+            if value:
+                raise InputError(f"{flag} shows one trajectory, {count} are given: verify that file alone "
+                                 f"with {flag}, or drop {flag}")
+
+
+def summary_rows(paths: list[Path], reports) -> str:
+    """The ``--summary`` CSV text: :data:`SUMMARY_COLUMNS`, one row per trajectory."""
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(SUMMARY_COLUMNS)
+    for path, r in zip(paths, reports, strict=True):
+        w.writerow([str(path), "true" if r.passed else "false", repr(r.max_orientation_error_deg),
+                    repr(r.peak_torque_overall_nm), "; ".join(r.reasons)])
+    return buf.getvalue()
+
+
+def one_line(path: Path, report) -> str:
+    return (f"{'PASS' if report.passed else 'FAIL'} {path}: peak orientation error "
+            f"{report.max_orientation_error_deg:.3f} deg, peak torque {report.peak_torque_overall_nm:.3f} N·m"
+            + "".join(f"\n  reason: {r}" for r in report.reasons))
+
+
 def run(args) -> int:
-    json_path = check_output(args.json, ".json", "JSON report")
+    paths = [Path(p) for p in args.trajectory]
+    check_one_trajectory(args, len(paths))
+    if args.jobs is not None and args.jobs < 1:
+        raise InputError(f"--jobs must be at least 1, got {args.jobs}")
+    json_paths = json_targets(args.json, paths)
+    summary_path = check_output(args.summary, ".csv", "summary")
     plot_path = check_output(args.plot, ".png", "plot")
     video_path = check_output(args.video, ".mp4", "video")
+    check_not_inputs([p for p in (*(json_paths or []), summary_path, plot_path, video_path) if p], paths)
     check_display(args.viewer)
     check_renderer(video_path)
     from trajgen.app.model_wrist import load_model, model_options
 
-    options = model_options(args)
-    traj = Trajectory.load(args.trajectory)
+    options = model_options(args) or {}
+    trajectories = [Trajectory.load(p) for p in paths]
     wrist = load_wrist(args.wrist)
-
-    from sim.verify import verify
-
     if options:
         options["model"] = load_model(options["model"])
-    report = verify(traj, wrist, progress=True, **(options or {}))
-    print(summary(report))
-    if json_path is not None:
-        write_atomic(json_path, json.dumps(report.to_json(), indent=2) + "\n")
+    if len(paths) == 1 and args.jobs is None and args.ray is None:
+        from sim.verify import verify
+
+        reports = [verify(trajectories[0], wrist, progress=True, **options)]
+    else:
+        from sim.verify_many import verify_many
+        from trajgen.io.progress import Progress
+
+        bar = Progress(len(paths), "verify")
+        try:
+            reports = verify_many(trajectories, wrist, threads=args.jobs, ray=args.ray,
+                                  names=[str(p) for p in paths], progress=bar.update, **options)
+        finally:
+            bar.close()
+    if len(reports) == 1:
+        print(summary(reports[0]))
+    else:
+        for path, report in zip(paths, reports, strict=True):
+            print(one_line(path, report))
+        print(f"verify: {sum(r.passed for r in reports)} of {len(reports)} passed")
+    if json_paths is not None:
+        make_folder(json_paths[0].parent, "JSON report folder")     # a folder given may not exist yet
+        for path, report in zip(json_paths, reports, strict=True):
+            write_atomic(path, json.dumps(report.to_json(), indent=2) + "\n")
+    if summary_path is not None:
+        write_atomic(summary_path, summary_rows(paths, reports))
+    report = reports[0]
     if plot_path is not None:
         from sim.render import plot_tracking
 
@@ -111,7 +205,7 @@ def run(args) -> int:
     if video_path is not None:
         from sim.render import render_video
 
-        render_video(report, wrist, video_path, model=(options or {}).get("model"))
+        render_video(report, wrist, video_path, model=options.get("model"))
     if args.viewer:
-        replay_in_viewer(report, wrist, (options or {}).get("model"))
-    return 0 if report.passed else 1
+        replay_in_viewer(report, wrist, options.get("model"))
+    return 0 if all(r.passed for r in reports) else 1
