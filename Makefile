@@ -11,8 +11,9 @@ $(BIN)/python:
 	$(PY) -m venv $(VENV)
 	$(BIN)/python -m pip install -q --upgrade pip
 
+# the cluster extra (Ray) too, so that the Ray tests run
 $(VENV)/.installed: $(BIN)/python pyproject.toml
-	$(BIN)/python -m pip install -q -e '.[dev]'
+	$(BIN)/python -m pip install -q -e '.[dev,cluster]'
 	touch $@
 
 # Headless rendering for the demo video needs Debian's EGL/Mesa libraries. As root with apt-get they are
@@ -33,7 +34,7 @@ test: $(VENV)/.installed
 
 # the anchors the bench measures against (toppra, ruckig) are a bench extra, not runtime dependencies
 $(VENV)/.bench: $(VENV)/.installed
-	$(BIN)/python -m pip install -q -e '.[dev,bench]'
+	$(BIN)/python -m pip install -q -e '.[dev,cluster,bench]'
 	touch $@
 
 bench: $(VENV)/.bench

@@ -1,0 +1,81 @@
+"""``sim.verify_many(ray=…)`` on a local Ray cluster (2 CPUs, started once for the module): the reports are
+``sim.verify``'s, bit for bit, on the shipped wrist and on a user's model given as XML text; the command line.
+
+Needs Ray (``pip install 'trajgen[cluster]'``); ``make test`` installs it.
+"""
+
+from __future__ import annotations
+
+import os
+
+if "DISPLAY" not in os.environ:  # headless GL must be chosen before mujoco is imported
+    os.environ.setdefault("MUJOCO_GL", "egl")
+
+import csv
+
+import mujoco
+import pytest
+from test_sim import OWN_JOINTS, OWN_MODEL, bare, smooth_joints
+from test_verify_many import WRIST, planned, same_report, too_fast
+
+import sim
+from trajgen.app.cli import main
+from trajgen.robot.kinematics import trajectory_from_joints
+
+ray = pytest.importorskip("ray")
+pytestmark = pytest.mark.ray
+
+
+@pytest.fixture(scope="module", autouse=True)
+def local_cluster():
+    """One local Ray for the module (its start-up takes seconds); verify_many(ray="local") joins it."""
+    import logging
+
+    started = not ray.is_initialized()
+    if started:
+        ray.init(num_cpus=2, include_dashboard=False, logging_level=logging.WARNING)
+    yield
+    if started:
+        ray.shutdown()
+
+
+@pytest.fixture(scope="module")
+def five():
+    trajectories = planned(4, seed=7) + [too_fast()]
+    return trajectories, [sim.verify(t, WRIST) for t in trajectories]
+
+
+def test_local_ray_gives_verify_reports(five):
+    trajectories, one_by_one = five
+    done = []
+    for threads in (None, 2):               # one CPU per task; one task of two threads at a time
+        reports = sim.verify_many(trajectories, WRIST, ray="local", threads=threads, progress=done.append)
+        for a, b in zip(one_by_one, reports, strict=True):
+            same_report(a, b)
+        assert done[-1] == len(trajectories)
+    assert not reports[-1].passed
+
+
+def test_users_model_as_xml_text_on_ray():
+    m = mujoco.MjModel.from_xml_string(OWN_MODEL)
+    w = sim.wrist_from_mujoco(m, OWN_JOINTS, "ee")
+    trajectories = [bare(trajectory_from_joints(w, *smooth_joints(T=T, amp_deg=(50.0, 35.0, 60.0))))
+                    for T in (0.8, 1.3)]
+    opts = dict(model=OWN_MODEL, joint_names=OWN_JOINTS, site="ee")     # compiled once, on the driver
+    for a, b in zip([sim.verify(t, **opts) for t in trajectories], sim.verify_many(trajectories, ray="local", **opts),
+                    strict=True):
+        same_report(a, b)
+
+
+def test_cli_on_local_ray(tmp_path, capsys, five):
+    trajectories, one_by_one = five
+    paths = []
+    for k, t in enumerate(trajectories):
+        paths.append(tmp_path / f"t{k}.npz")
+        t.save(paths[-1])
+    summary = tmp_path / "S.csv"
+    assert main(["verify", *map(str, paths), "--ray", "local", "--summary", str(summary)]) == 1
+    with open(summary, newline="") as fh:
+        assert [r["passed"] == "true" for r in csv.DictReader(fh)] == [r.passed for r in one_by_one]
+    passed = sum(r.passed for r in one_by_one)
+    assert capsys.readouterr().out.splitlines()[-1] == f"verify: {passed} of 5 passed"
