@@ -13,6 +13,8 @@ Sections:
 3. timing from limits — duration against the trapezoid lower bound.
 4. the paper's G² construction, the MuJoCo verifier's real-time factor and the servo stream (when the
    ``sim`` and ``drivers`` parts are installed).
+5. many runs: ``sim.verify_many`` on 1 thread, every core and local Ray against the ``sim.verify`` loop
+   (:mod:`many_bench`).
 """
 
 from __future__ import annotations
@@ -165,6 +167,7 @@ def optional_section() -> str:
 
 def sections():
     """The bench's parts in order: functions returning markdown. A part is one line here."""
+    import many_bench
     import smooth_bench
     import speed_bench
     import stream_bench
@@ -177,6 +180,7 @@ def sections():
         timing_section,
         timing_bench.section,
         stream_bench.section,
+        many_bench.section,
         optional_section,
     ]
 
