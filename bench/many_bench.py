@@ -28,31 +28,12 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))  # the shared random data
 
+from planned import planned_trajectories
 from speed_bench import machine
 
 import trajgen
-from trajgen.errors import UnreachableError
-
-from walks import random_walk_quats
 
 RUNS = 3
-
-
-def planned(count: int, seed: int = 0) -> list[trajgen.Trajectory]:
-    """``count`` plans for the shipped wrist (see the module's docstring); walks through the singularity are
-    drawn again."""
-    wrist = trajgen.load_wrist()
-    rng = np.random.default_rng(seed)
-    out = []
-    while len(out) < count:
-        q, _ = random_walk_quats(int(rng.integers(3, 9)), int(rng.integers(1 << 30)), 10.0, 35.0)
-        gaps = rng.uniform(0.4, 0.9, len(q) - 1) if rng.random() < 0.5 else np.full(len(q) - 1, rng.uniform(0.4, 0.9))
-        try:
-            out.append(trajgen.plan(q, np.concatenate([[0.0], np.cumsum(gaps)]), rate=[250, 500][len(out) % 2],
-                                    wrist=wrist))
-        except UnreachableError:
-            continue
-    return out
 
 
 def cores() -> int:
@@ -125,7 +106,7 @@ def thousand_rows(count: int) -> tuple[list[str], list, float]:
 
     wrist, every = trajgen.load_wrist(), cores()
     t0 = time.perf_counter()
-    trajectories = planned(count, seed=11)
+    trajectories = planned_trajectories(count, seed=11)
     plan_s = time.perf_counter() - t0
     samples = sum(len(t) for t in trajectories)
     simulated = sum(t.duration for t in trajectories)
@@ -178,7 +159,7 @@ def section(count: int = 1000) -> str:
     lines = ["## Many runs: `sim.verify_many` on every core and on Ray, against the `sim.verify` loop", "",
              f"Machine: {machine()}. Reports equal the loop's in every field but the real-time factor.", "",
              "| what | ms per trajectory | speedup over the loop | detail |", "|---|---|---|---|"]
-    sixteen = planned(16)
+    sixteen = planned_trajectories(16)
     lines += sixteen_rows(sixteen)
     lines += stepping_rows(sixteen)
     rows, trajectories, threads_s = thousand_rows(count)

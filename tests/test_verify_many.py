@@ -22,6 +22,7 @@ import sys
 import mujoco
 import numpy as np
 import pytest
+from planned import planned_trajectories, too_fast
 from test_sim import OWN_JOINTS, OWN_MODEL, bare, smooth_joints
 from wrist_models import XYX_ARM, XYX_JOINTS
 
@@ -30,8 +31,6 @@ import trajgen
 from trajgen.app.cli import main
 from trajgen.errors import InputError
 from trajgen.robot.kinematics import forward_kinematics, trajectory_from_joints
-
-from walks import random_walk_quats
 
 WRIST = trajgen.load_wrist()
 many = importlib.import_module("sim.verify_many")     # the package's name is the function
@@ -49,31 +48,9 @@ def same_report(a: sim.VerifyReport, b: sim.VerifyReport) -> None:
             assert type(x) is type(y) and x == y, f.name
 
 
-def planned(count: int, seed: int = 0) -> list[trajgen.Trajectory]:
-    """``count`` plans for the shipped wrist through 3–8 random-walk waypoints (10°–35° steps), at
-    0.4–0.9 s per segment, uniform or irregular, at 250 or 500 Hz: durations and lengths all differ."""
-    rng = np.random.default_rng(seed)
-    out = []
-    while len(out) < count:
-        q, _ = random_walk_quats(int(rng.integers(3, 9)), int(rng.integers(1 << 30)), 10.0, 35.0)
-        gaps = rng.uniform(0.4, 0.9, len(q) - 1) if rng.random() < 0.5 else np.full(len(q) - 1, rng.uniform(0.4, 0.9))
-        try:
-            out.append(trajgen.plan(q, np.concatenate([[0.0], np.cumsum(gaps)]), rate=[250, 500][len(out) % 2],
-                                    wrist=WRIST))
-        except trajgen.UnreachableError:     # a walk through the wrist's singularity: draw another
-            continue
-    return out
-
-
-def too_fast(rate=500.0) -> trajgen.Trajectory:
-    """A 90° turn in 0.06 s: beyond the servos' torque (saturated), so the wrist cannot follow it."""
-    q = forward_kinematics(WRIST, np.radians([[0.0, 0.0, 0.0], [90.0, 20.0, 0.0]]))
-    return trajgen.plan(q, [0.0, 0.06], rate=rate, wrist=WRIST)
-
-
 @pytest.fixture(scope="module")
 def sixteen():
-    trajectories = planned(15) + [too_fast()]
+    trajectories = planned_trajectories(15) + [too_fast()]
     return trajectories, [sim.verify(t, WRIST) for t in trajectories]
 
 

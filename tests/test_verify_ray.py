@@ -15,8 +15,9 @@ import csv
 
 import mujoco
 import pytest
+from planned import planned_trajectories, too_fast
 from test_sim import OWN_JOINTS, OWN_MODEL, bare, smooth_joints
-from test_verify_many import WRIST, planned, same_report, too_fast
+from test_verify_many import WRIST, same_report
 
 import sim
 from trajgen.app.cli import main
@@ -41,7 +42,7 @@ def local_cluster():
 
 @pytest.fixture(scope="module")
 def five():
-    trajectories = planned(4, seed=7) + [too_fast()]
+    trajectories = planned_trajectories(4, seed=7) + [too_fast()]
     return trajectories, [sim.verify(t, WRIST) for t in trajectories]
 
 
