@@ -18,6 +18,11 @@ Tracking error is the geodesic angle between commanded and simulated tool orient
 |\\operatorname{scalar}(q_c^{*} \\otimes q_s)|)`. A run passes when the maximum error, the peak torque, the
 peak joint speed and the saturated time fraction are all within the thresholds of :class:`sim.params.SimParams`;
 each failure adds one line to ``reasons``.
+
+A verification is four stages, so that :func:`sim.verify_many` shares all but the stepping: :func:`setup`
+(model, joints, site, actuators, feed-forward inertia: the same for every trajectory), :func:`commands` (a
+trajectory's joint path, its controls per control period and the initial MuJoCo state), :func:`step` (the
+loop above on one ``MjData``) and :func:`judge` (the report, from the recorded states alone).
 """
 
 from __future__ import annotations
@@ -132,9 +137,9 @@ def verify(trajectory: Trajectory, wrist: Wrist | None = None, *, params: SimPar
     servos. Without joint columns the trajectory is annotated with :func:`trajgen.robot.annotate` (raising
     :class:`~trajgen.errors.UnreachableError` when the wrist cannot follow it).
 
-    The three stages are :func:`setup` (the model side), :func:`commands` (the controls and the initial
-    state), :func:`step` (MuJoCo) and :func:`judge` (the report); :func:`sim.verify_many` runs the same first
-    and last stages around MuJoCo's batched stepping.
+    The stages are :func:`setup` (the model side), :func:`commands` (the controls and the initial state),
+    :func:`step` (MuJoCo) and :func:`judge` (the report); :func:`sim.verify_many` runs the same
+    :func:`setup`, :func:`commands` and :func:`judge` around MuJoCo's batched stepping.
     """
     s = setup(wrist, params=params, model=model, joint_names=joint_names, site=site, keyframe=keyframe)
     c = commands(s, trajectory)

@@ -150,25 +150,30 @@ class _Recording:
         import mujoco
 
         N = len(c.t)
+        self.ctrl = c.ctrl
         self.ends = np.concatenate([[0], np.cumsum(c.nsteps)])       # e_k: physics steps before sample k
-        self.last = self.ends[-1] + 1                                 # steps run: one past the last sample
-        self.controls = np.concatenate([np.repeat(c.ctrl[:-1], c.nsteps, axis=0), c.ctrl[-1:]])
+        self.after = self.ends[1:] - 1                               # the step ending each control period
+        self.last = int(self.ends[-1]) + 1                           # steps run: one past the last sample
+        self.sid = s.sid
         self.run = Run(q_sim=np.empty((N, 4)), qpos=np.empty((N, m.nq)), qvel=np.empty((N, m.nv)),
                        qfrc_actuator=np.zeros((N, m.nv)), actuator_force=np.zeros((N, m.nactuator)), wall_s=0.0)
         d = mujoco.MjData(m)
         mujoco.mj_setState(m, d, c.state, mujoco.mjtState.mjSTATE_INTEGRATION)
         self.run.qpos[0], self.run.qvel[0] = d.qpos, d.qvel
-        self.sid = s.sid
+
+    def controls(self, a: int, b: int) -> np.ndarray:
+        """(b − a, nu): the control of each physics step ``a`` to ``b``, its control period's (the last
+        sample's for the step past the end)."""
+        return self.ctrl[np.searchsorted(self.ends, np.arange(a, b), side="right") - 1]
 
     def take(self, rec: dict, j: int, a: int, b: int) -> None:
         """Copy the rows of physics steps ``a`` to ``b`` (row ``j`` of the records ``rec``)."""
-        r, e = self.run, self.ends
-        after = e[1:] - 1                     # the step that ends each period: state of sample k + 1
-        lo, hi = np.searchsorted(after, a), np.searchsorted(after, b)
+        r, e, after = self.run, self.ends, self.after
+        lo, hi = np.searchsorted(after, a), np.searchsorted(after, b)          # state of samples lo+1 … hi
         i = after[lo:hi] - a
         r.qpos[1 + lo:1 + hi], r.qvel[1 + lo:1 + hi] = rec["qpos"][j, i], rec["qvel"][j, i]
         r.qfrc_actuator[lo:hi], r.actuator_force[lo:hi] = rec["qfrc_actuator"][j, i], rec["actuator_force"][j, i]
-        lo, hi = np.searchsorted(e, a), np.searchsorted(e, b)    # the step from each sample's state
+        lo, hi = np.searchsorted(e, a), np.searchsorted(e, b)                  # kinematics of samples lo … hi−1
         r.q_sim[lo:hi] = rec["site_xquat"][j, e[lo:hi] - a, self.sid]
 
     def close(self, wall_s: float) -> Run:
@@ -194,18 +199,17 @@ def step_chunk(b, s: Setup, cmds: list[Commands], finish: Callable[[int, Run], N
     width = m.nu + m.nq + 2 * m.nv + m.nactuator + 4 * m.nsite
     window = max(16, WINDOW_BYTES // (8 * width * n))
     stopped = np.zeros(n, bool)
-    wall = 0.0
     a = 0
     pending = []
+    wall0 = time.perf_counter()
     while True:
         ids = np.flatnonzero((last > a) & ~stopped)
         if not len(ids):
             break
         e = int(min(a + window, last[ids].min()))
-        control = np.stack([recs[j].controls[a:e] for j in ids])
+        control = np.stack([recs[j].controls(a, e) for j in ids])
         out = {name: np.empty((len(ids), e - a, *shape), dtype) for name, (shape, dtype) in fields.items()}
         before = b.warning[ids, :, 1].copy()
-        t0 = time.perf_counter()
         try:
             b.rollout(e - a, control, control_spec=mujoco.mjtState.mjSTATE_CTRL, record=RECORD, ids=ids, out=out)
             failed = set()
@@ -219,8 +223,8 @@ def step_chunk(b, s: Setup, cmds: list[Commands], finish: Callable[[int, Run], N
             recs[j].take(out, row, a, e)
             if last[j] == e:
                 pending.append(j)
-        wall += time.perf_counter() - t0
         a = e
+    wall = time.perf_counter() - wall0
     finished = [j for j in pending if not stopped[j]]
     simulated = sum(float(cmds[j].t[-1]) for j in finished)
     for j in finished:                       # each report's real-time factor: the batch's
