@@ -159,14 +159,18 @@ def section(count: int = 1000) -> str:
     lines = ["## Many runs: `sim.verify_many` on every core and on Ray, against the `sim.verify` loop", "",
              f"Machine: {machine()}. Reports equal the loop's in every field but the real-time factor.", "",
              "| what | ms per trajectory | speedup over the loop | detail |", "|---|---|---|---|"]
+    wall0, cpu0 = time.perf_counter(), time.process_time()
     sixteen = planned_trajectories(16)
     lines += sixteen_rows(sixteen)
     lines += stepping_rows(sixteen)
     rows, trajectories, threads_s = thousand_rows(count)
     lines += rows
     lines += ray_rows(trajectories, threads_s)
+    used = (time.process_time() - cpu0) / (time.perf_counter() - wall0)
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
-    lines += ["", f"Load average at the end: {load:.1f} on {cores()} cores (shared machines make these noisy)."]
+    lines += ["", f"Load average at the end: {load:.1f} on {cores()} cores; this process ran on {used:.2f} cores on "
+              "average (its CPU time ÷ wall time, Ray's workers not counted): well below the cores it asked for "
+              "means other work shared the machine and the times above are noisy."]
     return "\n".join(lines) + "\n"
 
 

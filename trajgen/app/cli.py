@@ -48,8 +48,8 @@ def build_parser() -> argparse.ArgumentParser:
     ve.add_argument("trajectory", nargs="+", help="trajectory CSV or NPZ files")
     ve.add_argument("--wrist", default=None, help=f"wrist YAML (default: shipped {SHIPPED_WRIST})")
     ve.add_argument("--json", default=None, metavar="PATH",
-                    help="write the reports as JSON: FILE.json for one trajectory, or a folder with one "
-                         "<trajectory name>.json per trajectory")
+                    help="write the reports as JSON: FILE.json for one trajectory, or a folder that gets "
+                         "NAME.json for each trajectory NAME.csv or NAME.npz")
     ve.add_argument("--summary", default=None, metavar="CSV",
                     help="write one row per trajectory: path, passed, peak error, peak torque, reasons")
     ve.add_argument("--jobs", type=int, default=None, metavar="N",
