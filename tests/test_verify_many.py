@@ -77,15 +77,26 @@ def test_small_chunks_and_windows_change_nothing(sixteen, monkeypatch):
     assert done[-1] == 7 and done == sorted(done)
 
 
-def test_users_models_with_and_without_keyframe():
-    m = mujoco.MjModel.from_xml_string(OWN_MODEL)
-    w = sim.wrist_from_mujoco(m, OWN_JOINTS, "ee")
-    trajectories = [bare(trajectory_from_joints(w, *smooth_joints(T=T, rate=rate, amp_deg=(50.0, 35.0, 60.0))))
-                    for T, rate in ((1.0, 500.0), (1.7, 250.0), (0.6, 1000.0))]
-    opts = dict(model=m, joint_names=OWN_JOINTS, site="ee")
-    for a, b in zip([sim.verify(t, **opts) for t in trajectories], sim.verify_many(trajectories, threads=2, **opts),
-                    strict=True):
-        same_report(a, b)
+#: the user's model with a box pressed into a floor beside the wrist: contacts, so MuJoCo's constraint solver
+#: runs, warm-started from the state each step carries
+WITH_CONTACTS = OWN_MODEL.replace("<worldbody>", """<worldbody>
+    <geom name="floor" type="plane" size="1 1 0.1"/>
+    <body name="box" pos="0.3 0.3 0.049"><freejoint/><geom type="box" size="0.05 0.05 0.05" mass="0.5"/></body>""")
+
+
+def test_users_models_with_contacts_and_with_a_keyframe():
+    for xml in (OWN_MODEL, WITH_CONTACTS):
+        m = mujoco.MjModel.from_xml_string(xml)
+        w = sim.wrist_from_mujoco(m, OWN_JOINTS, "ee")
+        trajectories = [bare(trajectory_from_joints(w, *smooth_joints(T=T, rate=rate, amp_deg=(50.0, 35.0, 60.0))))
+                        for T, rate in ((1.0, 500.0), (1.7, 250.0), (0.6, 1000.0))]
+        opts = dict(model=m, joint_names=OWN_JOINTS, site="ee")
+        for a, b in zip([sim.verify(t, **opts) for t in trajectories],
+                        sim.verify_many(trajectories, threads=2, **opts), strict=True):
+            same_report(a, b)
+    d = mujoco.MjData(m)
+    mujoco.mj_forward(m, d)
+    assert d.nefc > 0                                       # the solver had work
     arm = mujoco.MjModel.from_xml_string(XYX_ARM)         # extra actuators held at the keyframe's controls
     home = sim.wrist_from_mujoco(arm, XYX_JOINTS, "pinch", "home")
     joints = np.array([[0.0, -0.5, 0.0], [0.4, -0.9, 0.3], [-0.3, -0.4, -0.5], [0.6, -1.1, -0.2]])   # bent wrist
