@@ -2,7 +2,7 @@
 
 One trajectory runs as :func:`sim.verify`; several (or ``--jobs``, ``--ray``) as :func:`sim.verify_many`, on
 every core or on Ray, with one summary line per file and a progress bar. ``--json`` is a ``.json`` file for one
-trajectory, or a folder that gets one ``<file name>.json`` per trajectory; ``--summary S.csv`` gets one row per
+trajectory, or a folder that gets ``NAME.json`` for each trajectory ``NAME.csv``; ``--summary S.csv`` gets one row per
 trajectory (:data:`SUMMARY_COLUMNS`). ``--plot``, ``--video`` and ``--viewer`` show one trajectory.
 
 Every output path (``--json``, ``--summary``, ``--plot``, ``--video``) is checked writable, and ``--video`` and
@@ -96,14 +96,15 @@ def replay_in_viewer(report, wrist, model=None) -> None:
 
 def json_targets(arg, paths: list[Path]) -> list[Path] | None:
     """The JSON file of each trajectory: ``arg`` itself for one trajectory when it ends in ``.json``, else
-    ``arg/<file name>.json`` in the folder ``arg`` (checked now, created when the reports are written)."""
+    ``arg/NAME.json`` for a trajectory ``NAME.csv``, in the folder ``arg`` (checked now, created when the
+    reports are written)."""
     if arg is None:
         return None
     target = Path(arg)
     if target.suffix.lower() == ".json":
         if len(paths) > 1:
             raise InputError(f"--json {arg} names one file for {len(paths)} trajectories: give a folder "
-                             "(e.g. --json reports) for one <file name>.json per trajectory")
+                             "(e.g. --json reports) that gets NAME.json for each trajectory NAME.csv")
         return [check_output(target, ".json", "JSON report")]
     if target.suffix and not target.is_dir():
         raise InputError(f"JSON report {arg} must end in .json (one trajectory) or be a folder")
