@@ -2,8 +2,8 @@
 
 One trajectory runs as :func:`sim.verify`; several (or ``--jobs``, ``--ray``) as :func:`sim.verify_many`, on
 every core or on Ray, with one summary line per file and a progress bar. ``--json`` is a ``.json`` file for one
-trajectory, or a folder that gets ``NAME.json`` for each trajectory ``NAME.csv``; ``--summary S.csv`` gets one row per
-trajectory (:data:`SUMMARY_COLUMNS`). ``--plot``, ``--video`` and ``--viewer`` show one trajectory.
+trajectory, or a folder that gets ``NAME.json`` for each trajectory ``NAME.csv``; ``--summary S.csv`` gets one
+row per trajectory (:data:`SUMMARY_COLUMNS`). ``--plot``, ``--video`` and ``--viewer`` show one trajectory.
 
 Every output path (``--json``, ``--summary``, ``--plot``, ``--video``) is checked writable, and ``--video`` and
 ``--viewer`` checked for what they need (an OpenGL backend, a display), and every input file loaded and checked,
