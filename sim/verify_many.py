@@ -73,6 +73,8 @@ def verify_many(trajectories: Sequence[Trajectory], wrist: Wrist | None = None, 
     names = [f"trajectories[{k}]" for k in range(len(trajectories))] if names is None else list(names)
     if len(names) != len(trajectories):
         raise InputError(f"names has {len(names)} entries for {len(trajectories)} trajectories")
+    if progress is not None and not callable(progress):
+        raise InputError(f"progress must be a function of the number of reports done, got {progress!r}")
     if ray is not None:
         from sim.verify_ray import verify_on_ray
 

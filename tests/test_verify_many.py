@@ -147,6 +147,10 @@ def test_bad_input_names_the_trajectory_before_anything_runs(sixteen, monkeypatc
     for bad in (0, -1, 1.5, True):
         with pytest.raises(InputError, match="threads must be a whole number"):
             sim.verify_many(trajectories[:1], WRIST, threads=bad)
+    with pytest.raises(InputError, match="progress must be a function"):
+        sim.verify_many(trajectories[:1], WRIST, progress=True)
+    with pytest.raises(InputError, match="names has 1 entries for 2 trajectories"):
+        sim.verify_many(trajectories[:2], WRIST, names=["a"])
 
 
 def test_ray_missing_is_one_line(sixteen, monkeypatch):
