@@ -209,3 +209,13 @@ def test_cli_several_files_bad_input_writes_nothing(tmp_path, capsys, sixteen):
         err = capsys.readouterr().err.strip().splitlines()
         assert len(err) == 1 and err[0].startswith("trajgen verify: error: ") and why in err[0], err
     assert sorted(tmp_path.rglob("*")) == before
+
+
+def test_cli_ray_missing_is_one_line_and_writes_nothing(tmp_path, capsys, sixteen, monkeypatch):
+    monkeypatch.setitem(sys.modules, "ray", None)
+    a = tmp_path / "a.csv"
+    sixteen[0][0].save(a)
+    assert main(["verify", str(a), "--ray", "local", "--summary", str(tmp_path / "S.csv")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "pip install 'trajgen[cluster]'" in err[0]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a.csv"]
