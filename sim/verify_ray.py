@@ -69,6 +69,10 @@ def verify_on_ray(trajectories: Sequence[Trajectory], wrist: Wrist | None = None
     if not planned:
         return []
     connect(ray, address)
+    largest = max((n["Resources"].get("CPU", 0) for n in ray.nodes() if n.get("Alive")), default=0)
+    if per_task > largest:
+        raise InputError(f"{per_task} threads per Ray task, but the largest node of the cluster has "
+                         f"{largest:g} CPUs: no task could start; ask for at most {largest:g}")
     options = dict(verify_options, params=s.params)
     if "model" in options:
         options["model"] = s.model           # compiled here: the nodes need no copy of the file

@@ -21,6 +21,7 @@ from test_verify_many import WRIST, same_report
 
 import sim
 from trajgen.app.cli import main
+from trajgen.errors import InputError
 from trajgen.robot.kinematics import trajectory_from_joints
 
 ray = pytest.importorskip("ray")
@@ -55,6 +56,11 @@ def test_local_ray_gives_verify_reports(five):
             same_report(a, b)
         assert done[-1] == len(trajectories)
     assert not reports[-1].passed
+
+
+def test_more_threads_per_task_than_any_node_has_is_one_line(five):
+    with pytest.raises(InputError, match="3 threads per Ray task, but the largest node of the cluster has 2 CPUs"):
+        sim.verify_many(five[0][:1], WRIST, ray="local", threads=3)
 
 
 def test_users_model_as_xml_text_on_ray():
