@@ -22,6 +22,8 @@ import sys
 import mujoco
 import numpy as np
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 from planned import planned_trajectories, too_fast
 from test_sim import OWN_JOINTS, OWN_MODEL, bare, smooth_joints
 from wrist_models import XYX_ARM, XYX_JOINTS
@@ -75,6 +77,38 @@ def test_small_chunks_and_windows_change_nothing(sixteen, monkeypatch):
     for a, b in zip(one_by_one[:7], reports, strict=True):
         same_report(a, b)
     assert done[-1] == 7 and done == sorted(done)
+
+
+def thinned(traj: trajgen.Trajectory, keep: np.ndarray) -> trajgen.Trajectory:
+    """The samples ``keep`` of ``traj`` (every per-sample array): control periods of irregular lengths."""
+    n = len(traj)
+    fields = {f.name: getattr(traj, f.name)[keep] for f in dataclasses.fields(traj)
+              if isinstance(getattr(traj, f.name), np.ndarray) and getattr(traj, f.name).shape[:1] == (n,)}
+    return dataclasses.replace(traj, **fields, info={})
+
+
+@settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(data=st.data())
+def test_any_chunks_windows_and_irregular_periods_equal_verify(sixteen, data):
+    """Random chunk sizes, windows (16 physics steps and up), thread counts, and trajectories with random
+    samples dropped (periods of 1 to many physics steps): every report is verify's."""
+    trajectories, _ = sixteen
+    picks = data.draw(st.lists(st.integers(0, 15), min_size=1, max_size=4), label="trajectories")
+    rng = np.random.default_rng(data.draw(st.integers(0, 2 ** 32 - 1), label="seed"))
+    runs = []
+    for k in picks:
+        t = trajectories[k]
+        keep = np.flatnonzero((rng.random(len(t)) < rng.uniform(0.2, 1.0)) | (np.arange(len(t)) % (len(t) - 1) == 0))
+        runs.append(thinned(t, keep))
+    chunk, window, threads = data.draw(st.integers(1, 4)), data.draw(st.integers(1, 200_000)), data.draw(st.integers(1, 2))
+    saved = many.CHUNK, many.WINDOW_BYTES
+    many.CHUNK, many.WINDOW_BYTES = chunk, window
+    try:
+        reports = sim.verify_many(runs, WRIST, threads=threads)
+    finally:
+        many.CHUNK, many.WINDOW_BYTES = saved
+    for run, r in zip(runs, reports, strict=True):
+        same_report(sim.verify(run, WRIST), r)
 
 
 #: the user's model with a box pressed into a floor beside the wrist: contacts, so MuJoCo's constraint solver
