@@ -2,8 +2,8 @@
 
 The driver checks everything first, as :func:`sim.verify_many` does: the model side once, and every
 trajectory's joint path and control periods, so that bad input raises before a task starts. The tasks get
-the joint paths found (no node annotates again), the compiled model (a node needs no file of the driver's)
-and the options; each returns its chunk's reports, which are therefore :func:`sim.verify`'s (the same
+the joint paths found (no node annotates again), the wrist and simulation settings read here and the compiled
+model (a node reads no file of the driver's), and the options; each returns its chunk's reports, which are therefore :func:`sim.verify`'s (the same
 functions on the same inputs, MuJoCo's batch being bit-identical to a loop).
 
 ``address="local"`` starts Ray on this machine (all its cores, no dashboard); any other address is passed
@@ -21,7 +21,7 @@ from collections.abc import Callable, Sequence
 from sim.verify import VerifyReport, setup
 from trajgen import Trajectory
 from trajgen.errors import InputError
-from trajgen.robot import Wrist
+from trajgen.robot import Wrist, load_wrist
 
 #: tasks per Ray CPU the cluster has: small enough chunks to balance the load, large enough to batch
 TASKS_PER_CPU = 2
@@ -64,7 +64,8 @@ def verify_on_ray(trajectories: Sequence[Trajectory], wrist: Wrist | None = None
         raise InputError(f"ray must be 'local' or the address of a Ray cluster, got {address!r}")
     per_task = 1 if threads is None else check_threads(threads)
     ray = import_ray()
-    s = setup(wrist, **verify_options)
+    base = wrist if wrist is not None else load_wrist()     # read here: the nodes read no file of ours
+    s = setup(base, **verify_options)
     planned = [c.trajectory for c in named_commands(s, list(trajectories), list(names))]
     if not planned:
         return []
@@ -76,7 +77,7 @@ def verify_on_ray(trajectories: Sequence[Trajectory], wrist: Wrist | None = None
     options = dict(verify_options, params=s.params)
     if "model" in options:
         options["model"] = s.model           # compiled here: the nodes need no copy of the file
-    shared = ray.put((wrist, options))
+    shared = ray.put((base, options))
     cpus = max(1, int(ray.cluster_resources().get("CPU", 1)) // per_task)
     size = max(1, min(MAX_CHUNK, math.ceil(len(planned) / (TASKS_PER_CPU * cpus))))
     task = ray.remote(num_cpus=per_task)(verify_chunk)
