@@ -32,12 +32,9 @@ from planned import planned_trajectories
 from speed_bench import machine
 
 import trajgen
+from trajgen.cores import usable_cores
 
 RUNS = 3
-
-
-def cores() -> int:
-    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
 
 
 def interleaved(fns: dict, runs: int = RUNS) -> dict:
@@ -64,7 +61,7 @@ def _row(what: str, seconds: list[float], n: int, loop: list[float] | None, deta
 def sixteen_rows(trajectories) -> list[str]:
     import sim
 
-    wrist, n, every = trajgen.load_wrist(), len(trajectories), cores()
+    wrist, n, every = trajgen.load_wrist(), len(trajectories), usable_cores()
     times = interleaved({
         "loop": lambda: [sim.verify(t, wrist) for t in trajectories],
         "one": lambda: sim.verify_many(trajectories, wrist, threads=1),
@@ -89,7 +86,7 @@ def stepping_rows(trajectories) -> list[str]:
 
     s = stages.setup(trajgen.load_wrist())
     cmds = [stages.commands(s, t) for t in trajectories]
-    n, every = len(cmds), cores()
+    n, every = len(cmds), usable_cores()
     times = interleaved({
         "loop": lambda: [stages.judge(s, c, stages.step(s, c)) for c in cmds],
         "one": lambda: verify_commands(s, cmds, threads=1),
@@ -104,7 +101,7 @@ def stepping_rows(trajectories) -> list[str]:
 def thousand_rows(count: int) -> tuple[list[str], list, float]:
     import sim
 
-    wrist, every = trajgen.load_wrist(), cores()
+    wrist, every = trajgen.load_wrist(), usable_cores()
     t0 = time.perf_counter()
     trajectories = planned_trajectories(count, seed=11)
     plan_s = time.perf_counter() - t0
@@ -135,7 +132,7 @@ def ray_rows(trajectories, threads_s: float) -> list[str]:
 
     import sim
 
-    wrist, n, every = trajgen.load_wrist(), len(trajectories), cores()
+    wrist, n, every = trajgen.load_wrist(), len(trajectories), usable_cores()
     started = not ray.is_initialized()
     t0 = time.perf_counter()
     if started:
@@ -168,8 +165,8 @@ def section(count: int = 1000) -> str:
     lines += ray_rows(trajectories, threads_s)
     used = (time.process_time() - cpu0) / (time.perf_counter() - wall0)
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
-    lines += ["", f"Load average at the end: {load:.1f} on {cores()} cores; this process ran on {used:.2f} cores on "
-              "average (its CPU time ÷ wall time, Ray's workers not counted): well below the cores it asked for "
+    lines += ["", f"Load average at the end: {load:.1f} on {usable_cores()} cores; this process ran on {used:.2f} "
+              "cores on average (its CPU time ÷ wall time, Ray's workers not counted): well below the cores it asked for "
               "means other work shared the machine and the times above are noisy."]
     return "\n".join(lines) + "\n"
 

@@ -19,10 +19,11 @@ Tracking error is the geodesic angle between commanded and simulated tool orient
 peak joint speed and the saturated time fraction are all within the thresholds of :class:`sim.params.SimParams`;
 each failure adds one line to ``reasons``.
 
-A verification is four stages, so that :func:`sim.verify_many` shares all but the stepping: :func:`setup`
-(model, joints, site, actuators, feed-forward inertia: the same for every trajectory), :func:`commands` (a
-trajectory's joint path, its controls per control period and the initial MuJoCo state), :func:`step` (the
-loop above on one ``MjData``) and :func:`judge` (the report, from the recorded states alone).
+A verification is four stages, so that :func:`sim.verify_many` shares all but the stepping:
+:func:`~sim.verify.setup` (model, joints, site, actuators, feed-forward inertia: the same for every trajectory),
+:func:`~sim.verify.commands` (a trajectory's joint path, its controls per control period and the initial MuJoCo
+state), :func:`~sim.verify.step` (the loop above on one ``MjData``) and :func:`~sim.verify.judge` (the report,
+from the recorded states alone).
 """
 
 from __future__ import annotations
@@ -60,22 +61,22 @@ class VerifyReport:
 
     passed: bool
     reasons: list[str]
-    max_orientation_error_deg: float
+    peak_orientation_error_deg: float
     rms_orientation_error_deg: float
-    time_of_max_error_s: float
-    peak_torque_nm: list[float]            # per joint
-    peak_torque_overall_nm: float
-    peak_joint_speed_rad_s: list[float]     # per joint
-    peak_joint_speed_overall_rad_s: float
-    saturated_time_s: float
+    peak_orientation_error_time: float
+    peak_torque: list[float]            # per joint
+    peak_torque_overall: float
+    peak_joint_velocity: list[float]     # per joint
+    peak_joint_velocity_overall: float
+    saturated_time: float
     saturated_fraction: float
     limits: dict
     real_time_factor: float
-    duration_s: float
-    control_rate_hz: float
-    timestep_s: float
+    duration: float
+    rate: float
+    timestep: float
     joint_names: list[str]
-    min_singularity_distance_deg: float | None
+    least_singularity_distance_deg: float | None
     #: the wrist's actuators (name, joint, inputs, kp, kv, forcerange) and the inputs fed to each
     actuators: list[dict] = dataclasses.field(default_factory=list)
     #: every other actuator of the model, held at its keyframe (or zero) control
@@ -87,17 +88,17 @@ class VerifyReport:
     q_sim: np.ndarray = dataclasses.field(repr=False, default=None)
     joints_cmd: np.ndarray = dataclasses.field(repr=False, default=None)
     joints_sim: np.ndarray = dataclasses.field(repr=False, default=None)
-    joint_speed_sim: np.ndarray = dataclasses.field(repr=False, default=None)
+    joint_velocity_sim: np.ndarray = dataclasses.field(repr=False, default=None)
     torque: np.ndarray = dataclasses.field(repr=False, default=None)
     error_deg: np.ndarray = dataclasses.field(repr=False, default=None)
 
     def to_json(self) -> dict:
         """The scalar fields as a JSON-ready dict (arrays left out)."""
-        keys = ("passed", "reasons", "max_orientation_error_deg", "rms_orientation_error_deg",
-                "time_of_max_error_s", "peak_torque_nm", "peak_torque_overall_nm", "peak_joint_speed_rad_s",
-                "peak_joint_speed_overall_rad_s", "saturated_time_s", "saturated_fraction", "limits",
-                "real_time_factor", "duration_s", "control_rate_hz", "timestep_s", "joint_names",
-                "min_singularity_distance_deg", "actuators", "held", "keyframe")
+        keys = ("passed", "reasons", "peak_orientation_error_deg", "rms_orientation_error_deg",
+                "peak_orientation_error_time", "peak_torque", "peak_torque_overall", "peak_joint_velocity",
+                "peak_joint_velocity_overall", "saturated_time", "saturated_fraction", "limits",
+                "real_time_factor", "duration", "rate", "timestep", "joint_names",
+                "least_singularity_distance_deg", "actuators", "held", "keyframe")
         return {k: getattr(self, k) for k in keys}
 
 
@@ -132,14 +133,14 @@ def verify(trajectory: Trajectory, wrist: Wrist | None = None, *, params: SimPar
     one) and ``params``. With ``model`` (an ``MjModel``, an XML path or XML text), ``joint_names`` (default: the
     wrist's) and the tool ``site`` (default ``"tool"``) the model's own bodies and actuators are used, the rest
     of the model posed and held by ``keyframe`` (name or index; default qpos0 and zero controls); the kinematics
-    come from :func:`sim.mujoco_wrist.wrist_from_mujoco` and the planning limits from ``wrist``. ``params``
-    (default: :func:`sim.params.sim_params_for` the wrist) supplies the thresholds and, for a built wrist, the
-    servos. Without joint columns the trajectory is annotated with :func:`trajgen.robot.annotate` (raising
+    come from :func:`sim.wrist_from_mujoco` and the planning limits from ``wrist``. ``params``
+    (default: :func:`sim.sim_params_for` the wrist) supplies the thresholds and, for a built wrist, the
+    servos. Without joint columns the trajectory is annotated with :func:`trajgen.robot.kinematics.annotate` (raising
     :class:`~trajgen.errors.UnreachableError` when the wrist cannot follow it).
 
-    The stages are :func:`setup` (the model side), :func:`commands` (the controls and the initial state),
-    :func:`step` (MuJoCo) and :func:`judge` (the report); :func:`sim.verify_many` runs the same
-    :func:`setup`, :func:`commands` and :func:`judge` around MuJoCo's batched stepping.
+    The stages are :func:`~sim.verify.setup` (the model side), :func:`~sim.verify.commands` (the controls and
+    the initial state), :func:`~sim.verify.step` (MuJoCo) and :func:`~sim.verify.judge` (the report);
+    :func:`sim.verify_many` runs the same first two and the last around MuJoCo's batched stepping.
     """
     s = setup(wrist, params=params, model=model, joint_names=joint_names, site=site, keyframe=keyframe)
     c = commands(s, trajectory)
@@ -170,7 +171,7 @@ class Setup:
 
 def setup(wrist: Wrist | None = None, *, params: SimParams | None = None, model=None, joint_names=None,
           site=None, keyframe=None) -> Setup:
-    """The model, wrist, thresholds and actuators of a verification (the keywords of :func:`verify`)."""
+    """The model, wrist, thresholds and actuators of a verification (the keywords of :func:`sim.verify`)."""
     import mujoco
 
     base = wrist if wrist is not None else load_wrist()
@@ -223,7 +224,7 @@ def _with_joints(trajectory: Trajectory, wrist: Wrist) -> Trajectory:
     else an InputError naming the first sample that does not; annotated when it has none."""
     if trajectory.has_joints and trajectory.joints.shape[1] != 3:
         raise InputError(f"trajectory has {trajectory.joints.shape[1]} joint columns, the wrist has 3")
-    if not trajectory.has_joints or trajectory.joint_vel is None or trajectory.joint_acc is None:
+    if not trajectory.has_joints or trajectory.joint_velocity is None or trajectory.joint_acceleration is None:
         return annotate(trajectory, wrist)
     off = rotation_angle(forward_kinematics(wrist, trajectory.joints), trajectory.q)
     if np.max(off) > JOINTS_MATCH_RAD:
@@ -268,7 +269,7 @@ def commands(s: Setup, trajectory: Trajectory) -> Commands:
                          "resample the trajectory at a lower rate")
     d = posed_data(m, s.keyframe)
     d.qpos[s.qadr] = trajectory.joints[0]
-    d.qvel[s.vadr] = trajectory.joint_vel[0]
+    d.qvel[s.vadr] = trajectory.joint_velocity[0]
     spec = mujoco.mjtState.mjSTATE_INTEGRATION
     state = np.empty(mujoco.mj_stateSize(m, spec))
     mujoco.mj_getState(m, d, state, spec)
@@ -278,7 +279,7 @@ def commands(s: Setup, trajectory: Trajectory) -> Commands:
 
 def command_table(m, trajectory: Trajectory, jids, base_ctrl: np.ndarray, inertia: np.ndarray) -> np.ndarray:
     """Controls (N, nu): ``base_ctrl`` everywhere, the wrist actuators' inputs from the trajectory."""
-    cols = {POS: trajectory.joints, VEL: trajectory.joint_vel, FF: trajectory.joint_acc * inertia}
+    cols = {POS: trajectory.joints, VEL: trajectory.joint_velocity, FF: trajectory.joint_acceleration * inertia}
     ctrl = np.tile(base_ctrl, (len(trajectory), 1))
     for k, pairs in enumerate(servo_inputs(m, jids)):
         for idx, bit, gear in pairs:
@@ -296,7 +297,7 @@ def fed_actuators(m, jids, inertia: np.ndarray) -> list[dict]:
             entry = describe_actuator(m, a)
             entry["fed"] = {n: fed[n] for n in entry["inputs"]}
             if "ff" in entry["inputs"]:
-                entry["ff_inertia_kg_m2"] = float(inertia[k])
+                entry["ff_inertia"] = float(inertia[k])
             used.append(entry)
     return used
 
@@ -312,7 +313,7 @@ class Run:
     qvel: np.ndarray                # (N, nv)
     qfrc_actuator: np.ndarray       # (N, nv)
     actuator_force: np.ndarray      # (N, nactuator)
-    wall_s: float                   # wall time of the stepping
+    wall_time: float                # of the stepping
 
 
 def step(s: Setup, c: Commands, *, progress: bool = False) -> Run:
@@ -341,7 +342,7 @@ def step(s: Setup, c: Commands, *, progress: bool = False) -> Run:
     if show:
         print("\rverify: 100.0%", file=sys.stderr)
     qfrc[-1], force[-1] = qfrc[-2], force[-2]
-    return Run(q_sim=q_sim, qpos=qpos, qvel=qvel, qfrc_actuator=qfrc, actuator_force=force, wall_s=wall)
+    return Run(q_sim=q_sim, qpos=qpos, qvel=qvel, qfrc_actuator=qfrc, actuator_force=force, wall_time=wall)
 
 
 def saturated(s: Setup, run: Run) -> np.ndarray:
@@ -356,11 +357,11 @@ def saturated(s: Setup, run: Run) -> np.ndarray:
 
 
 def judge(s: Setup, c: Commands, run: Run) -> VerifyReport:
-    """The report of ``run``: the tracking error, torques, speeds and saturation against the thresholds."""
+    """The report of ``run``: the tracking error, torques, joint velocities and saturation against the thresholds."""
     trajectory, wrist, p, names, t = c.trajectory, s.wrist, s.params, s.joint_names, c.t
-    torque, joint_vel = run.qfrc_actuator[:, s.vadr], run.qvel[:, s.vadr]
+    torque, joint_velocity = run.qfrc_actuator[:, s.vadr], run.qvel[:, s.vadr]
     is_saturated = saturated(s, run)
-    min_sing = trajectory.info.get("min_singularity_distance_deg")
+    min_sing = trajectory.info.get("least_singularity_distance_deg")
     if min_sing is None:
         min_sing = float(np.degrees(singularity_distance(wrist, trajectory.joints).min()))
     err = geodesic_deg(trajectory.q, run.q_sim)
@@ -368,38 +369,37 @@ def judge(s: Setup, c: Commands, run: Run) -> VerifyReport:
     interval = np.append(np.diff(t), 0.0)
     saturated_time = float(np.sum(interval[is_saturated]))
     peak_tau = np.max(np.abs(torque), axis=0)
-    peak_speed = np.max(np.abs(joint_vel), axis=0)
+    peak_velocity = np.max(np.abs(joint_velocity), axis=0)
     kmax = int(np.argmax(err))
     limits = {"max_orientation_error_deg": p.max_orientation_error_deg,
-              "torque_limit_nm": p.torque_limit_nm, "speed_limit_rad_s": p.speed_limit_rad_s,
-              "max_saturated_fraction": p.max_saturated_fraction, "stall_torque_nm": s.stall_torque,
+              "max_torque": p.max_torque, "max_joint_velocity": p.max_joint_velocity,
+              "max_saturated_fraction": p.max_saturated_fraction, "stall_torque": s.stall_torque,
               "singularity_margin_deg": math.degrees(wrist.singularity_margin)}
     reasons = []
     if err[kmax] > p.max_orientation_error_deg:
         reasons.append(f"orientation error {err[kmax]:.3g} deg at t = {t[kmax]:.3f} s exceeds "
                        f"{p.max_orientation_error_deg:g} deg")
     jt = int(np.argmax(peak_tau))
-    if peak_tau[jt] > p.torque_limit_nm:
+    if peak_tau[jt] > p.max_torque:
         reasons.append(f"torque {peak_tau[jt]:.3g} N·m on joint {names[jt]!r} exceeds the limit "
-                       f"{p.torque_limit_nm:g} N·m")
-    js = int(np.argmax(peak_speed))
-    if peak_speed[js] > p.speed_limit_rad_s:
-        reasons.append(f"speed {peak_speed[js]:.3g} rad/s on joint {names[js]!r} exceeds the limit "
-                       f"{p.speed_limit_rad_s:g} rad/s")
+                       f"{p.max_torque:g} N·m")
+    js = int(np.argmax(peak_velocity))
+    if peak_velocity[js] > p.max_joint_velocity:
+        reasons.append(f"joint velocity {peak_velocity[js]:.3g} rad/s on joint {names[js]!r} exceeds the limit "
+                       f"{p.max_joint_velocity:g} rad/s")
     frac = saturated_time / duration if duration > 0 else 0.0
     if frac > p.max_saturated_fraction:
         reasons.append(f"torque saturated at the force limit for {saturated_time:.3g} s "
                        f"({100 * frac:.2g}% of the run, allowed {100 * p.max_saturated_fraction:.2g}%)")
     return VerifyReport(
         passed=not reasons, reasons=reasons,
-        max_orientation_error_deg=float(err[kmax]), rms_orientation_error_deg=float(np.sqrt(np.mean(err ** 2))),
-        time_of_max_error_s=float(t[kmax]),
-        peak_torque_nm=peak_tau.tolist(), peak_torque_overall_nm=float(peak_tau.max()),
-        peak_joint_speed_rad_s=peak_speed.tolist(), peak_joint_speed_overall_rad_s=float(peak_speed.max()),
-        saturated_time_s=saturated_time, saturated_fraction=frac, limits=limits,
-        real_time_factor=float(duration / run.wall_s) if run.wall_s > 0 else float("inf"),
-        duration_s=duration, control_rate_hz=trajectory.rate, timestep_s=float(s.model.opt.timestep),
-        joint_names=list(names), min_singularity_distance_deg=min_sing, actuators=copy.deepcopy(s.actuators),
-        held=copy.deepcopy(s.held), keyframe=s.keyframe, t=t, q_cmd=trajectory.q.copy(), q_sim=run.q_sim,
-        joints_cmd=trajectory.joints.copy(), joints_sim=run.qpos[:, s.qadr], joint_speed_sim=joint_vel,
-        torque=torque, error_deg=err)
+        peak_orientation_error_deg=float(err[kmax]), rms_orientation_error_deg=float(np.sqrt(np.mean(err ** 2))),
+        peak_orientation_error_time=float(t[kmax]),
+        peak_torque=peak_tau.tolist(), peak_torque_overall=float(peak_tau.max()),
+        peak_joint_velocity=peak_velocity.tolist(), peak_joint_velocity_overall=float(peak_velocity.max()),
+        saturated_time=saturated_time, saturated_fraction=frac, limits=limits,
+        real_time_factor=float(duration / run.wall_time) if run.wall_time > 0 else float("inf"),
+        duration=duration, rate=trajectory.rate, timestep=float(s.model.opt.timestep), joint_names=list(names),
+        least_singularity_distance_deg=min_sing, actuators=copy.deepcopy(s.actuators), held=copy.deepcopy(s.held),
+        keyframe=s.keyframe, t=t, q_cmd=trajectory.q.copy(), q_sim=run.q_sim, joints_cmd=trajectory.joints.copy(),
+        joints_sim=run.qpos[:, s.qadr], joint_velocity_sim=joint_velocity, torque=torque, error_deg=err)

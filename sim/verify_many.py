@@ -34,7 +34,6 @@ report is still :func:`sim.verify`'s.
 
 from __future__ import annotations
 
-import os
 import time
 from collections.abc import Callable, Sequence
 
@@ -42,6 +41,7 @@ import numpy as np
 
 from sim.verify import Commands, Run, Setup, VerifyReport, commands, judge, setup, step
 from trajgen import Trajectory
+from trajgen.cores import usable_cores
 from trajgen.errors import InputError, TrajgenError
 from trajgen.robot import Wrist
 
@@ -60,8 +60,8 @@ def verify_many(trajectories: Sequence[Trajectory], wrist: Wrist | None = None, 
 
     ``wrist`` and ``verify_options`` (``params``, ``model``, ``joint_names``, ``site``, ``keyframe``) are those
     of :func:`sim.verify`, the same for every trajectory. ``threads``: MuJoCo threads (default: every core
-    this process may use, ``os.sched_getaffinity``); with ``ray``, the threads (and Ray CPUs) of each task,
-    default 1. ``ray``: ``"local"`` starts Ray on this machine, any other string is the address of a Ray
+    this process may use, :func:`trajgen.cores.usable_cores`); with ``ray``, the threads (and Ray CPUs) of
+    each task, default 1. ``ray``: ``"local"`` starts Ray on this machine, any other string is the address of a Ray
     cluster to join (see :func:`sim.verify_ray.verify_on_ray`); a Ray already connected in this process is
     used as it is. ``names`` (default ``trajectories[k]``) name the trajectories in error messages.
     ``progress(done)`` is called with the number of reports done as they complete.
@@ -80,14 +80,9 @@ def verify_many(trajectories: Sequence[Trajectory], wrist: Wrist | None = None, 
 
         return verify_on_ray(trajectories, wrist, address=ray, threads=threads, names=names, progress=progress,
                              **verify_options)
-    nthread = default_threads() if threads is None else check_threads(threads)
+    nthread = usable_cores() if threads is None else check_threads(threads)
     s = setup(wrist, **verify_options)
     return verify_commands(s, named_commands(s, trajectories, names), threads=nthread, progress=progress)
-
-
-def default_threads() -> int:
-    """The cores this process may run on."""
-    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
 
 
 def check_threads(threads) -> int:
@@ -158,7 +153,7 @@ class _Recording:
         self.last = int(self.ends[-1]) + 1                           # steps run: one past the last sample
         self.sid = s.sid
         self.run = Run(q_sim=np.empty((N, 4)), qpos=np.empty((N, m.nq)), qvel=np.empty((N, m.nv)),
-                       qfrc_actuator=np.zeros((N, m.nv)), actuator_force=np.zeros((N, m.nactuator)), wall_s=0.0)
+                       qfrc_actuator=np.zeros((N, m.nv)), actuator_force=np.zeros((N, m.nactuator)), wall_time=0.0)
         d = mujoco.MjData(m)
         mujoco.mj_setState(m, d, c.state, mujoco.mjtState.mjSTATE_INTEGRATION)
         self.run.qpos[0], self.run.qvel[0] = d.qpos, d.qvel
@@ -178,10 +173,10 @@ class _Recording:
         lo, hi = np.searchsorted(e, a), np.searchsorted(e, b)                  # kinematics of samples lo … hi−1
         r.q_sim[lo:hi] = rec["site_xquat"][j, e[lo:hi] - a, self.sid]
 
-    def close(self, wall_s: float) -> Run:
+    def close(self, wall_time: float) -> Run:
         r = self.run
         r.qfrc_actuator[-1], r.actuator_force[-1] = r.qfrc_actuator[-2], r.actuator_force[-2]
-        r.wall_s = wall_s
+        r.wall_time = wall_time
         return r
 
 

@@ -21,6 +21,7 @@ from collections.abc import Callable, Sequence
 from sim.verify import VerifyReport, setup
 from trajgen import Trajectory
 from trajgen.errors import InputError
+from trajgen.extras import require
 from trajgen.robot import Wrist, load_wrist
 
 #: tasks per Ray CPU the cluster has: small enough chunks to balance the load, large enough to batch
@@ -30,12 +31,8 @@ MAX_CHUNK = 64
 
 
 def import_ray():
-    """The ``ray`` module, or one line saying how to install it."""
-    try:
-        import ray
-    except ImportError:
-        raise InputError("running on Ray needs the cluster extra: pip install 'trajgen[cluster]'") from None
-    return ray
+    """The ``ray`` module, or one line saying how to install it (:class:`~trajgen.errors.MissingExtraError`)."""
+    return require("ray", "running on Ray")
 
 
 def connect(ray, address: str) -> None:

@@ -31,7 +31,7 @@ from wrist_models import XYX_ARM, XYX_JOINTS
 import sim
 import trajgen
 from trajgen.app.cli import main
-from trajgen.errors import InputError
+from trajgen.errors import InputError, MissingExtraError
 from trajgen.robot.kinematics import forward_kinematics, trajectory_from_joints
 
 WRIST = trajgen.load_wrist()
@@ -59,7 +59,7 @@ def sixteen():
 def test_sixteen_planned_trajectories_equal_verify_one_by_one(sixteen):
     trajectories, one_by_one = sixteen
     assert len({len(t) for t in trajectories}) > 8                   # lengths differ
-    assert not one_by_one[-1].passed and one_by_one[-1].saturated_time_s > 0
+    assert not one_by_one[-1].passed and one_by_one[-1].saturated_time > 0
     for threads in (2, 1):
         reports = sim.verify_many(trajectories, WRIST, threads=threads)
         assert len(reports) == 16
@@ -154,7 +154,7 @@ def test_a_diverging_run_is_stepped_again_as_verify_steps_it(monkeypatch):
     traj = bare(trajectory_from_joints(w, *smooth_joints(T=0.5, amp_deg=(50.0, 35.0, 60.0))))
     opts = dict(model=m, joint_names=OWN_JOINTS, site="ee")
     alone = sim.verify(traj, **opts)
-    assert not alone.passed and alone.max_orientation_error_deg > 10          # reset by MuJoCo, then on
+    assert not alone.passed and alone.peak_orientation_error_deg > 10          # reset by MuJoCo, then on
     again, step = [], many.step
 
     def counted(s, c):
@@ -189,7 +189,7 @@ def test_bad_input_names_the_trajectory_before_anything_runs(sixteen, monkeypatc
 
 def test_ray_missing_is_one_line(sixteen, monkeypatch):
     monkeypatch.setitem(sys.modules, "ray", None)          # import ray raises ImportError
-    with pytest.raises(InputError, match=r"pip install 'trajgen\[cluster\]'") as info:
+    with pytest.raises(MissingExtraError, match=r"pip install 'trajgen\[cluster\]'") as info:
         sim.verify_many(sixteen[0][:1], WRIST, ray="local")
     assert "\n" not in str(info.value)
 
@@ -214,8 +214,8 @@ def test_cli_six_files_one_too_fast(tmp_path, capsys, sixteen):
     # the CSV round trip loses nothing: the file's plan, reloaded, gives the same numbers as the one in memory
     expect = [*one_by_one[:5], one_by_one[-1]]
     for row, r in zip(rows, expect, strict=True):
-        assert float(row["peak_orientation_error_deg"]) == pytest.approx(r.max_orientation_error_deg, rel=1e-6)
-        assert float(row["peak_torque"]) == pytest.approx(r.peak_torque_overall_nm, rel=1e-6)
+        assert float(row["peak_orientation_error_deg"]) == pytest.approx(r.peak_orientation_error_deg, rel=1e-6)
+        assert float(row["peak_torque"]) == pytest.approx(r.peak_torque_overall, rel=1e-6)
     assert sorted(p.name for p in reports.iterdir()) == [f"run{k}.json" for k in range(6)]
     assert json.loads((reports / "run5.json").read_text())["passed"] is False
 
@@ -231,7 +231,7 @@ def test_cli_several_files_bad_input_writes_nothing(tmp_path, capsys, sixteen):
     cases = [
         (["--json", str(tmp_path / "r.json")], "names one file for 2 trajectories"),
         (["--json", str(tmp_path / "r.txt")], "must end in .json (one trajectory) or be a folder"),
-        (["--plot", str(tmp_path / "p.png")], "--plot shows one trajectory"),
+        (["--figure", str(tmp_path / "p.png")], "--figure shows one trajectory"),
         (["--viewer"], "--viewer shows one trajectory"),
         (["--summary", str(a)], "is one of the trajectories given"),
         (["--jobs", "0"], "--jobs must be at least 1"),

@@ -3,12 +3,12 @@
 One trajectory runs as :func:`sim.verify`; several (or ``--jobs``, ``--ray``) as :func:`sim.verify_many`, on
 every core or on Ray, with one summary line per file and a progress bar. ``--json`` is a ``.json`` file for one
 trajectory, or a folder that gets ``NAME.json`` for each trajectory ``NAME.csv``; ``--summary S.csv`` gets one
-row per trajectory (:data:`SUMMARY_COLUMNS`). ``--plot``, ``--video`` and ``--viewer`` show one trajectory.
+row per trajectory (:data:`SUMMARY_COLUMNS`). ``--figure``, ``--video`` and ``--viewer`` show one trajectory.
 
-Every output path (``--json``, ``--summary``, ``--plot``, ``--video``) is checked writable, and ``--video`` and
-``--viewer`` checked for what they need (an OpenGL backend, a display), and every input file loaded and checked,
-before the simulation runs, so bad input (exit 2) writes nothing; every file is written atomically. Progress
-is drawn on stderr only when it is a terminal.
+Every output path (``--json``, ``--summary``, ``--figure``, ``--video``) is checked writable, and ``--video``
+and ``--viewer`` checked for what they need (an OpenGL backend, a display), and every input file loaded and
+checked, before the simulation runs, so bad input (exit 2) writes nothing; every file is written atomically.
+Progress is drawn on stderr only when it is a terminal.
 """
 
 from __future__ import annotations
@@ -21,6 +21,7 @@ from pathlib import Path
 
 from trajgen import Trajectory
 from trajgen.errors import InputError
+from trajgen.extras import require
 from trajgen.io import check_folder, check_writable, make_folder, write_atomic
 from trajgen.robot.wrist import load_wrist
 
@@ -52,9 +53,9 @@ def check_renderer(video_path) -> None:
 
 def summary(report) -> str:
     head = (f"verify: {'PASS' if report.passed else 'FAIL'} — max orientation error "
-            f"{report.max_orientation_error_deg:.3f} deg (RMS {report.rms_orientation_error_deg:.3f}), "
-            f"peak torque {report.peak_torque_overall_nm:.3f} N·m, peak joint speed "
-            f"{report.peak_joint_speed_overall_rad_s:.3f} rad/s, saturated {report.saturated_time_s:.3g} s, "
+            f"{report.peak_orientation_error_deg:.3f} deg (RMS {report.rms_orientation_error_deg:.3f}), "
+            f"peak torque {report.peak_torque_overall:.3f} N·m, peak joint speed "
+            f"{report.peak_joint_velocity_overall:.3f} rad/s, saturated {report.saturated_time:.3g} s, "
             f"{report.real_time_factor:.0f}x real time")
     lines = [head]
     for a in getattr(report, "actuators", []):
@@ -128,9 +129,9 @@ def check_not_inputs(outputs: list[Path], paths: list[Path]) -> None:
 
 
 def check_one_trajectory(args, count: int) -> None:
-    """--plot, --video and --viewer show one trajectory: with several, they are refused (never ignored)."""
+    """--figure, --video and --viewer show one trajectory: with several, they are refused (never ignored)."""
     if count > 1:
-        for flag, value in (("--plot", args.plot), ("--video", args.video), ("--viewer", args.viewer)):
+        for flag, value in (("--figure", args.figure), ("--video", args.video), ("--viewer", args.viewer)):
             if value:
                 raise InputError(f"{flag} shows one trajectory, {count} are given: verify that file alone "
                                  f"with {flag}, or drop {flag}")
@@ -142,26 +143,33 @@ def summary_rows(paths: list[Path], reports) -> str:
     w = csv.writer(buf, lineterminator="\n")
     w.writerow(SUMMARY_COLUMNS)
     for path, r in zip(paths, reports, strict=True):
-        w.writerow([str(path), "true" if r.passed else "false", repr(r.max_orientation_error_deg),
-                    repr(r.peak_torque_overall_nm), "; ".join(r.reasons)])
+        w.writerow([str(path), "true" if r.passed else "false", repr(r.peak_orientation_error_deg),
+                    repr(r.peak_torque_overall), "; ".join(r.reasons)])
     return buf.getvalue()
 
 
 def one_line(path: Path, report) -> str:
     return (f"{'PASS' if report.passed else 'FAIL'} {path}: peak orientation error "
-            f"{report.max_orientation_error_deg:.3f} deg, peak torque {report.peak_torque_overall_nm:.3f} N·m"
+            f"{report.peak_orientation_error_deg:.3f} deg, peak torque {report.peak_torque_overall:.3f} N·m"
             + "".join(f"\n  reason: {r}" for r in report.reasons))
 
 
 def run(args) -> int:
+    require("mujoco", "trajgen verify")
     paths = [Path(p) for p in args.trajectory]
     check_one_trajectory(args, len(paths))
     if args.jobs is not None and args.jobs < 1:
         raise InputError(f"--jobs must be at least 1, got {args.jobs}")
+    if args.ray is not None:
+        require("ray", "--ray")
     json_paths = json_targets(args.json, paths)
     summary_path = check_output(args.summary, ".csv", "summary")
-    plot_path = check_output(args.plot, ".png", "plot")
+    plot_path = check_output(args.figure, ".png", "figure")
     video_path = check_output(args.video, ".mp4", "video")
+    if plot_path is not None:
+        require("matplotlib", "--figure")
+    if video_path is not None:
+        require("imageio", "--video")
     check_not_inputs([p for p in (*(json_paths or []), summary_path, plot_path, video_path) if p], paths)
     check_display(args.viewer)
     check_renderer(video_path)
