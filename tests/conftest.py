@@ -6,9 +6,10 @@ from __future__ import annotations
 
 import pytest
 
-#: whole modules of MuJoCo runs, emulated streams in real time, the demo, the examples and the site
+#: whole modules of MuJoCo runs (one by one, batched, on a local Ray), emulated streams in real time, the demo,
+#: the examples and the site
 SLOW_MODULES = {"test_demo.py", "test_sim.py", "test_wrist_models.py", "test_drivers.py", "test_cli_edges.py",
-                "test_stream_proper_euler.py", "test_examples.py"}
+                "test_stream_proper_euler.py", "test_examples.py", "test_verify_many.py", "test_verify_ray.py"}
 
 
 #: single tests (by function name) of the other modules
