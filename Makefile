@@ -42,7 +42,7 @@ docs: $(VENV)/.installed
 
 # the anchors the bench measures against (toppra, ruckig) are a bench extra, not runtime dependencies
 $(VENV)/.bench: $(VENV)/.installed
-	$(BIN)/python -m pip install -q -e '.[dev,cluster,bench]'
+	$(BIN)/python -m pip install -q -e '.[dev,bench]'
 	touch $@
 
 bench: $(VENV)/.bench
