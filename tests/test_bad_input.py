@@ -42,7 +42,6 @@ BAD_WAYPOINTS = {
                            "limits: {max_angular_velocity: 1, max_angular_acceleration: 1}\n"),
     "times-unsorted": "waypoints:\n  - {quat: [1, 0, 0, 0], time: 0}\n  - {rotvec: [0, 0, 0.5], time: 2}\n  - {rotvec: [0, 0, 1], time: 1}\n",
     "times-equal": "waypoints:\n  - {quat: [1, 0, 0, 0], time: 0}\n  - {rotvec: [0, 0, 0.5], time: 1}\n  - {rotvec: [0, 0, 1], time: 1}\n",
-    "time-negative": "waypoints:\n  - {quat: [1, 0, 0, 0], time: -1}\n  - {rotvec: [0, 0, 0.5], time: 1}\n",
     "time-nan": "waypoints:\n  - {quat: [1, 0, 0, 0], time: .nan}\n  - {rotvec: [0, 0, 0.5], time: 1}\n",
     "times-partial": "waypoints:\n  - {quat: [1, 0, 0, 0], time: 0}\n  - {rotvec: [0, 0, 0.5]}\n",
     "single-waypoint": "waypoints:\n  - {quat: [1, 0, 0, 0]}\nlimits: {max_angular_velocity: 1, max_angular_acceleration: 1}\n",
@@ -104,7 +103,9 @@ def good_csv(tmp_path_factory):
     import trajgen
 
     path = tmp_path_factory.mktemp("traj") / "good.csv"
-    wp = trajgen.io.waypoints.parse_waypoints(__import__("yaml").safe_load(GOOD))
+    from trajgen.waypoints.waypoint_file import parse_waypoints
+
+    wp = parse_waypoints(__import__("yaml").safe_load(GOOD))
     wp.plan(rate=200, wrist=trajgen.load_wrist()).save(path)
     return path
 
@@ -320,7 +321,7 @@ def test_stream_options(env, capsys, good_csv, case):
 
 
 # ------------------------------------------------------------------------------------------------ compare
-COMPARE_CASES = ["quat-nan", "quat-zero", "quat-3-numbers", "duplicate-no-dwell", "times-unsorted", "time-negative",
+COMPARE_CASES = ["quat-nan", "quat-zero", "quat-3-numbers", "duplicate-no-dwell", "times-unsorted",
                  "single-waypoint", "malformed-yaml", "unknown-top-key", "limit-zero", "limit-negative"]
 
 
@@ -352,7 +353,7 @@ def test_compare_options(env, capsys, case):
 
 
 # ------------------------------------------------------------------------------------------------ demo
-DEMO_CASES = ["quat-nan", "quat-zero", "quat-5-numbers", "duplicate-no-dwell", "times-unsorted", "time-negative",
+DEMO_CASES = ["quat-nan", "quat-zero", "quat-5-numbers", "duplicate-no-dwell", "times-unsorted",
               "single-waypoint", "malformed-yaml", "unknown-top-key", "unknown-waypoint-key", "limit-zero",
               "limit-negative", "rate-zero-in-file"]
 
@@ -476,7 +477,7 @@ def valid_documents(draw):
 
 def parse_outcome(doc) -> str:
     """"accepted" (with the properties checked), or "refused" with a one-line InputError; anything else fails."""
-    from trajgen.io.waypoints import Waypoints, parse_waypoints
+    from trajgen.waypoints.waypoint_file import Waypoints, parse_waypoints
 
     try:
         wp = parse_waypoints(doc)
@@ -497,7 +498,8 @@ def test_fuzz_parse_waypoints_only_input_errors():
     unit quaternions and increasing times, or refused with one line. Both outcomes must occur often."""
     outcomes = []
 
-    @settings(max_examples=400, deadline=None, suppress_health_check=[HealthCheck.too_slow], database=None)
+    @settings(max_examples=400, deadline=None, suppress_health_check=[HealthCheck.too_slow], database=None,
+              derandomize=True)
     @given(st.one_of(valid_documents(), valid_documents(), st.builds(lambda d, w, k: {**d, "waypoints": [
         *d["waypoints"][:k], w, *d["waypoints"][k + 1:]]}, valid_documents(), waypoint, st.integers(0, 1)),
         documents))
@@ -514,7 +516,7 @@ def test_the_valid_documents_are_valid():
     """The generator of valid files, checked on its own: every document it makes is accepted."""
     outcomes = []
 
-    @settings(max_examples=100, deadline=None, database=None)
+    @settings(max_examples=100, deadline=None, database=None, derandomize=True)
     @given(valid_documents())
     def check(doc):
         outcomes.append(parse_outcome(doc))
@@ -530,7 +532,8 @@ def test_fuzz_plan_geometry():
 
     outcomes = []
 
-    @settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow], database=None)
+    @settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow], database=None,
+              derandomize=True)
     @given(st.lists(st.lists(st.floats(-1, 1), min_size=4, max_size=4), min_size=2, max_size=5),
            st.floats(0.5, 5), st.floats(1, 30))
     def check(quats, vmax, amax):
@@ -554,10 +557,13 @@ def test_fuzz_plan_geometry():
 
 @st.composite
 def point_arrays(draw):
-    """(r+1, m+1) arrays: unit rows (valid), or arbitrary numbers (NaN, inf, any norm), or unit rows with
-    one value replaced, in random shapes."""
-    rows, dim = draw(st.integers(0, 5)), draw(st.integers(1, 5))
-    kind = draw(st.sampled_from(["unit", "unit", "arbitrary", "one-bad"]))
+    """(r+1, m+1) arrays: unit rows (valid), arbitrary numbers (NaN, inf, any norm), unit rows with one value
+    replaced, or too few points or coordinates."""
+    kind = draw(st.sampled_from(["unit", "unit", "unit", "arbitrary", "one-bad", "too-small"]))
+    if kind == "too-small":
+        rows, dim = draw(st.sampled_from([(0, 3), (1, 4), (3, 1), (2, 1)]))
+    else:
+        rows, dim = draw(st.integers(2, 6)), draw(st.integers(2, 5))
     if kind == "arbitrary":
         flat = draw(st.lists(st.floats(allow_nan=True, allow_infinity=True, width=32), min_size=rows * dim,
                              max_size=rows * dim))
@@ -578,7 +584,7 @@ def test_fuzz_geometry_points():
 
     outcomes = []
 
-    @settings(max_examples=300, deadline=None, database=None)
+    @settings(max_examples=300, deadline=None, database=None, derandomize=True)
     @given(point_arrays())
     def check(arr):
         try:

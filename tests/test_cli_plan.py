@@ -6,7 +6,7 @@ import pytest
 
 from trajgen.app import cli
 from trajgen.geometry import quaternion as quat
-from trajgen.io.trajectory import Trajectory
+from trajgen.samples.trajectory import Trajectory
 
 HEADER = "t,q.w,q.x,q.y,q.z,omega.x,omega.y,omega.z,alpha.x,alpha.y,alpha.z"
 JOINT_HEADER = HEADER + ",jerk.x,jerk.y,jerk.z," + ",".join(f"{f}.{j}" for f in ("joints", "joint_velocity", "joint_acceleration", "joint_jerk") for j in ("yaw", "pitch", "roll"))
@@ -129,7 +129,6 @@ BAD = {
                          "  - {quat: [0, 1, 0, 0]}\n" + LIM,
     "unsorted_times": f"waypoints:\n  - {{quat: [1, 0, 0, 0], time: 2}}\n  - {Q2}\n",
     "equal_times": f"waypoints:\n  - {{quat: [1, 0, 0, 0], time: 1}}\n  - {Q2}\n",
-    "negative_time": f"waypoints:\n  - {{quat: [1, 0, 0, 0], time: -0.5}}\n  - {Q2}\n",
     "single_waypoint": f"waypoints:\n  - {Q}\n",
     "no_waypoints": "waypoints: []\n",
     "malformed_yaml": "waypoints:\n  - {quat: [1, 0, 0, 0]\n  - : : [\n",

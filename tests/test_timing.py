@@ -147,14 +147,14 @@ def test_reported_ratio_matches_the_planned_duration():
 
 @pytest.mark.parametrize("rate", [20, 200])
 def test_two_waypoints_single_axis_near_the_bound(rate):
-    """One rotation about a fixed axis: limits hold, and the duration is the trapezoid's (the optimum here)
-    lengthened by the averaging window, 0.2 % of the optimal time without a jerk limit (averaging over τ
-    extends the motion by τ), and by at most 1e-5 more from the check on the samples."""
+    """One rotation about a fixed axis: limits hold, and the duration is the double-S optimum under the jerk
+    limit the control rate implies (j = 0.09 α_max · rate), to 1e-5 (the check on the samples)."""
     q = Rotation.from_rotvec([[0, 0, 0], [0, 0, 2.5]]).as_quat(scalar_first=True)
     traj = plan(q, None, rate=rate, max_angular_velocity=1.0, max_angular_acceleration=2.0)
     assert_within_limits(traj, 1.0, 2.0)
     bound = trapezoid_lower_bound(2.5, Limits(1.0, 2.0))
-    assert bound <= traj.info["duration"] <= bound * 1.002 * (1 + 1e-5)
+    best = double_s_duration(2.5, 1.0, 2.0, 0.09 * 2.0 * rate)
+    assert bound < best <= traj.info["duration"] <= best * (1 + 1e-5)
     np.testing.assert_allclose(traj.omega[:, :2], 0, atol=1e-12)
 
 
@@ -369,12 +369,12 @@ def _assert_sampled_limits(traj, w, a, j=None):
 @pytest.mark.parametrize("jerk", [50.0, 5.0])
 def test_geodesic_matches_the_double_s_optimum(steps, total, jerk):
     """Rest to rest along one geodesic: the averaged trapezoid is the double-S, so the duration is the
-    optimum's (the bound is 1.15×; the construction is exact up to the grid and the sample check)."""
+    optimum's (one step: the closed form; ten: the averaged law, exact up to the grid and the sample check)."""
     traj = plan(_geodesic_quats(steps, total), None, rate=500, max_angular_velocity=W, max_angular_acceleration=A,
                 max_angular_jerk=jerk)
     _assert_sampled_limits(traj, W, A, jerk)
     best = double_s_duration(total, W, A, jerk)
-    assert best * (1 - 1e-6) <= traj.info["duration"] <= 1.02 * best
+    assert best * (1 - 1e-6) <= traj.info["duration"] <= 1.01 * best
     timing = traj.info["timing"]
     assert timing["double_s_bound"] == pytest.approx(best, rel=1e-12)
     assert timing["ratio_to_double_s"] == pytest.approx(traj.info["duration"] / best, rel=1e-12)
@@ -421,8 +421,14 @@ def test_shipped_wrist_joint_limits_hold_on_every_sample():
     ratios = [np.abs(x).max(axis=0) / lim for x, lim in
               ((jv, wrist.max_joint_velocity), (ja, wrist.max_joint_acceleration), (jj, wrist.max_joint_jerk))]
     assert max(r.max() for r in ratios) <= 1 + SLACK
-    tool = (np.linalg.norm(traj.omega, axis=1).max() / 3.0, np.linalg.norm(traj.alpha, axis=1).max() / 30.0)
-    assert max(max(r.max() for r in ratios), *tool) >= 0.99  # a joint's limit or the tool's
+    # no slower than needed: some limit is reached, the tool's too (its jerk limit implied by the rate)
+    jerk = np.linalg.norm(quat.angular_jerk(*d), axis=1).max()
+    implied = traj.info["timing"]["implied_limits"]["max_angular_jerk"]
+    assert implied == pytest.approx(0.09 * 30.0 * 250)
+    tool = [np.linalg.norm(traj.omega, axis=1).max() / 3.0, np.linalg.norm(traj.alpha, axis=1).max() / 30.0,
+            jerk / implied]
+    assert max(tool) <= 1 + SLACK
+    assert max(max(r.max() for r in ratios), max(tool)) >= 0.99
     np.testing.assert_allclose(traj.info["peak_joint_velocity"], np.abs(jv).max(axis=0), rtol=1e-9)
     np.testing.assert_allclose(traj.info["peak_joint_jerk"], np.abs(jj).max(axis=0), rtol=1e-9)
     _assert_sampled_limits(traj, 3.0, 30.0)

@@ -69,6 +69,8 @@ class SpeedProfile:
     u: np.ndarray
     x: np.ndarray
     acc: np.ndarray
+    #: the passes' caps, controllable K and x as lists, for a next solve with other caps (see time_optimal_profile)
+    passes: tuple | None = dataclasses.field(default=None, repr=False, compare=False)
 
     @property
     def speed(self) -> np.ndarray:
@@ -162,13 +164,15 @@ def velocity_limit_curve(rates: PathRates, bounds: Bounds, tool, linear) -> np.n
 class Sweep(NamedTuple):
     """Per-interval constants of the backward and forward passes (:func:`_sweep_terms`): the K-free bound
     ``static`` (N,), the tool terms and K-dependent linear pairs of the backward pass, the r = 0 bound
-    ``flat`` and the other linear pairs of the forward pass, and 2Δu per interval."""
+    ``flat`` and the other linear pairs of the forward pass with the tool terms it reads (lists), and 2Δu
+    per interval."""
 
     static: np.ndarray
     tool_back: list
     back: list
-    flat: np.ndarray
+    flat: list
     fore: list
+    tool_fore: tuple
     h2: list
 
 
@@ -191,9 +195,13 @@ def constraints(rates: PathRates, bounds: Bounds) -> Constraints:
 
 
 def _pairs(first, second, active):
-    """Per row, the tuple of (first, second) where ``active``: the finite terms of one grid interval."""
-    rows = zip(first.tolist(), second.tolist(), active.tolist(), strict=True)
-    return [tuple((f, g) for f, g, a in zip(fr, gr, ar, strict=True) if a) for fr, gr, ar in rows]
+    """Per row, the tuple of (first, second) where ``active``, in column order: the finite terms of one grid
+    interval (the active entries gathered at once, then cut per row)."""
+    rows, cols = np.nonzero(active)
+    pairs = list(zip(first[rows, cols].tolist(), second[rows, cols].tolist(), strict=True))
+    ends = np.cumsum(np.bincount(rows, minlength=len(active))).tolist()
+    starts = [0, *ends[:-1]][:len(ends)]
+    return [tuple(pairs[a:b]) for a, b in zip(starts, ends, strict=True)]
 
 
 def _sweep_terms(u, tool, linear):
@@ -224,16 +232,28 @@ def _sweep_terms(u, tool, linear):
     back = _pairs(he, slope, finite & (slope > 0))
     flat = np.where(finite & (r == 0), e, np.inf).min(axis=1)
     fore = _pairs(e, r, finite & (r != 0))
-    return Sweep(static, tool_back, back, flat, fore, h2.tolist())
+    return Sweep(static, tool_back, back, flat.tolist(), fore, tuple(a.tolist() for a in (w2, beta, g2, big_r)),
+                 h2.tolist())
 
 
-def _backward(capl, sweep):
-    """The largest controllable x_j from rest at the end (see the module docstring)."""
+def _backward(capl, sweep, reuse=None):
+    """The largest controllable x_j from rest at the end (see the module docstring).
+
+    ``reuse`` is ``(caps, K)`` of an earlier pass with the same sweep. K_j depends only on cap_j and K_{j+1}:
+    where K_{j+1} is as before and cap_j too, so is K_j. So the pass runs down from each changed cap only as
+    far as K differs from before, then skips to the next change below (the same operations on the same
+    numbers as a full pass: the same bits)."""
     tool_back, back = sweep.tool_back, sweep.back
     n = len(capl) - 1
-    big_k = [0.0] * (n + 1)
-    k_next = 0.0
-    for j in range(n - 1, -1, -1):
+    if reuse is None:
+        big_k, changed = [0.0] * (n + 1), [n - 1]
+    else:
+        big_k = list(reuse[1])
+        changed = np.flatnonzero(np.asarray(capl[:-1]) != np.asarray(reuse[0][:-1])).tolist()
+    pos = len(changed) - 1
+    j = changed[pos] if pos >= 0 else -1
+    while j >= 0:
+        k_next = big_k[j + 1]
         best = capl[j]
         rising, m, qa, cc, mmr, g2, ccgr = tool_back[j]
         if rising:
@@ -246,20 +266,35 @@ def _backward(capl, sweep):
             t = (k_next + he) / slope
             if t < best:
                 best = t
-        k_next = 0.0 if best < 0.0 else best  # max(best, 0.0)
-        big_k[j] = k_next
+        k = 0.0 if best < 0.0 else best  # max(best, 0.0)
+        while pos >= 0 and changed[pos] >= j:
+            pos -= 1
+        if reuse is not None and k == big_k[j]:
+            j = changed[pos] if pos >= 0 else -1  # as before from here down to the next change
+            continue
+        big_k[j] = k
+        j -= 1
     return big_k
 
 
-def _forward(big_k, tool, sweep):
-    """The largest admissible ü at every step, within the controllable set."""
-    flat, fore, h2l = sweep.flat, sweep.fore, sweep.h2
-    w2, beta, g2, big_r = (a.tolist() for a in tool)
-    flatl = flat.tolist()
+def _forward(big_k, sweep, reuse=None):
+    """The largest admissible ü at every step, within the controllable set.
+
+    ``reuse`` is ``(K, x)`` of an earlier pass with the same sweep. x_{j+1} depends only on x_j and K_{j+1}:
+    the pass runs up from just before each changed K only as far as x differs from before, then skips to
+    the next change above (the same bits as a full pass)."""
+    flatl, fore, h2l = sweep.flat, sweep.fore, sweep.h2
+    w2, beta, g2, big_r = sweep.tool_fore
     n = len(big_k) - 1
-    x = [0.0] * (n + 1)
-    xj = 0.0
-    for j in range(n):
+    if reuse is None:
+        x, changed = [0.0] * (n + 1), [1]
+    else:
+        x = list(reuse[1])
+        changed = np.flatnonzero(np.asarray(big_k) != np.asarray(reuse[0])).tolist()
+    pos, count = 0, len(changed)
+    j = max(changed[0] - 1, 0) if changed else n
+    while j < n:
+        xj = x[j]
         h2 = h2l[j]
         root = big_r[j] - g2[j] * xj * xj
         hi = (-beta[j] * xj + math.sqrt(0.0 if root < 0.0 else root)) / w2[j]
@@ -278,20 +313,32 @@ def _forward(big_k, tool, sweep):
             nxt = 0.0
         if k < nxt:
             nxt = k
-        x[j + 1] = xj = nxt
+        while pos < count and changed[pos] <= j + 1:
+            pos += 1
+        if reuse is not None and nxt == x[j + 1]:
+            j = changed[pos] - 1 if pos < count else n  # as before up to the next change
+            continue
+        x[j + 1] = nxt
+        j += 1
     return x
 
 
-def time_optimal_profile(rates: PathRates, bounds: Bounds, extra_cap=None, prepared=None) -> SpeedProfile:
+def time_optimal_profile(rates: PathRates, bounds: Bounds, extra_cap=None, prepared=None,
+                         previous: SpeedProfile | None = None) -> SpeedProfile:
     """The bang-bang profile from rest to rest (see the module docstring), x ≤ the limit curve everywhere
-    and ≤ ``extra_cap`` (N+1,) if given; ``prepared`` is :func:`constraints` of the same rates and bounds."""
+    and ≤ ``extra_cap`` (N+1,) if given; ``prepared`` is :func:`constraints` of the same rates and bounds.
+    ``previous``, a profile from the same ``prepared``, lets the passes recompute only what a change of
+    ``extra_cap`` reaches (same result)."""
     u = np.asarray(rates.u, float)
     prepared = prepared if prepared is not None else constraints(rates, bounds)
     cap = prepared.cap if extra_cap is None else np.minimum(prepared.cap, extra_cap)
-    big_k = _backward(np.concatenate([np.minimum(cap[:-1], prepared.sweep.static), cap[-1:]]).tolist(), prepared.sweep)
-    x = np.asarray(_forward(big_k, prepared.tool, prepared.sweep))
+    capl = np.concatenate([np.minimum(cap[:-1], prepared.sweep.static), cap[-1:]]).tolist()
+    reuse = previous is not None and previous.passes is not None
+    big_k = _backward(capl, prepared.sweep, previous.passes[:2] if reuse else None)
+    xl = _forward(big_k, prepared.sweep, previous.passes[1:] if reuse else None)
+    x = np.asarray(xl)
     x[-1] = 0.0
     h2 = 2.0 * np.diff(u)
     acc = (x[1:] - x[:-1]) / h2
     acc[-1] = -x[-2] / h2[-1]
-    return SpeedProfile(u=u, x=x, acc=acc)
+    return SpeedProfile(u=u, x=x, acc=acc, passes=(capl, big_k, xl))
