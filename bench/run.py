@@ -21,6 +21,8 @@ Sections:
 5. online generation against ruckig (:mod:`online_bench`), the paper's G² construction, the MuJoCo
    verifier's real-time factor and the servo stream (when the
    ``sim`` and ``drivers`` parts are installed).
+6. many runs: ``sim.verify_many`` on 1 thread, every core and local Ray against the ``sim.verify`` loop
+   (:mod:`many_bench`).
 
 After the speed part, the time base (:mod:`time_base_bench`): a motion with its times at 10⁴ s and at a Unix
 timestamp against the same at 0, and its peak memory alone in a process.
@@ -182,6 +184,7 @@ def sections():
     """The bench's parts in order: functions returning markdown. A part is one line here."""
     import bounded_bench
     import coarse_bench
+    import many_bench
     import moves_bench
     import online_bench
     import smooth_bench
@@ -202,6 +205,7 @@ def sections():
         bounded_bench.section,
         stream_bench.section,
         online_bench.section,
+        many_bench.section,
         optional_section,
     ]
 

@@ -16,5 +16,7 @@ require("mujoco", "sim (MuJoCo verification)")
 from sim.mujoco_wrist import wrist_from_mujoco  # noqa: E402
 from sim.params import SimParams, load_sim_params, sim_params_for  # noqa: E402
 from sim.verify import VerifyReport, verify  # noqa: E402
+from sim.verify_many import verify_many  # noqa: E402
 
-__all__ = ["SimParams", "VerifyReport", "load_sim_params", "sim_params_for", "verify", "wrist_from_mujoco"]
+__all__ = ["SimParams", "VerifyReport", "load_sim_params", "sim_params_for", "verify", "verify_many",
+           "wrist_from_mujoco"]

@@ -234,6 +234,13 @@ def test_verify_report_keys():
                                      "max_saturated_fraction", "stall_torque", "singularity_margin_deg"}
 
 
+def test_verify_summary_columns():
+    from trajgen.app.verify_command import SUMMARY_COLUMNS
+
+    assert set(SUMMARY_COLUMNS) == first_column("Verify summary")
+    assert_grammar(SUMMARY_COLUMNS)
+
+
 def test_stream_report_keys():
     from drivers.streamer import StreamReport
 
