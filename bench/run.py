@@ -24,6 +24,10 @@ Sections:
 6. many runs: ``sim.verify_many`` on 1 thread, every core and local Ray against the ``sim.verify`` loop
    (:mod:`many_bench`).
 
+``make bench PARTS="speed online"`` reruns only the parts named (by module, e.g. ``speed`` for
+:mod:`speed_bench`, or function, e.g. ``quality``), each in place of its section in the last tables, under its
+heading with the date it was rerun.
+
 After the speed part, the time base (:mod:`time_base_bench`): a motion with its times at 10⁴ s and at a Unix
 timestamp against the same at 0, and its peak memory alone in a process.
 """
@@ -210,18 +214,49 @@ def sections():
     ]
 
 
-def main():
+def main(argv=None):
+    """All parts, or (``python bench/run.py speed online``) only the parts whose module or function name
+    starts with one of the words given, each replacing its own section in the last tables written."""
+    words = sys.argv[1:] if argv is None else argv
+    chosen = [part for part in sections() if not words or any(_name(part).startswith(w) for w in words)]
+    if not chosen:
+        raise SystemExit(f"no bench part matches {' '.join(words)}: use one of "
+                         + ", ".join(_name(part) for part in sections()))
     stamp = datetime.date.today().isoformat()
-    parts = [f"# trajgen bench, {stamp}\n"]
-    for part in sections():
-        parts.append(part())
-        print(parts[-1], flush=True)
-    text = "\n".join(parts)
+    fresh = {}
+    for part in chosen:
+        fresh[_name(part)] = part()
+        print(fresh[_name(part)], flush=True)
+    if words and DOCS_TABLES.is_file():
+        text = _replace_sections(DOCS_TABLES.read_text(encoding="utf-8"), fresh.values(), stamp)
+    else:
+        text = "\n".join([f"# trajgen bench, {stamp}\n", *fresh.values()])
     out = Path("out") / "bench.md"
     out.parent.mkdir(exist_ok=True)
     for path in (out, DOCS_TABLES):
         write_atomic(path, text)
         print(f"written to {path}")
+
+
+def _name(part) -> str:
+    """A part's name: its module for the parts kept in modules of their own, else its function."""
+    module = part.__module__
+    return module.removesuffix("_bench") if module not in ("__main__", "run") else part.__name__.removesuffix("_section")
+
+
+def _replace_sections(text: str, parts, stamp: str) -> str:
+    """``text`` with each section of ``parts`` put in place of the one with its heading (appended if new);
+    the sections rerun say so under their heading."""
+    for part in parts:
+        heading = part.split("\n", 1)[0]
+        redone = part.replace(heading, f"{heading}\n\n(rerun on {stamp})", 1)
+        start = text.find(heading + "\n")
+        if start < 0:
+            text = text.rstrip("\n") + "\n\n" + redone
+            continue
+        end = text.find("\n## ", start + len(heading))
+        text = text[:start] + redone.rstrip("\n") + "\n" + (text[end:] if end >= 0 else "")
+    return text
 
 
 if __name__ == "__main__":
