@@ -53,7 +53,7 @@ import math
 
 from trajgen.errors import InputError, UnreachableError
 from trajgen.online import laws
-from trajgen.online.rotations import conjugate, exp_rotvec, log_short, multiply, normalized
+from trajgen.online.rotations import exp_rotvec, log_short, multiply, normalized
 
 #: the target counts as reached when the error angle, relative rate and acceleration are below these
 REACHED_ANGLE = 1e-9       # rad
@@ -82,7 +82,21 @@ def _advance(q, w, a, u, h):
           - c1 * (wz * ax - wx * az) - c2 * (wz * ux - wx * uz) - c3 * (az * ux - ax * uz))
     oz = (wz * h + az * h2 / 2 + uz * h3 / 6
           - c1 * (wx * ay - wy * ax) - c2 * (wx * uy - wy * ux) - c3 * (ax * uy - ay * ux))
-    return (multiply(exp_rotvec(ox, oy, oz), q),
+    # exp_rotvec(Ω) ⊗ q, inlined (rotations.exp_rotvec, rotations.multiply): the hot path of every cycle
+    n2 = ox * ox + oy * oy + oz * oz
+    if n2 < 1e-8:
+        s = 0.5 - n2 / 48.0 + n2 * n2 / 3840.0
+        pw = 1.0 - n2 / 8.0 + n2 * n2 / 384.0
+    else:
+        n = math.sqrt(n2)
+        s = math.sin(0.5 * n) / n
+        pw = math.cos(0.5 * n)
+    px, py, pz = s * ox, s * oy, s * oz
+    qw, qx, qy, qz = q
+    return ((pw * qw - px * qx - py * qy - pz * qz,
+             pw * qx + px * qw + py * qz - pz * qy,
+             pw * qy - px * qz + py * qw + pz * qx,
+             pw * qz + px * qy - py * qx + pz * qw),
             (wx + ax * h + ux * h2 / 2, wy + ay * h + uy * h2 / 2, wz + az * h + uz * h2 / 2),
             (ax + ux * h, ay + uy * h, az + uz * h))
 
@@ -194,7 +208,8 @@ class OnlineGenerator:
         self.max_angular_acceleration = _positive(max_angular_acceleration, "max_angular_acceleration")
         self.max_angular_jerk = _positive(max_angular_jerk, "max_angular_jerk")
         self.period = 1.0 / self.rate
-        self._gains = tuple(laws.deadbeat_gains(self.period, n) for n in DEADBEAT_CYCLES)
+        gains = tuple(laws.deadbeat_gains(self.period, n) for n in DEADBEAT_CYCLES)
+        self._gains_first, self._gains_rest = gains[:1], gains[1:]
         self.wrist = wrist
         if wrist is not None:
             import dataclasses
@@ -278,7 +293,7 @@ class OnlineGenerator:
             self.t += h
             self._u = (0.0, 0.0, 0.0)
             return self._sample()
-        ex, ey, ez = log_short(multiply(self._target, conjugate(q)))
+        ex, ey, ez = log_short(multiply(self._target, (q[0], -q[1], -q[2], -q[3])))
         nx, ny, nz = wx - tx, wy - ty, wz - tz
         pieces = self._pieces(ex, ey, ez, nx, ny, nz)
         w, a = self._w, self._a
@@ -363,9 +378,13 @@ class OnlineGenerator:
         """(ω, α) in the safe set (:mod:`trajgen.online.laws`), up to the relative rounding ``slack``."""
         V = self.max_angular_velocity * (1.0 + slack)
         A = self.max_angular_acceleration * (1.0 + slack)
-        if a[0] * a[0] + a[1] * a[1] + a[2] * a[2] > A * A or w[0] * w[0] + w[1] * w[1] + w[2] * w[2] > V * V:
+        wx, wy, wz = w
+        ax, ay, az = a
+        a2 = ax * ax + ay * ay + az * az
+        if a2 > A * A or wx * wx + wy * wy + wz * wz > V * V:
             return False
-        return laws.braking_reach(*w, *a, self.max_angular_jerk, self.period) <= V
+        c = math.sqrt(a2) / (2.0 * self.max_angular_jerk) + 0.5 * self.period    # laws.braking_reach, inlined
+        return math.sqrt((wx + c * ax) ** 2 + (wy + c * ay) ** 2 + (wz + c * az) ** 2) <= V
 
     def _pieces(self, ex, ey, ez, nx, ny, nz):
         """This cycle's jerk, as ``((duration, jerk), ...)``: the dead-beat landing when it keeps the limits
@@ -403,12 +422,12 @@ class OnlineGenerator:
         if landing is not None and self._plan_safe(landing):
             self.last_law = "landing"
             return landing
-        u = self._deadbeat(ex, ey, ez, nx, ny, nz, self._gains[:1])
+        u = self._deadbeat(ex, ey, ez, nx, ny, nz, self._gains_first)
         if u is not None:
             self.last_law = "dead-beat"
             return ((h, u),)
         # the longer landings only where the line law is not simply following its stop: they are slower
-        u = None if on_stop else self._deadbeat(ex, ey, ez, nx, ny, nz, self._gains[1:])
+        u = None if on_stop else self._deadbeat(ex, ey, ez, nx, ny, nz, self._gains_rest)
         if u is not None:
             self.last_law = "dead-beat"
             return ((h, u),)
@@ -422,10 +441,26 @@ class OnlineGenerator:
         else:
             u = self._filtered((J * dx + px, J * dy + py, J * dz + pz))
             up = u[0] * dx + u[1] * dy + u[2] * dz
+            A2, AJ = A * A, A * J
 
             def short(t):                   # > 0 once the stop from time t would overshoot
-                return (laws.stop_displacement(v + t * (a + t * up / 2), a + t * up, J, A)
-                        - d + t * (v + t * (a / 2 + t * up / 6)))
+                # laws.stop_displacement from the state at t, inlined: this runs ~8 times a cycle
+                vt, at, sign = v + t * (a + t * up / 2), a + t * up, 1.0
+                if vt + at * abs(at) / (2.0 * J) < 0.0:
+                    vt, at, sign = -vt, -at, -1.0
+                ap2 = J * vt + 0.5 * at * at
+                if ap2 > A2:
+                    hold, ap = (ap2 - A2) / AJ, A
+                else:
+                    hold, ap = 0.0, math.sqrt(ap2)
+                t1 = (at + ap) / J
+                s = t1 * (vt + t1 * (0.5 * at - J * t1 / 6.0))
+                v1 = vt + t1 * (at - 0.5 * J * t1)
+                if hold:
+                    s += hold * (v1 - 0.5 * ap * hold)
+                    v1 -= ap * hold
+                t3 = ap / J
+                return sign * (s + t3 * (v1 + t3 * (-0.5 * ap + J * t3 / 6.0))) - d + t * (v + t * (a / 2 + t * up / 6))
 
             hi = short(h)
             if hi <= 0.0:
@@ -443,7 +478,7 @@ class OnlineGenerator:
             if self._plan_safe(plan):
                 self.last_law = "early stop"
                 return plan
-        u = self._deadbeat(ex, ey, ez, nx, ny, nz, self._gains[1:]) if on_stop else None
+        u = self._deadbeat(ex, ey, ez, nx, ny, nz, self._gains_rest) if on_stop else None
         if u is not None:
             self.last_law = "dead-beat"
             return ((h, u),)

@@ -49,10 +49,6 @@ def log_short(q):
     return (s * x, s * y, s * z)
 
 
-def conjugate(q):
-    return (q[0], -q[1], -q[2], -q[3])
-
-
 def normalized(q):
     w, x, y, z = q
     n = math.sqrt(w * w + x * x + y * y + z * z)
