@@ -358,9 +358,10 @@ class OnlineGenerator:
         h = self.period
         for gains in landings:
             gx, gv, ga = gains[0]
-            u0 = (-gx * ex + gv * nx + ga * ax, -gx * ey + gv * ny + ga * ay, -gx * ez + gv * nz + ga * az)
-            if u0[0] * u0[0] + u0[1] * u0[1] + u0[2] * u0[2] > J2:
+            ux, uy, uz = -gx * ex + gv * nx + ga * ax, -gx * ey + gv * ny + ga * ay, -gx * ez + gv * nz + ga * az
+            if ux * ux + uy * uy + uz * uz > J2:
                 continue
+            u0 = (ux, uy, uz)
             w, a = self._w, self._a
             for gx, gv, ga in gains:        # the whole landing within the limits, every state safe
                 u = (-gx * ex + gv * nx + ga * ax, -gx * ey + gv * ny + ga * ay, -gx * ez + gv * nz + ga * az)
@@ -489,12 +490,22 @@ class OnlineGenerator:
         """Every piece within the jerk limit and every piece end in the safe set. A plan of pieces is checked
         with ten times the filter's rounding slack: the filter keeps states within that slack, and a stop
         from a state at the limit must not be refused for its rounding."""
-        J2 = (self.max_angular_jerk * (1 + laws.REL_TOL)) ** 2
-        w, b = self._w, self._a
+        J = self.max_angular_jerk
+        J2 = (J * (1 + laws.REL_TOL)) ** 2
+        V = self.max_angular_velocity * (1.0 + PLAN_SLACK)
+        A = self.max_angular_acceleration * (1.0 + PLAN_SLACK)
+        V2, A2, J_2, h_2 = V * V, A * A, 2.0 * J, 0.5 * self.period
+        (wx, wy, wz), (bx, by, bz) = self._w, self._a
         for tau, (ux, uy, uz) in plan:
-            w = (w[0] + tau * (b[0] + tau * ux / 2), w[1] + tau * (b[1] + tau * uy / 2), w[2] + tau * (b[2] + tau * uz / 2))
-            b = (b[0] + tau * ux, b[1] + tau * uy, b[2] + tau * uz)
-            if ux * ux + uy * uy + uz * uz > J2 or not self._safe(w, b, PLAN_SLACK):
+            wx, wy, wz = wx + tau * (bx + tau * ux / 2), wy + tau * (by + tau * uy / 2), wz + tau * (bz + tau * uz / 2)
+            bx, by, bz = bx + tau * ux, by + tau * uy, bz + tau * uz
+            if ux * ux + uy * uy + uz * uz > J2:
+                return False
+            b2 = bx * bx + by * by + bz * bz        # self._safe(w, b, PLAN_SLACK), inlined
+            if b2 > A2 or wx * wx + wy * wy + wz * wz > V2:
+                return False
+            c = math.sqrt(b2) / J_2 + h_2
+            if not math.sqrt((wx + c * bx) ** 2 + (wy + c * by) ** 2 + (wz + c * bz) ** 2) <= V:
                 return False
         return True
 
