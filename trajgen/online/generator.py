@@ -101,13 +101,19 @@ def _advance(q, w, a, u, h):
             (ax + ux * h, ay + uy * h, az + uz * h))
 
 
-def _clip(x, y, z, limit):
-    """The vector cut to norm ``limit``."""
-    n = math.sqrt(x * x + y * y + z * z)
-    if n <= limit:
-        return (x, y, z)
-    f = limit / n
-    return (x * f, y * f, z * f)
+def _stop_plan(pieces, dx, dy, dz, px, py, pz, limit):
+    """The pieces ``(duration, j)`` of a one-axis stop along ``d``, with the sideways jerk ``p`` added and each
+    jerk cut to norm ``limit``, as ``[(duration, (ux, uy, uz)), ...]``."""
+    plan = []
+    for tau, j in pieces:
+        x, y, z = j * dx + px, j * dy + py, j * dz + pz
+        n = math.sqrt(x * x + y * y + z * z)
+        if n <= limit:
+            plan.append((tau, (x, y, z)))
+        else:
+            f = limit / n
+            plan.append((tau, (x * f, y * f, z * f)))
+    return plan
 
 
 def _norm_cross(ax, ay, az, bx, by, bz):
@@ -438,7 +444,7 @@ class OnlineGenerator:
             self.last_law = "stopping"
             return ((h, self._filtered(self._stopping(nx, ny, nz))),)
         if on_stop:
-            plan = [(tau, _clip(j * dx + px, j * dy + py, j * dz + pz, J)) for tau, j in laws.stop_pieces(v, a, J, A, h)]
+            plan = _stop_plan(laws.stop_pieces(v, a, J, A, h), dx, dy, dz, px, py, pz, J)
         else:
             u = self._filtered((J * dx + px, J * dy + py, J * dz + pz))
             up = u[0] * dx + u[1] * dy + u[2] * dz
@@ -469,13 +475,12 @@ class OnlineGenerator:
                 return ((h, u),)
             ts = _root(short, 0.0, h, stop - d, hi)     # short(0) is the stop computed above
             vs, as_ = v + ts * (a + ts * up / 2), a + ts * up
-            plan = [(ts, u)] + [(tau, _clip(j * dx + px, j * dy + py, j * dz + pz, J))
-                                for tau, j in laws.stop_pieces(vs, as_, J, A, h - ts)]
+            plan = [(ts, u)] + _stop_plan(laws.stop_pieces(vs, as_, J, A, h - ts), dx, dy, dz, px, py, pz, J)
         if self._plan_safe(plan):
             self.last_law = "stop" if on_stop else "switch"
             return plan
         if not on_stop:                     # the switch inside the cycle left the safe set: stop from now
-            plan = [(tau, _clip(j * dx + px, j * dy + py, j * dz + pz, J)) for tau, j in laws.stop_pieces(v, a, J, A, h)]
+            plan = _stop_plan(laws.stop_pieces(v, a, J, A, h), dx, dy, dz, px, py, pz, J)
             if self._plan_safe(plan):
                 self.last_law = "early stop"
                 return plan
@@ -541,6 +546,14 @@ class OnlineGenerator:
         V, Jt = self.max_angular_velocity * (1.0 + laws.REL_TOL), self.max_angular_jerk
         A = A * (1.0 + laws.REL_TOL)
         c2 = 0.5 * h * h
+        # excess(ux, uy, uz) <= 0, inlined: the wanted jerk is kept on most cycles
+        bx, by, bz = ax + h * ux, ay + h * uy, az + h * uz
+        vx, vy, vz = wx + h * ax + c2 * ux, wy + h * ay + c2 * uy, wz + h * az + c2 * uz
+        na = math.sqrt(bx * bx + by * by + bz * bz)
+        c = na / (2.0 * Jt) + 0.5 * h
+        if max(na / A, math.sqrt(vx * vx + vy * vy + vz * vz) / V,
+               math.sqrt((vx + c * bx) ** 2 + (vy + c * by) ** 2 + (vz + c * bz) ** 2) / V) - 1.0 <= 0.0:
+            return (ux, uy, uz)
 
         def excess(cx, cy, cz):             # > 0 when the next state leaves the safe set (relative)
             bx, by, bz = ax + h * cx, ay + h * cy, az + h * cz
@@ -550,8 +563,6 @@ class OnlineGenerator:
             return max(na / A, math.sqrt(vx * vx + vy * vy + vz * vz) / V,
                        math.sqrt((vx + c * bx) ** 2 + (vy + c * by) ** 2 + (vz + c * bz) ** 2) / V) - 1.0
 
-        if excess(ux, uy, uz) <= 0.0:
-            return (ux, uy, uz)
         nw = math.sqrt(wx * wx + wy * wy + wz * wz)
         r = (ux * wx + uy * wy + uz * wz) / nw if nw > 0.0 else 0.0
         if r > 0.0:                         # at the speed limit: keep the turn, drop the push outwards
