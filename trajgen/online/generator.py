@@ -260,8 +260,8 @@ class OnlineGenerator:
             w = (0.0, 0.0, 0.0)
         else:
             w = _vector(omega, "target omega")
-        if w[0] * w[0] + w[1] * w[1] + w[2] * w[2] > self.max_angular_velocity ** 2:
-            raise InputError(f"target omega {w} exceeds max_angular_velocity {self.max_angular_velocity:g} rad/s")
+            if w[0] * w[0] + w[1] * w[1] + w[2] * w[2] > self.max_angular_velocity ** 2:
+                raise InputError(f"target omega {w} exceeds max_angular_velocity {self.max_angular_velocity:g} rad/s")
         if self.wrist is not None:
             self._ik(q, self._joints)           # raises UnreachableError
         self._target, self._target_w = q, w
@@ -309,7 +309,11 @@ class OnlineGenerator:
         if tx != 0.0 or ty != 0.0 or tz != 0.0:
             self._target = normalized(multiply(exp_rotvec(tx * h, ty * h, tz * h), self._target))
         self.t += h
-        self._reached = self._landed(ex, ey, ez, nx, ny, nz, ax, ay, az, pieces)
+        J = self.max_angular_jerk
+        reach = h * (abs(nx) + abs(ny) + abs(nz) + h * (abs(ax) + abs(ay) + abs(az) + h * J))
+        # within reach of the target this cycle (L1 ≤ √3 |e|: a sound bound), else it cannot have landed
+        self._reached = (abs(ex) + abs(ey) + abs(ez) <= 2.0 * (reach + REACHED_ANGLE)
+                         and self._landed(ex, ey, ez, nx, ny, nz, ax, ay, az, pieces))
         if self._reached and tx == 0.0 and ty == 0.0 and tz == 0.0:
             self._w = self._a = (0.0, 0.0, 0.0)        # at rest: below 1e-9, exactly zero from here on
         return self._sample()
@@ -317,11 +321,8 @@ class OnlineGenerator:
     # ------------------------------------------------------------------ the laws
     def _landed(self, ex, ey, ez, nx, ny, nz, bx, by, bz, pieces) -> bool:
         """Whether the state after this cycle's ``pieces`` (predicted by the linear relative model, exact to
-        O(|e| |ν| h) — far below the tolerance at these sizes) is on the target."""
-        h, J = self.period, self.max_angular_jerk
-        reach = h * (abs(nx) + abs(ny) + abs(nz) + h * (abs(bx) + abs(by) + abs(bz) + h * J))
-        if abs(ex) + abs(ey) + abs(ez) > 2.0 * (reach + REACHED_ANGLE):   # L1 ≤ √3 |e|: a sound bound
-            return False                    # too far to land within this cycle
+        O(|e| |ν| h) — far below the tolerance at these sizes) is on the target. :meth:`step` calls it only
+        within reach of the target."""
         px, py, pz, vx, vy, vz = -ex, -ey, -ez, nx, ny, nz
         for tau, (ux, uy, uz) in pieces:
             px += tau * (vx + tau * (bx / 2 + tau * ux / 6))
@@ -404,7 +405,8 @@ class OnlineGenerator:
         ax, ay, az = self._a
         d = math.sqrt(ex * ex + ey * ey + ez * ez)
         nn = math.sqrt(nx * nx + ny * ny + nz * nz)
-        if nn > 0.0 and _norm_cross(ex, ey, ez, nx, ny, nz) <= (1e-9 * d + E_NOISE) * nn:
+        if nn > 0.0 and math.sqrt((ey * nz - ez * ny) ** 2 + (ez * nx - ex * nz) ** 2
+                                  + (ex * ny - ey * nx) ** 2) <= (1e-9 * d + E_NOISE) * nn:   # |e × ν|
             # e lies on the line of the relative motion to within its rounding (|e| carries an absolute
             # error of ~1e-16 rad, so near the end its own direction is noise): the line is ν's
             f = (1.0 if ex * nx + ey * ny + ez * nz >= 0.0 else -1.0) / nn
