@@ -53,7 +53,7 @@ import math
 
 from trajgen.errors import InputError, UnreachableError
 from trajgen.online import laws
-from trajgen.online.rotations import conjugate, exp_rotvec, log_short, multiply, normalized
+from trajgen.online.rotations import exp_rotvec, log_short, multiply, normalized
 
 #: the target counts as reached when the error angle, relative rate and acceleration are below these
 REACHED_ANGLE = 1e-9       # rad
@@ -82,18 +82,38 @@ def _advance(q, w, a, u, h):
           - c1 * (wz * ax - wx * az) - c2 * (wz * ux - wx * uz) - c3 * (az * ux - ax * uz))
     oz = (wz * h + az * h2 / 2 + uz * h3 / 6
           - c1 * (wx * ay - wy * ax) - c2 * (wx * uy - wy * ux) - c3 * (ax * uy - ay * ux))
-    return (multiply(exp_rotvec(ox, oy, oz), q),
+    # exp_rotvec(Ω) ⊗ q, inlined (rotations.exp_rotvec, rotations.multiply): the hot path of every cycle
+    n2 = ox * ox + oy * oy + oz * oz
+    if n2 < 1e-8:
+        s = 0.5 - n2 / 48.0 + n2 * n2 / 3840.0
+        pw = 1.0 - n2 / 8.0 + n2 * n2 / 384.0
+    else:
+        n = math.sqrt(n2)
+        s = math.sin(0.5 * n) / n
+        pw = math.cos(0.5 * n)
+    px, py, pz = s * ox, s * oy, s * oz
+    qw, qx, qy, qz = q
+    return ((pw * qw - px * qx - py * qy - pz * qz,
+             pw * qx + px * qw + py * qz - pz * qy,
+             pw * qy - px * qz + py * qw + pz * qx,
+             pw * qz + px * qy - py * qx + pz * qw),
             (wx + ax * h + ux * h2 / 2, wy + ay * h + uy * h2 / 2, wz + az * h + uz * h2 / 2),
             (ax + ux * h, ay + uy * h, az + uz * h))
 
 
-def _clip(x, y, z, limit):
-    """The vector cut to norm ``limit``."""
-    n = math.sqrt(x * x + y * y + z * z)
-    if n <= limit:
-        return (x, y, z)
-    f = limit / n
-    return (x * f, y * f, z * f)
+def _stop_plan(pieces, dx, dy, dz, px, py, pz, limit):
+    """The pieces ``(duration, j)`` of a one-axis stop along ``d``, with the sideways jerk ``p`` added and each
+    jerk cut to norm ``limit``, as ``[(duration, (ux, uy, uz)), ...]``."""
+    plan = []
+    for tau, j in pieces:
+        x, y, z = j * dx + px, j * dy + py, j * dz + pz
+        n = math.sqrt(x * x + y * y + z * z)
+        if n <= limit:
+            plan.append((tau, (x, y, z)))
+        else:
+            f = limit / n
+            plan.append((tau, (x * f, y * f, z * f)))
+    return plan
 
 
 def _norm_cross(ax, ay, az, bx, by, bz):
@@ -194,7 +214,8 @@ class OnlineGenerator:
         self.max_angular_acceleration = _positive(max_angular_acceleration, "max_angular_acceleration")
         self.max_angular_jerk = _positive(max_angular_jerk, "max_angular_jerk")
         self.period = 1.0 / self.rate
-        self._gains = tuple(laws.deadbeat_gains(self.period, n) for n in DEADBEAT_CYCLES)
+        gains = tuple(laws.deadbeat_gains(self.period, n) for n in DEADBEAT_CYCLES)
+        self._gains_first, self._gains_rest = gains[:1], gains[1:]
         self.wrist = wrist
         if wrist is not None:
             import dataclasses
@@ -239,8 +260,8 @@ class OnlineGenerator:
             w = (0.0, 0.0, 0.0)
         else:
             w = _vector(omega, "target omega")
-        if w[0] * w[0] + w[1] * w[1] + w[2] * w[2] > self.max_angular_velocity ** 2:
-            raise InputError(f"target omega {w} exceeds max_angular_velocity {self.max_angular_velocity:g} rad/s")
+            if w[0] * w[0] + w[1] * w[1] + w[2] * w[2] > self.max_angular_velocity ** 2:
+                raise InputError(f"target omega {w} exceeds max_angular_velocity {self.max_angular_velocity:g} rad/s")
         if self.wrist is not None:
             self._ik(q, self._joints)           # raises UnreachableError
         self._target, self._target_w = q, w
@@ -278,7 +299,7 @@ class OnlineGenerator:
             self.t += h
             self._u = (0.0, 0.0, 0.0)
             return self._sample()
-        ex, ey, ez = log_short(multiply(self._target, conjugate(q)))
+        ex, ey, ez = log_short(multiply(self._target, (q[0], -q[1], -q[2], -q[3])))
         nx, ny, nz = wx - tx, wy - ty, wz - tz
         pieces = self._pieces(ex, ey, ez, nx, ny, nz)
         w, a = self._w, self._a
@@ -288,7 +309,11 @@ class OnlineGenerator:
         if tx != 0.0 or ty != 0.0 or tz != 0.0:
             self._target = normalized(multiply(exp_rotvec(tx * h, ty * h, tz * h), self._target))
         self.t += h
-        self._reached = self._landed(ex, ey, ez, nx, ny, nz, ax, ay, az, pieces)
+        J = self.max_angular_jerk
+        reach = h * (abs(nx) + abs(ny) + abs(nz) + h * (abs(ax) + abs(ay) + abs(az) + h * J))
+        # within reach of the target this cycle (L1 ≤ √3 |e|: a sound bound), else it cannot have landed
+        self._reached = (abs(ex) + abs(ey) + abs(ez) <= 2.0 * (reach + REACHED_ANGLE)
+                         and self._landed(ex, ey, ez, nx, ny, nz, ax, ay, az, pieces))
         if self._reached and tx == 0.0 and ty == 0.0 and tz == 0.0:
             self._w = self._a = (0.0, 0.0, 0.0)        # at rest: below 1e-9, exactly zero from here on
         return self._sample()
@@ -296,11 +321,8 @@ class OnlineGenerator:
     # ------------------------------------------------------------------ the laws
     def _landed(self, ex, ey, ez, nx, ny, nz, bx, by, bz, pieces) -> bool:
         """Whether the state after this cycle's ``pieces`` (predicted by the linear relative model, exact to
-        O(|e| |ν| h) — far below the tolerance at these sizes) is on the target."""
-        h, J = self.period, self.max_angular_jerk
-        reach = h * (abs(nx) + abs(ny) + abs(nz) + h * (abs(bx) + abs(by) + abs(bz) + h * J))
-        if abs(ex) + abs(ey) + abs(ez) > 2.0 * (reach + REACHED_ANGLE):   # L1 ≤ √3 |e|: a sound bound
-            return False                    # too far to land within this cycle
+        O(|e| |ν| h) — far below the tolerance at these sizes) is on the target. :meth:`step` calls it only
+        within reach of the target."""
         px, py, pz, vx, vy, vz = -ex, -ey, -ez, nx, ny, nz
         for tau, (ux, uy, uz) in pieces:
             px += tau * (vx + tau * (bx / 2 + tau * ux / 6))
@@ -343,9 +365,10 @@ class OnlineGenerator:
         h = self.period
         for gains in landings:
             gx, gv, ga = gains[0]
-            u0 = (-gx * ex + gv * nx + ga * ax, -gx * ey + gv * ny + ga * ay, -gx * ez + gv * nz + ga * az)
-            if u0[0] * u0[0] + u0[1] * u0[1] + u0[2] * u0[2] > J2:
+            ux, uy, uz = -gx * ex + gv * nx + ga * ax, -gx * ey + gv * ny + ga * ay, -gx * ez + gv * nz + ga * az
+            if ux * ux + uy * uy + uz * uz > J2:
                 continue
+            u0 = (ux, uy, uz)
             w, a = self._w, self._a
             for gx, gv, ga in gains:        # the whole landing within the limits, every state safe
                 u = (-gx * ex + gv * nx + ga * ax, -gx * ey + gv * ny + ga * ay, -gx * ez + gv * nz + ga * az)
@@ -363,9 +386,13 @@ class OnlineGenerator:
         """(ω, α) in the safe set (:mod:`trajgen.online.laws`), up to the relative rounding ``slack``."""
         V = self.max_angular_velocity * (1.0 + slack)
         A = self.max_angular_acceleration * (1.0 + slack)
-        if a[0] * a[0] + a[1] * a[1] + a[2] * a[2] > A * A or w[0] * w[0] + w[1] * w[1] + w[2] * w[2] > V * V:
+        wx, wy, wz = w
+        ax, ay, az = a
+        a2 = ax * ax + ay * ay + az * az
+        if a2 > A * A or wx * wx + wy * wy + wz * wz > V * V:
             return False
-        return laws.braking_reach(*w, *a, self.max_angular_jerk, self.period) <= V
+        c = math.sqrt(a2) / (2.0 * self.max_angular_jerk) + 0.5 * self.period    # laws.braking_reach, inlined
+        return math.sqrt((wx + c * ax) ** 2 + (wy + c * ay) ** 2 + (wz + c * az) ** 2) <= V
 
     def _pieces(self, ex, ey, ez, nx, ny, nz):
         """This cycle's jerk, as ``((duration, jerk), ...)``: the dead-beat landing when it keeps the limits
@@ -378,7 +405,8 @@ class OnlineGenerator:
         ax, ay, az = self._a
         d = math.sqrt(ex * ex + ey * ey + ez * ez)
         nn = math.sqrt(nx * nx + ny * ny + nz * nz)
-        if nn > 0.0 and _norm_cross(ex, ey, ez, nx, ny, nz) <= (1e-9 * d + E_NOISE) * nn:
+        if nn > 0.0 and math.sqrt((ey * nz - ez * ny) ** 2 + (ez * nx - ex * nz) ** 2
+                                  + (ex * ny - ey * nx) ** 2) <= (1e-9 * d + E_NOISE) * nn:   # |e × ν|
             # e lies on the line of the relative motion to within its rounding (|e| carries an absolute
             # error of ~1e-16 rad, so near the end its own direction is noise): the line is ν's
             f = (1.0 if ex * nx + ey * ny + ez * nz >= 0.0 else -1.0) / nn
@@ -403,12 +431,12 @@ class OnlineGenerator:
         if landing is not None and self._plan_safe(landing):
             self.last_law = "landing"
             return landing
-        u = self._deadbeat(ex, ey, ez, nx, ny, nz, self._gains[:1])
+        u = self._deadbeat(ex, ey, ez, nx, ny, nz, self._gains_first)
         if u is not None:
             self.last_law = "dead-beat"
             return ((h, u),)
         # the longer landings only where the line law is not simply following its stop: they are slower
-        u = None if on_stop else self._deadbeat(ex, ey, ez, nx, ny, nz, self._gains[1:])
+        u = None if on_stop else self._deadbeat(ex, ey, ez, nx, ny, nz, self._gains_rest)
         if u is not None:
             self.last_law = "dead-beat"
             return ((h, u),)
@@ -418,14 +446,30 @@ class OnlineGenerator:
             self.last_law = "stopping"
             return ((h, self._filtered(self._stopping(nx, ny, nz))),)
         if on_stop:
-            plan = [(tau, _clip(j * dx + px, j * dy + py, j * dz + pz, J)) for tau, j in laws.stop_pieces(v, a, J, A, h)]
+            plan = _stop_plan(laws.stop_pieces(v, a, J, A, h), dx, dy, dz, px, py, pz, J)
         else:
             u = self._filtered((J * dx + px, J * dy + py, J * dz + pz))
             up = u[0] * dx + u[1] * dy + u[2] * dz
+            A2, AJ = A * A, A * J
 
             def short(t):                   # > 0 once the stop from time t would overshoot
-                return (laws.stop_displacement(v + t * (a + t * up / 2), a + t * up, J, A)
-                        - d + t * (v + t * (a / 2 + t * up / 6)))
+                # laws.stop_displacement from the state at t, inlined: this runs ~8 times a cycle
+                vt, at, sign = v + t * (a + t * up / 2), a + t * up, 1.0
+                if vt + at * abs(at) / (2.0 * J) < 0.0:
+                    vt, at, sign = -vt, -at, -1.0
+                ap2 = J * vt + 0.5 * at * at
+                if ap2 > A2:
+                    hold, ap = (ap2 - A2) / AJ, A
+                else:
+                    hold, ap = 0.0, math.sqrt(ap2)
+                t1 = (at + ap) / J
+                s = t1 * (vt + t1 * (0.5 * at - J * t1 / 6.0))
+                v1 = vt + t1 * (at - 0.5 * J * t1)
+                if hold:
+                    s += hold * (v1 - 0.5 * ap * hold)
+                    v1 -= ap * hold
+                t3 = ap / J
+                return sign * (s + t3 * (v1 + t3 * (-0.5 * ap + J * t3 / 6.0))) - d + t * (v + t * (a / 2 + t * up / 6))
 
             hi = short(h)
             if hi <= 0.0:
@@ -433,17 +477,16 @@ class OnlineGenerator:
                 return ((h, u),)
             ts = _root(short, 0.0, h, stop - d, hi)     # short(0) is the stop computed above
             vs, as_ = v + ts * (a + ts * up / 2), a + ts * up
-            plan = [(ts, u)] + [(tau, _clip(j * dx + px, j * dy + py, j * dz + pz, J))
-                                for tau, j in laws.stop_pieces(vs, as_, J, A, h - ts)]
+            plan = [(ts, u)] + _stop_plan(laws.stop_pieces(vs, as_, J, A, h - ts), dx, dy, dz, px, py, pz, J)
         if self._plan_safe(plan):
             self.last_law = "stop" if on_stop else "switch"
             return plan
         if not on_stop:                     # the switch inside the cycle left the safe set: stop from now
-            plan = [(tau, _clip(j * dx + px, j * dy + py, j * dz + pz, J)) for tau, j in laws.stop_pieces(v, a, J, A, h)]
+            plan = _stop_plan(laws.stop_pieces(v, a, J, A, h), dx, dy, dz, px, py, pz, J)
             if self._plan_safe(plan):
                 self.last_law = "early stop"
                 return plan
-        u = self._deadbeat(ex, ey, ez, nx, ny, nz, self._gains[1:]) if on_stop else None
+        u = self._deadbeat(ex, ey, ez, nx, ny, nz, self._gains_rest) if on_stop else None
         if u is not None:
             self.last_law = "dead-beat"
             return ((h, u),)
@@ -454,12 +497,22 @@ class OnlineGenerator:
         """Every piece within the jerk limit and every piece end in the safe set. A plan of pieces is checked
         with ten times the filter's rounding slack: the filter keeps states within that slack, and a stop
         from a state at the limit must not be refused for its rounding."""
-        J2 = (self.max_angular_jerk * (1 + laws.REL_TOL)) ** 2
-        w, b = self._w, self._a
+        J = self.max_angular_jerk
+        J2 = (J * (1 + laws.REL_TOL)) ** 2
+        V = self.max_angular_velocity * (1.0 + PLAN_SLACK)
+        A = self.max_angular_acceleration * (1.0 + PLAN_SLACK)
+        V2, A2, J_2, h_2 = V * V, A * A, 2.0 * J, 0.5 * self.period
+        (wx, wy, wz), (bx, by, bz) = self._w, self._a
         for tau, (ux, uy, uz) in plan:
-            w = (w[0] + tau * (b[0] + tau * ux / 2), w[1] + tau * (b[1] + tau * uy / 2), w[2] + tau * (b[2] + tau * uz / 2))
-            b = (b[0] + tau * ux, b[1] + tau * uy, b[2] + tau * uz)
-            if ux * ux + uy * uy + uz * uz > J2 or not self._safe(w, b, PLAN_SLACK):
+            wx, wy, wz = wx + tau * (bx + tau * ux / 2), wy + tau * (by + tau * uy / 2), wz + tau * (bz + tau * uz / 2)
+            bx, by, bz = bx + tau * ux, by + tau * uy, bz + tau * uz
+            if ux * ux + uy * uy + uz * uz > J2:
+                return False
+            b2 = bx * bx + by * by + bz * bz        # self._safe(w, b, PLAN_SLACK), inlined
+            if b2 > A2 or wx * wx + wy * wy + wz * wz > V2:
+                return False
+            c = math.sqrt(b2) / J_2 + h_2
+            if not math.sqrt((wx + c * bx) ** 2 + (wy + c * by) ** 2 + (wz + c * bz) ** 2) <= V:
                 return False
         return True
 
@@ -495,6 +548,14 @@ class OnlineGenerator:
         V, Jt = self.max_angular_velocity * (1.0 + laws.REL_TOL), self.max_angular_jerk
         A = A * (1.0 + laws.REL_TOL)
         c2 = 0.5 * h * h
+        # excess(ux, uy, uz) <= 0, inlined: the wanted jerk is kept on most cycles
+        bx, by, bz = ax + h * ux, ay + h * uy, az + h * uz
+        vx, vy, vz = wx + h * ax + c2 * ux, wy + h * ay + c2 * uy, wz + h * az + c2 * uz
+        na = math.sqrt(bx * bx + by * by + bz * bz)
+        c = na / (2.0 * Jt) + 0.5 * h
+        if max(na / A, math.sqrt(vx * vx + vy * vy + vz * vz) / V,
+               math.sqrt((vx + c * bx) ** 2 + (vy + c * by) ** 2 + (vz + c * bz) ** 2) / V) - 1.0 <= 0.0:
+            return (ux, uy, uz)
 
         def excess(cx, cy, cz):             # > 0 when the next state leaves the safe set (relative)
             bx, by, bz = ax + h * cx, ay + h * cy, az + h * cz
@@ -504,8 +565,6 @@ class OnlineGenerator:
             return max(na / A, math.sqrt(vx * vx + vy * vy + vz * vz) / V,
                        math.sqrt((vx + c * bx) ** 2 + (vy + c * by) ** 2 + (vz + c * bz) ** 2) / V) - 1.0
 
-        if excess(ux, uy, uz) <= 0.0:
-            return (ux, uy, uz)
         nw = math.sqrt(wx * wx + wy * wy + wz * wz)
         r = (ux * wx + uy * wy + uz * wz) / nw if nw > 0.0 else 0.0
         if r > 0.0:                         # at the speed limit: keep the turn, drop the push outwards
