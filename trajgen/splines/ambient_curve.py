@@ -215,8 +215,28 @@ class QuinticRows:
                          3 / hr**4, -0.5 / hr**3], 1)
         return (at - 1, *_scaled_rows(at - 1, coef, 6 * (dr / hr[:, None] ** 5 - dl / hl[:, None] ** 5), self.inv))
 
+    def _end_block(self, side):
+        """The six rows of a not-a-knot end (its two end rows and the C³, C⁴ rows of the two knots next to
+        it) over the four knots nearest that end, as a dense (6, 8) matrix (columns: (v, a) of those knots
+        in time order) and right sides (6, m+1)."""
+        n = len(self.t)
+        base = 0 if side == 0 else n - 4
+        first, coef, rhs = self._end_rows(side, "not-a-knot")
+        i = np.array([0, 1]) if side == 0 else np.array([n - 4, n - 3])  # into the interior rows
+        rows = np.zeros((6, 8))
+        for r, (f, c) in enumerate(zip(np.concatenate([first, i, i]),
+                                       np.concatenate([coef, self.fourth[0][i], self.third[0][i]]), strict=True)):
+            rows[r, 2 * (f - base): 2 * (f - base) + 6] = c
+        return rows, np.concatenate([rhs, self.fourth[1][i], self.third[1][i]])
+
     def solve(self, given, velocity, acceleration, ends=("given", "given")):
-        """:func:`quintic_knot_derivatives` on these knots."""
+        """:func:`quintic_knot_derivatives` on these knots.
+
+        A not-a-knot end's rows reach three knots past the end; from eight knots on they are eliminated
+        before the banded solve: p⁽⁵⁾ continuous at the two knots next to the end makes the three end
+        pieces one quintic, so the (v, a) of the three end knots are an affine function of those of the
+        fourth knot (a 6×6 solve of the end's rows), which is substituted into the fourth knot's rows. The
+        banded system keeps the interior's bandwidth 3, a quarter of the work of bandwidth 6."""
         n, dim = self.z.shape
         free = ~np.asarray(given, bool)
         kinds = list(ends)
@@ -226,7 +246,8 @@ class QuinticRows:
             if kinds[side] == "natural" and n < 4:
                 raise ValueError("a free quintic end needs at least four knots")
         free[0], free[-1] = kinds[0] != "given", kinds[1] != "given"
-        upper = 6 if "not-a-knot" in kinds else 3  # its rows reach three knots past the end
+        eliminate = n >= 8  # the two ends' blocks and the knots they are substituted into are apart
+        upper = 6 if "not-a-knot" in kinds and not eliminate else 3  # its rows reach three knots past the end
         band = np.zeros((2 * upper + 1, 2 * n))
         rhs = np.empty((2 * n, dim))
 
@@ -236,12 +257,36 @@ class QuinticRows:
                 band[upper + rows - cols - j, cols + j] = coef[:, j]
             rhs[rows] = right
 
-        i = np.flatnonzero(free[1:-1])  # into the interior rows
-        if len(i):
-            put(2 * (i + 1), i, self.fourth[0][i], self.fourth[1][i])
-            put(2 * (i + 1) + 1, i, self.third[0][i], self.third[1][i])
+        interior = free[1:-1].copy()
+        blocks = []  # per eliminated end: its knots, the affine map from the next knot, that knot
+        fourth, third = self.fourth, self.third
         for side, kind in enumerate(kinds):
-            if kind != "given":
+            if kind != "not-a-knot" or not eliminate:
+                continue
+            rows, right = self._end_block(side)
+            own, nxt = (slice(0, 6), slice(6, 8)) if side == 0 else (slice(2, 8), slice(0, 2))
+            x = np.linalg.solve(rows[:, own], np.concatenate([right, rows[:, nxt]], axis=1))
+            shift, slope = x[:, :dim], -x[:, dim:]  # own = shift + slope @ next, in the scaled unknowns
+            knots, neighbour = (np.arange(3), 3) if side == 0 else (np.arange(n - 3, n), n - 4)
+            blocks.append((knots, shift, slope, neighbour))
+            interior[knots[(knots >= 1) & (knots <= n - 2)] - 1] = False
+            if free[neighbour]:  # its rows on the nearest own knot become rows on itself
+                k = neighbour - 1
+                near = slice(4, 6) if side == 0 else slice(0, 2)  # own's rows nearest the neighbour
+                at = slice(0, 2) if side == 0 else slice(4, 6)  # the columns of that knot in its rows
+                me = slice(2, 4)
+                fourth = (fourth[0].copy(), fourth[1].copy())
+                third = (third[0].copy(), third[1].copy())
+                for c, r in (fourth, third):
+                    c[k, me] += c[k, at] @ slope[near]
+                    r[k] -= c[k, at] @ shift[near]
+                    c[k, at] = 0.0
+        i = np.flatnonzero(interior)  # into the interior rows
+        if len(i):
+            put(2 * (i + 1), i, fourth[0][i], fourth[1][i])
+            put(2 * (i + 1) + 1, i, third[0][i], third[1][i])
+        for side, kind in enumerate(kinds):
+            if kind != "given" and not (kind == "not-a-knot" and eliminate):
                 k = 0 if side == 0 else n - 1
                 put(np.array([2 * k, 2 * k + 1]), *self._end_rows(side, kind))
         j = np.flatnonzero(~free)
@@ -249,7 +294,12 @@ class QuinticRows:
             band[upper, 2 * j] = band[upper, 2 * j + 1] = 1.0
             rhs[2 * j] = velocity[j] * self.scale[j, None]
             rhs[2 * j + 1] = acceleration[j] * self.scale[j, None] ** 2
+        for knots, *_ in blocks:  # placeholders: solved from their neighbour below
+            band[upper, 2 * knots] = band[upper, 2 * knots + 1] = 1.0
+            rhs[2 * knots] = rhs[2 * knots + 1] = 0.0
         x = solve_banded((upper, upper), band, rhs, overwrite_ab=True, overwrite_b=True, check_finite=False)
+        for knots, shift, slope, neighbour in blocks:
+            x[2 * knots[0]: 2 * knots[-1] + 2] = shift + slope @ x[2 * neighbour: 2 * neighbour + 2]
         v, a = x[0::2] * self.inv[0][:, None], x[1::2] * self.inv[1][:, None]
         v[j], a[j] = velocity[j], acceleration[j]  # given data exactly
         return v, a
