@@ -73,7 +73,7 @@ from math import factorial
 
 import numpy as np
 from scipy.interpolate import PPoly
-from scipy.linalg import solve_banded
+from scipy.linalg import get_lapack_funcs, solve_banded
 
 #: stray of a piece tolerated beyond the cubic's before a knot takes the cubic's data
 STRAY_SLACK = 1.4
@@ -248,18 +248,23 @@ class QuinticRows:
         free[0], free[-1] = kinds[0] != "given", kinds[1] != "given"
         eliminate = n >= 8  # the two ends' blocks and the knots they are substituted into are apart
         upper = 6 if "not-a-knot" in kinds and not eliminate else 3  # its rows reach three knots past the end
-        band = np.zeros((2 * upper + 1, 2 * n))
-        rhs = np.empty((2 * n, dim))
+        diagonal = 2 * upper  # LAPACK's band layout: A[r, c] at band[2 upper + r − c, c], room for the pivots
+        band = np.zeros((3 * upper + 1, 2 * n), order="F")
+        rhs = np.empty((2 * n, dim), order="F")
 
         def put(rows, first, coef, right):
             cols = 2 * first
             for j in range(coef.shape[1]):
-                band[upper + rows - cols - j, cols + j] = coef[:, j]
+                band[diagonal + rows - cols - j, cols + j] = coef[:, j]
             rhs[rows] = right
 
-        interior = free[1:-1].copy()
+        # every interior knot's rows, each coefficient of them along one diagonal; the rows of the knots
+        # with other rows are overwritten below
+        for j in range(6):
+            band[diagonal + 2 - j, j: 2 * n - 5 + j: 2] = self.fourth[0][:, j]
+            band[diagonal + 3 - j, j: 2 * n - 5 + j: 2] = self.third[0][:, j]
+        rhs[2:-2:2], rhs[3:-2:2] = self.fourth[1], self.third[1]
         blocks = []  # per eliminated end: its knots, the affine map from the next knot, that knot
-        fourth, third = self.fourth, self.third
         for side, kind in enumerate(kinds):
             if kind != "not-a-knot" or not eliminate:
                 continue
@@ -269,40 +274,48 @@ class QuinticRows:
             shift, slope = x[:, :dim], -x[:, dim:]  # own = shift + slope @ next, in the scaled unknowns
             knots, neighbour = (np.arange(3), 3) if side == 0 else (np.arange(n - 3, n), n - 4)
             blocks.append((knots, shift, slope, neighbour))
-            interior[knots[(knots >= 1) & (knots <= n - 2)] - 1] = False
             if free[neighbour]:  # its rows on the nearest own knot become rows on itself
                 k = neighbour - 1
                 near = slice(4, 6) if side == 0 else slice(0, 2)  # own's rows nearest the neighbour
                 at = slice(0, 2) if side == 0 else slice(4, 6)  # the columns of that knot in its rows
-                me = slice(2, 4)
-                fourth = (fourth[0].copy(), fourth[1].copy())
-                third = (third[0].copy(), third[1].copy())
-                for c, r in (fourth, third):
-                    c[k, me] += c[k, at] @ slope[near]
-                    r[k] -= c[k, at] @ shift[near]
-                    c[k, at] = 0.0
-        i = np.flatnonzero(interior)  # into the interior rows
-        if len(i):
-            put(2 * (i + 1), i, fourth[0][i], fourth[1][i])
-            put(2 * (i + 1) + 1, i, third[0][i], third[1][i])
+                coef = np.stack([self.fourth[0][k], self.third[0][k]])
+                right = np.stack([self.fourth[1][k], self.third[1][k]]) - coef[:, at] @ shift[near]
+                coef[:, 2:4] += coef[:, at] @ slope[near]
+                coef[:, at] = 0.0
+                put(2 * neighbour + np.arange(2), np.full(2, k), coef, right)
         for side, kind in enumerate(kinds):
             if kind != "given" and not (kind == "not-a-knot" and eliminate):
                 k = 0 if side == 0 else n - 1
                 put(np.array([2 * k, 2 * k + 1]), *self._end_rows(side, kind))
+        # the given knots' rows: v_k = given, a_k = given, in the scaled unknowns; the eliminated ends'
+        # knots: placeholders, solved from their neighbour below
         j = np.flatnonzero(~free)
-        if len(j):  # v_k = given, a_k = given, in the scaled unknowns
-            band[upper, 2 * j] = band[upper, 2 * j + 1] = 1.0
-            rhs[2 * j] = velocity[j] * self.scale[j, None]
-            rhs[2 * j + 1] = acceleration[j] * self.scale[j, None] ** 2
-        for knots, *_ in blocks:  # placeholders: solved from their neighbour below
-            band[upper, 2 * knots] = band[upper, 2 * knots + 1] = 1.0
-            rhs[2 * knots] = rhs[2 * knots + 1] = 0.0
-        x = solve_banded((upper, upper), band, rhs, overwrite_ab=True, overwrite_b=True, check_finite=False)
+        held = np.concatenate([j] + [knots for knots, *_ in blocks])
+        rows = np.concatenate([2 * held, 2 * held + 1])
+        for off in range(-upper, upper + 1):
+            at = rows[(rows + off >= 0) & (rows + off < 2 * n)]
+            band[diagonal - off, at + off] = 0.0
+        band[diagonal, rows] = 1.0
+        rhs[rows] = 0.0
+        rhs[2 * j] = velocity[j] * self.scale[j, None]
+        rhs[2 * j + 1] = acceleration[j] * self.scale[j, None] ** 2
+        x = _solve_band(upper, band, rhs)
         for knots, shift, slope, neighbour in blocks:
             x[2 * knots[0]: 2 * knots[-1] + 2] = shift + slope @ x[2 * neighbour: 2 * neighbour + 2]
         v, a = x[0::2] * self.inv[0][:, None], x[1::2] * self.inv[1][:, None]
         v[j], a[j] = velocity[j], acceleration[j]  # given data exactly
         return v, a
+
+
+def _solve_band(width, band, rhs):
+    """x of A x = rhs for A with ``width`` diagonals above and below the main one, in LAPACK's layout with
+    room for the pivots (``band`` (3 width + 1, n), Fortran order; both are overwritten): ``gbsv``
+    directly, as ``scipy.linalg.solve_banded`` calls it but without its copies."""
+    gbsv, = get_lapack_funcs(("gbsv",), (band, rhs))
+    _, _, x, info = gbsv(width, width, band, rhs, overwrite_ab=True, overwrite_b=True)
+    if info > 0:
+        raise np.linalg.LinAlgError("singular matrix")
+    return x
 
 
 def quintic_knot_derivatives(z, t, given, velocity, acceleration, ends=("given", "given")):
@@ -350,6 +363,44 @@ def _sample_weights(s):
 WEIGHTS = _sample_weights(STRAY_SAMPLES)
 
 
+class PieceArcs:
+    """The geodesic arcs z_i z_{i+1} of all pieces, formed once for every stray measured on them
+    (:func:`piece_stray`), component-major: ``z0``, ``z1`` and the unit tangent ``e`` at z₀ (m+1, S), cos ϑ
+    and sin ϑ (S,), and ``base``, the part w₀ z₀ + w₃ z₁ of the samples that does not depend on ṗ, p̈
+    (M, m+1, S)."""
+
+    def __init__(self, z0, z1):
+        self.z0, self.z1 = np.ascontiguousarray(z0.T), np.ascontiguousarray(z1.T)
+        self.cos = np.einsum("ds,ds->s", self.z0, self.z1)
+        e = self.z1 - self.cos * self.z0
+        self.sin = np.sqrt(np.einsum("ds,ds->s", e, e))
+        self.e = e / np.where(self.sin > 0, self.sin, 1.0)
+        w = WEIGHTS
+        self.base = w[:, 0, None, None] * self.z0 + w[:, 3, None, None] * self.z1
+
+    @staticmethod
+    def ends(h, v, a):
+        """The parts of the samples from the knot data ṗ = v, p̈ = a (N, m+1) at the pieces' starts and at
+        their ends, (M, m+1, S) each: w₁ hV₀ + w₂ h²A₀ and w₄ hV₁ + w₅ h²A₁."""
+        w = WEIGHTS
+        hv0, hha0 = h * v[:-1].T, (h * h) * a[:-1].T
+        hv1, hha1 = h * v[1:].T, (h * h) * a[1:].T
+        return (w[:, 1, None, None] * hv0 + w[:, 2, None, None] * hha0,
+                w[:, 4, None, None] * hv1 + w[:, 5, None, None] * hha1)
+
+    def stray(self, start, end, pieces=slice(None)):
+        """:func:`piece_stray` of the ``pieces`` (indices or a slice), with the :meth:`ends` parts of the
+        samples at their starts and ends (already taken at those pieces)."""
+        x = self.base[..., pieces] + start + end  # (M, m+1, S)
+        z0, e, cos, sin = self.z0[:, pieces], self.e[:, pieces], self.cos[pieces], self.sin[pieces]
+        size = np.sqrt(np.einsum("mds,mds->ms", x, x))
+        ca = np.einsum("mds,ds->ms", x, z0) / size
+        ce = np.einsum("mds,ds->ms", x, e) / size
+        inside = (ce >= 0) & (ca * sin >= ce * cos)
+        near = np.where(inside, np.sqrt(ca * ca + ce * ce), np.maximum(ca, ca * cos + ce * sin))
+        return np.sqrt(np.maximum(0.0, 2.0 - 2.0 * near.min(axis=0)))
+
+
 def piece_stray(z0, z1, start, end):
     """Per piece, the largest chordal distance 2 sin(d/2) of p/|p| at ``STRAY_SAMPLES`` from its geodesic arc.
 
@@ -357,21 +408,12 @@ def piece_stray(z0, z1, start, end):
     of the arc at z₀ (sin ϑ e = z₁ − cos ϑ z₀) and x a unit sample, (x·z₀, x·e) are its coordinates in the
     arc's plane, r their norm; the sample projects inside the arc when x·e ≥ 0 and (x·z₀) sin ϑ ≥ (x·e) cos ϑ,
     and its nearest point is then the projection's direction, at chordal distance √(2 − 2r); otherwise
-    the nearer end, at √(2 − 2 max(x·z₀, x·z₁)).
+    the nearer end, at √(2 − 2 max(x·z₀, x·z₁)). (:class:`PieceArcs` measures many on the same arcs.)
     """
     w = WEIGHTS
-    x = (w[:, 0, None, None] * z0 + w[:, 3, None, None] * z1
-         + w[:, 1, None, None] * start[:, 0] + w[:, 2, None, None] * start[:, 1]
-         + w[:, 4, None, None] * end[:, 0] + w[:, 5, None, None] * end[:, 1])  # (M, S, m+1)
-    x /= np.sqrt(np.einsum("msd,msd->ms", x, x))[..., None]
-    cos = np.einsum("sd,sd->s", z0, z1)
-    e = z1 - cos[:, None] * z0
-    sin = np.sqrt(np.einsum("sd,sd->s", e, e))
-    e /= np.where(sin > 0, sin, 1.0)[:, None]
-    ca, ce = np.einsum("msd,sd->ms", x, z0), np.einsum("msd,sd->ms", x, e)
-    inside = (ce >= 0) & (ca * sin >= ce * cos)
-    near = np.where(inside, np.sqrt(ca * ca + ce * ce), np.maximum(ca, ca * cos + ce * sin))
-    return np.sqrt(np.maximum(0.0, 2.0 - 2.0 * near.min(axis=0)))
+    s0, s1, e0, e1 = (np.asarray(x).T for x in (start[:, 0], start[:, 1], end[:, 0], end[:, 1]))
+    return PieceArcs(z0, z1).stray(w[:, 1, None, None] * s0 + w[:, 2, None, None] * s1,
+                                   w[:, 4, None, None] * e0 + w[:, 5, None, None] * e1)
 
 
 def _min_plus(a, b):
@@ -417,21 +459,9 @@ def choose_labels(cost, penalty):
     return (total[:, 1] < total[:, 0] - 1e-12 * scale).astype(int)
 
 
-def _stray_costs(t, z, candidates):
-    """s_i(l_i, l_{i+1}) (S, 2, 2) for the candidates' knot data [(v, a) of Q, (v, a) of C]."""
-    h = np.diff(t)[:, None]
-    starts = [np.stack([h * v[:-1], h * h * a[:-1]], axis=1) for v, a in candidates]
-    ends = [np.stack([h * v[1:], h * h * a[1:]], axis=1) for v, a in candidates]
-    cost = np.empty((len(t) - 1, 2, 2))
-    for l0 in (0, 1):
-        for l1 in (0, 1):
-            cost[:, l0, l1] = piece_stray(z[:-1], z[1:], starts[l0], ends[l1])
-    return cost
-
-
-def _cubic_knots(t, z, quintic, cubic):
+def _cubic_knots(t, z, quintic, cubic, arcs):
     """The knots that take the cubic's data (the module docstring's minimisation), and each piece's
-    tolerated stray σ s_i(C, C).
+    tolerated stray σ s_i(C, C), measured on the pieces' :class:`PieceArcs` ``arcs``.
 
     Only the knots of the pieces whose quintic strays beyond its tolerance and their neighbours take part,
     with the pieces touching them; every other knot keeps the quintic, whose pieces there cost nothing (a
@@ -440,12 +470,9 @@ def _cubic_knots(t, z, quintic, cubic):
     cuts the chain, so the runs placed end to end are labelled in one pass. The mixed pieces' strays are
     measured for these pieces only."""
     n = len(t)
-    h = np.diff(t)[:, None]
-    starts = [np.stack([h * v[:-1], h * h * a[:-1]], axis=1) for v, a in (quintic, cubic)]
-    ends = [np.stack([h * v[1:], h * h * a[1:]], axis=1) for v, a in (quintic, cubic)]
-    z0, z1 = z[:-1], z[1:]
-    both_q = piece_stray(z0, z1, starts[0], ends[0])
-    both_c = piece_stray(z0, z1, starts[1], ends[1])
+    (start_q, end_q), (start_c, end_c) = (arcs.ends(np.diff(t), v, a) for v, a in (quintic, cubic))
+    both_q = arcs.stray(start_q, end_q)
+    both_c = arcs.stray(start_c, end_c)
     allowed = STRAY_SLACK * both_c
     over = both_q > allowed
     if not over.any():
@@ -457,8 +484,8 @@ def _cubic_knots(t, z, quintic, cubic):
     pieces = np.flatnonzero(near[:-1] | near[1:])
     cost = np.zeros((len(pieces), 2, 2))
     cost[:, 0, 0] = both_q[pieces] - allowed[pieces]
-    cost[:, 0, 1] = piece_stray(z0[pieces], z1[pieces], starts[0][pieces], ends[1][pieces]) - allowed[pieces]
-    cost[:, 1, 0] = piece_stray(z0[pieces], z1[pieces], starts[1][pieces], ends[0][pieces]) - allowed[pieces]
+    cost[:, 0, 1] = arcs.stray(start_q[..., pieces], end_c[..., pieces], pieces) - allowed[pieces]
+    cost[:, 1, 0] = arcs.stray(start_c[..., pieces], end_q[..., pieces], pieces) - allowed[pieces]
     cost[:, 1, 1] = both_c[pieces] - allowed[pieces]
     np.maximum(cost, 0.0, out=cost)
     # the knots these pieces join, in order; consecutive pieces share a knot, others are cut apart by a
@@ -512,7 +539,8 @@ def ambient_curve(points, times, start=(None, None), end=(None, None)):
     quintic = QuinticRows(z, t)
     vq, aq = quintic.solve(given, vc, ac, ends)
     vq[0], aq[0], vq[-1], aq[-1] = v0, a0, v1, a1
-    cubic, allowed = _cubic_knots(t, z, (vq, aq), (vc, ac))
+    arcs = PieceArcs(z[:-1], z[1:])
+    cubic, allowed = _cubic_knots(t, z, (vq, aq), (vc, ac), arcs)
     v, a = vq, aq
     for _ in range(RECHECKS + 1):
         if not cubic.any():
@@ -521,9 +549,7 @@ def ambient_curve(points, times, start=(None, None), end=(None, None)):
                              ends)
         v[0], a[0], v[-1], a[-1] = v0, a0, v1, a1
         # the quintic knots moved with the solve: a piece now over its tolerance takes the cubic at both ends
-        h = np.diff(t)[:, None]
-        stray = piece_stray(z[:-1], z[1:], np.stack([h * v[:-1], h * h * a[:-1]], 1),
-                            np.stack([h * v[1:], h * h * a[1:]], 1))
+        stray = arcs.stray(*arcs.ends(np.diff(t), v, a))
         over = np.flatnonzero(stray > allowed * (1 + 1e-9))
         grown = cubic.copy()
         grown[over], grown[over + 1] = True, True
