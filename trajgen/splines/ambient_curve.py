@@ -260,7 +260,7 @@ class QuinticRows:
 
         # every interior knot's rows, each coefficient of them along one diagonal; the rows of the knots
         # with other rows are overwritten below
-        for j in range(6):
+        for j in range(6 if n > 2 else 0):
             band[diagonal + 2 - j, j: 2 * n - 5 + j: 2] = self.fourth[0][:, j]
             band[diagonal + 3 - j, j: 2 * n - 5 + j: 2] = self.third[0][:, j]
         rhs[2:-2:2], rhs[3:-2:2] = self.fourth[1], self.third[1]
