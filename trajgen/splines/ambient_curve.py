@@ -134,15 +134,17 @@ class AmbientCurve:
 
 
 def _piece_data(t, z, v, a):
-    """(S, 6, m+1): P₀, hV₀, h²A₀, P₁, hV₁, h²A₁ of every piece (s-derivatives)."""
+    """(6, S, m+1): P₀, hV₀, h²A₀, P₁, hV₁, h²A₁ of every piece (s-derivatives)."""
     h = np.diff(t)[:, None]
     hh = h * h
-    return np.stack([z[:-1], h * v[:-1], hh * a[:-1], z[1:], h * v[1:], hh * a[1:]], axis=1)
+    return np.stack([z[:-1], h * v[:-1], hh * a[:-1], z[1:], h * v[1:], hh * a[1:]])
 
 
 def power_coefficients(t, z, v, a):
-    """``PPoly`` coefficients (6, S, m+1), highest power first, of the quintic Hermite pieces."""
-    c = np.einsum("kj,sjd->ksd", HERMITE, _piece_data(t, z, v, a))
+    """``PPoly`` coefficients (6, S, m+1), highest power first, of the quintic Hermite pieces (one matrix
+    product over all pieces and components)."""
+    data = _piece_data(t, z, v, a)
+    c = (HERMITE @ data.reshape(6, -1)).reshape(data.shape)
     c /= np.diff(t)[None, :, None] ** np.arange(6)[:, None, None]
     return c[::-1]
 
