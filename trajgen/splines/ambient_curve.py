@@ -141,10 +141,12 @@ def _piece_data(t, z, v, a):
 
 
 def power_coefficients(t, z, v, a):
-    """``PPoly`` coefficients (6, S, m+1), highest power first, of the quintic Hermite pieces (one matrix
-    product over all pieces and components)."""
+    """``PPoly`` coefficients (6, S, m+1), highest power first, of the quintic Hermite pieces (as sums of
+    whole arrays: a matrix product this narrow is not worth the threads BLAS would start for it)."""
     data = _piece_data(t, z, v, a)
-    c = (HERMITE @ data.reshape(6, -1)).reshape(data.shape)
+    c = np.zeros_like(data)
+    for k, j in zip(*np.nonzero(HERMITE), strict=True):
+        c[k] += HERMITE[k, j] * data[j]
     c /= np.diff(t)[None, :, None] ** np.arange(6)[:, None, None]
     return c[::-1]
 
@@ -301,7 +303,7 @@ class QuinticRows:
         rhs[rows] = 0.0
         rhs[2 * j] = velocity[j] * self.scale[j, None]
         rhs[2 * j + 1] = acceleration[j] * self.scale[j, None] ** 2
-        x = _solve_band(upper, band, rhs)
+        x = np.ascontiguousarray(_solve_band(upper, band, rhs))
         for knots, shift, slope, neighbour in blocks:
             x[2 * knots[0]: 2 * knots[-1] + 2] = shift + slope @ x[2 * neighbour: 2 * neighbour + 2]
         v, a = x[0::2] * self.inv[0][:, None], x[1::2] * self.inv[1][:, None]
