@@ -22,7 +22,7 @@ The two constructions
   (v = ṗ, a = p̈; from the third and fourth derivatives of the quintic Hermite piece at its ends). A knot
   whose data are given has the rows v_i = given, a_i = given instead; a free end is not-a-knot (p⁽⁵⁾
   continuous across the two knots next to it, as scipy's ``make_interp_spline``; below six points, or
-  where those knots are not free, natural: p‴ = p⁗ = 0). One banded solve (bandwidth ≤ 6) over the
+  where those knots are not free, natural: p‴ = p⁗ = 0). One banded solve (bandwidth 3, the not-a-knot ends eliminated first) over the
   unknowns (v₀, a₀, v₁, a₁, …), O(N). On smooth data it is accurate to O(h⁶) (a deviation a tenth of
   RotationSpline's), and on rough data its acceleration is low (peak |α| ≈ 0.75× RotationSpline's).
 * **C, the cubic spline** (the minimiser of ∫|p̈|², C²): the tridiagonal system
