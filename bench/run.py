@@ -15,9 +15,15 @@ Sections:
 3. coarse waypoints (:mod:`coarse_bench`) — the whole path's stray from the waypoints' geodesic polygon
    and peak |ω| against RotationSpline at the same times, untimed plans against stop-and-go, a
    roll–pitch–roll wrist's closest approach to its singularity.
-4. timing from limits — duration against the trapezoid lower bound.
-5. the paper's G² construction, the MuJoCo verifier's real-time factor and the servo stream (when the
+4. timing from limits — duration against the trapezoid lower bound, against toppra on the same path
+   (:mod:`timing_bench`), and over random inputs: single moves against the independent optimum and ruckig,
+   continuity, α at the control rate, coarse waypoints against stop-and-go (:mod:`moves_bench`).
+5. online generation against ruckig (:mod:`online_bench`), the paper's G² construction, the MuJoCo
+   verifier's real-time factor and the servo stream (when the
    ``sim`` and ``drivers`` parts are installed).
+
+After the speed part, the time base (:mod:`time_base_bench`): a motion with its times at 10⁴ s and at a Unix
+timestamp against the same at 0, and its peak memory alone in a process.
 """
 
 from __future__ import annotations
@@ -175,19 +181,25 @@ def optional_section() -> str:
 def sections():
     """The bench's parts in order: functions returning markdown. A part is one line here."""
     import coarse_bench
+    import moves_bench
+    import online_bench
     import smooth_bench
     import speed_bench
     import stream_bench
+    import time_base_bench
     import timing_bench
 
     return [
         speed_bench.section,
+        time_base_bench.section,
         quality_section,
         smooth_bench.section,
         coarse_bench.section,
         timing_section,
         timing_bench.section,
+        moves_bench.section,
         stream_bench.section,
+        online_bench.section,
         optional_section,
     ]
 

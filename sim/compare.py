@@ -67,8 +67,8 @@ def rotation_spline_trajectory(quats, times, rate) -> Trajectory:
 
     rots = Rotation.from_quat(np.asarray(quats, float), scalar_first=True)
     spline = RotationSpline(np.asarray(times, float), rots)
-    t = sample_times(times[-1] - times[0], rate)
-    te = np.minimum(times[0] + t, times[-1])
+    t = sample_times(times[-1] - times[0], rate, times[0])  # on the waypoints' clock, as trajgen.plan's
+    te = np.minimum(t, times[-1])
     R = spline(te)
     omega = R.apply(spline(te, 1))
     alpha = R.apply(spline(te, 2))
@@ -81,8 +81,8 @@ def slerp_trajectory(quats, times, rate) -> Trajectory:
 
     times = np.asarray(times, float)
     rots = Rotation.from_quat(np.asarray(quats, float), scalar_first=True)
-    t = sample_times(times[-1] - times[0], rate)
-    te = np.minimum(times[0] + t, times[-1])
+    t = sample_times(times[-1] - times[0], rate, times[0])
+    te = np.minimum(t, times[-1])
     R = Slerp(times, rots)(te)
     seg_omega = (rots[1:] * rots[:-1].inv()).as_rotvec() / np.diff(times)[:, None]
     seg = np.clip(np.searchsorted(times, te, side="right") - 1, 0, len(times) - 2)
@@ -102,7 +102,7 @@ def compare(quats, times=None, *, rate: float = 500.0, wrist: Wrist | None = Non
     """Plan ``quats`` ((N, 4), scalar-first) four ways (see the module docstring), verify each on ``wrist``
     (default: the shipped one), return the table. ``times``, ``rate`` and ``plan_options`` (the limits
     ``max_angular_velocity``, ``max_angular_acceleration``, ``max_angular_jerk``, ``dwell``, ... — what
-    :meth:`trajgen.io.waypoints.Waypoints.planner_options` gives) mean what they mean for
+    :meth:`trajgen.waypoints.waypoint_file.Waypoints.planner_options` gives) mean what they mean for
     :func:`trajgen.plan`, which makes the ``hermite5`` row; the other methods run through the waypoint times it
     reports (:func:`held_waypoints`). ``model``, ``joint_names``, ``site`` and ``keyframe`` verify on a user's
     MuJoCo model, as :func:`sim.verify.verify` does; ``wrist`` is then that model's wrist (its joint columns

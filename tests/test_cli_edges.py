@@ -60,7 +60,7 @@ def trajectory(tmp_path_factory) -> Path:
     import yaml
 
     import trajgen
-    from trajgen.io.waypoints import parse_waypoints
+    from trajgen.waypoints.waypoint_file import parse_waypoints
 
     path = tmp_path_factory.mktemp("traj") / "t.csv"
     parse_waypoints(yaml.safe_load(UNTIMED)).plan(wrist=trajgen.load_wrist()).save(path)
@@ -280,7 +280,7 @@ def test_compare_honours_dwell(tmp_path, capsys, waypoints):
     import yaml
 
     from sim.compare import compare
-    from trajgen.io.waypoints import parse_waypoints
+    from trajgen.waypoints.waypoint_file import parse_waypoints
 
     wp = parse_waypoints(yaml.safe_load(UNTIMED))
     res = compare(wp.quats, rate=200, dwell=wp.dwell, max_angular_velocity=2.0, max_angular_acceleration=8.0)
@@ -322,3 +322,11 @@ def test_compare_plans_the_file_as_plan_does_every_limit_included(tmp_path):
         assert row["method"] == "hermite5" and row["duration"] == durations[path.stem]
     # the jerk limit is in force in both commands: it lengthens the plan
     assert durations["jerk"] > 1.1 * durations["free"]
+
+
+def test_a_renamed_option_names_its_new_spelling(capsys, trajectory):
+    with pytest.raises(SystemExit) as exc:
+        main(["verify", str(trajectory), "--plot", "p.png"])
+    assert exc.value.code == EXIT_BAD_INPUT
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err[-1] == "trajgen verify: error: --plot renamed: use --figure"

@@ -3,8 +3,17 @@ r"""Timing from limits: a C² time law along the geometric path, close to the ti
 Limits are data (:class:`Limits`): the world-frame angular speed |ω| ≤ ω_max, acceleration |α| ≤ α_max and,
 optionally, jerk |dα/dt| ≤ j_max; with a wrist each joint's speed, acceleration and (if set) jerk.
 
+The duration must be a function of the path, not of rounding: the same move from any frame, or with its
+input moved by one ulp, takes the same time. So nothing below picks between alternatives by comparing
+numbers that rounding can reorder with a jump in the result: every candidate is continuous in the input,
+and the result is their minimum, which is continuous too.
+
 Method:
 
+0. **The jerk limit.** Without one, the control rate implies j = 0.09 α_max · rate (joints alike), so that
+   α changes by at most :data:`ALPHA_STEP` of its limit between two samples (:func:`control_rate_limits`);
+   every law below is jerk-limited. A single step without a wrist is the closed-form double-S along its
+   geodesic (:mod:`trajgen.planning.geodesic_move`); everything else comes here.
 1. **The path.** Points are added, evenly in angle, on the C² spline through the waypoints so that no step
    exceeds :data:`MAX_STEP` (:func:`densify`); the geometric C² curve γ(u) is the spherical quintic spline
    through all of them with chord-length knots u (radians on S³) and free ends (γ′ ≠ 0 there). Its parameter
@@ -12,23 +21,27 @@ Method:
 2. **The optimal speed profile** u̇*(u) under the limits, on a grid of :data:`GRID` points per segment
    (:func:`trajgen.planning.speed_profile.time_optimal_profile`): bang-bang, as toppra's.
 3. **A C² law** u(t): the bang-bang law averaged over a window of τ seconds
-   (:class:`trajgen.planning.time_law.TimeLaw`), piecewise cubic in t, exactly C², rest to rest. An average
-   mixes speeds from both sides of a dip of the limit curve, so where the averaged law exceeds a limit by
-   ρ (checked at every joint of its cubic pieces) the profile is lowered by ρ^-:data:`LOWER_POWER` on the
-   stretch of path the window covered, and solved again (:data:`LOCAL` rounds).
-   Without a jerk limit τ is :data:`DEFAULT_WINDOW` of the optimal time: the acceleration still ramps
-   continuously (a C² motion, finite jerk, reported) at a cost of that fraction in time. With a jerk limit
-   the speed and acceleration targets of the profile and τ start from the double-S optimum for the path's
-   total angle (exactly optimal along a geodesic: the τ-average of a trapezoid is a double-S) and from the
-   full limits with τ = α_max / j_max (joints: the largest θ̈_max / θ⃛_max); τ is then searched in steps
-   (:data:`WINDOW_STEPS`) while the duration drops.
-4. **Feasible exactly**: the candidate's limit ratio
+   (:class:`trajgen.planning.time_law.TimeLaw`), piecewise cubic in t, exactly C², rest to rest, its jerk
+   (max ü* − min ü*)/τ. Along a geodesic the profile is a trapezoid and its τ-average is a double-S, the
+   jerk-limited optimum, when the trapezoid's peaks are the double-S's v′, a′ and τ = a′/j: the three
+   moving averages of Biagiotti & Melchiorri (lengths Φ/v′, v′/a′, a′/j), the profile applying the first
+   two. The candidates (:func:`_targets`): the full limits, and the double-S peaks for the path's total
+   angle with the cruise kept a little longer than τ (else the window would see acceleration and braking at
+   once, twice the jerk), each with the windows :data:`WINDOWS` × its jerk time a′/j (joints: the largest
+   θ̈_max / θ⃛_max); longer windows serve paths whose profile switches straight from accelerating to
+   braking. Grid points are added where these profiles switch on a geodesic (:func:`_with_switches`), so
+   that their cruise has its exact length.
+4. **Lowered where the average breaks a limit.** An average mixes speeds from both sides of a dip of the
+   limit curve; where the law exceeds a limit by ρ_k at a check time (both sides of every joint of its cubic
+   pieces, and between: :data:`CHECK_FRACTIONS`) the profile is lowered on the stretch of path the window
+   covered, by a factor tapering continuously to 1 beyond it (:func:`_lowering`), and solved again
+   (:data:`LOCAL` rounds). Each round is a feasible law once slowed by its own ratio
 
    .. math::  ρ = \max_t \max\Bigl(\frac{|ω|}{ω_{max}}, \sqrt{\frac{|α|}{α_{max}}},
               \sqrt[3]{\frac{|\dot α|}{j_{max}}}, \text{and the joints alike}\Bigr)
 
-   on the composed motion is the factor by which slowing the whole law (t ↦ ρ t) makes it just touch its
-   limits; :func:`trajgen.planning.planner.plan` re-checks it on the control-rate samples.
+   (slowing the whole law, t ↦ ρ t, makes it just touch its limits): the fastest round of the fastest
+   candidate is the result. :func:`trajgen.planning.planner.plan` re-checks it on the control-rate samples.
 
 The duration is reported against the trapezoid bound and, with a jerk limit, the double-S bound for the
 waypoints' total rotation angle (:mod:`trajgen.planning.double_s`), and against the bang-bang profile's own
@@ -38,6 +51,7 @@ time on the same path (``time_optimal``), the floor that no C² law reaches.
 from __future__ import annotations
 
 import dataclasses
+import math
 
 import numpy as np
 
@@ -59,16 +73,21 @@ ROUGH = 0.3
 REFINE = 6
 #: relative excess of a limit at an interval's right end that calls for a finer grid
 ROUGH_LIMIT = 0.1
-#: without a jerk limit, the averaging window as a fraction of the optimal time
-DEFAULT_WINDOW = 0.002
-#: the window search: first guesses as factors of the jerk time a/j, then steps from the best
-WINDOW_STARTS = (1.0, 0.99, 1.26, 1.59)
-WINDOW_STEPS = (0.8, 1.25, 0.97)
-#: rounds of lowering the profile where its average breaks a limit, and the excess tolerated meanwhile
+#: the candidate windows τ as factors of the targets' jerk time: 1 is the double-S's own; longer ones serve
+#: paths whose profile switches straight from accelerating to braking (a jump of 2a in ü*)
+WINDOWS = (1.0, 1.26, 1.59, 2.0)
+#: the double-S target's cruise is kept this share longer than the window (see :func:`_targets`)
+CRUISE_MARGIN = 0.01
+#: rounds of lowering the profile where its average breaks a limit
 LOCAL = 8
-LOCAL_SLACK = 0.003
-#: the profile x is lowered by ratio^-LOWER_POWER where the averaged law exceeds a limit by that ratio
+#: the profile x is lowered by ρ^-LOWER_POWER where the averaged law exceeds a limit by ρ
 LOWER_POWER = 1.0
+#: without a jerk limit, α may change by at most this share of its limit between two control samples
+ALPHA_STEP = 0.1
+#: the implied jerk limit keeps this share of that step (jerk peaks between samples are not sampled)
+ALPHA_STEP_MARGIN = 0.9
+#: the control rate assumed by :func:`time_path` when no jerk limit and no rate are given (Hz)
+DEFAULT_RATE_HZ = 1000.0
 
 
 @dataclasses.dataclass(frozen=True)
@@ -99,11 +118,6 @@ def lower_bound(total_angle, limits: Limits) -> float:
         return trapezoid_lower_bound(total_angle, limits)
     return double_s(total_angle, limits.max_angular_velocity, limits.max_angular_acceleration,
                     limits.max_angular_jerk).duration
-
-
-def jerk_limited(limits: Limits | None, wrist=None) -> bool:
-    return (limits is not None and limits.max_angular_jerk is not None) or \
-        (wrist is not None and getattr(wrist, "max_joint_jerk", None) is not None)
 
 
 # ------------------------------------------------------------------------------------------ rates on samples
@@ -148,7 +162,7 @@ def sample_rates(spline, t, wrist=None, order=3, previous=None, keep_joints=Fals
 
 
 def trajectory_peaks(traj) -> dict:
-    """The maxima of :func:`sample_rates` read off a sampled :class:`~trajgen.io.trajectory.Trajectory` (its ω,
+    """The maxima of :func:`sample_rates` read off a sampled :class:`~trajgen.samples.trajectory.Trajectory` (its ω,
     α, jerk and, when it has them, joint rates), shaped as :func:`peak_rates` gives them: the same numbers
     with no second evaluation of the spline (and no per-sample norms: the largest squared norm is taken)."""
     out = {name: np.sqrt([_largest_square_norm(v)]) for name, v in
@@ -362,75 +376,158 @@ def _window_guess(limits: Limits, wrist, sa) -> float:
     return tau
 
 
+def control_rate_limits(limits: Limits, wrist, rate):
+    r"""The limits and wrist with the jerk limits that the control rate implies where none is given.
+
+    A C² law without a jerk limit may still ramp its acceleration in a few microseconds: bang-bang at the
+    servo. Between two samples h = 1/rate apart, |α(t + h) − α(t)| ≤ h max|dα/dt|, so the jerk limit
+
+    .. math::  j = \text{ALPHA\_STEP\_MARGIN} · \text{ALPHA\_STEP} · α_{max} · \text{rate}
+
+    keeps every sampled step of α within :data:`ALPHA_STEP` of its limit (the margin covers jerk peaks that
+    fall between samples); the joints likewise with θ̈_max. Returns ``(limits, wrist, implied)``, ``implied``
+    naming the jerk limits added (empty when all were given).
+    """
+    share = ALPHA_STEP_MARGIN * ALPHA_STEP * float(rate)
+    implied = {}
+    if limits.max_angular_jerk is None:
+        implied["max_angular_jerk"] = share * limits.max_angular_acceleration
+        limits = dataclasses.replace(limits, max_angular_jerk=implied["max_angular_jerk"])
+    if wrist is not None and getattr(wrist, "max_joint_jerk", None) is None:
+        jerk = share * np.asarray(wrist.max_joint_acceleration, float)
+        implied["max_joint_jerk"] = jerk.tolist()
+        wrist = dataclasses.replace(wrist, max_joint_jerk=jerk)
+    return limits, wrist, implied
+
+
+def _targets(total, limits: Limits, wrist):
+    r"""The speed profiles to average: ``(bounds, window, switches)`` with the window τ (before the factors
+    :data:`WINDOWS`) and the angles along the path where the bang-bang law switches on a geodesic.
+
+    Two targets: the full limits, and the double-S optimum's peaks v′, a′ for the path's total angle Φ (exact
+    along a geodesic, τ = a′/j). The double-S trapezoid cruises for Φ/v′ − v′/a′, which is exactly τ when the
+    move never reaches v_max (and nearly so just beyond): the averaging window would then see the
+    acceleration and the braking at once for a sliver of time, with twice the jerk. So v′ is lowered to keep
+    the cruise at least (1 + :data:`CRUISE_MARGIN`) τ: v′ ≤ the positive root of v²/a′ + (1 + m) τ v = Φ, at a
+    cost of about m τ²/T² of the duration. Every quantity is continuous in Φ and the limits (the double-S
+    peaks are continuous across its cases), so the candidates are too."""
+    v, a = limits.max_angular_velocity, limits.max_angular_acceleration
+    full = _bounds(limits, wrist, 1.0, 1.0)
+    ramp = min(v * v / (2.0 * a), total / 2.0)
+    out = [(full, _window_guess(limits, wrist, 1.0), (ramp, total - ramp))]
+    ds = double_s(total, v, a, limits.max_angular_jerk)
+    sa = ds.peak_acceleration / a
+    tau = _window_guess(limits, wrist, sa)
+    aa, reach = ds.peak_acceleration, (1.0 + CRUISE_MARGIN) * tau
+    sv = min(ds.peak_velocity, 0.5 * aa * (math.sqrt(reach * reach + 4.0 * total / aa) - reach)) / v
+    if sv < 1 or sa < 1:  # else the same bounds again: the same laws
+        ramp = (sv * v) ** 2 / (2.0 * aa)
+        out.append((_bounds(limits, wrist, sv, sa), tau, (ramp, total - ramp)))
+    return out
+
+
+def _with_switches(path, rates: PathRates, angles, wrist=None) -> PathRates:
+    """The grid with points added where the path's angle (∫|ω_u| du) reaches ``angles``: a bang-bang law
+    that switches there (as on a geodesic) then switches at a grid point, and its cruise has its exact
+    length. Points within 1e-9 of the path's length from a grid point are not added (they would make an
+    empty interval); the rest move continuously with the path."""
+    u = rates.u
+    arc = np.concatenate([[0.0], np.cumsum(0.5 * np.diff(u) * (np.linalg.norm(rates.omega_u[1:], axis=1)
+                                                             + np.linalg.norm(rates.omega_u[:-1], axis=1)))])
+    new = np.interp(np.clip(angles, 0.0, arc[-1]), arc, u)
+    gap = np.min(np.abs(new[:, None] - u[None, :]), axis=1)
+    new = np.unique(new[gap > 1e-9 * (u[-1] - u[0])])
+    if not len(new):
+        return rates
+    grid = np.union1d(u, new)
+    return path_rates(path, grid, wrist)
+
+
+def _lowering(u, lo, hi, ratio):
+    """Per grid point, the factor min_k (1 − w_k (1 − ρ_k^-p)), p = :data:`LOWER_POWER`, over the check times k
+    that exceed their limits (ρ_k > 1); w_k = 1 on the stretch [lo_k, hi_k] of path that time's window
+    averaged, tapering linearly to 0 over half the stretch's length beyond it. A continuous function of the
+    check times' rates and stretches, so the law does not jump when one crosses its limit or a stretch end
+    crosses a grid point."""
+    factor = np.ones(len(u))
+    keep = ratio > 1.0
+    lo, hi, gain = lo[keep], hi[keep], 1.0 - ratio[keep] ** -LOWER_POWER
+    taper = np.maximum(0.5 * (hi - lo), 1e-12 * (u[-1] - u[0]))
+    first = np.searchsorted(u, lo - taper, side="right")
+    count = np.searchsorted(u, hi + taper, side="left") - first
+    owner = np.repeat(np.arange(len(lo)), count)          # the sample each (sample, grid point) pair is of
+    idx = np.arange(count.sum()) - np.repeat(np.cumsum(count) - count, count) + first[owner]
+    near = u[idx]
+    w = np.clip(1.0 - np.maximum(np.maximum(lo[owner] - near, near - hi[owner]), 0.0) / taper[owner], 0.0, 1.0)
+    np.minimum.at(factor, idx, 1.0 - w * gain[owner])
+    return factor
+
+
+#: where a law's limits are checked: these fractions of every interval between its breakpoints (the law's
+#: jerk jumps at each, so both one-sided limits; the path's own rates vary inside)
+CHECK_FRACTIONS = (1e-9, 0.5, 1.0 - 1e-9)
+
+
+def _check_times(law: TimeLaw) -> np.ndarray:
+    """Times at which :func:`time_path` checks a law: near both sides of every breakpoint and between them."""
+    b = law.breakpoints()
+    return (b[:-1, None] + np.diff(b)[:, None] * np.asarray(CHECK_FRACTIONS)[None, :]).ravel()
+
+
 def time_path(points, limits: Limits, *, wrist=None, method="hermite5"):
     """The retimed motion through ``points`` (aligned, already densified), rest to rest, within ``limits``.
 
-    Returns ``(RetimedSpline, info)``; the spline's ``knots`` are the times of ``points``.
+    ``limits`` (and the wrist) must carry their jerk limits: :func:`control_rate_limits` supplies them where
+    none were given. The duration is the least of the candidate laws of :func:`_targets` × :data:`WINDOWS`,
+    a fixed set each continuous in the path, so it is continuous in the input too. Returns
+    ``(RetimedSpline, info)``; the spline's ``knots`` are the times of ``points``.
     """
+    if limits.max_angular_jerk is None:
+        limits, wrist, _ = control_rate_limits(limits, wrist, DEFAULT_RATE_HZ)
     exact, point_u = geometric_path(points, method)
-    # the search evaluates the path many times: through its fast evaluator when it has one
+    # the candidates evaluate the path many times: through its fast evaluator when it has one
     path = exact.fast() if hasattr(exact, "fast") else exact
-    rates, optimum = refined_profile(path, point_u, _bounds(limits, wrist, 1.0, 1.0), wrist)
+    full = _bounds(limits, wrist, 1.0, 1.0)
+    rates, _ = refined_profile(path, point_u, full, wrist)
+    total = float(np.trapezoid(np.linalg.norm(rates.omega_u, axis=1), rates.u))
+    targets = _targets(total, limits, wrist)
+    rates = _with_switches(path, rates, np.concatenate([t[2] for t in targets]), wrist)
     u = rates.u
-    total = float(np.trapezoid(np.linalg.norm(rates.omega_u, axis=1), u))
+    prepared_full = constraints(rates, full)
+    optimum = time_optimal_profile(rates, full, prepared=prepared_full)
 
-    jerky = jerk_limited(limits, wrist)
-
-    start = {}  # per bounds object: its constraints on the grid and its unlowered profile, the same every round
-
-    def follow(bounds, tau):
-        """The τ-averaged law, with the profile lowered where the average breaks a limit (LOCAL rounds)."""
-        if id(bounds) not in start:
-            prepared = constraints(rates, bounds)
-            start[id(bounds)] = (bounds, prepared, optimum if bounds is full else
-                                 time_optimal_profile(rates, bounds, prepared=prepared))
-        _, prepared, profile = start[id(bounds)]
-        extra = None
-        for _ in range(LOCAL):
+    def follow(bounds, prepared, start, tau):
+        """The fastest of the τ-averaged laws, each slowed by its ρ, as the profile is lowered where the
+        average breaks a limit (:data:`LOCAL` rounds): every round is a feasible law, and a lowering can cost
+        more than the uniform slow-down it saves (a cap inside a ramp adds a plateau)."""
+        profile, extra, best = start, None, None
+        for round_ in range(LOCAL):
             law = TimeLaw.from_profile(profile, tau)
             spline = RetimedSpline(path, law, point_u)
-            t = law.breakpoints()  # the jerk is constant between them: its extremes sit near them
-            ratio = limit_ratio(sample_rates(spline, t, wrist, 3 if jerky else 2), limits, wrist)
-            over = ratio > 1.0 + LOCAL_SLACK
-            if not over.any():
-                break
+            t = _check_times(law)
+            ratio = limit_ratio(sample_rates(spline, t, wrist, 3), limits, wrist)
+            rho = float(ratio.max())
+            if best is None or spline.duration * rho < best[0].duration:
+                best = (spline.scaled(rho), rho)
+            if not rho > 1.0 or round_ == LOCAL - 1:
+                break  # nothing to lower (further rounds would give this same law), or no round left
             # a sample at t averages the bang-bang law over [t − τ, t]: lower it on that stretch of path
-            factor = np.ones(len(u))
-            lo = np.searchsorted(u, law.bang_bang(t[over] - tau, 1)[1], side="right") - 1
-            hi = np.searchsorted(u, law.bang_bang(t[over], 1)[1], side="left")
-            for a, b, r in zip(lo.tolist(), hi.tolist(), ratio[over].tolist(), strict=True):
-                np.minimum(factor[max(a, 0):b + 1], r ** -LOWER_POWER, out=factor[max(a, 0):b + 1])
-            extra = profile.x * factor if extra is None else np.minimum(extra, profile.x * factor)
-            profile = time_optimal_profile(rates, bounds, extra, prepared)
-        return spline.scaled(float(ratio.max())), float(ratio.max())
+            over = ratio > 1.0
+            lo, hi = law.bang_bang(t[over] - tau, 1)[1], law.bang_bang(t[over], 1)[1]
+            # capped only where lowered: elsewhere the caps stay, and the new profile, solved under caps no
+            # higher than before, stays below this one anyway (the passes then redo only what changed)
+            factor = _lowering(u, lo, hi, ratio[over])
+            lowered = np.where(factor < 1.0, profile.x * factor, np.inf)
+            extra = lowered if extra is None else np.minimum(extra, lowered)
+            profile = time_optimal_profile(rates, bounds, extra, prepared, previous=profile)
+        return best
 
-    full = _bounds(limits, wrist, 1.0, 1.0)
-    if not jerky:
-        best, best_ratio = follow(full, DEFAULT_WINDOW * optimum.duration)
-    else:
-        targets = [(full, 1.0)]
-        if limits.max_angular_jerk is not None:
-            ds = double_s(total, limits.max_angular_velocity, limits.max_angular_acceleration, limits.max_angular_jerk)
-            sv, sa = ds.peak_velocity / limits.max_angular_velocity, ds.peak_acceleration / limits.max_angular_acceleration
-            if sv < 1 or sa < 1:
-                targets.append((_bounds(limits, wrist, sv, sa), sa))
-        tried = []
-        for bounds, sa in targets:
-            tau = _window_guess(limits, wrist, sa)
-            # the guess, a hair below it (the profile's cruise is then not a sliver shorter than τ), and longer
-            # windows for paths whose profile switches straight from accelerating to braking (a jump of 2a)
-            tried += [(follow(bounds, f * tau), bounds, f * tau) for f in WINDOW_STARTS]
-        (best, best_ratio), bounds, tau = min(tried, key=lambda c: c[0][0].duration)
-        # then the window: a step each way, and on while it helps
-        best_tau = tau
-        for step in WINDOW_STEPS:
-            trial = best_tau * step
-            while True:
-                spline, ratio = follow(bounds, trial)
-                if spline.duration >= best.duration:
-                    break
-                best, best_ratio, best_tau = spline, ratio, trial
-                trial *= step
+    tried = []
+    for bounds, tau, _ in targets:
+        prepared = prepared_full if bounds is full else constraints(rates, bounds)
+        start = optimum if bounds is full else time_optimal_profile(rates, bounds, prepared=prepared)
+        tried += [follow(bounds, prepared, start, f * tau) for f in WINDOWS]
+    best, best_ratio = min(tried, key=lambda c: c[0].duration)
     best = RetimedSpline(exact, best.law, point_u)
     info = {"time_optimal": optimum.duration, "window": best.law.window * best.law.scale,
             "path_angle": total, "search_ratio": best_ratio, "grid_points": len(u)}

@@ -41,10 +41,10 @@ import numpy as np
 
 from trajgen.errors import InputError, UnreachableError
 from trajgen.geometry.quaternion import multiply as _qmul
-from trajgen.io.trajectory import Trajectory
 from trajgen.robot import families
 from trajgen.robot.families import basis, euler_angles, wrap
 from trajgen.robot.wrist import Wrist
+from trajgen.samples.trajectory import Trajectory
 
 TWO_PI = 2.0 * np.pi
 
@@ -106,7 +106,12 @@ def _nearest_on_singular(x: np.ndarray, prev: np.ndarray, sigma: float, kappa: f
 
 
 def _where(k: int, times) -> str:
-    return f"sample {k}" + (f" (t = {float(times[k]):.4g} s)" if times is not None else "")
+    return f"sample {k}" + (f" (t = {_seconds(float(times[k]))} s)" if times is not None else "")
+
+
+def _seconds(t: float) -> str:
+    """A time for a message: four significant digits, or milliseconds on a clock far from 0 (a timestamp)."""
+    return f"{t:.4g}" if abs(t) < 1e4 else f"{t:.3f}"
 
 
 def _unit_quats(q, times) -> np.ndarray:
