@@ -494,7 +494,9 @@ def _cubic_knots(t, z, quintic, cubic, arcs):
     np.maximum(cost, 0.0, out=cost)
     # the knots these pieces join, in order; consecutive pieces share a knot, others are cut apart by a
     # piece of zero cost (whatever its labels)
-    knots = np.union1d(pieces, pieces + 1)
+    joins = np.zeros(n, dtype=bool)
+    joins[pieces] = joins[pieces + 1] = True
+    knots = np.flatnonzero(joins)  # sorted, as a union of the index arrays, without sorting
     m = np.zeros((len(knots) - 1, 2, 2))
     joined = np.searchsorted(knots, pieces)
     m[joined] = cost
