@@ -1,4 +1,4 @@
-"""The same waypoints planned four ways and run through the MuJoCo wrist.
+"""The same waypoints planned five ways and run through the MuJoCo wrist.
 
 Methods (all on the waypoint times that trajgen's default plan chose, so only the curve differs):
 
@@ -9,6 +9,9 @@ Methods (all on the waypoint times that trajgen's default plan chose, so only th
   first and second derivatives are the *body*-frame rate :math:`\\omega_b` and its derivative (checked
   numerically against :math:`2 q^{*} \\otimes \\dot q`); the world-frame values are :math:`\\omega = R\\omega_b`
   and :math:`\\alpha = R\\dot\\omega_b + \\omega \\times R\\omega_b = R\\dot\\omega_b`.
+* ``bounded`` — :func:`trajgen.plan` with ``max_deviation`` (default :data:`BOUNDED_DEG`): geodesics with
+  blend zones at the corners, timed from the limits on its own path (so its duration differs); untimed
+  waypoints only, a timed file reports it as not applicable.
 * ``slerp`` — ``scipy`` ``Slerp``: geodesic segments at constant world-frame
   :math:`\\omega_i = \\log(R_{i+1} R_i^{T}) / (t_{i+1} - t_i)`; :math:`\\alpha = 0` except at the sample where a
   waypoint is crossed, which carries the velocity jump as :math:`\\Delta\\omega \\cdot \\text{rate}` (the
@@ -32,12 +35,14 @@ import io
 import numpy as np
 
 from trajgen import Trajectory, sample_times
-from trajgen.errors import InfeasibleSplineError, UnreachableError
+from trajgen.errors import InfeasibleSplineError, InputError, UnreachableError
 from trajgen.extras import require
 from trajgen.io import write_atomic
 from trajgen.robot import Wrist, load_wrist
 
-METHODS = ("hermite5", "paper", "rotation_spline", "slerp")
+METHODS = ("hermite5", "paper", "rotation_spline", "slerp", "bounded")
+#: the bounded row's max_deviation when none is given, degrees
+BOUNDED_DEG = 2.0
 
 
 @dataclasses.dataclass
@@ -99,14 +104,15 @@ def peak_jerk(traj: Trajectory) -> float:
 
 def compare(quats, times=None, *, rate: float = 500.0, wrist: Wrist | None = None, model=None, joint_names=None,
             site=None, keyframe=None, **plan_options) -> CompareResult:
-    """Plan ``quats`` ((N, 4), scalar-first) four ways (see the module docstring), verify each on ``wrist``
+    """Plan ``quats`` ((N, 4), scalar-first) five ways (see the module docstring), verify each on ``wrist``
     (default: the shipped one), return the table. ``times``, ``rate`` and ``plan_options`` (the limits
     ``max_angular_velocity``, ``max_angular_acceleration``, ``max_angular_jerk``, ``dwell``, ... — what
     :meth:`trajgen.waypoints.waypoint_file.Waypoints.planner_options` gives) mean what they mean for
     :func:`trajgen.plan`, which makes the ``hermite5`` row; the other methods run through the waypoint times it
-    reports (:func:`held_waypoints`). ``model``, ``joint_names``, ``site`` and ``keyframe`` verify on a user's
-    MuJoCo model, as :func:`sim.verify.verify` does; ``wrist`` is then that model's wrist (its joint columns
-    and limits)."""
+    reports (:func:`held_waypoints`), except ``bounded``: ``max_deviation`` (in ``plan_options``, default
+    :data:`BOUNDED_DEG`) shapes that row alone, timed from the same limits on its own path. ``model``,
+    ``joint_names``, ``site`` and ``keyframe`` verify on a user's MuJoCo model, as :func:`sim.verify.verify`
+    does; ``wrist`` is then that model's wrist (its joint columns and limits)."""
     import trajgen
     from sim.verify import verify
 
@@ -114,7 +120,12 @@ def compare(quats, times=None, *, rate: float = 500.0, wrist: Wrist | None = Non
     on_model = {} if model is None else {"model": model, "joint_names": joint_names, "site": site,
                                          "keyframe": keyframe}
     dwell = plan_options.get("dwell")
+    max_deviation = plan_options.pop("max_deviation", None)
+    if max_deviation is not None and times is not None:
+        raise InputError("max_deviation bounds plans from limits, and these waypoints have times: leave out "
+                         "the times or max_deviation_deg")
     default = trajgen.plan(quats, times, rate=rate, wrist=wrist, **plan_options)
+    original = quats
     quats, _ = held_waypoints(quats, dwell)
     knots = np.asarray(default.info["waypoint_times"], float)
     trajectories: dict = {"hermite5": default}
@@ -124,6 +135,12 @@ def compare(quats, times=None, *, rate: float = 500.0, wrist: Wrist | None = Non
         "rotation_spline": lambda: rotation_spline_trajectory(quats, knots, rate),
         "slerp": lambda: slerp_trajectory(quats, knots, rate),
     }
+    bound = np.radians(BOUNDED_DEG) if max_deviation is None else float(max_deviation)
+    if times is None:
+        builders["bounded"] = lambda: trajgen.plan(original, rate=rate, wrist=wrist, max_deviation=bound,
+                                                   **plan_options)
+    else:
+        errors["bounded"] = "not applicable: max_deviation plans from limits, and these waypoints have times"
     for name, build in builders.items():
         try:
             traj = build()
@@ -152,6 +169,8 @@ def compare(quats, times=None, *, rate: float = 500.0, wrist: Wrist | None = Non
                    rms_orientation_error_deg=rep.rms_orientation_error_deg,
                    peak_torque=rep.peak_torque_overall, peak_joint_velocity=rep.peak_joint_velocity_overall,
                    peak_angular_jerk=peak_jerk(traj), duration=traj.duration)
+        if name == "bounded":
+            row.update(limits={"max_deviation": bound}, peak_deviation=max(traj.info["bounded"]["deviation_used"]))
         rows.append(row)
     return CompareResult(rows=rows, trajectories=trajectories, reports=reports, waypoint_times=knots)
 
@@ -191,7 +210,7 @@ def plot_comparison(result: CompareResult, path) -> None:
     axes[2].set_xlabel("time (s)")
     for ax in axes:
         ax.legend(fontsize=8)
-    fig.suptitle("Same waypoints, four planners, simulated wrist", fontsize=10)
+    fig.suptitle("Same waypoints, five planners, simulated wrist", fontsize=10)
     fig.tight_layout()
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=110)

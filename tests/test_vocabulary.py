@@ -197,7 +197,12 @@ def test_plan_info_keys():
     from_limits = trajgen.plan(W, rate=100, max_angular_velocity=1, max_angular_acceleration=3,
                                max_angular_jerk=30, wrist=wrist)
     timed = trajgen.plan(W, [0, 0.5, 1], rate=100, max_angular_velocity=0.1, wrist=wrist)
-    keys = set(from_limits.info) | set(timed.info)
+    bounded = trajgen.plan(W, rate=100, max_angular_velocity=1, max_angular_acceleration=3,
+                           max_deviation=0.05)
+    t = np.linspace(0.0, 1.0, 12)
+    smoothed = trajgen.plan(trajgen.quaternion.as_quaternions(np.column_stack(
+        [np.cos(t / 2), np.sin(t / 2), 0 * t, 0 * t])), t, rate=100, smoothing=0.01)
+    keys = set(from_limits.info) | set(timed.info) | set(bounded.info) | set(smoothed.info)
     assert keys == first_column("Plan info") - {"max_angular_velocity", "max_angular_acceleration",
                                                "max_angular_jerk"} | {"limits"}
     timing_row = next(r for r in table("Plan info") if names(r[0]) == ["timing"])
@@ -229,6 +234,13 @@ def test_verify_report_keys():
                                      "max_saturated_fraction", "stall_torque", "singularity_margin_deg"}
 
 
+def test_verify_summary_columns():
+    from trajgen.app.verify_command import SUMMARY_COLUMNS
+
+    assert set(SUMMARY_COLUMNS) == first_column("Verify summary")
+    assert_grammar(SUMMARY_COLUMNS)
+
+
 def test_stream_report_keys():
     from drivers.streamer import StreamReport
 
@@ -243,10 +255,12 @@ def test_compare_table_keys():
     result = compare(trajgen.quaternion.as_quaternions([[1, 0, 0, 0], [0.96, 0.28, 0, 0]]), rate=250,
                      max_angular_velocity=1.0, max_angular_acceleration=4.0).to_json()
     assert set(result) == {"waypoint_times", "methods"}
+    bounded_only = {"limits", "peak_deviation"}  # the bounded row's own keys
     for row in result["methods"]:
         if row["status"] == "ok":
-            assert set(row) == first_column("Compare table")
+            assert set(row) == first_column("Compare table") - (set() if row["method"] == "bounded" else bounded_only)
             assert_grammar(row)
+    assert any(row["method"] == "bounded" and row["status"] == "ok" for row in result["methods"])
 
 
 def test_shipped_config_keys_follow_the_unit_rule():

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import os
 
+__all__ = ["usable_cores"]
+
 
 def usable_cores() -> int:
     """The CPUs this process may run on, from its affinity mask (``taskset``, cgroup cpusets, a pinned

@@ -41,13 +41,27 @@ def build_parser() -> argparse.ArgumentParser:
                      help=f"wrist YAML: joint columns, joint limits respected (default: shipped {SHIPPED_WRIST})")
     arm.add_argument("--no-wrist", action="store_true", help="plan the tool orientation only, no joint columns")
     pl.add_argument("--method", default=None, help="spline construction (default: hermite5)")
+    pl.add_argument("--max-deviation-deg", type=float, default=None, metavar="DEG",
+                    help="untimed waypoints: blend the corners, the path within DEG of the geodesic polygon "
+                         "(default: the file's max_deviation_deg, else interpolate)")
+    pl.add_argument("--smoothing-deg", type=float, default=None, metavar="DEG",
+                    help="timed recordings: a least-jerk fit within DEG of every waypoint "
+                         "(default: the file's smoothing_deg, else interpolate)")
     _model_arguments(pl, "plan for the wrist of this MuJoCo model (limits from --wrist)")
     pl.set_defaults(impl="trajgen.app.plan_command")
 
-    ve = sub.add_parser("verify", help="run a trajectory through the MuJoCo wrist; exit 0 pass, 1 fail")
-    ve.add_argument("trajectory", help="trajectory CSV or NPZ")
+    ve = sub.add_parser("verify", help="run trajectories through the MuJoCo wrist; exit 0 all pass, 1 any fails")
+    ve.add_argument("trajectory", nargs="+", help="trajectory CSV or NPZ files")
     ve.add_argument("--wrist", default=None, help=f"wrist YAML (default: shipped {SHIPPED_WRIST})")
-    ve.add_argument("--json", default=None, help="write the report as JSON")
+    ve.add_argument("--json", default=None, metavar="PATH",
+                    help="write the reports as JSON: FILE.json for one trajectory, or a folder that gets "
+                         "NAME.json for each trajectory NAME.csv or NAME.npz")
+    ve.add_argument("--summary", default=None, metavar="CSV",
+                    help="write one row per trajectory: path, passed, peak error, peak torque, reasons")
+    ve.add_argument("--jobs", type=int, default=None, metavar="N",
+                    help="MuJoCo threads (default: every core); with --ray, threads of each Ray task (default 1)")
+    ve.add_argument("--ray", default=None, metavar="ADDRESS",
+                    help="run on Ray: 'local' starts Ray on this machine, else the address of a cluster to join")
     ve.add_argument("--figure", default=None, help="write the commanded vs simulated figure (PNG)")
     ve.add_argument("--plot", action=_Renamed, new="--figure", help=argparse.SUPPRESS)
     ve.add_argument("--video", default=None, help="write an MP4 of the wrist (offscreen rendering)")
@@ -88,7 +102,7 @@ def build_parser() -> argparse.ArgumentParser:
                              f"limits)")
     st.set_defaults(impl="trajgen.app.stream_command")
 
-    co = sub.add_parser("compare", help="plan waypoints four ways and compare them on the wrist")
+    co = sub.add_parser("compare", help="plan waypoints five ways and compare them on the wrist")
     co.add_argument("waypoints", help="waypoints YAML file")
     co.add_argument("--rate", type=float, default=None,
                     help="control rate in Hz (default: the waypoint file's `rate:`, else 500)")
@@ -97,6 +111,8 @@ def build_parser() -> argparse.ArgumentParser:
     co.add_argument("--json", default=None, help="write the comparison table as JSON")
     _model_arguments(co, "plan for and simulate on the wrist of this MuJoCo model with its own actuators "
                          "(limits, thresholds from --wrist)")
+    co.add_argument("--max-deviation-deg", type=float, default=None, metavar="DEG",
+                    help="the bounded row's max_deviation (default: the file's max_deviation_deg, else 2)")
     co.set_defaults(impl="trajgen.app.compare_command")
 
     pa = sub.add_parser("paper", help="recompute the paper's Examples 1 and 2 beside the published values")

@@ -1,15 +1,18 @@
-"""``trajgen compare WAYPOINTS.yaml [--model XML --joints A,B,C --site S [--keyframe K]]``: the four planners
-side by side on the MuJoCo wrist, or on the wrist of a user's model (exit 0; 2 on bad input, writing nothing).
-The waypoints are planned as ``trajgen plan`` plans them, with the same keywords
+"""``trajgen compare WAYPOINTS.yaml [--max-deviation-deg DEG] [--model XML --joints A,B,C --site S [--keyframe K]]``:
+the five planners side by side on the MuJoCo wrist, or on the wrist of a user's model (exit 0; 2 on bad input,
+writing nothing). The waypoints are planned as ``trajgen plan`` plans them, with the same keywords
 (:meth:`trajgen.waypoints.waypoint_file.Waypoints.planner_options`: their times, or every limit of the file and the
-dwells), at ``--rate`` (default: the file's ``rate:``, else 500 Hz)."""
+dwells), at ``--rate`` (default: the file's ``rate:``, else 500 Hz); the bounded row with the file's
+``max_deviation_deg`` unless ``--max-deviation-deg`` gives it."""
 
 from __future__ import annotations
 
 import json
 
 from trajgen.app.model_wrist import model_options, model_wrist
+from trajgen.app.plan_command import path_options
 from trajgen.app.verify_command import check_output
+from trajgen.errors import InputError
 from trajgen.extras import require
 from trajgen.io import write_atomic
 from trajgen.robot.wrist import load_wrist
@@ -32,7 +35,11 @@ def run(args) -> int:
     if model:
         m, wrist = model_wrist(model, wrist)
         on_model = dict(model, model=m)
-    options = wp.planner_options(next(r for r in (args.rate, wp.rate, DEFAULT_RATE_HZ) if r is not None))
+    options = wp.planner_options(next(r for r in (args.rate, wp.rate, DEFAULT_RATE_HZ) if r is not None),
+                                 **path_options(args))
+    if "smoothing" in options:
+        raise InputError(f"{args.waypoints}: compare plans the waypoints themselves; smoothing_deg fits a "
+                         "recording: plan it with trajgen plan, or leave smoothing_deg out to compare")
 
     from sim.compare import compare, format_table, plot_comparison
 

@@ -21,6 +21,7 @@ import numpy as np
 
 from trajgen.errors import InputError
 from trajgen.geometry import quaternion as quat
+from trajgen.planning.bounded import bounded_pieces, check_max_deviation
 from trajgen.planning.geodesic_move import time_geodesic
 from trajgen.planning.retimed import MotionChain
 from trajgen.planning.timing import (
@@ -161,7 +162,8 @@ def _chain(pieces, holds):
 
 def plan(quats, times=None, *, rate, max_angular_velocity=None, max_angular_acceleration=None,
          max_angular_jerk=None, wrist=None, method=None, scalar_first=True, normalize=False, dwell=None,
-         start_velocity=None, start_acceleration=None, end_velocity=None, end_acceleration=None, start_time=None):
+         start_velocity=None, start_acceleration=None, end_velocity=None, end_acceleration=None, start_time=None,
+         max_deviation=None, smoothing=None):
     """Plan a trajectory through orientation waypoints and sample it at ``rate`` Hz.
 
     Parameters
@@ -188,6 +190,14 @@ def plan(quats, times=None, *, rate, max_angular_velocity=None, max_angular_acce
     dwell : without times, {waypoint index: seconds} to hold still at those waypoints.
     start_velocity, ... : boundary ω and α (world frame) for timed waypoints; default rest to rest.
     start_time : without times, the time of the first sample on the caller's clock (default 0 s).
+    max_deviation : without times, the largest rotation angle (rad) the path may stray from the geodesic
+        polygon of the waypoints: geodesics between blend zones at the corners, within that angle of every
+        waypoint, through the first and last at rest (:mod:`trajgen.planning.bounded`); ``info["bounded"]``
+        has the deviation used at each waypoint. With times it is refused (the path would not pass the
+        waypoints at their times).
+    smoothing : with times, a tolerance (rotation angle, rad; one, or one per waypoint): the path is the
+        least-jerk fit of the waypoints that passes within it of each (:mod:`trajgen.splines.smoothing`), for
+        noisy recordings; ``info["smoothing"]`` has the tolerance, the residuals, their RMS and maximum.
 
     Returns
     -------
@@ -228,7 +238,7 @@ def plan(quats, times=None, *, rate, max_angular_velocity=None, max_angular_acce
         max_angular_acceleration=max_angular_acceleration, max_angular_jerk=max_angular_jerk, wrist=wrist,
         method=method, scalar_first=scalar_first, normalize=normalize, dwell=dwell, start_velocity=start_velocity,
         start_acceleration=start_acceleration, end_velocity=end_velocity, end_acceleration=end_acceleration,
-        start_time=start_time)
+        start_time=start_time, max_deviation=max_deviation, smoothing=smoothing)
     traj = spline.sample(rate)
     traj.info = dict(spline.info)
     if wrist is not None:
@@ -245,7 +255,7 @@ def plan(quats, times=None, *, rate, max_angular_velocity=None, max_angular_acce
 def plan_spline(quats, times=None, *, rate=None, max_angular_velocity=None, max_angular_acceleration=None,
                 max_angular_jerk=None, wrist=None, method=None, scalar_first=True, normalize=False, dwell=None,
                 start_velocity=None, start_acceleration=None, end_velocity=None, end_acceleration=None,
-                start_time=None):
+                start_time=None, max_deviation=None, smoothing=None):
     """The continuous :class:`~trajgen.splines.orientation_spline.OrientationSpline` that :func:`plan` samples.
 
     Same arguments as :func:`plan`; ``rate`` is optional here. The limits are enforced (without times) or
@@ -268,7 +278,7 @@ def plan_spline(quats, times=None, *, rate=None, max_angular_velocity=None, max_
         max_angular_acceleration=max_angular_acceleration, max_angular_jerk=max_angular_jerk, wrist=wrist,
         method=method, scalar_first=scalar_first, normalize=normalize, dwell=dwell, start_velocity=start_velocity,
         start_acceleration=start_acceleration, end_velocity=end_velocity, end_acceleration=end_acceleration,
-        start_time=start_time)
+        start_time=start_time, max_deviation=max_deviation, smoothing=smoothing)
     if checked is not None:
         # through the fitted evaluator the samples will use: the peaks are those of what is sampled, and the
         # exact recursion at every check sample would cost several times the whole plan
@@ -287,11 +297,16 @@ def _report_rates(info, rates, checked, wrist):
 
 def _planned(quats, times, *, rate, max_angular_velocity, max_angular_acceleration, max_angular_jerk, wrist,
              method, scalar_first, normalize, dwell, start_velocity, start_acceleration, end_velocity,
-             end_acceleration, start_time):
+             end_acceleration, start_time, max_deviation, smoothing):
     """The spline of :func:`plan_spline` and, for timed waypoints, the limits still to check on its samples
     (None when timed from limits: those were enforced on the samples and their peaks are in ``info``)."""
     if rate is not None:
         rate = _positive(rate, "rate", "of Hz")
+    if max_deviation is not None:
+        max_deviation = _bounded_options(max_deviation, times, method)
+    if smoothing is not None:
+        _smoothing_options(times, method, max_deviation, (start_velocity, start_acceleration, end_velocity,
+                                                          end_acceleration))
     method = method or "hermite5"
     if method not in METHODS:
         raise InputError(f"unknown method {method!r}: use one of {', '.join(METHODS)}")
@@ -333,7 +348,12 @@ def _planned(quats, times, *, rate, max_angular_velocity, max_angular_accelerati
                               given["max_angular_jerk"])
         # without a jerk limit the control rate implies one, so that α steps by at most a tenth of its limit
         limits, timing_wrist, implied = control_rate_limits(given_limits, wrist, check_rate)
-        pieces, holds, index, piece_infos = _untimed_pieces(q, limits, timing_wrist, dwell, method)
+        if max_deviation is None:
+            pieces, holds, index, piece_infos = _untimed_pieces(q, limits, timing_wrist, dwell, method)
+        else:
+            pieces, holds, index, piece_infos, info["bounded"] = bounded_pieces(
+                q, limits, timing_wrist, _dwell_holds(len(q), dwell), max_deviation)
+            info["method"] = "blended"
         spline, fast, rates = _enforce_on_samples(pieces, holds, limits, check_rate, timing_wrist)
         info["timing"] = _timing_report(q, spline, holds, given_limits, piece_infos, index)
         info["timing"]["implied_limits"] = implied  # empty when every jerk limit was given
@@ -350,8 +370,10 @@ def _planned(quats, times, *, rate, max_angular_velocity, max_angular_accelerati
                 raise InputError("the waypoints are all one attitude, a hold at rest: boundary angular velocity "
                                  "and acceleration other than zero need waypoints that move")
             spline = Hold(q[0], local, info={"method": "hold", "waypoint_knots": list(range(len(q))), "timed": True})
-        else:
+        elif smoothing is None:
             spline = spherical_spline(q, local, velocity=(v0, v1), acceleration=(a0, a1), method=method)
+        else:
+            spline = _smoothed(q, local, smoothing, info)
         fast = None
         knots = np.asarray(times, float)  # the waypoint times as given: the construction may insert knots
     return _finish(spline, info, knots, t0, fast), checked
@@ -392,6 +414,48 @@ def _untimed_hold(q, max_angular_jerk, dwell, t0):
     if max_angular_jerk is not None:
         timing.update(double_s_bound=held, ratio_to_double_s=1.0)
     return spline, timing
+
+
+def _bounded_options(max_deviation, times, method):
+    """``max_deviation`` validated against the other options: it shapes plans from limits only."""
+    if times is not None:
+        raise InputError("max_deviation bounds plans from limits, whose path leaves the waypoints inside "
+                         "the zones: leave out the times, or leave out max_deviation to pass every waypoint "
+                         "at its time")
+    if method is not None:
+        raise InputError(f"method {method!r} names an interpolating spline; with max_deviation the path is "
+                         "the blended geodesic polygon: leave out one of them")
+    return check_max_deviation(max_deviation)
+
+
+def _smoothing_options(times, method, max_deviation, boundary):
+    """``smoothing`` fits timed recordings, resting at both ends: refuse what it cannot honour."""
+    if times is None:
+        raise InputError("smoothing fits timed recordings: give a time for each waypoint (or leave out "
+                         "smoothing and plan from the limits)")
+    if max_deviation is not None:
+        raise InputError("smoothing (timed recordings) and max_deviation (plans from limits) exclude each "
+                         "other: give one of them")
+    if method is not None:
+        raise InputError(f"method {method!r} names an interpolating spline; with smoothing the path is the "
+                         "least-jerk fit: leave out one of them")
+    if any(b is not None for b in boundary):
+        raise InputError("the smoothed path rests at both ends: leave out the boundary angular velocity and "
+                         "acceleration, or leave out smoothing")
+
+
+def _smoothed(q, times, smoothing, info):
+    """The smoothed path through timed waypoints, its report into ``info``."""
+    from trajgen.splines.smoothing import smooth
+
+    t = np.asarray(times, float)
+    if t.shape != (len(q),) or not np.all(np.isfinite(t)) or np.any(np.diff(t) <= 0):
+        raise InputError(f"smoothing needs one finite, strictly increasing time per waypoint ({len(q)})")
+    fitted = smooth(q, t, smoothing)
+    info["smoothing"] = fitted.info
+    info["method"] = "smoothed"
+    return fitted.path
+
 
 
 def _timing_report(q, spline, holds, limits, piece_infos, index):
