@@ -150,14 +150,7 @@ def _run_follow(args, faults) -> int:
     source = open_source(args.follow, args.allow).open()
     emu = None
     try:
-        if args.emulate:
-            emu = Emulator(cfg.ids, model_number=cfg.joints[0].model_number,
-                           initial_positions={jt.id: jt.zero_offset_ticks for jt in cfg.joints})
-            for kind, at in faults:
-                emu.schedule(kind, at)
-            port = emu.port_name
-        else:
-            port = args.port or cfg.port
+        emu, port = _port(args, cfg, faults)
         bus = DynamixelBus(port, cfg.baud, cfg.joints, retries=cfg.comm_retries).open()
         try:
             bus.ping_check()
@@ -198,14 +191,7 @@ def run(args) -> int:
 
     emu = None
     try:
-        if args.emulate:
-            emu = Emulator(cfg.ids, model_number=cfg.joints[0].model_number,
-                           initial_positions={j.id: j.zero_offset_ticks for j in cfg.joints})
-            for kind, at in faults:
-                emu.schedule(kind, at)
-            port = emu.port_name
-        else:
-            port = args.port or cfg.port
+        emu, port = _port(args, cfg, faults)
         bus = DynamixelBus(port, cfg.baud, cfg.joints, retries=cfg.comm_retries).open()
         try:
             bus.ping_check()
@@ -228,3 +214,15 @@ def run(args) -> int:
         return 0
     print(f"{line}; STOPPED: {report.stop_reason}; {report.stop_action}", file=sys.stderr)
     return 130 if report.stop_kind == "interrupted" else 1
+
+
+def _port(args, cfg, faults):
+    """The bus's port: under ``--emulate`` a new emulator's (its faults scheduled), else ``--port`` or the
+    config's; and the emulator (None for real servos), for the caller to close."""
+    if not args.emulate:
+        return None, args.port or cfg.port
+    emu = Emulator(cfg.ids, model_number=cfg.joints[0].model_number,
+                   initial_positions={j.id: j.zero_offset_ticks for j in cfg.joints})
+    for kind, at in faults:
+        emu.schedule(kind, at)
+    return emu, emu.port_name
