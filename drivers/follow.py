@@ -49,10 +49,14 @@ from drivers.streamer import (
     SETTLE_MAX_S,
     SPIN_S,
     STALL_WINDOW,
+    STOPS,
     GoalLimiter,
+    Overrun,
+    Settle,
     Streamer,
     StreamReport,
     sleep_until,
+    stop_reason,
 )
 from drivers.targets import Rejected, parse_target
 from trajgen.errors import TrajgenError
@@ -217,14 +221,8 @@ class Follower(Streamer):
                             raise Settle(f"the wrist did not come to rest within {SETTLE_MAX_S:g} s")
                 if pending:
                     self._collect(rows[-1], time.perf_counter(), report, wait_s=self._overdue_s)
-        except KeyboardInterrupt:
-            report.stop_kind, report.stop_reason = "interrupted", f"interrupted (Ctrl-C) at cycle {k}"
-        except BusFault as exc:
-            report.stop_kind, report.stop_reason = exc.kind, f"{exc.kind}: {exc} (cycle {k})"
-        except Overrun as exc:
-            report.stop_kind, report.stop_reason = "overrun", f"overrun: {exc}"
-        except Settle as exc:
-            report.stop_kind, report.stop_reason = "settle", f"settle: {exc}"
+        except STOPS as exc:
+            report.stop_kind, report.stop_reason = stop_reason(exc, k)
         finally:
             if report.stop_reason is not None or not started:
                 report.stop_action = self._safe_stop(last_cmd, report.stop_kind, started)
@@ -240,14 +238,6 @@ class Follower(Streamer):
                 report.mean_target_latency_ms = 1e3 * sum(latencies) / len(latencies)
             self.log = np.array(rows) if rows else np.empty((0, len(self.log_columns)))
             self._summarise(report, rate)
-
-
-class Overrun(Exception):
-    """The host could not keep the rate (bus time over ``max_stall_ms``)."""
-
-
-class Settle(Exception):
-    """The wrist did not come to rest after the end of input."""
 
 
 def default_limits(limits, cfg) -> tuple[float, float, float]:

@@ -309,7 +309,7 @@ class Streamer:
                     if k >= n_plan and np.array_equal(last_cmd, final):
                         break
                     if k >= n_plan + settle_max:
-                        raise _Settle(f"the goal did not reach the final sample within {SETTLE_MAX_S:g} s")
+                        raise Settle(f"the goal did not reach the final sample within {SETTLE_MAX_S:g} s")
                     deadline = t0 + k * period
                     sleep_until(deadline, spin)
                     start = time.perf_counter()
@@ -343,7 +343,7 @@ class Streamer:
                     busy[cycle % STALL_WINDOW] = bus_s
                     row[7] = 1e3 * bus_s
                     if busy.sum() > max_stall:
-                        raise _Overrun(f"bus transactions of the last {STALL_WINDOW} cycles took "
+                        raise Overrun(f"bus transactions of the last {STALL_WINDOW} cycles took "
                                        f"{1e3 * busy.sum():.0f} ms (max_stall_ms {cfg.max_stall_ms:g}); the host "
                                        f"cannot keep {rate:g} Hz")
                     if self.progress is not None and cycle % progress_every == 0:
@@ -352,14 +352,8 @@ class Streamer:
                     k += 1
                 if pending:
                     self._collect(log[rows - 1], time.perf_counter(), report, wait_s=self._overdue_s)
-        except KeyboardInterrupt:
-            report.stop_kind, report.stop_reason = "interrupted", f"interrupted (Ctrl-C) at cycle {k}"
-        except BusFault as exc:
-            report.stop_kind, report.stop_reason = exc.kind, f"{exc.kind}: {exc} (cycle {k})"
-        except _Overrun as exc:
-            report.stop_kind, report.stop_reason = "overrun", f"overrun: {exc}"
-        except _Settle as exc:
-            report.stop_kind, report.stop_reason = "settle", f"settle: {exc}"
+        except STOPS as exc:
+            report.stop_kind, report.stop_reason = stop_reason(exc, k)
         finally:
             if report.stop_reason is not None or not started:
                 report.stop_action = self._safe_stop(last_cmd, report.stop_kind, started)
@@ -486,12 +480,26 @@ def _skip(k: int, due: int, n_app: int, n_plan: int, report: StreamReport) -> in
     return due
 
 
-class _Overrun(Exception):
-    pass
+class Overrun(Exception):
+    """The host could not keep the rate (bus time over ``max_stall_ms``)."""
 
 
-class _Settle(Exception):
-    pass
+class Settle(Exception):
+    """The goal or the wrist did not come to rest at the end within ``SETTLE_MAX_S``."""
+
+
+#: what stops a stream before its end, as :func:`stop_reason` reports it
+STOPS = (KeyboardInterrupt, BusFault, Overrun, Settle)
+
+
+def stop_reason(exc, cycle) -> tuple[str, str]:
+    """The report's ``stop_kind`` and ``stop_reason`` for one of :data:`STOPS` raised at ``cycle``."""
+    if isinstance(exc, KeyboardInterrupt):
+        return "interrupted", f"interrupted (Ctrl-C) at cycle {cycle}"
+    if isinstance(exc, BusFault):
+        return exc.kind, f"{exc.kind}: {exc} (cycle {cycle})"
+    kind = "overrun" if isinstance(exc, Overrun) else "settle"
+    return kind, f"{kind}: {exc}"
 
 
 __all__ = ["GoalLimiter", "StreamReport", "Streamer", "sleep_until"]
