@@ -162,14 +162,7 @@ def _run_follow(args, faults) -> int:
         source.close()
         if emu is not None:
             emu.close()
-    if args.json:
-        write_atomic(args.json, report.to_json() + "\n")
-    line = _follow_summary(report, "emulator" if args.emulate else port)
-    if report.stop_reason is None:
-        print(line)
-        return 0
-    print(f"{line}; STOPPED: {report.stop_reason}; {report.stop_action}", file=sys.stderr)
-    return 130 if report.stop_kind == "interrupted" else 1
+    return _outcome(args, report, _follow_summary(report, "emulator" if args.emulate else port))
 
 
 def run(args) -> int:
@@ -206,14 +199,7 @@ def run(args) -> int:
         if emu is not None:
             emu.close()
 
-    if args.json:
-        write_atomic(args.json, report.to_json() + "\n")
-    line = _summary(report, "emulator" if args.emulate else port)
-    if report.stop_reason is None:
-        print(line)
-        return 0
-    print(f"{line}; STOPPED: {report.stop_reason}; {report.stop_action}", file=sys.stderr)
-    return 130 if report.stop_kind == "interrupted" else 1
+    return _outcome(args, report, _summary(report, "emulator" if args.emulate else port))
 
 
 def _port(args, cfg, faults):
@@ -226,3 +212,15 @@ def _port(args, cfg, faults):
     for kind, at in faults:
         emu.schedule(kind, at)
     return emu, emu.port_name
+
+
+def _outcome(args, report, line) -> int:
+    """The report written where ``--json`` says, the summary line (on stderr with the stop when the stream
+    stopped early) and the exit code: 0, 130 after Ctrl-C, 1 after any other stop."""
+    if args.json:
+        write_atomic(args.json, report.to_json() + "\n")
+    if report.stop_reason is None:
+        print(line)
+        return 0
+    print(f"{line}; STOPPED: {report.stop_reason}; {report.stop_action}", file=sys.stderr)
+    return 130 if report.stop_kind == "interrupted" else 1
