@@ -42,7 +42,7 @@ from trajgen.planning.planner import plan, plan_spline
 from trajgen.planning.timing import ALPHA_STEP, ALPHA_STEP_MARGIN
 
 from jerk_optimum import optimal_duration
-from walks import coarse_walk, rotation_steps
+from walks import coarse_walk, one_ulp, reframed, rotation_steps
 
 #: case counts of the full run; ``--quick`` divides them by QUICK
 SIZES = {"closed": 100_000, "ruckig": 10_000, "plans": 10_000, "geodesic": 100, "frames_moves": 100,
@@ -65,18 +65,6 @@ def random_move(rng):
     start = Rotation.random(random_state=rng)
     q = Rotation.concatenate([start, Rotation.from_rotvec(phi * axis / np.linalg.norm(axis)) * start])
     return q.as_quat(scalar_first=True), phi, random_limits(rng)
-
-
-def reframed(q, rng):
-    r, s = (Rotation.random(random_state=rng).as_quat(scalar_first=True) for _ in range(2))
-    return quat.multiply(quat.multiply(r[None], q), s[None])
-
-
-def one_ulp(q, rng):
-    out = q.copy()
-    i = rng.integers(out.size)
-    out.flat[i] = np.nextafter(out.flat[i], np.inf if rng.random() < 0.5 else -np.inf)
-    return out
 
 
 def ruckig_duration(angle, v, a, j):

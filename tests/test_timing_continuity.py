@@ -10,26 +10,11 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from trajgen.geometry import quaternion as quat
 from trajgen.planning.planner import plan, plan_spline
 from trajgen.planning.timing import ALPHA_STEP
 
 from jerk_optimum import optimal_duration
-from walks import coarse_walk, random_walk_quats
-
-
-def reframed(q, rng):
-    """``q`` seen from a random frame: R ⊗ q ⊗ S for random unit R, S."""
-    r, s = (Rotation.random(random_state=rng).as_quat(scalar_first=True) for _ in range(2))
-    return quat.multiply(quat.multiply(r[None], q), s[None])
-
-
-def one_ulp(q, rng):
-    """``q`` with one random component moved by one ulp, up or down."""
-    out = q.copy()
-    i = rng.integers(out.size)
-    out.flat[i] = np.nextafter(out.flat[i], np.inf if rng.random() < 0.5 else -np.inf)
-    return out
+from walks import coarse_walk, one_ulp, random_walk_quats, reframed
 
 
 def random_limits(rng, jerk=True):

@@ -202,3 +202,17 @@ def proper_euler_middle_distance(rotations):
     m = rotations.as_matrix()
     b = np.arctan2(np.hypot(m[:, 1, 0], m[:, 2, 0]), m[:, 0, 0])
     return np.minimum(b, np.pi - b)
+
+
+def reframed(q, rng):
+    """``q`` seen from a random frame: R ⊗ q ⊗ S for random unit R, S (an isometry of the path)."""
+    r, s = (Rotation.random(random_state=rng).as_quat(scalar_first=True) for _ in range(2))
+    return quat.multiply(quat.multiply(r[None], q), s[None])
+
+
+def one_ulp(q, rng):
+    """``q`` with one random component moved by one ulp, up or down."""
+    out = q.copy()
+    i = rng.integers(out.size)
+    out.flat[i] = np.nextafter(out.flat[i], np.inf if rng.random() < 0.5 else -np.inf)
+    return out
