@@ -61,6 +61,7 @@ REACHED_RATE = 1e-9        # rad/s
 REACHED_ACCELERATION = 1e-7  # rad/s²: the landing's SO(3) remainder (|e| |ν| h) is of this order
 UNIT_TOL = 1e-6            # a target quaternion's norm may differ from 1 by this much (then it is normalised)
 BLEND_STEPS = 6            # regula falsi steps of the safety filter's blend towards braking
+SWITCH_STEPS = 12          # at most this many Newton steps for the switching instant (2–3 suffice)
 DEADBEAT_CYCLES = (3, 5, 8)  # landings tried, shortest first
 PLAN_SLACK = 10 * laws.REL_TOL
 ORBIT_FRACTION = 0.3       # stop first when braking would drift sideways by more than this share of |e|
@@ -118,29 +119,6 @@ def _stop_plan(pieces, dx, dy, dz, px, py, pz, limit):
 
 def _norm_cross(ax, ay, az, bx, by, bz):
     return math.sqrt((ay * bz - az * by) ** 2 + (az * bx - ax * bz) ** 2 + (ax * by - ay * bx) ** 2)
-
-
-def _root(f, lo, hi, flo, fhi, steps=40):
-    """A root of ``f`` in [lo, hi] with f(lo) < 0 < f(hi) (Illinois regula falsi, to rounding)."""
-    side = 0
-    for _ in range(steps):
-        x = (lo * fhi - hi * flo) / (fhi - flo)
-        fx = f(x)
-        if fx > 0.0:
-            hi, fhi = x, fx
-            if side == 1:
-                flo *= 0.5
-            side = 1
-        elif fx < 0.0:
-            lo, flo = x, fx
-            if side == -1:
-                fhi *= 0.5
-            side = -1
-        else:
-            return x
-        if hi - lo <= 1e-15 * (1.0 + abs(hi)):
-            break
-    return lo
 
 
 class OnlineSample:
@@ -237,7 +215,7 @@ class OnlineGenerator:
         V, A, J = self.max_angular_velocity, self.max_angular_acceleration, self.max_angular_jerk
         slack = 1.0 + laws.REL_TOL
         na, nw = math.sqrt(sum(c * c for c in a)), math.sqrt(sum(c * c for c in w))
-        reach = laws.braking_reach(*w, *a, J, self.period)
+        reach = laws.braking_reach(*w, *a, J)
         if na > A * slack or nw > V * slack or reach > V * slack:
             raise InputError(f"reset state |omega| = {nw:.6g} rad/s, |alpha| = {na:.6g} rad/s² cannot be kept "
                              f"within the limits ({V:g} rad/s, {A:g} rad/s², {J:g} rad/s³): braking at full jerk "
@@ -301,7 +279,7 @@ class OnlineGenerator:
             return self._sample()
         ex, ey, ez = log_short(multiply(self._target, (q[0], -q[1], -q[2], -q[3])))
         nx, ny, nz = wx - tx, wy - ty, wz - tz
-        pieces = self._pieces(ex, ey, ez, nx, ny, nz)
+        pieces = self._pieces(ex, ey, ez, nx, ny, nz, tx == 0.0 and ty == 0.0 and tz == 0.0)
         w, a = self._w, self._a
         for tau, u in pieces:
             q, w, a = _advance(q, w, a, u, tau)
@@ -361,61 +339,55 @@ class OnlineGenerator:
         """The first jerk of the shortest of ``landings`` (gains, :data:`DEADBEAT_CYCLES`) that keeps every
         limit, else None."""
         ax, ay, az = self._a
-        J2 = (self.max_angular_jerk * (1.0 + laws.REL_TOL)) ** 2
+        J = self.max_angular_jerk
+        J2 = (J * (1.0 + laws.REL_TOL)) ** 2
         h = self.period
         for gains in landings:
             gx, gv, ga = gains[0]
             ux, uy, uz = -gx * ex + gv * nx + ga * ax, -gx * ey + gv * ny + ga * ay, -gx * ez + gv * nz + ga * az
             if ux * ux + uy * uy + uz * uz > J2:
                 continue
-            u0 = (ux, uy, uz)
-            w, a = self._w, self._a
-            for gx, gv, ga in gains:        # the whole landing within the limits, every state safe
+            plan = [(h, (ux, uy, uz))]
+            for gx, gv, ga in gains[1:]:
                 u = (-gx * ex + gv * nx + ga * ax, -gx * ey + gv * ny + ga * ay, -gx * ez + gv * nz + ga * az)
                 if u[0] * u[0] + u[1] * u[1] + u[2] * u[2] > J2:
                     break
-                w = (w[0] + h * (a[0] + h * u[0] / 2), w[1] + h * (a[1] + h * u[1] / 2), w[2] + h * (a[2] + h * u[2] / 2))
-                a = (a[0] + h * u[0], a[1] + h * u[1], a[2] + h * u[2])
-                if not self._safe(w, a):
-                    break
-            else:
-                return u0
+                plan.append((h, u))
+            else:                           # the whole landing within the limits, every state safe
+                if self._excess(plan, laws.REL_TOL) <= 0.0:
+                    return plan[0][1]
         return None
 
-    def _safe(self, w, a, slack=laws.REL_TOL) -> bool:
-        """(ω, α) in the safe set (:mod:`trajgen.online.laws`), up to the relative rounding ``slack``."""
-        V = self.max_angular_velocity * (1.0 + slack)
-        A = self.max_angular_acceleration * (1.0 + slack)
-        wx, wy, wz = w
-        ax, ay, az = a
-        a2 = ax * ax + ay * ay + az * az
-        if a2 > A * A or wx * wx + wy * wy + wz * wz > V * V:
-            return False
-        c = math.sqrt(a2) / (2.0 * self.max_angular_jerk) + 0.5 * self.period    # laws.braking_reach, inlined
-        return math.sqrt((wx + c * ax) ** 2 + (wy + c * ay) ** 2 + (wz + c * az) ** 2) <= V
+    def _excess(self, plan, slack) -> float:
+        """:func:`trajgen.online.laws.plan_excess` of ``plan`` from the present state, the limits widened by
+        the relative rounding ``slack``."""
+        return laws.plan_excess(self._w, self._a, plan, self.max_angular_velocity * (1.0 + slack),
+                                self.max_angular_acceleration * (1.0 + slack), self.max_angular_jerk)
 
-    def _pieces(self, ex, ey, ez, nx, ny, nz):
-        """This cycle's jerk, as ``((duration, jerk), ...)``: the dead-beat landing when it keeps the limits
-        and the stop under way would not end sooner; else along ê the one-axis time-optimal law — the
-        time-optimal stop, followed exactly (its switches inside the cycle), once it no longer ends short of
-        the target, else full jerk through the safety filter until the cycle's instant where the stop
-        would end on the target — and across ê a jerk turning the sideways rate ν⊥ to zero. A plan whose
-        piece ends leave the safe set falls back to one filtered jerk for the whole cycle."""
+    def _direction(self, ex, ey, ez, nx, ny, nz, d, nn):
+        """The line of the one-axis law: ê, or ν's line when e lies on it to within its rounding (|e| carries
+        an absolute error of ~1e-16 rad, so near the end its own direction is noise), or −α̂ at the target."""
+        if nn > 0.0 and math.sqrt((ey * nz - ez * ny) ** 2 + (ez * nx - ex * nz) ** 2
+                                  + (ex * ny - ey * nx) ** 2) <= (1e-9 * d + E_NOISE) * nn:   # |e × ν|
+            f = (1.0 if ex * nx + ey * ny + ez * nz >= 0.0 else -1.0) / nn
+            return f * nx, f * ny, f * nz
+        if d > 0.0:
+            return ex / d, ey / d, ez / d
+        ax, ay, az = self._a
+        n = math.sqrt(ax * ax + ay * ay + az * az) or 1.0
+        return -ax / n, -ay / n, -az / n
+
+    def _pieces(self, ex, ey, ez, nx, ny, nz, still):
+        """This cycle's jerk, as ``((duration, jerk), ...)`` (see the module docstring): on a straight line
+        (``still`` target, ν ∥ α ∥ ê) the one-axis time-optimal motion, followed exactly; else the dead-beat
+        landing when it keeps the limits, and along ê the one-axis law through the safety filter, across ê a
+        jerk turning the sideways rate ν⊥ to zero. A plan whose pieces leave the safe set starts the stop at
+        the cycle's start, or falls back to one filtered jerk."""
         h, J, A = self.period, self.max_angular_jerk, self.max_angular_acceleration
         ax, ay, az = self._a
         d = math.sqrt(ex * ex + ey * ey + ez * ez)
         nn = math.sqrt(nx * nx + ny * ny + nz * nz)
-        if nn > 0.0 and math.sqrt((ey * nz - ez * ny) ** 2 + (ez * nx - ex * nz) ** 2
-                                  + (ex * ny - ey * nx) ** 2) <= (1e-9 * d + E_NOISE) * nn:   # |e × ν|
-            # e lies on the line of the relative motion to within its rounding (|e| carries an absolute
-            # error of ~1e-16 rad, so near the end its own direction is noise): the line is ν's
-            f = (1.0 if ex * nx + ey * ny + ez * nz >= 0.0 else -1.0) / nn
-            dx, dy, dz = f * nx, f * ny, f * nz
-        elif d > 0.0:
-            dx, dy, dz = ex / d, ey / d, ez / d
-        else:
-            n = math.sqrt(ax * ax + ay * ay + az * az) or 1.0
-            dx, dy, dz = -ax / n, -ay / n, -az / n
+        dx, dy, dz = self._direction(ex, ey, ez, nx, ny, nz, d, nn)
         v = nx * dx + ny * dy + nz * dz
         a = ax * dx + ay * dy + az * dz
         # across ê: the sideways rate ν⊥ as a position, α⊥ as its rate, jerk as its acceleration, on the
@@ -431,53 +403,40 @@ class OnlineGenerator:
         if landing is not None and self._plan_safe(landing):
             self.last_law = "landing"
             return landing
-        u = self._deadbeat(ex, ey, ez, nx, ny, nz, self._gains_first)
-        if u is not None:
-            self.last_law = "dead-beat"
-            return ((h, u),)
-        # the longer landings only where the line law is not simply following its stop: they are slower
-        u = None if on_stop else self._deadbeat(ex, ey, ez, nx, ny, nz, self._gains_rest)
-        if u is not None:
-            self.last_law = "dead-beat"
-            return ((h, u),)
-        if s > 1e-6 * nn and s * (nn / A + A / J + h) > ORBIT_FRACTION * d:
-            # braking now would still drift sideways by a good part of the distance: the error direction
-            # would turn faster than the line law can follow (and could orbit the target); stop first
-            self.last_law = "stopping"
-            return ((h, self._filtered(self._stopping(nx, ny, nz))),)
+        # on a straight line (ν ∥ α ∥ ê, as from rest) the line law below is the one-axis time-optimal motion,
+        # its switches inside the cycle: no landing is faster, and switching to one would lose cycles
+        straight = (still and s <= 1e-9 * nn + 1e-15
+                    and bx * bx + by * by + bz * bz <= (1e-9 * math.sqrt(ax * ax + ay * ay + az * az) + 1e-15) ** 2)
+        if not straight:
+            u = self._deadbeat(ex, ey, ez, nx, ny, nz, self._gains_first)
+            if u is not None:
+                self.last_law = "dead-beat"
+                return ((h, u),)
+            # the longer landings only where the line law is not simply following its stop: they are slower
+            u = None if on_stop else self._deadbeat(ex, ey, ez, nx, ny, nz, self._gains_rest)
+            if u is not None:
+                self.last_law = "dead-beat"
+                return ((h, u),)
+            if s > 1e-6 * nn and s * (nn / A + A / J + h) > ORBIT_FRACTION * d:
+                # braking now would still drift sideways by a good part of the distance: the error direction
+                # would turn faster than the line law can follow (and could orbit the target); stop first
+                self.last_law = "stopping"
+                return self._filtered(self._stopping(nx, ny, nz))
         if on_stop:
             plan = _stop_plan(laws.stop_pieces(v, a, J, A, h), dx, dy, dz, px, py, pz, J)
         else:
-            u = self._filtered((J * dx + px, J * dy + py, J * dz + pz))
-            up = u[0] * dx + u[1] * dy + u[2] * dz
-            A2, AJ = A * A, A * J
-
-            def short(t):                   # > 0 once the stop from time t would overshoot
-                # laws.stop_displacement from the state at t, inlined: this runs ~8 times a cycle
-                vt, at, sign = v + t * (a + t * up / 2), a + t * up, 1.0
-                if vt + at * abs(at) / (2.0 * J) < 0.0:
-                    vt, at, sign = -vt, -at, -1.0
-                ap2 = J * vt + 0.5 * at * at
-                if ap2 > A2:
-                    hold, ap = (ap2 - A2) / AJ, A
-                else:
-                    hold, ap = 0.0, math.sqrt(ap2)
-                t1 = (at + ap) / J
-                s = t1 * (vt + t1 * (0.5 * at - J * t1 / 6.0))
-                v1 = vt + t1 * (at - 0.5 * J * t1)
-                if hold:
-                    s += hold * (v1 - 0.5 * ap * hold)
-                    v1 -= ap * hold
-                t3 = ap / J
-                return sign * (s + t3 * (v1 + t3 * (-0.5 * ap + J * t3 / 6.0))) - d + t * (v + t * (a / 2 + t * up / 6))
-
-            hi = short(h)
-            if hi <= 0.0:
+            accel = None
+            if straight:                    # the time-optimal way to full speed along the line, exactly
+                accel = [(tau, (j * dx, j * dy, j * dz))
+                         for tau, j in laws.stop_pieces(v - self.max_angular_velocity, a, J, A, h)]
+                if not self._plan_safe(accel):
+                    accel = None
+            if accel is None:
+                accel = self._filtered((J * dx + px, J * dy + py, J * dz + pz))
+            plan = self._switch(accel, v, a, d, stop - d, dx, dy, dz, px, py, pz)
+            if plan is None:
                 self.last_law = "line"
-                return ((h, u),)
-            ts = _root(short, 0.0, h, stop - d, hi)     # short(0) is the stop computed above
-            vs, as_ = v + ts * (a + ts * up / 2), a + ts * up
-            plan = [(ts, u)] + _stop_plan(laws.stop_pieces(vs, as_, J, A, h - ts), dx, dy, dz, px, py, pz, J)
+                return accel
         if self._plan_safe(plan):
             self.last_law = "stop" if on_stop else "switch"
             return plan
@@ -486,35 +445,63 @@ class OnlineGenerator:
             if self._plan_safe(plan):
                 self.last_law = "early stop"
                 return plan
-        u = self._deadbeat(ex, ey, ez, nx, ny, nz, self._gains_rest) if on_stop else None
+        u = self._deadbeat(ex, ey, ez, nx, ny, nz, self._gains_first) if straight else None
+        if u is None and on_stop:
+            u = self._deadbeat(ex, ey, ez, nx, ny, nz, self._gains_rest)
         if u is not None:
             self.last_law = "dead-beat"
             return ((h, u),)
         self.last_law = "fallback"
-        return ((h, self._filtered(plan[0][1])),)
+        return self._filtered(plan[0][1])
+
+    def _switch(self, accel, v, a, d, short0, dx, dy, dz, px, py, pz):
+        """``accel`` up to the instant where the time-optimal stop would end on the target, then that stop
+        (sideways jerk ``p`` added), as pieces; None when the stop from the end of ``accel`` still ends
+        short. ``short0`` is the stop's shortfall from now (< 0). The instant is the root of the stop's end
+        point E(t) − d, by Newton's iteration with its exact slope (:func:`trajgen.online.laws.stop_endpoint`)
+        from the end of the piece where it crosses, kept inside the bracket."""
+        J, A, h = self.max_angular_jerk, self.max_angular_acceleration, self.period
+        x0, v0, a0, t0, flo = 0.0, v, a, 0.0, short0
+        for i, (tau, u) in enumerate(accel):  # noqa: B007 (i and the piece are used after the loop)
+            up = u[0] * dx + u[1] * dy + u[2] * dz
+            x1 = x0 + tau * (v0 + tau * (0.5 * a0 + tau * up / 6.0))
+            v1, a1 = v0 + tau * (a0 + 0.5 * tau * up), a0 + tau * up
+            stop, slope = laws.stop_endpoint(v1, a1, up, J, A)
+            f = x1 + stop - d
+            if f > 0.0:
+                break
+            x0, v0, a0, t0, flo = x1, v1, a1, t0 + tau, f
+        else:
+            return None
+        lo, hi, fhi, t = 0.0, tau, f, tau
+        for _ in range(SWITCH_STEPS):
+            tn = t - f / slope if slope > 0.0 else lo
+            if not lo < tn < hi:            # outside the bracket: regula falsi instead
+                tn = (lo * fhi - hi * flo) / (fhi - flo)
+            stop, slope = laws.stop_endpoint(v0 + tn * (a0 + 0.5 * tn * up), a0 + tn * up, up, J, A)
+            f = tn * (v0 + tn * (0.5 * a0 + tn * up / 6.0)) + x0 + stop - d
+            step, t = abs(tn - t), tn
+            if f > 0.0:
+                hi, fhi = t, f
+            elif f < 0.0:
+                lo, flo = t, f
+            else:
+                break
+            if step <= 1e-15 * h or hi - lo <= 1e-15 * h:
+                break
+        vs, as_ = v0 + t * (a0 + 0.5 * t * up), a0 + t * up
+        return (list(accel[:i]) + [(t, u)]
+                + _stop_plan(laws.stop_pieces(vs, as_, J, A, h - t0 - t), dx, dy, dz, px, py, pz, J))
 
     def _plan_safe(self, plan) -> bool:
-        """Every piece within the jerk limit and every piece end in the safe set. A plan of pieces is checked
-        with ten times the filter's rounding slack: the filter keeps states within that slack, and a stop
-        from a state at the limit must not be refused for its rounding."""
-        J = self.max_angular_jerk
-        J2 = (J * (1 + laws.REL_TOL)) ** 2
-        V = self.max_angular_velocity * (1.0 + PLAN_SLACK)
-        A = self.max_angular_acceleration * (1.0 + PLAN_SLACK)
-        V2, A2, J_2, h_2 = V * V, A * A, 2.0 * J, 0.5 * self.period
-        (wx, wy, wz), (bx, by, bz) = self._w, self._a
-        for tau, (ux, uy, uz) in plan:
-            wx, wy, wz = wx + tau * (bx + tau * ux / 2), wy + tau * (by + tau * uy / 2), wz + tau * (bz + tau * uz / 2)
-            bx, by, bz = bx + tau * ux, by + tau * uy, bz + tau * uz
+        """Every piece within the jerk limit and the limits, its end in the safe set. A plan of pieces is
+        checked with ten times the filter's rounding slack: the filter keeps states within that slack, and a
+        stop from a state at the limit must not be refused for its rounding."""
+        J2 = (self.max_angular_jerk * (1 + laws.REL_TOL)) ** 2
+        for _, (ux, uy, uz) in plan:
             if ux * ux + uy * uy + uz * uz > J2:
                 return False
-            b2 = bx * bx + by * by + bz * bz        # self._safe(w, b, PLAN_SLACK), inlined
-            if b2 > A2 or wx * wx + wy * wy + wz * wz > V2:
-                return False
-            c = math.sqrt(b2) / J_2 + h_2
-            if not math.sqrt((wx + c * bx) ** 2 + (wy + c * by) ** 2 + (wz + c * bz) ** 2) <= V:
-                return False
-        return True
+        return self._excess(plan, PLAN_SLACK) <= 0.0
 
     def _stopping(self, nx, ny, nz):
         """The jerk bringing the relative rate ν and α to rest: in rate space ν is a position and α its rate,
@@ -532,9 +519,9 @@ class OnlineGenerator:
 
     def _filtered(self, want):
         """``want`` cut to the jerk limit and the acceleration ball, then blended towards braking until the
-        next state is safe (:mod:`trajgen.online.laws`)."""
+        cycle keeps the limits and ends in the safe set (:mod:`trajgen.online.laws`), as pieces."""
         h, J, A = self.period, self.max_angular_jerk, self.max_angular_acceleration
-        (wx, wy, wz), (ax, ay, az) = self._w, self._a
+        ax, ay, az = self._a
         ux, uy, uz = want
         n = math.sqrt(ux * ux + uy * uy + uz * uz)
         if n > J:
@@ -544,45 +531,40 @@ class OnlineGenerator:
         if nb > A:                          # radial projection onto the α ball: never a larger jerk
             f = A / nb
             ux, uy, uz = (bx * f - ax) / h, (by * f - ay) / h, (bz * f - az) / h
-
-        V, Jt = self.max_angular_velocity * (1.0 + laws.REL_TOL), self.max_angular_jerk
-        A = A * (1.0 + laws.REL_TOL)
-        c2 = 0.5 * h * h
-        # excess(ux, uy, uz) <= 0, inlined: the wanted jerk is kept on most cycles
-        bx, by, bz = ax + h * ux, ay + h * uy, az + h * uz
-        vx, vy, vz = wx + h * ax + c2 * ux, wy + h * ay + c2 * uy, wz + h * az + c2 * uz
-        na = math.sqrt(bx * bx + by * by + bz * bz)
-        c = na / (2.0 * Jt) + 0.5 * h
-        if max(na / A, math.sqrt(vx * vx + vy * vy + vz * vz) / V,
-               math.sqrt((vx + c * bx) ** 2 + (vy + c * by) ** 2 + (vz + c * bz) ** 2) / V) - 1.0 <= 0.0:
-            return (ux, uy, uz)
-
-        def excess(cx, cy, cz):             # > 0 when the next state leaves the safe set (relative)
-            bx, by, bz = ax + h * cx, ay + h * cy, az + h * cz
-            vx, vy, vz = wx + h * ax + c2 * cx, wy + h * ay + c2 * cy, wz + h * az + c2 * cz
-            na = math.sqrt(bx * bx + by * by + bz * bz)
-            c = na / (2.0 * Jt) + 0.5 * h
-            return max(na / A, math.sqrt(vx * vx + vy * vy + vz * vz) / V,
-                       math.sqrt((vx + c * bx) ** 2 + (vy + c * by) ** 2 + (vz + c * bz) ** 2) / V) - 1.0
-
+        plan = ((h, (ux, uy, uz)),)
+        hi_ex = self._excess(plan, laws.REL_TOL)
+        if hi_ex <= 0.0:
+            return plan
+        wx, wy, wz = self._w
         nw = math.sqrt(wx * wx + wy * wy + wz * wz)
-        r = (ux * wx + uy * wy + uz * wz) / nw if nw > 0.0 else 0.0
-        if r > 0.0:                         # at the speed limit: keep the turn, drop the push outwards
-            ux, uy, uz = ux - r * wx / nw, uy - r * wy / nw, uz - r * wz / nw
-            hi_ex = excess(ux, uy, uz)
+        if nw > 0.0:
+            # near the speed limit: keep the turn, and replace the push outwards by the pull inwards that
+            # the turn needs to keep |ω| (a turn alone would grow it at second order, and never qualify)
+            r = (ux * wx + uy * wy + uz * wz) / nw
+            tx, ty, tz = ux - r * wx / nw, uy - r * wy / nw, uz - r * wz / nw
+            c = 0.5 * h * h * (1.0 + n / J) + h * math.sqrt(ax * ax + ay * ay + az * az) / J
+            r = min(r, -2.0 * c * (tx * tx + ty * ty + tz * tz) / nw)
+            ux, uy, uz = tx + r * wx / nw, ty + r * wy / nw, tz + r * wz / nw
+            n = math.sqrt(ux * ux + uy * uy + uz * uz)
+            if n > J:
+                ux, uy, uz = ux * J / n, uy * J / n, uz * J / n
+            plan = ((h, (ux, uy, uz)),)
+            hi_ex = self._excess(plan, laws.REL_TOL)
             if hi_ex <= 0.0:
-                return (ux, uy, uz)
-        else:
-            hi_ex = excess(ux, uy, uz)
-        na = math.sqrt(ax * ax + ay * ay + az * az)
-        k = -min(J, na / h) / na if na > 0.0 else 0.0
-        kx, ky, kz = k * ax, k * ay, k * az            # braking: safe from a safe state
-        dx, dy, dz = ux - kx, uy - ky, uz - kz
-        lo, hi, flo, fhi = 0.0, 1.0, min(excess(kx, ky, kz), -1e-300), hi_ex
+                return plan
+        brake = laws.braking_plan(ax, ay, az, J, h)     # safe from a safe state
+
+        def blend(x):
+            return tuple((tau, (kx + x * (ux - kx), ky + x * (uy - ky), kz + x * (uz - kz)))
+                         for tau, (kx, ky, kz) in brake)
+
+        lo, hi, flo, fhi = 0.0, 1.0, min(self._excess(brake, laws.REL_TOL), -1e-300), hi_ex
         side = 0
-        for _ in range(BLEND_STEPS):        # Illinois regula falsi on the blend; ``lo`` stays safe
+        for _ in range(BLEND_STEPS):        # Illinois regula falsi on the blend, bisection as its guard; ``lo`` stays safe
             x = (lo * fhi - hi * flo) / (fhi - flo)
-            fx = excess(kx + x * dx, ky + x * dy, kz + x * dz)
+            if not lo + 0.01 * (hi - lo) < x < hi - 0.01 * (hi - lo):
+                x = 0.5 * (lo + hi)         # regula falsi stalls where braking sits on the boundary
+            fx = self._excess(blend(x), laws.REL_TOL)
             if fx <= 0.0:
                 lo, flo = x, fx
                 if side == -1:
@@ -593,7 +575,7 @@ class OnlineGenerator:
                 if side == 1:
                     flo *= 0.5
                 side = 1
-        return (kx + lo * dx, ky + lo * dy, kz + lo * dz)
+        return blend(lo)
 
     # ------------------------------------------------------------------ samples and the wrist
     def _sample(self) -> OnlineSample:
