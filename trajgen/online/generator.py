@@ -397,7 +397,8 @@ class OnlineGenerator:
         s = math.sqrt(sx * sx + sy * sy + sz * sz)
         g = min(A, math.sqrt(0.25 * J * J * h * h + 2.0 * J * s) - 0.5 * J * h) / s if s > 0.0 else 0.0
         px, py, pz = (-g * sx - bx) / h, (-g * sy - by) / h, (-g * sz - bz) / h
-        stop = laws.stop_displacement(v, a, J, A)
+        end0 = laws.stop_endpoint(v, a, J, A)
+        stop = end0[0]
         on_stop = stop >= d * (1.0 - 1e-12) - 1e-15
         landing = self._last_stop(ex, ey, ez, nx, ny, nz, d) if stop >= d * (1.0 - 1e-5) - LANDING_TOL else None
         if landing is not None and self._plan_safe(landing):
@@ -407,13 +408,16 @@ class OnlineGenerator:
         # its switches inside the cycle: no landing is faster, and switching to one would lose cycles
         straight = (still and s <= 1e-9 * nn + 1e-15
                     and bx * bx + by * by + bz * bz <= (1e-9 * math.sqrt(ax * ax + ay * ay + az * az) + 1e-15) ** 2)
+        # a landing over at most 8 cycles cannot cover more than this (|ν| T + |α| T²/2 + j T³/6)
+        t8 = DEADBEAT_CYCLES[-1] * h
+        near = d <= t8 * (nn + t8 * (0.5 * math.sqrt(ax * ax + ay * ay + az * az) + t8 * J / 6.0))
         if not straight:
-            u = self._deadbeat(ex, ey, ez, nx, ny, nz, self._gains_first)
+            u = self._deadbeat(ex, ey, ez, nx, ny, nz, self._gains_first) if near else None
             if u is not None:
                 self.last_law = "dead-beat"
                 return ((h, u),)
             # the longer landings only where the line law is not simply following its stop: they are slower
-            u = None if on_stop else self._deadbeat(ex, ey, ez, nx, ny, nz, self._gains_rest)
+            u = None if on_stop or not near else self._deadbeat(ex, ey, ez, nx, ny, nz, self._gains_rest)
             if u is not None:
                 self.last_law = "dead-beat"
                 return ((h, u),)
@@ -425,15 +429,26 @@ class OnlineGenerator:
         if on_stop:
             plan = _stop_plan(laws.stop_pieces(v, a, J, A, h), dx, dy, dz, px, py, pz, J)
         else:
-            accel = None
-            if straight:                    # the time-optimal way to full speed along the line, exactly
-                accel = [(tau, (j * dx, j * dy, j * dz))
-                         for tau, j in laws.stop_pieces(v - self.max_angular_velocity, a, J, A, h)]
-                if not self._plan_safe(accel):
-                    accel = None
-            if accel is None:
-                accel = self._filtered((J * dx + px, J * dy + py, J * dz + pz))
-            plan = self._switch(accel, v, a, d, stop - d, dx, dy, dz, px, py, pz)
+            # the wanted motion up to the switch: on a straight line the time-optimal way to full speed,
+            # exactly; else full jerk along ê with the sideways jerk. Its switch plan is checked whole, so
+            # the filter is needed only where there is no switch in this cycle or the plan fails
+            want = (J * dx + px, J * dy + py, J * dz + pz)
+            if straight:
+                raw = [(tau, (j * dx, j * dy, j * dz))
+                       for tau, j in laws.stop_pieces(v - self.max_angular_velocity, a, J, A, h)]
+            else:
+                n = math.sqrt(want[0] ** 2 + want[1] ** 2 + want[2] ** 2)
+                raw = [(h, want if n <= J else (want[0] * J / n, want[1] * J / n, want[2] * J / n))]
+            plan = self._switch(raw, v, a, d, end0, dx, dy, dz, px, py, pz)
+            if plan is not None and self._plan_safe(plan):
+                self.last_law = "switch"
+                return plan
+            if plan is None and straight and self._plan_safe(raw):
+                self.last_law = "line"
+                return raw
+            accel = self._filtered(want)
+            if plan is None or list(accel) != raw:
+                plan = self._switch(accel, v, a, d, end0, dx, dy, dz, px, py, pz)
             if plan is None:
                 self.last_law = "line"
                 return accel
@@ -445,8 +460,8 @@ class OnlineGenerator:
             if self._plan_safe(plan):
                 self.last_law = "early stop"
                 return plan
-        u = self._deadbeat(ex, ey, ez, nx, ny, nz, self._gains_first) if straight else None
-        if u is None and on_stop:
+        u = self._deadbeat(ex, ey, ez, nx, ny, nz, self._gains_first) if straight and near else None
+        if u is None and on_stop and near:
             u = self._deadbeat(ex, ey, ez, nx, ny, nz, self._gains_rest)
         if u is not None:
             self.last_law = "dead-beat"
@@ -454,40 +469,57 @@ class OnlineGenerator:
         self.last_law = "fallback"
         return self._filtered(plan[0][1])
 
-    def _switch(self, accel, v, a, d, short0, dx, dy, dz, px, py, pz):
+    def _switch(self, accel, v, a, d, end0, dx, dy, dz, px, py, pz):
         """``accel`` up to the instant where the time-optimal stop would end on the target, then that stop
         (sideways jerk ``p`` added), as pieces; None when the stop from the end of ``accel`` still ends
-        short. ``short0`` is the stop's shortfall from now (< 0). The instant is the root of the stop's end
-        point E(t) − d, by Newton's iteration with its exact slope (:func:`trajgen.online.laws.stop_endpoint`)
-        from the end of the piece where it crosses, kept inside the bracket."""
+        short. ``end0`` is :func:`trajgen.online.laws.stop_endpoint` now. The instant is the root of the stop's
+        end point E(t) − d: from the root of E's cubic Hermite interpolant over the piece where it crosses
+        (its ends and slopes are exact), Newton's iteration with the exact slope, kept inside the bracket —
+        one or two evaluations."""
         J, A, h = self.max_angular_jerk, self.max_angular_acceleration, self.period
-        x0, v0, a0, t0, flo = 0.0, v, a, 0.0, short0
+        x0, v0, a0, t0 = 0.0, v, a, 0.0
+        f0, k, m = end0
+        f0 -= d
         for i, (tau, u) in enumerate(accel):  # noqa: B007 (i and the piece are used after the loop)
             up = u[0] * dx + u[1] * dy + u[2] * dz
+            s0 = k * (up + m)
             x1 = x0 + tau * (v0 + tau * (0.5 * a0 + tau * up / 6.0))
             v1, a1 = v0 + tau * (a0 + 0.5 * tau * up), a0 + tau * up
-            stop, slope = laws.stop_endpoint(v1, a1, up, J, A)
-            f = x1 + stop - d
-            if f > 0.0:
+            stop, k, m = laws.stop_endpoint(v1, a1, J, A)
+            f1 = x1 + stop - d
+            if f1 > 0.0:
                 break
-            x0, v0, a0, t0, flo = x1, v1, a1, t0 + tau, f
+            x0, v0, a0, t0, f0 = x1, v1, a1, t0 + tau, f1
         else:
             return None
-        lo, hi, fhi, t = 0.0, tau, f, tau
+        s1 = k * (up + m)
+        # the Hermite cubic's root, by Newton on the cubic from the secant point (arithmetic only)
+        c1, c2 = (3.0 * (f1 - f0) - tau * (2.0 * s0 + s1)) / tau ** 2, (tau * (s0 + s1) - 2.0 * (f1 - f0)) / tau ** 3
+        t = -f0 * tau / (f1 - f0)
+        for _ in range(3):
+            slope = s0 + t * (2.0 * c1 + 3.0 * c2 * t)
+            if slope <= 0.0:
+                break
+            t = min(tau, max(0.0, t - (f0 + t * (s0 + t * (c1 + c2 * t))) / slope))
+        lo, hi, flo, fhi = 0.0, tau, f0, f1
         for _ in range(SWITCH_STEPS):
-            tn = t - f / slope if slope > 0.0 else lo
-            if not lo < tn < hi:            # outside the bracket: regula falsi instead
-                tn = (lo * fhi - hi * flo) / (fhi - flo)
-            stop, slope = laws.stop_endpoint(v0 + tn * (a0 + 0.5 * tn * up), a0 + tn * up, up, J, A)
-            f = tn * (v0 + tn * (0.5 * a0 + tn * up / 6.0)) + x0 + stop - d
-            step, t = abs(tn - t), tn
+            stop, k, m = laws.stop_endpoint(v0 + t * (a0 + 0.5 * t * up), a0 + t * up, J, A)
+            f = t * (v0 + t * (0.5 * a0 + t * up / 6.0)) + x0 + stop - d
             if f > 0.0:
                 hi, fhi = t, f
             elif f < 0.0:
                 lo, flo = t, f
             else:
                 break
-            if step <= 1e-15 * h or hi - lo <= 1e-15 * h:
+            slope = k * (up + m)
+            tn = t - f / slope if slope > 0.0 else lo
+            if not lo < tn < hi:            # outside the bracket: regula falsi instead
+                tn = (lo * fhi - hi * flo) / (fhi - flo)
+            elif abs(tn - t) <= 1e-9 * h:   # Newton's next error is of the square of this step: rounding
+                t = tn
+                break
+            t = tn
+            if hi - lo <= 1e-15 * h:
                 break
         vs, as_ = v0 + t * (a0 + 0.5 * t * up), a0 + t * up
         return (list(accel[:i]) + [(t, u)]

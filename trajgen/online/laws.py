@@ -79,12 +79,13 @@ def deadbeat_gains(h: float, cycles: int = 3) -> tuple[tuple[float, float, float
     return tuple(tuple(float(v) for v in row) for row in K)
 
 
-def stop_endpoint(v: float, a: float, u: float, jm: float, am: float) -> tuple[float, float]:
-    """``(S, Ė)``: the signed displacement of the time-optimal stop from speed ``v``, acceleration ``a``, and
-    the rate at which its end point moves under the jerk ``u`` (see module)."""
-    if v + a * abs(a) / (2.0 * jm) < 0.0:
-        s, rate = stop_endpoint(-v, -a, -u, jm, am)
-        return -s, -rate
+def stop_endpoint(v: float, a: float, jm: float, am: float) -> tuple[float, float, float]:
+    r"""``(S, k, m)``: the signed displacement S of the time-optimal stop from speed ``v``, acceleration ``a``,
+    and its end point's rate under a jerk u, :math:`\dot E = k (u + m)` (see module; ``m = ±jm``, the sign
+    of the stop's first jerk reversed)."""
+    if v + a * abs(a) / (2.0 * jm) < 0.0:            # the mirror image: E = −E(−v, −a) moves at k (u − jm)
+        s, k, m = stop_endpoint(-v, -a, jm, am)
+        return -s, k, -m
     ap2 = max(0.0, jm * v + 0.5 * a * a)      # ≥ 0 but for rounding where v + a|a|/2j = 0
     if ap2 > am * am:
         hold = (ap2 - am * am) / (am * jm)
@@ -97,16 +98,16 @@ def stop_endpoint(v: float, a: float, u: float, jm: float, am: float) -> tuple[f
     if hold:
         s += hold * (v1 - 0.5 * ap * hold)
         v1 -= ap * hold
-        slope = (am * am + t1 * t1 * jm * jm + a * am) / (2.0 * jm * jm) + t1 * hold
+        k = (am * am + t1 * t1 * jm * jm + a * am) / (2.0 * jm * jm) + t1 * hold
     else:
-        slope = (2.0 * ap + a) * t1 / (2.0 * jm)
+        k = (2.0 * ap + a) * t1 / (2.0 * jm)
     t3 = ap / jm
-    return s + t3 * (v1 + t3 * (-0.5 * ap + jm * t3 / 6.0)), slope * (u + jm)
+    return s + t3 * (v1 + t3 * (-0.5 * ap + jm * t3 / 6.0)), k, jm
 
 
 def stop_displacement(v: float, a: float, jm: float, am: float) -> float:
     """Signed displacement of the time-optimal stop from speed ``v``, acceleration ``a`` (see module)."""
-    return stop_endpoint(v, a, 0.0, jm, am)[0]
+    return stop_endpoint(v, a, jm, am)[0]
 
 
 def braking_reach(wx, wy, wz, ax, ay, az, jm: float) -> float:
@@ -129,24 +130,39 @@ def braking_plan(ax, ay, az, jm: float, h: float):
 def plan_excess(w, a, plan, vm: float, am: float, jm: float) -> float:
     """How far the pieces ``plan`` from (ω, α) leave the limits or end outside the safe set, relative: > 0
     when they do (the largest of the control points' |ω|/v_max, the piece ends' |α|/a_max and the end's
-    braking reach / v_max, minus 1; the jerks are not checked)."""
+    braking reach / v_max, minus 1; the jerks are not checked). A piece is split where |α| is least (along
+    one axis: where α = 0), so that its hull is tight."""
     wx, wy, wz = w
     ax, ay, az = a
-    worst = 0.0
-    a2 = ax * ax + ay * ay + az * az
+    k2 = (vm * vm) / (am * am)
+    worst = (ax * ax + ay * ay + az * az) * k2
     for tau, (ux, uy, uz) in plan:
         u2 = ux * ux + uy * uy + uz * uz
         turn = -(ax * ux + ay * uy + az * uz) / u2 if u2 > 0.0 else 0.0
-        for dt in ((turn, tau - turn) if 0.0 < turn < tau else (tau,)):
-            # split where |α| is least (along one axis: where α = 0), so that the hull is tight
-            mx, my, mz = wx + 0.5 * dt * ax, wy + 0.5 * dt * ay, wz + 0.5 * dt * az
-            wx, wy, wz = wx + dt * (ax + 0.5 * dt * ux), wy + dt * (ay + 0.5 * dt * uy), wz + dt * (az + 0.5 * dt * uz)
-            ax, ay, az = ax + dt * ux, ay + dt * uy, az + dt * uz
-            a2 = ax * ax + ay * ay + az * az
-            worst = max(worst, mx * mx + my * my + mz * mz, wx * wx + wy * wy + wz * wz, a2 * (vm * vm) / (am * am))
-    c = math.sqrt(a2) / (2.0 * jm)
+        if 0.0 < turn < tau:
+            mx, my, mz = wx + 0.5 * turn * ax, wy + 0.5 * turn * ay, wz + 0.5 * turn * az
+            m2 = mx * mx + my * my + mz * mz
+            if m2 > worst:
+                worst = m2
+            wx, wy, wz = (wx + turn * (ax + 0.5 * turn * ux), wy + turn * (ay + 0.5 * turn * uy),
+                          wz + turn * (az + 0.5 * turn * uz))
+            ax, ay, az = ax + turn * ux, ay + turn * uy, az + turn * uz
+            tau -= turn
+        mx, my, mz = wx + 0.5 * tau * ax, wy + 0.5 * tau * ay, wz + 0.5 * tau * az
+        m2 = mx * mx + my * my + mz * mz
+        wx, wy, wz = wx + tau * (ax + 0.5 * tau * ux), wy + tau * (ay + 0.5 * tau * uy), wz + tau * (az + 0.5 * tau * uz)
+        ax, ay, az = ax + tau * ux, ay + tau * uy, az + tau * uz
+        w2 = wx * wx + wy * wy + wz * wz
+        a2 = (ax * ax + ay * ay + az * az) * k2
+        if m2 > worst:
+            worst = m2
+        if w2 > worst:
+            worst = w2
+        if a2 > worst:
+            worst = a2
+    c = math.sqrt(ax * ax + ay * ay + az * az) / (2.0 * jm)
     reach2 = (wx + c * ax) ** 2 + (wy + c * ay) ** 2 + (wz + c * az) ** 2
-    return math.sqrt(max(worst, reach2)) / vm - 1.0
+    return math.sqrt(reach2 if reach2 > worst else worst) / vm - 1.0
 
 
 def stop_duration(v: float, a: float, jm: float, am: float) -> float:
