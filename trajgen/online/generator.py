@@ -52,7 +52,7 @@ from __future__ import annotations
 import math
 
 from trajgen.errors import InputError, UnreachableError
-from trajgen.online import laws
+from trajgen.online import laws, wrist_limits
 from trajgen.online.rotations import exp_rotvec, log_short, multiply, normalized
 
 #: the target counts as reached when the error angle, relative rate and acceleration are below these
@@ -66,6 +66,8 @@ DEADBEAT_CYCLES = (3, 5, 8)  # landings tried, shortest first
 PLAN_SLACK = 10 * laws.REL_TOL
 ORBIT_FRACTION = 0.3       # stop first when braking would drift sideways by more than this share of |e|
 LANDING_TOL = 1e-12        # rad: a straight stop may end this far from the target (then reached at once)
+PATH_STEP = 0.02           # rad: the spacing of the samples checking a wrist's way to a target
+PLAN_SHARE = 0.8           # with a wrist, the laws plan with this share of the limits that keep its joint limits
 E_NOISE = 1e-14            # rad: the rounding of the error vector e from unit quaternions (with margin)
 
 
@@ -191,6 +193,8 @@ class OnlineGenerator:
         self.max_angular_velocity = _positive(max_angular_velocity, "max_angular_velocity")
         self.max_angular_acceleration = _positive(max_angular_acceleration, "max_angular_acceleration")
         self.max_angular_jerk = _positive(max_angular_jerk, "max_angular_jerk")
+        # the limits the laws hold this cycle: these, or lower ones keeping a wrist's joint limits
+        self._vm, self._am, self._jm = self.max_angular_velocity, self.max_angular_acceleration, self.max_angular_jerk
         self.period = 1.0 / self.rate
         gains = tuple(laws.deadbeat_gains(self.period, n) for n in DEADBEAT_CYCLES)
         self._gains_first, self._gains_rest = gains[:1], gains[1:]
@@ -242,6 +246,7 @@ class OnlineGenerator:
                 raise InputError(f"target omega {w} exceeds max_angular_velocity {self.max_angular_velocity:g} rad/s")
         if self.wrist is not None:
             self._ik(q, self._joints)           # raises UnreachableError
+            self._check_path(q)
         self._target, self._target_w = q, w
         self._reached = False
 
@@ -279,7 +284,12 @@ class OnlineGenerator:
             return self._sample()
         ex, ey, ez = log_short(multiply(self._target, (q[0], -q[1], -q[2], -q[3])))
         nx, ny, nz = wx - tx, wy - ty, wz - tz
-        pieces = self._pieces(ex, ey, ez, nx, ny, nz, tx == 0.0 and ty == 0.0 and tz == 0.0)
+        if self.wrist is not None:
+            self._wrist_limits()
+        if self.wrist is not None and self._excess(((0.0, (0.0, 0.0, 0.0)),), laws.REL_TOL) > 0.0:
+            pieces = self._recovery()
+        else:
+            pieces = self._pieces(ex, ey, ez, nx, ny, nz, tx == 0.0 and ty == 0.0 and tz == 0.0)
         w, a = self._w, self._a
         for tau, u in pieces:
             q, w, a = _advance(q, w, a, u, tau)
@@ -287,7 +297,7 @@ class OnlineGenerator:
         if tx != 0.0 or ty != 0.0 or tz != 0.0:
             self._target = normalized(multiply(exp_rotvec(tx * h, ty * h, tz * h), self._target))
         self.t += h
-        J = self.max_angular_jerk
+        J = self._jm
         reach = h * (abs(nx) + abs(ny) + abs(nz) + h * (abs(ax) + abs(ay) + abs(az) + h * J))
         # within reach of the target this cycle (L1 ≤ √3 |e|: a sound bound), else it cannot have landed
         self._reached = (abs(ex) + abs(ey) + abs(ez) <= 2.0 * (reach + REACHED_ANGLE)
@@ -317,7 +327,7 @@ class OnlineGenerator:
         """The stop that ends within two cycles along a straight line (ν ∥ α ∥ e to rounding), as pieces; the
         dead-beat lands in three cycles and would need more than the jerk limit to match it. None otherwise.
         The line is ν's: near the end |e| is so small that its direction is rounding noise."""
-        h, J, A = self.period, self.max_angular_jerk, self.max_angular_acceleration
+        h, J, A = self.period, self._jm, self._am
         ax, ay, az = self._a
         nn = math.sqrt(nx * nx + ny * ny + nz * nz)
         if nn == 0.0:
@@ -339,7 +349,7 @@ class OnlineGenerator:
         """The first jerk of the shortest of ``landings`` (gains, :data:`DEADBEAT_CYCLES`) that keeps every
         limit, else None."""
         ax, ay, az = self._a
-        J = self.max_angular_jerk
+        J = self._jm
         J2 = (J * (1.0 + laws.REL_TOL)) ** 2
         h = self.period
         for gains in landings:
@@ -361,8 +371,8 @@ class OnlineGenerator:
     def _excess(self, plan, slack) -> float:
         """:func:`trajgen.online.laws.plan_excess` of ``plan`` from the present state, the limits widened by
         the relative rounding ``slack``."""
-        return laws.plan_excess(self._w, self._a, plan, self.max_angular_velocity * (1.0 + slack),
-                                self.max_angular_acceleration * (1.0 + slack), self.max_angular_jerk)
+        return laws.plan_excess(self._w, self._a, plan, self._vm * (1.0 + slack),
+                                self._am * (1.0 + slack), self._jm)
 
     def _direction(self, ex, ey, ez, nx, ny, nz, d, nn):
         """The line of the one-axis law: ê, or ν's line when e lies on it to within its rounding (|e| carries
@@ -383,7 +393,7 @@ class OnlineGenerator:
         landing when it keeps the limits, and along ê the one-axis law through the safety filter, across ê a
         jerk turning the sideways rate ν⊥ to zero. A plan whose pieces leave the safe set starts the stop at
         the cycle's start, or falls back to one filtered jerk."""
-        h, J, A = self.period, self.max_angular_jerk, self.max_angular_acceleration
+        h, J, A = self.period, self._jm, self._am
         ax, ay, az = self._a
         d = math.sqrt(ex * ex + ey * ey + ez * ez)
         nn = math.sqrt(nx * nx + ny * ny + nz * nz)
@@ -435,7 +445,7 @@ class OnlineGenerator:
             want = (J * dx + px, J * dy + py, J * dz + pz)
             if straight:
                 raw = [(tau, (j * dx, j * dy, j * dz))
-                       for tau, j in laws.stop_pieces(v - self.max_angular_velocity, a, J, A, h)]
+                       for tau, j in laws.stop_pieces(v - self._vm, a, J, A, h)]
             else:
                 n = math.sqrt(want[0] ** 2 + want[1] ** 2 + want[2] ** 2)
                 raw = [(h, want if n <= J else (want[0] * J / n, want[1] * J / n, want[2] * J / n))]
@@ -476,7 +486,7 @@ class OnlineGenerator:
         end point E(t) − d: from the root of E's cubic Hermite interpolant over the piece where it crosses
         (its ends and slopes are exact), Newton's iteration with the exact slope, kept inside the bracket —
         one or two evaluations."""
-        J, A, h = self.max_angular_jerk, self.max_angular_acceleration, self.period
+        J, A, h = self._jm, self._am, self.period
         x0, v0, a0, t0 = 0.0, v, a, 0.0
         f0, k, m = end0
         f0 -= d
@@ -529,7 +539,7 @@ class OnlineGenerator:
         """Every piece within the jerk limit and the limits, its end in the safe set. A plan of pieces is
         checked with ten times the filter's rounding slack: the filter keeps states within that slack, and a
         stop from a state at the limit must not be refused for its rounding."""
-        J2 = (self.max_angular_jerk * (1 + laws.REL_TOL)) ** 2
+        J2 = (self._jm * (1 + laws.REL_TOL)) ** 2
         for _, (ux, uy, uz) in plan:
             if ux * ux + uy * uy + uz * uz > J2:
                 return False
@@ -538,7 +548,7 @@ class OnlineGenerator:
     def _stopping(self, nx, ny, nz):
         """The jerk bringing the relative rate ν and α to rest: in rate space ν is a position and α its rate,
         braked along ν̂ on the time-optimal curve, α across ν̂ turned to zero."""
-        h, J, A = self.period, self.max_angular_jerk, self.max_angular_acceleration
+        h, J, A = self.period, self._jm, self._am
         ax, ay, az = self._a
         nn = math.sqrt(nx * nx + ny * ny + nz * nz)
         if nn == 0.0:
@@ -552,7 +562,7 @@ class OnlineGenerator:
     def _filtered(self, want):
         """``want`` cut to the jerk limit and the acceleration ball, then blended towards braking until the
         cycle keeps the limits and ends in the safe set (:mod:`trajgen.online.laws`), as pieces."""
-        h, J, A = self.period, self.max_angular_jerk, self.max_angular_acceleration
+        h, J, A = self.period, self._jm, self._am
         ax, ay, az = self._a
         ux, uy, uz = want
         n = math.sqrt(ux * ux + uy * uy + uz * uz)
@@ -622,6 +632,61 @@ class OnlineGenerator:
         qd, qdd, qddd = kinematics.joint_rates(self.wrist, [self._joints], [self._w], [self._a], [self._u])
         return OnlineSample(self.t, self._q, self._w, self._a, self._u, self._reached, self._joints,
                             tuple(qd[0].tolist()), tuple(qdd[0].tolist()), tuple(qddd[0].tolist()))
+
+    def _recovery(self):
+        """With a wrist whose limits shrank below the state (it neared its singularity): slow ω towards rest
+        (:meth:`_stopping` of ω itself), the jerk and α within this cycle's limits."""
+        h, J, A = self.period, self._jm, self._am
+        ax, ay, az = self._a
+        ux, uy, uz = self._stopping(*self._w)
+        n = math.sqrt(ux * ux + uy * uy + uz * uz)
+        if n > J:
+            ux, uy, uz = ux * J / n, uy * J / n, uz * J / n
+        bx, by, bz = ax + ux * h, ay + uy * h, az + uz * h
+        nb = math.sqrt(bx * bx + by * by + bz * bz)
+        if nb > A:
+            f = A / nb
+            ux, uy, uz = (bx * f - ax) / h, (by * f - ay) / h, (bz * f - az) / h
+            n = math.sqrt(ux * ux + uy * uy + uz * uz)
+            if n > J:
+                ux, uy, uz = ux * J / n, uy * J / n, uz * J / n
+        self.last_law = "recovery"
+        return ((h, (ux, uy, uz)),)
+
+    def _wrist_limits(self) -> None:
+        """This cycle's tool limits: the given ones, lowered where the wrist's joint limits need it
+        (:mod:`trajgen.online.wrist_limits`)."""
+        from trajgen.robot import families
+
+        V, A, J = self.max_angular_velocity, self.max_angular_acceleration, self.max_angular_jerk
+        dist = float(families.singularity_distance(self._joints[1], self.wrist.family))
+        wx, wy, wz = self._w
+        speed = math.sqrt(wx * wx + wy * wy + wz * wz)
+        v, a, j = wrist_limits.tool_limits(self.wrist, dist, speed, V, A, J, self.period)
+        # once more with the stop under these limits (longer than under the given ones)
+        v, a, j = wrist_limits.tool_limits(self.wrist, dist, speed, v, a, j, self.period)
+        # plan with a share of them: where they shrink as the wrist nears its singularity, the output
+        # slows (:meth:`_recovery`) within the rest
+        self._vm, self._am, self._jm = min(V, PLAN_SHARE * v), min(A, PLAN_SHARE * a), min(J, PLAN_SHARE * j)
+
+    def _check_path(self, q) -> None:
+        """UnreachableError if the geodesic from the output to ``q`` passes the wrist closer to its
+        singularity than its margin. The middle joint turns no faster than the output (``|q̇₂| ≤ |ω|``), so
+        samples ``PATH_STEP`` rad apart, each at least the margin plus half a step away, clear the whole path."""
+        from trajgen.robot import kinematics
+
+        qw, qx, qy, qz = self._q
+        ex, ey, ez = log_short(multiply(q, (qw, -qx, -qy, -qz)))
+        n = max(1, math.ceil(math.sqrt(ex * ex + ey * ey + ez * ez) / PATH_STEP))
+        path = [multiply(exp_rotvec(ex * k / n, ey * k / n, ez * k / n), self._q) for k in range(n + 1)]
+        joints = kinematics.inverse_kinematics(self._free_wrist, path, self._joints)
+        dist = kinematics.singularity_distance(self.wrist, joints)
+        k = int(dist.argmin())
+        if dist[k] < self.wrist.singularity_margin + 0.5 * PATH_STEP:
+            raise UnreachableError(f"the way to target {tuple(round(c, 6) for c in q)} passes the wrist "
+                                   f"{math.degrees(dist[k]):.2f} deg from its singularity, inside the margin "
+                                   f"{math.degrees(self.wrist.singularity_margin):.1f} deg: go round it by a "
+                                   "target beside it first")
 
     def _ik(self, q, previous):
         """Joint angles of ``q`` nearest ``previous`` (home when None), inside the ranges and the singularity
