@@ -11,7 +11,7 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from trajgen import OnlineGenerator
-from trajgen.errors import InputError
+from trajgen.errors import InputError, UnreachableError
 
 REL = 1e-9          # limits hold to rounding (the generator's slack is 1e-11 relative)
 
@@ -124,6 +124,39 @@ def test_40_rest_to_rest_geodesic_moves_are_within_one_percent_of_the_double_s_o
         assert duration <= 1.01 * _double_s_duration(phi, v, a, j) + 1.0 / rate
         # along the geodesic: every sample on the great circle, ω along the axis
         w = np.array([s.omega for s in samples])
+        assert np.abs(np.cross(w, axis)).max() <= 1e-9 * v
+
+
+def _log_uniform(rng, lo, hi):
+    return math.exp(rng.uniform(math.log(lo), math.log(hi)))
+
+
+def test_2000_geodesic_moves_over_the_whole_space_are_within_one_percent_of_the_optimum():
+    """Angles from 1e-4 rad to 179°, limits and rates log-uniform over wide ranges (jerk phases from many
+    periods down to a small part of one), against the optimum derived independently in jerk_optimum. Moves
+    of up to 60 periods here, to keep the suite fast; the bench runs 10⁴ without that bound."""
+    from jerk_optimum import optimal_duration
+
+    rng = np.random.default_rng(2026)
+    done = 0
+    while done < 2000:
+        rate = _log_uniform(rng, 50.0, 2000.0)
+        v, a, j = _log_uniform(rng, 0.05, 50.0), _log_uniform(rng, 0.1, 1000.0), _log_uniform(rng, 1.0, 1e5)
+        phi = _log_uniform(rng, 1e-4, math.radians(179.0))
+        optimum = optimal_duration(phi, v, a, j)
+        if optimum * rate > 60:
+            continue
+        done += 1
+        axis = rng.normal(size=3)
+        axis /= np.linalg.norm(axis)
+        q0 = Rotation.random(random_state=rng)
+        gen = OnlineGenerator(rate, max_angular_velocity=v, max_angular_acceleration=a, max_angular_jerk=j)
+        gen.reset(q0.as_quat(scalar_first=True))
+        gen.set_target((Rotation.from_rotvec(phi * axis) * q0).as_quat(scalar_first=True))
+        samples = _run(gen, limit=200)
+        assert len(samples) / rate <= 1.01 * optimum + 1.0 / rate
+        w = np.array([s.omega for s in samples])
+        assert np.linalg.norm(w, axis=1).max() <= v * (1 + REL)
         assert np.abs(np.cross(w, axis)).max() <= 1e-9 * v
 
 
@@ -246,3 +279,51 @@ def test_with_a_wrist_targets_out_of_reach_are_refused_and_samples_carry_the_joi
     assert np.allclose(np.einsum("nij,nj->ni", J, np.array([s.joint_velocity for s in samples])),
                        np.array([s.omega for s in samples]), atol=1e-9)
     assert np.allclose(joints[-1], [0.6, -0.4, 0.8], atol=1e-7)
+
+
+def _wrist_case(rng, wrist):
+    from trajgen.robot.kinematics import forward_kinematics
+
+    rate = 100.0
+    while True:                                                      # the joint limits bind (4, 40, 2000)
+        v, a, j = rng.uniform(0.5, 8.0), rng.uniform(2.0, 80.0), rng.uniform(20.0, 4000.0)
+        if 0.8 * v + 0.32 * a * a / j <= v:
+            break
+    start = np.array([rng.uniform(-2, 2), rng.uniform(-1.3, 1.3), rng.uniform(-2, 2)])
+    goal = np.array([rng.uniform(-2, 2), rng.uniform(-1.3, 1.3), rng.uniform(-2, 2)])
+    w0 = rng.normal(size=3)
+    w0 *= rng.uniform(0, 0.3) / np.linalg.norm(w0)
+    gen = OnlineGenerator(rate, max_angular_velocity=v, max_angular_acceleration=a, max_angular_jerk=j, wrist=wrist)
+    gen.reset(forward_kinematics(wrist, [start])[0], w0, joints=start)
+    return gen, start, forward_kinematics(wrist, [goal])[0], 1.0 / rate
+
+
+def test_with_a_wrist_every_sample_keeps_the_joint_limits():
+    """Random states to random targets, the Cartesian limits above what the joints allow: every sample's
+    joint velocity, acceleration and jerk within the wrist's limits, as reported (exact, from the Jacobian)
+    and by finite differences of the sampled joint angles (means of the true rates over 1, 2, 3 periods).
+    The bench runs hundreds of such cases."""
+    from trajgen import load_wrist
+
+    wrist = load_wrist()
+    qv, qa, qj = wrist.max_joint_velocity, wrist.max_joint_acceleration, wrist.max_joint_jerk
+    rng = np.random.default_rng(33)
+    reached = 0
+    for _ in range(15):                 # a wrist step costs its inverse kinematics: few cases here, more in the bench
+        gen, start, goal, h = _wrist_case(rng, wrist)
+        try:
+            gen.set_target(goal)
+        except UnreachableError:                                     # its way passes the singularity
+            continue
+        samples = _run(gen)
+        reached += 1
+        joints = np.array([start] + [s.joints for s in samples])
+        for rates, limit in ((np.array([s.joint_velocity for s in samples]), qv),
+                             (np.array([s.joint_acceleration for s in samples]), qa),
+                             (np.array([s.joint_jerk for s in samples]), qj)):
+            assert np.all(np.abs(rates) <= limit * (1 + REL))
+        for order, limit in ((1, qv), (2, qa), (3, qj)):
+            # the IK's rounding (1e-12 rad) amplified by the differences, far below these limits' scale
+            fd = np.diff(joints, order, axis=0) / h ** order
+            assert np.all(np.abs(fd) <= limit * (1 + REL) + 2 ** order * 1e-12 / h ** order)
+    assert reached >= 10

@@ -69,6 +69,7 @@ LANDING_TOL = 1e-12        # rad: a straight stop may end this far from the targ
 PATH_STEP = 0.02           # rad: the spacing of the samples checking a wrist's way to a target
 PLAN_SHARE = 0.8           # with a wrist, the laws plan with this share of the limits that keep its joint limits
 E_NOISE = 1e-14            # rad: the rounding of the error vector e from unit quaternions (with margin)
+RATE_NOISE = 1e-15         # the rounding of ω and α, relative to their limits (with margin)
 
 
 def _advance(q, w, a, u, h):
@@ -333,7 +334,7 @@ class OnlineGenerator:
         if nn == 0.0:
             return None
         na = math.sqrt(ax * ax + ay * ay + az * az)
-        if (_norm_cross(nx, ny, nz, ax, ay, az) > 1e-9 * nn * na
+        if (_norm_cross(nx, ny, nz, ax, ay, az) > (1e-9 * nn + RATE_NOISE * self._vm) * na
                 or _norm_cross(ex, ey, ez, nx, ny, nz) > (1e-9 * d + E_NOISE) * nn):
             return None
         dx, dy, dz = nx / nn, ny / nn, nz / nn
@@ -416,8 +417,9 @@ class OnlineGenerator:
             return landing
         # on a straight line (ν ∥ α ∥ ê, as from rest) the line law below is the one-axis time-optimal motion,
         # its switches inside the cycle: no landing is faster, and switching to one would lose cycles
-        straight = (still and s <= 1e-9 * nn + 1e-15
-                    and bx * bx + by * by + bz * bz <= (1e-9 * math.sqrt(ax * ax + ay * ay + az * az) + 1e-15) ** 2)
+        straight = (still and s <= 1e-9 * nn + RATE_NOISE * self._vm
+                    and bx * bx + by * by + bz * bz
+                    <= (1e-9 * math.sqrt(ax * ax + ay * ay + az * az) + RATE_NOISE * A) ** 2)
         # a landing over at most 8 cycles cannot cover more than this (|ν| T + |α| T²/2 + j T³/6)
         t8 = DEADBEAT_CYCLES[-1] * h
         near = d <= t8 * (nn + t8 * (0.5 * math.sqrt(ax * ax + ay * ay + az * az) + t8 * J / 6.0))
