@@ -9,8 +9,11 @@ ratio of the medians, as the range over the runs.
 
 Cases. Random limits and rates (every state with |ω| ≤ 0.8 ω_max, |α| ≤ 0.8 α_max kept viable), random states
 in that box to random targets: the largest |ω|, |α|, |jerk| over the limits (as reported), the cases that
-did not reach their target to 1e-8 rad at rest, and the steps taken; random rest-to-rest geodesic moves: the
-largest duration over the double-S optimum plus one period.
+did not reach their target to 1e-8 rad at rest, and the steps taken. As many rest-to-rest geodesic moves over
+the whole space (angles from 1e-4 rad to 179°, limits and rates log-uniform over wide ranges): the duration
+less one period over the time-optimal duration (``tests/jerk_optimum.py``, derived independently), worst,
+median and p99. With the default wrist, random states to random targets under Cartesian limits above what its
+joints allow: the peak joint rates over their limits, as reported and by finite differences.
 
 ``python bench/online_bench.py [cases]`` prints the section (default 10⁴ cases; ``make bench`` runs that).
 """
@@ -25,11 +28,13 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))  # the independent optimum
 
 from scipy.spatial.transform import Rotation
 
 from trajgen import OnlineGenerator
-from trajgen.planning.double_s import double_s_duration
+
+from jerk_optimum import optimal_duration
 
 RUNS = 3
 CYCLES = 5000
@@ -122,14 +127,22 @@ def cases(n, rng):
     return peak, missed, steps
 
 
+def _log_uniform(rng, lo, hi):
+    return math.exp(rng.uniform(math.log(lo), math.log(hi)))
+
+
 def geodesic(n, rng):
-    """Largest (duration − one period) / double-S optimum over ``n`` rest-to-rest moves."""
-    worst = 0.0
-    for _ in range(n):
-        rate = float(rng.choice([250.0, 500.0, 1000.0]))
-        v, a = rng.uniform(0.5, 6.0), rng.uniform(2.0, 40.0)
-        j = rng.uniform(20.0, a * rate)
-        phi = rng.uniform(0.01, math.pi - 0.01)
+    """(duration − one period) / double-S optimum over ``n`` rest-to-rest moves over the whole space: angles
+    log-uniform from 1e-4 rad to 179°, limits and rates log-uniform over wide ranges (moves of at most 5000
+    periods, for the bench's time). Returns the ratios."""
+    ratios = []
+    while len(ratios) < n:
+        rate = _log_uniform(rng, 50.0, 2000.0)
+        v, a, j = _log_uniform(rng, 0.05, 50.0), _log_uniform(rng, 0.1, 1000.0), _log_uniform(rng, 1.0, 1e5)
+        phi = _log_uniform(rng, 1e-4, math.radians(179.0))
+        optimum = optimal_duration(phi, v, a, j)
+        if optimum * rate > 5000:
+            continue
         axis = rng.normal(size=3)
         axis /= np.linalg.norm(axis)
         q0 = Rotation.random(random_state=rng)
@@ -140,8 +153,50 @@ def geodesic(n, rng):
         while not gen.reached:
             gen.step()
             k += 1
-        worst = max(worst, (k - 1) / rate / double_s_duration(phi, v, a, j))
-    return worst
+        ratios.append((k - 1) / rate / optimum)
+    return np.array(ratios)
+
+
+def wrist_cases(n, rng):
+    """Peak |joint velocity|, |acceleration|, |jerk| over their limits (as reported and by finite differences
+    of the sampled joints) over ``n`` random states to random targets with the default wrist, the Cartesian
+    limits above what its joints allow; and the targets refused because their way passes the singularity."""
+    from trajgen import load_wrist
+    from trajgen.errors import UnreachableError
+    from trajgen.robot.kinematics import forward_kinematics
+
+    wrist = load_wrist()
+    limits = (wrist.max_joint_velocity, wrist.max_joint_acceleration, wrist.max_joint_jerk)
+    peak, refused = np.zeros(6), 0
+    for _ in range(n):
+        rate = float(rng.choice([100.0, 200.0, 500.0]))
+        while True:
+            v, a, j = rng.uniform(0.5, 8.0), rng.uniform(2.0, 80.0), rng.uniform(20.0, 4000.0)
+            if 0.8 * v + 0.32 * a * a / j <= v:
+                break
+        start, goal = (np.array([rng.uniform(-2, 2), rng.uniform(-1.3, 1.3), rng.uniform(-2, 2)]) for _ in range(2))
+        w0 = rng.normal(size=3)
+        w0 *= rng.uniform(0, 0.3) / np.linalg.norm(w0)
+        gen = OnlineGenerator(rate, max_angular_velocity=v, max_angular_acceleration=a, max_angular_jerk=j,
+                              wrist=wrist)
+        gen.reset(forward_kinematics(wrist, [start])[0], w0, joints=start)
+        try:
+            gen.set_target(forward_kinematics(wrist, [goal])[0])
+        except UnreachableError:
+            refused += 1
+            continue
+        samples = []
+        while not gen.reached:
+            samples.append(gen.step())
+        joints = np.array([start] + [s.joints for s in samples])
+        reported = [np.array([getattr(s, f) for s in samples])
+                    for f in ("joint_velocity", "joint_acceleration", "joint_jerk")]
+        for i in range(3):
+            peak[i] = max(peak[i], float(np.max(np.abs(reported[i]) / limits[i])))
+            fd = np.diff(joints, i + 1, axis=0) * rate ** (i + 1)
+            if len(fd):
+                peak[3 + i] = max(peak[3 + i], float(np.max(np.abs(fd) / limits[i])))
+    return peak, refused
 
 
 def section(n_cases: int = 10_000) -> str:
@@ -163,9 +218,20 @@ def section(n_cases: int = 10_000) -> str:
     out += [f"| random states to random targets | {n_cases} cases, {missed} not reached | {steps:,} steps, "
             f"{time.perf_counter() - t0:.0f} s |",
             f"| peak abs(ω), abs(α), abs(jerk) / limit | {peak[0]:.12f}, {peak[1]:.12f}, {peak[2]:.12f} | as reported |"]
-    n_geo = max(40, n_cases // 10)
-    out.append(f"| rest-to-rest geodesic moves | worst {geodesic(n_geo, rng):.4f}× double-S (+1 period) | "
-               f"{n_geo} moves |")
+    n_geo = max(40, n_cases)
+    t0 = time.perf_counter()
+    ratios = geodesic(n_geo, rng)
+    p50, p99 = np.percentile(ratios, [50, 99])
+    out.append(f"| rest-to-rest geodesic moves | worst {ratios.max():.4f}× the optimum (+1 period), median {p50:.4f}, "
+               f"p99 {p99:.4f} | {n_geo} moves, angles 1e-4 rad–179°, limits and rates log-uniform, "
+               f"{time.perf_counter() - t0:.0f} s |")
+    n_wrist = max(10, n_cases // 50)
+    t0 = time.perf_counter()
+    peak_j, refused = wrist_cases(n_wrist, rng)
+    out.append(f"| with the wrist: peak joint velocity, acceleration, jerk / limit | reported {peak_j[0]:.3f}, "
+               f"{peak_j[1]:.3f}, {peak_j[2]:.3f}; finite differences {peak_j[3]:.3f}, {peak_j[4]:.3f}, "
+               f"{peak_j[5]:.3f} | {n_wrist} random states to targets, {refused} refused (way past the "
+               f"singularity), {time.perf_counter() - t0:.0f} s |")
     return "\n".join(out) + "\n"
 
 

@@ -69,6 +69,7 @@ LANDING_TOL = 1e-12        # rad: a straight stop may end this far from the targ
 PATH_STEP = 0.02           # rad: the spacing of the samples checking a wrist's way to a target
 PLAN_SHARE = 0.8           # with a wrist, the laws plan with this share of the limits that keep its joint limits
 E_NOISE = 1e-14            # rad: the rounding of the error vector e from unit quaternions (with margin)
+CREEP = (1.0 + 1e-9) ** 2  # a squared norm up to this over its limit is rounding (put back on the limit)
 RATE_NOISE = 1e-15         # the rounding of ω and α, relative to their limits (with margin)
 
 
@@ -294,6 +295,17 @@ class OnlineGenerator:
         w, a = self._w, self._a
         for tau, u in pieces:
             q, w, a = _advance(q, w, a, u, tau)
+        # a state held at a limit (a stop's hold at −α_max, a cruise at ω_max) creeps over it by rounding
+        # over many cycles; put it back on the limit (a change of ~1e-16 relative a cycle)
+        A2 = self._am * self._am
+        a2 = a[0] * a[0] + a[1] * a[1] + a[2] * a[2]
+        if A2 < a2 <= A2 * CREEP:
+            f = self._am / math.sqrt(a2)
+            a = (a[0] * f, a[1] * f, a[2] * f)
+        w2 = w[0] * w[0] + w[1] * w[1] + w[2] * w[2]
+        if self._vm * self._vm < w2 <= self._vm * self._vm * CREEP:
+            f = self._vm / math.sqrt(w2)
+            w = (w[0] * f, w[1] * f, w[2] * f)
         self._q, self._w, self._a, self._u = normalized(q), w, a, u
         if tx != 0.0 or ty != 0.0 or tz != 0.0:
             self._target = normalized(multiply(exp_rotvec(tx * h, ty * h, tz * h), self._target))
