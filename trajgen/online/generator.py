@@ -14,7 +14,8 @@ Nørsett 1999),
 the exact first two Magnus terms (the integral of ω and half the double integral of its commutators); the
 rest is :math:`O(h^5 |ω|^2 |α|)` per period — 1e-13 rad at 500 Hz and 5 rad/s. So the reported ω, α and jerk
 *are* the rates of the sampled orientation; the limits are held on them (:mod:`trajgen.online.laws`: every
-cycle starts and ends in the safe set, which bounds |ω|, |α| and |jerk| everywhere in between), not on a
+cycle's pieces keep them on their Bézier control points, which bounds |ω|, |α| and |jerk| everywhere in
+between, and end in the safe set, from which braking keeps them), not on a
 chart's rates.
 
 Choice of the jerk, recomputed every cycle from the state (model-predictive; nothing stored between cycles):
@@ -24,27 +25,32 @@ Choice of the jerk, recomputed every cycle from the state (model-predictive; not
    the relative rate :math:`ν = ω - ω_T`;
 2. a stop under way along a straight line (ν ∥ α ∥ e) that ends on the target within two cycles is followed
    exactly, its switches inside the cycle;
-3. else, if the three-cycle dead-beat jerks landing :math:`(-e, ν, α)` on zero keep every limit, the first of
+3. on a straight line towards a target at rest (ν ∥ α ∥ ê, as from rest along a geodesic) the one-axis
+   time-optimal motion, followed exactly: the time-optimal way to full speed until the instant where the
+   time-optimal stop would end on the target, then that stop, all switches inside the cycle; the instant from
+   the root of the stop end point's cubic Hermite interpolant, then Newton's iteration with its exact slope
+   (:func:`trajgen.online.laws.stop_endpoint`). A rest-to-rest geodesic move is the continuous-time double-S
+   optimum, rounded up to whole periods;
+4. else, if the three-cycle dead-beat jerks landing :math:`(-e, ν, α)` on zero keep every limit, the first of
    them — the exact landing (:mod:`trajgen.online.laws`); the least-squares landings over 5 and 8 cycles
-   where the line law is not following its stop;
-4. else, where braking would still drift sideways by more than 30 % of |e| (the error direction would turn
+   where the line law is not following its stop (none tried beyond their reach);
+5. else, where braking would still drift sideways by more than 30 % of |e| (the error direction would turn
    faster than the line law follows, and could orbit the target), the relative rate is first brought to
    rest;
-5. else along :math:`\hat e` the one-axis time-optimal law — full jerk while the time-optimal stop from the
-   next state still ends short of the target, the stop itself (followed exactly, its switches inside the
-   cycle) once it would not, the switching instant found by regula falsi — and, across :math:`\hat e`, a jerk
-   braking the sideways rate ν⊥ on its time-optimal curve; a plan whose pieces leave the safe set starts the
-   stop at the cycle's start, or falls back to one filtered jerk. Every jerk that is not a checked plan goes
-   through the safety filter of :mod:`trajgen.online.laws`.
+6. else along :math:`\hat e` the same one-axis law with full jerk, and across :math:`\hat e` a jerk braking the
+   sideways rate ν⊥ on its time-optimal curve; a plan whose pieces leave the limits or end outside the safe
+   set goes through the safety filter, starts the stop at the cycle's start, or falls back to one filtered
+   jerk. Every jerk that is not a checked plan goes through the safety filter of :mod:`trajgen.online.laws`.
 
-A rest-to-rest move along a geodesic keeps :math:`\hat e` fixed, ν⊥ = 0, and is the one-axis double-S
-profile sampled on the cycle grid. A target given with a rate ω_T moves on at that rate (``exp(½ ω_T t) ⊗
-q_T``) until the next :meth:`~trajgen.OnlineGenerator.set_target`; the generator catches it and moves with it.
+A target given with a rate ω_T moves on at that rate (``exp(½ ω_T t) ⊗ q_T``) until the next
+:meth:`~trajgen.OnlineGenerator.set_target`; the generator catches it and moves with it.
 
 With a ``wrist`` every target is checked by the wrist's inverse kinematics before it is accepted (inside the
-joint ranges and outside ``singularity_margin``; :class:`~trajgen.errors.UnreachableError` otherwise, the
-previous target kept), and every sample carries the joint angles (continuous from the previous sample) and
-their exact velocity, acceleration and jerk (:func:`trajgen.robot.kinematics.joint_rates`).
+joint ranges and outside ``singularity_margin``, and its geodesic from the output nowhere inside the margin;
+:class:`~trajgen.errors.UnreachableError` otherwise, the previous target kept), every cycle's limits are
+lowered so that the joint velocity, acceleration and jerk limits hold (:mod:`trajgen.online.wrist_limits`),
+and every sample carries the joint angles (continuous from the previous sample) and their exact velocity,
+acceleration and jerk (:func:`trajgen.robot.kinematics.joint_rates`).
 """
 
 from __future__ import annotations
@@ -73,20 +79,28 @@ CREEP = (1.0 + 1e-9) ** 2  # a squared norm up to this over its limit is roundin
 RATE_NOISE = 1e-15         # the rounding of ω and α, relative to their limits (with margin)
 
 
-def _advance(q, w, a, u, h):
-    """``(q, ω, α)`` after ``h`` seconds of constant jerk ``u`` from ``(q, ω, α)``: the Magnus step of the
-    module docstring for the orientation, exact polynomials for the rates."""
+def _advance(q, w, a, plan):
+    """``(q, ω, α)`` after the pieces ``plan`` (``(duration, jerk)``) from ``(q, ω, α)``: exact polynomials for
+    the rates; for the orientation one Magnus step over the whole cycle (module docstring): the second Magnus
+    term of a piecewise-polynomial ω is each piece's own plus half the commutators between pieces,
+    ``½ Σ_{i>k} W_i × W_k`` with ``W_i`` the integral of ω over piece i."""
     wx, wy, wz = w
     ax, ay, az = a
-    ux, uy, uz = u
-    h2, h3 = h * h, h * h * h
-    c1, c2, c3 = h3 / 12.0, h2 * h2 / 24.0, h2 * h3 / 120.0
-    ox = (wx * h + ax * h2 / 2 + ux * h3 / 6
-          - c1 * (wy * az - wz * ay) - c2 * (wy * uz - wz * uy) - c3 * (ay * uz - az * uy))
-    oy = (wy * h + ay * h2 / 2 + uy * h3 / 6
-          - c1 * (wz * ax - wx * az) - c2 * (wz * ux - wx * uz) - c3 * (az * ux - ax * uz))
-    oz = (wz * h + az * h2 / 2 + uz * h3 / 6
-          - c1 * (wx * ay - wy * ax) - c2 * (wx * uy - wy * ux) - c3 * (ax * uy - ay * ux))
+    ox = oy = oz = 0.0                  # Ω
+    sx = sy = sz = 0.0                  # Σ W of the pieces so far
+    for h, (ux, uy, uz) in plan:
+        h2, h3 = h * h, h * h * h
+        c1, c2, c3 = h3 / 12.0, h2 * h2 / 24.0, h2 * h3 / 120.0
+        px, py, pz = wx * h + ax * h2 / 2 + ux * h3 / 6, wy * h + ay * h2 / 2 + uy * h3 / 6, wz * h + az * h2 / 2 + uz * h3 / 6
+        ox += (px - c1 * (wy * az - wz * ay) - c2 * (wy * uz - wz * uy) - c3 * (ay * uz - az * uy)
+               + 0.5 * (py * sz - pz * sy))
+        oy += (py - c1 * (wz * ax - wx * az) - c2 * (wz * ux - wx * uz) - c3 * (az * ux - ax * uz)
+               + 0.5 * (pz * sx - px * sz))
+        oz += (pz - c1 * (wx * ay - wy * ax) - c2 * (wx * uy - wy * ux) - c3 * (ax * uy - ay * ux)
+               + 0.5 * (px * sy - py * sx))
+        sx, sy, sz = sx + px, sy + py, sz + pz
+        wx, wy, wz = wx + ax * h + ux * h2 / 2, wy + ay * h + uy * h2 / 2, wz + az * h + uz * h2 / 2
+        ax, ay, az = ax + ux * h, ay + uy * h, az + uz * h
     # exp_rotvec(Ω) ⊗ q, inlined (rotations.exp_rotvec, rotations.multiply): the hot path of every cycle
     n2 = ox * ox + oy * oy + oz * oz
     if n2 < 1e-8:
@@ -102,8 +116,7 @@ def _advance(q, w, a, u, h):
              pw * qx + px * qw + py * qz - pz * qy,
              pw * qy - px * qz + py * qw + pz * qx,
              pw * qz + px * qy - py * qx + pz * qw),
-            (wx + ax * h + ux * h2 / 2, wy + ay * h + uy * h2 / 2, wz + az * h + uz * h2 / 2),
-            (ax + ux * h, ay + uy * h, az + uz * h))
+            (wx, wy, wz), (ax, ay, az))
 
 
 def _stop_plan(pieces, dx, dy, dz, px, py, pz, limit):
@@ -187,7 +200,7 @@ class OnlineGenerator:
     world-frame ω, α and jerk of the output. Call :meth:`reset` with the present state, :meth:`set_target`
     whenever a target arrives, and :meth:`step` once per period. ``last_law`` names the law that chose the
     last cycle's jerk (``landing``, ``dead-beat``, ``stopping``, ``line``, ``switch``, ``stop``, ``early stop``,
-    ``fallback`` or ``rest``; see the module docstring), for diagnostics.
+    ``fallback``, ``recovery`` (with a wrist) or ``rest``; see the module docstring), for diagnostics.
     """
 
     def __init__(self, rate, *, max_angular_velocity, max_angular_acceleration, max_angular_jerk, wrist=None):
@@ -196,7 +209,7 @@ class OnlineGenerator:
         self.max_angular_acceleration = _positive(max_angular_acceleration, "max_angular_acceleration")
         self.max_angular_jerk = _positive(max_angular_jerk, "max_angular_jerk")
         # the limits the laws hold this cycle: these, or lower ones keeping a wrist's joint limits
-        self._vm, self._am, self._jm = self.max_angular_velocity, self.max_angular_acceleration, self.max_angular_jerk
+        self._set_limits(self.max_angular_velocity, self.max_angular_acceleration, self.max_angular_jerk)
         self.period = 1.0 / self.rate
         gains = tuple(laws.deadbeat_gains(self.period, n) for n in DEADBEAT_CYCLES)
         self._gains_first, self._gains_rest = gains[:1], gains[1:]
@@ -288,13 +301,12 @@ class OnlineGenerator:
         nx, ny, nz = wx - tx, wy - ty, wz - tz
         if self.wrist is not None:
             self._wrist_limits()
-        if self.wrist is not None and self._excess(((0.0, (0.0, 0.0, 0.0)),), laws.REL_TOL) > 0.0:
+        if self.wrist is not None and self._excess(((0.0, (0.0, 0.0, 0.0)),)) > 0.0:
             pieces = self._recovery()
         else:
             pieces = self._pieces(ex, ey, ez, nx, ny, nz, tx == 0.0 and ty == 0.0 and tz == 0.0)
-        w, a = self._w, self._a
-        for tau, u in pieces:
-            q, w, a = _advance(q, w, a, u, tau)
+        q, w, a = _advance(q, self._w, self._a, pieces)
+        u = pieces[-1][1]
         # a state held at a limit (a stop's hold at −α_max, a cruise at ω_max) creeps over it by rounding
         # over many cycles; put it back on the limit (a change of ~1e-16 relative a cycle)
         A2 = self._am * self._am
@@ -377,15 +389,21 @@ class OnlineGenerator:
                     break
                 plan.append((h, u))
             else:                           # the whole landing within the limits, every state safe
-                if self._excess(plan, laws.REL_TOL) <= 0.0:
+                if self._excess(plan) <= 0.0:
                     return plan[0][1]
         return None
 
-    def _excess(self, plan, slack) -> float:
+    def _excess(self, plan) -> float:
         """:func:`trajgen.online.laws.plan_excess` of ``plan`` from the present state, the limits widened by
-        the relative rounding ``slack``."""
-        return laws.plan_excess(self._w, self._a, plan, self._vm * (1.0 + slack),
-                                self._am * (1.0 + slack), self._jm)
+        the filter's relative rounding slack."""
+        V, A = self._filter_limits
+        return laws.plan_excess(self._w, self._a, plan, V, A, self._jm)
+
+    def _set_limits(self, v, a, j) -> None:
+        """The limits the laws hold this cycle, and their widened forms for the checks."""
+        self._vm, self._am, self._jm = v, a, j
+        self._filter_limits = (v * (1.0 + laws.REL_TOL), a * (1.0 + laws.REL_TOL))
+        self._plan_limits = (v * (1.0 + PLAN_SLACK), a * (1.0 + PLAN_SLACK), (j * (1.0 + laws.REL_TOL)) ** 2)
 
     def _direction(self, ex, ey, ez, nx, ny, nz, d, nn):
         """The line of the one-axis law: ê, or ν's line when e lies on it to within its rounding (|e| carries
@@ -553,11 +571,8 @@ class OnlineGenerator:
         """Every piece within the jerk limit and the limits, its end in the safe set. A plan of pieces is
         checked with ten times the filter's rounding slack: the filter keeps states within that slack, and a
         stop from a state at the limit must not be refused for its rounding."""
-        J2 = (self._jm * (1 + laws.REL_TOL)) ** 2
-        for _, (ux, uy, uz) in plan:
-            if ux * ux + uy * uy + uz * uz > J2:
-                return False
-        return self._excess(plan, PLAN_SLACK) <= 0.0
+        V, A, J2 = self._plan_limits
+        return laws.plan_excess(self._w, self._a, plan, V, A, self._jm, J2) <= 0.0
 
     def _stopping(self, nx, ny, nz):
         """The jerk bringing the relative rate ν and α to rest: in rate space ν is a position and α its rate,
@@ -588,7 +603,7 @@ class OnlineGenerator:
             f = A / nb
             ux, uy, uz = (bx * f - ax) / h, (by * f - ay) / h, (bz * f - az) / h
         plan = ((h, (ux, uy, uz)),)
-        hi_ex = self._excess(plan, laws.REL_TOL)
+        hi_ex = self._excess(plan)
         if hi_ex <= 0.0:
             return plan
         wx, wy, wz = self._w
@@ -605,7 +620,7 @@ class OnlineGenerator:
             if n > J:
                 ux, uy, uz = ux * J / n, uy * J / n, uz * J / n
             plan = ((h, (ux, uy, uz)),)
-            hi_ex = self._excess(plan, laws.REL_TOL)
+            hi_ex = self._excess(plan)
             if hi_ex <= 0.0:
                 return plan
         brake = laws.braking_plan(ax, ay, az, J, h)     # safe from a safe state
@@ -614,13 +629,13 @@ class OnlineGenerator:
             return tuple((tau, (kx + x * (ux - kx), ky + x * (uy - ky), kz + x * (uz - kz)))
                          for tau, (kx, ky, kz) in brake)
 
-        lo, hi, flo, fhi = 0.0, 1.0, min(self._excess(brake, laws.REL_TOL), -1e-300), hi_ex
+        lo, hi, flo, fhi = 0.0, 1.0, min(self._excess(brake), -1e-300), hi_ex
         side = 0
         for _ in range(BLEND_STEPS):        # Illinois regula falsi on the blend, bisection as its guard; ``lo`` stays safe
             x = (lo * fhi - hi * flo) / (fhi - flo)
             if not lo + 0.01 * (hi - lo) < x < hi - 0.01 * (hi - lo):
                 x = 0.5 * (lo + hi)         # regula falsi stalls where braking sits on the boundary
-            fx = self._excess(blend(x), laws.REL_TOL)
+            fx = self._excess(blend(x))
             if fx <= 0.0:
                 lo, flo = x, fx
                 if side == -1:
@@ -681,7 +696,7 @@ class OnlineGenerator:
         v, a, j = wrist_limits.tool_limits(self.wrist, dist, speed, v, a, j, self.period)
         # plan with a share of them: where they shrink as the wrist nears its singularity, the output
         # slows (:meth:`_recovery`) within the rest
-        self._vm, self._am, self._jm = min(V, PLAN_SHARE * v), min(A, PLAN_SHARE * a), min(J, PLAN_SHARE * j)
+        self._set_limits(min(V, PLAN_SHARE * v), min(A, PLAN_SHARE * a), min(J, PLAN_SHARE * j))
 
     def _check_path(self, q) -> None:
         """UnreachableError if the geodesic from the output to ``q`` passes the wrist closer to its

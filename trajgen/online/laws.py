@@ -86,7 +86,9 @@ def stop_endpoint(v: float, a: float, jm: float, am: float) -> tuple[float, floa
     if v + a * abs(a) / (2.0 * jm) < 0.0:            # the mirror image: E = −E(−v, −a) moves at k (u − jm)
         s, k, m = stop_endpoint(-v, -a, jm, am)
         return -s, k, -m
-    ap2 = max(0.0, jm * v + 0.5 * a * a)      # ≥ 0 but for rounding where v + a|a|/2j = 0
+    ap2 = jm * v + 0.5 * a * a
+    if ap2 < 0.0:                           # ≥ 0 but for rounding where v + a|a|/2j = 0
+        ap2 = 0.0
     if ap2 > am * am:
         hold = (ap2 - am * am) / (am * jm)
         ap = am
@@ -127,17 +129,19 @@ def braking_plan(ax, ay, az, jm: float, h: float):
     return [(h, u)] if tau >= h else [(tau, u), (h - tau, (0.0, 0.0, 0.0))]
 
 
-def plan_excess(w, a, plan, vm: float, am: float, jm: float) -> float:
+def plan_excess(w, a, plan, vm: float, am: float, jm: float, jerk2: float = math.inf) -> float:
     """How far the pieces ``plan`` from (ω, α) leave the limits or end outside the safe set, relative: > 0
     when they do (the largest of the control points' |ω|/v_max, the piece ends' |α|/a_max and the end's
-    braking reach / v_max, minus 1; the jerks are not checked). A piece is split where |α| is least (along
-    one axis: where α = 0), so that its hull is tight."""
+    braking reach / v_max, minus 1; infinite for a jerk whose squared norm exceeds ``jerk2``). A piece is
+    split where |α| is least (along one axis: where α = 0), so that its hull is tight."""
     wx, wy, wz = w
     ax, ay, az = a
     k2 = (vm * vm) / (am * am)
     worst = (ax * ax + ay * ay + az * az) * k2
     for tau, (ux, uy, uz) in plan:
         u2 = ux * ux + uy * uy + uz * uz
+        if u2 > jerk2:
+            return math.inf
         turn = -(ax * ux + ay * uy + az * uz) / u2 if u2 > 0.0 else 0.0
         if 0.0 < turn < tau:
             mx, my, mz = wx + 0.5 * turn * ax, wy + 0.5 * turn * ay, wz + 0.5 * turn * az
@@ -176,7 +180,9 @@ def stop_pieces(v: float, a: float, jm: float, am: float, span: float):
     sign = 1.0
     if v + a * abs(a) / (2.0 * jm) < 0.0:
         v, a, sign = -v, -a, -1.0
-    ap2 = max(0.0, jm * v + 0.5 * a * a)      # ≥ 0 but for rounding where v + a|a|/2j = 0
+    ap2 = jm * v + 0.5 * a * a
+    if ap2 < 0.0:                           # ≥ 0 but for rounding where v + a|a|/2j = 0
+        ap2 = 0.0
     hold = 0.0
     if ap2 > am * am:
         hold = (ap2 - am * am) / (am * jm)
