@@ -11,8 +11,10 @@ Nørsett 1999),
           Ω = ω h + α \tfrac{h^2}2 + u \tfrac{h^3}6
               - \tfrac{h^3}{12}\, ω × α - \tfrac{h^4}{24}\, ω × u - \tfrac{h^5}{120}\, α × u,
 
-the exact first two Magnus terms (the integral of ω and half the double integral of its commutators); the
-rest is :math:`O(h^5 |ω|^2 |α|)` per period — 1e-13 rad at 500 Hz and 5 rad/s. So the reported ω, α and jerk
+the exact first two Magnus terms (the integral of ω and half the double integral of its commutators) of a
+piece of duration h; over a cycle of several pieces their sum plus half the commutators between pieces,
+:math:`\tfrac12 \sum_{i>k} W_i × W_k` (:math:`W_i` the integral of ω over piece i), one exponential a cycle.
+The rest is :math:`O(h^5 |ω|^2 |α|)` per period — below 1e-12 rad at 500 Hz, 5 rad/s and 40 rad/s². So the reported ω, α and jerk
 *are* the rates of the sampled orientation; the limits are held on them (:mod:`trajgen.online.laws`: every
 cycle's pieces keep them on their Bézier control points, which bounds |ω|, |α| and |jerk| everywhere in
 between, and end in the safe set, from which braking keeps them), not on a
