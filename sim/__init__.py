@@ -1,13 +1,8 @@
 """MuJoCo verification of trajgen trajectories on a simulated wrist (imports trajgen, never drivers).
 
 ``MUJOCO_GL`` defaults to ``egl`` (headless) when no display is available; it must be set before ``mujoco``
-is first imported, so it is set here.
+is first imported, so :func:`trajgen.extras.require` sets it as it imports MuJoCo, below.
 """
-
-import os
-
-if "DISPLAY" not in os.environ:
-    os.environ.setdefault("MUJOCO_GL", "egl")
 
 from trajgen.extras import require
 

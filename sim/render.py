@@ -1,7 +1,7 @@
 """Pictures of a verification: an offscreen MP4 of the wrist and a commanded-vs-simulated tracking plot.
 
-Headless rendering needs an OpenGL backend chosen *before* ``mujoco`` is first imported: ``MUJOCO_GL`` is set
-to ``egl`` here (and in ``sim/__init__``) unless the user set it. On Debian the libraries are
+Headless rendering needs an OpenGL backend chosen *before* ``mujoco`` is first imported: without a display,
+``MUJOCO_GL`` is ``egl`` unless the user set it (:func:`trajgen.extras.require`, which imports MuJoCo). On Debian the libraries are
 ``apt-get install -y libegl1 libgl1-mesa-dri libopengl0 libosmesa6``. Both outputs are written atomically.
 """
 
@@ -11,9 +11,6 @@ import io
 import os
 import tempfile
 from pathlib import Path
-
-if "DISPLAY" not in os.environ:
-    os.environ.setdefault("MUJOCO_GL", "egl")
 
 import numpy as np
 

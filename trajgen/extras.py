@@ -9,6 +9,7 @@ install command, so a missing extra is one line, never a traceback from deep ins
 from __future__ import annotations
 
 import importlib
+import os
 from types import ModuleType
 
 from trajgen.errors import MissingExtraError
@@ -50,6 +51,10 @@ def require(module: str, what: str) -> ModuleType:
         When the module (not one of its own imports) is not installed.
     """
     top = module.split(".")[0]
+    if top == "mujoco" and "DISPLAY" not in os.environ:
+        # MuJoCo picks its OpenGL backend when first imported: without a display, headless EGL, or a later
+        # renderer finds no context (a user's MUJOCO_GL wins)
+        os.environ.setdefault("MUJOCO_GL", "egl")
     try:
         return importlib.import_module(module)
     except ModuleNotFoundError as exc:

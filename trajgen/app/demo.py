@@ -173,11 +173,13 @@ def stream_emulated(traj, cfg, wrist, out: Path):
     from trajgen.io import write_atomic
 
     data = report.to_dict()
-    # a first-order servo (time constant tau) lags a ramp of speed v by v·tau; twice that plus two ticks of
-    # quantisation is what a servo that follows may show, so a larger read-back error means it did not follow
+    # a first-order servo (time constant tau) lags a ramp of speed v by v·tau: twice that plus two ticks of
+    # quantisation bounds the RMS read-back error of a servo that follows. The RMS, not the peak: a reply may
+    # be up to the streamer's staleness limit old, and on a busy host the emulator itself runs late, so a few
+    # cycles show more lag than the servo has; one that does not follow is off by far more, throughout
     speed = float(np.abs(traj.joint_velocity).max()) if traj.joint_velocity is not None else 0.0
     data["following_bound"] = 2 * emu.tau * speed + 2 * 2 * np.pi / 4096
-    error = data["peak_tracking_error"]
+    error = data["rms_tracking_error"]
     data["following_ok"] = error is not None and error <= data["following_bound"]
     data["attempts"] = len(attempts)
     data["earlier_attempts_stopped"] = attempts[:-1]
@@ -367,8 +369,8 @@ def run(args) -> int:
          f"timed variant ({len(tt)} waypoints, {timed_traj.duration:.2f} s): simulated max error "
          f"{rep_timed.peak_orientation_error_deg:.3f}°, peak |ω| {np.linalg.norm(timed_traj.omega, axis=1).max():.3f} rad/s"),
         ("stream", stream["stop_reason"] is None and stream["following_ok"], stream["stop_reason"] or
-         (None if stream["following_ok"] else f"the emulated servos did not follow: read-back error "
-          f"{np.degrees(stream['peak_tracking_error']):.2f}° > {np.degrees(stream['following_bound']):.2f}°") or
+         (None if stream["following_ok"] else f"the emulated servos did not follow: RMS read-back error "
+          f"{np.degrees(stream['rms_tracking_error'] or np.nan):.2f}° > {np.degrees(stream['following_bound']):.2f}°") or
          f"{stream['samples_sent']}/{stream['samples_total']} goals at {stream['achieved_rate']:.1f} Hz, "
          f"{stream['late_cycles']} late, {stream['skipped_cycles']} skipped"
          + (f" (attempt {stream['attempts']}: the first stopped on a host overrun)" if stream["attempts"] > 1 else "")),
@@ -413,8 +415,9 @@ def summary(c) -> str:
         st = ("pass" if r["passed"] else "FAIL") if r["status"] == "ok" else r["status"].split(":")[0]
         others.append(f"{r['method']} {st}")
     lines.append(f"  methods   {', '.join(others)} (details in comparison.json)")
-    lines.append(f"  stream    read-back error max {np.degrees(s['peak_tracking_error'] or 0):.2f}° "
-                 f"(emulated servo lag), {s['velocity_clamps']} velocity clamps")
+    lines.append(f"  stream    read-back error RMS {np.degrees(s['rms_tracking_error'] or 0):.2f}°, max "
+                 f"{np.degrees(s['peak_tracking_error'] or 0):.2f}° (emulated servo lag), "
+                 f"{s['velocity_clamps']} velocity clamps")
     lines.append("  video     " + (c["video"] if c["video"] else f"none — {c['why']}"))
     lines.append(f"  report    {c['out'] / 'report.html'}")
     lines.append(f"trajgen demo: {'PASS' if c['passed'] else 'FAIL'} "
