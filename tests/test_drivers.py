@@ -10,6 +10,7 @@ counted clamp, which only a skip can cause), and sent + skipped = total.
 import dataclasses
 import json
 import os
+import re
 import signal
 import threading
 
@@ -227,6 +228,22 @@ def test_bus_budget_counts_the_packets_and_refuses_rates_it_cannot_carry():
     with pytest.raises(InputError, match="more than the bus carries.*1000000 baud"):
         check_rate(BASE, 1000.0)
     check_rate(BASE.replace(baud=4_000_000), 1000.0)
+
+
+def test_the_streaming_guide_quotes_the_rates_the_budget_allows():
+    """The guide's "3 servos with read-back: up to 612 Hz at 1 Mbps, 1.08 kHz at 2 Mbps, 1.74 kHz at 4 Mbps"
+    against 90 % of a period over the wire time of those packets (10 bits a byte) and 0.1 ms a transaction."""
+    from pathlib import Path
+
+    text = " ".join((Path(__file__).parents[1] / "docs" / "guides" / "streaming.md").read_text().split())
+    quoted = re.search(r"3 servos with read-back: up to (\d+) Hz at 1 Mbps, ([\d.]+) kHz at 2 Mbps, ([\d.]+) kHz "
+                       r"at 4 Mbps", text)
+    assert quoted, "the guide no longer quotes the bus rates"
+    for baud, hz, digits in zip((1e6, 2e6, 4e6), (float(quoted[1]), 1e3 * float(quoted[2]), 1e3 * float(quoted[3])),
+                                (0, -1, -1), strict=True):
+        independent = 0.9 / ((14 + 5 * 3 + 14 + 3 + 3 * (11 + 16)) * 10 / baud + 2 * 100e-6)
+        assert max_rate(BASE.replace(baud=int(baud))) == pytest.approx(independent, rel=1e-12)
+        assert hz == round(independent, digits)
 
 
 def test_approach_keeps_acceleration_and_jerk_limits_on_short_moves():
