@@ -76,9 +76,9 @@ ORBIT_FRACTION = 0.3       # stop first when braking would drift sideways by mor
 LANDING_TOL = 1e-12        # rad: a straight stop may end this far from the target (then reached at once)
 PATH_STEP = 0.02           # rad: the spacing of the samples checking a wrist's way to a target
 PLAN_SHARE = 0.8           # with a wrist, the laws plan with this share of the limits that keep its joint limits
-E_NOISE = 1e-14            # rad: the rounding of the error vector e from unit quaternions (with margin)
+E_NOISE = 1e-12            # rad: the output off the line of a long straight move by rounding (and e's own)
 CREEP = (1.0 + 1e-9) ** 2  # a squared norm up to this over its limit is rounding (put back on the limit)
-RATE_NOISE = 1e-15         # the rounding of ω and α, relative to their limits (with margin)
+RATE_NOISE = 1e-13         # the rounding of ω and α, relative to their limits (with margin: the SO(3) coupling)
 
 
 def _advance(q, w, a, plan):
