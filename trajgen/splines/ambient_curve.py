@@ -49,7 +49,9 @@ near the tolerance, so all of p is Q. Then p is solved once more with the C knot
 are the cubic's) and the Q knots free: between cubic knots the quintic is C⁴ again, clamped to the cubic's
 data, so the change of construction makes no jerk spike at a Q knot. That solve moves the Q knots' data,
 so every piece is checked again with the solved data; one now over its tolerance takes the cubic at both
-ends and p is solved again (``RECHECKS`` rounds; the cubic knots only grow).
+ends and p is solved again (``RECHECKS`` rounds; the cubic knots only grow). A given knot decouples the
+system, so that solve takes only the stretches between given knots that the new cubic knots cut
+(:meth:`QuinticRows.resolve`); the others keep their solution.
 
 Ends
 ----
@@ -162,11 +164,15 @@ def _time_scale(t):
 
 
 def _scaled_rows(first, coef, rhs, inv):
-    """Rows with coefficients ``coef`` (E, 2w) on the (v, a) of the knots first … first + w − 1, in the
-    scaled unknowns and divided by their largest coefficient, and their right sides."""
+    """Rows with coefficients ``coef`` (E, 2w) on the (v, a) of the knots first … first + w − 1 (``first``
+    an index array or a slice), in the scaled unknowns and divided by their largest coefficient, and their
+    right sides."""
     width = coef.shape[1] // 2
-    knots = first[:, None] + np.arange(width)[None, :]
-    coef = coef * np.stack([inv[0][knots], inv[1][knots]], axis=2).reshape(len(first), 2 * width)
+    if isinstance(first, slice):  # consecutive knots: their windows as slices, not gathered
+        knots = [slice(first.start + k, first.stop + k) for k in range(width)]
+    else:
+        knots = [first + k for k in range(width)]
+    coef = coef * np.stack([x[k] for k in knots for x in inv], axis=1)  # per knot: v's scale, a's
     size = np.abs(coef).max(axis=1)
     return coef / size[:, None], rhs / size[:, None]
 
@@ -184,18 +190,19 @@ class QuinticRows:
         self.h = np.diff(self.t)
         self.scale = _time_scale(self.t)
         self.inv = (1.0 / self.scale, 1.0 / self.scale**2)
+        self._templates, self._ends = {}, {}  # the interior bands and eliminated ends, formed once
         z, h, n = self.z, self.h, len(self.t)
-        i = np.arange(1, n - 1)
-        hl, hr = h[i - 1], h[i]
-        dl, dr = z[i] - z[i - 1], z[i + 1] - z[i]
+        hl, hr = h[:-1], h[1:]
+        dl, dr = z[1:-1] - z[:-2], z[2:] - z[1:-1]
         e3 = np.stack([-24 / hl**2, -3 / hl, 36 * (1 / hr**2 - 1 / hl**2), 9 * (1 / hl + 1 / hr), 24 / hr**2,
                        -3 / hr], 1)
         e4 = np.stack([-168 / hl**3, -24 / hl**2, -192 * (1 / hl**3 + 1 / hr**3), 36 * (1 / hl**2 - 1 / hr**2),
                        -168 / hr**3, 24 / hr**2], 1)
         # p⁗'s row on v_i and p‴'s on a_i: each has its largest entry there (192, 9), so the banded
         # elimination needs few row exchanges
-        self.fourth = _scaled_rows(i - 1, e4, -360 * (dl / hl[:, None] ** 4 + dr / hr[:, None] ** 4), self.inv)
-        self.third = _scaled_rows(i - 1, e3, 60 * (dr / hr[:, None] ** 3 - dl / hl[:, None] ** 3), self.inv)
+        first = slice(0, n - 2)  # the knots before the interior ones
+        self.fourth = _scaled_rows(first, e4, -360 * (dl / hl[:, None] ** 4 + dr / hr[:, None] ** 4), self.inv)
+        self.third = _scaled_rows(first, e3, 60 * (dr / hr[:, None] ** 3 - dl / hl[:, None] ** 3), self.inv)
 
     def _end_rows(self, side, kind):
         """The two rows of an end that is "natural" (p‴ = p⁗ = 0 there: rows of M⁻¹'s derivatives at s = 0
@@ -233,15 +240,9 @@ class QuinticRows:
             rows[r, 2 * (f - base): 2 * (f - base) + 6] = c
         return rows, np.concatenate([rhs, self.fourth[1][i], self.third[1][i]])
 
-    def solve(self, given, velocity, acceleration, ends=("given", "given")):
-        """:func:`quintic_knot_derivatives` on these knots.
-
-        A not-a-knot end's rows reach three knots past the end; from eight knots on they are eliminated
-        before the banded solve: p⁽⁵⁾ continuous at the two knots next to the end makes the three end
-        pieces one quintic, so the (v, a) of the three end knots are an affine function of those of the
-        fourth knot (a 6×6 solve of the end's rows), which is substituted into the fourth knot's rows. The
-        banded system keeps the interior's bandwidth 3, a quarter of the work of bandwidth 6."""
-        n, dim = self.z.shape
+    def _kinds(self, given, ends):
+        """The free knots and the kind of each end, after the fallbacks of :meth:`solve`."""
+        n = len(self.t)
         free = ~np.asarray(given, bool)
         kinds = list(ends)
         for side, near in ((0, [1, 2]), (1, [-2, -3])):
@@ -250,65 +251,149 @@ class QuinticRows:
             if kinds[side] == "natural" and n < 4:
                 raise ValueError("a free quintic end needs at least four knots")
         free[0], free[-1] = kinds[0] != "given", kinds[1] != "given"
+        return free, kinds
+
+    def _interior(self, upper):
+        """A band in LAPACK's layout (``upper`` diagonals above and below, room for the pivots) and right
+        sides holding every interior knot's rows, each coefficient of them along one diagonal: formed once
+        per bandwidth, each solve gets a copy (the rows of its knots with other rows are overwritten)."""
+        if upper not in self._templates:
+            n, dim = self.z.shape
+            diagonal = 2 * upper  # A[r, c] at band[2 upper + r − c, c]
+            band = np.zeros((3 * upper + 1, 2 * n), order="F")
+            rhs = np.zeros((2 * n, dim), order="F")
+            for j in range(6 if n > 2 else 0):
+                band[diagonal + 2 - j, j: 2 * n - 5 + j: 2] = self.fourth[0][:, j]
+                band[diagonal + 3 - j, j: 2 * n - 5 + j: 2] = self.third[0][:, j]
+            rhs[2:-2:2], rhs[3:-2:2] = self.fourth[1], self.third[1]
+            self._templates[upper] = band, rhs
+        band, rhs = self._templates[upper]
+        return band.copy(order="F"), rhs.copy(order="F")
+
+    def _eliminated_end(self, side):
+        """A not-a-knot end's three knots as an affine function of the fourth, own = shift + slope @ next in
+        the scaled unknowns (the 6×6 solve of :meth:`_end_block`), and the fourth knot's C⁴, C³ rows with
+        that substituted: (shift, slope, coefficients, right sides); formed once per side."""
+        if side not in self._ends:
+            dim = self.z.shape[1]
+            rows, right = self._end_block(side)
+            own, nxt = (slice(0, 6), slice(6, 8)) if side == 0 else (slice(2, 8), slice(0, 2))
+            x = np.linalg.solve(rows[:, own], np.concatenate([right, rows[:, nxt]], axis=1))
+            shift, slope = x[:, :dim], -x[:, dim:]
+            k = 2 if side == 0 else len(self.t) - 5  # the interior rows' index of the fourth knot
+            near = slice(4, 6) if side == 0 else slice(0, 2)  # own's rows nearest the neighbour
+            at = slice(0, 2) if side == 0 else slice(4, 6)  # the columns of that knot in its rows
+            coef = np.stack([self.fourth[0][k], self.third[0][k]])
+            rhs = np.stack([self.fourth[1][k], self.third[1][k]]) - coef[:, at] @ shift[near]
+            coef[:, 2:4] += coef[:, at] @ slope[near]
+            coef[:, at] = 0.0
+            self._ends[side] = shift, slope, coef, rhs
+        return self._ends[side]
+
+    def solve(self, given, velocity, acceleration, ends=("given", "given")):
+        """:func:`quintic_knot_derivatives` on these knots.
+
+        A not-a-knot end's rows reach three knots past the end; from eight knots on they are eliminated
+        before the banded solve: p⁽⁵⁾ continuous at the two knots next to the end makes the three end
+        pieces one quintic, so the (v, a) of the three end knots are an affine function of those of the
+        fourth knot (a 6×6 solve of the end's rows), which is substituted into the fourth knot's rows. The
+        banded system keeps the interior's bandwidth 3, a quarter of the work of bandwidth 6."""
+        n = len(self.t)
+        free, kinds = self._kinds(given, ends)
         eliminate = n >= 8  # the two ends' blocks and the knots they are substituted into are apart
         upper = 6 if "not-a-knot" in kinds and not eliminate else 3  # its rows reach three knots past the end
-        diagonal = 2 * upper  # LAPACK's band layout: A[r, c] at band[2 upper + r − c, c], room for the pivots
-        band = np.zeros((3 * upper + 1, 2 * n), order="F")
-        rhs = np.empty((2 * n, dim), order="F")
+        band, rhs = self._interior(upper)
 
         def put(rows, first, coef, right):
             cols = 2 * first
             for j in range(coef.shape[1]):
-                band[diagonal + rows - cols - j, cols + j] = coef[:, j]
+                band[2 * upper + rows - cols - j, cols + j] = coef[:, j]
             rhs[rows] = right
 
-        # every interior knot's rows, each coefficient of them along one diagonal; the rows of the knots
-        # with other rows are overwritten below
-        for j in range(6 if n > 2 else 0):
-            band[diagonal + 2 - j, j: 2 * n - 5 + j: 2] = self.fourth[0][:, j]
-            band[diagonal + 3 - j, j: 2 * n - 5 + j: 2] = self.third[0][:, j]
-        rhs[2:-2:2], rhs[3:-2:2] = self.fourth[1], self.third[1]
         blocks = []  # per eliminated end: its knots, the affine map from the next knot, that knot
         for side, kind in enumerate(kinds):
             if kind != "not-a-knot" or not eliminate:
                 continue
-            rows, right = self._end_block(side)
-            own, nxt = (slice(0, 6), slice(6, 8)) if side == 0 else (slice(2, 8), slice(0, 2))
-            x = np.linalg.solve(rows[:, own], np.concatenate([right, rows[:, nxt]], axis=1))
-            shift, slope = x[:, :dim], -x[:, dim:]  # own = shift + slope @ next, in the scaled unknowns
+            shift, slope, coef, right = self._eliminated_end(side)
             knots, neighbour = (np.arange(3), 3) if side == 0 else (np.arange(n - 3, n), n - 4)
             blocks.append((knots, shift, slope, neighbour))
             if free[neighbour]:  # its rows on the nearest own knot become rows on itself
-                k = neighbour - 1
-                near = slice(4, 6) if side == 0 else slice(0, 2)  # own's rows nearest the neighbour
-                at = slice(0, 2) if side == 0 else slice(4, 6)  # the columns of that knot in its rows
-                coef = np.stack([self.fourth[0][k], self.third[0][k]])
-                right = np.stack([self.fourth[1][k], self.third[1][k]]) - coef[:, at] @ shift[near]
-                coef[:, 2:4] += coef[:, at] @ slope[near]
-                coef[:, at] = 0.0
-                put(2 * neighbour + np.arange(2), np.full(2, k), coef, right)
+                put(2 * neighbour + np.arange(2), np.full(2, neighbour - 1), coef, right)
         for side, kind in enumerate(kinds):
             if kind != "given" and not (kind == "not-a-knot" and eliminate):
                 k = 0 if side == 0 else n - 1
                 put(np.array([2 * k, 2 * k + 1]), *self._end_rows(side, kind))
-        # the given knots' rows: v_k = given, a_k = given, in the scaled unknowns; the eliminated ends'
-        # knots: placeholders, solved from their neighbour below
+        # the eliminated ends' knots: placeholders, solved from their neighbour below
         j = np.flatnonzero(~free)
         held = np.concatenate([j] + [knots for knots, *_ in blocks])
-        rows = np.concatenate([2 * held, 2 * held + 1])
-        for off in range(-upper, upper + 1):
-            at = rows[(rows + off >= 0) & (rows + off < 2 * n)]
-            band[diagonal - off, at + off] = 0.0
-        band[diagonal, rows] = 1.0
-        rhs[rows] = 0.0
-        rhs[2 * j] = velocity[j] * self.scale[j, None]
-        rhs[2 * j + 1] = acceleration[j] * self.scale[j, None] ** 2
+        _hold(band, rhs, upper, held)
+        self._given_rows(rhs, j, j, velocity, acceleration)
         x = np.ascontiguousarray(_solve_band(upper, band, rhs))
         for knots, shift, slope, neighbour in blocks:
             x[2 * knots[0]: 2 * knots[-1] + 2] = shift + slope @ x[2 * neighbour: 2 * neighbour + 2]
         v, a = x[0::2] * self.inv[0][:, None], x[1::2] * self.inv[1][:, None]
         v[j], a[j] = velocity[j], acceleration[j]  # given data exactly
         return v, a
+
+    def _given_rows(self, rhs, rows, knots, velocity, acceleration):
+        """The right sides of the given knots' rows (v_k = given, a_k = given in the scaled unknowns):
+        ``rows`` their knots' places in the system, ``knots`` their indices."""
+        rhs[2 * rows] = velocity[knots] * self.scale[knots, None]
+        rhs[2 * rows + 1] = acceleration[knots] * self.scale[knots, None] ** 2
+
+    def resolve(self, given, velocity, acceleration, ends, before, solved):
+        """:meth:`solve` with more knots ``given`` than in an earlier solve with ``before`` given, whose
+        result (v, a) is ``solved``: only the stretches the new given knots cut change.
+
+        A given knot decouples the system: the rows of the free knots between two consecutive given knots
+        reach no knot beyond them. The stretches of the new given set that end at a newly given knot are
+        solved as one banded system of their knots (the stretches placed end to end: the rows at a junction
+        are given, so none reaches across it); every other stretch has the same rows and data as before,
+        and so the same solution. Where such a stretch reaches an end that is not given, or an end's kind
+        changes with the given knots, the whole system is solved."""
+        n = len(self.t)
+        free, kinds = self._kinds(given, ends)
+        old_free, old_kinds = self._kinds(before, ends)
+        fixed = np.flatnonzero(~free)
+        new = np.flatnonzero(~free & old_free)
+        at = np.searchsorted(fixed, new)
+        if n < 8 or kinds != old_kinds or (free[0] and at.min(initial=1) == 0) \
+                or (free[-1] and at.max(initial=0) == len(fixed) - 1):
+            return self.solve(given, velocity, acceleration, ends)
+        v, a = solved[0].copy(), solved[1].copy()
+        if not len(new):
+            return v, a
+        lo, hi = fixed[at - 1], fixed[at + 1]  # the stretches before and after each new given knot
+        inside = np.zeros(n + 1, dtype=int)  # the union of the stretches [lo, hi], by a difference array
+        np.add.at(inside, lo, 1)
+        np.add.at(inside, hi + 1, -1)
+        knots = np.flatnonzero(np.cumsum(inside[:-1]) > 0)
+        cols = np.stack([2 * knots, 2 * knots + 1], axis=1).ravel()
+        band, rhs = self._interior(3)
+        band, rhs = np.asfortranarray(band[:, cols]), np.asfortranarray(rhs[cols])
+        held = np.flatnonzero(~free[knots])
+        _hold(band, rhs, 3, held)
+        self._given_rows(rhs, held, knots[held], velocity, acceleration)
+        x = _solve_band(3, band, rhs)
+        out = knots[free[knots]]
+        v[out] = x[0::2][free[knots]] * self.inv[0][out, None]
+        a[out] = x[1::2][free[knots]] * self.inv[1][out, None]
+        v[fixed], a[fixed] = velocity[fixed], acceleration[fixed]  # given data exactly
+        return v, a
+
+
+def _hold(band, rhs, upper, knots):
+    """Rows v_k = ·, a_k = · (ones on the diagonal, zero right sides) for the ``knots`` (places in the
+    system) in a band of LAPACK's layout (A[r, c] at band[2 upper + r − c, c], Fortran order)."""
+    size = 2 * upper
+    rows = np.concatenate([2 * knots, 2 * knots + 1])
+    off = np.arange(-upper, upper + 1)
+    cols = rows[:, None] + off
+    inside = (cols >= 0) & (cols < band.shape[1])
+    flat = band.T.reshape(-1)  # a view: band is in Fortran order
+    flat[(cols * band.shape[0] + size - off)[inside]] = 0.0
+    band[size, rows] = 1.0
+    rhs[rows] = 0.0
 
 
 def _solve_band(width, band, rhs):
@@ -547,20 +632,31 @@ def ambient_curve(points, times, start=(None, None), end=(None, None)):
     vq[0], aq[0], vq[-1], aq[-1] = v0, a0, v1, a1
     arcs = PieceArcs(z[:-1], z[1:])
     cubic, allowed = _cubic_knots(t, z, (vq, aq), (vc, ac), arcs)
-    v, a = vq, aq
-    for _ in range(RECHECKS + 1):
+    v, a, solved = vq, aq, None
+    for check in range(RECHECKS + 1):
         if not cubic.any():
             break
-        v, a = quintic.solve(cubic | given, np.where(cubic[:, None], vc, vq), np.where(cubic[:, None], ac, aq),
-                             ends)
+        data = np.where(cubic[:, None], vc, vq), np.where(cubic[:, None], ac, aq)
+        if solved is None:
+            v, a = quintic.solve(cubic | given, *data, ends)
+        else:  # the stretches the grown knots cut, the rest as solved
+            v, a = quintic.resolve(cubic | given, *data, ends, solved | given, (v, a))
         v[0], a[0], v[-1], a[-1] = v0, a0, v1, a1
-        # the quintic knots moved with the solve: a piece now over its tolerance takes the cubic at both ends
-        stray = arcs.stray(*arcs.ends(np.diff(t), v, a))
-        over = np.flatnonzero(stray > allowed * (1 + 1e-9))
-        grown = cubic.copy()
-        grown[over], grown[over + 1] = True, True
-        grown[[0, -1]] = False
-        if np.array_equal(grown, cubic):
+        solved = cubic
+        if check == RECHECKS:  # no solve would follow to take the knots a check adds
             break
-        cubic = grown
+        cubic = _grown_cubic_knots(t, v, a, cubic, arcs, allowed)
+        if np.array_equal(cubic, solved):
+            break
     return AmbientCurve(t, z, v, a, cubic)
+
+
+def _grown_cubic_knots(t, v, a, cubic, arcs, allowed):
+    """The cubic knots after a solve with the ``cubic`` knots given: the quintic knots moved with it, so a
+    piece now over its tolerance ``allowed`` takes the cubic at both ends."""
+    stray = arcs.stray(*arcs.ends(np.diff(t), v, a))
+    over = np.flatnonzero(stray > allowed * (1 + 1e-9))
+    grown = cubic.copy()
+    grown[over], grown[over + 1] = True, True
+    grown[[0, -1]] = False
+    return grown
