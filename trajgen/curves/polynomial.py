@@ -72,6 +72,8 @@ MAX_HALVINGS = 6
 _BLOCK = 32
 _CHUNK = 1 << 13
 MAX_ORDER = 3
+#: rows per block of the products with the scheme's small matrices (:func:`_solve`, :func:`_monomials`)
+_PRODUCT_ROWS = 512
 
 
 # --------------------------------------------------------------------------- the interpolation scheme
@@ -193,10 +195,39 @@ def _data(ends, inner, half, sch):
 
 def _solve(data, sch):
     """Chebyshev coefficients (P·d, D+1) of the interpolant of ``data``, with one step of refinement: the
-    conditions hold to rounding."""
-    c = data @ sch.inverse.T
-    c += (data - c @ sch.conditions.T) @ sch.inverse.T
+    conditions hold to rounding. In blocks of ``_PRODUCT_ROWS`` rows on the usable cores
+    (:func:`~trajgen.curves.casteljau.run_blocks`): one product this narrow is split by BLAS over threads
+    of its own, whose start and spinning cost more than the product on a busy machine; a block is below
+    the size at which it does, and each row is the same dot products either way."""
+    c = np.empty_like(data)
+
+    def run(lo):
+        rows = slice(lo, lo + _PRODUCT_ROWS)
+        block = data[rows] @ sch.inverse.T
+        block += (data[rows] - block @ sch.conditions.T) @ sch.inverse.T
+        c[rows] = block
+
+    casteljau.run_blocks(run, range(0, len(data), _PRODUCT_ROWS))
     return c
+
+
+def _monomials(c, scale, sch, dim):
+    """Monomial coefficients (P, MAX_ORDER + 1, d, D+1) of every order per unit of u from the Chebyshev
+    ones ``c`` (P·d, D+1) and ``scale`` (P, MAX_ORDER + 1), the powers of du/ds per piece; in blocks of
+    pieces, as :func:`_solve`."""
+    pieces, rows = len(scale), sch.degree + 1
+    coef = np.empty((pieces, MAX_ORDER + 1, dim, rows))
+    step = max(1, _PRODUCT_ROWS // dim)
+
+    def run(lo):
+        block = slice(lo, lo + step)
+        part = c[lo * dim: (lo + step) * dim]
+        for j in range(MAX_ORDER + 1):
+            np.multiply((part @ sch.monomial[j].T).reshape(-1, dim, rows), scale[block, j, None, None],
+                        out=coef[block, j])
+
+    casteljau.run_blocks(run, range(0, pieces, step))
+    return coef
 
 
 def _accepted(c, ends, half, dim, sch):
@@ -291,10 +322,7 @@ class PolynomialSpline:
         rows = sch.degree + 1
         c = np.matmul(frame[seg], c).reshape(-1, rows)  # H c: (P·d, D+1)
         scale = (0.5 * h * (tb - ta))[:, None] ** -np.arange(MAX_ORDER + 1.0)
-        coef = np.empty((len(seg), MAX_ORDER + 1, dim, rows))
-        for j in range(MAX_ORDER + 1):  # one product per order: each writes its rows of every piece
-            np.multiply((c @ sch.monomial[j].T).reshape(len(seg), dim, rows), scale[:, j, None, None], out=coef[:, j])
-        coef = coef.reshape(len(seg), -1, rows)
+        coef = _monomials(c, scale, sch, dim).reshape(len(seg), -1, rows)
         halvings = np.round(np.log2(1.0 / (tb - ta))).astype(int)
         info = {"degree": sch.degree, "pieces": len(seg), "segments": spline.segments,
                 "exact_pieces": int(exact.sum()), "peak_halvings": int(halvings.max())}
