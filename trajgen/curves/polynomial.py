@@ -239,8 +239,16 @@ def _accepted(c, ends, half, dim, sch):
     tan = np.sqrt((tail[:, 1:] ** 2).sum(1)).max(-1)
     first = tail[:, 0].max(-1)
     ok = np.maximum(tan, first) * sch.error[0] <= TOL_VALUE
+    mids = np.empty((2, len(c)))  # p′(0), p″(0) per row
+
+    def run(lo):  # in blocks of rows, as in _solve
+        rows = slice(lo, lo + _PRODUCT_ROWS)
+        for j in (1, 2):
+            np.matmul(c[rows], sch.monomial[j][0], out=mids[j - 1, rows])
+
+    casteljau.run_blocks(run, range(0, len(c), _PRODUCT_ROWS))
     for j in (1, 2):
-        mid = (c @ sch.monomial[j][0]).reshape(-1, dim)  # p^(j)(0)
+        mid = mids[j - 1].reshape(-1, dim)  # p^(j)(0)
         size = np.maximum(np.linalg.norm(mid, axis=1), np.linalg.norm(ends[j], axis=0).max(-1) * half**j)
         ok &= tan * sch.error[j] <= TOL_RELATIVE * np.maximum(size, SIZE_FLOOR)
         ok &= first * sch.error[j] <= TOL_RELATIVE * np.maximum(size, 1.0)
