@@ -562,9 +562,9 @@ def test_refined_controls_are_the_hermite_segments_of_the_refined_knots(data):
         times = np.arange(len(z)) * 0.1
         times[200:] += 5.0
     curve = ambient_spline(z, times)
-    splines = hermite_spline._derivative_splines(curve)
     v, a, jerk, jerk_in = hermite_spline._knot_jets(curve)
-    kz, kt, kv, ka, way, ctrl, legs, chord = hermite_spline._refine(splines, z.T, times, v, a, jerk, jerk_in)
+    kz, kt, kv, ka, way, ctrl, legs, chord = hermite_spline._refine(hermite_spline._AmbientJets(curve), z.T, times,
+                                                                    v, a, jerk, jerk_in)
     assert 0 < (~way).sum() and np.all(np.diff(kt) > 0)
     np.testing.assert_array_equal(kt[way], times)
     np.testing.assert_array_equal(kz[way], z)

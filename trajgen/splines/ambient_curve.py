@@ -124,6 +124,17 @@ class AmbientCurve:
     def derivative(self, nu=1) -> PPoly:
         return self.ppoly.derivative(nu)
 
+    def pieces_ppoly(self, pieces) -> PPoly:
+        """The ``pieces`` (sorted indices, no repeats) as a ``PPoly`` whose other intervals are zero: at a
+        time in one of them it evaluates as :attr:`ppoly` does (the same coefficients to rounding, break
+        point and offset t − t_i), for a fraction of the work when few pieces are wanted."""
+        starts, ends = self.t[pieces], self.t[pieces + 1]
+        breaks = np.union1d(starts, ends)  # each wanted piece an interval, a gap between two apart
+        c = np.zeros((6, len(breaks) - 1, self.z.shape[1]))
+        c[:, np.searchsorted(breaks, starts)] = power_coefficients(self.t, self.z, self.velocity, self.acceleration,
+                                                                   pieces)
+        return PPoly(c, breaks)
+
     def third_derivatives(self):
         """p⃛ at the start (right limit) and at the end (left limit) of every piece, (S, m+1) each:
         the rows s = 0 and s = 1 of M⁻¹'s third derivative, over h³."""
@@ -135,21 +146,25 @@ class AmbientCurve:
         return start, end
 
 
-def _piece_data(t, z, v, a):
-    """(6, S, m+1): P₀, hV₀, h²A₀, P₁, hV₁, h²A₁ of every piece (s-derivatives)."""
-    h = np.diff(t)[:, None]
+def _piece_data(t, z, v, a, pieces=slice(None)):
+    """(6, S, m+1): P₀, hV₀, h²A₀, P₁, hV₁, h²A₁ of every piece (s-derivatives), or of the ``pieces`` listed,
+    and the durations h (S,)."""
+    lo, hi = (slice(0, -1), slice(1, None)) if isinstance(pieces, slice) else (pieces, pieces + 1)
+    duration = t[hi] - t[lo]
+    h = duration[:, None]
     hh = h * h
-    return np.stack([z[:-1], h * v[:-1], hh * a[:-1], z[1:], h * v[1:], hh * a[1:]])
+    return np.stack([z[lo], h * v[lo], hh * a[lo], z[hi], h * v[hi], hh * a[hi]]), duration
 
 
-def power_coefficients(t, z, v, a):
-    """``PPoly`` coefficients (6, S, m+1), highest power first, of the quintic Hermite pieces (as sums of
-    whole arrays: a matrix product this narrow is not worth the threads BLAS would start for it)."""
-    data = _piece_data(t, z, v, a)
+def power_coefficients(t, z, v, a, pieces=slice(None)):
+    """``PPoly`` coefficients (6, S, m+1), highest power first, of the quintic Hermite pieces (all, or the
+    ``pieces`` listed; as sums of whole arrays: a matrix product this narrow is not worth the threads BLAS
+    would start for it)."""
+    data, h = _piece_data(t, z, v, a, pieces)
     c = np.zeros_like(data)
     for k, j in zip(*np.nonzero(HERMITE), strict=True):
         c[k] += HERMITE[k, j] * data[j]
-    c /= np.diff(t)[None, :, None] ** np.arange(6)[:, None, None]
+    c /= h[None, :, None] ** np.arange(6)[:, None, None]
     return c[::-1]
 
 

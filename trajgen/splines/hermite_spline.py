@@ -279,13 +279,32 @@ def _ambient_jet(ambient, t):
     return [ambient(t, k).T for k in range(4)]
 
 
-def _derivative_splines(ambient):
-    """p and its derivatives ṗ, p̈, p⃛ as piecewise polynomials (of degree 4, 3, 2 for the quintic: cheaper to
-    evaluate than the derivatives of p, the same to rounding)."""
-    out = [getattr(ambient, "ppoly", ambient)]
-    for _ in range(3):
-        out.append(out[-1].derivative())
-    return out
+class _AmbientJets:
+    """p, ṗ, p̈, p⃛ at times on the ambient curve ``curve``, each order from a piecewise polynomial of its own
+    (of degree 4, 3, 2 for ṗ, p̈, p⃛: cheaper to evaluate than the derivatives of p, the same to rounding),
+    formed for the pieces that hold the times only (:meth:`~trajgen.splines.ambient_curve.AmbientCurve.pieces_ppoly`):
+    a refinement round asks at the middles of the few segments that may split."""
+
+    def __init__(self, curve):
+        self.curve = curve
+
+    def __call__(self, t, orders=4):
+        """[p, ṗ, …] up to ``orders`` at the times t, each (len(t), m+1)."""
+        if not len(t):
+            return [np.empty((0, self.curve.z.shape[1])) for _ in range(orders)]
+        knots = self.curve.t
+        # the piece of each time as PPoly finds it: t_i ≤ t < t_{i+1}, the last one closed
+        piece = np.clip(np.searchsorted(knots, t, side="right") - 1, 0, len(knots) - 2)
+        spline = self.curve.pieces_ppoly(np.unique(piece))
+        out = [spline(t)]
+        for _ in range(orders - 1):
+            spline = spline.derivative()
+            out.append(spline(t))
+        return out
+
+    def points(self, t):
+        """p at the times t, (len(t), m+1)."""
+        return self(t, 1)[0]
 
 
 def _normalised(p):
@@ -327,11 +346,11 @@ def refine(ambient):
     most ``MAX_DEPTH`` times. Returns the refined ``z, t, v, a`` and a mask of the given knots among them.
     """
     v, a, jerk, jerk_in = _knot_jets(ambient)
-    return _refine(_derivative_splines(ambient), ambient.z.T.copy(), ambient.t, v, a, jerk, jerk_in)[:5]
+    return _refine(_AmbientJets(ambient), ambient.z.T.copy(), ambient.t, v, a, jerk, jerk_in)[:5]
 
 
-def _refine(splines, z, t, v, a, jerk, jerk_in):
-    """:func:`refine` given p's :func:`_derivative_splines` and q⃛ leaving (``jerk``) and arriving
+def _refine(ambient, z, t, v, a, jerk, jerk_in):
+    """:func:`refine` given p's :class:`_AmbientJets` and q⃛ leaving (``jerk``) and arriving
     (``jerk_in``) at the knots, also returning the final segments' :func:`hermite_controls` (control points,
     legs) and chords. The knot data ``z, v, a`` and the jerks come component-major (m+1, K), as the control
     point and jet arithmetic wants them; the results are row-major.
@@ -352,7 +371,7 @@ def _refine(splines, z, t, v, a, jerk, jerk_in):
         if not len(lo):
             break
         ctrl, legs, chord, off = _round(knots, lo, hi, spare=0 if done else len(lo) // 32 + 16)
-        split, mid, jet = _to_split(splines, knots.t, lo, hi, legs > LEG_RATIO * chord * (1 + LEG_SLACK), off,
+        split, mid, jet = _to_split(ambient, knots.t, lo, hi, legs > LEG_RATIO * chord * (1 + LEG_SLACK), off,
                                     np.maximum(knots.size[lo], knots.size[hi]), floor)
         if not split.any():
             done.append((lo, ctrl, legs, chord, None))
@@ -440,10 +459,10 @@ def _jerk_error(near, h, knots, lo, hi):
     return np.sqrt(np.maximum(sq[: len(lo)], sq[len(lo):]))
 
 
-def _to_split(splines, t, lo, hi, long_legs, off, ends, floor):
+def _to_split(ambient, t, lo, hi, long_legs, off, ends, floor):
     """Which segments (lo → hi) to bisect, their middle times and q's jet there, given which have a leg
-    longer than the bound, their end jerk errors ``off`` and largest |q⃛| at the ends; ``splines`` are p's
-    :func:`_derivative_splines`, and the jet is component-major.
+    longer than the bound, their end jerk errors ``off`` and largest |q⃛| at the ends; ``ambient`` is p's
+    :class:`_AmbientJets`, and the jet is component-major.
 
     The criteria are evaluated in order of cost: the legs and end jerks on every segment, q⃛ at the middle
     only where the end jerk exceeds the bound without it (the bound only grows with |q⃛(τ)|, so no other
@@ -451,12 +470,12 @@ def _to_split(splines, t, lo, hi, long_legs, off, ends, floor):
     """
     maybe = np.flatnonzero(long_legs | (off > JERK_TOL * np.maximum(ends, floor)))
     mid = 0.5 * (t[lo[maybe]] + t[hi[maybe]])
-    p = [spline(mid).T for spline in splines]
+    p = [x.T for x in ambient(mid)]
     jet = _normalised(p)
     scale = JERK_TOL * np.maximum(np.maximum(ends[maybe], np.sqrt(np.einsum("ij,ij->j", jet[3], jet[3]))), floor)
     cut = long_legs[maybe] | (off[maybe] > scale)
     middle = np.sqrt(np.einsum("ij,ij->j", p[0][:, cut], p[0][:, cut]))
-    cut[cut] = _radius_along(splines[0], t[lo[maybe[cut]]], t[hi[maybe[cut]]], middle) >= MIN_RADIUS
+    cut[cut] = _radius_along(ambient.points, t[lo[maybe[cut]]], t[hi[maybe[cut]]], middle) >= MIN_RADIUS
     split = np.zeros(len(lo), dtype=bool)
     split[maybe[cut]] = True
     return split, mid[cut], [x[:, cut] for x in jet]
@@ -524,10 +543,9 @@ def _piece(z, t, start, end):
     that took the cubic spline's data (:mod:`trajgen.splines.ambient_curve`).
     """
     curve = ambient_curve(z, t, start, end)
-    splines = _derivative_splines(curve)
     v, a, jerk, jerk_in = _knot_jets(curve)
     _set_ends(z, v.T, a.T, start, end)
-    z, t, v, a, way, *controls = _refine(splines, z.T, t, v, a, jerk, jerk_in)
+    z, t, v, a, way, *controls = _refine(_AmbientJets(curve), z.T, t, v, a, jerk, jerk_in)
     ctrl, shrunk = _limit_legs(z, t, v, a, controls=controls)
     return ctrl, t, way, shrunk > 0, curve.cubic
 
