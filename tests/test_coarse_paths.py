@@ -210,6 +210,28 @@ def test_quintic_matches_scipy_interpolating_splines(data):
         _agree(ac.AmbientCurve(t, z, v, a, np.zeros(n, bool)), make_interp_spline(t, z, k=5, bc_type=bc), t)
 
 
+@settings(max_examples=100, deadline=None)
+@given(st.integers(4, 40), st.sampled_from(["given", "natural", "not-a-knot"]),
+       st.sampled_from(["given", "natural", "not-a-knot"]), st.integers(0, 2**32 - 1))
+def test_resolve_with_more_given_knots_is_the_whole_solve(n, start, end, seed):
+    """A given knot decouples the quintic's system: solving again only the stretches that newly given knots
+    cut (QuinticRows.resolve) gives the knot data of a solve of the whole system, to rounding."""
+    rng = np.random.default_rng(seed)
+    z = rng.normal(size=(n, 4))
+    z /= np.linalg.norm(z, axis=1, keepdims=True)
+    t = np.cumsum(rng.uniform(0.01, 2.0, n))
+    vel, acc = rng.normal(size=(n, 4)), rng.normal(size=(n, 4))
+    before = rng.random(n) < rng.uniform(0.0, 0.5)
+    before[[0, -1]] = True
+    after = before | (rng.random(n) < 0.3)
+    rows = ac.QuinticRows(z, t)
+    ends = (start, end)
+    whole = rows.solve(after, vel, acc, ends)
+    again = rows.resolve(after, vel, acc, ends, before, rows.solve(before, vel, acc, ends))
+    for got, want in zip(again, whole, strict=True):
+        np.testing.assert_allclose(got, want, rtol=0, atol=1e-12 * np.abs(want).max())
+
+
 @settings(max_examples=60, deadline=None)
 @given(knot_data(lo=3))
 def test_cubic_matches_scipy_interpolating_splines(data):
