@@ -51,7 +51,7 @@ data, so the change of construction makes no jerk spike at a Q knot. That solve 
 so every piece is checked again with the solved data; one now over its tolerance takes the cubic at both
 ends and p is solved again (``RECHECKS`` rounds; the cubic knots only grow). A given knot decouples the
 system, so that solve takes only the stretches between given knots that the new cubic knots cut
-(:meth:`QuinticRows.resolve`); the others keep their solution.
+(``QuinticRows.resolve``); the others keep their solution.
 
 Ends
 ----
