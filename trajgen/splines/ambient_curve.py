@@ -206,6 +206,7 @@ class QuinticRows:
         self.scale = _time_scale(self.t)
         self.inv = (1.0 / self.scale, 1.0 / self.scale**2)
         self._templates, self._ends = {}, {}  # the interior bands and eliminated ends, formed once
+        self._work = {}  # the bands the solves overwrite
         z, h, n = self.z, self.h, len(self.t)
         hl, hr = h[:-1], h[1:]
         dl, dr = z[1:-1] - z[:-2], z[2:] - z[1:-1]
@@ -268,10 +269,10 @@ class QuinticRows:
         free[0], free[-1] = kinds[0] != "given", kinds[1] != "given"
         return free, kinds
 
-    def _interior(self, upper):
+    def _template(self, upper):
         """A band in LAPACK's layout (``upper`` diagonals above and below, room for the pivots) and right
         sides holding every interior knot's rows, each coefficient of them along one diagonal: formed once
-        per bandwidth, each solve gets a copy (the rows of its knots with other rows are overwritten)."""
+        per bandwidth, and only read (:meth:`_interior` gives a solve its copy)."""
         if upper not in self._templates:
             n, dim = self.z.shape
             diagonal = 2 * upper  # A[r, c] at band[2 upper + r − c, c]
@@ -282,8 +283,19 @@ class QuinticRows:
                 band[diagonal + 3 - j, j: 2 * n - 5 + j: 2] = self.third[0][:, j]
             rhs[2:-2:2], rhs[3:-2:2] = self.fourth[1], self.third[1]
             self._templates[upper] = band, rhs
-        band, rhs = self._templates[upper]
-        return band.copy(order="F"), rhs.copy(order="F")
+        return self._templates[upper]
+
+    def _interior(self, upper):
+        """:meth:`_template` copied into a work band and right sides for a solve to overwrite (the rows of
+        its knots with other rows, then LAPACK's factors), kept between solves: memory mapped afresh for
+        every copy costs more than the copy."""
+        band, rhs = self._template(upper)
+        if upper not in self._work:
+            self._work[upper] = np.empty_like(band, order="F"), np.empty_like(rhs, order="F")
+        work_band, work_rhs = self._work[upper]
+        np.copyto(work_band, band)
+        np.copyto(work_rhs, rhs)
+        return work_band, work_rhs
 
     def _eliminated_end(self, side):
         """A not-a-knot end's three knots as an affine function of the fourth, own = shift + slope @ next in
@@ -343,10 +355,11 @@ class QuinticRows:
         held = np.concatenate([j] + [knots for knots, *_ in blocks])
         _hold(band, rhs, upper, held)
         self._given_rows(rhs, j, j, velocity, acceleration)
-        x = np.ascontiguousarray(_solve_band(upper, band, rhs))
+        x = _solve_band(upper, band, rhs)  # in the work buffer: read out before the next solve
         for knots, shift, slope, neighbour in blocks:
             x[2 * knots[0]: 2 * knots[-1] + 2] = shift + slope @ x[2 * neighbour: 2 * neighbour + 2]
-        v, a = x[0::2] * self.inv[0][:, None], x[1::2] * self.inv[1][:, None]
+        v = np.multiply(x[0::2], self.inv[0][:, None], out=np.empty((n, x.shape[1])))  # C order, as callers want
+        a = np.multiply(x[1::2], self.inv[1][:, None], out=np.empty((n, x.shape[1])))
         v[j], a[j] = velocity[j], acceleration[j]  # given data exactly
         return v, a
 
@@ -384,7 +397,7 @@ class QuinticRows:
         np.add.at(inside, hi + 1, -1)
         knots = np.flatnonzero(np.cumsum(inside[:-1]) > 0)
         cols = np.stack([2 * knots, 2 * knots + 1], axis=1).ravel()
-        band, rhs = self._interior(3)
+        band, rhs = self._template(3)
         band, rhs = np.asfortranarray(band[:, cols]), np.asfortranarray(rhs[cols])
         held = np.flatnonzero(~free[knots])
         _hold(band, rhs, 3, held)
