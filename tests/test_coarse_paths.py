@@ -24,11 +24,13 @@ from trajgen.splines import ambient_curve as ac
 from trajgen.splines import hermite_spline
 from trajgen.splines.hermite_spline import JERK_TOL, ambient_spline, normalised_jet, spherical_spline
 
+from jerk_optimum import optimal_duration
 from walks import (
     coarse_cases,
     coarse_walk,
     polygon_stray,
     proper_euler_middle_distance,
+    rotation_steps,
     waypoint_times,
     world_rate_by_differences,
 )
@@ -83,6 +85,38 @@ def test_untimed_coarse_plans_follow_the_same_geometry():
         ours = polygon_stray(traj.q, q)
         assert ours <= max(WORST * theirs, theirs + EXCESS), (np.degrees(ours), np.degrees(theirs))
         assert np.linalg.norm(traj.omega, axis=1).max() <= 2.0 * (1 + 1e-9)
+
+
+def test_untimed_coarse_plans_are_no_slower_than_stop_and_go():
+    """Plans from limits on 150 coarse walks (3–6 waypoints, random limits, half with a jerk limit, half with
+    the one the control rate implies, as reported): no longer than stopping at every waypoint along the
+    geodesics, each step the optimal rest-to-rest move (tests/jerk_optimum, its own derivation) under the same
+    limits, up to the rounding margin the limits' re-check on the samples adds (< 1e-12 · 16^rounds); every
+    limit on every sample; at rest at both ends and at every stop the plan reports; every waypoint at its
+    reported time; and where it stops, on the polygon itself."""
+    rng = np.random.default_rng(17)
+    stopped = 0
+    for case in range(150):
+        q = coarse_walk(rng, int(rng.integers(3, 7)))
+        v, a = rng.uniform(0.5, 3.0), rng.uniform(2.0, 10.0)
+        j = rng.uniform(10.0, 100.0) if case % 2 else None
+        traj = trajgen.plan(q, rate=100.0, max_angular_velocity=v, max_angular_acceleration=a, max_angular_jerk=j)
+        timing = traj.info["timing"]
+        jerk = j if j is not None else timing["implied_limits"]["max_angular_jerk"]
+        floor = sum(optimal_duration(s, v, a, jerk) for s in rotation_steps(q))
+        assert traj.info["duration"] <= floor * (1 + 1e-8), (case, traj.info["duration"] / floor)
+        for x, limit in ((traj.omega, v), (traj.alpha, a), (traj.jerk, jerk)):
+            assert np.linalg.norm(x, axis=1).max() <= limit * (1 + 1e-12), case
+        at = np.asarray(traj.info["waypoint_times"])
+        assert quat.rotation_angle(traj.spline.quaternions(at, exact=True), q).max() <= 1e-9, case
+        rest = traj.spline.spline.derivatives(np.array([0.0, *(at[timing["stops"]] - at[0]), traj.spline.duration]), 1)[1]
+        assert np.abs(rest).max() <= 1e-12 * max(v, 1.0), case
+        if timing["stops"]:
+            stopped += 1
+            assert timing["stops"] == list(range(1, len(q) - 1))
+            # on the polygon, to the resolution of the stray's arccos near 1 (2√(2ε) ≈ 4e-8 rad)
+            assert polygon_stray(traj.q, q) <= 1e-7, case
+    assert stopped >= 10  # the comparison is exercised: short walks under a high jerk limit often stop
 
 
 def test_two_waypoints_give_the_geodesic():

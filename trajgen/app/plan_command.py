@@ -63,6 +63,9 @@ def run(args) -> int:
         line += f" ({timing['ratio_to_lower_bound']:.2f}× the trapezoid bound {timing['lower_bound']:.3f} s)"
     line += ", tool only" if wrist is None else f", joints of {wrist.source}"
     print(f"{line} → {out}", file=sys.stderr)
+    if timing and timing.get("stops"):
+        print(f"stops at waypoints {timing['stops']}: stopping there along the geodesics is faster than the "
+              "smooth path", file=sys.stderr)
     bounded = spline.info.get("bounded")
     if bounded:
         used = np.degrees(max(bounded["deviation_used"]))

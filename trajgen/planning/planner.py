@@ -19,9 +19,10 @@ import numbers
 
 import numpy as np
 
-from trajgen.errors import InputError
+from trajgen.errors import InputError, UnreachableError
 from trajgen.geometry import quaternion as quat
 from trajgen.planning.bounded import bounded_pieces, check_max_deviation
+from trajgen.planning.double_s import double_s_duration
 from trajgen.planning.geodesic_move import time_geodesic
 from trajgen.planning.retimed import MotionChain
 from trajgen.planning.timing import (
@@ -118,18 +119,21 @@ def _dwell_holds(n, dwell):
     return holds
 
 
-def _untimed_pieces(q, limits, wrist, dwell, method):
-    """Rest-to-rest retimed pieces between dwells, the holds (before, between, after) and the waypoints'
-    positions among the knots of the chained motion (a held waypoint twice: arrival and departure).
+def _untimed_pieces(q, limits, wrist, dwell, method, stops=(), cache=None):
+    """Rest-to-rest retimed pieces between dwells and ``stops``, the holds (before, between, after) and the
+    waypoints' positions among the knots of the chained motion (a held waypoint twice: arrival and departure;
+    a stop without a dwell once).
 
     A piece of one step without a wrist is the closed-form double-S along its geodesic
     (:func:`trajgen.planning.geodesic_move.time_geodesic`); any other piece is timed by
     :func:`trajgen.planning.timing.time_path` on the points of :func:`trajgen.planning.timing.densify`.
-    ``limits`` and ``wrist`` carry their jerk limits (:func:`trajgen.planning.timing.control_rate_limits`).
+    ``limits`` and ``wrist`` carry their jerk limits (:func:`trajgen.planning.timing.control_rate_limits`);
+    ``cache`` ({(lo, hi): piece}) keeps pieces already timed.
     """
     n = len(q)
     holds = _dwell_holds(n, dwell)
-    cuts = sorted(i for i in holds if 0 < i < n - 1)
+    cache = {} if cache is None else cache
+    cuts = sorted({i for i in holds if 0 < i < n - 1} | {int(i) for i in stops})
     bounds = [0, *cuts, n - 1]
     pieces, infos, index = [], [], []
     count = 0
@@ -137,22 +141,69 @@ def _untimed_pieces(q, limits, wrist, dwell, method):
         index.append(0)
         count = 1
     for lo, hi in zip(bounds[:-1], bounds[1:], strict=True):
-        if hi == lo + 1 and wrist is None:
-            dense, orig = q[lo:hi + 1], [0, 1]
-            piece, piece_info = time_geodesic(q[lo], q[hi], limits.max_angular_velocity,
-                                              limits.max_angular_acceleration, limits.max_angular_jerk)
-        else:
-            dense, orig = densify(q[lo:hi + 1])
-            piece, piece_info = time_path(dense, limits, wrist=wrist, method=method)
-        piece_info["waypoints"] = [lo, hi]
+        if (lo, hi) not in cache:
+            cache[lo, hi] = _piece(q, lo, hi, limits, wrist, method)
+        piece, piece_info, dense, orig = cache[lo, hi]
         pieces.append(piece)
         infos.append(piece_info)
-        index.extend(count + np.asarray(orig, dtype=int))
-        count += len(dense)
+        # a waypoint where the motion stops without a hold is passed once (arrival and departure coincide)
+        start = 1 if lo > 0 and holds.get(lo, 0) == 0 else 0
+        index.extend(count + np.asarray(orig[start:], dtype=int))
+        count += dense
     if holds.get(n - 1, 0) > 0:
         index.append(count)
-    gaps = [holds.get(0, 0.0), *(holds[c] for c in cuts), holds.get(n - 1, 0.0)]
+    gaps = [holds.get(0, 0.0), *(holds.get(c, 0.0) for c in cuts), holds.get(n - 1, 0.0)]
     return pieces, gaps, [int(i) for i in index], infos
+
+
+def _piece(q, lo, hi, limits, wrist, method):
+    """The rest-to-rest piece from waypoint ``lo`` to ``hi``: (piece, info, its number of knots, the
+    waypoints' positions among them)."""
+    if hi == lo + 1 and wrist is None:
+        piece, info = time_geodesic(q[lo], q[hi], limits.max_angular_velocity, limits.max_angular_acceleration,
+                                    limits.max_angular_jerk)
+        dense, orig = 2, [0, 1]
+    else:
+        points, orig = densify(q[lo:hi + 1])
+        piece, info = time_path(points, limits, wrist=wrist, method=method)
+        dense = len(points)
+    info["waypoints"] = [lo, hi]
+    return piece, info, dense, list(orig)
+
+
+def _stop_and_go_floor(q, lo, hi, limits):
+    """The duration of stopping at every waypoint from ``lo`` to ``hi`` along the geodesics, each step the
+    double-S under the tool limits alone: no stop-and-go motion with a wrist's limits too is faster."""
+    angles = quat.rotation_angle(q[lo:hi], q[lo + 1:hi + 1])
+    return sum(double_s_duration(a, limits.max_angular_velocity, limits.max_angular_acceleration,
+                                 limits.max_angular_jerk) for a in angles)
+
+
+def _stops_that_pay(q, motion, piece_infos, limits, wrist, method, cache):
+    """The interior waypoints of the rest-to-rest pieces of ``motion`` that stopping at every waypoint along
+    the geodesics would take through faster, and the stop-and-go pieces' durations there.
+
+    A smooth piece through waypoints lo … hi is kept unless its (enforced) duration exceeds the stop-and-go
+    floor of those steps (:func:`_stop_and_go_floor`); only then are the steps timed (with the wrist's
+    limits, when given, into ``cache``), and they replace the piece where they are faster and the wrist
+    reaches every geodesic. Returns (stops, {(lo, hi):
+    (smooth duration, stop-and-go duration)}) for the pieces compared."""
+    done = motion.pieces if isinstance(motion, MotionChain) else [motion]
+    stops, compared = [], {}
+    for piece, info in zip(done, piece_infos, strict=True):
+        lo, hi = info["waypoints"]
+        if hi == lo + 1 or piece.duration <= _stop_and_go_floor(q, lo, hi, limits):
+            continue
+        try:
+            for i in range(lo, hi):
+                cache[i, i + 1] = _piece(q, i, i + 1, limits, wrist, method)
+        except UnreachableError:  # a geodesic leaves the wrist's joint ranges: the smooth path it is
+            continue
+        steps = sum(cache[i, i + 1][0].duration for i in range(lo, hi))
+        compared[(lo, hi)] = (piece.duration, steps)
+        if steps < piece.duration:
+            stops.extend(range(lo + 1, hi))
+    return stops, compared
 
 
 def _chain(pieces, holds):
@@ -348,14 +399,26 @@ def _planned(quats, times, *, rate, max_angular_velocity, max_angular_accelerati
                               given["max_angular_jerk"])
         # without a jerk limit the control rate implies one, so that α steps by at most a tenth of its limit
         limits, timing_wrist, implied = control_rate_limits(given_limits, wrist, check_rate)
+        stops, compared, cache = [], {}, {}
         if max_deviation is None:
-            pieces, holds, index, piece_infos = _untimed_pieces(q, limits, timing_wrist, dwell, method)
+            pieces, holds, index, piece_infos = _untimed_pieces(q, limits, timing_wrist, dwell, method, (), cache)
         else:
             pieces, holds, index, piece_infos, info["bounded"] = bounded_pieces(
                 q, limits, timing_wrist, _dwell_holds(len(q), dwell), max_deviation)
             info["method"] = "blended"
         spline, fast, rates = _enforce_on_samples(pieces, holds, limits, check_rate, timing_wrist)
-        info["timing"] = _timing_report(q, spline, holds, given_limits, piece_infos, index)
+        if max_deviation is None:
+            # no slower than stopping at every waypoint along the geodesics: where that is faster, it is the plan
+            stops, compared = _stops_that_pay(q, spline, piece_infos, limits, timing_wrist, method, cache)
+            if stops:
+                pieces, holds, index, piece_infos = _untimed_pieces(q, limits, timing_wrist, dwell, method, stops,
+                                                                    cache)
+                spline, fast, rates = _enforce_on_samples(pieces, holds, limits, check_rate, timing_wrist)
+        info["timing"] = _timing_report(q, spline, holds, given_limits, piece_infos, index,
+                                        _dwell_holds(len(q), dwell) if max_deviation is None else None)
+        info["timing"]["stops"] = [int(i) for i in stops]
+        info["timing"]["stop_and_go"] = [{"waypoints": list(k), "smooth_duration": d, "stop_and_go_duration": s}
+                                         for k, (d, s) in compared.items()]
         info["timing"]["implied_limits"] = implied  # empty when every jerk limit was given
         info.update(peaks(rates))
         knots, checked = t0 + spline.knots[index], None
@@ -458,14 +521,20 @@ def _smoothed(q, times, smoothing, info):
 
 
 
-def _timing_report(q, spline, holds, limits, piece_infos, index):
-    """Duration against the bounds for the waypoints' own rotation angles (plus the holds) and the optimum."""
+def _timing_report(q, spline, holds, limits, piece_infos, index, dwells=None):
+    """Duration against the bounds for the waypoints' own rotation angles (plus the holds) and the optimum.
+
+    Each rest-to-rest stretch is bounded by its own total angle: the stretches between ``dwells`` ({waypoint:
+    seconds}) when given (a stop the plan chose does not lower the bound), else the pieces themselves."""
     angles = quat.rotation_angle(q[:-1], q[1:])
     held = float(sum(holds))
-    # each rest-to-rest piece is bounded by its own total angle
+    if dwells is None:
+        stretches = [info["waypoints"] for info in piece_infos]
+    else:
+        cuts = [0, *sorted(i for i in dwells if 0 < i < len(q) - 1), len(q) - 1]
+        stretches = list(zip(cuts[:-1], cuts[1:], strict=True))
     bounds_trap, bounds_ds = [], []
-    for info in piece_infos:
-        lo, hi = info["waypoints"]
+    for lo, hi in stretches:
         total = float(angles[lo:hi].sum())
         bounds_trap.append(trapezoid_lower_bound(total, limits))
         bounds_ds.append(lower_bound(total, limits))
