@@ -34,22 +34,34 @@ The two constructions
 The local choice
 ----------------
 Each interior knot takes Q's or C's data, l_i ∈ {Q, C}; a piece's shape depends on the labels of its two
-ends only. For every piece and each of the four label pairs the **stray** s_i(l_i, l_{i+1}) is measured:
-the largest chordal distance of p/|p| (at t = ¼, ½, ¾ of the piece) from the piece's geodesic arc z_i z_{i+1}
-(from the arc's nearest point when the projection falls on it, else from the nearer end; chordal
-2 sin(d/2), no trigonometry). The labels minimise
+ends only. For every piece and each of the four label pairs two things are measured at t = ¼, ½, ¾ of the
+piece: the **stray** s_i(l_i, l_{i+1}), the largest chordal distance of p/|p| from the piece's geodesic arc
+z_i z_{i+1} (from the arc's nearest point when the projection falls on it, else from the nearer end; chordal
+2 sin(d/2), no trigonometry), and the **distance from the cubic**, d_i(l_i, l_{i+1}), the largest chordal
+distance of p/|p| from C's own p/|p| at the same instants. The labels minimise
 
-.. math::  \sum_i \max\bigl(0,\ s_i(l_i, l_{i+1}) − σ\, s_i(C, C)\bigr) + κ \sum_i [l_i = C]\, c_i,
+.. math::  \sum_i \max\bigl(0,\ s_i − σ\, s_i(C, C)\bigr) + \max\bigl(0,\ d_i − ρ_i\bigr)
+           + κ \sum_i [l_i = C]\, c_i,
 
-with σ = ``STRAY_SLACK`` = 1.4 the stray tolerated beyond the cubic's and κ = ``CUBIC_PENALTY`` = 0.003
-times the knot's mean chord c_i: the quintic everywhere its pieces stray at most 1.4× the cubic's, and
-the cubic on as few knots as make them so. A chain of two-state costs is minimised exactly in O(N)
-(dynamic programming, here as a min-plus prefix scan, :func:`choose_labels`). Smooth data: no piece comes
-near the tolerance, so all of p is Q. Then p is solved once more with the C knots *given* (their data
-are the cubic's) and the Q knots free: between cubic knots the quintic is C⁴ again, clamped to the cubic's
-data, so the change of construction makes no jerk spike at a Q knot. That solve moves the Q knots' data,
-so every piece is checked again with the solved data; one now over its tolerance takes the cubic at both
-ends and p is solved again (``RECHECKS`` rounds; the cubic knots only grow).
+with σ = ``STRAY_SLACK`` = 1.4 the stray tolerated beyond the cubic's, ρ_i the room the piece has to leave
+the cubic's curve (``cubic_room``) and κ = ``CUBIC_PENALTY`` = 0.003 times the knot's mean chord c_i: the
+quintic everywhere its pieces stay within both, and the cubic on as few knots as make them so.
+
+The room is ρ = ``CUBIC_ROOM`` = 1.5° of rotation (chordal 2 sin(ρ/4) on S³) where the piece and the two
+pieces each side of it pass their chords at an even pace (chord ÷ duration within ``EVEN_PACE`` = 1.2 of
+each other, as taught poses timed by their angles are), and at the two end pieces; it grows as
+(r / EVEN_PACE)⁸ with the ratio r of those speeds beyond. Between taught poses the quintic then adds at most
+a degree and a half to the cubic's path, which is what keeps a wrist's joints where the cubic (and a
+RotationSpline on the same times) keeps them: an angle of the path moves by at most the rotation between two
+paths. Where the pace jumps (a recording's bursts between long steps) the quintic's lower acceleration is
+what the data need, and only the relative stray bound applies. A chain of two-state costs is minimised
+exactly in O(N) (dynamic programming, here as a min-plus prefix scan, :func:`choose_labels`). Smooth data:
+Q and C agree to far less than the room and no piece comes near the stray tolerance, so all of p is Q.
+Then p is solved once more with the C knots *given* (their data are the cubic's) and the Q knots free:
+between cubic knots the quintic is C⁴ again, clamped to the cubic's data, so the change of construction
+makes no jerk spike at a Q knot. That solve moves the Q knots' data, so every piece is checked again with
+the solved data; one now over its tolerance takes the cubic at both ends and p is solved again
+(``RECHECKS`` rounds; the cubic knots only grow).
 
 Ends
 ----
@@ -77,6 +89,14 @@ from scipy.linalg import get_lapack_funcs, solve_banded
 
 #: stray of a piece tolerated beyond the cubic's before a knot takes the cubic's data
 STRAY_SLACK = 1.4
+#: on a piece at an even pace, how far (rotation angle, rad) p/|p| may leave the cubic's curve ...
+CUBIC_ROOM = np.radians(1.5)
+#: ... where the chord speeds of the piece and of PACE_REACH pieces each side are within EVEN_PACE of each
+#: other; beyond, the room grows with the ratio to the power PACE_POWER (the quintic's lower acceleration is
+#: what a change of pace needs)
+EVEN_PACE = 1.2
+PACE_POWER = 8
+PACE_REACH = 2
 #: rounds of re-checking the pieces after the solve with the cubic knots given
 RECHECKS = 1
 #: cost of a cubic knot, in units of its mean chord (so the quintic is kept on ties)
@@ -392,6 +412,11 @@ class PieceArcs:
         return (w[:, 1, None, None] * hv0 + w[:, 2, None, None] * hha0,
                 w[:, 4, None, None] * hv1 + w[:, 5, None, None] * hha1)
 
+    def unit_samples(self, start, end, pieces=slice(None)):
+        """p/|p| at the samples of the ``pieces``, (M, m+1, S), from the :meth:`ends` parts (taken there)."""
+        x = self.base[..., pieces] + start + end
+        return x / np.sqrt(np.einsum("mds,mds->ms", x, x))[:, None, :]
+
     def stray(self, start, end, pieces=slice(None)):
         """:func:`piece_stray` of the ``pieces`` (indices or a slice), with the :meth:`ends` parts of the
         samples at their starts and ends (already taken at those pieces)."""
@@ -463,11 +488,48 @@ def choose_labels(cost, penalty):
     return (total[:, 1] < total[:, 0] - 1e-12 * scale).astype(int)
 
 
-def _cubic_knots(t, z, quintic, cubic, arcs):
-    """The knots that take the cubic's data (the module docstring's minimisation), and each piece's
-    tolerated stray σ s_i(C, C), measured on the pieces' :class:`PieceArcs` ``arcs``.
+@dataclasses.dataclass
+class Tolerance:
+    """What a piece's labels may cost: its stray beyond ``allowed`` (σ s(C, C), chordal) and its distance from
+    the cubic's curve (``reference``, the unit samples of C's pieces) beyond ``room`` (chordal), per piece."""
 
-    Only the knots of the pieces whose quintic strays beyond its tolerance and their neighbours take part,
+    arcs: PieceArcs
+    allowed: np.ndarray
+    reference: np.ndarray
+    room: np.ndarray
+
+    def excess(self, start, end, pieces):
+        """Per piece of ``pieces``, the stray beyond its allowance plus the distance beyond its room."""
+        stray = self.arcs.stray(start, end, pieces) - self.allowed[pieces]
+        x = self.arcs.unit_samples(start, end, pieces) - self.reference[..., pieces]
+        apart = np.sqrt(np.einsum("mds,mds->ms", x, x)).max(axis=0) - self.room[pieces]
+        return np.maximum(stray, 0.0) + np.maximum(apart, 0.0)
+
+    def over(self, t, v, a):
+        """The pieces of the curve with knot data v, a over either tolerance."""
+        return np.flatnonzero(self.excess(*self.arcs.ends(np.diff(t), v, a), slice(None))
+                              > 1e-9 * self.allowed.max(initial=0.0))
+
+
+def cubic_room(t, z):
+    """Per piece, how far (chordal on S³) p/|p| may leave the cubic's curve: 2 sin(ρ/4) for ρ = CUBIC_ROOM
+    where the piece and PACE_REACH pieces each side pass their chords at an even pace (speeds within
+    EVEN_PACE of each other, as taught poses timed by their angles are) and at the two end pieces (which
+    rest, unlike a free spline's, and so bulge most); times (r / EVEN_PACE)^PACE_POWER where the speeds
+    differ by a ratio r > EVEN_PACE."""
+    speed = _chords(z) / np.diff(t)
+    padded = np.concatenate([np.repeat(speed[:1], PACE_REACH), speed, np.repeat(speed[-1:], PACE_REACH)])
+    near = np.lib.stride_tricks.sliding_window_view(padded, 2 * PACE_REACH + 1)
+    ratio = near.max(axis=1) / np.maximum(near.min(axis=1), np.finfo(float).tiny)
+    ratio[[0, -1]] = 1.0
+    return 2.0 * np.sin(CUBIC_ROOM / 4) * np.maximum(1.0, ratio / EVEN_PACE) ** PACE_POWER
+
+
+def _cubic_knots(t, z, quintic, cubic, arcs):
+    """The knots that take the cubic's data (the module docstring's minimisation), and the :class:`Tolerance`
+    of every piece, measured on the pieces' :class:`PieceArcs` ``arcs``.
+
+    Only the knots of the pieces whose quintic exceeds its tolerance and their neighbours take part,
     with the pieces touching them; every other knot keeps the quintic, whose pieces there cost nothing (a
     piece between a neighbour taking the cubic and such a knot is not costed here: the check after the
     solve catches it). The knots taking part form runs; consecutive runs are joined by a zero cost, which
@@ -475,23 +537,22 @@ def _cubic_knots(t, z, quintic, cubic, arcs):
     measured for these pieces only."""
     n = len(t)
     (start_q, end_q), (start_c, end_c) = (arcs.ends(np.diff(t), v, a) for v, a in (quintic, cubic))
-    both_q = arcs.stray(start_q, end_q)
-    both_c = arcs.stray(start_c, end_c)
-    allowed = STRAY_SLACK * both_c
-    over = both_q > allowed
+    tolerance = Tolerance(arcs, STRAY_SLACK * arcs.stray(start_c, end_c), arcs.unit_samples(start_c, end_c),
+                          cubic_room(t, z))
+    both_q = tolerance.excess(start_q, end_q, slice(None))
+    over = both_q > 0.0
     if not over.any():
-        return np.zeros(n, dtype=bool), allowed
+        return np.zeros(n, dtype=bool), tolerance
     # the knots of the pieces over the tolerance, and their neighbours' pieces (which their labels change)
     near = np.zeros(n, dtype=bool)
     near[:-1] |= over
     near[1:] |= over
     pieces = np.flatnonzero(near[:-1] | near[1:])
     cost = np.zeros((len(pieces), 2, 2))
-    cost[:, 0, 0] = both_q[pieces] - allowed[pieces]
-    cost[:, 0, 1] = arcs.stray(start_q[..., pieces], end_c[..., pieces], pieces) - allowed[pieces]
-    cost[:, 1, 0] = arcs.stray(start_c[..., pieces], end_q[..., pieces], pieces) - allowed[pieces]
-    cost[:, 1, 1] = both_c[pieces] - allowed[pieces]
-    np.maximum(cost, 0.0, out=cost)
+    cost[:, 0, 0] = both_q[pieces]
+    cost[:, 0, 1] = tolerance.excess(start_q[..., pieces], end_c[..., pieces], pieces)
+    cost[:, 1, 0] = tolerance.excess(start_c[..., pieces], end_q[..., pieces], pieces)
+    cost[:, 1, 1] = 0.0  # the cubic's own pieces are within both tolerances
     # the knots these pieces join, in order; consecutive pieces share a knot, others are cut apart by a
     # piece of zero cost (whatever its labels)
     joins = np.zeros(n, dtype=bool)
@@ -506,7 +567,7 @@ def _cubic_knots(t, z, quintic, cubic, arcs):
     penalty[(knots == 0) | (knots == n - 1), 1] = np.inf  # the ends keep their own data
     out = np.zeros(n, dtype=bool)
     out[knots] = choose_labels(m, penalty).astype(bool)
-    return out, allowed
+    return out, tolerance
 
 
 def _chords(z):
@@ -546,7 +607,7 @@ def ambient_curve(points, times, start=(None, None), end=(None, None)):
     vq, aq = quintic.solve(given, vc, ac, ends)
     vq[0], aq[0], vq[-1], aq[-1] = v0, a0, v1, a1
     arcs = PieceArcs(z[:-1], z[1:])
-    cubic, allowed = _cubic_knots(t, z, (vq, aq), (vc, ac), arcs)
+    cubic, tolerance = _cubic_knots(t, z, (vq, aq), (vc, ac), arcs)
     v, a = vq, aq
     for _ in range(RECHECKS + 1):
         if not cubic.any():
@@ -555,8 +616,7 @@ def ambient_curve(points, times, start=(None, None), end=(None, None)):
                              ends)
         v[0], a[0], v[-1], a[-1] = v0, a0, v1, a1
         # the quintic knots moved with the solve: a piece now over its tolerance takes the cubic at both ends
-        stray = arcs.stray(*arcs.ends(np.diff(t), v, a))
-        over = np.flatnonzero(stray > allowed * (1 + 1e-9))
+        over = tolerance.over(t, v, a)
         grown = cubic.copy()
         grown[over], grown[over + 1] = True, True
         grown[[0, -1]] = False
