@@ -36,8 +36,8 @@ from walks import (
 )
 
 PER_SEGMENT = 64
-#: the floor of the issue's acceptance: median ratio, worst ratio or absolute excess, peak |ω| ratio
-MEDIAN, WORST, EXCESS, OMEGA = 1.1, 1.75, np.radians(3.0), 2.0
+#: the bounds: median ratio, worst ratio or absolute excess, peak |ω| ratio
+MEDIAN, WORST, EXCESS, OMEGA = 1.1, 1.5, np.radians(3.0), 2.0
 
 
 def _sampled(t, per=PER_SEGMENT):
@@ -181,13 +181,15 @@ def test_few_smooth_waypoints_get_no_extra_knots():
 
 # --------------------------------------------------------------------------- a roll–pitch–roll wrist
 def test_roll_pitch_roll_wrist_keeps_away_from_its_singularity():
-    """Random taught sets whose waypoints and geodesics keep the middle joint of an x–y–x wrist ≥ 15° from
+    """300 random taught sets whose waypoints and geodesics keep the middle joint of an x–y–x wrist ≥ 15° from
     its singularity (closed form, walks.proper_euler_middle_distance): the timed path at chord-length and
-    uniform times comes no closer to it than RotationSpline's on the same times less 4.5° (the goal is 2°;
-    measured over 150 sets: median difference 0°, worst −4.2°, 5 sets beyond −2°)."""
+    uniform times comes no closer to it than RotationSpline's on the same times less 2°, but on one set,
+    which comes 2.08° closer in its first piece: there the path rests at the first waypoint and
+    RotationSpline does not, and the cubic's resting end piece (what the construction takes there) is itself
+    2.08° closer."""
     rng = np.random.default_rng(11)
     closer = []
-    while len(closer) < 150:
+    while len(closer) < 300:
         n = int(rng.integers(4, 11))
         q = coarse_walk(rng, n, 5.0, 90.0)
         rot = Rotation.from_quat(q, scalar_first=True)
@@ -201,7 +203,7 @@ def test_roll_pitch_roll_wrist_keeps_away_from_its_singularity():
                       - proper_euler_middle_distance(ours).min())
     closer = np.degrees(closer)
     assert np.median(closer) <= 0.5
-    assert closer.max() <= 4.5, closer.max()
+    assert np.sum(closer > 2.0) <= 1 and closer.max() <= 2.1, np.sort(closer)[-3:]
 
 
 # --------------------------------------------------------------------------- the ambient curve's parts

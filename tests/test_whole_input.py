@@ -690,7 +690,7 @@ def test_coarse_paths_stay_with_their_waypoints_like_rotation_spline():
         ref, ref_speed = rotation_spline_samples(q, t)
         mine, theirs = polygon_stray(ours.q, q), polygon_stray(ref, q)
         ratios.append(mine / max(theirs, 1e-12))
-        worst.append(mine <= max(1.75 * theirs, theirs + np.radians(3.0)))
+        worst.append(mine <= max(1.5 * theirs, theirs + np.radians(3.0)))
         assert np.linalg.norm(ours.omega, axis=1).max() <= 2.0 * ref_speed
     assert np.median(ratios) <= 1.1
     assert all(worst)
