@@ -6,7 +6,8 @@ stray of a path is the largest rotation angle of any of its samples (64 per segm
 the geodesic polygon of the waypoints (``tests/walks.polygon_stray``); RotationSpline is sampled at the same
 times. Peak |ω| of both comes from central differences of the sampled rotations. Untimed plans are compared
 with RotationSpline at chord-length times, and their duration with stopping at every waypoint along the
-geodesics (the sum of each step's own trapezoid time, the stop-and-go floor). On a roll–pitch–roll wrist
+geodesics (the sum of each step's own optimal rest-to-rest time under the same limits, the jerk limit the
+control rate implies included: the stop-and-go motion; and, as the floor below it, bang-bang). On a roll–pitch–roll wrist
 (x–y–x, base and tool at the identity) the taught sets keep the middle joint ≥ 15° from its singularity at
 the waypoints and along the geodesics; the table gives how much closer trajgen's path comes than
 RotationSpline's. ``python bench/coarse_bench.py`` prints the section.
@@ -25,6 +26,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))  # the sh
 
 import trajgen
 from trajgen.geometry import quaternion as quat
+from trajgen.planning.double_s import double_s_duration
 from trajgen.planning.timing import Limits, trapezoid_lower_bound
 
 from walks import (
@@ -64,15 +66,22 @@ def timed_rows(count=TIMED, seed=0):
 
 
 def untimed_rows(count=UNTIMED, seed=1):
-    """Per walk planned from LIMITS: stray, RotationSpline's at chord-length times, duration ÷ stop-and-go."""
+    """Per walk planned from LIMITS: stray, RotationSpline's at chord-length times, duration ÷ stop-and-go
+    under the same limits, ÷ bang-bang stop-and-go, and whether the plan stops at every waypoint."""
     rows = []
     for q, t, _ in coarse_cases(np.random.default_rng(seed), count, kinds=("chord",)):
         traj = trajgen.plan(q, None, rate=200, max_angular_velocity=LIMITS.max_angular_velocity,
                             max_angular_acceleration=LIMITS.max_angular_acceleration)
         theirs = polygon_stray(RotationSpline(t, Rotation.from_quat(q, scalar_first=True))(_samples(t))
                                .as_quat(scalar_first=True), q)
-        stop_and_go = sum(trapezoid_lower_bound(a, LIMITS) for a in rotation_steps(q))
-        rows.append((polygon_stray(traj.q, q), theirs, traj.info["timing"]["duration"] / stop_and_go))
+        timing = traj.info["timing"]
+        jerk = timing["implied_limits"]["max_angular_jerk"]
+        steps = rotation_steps(q)
+        stop_and_go = sum(double_s_duration(a, LIMITS.max_angular_velocity, LIMITS.max_angular_acceleration, jerk)
+                          for a in steps)
+        bang_bang = sum(trapezoid_lower_bound(a, LIMITS) for a in steps)
+        rows.append((polygon_stray(traj.q, q), theirs, timing["duration"] / stop_and_go, timing["duration"] / bang_bang,
+                     bool(timing["stops"])))
     return rows
 
 
@@ -126,13 +135,15 @@ def section(timed=TIMED, untimed=UNTIMED, wrist=WRIST) -> str:
                      f"{len(un)} | | |")
     lines.append("")
     if untimed:
-        lines.append(f"- Untimed plans: duration ÷ stopping at every waypoint along the geodesics: "
-                     f"{_span(un[:, 2], '{:.3f}')} (≤ 1 means faster than stop-and-go).")
+        lines.append(f"- Untimed plans: duration ÷ stopping at every waypoint along the geodesics under the same "
+                     f"limits: {_span(un[:, 2], '{:.6f}')} ({int(np.sum(un[:, 2] > 1 + 1e-9))} slower; "
+                     f"{int(un[:, 4].sum())} of {len(un)} stop at every waypoint, that being faster than their "
+                     f"smooth path); ÷ bang-bang stop-and-go (no jerk limit): {_span(un[:, 3], '{:.3f}')}.")
     if wrist:
         closer = wrist_rows(wrist)
         lines.append(f"- Roll–pitch–roll wrist, {wrist} taught sets kept ≥ 15° from the singularity: trajgen's path "
                      f"comes closer to it than RotationSpline's by {_span(closer, '{:.1f}°')}; "
-                     f"{int(np.sum(closer > 2.0))} sets beyond the 2° target.")
+                     f"{int(np.sum(closer > 2.0))} of {wrist} sets beyond the 2° target.")
     build = np.array([r[5] for r in rows])
     lines += [f"- Construction per walk: median {1e3 * np.median(build):.1f} ms.", ""]
     return "\n".join(lines)

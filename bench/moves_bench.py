@@ -16,8 +16,9 @@ Every input here is drawn at random (seeded), none chosen:
    what the implied jerk limit costs against the bang-bang optimum.
 6. **Coarse waypoints** (``tests/walks.py`` ``coarse_walk``: 4–16 waypoints, 5–140° steps), untimed: the
    duration ÷ stopping at every waypoint along the geodesics (each step the optimal rest-to-rest move with the
-   same limits), with the path's length ÷ the polygon's and the bang-bang optimum on the path ÷ stop-and-go
-   to tell the path's share from the timing's.
+   same limits: the jerk limit given, or the one the control rate implies), how many plans stop at every
+   waypoint because that is faster than their smooth path, and, for the smooth path, its length ÷ the
+   polygon's and the bang-bang optimum on it ÷ stop-and-go, to tell the path's share from the timing's.
 
 Run alone: ``python bench/moves_bench.py [--quick]`` (needs ruckig from the ``bench`` extra).
 """
@@ -212,18 +213,22 @@ def stop_and_go(n):
     rng = np.random.default_rng(6)
     out = {}
     for jerk in (None, 40.0):
-        ratios, lengths, shape = [], [], []
+        ratios, stops, lengths, shape = [], [], [], []
         for _ in range(n["coarse"]):
             q = coarse_walk(rng, int(rng.integers(4, 17)))
             traj = plan(q, None, rate=500, max_angular_velocity=2.0, max_angular_acceleration=5.0, max_angular_jerk=jerk)
-            steps = rotation_steps(q)
-            floor = sum(trapezoid_duration(x, 2.0, 5.0) if jerk is None else double_s_duration(x, 2.0, 5.0, jerk)
-                        for x in steps)
             timing = traj.info["timing"]
-            ratios.append(traj.info["duration"] / floor)
-            lengths.append(sum(p["path_angle"] for p in timing["pieces"]) / steps.sum())
-            shape.append(timing["time_optimal"] / sum(trapezoid_duration(x, 2.0, 5.0) for x in steps))
-        out[jerk] = (np.array(ratios), np.array(lengths), np.array(shape))
+            limit = jerk if jerk is not None else timing["implied_limits"]["max_angular_jerk"]
+            steps = rotation_steps(q)
+            ratios.append(traj.info["duration"] / sum(double_s_duration(x, 2.0, 5.0, limit) for x in steps))
+            stops.append(bool(timing["stops"]))
+            # the smooth path's share: its length and its bang-bang optimum (the pieces the plan compared)
+            smooth = [p for p in timing["pieces"] if p["waypoints"][1] > p["waypoints"][0] + 1]
+            if smooth:
+                lengths.append(sum(p["path_angle"] for p in smooth) / steps.sum())
+                shape.append(sum(p["time_optimal"] for p in smooth)
+                             / sum(trapezoid_duration(x, 2.0, 5.0) for x in steps))
+        out[jerk] = (np.array(ratios), np.array(stops), np.array(lengths), np.array(shape))
     return out
 
 
@@ -237,12 +242,11 @@ def section(quick=False) -> str:
     alpha, cost = alpha_steps(n)
     coarse = stop_and_go(n)
     coarse_rows = []
-    for jerk, (r, length, shape) in coarse.items():
-        worst = int(np.argmax(r))
+    for jerk, (r, stops, length, shape) in coarse.items():
         coarse_rows.append(
-            f"| {'none (ω 2, α 5)' if jerk is None else f'{jerk:g} (ω 2, α 5)'} | {len(r)} | {np.median(r):.3f} | "
-            f"{r.max():.3f} | {int((r > 1).sum())} | {np.median(length):.3f} (worst case {length[worst]:.3f}) | "
-            f"{np.median(shape):.3f} (worst case {shape[worst]:.3f}) |")
+            f"| {'implied by 500 Hz (ω 2, α 5)' if jerk is None else f'{jerk:g} (ω 2, α 5)'} | {len(r)} | "
+            f"{np.median(r):.3f} | {r.max():.6f} | {int((r > 1 + 1e-9).sum())} | {int(stops.sum())} | "
+            f"{np.median(length):.3f} (max {length.max():.3f}) | {np.median(shape):.3f} (max {shape.max():.3f}) |")
     return "\n".join([
         "## Timing from limits over random inputs", "",
         "Single moves: two waypoints, angle log-uniform 1e-4 rad–179°, limits log-uniform (ω 0.03–10 rad/s, "
@@ -261,11 +265,14 @@ def section(quick=False) -> str:
         "",
         "| control rate | median | 90th percentile | worst |", "|---|---|---|---|", *cost, "",
         "Coarse waypoints (4–16, steps 5–140°), untimed, against stopping at every waypoint along the geodesics "
-        "(each step the optimal rest-to-rest move with the same limits). The path's length ÷ the polygon's and "
-        "the bang-bang optimum on the path ÷ stop-and-go (bang-bang too) show the path's share: where the "
-        "latter is above 1, no timing of that path can beat stop-and-go.", "",
-        "| jerk limit | walks | median ÷ stop-and-go | worst | slower than stop-and-go | path length ÷ polygon, "
-        "median | bang-bang on the path ÷ stop-and-go, median |", "|---|---|---|---|---|---|---|", *coarse_rows, ""])
+        "(each step the optimal rest-to-rest move with the same limits, the jerk limit included). A plan whose "
+        "smooth path would take longer stops at every waypoint instead (`info['timing']['stops']`). For the "
+        "smooth paths, their length ÷ the polygon's and the bang-bang optimum on them ÷ stop-and-go (bang-bang "
+        "too) show the path's share: where the latter is above 1, no timing of that path can beat stop-and-go.",
+        "",
+        "| jerk limit | walks | median ÷ stop-and-go | worst | slower than stop-and-go | stop at every waypoint "
+        "| smooth path's length ÷ polygon, median | its bang-bang optimum ÷ stop-and-go, median |",
+        "|---|---|---|---|---|---|---|---|", *coarse_rows, ""])
 
 
 if __name__ == "__main__":
