@@ -180,14 +180,13 @@ def _stop_and_go_floor(q, lo, hi, limits):
 
 
 def _stops_that_pay(q, motion, piece_infos, limits, wrist, method, cache):
-    """The interior waypoints of the rest-to-rest pieces of ``motion`` that stopping at every waypoint along
-    the geodesics would take through faster, and the stop-and-go pieces' durations there.
+    """The interior waypoints of the rest-to-rest pieces of ``motion`` where stopping at every waypoint along
+    the geodesics is faster than the piece, and the durations compared.
 
-    A smooth piece through waypoints lo … hi is kept unless its (enforced) duration exceeds the stop-and-go
-    floor of those steps (:func:`_stop_and_go_floor`); only then are the steps timed (with the wrist's
-    limits, when given, into ``cache``), and they replace the piece where they are faster and the wrist
-    reaches every geodesic. Returns (stops, {(lo, hi):
-    (smooth duration, stop-and-go duration)}) for the pieces compared."""
+    A smooth piece through waypoints lo … hi is kept unless its duration (enforced on the samples) exceeds
+    the stop-and-go floor of those steps (:func:`_stop_and_go_floor`); only then are the steps timed (with
+    the wrist's limits, when given, into ``cache``), and they replace the piece where they are faster and the
+    wrist reaches every geodesic. Returns (stops, {(lo, hi): (smooth duration, stop-and-go duration)})."""
     done = motion.pieces if isinstance(motion, MotionChain) else [motion]
     stops, compared = [], {}
     for piece, info in zip(done, piece_infos, strict=True):
@@ -525,7 +524,8 @@ def _timing_report(q, spline, holds, limits, piece_infos, index, dwells=None):
     """Duration against the bounds for the waypoints' own rotation angles (plus the holds) and the optimum.
 
     Each rest-to-rest stretch is bounded by its own total angle: the stretches between ``dwells`` ({waypoint:
-    seconds}) when given (a stop the plan chose does not lower the bound), else the pieces themselves."""
+    seconds}) when given (a stop the plan chose leaves the bound of any motion through the waypoints as it
+    is), else the pieces themselves."""
     angles = quat.rotation_angle(q[:-1], q[1:])
     held = float(sum(holds))
     if dwells is None:
