@@ -420,11 +420,13 @@ class PieceArcs:
     def stray(self, start, end, pieces=slice(None)):
         """:func:`piece_stray` of the ``pieces`` (indices or a slice), with the :meth:`ends` parts of the
         samples at their starts and ends (already taken at those pieces)."""
-        x = self.base[..., pieces] + start + end  # (M, m+1, S)
+        return self.stray_of(self.unit_samples(start, end, pieces), pieces)
+
+    def stray_of(self, x, pieces=slice(None)):
+        """:func:`piece_stray` of the ``pieces`` from their unit samples ``x`` (M, m+1, S)."""
         z0, e, cos, sin = self.z0[:, pieces], self.e[:, pieces], self.cos[pieces], self.sin[pieces]
-        size = np.sqrt(np.einsum("mds,mds->ms", x, x))
-        ca = np.einsum("mds,ds->ms", x, z0) / size
-        ce = np.einsum("mds,ds->ms", x, e) / size
+        ca = np.einsum("mds,ds->ms", x, z0)
+        ce = np.einsum("mds,ds->ms", x, e)
         inside = (ce >= 0) & (ca * sin >= ce * cos)
         near = np.where(inside, np.sqrt(ca * ca + ce * ce), np.maximum(ca, ca * cos + ce * sin))
         return np.sqrt(np.maximum(0.0, 2.0 - 2.0 * near.min(axis=0)))
@@ -500,8 +502,9 @@ class Tolerance:
 
     def excess(self, start, end, pieces):
         """Per piece of ``pieces``, the stray beyond its allowance plus the distance beyond its room."""
-        stray = self.arcs.stray(start, end, pieces) - self.allowed[pieces]
-        x = self.arcs.unit_samples(start, end, pieces) - self.reference[..., pieces]
+        x = self.arcs.unit_samples(start, end, pieces)
+        stray = self.arcs.stray_of(x, pieces) - self.allowed[pieces]
+        x -= self.reference[..., pieces]
         apart = np.sqrt(np.einsum("mds,mds->ms", x, x)).max(axis=0) - self.room[pieces]
         return np.maximum(stray, 0.0) + np.maximum(apart, 0.0)
 
@@ -537,8 +540,8 @@ def _cubic_knots(t, z, quintic, cubic, arcs):
     measured for these pieces only."""
     n = len(t)
     (start_q, end_q), (start_c, end_c) = (arcs.ends(np.diff(t), v, a) for v, a in (quintic, cubic))
-    tolerance = Tolerance(arcs, STRAY_SLACK * arcs.stray(start_c, end_c), arcs.unit_samples(start_c, end_c),
-                          cubic_room(t, z))
+    reference = arcs.unit_samples(start_c, end_c)
+    tolerance = Tolerance(arcs, STRAY_SLACK * arcs.stray_of(reference), reference, cubic_room(t, z))
     both_q = tolerance.excess(start_q, end_q, slice(None))
     over = both_q > 0.0
     if not over.any():
