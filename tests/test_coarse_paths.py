@@ -119,6 +119,29 @@ def test_untimed_coarse_plans_are_no_slower_than_stop_and_go():
     assert stopped >= 10  # the comparison is exercised: short walks under a high jerk limit often stop
 
 
+def test_stop_and_go_with_a_wrist_keeps_its_joint_limits():
+    """With the shipped wrist (joint speed, acceleration and jerk limits), coarse walks whose plan stops at
+    every waypoint (stopping being faster than the smooth path under the joint limits) keep every joint and
+    tool limit on every sample, follow the polygon itself and rest at each stop, joints included."""
+    wrist = trajgen.load_wrist()
+    rng = np.random.default_rng(3)
+    stopped = 0
+    for case in range(5):
+        q = coarse_walk(rng, int(rng.integers(3, 6)), 5.0, 40.0)
+        traj = trajgen.plan(q, rate=200.0, max_angular_velocity=3.0, max_angular_acceleration=30.0, wrist=wrist)
+        for x, limit in ((traj.joint_velocity, wrist.max_joint_velocity),
+                         (traj.joint_acceleration, wrist.max_joint_acceleration)):
+            assert np.all(np.abs(x) <= np.asarray(limit) * (1 + 1e-12)), case
+        assert np.linalg.norm(traj.omega, axis=1).max() <= 3.0 * (1 + 1e-12)
+        stops = traj.info["timing"]["stops"]
+        if stops:
+            stopped += 1
+            assert polygon_stray(traj.q, q) <= 1e-7, case
+            at = np.asarray(traj.info["waypoint_times"])[stops] - traj.info["start_time"]
+            assert np.abs(traj.spline.spline.derivatives(at, 1)[1]).max() <= 1e-12, case
+    assert stopped >= 2
+
+
 def test_two_waypoints_give_the_geodesic():
     """Every sample lies in the plane of the two waypoints (its residual from their span, least squares) and
     between them."""
