@@ -24,18 +24,20 @@ from trajgen.splines import ambient_curve as ac
 from trajgen.splines import hermite_spline
 from trajgen.splines.hermite_spline import JERK_TOL, ambient_spline, normalised_jet, spherical_spline
 
+from jerk_optimum import optimal_duration
 from walks import (
     coarse_cases,
     coarse_walk,
     polygon_stray,
     proper_euler_middle_distance,
+    rotation_steps,
     waypoint_times,
     world_rate_by_differences,
 )
 
 PER_SEGMENT = 64
-#: the floor of the issue's acceptance: median ratio, worst ratio or absolute excess, peak |ω| ratio
-MEDIAN, WORST, EXCESS, OMEGA = 1.1, 1.75, np.radians(3.0), 2.0
+#: the bounds: median ratio, worst ratio or absolute excess, peak |ω| ratio
+MEDIAN, WORST, EXCESS, OMEGA = 1.1, 1.5, np.radians(3.0), 2.0
 
 
 def _sampled(t, per=PER_SEGMENT):
@@ -83,6 +85,61 @@ def test_untimed_coarse_plans_follow_the_same_geometry():
         ours = polygon_stray(traj.q, q)
         assert ours <= max(WORST * theirs, theirs + EXCESS), (np.degrees(ours), np.degrees(theirs))
         assert np.linalg.norm(traj.omega, axis=1).max() <= 2.0 * (1 + 1e-9)
+
+
+def test_untimed_coarse_plans_are_no_slower_than_stop_and_go():
+    """Plans from limits on 150 coarse walks (3–6 waypoints, random limits, half with a jerk limit, half with
+    the one the control rate implies, as reported): no longer than stopping at every waypoint along the
+    geodesics, each step the optimal rest-to-rest move (tests/jerk_optimum, its own derivation) under the same
+    limits, up to the rounding margin the limits' re-check on the samples adds (< 1e-12 · 16^rounds); every
+    limit on every sample; at rest at both ends and at every stop the plan reports; every waypoint at its
+    reported time; and where it stops, on the polygon itself."""
+    rng = np.random.default_rng(17)
+    stopped = 0
+    for case in range(150):
+        q = coarse_walk(rng, int(rng.integers(3, 7)))
+        v, a = rng.uniform(0.5, 3.0), rng.uniform(2.0, 10.0)
+        j = rng.uniform(10.0, 100.0) if case % 2 else None
+        traj = trajgen.plan(q, rate=100.0, max_angular_velocity=v, max_angular_acceleration=a, max_angular_jerk=j)
+        timing = traj.info["timing"]
+        jerk = j if j is not None else timing["implied_limits"]["max_angular_jerk"]
+        floor = sum(optimal_duration(s, v, a, jerk) for s in rotation_steps(q))
+        assert traj.info["duration"] <= floor * (1 + 1e-8), (case, traj.info["duration"] / floor)
+        for x, limit in ((traj.omega, v), (traj.alpha, a), (traj.jerk, jerk)):
+            assert np.linalg.norm(x, axis=1).max() <= limit * (1 + 1e-12), case
+        at = np.asarray(traj.info["waypoint_times"])
+        assert quat.rotation_angle(traj.spline.quaternions(at, exact=True), q).max() <= 1e-9, case
+        rest = traj.spline.spline.derivatives(np.array([0.0, *(at[timing["stops"]] - at[0]), traj.spline.duration]), 1)[1]
+        assert np.abs(rest).max() <= 1e-12 * max(v, 1.0), case
+        if timing["stops"]:
+            stopped += 1
+            assert timing["stops"] == list(range(1, len(q) - 1))
+            # on the polygon, to the resolution of the stray's arccos near 1 (2√(2ε) ≈ 4e-8 rad)
+            assert polygon_stray(traj.q, q) <= 1e-7, case
+    assert stopped >= 10  # the comparison is exercised: short walks under a high jerk limit often stop
+
+
+def test_stop_and_go_with_a_wrist_keeps_its_joint_limits():
+    """With the shipped wrist (joint speed, acceleration and jerk limits), coarse walks whose plan stops at
+    every waypoint (stopping being faster than the smooth path under the joint limits) keep every joint and
+    tool limit on every sample, follow the polygon itself and rest at each stop, joints included."""
+    wrist = trajgen.load_wrist()
+    rng = np.random.default_rng(3)
+    stopped = 0
+    for case in range(5):
+        q = coarse_walk(rng, int(rng.integers(3, 6)), 5.0, 40.0)
+        traj = trajgen.plan(q, rate=200.0, max_angular_velocity=3.0, max_angular_acceleration=30.0, wrist=wrist)
+        for x, limit in ((traj.joint_velocity, wrist.max_joint_velocity),
+                         (traj.joint_acceleration, wrist.max_joint_acceleration)):
+            assert np.all(np.abs(x) <= np.asarray(limit) * (1 + 1e-12)), case
+        assert np.linalg.norm(traj.omega, axis=1).max() <= 3.0 * (1 + 1e-12)
+        stops = traj.info["timing"]["stops"]
+        if stops:
+            stopped += 1
+            assert polygon_stray(traj.q, q) <= 1e-7, case
+            at = np.asarray(traj.info["waypoint_times"])[stops] - traj.info["start_time"]
+            assert np.abs(traj.spline.spline.derivatives(at, 1)[1]).max() <= 1e-12, case
+    assert stopped >= 2
 
 
 def test_two_waypoints_give_the_geodesic():
@@ -147,13 +204,15 @@ def test_few_smooth_waypoints_get_no_extra_knots():
 
 # --------------------------------------------------------------------------- a roll–pitch–roll wrist
 def test_roll_pitch_roll_wrist_keeps_away_from_its_singularity():
-    """Random taught sets whose waypoints and geodesics keep the middle joint of an x–y–x wrist ≥ 15° from
+    """300 random taught sets whose waypoints and geodesics keep the middle joint of an x–y–x wrist ≥ 15° from
     its singularity (closed form, walks.proper_euler_middle_distance): the timed path at chord-length and
-    uniform times comes no closer to it than RotationSpline's on the same times less 4.5° (the goal is 2°;
-    measured over 150 sets: median difference 0°, worst −4.2°, 5 sets beyond −2°)."""
+    uniform times comes no closer to it than RotationSpline's on the same times less 2°, but on one set,
+    which comes 2.08° closer in its first piece: there the path rests at the first waypoint and
+    RotationSpline does not, and the cubic's resting end piece (what the construction takes there) is itself
+    2.08° closer."""
     rng = np.random.default_rng(11)
     closer = []
-    while len(closer) < 150:
+    while len(closer) < 300:
         n = int(rng.integers(4, 11))
         q = coarse_walk(rng, n, 5.0, 90.0)
         rot = Rotation.from_quat(q, scalar_first=True)
@@ -167,7 +226,7 @@ def test_roll_pitch_roll_wrist_keeps_away_from_its_singularity():
                       - proper_euler_middle_distance(ours).min())
     closer = np.degrees(closer)
     assert np.median(closer) <= 0.5
-    assert closer.max() <= 4.5, closer.max()
+    assert np.sum(closer > 2.0) <= 1 and closer.max() <= 2.1, np.sort(closer)[-3:]
 
 
 # --------------------------------------------------------------------------- the ambient curve's parts
