@@ -34,22 +34,36 @@ The two constructions
 The local choice
 ----------------
 Each interior knot takes Q's or C's data, l_i ∈ {Q, C}; a piece's shape depends on the labels of its two
-ends only. For every piece and each of the four label pairs the **stray** s_i(l_i, l_{i+1}) is measured:
-the largest chordal distance of p/|p| (at t = ¼, ½, ¾ of the piece) from the piece's geodesic arc z_i z_{i+1}
-(from the arc's nearest point when the projection falls on it, else from the nearer end; chordal
-2 sin(d/2), no trigonometry). The labels minimise
+ends only. For every piece and each of the four label pairs two things are measured at t = ¼, ½, ¾ of the
+piece: the **stray** s_i(l_i, l_{i+1}), the largest chordal distance of p/|p| from the piece's geodesic arc
+z_i z_{i+1} (from the arc's nearest point when the projection falls on it, else from the nearer end; chordal
+2 sin(d/2), no trigonometry), and the **distance from the cubic**, d_i(l_i, l_{i+1}), the largest chordal
+distance of p/|p| from C's own p/|p| at the same instants. The labels minimise
 
-.. math::  \sum_i \max\bigl(0,\ s_i(l_i, l_{i+1}) − σ\, s_i(C, C)\bigr) + κ \sum_i [l_i = C]\, c_i,
+.. math::  \sum_i \max\bigl(0,\ s_i − σ\, s_i(C, C)\bigr) + \max\bigl(0,\ d_i − ρ_i\bigr)
+           + κ \sum_i [l_i = C]\, c_i,
 
-with σ = ``STRAY_SLACK`` = 1.4 the stray tolerated beyond the cubic's and κ = ``CUBIC_PENALTY`` = 0.003
-times the knot's mean chord c_i: the quintic everywhere its pieces stray at most 1.4× the cubic's, and
-the cubic on as few knots as make them so. A chain of two-state costs is minimised exactly in O(N)
-(dynamic programming, here as a min-plus prefix scan, :func:`choose_labels`). Smooth data: no piece comes
-near the tolerance, so all of p is Q. Then p is solved once more with the C knots *given* (their data
-are the cubic's) and the Q knots free: between cubic knots the quintic is C⁴ again, clamped to the cubic's
-data, so the change of construction makes no jerk spike at a Q knot. That solve moves the Q knots' data,
-so every piece is checked again with the solved data; one now over its tolerance takes the cubic at both
-ends and p is solved again (``RECHECKS`` rounds; the cubic knots only grow).
+with σ = ``STRAY_SLACK`` = 1.4 the stray tolerated beyond the cubic's, ρ_i the room the piece has to leave
+the cubic's curve (``cubic_room``) and κ = ``CUBIC_PENALTY`` = 0.003 times the knot's mean chord c_i: the
+quintic everywhere its pieces stay within both, and the cubic on as few knots as make them so.
+
+The room is ρ = ``CUBIC_ROOM`` = 1.5° of rotation (chordal 2 sin(ρ/4) on S³) where the piece and the two
+pieces each side of it pass their chords at an even pace (chord ÷ duration within ``EVEN_PACE`` = 1.2 of
+each other, as taught poses timed by their angles are), and at the two end pieces; it grows as
+(r / EVEN_PACE)⁸ with the ratio r of those speeds beyond. Between taught poses the quintic then adds at most
+a degree and a half to the cubic's path, which is what keeps a wrist's joints where the cubic (and a
+RotationSpline on the same times) keeps them: an angle of the path moves by at most the rotation between two
+paths. Where the pace jumps (a recording's bursts between long steps) the quintic's lower acceleration is
+what the data need, and only the relative stray bound applies. A chain of two-state costs is minimised
+exactly in O(N) (dynamic programming, here as a min-plus prefix scan, :func:`choose_labels`). Smooth data:
+Q and C agree to far less than the room and no piece comes near the stray tolerance, so all of p is Q.
+Then p is solved once more with the C knots *given* (their data are the cubic's) and the Q knots free:
+between cubic knots the quintic is C⁴ again, clamped to the cubic's data, so the change of construction
+makes no jerk spike at a Q knot. That solve moves the Q knots' data, so every piece is checked again with
+the solved data; one now over its tolerance takes the cubic at both ends and p is solved again
+(``RECHECKS`` rounds; the cubic knots only grow). A given knot decouples the system, so that solve takes
+only the stretches between given knots that the new cubic knots cut (``QuinticRows.resolve``); the others
+keep their solution.
 
 Ends
 ----
@@ -77,6 +91,14 @@ from scipy.linalg import get_lapack_funcs, solve_banded
 
 #: stray of a piece tolerated beyond the cubic's before a knot takes the cubic's data
 STRAY_SLACK = 1.4
+#: on a piece at an even pace, how far (rotation angle, rad) p/|p| may leave the cubic's curve ...
+CUBIC_ROOM = np.radians(1.5)
+#: ... where the chord speeds of the piece and of PACE_REACH pieces each side are within EVEN_PACE of each
+#: other; beyond, the room grows with the ratio to the power PACE_POWER (the quintic's lower acceleration is
+#: what a change of pace needs)
+EVEN_PACE = 1.2
+PACE_POWER = 8
+PACE_REACH = 2
 #: rounds of re-checking the pieces after the solve with the cubic knots given
 RECHECKS = 1
 #: cost of a cubic knot, in units of its mean chord (so the quintic is kept on ties)
@@ -122,6 +144,17 @@ class AmbientCurve:
     def derivative(self, nu=1) -> PPoly:
         return self.ppoly.derivative(nu)
 
+    def pieces_ppoly(self, pieces) -> PPoly:
+        """The ``pieces`` (sorted indices, no repeats) as a ``PPoly`` whose other intervals are zero: at a
+        time in one of them it evaluates as :attr:`ppoly` does (the same coefficients to rounding, break
+        point and offset t − t_i), for a fraction of the work when few pieces are wanted."""
+        starts, ends = self.t[pieces], self.t[pieces + 1]
+        breaks = np.union1d(starts, ends)  # each wanted piece an interval, a gap between two apart
+        c = np.zeros((6, len(breaks) - 1, self.z.shape[1]))
+        c[:, np.searchsorted(breaks, starts)] = power_coefficients(self.t, self.z, self.velocity, self.acceleration,
+                                                                   pieces)
+        return PPoly(c, breaks)
+
     def third_derivatives(self):
         """p⃛ at the start (right limit) and at the end (left limit) of every piece, (S, m+1) each:
         the rows s = 0 and s = 1 of M⁻¹'s third derivative, over h³."""
@@ -133,21 +166,25 @@ class AmbientCurve:
         return start, end
 
 
-def _piece_data(t, z, v, a):
-    """(6, S, m+1): P₀, hV₀, h²A₀, P₁, hV₁, h²A₁ of every piece (s-derivatives)."""
-    h = np.diff(t)[:, None]
+def _piece_data(t, z, v, a, pieces=slice(None)):
+    """(6, S, m+1): P₀, hV₀, h²A₀, P₁, hV₁, h²A₁ of every piece (s-derivatives), or of the ``pieces`` listed,
+    and the durations h (S,)."""
+    lo, hi = (slice(0, -1), slice(1, None)) if isinstance(pieces, slice) else (pieces, pieces + 1)
+    duration = t[hi] - t[lo]
+    h = duration[:, None]
     hh = h * h
-    return np.stack([z[:-1], h * v[:-1], hh * a[:-1], z[1:], h * v[1:], hh * a[1:]])
+    return np.stack([z[lo], h * v[lo], hh * a[lo], z[hi], h * v[hi], hh * a[hi]]), duration
 
 
-def power_coefficients(t, z, v, a):
-    """``PPoly`` coefficients (6, S, m+1), highest power first, of the quintic Hermite pieces (as sums of
-    whole arrays: a matrix product this narrow is not worth the threads BLAS would start for it)."""
-    data = _piece_data(t, z, v, a)
+def power_coefficients(t, z, v, a, pieces=slice(None)):
+    """``PPoly`` coefficients (6, S, m+1), highest power first, of the quintic Hermite pieces (all, or the
+    ``pieces`` listed; as sums of whole arrays: a matrix product this narrow is not worth the threads BLAS
+    would start for it)."""
+    data, h = _piece_data(t, z, v, a, pieces)
     c = np.zeros_like(data)
     for k, j in zip(*np.nonzero(HERMITE), strict=True):
         c[k] += HERMITE[k, j] * data[j]
-    c /= np.diff(t)[None, :, None] ** np.arange(6)[:, None, None]
+    c /= h[None, :, None] ** np.arange(6)[:, None, None]
     return c[::-1]
 
 
@@ -162,11 +199,15 @@ def _time_scale(t):
 
 
 def _scaled_rows(first, coef, rhs, inv):
-    """Rows with coefficients ``coef`` (E, 2w) on the (v, a) of the knots first … first + w − 1, in the
-    scaled unknowns and divided by their largest coefficient, and their right sides."""
+    """Rows with coefficients ``coef`` (E, 2w) on the (v, a) of the knots first … first + w − 1 (``first``
+    an index array or a slice), in the scaled unknowns and divided by their largest coefficient, and their
+    right sides."""
     width = coef.shape[1] // 2
-    knots = first[:, None] + np.arange(width)[None, :]
-    coef = coef * np.stack([inv[0][knots], inv[1][knots]], axis=2).reshape(len(first), 2 * width)
+    if isinstance(first, slice):  # consecutive knots: their windows as slices, not gathered
+        knots = [slice(first.start + k, first.stop + k) for k in range(width)]
+    else:
+        knots = [first + k for k in range(width)]
+    coef = coef * np.stack([x[k] for k in knots for x in inv], axis=1)  # per knot: v's scale, a's
     size = np.abs(coef).max(axis=1)
     return coef / size[:, None], rhs / size[:, None]
 
@@ -184,18 +225,20 @@ class QuinticRows:
         self.h = np.diff(self.t)
         self.scale = _time_scale(self.t)
         self.inv = (1.0 / self.scale, 1.0 / self.scale**2)
+        self._templates, self._ends = {}, {}  # the interior bands and eliminated ends, formed once
+        self._work = {}  # the bands the solves overwrite
         z, h, n = self.z, self.h, len(self.t)
-        i = np.arange(1, n - 1)
-        hl, hr = h[i - 1], h[i]
-        dl, dr = z[i] - z[i - 1], z[i + 1] - z[i]
+        hl, hr = h[:-1], h[1:]
+        dl, dr = z[1:-1] - z[:-2], z[2:] - z[1:-1]
         e3 = np.stack([-24 / hl**2, -3 / hl, 36 * (1 / hr**2 - 1 / hl**2), 9 * (1 / hl + 1 / hr), 24 / hr**2,
                        -3 / hr], 1)
         e4 = np.stack([-168 / hl**3, -24 / hl**2, -192 * (1 / hl**3 + 1 / hr**3), 36 * (1 / hl**2 - 1 / hr**2),
                        -168 / hr**3, 24 / hr**2], 1)
         # p⁗'s row on v_i and p‴'s on a_i: each has its largest entry there (192, 9), so the banded
         # elimination needs few row exchanges
-        self.fourth = _scaled_rows(i - 1, e4, -360 * (dl / hl[:, None] ** 4 + dr / hr[:, None] ** 4), self.inv)
-        self.third = _scaled_rows(i - 1, e3, 60 * (dr / hr[:, None] ** 3 - dl / hl[:, None] ** 3), self.inv)
+        first = slice(0, n - 2)  # the knots before the interior ones
+        self.fourth = _scaled_rows(first, e4, -360 * (dl / hl[:, None] ** 4 + dr / hr[:, None] ** 4), self.inv)
+        self.third = _scaled_rows(first, e3, 60 * (dr / hr[:, None] ** 3 - dl / hl[:, None] ** 3), self.inv)
 
     def _end_rows(self, side, kind):
         """The two rows of an end that is "natural" (p‴ = p⁗ = 0 there: rows of M⁻¹'s derivatives at s = 0
@@ -233,15 +276,9 @@ class QuinticRows:
             rows[r, 2 * (f - base): 2 * (f - base) + 6] = c
         return rows, np.concatenate([rhs, self.fourth[1][i], self.third[1][i]])
 
-    def solve(self, given, velocity, acceleration, ends=("given", "given")):
-        """:func:`quintic_knot_derivatives` on these knots.
-
-        A not-a-knot end's rows reach three knots past the end; from eight knots on they are eliminated
-        before the banded solve: p⁽⁵⁾ continuous at the two knots next to the end makes the three end
-        pieces one quintic, so the (v, a) of the three end knots are an affine function of those of the
-        fourth knot (a 6×6 solve of the end's rows), which is substituted into the fourth knot's rows. The
-        banded system keeps the interior's bandwidth 3, a quarter of the work of bandwidth 6."""
-        n, dim = self.z.shape
+    def _kinds(self, given, ends):
+        """The free knots and the kind of each end, after the fallbacks of :meth:`solve`."""
+        n = len(self.t)
         free = ~np.asarray(given, bool)
         kinds = list(ends)
         for side, near in ((0, [1, 2]), (1, [-2, -3])):
@@ -250,65 +287,161 @@ class QuinticRows:
             if kinds[side] == "natural" and n < 4:
                 raise ValueError("a free quintic end needs at least four knots")
         free[0], free[-1] = kinds[0] != "given", kinds[1] != "given"
+        return free, kinds
+
+    def _template(self, upper):
+        """A band in LAPACK's layout (``upper`` diagonals above and below, room for the pivots) and right
+        sides holding every interior knot's rows, each coefficient of them along one diagonal: formed once
+        per bandwidth, and only read (:meth:`_interior` gives a solve its copy)."""
+        if upper not in self._templates:
+            n, dim = self.z.shape
+            diagonal = 2 * upper  # A[r, c] at band[2 upper + r − c, c]
+            band = np.zeros((3 * upper + 1, 2 * n), order="F")
+            rhs = np.zeros((2 * n, dim), order="F")
+            for j in range(6 if n > 2 else 0):
+                band[diagonal + 2 - j, j: 2 * n - 5 + j: 2] = self.fourth[0][:, j]
+                band[diagonal + 3 - j, j: 2 * n - 5 + j: 2] = self.third[0][:, j]
+            rhs[2:-2:2], rhs[3:-2:2] = self.fourth[1], self.third[1]
+            self._templates[upper] = band, rhs
+        return self._templates[upper]
+
+    def _interior(self, upper):
+        """:meth:`_template` copied into a work band and right sides for a solve to overwrite (the rows of
+        its knots with other rows, then LAPACK's factors), kept between solves: memory mapped afresh for
+        every copy costs more than the copy."""
+        band, rhs = self._template(upper)
+        if upper not in self._work:
+            self._work[upper] = np.empty_like(band, order="F"), np.empty_like(rhs, order="F")
+        work_band, work_rhs = self._work[upper]
+        np.copyto(work_band, band)
+        np.copyto(work_rhs, rhs)
+        return work_band, work_rhs
+
+    def _eliminated_end(self, side):
+        """A not-a-knot end's three knots as an affine function of the fourth, own = shift + slope @ next in
+        the scaled unknowns (the 6×6 solve of :meth:`_end_block`), and the fourth knot's C⁴, C³ rows with
+        that substituted: (shift, slope, coefficients, right sides); formed once per side."""
+        if side not in self._ends:
+            dim = self.z.shape[1]
+            rows, right = self._end_block(side)
+            own, nxt = (slice(0, 6), slice(6, 8)) if side == 0 else (slice(2, 8), slice(0, 2))
+            x = np.linalg.solve(rows[:, own], np.concatenate([right, rows[:, nxt]], axis=1))
+            shift, slope = x[:, :dim], -x[:, dim:]
+            k = 2 if side == 0 else len(self.t) - 5  # the interior rows' index of the fourth knot
+            near = slice(4, 6) if side == 0 else slice(0, 2)  # own's rows nearest the neighbour
+            at = slice(0, 2) if side == 0 else slice(4, 6)  # the columns of that knot in its rows
+            coef = np.stack([self.fourth[0][k], self.third[0][k]])
+            rhs = np.stack([self.fourth[1][k], self.third[1][k]]) - coef[:, at] @ shift[near]
+            coef[:, 2:4] += coef[:, at] @ slope[near]
+            coef[:, at] = 0.0
+            self._ends[side] = shift, slope, coef, rhs
+        return self._ends[side]
+
+    def solve(self, given, velocity, acceleration, ends=("given", "given")):
+        """:func:`quintic_knot_derivatives` on these knots.
+
+        A not-a-knot end's rows reach three knots past the end; from eight knots on they are eliminated
+        before the banded solve: p⁽⁵⁾ continuous at the two knots next to the end makes the three end
+        pieces one quintic, so the (v, a) of the three end knots are an affine function of those of the
+        fourth knot (a 6×6 solve of the end's rows), which is substituted into the fourth knot's rows. The
+        banded system keeps the interior's bandwidth 3, a quarter of the work of bandwidth 6."""
+        n = len(self.t)
+        free, kinds = self._kinds(given, ends)
         eliminate = n >= 8  # the two ends' blocks and the knots they are substituted into are apart
         upper = 6 if "not-a-knot" in kinds and not eliminate else 3  # its rows reach three knots past the end
-        diagonal = 2 * upper  # LAPACK's band layout: A[r, c] at band[2 upper + r − c, c], room for the pivots
-        band = np.zeros((3 * upper + 1, 2 * n), order="F")
-        rhs = np.empty((2 * n, dim), order="F")
+        band, rhs = self._interior(upper)
 
         def put(rows, first, coef, right):
             cols = 2 * first
             for j in range(coef.shape[1]):
-                band[diagonal + rows - cols - j, cols + j] = coef[:, j]
+                band[2 * upper + rows - cols - j, cols + j] = coef[:, j]
             rhs[rows] = right
 
-        # every interior knot's rows, each coefficient of them along one diagonal; the rows of the knots
-        # with other rows are overwritten below
-        for j in range(6 if n > 2 else 0):
-            band[diagonal + 2 - j, j: 2 * n - 5 + j: 2] = self.fourth[0][:, j]
-            band[diagonal + 3 - j, j: 2 * n - 5 + j: 2] = self.third[0][:, j]
-        rhs[2:-2:2], rhs[3:-2:2] = self.fourth[1], self.third[1]
         blocks = []  # per eliminated end: its knots, the affine map from the next knot, that knot
         for side, kind in enumerate(kinds):
             if kind != "not-a-knot" or not eliminate:
                 continue
-            rows, right = self._end_block(side)
-            own, nxt = (slice(0, 6), slice(6, 8)) if side == 0 else (slice(2, 8), slice(0, 2))
-            x = np.linalg.solve(rows[:, own], np.concatenate([right, rows[:, nxt]], axis=1))
-            shift, slope = x[:, :dim], -x[:, dim:]  # own = shift + slope @ next, in the scaled unknowns
+            shift, slope, coef, right = self._eliminated_end(side)
             knots, neighbour = (np.arange(3), 3) if side == 0 else (np.arange(n - 3, n), n - 4)
             blocks.append((knots, shift, slope, neighbour))
             if free[neighbour]:  # its rows on the nearest own knot become rows on itself
-                k = neighbour - 1
-                near = slice(4, 6) if side == 0 else slice(0, 2)  # own's rows nearest the neighbour
-                at = slice(0, 2) if side == 0 else slice(4, 6)  # the columns of that knot in its rows
-                coef = np.stack([self.fourth[0][k], self.third[0][k]])
-                right = np.stack([self.fourth[1][k], self.third[1][k]]) - coef[:, at] @ shift[near]
-                coef[:, 2:4] += coef[:, at] @ slope[near]
-                coef[:, at] = 0.0
-                put(2 * neighbour + np.arange(2), np.full(2, k), coef, right)
+                put(2 * neighbour + np.arange(2), np.full(2, neighbour - 1), coef, right)
         for side, kind in enumerate(kinds):
             if kind != "given" and not (kind == "not-a-knot" and eliminate):
                 k = 0 if side == 0 else n - 1
                 put(np.array([2 * k, 2 * k + 1]), *self._end_rows(side, kind))
-        # the given knots' rows: v_k = given, a_k = given, in the scaled unknowns; the eliminated ends'
-        # knots: placeholders, solved from their neighbour below
+        # the eliminated ends' knots: placeholders, solved from their neighbour below
         j = np.flatnonzero(~free)
         held = np.concatenate([j] + [knots for knots, *_ in blocks])
-        rows = np.concatenate([2 * held, 2 * held + 1])
-        for off in range(-upper, upper + 1):
-            at = rows[(rows + off >= 0) & (rows + off < 2 * n)]
-            band[diagonal - off, at + off] = 0.0
-        band[diagonal, rows] = 1.0
-        rhs[rows] = 0.0
-        rhs[2 * j] = velocity[j] * self.scale[j, None]
-        rhs[2 * j + 1] = acceleration[j] * self.scale[j, None] ** 2
-        x = np.ascontiguousarray(_solve_band(upper, band, rhs))
+        _hold(band, rhs, upper, held)
+        self._given_rows(rhs, j, j, velocity, acceleration)
+        x = _solve_band(upper, band, rhs)  # in the work buffer: read out before the next solve
         for knots, shift, slope, neighbour in blocks:
             x[2 * knots[0]: 2 * knots[-1] + 2] = shift + slope @ x[2 * neighbour: 2 * neighbour + 2]
-        v, a = x[0::2] * self.inv[0][:, None], x[1::2] * self.inv[1][:, None]
+        v = np.multiply(x[0::2], self.inv[0][:, None], out=np.empty((n, x.shape[1])))  # C order, as callers want
+        a = np.multiply(x[1::2], self.inv[1][:, None], out=np.empty((n, x.shape[1])))
         v[j], a[j] = velocity[j], acceleration[j]  # given data exactly
         return v, a
+
+    def _given_rows(self, rhs, rows, knots, velocity, acceleration):
+        """The right sides of the given knots' rows (v_k = given, a_k = given in the scaled unknowns):
+        ``rows`` their knots' places in the system, ``knots`` their indices."""
+        rhs[2 * rows] = velocity[knots] * self.scale[knots, None]
+        rhs[2 * rows + 1] = acceleration[knots] * self.scale[knots, None] ** 2
+
+    def resolve(self, given, velocity, acceleration, ends, before, solved):
+        """:meth:`solve` with more knots ``given`` than in an earlier solve with ``before`` given, whose
+        result (v, a) is ``solved``: only the stretches the new given knots cut change.
+
+        A given knot decouples the system: the rows of the free knots between two consecutive given knots
+        reach no knot beyond them. The stretches of the new given set that end at a newly given knot are
+        solved as one banded system of their knots (the stretches placed end to end: the rows at a junction
+        are given, so none reaches across it); every other stretch has the same rows and data as before,
+        and so the same solution. Where such a stretch reaches an end that is not given, or an end's kind
+        changes with the given knots, the whole system is solved."""
+        n = len(self.t)
+        free, kinds = self._kinds(given, ends)
+        old_free, old_kinds = self._kinds(before, ends)
+        fixed = np.flatnonzero(~free)
+        new = np.flatnonzero(~free & old_free)
+        at = np.searchsorted(fixed, new)
+        if n < 8 or kinds != old_kinds or (free[0] and at.min(initial=1) == 0) \
+                or (free[-1] and at.max(initial=0) == len(fixed) - 1):
+            return self.solve(given, velocity, acceleration, ends)
+        v, a = solved[0].copy(), solved[1].copy()
+        if not len(new):
+            return v, a
+        lo, hi = fixed[at - 1], fixed[at + 1]  # the stretches before and after each new given knot
+        inside = np.zeros(n + 1, dtype=int)  # the union of the stretches [lo, hi], by a difference array
+        np.add.at(inside, lo, 1)
+        np.add.at(inside, hi + 1, -1)
+        knots = np.flatnonzero(np.cumsum(inside[:-1]) > 0)
+        cols = np.stack([2 * knots, 2 * knots + 1], axis=1).ravel()
+        band, rhs = self._template(3)
+        band, rhs = np.asfortranarray(band[:, cols]), np.asfortranarray(rhs[cols])
+        held = np.flatnonzero(~free[knots])
+        _hold(band, rhs, 3, held)
+        self._given_rows(rhs, held, knots[held], velocity, acceleration)
+        x = _solve_band(3, band, rhs)
+        out = knots[free[knots]]
+        v[out] = x[0::2][free[knots]] * self.inv[0][out, None]
+        a[out] = x[1::2][free[knots]] * self.inv[1][out, None]
+        v[fixed], a[fixed] = velocity[fixed], acceleration[fixed]  # given data exactly
+        return v, a
+
+
+def _hold(band, rhs, upper, knots):
+    """Rows v_k = ·, a_k = · (ones on the diagonal, zero right sides) for the ``knots`` (places in the
+    system) in a band of LAPACK's layout (A[r, c] at band[2 upper + r − c, c], Fortran order)."""
+    size = 2 * upper
+    rows = np.concatenate([2 * knots, 2 * knots + 1])
+    off = np.arange(-upper, upper + 1)
+    cols = rows[:, None] + off
+    inside = (cols >= 0) & (cols < band.shape[1])
+    flat = band.T.reshape(-1)  # a view: band is in Fortran order
+    flat[(cols * band.shape[0] + size - off)[inside]] = 0.0
+    band[size, rows] = 1.0
+    rhs[rows] = 0.0
 
 
 def _solve_band(width, band, rhs):
@@ -392,14 +525,21 @@ class PieceArcs:
         return (w[:, 1, None, None] * hv0 + w[:, 2, None, None] * hha0,
                 w[:, 4, None, None] * hv1 + w[:, 5, None, None] * hha1)
 
+    def unit_samples(self, start, end, pieces=slice(None)):
+        """p/|p| at the samples of the ``pieces``, (M, m+1, S), from the :meth:`ends` parts (taken there)."""
+        x = self.base[..., pieces] + start + end
+        return x / np.sqrt(np.einsum("mds,mds->ms", x, x))[:, None, :]
+
     def stray(self, start, end, pieces=slice(None)):
         """:func:`piece_stray` of the ``pieces`` (indices or a slice), with the :meth:`ends` parts of the
         samples at their starts and ends (already taken at those pieces)."""
-        x = self.base[..., pieces] + start + end  # (M, m+1, S)
+        return self.stray_of(self.unit_samples(start, end, pieces), pieces)
+
+    def stray_of(self, x, pieces=slice(None)):
+        """:func:`piece_stray` of the ``pieces`` from their unit samples ``x`` (M, m+1, S)."""
         z0, e, cos, sin = self.z0[:, pieces], self.e[:, pieces], self.cos[pieces], self.sin[pieces]
-        size = np.sqrt(np.einsum("mds,mds->ms", x, x))
-        ca = np.einsum("mds,ds->ms", x, z0) / size
-        ce = np.einsum("mds,ds->ms", x, e) / size
+        ca = np.einsum("mds,ds->ms", x, z0)
+        ce = np.einsum("mds,ds->ms", x, e)
         inside = (ce >= 0) & (ca * sin >= ce * cos)
         near = np.where(inside, np.sqrt(ca * ca + ce * ce), np.maximum(ca, ca * cos + ce * sin))
         return np.sqrt(np.maximum(0.0, 2.0 - 2.0 * near.min(axis=0)))
@@ -463,11 +603,49 @@ def choose_labels(cost, penalty):
     return (total[:, 1] < total[:, 0] - 1e-12 * scale).astype(int)
 
 
-def _cubic_knots(t, z, quintic, cubic, arcs):
-    """The knots that take the cubic's data (the module docstring's minimisation), and each piece's
-    tolerated stray σ s_i(C, C), measured on the pieces' :class:`PieceArcs` ``arcs``.
+@dataclasses.dataclass
+class Tolerance:
+    """What a piece's labels may cost: its stray beyond ``allowed`` (σ s(C, C), chordal) and its distance from
+    the cubic's curve (``reference``, the unit samples of C's pieces) beyond ``room`` (chordal), per piece."""
 
-    Only the knots of the pieces whose quintic strays beyond its tolerance and their neighbours take part,
+    arcs: PieceArcs
+    allowed: np.ndarray
+    reference: np.ndarray
+    room: np.ndarray
+
+    def excess(self, start, end, pieces):
+        """Per piece of ``pieces``, the stray beyond its allowance plus the distance beyond its room."""
+        x = self.arcs.unit_samples(start, end, pieces)
+        stray = self.arcs.stray_of(x, pieces) - self.allowed[pieces]
+        x -= self.reference[..., pieces]
+        apart = np.sqrt(np.einsum("mds,mds->ms", x, x)).max(axis=0) - self.room[pieces]
+        return np.maximum(stray, 0.0) + np.maximum(apart, 0.0)
+
+    def over(self, t, v, a):
+        """The pieces of the curve with knot data v, a over either tolerance."""
+        return np.flatnonzero(self.excess(*self.arcs.ends(np.diff(t), v, a), slice(None))
+                              > 1e-9 * self.allowed.max(initial=0.0))
+
+
+def cubic_room(t, z):
+    """Per piece, how far (chordal on S³) p/|p| may leave the cubic's curve: 2 sin(ρ/4) for ρ = CUBIC_ROOM
+    where the piece and PACE_REACH pieces each side pass their chords at an even pace (speeds within
+    EVEN_PACE of each other, as taught poses timed by their angles are) and at the two end pieces (which
+    rest, unlike a free spline's, and so bulge most); times (r / EVEN_PACE)^PACE_POWER where the speeds
+    differ by a ratio r > EVEN_PACE."""
+    speed = _chords(z) / np.diff(t)
+    padded = np.concatenate([np.repeat(speed[:1], PACE_REACH), speed, np.repeat(speed[-1:], PACE_REACH)])
+    near = np.lib.stride_tricks.sliding_window_view(padded, 2 * PACE_REACH + 1)
+    ratio = near.max(axis=1) / np.maximum(near.min(axis=1), np.finfo(float).tiny)
+    ratio[[0, -1]] = 1.0
+    return 2.0 * np.sin(CUBIC_ROOM / 4) * np.maximum(1.0, ratio / EVEN_PACE) ** PACE_POWER
+
+
+def _cubic_knots(t, z, quintic, cubic, arcs):
+    """The knots that take the cubic's data (the module docstring's minimisation), and the :class:`Tolerance`
+    of every piece, measured on the pieces' :class:`PieceArcs` ``arcs``.
+
+    Only the knots of the pieces whose quintic exceeds its tolerance and their neighbours take part,
     with the pieces touching them; every other knot keeps the quintic, whose pieces there cost nothing (a
     piece between a neighbour taking the cubic and such a knot is not costed here: the check after the
     solve catches it). The knots taking part form runs; consecutive runs are joined by a zero cost, which
@@ -475,23 +653,22 @@ def _cubic_knots(t, z, quintic, cubic, arcs):
     measured for these pieces only."""
     n = len(t)
     (start_q, end_q), (start_c, end_c) = (arcs.ends(np.diff(t), v, a) for v, a in (quintic, cubic))
-    both_q = arcs.stray(start_q, end_q)
-    both_c = arcs.stray(start_c, end_c)
-    allowed = STRAY_SLACK * both_c
-    over = both_q > allowed
+    reference = arcs.unit_samples(start_c, end_c)
+    tolerance = Tolerance(arcs, STRAY_SLACK * arcs.stray_of(reference), reference, cubic_room(t, z))
+    both_q = tolerance.excess(start_q, end_q, slice(None))
+    over = both_q > 0.0
     if not over.any():
-        return np.zeros(n, dtype=bool), allowed
+        return np.zeros(n, dtype=bool), tolerance
     # the knots of the pieces over the tolerance, and their neighbours' pieces (which their labels change)
     near = np.zeros(n, dtype=bool)
     near[:-1] |= over
     near[1:] |= over
     pieces = np.flatnonzero(near[:-1] | near[1:])
     cost = np.zeros((len(pieces), 2, 2))
-    cost[:, 0, 0] = both_q[pieces] - allowed[pieces]
-    cost[:, 0, 1] = arcs.stray(start_q[..., pieces], end_c[..., pieces], pieces) - allowed[pieces]
-    cost[:, 1, 0] = arcs.stray(start_c[..., pieces], end_q[..., pieces], pieces) - allowed[pieces]
-    cost[:, 1, 1] = both_c[pieces] - allowed[pieces]
-    np.maximum(cost, 0.0, out=cost)
+    cost[:, 0, 0] = both_q[pieces]
+    cost[:, 0, 1] = tolerance.excess(start_q[..., pieces], end_c[..., pieces], pieces)
+    cost[:, 1, 0] = tolerance.excess(start_c[..., pieces], end_q[..., pieces], pieces)
+    cost[:, 1, 1] = 0.0  # the cubic's own pieces are within both tolerances
     # the knots these pieces join, in order; consecutive pieces share a knot, others are cut apart by a
     # piece of zero cost (whatever its labels)
     joins = np.zeros(n, dtype=bool)
@@ -506,7 +683,7 @@ def _cubic_knots(t, z, quintic, cubic, arcs):
     penalty[(knots == 0) | (knots == n - 1), 1] = np.inf  # the ends keep their own data
     out = np.zeros(n, dtype=bool)
     out[knots] = choose_labels(m, penalty).astype(bool)
-    return out, allowed
+    return out, tolerance
 
 
 def _chords(z):
@@ -546,21 +723,31 @@ def ambient_curve(points, times, start=(None, None), end=(None, None)):
     vq, aq = quintic.solve(given, vc, ac, ends)
     vq[0], aq[0], vq[-1], aq[-1] = v0, a0, v1, a1
     arcs = PieceArcs(z[:-1], z[1:])
-    cubic, allowed = _cubic_knots(t, z, (vq, aq), (vc, ac), arcs)
-    v, a = vq, aq
-    for _ in range(RECHECKS + 1):
+    cubic, tolerance = _cubic_knots(t, z, (vq, aq), (vc, ac), arcs)
+    v, a, solved = vq, aq, None
+    for check in range(RECHECKS + 1):
         if not cubic.any():
             break
-        v, a = quintic.solve(cubic | given, np.where(cubic[:, None], vc, vq), np.where(cubic[:, None], ac, aq),
-                             ends)
+        data = np.where(cubic[:, None], vc, vq), np.where(cubic[:, None], ac, aq)
+        if solved is None:
+            v, a = quintic.solve(cubic | given, *data, ends)
+        else:  # the stretches the grown knots cut, the rest as solved
+            v, a = quintic.resolve(cubic | given, *data, ends, solved | given, (v, a))
         v[0], a[0], v[-1], a[-1] = v0, a0, v1, a1
-        # the quintic knots moved with the solve: a piece now over its tolerance takes the cubic at both ends
-        stray = arcs.stray(*arcs.ends(np.diff(t), v, a))
-        over = np.flatnonzero(stray > allowed * (1 + 1e-9))
-        grown = cubic.copy()
-        grown[over], grown[over + 1] = True, True
-        grown[[0, -1]] = False
-        if np.array_equal(grown, cubic):
+        solved = cubic
+        if check == RECHECKS:  # no solve would follow to take the knots a check adds
             break
-        cubic = grown
+        cubic = _grown_cubic_knots(v, a, cubic, t, tolerance)
+        if np.array_equal(cubic, solved):
+            break
     return AmbientCurve(t, z, v, a, cubic)
+
+
+def _grown_cubic_knots(v, a, cubic, t, tolerance):
+    """The cubic knots after a solve with the ``cubic`` knots given: the quintic knots moved with it, so a
+    piece now over its ``tolerance`` takes the cubic at both ends."""
+    over = tolerance.over(t, v, a)
+    grown = cubic.copy()
+    grown[over], grown[over + 1] = True, True
+    grown[[0, -1]] = False
+    return grown
