@@ -325,10 +325,10 @@ def test_property_third_derivative(seed, m, legs, ts):
     assert np.max(np.abs(constraint3(b, v, a, j))) <= 1e-12 * scale
     # reversing the control points reverses time: β⃛(t; x reversed) = −β⃛(1 − t; x)
     assert np.max(np.abs(de_casteljau(x[::-1], 1.0 - t, 3)[3] + j)) <= 1e-12 * scale
-    # the exact β̈ differenced: with legs ≤ 2.5 and n ≤ 6 the truncation error (∝ h⁴) reached 4e-7 of
-    # |β⃛| at h = 5e-4 over 3000 examples (one-sided at t = 0, legs 2.5 and 2), so ≤ 3e-8 at h/4; rounding
-    # 3ε|β̈|/h ≲ 3e-10 |β⃛|
-    assert np.max(np.abs(fd_of_second(x, t, H / 4) - j)) <= 2e-7 * scale
+    # the exact β̈ differenced: with legs ≤ 2.5 and n ≤ 6 the truncation error (∝ h⁴: 16× less per halving)
+    # reached 3.1e-6 of |β⃛| at h = H/2 and 2.1e-7 at H/4 over 4000 examples (one-sided at t = 0, legs 2.5
+    # and 2 then coincident points), so ≤ 1.4e-8 at H/8; rounding 3ε|β̈|/h ≲ 1e-10 |β⃛|
+    assert np.max(np.abs(fd_of_second(x, t, H / 8) - j)) <= 2e-7 * scale
 
 
 @settings(max_examples=120, deadline=None)
