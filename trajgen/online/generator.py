@@ -52,7 +52,8 @@ joint ranges and outside ``singularity_margin``, and its geodesic from the outpu
 :class:`~trajgen.errors.UnreachableError` otherwise, the previous target kept), every cycle's limits are
 lowered so that the joint velocity, acceleration and jerk limits hold (:mod:`trajgen.online.wrist_limits`),
 and every sample carries the joint angles (continuous from the previous sample) and their exact velocity,
-acceleration and jerk (:func:`trajgen.robot.kinematics.joint_rates`).
+acceleration and jerk (:mod:`trajgen.robot.sample_kinematics`, the scalar form of
+:func:`trajgen.robot.kinematics.joint_rates` for one sample).
 """
 
 from __future__ import annotations
@@ -74,7 +75,6 @@ DEADBEAT_CYCLES = (3, 5, 8)  # landings tried, shortest first
 PLAN_SLACK = 10 * laws.REL_TOL
 ORBIT_FRACTION = 0.3       # stop first when braking would drift sideways by more than this share of |e|
 LANDING_TOL = 1e-12        # rad: a straight stop may end this far from the target (then reached at once)
-PATH_STEP = 0.02           # rad: the spacing of the samples checking a wrist's way to a target
 PLAN_SHARE = 0.8           # with a wrist, the laws plan with this share of the limits that keep its joint limits
 E_NOISE = 1e-12            # rad: the output off the line of a long straight move by rounding (and e's own)
 CREEP = (1.0 + 1e-9) ** 2  # a squared norm up to this over its limit is rounding (put back on the limit)
@@ -217,11 +217,9 @@ class OnlineGenerator:
         self._gains_first, self._gains_rest = gains[:1], gains[1:]
         self.wrist = wrist
         if wrist is not None:
-            import dataclasses
+            from trajgen.robot import sample_kinematics
 
-            import numpy as np
-
-            self._free_wrist = dataclasses.replace(wrist, ranges=np.array([[-np.inf, np.inf]] * 3))
+            self._kin = sample_kinematics.sample_wrist(wrist)
         self.reset((1.0, 0.0, 0.0, 0.0))
 
     # ------------------------------------------------------------------ state and target
@@ -655,14 +653,13 @@ class OnlineGenerator:
         if self.wrist is None:
             return OnlineSample(self.t, self._q, self._w, self._a, self._u, self._reached)
 
-        from trajgen.robot import kinematics
+        from trajgen.robot import sample_kinematics
 
         # the path between targets is not checked against the ranges here: the joints stay continuous and
         # the caller (e.g. the servo follower) holds its own limits
-        self._joints = tuple(kinematics.inverse_kinematics(self._free_wrist, [self._q], self._joints)[0].tolist())
-        qd, qdd, qddd = kinematics.joint_rates(self.wrist, [self._joints], [self._w], [self._a], [self._u])
-        return OnlineSample(self.t, self._q, self._w, self._a, self._u, self._reached, self._joints,
-                            tuple(qd[0].tolist()), tuple(qdd[0].tolist()), tuple(qddd[0].tolist()))
+        self._joints = sample_kinematics.joints_nearest(self._kin, self._q, self._joints, bounded=False)
+        qd, qdd, qddd = sample_kinematics.joint_rates(self._kin, self._joints, self._w, self._a, self._u)
+        return OnlineSample(self.t, self._q, self._w, self._a, self._u, self._reached, self._joints, qd, qdd, qddd)
 
     def _recovery(self):
         """With a wrist whose limits shrank below the state (it neared its singularity): slow ω towards rest
@@ -687,10 +684,10 @@ class OnlineGenerator:
     def _wrist_limits(self) -> None:
         """This cycle's tool limits: the given ones, lowered where the wrist's joint limits need it
         (:mod:`trajgen.online.wrist_limits`)."""
-        from trajgen.robot import families
+        from trajgen.robot import sample_kinematics
 
         V, A, J = self.max_angular_velocity, self.max_angular_acceleration, self.max_angular_jerk
-        dist = float(families.singularity_distance(self._joints[1], self.wrist.family))
+        dist = sample_kinematics.singularity_distance(self._kin, self._joints[1])
         wx, wy, wz = self._w
         speed = math.sqrt(wx * wx + wy * wy + wz * wz)
         v, a, j = wrist_limits.tool_limits(self.wrist, dist, speed, V, A, J, self.period)
@@ -702,35 +699,31 @@ class OnlineGenerator:
 
     def _check_path(self, q) -> None:
         """UnreachableError if the geodesic from the output to ``q`` passes the wrist closer to its
-        singularity than its margin. The middle joint turns no faster than the output (``|q̇₂| ≤ |ω|``), so
-        samples ``PATH_STEP`` rad apart, each at least the margin plus half a step away, clear the whole path."""
-        from trajgen.robot import kinematics
+        singularity than its margin (its least distance in closed form,
+        :func:`trajgen.robot.sample_kinematics.geodesic_singularity_distance`)."""
+        from trajgen.robot import sample_kinematics
 
         qw, qx, qy, qz = self._q
-        ex, ey, ez = log_short(multiply(q, (qw, -qx, -qy, -qz)))
-        n = max(1, math.ceil(math.sqrt(ex * ex + ey * ey + ez * ez) / PATH_STEP))
-        path = [multiply(exp_rotvec(ex * k / n, ey * k / n, ez * k / n), self._q) for k in range(n + 1)]
-        joints = kinematics.inverse_kinematics(self._free_wrist, path, self._joints)
-        dist = kinematics.singularity_distance(self.wrist, joints)
-        k = int(dist.argmin())
-        if dist[k] < self.wrist.singularity_margin + 0.5 * PATH_STEP:
+        rotvec = log_short(multiply(q, (qw, -qx, -qy, -qz)))
+        dist = sample_kinematics.geodesic_singularity_distance(self._kin, self._q, rotvec)
+        if dist < self.wrist.singularity_margin:
             raise UnreachableError(f"the way to target {tuple(round(c, 6) for c in q)} passes the wrist "
-                                   f"{math.degrees(dist[k]):.2f} deg from its singularity, inside the margin "
+                                   f"{math.degrees(dist):.2f} deg from its singularity, inside the margin "
                                    f"{math.degrees(self.wrist.singularity_margin):.1f} deg: go round it by a "
                                    "target beside it first")
 
     def _ik(self, q, previous):
         """Joint angles of ``q`` nearest ``previous`` (home when None), inside the ranges and the singularity
         margin; UnreachableError otherwise."""
-        from trajgen.robot import kinematics
+        from trajgen.robot import sample_kinematics
 
-        joints = kinematics.inverse_kinematics(self.wrist, [q], previous)[0]
-        dist = float(kinematics.singularity_distance(self.wrist, joints)[0])
+        joints = sample_kinematics.joints_nearest(self._kin, q, previous)
+        dist = sample_kinematics.singularity_distance(self._kin, joints[1])
         if dist < self.wrist.singularity_margin:
             raise UnreachableError(f"target {tuple(round(c, 6) for c in q)} puts the wrist {math.degrees(dist):.2f} "
                                    f"deg from its singularity, inside the margin "
                                    f"{math.degrees(self.wrist.singularity_margin):.1f} deg")
-        return tuple(joints.tolist())
+        return joints
 
 
 __all__ = ["OnlineGenerator", "OnlineSample", "unit_quaternion"]
