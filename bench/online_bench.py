@@ -5,7 +5,8 @@ Speed. A teleoperation-like target (a smooth rotation path with occasional jumps
 500 Hz. Each run times, interleaved cycle by cycle, ``set_target + step`` of :class:`trajgen.OnlineGenerator`,
 ``step`` alone (a cycle without a new target), and ruckig's ``update`` of 3 axes whose target (the rotation
 vector of the same target, as users feed it) changes every cycle. Reported: median and p99 per call and the
-ratio of the medians, as the range over the runs.
+ratio of the medians, as the range over the runs. The same with the default wrist (every sample carries its
+joints and their velocity, acceleration and jerk), its target re-set every 5 cycles.
 
 Cases. Random limits and rates (every state with |ω| ≤ 0.8 ω_max, |α| ≤ 0.8 α_max kept viable), random states
 in that box to random targets: the largest |ω|, |α|, |jerk| over the limits (as reported), the cases that
@@ -37,36 +38,48 @@ from trajgen import OnlineGenerator
 from jerk_optimum import optimal_duration
 
 RUNS = 3
+WRIST_SCALE = 0.5          # with the wrist, the target path at half the angles, mostly clear of its singularity
+WRIST_EVERY = 5            # with the wrist, a new target every 5 cycles (as a follower at 500 Hz from a 100 Hz feed)
 CYCLES = 5000
 RATE = 500.0
 V, A, J = 3.0, 10.0, 100.0
 
 
-def _targets(n, rng):
+def _targets(n, rng, scale=1.0):
     t = np.arange(n) / RATE
     rv = np.stack([0.8 * np.sin(1.3 * t), 0.5 * np.sin(0.7 * t), 0.6 * np.sin(0.9 * t + 0.3)], axis=1)
     jumps = rng.integers(0, n, n // 500)
     for k in jumps:
         rv[k:] += rng.normal(size=3) * 0.3
+    rv *= scale
     return [tuple(q) for q in Rotation.from_rotvec(rv).as_quat(scalar_first=True).tolist()], rv.tolist()
 
 
-def speed_run(rng):
+def speed_run(rng, wrist=None):
+    """Per-call µs of set_target + step, step alone, ruckig's update, interleaved cycle by cycle; with a
+    ``wrist`` a new target every WRIST_EVERY cycles, set_target + step timed on those cycles."""
     import ruckig
 
-    quats, rvs = _targets(CYCLES, rng)
-    gen = OnlineGenerator(RATE, max_angular_velocity=V, max_angular_acceleration=A, max_angular_jerk=J)
+    from trajgen.errors import UnreachableError
+
+    quats, rvs = _targets(CYCLES, rng, 1.0 if wrist is None else WRIST_SCALE)
+    gen = OnlineGenerator(RATE, max_angular_velocity=V, max_angular_acceleration=A, max_angular_jerk=J, wrist=wrist)
     gen.reset(quats[0])
     otg = ruckig.Ruckig(3, 1.0 / RATE)
     inp, out = ruckig.InputParameter(3), ruckig.OutputParameter(3)
     inp.max_velocity, inp.max_acceleration, inp.max_jerk = [V] * 3, [A] * 3, [J] * 3
     inp.current_position = rvs[0]
-    ours, plain, theirs = [], [], []
+    ours, plain, theirs, refused = [], [], [], 0
     clock = time.perf_counter
     for k in range(CYCLES):
         q, rv = quats[k], rvs[k]
+        new = wrist is None or k % WRIST_EVERY == 0
         t0 = clock()
-        gen.set_target(q)
+        if new:
+            try:
+                gen.set_target(q)
+            except UnreachableError:     # a jump towards the wrist's singularity: refused, as a follower sees it
+                refused += 1
         gen.step()
         t1 = clock()
         gen.step()                       # a cycle without a new target
@@ -75,21 +88,22 @@ def speed_run(rng):
         otg.update(inp, out)
         out.pass_to_input(inp)
         t3 = clock()
-        ours.append(t1 - t0)
+        if new:
+            ours.append(t1 - t0)
         plain.append(t2 - t1)
         theirs.append(t3 - t2)
-    return [np.array(x) * 1e6 for x in (ours, plain, theirs)]
+    return [np.array(x) * 1e6 for x in (ours, plain, theirs)] + [refused]
 
 
-def speed_rows():
+def speed_rows(wrist=None):
     rng = np.random.default_rng(0)
-    runs = [speed_run(rng) for _ in range(RUNS)]
+    runs = [speed_run(rng, wrist) for _ in range(RUNS)]
     stats = [[(float(np.median(r[i])), float(np.percentile(r[i], 99))) for i in range(3)] for r in runs]
     ratio = [s[0][0] / s[2][0] for s in stats]
     ratio_plain = [s[1][0] / s[2][0] for s in stats]
     best = [min(s[i][0] for s in stats) for i in range(3)]
     p99 = [min(s[i][1] for s in stats) for i in range(3)]
-    return best, p99, (min(ratio), max(ratio)), (min(ratio_plain), max(ratio_plain))
+    return best, p99, (min(ratio), max(ratio)), (min(ratio_plain), max(ratio_plain)), sum(r[3] for r in runs)
 
 
 def _limits(rng):
@@ -203,13 +217,21 @@ def section(n_cases: int = 10_000) -> str:
     out = ["## Online generation (OnlineGenerator against ruckig 0.19, 3 axes, same process)", "",
            "| what | value | detail |", "|---|---|---|"]
     try:
-        best, p99, ratio, ratio_plain = speed_rows()
+        best, p99, ratio, ratio_plain, _ = speed_rows()
         out += [f"| set_target + step | median {best[0]:.1f} µs, p99 {p99[0]:.1f} µs | a new target every cycle, "
                 f"500 Hz teleoperation path with jumps |",
                 f"| step (no new target) | median {best[1]:.1f} µs, p99 {p99[1]:.1f} µs | |",
                 f"| ruckig update (3 axes) | median {best[2]:.1f} µs, p99 {p99[2]:.1f} µs | new target every cycle |",
                 f"| ratio of medians, new target | {ratio[0]:.1f}–{ratio[1]:.1f}× ruckig | range over {RUNS} runs |",
                 f"| ratio of medians, no new target | {ratio_plain[0]:.1f}–{ratio_plain[1]:.1f}× ruckig | |"]
+        from trajgen import load_wrist
+
+        best, p99, ratio, ratio_plain, refused = speed_rows(load_wrist())
+        out += [f"| with the wrist: set_target + step, every {WRIST_EVERY} cycles | median {best[0]:.1f} µs, p99 "
+                f"{p99[0]:.1f} µs | {ratio[0]:.1f}–{ratio[1]:.1f}× ruckig; the same path at half its angles, {refused} targets refused "
+                f"(singularity); joints and their rates in every sample |",
+                f"| with the wrist: step (no new target) | median {best[1]:.1f} µs, p99 {p99[1]:.1f} µs | "
+                f"{ratio_plain[0]:.1f}–{ratio_plain[1]:.1f}× ruckig |"]
     except ImportError as exc:
         out.append(f"| speed | n/a | {exc} (pip install ruckig) |")
     rng = np.random.default_rng(1)
