@@ -690,9 +690,9 @@ class OnlineGenerator:
         dist = sample_kinematics.singularity_distance(self._kin, self._joints[1])
         wx, wy, wz = self._w
         speed = math.sqrt(wx * wx + wy * wy + wz * wz)
-        v, a, j = wrist_limits.tool_limits(self.wrist, dist, speed, V, A, J, self.period)
+        v, a, j = wrist_limits.tool_limits(self._kin, dist, speed, V, A, J, self.period)
         # once more with the stop under these limits (longer than under the given ones)
-        v, a, j = wrist_limits.tool_limits(self.wrist, dist, speed, v, a, j, self.period)
+        v, a, j = wrist_limits.tool_limits(self._kin, dist, speed, v, a, j, self.period)
         # plan with a share of them: where they shrink as the wrist nears its singularity, the output
         # slows (:meth:`_recovery`) within the rest
         self._set_limits(min(V, PLAN_SHARE * v), min(A, PLAN_SHARE * a), min(J, PLAN_SHARE * j))

@@ -38,26 +38,33 @@ FLOOR_SHARE = 0.5
 def tool_limits(wrist, distance: float, speed: float, v: float, a: float, j: float, h: float):
     """``(v, a, j)``: the given tool limits, lowered so that ``wrist``'s joint limits hold anywhere the
     middle joint can reach from singularity distance ``distance`` (rad) at tool speed ``speed`` (rad/s)
-    before it stops (see module)."""
+    before it stops (see module). ``wrist`` is a :class:`~trajgen.robot.wrist.Wrist` or, faster, its
+    :class:`~trajgen.robot.sample_kinematics.SampleWrist` (the limits as Python floats)."""
     travel = speed * (speed / a + a / j + 2.0 * h) + h * v
     s = math.sin(max(distance - travel, FLOOR_SHARE * wrist.singularity_margin, 1e-6))
     r = (1.0 / s, 1.0, 1.0 / s)
-    qv, qa = wrist.max_joint_velocity, wrist.max_joint_acceleration
-    qj = wrist.max_joint_jerk
+    qv, qa, qj = _floats(wrist.max_joint_velocity), _floats(wrist.max_joint_acceleration), wrist.max_joint_jerk
+    qj = None if qj is None else _floats(qj)
     g1 = r[0] * r[1] + r[2] * (r[0] + r[1])                 # Γ₁ = g₁ v²
-    acc_room = min(float(qa[i]) / r[i] for i in range(3))
-    v = min(v, min(float(qv[i]) / r[i] for i in range(3)), math.sqrt(0.5 * acc_room / g1))
+    acc_room = min(qa[0] / r[0], qa[1] / r[1], qa[2] / r[2])
+    v = min(v, qv[0] / r[0], qv[1] / r[1], qv[2] / r[2], math.sqrt(0.5 * acc_room / g1))
     while True:
         b1, b2, b3 = r[0] * v, r[1] * v, r[2] * v
         gamma1 = b1 * b2 + b3 * (b1 + b2)
         ak = min(a, acc_room - gamma1)
         if qj is None:
             return v, ak, j
-        c1, c2, c3 = (min(float(qa[i]), r[i] * (ak + gamma1)) for i in range(3))
+        c1, c2, c3 = (min(qa[0], r[0] * (ak + gamma1)), min(qa[1], r[1] * (ak + gamma1)),
+                      min(qa[2], r[2] * (ak + gamma1)))
         gamma2 = b1 * c2 + c3 * (b1 + b2)
         gamma3 = b2 * (c1 + b1 * b1) + b3 * (c1 + c2 + b1 * b2 + (b1 + b2) ** 2)
-        jerk_room = min(float(qj[i]) / r[i] for i in range(3))
+        jerk_room = min(qj[0] / r[0], qj[1] / r[1], qj[2] / r[2])
         if 2.0 * gamma2 + gamma3 <= 0.5 * jerk_room:
             return v, ak, min(j, jerk_room - 2.0 * gamma2 - gamma3)
         v *= 0.8                            # the joints' own motion leaves too little jerk: go slower
         a = min(a, 0.8 * ak)
+
+
+def _floats(v) -> tuple:
+    """Three limits as Python floats (a SampleWrist's already are)."""
+    return v if isinstance(v, tuple) else tuple(float(x) for x in v)

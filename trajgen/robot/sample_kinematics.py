@@ -48,7 +48,8 @@ POLISH_DET = 1e-6              # as kinematics._polish
 
 @dataclasses.dataclass(frozen=True)
 class SampleWrist:
-    """A wrist's constants as Python floats: ``P``, ``Q`` (quaternions), the world axes at zero, ranges, home."""
+    """A wrist's constants as Python floats: ``P``, ``Q`` (quaternions), the world axes at zero, ranges, home,
+    and the limits (the fields of :class:`~trajgen.robot.wrist.Wrist` of the same names, as tuples)."""
 
     wrist: Wrist
     tait_bryan: bool
@@ -64,6 +65,10 @@ class SampleWrist:
     home: tuple
     carried: tuple              # Q e_2 (Tait–Bryan) or Q e_0 (proper Euler): the tool-carried third axis
     polish: bool
+    singularity_margin: float
+    max_joint_velocity: tuple
+    max_joint_acceleration: tuple
+    max_joint_jerk: tuple | None
 
 
 def sample_wrist(wrist: Wrist) -> SampleWrist:
@@ -71,7 +76,8 @@ def sample_wrist(wrist: Wrist) -> SampleWrist:
     B, s = families.basis(wrist.axes, wrist.family)
     rb = kinematics._quat_to_mat(wrist.base_quat)
     rt = kinematics._quat_to_mat(wrist.tool_quat)
-    rows = lambda m: tuple(tuple(float(x) for x in r) for r in m)   # noqa: E731
+    floats = lambda v: tuple(float(x) for x in v)   # noqa: E731
+    rows = lambda m: tuple(floats(r) for r in m)   # noqa: E731
     quat = lambda m: tuple(Rotation.from_matrix(m).as_quat(scalar_first=True).tolist())   # noqa: E731
     return SampleWrist(
         wrist=wrist, tait_bryan=wrist.family == families.TAIT_BRYAN, s=float(s), P=quat(B.T @ rb.T),
@@ -80,7 +86,10 @@ def sample_wrist(wrist: Wrist) -> SampleWrist:
         lo=tuple(float(x) for x in wrist.ranges[:, 0]), hi=tuple(float(x) for x in wrist.ranges[:, 1]),
         home=tuple(float(x) for x in wrist.home_joints),
         carried=tuple(float(x) for x in (rt.T @ B)[:, 2 if wrist.family == families.TAIT_BRYAN else 0]),
-        polish=families.defect(wrist.axes, wrist.family) > POLISH_DEFECT)
+        polish=families.defect(wrist.axes, wrist.family) > POLISH_DEFECT,
+        singularity_margin=float(wrist.singularity_margin), max_joint_velocity=floats(wrist.max_joint_velocity),
+        max_joint_acceleration=floats(wrist.max_joint_acceleration),
+        max_joint_jerk=None if wrist.max_joint_jerk is None else floats(wrist.max_joint_jerk))
 
 
 # ------------------------------------------------------------------------------------------ small algebra
@@ -231,7 +240,7 @@ def _polish(sw: SampleWrist, q, joints, steps: int = 2):
         u = world_axes(sw, joints)
         det = _dot(u[0], _cross(u[1], u[2]))
         if abs(det) > POLISH_DET:
-            dq = _solve(u, det, (g * d[1], g * d[2], g * d[3]))
+            dq = _apply(_inverse(u, det), (g * d[1], g * d[2], g * d[3]))
             joints = (joints[0] + dq[0], joints[1] + dq[1], joints[2] + dq[2])
     return joints
 
@@ -243,10 +252,15 @@ def world_axes(sw: SampleWrist, joints):
     return w0, _rodrigues(w0, joints[0], w1), _rodrigues(w0, joints[0], _rodrigues(w1, joints[1], w2))
 
 
-def _solve(u, det: float, rhs):
-    """J⁻¹ rhs for J = [u_1 u_2 u_3] by its adjugate: rows u_2 × u_3, u_3 × u_1, u_1 × u_2 over det J."""
+def _inverse(u, det: float):
+    """The rows of J⁻¹ for J = [u_1 u_2 u_3], its adjugate over det J: u_2 × u_3, u_3 × u_1, u_1 × u_2."""
     u1, u2, u3 = u
-    return (_dot(_cross(u2, u3), rhs) / det, _dot(_cross(u3, u1), rhs) / det, _dot(_cross(u1, u2), rhs) / det)
+    f = 1.0 / det
+    return tuple((c[0] * f, c[1] * f, c[2] * f) for c in (_cross(u2, u3), _cross(u3, u1), _cross(u1, u2)))
+
+
+def _apply(rows, v):
+    return (_dot(rows[0], v), _dot(rows[1], v), _dot(rows[2], v))
 
 
 def joint_rates(sw: SampleWrist, joints, omega, alpha, jerk):
@@ -256,17 +270,18 @@ def joint_rates(sw: SampleWrist, joints, omega, alpha, jerk):
     if abs(det) <= SINGULAR_DET:                       # exactly singular: the batched pseudo-inverse
         rates = kinematics.joint_rates(sw.wrist, [joints], [omega], [alpha], [jerk])
         return tuple(tuple(float(x) for x in r[0]) for r in rates)
-    qd = _solve(u, det, omega)
+    inv = _inverse(u, det)
+    qd = _apply(inv, omega)
     w1 = (qd[0] * u1[0], qd[0] * u1[1], qd[0] * u1[2])                # the angular velocities carrying u_2, u_3
     w2 = _axpy(qd[1], u2, w1)
     u2d, u3d = _cross(w1, u2), _cross(w2, u3)
-    qdd = _solve(u, det, _axpy(-qd[2], u3d, _axpy(-qd[1], u2d, alpha)))
+    qdd = _apply(inv, _axpy(-qd[2], u3d, _axpy(-qd[1], u2d, alpha)))
     w1d = (qdd[0] * u1[0], qdd[0] * u1[1], qdd[0] * u1[2])
     w2d = _axpy(qd[1], u2d, _axpy(qdd[1], u2, w1d))
     u2dd = _axpy(1.0, _cross(w1d, u2), _cross(w1, u2d))
     u3dd = _axpy(1.0, _cross(w2d, u3), _cross(w2, u3d))
     rhs = _axpy(-qd[2], u3dd, _axpy(-qd[1], u2dd, _axpy(-2.0 * qdd[2], u3d, _axpy(-2.0 * qdd[1], u2d, jerk))))
-    return qd, qdd, _solve(u, det, rhs)
+    return qd, qdd, _apply(inv, rhs)
 
 
 # ------------------------------------------------------------------------------------------ singularity
