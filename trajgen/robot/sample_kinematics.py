@@ -131,7 +131,7 @@ def _qmul(p, q):
 
 
 def wrap(x: float) -> float:
-    """An angle into [−π, π) (as :func:`trajgen.robot.families.wrap`)."""
+    """An angle into [−π, π) (as ``trajgen.robot.families.wrap``)."""
     return (x + PI) % TWO_PI - PI
 
 
@@ -287,7 +287,7 @@ def joint_rates(sw: SampleWrist, joints, omega, alpha, jerk):
 # ------------------------------------------------------------------------------------------ singularity
 def singularity_distance(sw: SampleWrist, middle: float) -> float:
     """The middle joint's angle (rad) from its nearest singular value (as
-    :func:`trajgen.robot.families.singularity_distance`)."""
+    ``trajgen.robot.families.singularity_distance``)."""
     r = middle % PI
     return abs(r - 0.5 * PI) if sw.tait_bryan else min(r, PI - r)
 
