@@ -247,7 +247,7 @@ def section(n_cases: int = 10_000) -> str:
     out.append(f"| rest-to-rest geodesic moves | worst {ratios.max():.4f}× the optimum (+1 period), median {p50:.4f}, "
                f"p99 {p99:.4f} | {n_geo} moves, angles 1e-4 rad–179°, limits and rates log-uniform, "
                f"{time.perf_counter() - t0:.0f} s |")
-    n_wrist = max(10, n_cases // 100)
+    n_wrist = max(10, n_cases // 10)
     t0 = time.perf_counter()
     peak_j, refused = wrist_cases(n_wrist, rng)
     out.append(f"| with the wrist: peak joint velocity, acceleration, jerk / limit | reported {peak_j[0]:.3f}, "
