@@ -516,22 +516,29 @@ class PieceArcs:
         self.base = w[:, 0, None, None] * self.z0 + w[:, 3, None, None] * self.z1
 
     @staticmethod
-    def ends(h, v, a):
-        """The parts of the samples from the knot data ṗ = v, p̈ = a (N, m+1) at the pieces' starts and at
-        their ends, (M, m+1, S) each: w₁ hV₀ + w₂ h²A₀ and w₄ hV₁ + w₅ h²A₁."""
-        w = WEIGHTS
-        hv0, hha0 = h * v[:-1].T, (h * h) * a[:-1].T
-        hv1, hha1 = h * v[1:].T, (h * h) * a[1:].T
-        return (w[:, 1, None, None] * hv0 + w[:, 2, None, None] * hha0,
-                w[:, 4, None, None] * hv1 + w[:, 5, None, None] * hha1)
+    def block_ends(h, v, a, pieces):
+        """The parts of the samples of the ``pieces`` (a slice or indices) from the knot data ṗ = v, p̈ = a,
+        component-major (m+1, N), at their starts and at their ends, (M, m+1, len(pieces)) each:
+        w₁ hV₀ + w₂ h²A₀ and w₄ hV₁ + w₅ h²A₁."""
+        w, hb = WEIGHTS, h[pieces]
+        if isinstance(pieces, slice):
+            lo, hi = pieces, slice(pieces.start + 1, pieces.stop + 1)
+        else:
+            lo, hi = pieces, pieces + 1
+        hv0, hha0, hv1, hha1 = hb * v[:, lo], (hb * hb) * a[:, lo], hb * v[:, hi], (hb * hb) * a[:, hi]
+        start = w[:, 1, None, None] * hv0
+        start += w[:, 2, None, None] * hha0
+        end = w[:, 4, None, None] * hv1
+        end += w[:, 5, None, None] * hha1
+        return start, end
 
     def unit_samples(self, start, end, pieces=slice(None)):
-        """p/|p| at the samples of the ``pieces``, (M, m+1, S), from the :meth:`ends` parts (taken there)."""
+        """p/|p| at the samples of the ``pieces``, (M, m+1, S), from the :meth:`block_ends` parts (taken there)."""
         x = self.base[..., pieces] + start + end
         return x / np.sqrt(np.einsum("mds,mds->ms", x, x))[:, None, :]
 
     def stray(self, start, end, pieces=slice(None)):
-        """:func:`piece_stray` of the ``pieces`` (indices or a slice), with the :meth:`ends` parts of the
+        """:func:`piece_stray` of the ``pieces`` (indices or a slice), with the :meth:`block_ends` parts of the
         samples at their starts and ends (already taken at those pieces)."""
         return self.stray_of(self.unit_samples(start, end, pieces), pieces)
 
@@ -622,21 +629,73 @@ class Tolerance:
         return np.maximum(stray, 0.0) + np.maximum(apart, 0.0)
 
     def over(self, t, v, a):
-        """The pieces of the curve with knot data v, a over either tolerance."""
-        return np.flatnonzero(self.excess(*self.arcs.ends(np.diff(t), v, a), slice(None))
-                              > 1e-9 * self.allowed.max(initial=0.0))
+        """The pieces of the curve with knot data v, a over either tolerance (in blocks of ``CHOICE_BLOCK``
+        pieces, whose samples stay in cache)."""
+        h, ((v, a),) = np.diff(t), _component_major((v, a))
+        excess = np.empty(len(h))
+        for block in _blocks(len(h)):
+            excess[block] = self.excess(*self.arcs.block_ends(h, v, a, block), block)
+        return np.flatnonzero(excess > 1e-9 * self.allowed.max(initial=0.0))
 
 
-def cubic_room(t, z):
+#: pieces per block of the choice's measures: their samples stay in cache, and no block's temporaries
+#: are mapped afresh from the system
+CHOICE_BLOCK = 1024
+
+
+def _blocks(count):
+    return [slice(lo, min(lo + CHOICE_BLOCK, count)) for lo in range(0, count, CHOICE_BLOCK)]
+
+
+def _component_major(*data):
+    return [(np.ascontiguousarray(v.T), np.ascontiguousarray(a.T)) for v, a in data]
+
+
+def _tolerance(t, quintic, cubic, arcs, room):
+    """The :class:`Tolerance` of every piece and the excess over it of the quintic's (both ends Q), measured
+    block by block."""
+    h = np.diff(t)
+    (vq, aq), (vc, ac) = _component_major(quintic, cubic)
+    tolerance = Tolerance(arcs, np.empty(len(h)), np.empty(arcs.base.shape), room)
+    both_q = np.empty(len(h))
+    for block in _blocks(len(h)):
+        reference = tolerance.reference[..., block]
+        reference[...] = arcs.unit_samples(*arcs.block_ends(h, vc, ac, block), block)
+        tolerance.allowed[block] = STRAY_SLACK * arcs.stray_of(reference, block)
+        both_q[block] = tolerance.excess(*arcs.block_ends(h, vq, aq, block), block)
+    return tolerance, both_q
+
+
+def _mixed_costs(t, quintic, cubic, tolerance, pieces):
+    """The excess of the ``pieces`` (indices) with the quintic's data at the start and the cubic's at the
+    end, and the other way round, (len(pieces), 2), measured block by block (each piece's measures depend
+    on its own data only, so they are the values a measure of all pieces would give)."""
+    h, arcs = np.diff(t), tolerance.arcs
+    (vq, aq), (vc, ac) = _component_major(quintic, cubic)
+    cost = np.empty((len(pieces), 2))
+    for block in _blocks(len(pieces)):
+        at = pieces[block]
+        (start_q, end_q), (start_c, end_c) = (arcs.block_ends(h, v, a, at) for v, a in ((vq, aq), (vc, ac)))
+        cost[block, 0] = tolerance.excess(start_q, end_c, at)
+        cost[block, 1] = tolerance.excess(start_c, end_q, at)
+    return cost
+
+
+def cubic_room(t, chord):
     """Per piece, how far (chordal on S³) p/|p| may leave the cubic's curve: 2 sin(ρ/4) for ρ = CUBIC_ROOM
-    where the piece and PACE_REACH pieces each side pass their chords at an even pace (speeds within
+    where the piece and PACE_REACH pieces each side pass their ``chord`` (rad) at an even pace (speeds within
     EVEN_PACE of each other, as taught poses timed by their angles are) and at the two end pieces (which
     rest, unlike a free spline's, and so bulge most); times (r / EVEN_PACE)^PACE_POWER where the speeds
     differ by a ratio r > EVEN_PACE."""
-    speed = _chords(z) / np.diff(t)
+    speed = chord / np.diff(t)
     padded = np.concatenate([np.repeat(speed[:1], PACE_REACH), speed, np.repeat(speed[-1:], PACE_REACH)])
-    near = np.lib.stride_tricks.sliding_window_view(padded, 2 * PACE_REACH + 1)
-    ratio = near.max(axis=1) / np.maximum(near.min(axis=1), np.finfo(float).tiny)
+    # the window's extremes as shifted whole-array extremes (a strided reduction per window is slower)
+    width = 2 * PACE_REACH + 1
+    fast, slow = padded[: len(speed)].copy(), padded[: len(speed)].copy()
+    for k in range(1, width):
+        np.maximum(fast, padded[k: k + len(speed)], out=fast)
+        np.minimum(slow, padded[k: k + len(speed)], out=slow)
+    ratio = fast / np.maximum(slow, np.finfo(float).tiny)
     ratio[[0, -1]] = 1.0
     return 2.0 * np.sin(CUBIC_ROOM / 4) * np.maximum(1.0, ratio / EVEN_PACE) ** PACE_POWER
 
@@ -649,13 +708,10 @@ def _cubic_knots(t, z, quintic, cubic, arcs):
     with the pieces touching them; every other knot keeps the quintic, whose pieces there cost nothing (a
     piece between a neighbour taking the cubic and such a knot is not costed here: the check after the
     solve catches it). The knots taking part form runs; consecutive runs are joined by a zero cost, which
-    cuts the chain, so the runs placed end to end are labelled in one pass. The mixed pieces' strays are
-    measured for these pieces only."""
+    cuts the chain, so the runs placed end to end are labelled in one pass."""
     n = len(t)
-    (start_q, end_q), (start_c, end_c) = (arcs.ends(np.diff(t), v, a) for v, a in (quintic, cubic))
-    reference = arcs.unit_samples(start_c, end_c)
-    tolerance = Tolerance(arcs, STRAY_SLACK * arcs.stray_of(reference), reference, cubic_room(t, z))
-    both_q = tolerance.excess(start_q, end_q, slice(None))
+    chord = _chords(z)
+    tolerance, both_q = _tolerance(t, quintic, cubic, arcs, cubic_room(t, chord))
     over = both_q > 0.0
     if not over.any():
         return np.zeros(n, dtype=bool), tolerance
@@ -664,20 +720,16 @@ def _cubic_knots(t, z, quintic, cubic, arcs):
     near[:-1] |= over
     near[1:] |= over
     pieces = np.flatnonzero(near[:-1] | near[1:])
-    cost = np.zeros((len(pieces), 2, 2))
-    cost[:, 0, 0] = both_q[pieces]
-    cost[:, 0, 1] = tolerance.excess(start_q[..., pieces], end_c[..., pieces], pieces)
-    cost[:, 1, 0] = tolerance.excess(start_c[..., pieces], end_q[..., pieces], pieces)
-    cost[:, 1, 1] = 0.0  # the cubic's own pieces are within both tolerances
     # the knots these pieces join, in order; consecutive pieces share a knot, others are cut apart by a
     # piece of zero cost (whatever its labels)
     joins = np.zeros(n, dtype=bool)
     joins[pieces] = joins[pieces + 1] = True
     knots = np.flatnonzero(joins)  # sorted, as a union of the index arrays, without sorting
+    cost = np.zeros((len(pieces), 2, 2))  # [i, l_i, l_{i+1}], 0 = Q, 1 = C; C, C costs nothing (within both)
+    cost[:, 0, 0] = both_q[pieces]
+    cost[:, [0, 1], [1, 0]] = _mixed_costs(t, quintic, cubic, tolerance, pieces)
     m = np.zeros((len(knots) - 1, 2, 2))
-    joined = np.searchsorted(knots, pieces)
-    m[joined] = cost
-    chord = _chords(z)
+    m[np.searchsorted(knots, pieces)] = cost
     mean_chord = np.concatenate([chord[:1], 0.5 * (chord[:-1] + chord[1:]), chord[-1:]])
     penalty = np.stack([np.zeros(len(knots)), CUBIC_PENALTY * mean_chord[knots]], axis=1)
     penalty[(knots == 0) | (knots == n - 1), 1] = np.inf  # the ends keep their own data
