@@ -144,16 +144,29 @@ class AmbientCurve:
     def derivative(self, nu=1) -> PPoly:
         return self.ppoly.derivative(nu)
 
-    def pieces_ppoly(self, pieces) -> PPoly:
-        """The ``pieces`` (sorted indices, no repeats) as a ``PPoly`` whose other intervals are zero: at a
-        time in one of them it evaluates as :attr:`ppoly` does (the same coefficients to rounding, break
-        point and offset t − t_i), for a fraction of the work when few pieces are wanted."""
-        starts, ends = self.t[pieces], self.t[pieces + 1]
-        breaks = np.union1d(starts, ends)  # each wanted piece an interval, a gap between two apart
-        c = np.zeros((6, len(breaks) - 1, self.z.shape[1]))
-        c[:, np.searchsorted(breaks, starts)] = power_coefficients(self.t, self.z, self.velocity, self.acceleration,
-                                                                   pieces)
-        return PPoly(c, breaks)
+    def jet(self, t, orders=4):
+        """[p, ṗ, …] up to ``orders`` at the times t (within the knots), each (len(t), m+1): as :attr:`ppoly`
+        and its derivatives evaluate them, the same operations on the same coefficients (so the same to the
+        bit), with the coefficients of each time's own piece only (a refinement round asks at the middles of
+        the few segments that may split).
+
+        PPoly takes the piece t_i ≤ t < t_{i+1} (the last one closed), sums c_k x^k with x = t − t_i from the
+        lowest power up, and differentiates by multiplying each coefficient by its power, one order at a
+        time."""
+        piece = np.clip(np.searchsorted(self.t, t, side="right") - 1, 0, len(self.t) - 2)
+        c = power_coefficients(self.t, self.z, self.velocity, self.acceleration, piece)[::-1]  # lowest first
+        x = (t - self.t[piece])[:, None]
+        out = []
+        for order in range(orders):
+            if order:
+                c = c[1:] * np.arange(1.0, len(c))[:, None, None]
+            value, power = c[0].copy(), x.copy()
+            for k in range(1, len(c)):
+                value += c[k] * power
+                if k < len(c) - 1:
+                    power *= x
+            out.append(value)
+        return out
 
     def third_derivatives(self):
         """p⃛ at the start (right limit) and at the end (left limit) of every piece, (S, m+1) each:
@@ -503,8 +516,7 @@ WEIGHTS = _sample_weights(STRAY_SAMPLES)
 class PieceArcs:
     """The geodesic arcs z_i z_{i+1} of all pieces, formed once for every stray measured on them
     (:func:`piece_stray`), component-major: ``z0``, ``z1`` and the unit tangent ``e`` at z₀ (m+1, S), cos ϑ
-    and sin ϑ (S,), and ``base``, the part w₀ z₀ + w₃ z₁ of the samples that does not depend on ṗ, p̈
-    (M, m+1, S)."""
+    and sin ϑ (S,)."""
 
     def __init__(self, z0, z1):
         self.z0, self.z1 = np.ascontiguousarray(z0.T), np.ascontiguousarray(z1.T)
@@ -512,8 +524,13 @@ class PieceArcs:
         e = self.z1 - self.cos * self.z0
         self.sin = np.sqrt(np.einsum("ds,ds->s", e, e))
         self.e = e / np.where(self.sin > 0, self.sin, 1.0)
-        w = WEIGHTS
-        self.base = w[:, 0, None, None] * self.z0 + w[:, 3, None, None] * self.z1
+
+    def taken(self, pieces):
+        """The arcs of the ``pieces`` (indices) alone, each array gathered once and contiguous."""
+        out = object.__new__(type(self))
+        for name in ("z0", "z1", "e", "cos", "sin"):
+            setattr(out, name, np.take(getattr(self, name), pieces, axis=-1))
+        return out
 
     @staticmethod
     def block_ends(h, v, a, pieces):
@@ -534,7 +551,10 @@ class PieceArcs:
 
     def unit_samples(self, start, end, pieces=slice(None)):
         """p/|p| at the samples of the ``pieces``, (M, m+1, S), from the :meth:`block_ends` parts (taken there)."""
-        x = self.base[..., pieces] + start + end
+        w = WEIGHTS  # the part w₀ z₀ + w₃ z₁ that does not depend on ṗ, p̈, formed where asked (no stored copy)
+        x = w[:, 0, None, None] * self.z0[:, pieces] + w[:, 3, None, None] * self.z1[:, pieces]
+        x += start
+        x += end
         return x / np.sqrt(np.einsum("mds,mds->ms", x, x))[:, None, :]
 
     def stray(self, start, end, pieces=slice(None)):
@@ -637,6 +657,11 @@ class Tolerance:
             excess[block] = self.excess(*self.arcs.block_ends(h, v, a, block), block)
         return np.flatnonzero(excess > 1e-9 * self.allowed.max(initial=0.0))
 
+    def taken(self, pieces):
+        """The tolerance of the ``pieces`` (indices) alone, its arrays gathered once and contiguous."""
+        return Tolerance(self.arcs.taken(pieces), *(np.take(x, pieces, axis=-1)
+                                                    for x in (self.allowed, self.reference, self.room)))
+
 
 #: pieces per block of the choice's measures: their samples stay in cache, and no block's temporaries
 #: are mapped afresh from the system
@@ -656,7 +681,7 @@ def _tolerance(t, quintic, cubic, arcs, room):
     block by block."""
     h = np.diff(t)
     (vq, aq), (vc, ac) = _component_major(quintic, cubic)
-    tolerance = Tolerance(arcs, np.empty(len(h)), np.empty(arcs.base.shape), room)
+    tolerance = Tolerance(arcs, np.empty(len(h)), np.empty((len(WEIGHTS), arcs.z0.shape[0], len(h))), room)
     both_q = np.empty(len(h))
     for block in _blocks(len(h)):
         reference = tolerance.reference[..., block]
@@ -670,14 +695,15 @@ def _mixed_costs(t, quintic, cubic, tolerance, pieces):
     """The excess of the ``pieces`` (indices) with the quintic's data at the start and the cubic's at the
     end, and the other way round, (len(pieces), 2), measured block by block (each piece's measures depend
     on its own data only, so they are the values a measure of all pieces would give)."""
-    h, arcs = np.diff(t), tolerance.arcs
+    h = np.diff(t)
     (vq, aq), (vc, ac) = _component_major(quintic, cubic)
     cost = np.empty((len(pieces), 2))
     for block in _blocks(len(pieces)):
         at = pieces[block]
-        (start_q, end_q), (start_c, end_c) = (arcs.block_ends(h, v, a, at) for v, a in ((vq, aq), (vc, ac)))
-        cost[block, 0] = tolerance.excess(start_q, end_c, at)
-        cost[block, 1] = tolerance.excess(start_c, end_q, at)
+        taken = tolerance.taken(at)
+        (start_q, end_q), (start_c, end_c) = (taken.arcs.block_ends(h, v, a, at) for v, a in ((vq, aq), (vc, ac)))
+        cost[block, 0] = taken.excess(start_q, end_c, slice(None))
+        cost[block, 1] = taken.excess(start_c, end_q, slice(None))
     return cost
 
 

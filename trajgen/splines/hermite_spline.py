@@ -133,11 +133,13 @@ def _knot_jets(curve):
     p interpolates, so p = z at the knots, where the curve holds ṗ and p̈; p⃛ is one-sided (it jumps at a
     knot with the cubic's data), so q⃛ is formed with the piece after the knot and with the piece before it."""
     start, end = curve.third_derivatives()
-    base = [curve.z.T, curve.velocity.T, curve.acceleration.T]
-    leaving = _normalised(base + [np.vstack([start, end[-1:]]).T])
-    arriving = _normalised(base + [np.vstack([start[:1], end]).T])[3]
-    q, qd, qdd = leaving[:3]
-    return qd, qdd - np.einsum("ij,ij->j", q, qdd) * q, leaving[3], arriving
+    # one jet whose third order holds both sides, (m+1, 2, K), over lower orders (m+1, 1, K) they share:
+    # broadcasting forms those once and each entry as the jet of one side alone would
+    base = [x.T[:, None] for x in (curve.z, curve.velocity, curve.acceleration)]
+    third = np.stack([np.vstack([start, end[-1:]]).T, np.vstack([start[:1], end]).T], axis=1)
+    jet = _normalised(base + [third])
+    q, qd, qdd = (x[:, 0] for x in jet[:3])
+    return qd, qdd - np.einsum("ij,ij->j", q, qdd) * q, jet[3][:, 0], jet[3][:, 1]
 
 
 def hermite_controls(points, times, v, a, segments=None):
@@ -280,27 +282,14 @@ def _ambient_jet(ambient, t):
 
 
 class _AmbientJets:
-    """p, ṗ, p̈, p⃛ at times on the ambient curve ``curve``, each order from a piecewise polynomial of its own
-    (of degree 4, 3, 2 for ṗ, p̈, p⃛: cheaper to evaluate than the derivatives of p, the same to rounding),
-    formed for the pieces that hold the times only (:meth:`~trajgen.splines.ambient_curve.AmbientCurve.pieces_ppoly`):
-    a refinement round asks at the middles of the few segments that may split."""
+    """p, ṗ, p̈, p⃛ at times on the ambient curve ``curve`` (:meth:`~trajgen.splines.ambient_curve.AmbientCurve.jet`)."""
 
     def __init__(self, curve):
         self.curve = curve
 
     def __call__(self, t, orders=4):
         """[p, ṗ, …] up to ``orders`` at the times t, each (len(t), m+1)."""
-        if not len(t):
-            return [np.empty((0, self.curve.z.shape[1])) for _ in range(orders)]
-        knots = self.curve.t
-        # the piece of each time as PPoly finds it: t_i ≤ t < t_{i+1}, the last one closed
-        piece = np.clip(np.searchsorted(knots, t, side="right") - 1, 0, len(knots) - 2)
-        spline = self.curve.pieces_ppoly(np.unique(piece))
-        out = [spline(t)]
-        for _ in range(orders - 1):
-            spline = spline.derivative()
-            out.append(spline(t))
-        return out
+        return self.curve.jet(t, orders)
 
     def points(self, t):
         """p at the times t, (len(t), m+1)."""
