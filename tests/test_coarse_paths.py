@@ -342,3 +342,31 @@ def test_piece_stray_is_the_distance_from_the_arc(data):
         d = polygon_stray(x, z[i:i + 2]) / 2.0
         # both lose digits near the arc: arccos r and √(2 − 2r) at r ≈ 1 − d²/2 are good to ≈ ε/d
         assert got[i] == pytest.approx(2.0 * np.sin(d / 2.0), abs=1e-12 + 4 * np.finfo(float).eps / max(d, 1e-12))
+
+
+@settings(max_examples=80, deadline=None)
+@given(st.integers(2, 12), st.floats(0.005, 2.5), st.sampled_from(["even", "bursts"]),
+       st.sampled_from(["curve", "random"]), st.integers(0, 2**32 - 1))
+def test_radius_floor_is_below_the_curve_everywhere(n, step, timing, knots, seed):
+    """AmbientCurve.radius_floor (a bound from the Hermite basis, formed once per curve) against |p| sampled
+    densely by scipy's PPoly of the same pieces, on fine to half-turn steps, even and burst times, with the
+    construction's knot data and with arbitrary ones (large, so that |p| dips far inside the sphere): the
+    refinement skips evaluating |p| only where this floor keeps it above MIN_RADIUS."""
+    rng = np.random.default_rng(seed)
+    z = np.array([Rotation.random(random_state=rng).as_quat(scalar_first=True)])
+    for _ in range(n - 1):
+        turn = Rotation.from_rotvec(rng.normal(size=3) * step / np.sqrt(3)).as_quat(scalar_first=True)
+        z = np.vstack([z, quat.multiply(turn, z[-1])])
+    z = quat.align_signs(z)
+    dt = rng.uniform(0.05, 1.0, n - 1) * (rng.choice([0.03, 1.0], n - 1) if timing == "bursts" else 1.0)
+    t = np.concatenate([[0.0], np.cumsum(dt)])
+    if knots == "curve":
+        curve = ambient_spline(z, t)
+    else:
+        v, a = rng.normal(size=(2, n, 4)) * rng.uniform(0.1, 30.0)
+        curve = ac.AmbientCurve(t, z, v, a, np.zeros(n, bool))
+    floor = curve.radius_floor()
+    tt = np.linspace(t[:-1], t[1:], 257)  # (samples, pieces), ends included
+    radius = np.linalg.norm(curve(tt.ravel()), axis=1).reshape(tt.shape)
+    # the samples are exact to rounding (|p| ≤ 1 + the data's size), the floor a bound with a cushion
+    assert np.all(radius >= floor - 1e-12 * (1 + np.abs(radius)))

@@ -119,6 +119,23 @@ def _hermite_inverse():
 HERMITE = _hermite_inverse()
 
 
+def _basis_bounds(grid=4097):
+    """c_j ≥ max over s ∈ [0, 1] of |H_j(s) − ℓ_j(s)|, the Hermite basis functions H_j (weights of P₀, V₀, A₀,
+    P₁, V₁, A₁) less the chord's ℓ = (1 − s, 0, 0, s, 0, 0): the largest value on a grid plus half a grid
+    step times a bound on the derivative (Σ k |b_k| for power coefficients b_k on [0, 1]), plus a cushion
+    for the rounding of this computation."""
+    b = HERMITE.copy()
+    b[:2, 0] -= [1.0, -1.0]  # H₀ − (1 − s)
+    b[1, 3] -= 1.0  # H₃ − s
+    s = np.linspace(0.0, 1.0, grid)
+    values = np.abs((s[:, None] ** np.arange(6)) @ b).max(axis=0)
+    slope = (np.arange(6)[:, None] * np.abs(b)).sum(axis=0)
+    return (values + slope / (2 * (grid - 1))) * (1 + 1e-9) + 1e-12
+
+
+BASIS_BOUNDS = _basis_bounds()
+
+
 @dataclasses.dataclass
 class AmbientCurve:
     """p(t): knot times ``t``, points ``z`` (N, m+1) and ṗ, p̈ there (``velocity``, ``acceleration``), with
@@ -130,6 +147,7 @@ class AmbientCurve:
     acceleration: np.ndarray
     cubic: np.ndarray
     _ppoly: PPoly | None = dataclasses.field(default=None, repr=False)
+    _floor: np.ndarray | None = dataclasses.field(default=None, repr=False)
 
     @property
     def ppoly(self) -> PPoly:
@@ -154,7 +172,9 @@ class AmbientCurve:
         lowest power up, and differentiates by multiplying each coefficient by its power, one order at a
         time."""
         piece = np.clip(np.searchsorted(self.t, t, side="right") - 1, 0, len(self.t) - 2)
-        c = power_coefficients(self.t, self.z, self.velocity, self.acceleration, piece)[::-1]  # lowest first
+        # each piece's coefficients once (a piece holds several of the times), lowest power first
+        pieces, which = np.unique(piece, return_inverse=True)
+        c = power_coefficients(self.t, self.z, self.velocity, self.acceleration, pieces)[::-1][:, which]
         x = (t - self.t[piece])[:, None]
         out = []
         for order in range(orders):
@@ -167,6 +187,22 @@ class AmbientCurve:
                     power *= x
             out.append(value)
         return out
+
+    def radius_floor(self):
+        r"""Per piece, a number below |p| everywhere on it (formed once).
+
+        With ℓ(s) = (1 − s) z₀ + s z₁, p − ℓ = (H₃ − s)(z₁ − z₀) + H₁ hV₀ + H₂ h²A₀ + H₄ hV₁ + H₅ h²A₁
+        (H₀ + H₃ = 1), so |p − ℓ| ≤ c₃|z₁ − z₀| + Σ c_j |·| with the :data:`BASIS_BOUNDS` c_j, and for unit
+        z₀, z₁ |ℓ(s)|² = 1 − 2s(1 − s)(1 − z₀·z₁) is smallest at s = ½, |ℓ| ≥ |z₀ + z₁|/2. Hence
+        |p| ≥ |z₀ + z₁|/2 − |p − ℓ|'s bound."""
+        if self._floor is None:
+            data, _ = _piece_data(self.t, self.z, self.velocity, self.acceleration)
+            size = np.sqrt(np.einsum("jsd,jsd->js", data, data))
+            c = BASIS_BOUNDS
+            apart = np.linalg.norm(self.z[1:] - self.z[:-1], axis=1)
+            self._floor = (0.5 * np.linalg.norm(self.z[1:] + self.z[:-1], axis=1)
+                           - (c[3] * apart + c[1] * size[1] + c[2] * size[2] + c[4] * size[4] + c[5] * size[5]))
+        return self._floor
 
     def third_derivatives(self):
         """p⃛ at the start (right limit) and at the end (left limit) of every piece, (S, m+1) each:
@@ -212,17 +248,24 @@ def _time_scale(t):
 
 
 def _scaled_rows(first, coef, rhs, inv):
-    """Rows with coefficients ``coef`` (E, 2w) on the (v, a) of the knots first … first + w − 1 (``first``
-    an index array or a slice), in the scaled unknowns and divided by their largest coefficient, and their
-    right sides."""
-    width = coef.shape[1] // 2
+    """Rows with coefficients ``coef`` (E, 2w, or its 2w columns) on the (v, a) of the knots first … first + w − 1
+    (``first`` an index array or a slice), in the scaled unknowns and divided by their largest coefficient,
+    and their right sides."""
+    columns = list(coef.T) if isinstance(coef, np.ndarray) else coef
+    width = len(columns) // 2
     if isinstance(first, slice):  # consecutive knots: their windows as slices, not gathered
         knots = [slice(first.start + k, first.stop + k) for k in range(width)]
     else:
         knots = [first + k for k in range(width)]
-    coef = coef * np.stack([x[k] for k in knots for x in inv], axis=1)  # per knot: v's scale, a's
-    size = np.abs(coef).max(axis=1)
-    return coef / size[:, None], rhs / size[:, None]
+    # a coefficient per row of a component-major buffer: whole contiguous rows, no strided reduction
+    scaled = np.empty((len(columns), len(rhs)))
+    for row, c, x in zip(scaled, columns, (x[k] for k in knots for x in inv), strict=True):  # per knot: v, a
+        np.multiply(c, x, out=row)
+    size = np.abs(scaled[0])
+    for row in scaled[1:]:
+        np.maximum(size, np.abs(row), out=size)
+    scaled /= size
+    return scaled.T, rhs / size[:, None]
 
 
 class QuinticRows:
@@ -243,10 +286,9 @@ class QuinticRows:
         z, h, n = self.z, self.h, len(self.t)
         hl, hr = h[:-1], h[1:]
         dl, dr = z[1:-1] - z[:-2], z[2:] - z[1:-1]
-        e3 = np.stack([-24 / hl**2, -3 / hl, 36 * (1 / hr**2 - 1 / hl**2), 9 * (1 / hl + 1 / hr), 24 / hr**2,
-                       -3 / hr], 1)
-        e4 = np.stack([-168 / hl**3, -24 / hl**2, -192 * (1 / hl**3 + 1 / hr**3), 36 * (1 / hl**2 - 1 / hr**2),
-                       -168 / hr**3, 24 / hr**2], 1)
+        e3 = [-24 / hl**2, -3 / hl, 36 * (1 / hr**2 - 1 / hl**2), 9 * (1 / hl + 1 / hr), 24 / hr**2, -3 / hr]
+        e4 = [-168 / hl**3, -24 / hl**2, -192 * (1 / hl**3 + 1 / hr**3), 36 * (1 / hl**2 - 1 / hr**2),
+              -168 / hr**3, 24 / hr**2]
         # p⁗'s row on v_i and p‴'s on a_i: each has its largest entry there (192, 9), so the banded
         # elimination needs few row exchanges
         first = slice(0, n - 2)  # the knots before the interior ones

@@ -269,6 +269,9 @@ JERK_TOL = 0.05
 MAX_DEPTH = 6
 #: where |p| is below this the normalisation is not followed (its derivatives grow like 1/|p|^k)
 MIN_RADIUS = 0.25
+#: how far above MIN_RADIUS a piece's floor of |p| must be for |p| not to be evaluated along it (far more
+#: than the rounding of an evaluation)
+RADIUS_SLACK = 1e-9
 
 
 def normalised_jet(ambient, t):
@@ -294,6 +297,12 @@ class _AmbientJets:
     def points(self, t):
         """p at the times t, (len(t), m+1)."""
         return self(t, 1)[0]
+
+    def radius_floor(self, t):
+        """A number below |p| on the whole piece holding each time t
+        (:meth:`~trajgen.splines.ambient_curve.AmbientCurve.radius_floor`)."""
+        knots = self.curve.t
+        return self.curve.radius_floor()[np.clip(np.searchsorted(knots, t, side="right") - 1, 0, len(knots) - 2)]
 
 
 def _normalised(p):
@@ -463,8 +472,12 @@ def _to_split(ambient, t, lo, hi, long_legs, off, ends, floor):
     jet = _normalised(p)
     scale = JERK_TOL * np.maximum(np.maximum(ends[maybe], np.sqrt(np.einsum("ij,ij->j", jet[3], jet[3]))), floor)
     cut = long_legs[maybe] | (off[maybe] > scale)
-    middle = np.sqrt(np.einsum("ij,ij->j", p[0][:, cut], p[0][:, cut]))
-    cut[cut] = _radius_along(ambient.points, t[lo[maybe[cut]]], t[hi[maybe[cut]]], middle) >= MIN_RADIUS
+    # |p| is evaluated along only the segments whose piece's floor does not keep it above MIN_RADIUS (with
+    # room for the rounding of the evaluation): the others pass, as the evaluation would find
+    check = cut.copy()
+    check[cut] = ambient.radius_floor(t[lo[maybe[cut]]]) < MIN_RADIUS + RADIUS_SLACK
+    middle = np.sqrt(np.einsum("ij,ij->j", p[0][:, check], p[0][:, check]))
+    cut[check] = _radius_along(ambient.points, t[lo[maybe[check]]], t[hi[maybe[check]]], middle) >= MIN_RADIUS
     split = np.zeros(len(lo), dtype=bool)
     split[maybe[cut]] = True
     return split, mid[cut], [x[:, cut] for x in jet]
