@@ -630,24 +630,25 @@ def piece_stray(z0, z1, start, end):
 
 
 def _min_plus(a, b):
-    """Min-plus products of stacks of 2×2 matrices: (a ⊗ b)[i, k] = min_j a[i, j] + b[j, k]."""
+    """Min-plus products of stacks of 2×2 matrices, matrix axes first ((2, 2, S): each entry one contiguous
+    row): (a ⊗ b)[i, k] = min_j a[i, j] + b[j, k]."""
     out = np.empty(np.broadcast_shapes(a.shape, b.shape))
     for i in (0, 1):
         for k in (0, 1):
-            np.minimum(a[..., i, 0] + b[..., 0, k], a[..., i, 1] + b[..., 1, k], out=out[..., i, k])
+            np.minimum(a[i, 0] + b[0, k], a[i, 1] + b[1, k], out=out[i, k])
     return out
 
 
 def _scan(m, reverse=False):
-    """Inclusive min-plus prefix products m₀ ⊗ … ⊗ m_i (or suffix products m_i ⊗ … ⊗ m_last), by doubling:
-    ⌈log₂ S⌉ vectorised rounds."""
+    """Inclusive min-plus prefix products m₀ ⊗ … ⊗ m_i (or suffix products m_i ⊗ … ⊗ m_last) of the
+    matrices ``m`` (2, 2, S), by doubling: ⌈log₂ S⌉ vectorised rounds."""
     out = m.copy()
     step = 1
-    while step < len(out):
+    while step < out.shape[-1]:
         if reverse:
-            out[:-step] = _min_plus(out[:-step], out[step:])
+            out[..., :-step] = _min_plus(out[..., :-step], out[..., step:])
         else:
-            out[step:] = _min_plus(out[:-step], out[step:])
+            out[..., step:] = _min_plus(out[..., :-step], out[..., step:])
         step *= 2
     return out
 
@@ -660,13 +661,13 @@ def choose_labels(cost, penalty):
     and the cheapest suffix from it B_i = m_i ⊗ … ⊗ m_last ⊗ 0; each knot takes the label of smaller
     F_i + B_i (the cheapest whole labelling through it), label 0 on ties.
     """
-    m = cost + penalty[1:, None, :]
+    m = np.moveaxis(cost + penalty[1:, None, :], 0, -1).copy()  # (2, 2, K − 1) for the scans
     forward, backward = np.empty_like(penalty), np.zeros_like(penalty)
     forward[0] = penalty[0]
-    if len(m):
+    if m.shape[-1]:
         prefix = _scan(m)
-        forward[1:] = np.minimum(penalty[0, 0] + prefix[:, 0], penalty[0, 1] + prefix[:, 1])
-        backward[:-1] = _scan(m, reverse=True).min(axis=2)
+        forward[1:] = np.minimum(penalty[0, 0] + prefix[0], penalty[0, 1] + prefix[1]).T
+        backward[:-1] = _scan(m, reverse=True).min(axis=1).T
     total = forward + backward
     scale = np.abs(total[np.isfinite(total)]).max(initial=1.0)
     return (total[:, 1] < total[:, 0] - 1e-12 * scale).astype(int)
