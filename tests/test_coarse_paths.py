@@ -348,7 +348,7 @@ def test_piece_stray_is_the_distance_from_the_arc(data):
 @given(st.integers(2, 12), st.floats(0.005, 2.5), st.sampled_from(["even", "bursts"]),
        st.sampled_from(["curve", "random"]), st.integers(0, 2**32 - 1))
 def test_radius_floor_is_below_the_curve_everywhere(n, step, timing, knots, seed):
-    """AmbientCurve.radius_floor (a bound from the Hermite basis, formed once per curve) against |p| sampled
+    """AmbientCurve.radius_floor (a bound from the Hermite basis) against |p| sampled
     densely by scipy's PPoly of the same pieces, on fine to half-turn steps, even and burst times, with the
     construction's knot data and with arbitrary ones (large, so that |p| dips far inside the sphere): the
     refinement skips evaluating |p| only where this floor keeps it above MIN_RADIUS."""
@@ -365,7 +365,7 @@ def test_radius_floor_is_below_the_curve_everywhere(n, step, timing, knots, seed
     else:
         v, a = rng.normal(size=(2, n, 4)) * rng.uniform(0.1, 30.0)
         curve = ac.AmbientCurve(t, z, v, a, np.zeros(n, bool))
-    floor = curve.radius_floor()
+    floor = curve.radius_floor(np.arange(n - 1))
     tt = np.linspace(t[:-1], t[1:], 257)  # (samples, pieces), ends included
     radius = np.linalg.norm(curve(tt.ravel()), axis=1).reshape(tt.shape)
     # the samples are exact to rounding (|p| ≤ 1 + the data's size), the floor a bound with a cushion

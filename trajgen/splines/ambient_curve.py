@@ -147,7 +147,6 @@ class AmbientCurve:
     acceleration: np.ndarray
     cubic: np.ndarray
     _ppoly: PPoly | None = dataclasses.field(default=None, repr=False)
-    _floor: np.ndarray | None = dataclasses.field(default=None, repr=False)
 
     @property
     def ppoly(self) -> PPoly:
@@ -188,21 +187,19 @@ class AmbientCurve:
             out.append(value)
         return out
 
-    def radius_floor(self):
-        r"""Per piece, a number below |p| everywhere on it (formed once).
+    def radius_floor(self, pieces):
+        r"""Per piece of ``pieces`` (indices), a number below |p| everywhere on it.
 
         With ℓ(s) = (1 − s) z₀ + s z₁, p − ℓ = (H₃ − s)(z₁ − z₀) + H₁ hV₀ + H₂ h²A₀ + H₄ hV₁ + H₅ h²A₁
         (H₀ + H₃ = 1), so |p − ℓ| ≤ c₃|z₁ − z₀| + Σ c_j |·| with the :data:`BASIS_BOUNDS` c_j, and for unit
         z₀, z₁ |ℓ(s)|² = 1 − 2s(1 − s)(1 − z₀·z₁) is smallest at s = ½, |ℓ| ≥ |z₀ + z₁|/2. Hence
         |p| ≥ |z₀ + z₁|/2 − |p − ℓ|'s bound."""
-        if self._floor is None:
-            data, _ = _piece_data(self.t, self.z, self.velocity, self.acceleration)
-            size = np.sqrt(np.einsum("jsd,jsd->js", data, data))
-            c = BASIS_BOUNDS
-            apart = np.linalg.norm(self.z[1:] - self.z[:-1], axis=1)
-            self._floor = (0.5 * np.linalg.norm(self.z[1:] + self.z[:-1], axis=1)
-                           - (c[3] * apart + c[1] * size[1] + c[2] * size[2] + c[4] * size[4] + c[5] * size[5]))
-        return self._floor
+        data, _ = _piece_data(self.t, self.z, self.velocity, self.acceleration, pieces)
+        size = np.sqrt(np.einsum("jsd,jsd->js", data, data))
+        c = BASIS_BOUNDS
+        return (0.5 * np.linalg.norm(data[0] + data[3], axis=1)
+                - (c[3] * np.linalg.norm(data[3] - data[0], axis=1)
+                   + c[1] * size[1] + c[2] * size[2] + c[4] * size[4] + c[5] * size[5]))
 
     def third_derivatives(self):
         """p⃛ at the start (right limit) and at the end (left limit) of every piece, (S, m+1) each:

@@ -302,7 +302,7 @@ class _AmbientJets:
         """A number below |p| on the whole piece holding each time t
         (:meth:`~trajgen.splines.ambient_curve.AmbientCurve.radius_floor`)."""
         knots = self.curve.t
-        return self.curve.radius_floor()[np.clip(np.searchsorted(knots, t, side="right") - 1, 0, len(knots) - 2)]
+        return self.curve.radius_floor(np.clip(np.searchsorted(knots, t, side="right") - 1, 0, len(knots) - 2))
 
 
 def _normalised(p):
