@@ -370,3 +370,19 @@ def test_radius_floor_is_below_the_curve_everywhere(n, step, timing, knots, seed
     radius = np.linalg.norm(curve(tt.ravel()), axis=1).reshape(tt.shape)
     # the samples are exact to rounding (|p| ≤ 1 + the data's size), the floor a bound with a cushion
     assert np.all(radius >= floor - 1e-12 * (1 + np.abs(radius)))
+
+
+def test_basis_bounds_hold_the_hermite_basis_tightly():
+    """BASIS_BOUNDS against the quintic Hermite basis built by scipy (BPoly.from_derivatives, independent of
+    the module's matrix), less the chord's weights, on a dense grid: each bound holds and is within 15 % of
+    the largest value (the grid's derivative term and the cushion)."""
+    from scipy.interpolate import BPoly
+
+    s = np.linspace(0.0, 1.0, 100001)
+    chord = {0: 1.0 - s, 3: s}
+    for j in range(6):
+        ends = np.zeros((2, 3))
+        ends[j // 3, j % 3] = 1.0
+        basis = BPoly.from_derivatives([0.0, 1.0], ends)(s)
+        peak = np.abs(basis - chord.get(j, 0.0)).max()
+        assert peak <= ac.BASIS_BOUNDS[j] <= 1.15 * peak
