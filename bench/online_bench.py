@@ -34,7 +34,7 @@ from scipy.spatial.transform import Rotation
 
 from trajgen import OnlineGenerator
 
-from jerk_optimum import optimal_duration
+from walks import geodesic_moves
 
 RUNS = 3
 CYCLES = 5000
@@ -127,28 +127,17 @@ def cases(n, rng):
     return peak, missed, steps
 
 
-def _log_uniform(rng, lo, hi):
-    return math.exp(rng.uniform(math.log(lo), math.log(hi)))
-
-
 def geodesic(n, rng):
-    """(duration − one period) / double-S optimum over ``n`` rest-to-rest moves over the whole space: angles
-    log-uniform from 1e-4 rad to 179°, limits and rates log-uniform over wide ranges (moves of at most 5000
-    periods, for the bench's time). Returns the ratios."""
+    """(duration − one period) / double-S optimum over ``n`` rest-to-rest moves over the whole space
+    (walks.geodesic_moves: angles log-uniform from 1e-4 rad to 179°, limits and rates log-uniform over wide
+    ranges; moves of at most 5000 periods, for the bench's time). Returns the ratios."""
+    moves = geodesic_moves(rng, max_periods=5000)
     ratios = []
-    while len(ratios) < n:
-        rate = _log_uniform(rng, 50.0, 2000.0)
-        v, a, j = _log_uniform(rng, 0.05, 50.0), _log_uniform(rng, 0.1, 1000.0), _log_uniform(rng, 1.0, 1e5)
-        phi = _log_uniform(rng, 1e-4, math.radians(179.0))
-        optimum = optimal_duration(phi, v, a, j)
-        if optimum * rate > 5000:
-            continue
-        axis = rng.normal(size=3)
-        axis /= np.linalg.norm(axis)
-        q0 = Rotation.random(random_state=rng)
+    for _ in range(n):
+        rate, v, a, j, _, q0, q1, optimum = next(moves)
         gen = OnlineGenerator(rate, max_angular_velocity=v, max_angular_acceleration=a, max_angular_jerk=j)
         gen.reset(q0.as_quat(scalar_first=True))
-        gen.set_target((Rotation.from_rotvec(phi * axis) * q0).as_quat(scalar_first=True))
+        gen.set_target(q1.as_quat(scalar_first=True))
         k = 0
         while not gen.reached:
             gen.step()

@@ -13,6 +13,8 @@ from scipy.spatial.transform import Rotation
 from trajgen import OnlineGenerator
 from trajgen.errors import InputError, UnreachableError
 
+from walks import geodesic_moves
+
 REL = 1e-9          # limits hold to rounding (the generator's slack is 1e-11 relative)
 
 
@@ -127,32 +129,17 @@ def test_40_rest_to_rest_geodesic_moves_are_within_one_percent_of_the_double_s_o
         assert np.abs(np.cross(w, axis)).max() <= 1e-9 * v
 
 
-def _log_uniform(rng, lo, hi):
-    return math.exp(rng.uniform(math.log(lo), math.log(hi)))
-
-
 def test_2000_geodesic_moves_over_the_whole_space_are_within_one_percent_of_the_optimum():
     """Angles from 1e-4 rad to 179°, limits and rates log-uniform over wide ranges (jerk phases from many
-    periods down to a small part of one), against the optimum derived independently in jerk_optimum. Moves
-    of up to 60 periods here, to keep the suite fast; the bench runs 10⁴ without that bound."""
-    from jerk_optimum import optimal_duration
-
-    rng = np.random.default_rng(2026)
-    done = 0
-    while done < 2000:
-        rate = _log_uniform(rng, 50.0, 2000.0)
-        v, a, j = _log_uniform(rng, 0.05, 50.0), _log_uniform(rng, 0.1, 1000.0), _log_uniform(rng, 1.0, 1e5)
-        phi = _log_uniform(rng, 1e-4, math.radians(179.0))
-        optimum = optimal_duration(phi, v, a, j)
-        if optimum * rate > 60:
-            continue
-        done += 1
-        axis = rng.normal(size=3)
-        axis /= np.linalg.norm(axis)
-        q0 = Rotation.random(random_state=rng)
+    periods down to a small part of one), against the optimum derived independently in jerk_optimum
+    (walks.geodesic_moves). Moves of up to 60 periods here, to keep the suite fast; the bench runs 10⁴
+    without that bound."""
+    moves = geodesic_moves(np.random.default_rng(2026), max_periods=60)
+    for _ in range(2000):
+        rate, v, a, j, axis, q0, q1, optimum = next(moves)
         gen = OnlineGenerator(rate, max_angular_velocity=v, max_angular_acceleration=a, max_angular_jerk=j)
         gen.reset(q0.as_quat(scalar_first=True))
-        gen.set_target((Rotation.from_rotvec(phi * axis) * q0).as_quat(scalar_first=True))
+        gen.set_target(q1.as_quat(scalar_first=True))
         samples = _run(gen, limit=200)
         assert len(samples) / rate <= 1.01 * optimum + 1.0 / rate
         w = np.array([s.omega for s in samples])

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from scipy.spatial.transform import Rotation
 
@@ -216,3 +218,28 @@ def one_ulp(q, rng):
     i = rng.integers(out.size)
     out.flat[i] = np.nextafter(out.flat[i], np.inf if rng.random() < 0.5 else -np.inf)
     return out
+
+
+def _log_uniform(rng, lo, hi):
+    return math.exp(rng.uniform(math.log(lo), math.log(hi)))
+
+
+def geodesic_moves(rng, max_periods):
+    """Random rest-to-rest moves along a geodesic over the whole space, endlessly: angle φ log-uniform from
+    1e-4 rad to 179°, limits (ω 0.05–50, α 0.1–1000, jerk 1–10⁵) and the rate (50–2000 Hz) log-uniform, so
+    the jerk phases run from many periods down to a small part of one; only moves whose double-S optimum
+    (tests/jerk_optimum.py) lasts at most ``max_periods`` periods. Yields (rate, v, a, j, axis, q0, q1,
+    optimum), q0 and q1 scipy Rotations."""
+    from jerk_optimum import optimal_duration
+
+    while True:
+        rate = _log_uniform(rng, 50.0, 2000.0)
+        v, a, j = _log_uniform(rng, 0.05, 50.0), _log_uniform(rng, 0.1, 1000.0), _log_uniform(rng, 1.0, 1e5)
+        phi = _log_uniform(rng, 1e-4, math.radians(179.0))
+        optimum = optimal_duration(phi, v, a, j)
+        if optimum * rate > max_periods:
+            continue
+        axis = rng.normal(size=3)
+        axis /= np.linalg.norm(axis)
+        q0 = Rotation.random(random_state=rng)
+        yield rate, v, a, j, axis, q0, Rotation.from_rotvec(phi * axis) * q0, optimum
