@@ -11,10 +11,13 @@ Nørsett 1999),
           Ω = ω h + α \tfrac{h^2}2 + u \tfrac{h^3}6
               - \tfrac{h^3}{12}\, ω × α - \tfrac{h^4}{24}\, ω × u - \tfrac{h^5}{120}\, α × u,
 
-the exact first two Magnus terms (the integral of ω and half the double integral of its commutators); the
-rest is :math:`O(h^5 |ω|^2 |α|)` per period — 1e-13 rad at 500 Hz and 5 rad/s. So the reported ω, α and jerk
+the exact first two Magnus terms (the integral of ω and half the double integral of its commutators) of a
+piece of duration h; over a cycle of several pieces their sum plus half the commutators between pieces,
+:math:`\tfrac12 \sum_{i>k} W_i × W_k` (:math:`W_i` the integral of ω over piece i), one exponential a cycle.
+The rest is :math:`O(h^5 |ω|^2 |α|)` per period — below 1e-12 rad at 500 Hz, 5 rad/s and 40 rad/s². So the reported ω, α and jerk
 *are* the rates of the sampled orientation; the limits are held on them (:mod:`trajgen.online.laws`: every
-cycle starts and ends in the safe set, which bounds |ω|, |α| and |jerk| everywhere in between), not on a
+cycle's pieces keep them on their Bézier control points, which bounds |ω|, |α| and |jerk| everywhere in
+between, and end in the safe set, from which braking keeps them), not on a
 chart's rates.
 
 Choice of the jerk, recomputed every cycle from the state (model-predictive; nothing stored between cycles):
@@ -24,27 +27,32 @@ Choice of the jerk, recomputed every cycle from the state (model-predictive; not
    the relative rate :math:`ν = ω - ω_T`;
 2. a stop under way along a straight line (ν ∥ α ∥ e) that ends on the target within two cycles is followed
    exactly, its switches inside the cycle;
-3. else, if the three-cycle dead-beat jerks landing :math:`(-e, ν, α)` on zero keep every limit, the first of
+3. on a straight line towards a target at rest (ν ∥ α ∥ ê, as from rest along a geodesic) the one-axis
+   time-optimal motion, followed exactly: the time-optimal way to full speed until the instant where the
+   time-optimal stop would end on the target, then that stop, all switches inside the cycle; the instant from
+   the root of the stop end point's cubic Hermite interpolant, then Newton's iteration with its exact slope
+   (:func:`trajgen.online.laws.stop_endpoint`). A rest-to-rest geodesic move is the continuous-time double-S
+   optimum, rounded up to whole periods;
+4. else, if the three-cycle dead-beat jerks landing :math:`(-e, ν, α)` on zero keep every limit, the first of
    them — the exact landing (:mod:`trajgen.online.laws`); the least-squares landings over 5 and 8 cycles
-   where the line law is not following its stop;
-4. else, where braking would still drift sideways by more than 30 % of |e| (the error direction would turn
+   where the line law is not following its stop (none tried beyond their reach);
+5. else, where braking would still drift sideways by more than 30 % of |e| (the error direction would turn
    faster than the line law follows, and could orbit the target), the relative rate is first brought to
    rest;
-5. else along :math:`\hat e` the one-axis time-optimal law — full jerk while the time-optimal stop from the
-   next state still ends short of the target, the stop itself (followed exactly, its switches inside the
-   cycle) once it would not, the switching instant found by regula falsi — and, across :math:`\hat e`, a jerk
-   braking the sideways rate ν⊥ on its time-optimal curve; a plan whose pieces leave the safe set starts the
-   stop at the cycle's start, or falls back to one filtered jerk. Every jerk that is not a checked plan goes
-   through the safety filter of :mod:`trajgen.online.laws`.
+6. else along :math:`\hat e` the same one-axis law with full jerk, and across :math:`\hat e` a jerk braking the
+   sideways rate ν⊥ on its time-optimal curve; a plan whose pieces leave the limits or end outside the safe
+   set goes through the safety filter, starts the stop at the cycle's start, or falls back to one filtered
+   jerk. Every jerk that is not a checked plan goes through the safety filter of :mod:`trajgen.online.laws`.
 
-A rest-to-rest move along a geodesic keeps :math:`\hat e` fixed, ν⊥ = 0, and is the one-axis double-S
-profile sampled on the cycle grid. A target given with a rate ω_T moves on at that rate (``exp(½ ω_T t) ⊗
-q_T``) until the next :meth:`~trajgen.OnlineGenerator.set_target`; the generator catches it and moves with it.
+A target given with a rate ω_T moves on at that rate (``exp(½ ω_T t) ⊗ q_T``) until the next
+:meth:`~trajgen.OnlineGenerator.set_target`; the generator catches it and moves with it.
 
 With a ``wrist`` every target is checked by the wrist's inverse kinematics before it is accepted (inside the
-joint ranges and outside ``singularity_margin``; :class:`~trajgen.errors.UnreachableError` otherwise, the
-previous target kept), and every sample carries the joint angles (continuous from the previous sample) and
-their exact velocity, acceleration and jerk (:func:`trajgen.robot.kinematics.joint_rates`).
+joint ranges and outside ``singularity_margin``, and its geodesic from the output nowhere inside the margin;
+:class:`~trajgen.errors.UnreachableError` otherwise, the previous target kept), every cycle's limits are
+lowered so that the joint velocity, acceleration and jerk limits hold (:mod:`trajgen.online.wrist_limits`),
+and every sample carries the joint angles (continuous from the previous sample) and their exact velocity,
+acceleration and jerk (:func:`trajgen.robot.kinematics.joint_rates`).
 """
 
 from __future__ import annotations
@@ -52,7 +60,7 @@ from __future__ import annotations
 import math
 
 from trajgen.errors import InputError, UnreachableError
-from trajgen.online import laws
+from trajgen.online import laws, wrist_limits
 from trajgen.online.rotations import exp_rotvec, log_short, multiply, normalized
 
 #: the target counts as reached when the error angle, relative rate and acceleration are below these
@@ -61,27 +69,40 @@ REACHED_RATE = 1e-9        # rad/s
 REACHED_ACCELERATION = 1e-7  # rad/s²: the landing's SO(3) remainder (|e| |ν| h) is of this order
 UNIT_TOL = 1e-6            # a target quaternion's norm may differ from 1 by this much (then it is normalised)
 BLEND_STEPS = 6            # regula falsi steps of the safety filter's blend towards braking
+SWITCH_STEPS = 12          # at most this many Newton steps for the switching instant (2–3 suffice)
 DEADBEAT_CYCLES = (3, 5, 8)  # landings tried, shortest first
 PLAN_SLACK = 10 * laws.REL_TOL
 ORBIT_FRACTION = 0.3       # stop first when braking would drift sideways by more than this share of |e|
 LANDING_TOL = 1e-12        # rad: a straight stop may end this far from the target (then reached at once)
-E_NOISE = 1e-14            # rad: the rounding of the error vector e from unit quaternions (with margin)
+PATH_STEP = 0.02           # rad: the spacing of the samples checking a wrist's way to a target
+PLAN_SHARE = 0.8           # with a wrist, the laws plan with this share of the limits that keep its joint limits
+E_NOISE = 1e-12            # rad: the output off the line of a long straight move by rounding (and e's own)
+CREEP = (1.0 + 1e-9) ** 2  # a squared norm up to this over its limit is rounding (put back on the limit)
+RATE_NOISE = 1e-13         # the rounding of ω and α, relative to their limits (with margin: the SO(3) coupling)
 
 
-def _advance(q, w, a, u, h):
-    """``(q, ω, α)`` after ``h`` seconds of constant jerk ``u`` from ``(q, ω, α)``: the Magnus step of the
-    module docstring for the orientation, exact polynomials for the rates."""
+def _advance(q, w, a, plan):
+    """``(q, ω, α)`` after the pieces ``plan`` (``(duration, jerk)``) from ``(q, ω, α)``: exact polynomials for
+    the rates; for the orientation one Magnus step over the whole cycle (module docstring): the second Magnus
+    term of a piecewise-polynomial ω is each piece's own plus half the commutators between pieces,
+    ``½ Σ_{i>k} W_i × W_k`` with ``W_i`` the integral of ω over piece i."""
     wx, wy, wz = w
     ax, ay, az = a
-    ux, uy, uz = u
-    h2, h3 = h * h, h * h * h
-    c1, c2, c3 = h3 / 12.0, h2 * h2 / 24.0, h2 * h3 / 120.0
-    ox = (wx * h + ax * h2 / 2 + ux * h3 / 6
-          - c1 * (wy * az - wz * ay) - c2 * (wy * uz - wz * uy) - c3 * (ay * uz - az * uy))
-    oy = (wy * h + ay * h2 / 2 + uy * h3 / 6
-          - c1 * (wz * ax - wx * az) - c2 * (wz * ux - wx * uz) - c3 * (az * ux - ax * uz))
-    oz = (wz * h + az * h2 / 2 + uz * h3 / 6
-          - c1 * (wx * ay - wy * ax) - c2 * (wx * uy - wy * ux) - c3 * (ax * uy - ay * ux))
+    ox = oy = oz = 0.0                  # Ω
+    sx = sy = sz = 0.0                  # Σ W of the pieces so far
+    for h, (ux, uy, uz) in plan:
+        h2, h3 = h * h, h * h * h
+        c1, c2, c3 = h3 / 12.0, h2 * h2 / 24.0, h2 * h3 / 120.0
+        px, py, pz = wx * h + ax * h2 / 2 + ux * h3 / 6, wy * h + ay * h2 / 2 + uy * h3 / 6, wz * h + az * h2 / 2 + uz * h3 / 6
+        ox += (px - c1 * (wy * az - wz * ay) - c2 * (wy * uz - wz * uy) - c3 * (ay * uz - az * uy)
+               + 0.5 * (py * sz - pz * sy))
+        oy += (py - c1 * (wz * ax - wx * az) - c2 * (wz * ux - wx * uz) - c3 * (az * ux - ax * uz)
+               + 0.5 * (pz * sx - px * sz))
+        oz += (pz - c1 * (wx * ay - wy * ax) - c2 * (wx * uy - wy * ux) - c3 * (ax * uy - ay * ux)
+               + 0.5 * (px * sy - py * sx))
+        sx, sy, sz = sx + px, sy + py, sz + pz
+        wx, wy, wz = wx + ax * h + ux * h2 / 2, wy + ay * h + uy * h2 / 2, wz + az * h + uz * h2 / 2
+        ax, ay, az = ax + ux * h, ay + uy * h, az + uz * h
     # exp_rotvec(Ω) ⊗ q, inlined (rotations.exp_rotvec, rotations.multiply): the hot path of every cycle
     n2 = ox * ox + oy * oy + oz * oz
     if n2 < 1e-8:
@@ -97,8 +118,7 @@ def _advance(q, w, a, u, h):
              pw * qx + px * qw + py * qz - pz * qy,
              pw * qy - px * qz + py * qw + pz * qx,
              pw * qz + px * qy - py * qx + pz * qw),
-            (wx + ax * h + ux * h2 / 2, wy + ay * h + uy * h2 / 2, wz + az * h + uz * h2 / 2),
-            (ax + ux * h, ay + uy * h, az + uz * h))
+            (wx, wy, wz), (ax, ay, az))
 
 
 def _stop_plan(pieces, dx, dy, dz, px, py, pz, limit):
@@ -118,29 +138,6 @@ def _stop_plan(pieces, dx, dy, dz, px, py, pz, limit):
 
 def _norm_cross(ax, ay, az, bx, by, bz):
     return math.sqrt((ay * bz - az * by) ** 2 + (az * bx - ax * bz) ** 2 + (ax * by - ay * bx) ** 2)
-
-
-def _root(f, lo, hi, flo, fhi, steps=40):
-    """A root of ``f`` in [lo, hi] with f(lo) < 0 < f(hi) (Illinois regula falsi, to rounding)."""
-    side = 0
-    for _ in range(steps):
-        x = (lo * fhi - hi * flo) / (fhi - flo)
-        fx = f(x)
-        if fx > 0.0:
-            hi, fhi = x, fx
-            if side == 1:
-                flo *= 0.5
-            side = 1
-        elif fx < 0.0:
-            lo, flo = x, fx
-            if side == -1:
-                fhi *= 0.5
-            side = -1
-        else:
-            return x
-        if hi - lo <= 1e-15 * (1.0 + abs(hi)):
-            break
-    return lo
 
 
 class OnlineSample:
@@ -205,7 +202,7 @@ class OnlineGenerator:
     world-frame ω, α and jerk of the output. Call :meth:`reset` with the present state, :meth:`set_target`
     whenever a target arrives, and :meth:`step` once per period. ``last_law`` names the law that chose the
     last cycle's jerk (``landing``, ``dead-beat``, ``stopping``, ``line``, ``switch``, ``stop``, ``early stop``,
-    ``fallback`` or ``rest``; see the module docstring), for diagnostics.
+    ``fallback``, ``recovery`` (with a wrist) or ``rest``; see the module docstring), for diagnostics.
     """
 
     def __init__(self, rate, *, max_angular_velocity, max_angular_acceleration, max_angular_jerk, wrist=None):
@@ -213,6 +210,8 @@ class OnlineGenerator:
         self.max_angular_velocity = _positive(max_angular_velocity, "max_angular_velocity")
         self.max_angular_acceleration = _positive(max_angular_acceleration, "max_angular_acceleration")
         self.max_angular_jerk = _positive(max_angular_jerk, "max_angular_jerk")
+        # the limits the laws hold this cycle: these, or lower ones keeping a wrist's joint limits
+        self._set_limits(self.max_angular_velocity, self.max_angular_acceleration, self.max_angular_jerk)
         self.period = 1.0 / self.rate
         gains = tuple(laws.deadbeat_gains(self.period, n) for n in DEADBEAT_CYCLES)
         self._gains_first, self._gains_rest = gains[:1], gains[1:]
@@ -237,7 +236,7 @@ class OnlineGenerator:
         V, A, J = self.max_angular_velocity, self.max_angular_acceleration, self.max_angular_jerk
         slack = 1.0 + laws.REL_TOL
         na, nw = math.sqrt(sum(c * c for c in a)), math.sqrt(sum(c * c for c in w))
-        reach = laws.braking_reach(*w, *a, J, self.period)
+        reach = laws.braking_reach(*w, *a, J)
         if na > A * slack or nw > V * slack or reach > V * slack:
             raise InputError(f"reset state |omega| = {nw:.6g} rad/s, |alpha| = {na:.6g} rad/s² cannot be kept "
                              f"within the limits ({V:g} rad/s, {A:g} rad/s², {J:g} rad/s³): braking at full jerk "
@@ -264,6 +263,7 @@ class OnlineGenerator:
                 raise InputError(f"target omega {w} exceeds max_angular_velocity {self.max_angular_velocity:g} rad/s")
         if self.wrist is not None:
             self._ik(q, self._joints)           # raises UnreachableError
+            self._check_path(q)
         self._target, self._target_w = q, w
         self._reached = False
 
@@ -301,15 +301,30 @@ class OnlineGenerator:
             return self._sample()
         ex, ey, ez = log_short(multiply(self._target, (q[0], -q[1], -q[2], -q[3])))
         nx, ny, nz = wx - tx, wy - ty, wz - tz
-        pieces = self._pieces(ex, ey, ez, nx, ny, nz)
-        w, a = self._w, self._a
-        for tau, u in pieces:
-            q, w, a = _advance(q, w, a, u, tau)
+        if self.wrist is not None:
+            self._wrist_limits()
+        if self.wrist is not None and self._excess(((0.0, (0.0, 0.0, 0.0)),)) > 0.0:
+            pieces = self._recovery()
+        else:
+            pieces = self._pieces(ex, ey, ez, nx, ny, nz, tx == 0.0 and ty == 0.0 and tz == 0.0)
+        q, w, a = _advance(q, self._w, self._a, pieces)
+        u = pieces[-1][1]
+        # a state held at a limit (a stop's hold at −α_max, a cruise at ω_max) creeps over it by rounding
+        # over many cycles; put it back on the limit (a change of ~1e-16 relative a cycle)
+        A2 = self._am * self._am
+        a2 = a[0] * a[0] + a[1] * a[1] + a[2] * a[2]
+        if A2 < a2 <= A2 * CREEP:
+            f = self._am / math.sqrt(a2)
+            a = (a[0] * f, a[1] * f, a[2] * f)
+        w2 = w[0] * w[0] + w[1] * w[1] + w[2] * w[2]
+        if self._vm * self._vm < w2 <= self._vm * self._vm * CREEP:
+            f = self._vm / math.sqrt(w2)
+            w = (w[0] * f, w[1] * f, w[2] * f)
         self._q, self._w, self._a, self._u = normalized(q), w, a, u
         if tx != 0.0 or ty != 0.0 or tz != 0.0:
             self._target = normalized(multiply(exp_rotvec(tx * h, ty * h, tz * h), self._target))
         self.t += h
-        J = self.max_angular_jerk
+        J = self._jm
         reach = h * (abs(nx) + abs(ny) + abs(nz) + h * (abs(ax) + abs(ay) + abs(az) + h * J))
         # within reach of the target this cycle (L1 ≤ √3 |e|: a sound bound), else it cannot have landed
         self._reached = (abs(ex) + abs(ey) + abs(ez) <= 2.0 * (reach + REACHED_ANGLE)
@@ -339,13 +354,13 @@ class OnlineGenerator:
         """The stop that ends within two cycles along a straight line (ν ∥ α ∥ e to rounding), as pieces; the
         dead-beat lands in three cycles and would need more than the jerk limit to match it. None otherwise.
         The line is ν's: near the end |e| is so small that its direction is rounding noise."""
-        h, J, A = self.period, self.max_angular_jerk, self.max_angular_acceleration
+        h, J, A = self.period, self._jm, self._am
         ax, ay, az = self._a
         nn = math.sqrt(nx * nx + ny * ny + nz * nz)
         if nn == 0.0:
             return None
         na = math.sqrt(ax * ax + ay * ay + az * az)
-        if (_norm_cross(nx, ny, nz, ax, ay, az) > 1e-9 * nn * na
+        if (_norm_cross(nx, ny, nz, ax, ay, az) > (1e-9 * nn + RATE_NOISE * self._vm) * na
                 or _norm_cross(ex, ey, ez, nx, ny, nz) > (1e-9 * d + E_NOISE) * nn):
             return None
         dx, dy, dz = nx / nn, ny / nn, nz / nn
@@ -361,61 +376,61 @@ class OnlineGenerator:
         """The first jerk of the shortest of ``landings`` (gains, :data:`DEADBEAT_CYCLES`) that keeps every
         limit, else None."""
         ax, ay, az = self._a
-        J2 = (self.max_angular_jerk * (1.0 + laws.REL_TOL)) ** 2
+        J = self._jm
+        J2 = (J * (1.0 + laws.REL_TOL)) ** 2
         h = self.period
         for gains in landings:
             gx, gv, ga = gains[0]
             ux, uy, uz = -gx * ex + gv * nx + ga * ax, -gx * ey + gv * ny + ga * ay, -gx * ez + gv * nz + ga * az
             if ux * ux + uy * uy + uz * uz > J2:
                 continue
-            u0 = (ux, uy, uz)
-            w, a = self._w, self._a
-            for gx, gv, ga in gains:        # the whole landing within the limits, every state safe
+            plan = [(h, (ux, uy, uz))]
+            for gx, gv, ga in gains[1:]:
                 u = (-gx * ex + gv * nx + ga * ax, -gx * ey + gv * ny + ga * ay, -gx * ez + gv * nz + ga * az)
                 if u[0] * u[0] + u[1] * u[1] + u[2] * u[2] > J2:
                     break
-                w = (w[0] + h * (a[0] + h * u[0] / 2), w[1] + h * (a[1] + h * u[1] / 2), w[2] + h * (a[2] + h * u[2] / 2))
-                a = (a[0] + h * u[0], a[1] + h * u[1], a[2] + h * u[2])
-                if not self._safe(w, a):
-                    break
-            else:
-                return u0
+                plan.append((h, u))
+            else:                           # the whole landing within the limits, every state safe
+                if self._excess(plan) <= 0.0:
+                    return plan[0][1]
         return None
 
-    def _safe(self, w, a, slack=laws.REL_TOL) -> bool:
-        """(ω, α) in the safe set (:mod:`trajgen.online.laws`), up to the relative rounding ``slack``."""
-        V = self.max_angular_velocity * (1.0 + slack)
-        A = self.max_angular_acceleration * (1.0 + slack)
-        wx, wy, wz = w
-        ax, ay, az = a
-        a2 = ax * ax + ay * ay + az * az
-        if a2 > A * A or wx * wx + wy * wy + wz * wz > V * V:
-            return False
-        c = math.sqrt(a2) / (2.0 * self.max_angular_jerk) + 0.5 * self.period    # laws.braking_reach, inlined
-        return math.sqrt((wx + c * ax) ** 2 + (wy + c * ay) ** 2 + (wz + c * az) ** 2) <= V
+    def _excess(self, plan) -> float:
+        """:func:`trajgen.online.laws.plan_excess` of ``plan`` from the present state, the limits widened by
+        the filter's relative rounding slack."""
+        V, A = self._filter_limits
+        return laws.plan_excess(self._w, self._a, plan, V, A, self._jm)
 
-    def _pieces(self, ex, ey, ez, nx, ny, nz):
-        """This cycle's jerk, as ``((duration, jerk), ...)``: the dead-beat landing when it keeps the limits
-        and the stop under way would not end sooner; else along ê the one-axis time-optimal law — the
-        time-optimal stop, followed exactly (its switches inside the cycle), once it no longer ends short of
-        the target, else full jerk through the safety filter until the cycle's instant where the stop
-        would end on the target — and across ê a jerk turning the sideways rate ν⊥ to zero. A plan whose
-        piece ends leave the safe set falls back to one filtered jerk for the whole cycle."""
-        h, J, A = self.period, self.max_angular_jerk, self.max_angular_acceleration
+    def _set_limits(self, v, a, j) -> None:
+        """The limits the laws hold this cycle, and their widened forms for the checks."""
+        self._vm, self._am, self._jm = v, a, j
+        self._filter_limits = (v * (1.0 + laws.REL_TOL), a * (1.0 + laws.REL_TOL))
+        self._plan_limits = (v * (1.0 + PLAN_SLACK), a * (1.0 + PLAN_SLACK), (j * (1.0 + laws.REL_TOL)) ** 2)
+
+    def _direction(self, ex, ey, ez, nx, ny, nz, d, nn):
+        """The line of the one-axis law: ê, or ν's line when e lies on it to within its rounding (|e| carries
+        an absolute error of ~1e-16 rad, so near the end its own direction is noise), or −α̂ at the target."""
+        if nn > 0.0 and math.sqrt((ey * nz - ez * ny) ** 2 + (ez * nx - ex * nz) ** 2
+                                  + (ex * ny - ey * nx) ** 2) <= (1e-9 * d + E_NOISE) * nn:   # |e × ν|
+            f = (1.0 if ex * nx + ey * ny + ez * nz >= 0.0 else -1.0) / nn
+            return f * nx, f * ny, f * nz
+        if d > 0.0:
+            return ex / d, ey / d, ez / d
+        ax, ay, az = self._a
+        n = math.sqrt(ax * ax + ay * ay + az * az) or 1.0
+        return -ax / n, -ay / n, -az / n
+
+    def _pieces(self, ex, ey, ez, nx, ny, nz, still):
+        """This cycle's jerk, as ``((duration, jerk), ...)`` (see the module docstring): on a straight line
+        (``still`` target, ν ∥ α ∥ ê) the one-axis time-optimal motion, followed exactly; else the dead-beat
+        landing when it keeps the limits, and along ê the one-axis law through the safety filter, across ê a
+        jerk turning the sideways rate ν⊥ to zero. A plan whose pieces leave the safe set starts the stop at
+        the cycle's start, or falls back to one filtered jerk."""
+        h, J, A = self.period, self._jm, self._am
         ax, ay, az = self._a
         d = math.sqrt(ex * ex + ey * ey + ez * ez)
         nn = math.sqrt(nx * nx + ny * ny + nz * nz)
-        if nn > 0.0 and math.sqrt((ey * nz - ez * ny) ** 2 + (ez * nx - ex * nz) ** 2
-                                  + (ex * ny - ey * nx) ** 2) <= (1e-9 * d + E_NOISE) * nn:   # |e × ν|
-            # e lies on the line of the relative motion to within its rounding (|e| carries an absolute
-            # error of ~1e-16 rad, so near the end its own direction is noise): the line is ν's
-            f = (1.0 if ex * nx + ey * ny + ez * nz >= 0.0 else -1.0) / nn
-            dx, dy, dz = f * nx, f * ny, f * nz
-        elif d > 0.0:
-            dx, dy, dz = ex / d, ey / d, ez / d
-        else:
-            n = math.sqrt(ax * ax + ay * ay + az * az) or 1.0
-            dx, dy, dz = -ax / n, -ay / n, -az / n
+        dx, dy, dz = self._direction(ex, ey, ez, nx, ny, nz, d, nn)
         v = nx * dx + ny * dy + nz * dz
         a = ax * dx + ay * dy + az * dz
         # across ê: the sideways rate ν⊥ as a position, α⊥ as its rate, jerk as its acceleration, on the
@@ -425,59 +440,62 @@ class OnlineGenerator:
         s = math.sqrt(sx * sx + sy * sy + sz * sz)
         g = min(A, math.sqrt(0.25 * J * J * h * h + 2.0 * J * s) - 0.5 * J * h) / s if s > 0.0 else 0.0
         px, py, pz = (-g * sx - bx) / h, (-g * sy - by) / h, (-g * sz - bz) / h
-        stop = laws.stop_displacement(v, a, J, A)
+        end0 = laws.stop_endpoint(v, a, J, A)
+        stop = end0[0]
         on_stop = stop >= d * (1.0 - 1e-12) - 1e-15
         landing = self._last_stop(ex, ey, ez, nx, ny, nz, d) if stop >= d * (1.0 - 1e-5) - LANDING_TOL else None
         if landing is not None and self._plan_safe(landing):
             self.last_law = "landing"
             return landing
-        u = self._deadbeat(ex, ey, ez, nx, ny, nz, self._gains_first)
-        if u is not None:
-            self.last_law = "dead-beat"
-            return ((h, u),)
-        # the longer landings only where the line law is not simply following its stop: they are slower
-        u = None if on_stop else self._deadbeat(ex, ey, ez, nx, ny, nz, self._gains_rest)
-        if u is not None:
-            self.last_law = "dead-beat"
-            return ((h, u),)
-        if s > 1e-6 * nn and s * (nn / A + A / J + h) > ORBIT_FRACTION * d:
-            # braking now would still drift sideways by a good part of the distance: the error direction
-            # would turn faster than the line law can follow (and could orbit the target); stop first
-            self.last_law = "stopping"
-            return ((h, self._filtered(self._stopping(nx, ny, nz))),)
+        # on a straight line (ν ∥ α ∥ ê, as from rest) the line law below is the one-axis time-optimal motion,
+        # its switches inside the cycle: no landing is faster, and switching to one would lose cycles
+        straight = (still and s <= 1e-9 * nn + RATE_NOISE * self._vm
+                    and bx * bx + by * by + bz * bz
+                    <= (1e-9 * math.sqrt(ax * ax + ay * ay + az * az) + RATE_NOISE * A) ** 2)
+        # a landing over at most 8 cycles cannot cover more than this (|ν| T + |α| T²/2 + j T³/6)
+        t8 = DEADBEAT_CYCLES[-1] * h
+        near = d <= t8 * (nn + t8 * (0.5 * math.sqrt(ax * ax + ay * ay + az * az) + t8 * J / 6.0))
+        if not straight:
+            u = self._deadbeat(ex, ey, ez, nx, ny, nz, self._gains_first) if near else None
+            if u is not None:
+                self.last_law = "dead-beat"
+                return ((h, u),)
+            # the longer landings only where the line law is not simply following its stop: they are slower
+            u = None if on_stop or not near else self._deadbeat(ex, ey, ez, nx, ny, nz, self._gains_rest)
+            if u is not None:
+                self.last_law = "dead-beat"
+                return ((h, u),)
+            if s > 1e-6 * nn and s * (nn / A + A / J + h) > ORBIT_FRACTION * d:
+                # braking now would still drift sideways by a good part of the distance: the error direction
+                # would turn faster than the line law can follow (and could orbit the target); stop first
+                self.last_law = "stopping"
+                return self._filtered(self._stopping(nx, ny, nz))
         if on_stop:
             plan = _stop_plan(laws.stop_pieces(v, a, J, A, h), dx, dy, dz, px, py, pz, J)
         else:
-            u = self._filtered((J * dx + px, J * dy + py, J * dz + pz))
-            up = u[0] * dx + u[1] * dy + u[2] * dz
-            A2, AJ = A * A, A * J
-
-            def short(t):                   # > 0 once the stop from time t would overshoot
-                # laws.stop_displacement from the state at t, inlined: this runs ~8 times a cycle
-                vt, at, sign = v + t * (a + t * up / 2), a + t * up, 1.0
-                if vt + at * abs(at) / (2.0 * J) < 0.0:
-                    vt, at, sign = -vt, -at, -1.0
-                ap2 = J * vt + 0.5 * at * at
-                if ap2 > A2:
-                    hold, ap = (ap2 - A2) / AJ, A
-                else:
-                    hold, ap = 0.0, math.sqrt(ap2)
-                t1 = (at + ap) / J
-                s = t1 * (vt + t1 * (0.5 * at - J * t1 / 6.0))
-                v1 = vt + t1 * (at - 0.5 * J * t1)
-                if hold:
-                    s += hold * (v1 - 0.5 * ap * hold)
-                    v1 -= ap * hold
-                t3 = ap / J
-                return sign * (s + t3 * (v1 + t3 * (-0.5 * ap + J * t3 / 6.0))) - d + t * (v + t * (a / 2 + t * up / 6))
-
-            hi = short(h)
-            if hi <= 0.0:
+            # the wanted motion up to the switch: on a straight line the time-optimal way to full speed,
+            # exactly; else full jerk along ê with the sideways jerk. Its switch plan is checked whole, so
+            # the filter is needed only where there is no switch in this cycle or the plan fails
+            want = (J * dx + px, J * dy + py, J * dz + pz)
+            if straight:
+                raw = [(tau, (j * dx, j * dy, j * dz))
+                       for tau, j in laws.stop_pieces(v - self._vm, a, J, A, h)]
+            else:
+                n = math.sqrt(want[0] ** 2 + want[1] ** 2 + want[2] ** 2)
+                raw = [(h, want if n <= J else (want[0] * J / n, want[1] * J / n, want[2] * J / n))]
+            plan = self._switch(raw, v, a, d, end0, dx, dy, dz, px, py, pz)
+            if plan is not None and self._plan_safe(plan):
+                self.last_law = "switch"
+                return plan
+            if plan is None and straight and self._plan_safe(raw):
                 self.last_law = "line"
-                return ((h, u),)
-            ts = _root(short, 0.0, h, stop - d, hi)     # short(0) is the stop computed above
-            vs, as_ = v + ts * (a + ts * up / 2), a + ts * up
-            plan = [(ts, u)] + _stop_plan(laws.stop_pieces(vs, as_, J, A, h - ts), dx, dy, dz, px, py, pz, J)
+                return raw
+            accel = self._filtered(want)
+            if plan is None or list(accel) != raw:
+                plan = self._switch(accel, v, a, d, end0, dx, dy, dz, px, py, pz)
+            if plan is None:
+                self.last_law = "line"
+                return accel
         if self._plan_safe(plan):
             self.last_law = "stop" if on_stop else "switch"
             return plan
@@ -486,40 +504,82 @@ class OnlineGenerator:
             if self._plan_safe(plan):
                 self.last_law = "early stop"
                 return plan
-        u = self._deadbeat(ex, ey, ez, nx, ny, nz, self._gains_rest) if on_stop else None
+        u = self._deadbeat(ex, ey, ez, nx, ny, nz, self._gains_first) if straight and near else None
+        if u is None and on_stop and near:
+            u = self._deadbeat(ex, ey, ez, nx, ny, nz, self._gains_rest)
         if u is not None:
             self.last_law = "dead-beat"
             return ((h, u),)
         self.last_law = "fallback"
-        return ((h, self._filtered(plan[0][1])),)
+        return self._filtered(plan[0][1])
+
+    def _switch(self, accel, v, a, d, end0, dx, dy, dz, px, py, pz):
+        """``accel`` up to the instant where the time-optimal stop would end on the target, then that stop
+        (sideways jerk ``p`` added), as pieces; None when the stop from the end of ``accel`` still ends
+        short. ``end0`` is :func:`trajgen.online.laws.stop_endpoint` now. The instant is the root of the stop's
+        end point E(t) − d: from the root of E's cubic Hermite interpolant over the piece where it crosses
+        (its ends and slopes are exact), Newton's iteration with the exact slope, kept inside the bracket —
+        one or two evaluations."""
+        J, A, h = self._jm, self._am, self.period
+        x0, v0, a0, t0 = 0.0, v, a, 0.0
+        f0, k, m = end0
+        f0 -= d
+        for i, (tau, u) in enumerate(accel):  # noqa: B007 (i and the piece are used after the loop)
+            up = u[0] * dx + u[1] * dy + u[2] * dz
+            s0 = k * (up + m)
+            x1 = x0 + tau * (v0 + tau * (0.5 * a0 + tau * up / 6.0))
+            v1, a1 = v0 + tau * (a0 + 0.5 * tau * up), a0 + tau * up
+            stop, k, m = laws.stop_endpoint(v1, a1, J, A)
+            f1 = x1 + stop - d
+            if f1 > 0.0:
+                break
+            x0, v0, a0, t0, f0 = x1, v1, a1, t0 + tau, f1
+        else:
+            return None
+        s1 = k * (up + m)
+        # the Hermite cubic's root, by Newton on the cubic from the secant point (arithmetic only)
+        c1, c2 = (3.0 * (f1 - f0) - tau * (2.0 * s0 + s1)) / tau ** 2, (tau * (s0 + s1) - 2.0 * (f1 - f0)) / tau ** 3
+        t = -f0 * tau / (f1 - f0)
+        for _ in range(3):
+            slope = s0 + t * (2.0 * c1 + 3.0 * c2 * t)
+            if slope <= 0.0:
+                break
+            t = min(tau, max(0.0, t - (f0 + t * (s0 + t * (c1 + c2 * t))) / slope))
+        lo, hi, flo, fhi = 0.0, tau, f0, f1
+        for _ in range(SWITCH_STEPS):
+            stop, k, m = laws.stop_endpoint(v0 + t * (a0 + 0.5 * t * up), a0 + t * up, J, A)
+            f = t * (v0 + t * (0.5 * a0 + t * up / 6.0)) + x0 + stop - d
+            if f > 0.0:
+                hi, fhi = t, f
+            elif f < 0.0:
+                lo, flo = t, f
+            else:
+                break
+            slope = k * (up + m)
+            tn = t - f / slope if slope > 0.0 else lo
+            if not lo < tn < hi:            # outside the bracket: regula falsi instead
+                tn = (lo * fhi - hi * flo) / (fhi - flo)
+            elif abs(tn - t) <= 1e-9 * h:   # Newton's next error is of the square of this step: rounding
+                t = tn
+                break
+            t = tn
+            if hi - lo <= 1e-15 * h:
+                break
+        vs, as_ = v0 + t * (a0 + 0.5 * t * up), a0 + t * up
+        return (list(accel[:i]) + [(t, u)]
+                + _stop_plan(laws.stop_pieces(vs, as_, J, A, h - t0 - t), dx, dy, dz, px, py, pz, J))
 
     def _plan_safe(self, plan) -> bool:
-        """Every piece within the jerk limit and every piece end in the safe set. A plan of pieces is checked
-        with ten times the filter's rounding slack: the filter keeps states within that slack, and a stop
-        from a state at the limit must not be refused for its rounding."""
-        J = self.max_angular_jerk
-        J2 = (J * (1 + laws.REL_TOL)) ** 2
-        V = self.max_angular_velocity * (1.0 + PLAN_SLACK)
-        A = self.max_angular_acceleration * (1.0 + PLAN_SLACK)
-        V2, A2, J_2, h_2 = V * V, A * A, 2.0 * J, 0.5 * self.period
-        (wx, wy, wz), (bx, by, bz) = self._w, self._a
-        for tau, (ux, uy, uz) in plan:
-            wx, wy, wz = wx + tau * (bx + tau * ux / 2), wy + tau * (by + tau * uy / 2), wz + tau * (bz + tau * uz / 2)
-            bx, by, bz = bx + tau * ux, by + tau * uy, bz + tau * uz
-            if ux * ux + uy * uy + uz * uz > J2:
-                return False
-            b2 = bx * bx + by * by + bz * bz        # self._safe(w, b, PLAN_SLACK), inlined
-            if b2 > A2 or wx * wx + wy * wy + wz * wz > V2:
-                return False
-            c = math.sqrt(b2) / J_2 + h_2
-            if not math.sqrt((wx + c * bx) ** 2 + (wy + c * by) ** 2 + (wz + c * bz) ** 2) <= V:
-                return False
-        return True
+        """Every piece within the jerk limit and the limits, its end in the safe set. A plan of pieces is
+        checked with ten times the filter's rounding slack: the filter keeps states within that slack, and a
+        stop from a state at the limit must not be refused for its rounding."""
+        V, A, J2 = self._plan_limits
+        return laws.plan_excess(self._w, self._a, plan, V, A, self._jm, J2) <= 0.0
 
     def _stopping(self, nx, ny, nz):
         """The jerk bringing the relative rate ν and α to rest: in rate space ν is a position and α its rate,
         braked along ν̂ on the time-optimal curve, α across ν̂ turned to zero."""
-        h, J, A = self.period, self.max_angular_jerk, self.max_angular_acceleration
+        h, J, A = self.period, self._jm, self._am
         ax, ay, az = self._a
         nn = math.sqrt(nx * nx + ny * ny + nz * nz)
         if nn == 0.0:
@@ -532,9 +592,9 @@ class OnlineGenerator:
 
     def _filtered(self, want):
         """``want`` cut to the jerk limit and the acceleration ball, then blended towards braking until the
-        next state is safe (:mod:`trajgen.online.laws`)."""
-        h, J, A = self.period, self.max_angular_jerk, self.max_angular_acceleration
-        (wx, wy, wz), (ax, ay, az) = self._w, self._a
+        cycle keeps the limits and ends in the safe set (:mod:`trajgen.online.laws`), as pieces."""
+        h, J, A = self.period, self._jm, self._am
+        ax, ay, az = self._a
         ux, uy, uz = want
         n = math.sqrt(ux * ux + uy * uy + uz * uz)
         if n > J:
@@ -544,45 +604,40 @@ class OnlineGenerator:
         if nb > A:                          # radial projection onto the α ball: never a larger jerk
             f = A / nb
             ux, uy, uz = (bx * f - ax) / h, (by * f - ay) / h, (bz * f - az) / h
-
-        V, Jt = self.max_angular_velocity * (1.0 + laws.REL_TOL), self.max_angular_jerk
-        A = A * (1.0 + laws.REL_TOL)
-        c2 = 0.5 * h * h
-        # excess(ux, uy, uz) <= 0, inlined: the wanted jerk is kept on most cycles
-        bx, by, bz = ax + h * ux, ay + h * uy, az + h * uz
-        vx, vy, vz = wx + h * ax + c2 * ux, wy + h * ay + c2 * uy, wz + h * az + c2 * uz
-        na = math.sqrt(bx * bx + by * by + bz * bz)
-        c = na / (2.0 * Jt) + 0.5 * h
-        if max(na / A, math.sqrt(vx * vx + vy * vy + vz * vz) / V,
-               math.sqrt((vx + c * bx) ** 2 + (vy + c * by) ** 2 + (vz + c * bz) ** 2) / V) - 1.0 <= 0.0:
-            return (ux, uy, uz)
-
-        def excess(cx, cy, cz):             # > 0 when the next state leaves the safe set (relative)
-            bx, by, bz = ax + h * cx, ay + h * cy, az + h * cz
-            vx, vy, vz = wx + h * ax + c2 * cx, wy + h * ay + c2 * cy, wz + h * az + c2 * cz
-            na = math.sqrt(bx * bx + by * by + bz * bz)
-            c = na / (2.0 * Jt) + 0.5 * h
-            return max(na / A, math.sqrt(vx * vx + vy * vy + vz * vz) / V,
-                       math.sqrt((vx + c * bx) ** 2 + (vy + c * by) ** 2 + (vz + c * bz) ** 2) / V) - 1.0
-
+        plan = ((h, (ux, uy, uz)),)
+        hi_ex = self._excess(plan)
+        if hi_ex <= 0.0:
+            return plan
+        wx, wy, wz = self._w
         nw = math.sqrt(wx * wx + wy * wy + wz * wz)
-        r = (ux * wx + uy * wy + uz * wz) / nw if nw > 0.0 else 0.0
-        if r > 0.0:                         # at the speed limit: keep the turn, drop the push outwards
-            ux, uy, uz = ux - r * wx / nw, uy - r * wy / nw, uz - r * wz / nw
-            hi_ex = excess(ux, uy, uz)
+        if nw > 0.0:
+            # near the speed limit: keep the turn, and replace the push outwards by the pull inwards that
+            # the turn needs to keep |ω| (a turn alone would grow it at second order, and never qualify)
+            r = (ux * wx + uy * wy + uz * wz) / nw
+            tx, ty, tz = ux - r * wx / nw, uy - r * wy / nw, uz - r * wz / nw
+            c = 0.5 * h * h * (1.0 + n / J) + h * math.sqrt(ax * ax + ay * ay + az * az) / J
+            r = min(r, -2.0 * c * (tx * tx + ty * ty + tz * tz) / nw)
+            ux, uy, uz = tx + r * wx / nw, ty + r * wy / nw, tz + r * wz / nw
+            n = math.sqrt(ux * ux + uy * uy + uz * uz)
+            if n > J:
+                ux, uy, uz = ux * J / n, uy * J / n, uz * J / n
+            plan = ((h, (ux, uy, uz)),)
+            hi_ex = self._excess(plan)
             if hi_ex <= 0.0:
-                return (ux, uy, uz)
-        else:
-            hi_ex = excess(ux, uy, uz)
-        na = math.sqrt(ax * ax + ay * ay + az * az)
-        k = -min(J, na / h) / na if na > 0.0 else 0.0
-        kx, ky, kz = k * ax, k * ay, k * az            # braking: safe from a safe state
-        dx, dy, dz = ux - kx, uy - ky, uz - kz
-        lo, hi, flo, fhi = 0.0, 1.0, min(excess(kx, ky, kz), -1e-300), hi_ex
+                return plan
+        brake = laws.braking_plan(ax, ay, az, J, h)     # safe from a safe state
+
+        def blend(x):
+            return tuple((tau, (kx + x * (ux - kx), ky + x * (uy - ky), kz + x * (uz - kz)))
+                         for tau, (kx, ky, kz) in brake)
+
+        lo, hi, flo, fhi = 0.0, 1.0, min(self._excess(brake), -1e-300), hi_ex
         side = 0
-        for _ in range(BLEND_STEPS):        # Illinois regula falsi on the blend; ``lo`` stays safe
+        for _ in range(BLEND_STEPS):        # Illinois regula falsi on the blend, bisection as its guard; ``lo`` stays safe
             x = (lo * fhi - hi * flo) / (fhi - flo)
-            fx = excess(kx + x * dx, ky + x * dy, kz + x * dz)
+            if not lo + 0.01 * (hi - lo) < x < hi - 0.01 * (hi - lo):
+                x = 0.5 * (lo + hi)         # regula falsi stalls where braking sits on the boundary
+            fx = self._excess(blend(x))
             if fx <= 0.0:
                 lo, flo = x, fx
                 if side == -1:
@@ -593,7 +648,7 @@ class OnlineGenerator:
                 if side == 1:
                     flo *= 0.5
                 side = 1
-        return (kx + lo * dx, ky + lo * dy, kz + lo * dz)
+        return blend(lo)
 
     # ------------------------------------------------------------------ samples and the wrist
     def _sample(self) -> OnlineSample:
@@ -608,6 +663,61 @@ class OnlineGenerator:
         qd, qdd, qddd = kinematics.joint_rates(self.wrist, [self._joints], [self._w], [self._a], [self._u])
         return OnlineSample(self.t, self._q, self._w, self._a, self._u, self._reached, self._joints,
                             tuple(qd[0].tolist()), tuple(qdd[0].tolist()), tuple(qddd[0].tolist()))
+
+    def _recovery(self):
+        """With a wrist whose limits shrank below the state (it neared its singularity): slow ω towards rest
+        (:meth:`_stopping` of ω itself), the jerk and α within this cycle's limits."""
+        h, J, A = self.period, self._jm, self._am
+        ax, ay, az = self._a
+        ux, uy, uz = self._stopping(*self._w)
+        n = math.sqrt(ux * ux + uy * uy + uz * uz)
+        if n > J:
+            ux, uy, uz = ux * J / n, uy * J / n, uz * J / n
+        bx, by, bz = ax + ux * h, ay + uy * h, az + uz * h
+        nb = math.sqrt(bx * bx + by * by + bz * bz)
+        if nb > A:
+            f = A / nb
+            ux, uy, uz = (bx * f - ax) / h, (by * f - ay) / h, (bz * f - az) / h
+            n = math.sqrt(ux * ux + uy * uy + uz * uz)
+            if n > J:
+                ux, uy, uz = ux * J / n, uy * J / n, uz * J / n
+        self.last_law = "recovery"
+        return ((h, (ux, uy, uz)),)
+
+    def _wrist_limits(self) -> None:
+        """This cycle's tool limits: the given ones, lowered where the wrist's joint limits need it
+        (:mod:`trajgen.online.wrist_limits`)."""
+        from trajgen.robot import families
+
+        V, A, J = self.max_angular_velocity, self.max_angular_acceleration, self.max_angular_jerk
+        dist = float(families.singularity_distance(self._joints[1], self.wrist.family))
+        wx, wy, wz = self._w
+        speed = math.sqrt(wx * wx + wy * wy + wz * wz)
+        v, a, j = wrist_limits.tool_limits(self.wrist, dist, speed, V, A, J, self.period)
+        # once more with the stop under these limits (longer than under the given ones)
+        v, a, j = wrist_limits.tool_limits(self.wrist, dist, speed, v, a, j, self.period)
+        # plan with a share of them: where they shrink as the wrist nears its singularity, the output
+        # slows (:meth:`_recovery`) within the rest
+        self._set_limits(min(V, PLAN_SHARE * v), min(A, PLAN_SHARE * a), min(J, PLAN_SHARE * j))
+
+    def _check_path(self, q) -> None:
+        """UnreachableError if the geodesic from the output to ``q`` passes the wrist closer to its
+        singularity than its margin. The middle joint turns no faster than the output (``|q̇₂| ≤ |ω|``), so
+        samples ``PATH_STEP`` rad apart, each at least the margin plus half a step away, clear the whole path."""
+        from trajgen.robot import kinematics
+
+        qw, qx, qy, qz = self._q
+        ex, ey, ez = log_short(multiply(q, (qw, -qx, -qy, -qz)))
+        n = max(1, math.ceil(math.sqrt(ex * ex + ey * ey + ez * ez) / PATH_STEP))
+        path = [multiply(exp_rotvec(ex * k / n, ey * k / n, ez * k / n), self._q) for k in range(n + 1)]
+        joints = kinematics.inverse_kinematics(self._free_wrist, path, self._joints)
+        dist = kinematics.singularity_distance(self.wrist, joints)
+        k = int(dist.argmin())
+        if dist[k] < self.wrist.singularity_margin + 0.5 * PATH_STEP:
+            raise UnreachableError(f"the way to target {tuple(round(c, 6) for c in q)} passes the wrist "
+                                   f"{math.degrees(dist[k]):.2f} deg from its singularity, inside the margin "
+                                   f"{math.degrees(self.wrist.singularity_margin):.1f} deg: go round it by a "
+                                   "target beside it first")
 
     def _ik(self, q, previous):
         """Joint angles of ``q`` nearest ``previous`` (home when None), inside the ranges and the singularity
