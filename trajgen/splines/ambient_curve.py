@@ -119,6 +119,23 @@ def _hermite_inverse():
 HERMITE = _hermite_inverse()
 
 
+def _basis_bounds(grid=4097):
+    """c_j ≥ max over s ∈ [0, 1] of |H_j(s) − ℓ_j(s)|, the Hermite basis functions H_j (weights of P₀, V₀, A₀,
+    P₁, V₁, A₁) less the chord's ℓ = (1 − s, 0, 0, s, 0, 0): the largest value on a grid plus half a grid
+    step times a bound on the derivative (Σ k |b_k| for power coefficients b_k on [0, 1]), plus a cushion
+    for the rounding of this computation."""
+    b = HERMITE.copy()
+    b[:2, 0] -= [1.0, -1.0]  # H₀ − (1 − s)
+    b[1, 3] -= 1.0  # H₃ − s
+    s = np.linspace(0.0, 1.0, grid)
+    values = np.abs((s[:, None] ** np.arange(6)) @ b).max(axis=0)
+    slope = (np.arange(6)[:, None] * np.abs(b)).sum(axis=0)
+    return (values + slope / (2 * (grid - 1))) * (1 + 1e-9) + 1e-12
+
+
+BASIS_BOUNDS = _basis_bounds()
+
+
 @dataclasses.dataclass
 class AmbientCurve:
     """p(t): knot times ``t``, points ``z`` (N, m+1) and ṗ, p̈ there (``velocity``, ``acceleration``), with
@@ -144,16 +161,45 @@ class AmbientCurve:
     def derivative(self, nu=1) -> PPoly:
         return self.ppoly.derivative(nu)
 
-    def pieces_ppoly(self, pieces) -> PPoly:
-        """The ``pieces`` (sorted indices, no repeats) as a ``PPoly`` whose other intervals are zero: at a
-        time in one of them it evaluates as :attr:`ppoly` does (the same coefficients to rounding, break
-        point and offset t − t_i), for a fraction of the work when few pieces are wanted."""
-        starts, ends = self.t[pieces], self.t[pieces + 1]
-        breaks = np.union1d(starts, ends)  # each wanted piece an interval, a gap between two apart
-        c = np.zeros((6, len(breaks) - 1, self.z.shape[1]))
-        c[:, np.searchsorted(breaks, starts)] = power_coefficients(self.t, self.z, self.velocity, self.acceleration,
-                                                                   pieces)
-        return PPoly(c, breaks)
+    def jet(self, t, orders=4):
+        """[p, ṗ, …] up to ``orders`` at the times t (within the knots), each (len(t), m+1): as :attr:`ppoly`
+        and its derivatives evaluate them, the same operations on the same coefficients (so the same to the
+        bit), with the coefficients of each time's own piece only (a refinement round asks at the middles of
+        the few segments that may split).
+
+        PPoly takes the piece t_i ≤ t < t_{i+1} (the last one closed), sums c_k x^k with x = t − t_i from the
+        lowest power up, and differentiates by multiplying each coefficient by its power, one order at a
+        time."""
+        piece = np.clip(np.searchsorted(self.t, t, side="right") - 1, 0, len(self.t) - 2)
+        # each piece's coefficients once (a piece holds several of the times), lowest power first
+        pieces, which = np.unique(piece, return_inverse=True)
+        c = power_coefficients(self.t, self.z, self.velocity, self.acceleration, pieces)[::-1][:, which]
+        x = (t - self.t[piece])[:, None]
+        out = []
+        for order in range(orders):
+            if order:
+                c = c[1:] * np.arange(1.0, len(c))[:, None, None]
+            value, power = c[0].copy(), x.copy()
+            for k in range(1, len(c)):
+                value += c[k] * power
+                if k < len(c) - 1:
+                    power *= x
+            out.append(value)
+        return out
+
+    def radius_floor(self, pieces):
+        r"""Per piece of ``pieces`` (indices), a number below |p| everywhere on it.
+
+        With ℓ(s) = (1 − s) z₀ + s z₁, p − ℓ = (H₃ − s)(z₁ − z₀) + H₁ hV₀ + H₂ h²A₀ + H₄ hV₁ + H₅ h²A₁
+        (H₀ + H₃ = 1), so |p − ℓ| ≤ c₃|z₁ − z₀| + Σ c_j |·| with the :data:`BASIS_BOUNDS` c_j, and for unit
+        z₀, z₁ |ℓ(s)|² = 1 − 2s(1 − s)(1 − z₀·z₁) is smallest at s = ½, |ℓ| ≥ |z₀ + z₁|/2. Hence
+        |p| ≥ |z₀ + z₁|/2 − |p − ℓ|'s bound."""
+        data, _ = _piece_data(self.t, self.z, self.velocity, self.acceleration, pieces)
+        size = np.sqrt(np.einsum("jsd,jsd->js", data, data))
+        c = BASIS_BOUNDS
+        return (0.5 * np.linalg.norm(data[0] + data[3], axis=1)
+                - (c[3] * np.linalg.norm(data[3] - data[0], axis=1)
+                   + c[1] * size[1] + c[2] * size[2] + c[4] * size[4] + c[5] * size[5]))
 
     def third_derivatives(self):
         """p⃛ at the start (right limit) and at the end (left limit) of every piece, (S, m+1) each:
@@ -199,17 +245,24 @@ def _time_scale(t):
 
 
 def _scaled_rows(first, coef, rhs, inv):
-    """Rows with coefficients ``coef`` (E, 2w) on the (v, a) of the knots first … first + w − 1 (``first``
-    an index array or a slice), in the scaled unknowns and divided by their largest coefficient, and their
-    right sides."""
-    width = coef.shape[1] // 2
+    """Rows with coefficients ``coef`` (E, 2w, or its 2w columns) on the (v, a) of the knots first … first + w − 1
+    (``first`` an index array or a slice), in the scaled unknowns and divided by their largest coefficient,
+    and their right sides."""
+    columns = list(coef.T) if isinstance(coef, np.ndarray) else coef
+    width = len(columns) // 2
     if isinstance(first, slice):  # consecutive knots: their windows as slices, not gathered
         knots = [slice(first.start + k, first.stop + k) for k in range(width)]
     else:
         knots = [first + k for k in range(width)]
-    coef = coef * np.stack([x[k] for k in knots for x in inv], axis=1)  # per knot: v's scale, a's
-    size = np.abs(coef).max(axis=1)
-    return coef / size[:, None], rhs / size[:, None]
+    # a coefficient per row of a component-major buffer: whole contiguous rows, no strided reduction
+    scaled = np.empty((len(columns), len(rhs)))
+    for row, c, x in zip(scaled, columns, (x[k] for k in knots for x in inv), strict=True):  # per knot: v, a
+        np.multiply(c, x, out=row)
+    size = np.abs(scaled[0])
+    for row in scaled[1:]:
+        np.maximum(size, np.abs(row), out=size)
+    scaled /= size
+    return scaled.T, rhs / size[:, None]
 
 
 class QuinticRows:
@@ -230,10 +283,9 @@ class QuinticRows:
         z, h, n = self.z, self.h, len(self.t)
         hl, hr = h[:-1], h[1:]
         dl, dr = z[1:-1] - z[:-2], z[2:] - z[1:-1]
-        e3 = np.stack([-24 / hl**2, -3 / hl, 36 * (1 / hr**2 - 1 / hl**2), 9 * (1 / hl + 1 / hr), 24 / hr**2,
-                       -3 / hr], 1)
-        e4 = np.stack([-168 / hl**3, -24 / hl**2, -192 * (1 / hl**3 + 1 / hr**3), 36 * (1 / hl**2 - 1 / hr**2),
-                       -168 / hr**3, 24 / hr**2], 1)
+        e3 = [-24 / hl**2, -3 / hl, 36 * (1 / hr**2 - 1 / hl**2), 9 * (1 / hl + 1 / hr), 24 / hr**2, -3 / hr]
+        e4 = [-168 / hl**3, -24 / hl**2, -192 * (1 / hl**3 + 1 / hr**3), 36 * (1 / hl**2 - 1 / hr**2),
+              -168 / hr**3, 24 / hr**2]
         # p⁗'s row on v_i and p‴'s on a_i: each has its largest entry there (192, 9), so the banded
         # elimination needs few row exchanges
         first = slice(0, n - 2)  # the knots before the interior ones
@@ -503,8 +555,7 @@ WEIGHTS = _sample_weights(STRAY_SAMPLES)
 class PieceArcs:
     """The geodesic arcs z_i z_{i+1} of all pieces, formed once for every stray measured on them
     (:func:`piece_stray`), component-major: ``z0``, ``z1`` and the unit tangent ``e`` at z₀ (m+1, S), cos ϑ
-    and sin ϑ (S,), and ``base``, the part w₀ z₀ + w₃ z₁ of the samples that does not depend on ṗ, p̈
-    (M, m+1, S)."""
+    and sin ϑ (S,)."""
 
     def __init__(self, z0, z1):
         self.z0, self.z1 = np.ascontiguousarray(z0.T), np.ascontiguousarray(z1.T)
@@ -512,26 +563,41 @@ class PieceArcs:
         e = self.z1 - self.cos * self.z0
         self.sin = np.sqrt(np.einsum("ds,ds->s", e, e))
         self.e = e / np.where(self.sin > 0, self.sin, 1.0)
-        w = WEIGHTS
-        self.base = w[:, 0, None, None] * self.z0 + w[:, 3, None, None] * self.z1
+
+    def taken(self, pieces):
+        """The arcs of the ``pieces`` (indices) alone, each array gathered once and contiguous."""
+        out = object.__new__(type(self))
+        for name in ("z0", "z1", "e", "cos", "sin"):
+            setattr(out, name, np.take(getattr(self, name), pieces, axis=-1))
+        return out
 
     @staticmethod
-    def ends(h, v, a):
-        """The parts of the samples from the knot data ṗ = v, p̈ = a (N, m+1) at the pieces' starts and at
-        their ends, (M, m+1, S) each: w₁ hV₀ + w₂ h²A₀ and w₄ hV₁ + w₅ h²A₁."""
-        w = WEIGHTS
-        hv0, hha0 = h * v[:-1].T, (h * h) * a[:-1].T
-        hv1, hha1 = h * v[1:].T, (h * h) * a[1:].T
-        return (w[:, 1, None, None] * hv0 + w[:, 2, None, None] * hha0,
-                w[:, 4, None, None] * hv1 + w[:, 5, None, None] * hha1)
+    def block_ends(h, v, a, pieces):
+        """The parts of the samples of the ``pieces`` (a slice or indices) from the knot data ṗ = v, p̈ = a,
+        component-major (m+1, N), at their starts and at their ends, (M, m+1, len(pieces)) each:
+        w₁ hV₀ + w₂ h²A₀ and w₄ hV₁ + w₅ h²A₁."""
+        w, hb = WEIGHTS, h[pieces]
+        if isinstance(pieces, slice):
+            lo, hi = pieces, slice(pieces.start + 1, pieces.stop + 1)
+        else:
+            lo, hi = pieces, pieces + 1
+        hv0, hha0, hv1, hha1 = hb * v[:, lo], (hb * hb) * a[:, lo], hb * v[:, hi], (hb * hb) * a[:, hi]
+        start = w[:, 1, None, None] * hv0
+        start += w[:, 2, None, None] * hha0
+        end = w[:, 4, None, None] * hv1
+        end += w[:, 5, None, None] * hha1
+        return start, end
 
     def unit_samples(self, start, end, pieces=slice(None)):
-        """p/|p| at the samples of the ``pieces``, (M, m+1, S), from the :meth:`ends` parts (taken there)."""
-        x = self.base[..., pieces] + start + end
+        """p/|p| at the samples of the ``pieces``, (M, m+1, S), from the :meth:`block_ends` parts (taken there)."""
+        w = WEIGHTS  # the part w₀ z₀ + w₃ z₁ that does not depend on ṗ, p̈, formed where asked (no stored copy)
+        x = w[:, 0, None, None] * self.z0[:, pieces] + w[:, 3, None, None] * self.z1[:, pieces]
+        x += start
+        x += end
         return x / np.sqrt(np.einsum("mds,mds->ms", x, x))[:, None, :]
 
     def stray(self, start, end, pieces=slice(None)):
-        """:func:`piece_stray` of the ``pieces`` (indices or a slice), with the :meth:`ends` parts of the
+        """:func:`piece_stray` of the ``pieces`` (indices or a slice), with the :meth:`block_ends` parts of the
         samples at their starts and ends (already taken at those pieces)."""
         return self.stray_of(self.unit_samples(start, end, pieces), pieces)
 
@@ -561,24 +627,25 @@ def piece_stray(z0, z1, start, end):
 
 
 def _min_plus(a, b):
-    """Min-plus products of stacks of 2×2 matrices: (a ⊗ b)[i, k] = min_j a[i, j] + b[j, k]."""
+    """Min-plus products of stacks of 2×2 matrices, matrix axes first ((2, 2, S): each entry one contiguous
+    row): (a ⊗ b)[i, k] = min_j a[i, j] + b[j, k]."""
     out = np.empty(np.broadcast_shapes(a.shape, b.shape))
     for i in (0, 1):
         for k in (0, 1):
-            np.minimum(a[..., i, 0] + b[..., 0, k], a[..., i, 1] + b[..., 1, k], out=out[..., i, k])
+            np.minimum(a[i, 0] + b[0, k], a[i, 1] + b[1, k], out=out[i, k])
     return out
 
 
 def _scan(m, reverse=False):
-    """Inclusive min-plus prefix products m₀ ⊗ … ⊗ m_i (or suffix products m_i ⊗ … ⊗ m_last), by doubling:
-    ⌈log₂ S⌉ vectorised rounds."""
+    """Inclusive min-plus prefix products m₀ ⊗ … ⊗ m_i (or suffix products m_i ⊗ … ⊗ m_last) of the
+    matrices ``m`` (2, 2, S), by doubling: ⌈log₂ S⌉ vectorised rounds."""
     out = m.copy()
     step = 1
-    while step < len(out):
+    while step < out.shape[-1]:
         if reverse:
-            out[:-step] = _min_plus(out[:-step], out[step:])
+            out[..., :-step] = _min_plus(out[..., :-step], out[..., step:])
         else:
-            out[step:] = _min_plus(out[:-step], out[step:])
+            out[..., step:] = _min_plus(out[..., :-step], out[..., step:])
         step *= 2
     return out
 
@@ -591,13 +658,13 @@ def choose_labels(cost, penalty):
     and the cheapest suffix from it B_i = m_i ⊗ … ⊗ m_last ⊗ 0; each knot takes the label of smaller
     F_i + B_i (the cheapest whole labelling through it), label 0 on ties.
     """
-    m = cost + penalty[1:, None, :]
+    m = np.moveaxis(cost + penalty[1:, None, :], 0, -1).copy()  # (2, 2, K − 1) for the scans
     forward, backward = np.empty_like(penalty), np.zeros_like(penalty)
     forward[0] = penalty[0]
-    if len(m):
+    if m.shape[-1]:
         prefix = _scan(m)
-        forward[1:] = np.minimum(penalty[0, 0] + prefix[:, 0], penalty[0, 1] + prefix[:, 1])
-        backward[:-1] = _scan(m, reverse=True).min(axis=2)
+        forward[1:] = np.minimum(penalty[0, 0] + prefix[0], penalty[0, 1] + prefix[1]).T
+        backward[:-1] = _scan(m, reverse=True).min(axis=1).T
     total = forward + backward
     scale = np.abs(total[np.isfinite(total)]).max(initial=1.0)
     return (total[:, 1] < total[:, 0] - 1e-12 * scale).astype(int)
@@ -622,21 +689,79 @@ class Tolerance:
         return np.maximum(stray, 0.0) + np.maximum(apart, 0.0)
 
     def over(self, t, v, a):
-        """The pieces of the curve with knot data v, a over either tolerance."""
-        return np.flatnonzero(self.excess(*self.arcs.ends(np.diff(t), v, a), slice(None))
-                              > 1e-9 * self.allowed.max(initial=0.0))
+        """The pieces of the curve with knot data v, a over either tolerance (in blocks of ``CHOICE_BLOCK``
+        pieces, whose samples stay in cache)."""
+        h, ((v, a),) = np.diff(t), _component_major((v, a))
+        excess = np.empty(len(h))
+        for block in _blocks(len(h)):
+            excess[block] = self.excess(*self.arcs.block_ends(h, v, a, block), block)
+        return np.flatnonzero(excess > 1e-9 * self.allowed.max(initial=0.0))
+
+    def taken(self, pieces):
+        """The tolerance of the ``pieces`` (indices) alone, its arrays gathered once and contiguous."""
+        return Tolerance(self.arcs.taken(pieces), *(np.take(x, pieces, axis=-1)
+                                                    for x in (self.allowed, self.reference, self.room)))
 
 
-def cubic_room(t, z):
+#: pieces per block of the choice's measures: their samples stay in cache, and no block's temporaries
+#: are mapped afresh from the system
+CHOICE_BLOCK = 1024
+
+
+def _blocks(count):
+    return [slice(lo, min(lo + CHOICE_BLOCK, count)) for lo in range(0, count, CHOICE_BLOCK)]
+
+
+def _component_major(*data):
+    return [(np.ascontiguousarray(v.T), np.ascontiguousarray(a.T)) for v, a in data]
+
+
+def _tolerance(t, quintic, cubic, arcs, room):
+    """The :class:`Tolerance` of every piece and the excess over it of the quintic's (both ends Q), measured
+    block by block."""
+    h = np.diff(t)
+    (vq, aq), (vc, ac) = _component_major(quintic, cubic)
+    tolerance = Tolerance(arcs, np.empty(len(h)), np.empty((len(WEIGHTS), arcs.z0.shape[0], len(h))), room)
+    both_q = np.empty(len(h))
+    for block in _blocks(len(h)):
+        reference = tolerance.reference[..., block]
+        reference[...] = arcs.unit_samples(*arcs.block_ends(h, vc, ac, block), block)
+        tolerance.allowed[block] = STRAY_SLACK * arcs.stray_of(reference, block)
+        both_q[block] = tolerance.excess(*arcs.block_ends(h, vq, aq, block), block)
+    return tolerance, both_q
+
+
+def _mixed_costs(t, quintic, cubic, tolerance, pieces):
+    """The excess of the ``pieces`` (indices) with the quintic's data at the start and the cubic's at the
+    end, and the other way round, (len(pieces), 2), measured block by block (each piece's measures depend
+    on its own data only, so they are the values a measure of all pieces would give)."""
+    h = np.diff(t)
+    (vq, aq), (vc, ac) = _component_major(quintic, cubic)
+    cost = np.empty((len(pieces), 2))
+    for block in _blocks(len(pieces)):
+        at = pieces[block]
+        taken = tolerance.taken(at)
+        (start_q, end_q), (start_c, end_c) = (taken.arcs.block_ends(h, v, a, at) for v, a in ((vq, aq), (vc, ac)))
+        cost[block, 0] = taken.excess(start_q, end_c, slice(None))
+        cost[block, 1] = taken.excess(start_c, end_q, slice(None))
+    return cost
+
+
+def cubic_room(t, chord):
     """Per piece, how far (chordal on S³) p/|p| may leave the cubic's curve: 2 sin(ρ/4) for ρ = CUBIC_ROOM
-    where the piece and PACE_REACH pieces each side pass their chords at an even pace (speeds within
+    where the piece and PACE_REACH pieces each side pass their ``chord`` (rad) at an even pace (speeds within
     EVEN_PACE of each other, as taught poses timed by their angles are) and at the two end pieces (which
     rest, unlike a free spline's, and so bulge most); times (r / EVEN_PACE)^PACE_POWER where the speeds
     differ by a ratio r > EVEN_PACE."""
-    speed = _chords(z) / np.diff(t)
+    speed = chord / np.diff(t)
     padded = np.concatenate([np.repeat(speed[:1], PACE_REACH), speed, np.repeat(speed[-1:], PACE_REACH)])
-    near = np.lib.stride_tricks.sliding_window_view(padded, 2 * PACE_REACH + 1)
-    ratio = near.max(axis=1) / np.maximum(near.min(axis=1), np.finfo(float).tiny)
+    # the window's extremes as shifted whole-array extremes (a strided reduction per window is slower)
+    width = 2 * PACE_REACH + 1
+    fast, slow = padded[: len(speed)].copy(), padded[: len(speed)].copy()
+    for k in range(1, width):
+        np.maximum(fast, padded[k: k + len(speed)], out=fast)
+        np.minimum(slow, padded[k: k + len(speed)], out=slow)
+    ratio = fast / np.maximum(slow, np.finfo(float).tiny)
     ratio[[0, -1]] = 1.0
     return 2.0 * np.sin(CUBIC_ROOM / 4) * np.maximum(1.0, ratio / EVEN_PACE) ** PACE_POWER
 
@@ -649,13 +774,10 @@ def _cubic_knots(t, z, quintic, cubic, arcs):
     with the pieces touching them; every other knot keeps the quintic, whose pieces there cost nothing (a
     piece between a neighbour taking the cubic and such a knot is not costed here: the check after the
     solve catches it). The knots taking part form runs; consecutive runs are joined by a zero cost, which
-    cuts the chain, so the runs placed end to end are labelled in one pass. The mixed pieces' strays are
-    measured for these pieces only."""
+    cuts the chain, so the runs placed end to end are labelled in one pass."""
     n = len(t)
-    (start_q, end_q), (start_c, end_c) = (arcs.ends(np.diff(t), v, a) for v, a in (quintic, cubic))
-    reference = arcs.unit_samples(start_c, end_c)
-    tolerance = Tolerance(arcs, STRAY_SLACK * arcs.stray_of(reference), reference, cubic_room(t, z))
-    both_q = tolerance.excess(start_q, end_q, slice(None))
+    chord = _chords(z)
+    tolerance, both_q = _tolerance(t, quintic, cubic, arcs, cubic_room(t, chord))
     over = both_q > 0.0
     if not over.any():
         return np.zeros(n, dtype=bool), tolerance
@@ -664,20 +786,16 @@ def _cubic_knots(t, z, quintic, cubic, arcs):
     near[:-1] |= over
     near[1:] |= over
     pieces = np.flatnonzero(near[:-1] | near[1:])
-    cost = np.zeros((len(pieces), 2, 2))
-    cost[:, 0, 0] = both_q[pieces]
-    cost[:, 0, 1] = tolerance.excess(start_q[..., pieces], end_c[..., pieces], pieces)
-    cost[:, 1, 0] = tolerance.excess(start_c[..., pieces], end_q[..., pieces], pieces)
-    cost[:, 1, 1] = 0.0  # the cubic's own pieces are within both tolerances
     # the knots these pieces join, in order; consecutive pieces share a knot, others are cut apart by a
     # piece of zero cost (whatever its labels)
     joins = np.zeros(n, dtype=bool)
     joins[pieces] = joins[pieces + 1] = True
     knots = np.flatnonzero(joins)  # sorted, as a union of the index arrays, without sorting
+    cost = np.zeros((len(pieces), 2, 2))  # [i, l_i, l_{i+1}], 0 = Q, 1 = C; C, C costs nothing (within both)
+    cost[:, 0, 0] = both_q[pieces]
+    cost[:, [0, 1], [1, 0]] = _mixed_costs(t, quintic, cubic, tolerance, pieces)
     m = np.zeros((len(knots) - 1, 2, 2))
-    joined = np.searchsorted(knots, pieces)
-    m[joined] = cost
-    chord = _chords(z)
+    m[np.searchsorted(knots, pieces)] = cost
     mean_chord = np.concatenate([chord[:1], 0.5 * (chord[:-1] + chord[1:]), chord[-1:]])
     penalty = np.stack([np.zeros(len(knots)), CUBIC_PENALTY * mean_chord[knots]], axis=1)
     penalty[(knots == 0) | (knots == n - 1), 1] = np.inf  # the ends keep their own data
