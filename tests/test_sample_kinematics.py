@@ -188,3 +188,38 @@ def test_geodesic_singularity_distance_is_the_least_over_the_path(seed, family, 
     mine = sk.geodesic_singularity_distance(sk.sample_wrist(wrist), tuple(q0.as_quat(scalar_first=True)),
                                             tuple(rotvec))
     assert dense - 0.5 * angle / 2000 - 1e-12 <= mine <= dense + 1e-12
+
+
+@pytest.mark.parametrize("family", ["tait_bryan", "proper_euler"])
+def test_online_samples_carry_the_batched_joints_and_rates(family):
+    """Along online runs with a random wrist to random targets: every sample's joints are the batched inverse
+    kinematics of its orientation nearest the previous sample's joints (unlimited ranges), and its joint
+    velocity, acceleration and jerk the batched joint_rates of its ω, α, jerk — to rounding."""
+    from trajgen import OnlineGenerator
+
+    rng = np.random.default_rng(11 if family == "tait_bryan" else 12)
+    checked = 0
+    while checked < 4:
+        wrist = _wrist(rng, family)
+        free = dataclasses.replace(wrist, ranges=np.array([[-np.inf, np.inf]] * 3))
+        start, goal = rng.uniform(-1, 1, 3), rng.uniform(-1, 1, 3)
+        for j in (start, goal):              # inside the middle joint's range, 0.3–1.2 rad from a singular value
+            j[1] = rng.choice([-1, 1]) * ((math.pi / 2 if family == "tait_bryan" else 0.0) - rng.uniform(0.3, 1.2))
+        gen = OnlineGenerator(200, max_angular_velocity=2.0, max_angular_acceleration=10.0,
+                              max_angular_jerk=100.0, wrist=wrist)
+        q0 = kinematics.forward_kinematics(wrist, [start])[0]
+        try:
+            gen.reset(q0, joints=start)
+            gen.set_target(kinematics.forward_kinematics(wrist, [goal])[0])
+        except UnreachableError:
+            continue
+        checked += 1
+        previous = kinematics.inverse_kinematics(wrist, [q0], start)[0]       # as reset takes them
+        for _ in range(150):
+            s = gen.step()
+            joints = kinematics.inverse_kinematics(free, [s.q], previous)[0]
+            assert np.all(np.abs(np.array(s.joints) - joints) <= 1e-12)
+            rates = kinematics.joint_rates(wrist, [joints], [s.omega], [s.alpha], [s.jerk])
+            for mine, batched in zip((s.joint_velocity, s.joint_acceleration, s.joint_jerk), rates, strict=True):
+                assert np.all(np.abs(np.array(mine) - batched[0]) <= 1e-12 * (1 + np.abs(batched[0]).max()))
+            previous = joints
