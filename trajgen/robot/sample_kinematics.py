@@ -300,7 +300,8 @@ def _line_distance(u, v) -> float:
 def geodesic_singularity_distance(sw: SampleWrist, q, rotvec) -> float:
     """The least singularity distance (rad) over the geodesic ``exp(t·rotvec) ⊗ q``, t in [0, 1] (see module):
     the angle between the first joint's world axis u_1 and the line of the tool-carried v(φ) = Rot(ê, φ) v_0,
-    whose cosine f(φ) = A + B cos φ + C sin φ is largest in magnitude at an end or at φ = atan2(C, B) (+ π)."""
+    φ in [0, |rotvec|], whose cosine f(φ) = A + B cos φ + C sin φ, with A = (u_1·ê)(ê·v_0), B = u_1·v_0 − A and
+    C = u_1·(ê × v_0), is largest in magnitude at an end or where f' = 0: φ = atan2(C, B) or that plus π."""
     u1 = sw.axes[0]
     v0 = _rotate(q, sw.carried)
     theta = math.sqrt(_dot(rotvec, rotvec))
@@ -308,9 +309,8 @@ def geodesic_singularity_distance(sw: SampleWrist, q, rotvec) -> float:
         return _line_distance(u1, v0)
     e = (rotvec[0] / theta, rotvec[1] / theta, rotvec[2] / theta)
     A = _dot(u1, e) * _dot(e, v0)
-    phis = [0.0, theta]
-    for phi in (math.atan2(_dot(u1, _cross(e, v0)), _dot(u1, v0) - A) % TWO_PI,):
-        phis += [x for x in (phi, (phi + PI) % TWO_PI) if x < theta]
+    stationary = math.atan2(_dot(u1, _cross(e, v0)), _dot(u1, v0) - A) % TWO_PI
+    phis = [0.0, theta] + [x for x in (stationary, (stationary + PI) % TWO_PI) if x < theta]
     return min(_line_distance(u1, _rodrigues(e, phi, v0)) for phi in phis)
 
 
