@@ -170,10 +170,14 @@ def _nearest_on_singular(x, ref, sigma: float, kappa: float, s: float):
     return (wrap(ap + 0.5 * r), x[1], wrap(s * (cp + kappa * 0.5 * r)))
 
 
+def _turn(c: float, ref: float) -> float:
+    """Of c + 2πn, n in −3..3, the one nearest ``ref``."""
+    return c + TWO_PI * min(3.0, max(-3.0, round((ref - c) / TWO_PI)))
+
+
 def _nearest_turn(c: float, lo: float, hi: float, ref: float):
     """Of c + 2πn, n in −3..3, inside [lo, hi], the one nearest ``ref`` (the smallest n on a tie); None if none."""
-    n = min(3.0, max(-3.0, round((ref - c) / TWO_PI)))
-    x = c + TWO_PI * n
+    x = _turn(c, ref)
     if lo <= x <= hi:
         return x
     best = None
@@ -185,13 +189,18 @@ def _nearest_turn(c: float, lo: float, hi: float, ref: float):
 
 
 def _nearest_branch(sw: SampleWrist, branches, ref, bounded: bool):
-    """Of both branches and their turns, the joints nearest ``ref`` (branch 0 on a tie); None if none fits."""
-    lo, hi = (sw.lo, sw.hi) if bounded else ((-math.inf,) * 3, (math.inf,) * 3)
+    """Of both branches and their turns (inside the ranges if ``bounded``), the joints nearest ``ref`` (branch 0
+    on a tie); None if none fits."""
+    lo, hi = sw.lo, sw.hi
     best, best_d = None, math.inf
-    for C in branches:
-        x = tuple(_nearest_turn(C[k], lo[k], hi[k], ref[k]) for k in range(3))
-        if None in x:
-            continue
+    for a, b, c in branches:
+        if bounded:
+            x = (_nearest_turn(a, lo[0], hi[0], ref[0]), _nearest_turn(b, lo[1], hi[1], ref[1]),
+                 _nearest_turn(c, lo[2], hi[2], ref[2]))
+            if None in x:
+                continue
+        else:
+            x = (_turn(a, ref[0]), _turn(b, ref[1]), _turn(c, ref[2]))
         d = math.sqrt((x[0] - ref[0]) ** 2 + (x[1] - ref[1]) ** 2 + (x[2] - ref[2]) ** 2)
         if d < best_d:
             best, best_d = x, d
