@@ -158,7 +158,7 @@ class Follower(Streamer):
                 if cfg.watchdog_ms:
                     bus.set_watchdog(cfg.watchdog_ms)
                 spin = 0.0 if got.priority is not None else SPIN_S
-                t0 = self._last_fresh = last_target = time.perf_counter()
+                t0 = last_target = self._start_reply_clock()
                 k = 0
                 ended_at = None
                 waiting = None

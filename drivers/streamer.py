@@ -14,7 +14,10 @@ deliver a reply. Without read-back the same request asks for the Realtime Tick a
 packet carries the servo's error byte, so hardware alerts surface either way. A reply set that is
 incomplete, corrupt or older than ``STALE_S`` (20 ms, by the servos' Realtime Tick, :mod:`drivers.reply_age`)
 is a read miss; no fresh reply for as long as a blocking read would have retried
-(``(comm_retries + 1) × 34 ms``) is a communication fault. No transaction in the loop waits for a reply.
+(``(comm_retries + 1) × 34 ms``), over at least as many requests as it would have sent
+(``comm_retries + 1``), is a communication fault: a host that stalled (a virtual machine's pause) misses the
+replies to the one or two requests it sent before, not those of the many cycles a silent bus leaves
+unanswered. No transaction in the loop waits for a reply.
 
 Timing. Cycle ``k`` is due at ``t_k = t0 + k / rate`` (``time.perf_counter``); the loop sleeps until the
 deadline (with real-time priority a plain sleep, else a sleep and a sub-millisecond yielding spin), so sleep
@@ -211,6 +214,7 @@ class Streamer:
         self.log: np.ndarray = np.empty((0, len(self.log_columns)))
         self._ages: list[ReplyAge] = []             # per servo, for dating pipelined replies (_collect)
         self._last_fresh = 0.0
+        self._misses_since_fresh = 0                # requests unanswered since the last fresh reply
         self._overdue_s = (cfg.comm_retries + 1) * SDK_REPLY_TIMEOUT_S
 
     # ------------------------------------------------------------------ checks before motion
@@ -304,7 +308,7 @@ class Streamer:
                 spin = 0.0 if got.priority is not None else SPIN_S
                 k = 0
                 cycle = 0
-                t0 = self._last_fresh = time.perf_counter()
+                t0 = self._start_reply_clock()
                 while True:
                     if k >= n_plan and np.array_equal(last_cmd, final):
                         break
@@ -364,6 +368,11 @@ class Streamer:
             self.log = log[:rows]
             self._summarise(report, rate)
 
+    def _start_reply_clock(self) -> float:
+        """Now, taken as the last fresh reply's time (the loop starts right after a blocking read)."""
+        self._last_fresh, self._misses_since_fresh = time.perf_counter(), 0
+        return self._last_fresh
+
     def _collect(self, row, now: float, report: StreamReport, wait_s: float = 0.0) -> None:
         """Fill ``row``'s measured columns from the replies to its read request, if they have arrived and are
         fresh (younger than ``STALE_S`` by their Realtime Tick); otherwise count a read miss. Without a fresh
@@ -378,7 +387,7 @@ class Streamer:
             at = time.perf_counter()
             pos, ticks = got
             if max(a.age(at, c) for a, c in zip(self._ages, ticks, strict=True)) <= STALE_S:
-                self._last_fresh = at
+                self._last_fresh, self._misses_since_fresh = at, 0
                 if pos is None:                         # a status check without read-back
                     return
                 meas = np.asarray(pos, dtype=float)
@@ -387,7 +396,8 @@ class Streamer:
                 row[8 + 3 * kj:] = meas
                 return
         report.read_misses += 1
-        if now - self._last_fresh > self._overdue_s:
+        self._misses_since_fresh += 1
+        if now - self._last_fresh > self._overdue_s and self._misses_since_fresh > self.cfg.comm_retries:
             raise BusFault("comm", f"no fresh reply to the present-position reads for "
                                    f"{1e3 * (now - self._last_fresh):.0f} ms (replies missing, corrupt or older "
                                    f"than {1e3 * STALE_S:.0f} ms)")

@@ -407,6 +407,25 @@ def test_fault_stops_stream_and_applies_torque_off(kind, tmp_path):
         assert all(gt <= t_off for gt in goal_times)                # no goal after the torque-off
 
 
+def test_a_host_stall_longer_than_the_reply_timeout_is_not_a_bus_fault():
+    """The loop stalls 0.2 s once (a virtual machine's pause), longer than (retries + 1) SDK timeouts: the
+    replies missed are those of the one request sent before, and the stream goes on (a silent bus, which
+    leaves every cycle's request unanswered, still stops it: the fault tests above)."""
+    import time
+
+    cfg = BASE.replace(comm_retries=2)
+    assert 0.2 > (cfg.comm_retries + 1) * SDK_REPLY_TIMEOUT_S
+
+    def stall(cycle, _streamer):
+        if cycle == 150:
+            time.sleep(0.2)
+
+    with Emulator() as emu:
+        report, _ = stream(emu, cfg, own_rate_plan(2.0, 200.0), hook=stall)
+    assert report.stop_reason is None
+    assert report.samples_sent + report.skipped_cycles == report.samples_total and report.skipped_cycles >= 30
+
+
 @pytest.mark.parametrize("kind", ["silence", "late", "hwerror"])
 def test_faults_stop_the_stream_without_read_back_too(kind):
     cfg = BASE.replace(stop_policy="torque_off", read_back=False)
