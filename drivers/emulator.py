@@ -627,9 +627,14 @@ def _thread_main(core: _Core, cpu: int | None, priority: int | None) -> None:
 
 def _child_main(core: _Core, conn, cpu: int | None = None, priority: int | None = None) -> None:
     """Entry of the forked emulator process."""
+    import gc
     import signal
 
     signal.signal(signal.SIGINT, signal.SIG_IGN)     # Ctrl-C is for the streaming process
+    # the objects inherited from the parent (a large program's: models, plots, arrays) out of the collector:
+    # otherwise a full collection, started by the emulator's own records, walks them all and the servos
+    # stop answering for tens of milliseconds, which no hardware does
+    gc.freeze()
     _pin(cpu, priority)
     try:
         core.serve(conn)
