@@ -315,14 +315,20 @@ def test_plan_and_verify_with_model_on_the_command_line(tmp_path, capsys):
     assert not never.exists()
 
 
-def _model_plan(tmp_path):
-    """A plan for the arm's wrist through the command line, and the flags that name that wrist."""
+def _arm_and_waypoints(tmp_path, count):
+    """The arm's model file and an untimed waypoint file of its first ``count`` waypoint joints' attitudes."""
     xml = tmp_path / "arm.xml"
     xml.write_text(XYX_ARM)
     wp = tmp_path / "wp.yaml"
-    quats = forward_kinematics(HOME, WAYPOINT_JOINTS[:3])
+    quats = forward_kinematics(HOME, WAYPOINT_JOINTS[:count])
     wp.write_text(yaml.safe_dump({"waypoints": [{"quat": [float(x) for x in q]} for q in quats],
                                   "limits": {"max_angular_velocity": 2.0, "max_angular_acceleration": 8.0}}))
+    return xml, wp
+
+
+def _model_plan(tmp_path):
+    """A plan for the arm's wrist through the command line, and the flags that name that wrist."""
+    xml, wp = _arm_and_waypoints(tmp_path, 3)
     flags = ["--model", str(xml), "--joints", ",".join(XYX_JOINTS), "--site", "pinch", "--keyframe", "home"]
     out = tmp_path / "t.csv"
     assert main(["plan", str(wp), "--rate", "200", "-o", str(out), *flags]) == 0
@@ -393,12 +399,7 @@ def test_plan_imports_mujoco_only_with_model(tmp_path):
     import subprocess
     import sys
 
-    xml = tmp_path / "arm.xml"
-    xml.write_text(XYX_ARM)
-    wp = tmp_path / "wp.yaml"
-    quats = forward_kinematics(HOME, WAYPOINT_JOINTS[:2])
-    wp.write_text(yaml.safe_dump({"waypoints": [{"quat": [float(x) for x in q]} for q in quats],
-                                  "limits": {"max_angular_velocity": 2.0, "max_angular_acceleration": 8.0}}))
+    xml, wp = _arm_and_waypoints(tmp_path, 2)
     probe = ("import sys; from trajgen.app.cli import main; rc = main(sys.argv[1:]); "
              "print(rc, 'mujoco' in sys.modules)")
     base = [sys.executable, "-c", probe, "plan", str(wp), "--rate", "200", "-o", str(tmp_path / "t.csv")]
