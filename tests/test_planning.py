@@ -387,6 +387,30 @@ def test_limits_with_times_are_checked_and_reported():
         plan(q, [0.0, 2.0], rate=RATE, max_angular_jerk=-1.0)
 
 
+def test_limits_with_times_are_checked_inside_segments_the_samples_do_not_resolve():
+    """A segment shorter than a few sample intervals moves between samples: its rates are still checked. By
+    the mean value theorem the peak |ω| on a segment is at least its rotation angle over its duration, an
+    independent floor for the reported peak; ``plan`` and ``plan_spline`` report the same. Random short
+    segments (0.05–3 periods) inside longer motions, at random rates."""
+    import trajgen
+
+    rng = np.random.default_rng(4)
+    for _ in range(40):
+        rate = float(rng.uniform(50, 2000))
+        q, _ = random_walk_quats(int(rng.integers(2, 6)), int(rng.integers(1 << 30)), 5.0, 40.0)
+        gaps = rng.uniform(0.5, 2.0, len(q) - 1)
+        short = int(rng.integers(len(gaps)))
+        gaps[short] = rng.uniform(0.05, 3.0) / rate
+        times = np.concatenate([[0.0], np.cumsum(gaps)])
+        floor = quat.rotation_angle(q[short], q[short + 1]) / gaps[short]
+        traj = plan(q, times, rate=rate, max_angular_velocity=0.5 * floor)
+        over = traj.info["limit_violations"]["max_angular_velocity"]
+        assert over["peak"] >= floor * (1 - 1e-9)
+        assert traj.info["peak_angular_velocity"] == over["peak"]
+        spline = trajgen.plan_spline(q, times, rate=rate, max_angular_velocity=0.5 * floor)
+        assert spline.info["limit_violations"]["max_angular_velocity"]["peak"] == pytest.approx(over["peak"], rel=1e-9)
+
+
 def test_plan_and_plan_spline_report_the_same_peaks_and_violations_with_a_wrist():
     """``plan`` reads the peaks off its own samples (annotated joints included); ``plan_spline`` evaluates the
     spline and the inverse kinematics at the same times separately. Both must report the same numbers, and

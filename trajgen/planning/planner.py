@@ -231,7 +231,8 @@ def plan(quats, times=None, *, rate, max_angular_velocity=None, max_angular_acce
     max_angular_velocity, max_angular_acceleration, max_angular_jerk : tool limits in rad/s, rad/s², rad/s³.
         Without times the first two are required and the motion is timed to respect all given limits (and
         the wrist's) on the samples at ``rate``. **With times the limits cannot change the motion**: they
-        are checked on the samples, and every one exceeded is reported in ``info["limit_violations"]``
+        are checked on the samples (and inside any segment shorter than four sample intervals, whose motion
+        the samples would not show), and every one exceeded is reported in ``info["limit_violations"]``
         ({name: {"peak", "limit"}}; ``trajgen plan`` prints a warning line). To have the limits respected,
         leave out ``times``.
     wrist : a :class:`trajgen.robot.wrist.Wrist`; adds joint columns; its joint speed, acceleration and jerk
@@ -254,7 +255,7 @@ def plan(quats, times=None, *, rate, max_angular_velocity=None, max_angular_acce
     Trajectory with t = t₀ + k / rate on the caller's clock (t₀ the first waypoint time, or ``start_time``,
     through the last waypoint time), q, ω, α (world frame, evaluated at the exact local times k / rate) and,
     with a wrist, joint angles and rates. ``info`` has ``start_time`` (t₀), the waypoint times (on the
-    caller's clock), the duration, the peaks on the samples
+    caller's clock), the duration, the peaks on the samples (with times, and inside the short segments)
     (``peak_angular_velocity``, ``peak_angular_acceleration``, ``peak_angular_jerk`` and with a wrist
     ``peak_joint_velocity/acceleration/jerk`` per joint) and, timed from limits, ``info["timing"]``: the
     bounds (trapezoid; double-S with a jerk limit) and the bang-bang optimum on the same path, with ratios;
@@ -296,8 +297,9 @@ def plan(quats, times=None, *, rate, max_angular_velocity=None, max_angular_acce
 
         traj = annotate(traj, wrist)
     if checked is not None:
-        # timed: the limits are checked on these very samples, not on a second evaluation of the spline
-        _report_rates(spline.info, trajectory_peaks(traj), checked, wrist)
+        # timed: the limits are checked on these very samples, not on a second evaluation of the spline, and
+        # inside the segments too short for them to resolve
+        _report_rates(spline.info, _with_unresolved(trajectory_peaks(traj), spline, rate, wrist), checked, wrist)
         traj.info.update(spline.info)
     return traj
 
@@ -310,7 +312,8 @@ def plan_spline(quats, times=None, *, rate=None, max_angular_velocity=None, max_
 
     Same arguments as :func:`plan`; ``rate`` is optional here. The limits are enforced (without times) or
     checked (with times) on the samples at ``rate`` (default :data:`~trajgen.planning.planner.CHECK_RATE_HZ`), where a trajectory
-    will be sampled; the peaks in ``info`` are those samples'.
+    will be sampled (with times, also inside the segments shorter than four sample intervals); the peaks in
+    ``info`` are those.
 
     Examples
     --------
@@ -332,9 +335,30 @@ def plan_spline(quats, times=None, *, rate=None, max_angular_velocity=None, max_
     if checked is not None:
         # through the fitted evaluator the samples will use: the peaks are those of what is sampled, and the
         # exact recursion at every check sample would cost several times the whole plan
-        t = sample_times(spline.duration, rate or CHECK_RATE_HZ)
-        _report_rates(spline.info, peak_rates(spline.evaluator, t, wrist), checked, wrist)
+        rate = rate or CHECK_RATE_HZ
+        rates = peak_rates(spline.evaluator, sample_times(spline.duration, rate), wrist)
+        _report_rates(spline.info, _with_unresolved(rates, spline, rate, wrist), checked, wrist)
     return spline
+
+
+#: a segment between knots with fewer sample intervals than this is also checked inside ...
+RESOLVED_INTERVALS = 4
+#: ... at this many equally spaced times
+UNRESOLVED_CHECKS = 32
+
+
+def _with_unresolved(rates, spline, rate, wrist):
+    """The peak ``rates`` on the samples at ``rate``, raised by the rates inside every knot segment shorter
+    than :data:`RESOLVED_INTERVALS` sample intervals (at :data:`UNRESOLVED_CHECKS` times in each): a motion
+    between two samples is one the samples do not show, and its rates are still the servo's to follow."""
+    knots = spline.spline.knots
+    short = np.flatnonzero(np.diff(knots) * rate < RESOLVED_INTERVALS)
+    if not len(short):
+        return rates
+    frac = (np.arange(UNRESOLVED_CHECKS) + 0.5) / UNRESOLVED_CHECKS
+    t = (knots[short, None] + np.diff(knots)[short, None] * frac).ravel()
+    inside = peak_rates(spline.evaluator, t, wrist)
+    return {name: np.maximum(r, inside[name]) if name in inside else r for name, r in rates.items()}
 
 
 def _report_rates(info, rates, checked, wrist):
