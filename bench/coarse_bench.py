@@ -40,7 +40,7 @@ from walks import (
 )
 
 PER_SEGMENT = 64
-TIMED, UNTIMED, WRIST = 2000, 100, 300
+TIMED, UNTIMED, WRIST, WRIST_MORE = 2000, 100, 300, 1000
 LIMITS = Limits(2.0, 8.0)
 
 
@@ -85,8 +85,9 @@ def untimed_rows(count=UNTIMED, seed=1):
     return rows
 
 
-def wrist_rows(count=WRIST, seed=11):
-    """Per taught set: RotationSpline's closest approach to the singularity minus ours (degrees)."""
+def wrist_rows(count=WRIST, seed=11, kinds=("chord", "uniform")):
+    """Per taught set: RotationSpline's closest approach to the singularity minus ours (degrees), the sets
+    timed by each of ``kinds`` in turn (:func:`walks.waypoint_times`)."""
     rng = np.random.default_rng(seed)
     rows = []
     while len(rows) < count:
@@ -96,12 +97,19 @@ def wrist_rows(count=WRIST, seed=11):
         if proper_euler_middle_distance(Slerp(np.arange(n), rot)(np.linspace(0, n - 1, 60 * (n - 1) + 1))).min() \
                 < np.radians(15):
             continue
-        t = waypoint_times(rng, q, ("chord", "uniform")[len(rows) % 2])
+        t = waypoint_times(rng, q, kinds[len(rows) % len(kinds)])
         tt = _samples(t, 100)
         ours = Rotation.from_quat(trajgen.spherical_spline(quat.align_signs(q), t).evaluate(tt), scalar_first=True)
         rows.append(np.degrees(proper_euler_middle_distance(RotationSpline(t, rot)(tt)).min()
                                - proper_euler_middle_distance(ours).min()))
     return np.array(rows)
+
+
+def _closer(closer):
+    """trajgen's closer approach than RotationSpline's, and the other way round, beyond 2°."""
+    return (f"closer by median {np.median(closer):.1f}°, worst {closer.max():.1f}°, {int(np.sum(closer > 2.0))} of "
+            f"{len(closer)} beyond 2°; RotationSpline closer than trajgen by more than 2° on {int(np.sum(closer < -2.0))}, "
+            f"by up to {-closer.min():.1f}°")
 
 
 def _span(x, fmt="{:.2f}"):
@@ -141,9 +149,16 @@ def section(timed=TIMED, untimed=UNTIMED, wrist=WRIST) -> str:
                      f"smooth path); ÷ bang-bang stop-and-go (no jerk limit): {_span(un[:, 3], '{:.3f}')}.")
     if wrist:
         closer = wrist_rows(wrist)
-        lines.append(f"- Roll–pitch–roll wrist, {wrist} taught sets kept ≥ 15° from the singularity: trajgen's path "
-                     f"comes closer to it than RotationSpline's by {_span(closer, '{:.1f}°')}; "
-                     f"{int(np.sum(closer > 2.0))} of {wrist} sets beyond the 2° target.")
+        more = wrist_rows(WRIST_MORE, seed=5)
+        irregular = wrist_rows(wrist, seed=6, kinds=("irregular",))
+        lines.append(f"- Roll–pitch–roll wrist, {wrist} taught sets kept ≥ 15° from the singularity (chord-length and "
+                     f"uniform times): trajgen's path comes closer to it than RotationSpline's by "
+                     f"{_span(closer, '{:.1f}°')}; {int(np.sum(closer > 2.0))} of {wrist} sets beyond the 2° target. "
+                     f"On {WRIST_MORE} more: {_closer(more)}. The differences are two constructions' on steps of up "
+                     "to 90°, not a drift of one: RotationSpline comes closer than trajgen by more than 2° about as "
+                     "often.")
+        lines.append(f"- The same at irregular times (chord-length times scaled by 0.3–3 at random, {wrist} sets), where "
+                     f"both paths stray tens of degrees from the polygon: {_closer(irregular)}.")
     build = np.array([r[5] for r in rows])
     lines += [f"- Construction per walk: median {1e3 * np.median(build):.1f} ms.", ""]
     return "\n".join(lines)
