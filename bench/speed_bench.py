@@ -13,7 +13,8 @@ Rows:
 - writing the 10⁶-sample trajectory to CSV (``Trajectory.save``) against ``numpy.savetxt(fmt='%.17g')``
   of the same array to a file (and NPZ, for scale);
 - a 10⁷-sample plan (2.8 h at 1 kHz) written to CSV and NPZ by ``trajgen plan`` in a subprocess, with
-  the subprocess' peak resident memory (``ru_maxrss`` of the child).
+  the subprocess' peak resident memory (``ru_maxrss`` of the child);
+- where the construction's time goes, stage by stage, on both walks.
 """
 
 from __future__ import annotations
@@ -179,6 +180,74 @@ def long_plan_rows(samples=10_000_000, rate=1000.0):
     return rows
 
 
+def _best(fn, runs=7):
+    """The best of ``runs`` timings of ``fn()`` after a warm-up (seconds), and its result."""
+    out = fn()
+    best = np.inf
+    for _ in range(runs):
+        t0 = time.perf_counter()
+        fn()
+        best = min(best, time.perf_counter() - t0)
+    return best, out
+
+
+def construction_stages(q, t):
+    """The construction of :func:`trajgen.spherical_spline` (no dwells, at rest at both ends) stage by stage,
+    each stage timed on the previous one's results: [(stage, seconds)], the whole last."""
+    from trajgen.splines import ambient_curve as ac
+    from trajgen.splines import hermite_spline as hs
+
+    n = len(t)
+    given = np.zeros(n, dtype=bool)
+    given[[0, -1]] = True
+    ends = ("not-a-knot", "not-a-knot")
+
+    def constructions():
+        vc, acc = ac.cubic_knot_derivatives(q, t)
+        vc[0], acc[0], vc[-1], acc[-1] = 0.0, 0.0, 0.0, 0.0
+        rows = ac.QuinticRows(q, t)
+        vq, aq = rows.solve(given, vc, acc, ends)
+        vq[0], aq[0], vq[-1], aq[-1] = 0.0, 0.0, 0.0, 0.0
+        return rows, (vq, aq), (vc, acc)
+
+    first, (rows, quintic, cubic) = _best(constructions)
+    arcs = ac.PieceArcs(q[:-1], q[1:])
+    choice, (labels, tolerance) = _best(lambda: ac._cubic_knots(t, q, quintic, cubic, arcs))
+    rows.solve(given, *cubic, ends)  # the work bands in use, as in the construction
+
+    def solved():
+        data = [np.where(labels[:, None], c, x) for c, x in zip(cubic, quintic, strict=True)]
+        v, a = rows.solve(labels | given, *data, ends)
+        grown = ac._grown_cubic_knots(v, a, labels, t, tolerance)
+        data = [np.where(grown[:, None], c, x) for c, x in zip(cubic, quintic, strict=True)]
+        return rows.resolve(grown | given, *data, ends, labels | given, (v, a))
+
+    second, _ = _best(solved)
+    curve = ac.ambient_curve(q, t)
+    jets, (v, a, jerk, jerk_in) = _best(lambda: hs._knot_jets(curve))
+    refine, _ = _best(lambda: hs._refine(hs._AmbientJets(curve), q.T, t, v, a, jerk, jerk_in))
+    whole, _ = _best(lambda: trajgen.spherical_spline(q, t))
+    return [("the cubic and the quintic spline of the points (a tridiagonal and a banded solve)", first),
+            (f"the local choice ({int(labels.sum())} cubic knots): strays and distances at 3 times per piece, "
+             "labels", choice),
+            ("the quintic solved again with the cubic knots given, the check of every piece, the partial "
+             "re-solve", second),
+            ("the knot data and jerks of q = p/|p| (jets through the normalisation)", jets),
+            ("refinement: control points, end jerks of every segment, inserted knots", refine),
+            ("the whole construction", whole)]
+
+
+def stage_rows():
+    """The stage table of :func:`construction_stages` on both walks."""
+    bench, coarse = (construction_stages(*data) for data in (waypoints(), coarse_waypoints()))
+    lines = ["", "Where the construction's time goes (best of 7 runs each; the stages do not add up to the whole, "
+             "which also checks the input and assembles the spline):", "",
+             "| stage | 10⁴ timed waypoints (ms) | 10⁴ waypoints 0.1 s apart, 1°–40° (ms) |", "|---|---|---|"]
+    for (stage, a), (_, b) in zip(bench, coarse, strict=True):
+        lines.append(f"| {stage} | {a * 1e3:.1f} | {b * 1e3:.1f} |")
+    return lines
+
+
 def section() -> str:
     lines = ["## Speed and files (ratios: trajgen ÷ reference, each run's pair interleaved in one process)", "",
              f"Machine: {machine()}.", "",
@@ -186,6 +255,7 @@ def section() -> str:
              "|---|---|---|---|---|"]
     lines += speed_rows()
     lines += long_plan_rows()
+    lines += stage_rows()
     return "\n".join(lines) + "\n"
 
 

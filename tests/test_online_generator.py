@@ -268,6 +268,43 @@ def test_with_a_wrist_targets_out_of_reach_are_refused_and_samples_carry_the_joi
     assert np.allclose(joints[-1], [0.6, -0.4, 0.8], atol=1e-7)
 
 
+def test_with_a_wrist_a_moving_target_is_held_short_of_the_singularity_margin():
+    """A target given a rate that carries it towards the singularity (about the middle joint's axis, tilted at
+    random) is held where it is before the output, following, could not stop outside the margin: on random
+    wrists of both families (random frames, ranges, home inside or outside the margin) with random limits and
+    rates, the output never comes inside the margin (the closed-form distance of every sample's middle
+    joint), stays inside the joint ranges and comes to rest on the held target."""
+    from test_sample_kinematics import _wrist
+
+    from trajgen.robot import kinematics
+    from trajgen.robot import sample_kinematics as sk
+
+    rng = np.random.default_rng(8)
+    for family in ("tait_bryan", "proper_euler") * 10:
+        wrist = _wrist(rng, family)
+        kin, margin = sk.sample_wrist(wrist), wrist.singularity_margin
+        s = rng.choice([-1, 1])
+        singular, toward = (s * math.pi / 2, s) if family == "tait_bryan" else (0.0, -s)
+        start = (rng.uniform(-1, 1), singular - toward * (margin + math.radians(rng.uniform(3, 40))), rng.uniform(-1, 1))
+        v = rng.uniform(0.3, 3.0)
+        rate = float(rng.choice([100.0, 250.0]))
+        gen = OnlineGenerator(rate, max_angular_velocity=v, max_angular_acceleration=rng.uniform(2, 30),
+                              max_angular_jerk=rng.uniform(20, 800), wrist=wrist)
+        q0 = kinematics.forward_kinematics(wrist, [start])[0]
+        gen.reset(q0, joints=start)
+        axis = toward * np.array(sk.world_axes(kin, start)[1]) + rng.normal(size=3) * rng.uniform(0, 0.2)
+        gen.set_target(q0, omega=tuple(v * rng.uniform(0.1, 1.0) * axis / np.linalg.norm(axis)))
+        closest = math.inf
+        for _ in range(int(30 * rate)):
+            sample = gen.step()
+            closest = min(closest, sk.singularity_distance(kin, sample.joints[1]))
+            assert all(kin.lo[k] - 1e-9 <= sample.joints[k] <= kin.hi[k] + 1e-9 for k in range(3))
+            if gen.target_held and sample.reached:
+                break
+        assert gen.target_held and sample.reached and closest >= margin, (family, math.degrees(closest))
+        assert gen.target_omega == (0.0, 0.0, 0.0)
+
+
 def _wrist_case(rng, wrist):
     from trajgen.robot.kinematics import forward_kinematics
 

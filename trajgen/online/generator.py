@@ -45,7 +45,9 @@ Choice of the jerk, recomputed every cycle from the state (model-predictive; not
    jerk. Every jerk that is not a checked plan goes through the safety filter of :mod:`trajgen.online.laws`.
 
 A target given with a rate ω_T moves on at that rate (``exp(½ ω_T t) ⊗ q_T``) until the next
-:meth:`~trajgen.OnlineGenerator.set_target`; the generator catches it and moves with it.
+:meth:`~trajgen.OnlineGenerator.set_target`; the generator catches it and moves with it. With a wrist it is
+held where it is (``target_held``) once moving on would bring it within the output's stopping distance of the
+singularity margin or of a joint range's end, so the output stops outside both.
 
 With a ``wrist`` every target is checked by the wrist's inverse kinematics before it is accepted (inside the
 joint ranges and outside ``singularity_margin``, and its geodesic from the output nowhere inside the margin;
@@ -216,11 +218,17 @@ class OnlineGenerator:
         gains = tuple(laws.deadbeat_gains(self.period, n) for n in DEADBEAT_CYCLES)
         self._gains_first, self._gains_rest = gains[:1], gains[1:]
         self.wrist = wrist
-        if wrist is not None:
-            from trajgen.robot import sample_kinematics
+        if wrist is None:
+            self.reset((1.0, 0.0, 0.0, 0.0))
+            return
+        from trajgen.robot import sample_kinematics
+        from trajgen.robot.kinematics import forward_kinematics
 
-            self._kin = sample_kinematics.sample_wrist(wrist)
-        self.reset((1.0, 0.0, 0.0, 0.0))
+        self._kin = sample_kinematics.sample_wrist(wrist)
+        # at rest at the wrist's home, its joints as given (the identity may be out of its reach, and a home
+        # may lie inside the singularity margin, which only targets and reset states must keep out of)
+        joints = tuple(float(c) for c in wrist.home_joints)
+        self._start(tuple(float(c) for c in forward_kinematics(wrist, [joints])[0]), (0.0,) * 3, (0.0,) * 3, joints)
 
     # ------------------------------------------------------------------ state and target
     def reset(self, q, omega=None, alpha=None, *, joints=None) -> None:
@@ -239,14 +247,20 @@ class OnlineGenerator:
             raise InputError(f"reset state |omega| = {nw:.6g} rad/s, |alpha| = {na:.6g} rad/s² cannot be kept "
                              f"within the limits ({V:g} rad/s, {A:g} rad/s², {J:g} rad/s³): braking at full jerk "
                              f"would reach {reach:.6g} rad/s; start slower or raise max_angular_jerk")
+        if self.wrist is not None:
+            joints = self._ik(q, None if joints is None else tuple(float(c) for c in joints))
+        self._start(q, w, a, joints)
+
+    def _start(self, q, w, a, joints) -> None:
+        """The state (q, ω, α) with the target on it at rest; ``joints`` the wrist's angles there (None without)."""
         self.t = 0.0
         self.last_law = "rest"          # which law chose the last cycle's jerk (diagnostics)
         self._q, self._w, self._a, self._u = q, w, a, (0.0, 0.0, 0.0)
         self._target, self._target_w = q, (0.0, 0.0, 0.0)
-        self._joints = None
-        if self.wrist is not None:
-            self._joints = self._ik(q, None if joints is None else tuple(float(c) for c in joints))
-        self._reached = nw == 0.0 and na == 0.0
+        self._joints = self._target_joints = joints
+        #: True once a moving target was held where it was, short of the singularity margin or a joint range
+        self.target_held = False
+        self._reached = all(c == 0.0 for c in w) and all(c == 0.0 for c in a)
 
     def set_target(self, q, omega=None) -> None:
         """Follow orientation ``q`` (w, x, y, z; ``q`` and ``−q`` are the same target), moving on at world rate
@@ -259,10 +273,12 @@ class OnlineGenerator:
             w = _vector(omega, "target omega")
             if w[0] * w[0] + w[1] * w[1] + w[2] * w[2] > self.max_angular_velocity ** 2:
                 raise InputError(f"target omega {w} exceeds max_angular_velocity {self.max_angular_velocity:g} rad/s")
+        joints = None
         if self.wrist is not None:
-            self._ik(q, self._joints)           # raises UnreachableError
+            joints = self._ik(q, self._joints)           # raises UnreachableError
             self._check_path(q)
-        self._target, self._target_w = q, w
+        self._target, self._target_w, self._target_joints = q, w, joints
+        self.target_held = False
         self._reached = False
 
     @property
@@ -320,7 +336,7 @@ class OnlineGenerator:
             w = (w[0] * f, w[1] * f, w[2] * f)
         self._q, self._w, self._a, self._u = normalized(q), w, a, u
         if tx != 0.0 or ty != 0.0 or tz != 0.0:
-            self._target = normalized(multiply(exp_rotvec(tx * h, ty * h, tz * h), self._target))
+            self._move_target(normalized(multiply(exp_rotvec(tx * h, ty * h, tz * h), self._target)))
         self.t += h
         J = self._jm
         reach = h * (abs(nx) + abs(ny) + abs(nz) + h * (abs(ax) + abs(ay) + abs(az) + h * J))
@@ -696,6 +712,43 @@ class OnlineGenerator:
         # plan with a share of them: where they shrink as the wrist nears its singularity, the output
         # slows (:meth:`_recovery`) within the rest
         self._set_limits(min(V, PLAN_SHARE * v), min(A, PLAN_SHARE * a), min(J, PLAN_SHARE * j))
+
+    def _move_target(self, q) -> None:
+        """The moving target on to ``q``; with a wrist, held where it is instead (at rest, ``target_held``) once
+        moving on would bring it within the output's stopping distance of the singularity margin or of a
+        joint range's end, so that the output, following, stops outside them.
+
+        The stopping distance is the time-optimal stop's (:func:`trajgen.online.laws.stop_displacement`) from
+        the output's speed and |α| (the worst case: accelerating along its motion), under the tool limits the
+        wrist allows at the margin (the lowest on the way there, :mod:`trajgen.online.wrist_limits`), and one
+        period more; a joint's share of it is that distance times its rate bound per unit of tool rate (1/sin δ
+        for the first and third, 1 for the middle, as in :mod:`trajgen.online.wrist_limits`)."""
+        if self.wrist is None:
+            self._target = q
+            return
+        from trajgen.robot import sample_kinematics
+
+        kin, margin = self._kin, self.wrist.singularity_margin
+        joints = sample_kinematics.joints_nearest(kin, q, self._target_joints, bounded=False)
+        dist = sample_kinematics.singularity_distance(kin, joints[1])
+        before = sample_kinematics.singularity_distance(kin, self._target_joints[1])
+        (wx, wy, wz), (ax, ay, az) = self._w, self._a
+        speed = math.sqrt(wx * wx + wy * wy + wz * wz)
+        v, a, j = wrist_limits.tool_limits(kin, margin, speed, self.max_angular_velocity,
+                                           self.max_angular_acceleration, self.max_angular_jerk, self.period)
+        reach = laws.stop_displacement(speed, math.sqrt(ax * ax + ay * ay + az * az), j, a) + speed * self.period
+        inside = dist < before and dist - reach < margin
+        if not inside:
+            outer = reach / math.sin(max(dist - reach, 0.5 * margin))
+            for k, share in enumerate((outer, reach, outer)):
+                step = joints[k] - self._target_joints[k]
+                if (step > 0.0 and joints[k] + share > kin.hi[k]) or (step < 0.0 and joints[k] - share < kin.lo[k]):
+                    inside = True
+        if inside:
+            self._target_w, self.target_held = (0.0, 0.0, 0.0), True
+            self._reached = False
+            return
+        self._target, self._target_joints = q, joints
 
     def _check_path(self, q) -> None:
         """UnreachableError if the geodesic from the output to ``q`` passes the wrist closer to its
