@@ -193,7 +193,8 @@ def _best(fn, runs=7):
 
 def construction_stages(q, t):
     """The construction of :func:`trajgen.spherical_spline` (no dwells, at rest at both ends) stage by stage,
-    each stage timed on the previous one's results: [(stage, seconds)], the whole last."""
+    each stage timed on the previous one's results: [(stage, seconds)], then the whole and the number of
+    cubic knots."""
     from trajgen.splines import ambient_curve as ac
     from trajgen.splines import hermite_spline as hs
 
@@ -228,13 +229,12 @@ def construction_stages(q, t):
     refine, _ = _best(lambda: hs._refine(hs._AmbientJets(curve), q.T, t, v, a, jerk, jerk_in))
     whole, _ = _best(lambda: trajgen.spherical_spline(q, t))
     return [("the cubic and the quintic spline of the points (a tridiagonal and a banded solve)", first),
-            (f"the local choice ({int(labels.sum())} cubic knots): strays and distances at 3 times per piece, "
-             "labels", choice),
+            ("the local choice: strays and distances at 3 times per piece, labels", choice),
             ("the quintic solved again with the cubic knots given, the check of every piece, the partial "
              "re-solve", second),
             ("the knot data and jerks of q = p/|p| (jets through the normalisation)", jets),
             ("refinement: control points, end jerks of every segment, inserted knots", refine),
-            ("the whole construction", whole)]
+            ("the whole construction", whole), ("knots that take the cubic's data (count)", int(labels.sum()))]
 
 
 def stage_rows():
@@ -244,7 +244,8 @@ def stage_rows():
              "which also checks the input and assembles the spline):", "",
              "| stage | 10⁴ timed waypoints (ms) | 10⁴ waypoints 0.1 s apart, 1°–40° (ms) |", "|---|---|---|"]
     for (stage, a), (_, b) in zip(bench, coarse, strict=True):
-        lines.append(f"| {stage} | {a * 1e3:.1f} | {b * 1e3:.1f} |")
+        cells = (f"{a:,}", f"{b:,}") if isinstance(a, int) else (f"{a * 1e3:.1f}", f"{b * 1e3:.1f}")
+        lines.append(f"| {stage} | {cells[0]} | {cells[1]} |")
     return lines
 
 
