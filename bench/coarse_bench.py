@@ -10,7 +10,8 @@ geodesics (the sum of each step's own optimal rest-to-rest time under the same l
 control rate implies included: the stop-and-go motion; and, as the floor below it, bang-bang). On a roll–pitch–roll wrist
 (x–y–x, base and tool at the identity) the taught sets keep the middle joint ≥ 15° from its singularity at
 the waypoints and along the geodesics; the table gives how much closer trajgen's path comes than
-RotationSpline's. ``python bench/coarse_bench.py`` prints the section.
+RotationSpline's. Sets of three poses (one interior waypoint) are measured apart, at chord-length, uniform and
+irregular times. ``python bench/coarse_bench.py`` prints the section.
 """
 
 from __future__ import annotations
@@ -40,7 +41,7 @@ from walks import (
 )
 
 PER_SEGMENT = 64
-TIMED, UNTIMED, WRIST, WRIST_MORE = 2000, 100, 300, 1000
+TIMED, UNTIMED, WRIST, WRIST_MORE, THREE = 2000, 100, 300, 1000, 600
 LIMITS = Limits(2.0, 8.0)
 
 
@@ -63,6 +64,18 @@ def timed_rows(count=TIMED, seed=0):
                      *(np.linalg.norm(world_rate_by_differences(r, dt), axis=1).max() for r in (ours, theirs)),
                      kind, build))
     return rows
+
+
+def three_pose_rows(count=THREE, seed=3):
+    """Per set of three poses (5–140° steps; chord-length, uniform and irregular times in turn): our stray and
+    RotationSpline's."""
+    rows = []
+    for q, t, _ in coarse_cases(np.random.default_rng(seed), count, 3, 3, kinds=("chord", "uniform", "irregular")):
+        tt = _samples(t)
+        ours = trajgen.spherical_spline(quat.align_signs(q), t).evaluate(tt)
+        theirs = RotationSpline(t, Rotation.from_quat(q, scalar_first=True))(tt).as_quat(scalar_first=True)
+        rows.append((polygon_stray(ours, q), polygon_stray(theirs, q)))
+    return np.array(rows)
 
 
 def untimed_rows(count=UNTIMED, seed=1):
@@ -136,6 +149,11 @@ def section(timed=TIMED, untimed=UNTIMED, wrist=WRIST) -> str:
         k = kinds == kind
         lines.append(f"| timed, {kind} times | {_span(ours[k] / theirs[k])} | {int(np.sum(ours[k] > bound[k]))} of "
                      f"{int(k.sum())} | {_span(w_ours[k] / w_theirs[k])} | median ≤ 1.1, none beyond, ω ≤ 2× |")
+    if THREE:
+        three = three_pose_rows()
+        three_bound = np.maximum(1.75 * three[:, 1], three[:, 1] + np.radians(3.0))
+        lines.append(f"| timed, three poses (chord, uniform, irregular times) | {_span(three[:, 0] / three[:, 1])} | "
+                     f"{int(np.sum(three[:, 0] > three_bound))} of {len(three)} | | median ≤ 1.1, none beyond |")
     if untimed:
         un = np.array(untimed_rows(untimed))
         un_bound = np.maximum(1.75 * un[:, 1], un[:, 1] + np.radians(3.0))

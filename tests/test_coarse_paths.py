@@ -69,6 +69,21 @@ def test_coarse_walks_stray_no_more_than_rotation_spline(coarse):
                                    f"{np.degrees(theirs[worst]):.1f}°")
 
 
+def test_three_taught_poses_stray_no_more_than_rotation_spline():
+    """Three poses (start, one via, end) have one interior knot, and it takes the local choice like any
+    other: 300 sets (5–140° steps) at chord-length, uniform and irregular times, the same bounds as the
+    longer walks. (Before the choice reached them, the clamped quintic strayed up to 5.8× RotationSpline's.)"""
+    rows = []
+    for q, t, _ in coarse_cases(np.random.default_rng(3), 300, 3, 3, kinds=("chord", "uniform", "irregular")):
+        tt = _sampled(t)
+        rows.append([polygon_stray(spherical_spline(quat.align_signs(q), t).evaluate(tt), q),
+                     polygon_stray(RotationSpline(t, Rotation.from_quat(q, scalar_first=True))(tt)
+                                   .as_quat(scalar_first=True), q)])
+    ours, theirs = np.array(rows).T
+    assert np.median(ours / theirs) <= MEDIAN, np.median(ours / theirs)
+    assert np.all(ours <= np.maximum(WORST * theirs, theirs + EXCESS)), np.max(ours / theirs)
+
+
 def test_coarse_walks_have_no_loops(coarse):
     """Peak |ω| (the whole path, rest ends included) at most twice RotationSpline's on the same times."""
     ratio = coarse[:, 2] / coarse[:, 3]

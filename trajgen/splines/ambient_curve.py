@@ -72,7 +72,10 @@ An end at rest (none given) takes ṗ = p̈ = 0 at the end knot itself and the f
 so the first and last pieces of p start and stop at rest: the curve the spherical spline is refined toward
 satisfies the end conditions, and the rest does not bend the interior (a clamped quintic's boundary
 effect decays only by ≈ 0.43 per knot). The stray of those pieces takes part in the choice like any
-other, so where the free data would brake hard within a short last piece, the cubic's are taken.
+other, so where the free data would brake hard within a short last piece, the cubic's are taken. With three
+knots neither end can be free (a free quintic end needs four), so the quintic takes the ends' data there
+(rest or given) and the one interior knot is chosen like any other; two knots are the quintic through the
+ends' data alone (the geodesic for two at rest).
 
 Shape-preserving alternatives (documented, not used): a centripetal parameterisation (Yuksel, Schaefer &
 Keyser, *Parameterization and applications of Catmull–Rom curves*, 2011) needs free times, but the
@@ -828,13 +831,12 @@ def ambient_curve(points, times, start=(None, None), end=(None, None)):
     (v0, a0), (v1, a1) = data
     given = np.zeros(n, dtype=bool)
     given[[0, -1]] = True
-    if n < 4:  # no free quintic: the quintic through the ends' data (the geodesic for two at rest)
+    if n == 2:  # the quintic through the ends' data (the geodesic for two at rest)
         v, a = np.zeros((n, dim)), np.zeros((n, dim))
         v[0], a[0], v[-1], a[-1] = v0, a0, v1, a1
-        if n == 3:
-            v, a = QuinticRows(z, t).solve(given, v, a)
         return AmbientCurve(t, z, v, a, np.zeros(n, dtype=bool))
-    ends = tuple("not-a-knot" if r else "given" for r in rest)
+    # a free quintic end needs four knots: three take the ends' data (rest or given) in the quintic
+    ends = tuple("not-a-knot" if r and n >= 4 else "given" for r in rest)
     vc, ac = cubic_knot_derivatives(z, t, None if rest[0] else v0, None if rest[1] else v1)
     vc[0], ac[0], vc[-1], ac[-1] = v0, a0, v1, a1
     quintic = QuinticRows(z, t)
