@@ -387,11 +387,12 @@ def test_limits_with_times_are_checked_and_reported():
         plan(q, [0.0, 2.0], rate=RATE, max_angular_jerk=-1.0)
 
 
-def test_limits_with_times_are_checked_inside_segments_the_samples_do_not_resolve():
-    """A segment shorter than a few sample intervals moves between samples: its rates are still checked. By
-    the mean value theorem the peak |ω| on a segment is at least its rotation angle over its duration, an
-    independent floor for the reported peak; ``plan`` and ``plan_spline`` report the same. Random short
-    segments (0.05–3 periods) inside longer motions, at random rates."""
+def test_limits_with_times_are_checked_inside_segments_that_hold_no_sample():
+    """A segment between two samples (shorter than a sample interval, no sample inside it) moves where the
+    samples do not show it: its rates are still checked. By the mean value theorem the peak |ω| on a segment
+    is at least its rotation angle over its duration, an independent floor for the reported peak; ``plan`` and
+    ``plan_spline`` report the same. Random short segments (0.05–1 periods, at a random phase between two
+    samples) inside longer motions, at random rates."""
     import trajgen
 
     rng = np.random.default_rng(4)
@@ -400,8 +401,12 @@ def test_limits_with_times_are_checked_inside_segments_the_samples_do_not_resolv
         q, _ = random_walk_quats(int(rng.integers(2, 6)), int(rng.integers(1 << 30)), 5.0, 40.0)
         gaps = rng.uniform(0.5, 2.0, len(q) - 1)
         short = int(rng.integers(len(gaps)))
-        gaps[short] = rng.uniform(0.05, 3.0) / rate
+        gaps[short] = rng.uniform(0.05, 1.0) / rate
+        if short:  # the segment starts at a random phase after a sample, and ends before the next one
+            before = gaps[:short].sum()
+            gaps[short - 1] += (np.floor(before * rate) + rng.uniform(0, 1 - gaps[short] * rate)) / rate - before
         times = np.concatenate([[0.0], np.cumsum(gaps)])
+        assert np.floor(times[short] * rate) + 1 >= times[short + 1] * rate  # no sample inside it
         floor = quat.rotation_angle(q[short], q[short + 1]) / gaps[short]
         traj = plan(q, times, rate=rate, max_angular_velocity=0.5 * floor)
         over = traj.info["limit_violations"]["max_angular_velocity"]

@@ -231,8 +231,8 @@ def plan(quats, times=None, *, rate, max_angular_velocity=None, max_angular_acce
     max_angular_velocity, max_angular_acceleration, max_angular_jerk : tool limits in rad/s, rad/s², rad/s³.
         Without times the first two are required and the motion is timed to respect all given limits (and
         the wrist's) on the samples at ``rate``. **With times the limits cannot change the motion**: they
-        are checked on the samples (and inside any segment shorter than four sample intervals, whose motion
-        the samples would not show), and every one exceeded is reported in ``info["limit_violations"]``
+        are checked on the samples (and inside any segment between waypoints that holds no sample, whose
+        motion the samples would not show), and every one exceeded is reported in ``info["limit_violations"]``
         ({name: {"peak", "limit"}}; ``trajgen plan`` prints a warning line). To have the limits respected,
         leave out ``times``.
     wrist : a :class:`trajgen.robot.wrist.Wrist`; adds joint columns; its joint speed, acceleration and jerk
@@ -255,7 +255,7 @@ def plan(quats, times=None, *, rate, max_angular_velocity=None, max_angular_acce
     Trajectory with t = t₀ + k / rate on the caller's clock (t₀ the first waypoint time, or ``start_time``,
     through the last waypoint time), q, ω, α (world frame, evaluated at the exact local times k / rate) and,
     with a wrist, joint angles and rates. ``info`` has ``start_time`` (t₀), the waypoint times (on the
-    caller's clock), the duration, the peaks on the samples (with times, and inside the short segments)
+    caller's clock), the duration, the peaks on the samples (with times, and inside segments that hold none)
     (``peak_angular_velocity``, ``peak_angular_acceleration``, ``peak_angular_jerk`` and with a wrist
     ``peak_joint_velocity/acceleration/jerk`` per joint) and, timed from limits, ``info["timing"]``: the
     bounds (trapezoid; double-S with a jerk limit) and the bang-bang optimum on the same path, with ratios;
@@ -312,8 +312,8 @@ def plan_spline(quats, times=None, *, rate=None, max_angular_velocity=None, max_
 
     Same arguments as :func:`plan`; ``rate`` is optional here. The limits are enforced (without times) or
     checked (with times) on the samples at ``rate`` (default :data:`~trajgen.planning.planner.CHECK_RATE_HZ`), where a trajectory
-    will be sampled (with times, also inside the segments shorter than four sample intervals); the peaks in
-    ``info`` are those.
+    will be sampled (with times, also inside the segments that hold no sample); the peaks in ``info`` are
+    those.
 
     Examples
     --------
@@ -341,18 +341,17 @@ def plan_spline(quats, times=None, *, rate=None, max_angular_velocity=None, max_
     return spline
 
 
-#: a segment between knots with fewer sample intervals than this is also checked inside ...
-RESOLVED_INTERVALS = 4
-#: ... at this many equally spaced times
-UNRESOLVED_CHECKS = 32
+#: a knot segment with no sample inside it is checked at this many equally spaced times inside
+UNRESOLVED_CHECKS = 8
 
 
 def _with_unresolved(rates, spline, rate, wrist):
-    """The peak ``rates`` on the samples at ``rate``, raised by the rates inside every knot segment shorter
-    than :data:`RESOLVED_INTERVALS` sample intervals (at :data:`UNRESOLVED_CHECKS` times in each): a motion
-    between two samples is one the samples do not show, and its rates are still the servo's to follow."""
+    """The peak ``rates`` on the samples at ``rate`` (local times k / rate), raised by the rates inside every
+    knot segment that holds no sample (at :data:`UNRESOLVED_CHECKS` times in each): its motion happens between
+    two samples, which do not show it, and its rates are still the servo's to follow."""
     knots = spline.spline.knots
-    short = np.flatnonzero(np.diff(knots) * rate < RESOLVED_INTERVALS)
+    # the first sample after each knot is at or beyond the next knot: none inside
+    short = np.flatnonzero(np.floor(knots[:-1] * rate) + 1.0 >= knots[1:] * rate)
     if not len(short):
         return rates
     frac = (np.arange(UNRESOLVED_CHECKS) + 0.5) / UNRESOLVED_CHECKS
