@@ -174,8 +174,8 @@ def test_two_waypoints_give_the_geodesic():
 def test_the_followed_curve_satisfies_the_end_conditions():
     """The ambient curve is at rest at rest ends (p/|p| with zero q̇, q̈ there) and takes given end data
     exactly; the spline's jerk at both end knots is within JERK_TOL of the curve's (the ends are refined
-    like the interior), on coarse walks."""
-    for q, t, _ in coarse_cases(np.random.default_rng(5), 30):
+    like the interior), on coarse walks of 3–16 waypoints."""
+    for q, t, _ in coarse_cases(np.random.default_rng(5), 30, 3):
         z = quat.align_signs(q)
         curve = ambient_spline(z, t)
         jet = normalised_jet(curve, t[[0, -1]])
