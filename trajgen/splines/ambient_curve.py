@@ -719,11 +719,10 @@ def _component_major(*data):
     return [(np.ascontiguousarray(v.T), np.ascontiguousarray(a.T)) for v, a in data]
 
 
-def _tolerance(t, quintic, cubic, arcs, room):
-    """The :class:`Tolerance` of every piece and the excess over it of the quintic's (both ends Q), measured
-    block by block."""
-    h = np.diff(t)
-    (vq, aq), (vc, ac) = _component_major(quintic, cubic)
+def _tolerance(h, quintic, cubic, arcs, room):
+    """The :class:`Tolerance` of every piece (durations ``h``) and the excess over it of the quintic's (both
+    ends Q), measured block by block; the knot data (v, a) of both come component-major."""
+    (vq, aq), (vc, ac) = quintic, cubic
     tolerance = Tolerance(arcs, np.empty(len(h)), np.empty((len(WEIGHTS), arcs.z0.shape[0], len(h))), room)
     both_q = np.empty(len(h))
     for block in _blocks(len(h)):
@@ -734,12 +733,12 @@ def _tolerance(t, quintic, cubic, arcs, room):
     return tolerance, both_q
 
 
-def _mixed_costs(t, quintic, cubic, tolerance, pieces):
+def _mixed_costs(h, quintic, cubic, tolerance, pieces):
     """The excess of the ``pieces`` (indices) with the quintic's data at the start and the cubic's at the
     end, and the other way round, (len(pieces), 2), measured block by block (each piece's measures depend
-    on its own data only, so they are the values a measure of all pieces would give)."""
-    h = np.diff(t)
-    (vq, aq), (vc, ac) = _component_major(quintic, cubic)
+    on its own data only, so they are the values a measure of all pieces would give); ``h`` and the
+    component-major knot data as :func:`_tolerance` takes them."""
+    (vq, aq), (vc, ac) = quintic, cubic
     cost = np.empty((len(pieces), 2))
     for block in _blocks(len(pieces)):
         at = pieces[block]
@@ -778,9 +777,10 @@ def _cubic_knots(t, z, quintic, cubic, arcs):
     piece between a neighbour taking the cubic and such a knot is not costed here: the check after the
     solve catches it). The knots taking part form runs; consecutive runs are joined by a zero cost, which
     cuts the chain, so the runs placed end to end are labelled in one pass."""
-    n = len(t)
+    n, h = len(t), np.diff(t)
     chord = _chords(z)
-    tolerance, both_q = _tolerance(t, quintic, cubic, arcs, cubic_room(t, chord))
+    quintic, cubic = _component_major(quintic, cubic)  # once, for every measure below
+    tolerance, both_q = _tolerance(h, quintic, cubic, arcs, cubic_room(t, chord))
     over = both_q > 0.0
     if not over.any():
         return np.zeros(n, dtype=bool), tolerance
@@ -796,7 +796,7 @@ def _cubic_knots(t, z, quintic, cubic, arcs):
     knots = np.flatnonzero(joins)  # sorted, as a union of the index arrays, without sorting
     cost = np.zeros((len(pieces), 2, 2))  # [i, l_i, l_{i+1}], 0 = Q, 1 = C; C, C costs nothing (within both)
     cost[:, 0, 0] = both_q[pieces]
-    cost[:, [0, 1], [1, 0]] = _mixed_costs(t, quintic, cubic, tolerance, pieces)
+    cost[:, [0, 1], [1, 0]] = _mixed_costs(h, quintic, cubic, tolerance, pieces)
     m = np.zeros((len(knots) - 1, 2, 2))
     m[np.searchsorted(knots, pieces)] = cost
     mean_chord = np.concatenate([chord[:1], 0.5 * (chord[:-1] + chord[1:]), chord[-1:]])
