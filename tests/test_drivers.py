@@ -68,6 +68,15 @@ def stream(emu, cfg, plan, limits=LIMITS, **kw):
     return report, streamer
 
 
+def fault_at_cycle(emu, kind, cycle=60):
+    """A hook that starts fault ``kind`` at the stream's ``cycle`` (0.3 s into a 200 Hz stream): counted in
+    the loop's own cycles, so a host slow to start streaming cannot move the fault before the first one."""
+    def hook(k, _streamer):
+        if k == cycle:
+            emu.inject(kind)
+    return hook
+
+
 def torque_on_time(emu):
     return min(t for t, _i, v in emu.torque_writes if v == 1)
 
@@ -384,8 +393,8 @@ FAULT_STOP = {"silence": "comm", "crc": "comm", "late": ("comm", "overrun"), "hw
 def test_fault_stops_stream_and_applies_torque_off(kind, tmp_path):
     cfg = BASE.replace(stop_policy="torque_off", max_stall_ms=150.0)
     with Emulator() as emu:
-        emu.schedule(kind, 0.3)
-        report, streamer = stream(emu, cfg, own_rate_plan(2.0, 200.0), log_path=tmp_path / "log.csv")
+        report, streamer = stream(emu, cfg, own_rate_plan(2.0, 200.0), log_path=tmp_path / "log.csv",
+                                  hook=fault_at_cycle(emu, kind))
         t_fault = emu.fault_time(kind)
         goal_times = emu.goal_times[1]
         torque_writes = emu.torque_writes
@@ -430,8 +439,7 @@ def test_a_host_stall_longer_than_the_reply_timeout_is_not_a_bus_fault():
 def test_faults_stop_the_stream_without_read_back_too(kind):
     cfg = BASE.replace(stop_policy="torque_off", read_back=False)
     with Emulator() as emu:
-        emu.schedule(kind, 0.3)
-        report, streamer = stream(emu, cfg, own_rate_plan(2.0, 200.0))
+        report, streamer = stream(emu, cfg, own_rate_plan(2.0, 200.0), hook=fault_at_cycle(emu, kind))
         torque_on = [emu.torque(i) for i in cfg.ids]
     expected = FAULT_STOP[kind]
     assert report.stop_kind in (expected if isinstance(expected, tuple) else (expected,)), report.stop_reason
@@ -442,8 +450,8 @@ def test_faults_stop_the_stream_without_read_back_too(kind):
 
 def test_hold_policy_keeps_last_goal_after_silence():
     with Emulator() as emu:
-        emu.schedule("silence", 0.3)
-        report, _ = stream(emu, BASE.replace(stop_policy="hold"), own_rate_plan(2.0, 200.0))
+        report, _ = stream(emu, BASE.replace(stop_policy="hold"), own_rate_plan(2.0, 200.0),
+                           hook=fault_at_cycle(emu, "silence"))
         t_fault = emu.fault_time("silence")
         goals, times = np.array(emu.goals[2]), np.array(emu.goal_times[2])
         torque = emu.torque(2)
