@@ -495,8 +495,7 @@ class OnlineGenerator:
                 raw = [(tau, (j * dx, j * dy, j * dz))
                        for tau, j in laws.stop_pieces(v - self._vm, a, J, A, h)]
             else:
-                n = math.sqrt(want[0] ** 2 + want[1] ** 2 + want[2] ** 2)
-                raw = [(h, want if n <= J else (want[0] * J / n, want[1] * J / n, want[2] * J / n))]
+                raw = [(h, _cut(want, J))]
             plan = self._switch(raw, v, a, d, end0, dx, dy, dz, px, py, pz)
             if plan is not None and self._plan_safe(plan):
                 self.last_law = "switch"
@@ -607,17 +606,10 @@ class OnlineGenerator:
     def _filtered(self, want):
         """``want`` cut to the jerk limit and the acceleration ball, then blended towards braking until the
         cycle keeps the limits and ends in the safe set (:mod:`trajgen.online.laws`), as pieces."""
-        h, J, A = self.period, self._jm, self._am
+        h, J = self.period, self._jm
         ax, ay, az = self._a
-        ux, uy, uz = want
-        n = math.sqrt(ux * ux + uy * uy + uz * uz)
-        if n > J:
-            ux, uy, uz = ux * J / n, uy * J / n, uz * J / n
-        bx, by, bz = ax + ux * h, ay + uy * h, az + uz * h
-        nb = math.sqrt(bx * bx + by * by + bz * bz)
-        if nb > A:                          # radial projection onto the α ball: never a larger jerk
-            f = A / nb
-            ux, uy, uz = (bx * f - ax) / h, (by * f - ay) / h, (bz * f - az) / h
+        n = math.sqrt(want[0] * want[0] + want[1] * want[1] + want[2] * want[2])
+        ux, uy, uz = self._within_limits(want)
         plan = ((h, (ux, uy, uz)),)
         hi_ex = self._excess(plan)
         if hi_ex <= 0.0:
@@ -632,9 +624,7 @@ class OnlineGenerator:
             c = 0.5 * h * h * (1.0 + n / J) + h * math.sqrt(ax * ax + ay * ay + az * az) / J
             r = min(r, -2.0 * c * (tx * tx + ty * ty + tz * tz) / nw)
             ux, uy, uz = tx + r * wx / nw, ty + r * wy / nw, tz + r * wz / nw
-            n = math.sqrt(ux * ux + uy * uy + uz * uz)
-            if n > J:
-                ux, uy, uz = ux * J / n, uy * J / n, uz * J / n
+            ux, uy, uz = _cut((ux, uy, uz), J)
             plan = ((h, (ux, uy, uz)),)
             hi_ex = self._excess(plan)
             if hi_ex <= 0.0:
@@ -680,22 +670,22 @@ class OnlineGenerator:
     def _recovery(self):
         """With a wrist whose limits shrank below the state (it neared its singularity): slow ω towards rest
         (:meth:`_stopping` of ω itself), the jerk and α within this cycle's limits."""
+        self.last_law = "recovery"
+        return ((self.period, self._within_limits(self._stopping(*self._w))),)
+
+    def _within_limits(self, jerk):
+        """``jerk`` cut to the jerk limit, then projected radially so that this cycle's α ends in the α ball,
+        and cut again: inside the ball that projection never lengthens the jerk, but where the wrist's limits
+        shrank below the state (:meth:`_recovery`) α can lie outside it."""
         h, J, A = self.period, self._jm, self._am
         ax, ay, az = self._a
-        ux, uy, uz = self._stopping(*self._w)
-        n = math.sqrt(ux * ux + uy * uy + uz * uz)
-        if n > J:
-            ux, uy, uz = ux * J / n, uy * J / n, uz * J / n
+        ux, uy, uz = _cut(jerk, J)
         bx, by, bz = ax + ux * h, ay + uy * h, az + uz * h
         nb = math.sqrt(bx * bx + by * by + bz * bz)
-        if nb > A:
-            f = A / nb
-            ux, uy, uz = (bx * f - ax) / h, (by * f - ay) / h, (bz * f - az) / h
-            n = math.sqrt(ux * ux + uy * uy + uz * uz)
-            if n > J:
-                ux, uy, uz = ux * J / n, uy * J / n, uz * J / n
-        self.last_law = "recovery"
-        return ((h, (ux, uy, uz)),)
+        if nb <= A:
+            return ux, uy, uz
+        f = A / nb
+        return _cut(((bx * f - ax) / h, (by * f - ay) / h, (bz * f - az) / h), J)
 
     def _wrist_limits(self) -> None:
         """This cycle's tool limits: the given ones, lowered where the wrist's joint limits need it
@@ -779,4 +769,14 @@ class OnlineGenerator:
         return joints
 
 
+def _cut(u, limit):
+    """The vector ``u`` (a 3-tuple) shortened to length ``limit`` if longer."""
+    ux, uy, uz = u
+    n = math.sqrt(ux * ux + uy * uy + uz * uz)
+    if n > limit:
+        return ux * limit / n, uy * limit / n, uz * limit / n
+    return ux, uy, uz
+
+
 __all__ = ["OnlineGenerator", "OnlineSample", "unit_quaternion"]
+
