@@ -10,7 +10,8 @@ geodesics (the sum of each step's own optimal rest-to-rest time under the same l
 control rate implies included: the stop-and-go motion; and, as the floor below it, bang-bang). On a roll–pitch–roll wrist
 (x–y–x, base and tool at the identity) the taught sets keep the middle joint ≥ 15° from its singularity at
 the waypoints and along the geodesics; the table gives how much closer trajgen's path comes than
-RotationSpline's. Sets of three poses (one interior waypoint) are measured apart, at chord-length, uniform and
+RotationSpline's, and the same for the sets planned from limits (against RotationSpline at chord-length
+times, the untimed path's parameter, and at the waypoint times the plan reached). Sets of three poses (one interior waypoint) are measured apart, at chord-length, uniform and
 irregular times. ``python bench/coarse_bench.py`` prints the section.
 """
 
@@ -41,7 +42,7 @@ from walks import (
 )
 
 PER_SEGMENT = 64
-TIMED, UNTIMED, WRIST, WRIST_MORE, THREE = 2000, 100, 300, 1000, 600
+TIMED, UNTIMED, WRIST, WRIST_MORE, THREE, UNTIMED_WRIST = 2000, 100, 300, 1000, 600, 200
 LIMITS = Limits(2.0, 8.0)
 
 
@@ -118,6 +119,28 @@ def wrist_rows(count=WRIST, seed=11, kinds=("chord", "uniform")):
     return np.array(rows)
 
 
+def untimed_wrist_rows(count=UNTIMED_WRIST, seed=12):
+    """Per taught set of :func:`wrist_rows` planned from LIMITS (no times): RotationSpline's closest approach to
+    the singularity minus ours (degrees), RotationSpline at chord-length times (the parameter of the untimed
+    path, :func:`trajgen.planning.timing.densify`) and at the waypoint times the plan reached."""
+    rng = np.random.default_rng(seed)
+    rows = []
+    while len(rows) < count:
+        n = int(rng.integers(4, 11))
+        q = coarse_walk(rng, n, 5.0, 90.0)
+        rot = Rotation.from_quat(q, scalar_first=True)
+        if proper_euler_middle_distance(Slerp(np.arange(n), rot)(np.linspace(0, n - 1, 60 * (n - 1) + 1))).min() \
+                < np.radians(15):
+            continue
+        traj = trajgen.plan(q, None, rate=200, max_angular_velocity=LIMITS.max_angular_velocity,
+                            max_angular_acceleration=LIMITS.max_angular_acceleration)
+        ours = proper_euler_middle_distance(Rotation.from_quat(traj.q, scalar_first=True)).min()
+        theirs = [proper_euler_middle_distance(RotationSpline(t, rot)(_samples(t, 100))).min()
+                  for t in (waypoint_times(rng, q, "chord"), np.asarray(traj.info["waypoint_times"]))]
+        rows.append(np.degrees(np.array(theirs) - ours))
+    return np.array(rows)
+
+
 def _closer(closer):
     """trajgen's closer approach than RotationSpline's, and the other way round, beyond 2°."""
     return (f"closer by median {np.median(closer):.1f}°, worst {closer.max():.1f}°, {int(np.sum(closer > 2.0))} of "
@@ -177,6 +200,11 @@ def section(timed=TIMED, untimed=UNTIMED, wrist=WRIST) -> str:
                      "often.")
         lines.append(f"- The same at irregular times (chord-length times scaled by 0.3–3 at random, {wrist} sets), where "
                      f"both paths stray tens of degrees from the polygon: {_closer(irregular)}.")
+        untimed_closer = untimed_wrist_rows()
+        lines.append(f"- The same planned from limits (no times, {UNTIMED_WRIST} sets), against RotationSpline at "
+                     f"chord-length times, the untimed path's own parameter: {_closer(untimed_closer[:, 0])}. "
+                     f"Against RotationSpline at the waypoint times the plan reached (a different curve: slow "
+                     f"at sharp corners, fast along long steps): {_closer(untimed_closer[:, 1])}.")
     build = np.array([r[5] for r in rows])
     lines += [f"- Construction per walk: median {1e3 * np.median(build):.1f} ms.", ""]
     return "\n".join(lines)
