@@ -388,6 +388,26 @@ def test_jerk_limited_random_walk_holds_every_limit(seed):
     assert traj.info["duration"] >= traj.info["timing"]["double_s_bound"]
 
 
+@pytest.mark.parametrize("seed", range(4))
+def test_limits_hold_to_the_last_bit_where_the_plan_stops_at_every_waypoint(seed):
+    """A zig-zag about one axis reverses at every waypoint, so the plan stops at each: a chain of double-S
+    steps, each at its limits for whole phases. Every sample keeps every limit with no slack at all: a rate
+    one ulp over its limit has a ratio whose root rounds to exactly 1, and slowing one step moves the samples
+    of every later one onto its limits again (1000 such steps once ran out of rounds)."""
+    rng = np.random.default_rng(seed)
+    n = int(rng.integers(8, 24))
+    rate = float(rng.choice([50.0, 100.0, 250.0]))
+    axis = rng.normal(size=3)
+    angles = np.cumsum(np.where(np.arange(n) % 2, 1.0, -1.0) * np.radians(rng.uniform(10.0, 60.0, n)))
+    q = Rotation.from_rotvec(angles[:, None] * axis / np.linalg.norm(axis)).as_quat(scalar_first=True)
+    traj = plan(q, None, rate=rate, max_angular_velocity=W, max_angular_acceleration=A)
+    assert traj.info["timing"]["stops"] == list(range(1, n - 1))
+    jerk = traj.info["timing"]["implied_limits"]["max_angular_jerk"]
+    for name, v, limit in (("ω", traj.omega, W), ("α", traj.alpha, A), ("jerk", traj.jerk, jerk)):
+        peak = np.sqrt(np.einsum("ij,ij->i", v, v)).max()
+        assert peak <= limit, (name, peak, limit)
+
+
 def test_untimed_motion_is_c2_at_every_knot_and_breakpoint():
     """One-sided limits of ω and α at the waypoints and at every joint of the time law's cubic pieces."""
     q, _ = random_walk_quats(8, seed=6, lo_deg=10, hi_deg=50)

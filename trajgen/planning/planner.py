@@ -27,6 +27,7 @@ from trajgen.planning.geodesic_move import time_geodesic
 from trajgen.planning.retimed import MotionChain
 from trajgen.planning.timing import (
     Limits,
+    beyond_limits,
     control_rate_limits,
     densify,
     limit_ratio,
@@ -47,6 +48,8 @@ METHODS = ("hermite5", "paper")
 CHECK_RATE_HZ = 1000.0
 #: untimed neighbours closer than this (rad of rotation) repeat each other
 SAME_ANGLE = 1e-9
+#: samples within this of a limit (relative) count as at it when the limits are enforced on the samples
+AT_LIMIT = 1e-12
 #: the units of each limit, for messages
 LIMIT_UNITS = {"max_angular_velocity": "(rad/s)", "max_angular_acceleration": "(rad/s²)",
                "max_angular_jerk": "(rad/s³)"}
@@ -586,19 +589,24 @@ def _enforce_on_samples(pieces, holds, limits, rate, wrist, rounds=8):
         t = sample_times(motion.knots[-1], rate)
         # the samples are taken through the fast evaluator, as OrientationSpline.sample takes them
         fast = motion.fast()
-        over = np.zeros(len(pieces))
+        over, beyond = np.zeros(len(pieces)), np.zeros(len(pieces), dtype=bool)
 
-        def most_over(tc, rates, motion=motion, over=over):
-            """Per piece, the largest limit ratio of its samples (in chunks: memory stays bounded)."""
+        def most_over(tc, rates, motion=motion, over=over, beyond=beyond):
+            """Per piece, the largest limit ratio of its samples and whether any is beyond a limit (in chunks:
+            memory stays bounded)."""
             which = motion.piece_of(tc) if isinstance(motion, MotionChain) else np.zeros(len(tc), dtype=int)
             np.maximum.at(over, which, limit_ratio(rates, limits, wrist))
+            beyond[which[beyond_limits(rates, limits, wrist)]] = True
 
         rates = peak_rates(fast, t, wrist, each=most_over)
-        if over.max() <= 1.0:
+        if not beyond.any():
             return motion, fast, rates
         # the samples move along the stretched law and may sit nearer its peaks: aim below the limit by as much
         # as the samples were over it (the slow-down r² is continuous in r, so the duration does not jump with
-        # the number of rounds), and by a rounding margin that grows each round
-        pieces = [p.scaled(r * max(r, 1 + 1e-12 * 16**k)) if r > 1.0 else p for p, r in zip(pieces, over, strict=True)]
+        # the number of rounds), and by a rounding margin that grows each round. Pieces within rounding of a
+        # limit take the margin too: a double-S step runs at its limits for whole phases, and slowing one
+        # piece moves the samples of every later one, which can then land an ulp over
+        pieces = [p.scaled(max(r, 1.0) * max(r, 1 + 1e-12 * 16**k)) if b or r > 1.0 - AT_LIMIT else p
+                  for p, r, b in zip(pieces, over, beyond, strict=True)]
     raise InputError(f"could not meet the limits on the {rate:g} Hz samples (still {over.max():.6f}× over "
                      "after rescaling); raise the limits or the rate")

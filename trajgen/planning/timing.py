@@ -198,8 +198,27 @@ def peaks(rates: dict) -> dict:
 
 def limit_ratio(rates: dict, limits: Limits | None, wrist=None) -> np.ndarray:
     """Per sample, the factor by which the motion must be slowed to touch its limits (see the module docstring)."""
-    n = len(rates["angular_velocity"])
-    ratio = np.zeros(n)
+    ratio = np.zeros(len(rates["angular_velocity"]))
+    for name, limit, power in _limit_pairs(rates, limits, wrist):
+        r = rates[name] / np.asarray(limit, float)
+        if r.ndim > 1:
+            r = r.max(axis=1)
+        ratio = np.maximum(ratio, r ** (1.0 / power))
+    return ratio
+
+
+def beyond_limits(rates: dict, limits: Limits | None, wrist=None) -> np.ndarray:
+    """Per sample, whether any rate exceeds its limit, compared directly: :func:`limit_ratio`'s root rounds a
+    rate one ulp over its limit to a ratio of exactly 1."""
+    beyond = np.zeros(len(rates["angular_velocity"]), dtype=bool)
+    for name, limit, _ in _limit_pairs(rates, limits, wrist):
+        over = rates[name] > np.asarray(limit, float)
+        beyond |= over.any(axis=1) if over.ndim > 1 else over
+    return beyond
+
+
+def _limit_pairs(rates, limits, wrist):
+    """(rate name, limit, power: how the rate scales with a slow-down) of the limits set and sampled."""
     pairs = []
     if limits is not None:
         pairs += [("angular_velocity", limits.max_angular_velocity, 1),
@@ -209,14 +228,7 @@ def limit_ratio(rates: dict, limits: Limits | None, wrist=None) -> np.ndarray:
         pairs += [("joint_velocity", wrist.max_joint_velocity, 1),
                   ("joint_acceleration", wrist.max_joint_acceleration, 2),
                   ("joint_jerk", getattr(wrist, "max_joint_jerk", None), 3)]
-    for name, limit, power in pairs:
-        if limit is None or name not in rates:
-            continue
-        r = rates[name] / np.asarray(limit, float)
-        if r.ndim > 1:
-            r = r.max(axis=1)
-        ratio = np.maximum(ratio, r ** (1.0 / power))
-    return ratio
+    return [(name, limit, power) for name, limit, power in pairs if limit is not None and name in rates]
 
 
 def violations(rates: dict, given: dict, wrist=None) -> dict:
