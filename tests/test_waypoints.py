@@ -219,6 +219,45 @@ def test_malformed_yaml_and_missing_file(tmp_path):
         load_waypoints(b)
 
 
+def test_the_file_reads_the_same_through_libyaml_and_pyyaml(tmp_path):
+    """A file of 300 waypoints in every form, numbers written every way YAML allows (ints, exponents with and
+    without a dot or a sign, 17 digits): libyaml's parser gives bit for bit what PyYAML's own gives, and
+    every number is Python's float() of its text."""
+    import yaml
+
+    from trajgen.io.configs import _loaders
+
+    rng = np.random.default_rng(4)
+
+    def rot():
+        return Rotation.random(random_state=rng.integers(1 << 31))
+
+    forms = [lambda: f"quat: [{', '.join(repr(float(x)) for x in rot().as_quat())}]",
+             lambda: f"euler: [{rng.uniform(-180, 180):.17g}, {int(rng.integers(-90, 90))}, {rng.uniform(-1, 1):e}], "
+                     "seq: ZYX, degrees: true",
+             lambda: f"rotvec: [{rng.normal():+.17g}, {rng.normal():.3E}, {rng.normal() * 1e-3:.6e}]",
+             lambda: f"matrix: {rot().as_matrix().tolist()}"]
+    times = [f"{0.01 * k + 1.7e9:.17g}" if k % 3 else f"{1.7 + 1e-11 * k:.12f}e9" for k in range(300)]
+    lines = ["quat_order: xyzw", "limits: {max_angular_velocity: 2, max_angular_acceleration: 8e0}", "waypoints:"]
+    lines += [f"  - {{{forms[k % 4]()}, time: {times[k]}, label: 'p{k}'}}" for k in range(300)]
+    text = "\n".join(lines) + "\n"
+    fast = load_waypoints(write(tmp_path, text))
+    slow = parse_waypoints(yaml.load(text, Loader=_loaders()[-1]), "same")
+    assert np.array_equal(fast.quats, slow.quats) and np.array_equal(fast.times, slow.times)
+    assert np.array_equal(fast.times, [float(x) for x in times]) and fast.limits["max_angular_acceleration"] == 8.0
+
+
+@pytest.mark.parametrize("text, value", [("1e9", 1e9), ("1.7e9", 1.7e9), ("5e-1", 0.5), ("-2E+4", -2e4), (".5e1", 5.0),
+                                         ("1.5e+3", 1500.0), ("7", 7), ("'1e3'", "1e3"), ("1e", "1e"), ("e1", "e1")])
+def test_numbers_with_an_exponent_alone_are_numbers(text, value):
+    """YAML 1.2 (and Python's float) read 1e9 as a number; PyYAML's YAML 1.1 needs a dot and a signed
+    exponent, and gave a Unix timestamp written 1.7e9 as a string. Quoted, it stays a string."""
+    from trajgen.io.configs import yaml_document
+
+    got = yaml_document(f"x: {text}", "test")["x"]
+    assert got == value and type(got) is type(value)
+
+
 def test_parse_waypoints_directly():
     wp = parse_waypoints({"waypoints": [{"quat": [1, 0, 0, 0], "time": 0}, {"rotvec": [0, 0, 1], "time": 2}]})
     np.testing.assert_array_equal(wp.times, [0, 2])

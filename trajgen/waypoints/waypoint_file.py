@@ -18,6 +18,7 @@ Schema (unknown keys are rejected by name)::
     max_deviation_deg: 2.0           # untimed only: blend the corners, the path within 2° of the polygon
     smoothing_deg: 1.5               # timed only: a least-jerk fit within 1.5° of every waypoint
 
+Numbers may be written with an exponent alone (``1.7e9``, ``5e-1``), as in YAML 1.2.
 ``time`` is given for all waypoints or for none, in seconds on any clock (0, a Unix timestamp, negative):
 the trajectory's samples are on the same clock. A waypoint repeated with a later time is a dwell; with no
 times, use ``dwell``. Waypoints that are all one attitude are a hold (over their times, or untimed over their
@@ -32,6 +33,7 @@ from pathlib import Path
 import numpy as np
 
 from trajgen.errors import InputError
+from trajgen.io.configs import yaml_document
 from trajgen.io.validation import number, renamed_key
 
 TOP_KEYS = {"waypoints", "limits", "quat_order", "normalize", "rate", "name", "description", "max_deviation_deg",
@@ -223,8 +225,6 @@ def parse_waypoints(doc, source="waypoints") -> Waypoints:
 
 def load_waypoints(path) -> Waypoints:
     """Read and validate a waypoint YAML file (see the module docstring for the schema)."""
-    import yaml
-
     path = Path(path)
     if path.is_dir():
         raise InputError(f"waypoint file {path} is a folder: give the path of a YAML file")
@@ -234,11 +234,4 @@ def load_waypoints(path) -> Waypoints:
         text = path.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as exc:
         raise InputError(f"cannot read waypoint file {path}: {exc}") from None
-    try:
-        doc = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
-        problem = getattr(exc, "problem", None) or "malformed YAML"
-        raise InputError(f"{path}: malformed YAML{where}: {problem}") from None
-    return parse_waypoints(doc, str(path))
+    return parse_waypoints(yaml_document(text, str(path)), str(path))
