@@ -779,4 +779,3 @@ def _cut(u, limit):
 
 
 __all__ = ["OnlineGenerator", "OnlineSample", "unit_quaternion"]
-
