@@ -52,6 +52,8 @@ def test_flag_is_a_yaml_boolean_only(value):
 
 def test_number_bounds():
     assert check_number(3, "n", integer=True, positive=True) == 3
+    # a whole float is an integer (YAML reads `baud: 1e6` as a float), given back as an int
+    assert type(check_number(1e6, "n", integer=True)) is int and check_number(1e6, "n", integer=True) == 10**6
     for value, kw in [(0, {"positive": True}), (-1e-300, {"nonnegative": True}), (1.5, {"integer": True}),
                       (np.nan, {}), (False, {})]:
         with pytest.raises(InputError, match=r"^n must (not )?be "):

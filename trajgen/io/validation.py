@@ -16,7 +16,10 @@ from trajgen.errors import InputError
 
 
 def number(value, where: str, *, integer: bool = False, positive: bool = False, nonnegative: bool = False):
-    """``value`` as a finite number (int when ``integer``), or an :class:`~trajgen.errors.InputError` naming ``where``."""
+    """``value`` as a finite number (int when ``integer``: a whole float such as YAML's ``1e6`` is taken as one),
+    or an :class:`~trajgen.errors.InputError` naming ``where``."""
+    if integer and isinstance(value, float) and value.is_integer():
+        value = int(value)
     if isinstance(value, bool) or not isinstance(value, (int, float)) or (integer and not isinstance(value, int)):
         kind = "an integer" if integer else "a number"
         raise InputError(f"{where} must be {kind}, got {value!r}")
