@@ -13,6 +13,9 @@ R_\\text{tool}`. By the product of exponentials the tool orientation is :math:`R
 :func:`servo_inputs` finds, per wrist joint, the actuator controls it can drive: each actuator on the joint
 declares its inputs in ``actuator_ctrlspec`` (bits pos, vel, ff, packed in that order from
 ``actuator_ctrladr``), which covers ``position``, ``velocity``, ``motor``, ``pid`` and ``dcmotor`` servos alike.
+A ``general`` actuator that declares no input is a position servo when its parameters make it one (fixed gain
+g, affine bias b = (0, −k_p, −k_v) with k_p > 0, no integrating dynamics: the force g·u − k_p·l − k_v·l̇ rests
+at l = g·u / k_p), as MuJoCo Menagerie's arms write their servos; its control is the setpoint (k_p / g)·l.
 """
 
 from __future__ import annotations
@@ -175,12 +178,12 @@ def servo_inputs(model, jids) -> list[list[tuple[int, int, float]]]:
     for jid in jids:
         pairs = []
         for a in actuators_on(model, jid):
-            spec, adr = int(model.actuator_ctrlspec[a]), int(model.actuator_ctrladr[a])
+            (spec, pos_scale), adr = actuator_inputs(model, a), int(model.actuator_ctrladr[a])
             gear = float(model.actuator_gear[a, 0])
             i = 0
             for bit in (POS, VEL, FF):
                 if spec & bit:
-                    pairs.append((adr + i, bit, gear))
+                    pairs.append((adr + i, bit, gear * pos_scale if bit == POS else gear))
                     i += 1
         if not any(bit == POS for _, bit, _ in pairs):
             import mujoco
@@ -192,13 +195,30 @@ def servo_inputs(model, jids) -> list[list[tuple[int, int, float]]]:
     return out
 
 
+def actuator_inputs(model, a: int) -> tuple[int, float]:
+    """The input bits of actuator ``a`` (its ``actuator_ctrlspec``, or POS for a ``general`` actuator that is a
+    position servo by its parameters, see the module docstring) and the factor from its length to its position
+    setpoint (k_p / g there, else 1)."""
+    import mujoco
+
+    spec = int(model.actuator_ctrlspec[a])
+    gain, (b0, b1, _) = float(model.actuator_gainprm[a, 0]), model.actuator_biasprm[a, :3]
+    if (spec == 0 and model.actuator_gaintype[a] == mujoco.mjtGain.mjGAIN_FIXED
+            and model.actuator_biastype[a] == mujoco.mjtBias.mjBIAS_AFFINE
+            and int(model.actuator_dyntype[a]) in (int(mujoco.mjtDyn.mjDYN_NONE), int(mujoco.mjtDyn.mjDYN_FILTER),
+                                                   int(mujoco.mjtDyn.mjDYN_FILTEREXACT))
+            and b0 == 0.0 and b1 < 0.0 and gain > 0.0):
+        return POS, -float(b1) / gain
+    return spec, 1.0
+
+
 def describe_actuator(model, a: int) -> dict:
     """Name, joint, inputs and gains of actuator ``a``, JSON-ready. For affine-bias servos (``position``,
     ``pid``, ``velocity``) the force is :math:`\\text{gain}\\cdot u + b_1 l + b_2 \\dot l`, so ``kp = −b_1`` and
     ``kv = −b_2``; ``forcerange`` is ``None`` when the force is not clamped."""
     import mujoco
 
-    spec = int(model.actuator_ctrlspec[a])
+    spec, _ = actuator_inputs(model, a)
     affine = model.actuator_biastype[a] == mujoco.mjtBias.mjBIAS_AFFINE
     return {
         "name": _name(model, mujoco.mjtObj.mjOBJ_ACTUATOR, a),

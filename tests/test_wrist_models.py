@@ -266,6 +266,30 @@ def test_verify_on_the_arm_agrees_with_an_independent_simulation(arm_plan):
     assert abs(d.qpos[0] - 0.4) < 0.02 and abs(d.qpos[1] + 0.9) < 0.02      # the arm was held at home
 
 
+@pytest.mark.parametrize("gain", [60.0, 30.0])
+def test_a_general_actuator_that_is_a_position_servo_is_driven_as_one(arm_plan, gain):
+    """MuJoCo Menagerie's arms write their servos as ``general`` actuators with no declared input: a fixed gain
+    g and an affine bias (0, −k_p, −k_v). The forearm_roll servo written so, with g = k_p (as the position
+    shortcut makes it) or g = k_p / 2 (its control then the setpoint 2·q), is the same physics as the
+    ``position`` actuator of the arm: the verifier drives it as one, and the run is bit for bit the same."""
+    position = '<position name="forearm_roll" joint="forearm_roll" kp="60" kv="0.9" forcerange="-4.1 4.1"/>'
+    general = (f'<general name="forearm_roll" joint="forearm_roll" gainprm="{gain:g}" biastype="affine" '
+               'biasprm="0 -60 -0.9" forcerange="-4.1 4.1"/>')
+    assert position in XYX_ARM
+    model = mujoco.MjModel.from_xml_string(XYX_ARM.replace(position, general))
+    assert int(model.actuator_ctrlspec[2]) == 0                      # declares no input
+    ours = sim.verify(arm_plan, HOME, model=model, joint_names=XYX_JOINTS, site="pinch", keyframe="home")
+    theirs = sim.verify(arm_plan, HOME, model=ARM, joint_names=XYX_JOINTS, site="pinch", keyframe="home")
+    assert np.array_equal(ours.error_deg, theirs.error_deg) and ours.passed == theirs.passed
+    entry = next(a for a in ours.actuators if a["name"] == "forearm_roll")
+    assert entry["inputs"] == ["pos"] and entry["kp"] == 60.0 and entry["kv"] == 0.9
+    # a motor (no bias) on the same joint takes no setpoint: refused with the one line that says what to add
+    motor = XYX_ARM.replace(position, '<motor name="forearm_roll" joint="forearm_roll" gear="1"/>')
+    with pytest.raises(InputError, match="has no actuator taking a position setpoint"):
+        sim.verify(arm_plan, HOME, model=mujoco.MjModel.from_xml_string(motor), joint_names=XYX_JOINTS,
+                   site="pinch", keyframe="home")
+
+
 def test_verify_refuses_a_keyframe_without_a_model_and_joints_planned_for_another_pose(arm_plan):
     with pytest.raises(InputError, match="keyframe needs model="):
         sim.verify(arm_plan, HOME, keyframe="home")
