@@ -320,10 +320,12 @@ class DynamixelBus:
 
     def request_telemetry(self, positions: bool = True) -> None:
         """Send the sync read of the telemetry block (Realtime Tick .. Present Position, or with
-        ``positions=False`` the Realtime Tick alone) and return at once; see :meth:`collect_telemetry`."""
+        ``positions=False`` the Realtime Tick alone) and return at once; see :meth:`collect_telemetry`.
+        ``requested_at`` (``time.perf_counter``) is when it was sent."""
         reader, self._expect = (self._telemetry, TELEMETRY_SIZE) if positions else (self._clock, CLOCK_SIZE)
         self._replies = p2.PacketParser()           # sending flushes older replies
         self._pending = {}
+        self.requested_at = time.perf_counter()     # what the replies' age is measured against
         self._transact("sync read request of telemetry", lambda: (reader.txPacket(), None))
 
     def collect_telemetry(self) -> tuple[list[int] | None, list[int]] | None:

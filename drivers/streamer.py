@@ -12,8 +12,9 @@ goals, then a sync read request of the present positions; the replies are collec
 cycle, before its goals (:meth:`DynamixelBus.collect_telemetry`), so a goal never waits for the host to
 deliver a reply. Without read-back the same request asks for the Realtime Tick alone, at 50 Hz: every status
 packet carries the servo's error byte, so hardware alerts surface either way. A reply set that is
-incomplete, corrupt or older than ``STALE_S`` (20 ms, by the servos' Realtime Tick, :mod:`drivers.reply_age`)
-is a read miss; no fresh reply for as long as a blocking read would have retried
+incomplete, corrupt or read by the servos more than ``STALE_S`` (20 ms, by their Realtime Tick,
+:mod:`drivers.reply_age`) before its request was sent is a read miss (the time a reply then waits in the host's
+buffer until the next cycle, a whole period at a low rate, does not age it); no fresh reply for as long as a blocking read would have retried
 (``(comm_retries + 1) × 34 ms``), over at least as many requests as it would have sent
 (``comm_retries + 1``), is a communication fault: a host that stalled (a virtual machine's pause) misses the
 replies to the one or two requests it sent before, not those of the many cycles a silent bus leaves
@@ -93,7 +94,7 @@ LATE_FRACTION = 0.2          # a cycle is late if it starts > 20 % of a period a
 SPIN_S = 0.0005              # without real-time priority the final part of each wait is spun (yielding)
 STALL_WINDOW = 10            # cycles over which bus time is summed for the stall check
 SETTLE_MAX_S = 10.0          # longest settling after the last sample
-STALE_S = 0.02               # a read-back reply older than this (by its Realtime Tick) is not a measurement
+STALE_S = 0.02               # a reply read this long before its request (by its Realtime Tick) is not an answer
 SDK_REPLY_TIMEOUT_S = 0.034  # how long the SDK waits for a reply (its packet timeout at LATENCY_TIMER 16 ms)
 
 PHASE_APPROACH, PHASE_PLAN, PHASE_SETTLE = 0, 1, 2
@@ -375,7 +376,9 @@ class Streamer:
 
     def _collect(self, row, now: float, report: StreamReport, wait_s: float = 0.0) -> None:
         """Fill ``row``'s measured columns from the replies to its read request, if they have arrived and are
-        fresh (younger than ``STALE_S`` by their Realtime Tick); otherwise count a read miss. Without a fresh
+        fresh (read by the servos no more than ``STALE_S`` before the request, by their Realtime Tick: a reply's
+        age counts from its reading, and the wait from the request to this collection is the reply's own);
+        otherwise count a read miss. Without a fresh
         reply for the SDK's reply timeout times the bus's attempts (as long as a blocking read would have
         retried), the bus is silent, corrupt or late: BusFault."""
         got = self.bus.collect_telemetry()
@@ -386,7 +389,7 @@ class Streamer:
         if got is not None:
             at = time.perf_counter()
             pos, ticks = got
-            if max(a.age(at, c) for a, c in zip(self._ages, ticks, strict=True)) <= STALE_S:
+            if max(a.age(at, c) for a, c in zip(self._ages, ticks, strict=True)) <= STALE_S + at - self.bus.requested_at:
                 self._last_fresh, self._misses_since_fresh = at, 0
                 if pos is None:                         # a status check without read-back
                     return

@@ -448,6 +448,23 @@ def test_faults_stop_the_stream_without_read_back_too(kind):
     assert np.isnan(streamer.log[:, column(streamer, "meas_yaw")]).all()      # no read-back: nothing measured
 
 
+@pytest.mark.parametrize("rate", [12.5, 25.0, 40.0])
+def test_at_a_low_rate_the_read_back_is_fresh_and_a_late_bus_still_stops_the_stream(rate):
+    """Below 50 Hz a reply waits longer than STALE_S in the host's buffer before the next cycle collects it:
+    that wait is the reply's own, not a sign of a late bus (before, every stream below 50 Hz stopped on a
+    communication fault after a few cycles). Every cycle's measurement is then filled; replies delivered late
+    (60 ms, later than the next request) still stop the stream."""
+    plan = own_rate_plan(1.0, rate)
+    with Emulator() as emu:
+        report, streamer = stream(emu, BASE, plan)
+    assert report.stop_reason is None and report.read_misses == 0
+    assert np.isfinite(streamer.log[:, column(streamer, "meas_yaw")]).all()     # the last cycle's included
+    if rate > 20.0:        # at 12.5 Hz a reply 60 ms late still comes within its period: an answer, in time
+        with Emulator() as emu:
+            report, _ = stream(emu, BASE, own_rate_plan(2.0, rate), hook=fault_at_cycle(emu, "late", 5))
+        assert report.stop_kind in ("comm", "overrun") and report.samples_sent < report.samples_total
+
+
 def test_hold_policy_keeps_last_goal_after_silence():
     with Emulator() as emu:
         report, _ = stream(emu, BASE.replace(stop_policy="hold"), own_rate_plan(2.0, 200.0),
