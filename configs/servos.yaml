@@ -23,7 +23,8 @@ comm_retries: 2             # extra attempts of a failed transaction before the 
 max_approach_velocity: 0.5  # rad/s, peak joint velocity of the smooth move from the present pose to the first sample
 read_back: true             # read present positions every cycle (collected the next cycle) and log them;
                             # false: only a dated status read at 50 Hz (less bus time per cycle)
-watchdog_ms: 100            # Bus Watchdog (98) while streaming: servos stop if the host is silent this long; 0 = off
+watchdog_ms: 100            # Bus Watchdog (98) while streaming: servos stop if the host is silent this long; 0 = off.
+                            # Two control periods must fit in it: at 100 ms the rate is at least 20 Hz
 max_stall_ms: 100           # stop if the bus transactions of 10 consecutive cycles take longer than this in total
 realtime:                   # real-time service for the streaming loop; `realtime: false` turns all of it off.
   priority: 50              # SCHED_FIFO priority 1..99 (false: normal scheduler); needs root or CAP_SYS_NICE

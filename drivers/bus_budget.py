@@ -13,15 +13,23 @@ A byte takes 10 bit times on the wire (8N1). Each transaction also costs :data:`
 (the SDK's packet handling in Python, the system calls, the adapter's turnaround); the servos' Return Delay
 Time is set to 0 when the bus is configured. The cycle's bus time must fit in :data:`BUS_SHARE` of a period,
 leaving the rest for the loop itself and for jitter. On USB adapters the latency timer must be 1 ms (the streaming guide, docs/guides/streaming.md).
+
+The rate has a floor too. With ``watchdog_ms`` set, a servo that hears no packet for that long stops and
+refuses every goal after it (Bus Watchdog, 98), and a goal write has no reply that would tell the host: at a
+rate whose period comes near the watchdog the servos would stand still while the stream reports success. So
+:data:`WATCHDOG_PERIODS` (2) periods must fit in the watchdog, which one late cycle then does not trip.
 """
 
 from __future__ import annotations
+
+import math
 
 from drivers.bus import CLOCK_SIZE, TELEMETRY_SIZE
 from drivers.config import MAX_RATE_HZ, ServoConfig
 from trajgen.errors import InputError
 
 HOST_OVERHEAD_S = 100e-6
+WATCHDOG_PERIODS = 2
 BUS_SHARE = 0.9
 BITS_PER_BYTE = 10
 
@@ -46,7 +54,13 @@ def max_rate(cfg: ServoConfig) -> float:
 
 
 def check_rate(cfg: ServoConfig, rate: float) -> None:
-    """InputError (one line) if ``rate`` is more than the bus can carry."""
+    """InputError (one line) if ``rate`` is more than the bus can carry, or too slow for the bus watchdog."""
+    if cfg.watchdog_ms and WATCHDOG_PERIODS * 1e3 / rate > cfg.watchdog_ms:
+        raise InputError(f"{rate:g} Hz is too slow for the bus watchdog: with watchdog_ms {cfg.watchdog_ms} in "
+                         f"{cfg.source} the servos stop {cfg.watchdog_ms} ms after the last packet, and "
+                         f"{WATCHDOG_PERIODS} periods at {rate:g} Hz take {WATCHDOG_PERIODS * 1e3 / rate:.0f} ms; "
+                         f"raise the rate to {WATCHDOG_PERIODS * 1e3 / cfg.watchdog_ms:g} Hz or more (--rate), or "
+                         f"watchdog_ms to {math.ceil(WATCHDOG_PERIODS * 1e3 / rate)} or more (0: off)")
     top = max_rate(cfg)
     if rate > top * (1 + 1e-9):
         n = len(cfg.joints)

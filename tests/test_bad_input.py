@@ -306,7 +306,7 @@ def test_stream_unreachable(env, capsys):
 @pytest.mark.parametrize("case", ["missing-input", "log-missing-folder", "json-missing-folder", "speed-scale-zero",
                                   "speed-scale-negative", "speed-scale-above-one", "fault-unknown",
                                   "fault-negative-time", "fault-without-emulate", "missing-servos", "servos-malformed",
-                                  "servos-rate-zero", "missing-wrist"])
+                                  "servos-rate-zero", "missing-wrist", "rate-below-the-watchdog"])
 def test_stream_options(env, capsys, good_csv, case):
     g = str(good_csv)
     servos = Path(__file__).parents[1] / "configs" / "servos.yaml"
@@ -325,6 +325,8 @@ def test_stream_options(env, capsys, good_csv, case):
         "servos-rate-zero": ["stream", g, "--emulate", "--servos", write_in(
             env, "servos0.yaml", servos.read_text() + "rate: 0\n")],
         "missing-wrist": ["stream", g, "--emulate", "--wrist", str(env / "in" / "nope.yaml")],
+        "rate-below-the-watchdog": ["stream", g, "--emulate", "--rate", "5", "--servos", write_in(
+            env, "servos_wd.yaml", servos.read_text())],
     }[case]
     expect_bad(capsys, env, argv, case)
 

@@ -465,6 +465,24 @@ def test_at_a_low_rate_the_read_back_is_fresh_and_a_late_bus_still_stops_the_str
         assert report.stop_kind in ("comm", "overrun") and report.samples_sent < report.samples_total
 
 
+def test_a_rate_whose_periods_outlast_the_bus_watchdog_is_refused_before_anything_moves():
+    """With the bus watchdog on, a servo that hears nothing for watchdog_ms stops and refuses every goal after
+    it, and a goal write has no reply to tell the host: run below the floor (here 5 Hz under a 100 ms watchdog,
+    bypassing the check) the emulated servos stand still while the stream reports no fault. So a rate is
+    refused unless two periods fit in the watchdog; at the floor itself (20 Hz) the servos follow."""
+    cfg = BASE.replace(watchdog_ms=100)
+    check_rate(cfg, 20.0)
+    with pytest.raises(InputError, match=r"^5 Hz is too slow for the bus watchdog: .* raise the rate to 20 Hz"):
+        check_rate(cfg, 5.0)
+    for rate, moves in ((5.0, False), (20.0, True)):
+        with Emulator() as emu:
+            report, streamer = stream(emu, cfg, own_rate_plan(2.0, rate))
+            accepted = len(emu.goals[1])                  # goal writes the servo took
+        sent, present = (streamer.log[:, column(streamer, f"{kind}_yaw_ticks")] for kind in ("goal", "present"))
+        assert report.stop_reason is None and np.ptp(sent) > 50
+        assert (np.ptp(present) > 50) == moves and (accepted >= len(sent)) == moves, (rate, accepted, len(sent))
+
+
 def test_hold_policy_keeps_last_goal_after_silence():
     with Emulator() as emu:
         report, _ = stream(emu, BASE.replace(stop_policy="hold"), own_rate_plan(2.0, 200.0),
