@@ -71,6 +71,7 @@ class DynamixelBus:
         self.ph = sdk.PacketHandler(2.0)
         self.transactions = 0
         self.retried = 0
+        self.sent_at = time.perf_counter()    # end of the last transaction that reached the servos
         self._goal_writer = sdk.GroupSyncWrite(self.port, self.ph, X.GOAL_POSITION[0], 4)
         self._pos_reader = sdk.GroupSyncRead(self.port, self.ph, X.PRESENT_POSITION[0], 4)
         self._hw_reader = sdk.GroupSyncRead(self.port, self.ph, X.HARDWARE_ERROR_STATUS[0], 1)
@@ -140,6 +141,7 @@ class DynamixelBus:
                 last = exc
                 continue
             if result == sdk.COMM_SUCCESS:
+                self.sent_at = time.perf_counter()   # the servos heard the host: their bus watchdog restarts
                 return value
             last = BusFault("comm", f"{what}: {self.ph.getTxRxResult(result)} "
                                     f"after {attempt + 1} attempt(s)", code=result)

@@ -189,6 +189,7 @@ class Follower(Streamer):
                     if pending:
                         self._collect(rows[-1], start, report)
                         pending = False
+                    self._check_watchdog()
                     bus.write_goals(cmd)
                     if waiting is not None:             # a target queued before the first cycle waits from t0
                         latencies.append(time.perf_counter() - max(waiting, t0))

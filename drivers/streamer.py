@@ -26,7 +26,9 @@ errors never accumulate. If the loop wakes after the *next* deadline it does not
 burst: it sends the sample that is due now and counts the ones it passed over (``skipped_cycles``), so the
 motion stays aligned with wall time; the final sample is never skipped. If the bus transactions of
 ``STALL_WINDOW`` (10) consecutive cycles take more than ``max_stall_ms`` in total the host cannot keep the
-rate and the stream stops (``stop_kind = 'overrun'``). The loop runs inside
+rate and the stream stops (``stop_kind = 'overrun'``); so does a host that sent the servos nothing for as long
+as their bus watchdog (``watchdog_ms``): they have stopped and refuse every goal after it, which no reply
+would report. The loop runs inside
 :func:`drivers.realtime.realtime_section` (SCHED_FIFO, locked memory, no garbage collector).
 
 Safety net. Every goal is rounded to whole ticks, clamped into the position limits and its change from the
@@ -96,6 +98,7 @@ STALL_WINDOW = 10            # cycles over which bus time is summed for the stal
 SETTLE_MAX_S = 10.0          # longest settling after the last sample
 STALE_S = 0.02               # a reply read this long before its request (by its Realtime Tick) is not an answer
 SDK_REPLY_TIMEOUT_S = 0.034  # how long the SDK waits for a reply (its packet timeout at LATENCY_TIMER 16 ms)
+WATCHDOG_SLACK_S = 0.002     # a silence this close to the bus watchdog may already have tripped it
 
 PHASE_APPROACH, PHASE_PLAN, PHASE_SETTLE = 0, 1, 2
 
@@ -329,6 +332,7 @@ class Streamer:
                     if pending:                         # before the write: sending flushes the input
                         self._collect(log[rows - 1], start, report)
                         pending = False
+                    self._check_watchdog()
                     bus.write_goals(cmd)
                     last_cmd = cmd
                     row = log[rows]
@@ -368,6 +372,16 @@ class Streamer:
             report.position_clamps, report.velocity_clamps = limiter.position_clamps, limiter.velocity_clamps
             self.log = log[:rows]
             self._summarise(report, rate)
+
+    def _check_watchdog(self) -> None:
+        """Overrun if the host has sent the servos nothing for as long as their bus watchdog (a stall of the
+        host, a virtual machine's pause): they have stopped where they were and refuse every goal after it,
+        and a goal write has no reply that would say so."""
+        wd = self.cfg.watchdog_ms
+        silent = time.perf_counter() - self.bus.sent_at
+        if wd and silent > wd / 1e3 - WATCHDOG_SLACK_S:
+            raise Overrun(f"the host sent the servos nothing for {1e3 * silent:.0f} ms, as long as their bus "
+                          f"watchdog ({wd} ms): they have stopped and refuse goals")
 
     def _start_reply_clock(self) -> float:
         """Now, taken as the last fresh reply's time (the loop starts right after a blocking read)."""

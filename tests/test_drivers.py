@@ -467,20 +467,42 @@ def test_at_a_low_rate_the_read_back_is_fresh_and_a_late_bus_still_stops_the_str
 
 def test_a_rate_whose_periods_outlast_the_bus_watchdog_is_refused_before_anything_moves():
     """With the bus watchdog on, a servo that hears nothing for watchdog_ms stops and refuses every goal after
-    it, and a goal write has no reply to tell the host: run below the floor (here 5 Hz under a 100 ms watchdog,
-    bypassing the check) the emulated servos stand still while the stream reports no fault. So a rate is
-    refused unless two periods fit in the watchdog; at the floor itself (20 Hz) the servos follow."""
+    it, and a goal write has no reply to tell the host. So a rate is refused unless two periods fit in the
+    watchdog; at the floor itself (20 Hz) the servos follow. Run below it anyway (5 Hz under 100 ms, bypassing
+    the check), the stream stops at its first silence as long as the watchdog, before a refused goal."""
     cfg = BASE.replace(watchdog_ms=100)
     check_rate(cfg, 20.0)
     with pytest.raises(InputError, match=r"^5 Hz is too slow for the bus watchdog: .* raise the rate to 20 Hz"):
         check_rate(cfg, 5.0)
-    for rate, moves in ((5.0, False), (20.0, True)):
-        with Emulator() as emu:
-            report, streamer = stream(emu, cfg, own_rate_plan(2.0, rate))
-            accepted = len(emu.goals[1])                  # goal writes the servo took
-        sent, present = (streamer.log[:, column(streamer, f"{kind}_yaw_ticks")] for kind in ("goal", "present"))
-        assert report.stop_reason is None and np.ptp(sent) > 50
-        assert (np.ptp(present) > 50) == moves and (accepted >= len(sent)) == moves, (rate, accepted, len(sent))
+    with Emulator() as emu:
+        report, streamer = stream(emu, cfg, own_rate_plan(2.0, 20.0))
+    present = streamer.log[:, column(streamer, "present_yaw_ticks")]
+    assert report.stop_reason is None and np.ptp(present) > 50
+    with Emulator() as emu:
+        report, _ = stream(emu, cfg, own_rate_plan(2.0, 5.0))
+    assert report.stop_kind == "overrun" and "bus watchdog" in report.stop_reason and report.samples_sent <= 1
+
+
+@pytest.mark.parametrize("stall_s, stops", [(0.15, True), (0.04, False)])
+def test_a_host_stall_that_outlasts_the_bus_watchdog_stops_the_stream(stall_s, stops):
+    """The loop stalls once (a virtual machine's pause). Longer than the 100 ms bus watchdog, the servos have
+    stopped and refuse every later goal, which no reply would report: the stream stops there (overrun) and
+    clears the watchdog. Shorter, the stream goes on to the end."""
+    import time
+
+    def stall(cycle, _streamer):
+        if cycle == 40:
+            time.sleep(stall_s)
+
+    cfg = BASE.replace(watchdog_ms=100)
+    with Emulator() as emu:
+        report, _ = stream(emu, cfg, own_rate_plan(1.0, 100.0), hook=stall)
+        watchdog = [emu.register(i, X.BUS_WATCHDOG) for i in cfg.ids]
+    if stops:
+        assert report.stop_kind == "overrun" and "bus watchdog (100 ms)" in report.stop_reason
+        assert report.samples_sent < report.samples_total and watchdog == [0, 0, 0]      # cleared on the stop
+    else:
+        assert report.stop_reason is None and report.samples_sent + report.skipped_cycles == report.samples_total
 
 
 def test_hold_policy_keeps_last_goal_after_silence():
