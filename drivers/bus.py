@@ -72,6 +72,7 @@ class DynamixelBus:
         self.transactions = 0
         self.retried = 0
         self.sent_at = time.perf_counter()    # end of the last transaction that reached the servos
+        self.requested_at = self.sent_at      # when the last telemetry request was sent
         self._goal_writer = sdk.GroupSyncWrite(self.port, self.ph, X.GOAL_POSITION[0], 4)
         self._pos_reader = sdk.GroupSyncRead(self.port, self.ph, X.PRESENT_POSITION[0], 4)
         self._hw_reader = sdk.GroupSyncRead(self.port, self.ph, X.HARDWARE_ERROR_STATUS[0], 1)
