@@ -243,7 +243,7 @@ class DynamixelBus:
             self.write_register(i, X.TORQUE_ENABLE, 1 if on else 0)
 
     def set_watchdog(self, ms: int) -> None:
-        units = 0 if not ms else max(1, min(127, round(ms / (X.WATCHDOG_UNIT_S * 1000))))
+        units = 0 if not ms else max(1, min(127, round(ms / (X.WATCHDOG_UNIT_S * 1000))))  # exact: ms is a multiple
         for i in self.ids:
             self.write_register(i, X.BUS_WATCHDOG, units)
 

@@ -60,7 +60,7 @@ def check_rate(cfg: ServoConfig, rate: float) -> None:
                          f"{cfg.source} the servos stop {cfg.watchdog_ms} ms after the last packet, and "
                          f"{WATCHDOG_PERIODS} periods at {rate:g} Hz take {WATCHDOG_PERIODS * 1e3 / rate:.0f} ms; "
                          f"raise the rate to {WATCHDOG_PERIODS * 1e3 / cfg.watchdog_ms:g} Hz or more (--rate), or "
-                         f"watchdog_ms to {math.ceil(WATCHDOG_PERIODS * 1e3 / rate)} or more (0: off)")
+                         f"watchdog_ms to {20 * math.ceil(WATCHDOG_PERIODS * 1e3 / rate / 20)} or more (0: off)")
     top = max_rate(cfg)
     if rate > top * (1 + 1e-9):
         n = len(cfg.joints)

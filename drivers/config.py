@@ -189,8 +189,9 @@ def validate(cfg: ServoConfig) -> None:
                          f"to stream at the trajectory's own rate")
     if cfg.stop_policy not in STOP_POLICIES:
         raise InputError(f"{src}: stop_policy must be one of {', '.join(STOP_POLICIES)} (found {cfg.stop_policy!r})")
-    if cfg.watchdog_ms and not 20 <= cfg.watchdog_ms <= 127 * 20:
-        raise InputError(f"{src}: watchdog_ms must be 0 (off) or 20..2540 ms (found {cfg.watchdog_ms})")
+    if cfg.watchdog_ms and (not 20 <= cfg.watchdog_ms <= 127 * 20 or cfg.watchdog_ms % 20):
+        raise InputError(f"{src}: watchdog_ms must be 0 (off) or a multiple of 20 from 20 to 2540 ms, the servos "
+                         f"counting it in 20 ms units (found {cfg.watchdog_ms})")
     if not cfg.joints:
         raise InputError(f"{src}: joints must list at least one servo")
     ids = [j.id for j in cfg.joints]

@@ -465,6 +465,15 @@ def test_at_a_low_rate_the_read_back_is_fresh_and_a_late_bus_still_stops_the_str
         assert report.stop_kind in ("comm", "overrun") and report.samples_sent < report.samples_total
 
 
+@pytest.mark.parametrize("ms", [10, 90, 2560])
+def test_the_bus_watchdog_is_whole_servo_units(tmp_path, ms):
+    """The servos count the watchdog in 20 ms units: 90 ms would be 80 or 100 on the bus, and the loop's own
+    check of the host's silence would be against the wrong one, so it is refused, as is a length out of range."""
+    with pytest.raises(InputError, match=r"watchdog_ms must be 0 \(off\) or a multiple of 20 from 20 to 2540"):
+        load_servos(_servos_file(tmp_path, watchdog_ms=ms))
+    assert load_servos(_servos_file(tmp_path, watchdog_ms=120)).watchdog_ms == 120
+
+
 def test_a_rate_whose_periods_outlast_the_bus_watchdog_is_refused_before_anything_moves():
     """With the bus watchdog on, a servo that hears nothing for watchdog_ms stops and refuses every goal after
     it, and a goal write has no reply to tell the host. So a rate is refused unless two periods fit in the
@@ -668,7 +677,7 @@ def _servos_file(tmp_path, **changes):
     import yaml
 
     data = yaml.safe_load(config_path("servos.yaml").read_text())
-    data.update(watchdog_ms=0, **changes)
+    data.update({"watchdog_ms": 0, **changes})
     path = tmp_path / "servos.yaml"
     path.write_text(yaml.safe_dump(data))
     return str(path)
