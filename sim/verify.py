@@ -40,6 +40,7 @@ from sim.mujoco_wrist import (
     FF,
     POS,
     VEL,
+    actuator_inputs,
     actuators_on,
     describe_actuator,
     joint_ids,
@@ -356,6 +357,27 @@ def saturated(s: Setup, run: Run) -> np.ndarray:
     return sat
 
 
+def clamped_setpoints(m, jids, ctrl: np.ndarray) -> list[str]:
+    """A reason for each wrist actuator whose model clamps the position setpoints fed to it (``ctrllimited``,
+    ``ctrlrange``): what runs is then not the trajectory, whatever the tracking error shows."""
+    import mujoco
+
+    reasons = []
+    for jid in jids:
+        for a in actuators_on(m, jid):
+            if not m.actuator_ctrllimited[a] or not actuator_inputs(m, a)[0] & POS:
+                continue
+            lo, hi = m.actuator_ctrlrange[a]
+            fed = ctrl[:, m.actuator_ctrladr[a]]          # the position input comes first in the block
+            out = (fed < lo) | (fed > hi)
+            if out.any():
+                name = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_ACTUATOR, a) or f"#{a}"
+                reasons.append(f"actuator {name!r} clamps its position setpoint to its ctrlrange [{lo:g}, {hi:g}] "
+                               f"on {100 * out.mean():.2g}% of the samples (fed {fed.min():.4g} to {fed.max():.4g}): "
+                               "widen the model's ctrlrange, or keep the joint inside it")
+    return reasons
+
+
 def judge(s: Setup, c: Commands, run: Run) -> VerifyReport:
     """The report of ``run``: the tracking error, torques, joint velocities and saturation against the thresholds."""
     trajectory, wrist, p, names, t = c.trajectory, s.wrist, s.params, s.joint_names, c.t
@@ -391,6 +413,7 @@ def judge(s: Setup, c: Commands, run: Run) -> VerifyReport:
     if frac > p.max_saturated_fraction:
         reasons.append(f"torque saturated at the force limit for {saturated_time:.3g} s "
                        f"({100 * frac:.2g}% of the run, allowed {100 * p.max_saturated_fraction:.2g}%)")
+    reasons += clamped_setpoints(s.model, s.jids, c.ctrl)
     return VerifyReport(
         passed=not reasons, reasons=reasons,
         peak_orientation_error_deg=float(err[kmax]), rms_orientation_error_deg=float(np.sqrt(np.mean(err ** 2))),

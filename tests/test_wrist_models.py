@@ -290,6 +290,27 @@ def test_a_general_actuator_that_is_a_position_servo_is_driven_as_one(arm_plan, 
                    site="pinch", keyframe="home")
 
 
+def test_a_setpoint_the_model_clamps_to_its_ctrlrange_is_a_reason_to_fail(arm_plan):
+    """The arm's forearm_roll servo with a ctrlrange narrower than the planned joint path: MuJoCo clamps the
+    setpoints, so what runs is not the trajectory. The report says which actuator, its range, on what share of
+    the samples and what it was fed (the share counted here from the plan's own joint column); with a range
+    that holds the path, no such reason."""
+    position = '<position name="forearm_roll" joint="forearm_roll" kp="60" kv="0.9" forcerange="-4.1 4.1"/>'
+    roll = arm_plan.joints[:, 0]
+    lo, hi = np.quantile(roll, [0.25, 0.75])
+    for (a, b), clamps in (((lo, hi), True), ((roll.min() - 0.1, roll.max() + 0.1), False)):
+        model = mujoco.MjModel.from_xml_string(XYX_ARM.replace(position, position.replace(
+            "/>", f' ctrlrange="{float(a)!r} {float(b)!r}" ctrllimited="true"/>')))
+        r = sim.verify(arm_plan, HOME, model=model, joint_names=XYX_JOINTS, site="pinch", keyframe="home")
+        said = [x for x in r.reasons if "clamps its position setpoint" in x]
+        if clamps:
+            share = 100 * np.mean((roll < a) | (roll > b))
+            assert not r.passed and len(said) == 1 and "'forearm_roll'" in said[0]
+            assert f"on {share:.2g}% of the samples" in said[0] and f"[{a:g}, {b:g}]" in said[0]
+        else:
+            assert said == []
+
+
 def test_verify_refuses_a_keyframe_without_a_model_and_joints_planned_for_another_pose(arm_plan):
     with pytest.raises(InputError, match="keyframe needs model="):
         sim.verify(arm_plan, HOME, keyframe="home")
