@@ -380,7 +380,7 @@ def clamped_setpoints(m, jids, ctrl: np.ndarray) -> list[str]:
 
 def judge(s: Setup, c: Commands, run: Run) -> VerifyReport:
     """The report of ``run``: the tracking error, torques, joint velocities and saturation against the thresholds,
-    and any setpoint the model clamped (:func:`clamped_setpoints`)."""
+    and any setpoint the model clamped (``clamped_setpoints``)."""
     trajectory, wrist, p, names, t = c.trajectory, s.wrist, s.params, s.joint_names, c.t
     torque, joint_velocity = run.qfrc_actuator[:, s.vadr], run.qvel[:, s.vadr]
     is_saturated = saturated(s, run)
