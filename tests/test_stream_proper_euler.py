@@ -31,11 +31,12 @@ def _wrist_yaml(tmp_path):
 
 def _servos_yaml(tmp_path):
     """The shipped servos.yaml with the joint names changed to the wrist's; on a loaded test machine the
-    emulator may answer late, so the bus gets more retries and stall time (keys the servo config keeps)."""
+    emulator may answer late and the loop may stall, so the bus gets more retries and stall time and no bus
+    watchdog (a stall as long as it stops the stream: tests/test_drivers.py holds that)."""
     doc = yaml.safe_load(config_path("servos.yaml").read_text())
     for joint, name in zip(doc["joints"], NAMES, strict=True):
         joint["name"] = name
-    doc.update(comm_retries=20, max_stall_ms=5000)
+    doc.update(comm_retries=20, max_stall_ms=5000, watchdog_ms=0)
     path = tmp_path / "servos_xyx.yaml"
     path.write_text(yaml.safe_dump(doc))
     return path
