@@ -99,18 +99,27 @@ def untimed_rows(count=UNTIMED, seed=1):
     return rows
 
 
-def wrist_rows(count=WRIST, seed=11, kinds=("chord", "uniform")):
-    """Per taught set: RotationSpline's closest approach to the singularity minus ours (degrees), the sets
-    timed by each of ``kinds`` in turn (:func:`walks.waypoint_times`)."""
-    rng = np.random.default_rng(seed)
-    rows = []
-    while len(rows) < count:
+def taught_sets(rng):
+    """Endless taught sets of a roll–pitch–roll wrist (4–10 waypoints, 5–90° steps) whose waypoints and geodesics
+    keep the middle joint ≥ 15° from its singularity: (quaternions, their Rotation). Draws from ``rng`` only
+    between the sets it yields, so a caller's own draws in between keep their place in the sequence."""
+    while True:
         n = int(rng.integers(4, 11))
         q = coarse_walk(rng, n, 5.0, 90.0)
         rot = Rotation.from_quat(q, scalar_first=True)
         if proper_euler_middle_distance(Slerp(np.arange(n), rot)(np.linspace(0, n - 1, 60 * (n - 1) + 1))).min() \
-                < np.radians(15):
-            continue
+                >= np.radians(15):
+            yield q, rot
+
+
+def wrist_rows(count=WRIST, seed=11, kinds=("chord", "uniform")):
+    """Per taught set (:func:`taught_sets`): RotationSpline's closest approach to the singularity minus ours
+    (degrees), the sets timed by each of ``kinds`` in turn (:func:`walks.waypoint_times`)."""
+    rng = np.random.default_rng(seed)
+    rows = []
+    for q, rot in taught_sets(rng):
+        if len(rows) == count:
+            break
         t = waypoint_times(rng, q, kinds[len(rows) % len(kinds)])
         tt = _samples(t, 100)
         ours = Rotation.from_quat(trajgen.spherical_spline(quat.align_signs(q), t).evaluate(tt), scalar_first=True)
@@ -120,18 +129,14 @@ def wrist_rows(count=WRIST, seed=11, kinds=("chord", "uniform")):
 
 
 def untimed_wrist_rows(count=UNTIMED_WRIST, seed=12):
-    """Per taught set of :func:`wrist_rows` planned from LIMITS (no times): RotationSpline's closest approach to
+    """Per taught set (:func:`taught_sets`) planned from LIMITS (no times): RotationSpline's closest approach to
     the singularity minus ours (degrees), RotationSpline at chord-length times (the parameter of the untimed
     path, :func:`trajgen.planning.timing.densify`) and at the waypoint times the plan reached."""
     rng = np.random.default_rng(seed)
     rows = []
-    while len(rows) < count:
-        n = int(rng.integers(4, 11))
-        q = coarse_walk(rng, n, 5.0, 90.0)
-        rot = Rotation.from_quat(q, scalar_first=True)
-        if proper_euler_middle_distance(Slerp(np.arange(n), rot)(np.linspace(0, n - 1, 60 * (n - 1) + 1))).min() \
-                < np.radians(15):
-            continue
+    for q, rot in taught_sets(rng):
+        if len(rows) == count:
+            break
         traj = trajgen.plan(q, None, rate=200, max_angular_velocity=LIMITS.max_angular_velocity,
                             max_angular_acceleration=LIMITS.max_angular_acceleration)
         ours = proper_euler_middle_distance(Rotation.from_quat(traj.q, scalar_first=True)).min()
