@@ -33,7 +33,7 @@ BAD_LINES = [b"garbage\n", b'{"quat": [1, 0, 0]}\n', b'{"quat": [NaN, 0, 0, 1]}\
 
 def _servos_file(tmp_path, **changes):
     data = yaml.safe_load(config_path("servos.yaml").read_text())
-    data.update(watchdog_ms=0, max_stall_ms=5000, rate=100, comm_retries=5, **changes)
+    data.update({"watchdog_ms": 0, "max_stall_ms": 5000, "rate": 100, "comm_retries": 5, **changes})
     path = tmp_path / "servos.yaml"
     path.write_text(yaml.safe_dump(data))
     return str(path)
@@ -46,7 +46,7 @@ def _teleop_lines(n=60):
     return forward_kinematics(WRIST, joints)
 
 
-def _run_cli(monkeypatch, tmp_path, lines: bytes, *extra):
+def _run_cli(monkeypatch, tmp_path, lines: bytes, *extra, servos=None):
     import drivers.targets
     from trajgen.app.cli import main
 
@@ -62,7 +62,7 @@ def _run_cli(monkeypatch, tmp_path, lines: bytes, *extra):
             super().close()
 
     monkeypatch.setattr("trajgen.app.stream_command.Emulator", Spy)
-    rc = main(["stream", "--follow", "-", "--emulate", "--servos", _servos_file(tmp_path), "--json",
+    rc = main(["stream", "--follow", "-", "--emulate", "--servos", _servos_file(tmp_path, **(servos or {})), "--json",
                str(tmp_path / "r.json"), "--log", str(tmp_path / "log.csv"), *extra])
     return rc, json.loads((tmp_path / "r.json").read_text()), seen
 
@@ -101,6 +101,25 @@ def test_follow_stdin_through_the_emulator(monkeypatch, tmp_path):
         assert abs(seen["positions"][j.id] - expected[i]) <= 2
     assert report["sender"] == "stdin" and report["peak_target_latency_ms"] is not None
     assert report["joint_limit_samples"] == 0
+
+
+def test_a_follower_stalled_as_long_as_the_bus_watchdog_stops(monkeypatch, tmp_path):
+    """The follower's loop stalls once for 150 ms under a 100 ms bus watchdog: the servos have stopped and
+    refuse every later goal, so the stream stops there (overrun) rather than go on as if they followed."""
+    from trajgen import OnlineGenerator
+
+    real, calls = OnlineGenerator.step, []
+
+    def stalled_step(self):
+        calls.append(None)
+        if len(calls) == 30:
+            time.sleep(0.15)
+        return real(self)
+
+    monkeypatch.setattr(OnlineGenerator, "step", stalled_step)
+    lines = b"".join(json.dumps({"quat": q.tolist()}).encode() + b"\n" for q in _teleop_lines())
+    rc, report, _ = _run_cli(monkeypatch, tmp_path, lines, "--idle", "0.2", servos={"watchdog_ms": 100})
+    assert rc == 1 and report["stop_kind"] == "overrun" and "bus watchdog (100 ms)" in report["stop_reason"]
 
 
 def test_a_moving_target_comes_to_rest_when_input_ends(monkeypatch, tmp_path):
