@@ -26,6 +26,8 @@ read_back: true             # read present positions every cycle (collected the 
 watchdog_ms: 100            # Bus Watchdog (98) while streaming: servos stop if the host is silent this long; 0 = off.
                             # Two control periods must fit in it: at 100 ms the rate is at least 20 Hz
 max_stall_ms: 100           # stop if the bus transactions of 10 consecutive cycles take longer than this in total
+# max_following_error: 0.3  # rad: stop if a servo reads back further than this from the goal of its cycle (read
+                            # right after that goal, so it includes the servo's lag); needs read_back. Left out: 0, off
 realtime:                   # real-time service for the streaming loop; `realtime: false` turns all of it off.
   priority: 50              # SCHED_FIFO priority 1..99 (false: normal scheduler); needs root or CAP_SYS_NICE
   lock_memory: true         # mlockall: no page faults in the loop; needs CAP_IPC_LOCK or a high RLIMIT_MEMLOCK

@@ -30,8 +30,9 @@ EXTENDED_RANGE_TICKS = 1_048_575   # extended position mode: ±256 revolutions
 DEFAULT_RT_PRIORITY = 50          # SCHED_FIFO priority of the streaming loop unless servos.yaml says otherwise
 
 _TOP_KEYS = {"port", "baud", "protocol", "rate", "operating_mode", "stop_policy", "comm_retries",
-             "max_approach_velocity", "read_back", "watchdog_ms", "max_stall_ms", "realtime", "joints"}
-_OPTIONAL_TOP = {"rate", "watchdog_ms", "max_stall_ms", "realtime"}
+             "max_approach_velocity", "read_back", "watchdog_ms", "max_stall_ms", "max_following_error", "realtime",
+             "joints"}
+_OPTIONAL_TOP = {"rate", "watchdog_ms", "max_stall_ms", "max_following_error", "realtime"}
 _JOINT_KEYS = {"name", "id", "model", "model_number", "zero_offset_ticks", "direction", "ticks_per_rev",
                "position_limits", "max_joint_velocity", "operating_mode"}
 _REALTIME_KEYS = {"priority", "lock_memory", "cpu"}
@@ -110,6 +111,7 @@ class ServoConfig:
     watchdog_ms: int
     max_stall_ms: float
     joints: tuple[JointServo, ...]
+    max_following_error: float = 0.0  # rad; 0: off
     realtime: RealtimeSettings = RealtimeSettings()
     source: str = "<servos>"
 
@@ -189,6 +191,9 @@ def validate(cfg: ServoConfig) -> None:
                          f"to stream at the trajectory's own rate")
     if cfg.stop_policy not in STOP_POLICIES:
         raise InputError(f"{src}: stop_policy must be one of {', '.join(STOP_POLICIES)} (found {cfg.stop_policy!r})")
+    if cfg.max_following_error and not cfg.read_back:
+        raise InputError(f"{src}: max_following_error needs read_back: true (without it nothing measures how far "
+                         "the servos are from their goals); set read_back: true, or max_following_error: 0")
     if cfg.watchdog_ms and (not 20 <= cfg.watchdog_ms <= 127 * 20 or cfg.watchdog_ms % 20):
         raise InputError(f"{src}: watchdog_ms must be 0 (off) or a multiple of 20 from 20 to 2540 ms, the servos "
                          f"counting it in 20 ms units (found {cfg.watchdog_ms})")
@@ -255,6 +260,8 @@ def from_dict(data, source: str = "<servos>") -> ServoConfig:
         read_back=data["read_back"],
         watchdog_ms=_num(f"{source}: watchdog_ms", data.get("watchdog_ms", 0), integer=True, nonneg=True),
         max_stall_ms=float(_num(f"{source}: max_stall_ms", data.get("max_stall_ms", 100.0), positive=True)),
+        max_following_error=float(_num(f"{source}: max_following_error", data.get("max_following_error", 0.0),
+                                       nonneg=True)),
         joints=tuple(_joint(source, i, j, mode) for i, j in enumerate(joints)),
         realtime=_realtime(source, data.get("realtime", {})),
         source=source,

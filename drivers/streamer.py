@@ -65,7 +65,8 @@ Report fields (:class:`StreamReport`; SI units — s, Hz, rad — unless the nam
 ``realtime``                what the OS granted: ``priority``, ``memory_locked``, ``cpu``, ``gc_frozen``;
 ``realtime_warning``        the warning printed when it refused something, else None;
 ``stop_reason`` / ``stop_kind`` / ``stop_action``  None on a clean run; kind is interrupted | comm | port |
-                            servo_error | hardware | overrun | settle; action says what the stop policy did;
+                            servo_error | hardware | following | overrun | settle; action says what the stop
+                            policy did;
 ``dry_run``, ``duration`` (first to last cycle start), ``goal_range_ticks`` (joint -> [min, max] goal).
 """
 
@@ -373,6 +374,19 @@ class Streamer:
             self.log = log[:rows]
             self._summarise(report, rate)
 
+    def _check_following(self, row, kj: int) -> None:
+        """NotFollowing if a servo read back further than ``max_following_error`` from the goal its
+        cycle sent (read right after that goal, so the bound includes the servo's lag): it does not follow
+        (an obstacle, a load, goals it refuses), which no servo error need report."""
+        bound = self.cfg.max_following_error
+        if not bound:
+            return
+        off = np.abs(row[8 + kj:8 + 2 * kj] - row[8:8 + kj])
+        i = int(np.argmax(off))
+        if off[i] > bound:
+            raise NotFollowing(f"joint {self.cfg.joint_names[i]!r} read back {off[i]:.3g} rad from its goal, more "
+                               f"than max_following_error {bound:g} rad: the servo does not follow")
+
     def _check_watchdog(self) -> None:
         """Overrun if the host has sent the servos nothing for as long as their bus watchdog (a stall of the
         host, a virtual machine's pause): they have stopped where they were and refuse every goal after it,
@@ -411,6 +425,7 @@ class Streamer:
                 kj = len(meas)
                 row[8 + kj:8 + 2 * kj] = self.limits.to_rad(meas)
                 row[8 + 3 * kj:] = meas
+                self._check_following(row, kj)
                 return
         report.read_misses += 1
         self._misses_since_fresh += 1
@@ -515,8 +530,12 @@ class Settle(Exception):
     """The goal or the wrist did not come to rest at the end within ``SETTLE_MAX_S``."""
 
 
+class NotFollowing(Exception):
+    """A servo read back further from its goal than ``max_following_error``."""
+
+
 #: what stops a stream before its end, as :func:`stop_reason` reports it
-STOPS = (KeyboardInterrupt, BusFault, Overrun, Settle)
+STOPS = (KeyboardInterrupt, BusFault, NotFollowing, Overrun, Settle)
 
 
 def stop_reason(exc, cycle) -> tuple[str, str]:
@@ -525,6 +544,8 @@ def stop_reason(exc, cycle) -> tuple[str, str]:
         return "interrupted", f"interrupted (Ctrl-C) at cycle {cycle}"
     if isinstance(exc, BusFault):
         return exc.kind, f"{exc.kind}: {exc} (cycle {cycle})"
+    if isinstance(exc, NotFollowing):
+        return "following", f"following: {exc} (cycle {cycle})"
     kind = "overrun" if isinstance(exc, Overrun) else "settle"
     return kind, f"{kind}: {exc}"
 

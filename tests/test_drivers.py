@@ -514,6 +514,27 @@ def test_a_host_stall_that_outlasts_the_bus_watchdog_stops_the_stream(stall_s, s
         assert report.stop_reason is None and report.samples_sent + report.skipped_cycles == report.samples_total
 
 
+def test_a_servo_further_from_its_goal_than_max_following_error_stops_the_stream():
+    """The read-back of each cycle against the goal that cycle sent: the emulated servo (a first-order lag of
+    time constant tau) trails a goal moving at v by about v·(tau + one period) when it is read. A bound below
+    that stops the stream (following, with the joint named) and applies the stop policy; one well above it
+    lets the stream run to its end; and without read-back the bound is refused, as it could measure nothing."""
+    plan = own_rate_plan(2.0, 200.0)
+    with Emulator() as emu:
+        lag = float(np.abs(plan.joint_velocity).max()) * (emu.tau + 1 / 200.0)
+        report, streamer = stream(emu, BASE.replace(max_following_error=0.2 * lag, stop_policy="torque_off"), plan)
+        torque = [emu.torque(i) for i in BASE.ids]
+    assert report.stop_kind == "following" and "max_following_error" in report.stop_reason
+    assert report.samples_sent < report.samples_total and torque == [False, False, False]
+    with Emulator() as emu:
+        report, streamer = stream(emu, BASE.replace(max_following_error=5 * lag + 0.01), plan)
+    measured = streamer.log[:, [column(streamer, f"meas_{n}") for n in BASE.joint_names]]
+    sent = streamer.log[:, [column(streamer, f"cmd_{n}") for n in BASE.joint_names]]
+    assert report.stop_reason is None and np.nanmax(np.abs(measured - sent)) <= 5 * lag + 0.01
+    with pytest.raises(InputError, match="max_following_error needs read_back: true"):
+        BASE.replace(read_back=False, max_following_error=0.1)
+
+
 def test_hold_policy_keeps_last_goal_after_silence():
     with Emulator() as emu:
         report, _ = stream(emu, BASE.replace(stop_policy="hold"), own_rate_plan(2.0, 200.0),
