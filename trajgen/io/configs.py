@@ -42,9 +42,10 @@ def config_path(name: str) -> Path:
     return path
 
 
-def read_yaml(path, what: str):
+def read_yaml(path, what: str, source: str | None = None):
     """The parsed YAML document at ``path``; a missing file, bytes that are not UTF-8 and YAML syntax errors
-    each raise one :class:`~trajgen.errors.InputError` line naming ``what`` (e.g. "wrist config") and the file."""
+    each raise one :class:`~trajgen.errors.InputError` line naming ``what`` (e.g. "wrist config") and the file
+    (a syntax error starts with ``source``, by default ``what`` and the file)."""
     path = Path(path)
     if path.is_dir():
         raise InputError(f"{what} {path} is a folder: give the path of a YAML file")
@@ -56,7 +57,7 @@ def read_yaml(path, what: str):
         raise InputError(f"{what} {path} is not UTF-8 text (byte {exc.start}): save it as UTF-8") from None
     except OSError as exc:
         raise InputError(f"cannot read {what} {path}: {exc.strerror}") from None
-    return yaml_document(text, f"{what} {path}")
+    return yaml_document(text, f"{what} {path}" if source is None else source)
 
 
 #: a number with an exponent but no dot or no sign in it (1e9, 1.7e9, 5e-1): a float in YAML 1.2, which PyYAML

@@ -28,12 +28,11 @@ dwells, a single sample without any). Each waypoint has exactly one of quat / eu
 from __future__ import annotations
 
 import dataclasses
-from pathlib import Path
 
 import numpy as np
 
 from trajgen.errors import InputError
-from trajgen.io.configs import yaml_document
+from trajgen.io.configs import read_yaml
 from trajgen.io.validation import number, renamed_key
 
 TOP_KEYS = {"waypoints", "limits", "quat_order", "normalize", "rate", "name", "description", "max_deviation_deg",
@@ -225,13 +224,5 @@ def parse_waypoints(doc, source="waypoints") -> Waypoints:
 
 def load_waypoints(path) -> Waypoints:
     """Read and validate a waypoint YAML file (see the module docstring for the schema)."""
-    path = Path(path)
-    if path.is_dir():
-        raise InputError(f"waypoint file {path} is a folder: give the path of a YAML file")
-    if not path.is_file():
-        raise InputError(f"waypoint file {path} does not exist: give the path of a YAML file")
-    try:
-        text = path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise InputError(f"cannot read waypoint file {path}: {exc}") from None
-    return parse_waypoints(yaml_document(text, str(path)), str(path))
+    # a syntax error starts with the path alone, as every message of parse_waypoints does
+    return parse_waypoints(read_yaml(path, "waypoint file", source=str(path)), str(path))
