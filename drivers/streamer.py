@@ -13,10 +13,10 @@ cycle, before its goals (:meth:`DynamixelBus.collect_telemetry`), so a goal neve
 deliver a reply. Without read-back the same request asks for the Realtime Tick alone, at 50 Hz: every status
 packet carries the servo's error byte, so hardware alerts surface either way. A reply set that is
 incomplete, corrupt or read by the servos more than ``STALE_S`` (20 ms, by their Realtime Tick,
-:mod:`drivers.reply_age`) before its request was sent is a read miss (the time a reply then waits in the host's
-buffer until the next cycle, a whole period at a low rate, does not age it); no fresh reply for as long as a blocking read would have retried
-(``(comm_retries + 1) × 34 ms``), over at least as many requests as it would have sent
-(``comm_retries + 1``), is a communication fault: a host that stalled (a virtual machine's pause) misses the
+:mod:`drivers.reply_age`) before its request was sent is a read miss (the time a reply then waits in the
+host's buffer until the next cycle, a whole period at a low rate, does not age it); no fresh reply for as
+long as a blocking read would have retried (``(comm_retries + 1) × 34 ms``), over at least as many requests
+as it would have sent (``comm_retries + 1``), is a communication fault: a host that stalled (a virtual machine's pause) misses the
 replies to the one or two requests it sent before, not those of the many cycles a silent bus leaves
 unanswered. No transaction in the loop waits for a reply.
 
@@ -406,9 +406,8 @@ class Streamer:
         """Fill ``row``'s measured columns from the replies to its read request, if they have arrived and are
         fresh (read by the servos no more than ``STALE_S`` before the request, by their Realtime Tick: a reply's
         age counts from its reading, and the wait from the request to this collection is the reply's own);
-        otherwise count a read miss. Without a fresh
-        reply for the SDK's reply timeout times the bus's attempts (as long as a blocking read would have
-        retried), the bus is silent, corrupt or late: BusFault."""
+        otherwise count a read miss. Without a fresh reply for the SDK's reply timeout times the bus's attempts
+        (as long as a blocking read would have retried), the bus is silent, corrupt or late: BusFault."""
         got = self.bus.collect_telemetry()
         end = now + wait_s
         while got is None and time.perf_counter() < end:
@@ -417,7 +416,8 @@ class Streamer:
         if got is not None:
             at = time.perf_counter()
             pos, ticks = got
-            if max(a.age(at, c) for a, c in zip(self._ages, ticks, strict=True)) <= STALE_S + at - self.bus.requested_at:
+            waited = at - self.bus.requested_at         # in the host's buffer, or on its way: not age
+            if max(a.age(at, c) for a, c in zip(self._ages, ticks, strict=True)) <= STALE_S + waited:
                 self._last_fresh, self._misses_since_fresh = at, 0
                 if pos is None:                         # a status check without read-back
                     return

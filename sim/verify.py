@@ -360,8 +360,6 @@ def saturated(s: Setup, run: Run) -> np.ndarray:
 def clamped_setpoints(m, jids, ctrl: np.ndarray) -> list[str]:
     """A reason for each wrist actuator whose model clamps the position setpoints fed to it (``ctrllimited``,
     ``ctrlrange``): what runs is then not the trajectory, whatever the tracking error shows."""
-    import mujoco
-
     reasons = []
     for jid in jids:
         for a in actuators_on(m, jid):
@@ -371,7 +369,7 @@ def clamped_setpoints(m, jids, ctrl: np.ndarray) -> list[str]:
             fed = ctrl[:, m.actuator_ctrladr[a]]          # the position input comes first in the block
             out = (fed < lo) | (fed > hi)
             if out.any():
-                name = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_ACTUATOR, a) or f"#{a}"
+                name = describe_actuator(m, a)["name"]
                 reasons.append(f"actuator {name!r} clamps its position setpoint to its ctrlrange [{lo:g}, {hi:g}] "
                                f"on {100 * out.mean():.2g}% of the samples (fed {fed.min():.4g} to {fed.max():.4g}): "
                                "widen the model's ctrlrange, or keep the joint inside it")
