@@ -72,7 +72,7 @@ def test_coarse_walks_stray_no_more_than_rotation_spline(coarse):
 def test_three_taught_poses_stray_no_more_than_rotation_spline():
     """Three poses (start, one via, end) have one interior knot, and it takes the local choice like any
     other: 300 sets (5–140° steps) at chord-length, uniform and irregular times, the same bounds as the
-    longer walks. (Before the choice reached them, the clamped quintic strayed up to 5.8× RotationSpline's.)"""
+    longer walks (a clamped quintic there, without the choice, strays up to 5.8× RotationSpline's)."""
     rows = []
     for q, t, _ in coarse_cases(np.random.default_rng(3), 300, 3, 3, kinds=("chord", "uniform", "irregular")):
         tt = _sampled(t)

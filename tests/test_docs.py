@@ -85,8 +85,8 @@ def test_readme_links_exist():
 
 def test_every_file_the_docs_name_exists():
     """A repository path in backticks in the README or a docs page (`examples/07_own_mujoco_model.py`,
-    `tests/walks.py`, `configs/wrist.yaml` …) names a file or folder that is there: renamed examples once left
-    a guide pointing at names that no longer existed. Build outputs (docs/_build) are made, not shipped."""
+    `tests/walks.py`, `configs/wrist.yaml` …) names a file or folder that is there, so a renamed file cannot
+    leave a page pointing at nothing. Build outputs (docs/_build) are made, not shipped."""
     named = re.compile(r"`((?:examples|tests|bench|configs|sim|drivers|trajgen|docs)/[A-Za-z0-9_./-]+)")
     pages = [ROOT / "README.md", *(p for p in (ROOT / "docs").rglob("*.md") if "_build" not in p.parts)]
     missing = [(page.name, path) for page in pages for path in named.findall(page.read_text(encoding="utf-8"))

@@ -451,9 +451,8 @@ def test_faults_stop_the_stream_without_read_back_too(kind):
 @pytest.mark.parametrize("rate", [12.5, 25.0, 40.0])
 def test_at_a_low_rate_the_read_back_is_fresh_and_a_late_bus_still_stops_the_stream(rate):
     """Below 50 Hz a reply waits longer than STALE_S in the host's buffer before the next cycle collects it:
-    that wait is the reply's own, not a sign of a late bus (before, every stream below 50 Hz stopped on a
-    communication fault after a few cycles). Every cycle's measurement is then filled; replies delivered late
-    (60 ms, later than the next request) still stop the stream."""
+    that wait is the reply's own, not a sign of a late bus, so every cycle's measurement is filled; replies
+    delivered late (60 ms, later than the next request) still stop the stream."""
     plan = own_rate_plan(1.0, rate)
     with Emulator() as emu:
         report, streamer = stream(emu, BASE, plan)

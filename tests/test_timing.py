@@ -393,7 +393,7 @@ def test_limits_hold_to_the_last_bit_where_the_plan_stops_at_every_waypoint(seed
     """A zig-zag about one axis reverses at every waypoint, so the plan stops at each: a chain of double-S
     steps, each at its limits for whole phases. Every sample keeps every limit with no slack at all: a rate
     one ulp over its limit has a ratio whose root rounds to exactly 1, and slowing one step moves the samples
-    of every later one onto its limits again (1000 such steps once ran out of rounds)."""
+    of every later one onto its limits again, so every step near its limits takes the margin at once."""
     rng = np.random.default_rng(seed)
     n = int(rng.integers(8, 24))
     rate = float(rng.choice([50.0, 100.0, 250.0]))
