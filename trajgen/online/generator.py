@@ -83,6 +83,21 @@ CREEP = (1.0 + 1e-9) ** 2  # a squared norm up to this over its limit is roundin
 RATE_NOISE = 1e-13         # the rounding of ω and α, relative to their limits (with margin: the SO(3) coupling)
 
 
+class _Cycle:
+    """One cycle's geometry for the laws of :meth:`OnlineGenerator._pieces` (slots: read many times a cycle)."""
+
+    __slots__ = ("d", "nn", "s", "line", "v", "a", "sideways", "stop_end", "on_stop", "straight", "near")
+
+    def __init__(self, d, nn, s, line, v, a, sideways, stop_end, on_stop, straight, near):
+        self.d, self.nn, self.s = d, nn, s      # |e|, |ν|, and |ν⊥|: the relative rate across the line
+        self.line, self.v, self.a = line, v, a  # the one-axis law's direction; ν and α along it
+        self.sideways = sideways                # the jerk braking ν⊥ on its time-optimal curve
+        self.stop_end = stop_end                # laws.stop_endpoint(v, a) now: its end point and slope terms
+        self.on_stop = on_stop                  # the stop from now reaches the target
+        self.straight = straight                # ν ∥ α ∥ ê towards a target at rest
+        self.near = near                        # a landing within DEADBEAT_CYCLES could reach the target
+
+
 def _advance(q, w, a, plan):
     """``(q, ω, α)`` after the pieces ``plan`` (``(duration, jerk)``) from ``(q, ω, α)``: exact polynomials for
     the rates; for the orientation one Magnus step over the whole cycle (module docstring): the second Magnus
@@ -439,7 +454,29 @@ class OnlineGenerator:
         (``still`` target, ν ∥ α ∥ ê) the one-axis time-optimal motion, followed exactly; else the dead-beat
         landing when it keeps the limits, and along ê the one-axis law through the safety filter, across ê a
         jerk turning the sideways rate ν⊥ to zero. A plan whose pieces leave the safe set starts the stop at
-        the cycle's start, or falls back to one filtered jerk."""
+        the cycle's start, or falls back to one filtered jerk. ``last_law`` names the law taken."""
+        error = (ex, ey, ez, nx, ny, nz)
+        cycle = self._cycle(*error, still)
+        if cycle.stop_end[0] >= cycle.d * (1.0 - 1e-5) - LANDING_TOL:
+            landing = self._last_stop(*error, cycle.d)
+            if landing is not None and self._plan_safe(landing):
+                return self._taken("landing", landing)
+        if not cycle.straight:
+            chosen = self._off_the_line(error, cycle)
+            if chosen is not None:
+                return chosen
+        law, plan = self._line_plan(cycle)
+        if law is not None:
+            return self._taken(law, plan)
+        return self._checked(error, cycle, plan)
+
+    def _taken(self, law, pieces):
+        """``pieces``, with ``last_law`` set to ``law``."""
+        self.last_law = law
+        return pieces
+
+    def _cycle(self, ex, ey, ez, nx, ny, nz, still) -> _Cycle:
+        """This cycle's :class:`_Cycle` from the error e and the relative rate ν."""
         h, J, A = self.period, self._jm, self._am
         ax, ay, az = self._a
         d = math.sqrt(ex * ex + ey * ey + ez * ez)
@@ -453,15 +490,8 @@ class OnlineGenerator:
         bx, by, bz = ax - a * dx, ay - a * dy, az - a * dz
         s = math.sqrt(sx * sx + sy * sy + sz * sz)
         g = min(A, math.sqrt(0.25 * J * J * h * h + 2.0 * J * s) - 0.5 * J * h) / s if s > 0.0 else 0.0
-        px, py, pz = (-g * sx - bx) / h, (-g * sy - by) / h, (-g * sz - bz) / h
-        end0 = laws.stop_endpoint(v, a, J, A)
-        stop = end0[0]
-        on_stop = stop >= d * (1.0 - 1e-12) - 1e-15
-        landing = self._last_stop(ex, ey, ez, nx, ny, nz, d) if stop >= d * (1.0 - 1e-5) - LANDING_TOL else None
-        if landing is not None and self._plan_safe(landing):
-            self.last_law = "landing"
-            return landing
-        # on a straight line (ν ∥ α ∥ ê, as from rest) the line law below is the one-axis time-optimal motion,
+        stop_end = laws.stop_endpoint(v, a, J, A)
+        # on a straight line (ν ∥ α ∥ ê, as from rest) the line law is the one-axis time-optimal motion,
         # its switches inside the cycle: no landing is faster, and switching to one would lose cycles
         straight = (still and s <= 1e-9 * nn + RATE_NOISE * self._vm
                     and bx * bx + by * by + bz * bz
@@ -469,62 +499,68 @@ class OnlineGenerator:
         # a landing over at most 8 cycles cannot cover more than this (|ν| T + |α| T²/2 + j T³/6)
         t8 = DEADBEAT_CYCLES[-1] * h
         near = d <= t8 * (nn + t8 * (0.5 * math.sqrt(ax * ax + ay * ay + az * az) + t8 * J / 6.0))
-        if not straight:
-            u = self._deadbeat(ex, ey, ez, nx, ny, nz, self._gains_first) if near else None
-            if u is not None:
-                self.last_law = "dead-beat"
-                return ((h, u),)
-            # the longer landings only where the line law is not simply following its stop: they are slower
-            u = None if on_stop or not near else self._deadbeat(ex, ey, ez, nx, ny, nz, self._gains_rest)
-            if u is not None:
-                self.last_law = "dead-beat"
-                return ((h, u),)
-            if s > 1e-6 * nn and s * (nn / A + A / J + h) > ORBIT_FRACTION * d:
-                # braking now would still drift sideways by a good part of the distance: the error direction
-                # would turn faster than the line law can follow (and could orbit the target); stop first
-                self.last_law = "stopping"
-                return self._filtered(self._stopping(nx, ny, nz))
-        if on_stop:
-            plan = _stop_plan(laws.stop_pieces(v, a, J, A, h), dx, dy, dz, px, py, pz, J)
-        else:
-            # the wanted motion up to the switch: on a straight line the time-optimal way to full speed,
-            # exactly; else full jerk along ê with the sideways jerk. Its switch plan is checked whole, so
-            # the filter is needed only where there is no switch in this cycle or the plan fails
-            want = (J * dx + px, J * dy + py, J * dz + pz)
-            if straight:
-                raw = [(tau, (j * dx, j * dy, j * dz))
-                       for tau, j in laws.stop_pieces(v - self._vm, a, J, A, h)]
-            else:
-                raw = [(h, _cut(want, J))]
-            plan = self._switch(raw, v, a, d, end0, dx, dy, dz, px, py, pz)
-            if plan is not None and self._plan_safe(plan):
-                self.last_law = "switch"
-                return plan
-            if plan is None and straight and self._plan_safe(raw):
-                self.last_law = "line"
-                return raw
-            accel = self._filtered(want)
-            if plan is None or list(accel) != raw:
-                plan = self._switch(accel, v, a, d, end0, dx, dy, dz, px, py, pz)
-            if plan is None:
-                self.last_law = "line"
-                return accel
-        if self._plan_safe(plan):
-            self.last_law = "stop" if on_stop else "switch"
-            return plan
-        if not on_stop:                     # the switch inside the cycle left the safe set: stop from now
-            plan = _stop_plan(laws.stop_pieces(v, a, J, A, h), dx, dy, dz, px, py, pz, J)
-            if self._plan_safe(plan):
-                self.last_law = "early stop"
-                return plan
-        u = self._deadbeat(ex, ey, ez, nx, ny, nz, self._gains_first) if straight and near else None
-        if u is None and on_stop and near:
-            u = self._deadbeat(ex, ey, ez, nx, ny, nz, self._gains_rest)
+        return _Cycle(d, nn, s, (dx, dy, dz), v, a, ((-g * sx - bx) / h, (-g * sy - by) / h, (-g * sz - bz) / h),
+                      stop_end, stop_end[0] >= d * (1.0 - 1e-12) - 1e-15, straight, near)
+
+    def _off_the_line(self, error, cycle):
+        """Off a straight line: the dead-beat landing where it keeps the limits (the longer landings only
+        where the line law is not simply following its stop: they are slower), or the stop of the relative
+        rate where braking would still drift sideways by a good part of the distance; else None."""
+        u = self._deadbeat(*error, self._gains_first) if cycle.near else None
+        if u is None and cycle.near and not cycle.on_stop:
+            u = self._deadbeat(*error, self._gains_rest)
         if u is not None:
-            self.last_law = "dead-beat"
-            return ((h, u),)
-        self.last_law = "fallback"
-        return self._filtered(plan[0][1])
+            return self._taken("dead-beat", ((self.period, u),))
+        s, nn, A = cycle.s, cycle.nn, self._am
+        if s > 1e-6 * nn and s * (nn / A + A / self._jm + self.period) > ORBIT_FRACTION * cycle.d:
+            # the error direction would turn faster than the line law can follow (and could orbit the
+            # target): stop first
+            return self._taken("stopping", self._filtered(self._stopping(*error[3:])))
+        return None
+
+    def _line_plan(self, cycle):
+        """The one-axis law along the line, as ``(law, pieces)``: the stop where it reaches the target, else
+        the wanted motion up to the switch — on a straight line the time-optimal way to full speed, exactly;
+        else full jerk along ê with the sideways jerk. A switch plan is checked whole, so the filter is needed
+        only where there is no switch in this cycle or the plan fails. ``law`` is None for a plan still to
+        be checked (:meth:`_checked`)."""
+        J, A, h = self._jm, self._am, self.period
+        (dx, dy, dz), (px, py, pz), v, a = cycle.line, cycle.sideways, cycle.v, cycle.a
+        if cycle.on_stop:
+            return None, _stop_plan(laws.stop_pieces(v, a, J, A, h), dx, dy, dz, px, py, pz, J)
+        want = (J * dx + px, J * dy + py, J * dz + pz)
+        if cycle.straight:
+            raw = [(tau, (j * dx, j * dy, j * dz)) for tau, j in laws.stop_pieces(v - self._vm, a, J, A, h)]
+        else:
+            raw = [(h, _cut(want, J))]
+        plan = self._switch(raw, v, a, cycle.d, cycle.stop_end, dx, dy, dz, px, py, pz)
+        if plan is not None and self._plan_safe(plan):
+            return "switch", plan
+        if plan is None and cycle.straight and self._plan_safe(raw):
+            return "line", raw
+        accel = self._filtered(want)
+        if plan is None or list(accel) != raw:
+            plan = self._switch(accel, v, a, cycle.d, cycle.stop_end, dx, dy, dz, px, py, pz)
+        if plan is None:
+            return "line", accel
+        return None, plan
+
+    def _checked(self, error, cycle, plan):
+        """``plan`` where it keeps the limits and ends in the safe set; else the stop started at the cycle's
+        start, a dead-beat landing, or the first jerk of the last plan tried, filtered."""
+        if self._plan_safe(plan):
+            return self._taken("stop" if cycle.on_stop else "switch", plan)
+        J, A, h = self._jm, self._am, self.period
+        if not cycle.on_stop:               # the switch inside the cycle left the safe set: stop from now
+            plan = _stop_plan(laws.stop_pieces(cycle.v, cycle.a, J, A, h), *cycle.line, *cycle.sideways, J)
+            if self._plan_safe(plan):
+                return self._taken("early stop", plan)
+        u = self._deadbeat(*error, self._gains_first) if cycle.straight and cycle.near else None
+        if u is None and cycle.on_stop and cycle.near:
+            u = self._deadbeat(*error, self._gains_rest)
+        if u is not None:
+            return self._taken("dead-beat", ((h, u),))
+        return self._taken("fallback", self._filtered(plan[0][1]))
 
     def _switch(self, accel, v, a, d, end0, dx, dy, dz, px, py, pz):
         """``accel`` up to the instant where the time-optimal stop would end on the target, then that stop
