@@ -47,11 +47,9 @@ from drivers.streamer import (
     PHASE_PLAN,
     PHASE_SETTLE,
     SETTLE_MAX_S,
-    SPIN_S,
     STALL_WINDOW,
     STOPS,
     GoalLimiter,
-    Overrun,
     Settle,
     Streamer,
     StreamReport,
@@ -134,17 +132,22 @@ class Follower(Streamer):
         return arrived
 
     def _loop(self, generator, source, present, report: FollowReport, rate: float, idle_s: float) -> None:
+        """Step ``generator`` once a cycle at ``rate`` on the targets ``source`` delivers and send its joints,
+        until the source has ended and the wrist is at rest on the last target; fill ``report`` and
+        ``self.log``.
+
+        Each cycle, in this order: wait for its deadline (a late wake-up moves the generator's time to the
+        wall's), take the targets that arrived (after ``idle_s`` without one a moving target is stopped),
+        step, limit the goal, collect the previous cycle's telemetry, check the host's silence against the
+        watchdog, write the goals, log them, ask for telemetry, and check the bus time of the last cycles —
+        the streamer's cycle (:meth:`Streamer._stream`), with the generator in place of the schedule."""
         cfg, bus, lim = self.cfg, self.bus, self.limits
         period = 1.0 / rate
-        kj = len(cfg.joints)
         limiter = GoalLimiter(lim, present, rate)
         rows: list[np.ndarray] = []
-        c_cmd, c_goal = 8, 8 + 2 * kj
         health_every = max(1, int(round(rate / 50)))
         busy = np.zeros(STALL_WINDOW)
-        max_stall = cfg.max_stall_ms / 1e3
         retries0 = bus.retried
-        jv, ja, jj = lim.max_joint_velocity, lim.max_joint_acceleration, lim.max_joint_jerk
         latencies: list[float] = []
         last_cmd = present.copy()
         started = pending = False
@@ -153,11 +156,7 @@ class Follower(Streamer):
             self._enable(present)
             started = True
             with realtime_section(cfg.realtime, self.warn) as got:
-                report.realtime = {n: v for n, v in dataclasses.asdict(got).items() if n != "refused"}
-                report.realtime_warning = got.warning
-                if cfg.watchdog_ms:
-                    bus.set_watchdog(cfg.watchdog_ms)
-                spin = 0.0 if got.priority is not None else SPIN_S
+                spin = self._armed(got, report)
                 t0 = last_target = self._start_reply_clock()
                 k = 0
                 ended_at = None
@@ -182,10 +181,7 @@ class Follower(Streamer):
                     sample = generator.step()
                     want = np.rint(lim.to_ticks(sample.joints)).astype(np.int64)
                     cmd, clamped = limiter(want)
-                    if (np.any(np.abs(sample.joint_velocity) > jv * 1.000001)
-                            or np.any(np.abs(sample.joint_acceleration) > ja * 1.000001)
-                            or (jj is not None and np.any(np.abs(sample.joint_jerk) > jj * 1.000001))):
-                        report.joint_limit_samples += 1
+                    report.joint_limit_samples += self._beyond_joint_limits(sample)
                     if pending:
                         self._collect(rows[-1], start, report)
                         pending = False
@@ -196,11 +192,8 @@ class Follower(Streamer):
                         waiting = None
                     last_cmd = cmd
                     row = np.full(len(self.log_columns), np.nan)
-                    phase = PHASE_PLAN if ended_at is None else PHASE_SETTLE
-                    row[0], row[1], row[2] = k, phase, k
-                    row[3], row[4], row[5], row[6] = k * period, start - t0, 1e3 * (start - deadline), clamped
-                    row[c_cmd:c_cmd + kj] = lim.to_rad(cmd)
-                    row[c_goal:c_goal + kj] = cmd
+                    self._log_goal(row, (k, PHASE_PLAN if ended_at is None else PHASE_SETTLE, k),
+                                   (k * period, start - t0, 1e3 * (start - deadline)), clamped, cmd)
                     rows.append(row)
                     report.samples_sent += 1
                     if ended_at is not None:
@@ -208,12 +201,7 @@ class Follower(Streamer):
                     if cfg.read_back or k % health_every == 0:
                         bus.request_telemetry(cfg.read_back)
                         pending = True
-                    bus_s = time.perf_counter() - start
-                    busy[k % STALL_WINDOW] = bus_s
-                    row[7] = 1e3 * bus_s
-                    if busy.sum() > max_stall:
-                        raise Overrun(f"bus transactions of the last {STALL_WINDOW} cycles took "
-                                       f"{1e3 * busy.sum():.0f} ms (max_stall_ms {cfg.max_stall_ms:g})")
+                    self._check_stall(busy, k, start, row, rate)
                     k += 1
                     if ended_at is not None:
                         if generator.reached and np.array_equal(cmd, want):
@@ -225,12 +213,7 @@ class Follower(Streamer):
         except STOPS as exc:
             report.stop_kind, report.stop_reason = stop_reason(exc, k)
         finally:
-            if report.stop_reason is not None or not started:
-                report.stop_action = self._safe_stop(last_cmd, report.stop_kind, started)
-            else:
-                report.stop_action = self._clean_end()
-            report.retries = bus.retried - retries0
-            report.position_clamps, report.velocity_clamps = limiter.position_clamps, limiter.velocity_clamps
+            self._end(report, last_cmd, started, bus.retried - retries0, limiter)
             report.samples_total = report.samples_sent + report.skipped_cycles
             report.senders_rejected = source.senders_rejected
             report.sender = source.sender
@@ -240,6 +223,14 @@ class Follower(Streamer):
             self.log = np.array(rows) if rows else np.empty((0, len(self.log_columns)))
             self._summarise(report, rate)
 
+
+    def _beyond_joint_limits(self, sample) -> bool:
+        """Whether a sample's joint velocity, acceleration or jerk is over its limit (beyond rounding): the
+        generator holds them, so any such sample is counted in the report."""
+        lim, over = self.limits, 1.000001
+        return bool(np.any(np.abs(sample.joint_velocity) > lim.max_joint_velocity * over)
+                    or np.any(np.abs(sample.joint_acceleration) > lim.max_joint_acceleration * over)
+                    or (lim.max_joint_jerk is not None and np.any(np.abs(sample.joint_jerk) > lim.max_joint_jerk * over)))
 
 def default_limits(limits, cfg) -> tuple[float, float, float]:
     """Cartesian limits for following when none are given: half the smallest joint limits (a joint rate is

@@ -281,19 +281,24 @@ class Streamer:
         return report
 
     def _stream(self, schedule, n_app: int, present, limiter: GoalLimiter, report: StreamReport, rate: float):
+        """Send ``schedule`` (goal ticks per cycle: the ``n_app`` approach cycles, then the plan) at ``rate``,
+        then hold the final goal until the limiter has reached it; fill ``report`` and ``self.log``.
+
+        Each cycle, in this order: wait for its deadline (skipping what a late wake-up made due, never the
+        final sample), limit the goal, collect the telemetry the previous cycle asked for (before the write:
+        sending flushes the input), check the host's silence against the watchdog, write the goals, log them,
+        ask for telemetry, and check the bus time of the last cycles. The order is the safety argument, so
+        the cycle is written out in one place; any stop ends in :meth:`_end`."""
         cfg, bus = self.cfg, self.bus
         period = 1.0 / rate
         n_plan = len(schedule)
-        kj = len(cfg.joints)
         settle_max = int(math.ceil(rate * SETTLE_MAX_S))
         log = np.full((n_plan + settle_max, len(self.log_columns)), np.nan)
-        c_cmd, c_meas, c_goal, c_pres = 8, 8 + kj, 8 + 2 * kj, 8 + 3 * kj
         lim = self.limits
         final = np.clip(schedule[-1], lim.lo_ticks, lim.hi_ticks)
         health_every = max(1, int(round(rate / 50)))        # without read-back: dated status at 50 Hz
         progress_every = max(1, int(round(rate / 10)))
         busy = np.zeros(STALL_WINDOW)
-        max_stall = cfg.max_stall_ms / 1e3
         retries0 = bus.retried
         last_cmd = present.copy()
         rows = 0
@@ -304,13 +309,7 @@ class Streamer:
             self._enable(present)
             started = True
             with realtime_section(cfg.realtime, self.warn) as got:
-                report.realtime = {name: v for name, v in dataclasses.asdict(got).items() if name != "refused"}
-                report.realtime_warning = got.warning
-                # armed last, right before the first goal: locking a large process's memory can take longer
-                # than the watchdog, and a watchdog that trips first makes the servos refuse every goal after it
-                if cfg.watchdog_ms:
-                    bus.set_watchdog(cfg.watchdog_ms)
-                spin = 0.0 if got.priority is not None else SPIN_S
+                spin = self._armed(got, report)
                 k = 0
                 cycle = 0
                 t0 = self._start_reply_clock()
@@ -338,10 +337,8 @@ class Streamer:
                     last_cmd = cmd
                     row = log[rows]
                     rows += 1
-                    row[0], row[1], row[2] = cycle, phase, k - (0, n_app, n_plan)[phase]
-                    row[3], row[4], row[5], row[6] = k * period, start - t0, 1e3 * late, clamped
-                    row[c_cmd:c_meas] = lim.to_rad(cmd)
-                    row[c_goal:c_pres] = cmd
+                    self._log_goal(row, (cycle, phase, k - (0, n_app, n_plan)[phase]),
+                                   (k * period, start - t0, 1e3 * late), clamped, cmd)
                     if phase == PHASE_PLAN:
                         report.samples_sent += 1
                     elif phase == PHASE_SETTLE:
@@ -349,13 +346,7 @@ class Streamer:
                     if cfg.read_back or cycle % health_every == 0:
                         bus.request_telemetry(cfg.read_back)    # collected at the start of the next cycle
                         pending = True
-                    bus_s = time.perf_counter() - start
-                    busy[cycle % STALL_WINDOW] = bus_s
-                    row[7] = 1e3 * bus_s
-                    if busy.sum() > max_stall:
-                        raise Overrun(f"bus transactions of the last {STALL_WINDOW} cycles took "
-                                       f"{1e3 * busy.sum():.0f} ms (max_stall_ms {cfg.max_stall_ms:g}); the host "
-                                       f"cannot keep {rate:g} Hz")
+                    self._check_stall(busy, cycle, start, row, rate)
                     if self.progress is not None and cycle % progress_every == 0:
                         self.progress(min(k, n_plan - 1), n_plan, report)
                     cycle += 1
@@ -365,14 +356,50 @@ class Streamer:
         except STOPS as exc:
             report.stop_kind, report.stop_reason = stop_reason(exc, k)
         finally:
-            if report.stop_reason is not None or not started:
-                report.stop_action = self._safe_stop(last_cmd, report.stop_kind, started)
-            else:
-                report.stop_action = self._clean_end()
-            report.retries = bus.retried - retries0
-            report.position_clamps, report.velocity_clamps = limiter.position_clamps, limiter.velocity_clamps
+            self._end(report, last_cmd, started, bus.retried - retries0, limiter)
             self.log = log[:rows]
             self._summarise(report, rate)
+
+    def _armed(self, got, report: StreamReport) -> float:
+        """Record the real-time settings ``got`` in ``report`` and arm the bus watchdog; the spin before each
+        deadline (none under a real-time priority). Armed last, right before the first goal: locking a large
+        process's memory can take longer than the watchdog, and a watchdog that trips first makes the servos
+        refuse every goal after it."""
+        report.realtime = {name: v for name, v in dataclasses.asdict(got).items() if name != "refused"}
+        report.realtime_warning = got.warning
+        if self.cfg.watchdog_ms:
+            self.bus.set_watchdog(self.cfg.watchdog_ms)
+        return 0.0 if got.priority is not None else SPIN_S
+
+    def _log_goal(self, row, where, when, clamped: int, cmd) -> None:
+        """A log row's cycle, phase and index in the phase (``where``), nominal and actual time since the
+        first deadline and lateness in ms (``when``), clamped joints, and the goals sent, in rad and ticks."""
+        kj = len(self.cfg.joints)
+        row[0], row[1], row[2] = where
+        row[3], row[4], row[5] = when
+        row[6] = clamped
+        row[8:8 + kj] = self.limits.to_rad(cmd)
+        row[8 + 2 * kj:8 + 3 * kj] = cmd
+
+    def _check_stall(self, busy, cycle: int, start: float, row, rate: float) -> None:
+        """Log this cycle's bus time (since ``start``); Overrun if the last ``STALL_WINDOW`` cycles' together
+        exceed ``max_stall_ms``: the host cannot keep the rate."""
+        bus_s = time.perf_counter() - start
+        busy[cycle % STALL_WINDOW] = bus_s
+        row[7] = 1e3 * bus_s
+        if busy.sum() > self.cfg.max_stall_ms / 1e3:
+            raise Overrun(f"bus transactions of the last {STALL_WINDOW} cycles took {1e3 * busy.sum():.0f} ms "
+                          f"(max_stall_ms {self.cfg.max_stall_ms:g}); the host cannot keep {rate:g} Hz")
+
+    def _end(self, report: StreamReport, last_cmd, started: bool, retries: int, limiter: GoalLimiter) -> None:
+        """After the loop, however it ended: the safe stop after a fault (or a start that failed), else the
+        clean end; the retries and the limiter's clamps into ``report``."""
+        if report.stop_reason is not None or not started:
+            report.stop_action = self._safe_stop(last_cmd, report.stop_kind, started)
+        else:
+            report.stop_action = self._clean_end()
+        report.retries = retries
+        report.position_clamps, report.velocity_clamps = limiter.position_clamps, limiter.velocity_clamps
 
     def _check_following(self, row, kj: int) -> None:
         """NotFollowing if a servo read back further than ``max_following_error`` from the goal its
