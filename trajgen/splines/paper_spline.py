@@ -244,84 +244,110 @@ def _check_common(degree, eps, minimum, method):
 
 # --------------------------------------------------------------------------- the constructions
 def _construct(points, start, *, mode, normalize, eps, degree, tau1=None):
+    """The forward recursion of §5 for ``mode`` "g1", "g2" or "c2": the first segment from ``start`` (or the
+    geodesic start), then segment by segment the stitching at joint j of the previous segment to the new
+    one (:func:`_g1_joint`, :func:`_g2_joint`), each segment checked before the next is built on it."""
     method = f"{mode}_spline"
     n = _check_common(degree, eps, 2 if mode == "g1" else 3, method)
     z = as_points(points, normalize=normalize)
     r = z.shape[0] - 1
+    given = _checked_tau1(tau1, r, eps, method) if mode == "g1" else None
     seg, kind = _first_segment(z, start, n, normalize, method)
     _check_segment(seg, 0, eps, method, needs_end_tangent=r > 1)
-    segs = [seg]
-    t1 = np.empty(r - 1)
-    t2 = np.full(r - 1, np.nan) if mode == "g1" else np.empty(r - 1)
-    t1_free = np.empty(r - 1)
-    act14 = np.zeros(r - 1, bool)
-    act15 = np.zeros(r - 1, bool)
-    signorm = np.full(r - 1, np.nan)
-    if mode == "g1" and tau1 is not None:
-        given = np.broadcast_to(np.asarray(tau1, float), (r - 1,))
-        bad = ~((given >= eps) & (given <= np.pi - eps))
-        if bad.any():
-            j = int(np.argmax(bad)) + 1
-            raise InputError(f"{method}: tau1 at joint {j} is {given[j - 1]!r}; it must lie in [ε, π − ε]")
+    segs, joints = [seg], []
     for j in range(1, r):
-        prev = segs[-1]
-        th0 = float(sphere.distance(prev[0], prev[1]))
-        thl = float(sphere.distance(prev[-2], prev[-1]))
-        t1_free[j - 1] = 0.5 * (th0 + thl)
         if mode == "g1":
-            tj = float(given[j - 1]) if tau1 is not None else float(np.clip(t1_free[j - 1], eps, np.pi - eps))
-            x1 = g1_next_x1(prev, tj)
-            if n >= 3:
-                xl = _mirror(x1, z[j], z[j + 1])
-                new = np.vstack([z[j][None], x1[None], _fill(x1, xl, n - 3), xl[None], z[j + 1][None]])
-            else:
-                new = np.vstack([z[j][None], x1[None], z[j + 1][None]])
-            t1[j - 1] = tj
+            new, joint = _g1_joint(segs[-1], z[j], z[j + 1], n, eps, None if given is None else float(given[j - 1]))
         else:
-            rn = r_end(prev)
-            rn_norm = float(sphere.norm(rn))
-            if mode == "g2":
-                tj, _, act14[j - 1] = solve_tau1(th0, thl, rn_norm, eps)
-                if tj is None:
-                    raise InfeasibleSplineError(
-                        f"{method}: joint {j} (z_{j}): constraint (14) has no feasible τ₁ "
-                        f"(|r_n| = {rn_norm:.4g}, θ_(n−1) = {thl:.4g}): the previous segment bends too hard; "
-                        "split the path or choose another start")
-                a = tj * np.sin(tj) * rn_norm / (thl * np.sin(thl))
-                tk, bound = solve_tau2(tj, a, eps)
-                act15[j - 1] = bound < 1.0
-            else:  # Popiel–Noakes C²: equal speed and tangential acceleration at the joint
-                tj = thl
-                tk = float(mu(prev)) / (thl * np.sin(thl)) - 2.0
-            x1 = g1_next_x1(prev, tj)
-            x2, sn = g2_next_x2(prev, x1, tj, tk)
-            signorm[j - 1] = sn
-            if not np.isfinite(sn) or sn > leg_limit(eps) + _ROUND:
-                raise InfeasibleSplineError(
-                    f"{method}: joint {j} (z_{j}): condition (9) fails, |σ| = {sn:.6f} > sqrt(π² − ε) = "
-                    f"{leg_limit(eps):.6f} (π = {np.pi:.6f}); "
-                    + ("the C² spline does not exist for this data and start; use g2_spline"
-                       if mode == "c2" else "split the path or choose another start"))
-            new = np.vstack([z[j][None], x1[None], x2[None], _fill(x2, z[j + 1], n - 3), z[j + 1][None]])
-            t1[j - 1], t2[j - 1] = tj, tk
+            new, joint = _g2_joint(segs[-1], z[j], z[j + 1], n, eps, j, mode, method)
         _check_segment(new, j, eps, method, needs_end_tangent=j < r - 1)
         segs.append(new)
+        joints.append(joint)
     cps = np.stack(segs)
+    column = {key: np.array([joint[key] for joint in joints], dtype=bool if key.startswith("active") else float)
+              for key in ("tau1", "tau2", "tau1_unconstrained", "active_14", "active_15", "sigma_norm")}
     info = {
         "method": mode,
         "degree": n,
         "start": kind,
         "eps": eps,
-        "tau1_unconstrained": t1_free,
-        "active_14": act14,
-        "active_15": act15,
-        "sigma_norm": signorm,
+        "tau1_unconstrained": column["tau1_unconstrained"],
+        "active_14": column["active_14"],
+        "active_15": column["active_15"],
+        "sigma_norm": column["sigma_norm"],
         "peak_leg": sphere.distance(cps[:, :-1], cps[:, 1:]).max(axis=1),
-        "joints": [{"joint": j, "tau1": float(t1[j - 1]), "tau2": float(t2[j - 1]),
-                    "active_14": bool(act14[j - 1]), "active_15": bool(act15[j - 1]),
-                    "sigma_norm": float(signorm[j - 1])} for j in range(1, r)],
+        "joints": [{"joint": j, "tau1": float(joint["tau1"]), "tau2": float(joint["tau2"]),
+                    "active_14": bool(joint["active_14"]), "active_15": bool(joint["active_15"]),
+                    "sigma_norm": float(joint["sigma_norm"])} for j, joint in enumerate(joints, start=1)],
     }
-    return BezierSpline(cps, tau1=t1, tau2=t2, info=info)
+    return BezierSpline(cps, tau1=column["tau1"], tau2=column["tau2"], info=info)
+
+
+def _checked_tau1(tau1, r, eps, method):
+    """The G¹ shape parameters given per joint (broadcast to the r − 1 joints), each in [ε, π − ε]; None if
+    not given."""
+    if tau1 is None:
+        return None
+    given = np.broadcast_to(np.asarray(tau1, float), (r - 1,))
+    bad = ~((given >= eps) & (given <= np.pi - eps))
+    if bad.any():
+        j = int(np.argmax(bad)) + 1
+        raise InputError(f"{method}: tau1 at joint {j} is {given[j - 1]!r}; it must lie in [ε, π − ε]")
+    return given
+
+
+def _joint(tau1, tau1_unconstrained, tau2=np.nan, active_14=False, active_15=False, sigma_norm=np.nan):
+    """What the recursion chose at one joint (the columns of the spline's ``info``)."""
+    return {"tau1": tau1, "tau2": tau2, "tau1_unconstrained": tau1_unconstrained, "active_14": active_14,
+            "active_15": active_15, "sigma_norm": sigma_norm}
+
+
+def _g1_joint(prev, zj, znext, n, eps, tau1=None):
+    """The segment zj → znext stitched G¹ to ``prev`` (eq. 3) with τ₁ = ``tau1``, or the optimum of (14)'s
+    E₁, τ* = (θ₀ + θ_{n−1})/2 of ``prev``, clipped to [ε, π − ε]; for n ≥ 3 its last inner point mirrors
+    the first across the chord, the others on the geodesic between them."""
+    tau_free = 0.5 * (float(sphere.distance(prev[0], prev[1])) + float(sphere.distance(prev[-2], prev[-1])))
+    tj = tau1 if tau1 is not None else float(np.clip(tau_free, eps, np.pi - eps))
+    x1 = g1_next_x1(prev, tj)
+    if n >= 3:
+        xl = _mirror(x1, zj, znext)
+        new = np.vstack([zj[None], x1[None], _fill(x1, xl, n - 3), xl[None], znext[None]])
+    else:
+        new = np.vstack([zj[None], x1[None], znext[None]])
+    return new, _joint(tj, tau_free)
+
+
+def _g2_joint(prev, zj, znext, n, eps, j, mode, method):
+    """The segment zj → znext stitched G² to ``prev`` (eqs. 8–10) at joint ``j``: τ₁ by (14) and τ₂ by (15)
+    ("g2"), or Popiel–Noakes C² ("c2": equal speed and tangential acceleration at the joint, τ₁ = θ_{n−1},
+    τ₂ = μ/(θ_{n−1} sin θ_{n−1}) − 2); its remaining inner points on the geodesic from y₂ to znext.
+    InfeasibleSplineError where (14) has no feasible τ₁ or (9) fails."""
+    th0, thl = float(sphere.distance(prev[0], prev[1])), float(sphere.distance(prev[-2], prev[-1]))
+    rn_norm = float(sphere.norm(r_end(prev)))
+    active_14 = active_15 = False
+    if mode == "g2":
+        tj, _, active_14 = solve_tau1(th0, thl, rn_norm, eps)
+        if tj is None:
+            raise InfeasibleSplineError(
+                f"{method}: joint {j} (z_{j}): constraint (14) has no feasible τ₁ "
+                f"(|r_n| = {rn_norm:.4g}, θ_(n−1) = {thl:.4g}): the previous segment bends too hard; "
+                "split the path or choose another start")
+        a = tj * np.sin(tj) * rn_norm / (thl * np.sin(thl))
+        tk, bound = solve_tau2(tj, a, eps)
+        active_15 = bound < 1.0
+    else:
+        tj = thl
+        tk = float(mu(prev)) / (thl * np.sin(thl)) - 2.0
+    x1 = g1_next_x1(prev, tj)
+    x2, sn = g2_next_x2(prev, x1, tj, tk)
+    if not np.isfinite(sn) or sn > leg_limit(eps) + _ROUND:
+        raise InfeasibleSplineError(
+            f"{method}: joint {j} (z_{j}): condition (9) fails, |σ| = {sn:.6f} > sqrt(π² − ε) = "
+            f"{leg_limit(eps):.6f} (π = {np.pi:.6f}); "
+            + ("the C² spline does not exist for this data and start; use g2_spline"
+               if mode == "c2" else "split the path or choose another start"))
+    new = np.vstack([zj[None], x1[None], x2[None], _fill(x2, znext, n - 3), znext[None]])
+    return new, _joint(tj, 0.5 * (th0 + thl), tk, active_14, active_15, sn)
 
 
 def g2_spline(points, start=None, *, normalize=False, eps=1e-3, degree=3) -> BezierSpline:
