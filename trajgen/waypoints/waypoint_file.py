@@ -152,7 +152,8 @@ def _orientation(entry, where, scalar_first, normalize):
 
 
 def parse_waypoints(doc, source="waypoints") -> Waypoints:
-    """Validate a parsed YAML document (a dict) into :class:`Waypoints`."""
+    """Validate a parsed YAML document (a dict) into :class:`Waypoints`; every message starts with
+    ``source``."""
     if not isinstance(doc, dict):
         raise InputError(f"{source}: the file must be a mapping with a `waypoints:` list")
     unknown = sorted(set(doc) - TOP_KEYS)
@@ -169,6 +170,20 @@ def parse_waypoints(doc, source="waypoints") -> Waypoints:
         raise InputError(f"{source}: `waypoints` must be a list of waypoint entries")
     if len(entries) < 2:
         raise InputError(f"{source}: need at least two waypoints, found {len(entries)}")
+    quats, times, dwell, labels = _entries(entries, source, order == "wxyz", normalize)
+    t = _times(times, dwell, source)
+    q = np.asarray(quats)
+    if t is None:
+        _check_repeats(q, source)
+    limits = _limits(doc, source, timed=t is not None)
+    rate = _number(doc["rate"], source, "rate", positive=True) if "rate" in doc else None
+    path = {PATH_KEYS[k]: np.radians(_number(doc[k], source, k, nonnegative=True)) for k in PATH_KEYS if k in doc}
+    return Waypoints(quats=q, times=t, dwell=dwell, limits=limits, rate=rate, labels=labels, path_options=path)
+
+
+def _entries(entries, source, scalar_first, normalize):
+    """Per waypoint entry: its orientation, its time (None if absent), its dwell (by index, where given)
+    and its label (its index unless given)."""
     quats, times, dwell, labels = [], [], {}, []
     for i, entry in enumerate(entries):
         where = f"{source}: waypoint {i}"
@@ -177,33 +192,49 @@ def parse_waypoints(doc, source="waypoints") -> Waypoints:
         unknown = sorted(set(entry) - WAYPOINT_KEYS)
         if unknown:
             raise InputError(f"{where}: unknown key {unknown[0]!r} (allowed: {', '.join(sorted(WAYPOINT_KEYS))})")
-        quats.append(_orientation(entry, where, order == "wxyz", normalize))
+        quats.append(_orientation(entry, where, scalar_first, normalize))
         times.append(_number(entry["time"], where, "time") if "time" in entry else None)
         if "dwell" in entry:
             dwell[i] = _number(entry["dwell"], where, "dwell", nonnegative=True)
         labels.append(str(entry.get("label", i)))
+    return quats, times, dwell, labels
+
+
+def _times(times, dwell, source):
+    """The waypoint times (None for untimed waypoints): given for all waypoints or for none, increasing, and
+    without dwells (with times, a hold is a repeated waypoint)."""
     timed = [t is not None for t in times]
     if any(timed) and not all(timed):
         missing = timed.index(False) if timed[0] else timed.index(True)
         raise InputError(f"{source}: waypoint {missing} — give `time` for all waypoints or for none")
-    t = np.asarray(times, float) if all(timed) else None
-    if t is not None:
-        if dwell:
-            raise InputError(f"{source}: waypoint {min(dwell)} — `dwell` is for untimed waypoints; "
-                             "with times, repeat the waypoint with a later time")
-        step = np.diff(t)
-        if np.any(step <= 0):
-            i = int(np.argmax(step <= 0)) + 1
-            raise InputError(f"{source}: waypoint {i} — times must increase ({t[i]:g} s after {t[i - 1]:g} s)")
-    q = np.asarray(quats)
-    if t is None:
-        from trajgen.geometry.quaternion import rotation_angle
+    if not all(timed):
+        return None
+    t = np.asarray(times, float)
+    if dwell:
+        raise InputError(f"{source}: waypoint {min(dwell)} — `dwell` is for untimed waypoints; "
+                         "with times, repeat the waypoint with a later time")
+    step = np.diff(t)
+    if np.any(step <= 0):
+        i = int(np.argmax(step <= 0)) + 1
+        raise InputError(f"{source}: waypoint {i} — times must increase ({t[i]:g} s after {t[i - 1]:g} s)")
+    return t
 
-        same = rotation_angle(q[:-1], q[1:]) < 1e-9
-        if np.any(same) and not np.all(same):  # all one attitude is a hold, planned as such
-            i = int(np.argmax(same)) + 1
-            raise InputError(f"{source}: waypoint {i} repeats waypoint {i - 1} with no time in between; "
-                             "remove it, or give times (a repeat with a later time is a dwell) or a `dwell`")
+
+def _check_repeats(q, source):
+    """Untimed waypoints: a waypoint repeating the one before has no time to hold it in (unless all are one
+    attitude, which is a hold, planned as such)."""
+    from trajgen.geometry.quaternion import rotation_angle
+
+    same = rotation_angle(q[:-1], q[1:]) < 1e-9
+    if np.any(same) and not np.all(same):
+        i = int(np.argmax(same)) + 1
+        raise InputError(f"{source}: waypoint {i} repeats waypoint {i - 1} with no time in between; "
+                         "remove it, or give times (a repeat with a later time is a dwell) or a `dwell`")
+
+
+def _limits(doc, source, timed):
+    """The file's `limits:` (positive numbers under their names); untimed waypoints need the velocity and
+    acceleration limits to be timed from."""
     limits = doc.get("limits", {}) or {}
     if not isinstance(limits, dict):
         raise InputError(f"{source}: limits must be a mapping such as {{max_angular_velocity: 2.0, ...}}")
@@ -214,12 +245,10 @@ def parse_waypoints(doc, source="waypoints") -> Waypoints:
     if unknown:
         raise InputError(f"{source}: limits: unknown key {unknown[0]!r} (allowed: {', '.join(sorted(LIMIT_KEYS))})")
     lim = {k: _number(v, f"{source}: limits", k, positive=True) for k, v in limits.items()}
-    if t is None and not {"max_angular_velocity", "max_angular_acceleration"} <= set(lim):
+    if not timed and not {"max_angular_velocity", "max_angular_acceleration"} <= set(lim):
         raise InputError(f"{source}: waypoints have no times, so `limits` needs max_angular_velocity and "
                          "max_angular_acceleration (rad/s, rad/s²)")
-    rate = _number(doc["rate"], source, "rate", positive=True) if "rate" in doc else None
-    path = {PATH_KEYS[k]: np.radians(_number(doc[k], source, k, nonnegative=True)) for k in PATH_KEYS if k in doc}
-    return Waypoints(quats=q, times=t, dwell=dwell, limits=lim, rate=rate, labels=labels, path_options=path)
+    return lim
 
 
 def load_waypoints(path) -> Waypoints:
