@@ -27,10 +27,17 @@ EXIT_CLOSED_PIPE = 141
 
 
 def build_parser() -> argparse.ArgumentParser:
+    """The ``trajgen`` parser: a subcommand each, whose ``impl`` names the module that runs it."""
     p = argparse.ArgumentParser(prog="trajgen", description=__doc__.splitlines()[0])
     p.add_argument("--version", action="version", version=f"trajgen {_version()}")
     sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    for add in (_plan_parser, _verify_parser, _stream_parser, _compare_parser, _paper_parser, _demo_parser):
+        add(sub)
+    return p
 
+
+def _plan_parser(sub) -> None:
+    """``trajgen plan``: waypoints to samples at a control rate."""
     pl = sub.add_parser("plan", help="waypoints YAML -> trajectory CSV/NPZ at a control rate")
     pl.add_argument("waypoints", help="waypoints YAML file")
     pl.add_argument("--rate", type=float, default=None,
@@ -50,6 +57,9 @@ def build_parser() -> argparse.ArgumentParser:
     _model_arguments(pl, "plan for the wrist of this MuJoCo model (limits from --wrist)")
     pl.set_defaults(impl="trajgen.app.plan_command")
 
+
+def _verify_parser(sub) -> None:
+    """``trajgen verify``: trajectories through the MuJoCo wrist."""
     ve = sub.add_parser("verify", help="run trajectories through the MuJoCo wrist; exit 0 all pass, 1 any fails")
     ve.add_argument("trajectory", nargs="+", help="trajectory CSV or NPZ files")
     ve.add_argument("--wrist", default=None, help=f"wrist YAML (default: shipped {SHIPPED_WRIST})")
@@ -69,6 +79,9 @@ def build_parser() -> argparse.ArgumentParser:
     _model_arguments(ve, "simulate on this MuJoCo model with its own actuators (limits, thresholds from --wrist)")
     ve.set_defaults(impl="trajgen.app.verify_command")
 
+
+def _stream_parser(sub) -> None:
+    """``trajgen stream``: a trajectory, or live targets, to the servos."""
     st = sub.add_parser("stream", help="stream a trajectory to Dynamixel servos (or the emulator)")
     st.add_argument("trajectory", nargs="?", default=None,
                     help="trajectory CSV or NPZ (with or without joint columns); omit it with --follow")
@@ -102,6 +115,9 @@ def build_parser() -> argparse.ArgumentParser:
                              f"limits)")
     st.set_defaults(impl="trajgen.app.stream_command")
 
+
+def _compare_parser(sub) -> None:
+    """``trajgen compare``: five plans of the same waypoints on the wrist."""
     co = sub.add_parser("compare", help="plan waypoints five ways and compare them on the wrist")
     co.add_argument("waypoints", help="waypoints YAML file")
     co.add_argument("--rate", type=float, default=None,
@@ -115,16 +131,21 @@ def build_parser() -> argparse.ArgumentParser:
                     help="the bounded row's max_deviation (default: the file's max_deviation_deg, else 2)")
     co.set_defaults(impl="trajgen.app.compare_command")
 
+
+def _paper_parser(sub) -> None:
+    """``trajgen paper``: the paper's examples beside its published values."""
     pa = sub.add_parser("paper", help="recompute the paper's Examples 1 and 2 beside the published values")
     pa.add_argument("--figures", default=None, help="folder for the figures")
     pa.set_defaults(impl="trajgen.app.paper_examples")
 
+
+def _demo_parser(sub) -> None:
+    """``trajgen demo``: the whole job on the shipped defaults."""
     de = sub.add_parser("demo", help="the whole job on the shipped defaults, report in ./out/demo/")
     de.add_argument("--config", default=None, help="demo waypoints YAML (default: the shipped demo.yaml)")
     de.add_argument("--out", default="out/demo", help="output folder (default: out/demo in the current folder)")
     de.add_argument("--no-video", action="store_true", help="skip the wrist video")
     de.set_defaults(impl="trajgen.app.demo")
-    return p
 
 
 def _version() -> str:
