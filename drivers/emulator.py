@@ -336,69 +336,99 @@ class _Core:
         self.records.append(Record(now, name, dxl_id, address, bytes(data), length))
 
     def _handle(self, pkt: p2.Packet, now: float) -> None:
+        """One instruction packet from the host: record it, act on the control tables and reply as the
+        servos would; an unknown instruction (or one too short for its parameters) gets the instruction
+        error."""
         self.packets_received += 1
         self._last_rx = now
-        inst, par, name = pkt.instruction, pkt.params, pkt.name
-        bid = p2.BROADCAST_ID
-        if inst == p2.PING:
-            self._record(now, name, pkt.id, None)
-            targets = self.ids if pkt.id == bid else ([pkt.id] if pkt.id in self.servos else [])
-            out = b"".join(self._status(self.servos[i], 0, bytes(self.servos[i].table[0:2]) +
-                                        bytes([self.servos[i].table[6]])) for i in targets)
-            self._send(out, now)
-        elif inst == p2.READ and len(par) >= 4:
-            addr, length = par[0] | par[1] << 8, par[2] | par[3] << 8
-            self._record(now, name, pkt.id, addr, length=length)
+        handler = _HANDLERS.get(pkt.instruction)
+        if handler is None or not handler(self, pkt, now):
+            self._record(now, pkt.name, pkt.id, None, pkt.params)
             s = self.servos.get(pkt.id)
-            if s is not None:
-                self._send(self._read_reply(s, addr, length), now)
-        elif inst == p2.WRITE and len(par) >= 2:
-            addr, data = par[0] | par[1] << 8, par[2:]
-            targets = self.ids if pkt.id == bid else ([pkt.id] if pkt.id in self.servos else [])
-            for i in targets:
-                self._record(now, name, i, addr, data)
-                err = self._write_table(self.servos[i], addr, data, now)
-                if pkt.id != bid and self._replies(self.servos[i], False):
-                    self._send(self._status(self.servos[i], err), now)
-        elif inst in (p2.SYNC_READ, p2.FAST_SYNC_READ) and len(par) >= 4:
-            addr, length = par[0] | par[1] << 8, par[2] | par[3] << 8
-            listed = [i for i in par[4:] if i in self.servos]
-            for i in par[4:]:
-                self._record(now, name, i, addr, length=length)
-            if inst == p2.SYNC_READ:
-                self._send(b"".join(self._read_reply(self.servos[i], addr, length) for i in listed), now)
-            elif listed:
-                self._send(self._fast_reply(listed, addr, length), now)
-        elif inst == p2.SYNC_WRITE and len(par) >= 4:
-            addr, length = par[0] | par[1] << 8, par[2] | par[3] << 8
-            body = par[4:]
-            for k in range(0, len(body) - length, length + 1):
-                i, data = body[k], body[k + 1:k + 1 + length]
-                self._record(now, name, i, addr, data)
-                if i in self.servos:
-                    self._write_table(self.servos[i], addr, data, now)
-        elif inst == p2.BULK_READ:
-            out = []
-            for k in range(0, len(par) - 4, 5):
-                i, addr, length = par[k], par[k + 1] | par[k + 2] << 8, par[k + 3] | par[k + 4] << 8
-                self._record(now, name, i, addr, length=length)
-                if i in self.servos:
-                    out.append(self._read_reply(self.servos[i], addr, length))
-            self._send(b"".join(out), now)
-        elif inst == p2.BULK_WRITE:
-            k = 0
-            while k + 5 <= len(par):
-                i, addr, length = par[k], par[k + 1] | par[k + 2] << 8, par[k + 3] | par[k + 4] << 8
-                data = par[k + 5:k + 5 + length]
-                self._record(now, name, i, addr, data)
-                if i in self.servos:
-                    self._write_table(self.servos[i], addr, data, now)
-                k += 5 + length
-        else:
-            self._record(now, name, pkt.id, None, par)
-            s = self.servos.get(pkt.id)
-            if s is not None and pkt.id != bid:
+            if s is not None and pkt.id != p2.BROADCAST_ID:
                 self._send(self._status(s, p2.ERR_INSTRUCTION), now)
+
+    def _addressed(self, pkt: p2.Packet) -> list[int]:
+        """The servos a PING or WRITE reaches: all on the broadcast id, else the one with its id (if any)."""
+        return self.ids if pkt.id == p2.BROADCAST_ID else ([pkt.id] if pkt.id in self.servos else [])
+
+    def _on_ping(self, pkt: p2.Packet, now: float) -> bool:
+        self._record(now, pkt.name, pkt.id, None)
+        self._send(b"".join(self._status(self.servos[i], 0, bytes(self.servos[i].table[0:2])
+                                         + bytes([self.servos[i].table[6]])) for i in self._addressed(pkt)), now)
+        return True
+
+    def _on_read(self, pkt: p2.Packet, now: float) -> bool:
+        par = pkt.params
+        if len(par) < 4:
+            return False
+        addr, length = par[0] | par[1] << 8, par[2] | par[3] << 8
+        self._record(now, pkt.name, pkt.id, addr, length=length)
+        s = self.servos.get(pkt.id)
+        if s is not None:
+            self._send(self._read_reply(s, addr, length), now)
+        return True
+
+    def _on_write(self, pkt: p2.Packet, now: float) -> bool:
+        par = pkt.params
+        if len(par) < 2:
+            return False
+        addr, data = par[0] | par[1] << 8, par[2:]
+        for i in self._addressed(pkt):
+            self._record(now, pkt.name, i, addr, data)
+            err = self._write_table(self.servos[i], addr, data, now)
+            if pkt.id != p2.BROADCAST_ID and self._replies(self.servos[i], False):
+                self._send(self._status(self.servos[i], err), now)
+        return True
+
+    def _on_sync_read(self, pkt: p2.Packet, now: float) -> bool:
+        """SYNC READ (a status per servo) and FAST SYNC READ (one packet for all)."""
+        par = pkt.params
+        if len(par) < 4:
+            return False
+        addr, length = par[0] | par[1] << 8, par[2] | par[3] << 8
+        listed = [i for i in par[4:] if i in self.servos]
+        for i in par[4:]:
+            self._record(now, pkt.name, i, addr, length=length)
+        if pkt.instruction == p2.SYNC_READ:
+            self._send(b"".join(self._read_reply(self.servos[i], addr, length) for i in listed), now)
+        elif listed:
+            self._send(self._fast_reply(listed, addr, length), now)
+        return True
+
+    def _on_sync_write(self, pkt: p2.Packet, now: float) -> bool:
+        par = pkt.params
+        if len(par) < 4:
+            return False
+        addr, length = par[0] | par[1] << 8, par[2] | par[3] << 8
+        body = par[4:]
+        for k in range(0, len(body) - length, length + 1):
+            i, data = body[k], body[k + 1:k + 1 + length]
+            self._record(now, pkt.name, i, addr, data)
+            if i in self.servos:
+                self._write_table(self.servos[i], addr, data, now)
+        return True
+
+    def _on_bulk_read(self, pkt: p2.Packet, now: float) -> bool:
+        par, out = pkt.params, []
+        for k in range(0, len(par) - 4, 5):
+            i, addr, length = par[k], par[k + 1] | par[k + 2] << 8, par[k + 3] | par[k + 4] << 8
+            self._record(now, pkt.name, i, addr, length=length)
+            if i in self.servos:
+                out.append(self._read_reply(self.servos[i], addr, length))
+        self._send(b"".join(out), now)
+        return True
+
+    def _on_bulk_write(self, pkt: p2.Packet, now: float) -> bool:
+        par, k = pkt.params, 0
+        while k + 5 <= len(par):
+            i, addr, length = par[k], par[k + 1] | par[k + 2] << 8, par[k + 3] | par[k + 4] << 8
+            data = par[k + 5:k + 5 + length]
+            self._record(now, pkt.name, i, addr, data)
+            if i in self.servos:
+                self._write_table(self.servos[i], addr, data, now)
+            k += 5 + length
+        return True
 
     def _read_reply(self, s: _Servo, addr: int, length: int) -> bytes:
         if addr + length > X.SIZE:
@@ -463,6 +493,12 @@ class _Core:
                 self.first_goal_time = now
         return 0
 
+
+#: the handler of each instruction (:meth:`_Core._handle`); it returns False when the packet is too short
+_HANDLERS = {p2.PING: _Core._on_ping, p2.READ: _Core._on_read, p2.WRITE: _Core._on_write,
+             p2.SYNC_READ: _Core._on_sync_read, p2.FAST_SYNC_READ: _Core._on_sync_read,
+             p2.SYNC_WRITE: _Core._on_sync_write, p2.BULK_READ: _Core._on_bulk_read,
+             p2.BULK_WRITE: _Core._on_bulk_write}
 
 class Emulator:
     """Emulated X-series servos on a pty; use as a context manager or call :meth:`close`.
