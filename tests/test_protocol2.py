@@ -73,3 +73,37 @@ def test_status_packet_parses_error_and_bad_crc_is_dropped():
     parser = p2.PacketParser()
     assert parser.feed(good[:-1] + bytes([good[-1] ^ 1])) == []
     assert parser.crc_errors == 1
+
+
+def _exchange(emu, data, wait=0.05):
+    """Write raw bytes to the emulated servos' port and read what comes back within ``wait`` seconds."""
+    import os
+    import select
+    import time
+
+    fd = os.open(emu.port_name, os.O_RDWR | os.O_NOCTTY)
+    try:
+        os.write(fd, data)
+        out, end = b"", time.monotonic() + wait
+        while (left := end - time.monotonic()) > 0:
+            if select.select([fd], [], [], left)[0]:
+                out += os.read(fd, 4096)
+        return p2.parse(out)
+    finally:
+        os.close(fd)
+
+
+def test_the_emulated_servos_answer_what_they_cannot_do_with_the_instruction_error():
+    """A servo answers an instruction it does not implement, or one too short for its parameters, with a
+    status packet carrying the instruction error (e-manual, Protocol 2.0 status error 0x02); a broadcast
+    gets no answer; a well-formed read of the same servo still gets its data."""
+    from drivers.emulator import Emulator
+
+    with Emulator(ids=(1, 2)) as emu:
+        for inst, params in ((p2.REG_WRITE, b"\x74\x00\x00\x08"), (p2.READ, b"\x84\x00"), (p2.WRITE, b"\x40"),
+                             (p2.SYNC_READ, b"\x84\x00"), (p2.SYNC_WRITE, b"\x74")):
+            replies = _exchange(emu, p2.instruction_packet(2, inst, params))
+            assert [(r.id, r.instruction, r.error) for r in replies] == [(2, p2.STATUS, p2.ERR_INSTRUCTION)], inst
+            assert _exchange(emu, p2.instruction_packet(p2.BROADCAST_ID, inst, params)) == []
+        model = _exchange(emu, p2.instruction_packet(2, p2.READ, p2.u16(0) + p2.u16(2)))
+        assert [(r.id, r.error, len(r.params)) for r in model] == [(2, 0, 2)]
