@@ -14,6 +14,7 @@ Progress is drawn on stderr only when it is a terminal.
 from __future__ import annotations
 
 import csv
+import dataclasses
 import io
 import json
 import os
@@ -155,24 +156,10 @@ def one_line(path: Path, report) -> str:
 
 
 def run(args) -> int:
+    """The command: every option and output checked, then the simulations, then the outputs written."""
     require("mujoco", "trajgen verify")
     paths = [Path(p) for p in args.trajectory]
-    check_one_trajectory(args, len(paths))
-    if args.jobs is not None and args.jobs < 1:
-        raise InputError(f"--jobs must be at least 1, got {args.jobs}")
-    if args.ray is not None:
-        require("ray", "--ray")
-    json_paths = json_targets(args.json, paths)
-    summary_path = check_output(args.summary, ".csv", "summary")
-    plot_path = check_output(args.figure, ".png", "figure")
-    video_path = check_output(args.video, ".mp4", "video")
-    if plot_path is not None:
-        require("matplotlib", "--figure")
-    if video_path is not None:
-        require("imageio", "--video")
-    check_not_inputs([p for p in (*(json_paths or []), summary_path, plot_path, video_path) if p], paths)
-    check_display(args.viewer)
-    check_renderer(video_path)
+    outputs = _checked_outputs(args, paths)
     from trajgen.app.model_wrist import load_model, model_options
 
     options = model_options(args) or {}
@@ -180,41 +167,85 @@ def run(args) -> int:
     wrist = load_wrist(args.wrist)
     if options:
         options["model"] = load_model(options["model"])
-    if len(paths) == 1 and args.jobs is None and args.ray is None:
-        from sim.verify import verify
-
-        reports = [verify(trajectories[0], wrist, progress=True, **options)]
-    else:
-        from sim.verify_many import verify_many
-        from trajgen.io.progress import Progress
-
-        bar = Progress(len(paths), "verify")
-        try:
-            reports = verify_many(trajectories, wrist, threads=args.jobs, ray=args.ray,
-                                  names=[str(p) for p in paths], progress=bar.update, **options)
-        finally:
-            bar.close()
+    reports = _reports(args, paths, trajectories, wrist, options)
     if len(reports) == 1:
         print(summary(reports[0]))
     else:
         for path, report in zip(paths, reports, strict=True):
             print(one_line(path, report))
         print(f"verify: {sum(r.passed for r in reports)} of {len(reports)} passed")
-    if json_paths is not None:
-        make_folder(json_paths[0].parent, "JSON report folder")     # a folder given may not exist yet
-        for path, report in zip(json_paths, reports, strict=True):
+    _write_outputs(outputs, paths, reports)
+    _show(args, outputs, reports[0], wrist, options.get("model"))
+    return 0 if all(r.passed for r in reports) else 1
+
+
+@dataclasses.dataclass(frozen=True)
+class _Outputs:
+    """The output paths the options name (None where not given), checked before any work."""
+
+    json: list[Path] | None
+    summary: Path | None
+    figure: Path | None
+    video: Path | None
+
+
+def _checked_outputs(args, paths) -> _Outputs:
+    """Every option checked (counts, extras it needs, a display, a renderer) and every output path checked
+    writable, not one of the inputs: bad input writes nothing."""
+    check_one_trajectory(args, len(paths))
+    if args.jobs is not None and args.jobs < 1:
+        raise InputError(f"--jobs must be at least 1, got {args.jobs}")
+    if args.ray is not None:
+        require("ray", "--ray")
+    out = _Outputs(json_targets(args.json, paths), check_output(args.summary, ".csv", "summary"),
+                   check_output(args.figure, ".png", "figure"), check_output(args.video, ".mp4", "video"))
+    if out.figure is not None:
+        require("matplotlib", "--figure")
+    if out.video is not None:
+        require("imageio", "--video")
+    check_not_inputs([p for p in (*(out.json or []), out.summary, out.figure, out.video) if p], paths)
+    check_display(args.viewer)
+    check_renderer(out.video)
+    return out
+
+
+def _reports(args, paths, trajectories, wrist, options):
+    """One trajectory through :func:`sim.verify`; several (or with ``--jobs`` or ``--ray``) through
+    :func:`sim.verify_many`, with a progress bar."""
+    if len(paths) == 1 and args.jobs is None and args.ray is None:
+        from sim.verify import verify
+
+        return [verify(trajectories[0], wrist, progress=True, **options)]
+    from sim.verify_many import verify_many
+    from trajgen.io.progress import Progress
+
+    bar = Progress(len(paths), "verify")
+    try:
+        return verify_many(trajectories, wrist, threads=args.jobs, ray=args.ray, names=[str(p) for p in paths],
+                           progress=bar.update, **options)
+    finally:
+        bar.close()
+
+
+def _write_outputs(outputs: _Outputs, paths, reports) -> None:
+    """The JSON reports and the summary, each written atomically."""
+    if outputs.json is not None:
+        make_folder(outputs.json[0].parent, "JSON report folder")     # a folder given may not exist yet
+        for path, report in zip(outputs.json, reports, strict=True):
             write_atomic(path, json.dumps(report.to_json(), indent=2) + "\n")
-    if summary_path is not None:
-        write_atomic(summary_path, summary_rows(paths, reports))
-    report = reports[0]
-    if plot_path is not None:
+    if outputs.summary is not None:
+        write_atomic(outputs.summary, summary_rows(paths, reports))
+
+
+def _show(args, outputs: _Outputs, report, wrist, model) -> None:
+    """The figure, the video and the viewer of the (first) trajectory's report."""
+    if outputs.figure is not None:
         from sim.render import plot_tracking
 
-        plot_tracking(report, plot_path)
-    if video_path is not None:
+        plot_tracking(report, outputs.figure)
+    if outputs.video is not None:
         from sim.render import render_video
 
-        render_video(report, wrist, video_path, model=options.get("model"))
+        render_video(report, wrist, outputs.video, model=model)
     if args.viewer:
-        replay_in_viewer(report, wrist, options.get("model"))
-    return 0 if all(r.passed for r in reports) else 1
+        replay_in_viewer(report, wrist, model)
