@@ -27,15 +27,23 @@ stops the servos safely, then the demo stops). MuJoCo and the Dynamixel SDK are 
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import io
 import json
 import time
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from trajgen.errors import InputError
 from trajgen.extras import require_all
+
+if TYPE_CHECKING:  # annotations only: the layers are imported inside the functions that use them
+    from drivers.config import ServoConfig
+    from trajgen import Trajectory
+    from trajgen.robot import Wrist
+    from trajgen.waypoints.waypoint_file import Waypoints
 
 DEFAULT_RATE_HZ = 500.0
 VIDEO_FPS = 25
@@ -142,6 +150,115 @@ def method_metrics(result, wrist, limits) -> dict:
 
 
 # ------------------------------------------------------------------------------------------------ stages
+@dataclasses.dataclass(frozen=True)
+class DemoInputs:
+    """What the demo runs on, validated: the output folder, the waypoint file and its waypoints, the shipped
+    wrist and servos, and the sample rate."""
+
+    out: Path
+    config: Path
+    wp: Waypoints
+    wrist: Wrist
+    cfg: ServoConfig
+    rate: float
+
+
+@dataclasses.dataclass(frozen=True)
+class DemoPlan:
+    """The trajectory that is sent with its checks, and the timed variant: its waypoints, document and plan."""
+
+    traj: Trajectory
+    knots: np.ndarray
+    timed_quats: np.ndarray
+    timed_times: np.ndarray
+    timed_labels: list[str]
+    timed_doc: dict
+    timed_traj: Trajectory
+    checks: dict
+
+
+def demo_inputs(args) -> DemoInputs:
+    """The output folder, the waypoints (``--config``, else the shipped ``demo.yaml``), the shipped wrist and
+    servos, checked against each other; nothing is written."""
+    from drivers.config import check_joint_names, load_servos
+    from trajgen.io import check_folder, config_path
+    from trajgen.robot.wrist import load_wrist
+    from trajgen.waypoints import waypoint_file as wpmod
+
+    out = check_folder(args.out, "output folder")
+    config = Path(args.config) if args.config is not None else config_path("demo.yaml")
+    wp = wpmod.load_waypoints(config)
+    wrist = load_wrist()
+    cfg = load_servos(config_path("servos.yaml"))
+    check_joint_names(cfg, wrist.joint_names)
+    rate = wp.rate if wp.rate is not None else DEFAULT_RATE_HZ
+    return DemoInputs(out, config, wp, wrist, cfg, rate)
+
+
+def timed_variant_waypoints(wp, knots, rate, wrist):
+    """(quats, times, labels) of the timed variant: the planned waypoint times without the hold, stretched
+    uniformly until the limits hold."""
+    from trajgen.planning.timed_waypoints import stretch_to_limits, without_holds
+
+    points, ptimes, labels = planned_waypoints(wp, knots)
+    tq, tt, tl = without_holds(points, ptimes, labels)
+    tt, _ = stretch_to_limits(tq, tt, rate=rate, wrist=wrist, max_angular_velocity=wp.limits.get("max_angular_velocity"),
+                              max_angular_acceleration=wp.limits.get("max_angular_acceleration"),
+                              max_angular_jerk=wp.limits.get("max_angular_jerk"))
+    return tq, tt, tl
+
+
+def demo_plan(inputs: DemoInputs) -> DemoPlan:
+    """The waypoints planned at the rate, the plan's checks, and the timed variant planned through the timed
+    path of the same schema; nothing is written."""
+    from trajgen.waypoints import waypoint_file as wpmod
+
+    wp, wrist, rate = inputs.wp, inputs.wrist, inputs.rate
+    traj = wp.plan(rate=rate, wrist=wrist)
+    knots = np.asarray(traj.info["waypoint_times"], float)
+    tq, tt, tl = timed_variant_waypoints(wp, knots, rate, wrist)
+    # the file written from the timed variant (times to the microsecond, within the stretch's margin) is what
+    # gets planned
+    timed_doc = timed_document(tq, tt, tl, rate, wp.limits)
+    timed_traj = wpmod.parse_waypoints(timed_doc, "demo_timed").plan(wrist=wrist)
+    return DemoPlan(traj, knots, tq, tt, tl, timed_doc, timed_traj, plan_checks(traj, wp, wrist))
+
+
+def write_plan_files(inputs: DemoInputs, plan: DemoPlan) -> None:
+    """trajectory.csv, trajectory_timed.csv, demo_timed.yaml and plan.json."""
+    import yaml
+
+    from trajgen.io import write_atomic
+
+    out, wp, traj = inputs.out, inputs.wp, plan.traj
+    traj.save(out / "trajectory.csv")
+    plan.timed_traj.save(out / "trajectory_timed.csv")
+    write_atomic(out / "demo_timed.yaml", "# timed variant of the demo waypoints (trajgen demo)\n"
+                 + yaml.safe_dump(plan.timed_doc, sort_keys=False, width=140))
+    write_atomic(out / "plan.json", json.dumps({
+        "config": str(inputs.config), "waypoints": len(wp.quats), "dwell": {str(k): v for k, v in wp.dwell.items()},
+        "rate": inputs.rate, "samples": len(traj), "duration": traj.duration,
+        "waypoint_times": plan.knots.tolist(), "timing": traj.info.get("timing"), "checks": plan.checks,
+        "timed_variant": {"waypoint_times": plan.timed_times.tolist(), "duration": plan.timed_traj.duration},
+    }, indent=2, default=float) + "\n")
+
+
+def verification(inputs: DemoInputs, plan: DemoPlan):
+    """Both trajectories simulated in MuJoCo → verification.json, tracking.png, verification_timed.json;
+    returns (the sent trajectory's report, the timed variant's)."""
+    from sim.render import plot_tracking
+    from sim.verify import verify
+    from trajgen.io import write_atomic
+
+    out = inputs.out
+    rep = verify(plan.traj, inputs.wrist)
+    write_atomic(out / "verification.json", json.dumps(rep.to_json(), indent=2, default=float) + "\n")
+    plot_tracking(rep, out / "tracking.png")
+    rep_timed = verify(plan.timed_traj, inputs.wrist)
+    write_atomic(out / "verification_timed.json", json.dumps(rep_timed.to_json(), indent=2, default=float) + "\n")
+    return rep, rep_timed
+
+
 def stream_emulated(traj, cfg, wrist, out: Path):
     """Stream the trajectory to emulated servos exactly as ``trajgen stream --emulate`` does (same checks,
     bus, streamer, SDK), at the trajectory's own rate; returns the report dict."""
@@ -189,36 +306,39 @@ def stream_emulated(traj, cfg, wrist, out: Path):
     return data
 
 
-def render(report, wrist, out: Path) -> tuple[str | None, str | None, str | None]:
-    """wrist.mp4 and a poster frame; returns (video name, poster name, why not) — never raises for GL."""
-    from sim.render import gl_available, render_video
+def stream_report(inputs: DemoInputs, traj) -> dict:
+    """The emulated stream (:func:`stream_emulated`) and its figure ``stream.png``; returns the stream report."""
+    from trajgen.app.figures import stream_figure
 
-    ok, why = gl_available()
-    if not ok:
-        return None, None, why
+    stream = stream_emulated(traj, inputs.cfg, inputs.wrist, inputs.out)
     try:
-        render_video(report, wrist, out / "wrist.mp4", fps=VIDEO_FPS, width=480, height=360)
-    except (ValueError, OSError, RuntimeError) as exc:
-        return None, None, f"rendering failed: {exc}"
-    poster = None
-    try:
-        import imageio.v2 as imageio
+        stream_figure(inputs.out / "stream.png", inputs.out / "stream_log.csv")
+    except (OSError, ValueError):  # the report says the figure is not available; the stream stands
+        pass
+    return stream
 
-        from trajgen.io import write_atomic
 
-        reader = imageio.get_reader(out / "wrist.mp4")
-        try:
-            n = reader.count_frames()
-            frame = reader.get_data(max(0, int(n * 0.45)))
-        finally:
-            reader.close()
-        buf = io.BytesIO()
-        imageio.imwrite(buf, frame, format="png")
-        write_atomic(out / "wrist_poster.png", buf.getvalue())
-        poster = "wrist_poster.png"
-    except (OSError, ValueError, RuntimeError):  # the video stands without its poster frame
-        poster = None
-    return "wrist.mp4", poster, None
+def method_comparison(inputs: DemoInputs):
+    """The methods planned and simulated on the same waypoint times → comparison.json (each row with its
+    :func:`method_metrics`) and profiles.png; returns (comparison, metrics, tool limits or None)."""
+    from sim.compare import compare
+    from trajgen.app.figures import profile_figure
+    from trajgen.io import write_atomic
+
+    wp, wrist, out = inputs.wp, inputs.wrist, inputs.out
+    with contextlib.redirect_stdout(io.StringIO()):
+        result = compare(wp.quats, wp.times, wrist=wrist, **wp.planner_options(inputs.rate))
+    lim = (wp.limits.get("max_angular_velocity"), wp.limits.get("max_angular_acceleration"))
+    lim = lim if None not in lim else None
+    metrics = method_metrics(result, wrist, lim)
+    comparison = result.to_json()
+    for row in comparison["methods"]:
+        row["metrics"] = metrics.get(row["method"])
+    write_atomic(out / "comparison.json", json.dumps(comparison, indent=2, default=float) + "\n")
+    profile_figure(out / "profiles.png", result.trajectories, limits=lim, knots=result.waypoint_times,
+                   title="The demo waypoints planned five ways (four on the same times, bounded on its own): "
+                         "commanded tool speed and acceleration")
+    return comparison, metrics, lim
 
 
 def demo_sphere(out: Path, traj, spline, wp_points, labels):
@@ -254,175 +374,43 @@ def paper_figures(out: Path) -> dict:
     return {"table1_max_diff": worst, "tolerance": pe.TOLERANCE, "c2_example2_failure": failure, "files": files}
 
 
-# ------------------------------------------------------------------------------------------------ run
-def run(args) -> int:
-    require_all(("mujoco", "dynamixel_sdk", "matplotlib"), "trajgen demo")
-    from drivers.config import check_joint_names, load_servos
-    from trajgen.io import check_folder, config_path, make_folder, write_atomic
-    from trajgen.planning.timed_waypoints import stretch_to_limits, without_holds
-    from trajgen.robot.wrist import load_wrist
-    from trajgen.waypoints import waypoint_file as wpmod
+def render(report, wrist, out: Path) -> tuple[str | None, str | None, str | None]:
+    """wrist.mp4 and a poster frame; returns (video name, poster name, why not) — never raises for GL."""
+    from sim.render import gl_available, render_video
 
-    wall0 = time.perf_counter()
-    stage_times = {}
-
-    # ---- validate everything and plan before writing anything
-    out = check_folder(args.out, "output folder")
-    config = Path(args.config) if args.config is not None else config_path("demo.yaml")
-    wp = wpmod.load_waypoints(config)
-    wrist = load_wrist()
-    cfg = load_servos(config_path("servos.yaml"))
-    check_joint_names(cfg, wrist.joint_names)
-    rate = wp.rate if wp.rate is not None else DEFAULT_RATE_HZ
-    t0 = time.perf_counter()
-    traj = wp.plan(rate=rate, wrist=wrist)
-    knots = np.asarray(traj.info["waypoint_times"], float)
-    points, ptimes, labels = planned_waypoints(wp, knots)
-    # the timed variant: the planned waypoint times without the hold, stretched until the limits hold; the
-    # file written from them (times to the microsecond, within the stretch's margin) is what gets planned
-    tq, tt, tl = without_holds(points, ptimes, labels)
-    tt, _ = stretch_to_limits(tq, tt, rate=rate, wrist=wrist, max_angular_velocity=wp.limits.get("max_angular_velocity"),
-                              max_angular_acceleration=wp.limits.get("max_angular_acceleration"),
-                              max_angular_jerk=wp.limits.get("max_angular_jerk"))
-    timed_doc = timed_document(tq, tt, tl, rate, wp.limits)
-    timed_traj = wpmod.parse_waypoints(timed_doc, "demo_timed").plan(wrist=wrist)
-    checks_plan = plan_checks(traj, wp, wrist)
-    stage_times["plan"] = time.perf_counter() - t0
-
-    make_folder(out)
-    import yaml
-
-    traj.save(out / "trajectory.csv")
-    timed_traj.save(out / "trajectory_timed.csv")
-    write_atomic(out / "demo_timed.yaml", "# timed variant of the demo waypoints (trajgen demo)\n"
-                 + yaml.safe_dump(timed_doc, sort_keys=False, width=140))
-    write_atomic(out / "plan.json", json.dumps({
-        "config": str(config), "waypoints": len(wp.quats), "dwell": {str(k): v for k, v in wp.dwell.items()},
-        "rate": rate, "samples": len(traj), "duration": traj.duration,
-        "waypoint_times": knots.tolist(), "timing": traj.info.get("timing"), "checks": checks_plan,
-        "timed_variant": {"waypoint_times": tt.tolist(), "duration": timed_traj.duration},
-    }, indent=2, default=float) + "\n")
-
-    # ---- MuJoCo verification
-    from sim.render import plot_tracking
-    from sim.verify import verify
-
-    t0 = time.perf_counter()
-    rep = verify(traj, wrist)
-    write_atomic(out / "verification.json", json.dumps(rep.to_json(), indent=2, default=float) + "\n")
-    plot_tracking(rep, out / "tracking.png")
-    rep_timed = verify(timed_traj, wrist)
-    write_atomic(out / "verification_timed.json", json.dumps(rep_timed.to_json(), indent=2, default=float) + "\n")
-    stage_times["verify"] = time.perf_counter() - t0
-
-    # ---- stream to emulated servos
-    t0 = time.perf_counter()
-    stream = stream_emulated(traj, cfg, wrist, out)
-    from trajgen.app.figures import profile_figure, stream_figure
-
+    ok, why = gl_available()
+    if not ok:
+        return None, None, why
     try:
-        stream_figure(out / "stream.png", out / "stream_log.csv")
-    except (OSError, ValueError):
-        pass
-    stage_times["stream"] = time.perf_counter() - t0
+        render_video(report, wrist, out / "wrist.mp4", fps=VIDEO_FPS, width=480, height=360)
+    except (ValueError, OSError, RuntimeError) as exc:
+        return None, None, f"rendering failed: {exc}"
+    poster = None
+    try:
+        import imageio.v2 as imageio
 
-    # ---- compare the methods on the same waypoint times
-    from sim.compare import compare
+        from trajgen.io import write_atomic
 
-    t0 = time.perf_counter()
-    with contextlib.redirect_stdout(io.StringIO()):
-        result = compare(wp.quats, wp.times, wrist=wrist, **wp.planner_options(rate))
-    lim = (wp.limits.get("max_angular_velocity"), wp.limits.get("max_angular_acceleration"))
-    lim = lim if None not in lim else None
-    metrics = method_metrics(result, wrist, lim)
-    comparison = result.to_json()
-    for row in comparison["methods"]:
-        row["metrics"] = metrics.get(row["method"])
-    write_atomic(out / "comparison.json", json.dumps(comparison, indent=2, default=float) + "\n")
-    profile_figure(out / "profiles.png", result.trajectories, limits=lim, knots=result.waypoint_times,
-                   title="The demo waypoints planned five ways (four on the same times, bounded on its own): "
-                         "commanded tool speed and acceleration")
-    stage_times["compare"] = time.perf_counter() - t0
-
-    # ---- figures, video, report
-    t0 = time.perf_counter()
-    demo_sphere(out, traj, traj.spline.spline, tq, tl)
-    paper = paper_figures(out)
-    stage_times["figures"] = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    if args.no_video:
-        video, poster, why = None, None, "skipped (--no-video)"
-    else:
-        video, poster, why = render(rep, wrist, out)
-    stage_times["video"] = time.perf_counter() - t0
-
-    rows = {r["method"]: r for r in comparison["methods"]}
-    checks = [
-        ("plan", checks_plan["passed"], "; ".join(checks_plan["reasons"]) or
-         f"peak |ω| {checks_plan['peak_angular_velocity']:.3f} rad/s, |α| "
-         f"{checks_plan['peak_angular_acceleration']:.3f} rad/s², "
-         f"{joint_limits_phrase(checks_plan, wrist.joint_names)}, rest to rest"),
-        ("simulate", bool(rep.passed), "; ".join(rep.reasons) or
-         f"max error {rep.peak_orientation_error_deg:.3f}° (RMS {rep.rms_orientation_error_deg:.3f}°), "
-         f"peak torque {rep.peak_torque_overall:.3f} N·m"),
-        ("timed", bool(rep_timed.passed), "; ".join(rep_timed.reasons) or
-         f"timed variant ({len(tt)} waypoints, {timed_traj.duration:.2f} s): simulated max error "
-         f"{rep_timed.peak_orientation_error_deg:.3f}°, peak |ω| {np.linalg.norm(timed_traj.omega, axis=1).max():.3f} rad/s"),
-        ("stream", stream["stop_reason"] is None and stream["following_ok"], stream["stop_reason"] or
-         (None if stream["following_ok"] else f"the emulated servos did not follow: RMS read-back error "
-          f"{np.degrees(stream['rms_tracking_error'] or np.nan):.2f}° > {np.degrees(stream['following_bound']):.2f}°") or
-         f"{stream['samples_sent']}/{stream['samples_total']} goals at {stream['achieved_rate']:.1f} Hz, "
-         f"{stream['late_cycles']} late, {stream['skipped_cycles']} skipped"
-         + (f" (attempt {stream['attempts']}: the first stopped on a host overrun)" if stream["attempts"] > 1 else "")),
-        ("compare", bool(rows.get("hermite5", {}).get("passed")), "hermite5 " +
-         ("passes" if rows.get("hermite5", {}).get("passed") else "fails") + " on the simulated wrist"),
-        ("bounded", bool(rows.get("bounded", {}).get("passed")), bounded_summary(rows.get("bounded", {}), traj)),
-    ]
-    passed = all(ok for _, ok, _ in checks)
-    total = time.perf_counter() - wall0
-    ctx = dict(args=args, wp=wp, traj=traj, rep=rep, stream=stream, comparison=comparison, metrics=metrics,
-               checks=checks, checks_plan=checks_plan, passed=passed, video=video, poster=poster, why=why,
-               paper=paper, rep_timed=rep_timed, timed_traj=timed_traj, stage_times=stage_times, total_time=total, lim=lim, timed_times=tt, rate=rate, out=out, cfg=cfg,
-               wrist=wrist, config=config)
-    write_demo_report(ctx)
-    print(summary(ctx))
-    return 0 if passed else 1
+        reader = imageio.get_reader(out / "wrist.mp4")
+        try:
+            n = reader.count_frames()
+            frame = reader.get_data(max(0, int(n * 0.45)))
+        finally:
+            reader.close()
+        buf = io.BytesIO()
+        imageio.imwrite(buf, frame, format="png")
+        write_atomic(out / "wrist_poster.png", buf.getvalue())
+        poster = "wrist_poster.png"
+    except (OSError, ValueError, RuntimeError):  # the video stands without its poster frame
+        poster = None
+    return "wrist.mp4", poster, None
 
 
-def bounded_summary(row, traj) -> str:
-    """One line on the bounded variant: its bound, the deviation it used, its duration against the sent plan's."""
-    if row.get("status") != "ok":
-        return row.get("status", "not run")
-    verdict = "passes" if row["passed"] else "fails: " + "; ".join(row.get("reasons") or [])[:120]
-    return (f"max_deviation {np.degrees(row['limits']['max_deviation']):g}°: within it of the geodesic polygon, "
-            f"{np.degrees(row['peak_deviation']):.3g}° used at most, {row['duration']:.2f} s against hermite5's "
-            f"{traj.duration:.2f} s; {verdict} on the simulated wrist")
-
-
-def summary(c) -> str:
-    wp, traj, s = c["wp"], c["traj"], c["stream"]
-    timing = traj.info.get("timing") or {}
-    lines = [f"trajgen demo: {c['config']} — {len(wp.quats)} waypoints, {len(wp.dwell)} dwell(s), "
-             + (f"timed from limits: {traj.duration:.2f} s ({timing.get('ratio_to_lower_bound', float('nan')):.2f}× "
-                f"the trapezoid bound)" if wp.times is None else f"timed: {traj.duration:.2f} s")
-             + f", {len(traj)} samples at {c['rate']:g} Hz"]
-    for name, ok, detail in c["checks"]:
-        lines.append(f"  {name:<9} {'PASS' if ok else 'FAIL'}  {detail}")
-    others = []
-    for r in c["comparison"]["methods"]:
-        if r["method"] == "hermite5":
-            continue
-        st = ("pass" if r["passed"] else "FAIL") if r["status"] == "ok" else r["status"].split(":")[0]
-        others.append(f"{r['method']} {st}")
-    lines.append(f"  methods   {', '.join(others)} (details in comparison.json)")
-    lines.append(f"  stream    read-back error RMS {np.degrees(s['rms_tracking_error'] or 0):.2f}°, max "
-                 f"{np.degrees(s['peak_tracking_error'] or 0):.2f}° (emulated servo lag), "
-                 f"{s['velocity_clamps']} velocity clamps")
-    lines.append("  video     " + (c["video"] if c["video"] else f"none — {c['why']}"))
-    lines.append(f"  report    {c['out'] / 'report.html'}")
-    lines.append(f"trajgen demo: {'PASS' if c['passed'] else 'FAIL'} "
-                 f"({sum(ok for _, ok, _ in c['checks'])}/{len(c['checks'])} checks) in {c['total_time']:.0f} s")
-    return "\n".join(lines)
+def wrist_video(rep, inputs: DemoInputs, skip: bool) -> tuple[str | None, str | None, str | None]:
+    """(video name, poster name, why not) of :func:`render`, or none of them when ``skip`` (``--no-video``)."""
+    if skip:
+        return None, None, "skipped (--no-video)"
+    return render(rep, inputs.wrist, inputs.out)
 
 
 # ------------------------------------------------------------------------------------------------ prose
@@ -490,31 +478,100 @@ def paper_phrase(p: dict) -> str:
     return f"{table}. {example2}."
 
 
-def write_demo_report(c) -> None:
-    from trajgen.app.report import esc, figure, table, verdict, video, write_report
+# ------------------------------------------------------------------------------------------------ checks
+def bounded_summary(row, traj) -> str:
+    """One line on the bounded variant: its bound, the deviation it used, its duration against the sent plan's."""
+    if row.get("status") != "ok":
+        return row.get("status", "not run")
+    verdict = "passes" if row["passed"] else "fails: " + "; ".join(row.get("reasons") or [])[:120]
+    return (f"max_deviation {np.degrees(row['limits']['max_deviation']):g}°: within it of the geodesic polygon, "
+            f"{np.degrees(row['peak_deviation']):.3g}° used at most, {row['duration']:.2f} s against hermite5's "
+            f"{traj.duration:.2f} s; {verdict} on the simulated wrist")
 
-    out, wp, traj, rep, s = c["out"], c["wp"], c["traj"], c["rep"], c["stream"]
-    m = c["metrics"]
-    rows = {r["method"]: r for r in c["comparison"]["methods"]}
-    rs = m.get("rotation_spline", {})
-    sl = m.get("slerp", {})
+
+def stream_check_detail(stream: dict) -> str:
+    """The stream check's detail: why the stream stopped, that the servos did not follow, or what was sent."""
+    if stream["stop_reason"]:
+        return stream["stop_reason"]
+    if not stream["following_ok"]:
+        return (f"the emulated servos did not follow: RMS read-back error "
+                f"{np.degrees(stream['rms_tracking_error'] or np.nan):.2f}° > "
+                f"{np.degrees(stream['following_bound']):.2f}°")
+    retried = f" (attempt {stream['attempts']}: the first stopped on a host overrun)" if stream["attempts"] > 1 else ""
+    return (f"{stream['samples_sent']}/{stream['samples_total']} goals at {stream['achieved_rate']:.1f} Hz, "
+            f"{stream['late_cycles']} late, {stream['skipped_cycles']} skipped" + retried)
+
+
+def demo_checks(inputs: DemoInputs, plan: DemoPlan, rep, rep_timed, stream: dict, comparison: dict) -> list:
+    """The demo's checks, in order, as (name, passed, detail): plan, simulate, timed, stream, compare, bounded."""
+    checks_plan, timed_traj = plan.checks, plan.timed_traj
+    rows = {r["method"]: r for r in comparison["methods"]}
+    return [
+        ("plan", checks_plan["passed"], "; ".join(checks_plan["reasons"]) or
+         f"peak |ω| {checks_plan['peak_angular_velocity']:.3f} rad/s, |α| "
+         f"{checks_plan['peak_angular_acceleration']:.3f} rad/s², "
+         f"{joint_limits_phrase(checks_plan, inputs.wrist.joint_names)}, rest to rest"),
+        ("simulate", bool(rep.passed), "; ".join(rep.reasons) or
+         f"max error {rep.peak_orientation_error_deg:.3f}° (RMS {rep.rms_orientation_error_deg:.3f}°), "
+         f"peak torque {rep.peak_torque_overall:.3f} N·m"),
+        ("timed", bool(rep_timed.passed), "; ".join(rep_timed.reasons) or
+         f"timed variant ({len(plan.timed_times)} waypoints, {timed_traj.duration:.2f} s): simulated max error "
+         f"{rep_timed.peak_orientation_error_deg:.3f}°, peak |ω| {np.linalg.norm(timed_traj.omega, axis=1).max():.3f} rad/s"),
+        ("stream", stream["stop_reason"] is None and stream["following_ok"], stream_check_detail(stream)),
+        ("compare", bool(rows.get("hermite5", {}).get("passed")), "hermite5 " +
+         ("passes" if rows.get("hermite5", {}).get("passed") else "fails") + " on the simulated wrist"),
+        ("bounded", bool(rows.get("bounded", {}).get("passed")), bounded_summary(rows.get("bounded", {}), plan.traj)),
+    ]
+
+
+def summary(c) -> str:
+    wp, traj, s = c["wp"], c["traj"], c["stream"]
     timing = traj.info.get("timing") or {}
+    lines = [f"trajgen demo: {c['config']} — {len(wp.quats)} waypoints, {len(wp.dwell)} dwell(s), "
+             + (f"timed from limits: {traj.duration:.2f} s ({timing.get('ratio_to_lower_bound', float('nan')):.2f}× "
+                f"the trapezoid bound)" if wp.times is None else f"timed: {traj.duration:.2f} s")
+             + f", {len(traj)} samples at {c['rate']:g} Hz"]
+    for name, ok, detail in c["checks"]:
+        lines.append(f"  {name:<9} {'PASS' if ok else 'FAIL'}  {detail}")
+    others = []
+    for r in c["comparison"]["methods"]:
+        if r["method"] == "hermite5":
+            continue
+        st = ("pass" if r["passed"] else "FAIL") if r["status"] == "ok" else r["status"].split(":")[0]
+        others.append(f"{r['method']} {st}")
+    lines.append(f"  methods   {', '.join(others)} (details in comparison.json)")
+    lines.append(f"  stream    read-back error RMS {np.degrees(s['rms_tracking_error'] or 0):.2f}°, max "
+                 f"{np.degrees(s['peak_tracking_error'] or 0):.2f}° (emulated servo lag), "
+                 f"{s['velocity_clamps']} velocity clamps")
+    lines.append("  video     " + (c["video"] if c["video"] else f"none — {c['why']}"))
+    lines.append(f"  report    {c['out'] / 'report.html'}")
+    lines.append(f"trajgen demo: {'PASS' if c['passed'] else 'FAIL'} "
+                 f"({sum(ok for _, ok, _ in c['checks'])}/{len(c['checks'])} checks) in {c['total_time']:.0f} s")
+    return "\n".join(lines)
 
-    def mrow(name):
-        r = rows.get(name, {})
-        mm = m.get(name, {})
-        if r.get("status") != "ok":
-            return [name, "—", "—", "—", "—", "—", "—", "—", "—", verdict(False, (r.get("status") or "not run").split(":")[0]),
-                    r.get("status", "")[:220]]
-        return [name, f"{mm['peak_angular_velocity']:.3f}", f"{mm['peak_angular_acceleration']:.3g}",
-                f"{mm['start_angular_velocity']:.3f}", f"{mm['peak_angular_acceleration_step']:.3g}",
-                f"{mm.get('peak_joint_velocity', float('nan')):.3f}",
-                "yes" if mm.get("joint_limits_respected") and mm.get("tool_limits_respected", True) else "no",
-                f"{r['peak_orientation_error_deg']:.3f}", f"{r['peak_torque']:.3f}", verdict(bool(r["passed"])),
-                "; ".join(r.get("reasons") or [])[:220]]
 
-    why_html = []
-    why_html.append(
+# ------------------------------------------------------------------------------------------------ report
+def method_rows(c) -> dict:
+    """The comparison's rows by method name."""
+    return {r["method"]: r for r in c["comparison"]["methods"]}
+
+
+def report_header(c) -> str:
+    """The verdict line above the sections: the checks' outcome, the inputs, the motion, the demo's run time."""
+    from trajgen.app.report import esc, verdict
+
+    traj = c["traj"]
+    return (f"<p>{verdict(c['passed'], 'ALL CHECKS PASS' if c['passed'] else 'A CHECK FAILED')} &nbsp; "
+            f"waypoints <code>{esc(c['config'])}</code> · shipped wrist <code>{esc(c['wrist'].source)}</code> · "
+            f"{len(traj)} samples at {c['rate']:g} Hz · {traj.duration:.2f} s of motion · demo ran in "
+            f"{c['total_time']:.0f} s</p>")
+
+
+def sent_trajectory_paragraph(c) -> str:
+    """The sent trajectory's continuity, rest to rest, peaks against the limits and duration against the bound."""
+    wp, traj = c["wp"], c["traj"]
+    timing = traj.info.get("timing") or {}
+    return (
         f"<p>The trajectory sent (trajgen's <b>hermite5</b> plan) is a C² quintic spherical spline: ω and α are "
         f"continuous, so the servos never see an acceleration step (largest change of α between two {c['rate']:g} Hz "
         f"samples {c['checks_plan']['peak_angular_acceleration_step']:.3g} rad/s²). {rest_phrase(c['checks_plan'])}, "
@@ -525,55 +582,95 @@ def write_demo_report(c) -> None:
         f"rad/s², {joint_limits_phrase(c['checks_plan'], c['wrist'].joint_names)} — and the whole "
         f"{traj.duration:.2f} s motion takes {timing.get('ratio_to_lower_bound', float('nan')):.2f}× the trapezoid "
         "lower bound.</p>")
-    why_html.append(
-        f"<p>In MuJoCo {tracking_phrase(rep)}, with peak "
-        f"torque {rep.peak_torque_overall:.3f} N·m of {rep.limits['max_torque']:g} N·m, staying "
-        f"{rep.least_singularity_distance_deg:.1f}° from the pitch singularity. On the emulated servo bus it ran "
-        f"{stream_phrase(s)}.</p>")
-    alt = []
-    if sl:
-        alt.append(f"Slerp is only C⁰ in velocity: each waypoint is a velocity jump (peak sampled |α| "
-                   f"{sl['peak_angular_acceleration']:.3g} rad/s²), and in simulation it "
-                   + ("passes" if rows['slerp'].get('passed') else "fails: " + "; ".join(rows['slerp'].get('reasons') or [])[:160]))
-    if rs:
-        broken = []
-        if c["lim"] and rs["peak_angular_velocity"] > c["lim"][0] * (1 + 1e-3):
-            broken.append(f"|ω| {rs['peak_angular_velocity']:.3f} of {c['lim'][0]:g} rad/s")
-        if c["lim"] and rs["peak_angular_acceleration"] > c["lim"][1] * (1 + 1e-3):
-            broken.append(f"|α| {rs['peak_angular_acceleration']:.3g} of {c['lim'][1]:g} rad/s²")
-        if not rs.get("joint_limits_respected"):
-            broken.append("a joint's speed or acceleration limit")
-        lim_txt = ("its peaks happen to stay inside the limits here, but nothing enforces them" if not broken
-                   else "its peaks break the limits (" + ", ".join(broken) + ")")
-        alt.append(f"scipy's RotationSpline is C² and tracks about as well (max error "
-                   f"{rows['rotation_spline'].get('peak_orientation_error_deg', float('nan')):.3f}°), but it neither starts nor ends "
-                   f"at rest (|ω| = {rs['start_angular_velocity']:.3f} rad/s at t = 0 and {rs['end_angular_velocity']:.3f} rad/s "
-                   f"at the end: velocity steps when the wrist starts from and returns to rest), and {lim_txt}")
-    pr = rows.get("paper", {})
-    status = pr.get("status", "")
-    if status.startswith("unreachable"):
-        alt.append(f"the paper's G² recursion gives a curve on these {len(wp.quats)} waypoints that the wrist cannot "
-                   "follow (" + esc(status[:200]) + ")")
-    elif status != "ok":
-        alt.append(f"the paper's G² recursion does not give a usable trajectory on these {len(wp.quats)} waypoints ("
-                   + esc(status[:200]) + ") — the recursion grows its control legs segment by segment")
-    elif "paper" in m:
-        alt.append(f"the paper's G² recursion is finite here (peak |α| {m['paper']['peak_angular_acceleration']:.3g} rad/s²) "
-                   "but only G², not C² in time")
-    if alt:
-        why_html.append("<p>The alternatives, on the same waypoint times: " + "; ".join(alt) + ".</p>")
 
-    head = (f"<p>{verdict(c['passed'], 'ALL CHECKS PASS' if c['passed'] else 'A CHECK FAILED')} &nbsp; "
-            f"waypoints <code>{esc(c['config'])}</code> · shipped wrist <code>{esc(c['wrist'].source)}</code> · "
-            f"{len(traj)} samples at {c['rate']:g} Hz · {traj.duration:.2f} s of motion · demo ran in "
-            f"{c['total_time']:.0f} s</p>")
-    sections = [("Why this trajectory is the one to send", '<div class="why">' + "\n".join(why_html) + "</div>")]
-    sections.append(("Checks", table(["check", "result", "detail"],
-                                     [[n, verdict(ok), d] for n, ok, d in c["checks"]])))
-    wrows = []
-    for i, lab in enumerate(wp.labels or range(len(wp.quats))):
-        wrows.append([i, lab, f"{wp.dwell[i]:g} s" if i in wp.dwell else ""])
-    sections.append(("The motion", (
+
+def simulation_paragraph(c) -> str:
+    """How the sent trajectory did in MuJoCo and on the emulated servo bus."""
+    rep = c["rep"]
+    return (f"<p>In MuJoCo {tracking_phrase(rep)}, with peak "
+            f"torque {rep.peak_torque_overall:.3f} N·m of {rep.limits['max_torque']:g} N·m, staying "
+            f"{rep.least_singularity_distance_deg:.1f}° from the pitch singularity. On the emulated servo bus it ran "
+            f"{stream_phrase(c['stream'])}.</p>")
+
+
+def slerp_phrase(metrics: dict, row: dict) -> str:
+    """Slerp's velocity jumps at the waypoints, and its outcome in simulation."""
+    return (f"Slerp is only C⁰ in velocity: each waypoint is a velocity jump (peak sampled |α| "
+            f"{metrics['peak_angular_acceleration']:.3g} rad/s²), and in simulation it "
+            + ("passes" if row.get('passed') else "fails: " + "; ".join(row.get('reasons') or [])[:160]))
+
+
+def rotation_spline_phrase(metrics: dict, row: dict, lim) -> str:
+    """RotationSpline's tracking, its speed at the ends, and which limits its peaks break."""
+    broken = []
+    if lim and metrics["peak_angular_velocity"] > lim[0] * (1 + 1e-3):
+        broken.append(f"|ω| {metrics['peak_angular_velocity']:.3f} of {lim[0]:g} rad/s")
+    if lim and metrics["peak_angular_acceleration"] > lim[1] * (1 + 1e-3):
+        broken.append(f"|α| {metrics['peak_angular_acceleration']:.3g} of {lim[1]:g} rad/s²")
+    if not metrics.get("joint_limits_respected"):
+        broken.append("a joint's speed or acceleration limit")
+    lim_txt = ("its peaks happen to stay inside the limits here, but nothing enforces them" if not broken
+               else "its peaks break the limits (" + ", ".join(broken) + ")")
+    return (f"scipy's RotationSpline is C² and tracks about as well (max error "
+            f"{row.get('peak_orientation_error_deg', float('nan')):.3f}°), but it neither starts nor ends "
+            f"at rest (|ω| = {metrics['start_angular_velocity']:.3f} rad/s at t = 0 and "
+            f"{metrics['end_angular_velocity']:.3f} rad/s at the end: velocity steps when the wrist starts from and returns to rest), and {lim_txt}")
+
+
+def paper_recursion_phrase(row: dict, metrics: dict | None, n: int) -> str | None:
+    """What the paper's G² recursion gives on the ``n`` waypoints: unreachable, unusable, or finite but only G²;
+    ``None`` when it ran but has no metrics."""
+    from trajgen.app.report import esc
+
+    status = row.get("status", "")
+    if status.startswith("unreachable"):
+        return (f"the paper's G² recursion gives a curve on these {n} waypoints that the wrist cannot "
+                "follow (" + esc(status[:200]) + ")")
+    if status != "ok":
+        return (f"the paper's G² recursion does not give a usable trajectory on these {n} waypoints ("
+                + esc(status[:200]) + ") — the recursion grows its control legs segment by segment")
+    if metrics is not None:
+        return (f"the paper's G² recursion is finite here (peak |α| {metrics['peak_angular_acceleration']:.3g} rad/s²) "
+                "but only G², not C² in time")
+    return None
+
+
+def alternatives_paragraph(c) -> str:
+    """Slerp, RotationSpline and the paper's recursion on the same waypoint times; empty when none has a word."""
+    m, rows = c["metrics"], method_rows(c)
+    alt = []
+    if m.get("slerp"):
+        alt.append(slerp_phrase(m["slerp"], rows["slerp"]))
+    if m.get("rotation_spline"):
+        alt.append(rotation_spline_phrase(m["rotation_spline"], rows["rotation_spline"], c["lim"]))
+    paper = paper_recursion_phrase(rows.get("paper", {}), m.get("paper"), len(c["wp"].quats))
+    if paper is not None:
+        alt.append(paper)
+    return "<p>The alternatives, on the same waypoint times: " + "; ".join(alt) + ".</p>" if alt else ""
+
+
+def why_section(c) -> tuple[str, str]:
+    """Why this trajectory is the one to send: its own properties, its simulation and stream, the alternatives."""
+    paragraphs = [sent_trajectory_paragraph(c), simulation_paragraph(c), alternatives_paragraph(c)]
+    return ("Why this trajectory is the one to send",
+            '<div class="why">' + "\n".join(p for p in paragraphs if p) + "</div>")
+
+
+def checks_section(c) -> tuple[str, str]:
+    """The checks' table: name, verdict, detail."""
+    from trajgen.app.report import table, verdict
+
+    return ("Checks", table(["check", "result", "detail"], [[n, verdict(ok), d] for n, ok, d in c["checks"]]))
+
+
+def motion_section(c) -> tuple[str, str]:
+    """The waypoints, how they were timed, the timed variant, the waypoint table and the sphere figure."""
+    from trajgen.app.report import figure, table
+
+    wp = c["wp"]
+    wrows = [[i, lab, f"{wp.dwell[i]:g} s" if i in wp.dwell else ""]
+             for i, lab in enumerate(wp.labels or range(len(wp.quats)))]
+    return ("The motion", (
         f"<p>{len(wp.quats)} waypoints of the shipped yaw–pitch–roll wrist, untimed: trajgen chose the waypoint times "
         f"from the tool limits (|ω| ≤ {wp.limits.get('max_angular_velocity', float('nan')):g} rad/s, |α| ≤ "
         f"{wp.limits.get('max_angular_acceleration', float('nan')):g} rad/s²) and the servo limits, with the dwell held in "
@@ -581,46 +678,153 @@ def write_demo_report(c) -> None:
         "the same times with the hold removed, stretched uniformly until the limits hold) goes through the timed "
         f"path of the planner: {timed_variant_phrase(wp, c['timed_traj'], c['rep_timed'])}.</p>"
         + table(["#", "label", "dwell"], wrows)
-        + figure(out, "sphere.png", "(a) The tool's pointing axis (body x, blue) and its z axis (orange, the roll) "
+        + figure(c["out"], "sphere.png", "(a) The tool's pointing axis (body x, blue) and its z axis (orange, the roll) "
                  "on the unit sphere, with the waypoints (numbered) and the control polygon of each quintic "
                  "spherical Bézier segment of the sent trajectory (dashed; the planner adds knots on the curve where "
                  "a step is long, so there are more segments than waypoints; S³ control points mapped to S² "
-                 "through the x axis)."))))
+                 "through the x axis).")))
+
+
+def method_row(name: str, rows: dict, metrics: dict) -> list:
+    """One row of the methods table: the method's peaks and verdicts, or dashes and why it did not run."""
+    from trajgen.app.report import verdict
+
+    r = rows.get(name, {})
+    mm = metrics.get(name, {})
+    if r.get("status") != "ok":
+        return [name, "—", "—", "—", "—", "—", "—", "—", "—", verdict(False, (r.get("status") or "not run").split(":")[0]),
+                r.get("status", "")[:220]]
+    return [name, f"{mm['peak_angular_velocity']:.3f}", f"{mm['peak_angular_acceleration']:.3g}",
+            f"{mm['start_angular_velocity']:.3f}", f"{mm['peak_angular_acceleration_step']:.3g}",
+            f"{mm.get('peak_joint_velocity', float('nan')):.3f}",
+            "yes" if mm.get("joint_limits_respected") and mm.get("tool_limits_respected", True) else "no",
+            f"{r['peak_orientation_error_deg']:.3f}", f"{r['peak_torque']:.3f}", verdict(bool(r["passed"])),
+            "; ".join(r.get("reasons") or [])[:220]]
+
+
+def methods_section(c) -> tuple[str, str]:
+    """The five methods side by side, the bounded variant explained, and their speed and acceleration profiles."""
+    from trajgen.app.report import esc, figure, table
+
+    rows = method_rows(c)
+    methods = ("hermite5", "paper", "rotation_spline", "slerp", "bounded")
     comp = table(["method", "peak |ω| rad/s", "peak |α| rad/s²", "|ω(0)| rad/s", "max α step rad/s²",
                   "peak joint speed rad/s", "limits respected", "sim max err °", "sim peak τ N·m", "sim", "notes"],
-                 [mrow(n) for n in ("hermite5", "paper", "rotation_spline", "slerp", "bounded")], numeric=range(1, 9))
+                 [method_row(n, rows, c["metrics"]) for n in methods], numeric=range(1, 9))
     bounded = next((ok_detail for name, _, ok_detail in c["checks"] if name == "bounded"), "")
     comp += (f"<p><b>bounded</b> is the same tour with <code>max_deviation</code>: the path follows the geodesics "
              f"between the waypoints and blends each corner inside a zone, never farther than the bound from the "
              f"geodesic polygon ({esc(bounded)}). See docs/bounded.md.</p>")
-    sections.append(("Five ways to plan the same waypoints", comp + figure(
-        out, "profiles.png", "(b) |ω| and |α| of each method's command: the waypoints timed from the limits, dwell included, by "
+    return ("Five ways to plan the same waypoints", comp + figure(
+        c["out"], "profiles.png", "(b) |ω| and |α| of each method's command: the waypoints timed from the limits, dwell included, by "
         "trajgen and the same waypoint times for the others (dotted red: the limits; grey: waypoint times). "
-        "Slerp's |α| is an impulse at every waypoint (clipped; peak in the legend).")))
-    sections.append(("Commanded vs simulated", figure(
+        "Slerp's |α| is an impulse at every waypoint (clipped; peak in the legend)."))
+
+
+def tracking_section(c) -> tuple[str, str]:
+    """Commanded against simulated joints (tracking.png) and the emulated bus's goals and read-back (stream.png)."""
+    from trajgen.app.report import figure
+
+    out, s = c["out"], c["stream"]
+    return ("Commanded vs simulated", figure(
         out, "tracking.png", "(c) MuJoCo: commanded (solid) and simulated (dashed) joint angles, orientation error "
         "with its threshold, joint torques.") + figure(
         out, "stream.png", "Emulated Dynamixel bus: goals sent and positions read back each cycle "
         f"({s['achieved_rate']:.1f} Hz, {s['late_cycles']} late cycles, max lateness {s['peak_lateness_ms']:.2f} ms; "
-        "the read-back lags by the emulated servo's time constant).")))
-    sections.append(("The wrist", video(out, c["video"], c["poster"],
-                                        "(d) The simulated wrist running the trajectory (MuJoCo, offscreen)", c["why"])))
-    p = c["paper"]
-    sections.append(("The paper's examples", (
+        "the read-back lags by the emulated servo's time constant)."))
+
+
+def wrist_section(c) -> tuple[str, str]:
+    """The wrist video with its poster frame, or why there is none."""
+    from trajgen.app.report import video
+
+    return ("The wrist", video(c["out"], c["video"], c["poster"],
+                               "(d) The simulated wrist running the trajectory (MuJoCo, offscreen)", c["why"]))
+
+
+def paper_section(c) -> tuple[str, str]:
+    """The paper's examples recomputed: the Table 1 and Example 2 outcomes and three of its figures."""
+    from trajgen.app.report import esc, figure
+
+    out, p = c["out"], c["paper"]
+    return ("The paper's examples", (
         f"<p>Luo &amp; Wang's examples recomputed: {paper_phrase({**p, 'c2_example2_failure': esc(p['c2_example2_failure'] or '')})} "
         "Run <code>trajgen paper</code> for the full tables.</p><div class=\"grid\">"
         + figure(out, "fig1_example1_g2.png", "Example 1, G² (cf. Figure 1)")
         + figure(out, "fig2_example1_c2.png", "Example 1, C² of [20] (cf. Figure 2)")
-        + figure(out, "fig4_example2_g2.png", "Example 2, G² (cf. Figure 4)") + "</div>")))
+        + figure(out, "fig4_example2_g2.png", "Example 2, G² (cf. Figure 4)") + "</div>"))
+
+
+def files_section(c) -> tuple[str, str]:
+    """Links to the files written, the commands that reproduce them, and the stage times."""
+    from trajgen.app.report import esc
+
+    out, s = c["out"], c["stream"]
     files = [f for f in ("trajectory.csv", "trajectory_timed.csv", "demo_timed.yaml", "plan.json",
                          "verification.json", "stream_log.csv", "stream.json", "comparison.json", "wrist.mp4")
              if (out / f).is_file()]
     st = ", ".join(f"{k} {v:.1f} s" for k, v in c["stage_times"].items())
-    sections.append(("Files and reproduction", (
+    return ("Files and reproduction", (
         "<p>" + " · ".join(f'<a href="{esc(f)}">{esc(f)}</a>' for f in files) + "</p>"
         f"<pre>trajgen plan {esc(c['config'])} --rate {c['rate']:g} -o trajectory.csv\n"
         "trajgen verify trajectory.csv --json verification.json --figure tracking.png\n"
         "trajgen stream trajectory.csv --emulate --log stream_log.csv --json stream.json\n"
         f"trajgen compare {esc(c['config'])} --rate {c['rate']:g} --json comparison.json</pre>"
-        f"<p>Stage times: {esc(st)}. Stream rate {s['rate']:g} Hz (the trajectory's own).</p>")))
-    write_report(out / "report.html", "trajgen demo report", sections, header_html=head)
+        f"<p>Stage times: {esc(st)}. Stream rate {s['rate']:g} Hz (the trajectory's own).</p>"))
+
+
+def write_demo_report(c) -> None:
+    """report.html in ``c["out"]``: the verdict, then why this trajectory, the checks, the motion, the methods,
+    tracking and stream, the video, the paper's examples, and the files."""
+    from trajgen.app.report import write_report
+
+    sections = [why_section(c), checks_section(c), motion_section(c), methods_section(c), tracking_section(c),
+                wrist_section(c), paper_section(c), files_section(c)]
+    write_report(c["out"] / "report.html", "trajgen demo report", sections, header_html=report_header(c))
+
+
+# ------------------------------------------------------------------------------------------------ run
+@contextlib.contextmanager
+def timed_stage(stage_times: dict, name: str):
+    """Record the wall time of the ``with`` block, in seconds, as ``stage_times[name]`` (not when it raises)."""
+    t0 = time.perf_counter()
+    yield
+    stage_times[name] = time.perf_counter() - t0
+
+
+def run(args) -> int:
+    """The demo on ``args`` (``--config``, ``--out``, ``--no-video``): every stage, the report and the summary
+    printed; 0 when every check passes, else 1."""
+    require_all(("mujoco", "dynamixel_sdk", "matplotlib"), "trajgen demo")
+    from trajgen.io import make_folder
+
+    wall0 = time.perf_counter()
+    stage_times = {}
+    # validate everything and plan before writing anything
+    inputs = demo_inputs(args)
+    with timed_stage(stage_times, "plan"):
+        plan = demo_plan(inputs)
+    make_folder(inputs.out)
+    write_plan_files(inputs, plan)
+    with timed_stage(stage_times, "verify"):
+        rep, rep_timed = verification(inputs, plan)
+    with timed_stage(stage_times, "stream"):
+        stream = stream_report(inputs, plan.traj)
+    with timed_stage(stage_times, "compare"):
+        comparison, metrics, lim = method_comparison(inputs)
+    with timed_stage(stage_times, "figures"):
+        demo_sphere(inputs.out, plan.traj, plan.traj.spline.spline, plan.timed_quats, plan.timed_labels)
+        paper = paper_figures(inputs.out)
+    with timed_stage(stage_times, "video"):
+        video, poster, why = wrist_video(rep, inputs, args.no_video)
+
+    checks = demo_checks(inputs, plan, rep, rep_timed, stream, comparison)
+    passed = all(ok for _, ok, _ in checks)
+    total = time.perf_counter() - wall0
+    ctx = dict(wp=inputs.wp, traj=plan.traj, rep=rep, stream=stream, comparison=comparison, metrics=metrics,
+               checks=checks, checks_plan=plan.checks, passed=passed, video=video, poster=poster, why=why,
+               paper=paper, rep_timed=rep_timed, timed_traj=plan.timed_traj, stage_times=stage_times,
+               total_time=total, lim=lim, rate=inputs.rate, out=inputs.out, wrist=inputs.wrist, config=inputs.config)
+    write_demo_report(ctx)
+    print(summary(ctx))
+    return 0 if passed else 1
