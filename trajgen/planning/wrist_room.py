@@ -137,61 +137,78 @@ def make_room(spline, wrist):
     margin; where no bend clears it, an infinite displacement, the u where the path is too close, and the
     reason as one line."""
     frame = _Frame.of(wrist)
-    knots = spline.knots
-    u, seg = _sample_u(knots)
+    u, seg = _sample_u(spline.knots)
     target = wrist.singularity_margin * (1 + SAFETY[0]) + SAFETY[1]
     dist, axis = distance_from_singularity(frame, spline.evaluate(u))
     if dist.min() >= target:
         return spline, 0.0, np.zeros(0), None
     # the bend wanted at each sample: its deficit times one scale s, the least s that clears the margin
     shape = np.maximum(target - dist, 0.0)
-    width = np.maximum(WIDTH, np.diff(knots)[seg])  # a long blend bends as a whole
-    mids = 0.5 * (knots[:-1] + knots[1:])
-
-    def spread(at):
-        """Per point ``at`` (u), the strongest wish of the samples within reach, and its direction."""
-        gap = (at[:, None] - u[None, :]) / width[None, :]
-        reach = np.where(np.abs(gap) < 1, (1 - gap**2) ** 3, 0.0) * shape[None, :]
-        k = np.argmax(reach, axis=1)
-        return reach[np.arange(len(at)), k], axis[k]
-
-    profile, axes = spread(knots)
-    profile[[0, -1]] = 0.0
-    profile_mid, axes_mid = spread(mids)
+    (profile, axes), (profile_mid, axes_mid) = _bend_profile(spline.knots, u, seg, shape, axis)
 
     def bend(scale):
         """The chain bent by ``scale`` times the profile, and its clearance of the target."""
         bent = _bent(spline, (scale * profile)[:, None] * axes, (scale * profile_mid)[:, None] * axes_mid, frame)
         return bent, distance_from_singularity(frame, bent.evaluate(u))[0].min() - target
 
+    bent = _least_clearing(bend, float(dist.min() - target))
+    dist = distance_from_singularity(frame, bent.evaluate(u))[0]
+    if dist.min() < wrist.singularity_margin:
+        return bent, np.inf, u[shape > 0], _no_room(wrist, spline.knots, u, dist)
+    grid = np.union1d(u, spline.knots)
+    shift = 2.0 * sphere.distance(bent.evaluate(grid), spline.evaluate(grid))
+    return bent, float(shift.max()), grid[shift > 1e-12], None
+
+
+def _bend_profile(knots, u, seg, shape, axis):
+    """Per joint, then per middle control point: the strongest wish ``shape`` of the samples at ``u`` within
+    reach of it (the bump (1 − (Δu/W)²)³, W the larger of :data:`WIDTH` and the sample's segment: a long
+    blend bends as a whole) and that sample's push axis; the first and last joints never move."""
+    width = np.maximum(WIDTH, np.diff(knots)[seg])
+
+    def spread(at):
+        gap = (at[:, None] - u[None, :]) / width[None, :]
+        reach = np.where(np.abs(gap) < 1, (1 - gap**2) ** 3, 0.0) * shape[None, :]
+        k = np.argmax(reach, axis=1)
+        return reach[np.arange(len(at)), k], axis[k]
+
+    joints = spread(knots)
+    joints[0][[0, -1]] = 0.0
+    return joints, spread(0.5 * (knots[:-1] + knots[1:]))
+
+
+def _least_clearing(bend, f_lo):
+    """The bend of the least scale that clears the target (``bend(scale)`` gives the bent chain and its
+    clearance; ``f_lo`` the clearance unbent): scales grown by 1.6 from 1 to :data:`MAX_SCALE` until one
+    clears, then regula falsi between the last two, keeping the clearing end; the largest tried if none
+    clears."""
     lo, hi = 0.0, 1.0
     bent, f_hi = bend(hi)
-    f_lo = float(dist.min() - target)
     while f_hi < 0 and hi < MAX_SCALE:
         lo, f_lo = hi, f_hi
         hi *= 1.6
         bent, f_hi = bend(hi)
-    if f_hi >= 0:
-        for _ in range(ROUNDS):  # regula falsi on the scale, keeping the clearing end
-            mid = hi - f_hi * (hi - lo) / (f_hi - f_lo) if f_hi != f_lo else 0.5 * (lo + hi)
-            mid = min(max(mid, lo + 0.05 * (hi - lo)), hi - 0.05 * (hi - lo))
-            trial, f_mid = bend(mid)
-            if f_mid >= 0:
-                hi, f_hi, bent = mid, f_mid, trial
-            else:
-                lo, f_lo = mid, f_mid
-            if hi - lo < 1e-3 * hi:
-                break
-    dist = distance_from_singularity(frame, bent.evaluate(u))[0]
-    if dist.min() < wrist.singularity_margin:
-        k = int(np.argmin(dist))
-        near_end = min(u[k] - knots[0], knots[-1] - u[k]) < WIDTH
-        return bent, np.inf, u[shape > 0], (
-            f"the path cannot be bent out of the wrist's singularity margin "
+    if f_hi < 0:
+        return bent
+    for _ in range(ROUNDS):
+        mid = hi - f_hi * (hi - lo) / (f_hi - f_lo) if f_hi != f_lo else 0.5 * (lo + hi)
+        mid = min(max(mid, lo + 0.05 * (hi - lo)), hi - 0.05 * (hi - lo))
+        trial, f_mid = bend(mid)
+        if f_mid >= 0:
+            hi, f_hi, bent = mid, f_mid, trial
+        else:
+            lo, f_lo = mid, f_mid
+        if hi - lo < 1e-3 * hi:
+            break
+    return bent
+
+
+def _no_room(wrist, knots, u, dist):
+    """The one line saying why no bend clears the margin: near an end, the end waypoint is in the way."""
+    k = int(np.argmin(dist))
+    near_end = min(u[k] - knots[0], knots[-1] - u[k]) < WIDTH
+    return (f"the path cannot be bent out of the wrist's singularity margin "
             f"({np.degrees(wrist.singularity_margin):.1f} deg; it stays {np.degrees(dist[k]):.2f} deg from the "
             "singularity) " + ("without moving its first or last waypoint: move that waypoint away from the "
                                "singularity" if near_end else "within max_deviation: raise it or move the "
                                "waypoints away from the singularity"))
-    grid = np.union1d(u, knots)
-    shift = 2.0 * sphere.distance(bent.evaluate(grid), spline.evaluate(grid))
-    return bent, float(shift.max()), grid[shift > 1e-12], None
