@@ -114,7 +114,6 @@ def compare(quats, times=None, *, rate: float = 500.0, wrist: Wrist | None = Non
     ``joint_names``, ``site`` and ``keyframe`` verify on a user's MuJoCo model, as :func:`sim.verify.verify`
     does; ``wrist`` is then that model's wrist (its joint columns and limits)."""
     import trajgen
-    from sim.verify import verify
 
     wrist = wrist if wrist is not None else load_wrist()
     on_model = {} if model is None else {"model": model, "joint_names": joint_names, "site": site,
@@ -125,54 +124,65 @@ def compare(quats, times=None, *, rate: float = 500.0, wrist: Wrist | None = Non
         raise InputError("max_deviation bounds plans from limits, and these waypoints have times: leave out "
                          "the times or max_deviation_deg")
     default = trajgen.plan(quats, times, rate=rate, wrist=wrist, **plan_options)
-    original = quats
-    quats, _ = held_waypoints(quats, dwell)
+    held, _ = held_waypoints(quats, dwell)
     knots = np.asarray(default.info["waypoint_times"], float)
-    trajectories: dict = {"hermite5": default}
-    errors: dict = {}
     builders = {
-        "paper": lambda: trajgen.plan(quats, knots, rate=rate, method="paper"),
-        "rotation_spline": lambda: rotation_spline_trajectory(quats, knots, rate),
-        "slerp": lambda: slerp_trajectory(quats, knots, rate),
+        "paper": lambda: trajgen.plan(held, knots, rate=rate, method="paper"),
+        "rotation_spline": lambda: rotation_spline_trajectory(held, knots, rate),
+        "slerp": lambda: slerp_trajectory(held, knots, rate),
     }
     bound = np.radians(BOUNDED_DEG) if max_deviation is None else float(max_deviation)
+    errors: dict = {}
     if times is None:
-        builders["bounded"] = lambda: trajgen.plan(original, rate=rate, wrist=wrist, max_deviation=bound,
+        builders["bounded"] = lambda: trajgen.plan(quats, rate=rate, wrist=wrist, max_deviation=bound,
                                                    **plan_options)
     else:
         errors["bounded"] = "not applicable: max_deviation plans from limits, and these waypoints have times"
+    trajectories = {"hermite5": default, **_built(builders, errors)}
+    rows, reports = [], {}
+    for name in METHODS:
+        row, report = _row(name, trajectories.get(name), errors.get(name), wrist, on_model, bound)
+        rows.append(row)
+        if report is not None:
+            reports[name] = report
+    return CompareResult(rows=rows, trajectories=trajectories, reports=reports, waypoint_times=knots)
+
+
+def _built(builders, errors) -> dict:
+    """The trajectory of each builder; one that is infeasible (or not finite) goes to ``errors`` instead."""
+    out = {}
     for name, build in builders.items():
         try:
             traj = build()
             if not np.all(np.isfinite(traj.as_array())):
                 raise InfeasibleSplineError("the construction produced non-finite samples")
-            trajectories[name] = traj
+            out[name] = traj
         except InfeasibleSplineError as exc:
             errors[name] = f"infeasible: {exc}"
-    rows, reports = [], {}
-    for name in METHODS:
-        row = {"method": name}
-        if name in errors:
-            row.update(status=errors[name], passed=False)
-            rows.append(row)
-            continue
-        traj = trajectories[name]
-        try:
-            rep = verify(traj, wrist, **on_model)
-        except UnreachableError as exc:
-            row.update(status=f"unreachable: {exc}", passed=False)
-            rows.append(row)
-            continue
-        reports[name] = rep
-        row.update(status="ok", passed=rep.passed, reasons=rep.reasons,
-                   peak_orientation_error_deg=rep.peak_orientation_error_deg,
-                   rms_orientation_error_deg=rep.rms_orientation_error_deg,
-                   peak_torque=rep.peak_torque_overall, peak_joint_velocity=rep.peak_joint_velocity_overall,
-                   peak_angular_jerk=peak_jerk(traj), duration=traj.duration)
-        if name == "bounded":
-            row.update(limits={"max_deviation": bound}, peak_deviation=max(traj.info["bounded"]["deviation_used"]))
-        rows.append(row)
-    return CompareResult(rows=rows, trajectories=trajectories, reports=reports, waypoint_times=knots)
+    return out
+
+
+def _row(name, traj, error, wrist, on_model, bound):
+    """The table's row of one method and its verification report (None where it did not run)."""
+    from sim.verify import verify
+
+    row = {"method": name}
+    if error is not None:
+        row.update(status=error, passed=False)
+        return row, None
+    try:
+        rep = verify(traj, wrist, **on_model)
+    except UnreachableError as exc:
+        row.update(status=f"unreachable: {exc}", passed=False)
+        return row, None
+    row.update(status="ok", passed=rep.passed, reasons=rep.reasons,
+               peak_orientation_error_deg=rep.peak_orientation_error_deg,
+               rms_orientation_error_deg=rep.rms_orientation_error_deg,
+               peak_torque=rep.peak_torque_overall, peak_joint_velocity=rep.peak_joint_velocity_overall,
+               peak_angular_jerk=peak_jerk(traj), duration=traj.duration)
+    if name == "bounded":
+        row.update(limits={"max_deviation": bound}, peak_deviation=max(traj.info["bounded"]["deviation_used"]))
+    return row, rep
 
 
 def format_table(result: CompareResult) -> str:
