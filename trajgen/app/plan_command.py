@@ -33,6 +33,8 @@ def path_options(args) -> dict:
 
 
 def run(args) -> int:
+    """The command: the options and the waypoint file checked, the plan sampled and written piece by piece,
+    then what the plan did, on stderr."""
     from trajgen.robot.wrist import load_wrist
     from trajgen.samples.trajectory import write_samples
     from trajgen.waypoints.waypoint_file import load_waypoints
@@ -54,18 +56,27 @@ def run(args) -> int:
     rate = spline.info["rate"]
     count = spline.sample_count(rate)
     write_samples(out, spline.iter_samples(rate, wrist=wrist), total=count, progress=True)
-    timing = spline.info.get("timing")
-    line = (f"planned {len(wps.quats)} waypoints → {count} sample{'s' if count != 1 else ''} at {rate:g} Hz, "
+    for line in _plan_lines(spline, len(wps.quats), count, wrist, out):
+        print(line, file=sys.stderr)
+    return 0
+
+
+def _plan_lines(spline, waypoints: int, count: int, wrist, out) -> list[str]:
+    """What the plan did: its samples, span and timing against the bound; the waypoints it stops at; the
+    deviation a bound used and the room made around the wrist's singularity; a smoothing's residuals; and a
+    warning where the given times exceed the limits."""
+    rate, timing = spline.info["rate"], spline.info.get("timing")
+    line = (f"planned {waypoints} waypoints → {count} sample{'s' if count != 1 else ''} at {rate:g} Hz, "
             f"{spline.duration:.3f} s")
     if spline.start_time:
         line += f" from t = {spline.start_time:.6f} s"
     if timing:
         line += f" ({timing['ratio_to_lower_bound']:.2f}× the trapezoid bound {timing['lower_bound']:.3f} s)"
     line += ", tool only" if wrist is None else f", joints of {wrist.source}"
-    print(f"{line} → {out}", file=sys.stderr)
+    lines = [f"{line} → {out}"]
     if timing and timing.get("stops"):
-        print(f"stops at waypoints {timing['stops']}: stopping there along the geodesics is faster than the "
-              "smooth path", file=sys.stderr)
+        lines.append(f"stops at waypoints {timing['stops']}: stopping there along the geodesics is faster than "
+                     "the smooth path")
     bounded = spline.info.get("bounded")
     if bounded:
         used = np.degrees(max(bounded["deviation_used"]))
@@ -73,16 +84,16 @@ def run(args) -> int:
         if bounded.get("singularity_room"):
             line += ", " + "; ".join(f"{np.degrees(r['deviation']):.3g} deg of room around the wrist "
                                      f"singularity on legs {r['legs']}" for r in bounded["singularity_room"])
-        print(line, file=sys.stderr)
+        lines.append(line)
     smoothing = spline.info.get("smoothing")
     if smoothing:
-        print(f"smoothing {np.degrees(np.max(smoothing['smoothing'])):g} deg: residuals RMS "
-              f"{np.degrees(smoothing['rms_residual']):.3g} deg, peak {np.degrees(smoothing['peak_residual']):.3g} deg",
-              file=sys.stderr)
+        lines.append(f"smoothing {np.degrees(np.max(smoothing['smoothing'])):g} deg: residuals RMS "
+                     f"{np.degrees(smoothing['rms_residual']):.3g} deg, peak "
+                     f"{np.degrees(smoothing['peak_residual']):.3g} deg")
     over = spline.info.get("limit_violations")
     if over:
         what = ", ".join(f"{k} {max(np.atleast_1d(v['peak'])):.4g} > {min(np.atleast_1d(v['limit'])):.4g}"
                          for k, v in over.items())
-        print(f"warning: the waypoint times exceed the limits ({what}); leave out the times to plan from the "
-              "limits", file=sys.stderr)
-    return 0
+        lines.append(f"warning: the waypoint times exceed the limits ({what}); leave out the times to plan from "
+                     "the limits")
+    return lines
