@@ -213,7 +213,7 @@ class Follower(Streamer):
         except STOPS as exc:
             report.stop_kind, report.stop_reason = stop_reason(exc, k)
         finally:
-            self._end(report, last_cmd, started, bus.retried - retries0, limiter)
+            self._end(report, last_cmd, started, retries0, limiter)
             report.samples_total = report.samples_sent + report.skipped_cycles
             report.senders_rejected = source.senders_rejected
             report.sender = source.sender

@@ -356,7 +356,7 @@ class Streamer:
         except STOPS as exc:
             report.stop_kind, report.stop_reason = stop_reason(exc, k)
         finally:
-            self._end(report, last_cmd, started, bus.retried - retries0, limiter)
+            self._end(report, last_cmd, started, retries0, limiter)
             self.log = log[:rows]
             self._summarise(report, rate)
 
@@ -391,14 +391,15 @@ class Streamer:
             raise Overrun(f"bus transactions of the last {STALL_WINDOW} cycles took {1e3 * busy.sum():.0f} ms "
                           f"(max_stall_ms {self.cfg.max_stall_ms:g}); the host cannot keep {rate:g} Hz")
 
-    def _end(self, report: StreamReport, last_cmd, started: bool, retries: int, limiter: GoalLimiter) -> None:
+    def _end(self, report: StreamReport, last_cmd, started: bool, retries0: int, limiter: GoalLimiter) -> None:
         """After the loop, however it ended: the safe stop after a fault (or a start that failed), else the
-        clean end; the retries and the limiter's clamps into ``report``."""
+        clean end; then the retries since the bus counted ``retries0`` (the stop's own included) and the
+        limiter's clamps into ``report``."""
         if report.stop_reason is not None or not started:
             report.stop_action = self._safe_stop(last_cmd, report.stop_kind, started)
         else:
             report.stop_action = self._clean_end()
-        report.retries = retries
+        report.retries = self.bus.retried - retries0
         report.position_clamps, report.velocity_clamps = limiter.position_clamps, limiter.velocity_clamps
 
     def _check_following(self, row, kj: int) -> None:
