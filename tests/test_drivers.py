@@ -392,9 +392,17 @@ FAULT_STOP = {"silence": "comm", "crc": "comm", "late": ("comm", "overrun"), "hw
 @pytest.mark.parametrize("kind", sorted(FAULT_STOP))
 def test_fault_stops_stream_and_applies_torque_off(kind, tmp_path):
     cfg = BASE.replace(stop_policy="torque_off", max_stall_ms=150.0)
+    at_start = {}
+    inject = None
+
+    def hook(k, streamer):
+        if k == 0:
+            at_start["retried"] = streamer.bus.retried
+        inject(k, streamer)
+
     with Emulator() as emu:
-        report, streamer = stream(emu, cfg, own_rate_plan(2.0, 200.0), log_path=tmp_path / "log.csv",
-                                  hook=fault_at_cycle(emu, kind))
+        inject = fault_at_cycle(emu, kind)
+        report, streamer = stream(emu, cfg, own_rate_plan(2.0, 200.0), log_path=tmp_path / "log.csv", hook=hook)
         t_fault = emu.fault_time(kind)
         goal_times = emu.goal_times[1]
         torque_writes = emu.torque_writes
@@ -404,6 +412,7 @@ def test_fault_stops_stream_and_applies_torque_off(kind, tmp_path):
     assert report.stop_reason and report.samples_sent < report.samples_total
     assert t_fault is not None
     assert (tmp_path / "log.csv").is_file() and len(streamer.log) > 0
+    assert report.retries == streamer.bus.retried - at_start["retried"]     # every retry of the run, as the bus counts
     if kind == "vanish":
         assert "not applied" in report.stop_action
         assert all(gt <= t_fault for gt in goal_times)              # nothing reached the servos afterwards
