@@ -6,6 +6,8 @@ lower bounds, which no rest-to-rest motion through the same total angle can beat
 checked against an independent integration of its jerk profile.
 """
 
+import math
+
 import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
@@ -15,7 +17,7 @@ from trajgen.geometry import quaternion as quat
 from trajgen.planning.double_s import double_s, double_s_duration
 from trajgen.planning.planner import plan, plan_spline
 from trajgen.planning.retimed import RetimedSpline
-from trajgen.planning.speed_profile import Bounds, time_optimal_profile
+from trajgen.planning.speed_profile import Bounds, constraints, time_optimal_profile
 from trajgen.planning.time_law import TimeLaw
 from trajgen.planning.timing import Limits, geometric_path, path_rates, trapezoid_lower_bound
 
@@ -279,6 +281,51 @@ def test_speed_profile_on_a_geodesic_is_the_trapezoid():
     profile = time_optimal_profile(path_rates(path, u), Bounds(W, A))
     assert profile.duration == pytest.approx(trapezoid_lower_bound(np.pi / 2, Limits(W, A)), rel=2e-3)
     assert profile.x[0] == 0 and profile.x[-1] == 0
+
+
+def _passes_by_loops(prepared, cap):
+    """K and x of the two passes as plain loops, down the grid and back up, from the sweep's terms."""
+    s = prepared.sweep
+    capl = np.concatenate([np.minimum(cap[:-1], s.static), cap[-1:]])
+    n = len(capl) - 1
+    big_k, x = np.zeros(n + 1), np.zeros(n + 1)
+    for j in range(n - 1, -1, -1):
+        rising, m, qa, cc, mmr, g2, ccgr, *linear = (a[j] for a in s.back)
+        k, best = big_k[j + 1], capl[j]
+        disc = cc * (mmr - g2 * k * k + ccgr)
+        if rising and disc >= 0:
+            best = min(best, (m * k + math.sqrt(disc)) / qa)
+        best = min(best, *((k + he) / slope for he, slope in zip(linear[::2], linear[1::2], strict=True)))
+        big_k[j] = max(best, 0.0)
+    for j in range(n):
+        w2, beta, g2, big_r, h2, *linear = (a[j] for a in s.fore)
+        hi = (-beta * x[j] + math.sqrt(max(big_r - g2 * x[j] * x[j], 0.0))) / w2
+        hi = min(hi, *(e - r * x[j] for e, r in zip(linear[::2], linear[1::2], strict=True)))
+        x[j + 1] = min(max(x[j] + h2 * min((big_k[j + 1] - x[j]) / h2, hi), 0.0), big_k[j + 1])
+    return big_k, x
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_speed_profile_passes_equal_plain_loops(seed):
+    """The passes step every interval whose neighbour changed at once until nothing changes, and from an
+    earlier profile only where the caps changed: K and x are those of plain loops down the grid and back up,
+    bit for bit, on random paths, limits and lowered caps (stretches of braking many intervals long)."""
+    rng = np.random.default_rng(seed)
+    q, _ = random_walk_quats(int(rng.integers(3, 30)), seed=seed, lo_deg=1, hi_deg=60)
+    path, point_u = geometric_path(quat.align_signs(q))
+    rates = path_rates(path, np.linspace(0, point_u[-1], int(rng.integers(100, 1500))))
+    bounds = Bounds(rng.uniform(0.5, 3.0), rng.uniform(0.5, 20.0))
+    prepared, profile, extra = constraints(rates, bounds), None, None
+    for _ in range(5):
+        profile = time_optimal_profile(rates, bounds, extra, prepared, previous=profile)
+        big_k, x = _passes_by_loops(prepared, prepared.cap if extra is None else np.minimum(prepared.cap, extra))
+        assert np.array_equal(profile.passes[1], big_k) and np.array_equal(profile.passes[2], x)
+        # lower the caps by a random factor on random stretches, as the search does where a law breaks a limit
+        factor = np.ones(len(x))
+        for lo in rng.integers(0, len(x), int(rng.integers(1, 12))):
+            factor[lo:lo + int(rng.integers(1, 200))] = rng.uniform(0.3, 1.0)
+        lowered = np.where(factor < 1.0, profile.x * factor, np.inf)
+        extra = lowered if extra is None else np.minimum(extra, lowered)
 
 
 @pytest.fixture(scope="module")

@@ -39,6 +39,9 @@ import numpy as np
 TINY = 1e-12
 #: the smallest |ω_u|, as a fraction of its median, that the speed bound believes (see velocity_limit_curve)
 CRAWL = 0.1
+#: a pass steps its last changes one interval at a time once no more than this many are left: a step of the
+#: whole set at once costs about as much as that many single steps
+FEW = 16
 
 
 @dataclasses.dataclass(frozen=True)
@@ -147,33 +150,38 @@ def velocity_limit_curve(rates: PathRates, bounds: Bounds, tool, linear) -> np.n
             cap = np.minimum(cap, np.min((bounds.max_joint_velocity / du) ** 2, axis=1))
     cap = np.minimum(cap, linear[2])
     # the tool's and the linear ü intervals must overlap: lo − hi is convex in x and negative at 0,
-    # so the admissible x form [0, x̄]; bisection for x̄ on the whole grid at once
-    lo_x, hi_x = np.zeros_like(cap), cap.copy()
-    lo, hi = _interval(hi_x, tool, linear)
-    ok = lo <= hi
-    lo_x[ok] = hi_x[ok]
+    # so the admissible x form [0, x̄]: x̄ is the cap where they overlap there, else found by bisection, at
+    # once on those grid points (each one's own numbers: the same bits as on the whole grid)
+    lo, hi = _interval(cap, tool, linear)
+    bad = np.flatnonzero(~(lo <= hi))
+    if not len(bad):
+        return cap
+    tool, linear = tuple(a[bad] for a in tool), (linear[0][bad], linear[1][bad], None)
+    lo_x, hi_x = np.zeros(len(bad)), cap[bad]
     for _ in range(60):
         mid = 0.5 * (lo_x + hi_x)
         lo, hi = _interval(mid, tool, linear)
         good = lo <= hi
         lo_x = np.where(good, mid, lo_x)
         hi_x = np.where(good, hi_x, mid)
-    return lo_x
+    cap = cap.copy()
+    cap[bad] = lo_x
+    return cap
 
 
 class Sweep(NamedTuple):
-    """Per-interval constants of the backward and forward passes (:func:`_sweep_terms`): the K-free bound
-    ``static`` (N,), the tool terms and K-dependent linear pairs of the backward pass, the r = 0 bound
-    ``flat`` and the other linear pairs of the forward pass with the tool terms it reads (lists), and 2Δu
-    per interval."""
+    """Per-interval constants of the backward and forward passes (:func:`_sweep_terms`) over the N intervals:
+    the K-free bound ``static`` (N,); ``back``, the 7 + 2L arrays (N,) rising (1 or 0), m, m² + c² g², c², m² R,
+    g², c² g² R of the tool bound, then h e and 1 − h r of each linear bound (K + h e) / (1 − h r); ``fore``, the
+    5 + 2L arrays |ω_u|², β, g², R, 2Δu, then e and r of each linear bound e − r x. A linear bound that does
+    not apply to an interval is (K + ∞) / 1 backward and ∞ − 0 x forward: it never binds. The passes step
+    many intervals at once on these arrays, or their entries at those intervals (:func:`_brake`,
+    :func:`_accelerate`), and a few one at a time on their numbers (:func:`_brake_one`,
+    :func:`_accelerate_one`)."""
 
     static: np.ndarray
-    tool_back: list
-    back: list
-    flat: list
-    fore: list
-    tool_fore: tuple
-    h2: list
+    back: tuple
+    fore: tuple
 
 
 class Constraints(NamedTuple):
@@ -194,24 +202,14 @@ def constraints(rates: PathRates, bounds: Bounds) -> Constraints:
     return Constraints(tool, linear, cap, _sweep_terms(np.asarray(rates.u, float), tool, linear))
 
 
-def _pairs(first, second, active):
-    """Per row, the tuple of (first, second) where ``active``, in column order: the finite terms of one grid
-    interval (the active entries gathered at once, then cut per row)."""
-    rows, cols = np.nonzero(active)
-    pairs = list(zip(first[rows, cols].tolist(), second[rows, cols].tolist(), strict=True))
-    ends = np.cumsum(np.bincount(rows, minlength=len(active))).tolist()
-    starts = [0, *ends[:-1]][:len(ends)]
-    return [tuple(pairs[a:b]) for a, b in zip(starts, ends, strict=True)]
-
-
 def _sweep_terms(u, tool, linear):
     """What the backward and forward passes need of each interval j, computed once for all calls with the same
-    constraints (the same floating-point operations as evaluating them inside the loops, so the same bits).
+    constraints.
 
     Backward, with h = 2Δu_j, c = h / |ω_u|², m = 1 − cβ: the tool bound (m K + √disc) / (m² + c² g²) with
     disc = c² (m² R − g² K² + c² g² R) where m > 0, else the K-free c √(R / (m² + c² g²)); each finite linear
     term (K + h e) / (1 − h r) where 1 − h r > 0, else the K-free h e / (h r − 1). The K-free ones are folded
-    into one ``static`` bound. Forward: the linear upper bounds e − r x, those with r = 0 folded into ``flat``.
+    into one ``static`` bound. Forward: the linear upper bounds e − r x of the finite terms.
     """
     w2, beta, g2, big_r = (a[:-1] for a in tool)
     r, e = linear[0][:-1], linear[1][:-1]
@@ -227,100 +225,172 @@ def _sweep_terms(u, tool, linear):
         he = h2[:, None] * e
         finite = np.isfinite(e)
         static = np.minimum(static, np.where(finite & (slope <= 0), he / -slope, np.inf).min(axis=1))
-    tool_back = list(zip(rising.tolist(), m.tolist(), qa.tolist(), cc.tolist(), (m * m * big_r).tolist(),
-                         g2.tolist(), (c * c * g2 * big_r).tolist(), strict=True))
-    back = _pairs(he, slope, finite & (slope > 0))
-    flat = np.where(finite & (r == 0), e, np.inf).min(axis=1)
-    fore = _pairs(e, r, finite & (r != 0))
-    return Sweep(static, tool_back, back, flat.tolist(), fore, tuple(a.tolist() for a in (w2, beta, g2, big_r)),
-                 h2.tolist())
+    applies = finite & (slope > 0)
+    he, slope = np.where(applies, he, np.inf), np.where(applies, slope, 1.0)
+    e, r = np.where(finite, e, np.inf), np.where(finite, r, 0.0)
+    back = (rising.astype(float), m, qa, cc, m * m * big_r, g2, c * c * g2 * big_r, *_interleaved(he, slope))
+    return Sweep(static, back, (w2, beta, g2, big_r, h2, *_interleaved(e, r)))
+
+
+def _interleaved(a, b):
+    """The columns a_0, b_0, a_1, b_1, … of two (N, L) arrays, each as a contiguous (N,) array."""
+    return [np.ascontiguousarray(col) for col in np.stack([a, b], axis=2).reshape(len(a), -1).T]
+
+
+def _brake(terms, k_next, best):
+    """K_j from K_{j+1} on some intervals, their ``back`` terms ``terms`` and caps ``best``: the least of the
+    cap and the K-dependent bounds, at least 0."""
+    rising, m, qa, cc, mmr, g2, ccgr = terms[:7]
+    with np.errstate(invalid="ignore", divide="ignore"):  # disc < 0 or m ≤ 0: no tool bound (masked below)
+        disc = cc * (mmr - g2 * k_next * k_next + ccgr)
+        t = (m * k_next + np.sqrt(disc)) / qa
+    best = np.where((rising != 0) & (disc >= 0) & (t < best), t, best)
+    for he, slope in zip(terms[7::2], terms[8::2], strict=True):
+        t = (k_next + he) / slope
+        best = np.where(t < best, t, best)
+    return np.where(best < 0.0, 0.0, best)
+
+
+def _accelerate(terms, xj, k_next):
+    """x_{j+1} from x_j on some intervals, their ``fore`` terms ``terms``: the largest admissible ü, held
+    within [0, K_{j+1}]."""
+    w2, beta, g2, big_r, h2 = terms[:5]
+    root = big_r - g2 * xj * xj
+    hi = (-beta * xj + np.sqrt(np.where(root < 0.0, 0.0, root))) / w2
+    for e, r in zip(terms[5::2], terms[6::2], strict=True):
+        t = e - r * xj
+        hi = np.where(t < hi, t, hi)
+    a = (k_next - xj) / h2
+    a = np.where(a < hi, a, hi)
+    nxt = xj + h2 * a
+    nxt = np.where(nxt < 0.0, 0.0, nxt)
+    return np.where(k_next < nxt, k_next, nxt)
 
 
 def _backward(capl, sweep, reuse=None):
-    """The largest controllable x_j from rest at the end (see the module docstring).
+    """The largest controllable x_j from rest at the end (see the module docstring), K_n = 0.
 
-    ``reuse`` is ``(caps, K)`` of an earlier pass with the same sweep. K_j depends only on cap_j and K_{j+1}:
-    where K_{j+1} is as before and cap_j too, so is K_j. So the pass runs down from each changed cap only as
-    far as K differs from before, then skips to the next change below (the same operations on the same
-    numbers as a full pass: the same bits)."""
-    tool_back, back = sweep.tool_back, sweep.back
+    K_j = F_j(K_{j+1}) has one solution, and any K with K_j = F_j(K_{j+1}) at every j is it. So the pass
+    starts from a guess (cap; with ``reuse`` = ``(caps, K)`` of an earlier pass with the same sweep, that K)
+    and applies F_j at once on every interval whose K_{j+1} changed in the step before (at first: all, or
+    where the cap changed), until nothing changes. Each step moves a change one interval down, so the steps
+    are as many as the longest stretch of braking, each on the intervals still changing; the last few
+    changes are followed one interval at a time (:func:`_brake_down`). Every K_j is computed by the same
+    operations from the same K_{j+1} as in a loop down the grid: the same bits."""
     n = len(capl) - 1
     if reuse is None:
-        big_k, changed = [0.0] * (n + 1), [n - 1]
+        big_k = capl.copy()
+        big_k[n] = 0.0
+        new = _brake(sweep.back, big_k[1:], capl[:-1])  # every interval once, on the arrays as they are
+        todo = np.flatnonzero(new != big_k[:-1])
+        big_k[:-1] = new
+        todo = todo[todo > 0] - 1
     else:
-        big_k = list(reuse[1])
-        changed = np.flatnonzero(np.asarray(capl[:-1]) != np.asarray(reuse[0][:-1])).tolist()
-    pos = len(changed) - 1
-    j = changed[pos] if pos >= 0 else -1
-    while j >= 0:
-        k_next = big_k[j + 1]
-        best = capl[j]
-        rising, m, qa, cc, mmr, g2, ccgr = tool_back[j]
-        if rising:
-            disc = cc * (mmr - g2 * k_next * k_next + ccgr)
-            if disc >= 0:
-                t = (m * k_next + math.sqrt(disc)) / qa
-                if t < best:
-                    best = t
-        for he, slope in back[j]:
-            t = (k_next + he) / slope
-            if t < best:
-                best = t
-        k = 0.0 if best < 0.0 else best  # max(best, 0.0)
-        while pos >= 0 and changed[pos] >= j:
-            pos -= 1
-        if reuse is not None and k == big_k[j]:
-            j = changed[pos] if pos >= 0 else -1  # as before from here down to the next change
-            continue
-        big_k[j] = k
-        j -= 1
+        big_k = reuse[1].copy()
+        todo = np.flatnonzero(capl[:-1] != reuse[0][:-1])
+    while len(todo) > FEW:
+        new = _brake([a[todo] for a in sweep.back], big_k[todo + 1], capl[todo])
+        moved = new != big_k[todo]
+        big_k[todo] = new
+        todo = todo[moved]
+        todo = todo[todo > 0] - 1
+    _brake_down(todo.tolist(), big_k, capl, sweep)
     return big_k
 
 
 def _forward(big_k, sweep, reuse=None):
-    """The largest admissible ü at every step, within the controllable set.
+    """The largest admissible ü at every step, within the controllable set, from x_0 = 0.
 
-    ``reuse`` is ``(K, x)`` of an earlier pass with the same sweep. x_{j+1} depends only on x_j and K_{j+1}:
-    the pass runs up from just before each changed K only as far as x differs from before, then skips to
-    the next change above (the same bits as a full pass)."""
-    flatl, fore, h2l = sweep.flat, sweep.fore, sweep.h2
-    w2, beta, g2, big_r = sweep.tool_fore
+    As :func:`_backward`, upwards: x_{j+1} depends only on x_j and K_{j+1}, so from a guess (K; with
+    ``reuse`` = ``(K, x)`` of an earlier pass with the same sweep, that x) every interval whose x_j or
+    K_{j+1} changed is stepped at once until nothing changes, the last few one at a time
+    (:func:`_accelerate_up`): the same bits as a loop up the grid."""
     n = len(big_k) - 1
     if reuse is None:
-        x, changed = [0.0] * (n + 1), [1]
+        x = big_k.copy()
+        x[0] = 0.0
+        new = _accelerate(sweep.fore, x[:-1], big_k[1:])  # every interval once, on the arrays as they are
+        todo = np.flatnonzero(new != x[1:]) + 1
+        x[1:] = new
+        todo = todo[todo < n]
     else:
-        x = list(reuse[1])
-        changed = np.flatnonzero(np.asarray(big_k) != np.asarray(reuse[0])).tolist()
-    pos, count = 0, len(changed)
-    j = max(changed[0] - 1, 0) if changed else n
-    while j < n:
-        xj = x[j]
-        h2 = h2l[j]
-        root = big_r[j] - g2[j] * xj * xj
-        hi = (-beta[j] * xj + math.sqrt(0.0 if root < 0.0 else root)) / w2[j]
-        if flatl[j] < hi:
-            hi = flatl[j]
-        for e, r in fore[j]:
-            t = e - r * xj
-            if t < hi:
-                hi = t
-        k = big_k[j + 1]
-        a = (k - xj) / h2
-        if not a < hi:
-            a = hi
-        nxt = xj + h2 * a
-        if nxt < 0.0:
-            nxt = 0.0
-        if k < nxt:
-            nxt = k
-        while pos < count and changed[pos] <= j + 1:
-            pos += 1
-        if reuse is not None and nxt == x[j + 1]:
-            j = changed[pos] - 1 if pos < count else n  # as before up to the next change
-            continue
-        x[j + 1] = nxt
-        j += 1
+        x = reuse[1].copy()
+        todo = np.flatnonzero(big_k[1:] != reuse[0][1:])
+    while len(todo) > FEW:
+        new = _accelerate([a[todo] for a in sweep.fore], x[todo], big_k[todo + 1])
+        moved = new != x[todo + 1]
+        x[todo + 1] = new
+        todo = todo[moved] + 1
+        todo = todo[todo < n]
+    _accelerate_up(todo.tolist(), x, big_k, sweep)
     return x
+
+
+def _brake_down(todo, big_k, capl, sweep):
+    """Step the intervals ``todo`` of :func:`_backward` one at a time, in place: down from the highest while
+    K changes (taking up those of ``todo`` on the way), then from the next one below."""
+    pending = sorted(set(todo))
+    while pending:
+        j = pending.pop()
+        while j >= 0:
+            if pending and pending[-1] == j:
+                pending.pop()
+            k = _brake_one([a.item(j) for a in sweep.back], big_k.item(j + 1), capl.item(j))
+            moved = k != big_k.item(j)
+            big_k[j] = k
+            if not moved:
+                break
+            j -= 1
+
+
+def _accelerate_up(todo, x, big_k, sweep):
+    """Step the intervals ``todo`` of :func:`_forward` one at a time, in place: up from the lowest while x
+    changes (taking up those of ``todo`` on the way), then from the next one above."""
+    pending, n = sorted(set(todo), reverse=True), len(x) - 1
+    while pending:
+        j = pending.pop()
+        while j < n:
+            if pending and pending[-1] == j:
+                pending.pop()
+            nxt = _accelerate_one([a.item(j) for a in sweep.fore], x.item(j), big_k.item(j + 1))
+            moved = nxt != x.item(j + 1)
+            x[j + 1] = nxt
+            if not moved:
+                break
+            j += 1
+
+
+def _brake_one(terms, k_next, best):
+    """:func:`_brake` of one interval (its ``back`` numbers and cap), in Python floats: the same operations."""
+    rising, m, qa, cc, mmr, g2, ccgr, *linear = terms
+    disc = cc * (mmr - g2 * k_next * k_next + ccgr)
+    if rising and disc >= 0:
+        t = (m * k_next + math.sqrt(disc)) / qa
+        if t < best:
+            best = t
+    for he, slope in zip(linear[::2], linear[1::2], strict=True):
+        t = (k_next + he) / slope
+        if t < best:
+            best = t
+    return 0.0 if best < 0.0 else best
+
+
+def _accelerate_one(terms, xj, k_next):
+    """:func:`_accelerate` of one interval (its ``fore`` numbers), in Python floats: the same operations."""
+    w2, beta, g2, big_r, h2, *linear = terms
+    root = big_r - g2 * xj * xj
+    hi = (-beta * xj + math.sqrt(0.0 if root < 0.0 else root)) / w2
+    for e, r in zip(linear[::2], linear[1::2], strict=True):
+        t = e - r * xj
+        if t < hi:
+            hi = t
+    a = (k_next - xj) / h2
+    if not a < hi:
+        a = hi
+    nxt = xj + h2 * a
+    if nxt < 0.0:
+        nxt = 0.0
+    return k_next if k_next < nxt else nxt
 
 
 def time_optimal_profile(rates: PathRates, bounds: Bounds, extra_cap=None, prepared=None,
@@ -332,11 +402,11 @@ def time_optimal_profile(rates: PathRates, bounds: Bounds, extra_cap=None, prepa
     u = np.asarray(rates.u, float)
     prepared = prepared if prepared is not None else constraints(rates, bounds)
     cap = prepared.cap if extra_cap is None else np.minimum(prepared.cap, extra_cap)
-    capl = np.concatenate([np.minimum(cap[:-1], prepared.sweep.static), cap[-1:]]).tolist()
+    capl = np.concatenate([np.minimum(cap[:-1], prepared.sweep.static), cap[-1:]])
     reuse = previous is not None and previous.passes is not None
     big_k = _backward(capl, prepared.sweep, previous.passes[:2] if reuse else None)
     xl = _forward(big_k, prepared.sweep, previous.passes[1:] if reuse else None)
-    x = np.asarray(xl)
+    x = xl.copy()
     x[-1] = 0.0
     h2 = 2.0 * np.diff(u)
     acc = (x[1:] - x[:-1]) / h2

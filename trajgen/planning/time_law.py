@@ -73,8 +73,11 @@ class TimeLaw:
         return dataclasses.replace(self, scale=self.scale * float(k))
 
     def breakpoints(self) -> np.ndarray:
-        """Times where the cubic pieces join (scaled): T_j and T_j + τ."""
-        return self.scale * np.union1d(self.breaks, self.breaks + self.window)
+        """Times where the cubic pieces join (scaled): T_j and T_j + τ, sorted, each once. Both runs are
+        sorted, so a stable sort (a merge of the two) and a pass for repeats give their union in linear time."""
+        b = np.concatenate([self.breaks, self.breaks + self.window])
+        b.sort(kind="stable")
+        return self.scale * b[np.concatenate([[True], b[1:] != b[:-1]])]
 
     def bang_bang(self, s, order):
         """[∫u*, u*, u̇*, ü*][: order + 1] at unscaled times s (extended as rest before 0 and after T*)."""

@@ -82,6 +82,8 @@ CRUISE_MARGIN = 0.01
 LOCAL = 8
 #: the profile x is lowered by ρ^-LOWER_POWER where the averaged law exceeds a limit by ρ
 LOWER_POWER = 1.0
+#: (check time, grid point) pairs taken at a time by :func:`_lowering`
+PAIRS = 1 << 18
 #: without a jerk limit, α may change by at most this share of its limit between two control samples
 ALPHA_STEP = 0.1
 #: the implied jerk limit keeps this share of that step (jerk peaks between samples are not sampled)
@@ -145,10 +147,10 @@ def sample_rates(spline, t, wrist=None, order=3, previous=None, keep_joints=Fals
     res = spline.derivatives(t, order)
     q = res[0]
     omega, alpha = quat.angular_velocity(q, res[1]), quat.angular_acceleration(q, res[2])
-    out = {"angular_velocity": np.linalg.norm(omega, axis=1), "angular_acceleration": np.linalg.norm(alpha, axis=1)}
+    out = {"angular_velocity": _row_norms(omega), "angular_acceleration": _row_norms(alpha)}
     jerk = quat.angular_jerk(q, res[1], res[2], res[3]) if order >= 3 else None
     if jerk is not None:
-        out["angular_jerk"] = np.linalg.norm(jerk, axis=1)
+        out["angular_jerk"] = _row_norms(jerk)
     if wrist is not None:
         from trajgen.robot.kinematics import inverse_kinematics, joint_rates
 
@@ -173,6 +175,15 @@ def trajectory_peaks(traj) -> dict:
         if v is not None:
             out[name] = np.maximum(v.max(axis=0), -v.min(axis=0))[None]
     return out
+
+
+def _row_norms(v) -> np.ndarray:
+    """|v_i| of (N, 3) rows, √((x² + y²) + z²) a column at a time (no (N, 3) temporary of squares)."""
+    x, y, z = v.T
+    s = x * x
+    s += y * y
+    s += z * z
+    return np.sqrt(s, out=s)
 
 
 def _largest_square_norm(v, chunk=1 << 16) -> float:
@@ -205,6 +216,18 @@ def limit_ratio(rates: dict, limits: Limits | None, wrist=None) -> np.ndarray:
             r = r.max(axis=1)
         ratio = np.maximum(ratio, r ** (1.0 / power))
     return ratio
+
+
+def _sampled_ratio(spline, t, limits: Limits | None, wrist=None, chunk=1 << 16) -> np.ndarray:
+    """:func:`limit_ratio` of the rates at the times ``t``, ``chunk`` samples at a time: the rates of a few
+    million samples are several (N, 4) arrays each, slower to fill than to compute, and the ratio is all that
+    is kept (the joint path stays on one branch from chunk to chunk, as in :func:`peak_rates`)."""
+    out, previous = np.empty(len(t)), None
+    for lo in range(0, len(t), chunk):
+        rates = sample_rates(spline, t[lo:lo + chunk], wrist, previous=previous, keep_joints=True)
+        previous = rates.pop("joints", None)
+        out[lo:lo + chunk] = limit_ratio(rates, limits, wrist)
+    return out
 
 
 def beyond_limits(rates: dict, limits: Limits | None, wrist=None) -> np.ndarray:
@@ -460,19 +483,82 @@ def _lowering(u, lo, hi, ratio):
     that exceed their limits (ρ_k > 1); w_k = 1 on the stretch [lo_k, hi_k] of path that time's window
     averaged, tapering linearly to 0 over half the stretch's length beyond it. A continuous function of the
     check times' rates and stretches, so the law does not jump when one crosses its limit or a stretch end
-    crosses a grid point."""
-    factor = np.ones(len(u))
+    crosses a grid point.
+
+    As 1 − x rounds monotonically, the factor is 1 − D with D = max_k w_k g_k, g_k = 1 − ρ_k^-p, each product
+    as rounded. On its own stretch a check time's product is g_k itself (w = 1 exactly): those maxima are
+    painted at once (:func:`_largest_over_ranges`). A taper's products are below g_k, so a taper can deepen D
+    only where g_k exceeds the stretches' D: the tapers with g_k at most the least of it over their grid
+    points (:func:`_least_over_ranges`) are left out, the others' products are taken point by point. The
+    products are the same floating-point operations whichever is left out: the same bits as taking them all.
+    """
     keep = ratio > 1.0
     lo, hi, gain = lo[keep], hi[keep], 1.0 - ratio[keep] ** -LOWER_POWER
     taper = np.maximum(0.5 * (hi - lo), 1e-12 * (u[-1] - u[0]))
-    first = np.searchsorted(u, lo - taper, side="right")
-    count = np.searchsorted(u, hi + taper, side="left") - first
-    owner = np.repeat(np.arange(len(lo)), count)          # the sample each (sample, grid point) pair is of
-    idx = np.arange(count.sum()) - np.repeat(np.cumsum(count) - count, count) + first[owner]
-    near = u[idx]
-    w = np.clip(1.0 - np.maximum(np.maximum(lo[owner] - near, near - hi[owner]), 0.0) / taper[owner], 0.0, 1.0)
-    np.minimum.at(factor, idx, 1.0 - w * gain[owner])
-    return factor
+    # the grid points of each check time: [first, start) tapers up, [start, stop) its stretch, [stop, last) down
+    first, last = np.searchsorted(u, lo - taper, side="right"), np.searchsorted(u, hi + taper, side="left")
+    start, stop = np.searchsorted(u, lo, side="left"), np.searchsorted(u, hi, side="right")
+    depth = _largest_over_ranges(len(u), start, stop, gain)
+    a, b = np.concatenate([first, stop]), np.concatenate([start, last])
+    owner = np.tile(np.arange(len(lo)), 2)
+    live = b > a
+    a, b, owner = a[live], b[live], owner[live]
+    live = gain[owner] > _least_over_ranges(depth, a, b)
+    a, b, owner = a[live], b[live], owner[live]
+    # the tapers' (check time, grid point) pairs, a few hundred thousand at a time: millions of them at once
+    # are slower to lay out in memory than to compute
+    ends = np.cumsum(b - a)
+    cuts = np.searchsorted(ends, np.arange(PAIRS, ends[-1] if len(ends) else 0, PAIRS)).tolist()
+    for s in map(slice, [0, *cuts], [*cuts, len(a)]):
+        count = b[s] - a[s]
+        idx = np.arange(count.sum()) + np.repeat(a[s] - (np.cumsum(count) - count), count)
+        k = np.repeat(owner[s], count)
+        near = u[idx]
+        w = np.clip(1.0 - np.maximum(np.maximum(lo[k] - near, near - hi[k]), 0.0) / taper[k], 0.0, 1.0)
+        np.maximum.at(depth, idx, w * gain[k])
+    return 1.0 - depth
+
+
+def _levels(length):
+    """⌊log₂ length⌋ of positive integer lengths."""
+    return np.frexp(length)[1] - 1
+
+
+def _largest_over_ranges(n, start, stop, value):
+    """Per index 0 … n−1, the largest ``value`` of the ranges [start_k, stop_k) that hold it (0 where none).
+
+    Each range is the union of two blocks of 2^L indices, L = ⌊log₂ length⌋, one at each end; a block's value
+    is then handed down to the two halves of 2^(L−1) below it, level by level: O(n log(longest) + ranges)."""
+    some = stop > start
+    start, stop, value = start[some], stop[some], value[some]
+    if not len(start):
+        return np.zeros(n)
+    level = _levels(stop - start)
+    blocks = np.zeros((level.max() + 1, n))
+    flat = blocks.reshape(-1)  # flat indices: ufunc.at on one axis is the fast one
+    np.maximum.at(flat, level * n + start, value)
+    np.maximum.at(flat, level * n + stop - (1 << level), value)
+    for k in range(len(blocks) - 1, 0, -1):
+        half = 1 << (k - 1)
+        np.maximum(blocks[k - 1], blocks[k], out=blocks[k - 1])
+        np.maximum(blocks[k - 1, half:], blocks[k, :n - half], out=blocks[k - 1, half:])
+    return blocks[0]
+
+
+def _least_over_ranges(values, start, stop):
+    """min(values[start_k:stop_k]) of non-empty ranges: the two blocks of 2^L, L = ⌊log₂ length⌋, at each end
+    of a range cover it, and the minima of all blocks of 2^L are a table built level by level."""
+    if not len(start):
+        return np.zeros(0)
+    level, n = _levels(stop - start), len(values)
+    table = np.empty((level.max() + 1, n))
+    table[0] = values
+    for k in range(1, len(table)):
+        half = 1 << (k - 1)
+        table[k] = table[k - 1]  # blocks running past the end: never read
+        np.minimum(table[k - 1, :-half], table[k - 1, half:], out=table[k, :-half])
+    flat = table.reshape(-1)
+    return np.minimum(flat[level * n + start], flat[level * n + stop - (1 << level)])
 
 
 #: where a law's limits are checked: these fractions of every interval between its breakpoints (the law's
@@ -524,7 +610,7 @@ def time_geometric(exact, point_u, limits: Limits, *, wrist=None):
             law = TimeLaw.from_profile(profile, tau)
             spline = RetimedSpline(path, law, point_u)
             t = _check_times(law)
-            ratio = limit_ratio(sample_rates(spline, t, wrist, 3), limits, wrist)
+            ratio = _sampled_ratio(spline, t, limits, wrist)
             rho = float(ratio.max())
             if best is None or spline.duration * rho < best[0].duration:
                 best = (spline.scaled(rho), rho)
