@@ -396,7 +396,6 @@ def _planned(quats, times, *, rate, max_angular_velocity, max_angular_accelerati
     info = {"method": method}
     if rate is not None:
         info["rate"] = rate
-    check_rate = rate or CHECK_RATE_HZ
     given = {"max_angular_velocity": max_angular_velocity, "max_angular_acceleration": max_angular_acceleration,
              "max_angular_jerk": max_angular_jerk}
     given = {k: None if v is None else _positive(v, k, LIMIT_UNITS[k]) for k, v in given.items()}
@@ -404,67 +403,78 @@ def _planned(quats, times, *, rate, max_angular_velocity, max_angular_accelerati
     if times is not None and start_time is not None:
         raise InputError("start_time is for untimed waypoints: with times, the first waypoint's time is the start")
     if times is None:
-        t0 = 0.0 if start_time is None else _finite(start_time, "start_time")
-        if max_angular_velocity is None or max_angular_acceleration is None:
-            raise InputError("waypoints have no times: give max_angular_velocity and max_angular_acceleration "
-                             "(limits: {max_angular_velocity: ..., max_angular_acceleration: ...}) or a time for each")
-        if any(x is not None for x in (v0, v1, a0, a1)):
-            raise InputError("boundary angular velocity/acceleration apply to timed waypoints; "
-                             "a plan from limits goes from rest to rest")
-        same = quat.rotation_angle(q[:-1], q[1:]) < SAME_ANGLE
-        if same.all():  # one attitude throughout: a hold
-            spline, info["timing"] = _untimed_hold(q, given["max_angular_jerk"], dwell, t0)
-            info.update(peaks(peak_rates(spline, np.zeros(1), wrist)))
-            return _finish(spline, info, spline.info["waypoint_times"], t0, None), None
-        if same.any():
-            i = int(np.argmax(same)) + 1
-            raise InputError(f"waypoint {i} repeats waypoint {i - 1} with no time in between: remove it, "
-                             "or hold there with dwell={%d: seconds}" % (i - 1))
-        given_limits = Limits(given["max_angular_velocity"], given["max_angular_acceleration"],
-                              given["max_angular_jerk"])
-        # without a jerk limit the control rate implies one, so that α steps by at most a tenth of its limit
-        limits, timing_wrist, implied = control_rate_limits(given_limits, wrist, check_rate)
-        stops, compared, cache = [], {}, {}
-        if max_deviation is None:
-            pieces, holds, index, piece_infos = _untimed_pieces(q, limits, timing_wrist, dwell, method, (), cache)
-        else:
-            pieces, holds, index, piece_infos, info["bounded"] = bounded_pieces(
-                q, limits, timing_wrist, _dwell_holds(len(q), dwell), max_deviation)
-            info["method"] = "blended"
-        spline, fast, rates = _enforce_on_samples(pieces, holds, limits, check_rate, timing_wrist)
-        if max_deviation is None:
-            # no slower than stopping at every waypoint along the geodesics: where that is faster, it is the plan
-            stops, compared = _stops_that_pay(q, spline, piece_infos, limits, timing_wrist, method, cache)
-            if stops:
-                pieces, holds, index, piece_infos = _untimed_pieces(q, limits, timing_wrist, dwell, method, stops,
-                                                                    cache)
-                spline, fast, rates = _enforce_on_samples(pieces, holds, limits, check_rate, timing_wrist)
-        info["timing"] = _timing_report(q, spline, holds, given_limits, piece_infos, index,
-                                        _dwell_holds(len(q), dwell) if max_deviation is None else None)
-        info["timing"]["stops"] = [int(i) for i in stops]
-        info["timing"]["stop_and_go"] = [{"waypoints": list(k), "smooth_duration": d, "stop_and_go_duration": s}
-                                         for k, (d, s) in compared.items()]
-        info["timing"]["implied_limits"] = implied  # empty when every jerk limit was given
-        info.update(peaks(rates))
-        knots, checked = t0 + spline.knots[index], None
+        return _from_limits(q, given, info, rate=rate or CHECK_RATE_HZ, wrist=wrist, method=method, dwell=dwell,
+                            moving_ends=any(x is not None for x in (v0, v1, a0, a1)), start_time=start_time,
+                            max_deviation=max_deviation), None
+    return _on_times(q, times, info, method=method, dwell=dwell, ends=(v0, v1, a0, a1), smoothing=smoothing), given
+
+
+def _from_limits(q, given, info, *, rate, wrist, method, dwell, moving_ends, start_time, max_deviation):
+    """The plan of untimed waypoints ``q`` from the ``given`` limits, checked at ``rate``: a hold where they
+    are all one attitude, else the pieces' time laws enforced on the samples, and stops where stopping at a
+    waypoint along the geodesics is faster."""
+    t0 = 0.0 if start_time is None else _finite(start_time, "start_time")
+    if given["max_angular_velocity"] is None or given["max_angular_acceleration"] is None:
+        raise InputError("waypoints have no times: give max_angular_velocity and max_angular_acceleration "
+                         "(limits: {max_angular_velocity: ..., max_angular_acceleration: ...}) or a time for each")
+    if moving_ends:
+        raise InputError("boundary angular velocity/acceleration apply to timed waypoints; "
+                         "a plan from limits goes from rest to rest")
+    same = quat.rotation_angle(q[:-1], q[1:]) < SAME_ANGLE
+    if same.all():  # one attitude throughout: a hold
+        spline, info["timing"] = _untimed_hold(q, given["max_angular_jerk"], dwell, t0)
+        info.update(peaks(peak_rates(spline, np.zeros(1), wrist)))
+        return _finish(spline, info, spline.info["waypoint_times"], t0, None)
+    if same.any():
+        i = int(np.argmax(same)) + 1
+        raise InputError(f"waypoint {i} repeats waypoint {i - 1} with no time in between: remove it, "
+                         "or hold there with dwell={%d: seconds}" % (i - 1))
+    given_limits = Limits(given["max_angular_velocity"], given["max_angular_acceleration"], given["max_angular_jerk"])
+    # without a jerk limit the control rate implies one, so that α steps by at most a tenth of its limit
+    limits, timing_wrist, implied = control_rate_limits(given_limits, wrist, rate)
+    stops, compared, cache = [], {}, {}
+    if max_deviation is None:
+        pieces, holds, index, piece_infos = _untimed_pieces(q, limits, timing_wrist, dwell, method, (), cache)
     else:
-        if dwell:
-            raise InputError("dwell is for untimed waypoints: with times, repeat the waypoint with a later time")
-        checked = given
-        t0, local = _time_base(times, len(q))
-        if np.all(np.linalg.norm(np.diff(q, axis=0), axis=1) < REPEAT_TOL):
-            # one attitude throughout: held over the given times (the spline has no direction to take)
-            if any(x is not None and np.any(x) for x in (v0, v1, a0, a1)):
-                raise InputError("the waypoints are all one attitude, a hold at rest: boundary angular velocity "
-                                 "and acceleration other than zero need waypoints that move")
-            spline = Hold(q[0], local, info={"method": "hold", "waypoint_knots": list(range(len(q))), "timed": True})
-        elif smoothing is None:
-            spline = spherical_spline(q, local, velocity=(v0, v1), acceleration=(a0, a1), method=method)
-        else:
-            spline = _smoothed(q, local, smoothing, info)
-        fast = None
-        knots = np.asarray(times, float)  # the waypoint times as given: the construction may insert knots
-    return _finish(spline, info, knots, t0, fast), checked
+        pieces, holds, index, piece_infos, info["bounded"] = bounded_pieces(
+            q, limits, timing_wrist, _dwell_holds(len(q), dwell), max_deviation)
+        info["method"] = "blended"
+    spline, fast, rates = _enforce_on_samples(pieces, holds, limits, rate, timing_wrist)
+    if max_deviation is None:
+        # no slower than stopping at every waypoint along the geodesics: where that is faster, it is the plan
+        stops, compared = _stops_that_pay(q, spline, piece_infos, limits, timing_wrist, method, cache)
+        if stops:
+            pieces, holds, index, piece_infos = _untimed_pieces(q, limits, timing_wrist, dwell, method, stops, cache)
+            spline, fast, rates = _enforce_on_samples(pieces, holds, limits, rate, timing_wrist)
+    info["timing"] = _timing_report(q, spline, holds, given_limits, piece_infos, index,
+                                    _dwell_holds(len(q), dwell) if max_deviation is None else None)
+    info["timing"]["stops"] = [int(i) for i in stops]
+    info["timing"]["stop_and_go"] = [{"waypoints": list(k), "smooth_duration": d, "stop_and_go_duration": s}
+                                     for k, (d, s) in compared.items()]
+    info["timing"]["implied_limits"] = implied  # empty when every jerk limit was given
+    info.update(peaks(rates))
+    return _finish(spline, info, t0 + spline.knots[index], t0, fast)
+
+
+def _on_times(q, times, info, *, method, dwell, ends, smoothing):
+    """The spline through ``q`` at the given ``times`` (on their own time base): a hold where they are all
+    one attitude, a least-jerk fit with ``smoothing``, else the interpolating construction with the boundary
+    rates ``ends`` (v₀, v₁, a₀, a₁)."""
+    if dwell:
+        raise InputError("dwell is for untimed waypoints: with times, repeat the waypoint with a later time")
+    t0, local = _time_base(times, len(q))
+    v0, v1, a0, a1 = ends
+    if np.all(np.linalg.norm(np.diff(q, axis=0), axis=1) < REPEAT_TOL):
+        # one attitude throughout: held over the given times (the spline has no direction to take)
+        if any(x is not None and np.any(x) for x in ends):
+            raise InputError("the waypoints are all one attitude, a hold at rest: boundary angular velocity "
+                             "and acceleration other than zero need waypoints that move")
+        spline = Hold(q[0], local, info={"method": "hold", "waypoint_knots": list(range(len(q))), "timed": True})
+    elif smoothing is None:
+        spline = spherical_spline(q, local, velocity=(v0, v1), acceleration=(a0, a1), method=method)
+    else:
+        spline = _smoothed(q, local, smoothing, info)
+    return _finish(spline, info, np.asarray(times, float), t0, None)  # the times as given: knots may be inserted
 
 
 def _finish(spline, info, knots, t0, fast):
