@@ -119,7 +119,8 @@ def timing_rows():
              ("single 90° step", straight[[0]].as_quat(scalar_first=True).tolist()
               + Rotation.from_rotvec([0, 0, np.pi / 2]).as_quat(scalar_first=True)[None].tolist()),
              ("random walk, 10", random_walk(10, rng, 5, 60)),
-             ("random walk, 100", random_walk(100, rng, 5, 60))]
+             ("random walk, 100", random_walk(100, rng, 5, 60)),
+             ("random walk, 1000", random_walk(1000, rng, 5, 60))]
     for n, q in cases:
         t0 = time.perf_counter()
         traj = trajgen.plan(q, rate=500, max_angular_velocity=2.0, max_angular_acceleration=8.0)
@@ -127,7 +128,7 @@ def timing_rows():
         info = traj.info["timing"]
         rows.append((n, info["duration"], info["lower_bound"], info["ratio_to_lower_bound"],
                      float(np.linalg.norm(traj.omega, axis=1).max()),
-                     float(np.linalg.norm(traj.alpha, axis=1).max()), dt))
+                     float(np.linalg.norm(traj.alpha, axis=1).max()), len(info["stops"]), dt))
     return rows
 
 
@@ -172,10 +173,10 @@ def quality_section() -> str:
 
 def timing_section() -> str:
     out = ["## Timing from limits (ω ≤ 2 rad/s, α ≤ 8 rad/s²; random walks: 5°–60° steps, random axes)", "",
-           "| waypoints | duration | trapezoid bound | ratio | peak abs(ω) | peak abs(α) | plan time |",
-           "|---|---|---|---|---|---|---|"]
-    for n, dur, lb, ratio, w, a, dt in timing_rows():
-        out.append(f"| {n} | {dur:.2f} s | {lb:.2f} s | {ratio:.2f} | {w:.4f} | {a:.4f} | {dt:.2f} s |")
+           "| waypoints | duration | trapezoid bound | ratio | peak abs(ω) | peak abs(α) | stops | plan time |",
+           "|---|---|---|---|---|---|---|---|"]
+    for n, dur, lb, ratio, w, a, stops, dt in timing_rows():
+        out.append(f"| {n} | {dur:.2f} s | {lb:.2f} s | {ratio:.2f} | {w:.4f} | {a:.4f} | {stops} | {dt:.2f} s |")
     return "\n".join(out) + "\n"
 
 
@@ -223,14 +224,14 @@ def main(argv=None):
         raise SystemExit(f"no bench part matches {' '.join(words)}: use one of "
                          + ", ".join(_name(part) for part in sections()))
     stamp = datetime.date.today().isoformat()
-    fresh = {}
+    fresh = []  # in order, each part's own (two parts may share a name: "timing" runs both)
     for part in chosen:
-        fresh[_name(part)] = part()
-        print(fresh[_name(part)], flush=True)
+        fresh.append(part())
+        print(fresh[-1], flush=True)
     if words and DOCS_TABLES.is_file():
-        text = _replace_sections(DOCS_TABLES.read_text(encoding="utf-8"), fresh.values(), stamp)
+        text = _replace_sections(DOCS_TABLES.read_text(encoding="utf-8"), fresh, stamp)
     else:
-        text = "\n".join([f"# trajgen bench, {stamp}\n", *fresh.values()])
+        text = "\n".join([f"# trajgen bench, {stamp}\n", *fresh])
     out = Path("out") / "bench.md"
     out.parent.mkdir(exist_ok=True)
     for path in (out, DOCS_TABLES):
