@@ -360,9 +360,9 @@ class _Core:
 
     def _on_read(self, pkt: p2.Packet, now: float) -> bool:
         par = pkt.params
-        if len(par) < 4:
+        if len(par) < 4:                    # an address and a length, 2 bytes each
             return False
-        addr, length = par[0] | par[1] << 8, par[2] | par[3] << 8
+        addr, length = _u16(par, 0), _u16(par, 2)
         self._record(now, pkt.name, pkt.id, addr, length=length)
         s = self.servos.get(pkt.id)
         if s is not None:
@@ -373,7 +373,7 @@ class _Core:
         par = pkt.params
         if len(par) < 2:
             return False
-        addr, data = par[0] | par[1] << 8, par[2:]
+        addr, data = _u16(par, 0), par[2:]
         for i in self._addressed(pkt):
             self._record(now, pkt.name, i, addr, data)
             err = self._write_table(self.servos[i], addr, data, now)
@@ -384,9 +384,9 @@ class _Core:
     def _on_sync_read(self, pkt: p2.Packet, now: float) -> bool:
         """SYNC READ (a status per servo) and FAST SYNC READ (one packet for all)."""
         par = pkt.params
-        if len(par) < 4:
+        if len(par) < 4:                    # an address and a length, 2 bytes each
             return False
-        addr, length = par[0] | par[1] << 8, par[2] | par[3] << 8
+        addr, length = _u16(par, 0), _u16(par, 2)
         listed = [i for i in par[4:] if i in self.servos]
         for i in par[4:]:
             self._record(now, pkt.name, i, addr, length=length)
@@ -398,9 +398,9 @@ class _Core:
 
     def _on_sync_write(self, pkt: p2.Packet, now: float) -> bool:
         par = pkt.params
-        if len(par) < 4:
+        if len(par) < 4:                    # an address and a length, 2 bytes each
             return False
-        addr, length = par[0] | par[1] << 8, par[2] | par[3] << 8
+        addr, length = _u16(par, 0), _u16(par, 2)
         body = par[4:]
         for k in range(0, len(body) - length, length + 1):
             i, data = body[k], body[k + 1:k + 1 + length]
@@ -412,7 +412,7 @@ class _Core:
     def _on_bulk_read(self, pkt: p2.Packet, now: float) -> bool:
         par, out = pkt.params, []
         for k in range(0, len(par) - 4, 5):
-            i, addr, length = par[k], par[k + 1] | par[k + 2] << 8, par[k + 3] | par[k + 4] << 8
+            i, addr, length = par[k], _u16(par, k + 1), _u16(par, k + 3)
             self._record(now, pkt.name, i, addr, length=length)
             if i in self.servos:
                 out.append(self._read_reply(self.servos[i], addr, length))
@@ -422,7 +422,7 @@ class _Core:
     def _on_bulk_write(self, pkt: p2.Packet, now: float) -> bool:
         par, k = pkt.params, 0
         while k + 5 <= len(par):
-            i, addr, length = par[k], par[k + 1] | par[k + 2] << 8, par[k + 3] | par[k + 4] << 8
+            i, addr, length = par[k], _u16(par, k + 1), _u16(par, k + 3)
             data = par[k + 5:k + 5 + length]
             self._record(now, pkt.name, i, addr, data)
             if i in self.servos:
@@ -493,6 +493,11 @@ class _Core:
                 self.first_goal_time = now
         return 0
 
+
+
+def _u16(data: bytes, at: int) -> int:
+    """The little-endian 16-bit number at ``at`` (Protocol 2.0's addresses and lengths)."""
+    return data[at] | data[at + 1] << 8
 
 #: the handler of each instruction (:meth:`_Core._handle`); it returns False when the packet is too short
 _HANDLERS = {p2.PING: _Core._on_ping, p2.READ: _Core._on_read, p2.WRITE: _Core._on_write,
