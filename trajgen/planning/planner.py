@@ -174,6 +174,24 @@ def _piece(q, lo, hi, limits, wrist, method):
     return piece, info, dense, list(orig)
 
 
+def _searched_again(q, piece_infos, limits, wrist, method, cache):
+    """``retime(i, u)`` for :func:`_enforce_on_samples`: piece i of ``piece_infos`` searched again by
+    :func:`trajgen.planning.timing.time_path` with the path points u checked in every round (into ``cache``
+    and ``piece_infos``), or None for a closed-form double-S step (its samples are over only by rounding)."""
+    def retime(i, u):
+        lo, hi = piece_infos[i]["waypoints"]
+        if hi == lo + 1 and wrist is None:
+            return None
+        points, orig = densify(q[lo:hi + 1])
+        piece, info = time_path(points, limits, wrist=wrist, method=method, extra_u=u)
+        info["waypoints"] = [lo, hi]
+        piece_infos[i] = info
+        cache[lo, hi] = (piece, info, len(points), list(orig))
+        return piece
+
+    return retime
+
+
 def _stop_and_go_floor(q, lo, hi, limits):
     """The duration of stopping at every waypoint from ``lo`` to ``hi`` along the geodesics, each step the
     double-S under the tool limits alone: no stop-and-go motion with a wrist's limits too is faster."""
@@ -439,13 +457,16 @@ def _from_limits(q, given, info, *, rate, wrist, method, dwell, moving_ends, sta
         pieces, holds, index, piece_infos, info["bounded"] = bounded_pieces(
             q, limits, timing_wrist, _dwell_holds(len(q), dwell), max_deviation)
         info["method"] = "blended"
-    spline, fast, rates = _enforce_on_samples(pieces, holds, limits, rate, timing_wrist)
+    retime = None if max_deviation is not None else _searched_again(q, piece_infos, limits, timing_wrist, method,
+                                                                        cache)
+    spline, fast, rates = _enforce_on_samples(pieces, holds, limits, rate, timing_wrist, retime=retime)
     if max_deviation is None:
         # no slower than stopping at every waypoint along the geodesics: where that is faster, it is the plan
         stops, compared = _stops_that_pay(q, spline, piece_infos, limits, timing_wrist, method, cache)
         if stops:
             pieces, holds, index, piece_infos = _untimed_pieces(q, limits, timing_wrist, dwell, method, stops, cache)
-            spline, fast, rates = _enforce_on_samples(pieces, holds, limits, rate, timing_wrist)
+            retime = _searched_again(q, piece_infos, limits, timing_wrist, method, cache)
+            spline, fast, rates = _enforce_on_samples(pieces, holds, limits, rate, timing_wrist, retime=retime)
     info["timing"] = _timing_report(q, spline, holds, given_limits, piece_infos, index,
                                     _dwell_holds(len(q), dwell) if max_deviation is None else None)
     info["timing"]["stops"] = [int(i) for i in stops]
@@ -587,30 +608,58 @@ def _timing_report(q, spline, holds, limits, piece_infos, index, dwells=None):
     return report
 
 
-def _enforce_on_samples(pieces, holds, limits, rate, wrist, rounds=8):
+#: how far (relative) a piece's samples may be over a limit before it is searched again rather than slowed
+SEARCH_AGAIN = 1e-4
+
+
+def _enforce_on_samples(pieces, holds, limits, rate, wrist, rounds=8, retime=None):
     """Re-check the limits on the control-rate samples and slow down the pieces where the search grid missed.
 
-    Each piece is rest to rest, so slowing its time law by a factor k keeps its path and divides ω, α and
-    the jerk by k, k² and k³; holds keep their length. Returns the motion, its fitted fast form (what the
-    samples are taken through) and the peaks of its sampled rates (:func:`~trajgen.planning.timing.peak_rates`).
+    A piece whose samples are more than :data:`SEARCH_AGAIN` over a limit, and that ``retime(i, u)`` can time
+    again (a searched path: the piece i and the path points u where its samples went over), is searched
+    again once, with those points checked in every round of its search, so that its law is lowered there and
+    not slowed as a whole (a long path's local peak would otherwise slow all of it). What is still over is
+    slowed (below the threshold that costs at most about twice it, so the duration moves by no more across
+    it): each piece is rest to rest, so slowing its time law by a
+    factor k keeps its path and divides ω, α and the jerk by k, k² and k³; holds keep their length. Returns
+    the motion, its fitted fast form (what the samples are taken through) and the peaks of its sampled rates
+    (:func:`~trajgen.planning.timing.peak_rates`).
     """
+    searched_again = np.zeros(len(pieces), dtype=bool)
     for k in range(rounds):
         motion = _chain(pieces, holds)
         t = sample_times(motion.knots[-1], rate)
         # the samples are taken through the fast evaluator, as OrientationSpline.sample takes them
         fast = motion.fast()
         over, beyond = np.zeros(len(pieces)), np.zeros(len(pieces), dtype=bool)
+        over_u = [[] for _ in pieces]
 
-        def most_over(tc, rates, motion=motion, over=over, beyond=beyond):
-            """Per piece, the largest limit ratio of its samples and whether any is beyond a limit (in chunks:
-            memory stays bounded)."""
+        def most_over(tc, rates, motion=motion, pieces=pieces, over=over, beyond=beyond, over_u=over_u):
+            """Per piece, the largest limit ratio of its samples, whether any is beyond a limit and the path
+            points of those over it (in chunks: memory stays bounded)."""
             which = motion.piece_of(tc) if isinstance(motion, MotionChain) else np.zeros(len(tc), dtype=int)
-            np.maximum.at(over, which, limit_ratio(rates, limits, wrist))
+            ratio = limit_ratio(rates, limits, wrist)
+            np.maximum.at(over, which, ratio)
             beyond[which[beyond_limits(rates, limits, wrist)]] = True
+            if retime is not None:
+                for i in np.unique(which[ratio > 1.0]):
+                    at = (ratio > 1.0) & (which == i)
+                    start = motion.starts[i] if isinstance(motion, MotionChain) else 0.0
+                    if hasattr(pieces[i], "law"):
+                        over_u[i].append(pieces[i].law.derivatives(tc[at] - start, 0)[0])
 
         rates = peak_rates(fast, t, wrist, each=most_over)
         if not beyond.any():
             return motion, fast, rates
+        again = [i for i in range(len(pieces))
+                 if over[i] > 1.0 + SEARCH_AGAIN and over_u[i] and not searched_again[i]]
+        for i in again:
+            searched = retime(i, np.concatenate(over_u[i]))
+            if searched is not None:
+                pieces[i] = searched
+            searched_again[i] = True
+        if again:
+            continue
         # the samples move along the stretched law and may sit nearer its peaks: aim below the limit by as much
         # as the samples were over it (the slow-down r² is continuous in r, so the duration does not jump with
         # the number of rounds), and by a rounding margin that grows each round. Pieces within rounding of a

@@ -572,24 +572,30 @@ def _check_times(law: TimeLaw) -> np.ndarray:
     return (b[:-1, None] + np.diff(b)[:, None] * np.asarray(CHECK_FRACTIONS)[None, :]).ravel()
 
 
-def time_path(points, limits: Limits, *, wrist=None, method="hermite5"):
+def time_path(points, limits: Limits, *, wrist=None, method="hermite5", extra_u=None):
     """The retimed motion through ``points`` (aligned, already densified), rest to rest, within ``limits``.
 
     ``limits`` (and the wrist) must carry their jerk limits: :func:`control_rate_limits` supplies them where
     none were given. The duration is the least of the candidate laws of :func:`_targets` × :data:`WINDOWS`,
     a fixed set each continuous in the path, so it is continuous in the input too. Returns
-    ``(RetimedSpline, info)``; the spline's ``knots`` are the times of ``points``.
+    ``(RetimedSpline, info)``; the spline's ``knots`` are the times of ``points``. ``extra_u``: as for
+    :func:`time_geometric`.
     """
     if limits.max_angular_jerk is None:
         limits, wrist, _ = control_rate_limits(limits, wrist, DEFAULT_RATE_HZ)
     exact, point_u = geometric_path(points, method)
-    return time_geometric(exact, point_u, limits, wrist=wrist)
+    return time_geometric(exact, point_u, limits, wrist=wrist, extra_u=extra_u)
 
 
-def time_geometric(exact, point_u, limits: Limits, *, wrist=None):
+def time_geometric(exact, point_u, limits: Limits, *, wrist=None, extra_u=None):
     """The retimed motion along any C² path γ(u) (``derivatives(u, order)``, u over ``point_u``, the knots
     the grid starts from), rest to rest, within ``limits``, which carry their jerk limits (as for
-    :func:`time_path`). Returns ``(RetimedSpline, info)``."""
+    :func:`time_path`). Returns ``(RetimedSpline, info)``.
+
+    ``extra_u`` are points of the path (values of u) checked in every round besides the law's own check
+    times, at the times each law passes them: where the samples of an earlier plan of this path went over a
+    limit between those check times, so that the search lowers the law there rather than the whole law
+    being slowed afterwards."""
     # the candidates evaluate the path many times: through its fast evaluator when it has one
     path = exact.fast() if hasattr(exact, "fast") else exact
     full = _bounds(limits, wrist, 1.0, 1.0)
@@ -610,6 +616,8 @@ def time_geometric(exact, point_u, limits: Limits, *, wrist=None):
             law = TimeLaw.from_profile(profile, tau)
             spline = RetimedSpline(path, law, point_u)
             t = _check_times(law)
+            if extra_u is not None and len(extra_u):
+                t = np.sort(np.concatenate([t, law.inverse(extra_u)]))
             ratio = _sampled_ratio(spline, t, limits, wrist)
             rho = float(ratio.max())
             if best is None or spline.duration * rho < best[0].duration:
