@@ -359,10 +359,10 @@ class _Core:
         return True
 
     def _on_read(self, pkt: p2.Packet, now: float) -> bool:
-        par = pkt.params
-        if len(par) < 4:                    # an address and a length, 2 bytes each
+        head = _address_and_length(pkt.params)
+        if head is None:
             return False
-        addr, length = _u16(par, 0), _u16(par, 2)
+        addr, length = head
         self._record(now, pkt.name, pkt.id, addr, length=length)
         s = self.servos.get(pkt.id)
         if s is not None:
@@ -383,10 +383,10 @@ class _Core:
 
     def _on_sync_read(self, pkt: p2.Packet, now: float) -> bool:
         """SYNC READ (a status per servo) and FAST SYNC READ (one packet for all)."""
-        par = pkt.params
-        if len(par) < 4:                    # an address and a length, 2 bytes each
+        par, head = pkt.params, _address_and_length(pkt.params)
+        if head is None:
             return False
-        addr, length = _u16(par, 0), _u16(par, 2)
+        addr, length = head
         listed = [i for i in par[4:] if i in self.servos]
         for i in par[4:]:
             self._record(now, pkt.name, i, addr, length=length)
@@ -397,10 +397,10 @@ class _Core:
         return True
 
     def _on_sync_write(self, pkt: p2.Packet, now: float) -> bool:
-        par = pkt.params
-        if len(par) < 4:                    # an address and a length, 2 bytes each
+        par, head = pkt.params, _address_and_length(pkt.params)
+        if head is None:
             return False
-        addr, length = _u16(par, 0), _u16(par, 2)
+        addr, length = head
         body = par[4:]
         for k in range(0, len(body) - length, length + 1):
             i, data = body[k], body[k + 1:k + 1 + length]
@@ -493,6 +493,12 @@ class _Core:
                 self.first_goal_time = now
         return 0
 
+
+
+def _address_and_length(par: bytes) -> tuple[int, int] | None:
+    """The address and the length a READ or SYNC instruction's parameters begin with, or None when they are
+    too short to hold them."""
+    return (_u16(par, 0), _u16(par, 2)) if len(par) >= 4 else None
 
 
 def _u16(data: bytes, at: int) -> int:
