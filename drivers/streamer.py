@@ -103,6 +103,16 @@ WATCHDOG_SLACK_S = 0.002     # a silence this close to the bus watchdog may alre
 
 PHASE_APPROACH, PHASE_PLAN, PHASE_SETTLE = 0, 1, 2
 
+#: the log's columns of a cycle, before the joints' blocks (:func:`log_blocks`)
+CYCLE_COLUMNS = ("cycle", "phase", "sample", "t_deadline", "t_start", "lateness_ms", "clamped", "bus_ms")
+
+
+def log_blocks(joints: int) -> tuple[slice, slice, slice, slice]:
+    """The log's column blocks of the ``joints``, after :data:`CYCLE_COLUMNS`: commanded and measured angles
+    (rad), goal and present positions (ticks)."""
+    first = len(CYCLE_COLUMNS)
+    return tuple(slice(first + k * joints, first + (k + 1) * joints) for k in range(4))
+
 
 def sleep_until(deadline: float, spin_s: float = SPIN_S) -> None:
     """Return at ``time.perf_counter() >= deadline``: ``time.sleep`` until ``spin_s`` before, then spin."""
@@ -213,8 +223,7 @@ class Streamer:
         self.progress = progress
         self.warn = warn
         names = cfg.joint_names
-        self.log_columns = (["cycle", "phase", "sample", "t_deadline", "t_start", "lateness_ms", "clamped", "bus_ms"]
-                            + [f"cmd_{n}" for n in names] + [f"meas_{n}" for n in names]
+        self.log_columns = (list(CYCLE_COLUMNS) + [f"cmd_{n}" for n in names] + [f"meas_{n}" for n in names]
                             + [f"goal_{n}_ticks" for n in names] + [f"present_{n}_ticks" for n in names])
         self.log: np.ndarray = np.empty((0, len(self.log_columns)))
         self._ages: list[ReplyAge] = []             # per servo, for dating pipelined replies (_collect)
@@ -378,8 +387,9 @@ class Streamer:
         row[0], row[1], row[2] = where
         row[3], row[4], row[5] = when
         row[6] = clamped
-        row[8:8 + kj] = self.limits.to_rad(cmd)
-        row[8 + 2 * kj:8 + 3 * kj] = cmd
+        commanded, _, goal, _ = log_blocks(kj)
+        row[commanded] = self.limits.to_rad(cmd)
+        row[goal] = cmd
 
     def _check_stall(self, busy, cycle: int, start: float, row, rate: float) -> None:
         """Log this cycle's bus time (since ``start``); Overrun if the last ``STALL_WINDOW`` cycles' together
@@ -409,7 +419,8 @@ class Streamer:
         bound = self.cfg.max_following_error
         if not bound:
             return
-        off = np.abs(row[8 + kj:8 + 2 * kj] - row[8:8 + kj])
+        commanded, measured, _, _ = log_blocks(kj)
+        off = np.abs(row[measured] - row[commanded])
         i = int(np.argmax(off))
         if off[i] > bound:
             raise NotFollowing(f"joint {self.cfg.joint_names[i]!r} read back {off[i]:.3g} rad from its goal, more "
@@ -451,8 +462,9 @@ class Streamer:
                     return
                 meas = np.asarray(pos, dtype=float)
                 kj = len(meas)
-                row[8 + kj:8 + 2 * kj] = self.limits.to_rad(meas)
-                row[8 + 3 * kj:] = meas
+                _, measured, _, present = log_blocks(kj)
+                row[measured] = self.limits.to_rad(meas)
+                row[present] = meas
                 self._check_following(row, kj)
                 return
         report.read_misses += 1
@@ -523,11 +535,12 @@ class Streamer:
         report.duration = float(starts[-1] - starts[0])
         if starts[-1] > starts[0]:
             report.achieved_rate = float((len(starts) - 1) / (starts[-1] - starts[0]))
-        goals = log[:, 8 + 2 * kj:8 + 3 * kj]
+        commanded, measured, goal, _ = log_blocks(kj)
+        goals = log[:, goal]
         report.goal_range_ticks = {n: [int(goals[:, i].min()), int(goals[:, i].max())]
                                    for i, n in enumerate(self.cfg.joint_names)}
         traj = log[log[:, 1] == PHASE_PLAN]
-        err = traj[:, 8 + kj:8 + 2 * kj] - traj[:, 8:8 + kj]
+        err = traj[:, measured] - traj[:, commanded]
         err = err[~np.isnan(err).any(axis=1)]
         if len(err):
             report.peak_tracking_error = float(np.abs(err).max())
