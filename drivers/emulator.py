@@ -494,7 +494,6 @@ class _Core:
         return 0
 
 
-
 def _address_and_length(par: bytes) -> tuple[int, int] | None:
     """The address and the length a READ or SYNC instruction's parameters begin with, or None when they are
     too short to hold them."""
@@ -505,11 +504,13 @@ def _u16(data: bytes, at: int) -> int:
     """The little-endian 16-bit number at ``at`` (Protocol 2.0's addresses and lengths)."""
     return data[at] | data[at + 1] << 8
 
+
 #: the handler of each instruction (:meth:`_Core._handle`); it returns False when the packet is too short
 _HANDLERS = {p2.PING: _Core._on_ping, p2.READ: _Core._on_read, p2.WRITE: _Core._on_write,
              p2.SYNC_READ: _Core._on_sync_read, p2.FAST_SYNC_READ: _Core._on_sync_read,
              p2.SYNC_WRITE: _Core._on_sync_write, p2.BULK_READ: _Core._on_bulk_read,
              p2.BULK_WRITE: _Core._on_bulk_write}
+
 
 class Emulator:
     """Emulated X-series servos on a pty; use as a context manager or call :meth:`close`.

@@ -223,7 +223,6 @@ class Follower(Streamer):
             self.log = np.array(rows) if rows else np.empty((0, len(self.log_columns)))
             self._summarise(report, rate)
 
-
     def _beyond_joint_limits(self, sample) -> bool:
         """Whether a sample's joint velocity, acceleration or jerk is over its limit (beyond rounding): the
         generator holds them, so any such sample is counted in the report."""
@@ -231,6 +230,7 @@ class Follower(Streamer):
         return bool(np.any(np.abs(sample.joint_velocity) > lim.max_joint_velocity * over)
                     or np.any(np.abs(sample.joint_acceleration) > lim.max_joint_acceleration * over)
                     or (lim.max_joint_jerk is not None and np.any(np.abs(sample.joint_jerk) > lim.max_joint_jerk * over)))
+
 
 def default_limits(limits, cfg) -> tuple[float, float, float]:
     """Cartesian limits for following when none are given: half the smallest joint limits (a joint rate is
