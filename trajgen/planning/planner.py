@@ -50,6 +50,8 @@ CHECK_RATE_HZ = 1000.0
 SAME_ANGLE = 1e-9
 #: samples within this of a limit (relative) count as at it when the limits are enforced on the samples
 AT_LIMIT = 1e-12
+#: how far (relative) a piece's samples may be over a limit before it is searched again rather than slowed
+SEARCH_AGAIN = 1e-4
 #: the units of each limit, for messages
 LIMIT_UNITS = {"max_angular_velocity": "(rad/s)", "max_angular_acceleration": "(rad/s²)",
                "max_angular_jerk": "(rad/s³)"}
@@ -159,16 +161,17 @@ def _untimed_pieces(q, limits, wrist, dwell, method, stops=(), cache=None):
     return pieces, gaps, [int(i) for i in index], infos
 
 
-def _piece(q, lo, hi, limits, wrist, method):
+def _piece(q, lo, hi, limits, wrist, method, extra_u=None):
     """The rest-to-rest piece from waypoint ``lo`` to ``hi``: (piece, info, its number of knots, the
-    waypoints' positions among them)."""
+    waypoints' positions among them). ``extra_u``: path points a searched piece checks in every round
+    (:func:`trajgen.planning.timing.time_geometric`)."""
     if hi == lo + 1 and wrist is None:
         piece, info = time_geodesic(q[lo], q[hi], limits.max_angular_velocity, limits.max_angular_acceleration,
                                     limits.max_angular_jerk)
         dense, orig = 2, [0, 1]
     else:
         points, orig = densify(q[lo:hi + 1])
-        piece, info = time_path(points, limits, wrist=wrist, method=method)
+        piece, info = time_path(points, limits, wrist=wrist, method=method, extra_u=extra_u)
         dense = len(points)
     info["waypoints"] = [lo, hi]
     return piece, info, dense, list(orig)
@@ -182,11 +185,8 @@ def _searched_again(q, piece_infos, limits, wrist, method, cache):
         lo, hi = piece_infos[i]["waypoints"]
         if hi == lo + 1 and wrist is None:
             return None
-        points, orig = densify(q[lo:hi + 1])
-        piece, info = time_path(points, limits, wrist=wrist, method=method, extra_u=u)
-        info["waypoints"] = [lo, hi]
-        piece_infos[i] = info
-        cache[lo, hi] = (piece, info, len(points), list(orig))
+        cache[lo, hi] = _piece(q, lo, hi, limits, wrist, method, extra_u=u)
+        piece, piece_infos[i] = cache[lo, hi][:2]
         return piece
 
     return retime
@@ -608,23 +608,21 @@ def _timing_report(q, spline, holds, limits, piece_infos, index, dwells=None):
     return report
 
 
-#: how far (relative) a piece's samples may be over a limit before it is searched again rather than slowed
-SEARCH_AGAIN = 1e-4
-
-
 def _enforce_on_samples(pieces, holds, limits, rate, wrist, rounds=8, retime=None):
     """Re-check the limits on the control-rate samples and slow down the pieces where the search grid missed.
 
     A piece whose samples are more than :data:`SEARCH_AGAIN` over a limit, and that ``retime(i, u)`` can time
     again (a searched path: the piece i and the path points u where its samples went over), is searched
     again once, with those points checked in every round of its search, so that its law is lowered there and
-    not slowed as a whole (a long path's local peak would otherwise slow all of it). What is still over is
-    slowed (below the threshold that costs at most about twice it, so the duration moves by no more across
-    it): each piece is rest to rest, so slowing its time law by a
-    factor k keeps its path and divides ω, α and the jerk by k, k² and k³; holds keep their length. Returns
-    the motion, its fitted fast form (what the samples are taken through) and the peaks of its sampled rates
+    not slowed as a whole (a long path's local peak would otherwise slow all of it).
+
+    What is still over is slowed: each piece is rest to rest, so slowing its time law by a factor k keeps its
+    path and divides ω, α and the jerk by k, k² and k³; holds keep their length. Below the threshold slowing
+    costs at most about twice it, so the duration moves by no more where a piece crosses it. Returns the
+    motion, its fitted fast form (what the samples are taken through) and the peaks of its sampled rates
     (:func:`~trajgen.planning.timing.peak_rates`).
     """
+    pieces = list(pieces)  # the caller's list stays as given
     searched_again = np.zeros(len(pieces), dtype=bool)
     for k in range(rounds):
         motion = _chain(pieces, holds)
