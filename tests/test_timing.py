@@ -17,7 +17,7 @@ from trajgen.geometry import quaternion as quat
 from trajgen.planning.double_s import double_s, double_s_duration
 from trajgen.planning.planner import plan, plan_spline
 from trajgen.planning.retimed import RetimedSpline
-from trajgen.planning.speed_profile import Bounds, constraints, time_optimal_profile
+from trajgen.planning.speed_profile import Bounds, SpeedProfile, constraints, time_optimal_profile
 from trajgen.planning.time_law import TimeLaw
 from trajgen.planning.timing import Limits, geometric_path, path_rates, trapezoid_lower_bound
 
@@ -352,6 +352,25 @@ def test_time_law_is_c2_at_every_breakpoint_and_rest_to_rest(law):
     assert np.all(np.diff(dense[0]) >= 0)
     # the jerk bound of the averaging: (max ü* − min ü*) / τ, time-scaled
     assert peak[3] <= (law.acc.max() - law.acc.min()) / law.window / law.scale**3 * (1 + 1e-12)
+
+
+def test_a_long_time_law_sampled_in_time_order_never_steps_back():
+    """u(t) is the difference of two areas ∫u* that grow with the motion, so its rounding grows with it and,
+    where u̇ is small, exceeds the step of u between two samples: over a long law (2000 units of path,
+    slowing nearly to rest again and again) samples in time order still never step back in u, and each
+    stays within that rounding (a few ε · largest area / τ) of the same time evaluated alone."""
+    rng = np.random.default_rng(7)
+    u = np.concatenate([[0.0], np.cumsum(rng.uniform(0.05, 0.15, 20000))])
+    u *= 2000.0 / u[-1]
+    x = (1e-6 + np.sin(np.linspace(0.0, 60 * np.pi, len(u))) ** 2) * rng.uniform(0.5, 2.0, len(u))
+    x[[0, -1]] = 0.0
+    law = TimeLaw.from_profile(SpeedProfile(u, x, np.diff(x) / (2 * np.diff(u))), 0.05)
+    t = np.arange(0.0, law.duration, 1 / 200)
+    sampled = law.derivatives(t, 0)[0]
+    assert np.all(np.diff(sampled) >= 0)
+    picks = rng.integers(0, len(t), 300)
+    alone = np.array([law.derivatives(t[k:k + 1], 0)[0][0] for k in picks])
+    assert np.abs(sampled[picks] - alone).max() <= 8 * np.finfo(float).eps * law.area[-1] / law.window
 
 
 def test_time_law_derivatives_against_differences(law):

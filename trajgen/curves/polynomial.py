@@ -369,9 +369,11 @@ class PolynomialSpline:
             if hi > lo:
                 out[:, lo:hi] = np.hstack(self.source.derivatives(flat[lo:hi], order)).T
         if perm is not None:
-            unsorted = np.empty_like(out)
-            unsorted[:, perm] = out
-            out = unsorted
+            # back to the callers' order, gathered by the inverse permutation (a scatter of whole columns is
+            # several times slower)
+            inverse = np.empty_like(perm)
+            inverse[perm] = np.arange(n)
+            out = np.take(out, inverse, axis=1)
         return [out[j * dim:(j + 1) * dim].T.reshape(u.shape + (dim,)) for j in range(order + 1)]
 
     def evaluate(self, u, order=0):

@@ -105,6 +105,11 @@ class TimeLaw:
         res = [(a - b) / self.window for a, b in zip(now, then, strict=True)]
         # the ends exactly: the path's first and last point
         res[0] = np.where(s >= self.optimal_duration + self.window, self.length, np.where(s <= 0, 0.0, res[0]))
+        if s.ndim == 1 and len(s) > 1 and not (s[1:] < s[:-1]).any():
+            # u is nondecreasing, its rounding need not be (near rest the difference of the two areas steps
+            # back by an ulp of them): the running maximum moves no value by more than that rounding, and
+            # samples in time order stay in path order for the path's evaluator
+            np.maximum.accumulate(res[0], out=res[0])
         for k in range(1, order + 1):
             res[k] = res[k] / self.scale**k
         return res
