@@ -32,7 +32,7 @@ def compose(path_derivs, law_derivs, order):
         out.append(g[2] * v * v + g[1] * a)
     if order >= 3:
         j = law_derivs[3][..., None]
-        out.append(g[3] * v**3 + 3.0 * g[2] * v * a + g[1] * j)
+        out.append(g[3] * (v * v * v) + 3.0 * g[2] * v * a + g[1] * j)  # v**3 would be pow(), far slower
     return out
 
 

@@ -87,10 +87,11 @@ class TimeLaw:
         d = inside - self.breaks[j]
         u0, v0, a = self.u[j], self.speed[j], self.acc[j]
         before = s < 0
-        out = [np.where(before, 0.0, self.area[j] + u0 * d + v0 * d**2 / 2 + a * d**3 / 6
+        dd = d * d  # and dd · d, not d**3: numpy raises to a third power by pow(), several times slower
+        out = [np.where(before, 0.0, self.area[j] + u0 * d + v0 * dd / 2 + a * (dd * d) / 6
                         + self.u[-1] * np.maximum(s - end, 0.0))]
         if order >= 1:
-            out.append(np.where(before, 0.0, u0 + v0 * d + a * d**2 / 2))
+            out.append(np.where(before, 0.0, u0 + v0 * d + a * dd / 2))
         moving = (s >= 0) & (s < end)
         if order >= 2:
             out.append(np.where(moving, v0 + a * d, 0.0))

@@ -207,6 +207,11 @@ def peaks(rates: dict) -> dict:
     return out
 
 
+#: the root a slow-down by k divides a rate of each power by (k, k², k³): the functions, not r ** (1/3),
+#: which numpy computes by pow(), several times slower
+_ROOTS = {1: lambda r: r, 2: np.sqrt, 3: np.cbrt}
+
+
 def limit_ratio(rates: dict, limits: Limits | None, wrist=None) -> np.ndarray:
     """Per sample, the factor by which the motion must be slowed to touch its limits (see the module docstring)."""
     ratio = np.zeros(len(rates["angular_velocity"]))
@@ -214,7 +219,7 @@ def limit_ratio(rates: dict, limits: Limits | None, wrist=None) -> np.ndarray:
         r = rates[name] / np.asarray(limit, float)
         if r.ndim > 1:
             r = r.max(axis=1)
-        ratio = np.maximum(ratio, r ** (1.0 / power))
+        ratio = np.maximum(ratio, _ROOTS[power](r))
     return ratio
 
 
