@@ -622,7 +622,7 @@ def time_geometric(exact, point_u, limits: Limits, *, wrist=None, extra_u=None):
             spline = RetimedSpline(path, law, point_u)
             t = _check_times(law)
             if extra_u is not None and len(extra_u):
-                t = np.sort(np.concatenate([t, law.inverse(extra_u)]))
+                t = np.sort(np.concatenate([t, law.inverse(extra_u)]), kind="stable")  # two sorted runs: merged
             ratio = _sampled_ratio(spline, t, limits, wrist)
             rho = float(ratio.max())
             if best is None or spline.duration * rho < best[0].duration:
