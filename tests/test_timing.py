@@ -7,6 +7,7 @@ checked against an independent integration of its jerk profile.
 """
 
 import math
+from fractions import Fraction
 
 import numpy as np
 import pytest
@@ -352,6 +353,65 @@ def test_time_law_is_c2_at_every_breakpoint_and_rest_to_rest(law):
     assert np.all(np.diff(dense[0]) >= 0)
     # the jerk bound of the averaging: (max ü* − min ü*) / τ, time-scaled
     assert peak[3] <= (law.acc.max() - law.acc.min()) / law.window / law.scale**3 * (1 + 1e-12)
+
+
+def _exact_window_means(law, t):
+    """u, u̇, ü at time t as the means of u*, u̇*, ü* over [s − τ, s], in exact rational arithmetic on the
+    law's own float data (independent of its evaluation)."""
+    breaks, u, v, acc = ([Fraction(x) for x in arr] for arr in (law.breaks, law.u, law.speed, law.acc))
+    s, tau = Fraction(float(t)) / Fraction(law.scale), Fraction(law.window)
+
+    def integral(x, k):  # ∫_0^x of u*, u̇*, ü* (k = 0, 1, 2), u* resting at 0 before 0 and at u*(T*) after
+        total = Fraction(0)
+        for j, a in enumerate(acc):
+            d = min(breaks[j + 1], x) - breaks[j]
+            if d <= 0:
+                break
+            total += [u[j] * d + v[j] * d * d / 2 + a * d**3 / 6, v[j] * d + a * d * d / 2, a * d][k]
+        return total + (u[-1] * (x - breaks[-1]) if k == 0 and x > breaks[-1] else 0)
+
+    return [float((integral(s, k) - integral(s - tau, k)) / tau / Fraction(law.scale) ** k) for k in range(3)]
+
+
+def test_time_law_keeps_the_precision_of_the_bang_bang_law_for_any_window():
+    """Against the exact means of u*, u̇* and ü* over the window (rational arithmetic), for windows from 1 s
+    down to below the clock's resolution (1e-18 s at times ~1 s, where s − τ rounds to s) and laws with
+    stretches near rest: u to a few ulps of the largest u*, u̇ and ü likewise in their own sizes, plus, where
+    the window covers whole intervals of the law, the rounding of u* at their ends divided by τ. (The
+    difference of two running areas divided by τ, as the law was once evaluated, is off by ε·∫u*/τ: 4e-5
+    of u at τ = 1e-6 s.)"""
+    rng = np.random.default_rng(11)
+    eps = np.finfo(float).eps
+    for case in range(40):
+        n = int(rng.integers(2, 25))
+        u = np.concatenate([[0.0], np.cumsum(rng.uniform(0.01, 1.0, n))]) * rng.uniform(1.0, 100.0)
+        x = rng.uniform(0.0, 4.0, n + 1)
+        x[rng.integers(0, n + 1, 2)] = 1e-8
+        x[[0, -1]] = 0.0
+        tau = 1e-18 if case == 0 else 10 ** rng.uniform(-12, 0)
+        law = TimeLaw.from_profile(SpeedProfile(u, x, np.diff(x) / (2 * np.diff(u))), tau).scaled(rng.uniform(0.5, 2))
+        sizes = [np.abs(law.u).max(), np.abs(law.speed).max() / law.scale, np.abs(law.acc).max() / law.scale**2]
+        for t in rng.uniform(0.0, law.duration, 6):
+            got = [r[0] for r in law.derivatives(np.array([t]), 2)]
+            s = t / law.scale
+            # two breakpoints inside the window: a whole interval of the law, counted by its ends
+            spans = np.searchsorted(law.breaks, s) - np.searchsorted(law.breaks, s - tau, side="right") >= 2
+            for k, (g, want) in enumerate(zip(got, _exact_window_means(law, t), strict=True)):
+                whole = sizes[k - 1] / (tau * law.scale) if k and spans else 0.0
+                assert abs(g - want) <= 32 * eps * (sizes[k] + whole), (case, k, g, want)
+
+
+@pytest.mark.parametrize("jerk", [1e9, 1e15, 1e18])
+def test_a_jerk_limit_far_beyond_the_control_rate_still_passes_every_waypoint(jerk):
+    """A jerk limit of 10¹⁸ rad/s³ makes the law's window 10⁻¹⁷ s, below the clock's resolution: the plan
+    still passes every waypoint at its time, ends on the last one, and is no faster than the bound."""
+    q = Rotation.from_euler("ZYX", [[0, 0, 0], [60, 20, 0], [120, -10, 30], [170, 0, 0]],
+                            degrees=True).as_quat(scalar_first=True)
+    traj = plan(q, rate=100, max_angular_velocity=2.0, max_angular_acceleration=8.0, max_angular_jerk=jerk)
+    at = traj.spline.quaternions(np.asarray(traj.info["waypoint_times"]) - traj.t[0])
+    assert np.abs(np.abs(np.einsum("ij,ij->i", at, q)) - 1).max() <= 1e-12
+    assert abs(abs(traj.q[-1] @ q[-1]) - 1) <= 1e-12
+    assert traj.duration >= traj.info["timing"]["lower_bound"]
 
 
 def test_a_long_time_law_sampled_in_time_order_never_steps_back():

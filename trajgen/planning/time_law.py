@@ -26,10 +26,14 @@ A uniform time scaling t ↦ k t (``scale``) keeps the path and divides u̇, ü,
 from __future__ import annotations
 
 import dataclasses
+import functools
 
 import numpy as np
 
 from trajgen.planning.speed_profile import SpeedProfile
+
+#: times per chunk of a law's evaluation: its temporaries stay in cache
+CHUNK = 8192
 
 
 @dataclasses.dataclass(frozen=True)
@@ -80,40 +84,89 @@ class TimeLaw:
         return self.scale * b[np.concatenate([[True], b[1:] != b[:-1]])]
 
     def bang_bang(self, s, order):
-        """[∫u*, u*, u̇*, ü*][: order + 1] at unscaled times s (extended as rest before 0 and after T*)."""
-        end = self.breaks[-1]
-        inside = np.clip(s, 0.0, end)
-        j = np.minimum(np.searchsorted(self.breaks, inside, side="right") - 1, len(self.acc) - 1)
-        d = inside - self.breaks[j]
-        u0, v0, a = self.u[j], self.speed[j], self.acc[j]
-        before = s < 0
-        dd = d * d  # and dd · d, not d**3: numpy raises to a third power by pow(), several times slower
-        out = [np.where(before, 0.0, self.area[j] + u0 * d + v0 * dd / 2 + a * (dd * d) / 6
-                        + self.u[-1] * np.maximum(s - end, 0.0))]
+        """[u*, u̇*, ü*][: order + 1] at unscaled times s (extended as rest before 0 and after T*)."""
+        i = np.searchsorted(self.breaks, s, side="right")  # index into the padded arrays: 0 before, N+1 after
+        start, u0, v0, a = (x[i] for x in self._padded[:4])
+        d = s - start
+        out = [u0 + v0 * d + a * (d * d) / 2]
         if order >= 1:
-            out.append(np.where(before, 0.0, u0 + v0 * d + a * dd / 2))
-        moving = (s >= 0) & (s < end)
+            out.append(v0 + a * d)
         if order >= 2:
-            out.append(np.where(moving, v0 + a * d, 0.0))
-        if order >= 3:
-            out.append(np.where(moving, a, 0.0))
+            out.append(a)
         return out
 
+    @functools.cached_property
+    def _padded(self):
+        """Per interval of the bang-bang law, with the rest before 0 (first) and after T* (last) as intervals
+        of their own: start T, u*, u̇* there and ü* on it, and ∫_0^T u* (N+2 each)."""
+        zero = np.zeros(1)
+        return (np.concatenate([zero, self.breaks]), np.concatenate([zero, self.u]),
+                np.concatenate([zero, self.speed[:-1], zero]), np.concatenate([zero, self.acc, zero]),
+                np.concatenate([zero, self.area]))
+
     def derivatives(self, t, order=2):
-        """[u, u̇, ü, u⃛][: order + 1] at times t (rest outside [0, duration]), exact."""
-        s = np.asarray(t, float) / self.scale
-        now, then = self.bang_bang(s, order), self.bang_bang(s - self.window, order)
-        res = [(a - b) / self.window for a, b in zip(now, then, strict=True)]
-        # the ends exactly: the path's first and last point
-        res[0] = np.where(s >= self.optimal_duration + self.window, self.length, np.where(s <= 0, 0.0, res[0]))
-        if s.ndim == 1 and len(s) > 1 and not (s[1:] < s[:-1]).any():
-            # u is nondecreasing, its rounding need not be (near rest the difference of the two areas steps
-            # back by an ulp of them): the running maximum moves no value by more than that rounding, and
-            # samples in time order stay in path order for the path's evaluator
+        r"""[u, u̇, ü, u⃛][: order + 1] at times t (rest outside [0, duration]), exact.
+
+        u, u̇ and ü are the means of u*, u̇* and ü* over the window [s − τ, s] (s = t / scale): the window's
+        stretch in the interval of s − τ and the one in the interval of s, each its length times the mean
+        there in closed form (on local times [d₀, d₁] of an interval)
+
+        .. math::  \bar u^* = u_j + v_j \frac{d_0 + d_1}2 + a_j \frac{d_0^2 + d_0 d_1 + d_1^2}6,\qquad
+                   \bar{\dot u}^* = v_j + a_j \frac{d_0 + d_1}2,\qquad \bar{\ddot u}^* = a_j,
+
+        and the whole intervals between as differences of ∫u*, u* and u̇* at their ends. No difference of
+        two running areas is divided by τ, so a window of any width, down to one below the clock's
+        resolution, keeps the precision of u*. u⃛ = (ü*(s) − ü*(s − τ)) / τ. In chunks of :data:`CHUNK`
+        times, whose temporaries stay in cache.
+        """
+        shape = np.shape(t)
+        s = np.asarray(t, float).reshape(-1) / self.scale
+        res = [np.empty(len(s)) for _ in range(order + 1)]
+        for lo in range(0, len(s), CHUNK):
+            part = slice(lo, lo + CHUNK)
+            for r, x in zip(res, self._window_means(s[part], order), strict=True):
+                r[part] = x
+        if len(shape) == 1 and not (s[1:] < s[:-1]).any():
+            # u is nondecreasing, its rounding need not be (near rest the means step back by an ulp of u*):
+            # the running maximum moves no value by more than that rounding, and samples in time order stay
+            # in path order for the path's evaluator
             np.maximum.accumulate(res[0], out=res[0])
-        for k in range(1, order + 1):
-            res[k] = res[k] / self.scale**k
-        return res
+        return [(r if k == 0 else r / self.scale**k).reshape(shape) for k, r in enumerate(res)]
+
+    def _window_means(self, s, order):
+        """:meth:`derivatives` (unscaled) at the unscaled times ``s`` (1-D)."""
+        start, u0, v0, a, area = self._padded
+        take = np.take
+        lo = s - self.window
+        i0 = np.searchsorted(self.breaks, lo, side="right")  # into the padded arrays: 0 before 0, N+1 after T*
+        i1 = np.searchsorted(self.breaks, s, side="right")
+        after = np.minimum(i0 + 1, len(start) - 1)  # the interval after lo's
+        same = i0 == i1
+        t0, t1, t_after = take(start, i0), take(start, i1), take(start, after)
+        stop = np.where(same, s, t_after)  # the end of the first stretch
+        d0, d1 = lo - t0, stop - t0
+        d = s - t1  # the length of the last stretch, from the start of s's interval (none if the same)
+        whole = t1 - t_after
+        np.copyto(d, 0.0, where=same)
+        np.copyto(whole, 0.0, where=same)
+        width = (stop - lo) + whole + d  # τ as these times round it: the weights below sum to one
+        inv = np.divide(1.0, width, out=np.zeros_like(width), where=width > 0)
+        f = (stop - lo) * inv
+        np.copyto(f, 1.0, where=width <= 0)  # a window below the clock's resolution: u* there
+        g = d * inv
+        np.copyto(inv, 0.0, where=same)  # from here the weight of the whole intervals: none inside one
+        ua, va, aa = take(u0, i0), take(v0, i0), take(a, i0)
+        ub, vb, ab = take(u0, i1), take(v0, i1), take(a, i1)
+        mid, half = 0.5 * (d0 + d1), 0.5 * d
+        out = [f * (ua + va * mid + aa * ((d0 * d0 + d0 * d1 + d1 * d1) / 6)) + g * (ub + vb * half + ab * (d * half / 3))
+               + (take(area, i1) - take(area, after)) * inv]
+        if order >= 1:
+            out.append(f * (va + aa * mid) + g * (vb + ab * half) + (ub - take(u0, after)) * inv)
+        if order >= 2:
+            out.append(f * aa + g * ab + (vb - take(v0, after)) * inv)
+        if order >= 3:
+            out.append((ab - aa) / self.window)
+        return out
 
     def inverse(self, u) -> np.ndarray:
         """Times t with u(t) = u (u strictly increasing inside), by bisection to rounding."""

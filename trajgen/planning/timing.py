@@ -631,7 +631,7 @@ def time_geometric(exact, point_u, limits: Limits, *, wrist=None, extra_u=None):
                 break  # nothing to lower (further rounds would give this same law), or no round left
             # a sample at t averages the bang-bang law over [t − τ, t]: lower it on that stretch of path
             over = ratio > 1.0
-            lo, hi = law.bang_bang(t[over] - tau, 1)[1], law.bang_bang(t[over], 1)[1]
+            lo, hi = law.bang_bang(t[over] - tau, 0)[0], law.bang_bang(t[over], 0)[0]
             # capped only where lowered: elsewhere the caps stay, and the new profile, solved under caps no
             # higher than before, stays below this one anyway (the passes then redo only what changed)
             factor = _lowering(u, lo, hi, ratio[over])
