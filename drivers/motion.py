@@ -8,6 +8,11 @@ trajectory's joint angles, velocities and accelerations: stream sample ``k`` at 
 path at trajectory time ``tau_k = min(k s / rate, T)`` (the last sample is the trajectory's last), with
 velocity ``s q'(tau)``, acceleration ``s² q''(tau)`` and jerk ``s³ q'''(tau)``.
 
+Memory. Given ``check_memory`` (``trajgen stream`` passes the planner's check,
+:func:`trajgen.splines.orientation_spline.check_memory`), a resampled plan whose samples would not fit in
+this machine's memory (a tiny speed scale, a trajectory whose times are not seconds) is refused with one line
+before anything is allocated; each sample counts :data:`SAMPLE_VALUES_PER_JOINT` float64 per joint.
+
 Joint columns. A trajectory without joint angles gets them, with their velocities, accelerations (and jerks
 when it carries the angular jerk), from the wrist's inverse kinematics
 (:func:`trajgen.robot.kinematics.annotate`); one with angles but no rates gets the rates from
@@ -25,6 +30,10 @@ from drivers.resample import quintic_hermite
 from trajgen.errors import InputError
 
 UNIFORM_TOL = 1e-3          # sample spacing may differ from 1/rate by this fraction of a period (file rounding)
+#: float64 values a stream sample takes at most, per joint, while it is planned and streamed: the plan's
+#: angles, velocities, accelerations and jerks, the resampler's temporaries (six coefficients and their
+#: inputs), the goals in ticks and the streamer's log row
+SAMPLE_VALUES_PER_JOINT = 32
 
 
 @dataclasses.dataclass(frozen=True)
@@ -69,8 +78,10 @@ def _spacing(t: np.ndarray) -> tuple[float, int, float]:
 
 
 def stream_plan(t, joints, joint_velocity, joint_acceleration, joint_jerk=None, *, rate: float | None = None,
-                speed_scale: float = 1.0) -> StreamPlan:
-    """The plan for a joint path sampled at times ``t`` (see the module for the rate rule)."""
+                speed_scale: float = 1.0, check_memory=None) -> StreamPlan:
+    """The plan for a joint path sampled at times ``t`` (see the module for the rate rule). ``check_memory``
+    (optional, ``check_memory(count, bytes_per_sample, duration, rate)`` raising an InputError when the
+    samples would not fit) is asked before a resampled plan is allocated."""
     t = np.asarray(t, dtype=float)
     joints, joint_velocity, joint_acceleration = (np.asarray(a, dtype=float)
                                                   for a in (joints, joint_velocity, joint_acceleration))
@@ -87,6 +98,8 @@ def stream_plan(t, joints, joint_velocity, joint_acceleration, joint_jerk=None, 
                           joint_acceleration, jerk)
     rate = own if rate is None else float(rate)
     T = float(t[-1] - t[0])
+    if check_memory is not None:
+        _check_size(check_memory, T, rate, speed_scale, joints.shape[1])
     n = int(math.floor(T * rate / speed_scale + 1e-9)) + 1
     tau = np.minimum(np.arange(n) * speed_scale / rate, T)
     if tau[-1] < T - 1e-12:
@@ -95,6 +108,31 @@ def stream_plan(t, joints, joint_velocity, joint_acceleration, joint_jerk=None, 
     s = speed_scale
     return StreamPlan(float(rate), True, s, own, len(t), np.arange(len(tau)) / rate, tau, q, s * qd, s * s * qdd,
                       s ** 3 * qddd)
+
+
+def _check_size(check_memory, T: float, rate: float, speed_scale: float, k: int) -> None:
+    """One line if the resampled plan of a ``T`` s path at ``rate`` and ``speed_scale`` (``k`` joints) would
+    not fit in memory, as ``check_memory`` judges it, or has more samples than a float64 counts."""
+    periods = T * rate / speed_scale
+    bytes_per_sample = 8 * SAMPLE_VALUES_PER_JOINT * k
+    if math.isfinite(periods):
+        try:
+            check_memory(int(periods) + 2, bytes_per_sample, T / speed_scale, rate)
+            return
+        except InputError:
+            pass
+        count = math.floor(periods + 1e-9) + 1
+        gb = float(count) * bytes_per_sample / 1e9
+        shown = f"{count:,}" if count < 1e16 else f"{float(count):.3g}"   # beyond, a count in full is unreadable
+        size = f"{shown} stream samples ({gb:,.0f} GB)" if gb >= 1000 else f"{shown} stream samples ({gb:.3g} GB)"
+        fix = "would not fit in this machine's memory"
+    else:
+        size, fix = "stream samples", "are more than a float64 counts"
+    if speed_scale < 1:
+        raise InputError(f"--speed-scale {speed_scale:g} stretches the {T:.4g} s trajectory to {T / speed_scale:.4g} s: "
+                         f"at {rate:g} Hz its {size} {fix}; raise --speed-scale (0.25 is quarter speed)")
+    raise InputError(f"the {T:.4g} s trajectory resampled at {rate:g} Hz: its {size} {fix}; check that its times "
+                     f"are in seconds, or lower the rate")
 
 
 def trajectory_joints(traj, wrist):

@@ -39,9 +39,11 @@ def check_trajectory_joints(traj, cfg: ServoConfig, wrist_names) -> None:
                          "with --joints) or stream it with the wrist it was planned for")
 
 
-def prepare(traj, cfg: ServoConfig, wrist, *, rate: float | None = None, speed_scale: float = 1.0) -> Prepared:
+def prepare(traj, cfg: ServoConfig, wrist, *, rate: float | None = None, speed_scale: float = 1.0,
+            check_memory=None) -> Prepared:
     """The stream of trajectory ``traj`` for ``cfg``'s servos on ``wrist``: at ``rate`` (default
-    ``cfg.rate``, else the trajectory's own), checked against the bus budget and the joint limits.
+    ``cfg.rate``, else the trajectory's own), checked against the bus budget and the joint limits, and, with
+    ``check_memory``, against this machine's memory (:func:`drivers.motion.stream_plan`).
     Raises an InputError subclass naming the first problem."""
     check_joint_names(cfg, wrist.joint_names)
     check_trajectory_joints(traj, cfg, wrist.joint_names)
@@ -50,7 +52,7 @@ def prepare(traj, cfg: ServoConfig, wrist, *, rate: float | None = None, speed_s
         raise InputError(f"the trajectory has {joints.shape[1]} joint columns but {cfg.source} lists "
                          f"{len(cfg.joints)} servos; plan it for this wrist")
     plan = stream_plan(traj.t, joints, vel, acc, jerk, rate=cfg.rate if rate is None else rate,
-                       speed_scale=speed_scale)
+                       speed_scale=speed_scale, check_memory=check_memory)
     check_rate(cfg, plan.rate)
     limits = joint_limits(cfg, wrist)
     return Prepared(plan, limits, check_motion(plan, limits))

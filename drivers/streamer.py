@@ -270,8 +270,7 @@ class Streamer:
             age.age(at, tick)
         lim = self.limits
         goals = np.rint(lim.to_ticks(plan.joints)).astype(np.int64)
-        approach = np.rint(approach_plan(present, goals[0], self.cfg.max_approach_velocity, lim,
-                                         plan.rate)).astype(np.int64)
+        approach = approach_goals(plan, present, self.cfg, lim)
         report.approach_samples = len(approach)
         report.approach_duration = len(approach) / plan.rate
         schedule = np.vstack([approach, goals]) if len(approach) else goals
@@ -553,6 +552,14 @@ class Streamer:
         write_atomic(path, buf.getvalue())
 
 
+def approach_goals(plan: StreamPlan, present, cfg: ServoConfig, limits: JointLimits) -> np.ndarray:
+    """The approach's goals (whole ticks, (n, k)) from the ``present`` positions (ticks) to the plan's first
+    sample at ``cfg.max_approach_velocity`` (:func:`drivers.approach.approach_plan`): what the stream sends
+    before the plan's first goal."""
+    first = np.rint(limits.to_ticks(plan.joints[0])).astype(np.int64)
+    return np.rint(approach_plan(present, first, cfg.max_approach_velocity, limits, plan.rate)).astype(np.int64)
+
+
 def _skip(k: int, due: int, n_app: int, n_plan: int, report: StreamReport) -> int:
     """Jump from schedule index ``k`` to ``due`` (never past the final plan sample) and count the indices
     passed over: approach ones in ``approach_skipped_cycles``, plan ones in ``skipped_cycles``."""
@@ -591,4 +598,4 @@ def stop_reason(exc, cycle) -> tuple[str, str]:
     return kind, f"{kind}: {exc}"
 
 
-__all__ = ["GoalLimiter", "StreamReport", "Streamer", "sleep_until"]
+__all__ = ["GoalLimiter", "StreamReport", "Streamer", "approach_goals", "sleep_until"]

@@ -12,8 +12,10 @@ only, or from the hosts ``--allow`` names; other senders are rejected and counte
 
 from __future__ import annotations
 
+import errno
 import json
 import math
+import os
 import queue
 import socket
 import sys
@@ -61,7 +63,13 @@ def _number(c) -> bool:
 
 
 class StdinSource:
-    """Lines of a binary stream (standard input), read by a thread; :meth:`poll` never blocks."""
+    """Lines of a binary stream (standard input), read by a thread; :meth:`poll` never blocks.
+
+    A stream with a file descriptor (standard input) is read with ``os.read`` on it, never through the
+    buffered stream: the thread blocks in a read for as long as the input stays open, and a buffered read
+    would hold the stream's lock all that time, which a forked child (it closes its standard input first)
+    and the interpreter's own shutdown (it flushes standard input) then wait on for ever, or abort on.
+    """
 
     def __init__(self, stream=None):
         self.stream = stream if stream is not None else sys.stdin.buffer
@@ -76,9 +84,13 @@ class StdinSource:
         return self
 
     def _read(self) -> None:
-        for line in self.stream:
+        try:
+            lines = _fd_lines(self.stream.fileno())
+        except (AttributeError, OSError, ValueError):      # no descriptor (io.UnsupportedOperation is an OSError)
+            lines = (line[:MAX_MESSAGE] for line in self.stream)
+        for line in lines:
             if line.strip():
-                self._queue.put((time.perf_counter(), line[:MAX_MESSAGE]))
+                self._queue.put((time.perf_counter(), line))
         self._queue.put(None)
 
     def poll(self):
@@ -98,6 +110,30 @@ class StdinSource:
         pass
 
 
+def _fd_lines(fd: int):
+    """The lines read from descriptor ``fd`` with ``os.read`` until end of file (or a read error), each at most
+    ``MAX_MESSAGE`` bytes: the rest of a longer line is dropped, so memory stays bounded whatever arrives."""
+    pending, dropping = b"", False
+    while True:
+        try:
+            chunk = os.read(fd, 65536)
+        except OSError:
+            break
+        if not chunk:
+            break
+        if dropping:                                    # the rest of a line that was too long
+            cut = chunk.find(b"\n")
+            if cut < 0:
+                continue
+            chunk, dropping = chunk[cut:], False
+        *lines, pending = (pending + chunk).split(b"\n")
+        yield from (line[:MAX_MESSAGE] for line in lines)
+        if len(pending) > MAX_MESSAGE:
+            pending, dropping = pending[:MAX_MESSAGE], True
+    if pending:
+        yield pending
+
+
 class UdpSource:
     """Datagrams on a UDP address; the first sender (or the ``allow`` hosts) only."""
 
@@ -110,15 +146,30 @@ class UdpSource:
         self.sock: socket.socket | None = None
 
     def open(self):
+        """Bind the address (InputError saying why it cannot be: a port in use or privileged, a host that is
+        not an IPv4 address of this machine)."""
+        sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
         try:
-            sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
             sock.bind((self.host, self.port))
         except OSError as exc:
-            raise InputError(f"--follow udp://{self.host}:{self.port}: cannot listen there ({exc.strerror}); "
-                             f"choose a free port") from None
+            sock.close()
+            raise InputError(self._bind_error(exc)) from None
         sock.setblocking(False)
         self.sock = sock
         return self
+
+    def _bind_error(self, exc: OSError) -> str:
+        where = f"--follow {f'udp://{self.host}:{self.port}'!r}"
+        why = exc.strerror or str(exc)
+        if exc.errno == errno.EADDRINUSE:
+            return f"{where}: port {self.port} is in use on {self.host} ({why}); choose a free port"
+        if exc.errno == errno.EACCES:
+            return f"{where}: port {self.port} needs privileges to listen on ({why}); choose a port from 1024 to 65535"
+        if isinstance(exc, socket.gaierror) or exc.errno == errno.EADDRNOTAVAIL:
+            return (f"{where}: {self.host} is not an IPv4 address of this machine ({why}), so nothing can be "
+                    f"received there; listen on 127.0.0.1 (this machine) or 0.0.0.0 (every interface, with "
+                    f"--allow naming the senders)")
+        return f"{where}: cannot listen there ({why}); check the host and port"
 
     def poll(self):
         out = []
@@ -150,9 +201,29 @@ def open_source(text: str, allow=(), stdin=None):
     if text == "-":
         return StdinSource(stdin)
     parts = urlsplit(text)
-    if parts.scheme == "udp" and parts.hostname and parts.port:
-        return UdpSource(parts.hostname, parts.port, allow)
-    raise InputError(f"--follow {text!r}: expected '-' (JSON lines on standard input) or udp://127.0.0.1:PORT")
+    if parts.scheme != "udp" or not parts.hostname:
+        raise InputError(f"--follow {text!r}: expected '-' (JSON lines on standard input) or udp://127.0.0.1:PORT")
+    if parts.path not in ("", "/") or parts.query or parts.fragment or "@" in parts.netloc:
+        raise InputError(f"--follow {text!r}: a UDP source is udp://HOST:PORT and nothing else (no user, path, "
+                         f"query or fragment), e.g. udp://127.0.0.1:5005")
+    return UdpSource(parts.hostname, _port(text, parts), allow)
+
+
+def _port(text: str, parts) -> int:
+    """The port of a ``udp://`` address: 1 to 65535, else one InputError line."""
+    raw = parts.netloc.rpartition("]")[2] if parts.netloc.startswith("[") else parts.netloc
+    raw = raw.partition(":")[2]
+    try:
+        port = parts.port
+    except ValueError:
+        port = None
+    if not raw:
+        raise InputError(f"--follow {text!r}: no port; give udp://HOST:PORT with PORT from 1 to 65535, "
+                         f"e.g. udp://127.0.0.1:5005")
+    if port is None or not 1 <= port <= 65535:
+        raise InputError(f"--follow {text!r}: port {raw} is not a number from 1 to 65535; "
+                         f"e.g. udp://127.0.0.1:5005")
+    return port
 
 
 __all__ = ["Rejected", "StdinSource", "UdpSource", "open_source", "parse_target"]

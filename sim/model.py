@@ -27,6 +27,7 @@ from __future__ import annotations
 import numpy as np
 
 from sim.params import SimParams, sim_params_for
+from trajgen.errors import InputError
 from trajgen.robot import Wrist
 
 GEOM_RGBA = ("0.25 0.45 0.8 1", "0.85 0.5 0.2 1", "0.3 0.7 0.35 1")
@@ -40,6 +41,7 @@ def build_mjcf(wrist: Wrist, params: SimParams | None = None) -> str:
     """MJCF text of the wrist (MuJoCo ≥ 4.0.1): bodies, hinges, inertials, site ``tool``, ``pid`` servos.
     ``params`` default: :func:`sim.params.sim_params_for` the wrist."""
     p = params if params is not None else sim_params_for(wrist)
+    check_inertia(wrist, p)
     g = "0 0 -9.81" if p.gravity else "0 0 0"
     lines = [
         '<mujoco model="trajgen_wrist">',
@@ -94,6 +96,21 @@ def build_mjcf(wrist: Wrist, params: SimParams | None = None) -> str:
                      f'kv="{p.kv[k]:.17g}" forcelimited="true" forcerange="{-s:.17g} {s:.17g}"/>')
     lines += ["  </actuator>", "</mujoco>"]
     return "\n".join(lines) + "\n"
+
+
+def check_inertia(wrist: Wrist, params: SimParams) -> None:
+    """Each link's principal moments satisfy the triangle inequality (A + B ≥ C in every order), as MuJoCo requires
+    of a rigid body (it compares exactly, as here); else one InputError line naming the link."""
+    for k, moments in enumerate(np.asarray(params.link_inertia, float)):
+        c = int(np.argmax(moments))
+        a, b = (float(moments[i]) for i in range(3) if i != c)
+        if a + b < moments[c]:
+            shown = ", ".join(f"{float(v):g}" for v in moments)
+            name = wrist.joint_names[k]
+            raise InputError(f"{params.source}: link {name}_link (joint {name!r}, simulation.links[{k}]) has inertia "
+                             f"[{shown}] kg·m², which breaks the triangle inequality: {moments[c]:g} is more than the "
+                             f"other two moments together ({a + b:g}), which no rigid body has and MuJoCo refuses; "
+                             "correct the principal moments so that each is at most the sum of the other two")
 
 
 def build_model(wrist: Wrist, params: SimParams | None = None):

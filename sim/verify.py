@@ -108,6 +108,13 @@ def geodesic_deg(qa: np.ndarray, qb: np.ndarray) -> np.ndarray:
     return np.degrees(rotation_angle(qa, qb))
 
 
+def mujoco_message(exc: BaseException) -> str:
+    """MuJoCo's whole error message on one line: its lines joined (an XML parse error puts the error's name and
+    line number on the second line)."""
+    text = " ".join(line.strip() for line in str(exc).splitlines() if line.strip())
+    return text or type(exc).__name__
+
+
 def _load_model(model):
     import mujoco
 
@@ -116,13 +123,18 @@ def _load_model(model):
     try:
         from pathlib import Path
 
-        path = Path(model)
-        if path.is_file():
-            return mujoco.MjModel.from_xml_path(str(path))
         if str(model).lstrip().startswith("<"):
             return mujoco.MjModel.from_xml_string(str(model))
+        path = Path(model)
+        if path.is_dir():
+            raise InputError(f"MuJoCo model {model} is a folder, not a model file: give the path of an MJCF (.xml) "
+                             "file")
+        if path.is_file():
+            return mujoco.MjModel.from_xml_path(str(path))
     except (ValueError, OSError) as exc:
-        raise InputError(f"cannot load MuJoCo model: {str(exc).splitlines()[0]}") from None
+        if isinstance(exc, InputError):
+            raise
+        raise InputError(f"cannot load MuJoCo model: {mujoco_message(exc)}") from None
     raise InputError(f"MuJoCo model {str(model)[:60]!r} is neither an MjModel, an XML file nor XML text")
 
 
@@ -168,6 +180,8 @@ class Setup:
     actuators: list[dict]           # report entries of the wrist actuators, with the inputs fed
     held: list[dict]                # report entries of every other actuator, with its held control
     stall_torque: list[float | None]
+    #: where the physics step is set, for the error messages
+    timestep_source: str = "the model's <option timestep>"
 
 
 def setup(wrist: Wrist | None = None, *, params: SimParams | None = None, model=None, joint_names=None,
@@ -209,10 +223,11 @@ def setup(wrist: Wrist | None = None, *, params: SimParams | None = None, model=
             for a in range(m.nactuator) if a not in wrist_act]
     stall = [max((abs(float(x)) for a in actuators_on(m, jid) if m.actuator_forcelimited[a]
                   for x in m.actuator_forcerange[a]), default=None) for jid in jids]   # None: not clamped
+    where = f"simulation.timestep in {params.source}" if model is None else "the model's <option timestep>"
     return Setup(model=m, wrist=wrist, params=params, joint_names=names, site=site, keyframe=keyframe, jids=jids,
                  sid=site_id(m, site), qadr=qadr, vadr=vadr, base_ctrl=d.ctrl.copy(), inertia=inertia,
                  wrist_actuators=wrist_act, actuators=fed_actuators(m, jids, inertia), held=held,
-                 stall_torque=stall)
+                 stall_torque=stall, timestep_source=where)
 
 
 #: joint columns whose orientation is farther than this from the trajectory's own were planned for another
@@ -262,8 +277,9 @@ def commands(s: Setup, trajectory: Trajectory) -> Commands:
     m = s.model
     trajectory = _with_joints(trajectory, s.wrist)
     h = float(m.opt.timestep)
-    t = trajectory.t - trajectory.t[0]
-    nsteps = np.diff(np.round(t / h).astype(np.int64))
+    with np.errstate(over="ignore", invalid="ignore"):     # a span beyond float64 is refused by physics_steps
+        t = trajectory.t - trajectory.t[0]
+    nsteps = physics_steps(t, h, s.timestep_source)
     if np.any(nsteps < 1):
         k = int(np.argmax(nsteps < 1))
         raise InputError(f"control interval at sample {k} is shorter than the physics step {h:g} s: "
@@ -276,6 +292,46 @@ def commands(s: Setup, trajectory: Trajectory) -> Commands:
     mujoco.mj_getState(m, d, state, spec)
     return Commands(trajectory=trajectory, t=t, ctrl=command_table(m, trajectory, s.jids, s.base_ctrl, s.inertia),
                     nsteps=nsteps, state=state)
+
+
+#: physics steps one ``mj_step(nstep=…)`` call takes at most: its ``nstep`` is a C ``int``
+MAX_STEPS_PER_CALL = 2 ** 31 - 1
+
+
+def _up(x: float) -> float:
+    """``x`` rounded up to two significant digits (a bound that still holds once printed)."""
+    scale = 10.0 ** (math.floor(math.log10(x)) - 1)
+    return math.ceil(x / scale * (1 - 1e-12)) * scale
+
+
+def physics_steps(t: np.ndarray, h: float, where: str) -> np.ndarray:
+    """(N − 1,) int64: ``round(t_{k+1}/h) − round(t_k/h)``, the physics steps of each control period of the
+    sample times ``t`` (from 0) at the physics step ``h``; an InputError, before any stepping, when a period
+    needs more than :data:`MAX_STEPS_PER_CALL` (or more than float64 holds), naming the physics step (set at
+    ``where``) and the trajectory's intervals that would fit."""
+    with np.errstate(over="ignore", invalid="ignore"):
+        steps = np.diff(np.round(t / h))
+    too_many = ~(steps <= MAX_STEPS_PER_CALL)             # NaN and inf included
+    if not np.any(too_many):
+        return steps.astype(np.int64)
+    k = int(np.argmax(too_many))
+    with np.errstate(over="ignore", invalid="ignore"):
+        interval = np.diff(t)
+    longest, shortest = float(interval.max()), float(interval.min())
+    if not math.isfinite(longest):
+        raise InputError(f"the trajectory's times from sample 0 to sample {k + 1} span more than float64 holds "
+                         "(1.8e308 s): give the times in seconds, on a clock nearer the motion")
+    need = _up(longest / MAX_STEPS_PER_CALL)              # the smallest physics step every period fits in
+    with np.errstate(over="ignore"):
+        total = float(np.sum(np.abs(steps)))
+    at_most = f"at this physics step an interval may be at most {MAX_STEPS_PER_CALL * h:.3g} s"
+    fits = (f"{at_most}, and for these intervals the physics step must be {need:.2g} s or more: resample the "
+            f"trajectory, or raise the physics step ({where})" if need <= shortest else
+            f"{at_most}, and its intervals run from {shortest:.3g} to {longest:.3g} s, too far apart for any one "
+            "physics step: resample the trajectory at a steady rate")
+    raise InputError(f"control interval at sample {k} ({interval[k]:.3g} s) needs {steps[k]:.3g} physics steps of "
+                     f"{h:g} s ({total:.3g} in the run), more than the {MAX_STEPS_PER_CALL} one MuJoCo mj_step call "
+                     f"takes; {fits}")
 
 
 def command_table(m, trajectory: Trajectory, jids, base_ctrl: np.ndarray, inertia: np.ndarray) -> np.ndarray:

@@ -15,6 +15,7 @@ modules.
 
 from __future__ import annotations
 
+import contextlib
 import math
 from collections.abc import Callable, Sequence
 
@@ -46,9 +47,19 @@ def connect(ray, address: str) -> None:
             ray.init(include_dashboard=False, logging_level=logging.WARNING)
         else:
             ray.init(address=address, logging_level=logging.WARNING)
-    except (ConnectionError, ValueError, RuntimeError) as exc:
-        first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
-        raise InputError(f"cannot join the Ray cluster at {address!r}: {first}") from None
+    except Exception as exc:       # Ray's start-up raises plain Exceptions too (a node that did not come up in time)
+        with contextlib.suppress(Exception):    # a half-started Ray would be joined as it is by the next call
+            ray.shutdown()
+        text = " ".join(line.strip() for line in str(exc).splitlines() if line.strip()).rstrip(".")
+        why = f"{type(exc).__name__}: {text}" if text else type(exc).__name__
+        if len(why) > 300:
+            why = why[:297] + "..."
+        if address == "local":
+            raise InputError(f"cannot start Ray on this machine (--ray local): {why}; check that it has the memory "
+                             "and free ports Ray needs (`ray start --head` shows its own log), or run without --ray "
+                             "(--jobs N uses this machine's cores)") from None
+        raise InputError(f"cannot join the Ray cluster at {address!r}: {why}; check that the cluster is up and the "
+                         "address is its head's (`ray status` on the head), or run without --ray") from None
 
 
 def verify_on_ray(trajectories: Sequence[Trajectory], wrist: Wrist | None = None, *, address: str,

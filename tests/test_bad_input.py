@@ -1,5 +1,6 @@
 """The bad-input catalogue (docs/bad-input.md): every CLI command, every case → exit 2, exactly one line on
-stderr (no traceback), nothing written. Plus Hypothesis fuzzing of the waypoint loader and the geometry.
+stderr (no traceback), nothing written. Plus Hypothesis fuzzing of the waypoint loader and the geometry, and
+the Python API's refusals (``BAD_CALLS``: wrongly typed options, numbers float64 cannot carry, coarse clocks).
 
 Each case id below is a row of docs/bad-input.md. Inputs live in ``tmp_path/in``; outputs would go to
 ``tmp_path/out``; the whole ``tmp_path`` tree is compared before and after the run.
@@ -16,7 +17,9 @@ import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from scipy.spatial.transform import Rotation
 
+import trajgen
 from trajgen.app.cli import main
 from trajgen.errors import InputError
 from trajgen.io import config_path
@@ -72,6 +75,30 @@ BAD_WAYPOINTS = {
     "smoothing-untimed": GOOD + "smoothing_deg: 2\n",
     "smoothing-few-waypoints": ("waypoints:\n  - {quat: [1, 0, 0, 0], time: 0}\n  - {rotvec: [0, 0, 0.5], time: 1}\n"
                                 "  - {rotvec: [0, 0.5, 0.5], time: 2}\nsmoothing_deg: 2\n"),
+    # what YAML itself allows but a waypoint file must not hold
+    "yaml-alias-bomb": ("description:\n  a0: &a0 [x, x, x, x, x, x, x, x, x, x]\n"
+                        + "".join(f"  a{k}: &a{k} [{', '.join([f'*a{k - 1}'] * 10)}]\n" for k in range(1, 9))
+                        + "waypoints:\n  - {quat: [1, 0, 0, 0], time: 0, label: *a8}\n  - {quat: [0, 0, 1, 0], time: 1}\n"),
+    "yaml-alias-loop": "waypoints:\n  - {quat: [1, 0, 0, 0], time: 0}\n  - {quat: [0, 0, 1, 0], time: 1}\nrate: &r [*r]\n",
+    "yaml-too-deep": "waypoints:\n  - {quat: [1, 0, 0, 0], time: 0}\n  - {quat: [0, 0, 1, 0], time: 1}\nname: " + "[" * 150 + "]" * 150 + "\n",
+    "duplicate-top-key": "waypoints:\n  - {quat: [1, 0, 0, 0], time: 0}\n  - {quat: [0, 0, 1, 0], time: 1}\nrate: 100\nrate: 5\n",
+    "duplicate-waypoint-key": "waypoints:\n  - {quat: [1, 0, 0, 0], time: 0}\n  - {quat: [1, 0, 0, 0], quat: [0, 0, 1, 0], time: 1}\n",
+    "nonstring-top-key": "waypoints:\n  - {quat: [1, 0, 0, 0], time: 0}\n  - {quat: [0, 0, 1, 0], time: 1}\n1: x\nfoo: 3\n",
+    "nonstring-waypoint-key": "waypoints:\n  - {quat: [1, 0, 0, 0], time: 0, 1: 2, foo: 3}\n  - {quat: [0, 0, 1, 0], time: 1}\n",
+    "quat-booleans": "waypoints:\n  - {quat: [true, false, false, false], time: 0}\n  - {quat: [0, 0, 1, 0], time: 1}\n",
+    "quat-text-numbers": "waypoints:\n  - {quat: ['1', '0', '0', '0'], time: 0}\n  - {quat: [0, 0, 1, 0], time: 1}\n",
+    "euler-text-numbers": "waypoints:\n  - {euler: ['0', 0, 0], seq: ZYX, time: 0}\n  - {quat: [0, 0, 1, 0], time: 1}\n",
+    "rotvec-boolean": "waypoints:\n  - {rotvec: [0, 0, true], time: 0}\n  - {quat: [0, 0, 1, 0], time: 1}\n",
+    "matrix-booleans": ("waypoints:\n  - {matrix: [[true, false, false], [false, true, false], [false, false, true]], time: 0}\n"
+                        "  - {quat: [0, 0, 1, 0], time: 1}\n"),
+    "time-text": "waypoints:\n  - {quat: [1, 0, 0, 0], time: '0'}\n  - {quat: [0, 0, 1, 0], time: 1}\n",
+    "rate-huge-integer": "waypoints:\n  - {quat: [1, 0, 0, 0], time: 0}\n  - {quat: [0, 0, 1, 0], time: 1}\nrate: " + "1" * 400 + "\n",
+    "rate-integer-too-long": "waypoints:\n  - {quat: [1, 0, 0, 0], time: 0}\n  - {quat: [0, 0, 1, 0], time: 1}\nrate: " + "1" * 5000 + "\n",
+    "time-not-a-date": "waypoints:\n  - {quat: [1, 0, 0, 0], time: 2024-13-45}\n  - {quat: [0, 0, 1, 0], time: 1}\n",
+    "label-list": "waypoints:\n  - {quat: [1, 0, 0, 0], time: 0, label: [a, b]}\n  - {quat: [0, 0, 1, 0], time: 1}\n",
+    "limits-zero-scalar": "waypoints:\n  - {quat: [1, 0, 0, 0], time: 0}\n  - {quat: [0, 0, 1, 0], time: 1}\nlimits: 0\n",
+    "limits-empty-list": "waypoints:\n  - {quat: [1, 0, 0, 0], time: 0}\n  - {quat: [0, 0, 1, 0], time: 1}\nlimits: []\n",
+    "limits-null": "waypoints:\n  - {quat: [1, 0, 0, 0], time: 0}\n  - {quat: [0, 0, 1, 0], time: 1}\nlimits:\n",
 }
 
 #: waypoint files that parse but that the shipped wrist cannot follow (with a wrist: plan --wrist, compare, demo)
@@ -217,6 +244,7 @@ def test_plan_unreachable_for_wrist(env, capsys, case):
     (["--rate", "nan"], "rate-nan"),
     (["--rate", "inf"], "rate-inf"),
     (["--rate", "100", "--method", "cubic"], "unknown-method"),
+    (["--rate", "100", "--method", ""], "method-empty"),
     (["--rate", "100", "--max-deviation-deg", "-2"], "max-deviation-option-negative"),
     (["--rate", "100", "--max-deviation-deg", "2", "--method", "paper"], "max-deviation-with-method"),
     (["--rate", "100", "--smoothing-deg", "nan"], "smoothing-option-nan"),
@@ -227,10 +255,14 @@ def test_plan_bad_options(env, capsys, argv_tail, case):
 
 
 @pytest.mark.parametrize("case", ["missing-input", "output-missing-folder", "output-under-file",
-                                  "output-bad-suffix", "input-is-folder", "missing-wrist"])
+                                  "output-bad-suffix", "input-is-folder", "missing-wrist", "output-is-input",
+                                  "input-not-a-regular-file"])
 def test_plan_files(env, capsys, case):
     good, out = str(env / "in" / "good.yaml"), str(env / "out" / "x.csv")
     argv = {
+        # a waypoint file named .csv, planned onto itself: refused before it is read, so it is not overwritten
+        "output-is-input": ["plan", write_in(env, "wp.csv", GOOD), "--rate", "100", "-o", str(env / "in" / "wp.csv")],
+        "input-not-a-regular-file": ["plan", os.devnull, "--rate", "100", "-o", out],
         "missing-input": ["plan", str(env / "in" / "nope.yaml"), "--rate", "100", "-o", out],
         "output-missing-folder": ["plan", good, "--rate", "100", "-o", "/nonexistent/dir/x.csv"],
         "output-under-file": ["plan", good, "--rate", "100", "-o", str(env / "in" / "a_file" / "x.csv")],
@@ -303,13 +335,40 @@ def test_stream_unreachable(env, capsys):
                "singular-trajectory")
 
 
+def rest_to_rest_csv(root: Path) -> str:
+    """A 1 s trajectory at 100 Hz of the shipped wrist's joints, at rest at both ends and starting where the
+    emulated servos start (every joint at 0): the same file whatever the planner does."""
+    from trajgen.robot.kinematics import trajectory_from_joints
+
+    t = np.arange(101) / 100.0
+    w, amp = 2 * np.pi, np.array([0.3, -0.2, 0.25])
+    u = t[:, None]
+    q, qd, qdd = amp * (u - np.sin(w * u) / w), amp * (1 - np.cos(w * u)), amp * w * np.sin(w * u)
+    path = root / "in" / "r2r.csv"
+    trajectory_from_joints(trajgen.load_wrist(), t, q, qd, qdd).save(path)
+    return str(path)
+
+
+def link_in(root: Path, name: str, target: str) -> str:
+    """A symbolic link ``root/name`` to ``target``."""
+    (root / name).symlink_to(target)
+    return str(root / name)
+
+
 @pytest.mark.parametrize("case", ["missing-input", "log-missing-folder", "json-missing-folder", "speed-scale-zero",
                                   "speed-scale-negative", "speed-scale-above-one", "fault-unknown",
                                   "fault-negative-time", "fault-without-emulate", "missing-servos", "servos-malformed",
-                                  "servos-rate-zero", "missing-wrist", "rate-below-the-watchdog"])
+                                  "servos-rate-zero", "missing-wrist", "rate-below-the-watchdog", "log-bad-suffix",
+                                  "json-bad-suffix", "log-is-the-trajectory", "json-links-to-the-trajectory",
+                                  "log-is-the-servo-config", "log-and-json-one-file", "speed-scale-out-of-memory",
+                                  "fault-after-the-motion", "fault-infinite", "follow-port-out-of-range",
+                                  "follow-host-not-local"])
 def test_stream_options(env, capsys, good_csv, case):
     g = str(good_csv)
     servos = Path(__file__).parents[1] / "configs" / "servos.yaml"
+    t = write_in(env, "t.csv", good_csv.read_text())
+    r2r = rest_to_rest_csv(env)
+    (env / "out" / "old.csv").write_text("a log from an earlier run\n")
     argv = {
         "missing-input": ["stream", str(env / "in" / "nope.csv"), "--emulate"],
         "log-missing-folder": ["stream", g, "--emulate", "--log", "/nonexistent/dir/l.csv"],
@@ -327,13 +386,28 @@ def test_stream_options(env, capsys, good_csv, case):
         "missing-wrist": ["stream", g, "--emulate", "--wrist", str(env / "in" / "nope.yaml")],
         "rate-below-the-watchdog": ["stream", g, "--emulate", "--rate", "5", "--servos", write_in(
             env, "servos_wd.yaml", servos.read_text())],
+        "log-bad-suffix": ["stream", g, "--emulate", "--log", str(env / "out" / "l.txt")],
+        "json-bad-suffix": ["stream", g, "--emulate", "--json", str(env / "out" / "s.csv")],
+        "log-is-the-trajectory": ["stream", t, "--emulate", "--log", t],
+        "json-links-to-the-trajectory": ["stream", t, "--emulate", "--json", link_in(env, "in/t.json", t)],
+        "log-is-the-servo-config": ["stream", g, "--emulate", "--servos", write_in(env, "servos.csv",
+                                                                                   servos.read_text()),
+                                    "--log", str(env / "in" / "servos.csv")],
+        "log-and-json-one-file": ["stream", g, "--emulate", "--log", str(env / "out" / "old.csv"), "--json",
+                                  link_in(env, "out/old.json", str(env / "out" / "old.csv"))],
+        "speed-scale-out-of-memory": ["stream", r2r, "--emulate", "--speed-scale", "1e-9"],
+        "fault-after-the-motion": ["stream", r2r, "--emulate", "--fault", "silence@100"],
+        "fault-infinite": ["stream", r2r, "--emulate", "--fault", "silence@inf"],
+        "follow-port-out-of-range": ["stream", "--emulate", "--follow", "udp://127.0.0.1:99999", "--rate", "200"],
+        "follow-host-not-local": ["stream", "--emulate", "--follow", "udp://192.0.2.1:5005", "--rate", "200"],
     }[case]
     expect_bad(capsys, env, argv, case)
 
 
 # ------------------------------------------------------------------------------------------------ compare
 COMPARE_CASES = ["quat-nan", "quat-zero", "quat-3-numbers", "duplicate-no-dwell", "times-unsorted",
-                 "single-waypoint", "malformed-yaml", "unknown-top-key", "limit-zero", "limit-negative"]
+                 "single-waypoint", "malformed-yaml", "unknown-top-key", "limit-zero", "limit-negative",
+                 "duplicate-top-key", "yaml-alias-bomb"]
 
 
 @pytest.mark.parametrize("case", COMPARE_CASES)
@@ -349,7 +423,7 @@ def test_compare_unreachable(env, capsys, case):
 
 
 @pytest.mark.parametrize("case", ["missing-input", "rate-zero", "rate-negative", "json-missing-folder",
-                                  "figure-missing-folder", "figure-bad-suffix", "smoothing-in-file"])
+                                  "figure-missing-folder", "figure-bad-suffix", "smoothing-in-file", "json-is-input"])
 def test_compare_options(env, capsys, case):
     good = str(env / "in" / "good.yaml")
     argv = {
@@ -360,6 +434,8 @@ def test_compare_options(env, capsys, case):
         "figure-missing-folder": ["compare", good, "--figure", "/nonexistent/dir/c.png"],
         "figure-bad-suffix": ["compare", good, "--figure", str(env / "out" / "c.jpg")],
         "smoothing-in-file": ["compare", write_in(env, "s.yaml", BAD_WAYPOINTS["smoothing-untimed"])],
+        # a waypoint file named .json (JSON is YAML) compared onto itself: refused, so it is not overwritten
+        "json-is-input": ["compare", write_in(env, "wp.json", GOOD), "--json", str(env / "in" / "wp.json")],
     }[case]
     expect_bad(capsys, env, argv, case)
 
@@ -367,7 +443,7 @@ def test_compare_options(env, capsys, case):
 # ------------------------------------------------------------------------------------------------ demo
 DEMO_CASES = ["quat-nan", "quat-zero", "quat-5-numbers", "duplicate-no-dwell", "times-unsorted",
               "single-waypoint", "malformed-yaml", "unknown-top-key", "unknown-waypoint-key", "limit-zero",
-              "limit-negative", "rate-zero-in-file"]
+              "limit-negative", "rate-zero-in-file", "duplicate-top-key", "yaml-alias-bomb"]
 
 
 @pytest.mark.parametrize("case", DEMO_CASES)
@@ -401,10 +477,11 @@ def test_demo_out_not_writable(env, capsys):
 
 
 # ------------------------------------------------------------------------------------------------ paper
-@pytest.mark.parametrize("case", ["figures-under-file", "figures-is-file"])
+@pytest.mark.parametrize("case", ["figures-under-file", "figures-is-file", "figures-empty"])
 def test_paper_figures_folder(env, capsys, case):
-    target = env / "in" / "a_file" / "figs" if case == "figures-under-file" else env / "in" / "a_file"
-    expect_bad(capsys, env, ["paper", "--figures", str(target)], case)
+    target = {"figures-under-file": str(env / "in" / "a_file" / "figs"), "figures-is-file": str(env / "in" / "a_file"),
+              "figures-empty": ""}[case]  # '' must not mean the current folder (env, whose tree is compared)
+    expect_bad(capsys, env, ["paper", "--figures", target], case)
 
 
 # ------------------------------------------------------------------------------------------------ fuzzing
@@ -612,3 +689,103 @@ def test_fuzz_geometry_points():
     check()
     accepted = outcomes.count("accepted")
     assert 0.2 * len(outcomes) <= accepted <= 0.8 * len(outcomes), f"{accepted} of {len(outcomes)} accepted"
+
+
+# ------------------------------------------------------------------------------------------------ the Python API
+def _waypoints():
+    return Rotation.from_euler("ZYX", [[0, 0, 0], [60, 20, 0], [120, -10, 30], [170, 0, 0]],
+                               degrees=True).as_quat(scalar_first=True)
+
+
+def _plan(times=None, **options):
+    limits = {} if times is not None else {"max_angular_velocity": 2.0, "max_angular_acceleration": 8.0}
+    return trajgen.plan(_waypoints(), times, **{"rate": 100, **limits, **options})
+
+
+def _online(rate=100, **limits):
+    return trajgen.OnlineGenerator(rate, **{"max_angular_velocity": 2.0, "max_angular_acceleration": 8.0,
+                                            "max_angular_jerk": 50.0, **limits})
+
+
+TIMES = [0.0, 1.0, 2.2, 3.5]
+#: API calls with wrongly typed or out-of-range values: each is one InputError line matching the pattern
+BAD_CALLS = {
+    "api-dwell-list": (lambda: _plan(dwell=[1.0, 0, 0, 0]), r"^dwell must be a mapping \{waypoint index: seconds\}"),
+    "api-dwell-string": (lambda: _plan(dwell="1"), r"^dwell must be a mapping .* got str$"),
+    "api-dwell-seconds-string": (lambda: _plan(dwell={1: "1"}), r"^waypoint 1: dwell must be a finite number"),
+    "api-start-velocity-string": (lambda: _plan(TIMES, start_velocity="abc"),
+                                  r"^start_velocity \(the boundary angular velocity, .* got text$"),
+    "api-wrist-path": (lambda: _plan(TIMES, wrist="wrist.yaml"), r"^wrist must be a trajgen\.Wrist .* got str$"),
+    "api-scalar-first-string": (lambda: _plan(TIMES, scalar_first="no"), r"^scalar_first must be true or false"),
+    "api-normalize-string": (lambda: _plan(TIMES, normalize="yes"), r"^normalize must be true or false"),
+    "api-method-empty": (lambda: _plan(TIMES, method=""), r"^unknown method '': use one of hermite5, paper$"),
+    "api-limits-string": (lambda: trajgen.Limits("1", 2), r"^max_angular_velocity must be a positive"),
+    "api-limits-array": (lambda: trajgen.Limits(np.array([1.0, 2.0]), 2), r"^max_angular_velocity"),
+    "api-limits-bool": (lambda: trajgen.Limits(True, 2), r"^max_angular_velocity must be .* got True$"),
+    "api-spline-string": (lambda: trajgen.spherical_spline("abc"), r"^points must be a numeric"),
+    "api-spline-velocity-shape": (lambda: trajgen.spherical_spline(np.eye(3), [0, 1, 2], velocity=([1, 2], None)),
+                                  r"^velocity\[0\] \(at the start\) must be 3 finite numbers, got shape \(2,\)$"),
+    "api-wrist-not-a-path": (lambda: trajgen.load_wrist(5), r"^wrist config must be the path of a YAML"),
+    # numbers whose arithmetic float64 cannot carry out
+    "api-huge-velocity": (lambda: _plan(max_angular_velocity=1e300), r"^max_angular_velocity = 1e\+300 .* from "),
+    "api-tiny-velocity": (lambda: _plan(max_angular_velocity=1e-300), r"^max_angular_velocity = 1e-300 "),
+    "api-huge-acceleration": (lambda: _plan(max_angular_acceleration=1e300), r"^max_angular_acceleration = "),
+    "api-tiny-acceleration": (lambda: _plan(max_angular_acceleration=1e-300), r"^max_angular_acceleration = "),
+    "api-huge-jerk": (lambda: _plan(max_angular_jerk=1e300), r"^max_angular_jerk = 1e\+300 "),
+    "api-tiny-jerk": (lambda: _plan(max_angular_jerk=1e-300), r"^max_angular_jerk = 1e-300 "),
+    "api-huge-rate": (lambda: _plan(TIMES, rate=1e300), r"^rate = 1e\+300 Hz cannot be sampled in float64"),
+    "api-times-1e-300-apart": (lambda: _plan(np.arange(4) * 1e-300), r"^waypoint 1 is 1e-300 s after waypoint 0"),
+    "api-times-near-1e308": (lambda: _plan([1e308, 1.1e308, 1.2e308, 1.3e308]), r"^waypoint 1 is 1e\+307 s after"),
+    "api-tiny-velocity-limit-memory": (lambda: _plan(max_angular_velocity=2e-12), r" samples \(.* at once, more than"),
+    # clocks coarser than the sample period
+    "api-start-time-1e17": (lambda: _plan(start_time=1e17), r"^samples at 100 Hz cannot be told apart at t = 1e\+17 s"),
+    "api-times-at-1e17": (lambda: _plan(1e17 + np.array([0.0, 16.0, 32.0, 48.0])), r"cannot be told apart"),
+    # the online generator
+    "api-online-rate-string": (lambda: _online("100"), r"^rate must be a positive finite number, got '100'$"),
+    "api-online-tiny-rate": (lambda: _online(1e-300), r"^rate = 1e-300 is beyond what a cycle can compute"),
+    "api-online-huge-jerk": (lambda: _online(max_angular_jerk=1e300), r"^max_angular_jerk = 1e\+300 is beyond"),
+    "api-online-stacked-rotation": (lambda: _online().set_target(Rotation.random(3, random_state=1)),
+                                    r"^target must be one rotation, got a stack of 3 scipy Rotations"),
+    "api-online-array-target": (lambda: _online().set_target(np.eye(4)), r"got a value of type ndarray$"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(BAD_CALLS))
+def test_api_bad_values_are_one_input_error_line(case):
+    call, pattern = BAD_CALLS[case]
+    with pytest.raises(InputError, match=pattern) as err:
+        call()
+    assert "\n" not in str(err.value)
+
+
+def test_api_scipy_rotations_are_online_targets():
+    gen = _online()
+    gen.reset(Rotation.identity())
+    gen.set_target(Rotation.from_rotvec([0, 0, 1]))
+    assert gen.target == pytest.approx(tuple(Rotation.from_rotvec([0, 0, 1]).as_quat(scalar_first=True)), abs=1e-15)
+
+
+def test_api_a_tiny_motion_is_sampled_through_its_last_waypoint():
+    """A motion shorter than a period still ends on a sample at or after its last waypoint time."""
+    from trajgen.geometry import quaternion as quat
+
+    times = np.arange(4) * 1e-12
+    traj = _plan(times)
+    assert len(traj) == 2 and traj.t[-1] >= times[-1]
+    assert quat.rotation_angle(traj.q[-1], _waypoints()[-1]) <= 1e-12
+
+
+def test_api_samples_that_will_not_fit_are_refused_before_the_limits_are_enforced(monkeypatch):
+    """A plan of ~200 samples on a machine of 8 kB: their times alone (8 bytes each) fit, the samples that
+    plan returns (SAMPLE_BYTES, 112 bytes each) do not: refused before any sample is evaluated."""
+    from trajgen.planning import planner
+    from trajgen.splines import orientation_spline
+
+    monkeypatch.setattr(orientation_spline, "_physical_memory", lambda: 8_000)
+
+    def evaluated(*args, **kwargs):
+        raise AssertionError("the samples were evaluated before the memory check")
+
+    monkeypatch.setattr(planner, "peak_rates", evaluated)
+    with pytest.raises(InputError, match=r"samples \(.* need .* GB at once, more than this machine's"):
+        _plan()

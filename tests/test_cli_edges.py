@@ -9,14 +9,16 @@ from __future__ import annotations
 
 import json
 import os
+import signal
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from trajgen.app.cli import EXIT_BAD_INPUT, EXIT_CLOSED_PIPE, EXIT_INTERRUPTED, main
+from trajgen.app.cli import EXIT_BAD_INPUT, EXIT_CLOSED_PIPE, EXIT_INTERRUPTED, EXIT_TERMINATED, main
 
 ROOT = Path(__file__).resolve().parents[1]
 #: a folder no one can create files in, root included (the kernel refuses, not the permission bits)
@@ -189,13 +191,66 @@ def test_ctrl_c_in_the_demo_stream_stops_the_demo(tmp_path, capsys, waypoints, m
 
     monkeypatch.setattr(drivers.streamer, "Streamer", _InterruptingStreamer(drivers.streamer.Streamer))
     out = tmp_path / "demo"
+    before = files(tmp_path)
     rc = main(["demo", "--config", str(waypoints), "--out", str(out), "--no-video"])
     assert rc == EXIT_INTERRUPTED
     _, err = capsys.readouterr()
     assert err.strip().splitlines()[-1] == "trajgen demo: interrupted"
-    # stopped at the stream: the stages after it did not run, and no report claims a result
-    assert (out / "verification.json").is_file()
-    assert not (out / "comparison.json").exists() and not (out / "report.html").exists()
+    # stopped at the stream: no partial output folder (it did not exist before), nothing beside it
+    assert files(tmp_path) == before and not out.exists()
+
+
+@pytest.mark.parametrize("existing", [False, True])
+def test_an_interrupted_or_failing_demo_leaves_no_partial_output(tmp_path, capsys, waypoints, monkeypatch, existing):
+    """Ctrl-C (or an error) after the first files are written: --out (and the parents the run would have created)
+    is not left half-written; an --out that existed keeps exactly what it held."""
+    import importlib
+
+    out = tmp_path / "a" / "b" / "demo"
+    if existing:
+        out.mkdir(parents=True)
+        (out / "plan.json").write_text("old")
+        (out / "notes.txt").write_text("mine")
+    before = {p: p.read_bytes() if p.is_file() else None for p in tmp_path.rglob("*")}
+    seen = []
+
+    def interrupt(*args, **kwargs):            # the first MuJoCo run: plan files written, the rest not
+        seen.extend(p.name for p in tmp_path.rglob("*.csv"))
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(importlib.import_module("sim.verify"), "verify", interrupt)
+    assert main(["demo", "--config", str(waypoints), "--out", str(out), "--no-video"]) == EXIT_INTERRUPTED
+    assert "trajectory.csv" in seen
+    assert {p: p.read_bytes() if p.is_file() else None for p in tmp_path.rglob("*")} == before
+    capsys.readouterr()
+
+    def fail(*args, **kwargs):
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(importlib.import_module("sim.verify"), "verify", fail)
+    with pytest.raises(OSError):
+        main(["demo", "--config", str(waypoints), "--out", str(out), "--no-video"])
+    assert {p: p.read_bytes() if p.is_file() else None for p in tmp_path.rglob("*")} == before
+
+
+def test_building_folder_renames_into_place_or_moves_file_by_file(tmp_path):
+    from trajgen.errors import InputError
+    from trajgen.io.files import building_folder
+
+    new = tmp_path / "x" / "new"
+    with building_folder(new) as staging:
+        assert staging.parent == new.parent and staging.name.startswith(".new.") and not new.exists()
+        (staging / "a.txt").write_text("a")
+    assert files(tmp_path) == ["x", "x/new", "x/new/a.txt"]
+    (new / "keep.txt").write_text("keep")
+    with building_folder(new) as staging:
+        (staging / "a.txt").write_text("a2")
+    assert (new / "a.txt").read_text() == "a2" and (new / "keep.txt").read_text() == "keep"
+    assert files(tmp_path) == ["x", "x/new", "x/new/a.txt", "x/new/keep.txt"]
+    (new / "sub").mkdir()
+    with pytest.raises(InputError, match="sub is a folder"), building_folder(new) as staging:
+        (staging / "sub").write_text("file where a folder is")
+    assert files(tmp_path) == ["x", "x/new", "x/new/a.txt", "x/new/keep.txt", "x/new/sub"]
 
 
 @pytest.mark.parametrize("command", ["plan", "verify", "compare"])
@@ -215,23 +270,97 @@ def test_ctrl_c_exits_130(tmp_path, capsys, waypoints, trajectory, monkeypatch, 
     assert capsys.readouterr().err.strip() == f"trajgen {command}: interrupted"
 
 
-# ------------------------------------------------------------------------------------------------ any folder
-def test_demo_runs_from_another_folder(tmp_path, capsys, monkeypatch):
-    """No --config: the shipped demo.yaml is found through the package; out/demo lands in the current folder.
-    (Stopped after planning, by a Ctrl-C in the first MuJoCo run, to keep the test short.)"""
+#: a timed motion of 2.5 s: at 10⁷ Hz its 2.5·10⁷ samples take long enough to write to be stopped midway
+LONG_PLAN = """\
+waypoints:
+  - {quat: [1, 0, 0, 0], time: 0}
+  - {quat: [0.7071067811865476, 0, 0.7071067811865476, 0], time: 1}
+  - {quat: [0, 0, 1, 0], time: 2.5}
+"""
+
+
+@pytest.mark.skipif(not hasattr(signal, "SIGHUP"), reason="needs POSIX signals")
+@pytest.mark.parametrize("signame, name", [("SIGTERM", "big.csv"), ("SIGHUP", "big.npz")])
+def test_sigterm_or_sighup_during_a_long_plan_leaves_nothing(tmp_path, signame, name):
+    """``kill`` (SIGTERM) or a closed terminal (SIGHUP) while ``plan`` writes: the same path as Ctrl-C, so the
+    temporary file (``.big.csv.XXXX.tmp``) or the NPZ's spool folder is removed; one line on stderr, and the
+    shell's 128 + the signal's number. Before, the signal's default action killed the process at once and left
+    the temporary file behind."""
+    sig = getattr(signal, signame)
+    (tmp_path / "wp.yaml").write_text(LONG_PLAN)
+    out = tmp_path / "out"
+    out.mkdir()
+    proc = subprocess.Popen([sys.executable, "-m", "trajgen.app.cli", "plan", str(tmp_path / "wp.yaml"), "--no-wrist",
+                             "--rate", "1e7", "-o", str(out / name)], cwd=ROOT, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+    try:
+        deadline = time.monotonic() + 120
+        while not any(p.name.startswith(f".{name}.") for p in out.iterdir()):
+            assert proc.poll() is None, f"plan ended before it was stopped: {proc.communicate()}"
+            assert time.monotonic() < deadline, "no temporary output appeared within 120 s"
+            time.sleep(0.02)
+        time.sleep(0.2)  # well into the writing
+        proc.send_signal(sig)
+        _, err = proc.communicate(timeout=120)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.communicate()
+    assert proc.returncode == 128 + sig, (proc.returncode, err)
+    assert err.strip().splitlines()[-1] == f"trajgen plan: interrupted by {signame}" and "Traceback" not in err
+    assert files(out) == []
+
+
+def test_a_stop_signal_takes_the_ctrl_c_path_and_the_handlers_are_restored(tmp_path, capsys, waypoints, monkeypatch):
+    """In process: SIGTERM raised during the plan exits 143 through the Ctrl-C path (no output left), and the
+    handler in place before ``main`` is back afterwards. The test's own handler stands in for the default action,
+    which would end pytest itself if ``main`` installed none."""
     import importlib
 
+    class Killed(Exception):
+        pass
+
+    def killed(signum, frame):
+        raise Killed(signum)
+
+    def terminate(*args, **kwargs):
+        signal.raise_signal(signal.SIGTERM)
+        raise AssertionError("SIGTERM did not stop the plan")
+
+    previous = signal.signal(signal.SIGTERM, killed)
+    try:
+        monkeypatch.setattr(importlib.import_module("trajgen.planning.planner"), "plan_spline", terminate)
+        assert main(["plan", str(waypoints), "-o", str(tmp_path / "t.csv")]) == EXIT_TERMINATED
+        assert capsys.readouterr().err.strip() == "trajgen plan: interrupted by SIGTERM"
+        assert signal.getsignal(signal.SIGTERM) is killed
+        assert not (tmp_path / "t.csv").exists()
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
+# ------------------------------------------------------------------------------------------------ any folder
+def test_demo_runs_from_another_folder(tmp_path, capsys, monkeypatch):
+    """No --config: the shipped demo.yaml is found through the package; out/demo is built in the current folder
+    (in a temporary folder beside it until the end). Stopped after planning, by a Ctrl-C in the first MuJoCo
+    run, to keep the test short: the plan files are read then, and the interrupted run leaves nothing."""
+    import importlib
+
+    written = {}
+
     def interrupt(*args, **kwargs):
+        (plan_file,) = (tmp_path / "out").glob(".demo.*/plan.json")
+        written["plan"] = json.loads(plan_file.read_text())
+        written["trajectory"] = (plan_file.parent / "trajectory.csv").is_file()
         raise KeyboardInterrupt
 
     monkeypatch.setattr(importlib.import_module("sim.verify"), "verify", interrupt)
     monkeypatch.chdir(tmp_path)
     assert main(["demo", "--no-video"]) == EXIT_INTERRUPTED
-    plan = json.loads((tmp_path / "out" / "demo" / "plan.json").read_text())
     from trajgen.io import config_path
 
-    assert Path(plan["config"]) == config_path("demo.yaml") and plan["waypoints"] >= 12
-    assert (tmp_path / "out" / "demo" / "trajectory.csv").is_file()
+    assert Path(written["plan"]["config"]) == config_path("demo.yaml") and written["plan"]["waypoints"] >= 12
+    assert written["trajectory"]
+    assert files(tmp_path) == []
 
 
 def test_installed_command_runs_outside_the_checkout(tmp_path):
@@ -263,6 +392,34 @@ def test_config_not_utf8_is_one_line(tmp_path, capsys, waypoints, trajectory, ar
     before = files(tmp_path)
     assert main(argv) == EXIT_BAD_INPUT
     assert "latin1.yaml" in one_error_line(capsys, command)
+    assert files(tmp_path) == before
+
+
+@pytest.mark.parametrize("argv, command", [
+    (["plan", "{bad}", "-o", "{tmp}/t.csv"], "plan"),
+    (["plan", "{wp}", "--wrist", "{bad}", "-o", "{tmp}/t.csv"], "plan"),
+    (["verify", "{traj}", "--wrist", "{bad}"], "verify"),
+    (["compare", "{bad}"], "compare"),
+    (["stream", "{traj}", "--emulate", "--servos", "{bad}"], "stream"),
+    (["stream", "{traj}", "--emulate", "--wrist", "{bad}"], "stream"),
+    (["demo", "--config", "{bad}", "--out", "{tmp}/d", "--no-video"], "demo"),
+])
+def test_config_with_a_key_given_twice_is_one_line(tmp_path, capsys, waypoints, trajectory, argv, command):
+    """Every YAML the commands read refuses a repeated key (YAML itself keeps the last value silently), naming
+    the file, the key and its line."""
+    from trajgen.io import config_path
+
+    shipped = {"--servos": "servos.yaml", "--wrist": "wrist.yaml"}
+    option = next((a for a in argv if a in shipped), None)
+    text = config_path(shipped[option]).read_text() if option else UNTIMED.replace("rate: 200\n", "")
+    bad = tmp_path / "twice.yaml"
+    bad.write_text(text + "rate: 100\nrate: 5\n")
+    lines = len(bad.read_text().splitlines())
+    argv = [a.format(bad=bad, wp=waypoints, traj=trajectory, tmp=tmp_path) for a in argv]
+    before = files(tmp_path)
+    assert main(argv) == EXIT_BAD_INPUT
+    line = one_error_line(capsys, command)
+    assert "twice.yaml" in line and f"duplicate key 'rate' at line {lines}, column 1" in line, line
     assert files(tmp_path) == before
 
 
@@ -330,3 +487,14 @@ def test_a_renamed_option_names_its_new_spelling(capsys, trajectory):
     assert exc.value.code == EXIT_BAD_INPUT
     err = capsys.readouterr().err.strip().splitlines()
     assert err[-1] == "trajgen verify: error: --plot renamed: use --figure"
+
+
+# ------------------------------------------------------------------------------------------------ trajectory files
+@pytest.mark.parametrize("command", [["verify"], ["stream", "--emulate", "--dry-run"]])
+@pytest.mark.parametrize("t, says", [(np.float64(0.0), "array 't' has shape (), expected (N,)"),
+                                     (np.zeros((3, 2)), "array 't' has shape (3, 2), expected (N,)")])
+def test_npz_with_a_malformed_t_is_one_line_naming_the_file(tmp_path, capsys, command, t, says):
+    path = tmp_path / "bad.npz"
+    np.savez(path, t=t, q=np.tile([1.0, 0, 0, 0], (3, 1)), omega=np.zeros((3, 3)), alpha=np.zeros((3, 3)))
+    assert main([command[0], str(path), *command[1:]]) == EXIT_BAD_INPUT
+    assert one_error_line(capsys, command[0]).endswith(f"{path}: {says}: one time per sample")

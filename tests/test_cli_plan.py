@@ -1,6 +1,8 @@
 """``trajgen plan WAYPOINTS.yaml --rate HZ -o OUT``: success writes the file; every user error exits 2 with one
 line on stderr, no traceback and no file."""
 
+import os
+
 import numpy as np
 import pytest
 
@@ -221,9 +223,46 @@ def test_bad_output_suffix(tmp_path, capsys):
     assert_user_error(code, err, tmp_path, before)
 
 
-def test_unknown_method(tmp_path, capsys):
+@pytest.mark.parametrize("method", ["x", ""])
+def test_unknown_method(tmp_path, capsys, method):
+    """An unknown method, the empty name included (not the default), is refused naming the methods."""
     wp = tmp_path / "wp.yaml"
     wp.write_text(TIMED)
     before = sorted(p.name for p in tmp_path.iterdir())
-    code, _, err = run(["plan", str(wp), "--rate", "100", "-o", str(tmp_path / "o.csv"), "--method", "x"], capsys)
+    code, _, err = run(["plan", str(wp), "--rate", "100", "-o", str(tmp_path / "o.csv"), "--method", method], capsys)
     assert_user_error(code, err, tmp_path, before)
+    assert f"unknown method {method!r}: use one of hermite5, paper" in err
+
+
+@pytest.mark.parametrize("how", ["same-name", "relative", "symlink", "hard-link"])
+def test_output_that_is_the_input_is_refused_and_the_input_kept(tmp_path, capsys, monkeypatch, how):
+    """`plan wp.csv -o wp.csv` (a waypoint file named .csv) overwrote its input with its own samples; so would a
+    link to it. Refused before anything is read or written, and the waypoint file is left as it was."""
+    monkeypatch.chdir(tmp_path)
+    wp = tmp_path / "wp.csv"
+    wp.write_text(TIMED)
+    out = {"same-name": str(wp), "relative": "./sub/../wp.csv", "symlink": str(tmp_path / "link.csv"),
+           "hard-link": str(tmp_path / "hard.csv")}[how]
+    (tmp_path / "sub").mkdir()
+    if how == "symlink":
+        (tmp_path / "link.csv").symlink_to(wp)
+    elif how == "hard-link":
+        os.link(wp, tmp_path / "hard.csv")
+    before = sorted(p.name for p in tmp_path.iterdir())
+    code, _, err = run(["plan", str(wp), "--rate", "100", "-o", out], capsys)
+    assert_user_error(code, err, tmp_path, before)
+    assert "is the waypoint file given: choose another file name" in err
+    assert wp.read_text() == TIMED
+
+
+def test_wrist_config_as_output_is_refused(tmp_path, capsys):
+    wp = tmp_path / "wp.yaml"
+    wp.write_text(TIMED)
+    from trajgen.io import config_path
+
+    wrist = tmp_path / "wrist.csv"
+    wrist.write_text(config_path("wrist.yaml").read_text())
+    before = sorted(p.name for p in tmp_path.iterdir())
+    code, _, err = run(["plan", str(wp), "--rate", "100", "--wrist", str(wrist), "-o", str(wrist)], capsys)
+    assert_user_error(code, err, tmp_path, before)
+    assert "is the wrist config (--wrist): choose another file name" in err

@@ -117,3 +117,28 @@ def test_shipped_demo_config_plans():
     assert np.any((turns >= 170) & (turns <= 178))
     traj = wp.plan(wrist=trajgen.load_wrist())
     assert traj.info["least_singularity_distance_deg"] >= 5.0
+
+
+TIMED = """\
+waypoints:
+  - {euler: [0, 0, 0], seq: ZYX, degrees: true, time: 0}
+  - {euler: [30, 20, 10], seq: ZYX, degrees: true, time: 1}
+  - {euler: [-20, 10, 30], seq: ZYX, degrees: true, time: 2}
+rate: 200
+"""
+
+
+def test_a_check_that_does_not_apply_is_not_a_failure(tmp_path, capsys):
+    """A timed waypoint file: the bounded variant plans from limits, so it does not apply; the demo reports it
+    N/A, counts it neither as passed nor as failed, and passes."""
+    cfg = tmp_path / "timed.yaml"
+    cfg.write_text(TIMED)
+    out = tmp_path / "out"
+    rc = main(["demo", "--config", str(cfg), "--out", str(out), "--no-video"])
+    text = capsys.readouterr().out
+    assert rc == 0, text
+    assert re.search(r"^  bounded\s+N/A   not applicable: max_deviation plans from limits", text, re.MULTILINE), text
+    assert text.strip().splitlines()[-1].startswith("trajgen demo: PASS (5/5 checks, 1 not applicable)"), text
+    page = (out / "report.html").read_text()
+    assert "ALL CHECKS PASS" in page and 'class="verdict fail"' not in page
+    assert page.count('class="verdict info">not applicable') == 2          # the checks table and the methods'

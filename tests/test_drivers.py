@@ -13,6 +13,7 @@ import os
 import re
 import signal
 import threading
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -25,7 +26,7 @@ from drivers.emulator import Emulator
 from drivers.limits import check_motion, joint_limits
 from drivers.motion import stream_plan
 from drivers.protocol2 import XTable as X
-from drivers.streamer import PHASE_APPROACH, PHASE_PLAN, SDK_REPLY_TIMEOUT_S, Streamer
+from drivers.streamer import PHASE_APPROACH, PHASE_PLAN, SDK_REPLY_TIMEOUT_S, Streamer, approach_goals
 from trajgen.errors import InputError, UnreachableError
 from trajgen.io.configs import config_path
 from trajgen.robot.kinematics import forward_kinematics, trajectory_from_joints
@@ -754,12 +755,87 @@ def test_cli_fills_joints_from_the_wrist_and_resamples_at_rate(tmp_path):
 
 def test_cli_unwritable_outputs_exit_2_before_the_bus_sees_anything(traj_file, tmp_path, capsys):
     with Emulator() as emu:
-        for opt in ("--log", "--json"):
-            rc = _main(["stream", str(traj_file), "--port", emu.port_name, opt, "/proc/trajgen-out.csv"])
+        for opt, name in (("--log", "/proc/trajgen-out.csv"), ("--json", "/proc/trajgen-out.json")):
+            rc = _main(["stream", str(traj_file), "--port", emu.port_name, opt, name])
             emu.settle()
             err = capsys.readouterr().err.strip().splitlines()
             assert rc == 2 and len(err) == 1 and opt in err[0]
         assert emu.packets_received == 0 and emu.torque_writes == [] and all(not g for g in emu.goals.values())
+
+
+def test_cli_outputs_that_are_inputs_or_each_other_exit_2_before_the_bus_sees_anything(tmp_path, capsys):
+    """--log and --json are checked against every input (the trajectory, --servos, also through a symlink)
+    and each other before anything is read or sent; the inputs stay as they were."""
+    traj_file = _write_traj(tmp_path / "traj.csv")
+    servos = tmp_path / "servos.csv"                     # a servo config named like a log
+    servos.write_text(Path(_servos_file(tmp_path)).read_text())
+    (tmp_path / "traj.json").symlink_to(traj_file)
+    (tmp_path / "old.csv").write_text("a log from before\n")
+    (tmp_path / "old.json").symlink_to(tmp_path / "old.csv")
+    before = {p: p.read_bytes() for p in (traj_file, servos, tmp_path / "old.csv")}
+    with Emulator() as emu:
+        cases = [(["--log", str(traj_file)], "is the trajectory to stream"),
+                 (["--json", str(tmp_path / "traj.json")], "is the trajectory to stream"),
+                 (["--servos", str(servos), "--log", str(servos)], "is the servo config (--servos)"),
+                 (["--log", str(tmp_path / "old.csv"), "--json", str(tmp_path / "old.json")], "is also --log's file"),
+                 (["--log", str(tmp_path / "l.txt")], "--log " + str(tmp_path / "l.txt") + " must end in .csv"),
+                 (["--json", str(tmp_path / "r.csv")], "--json " + str(tmp_path / "r.csv") + " must end in .json")]
+        for argv, phrase in cases:
+            assert _main(["stream", str(traj_file), "--port", emu.port_name, *argv]) == 2
+            err = capsys.readouterr().err.strip().splitlines()
+            assert len(err) == 1 and phrase in err[0], err
+            assert "must end in" in phrase or err[0].endswith(": choose another file name") or "for one" in err[0]
+        emu.settle()
+        assert emu.packets_received == 0
+    assert {p: p.read_bytes() for p in before} == before
+    assert not (tmp_path / "l.txt").exists() and not (tmp_path / "r.csv").exists()
+
+
+def test_cli_a_speed_scale_whose_stream_would_not_fit_in_memory_is_one_line(traj_file, tmp_path, capsys,
+                                                                           monkeypatch):
+    """The stream plan's samples are counted before they are allocated, with the planner's memory check:
+    --speed-scale 1e-9 (a 1.5 s trajectory over 47 years) is refused in one line, nothing sent; on a machine
+    of 10 MB so is 0.01 (30 001 samples), and 0.5 is not."""
+    with Emulator() as emu:
+        assert _main(["stream", str(traj_file), "--port", emu.port_name, "--speed-scale", "1e-9"]) == 2
+        emu.settle()
+        assert emu.packets_received == 0
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("trajgen stream: error: --speed-scale 1e-09 stretches the 1.5 s")
+    assert "300,000,000,001 stream samples" in err[0] and "would not fit in this machine's memory" in err[0]
+    from trajgen.splines import orientation_spline
+
+    monkeypatch.setattr(orientation_spline, "_physical_memory", lambda: 10_000_000)
+    servos = _servos_file(tmp_path)
+    assert _main(["stream", str(traj_file), "--emulate", "--dry-run", "--servos", servos, "--speed-scale", "0.01"]) == 2
+    assert "30,001 stream samples" in capsys.readouterr().err
+    assert _main(["stream", str(traj_file), "--emulate", "--dry-run", "--servos", servos, "--speed-scale", "0.5"]) == 0
+
+
+def test_a_fault_after_the_motion_or_at_no_finite_time_is_refused(tmp_path, capsys):
+    """A fault time counts from the first goal: it must fall within the approach (from where the emulated
+    servos start) and the trajectory, else it would never fire; an infinite one never does either."""
+    from drivers.prepare import prepare
+    from trajgen.app.stream_command import check_fault_times
+
+    t, q, qd, qdd, _ = samples(1.5, 200.0)
+    src = tmp_path / "away.csv"
+    trajectory_from_joints(WRIST, t, q + [0.3, 0.0, 0.0], qd, qdd).save(src)     # starts 0.3 rad from zero
+    ready = prepare(Trajectory.load(src), BASE, WRIST)
+    n_app = len(approach_goals(ready.plan, [j.zero_offset_ticks for j in BASE.joints], BASE, ready.limits))
+    assert n_app > 0
+    end = (n_app + 300) / 200.0
+    check_fault_times([("silence", 0.0), ("crc", end)], ready, BASE)
+    with pytest.raises(InputError, match=rf"would start {end + 0.01:g} s after the first goal, after the motion "
+                                         rf"has ended \(it lasts {end:.4g} s: a {n_app / 200:.4g} s approach"):
+        check_fault_times([("silence", end + 0.01)], ready, BASE)
+    for fault, phrase in (("silence@100", "it lasts 1.5 s), so it would never fire; give a time from 0 to 1.5 s"),
+                          ("late@inf", "SECONDS must be a finite time after the first goal")):
+        assert _main(["stream", str(_write_traj(tmp_path / "t.csv")), "--emulate", "--fault", fault,
+                      "--json", str(tmp_path / "r.json")]) == 2
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and phrase in err[0], err
+    assert not (tmp_path / "r.json").exists()
 
 
 def test_cli_trajectory_beyond_acceleration_limit_refused_before_motion(tmp_path, capsys):

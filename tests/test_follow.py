@@ -7,8 +7,13 @@ from __future__ import annotations
 import io
 import json
 import math
+import os
+import signal
 import socket
+import subprocess
+import sys
 import time
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -129,6 +134,84 @@ def test_a_moving_target_comes_to_rest_when_input_ends(monkeypatch, tmp_path):
     assert rc == 0 and report["targets_rejected"] == 0
 
 
+#: ``trajgen stream`` in a fresh interpreter whose standard input is the test's pipe; argv[1] >= 0 raises a
+#: real SIGINT (Ctrl-C) at that follow cycle, the rest of argv is the command line
+FOLLOW_ON_A_PIPE = """
+import signal, sys
+at = int(sys.argv[1])
+if at >= 0:
+    import drivers.follow
+    real = drivers.follow.Follower.__init__
+    def init(self, *args, **kw):
+        real(self, *args, **kw)
+        self.hook = lambda k, _: signal.raise_signal(signal.SIGINT) if k >= at else None
+    drivers.follow.Follower.__init__ = init
+from trajgen.app.cli import main
+sys.exit(main(sys.argv[2:]))
+"""
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _follow_on_a_pipe(tmp_path, feed, interrupt_at=-1, timeout=60):
+    """Run ``trajgen stream --follow - --emulate`` with standard input a pipe that stays open: ``feed`` is
+    lines (bytes) to write and pauses (seconds) between them; the pipe is closed only once the command has
+    ended, so only an ``{"end": true}`` line (or Ctrl-C) can end it. A command still running after
+    ``timeout`` s is killed with its emulator (its process group) and fails the test: it hung."""
+    argv = ["stream", "--follow", "-", "--emulate", "--servos", _servos_file(tmp_path), "--json",
+            str(tmp_path / "r.json"), "--log", str(tmp_path / "log.csv")]
+    with open(tmp_path / "out.txt", "wb") as out, open(tmp_path / "err.txt", "wb") as err:
+        proc = subprocess.Popen([sys.executable, "-c", FOLLOW_ON_A_PIPE, str(interrupt_at), *argv], cwd=ROOT,
+                                stdin=subprocess.PIPE, stdout=out, stderr=err, start_new_session=True)
+        try:
+            for item in feed:
+                if isinstance(item, bytes):
+                    proc.stdin.write(item)
+                    proc.stdin.flush()
+                else:
+                    time.sleep(item)
+            rc = proc.wait(timeout=timeout)
+        except subprocess.TimeoutExpired:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait()
+            pytest.fail(f"trajgen stream --follow - hung with its input open (killed after {timeout} s)")
+        finally:
+            if proc.stdin:
+                try:
+                    proc.stdin.close()
+                except BrokenPipeError:
+                    pass
+    return rc, (tmp_path / "err.txt").read_text()
+
+
+def _target_lines(n):
+    return [json.dumps({"quat": q.tolist()}).encode() + b"\n" for q in _teleop_lines(n)]
+
+
+def test_follow_on_an_open_pipe_ends_at_the_end_message(tmp_path):
+    """Targets on a pipe that stays open (a teleoperation program feeding the command), then
+    ``{"end": true}``: the emulator (a forked process) starts before the reader thread takes the stdin lock,
+    so nothing hangs, and the end message alone ends the run (exit 0, the JSON and the log written)."""
+    lines = _target_lines(20)
+    rc, err = _follow_on_a_pipe(tmp_path, [lines[0], 1.0, *lines[1:], 0.3, b'{"end": true}\n'])
+    assert rc == 0, err
+    report = json.loads((tmp_path / "r.json").read_text())
+    assert report["stop_reason"] is None and report["targets_rejected"] == 0
+    assert report["targets_received"] == len(lines) + 1                 # the end message is counted too
+    assert (tmp_path / "log.csv").is_file()
+
+
+def test_ctrl_c_while_following_an_open_pipe_stops_safely_and_keeps_the_log_and_report(tmp_path):
+    """A real SIGINT in the follow loop (input still open, no end in sight): exit 130 after the safe stop,
+    with the report (stop_kind interrupted) and the log of the cycles sent."""
+    rc, err = _follow_on_a_pipe(tmp_path, [_target_lines(1)[0], 0.5], interrupt_at=40)
+    assert rc == 130, err
+    assert "STOPPED: interrupted (Ctrl-C)" in err and "Traceback" not in err
+    report = json.loads((tmp_path / "r.json").read_text())
+    assert report["stop_kind"] == "interrupted" and report["stop_action"] == "hold last goal"
+    log = np.loadtxt(tmp_path / "log.csv", delimiter=",", skiprows=1, ndmin=2)
+    assert len(log) == report["samples_sent"] > 0
+
+
 def test_bad_messages_are_rejected_with_a_reason():
     for raw in BAD_LINES:
         with pytest.raises(Rejected):
@@ -170,6 +253,58 @@ def test_follow_options_are_checked(tmp_path, capsys):
     assert main(["stream", "x.csv", "--max-angular-velocity", "1", "--emulate"]) == 2
     err = capsys.readouterr().err
     assert "tcp://x:1" in err and "--allow" in err
+
+
+@pytest.mark.parametrize("source, phrase", [
+    ("udp://127.0.0.1:99999", "port 99999 is not a number from 1 to 65535"),
+    ("udp://127.0.0.1:abc", "port abc is not a number from 1 to 65535"),
+    ("udp://127.0.0.1:0", "port 0 is not a number from 1 to 65535"),
+    ("udp://127.0.0.1", "no port"),
+    ("udp://127.0.0.1:5005/targets", "udp://HOST:PORT and nothing else"),
+    ("udp://192.0.2.1:5005", "192.0.2.1 is not an IPv4 address of this machine"),     # TEST-NET: never local
+])
+def test_a_udp_source_that_cannot_be_listened_on_is_one_line_saying_why(tmp_path, capsys, source, phrase):
+    from trajgen.app.cli import main
+
+    assert main(["stream", "--follow", source, "--emulate", "--servos", _servos_file(tmp_path)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and phrase in err[0], err
+    assert "choose a free port" not in err[0]                     # the port is not what is wrong
+
+
+def test_a_udp_port_in_use_is_one_line(tmp_path, capsys):
+    from trajgen.app.cli import main
+
+    taken = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    try:
+        taken.bind(("127.0.0.1", 0))
+        port = taken.getsockname()[1]
+        assert main(["stream", "--follow", f"udp://127.0.0.1:{port}", "--emulate", "--servos",
+                     _servos_file(tmp_path)]) == 2
+    finally:
+        taken.close()
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and f"port {port} is in use" in err[0] and "choose a free port" in err[0]
+
+
+def test_stdin_lines_come_from_the_descriptor_and_stay_bounded():
+    """The reader takes standard input's lines from its descriptor (no buffered-stream lock held while it
+    waits), a line longer than MAX_MESSAGE cut there, the next line whole."""
+    from drivers.targets import MAX_MESSAGE, StdinSource
+
+    r, w = os.pipe()
+    good = b'{"quat": [1, 0, 0, 0]}'
+    with os.fdopen(r, "rb") as stream:
+        source = StdinSource(stream).open()
+        os.write(w, b"x" * (3 * MAX_MESSAGE) + b"\n" + good[:5])
+        time.sleep(0.05)
+        os.write(w, good[5:] + b"\n\n" + good)                    # a blank line, and a last line without newline
+        os.close(w)
+        got, end = [], time.monotonic() + 10
+        while not source.ended and time.monotonic() < end:
+            got += [raw for _, raw in source.poll()]
+            time.sleep(0.01)
+    assert source.ended and got == [b"x" * MAX_MESSAGE, good, good]
 
 
 def test_follow_report_keys_are_the_vocabulary_s():

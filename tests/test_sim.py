@@ -325,3 +325,92 @@ def test_a_proper_euler_wrist_yaml_is_simulated_as_written(tmp_path):
     assert r.passed, r.reasons
     assert np.max(np.abs(r.joints_cmd - j)) <= 1e-12       # IK found the path from the bent home
     assert np.max(geodesic_deg(forward_kinematics(w, r.joints_sim), r.q_sim)) < 1e-9
+
+
+def _one_error_line(capsys, command: str = "verify") -> str:
+    err = capsys.readouterr().err.strip("\n").splitlines()
+    assert len(err) == 1 and err[0].startswith(f"trajgen {command}: error: ") and "Traceback" not in err[0], err
+    return err[0]
+
+
+def test_a_physics_step_too_small_for_one_mj_step_call_is_refused_up_front(tmp_path, capsys, monkeypatch):
+    """timestep 1e-12 s makes a 5 ms control period 5·10⁹ physics steps, more than mj_step's int nstep takes:
+    refused before stepping, with the bounds that would fit, not MuJoCo's TypeError."""
+    import importlib
+
+    from trajgen.io.configs import config_path
+
+    wrist_yaml = tmp_path / "wrist.yaml"
+    wrist_yaml.write_text(config_path("wrist.yaml").read_text().replace("timestep: 0.001", "timestep: 1e-12"))
+    traj = bare(trajectory_from_joints(WRIST, *smooth_joints(T=0.5, rate=200.0)))
+    monkeypatch.setattr(importlib.import_module("sim.verify"), "step",
+                        lambda *a, **k: pytest.fail("stepped before the check"))
+    w = load_wrist(wrist_yaml)
+    with pytest.raises(InputError, match=r"control interval at sample 0 \(0\.005 s\) needs 5e\+09 physics steps of "
+                                         r"1e-12 s \(5e\+11 in the run\), more than the 2147483647 one MuJoCo mj_step "
+                                         r"call takes; at this physics step an interval may be at most 0\.00215 s, "
+                                         r"and for these intervals the physics step must be 2\.4e-12 s or more: "
+                                         r"resample the trajectory, or raise the physics step "
+                                         r"\(simulation\.timestep in .*wrist\.yaml\)"):
+        sim.verify(traj, w)
+    path = tmp_path / "t.csv"
+    traj.save(path)
+    assert main(["verify", str(path), "--wrist", str(wrist_yaml), "--json", str(tmp_path / "r.json")]) == 2
+    assert "2147483647" in _one_error_line(capsys)
+    assert not (tmp_path / "r.json").exists()
+
+
+def test_a_control_interval_of_1e300_s_is_one_line_without_warnings(tmp_path, capsys):
+    """t = 0, 1e300: no RuntimeWarning from the step count, and not 'shorter than the physics step'."""
+    import warnings
+
+    path = tmp_path / "huge.csv"
+    path.write_text("t,q.w,q.x,q.y,q.z,omega.x,omega.y,omega.z,alpha.x,alpha.y,alpha.z\n"
+                    "0,1,0,0,0,0,0,0,0,0,0\n1e300,1,0,0,0,0,0,0,0,0,0\n")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert main(["verify", str(path)]) == 2
+    line = _one_error_line(capsys)
+    assert "control interval at sample 0 (1e+300 s) needs 1e+303 physics steps" in line
+    assert "at this physics step an interval may be at most 2.15e+06 s" in line
+
+
+def test_link_inertia_breaking_the_triangle_inequality_names_the_link(tmp_path, capsys):
+    from sim.model import build_model
+    from trajgen.io.configs import config_path
+
+    wrist_yaml = tmp_path / "wrist.yaml"
+    wrist_yaml.write_text(config_path("wrist.yaml").read_text().replace(
+        "inertia: [1.2e-4, 1.2e-4, 0.8e-4]", "inertia: [1.0e-4, 3.0e-4, 1.0e-4]"))
+    w = load_wrist(wrist_yaml)
+    with pytest.raises(InputError, match=r"wrist\.yaml: link pitch_link \(joint 'pitch', simulation\.links\[1\]\) "
+                                         r"has inertia \[0\.0001, 0\.0003, 0\.0001\] kg·m², which breaks the "
+                                         r"triangle inequality: 0\.0003 is more than the other two moments together"):
+        build_model(w, sim.sim_params_for(w))
+    traj = tmp_path / "t.csv"
+    bare(trajectory_from_joints(WRIST, *smooth_joints(T=0.5))).save(traj)
+    assert main(["verify", str(traj), "--wrist", str(wrist_yaml)]) == 2
+    assert "link pitch_link" in _one_error_line(capsys)
+    # equality is a body MuJoCo takes (a thin rod or plate): the check is MuJoCo's, exactly
+    wrist_yaml.write_text(config_path("wrist.yaml").read_text().replace(
+        "inertia: [1.2e-4, 1.2e-4, 0.8e-4]", "inertia: [1.0e-4, 2.0e-4, 1.0e-4]"))
+    w = load_wrist(wrist_yaml)
+    build_model(w, sim.sim_params_for(w))
+
+
+def test_model_errors_are_mujocos_whole_message_on_one_line(tmp_path, capsys):
+    traj = tmp_path / "t.csv"
+    bare(trajectory_from_joints(WRIST, *smooth_joints(T=0.5))).save(traj)
+    broken = tmp_path / "broken.xml"
+    broken.write_text('<mujoco><worldbody><body><joint name="a" type="hinge"/><geom size="0.1"/></body></worldbody>')
+    assert main(["verify", str(traj), "--model", str(broken), "--joints", "a,b,c", "--site", "tip"]) == 2
+    line = _one_error_line(capsys)
+    assert line.endswith(f"cannot load MuJoCo model {broken}: XML parse error 15: Error=XML_ERROR_PARSING "
+                         "ErrorID=15 (0xf) Line number=1"), line
+    assert main(["verify", str(traj), "--model", str(tmp_path), "--joints", "a,b,c", "--site", "tip"]) == 2
+    assert _one_error_line(capsys).endswith(f"MuJoCo model {tmp_path} is a folder, not a model file: give the path "
+                                            "of an MJCF (.xml) file")
+    with pytest.raises(InputError, match="is a folder, not a model file"):
+        sim.verify(Trajectory.load(traj), model=tmp_path, joint_names=["a", "b", "c"], site="tip")
+    with pytest.raises(InputError, match=r"XML parse error 15: Error=XML_ERROR_PARSING ErrorID=15 \(0xf\) Line"):
+        sim.verify(Trajectory.load(traj), model=broken.read_text(), joint_names=["a", "b", "c"], site="tip")

@@ -276,3 +276,75 @@ def test_load_csv_with_binary_garbage(tmp_path):
     p.write_bytes(b"\xff\xfe\x00garbage\n")
     with pytest.raises(InputError):
         Trajectory.load(p)
+
+
+def _npz(tmp_path, name="bad.npz", **changes):
+    """A valid NPZ trajectory (no joints) with ``changes`` applied (None removes an array)."""
+    arrays = {"t": np.arange(3) / 100.0, "q": np.tile([1.0, 0, 0, 0], (3, 1)), "omega": np.zeros((3, 3)),
+              "alpha": np.zeros((3, 3))}
+    arrays.update(changes)
+    p = tmp_path / name
+    np.savez(p, **{k: v for k, v in arrays.items() if v is not None})
+    return p
+
+
+@pytest.mark.parametrize("changes, match", [
+    ({"t": np.float64(0.5)}, r"array 't' has shape \(\), expected \(N,\)"),
+    ({"t": np.zeros((3, 2))}, r"array 't' has shape \(3, 2\), expected \(N,\)"),
+    ({"jrek": np.zeros((3, 3))}, "unknown NPZ array 'jrek'"),
+    ({"omega": np.zeros((3, 3)) + 1j}, "array 'omega' holds complex values"),
+    ({"t": np.array(["0", "0.01", "0.02"])}, "array 't' holds text values"),
+    ({"q": np.ones((3, 4), bool)}, "array 'q' holds boolean values"),
+    ({"q": np.ones((3, 3))}, r"array 'q' has shape \(3, 3\), expected \(3, 4\)"),
+    ({"joint_velocity": np.zeros((3, 3))}, "array 'joint_velocity' without the joint angles 'joints'"),
+    ({"joints": np.zeros((3, 2)), "joint_names": np.array([1, 2])}, "'joint_names' must hold the 2 joint names as text"),
+    ({"joints": np.zeros((3, 2)), "joint_names": np.array(["a", "a"])}, "2 distinct non-empty names"),
+])
+def test_malformed_npz_is_one_line_naming_the_file(tmp_path, changes, match):
+    """Every malformed NPZ is an InputError naming the file, never an IndexError, a numpy ValueError or a
+    ComplexWarning; an unknown array is refused as an unknown CSV column is."""
+    import warnings
+
+    path = _npz(tmp_path, **changes)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        with pytest.raises(InputError, match=match) as info:
+            Trajectory.load(path)
+    assert str(info.value).startswith(f"{path}: ") and "\n" not in str(info.value)
+
+
+def test_npz_file_that_is_one_npy_array(tmp_path):
+    path = tmp_path / "one.npz"
+    with open(path, "wb") as fh:
+        np.save(fh, np.zeros(3))
+    with pytest.raises(InputError, match="one .npy array, not an NPZ archive"):
+        Trajectory.load(path)
+
+
+def test_trajectory_arrays_must_be_real_and_t_one_dimensional():
+    import warnings
+
+    base = {"t": [0.0, 0.01], "q": [[1.0, 0, 0, 0]] * 2, "omega": np.zeros((2, 3)), "alpha": np.zeros((2, 3))}
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        for changes, match in [({"t": 0.5}, r"Trajectory.t has shape \(\)"),
+                               ({"t": np.zeros((2, 2))}, r"Trajectory.t has shape \(2, 2\)"),
+                               ({"omega": np.zeros((2, 3)) + 1j}, "Trajectory.omega holds complex values"),
+                               ({"t": ["0", "1"]}, "Trajectory.t holds text values")]:
+            with pytest.raises(InputError, match=match):
+                Trajectory(**{**base, **changes})
+
+
+@pytest.mark.parametrize("times, match", [
+    ("-1e308\n1e308", "a span that overflows float64"),
+    ("-1.5e308\n0\n1.5e308", "a span that overflows float64"),
+    ("0\n1e-310", r"samples 0 and 1 are 1e-310 s apart, a difference that underflows float64"),
+])
+def test_times_whose_differences_over_or_underflow_are_refused(tmp_path, times, match):
+    import warnings
+
+    rows = "".join(f"{t},1,0,0,0,0,0,0,0,0,0\n" for t in times.split("\n"))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        with pytest.raises(InputError, match=match):
+            Trajectory.load(_csv(tmp_path, HEADER + "\n" + rows))

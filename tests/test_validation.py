@@ -58,3 +58,33 @@ def test_number_bounds():
                       (np.nan, {}), (False, {})]:
         with pytest.raises(InputError, match=r"^n must (not )?be "):
             check_number(value, "n", **kw)
+
+
+@pytest.mark.parametrize("value", [["1", "2", "3"], [1, "2", 3], [1.0, 2.0, np.True_], [10**400, 0, 0]])
+def test_vector_refuses_text_booleans_and_integers_beyond_float64(value):
+    """numpy turns the text "1" into 1.0 (and True into 1.0): a config's number must be a YAML number; an integer
+    too large for float64 is refused as not finite, not an OverflowError traceback."""
+    with pytest.raises(InputError, match=r"^w: x must be a list of 3 finite numbers, got "):
+        check_vector(value, 3, "w: x")
+    with pytest.raises(InputError, match=r"^w: x must be a number or a list of 3 finite numbers"):
+        check_per_joint(value, "w: x")
+
+
+def test_number_refuses_an_integer_beyond_float64_in_one_short_line():
+    """math.isfinite(10**400) is an OverflowError: such an integer is refused as not finite, shown cut short."""
+    for value, kw in [(int("1" * 400), {}), (-int("1" * 400), {"positive": True}), (int("1" * 400), {"integer": True})]:
+        with pytest.raises(InputError, match=r"^n must be finite, got -?1{17,18}\.\.\.1{18,19}$"):
+            check_number(value, "n", **kw)
+    with pytest.raises(InputError, match=r"^n must be finite, got <an integer of about 5000 digits>$"):
+        check_number(10**5000, "n")
+
+
+def test_shown_is_repr_for_short_values_and_bounded_for_long_ones():
+    from trajgen.io.validation import SHOWN_CHARS, shown
+
+    for value in ["fast", [1, 2, 3], [True, False], {"a": 1}, 1.5, None, [[1, 0, 0], [0, 1, 0], [0, 0, 1]]]:
+        assert shown(value) == repr(value)
+    loop = []
+    loop.append(loop)
+    for value in ["x" * 10**6, list(range(10**6)), [[list(range(100))] * 100] * 100, 10**5000, loop, {k: k for k in range(10**4)}]:
+        assert len(shown(value)) <= SHOWN_CHARS

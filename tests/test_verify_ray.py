@@ -86,3 +86,33 @@ def test_cli_on_local_ray(tmp_path, capsys, five):
         assert [r["passed"] == "true" for r in csv.DictReader(fh)] == [r.passed for r in one_by_one]
     passed = sum(r.passed for r in one_by_one)
     assert capsys.readouterr().out.splitlines()[-1] == f"verify: {passed} of 5 passed"
+
+
+@pytest.mark.parametrize("address, says", [
+    ("local", "cannot start Ray on this machine (--ray local): Exception: The current node timed out during "
+              "startup. This could happen because some of the raylet failed to startup or the GCS has become "
+              "overloaded; check that it has the memory"),
+    ("10.0.0.5:6379", "cannot join the Ray cluster at '10.0.0.5:6379': Exception: The current node timed out during "
+                      "startup."),
+])
+def test_ray_start_up_raising_a_plain_exception_is_one_line(tmp_path, capsys, five, monkeypatch, address, says):
+    """Ray's start-up raises plain ``Exception``s too (a node that timed out); the module's Ray is left alone."""
+    calls = []
+
+    def init(*args, **kwargs):
+        raise Exception("The current node timed out during startup. This could happen because some of the\n"
+                        "raylet failed to startup or the GCS has become overloaded.")
+
+    monkeypatch.setattr(ray, "is_initialized", lambda: False)
+    monkeypatch.setattr(ray, "init", init)
+    monkeypatch.setattr(ray, "shutdown", lambda: calls.append("shutdown"))
+    with pytest.raises(InputError) as info:
+        sim.verify_many(five[0][:1], WRIST, ray=address)
+    assert says in str(info.value) and "\n" not in str(info.value)
+    assert calls == ["shutdown"]          # a half-started Ray is shut down, not joined by the next call
+    path = tmp_path / "t.csv"
+    five[0][0].save(path)
+    assert main(["verify", str(path), "--ray", address, "--summary", str(tmp_path / "S.csv")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("trajgen verify: error: ") and says in err[0], err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["t.csv"]

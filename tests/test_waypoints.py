@@ -304,3 +304,196 @@ limits: {max_angular_velocity: 0.01, max_angular_acceleration: 100}
     warnings = [line for line in err.splitlines() if line.startswith("warning:")]
     assert len(warnings) == 1 and "max_angular_velocity" in warnings[0] and "angular_acceleration" not in warnings[0]
     assert out.is_file()
+
+
+# ------------------------------------------------------------------------------------------------ what YAML allows
+def _python_loader_only(monkeypatch):
+    """Read with PyYAML's own loader alone, as where PyYAML has no libyaml (the fallback after a libyaml error)."""
+    from trajgen.io import configs
+
+    python = configs._loaders()[-1]
+    monkeypatch.setattr(configs, "_loaders", lambda: [python])
+
+
+@pytest.mark.parametrize("reader", ["libyaml", "pyyaml"])
+def test_anchors_aliases_and_merge_keys_still_read(tmp_path, monkeypatch, reader):
+    """A small file sharing entries by anchors, aliases and merge keys (an own key overriding a merged one) reads
+    as YAML defines it, through either loader; the checks below (keys given twice, alias bombs) leave it alone."""
+    if reader == "pyyaml":
+        _python_loader_only(monkeypatch)
+    p = write(tmp_path, """
+        description: {shared: &deg {seq: ZYX, degrees: true}}
+        limits: &lim {max_angular_velocity: 2.0, max_angular_acceleration: 8.0}
+        waypoints:
+          - {<<: *deg, euler: [0, 0, 0]}
+          - &second {<<: *deg, euler: [30, 20, 0]}
+          - {<<: [*second, {label: merged}], euler: [0.5, 0.2, 0], degrees: false}
+          - {rotvec: &axis [0, 0, 0.5], dwell: 0.2}
+          - {<<: *deg, euler: [-30, 0, 10], label: again}
+          - {rotvec: *axis}
+    """)
+    wp = load_waypoints(p)
+    expected = [Rotation.from_euler("ZYX", [0, 0, 0], degrees=True), Rotation.from_euler("ZYX", [30, 20, 0], degrees=True),
+                Rotation.from_euler("ZYX", [0.5, 0.2, 0]), Rotation.from_rotvec([0, 0, 0.5]),
+                Rotation.from_euler("ZYX", [-30, 0, 10], degrees=True), Rotation.from_rotvec([0, 0, 0.5])]
+    for got, rot in zip(wp.quats, expected, strict=True):
+        assert quat.rotation_angle(got, rot.as_quat(scalar_first=True)) <= 1e-12
+    assert wp.limits == {"max_angular_velocity": 2.0, "max_angular_acceleration": 8.0} and wp.dwell == {3: 0.2}
+    assert wp.labels == ["0", "1", "merged", "3", "again", "5"]
+
+
+ALIAS_BOMB = ("description:\n  a0: &a0 [x, x, x, x, x, x, x, x, x, x]\n"
+              + "".join(f"  a{k}: &a{k} [{', '.join([f'*a{k - 1}'] * 10)}]\n" for k in range(1, 9))
+              + "waypoints:\n  - {quat: [1, 0, 0, 0], time: 0}\n  - {quat: [0, 0, 1, 0], time: 1}\nrate: 100\n")
+
+
+@pytest.mark.parametrize("reader", ["libyaml", "pyyaml"])
+@pytest.mark.parametrize("where", ["rate", "label", "quat", "merge"])
+def test_an_alias_bomb_is_refused_at_once(tmp_path, monkeypatch, reader, where):
+    """643 bytes whose aliases expand to 2·10⁹ values: refused with one line in well under a second, before a
+    check, a message or a label walks it (it hung, or ran out of memory, in repr / str / np.asarray)."""
+    import time
+
+    if reader == "pyyaml":
+        _python_loader_only(monkeypatch)
+    text = {"rate": ALIAS_BOMB.replace("rate: 100", "rate: *a8"),
+            "label": ALIAS_BOMB.replace("time: 0}", "time: 0, label: *a8}"),
+            "quat": ALIAS_BOMB.replace("[1, 0, 0, 0], time: 0", "*a8, time: 0"),
+            # merge keys nest too: each level merges the one below ten times
+            "merge": ("description:\n  m0: &m0 {a: 1, b: 2, c: 3}\n"
+                      + "".join(f"  m{k}: &m{k} {{<<: [{', '.join([f'*m{k - 1}'] * 10)}]}}\n" for k in range(1, 9))
+                      + "waypoints:\n  - {quat: [1, 0, 0, 0], time: 0}\n  - {quat: [0, 0, 1, 0], time: 1}\n")}[where]
+    start = time.perf_counter()
+    with pytest.raises(InputError, match=r"the YAML expands to [\d,]+ values, more than the 1,000,000 a trajgen file "
+                                         r"may hold") as exc:
+        load_waypoints(write(tmp_path, text))
+    assert time.perf_counter() - start < 5 and "\n" not in str(exc.value) and len(str(exc.value)) < 400
+
+
+@pytest.mark.parametrize("reader", ["libyaml", "pyyaml"])
+def test_a_document_holding_itself_or_nested_too_deep_is_one_line(tmp_path, monkeypatch, reader):
+    if reader == "pyyaml":
+        _python_loader_only(monkeypatch)
+    base = "waypoints:\n  - {quat: [1, 0, 0, 0], time: 0}\n  - {quat: [0, 0, 1, 0], time: 1}\n"
+    with pytest.raises(InputError, match=r"the value anchored at line 4 holds an alias of itself"):
+        load_waypoints(write(tmp_path, base + "rate: &r [*r]\n"))
+    for depth in (150, 5000):  # beyond the bound; beyond what either YAML reader can compose
+        with pytest.raises(InputError, match=r"nest|nesting") as exc:
+            load_waypoints(write(tmp_path, base + "name: " + "[" * depth + "]" * depth + "\n"))
+        assert "\n" not in str(exc.value)
+
+
+def test_the_largest_waypoint_file_is_within_the_bound():
+    """10⁴ waypoints (the most trajgen plans) as 3×3 matrices with a time and a label each, the heaviest form:
+    about 2·10⁵ values, read whole, well within the bound."""
+    from trajgen.io.configs import MAX_YAML_VALUES, yaml_document
+
+    rows = Rotation.from_rotvec(np.outer(np.arange(10_000) * 1e-3, [0, 0, 1])).as_matrix().round(12).tolist()
+    text = "waypoints:\n" + "".join(f"  - {{matrix: {m}, time: {k * 0.01:.2f}, label: w{k}}}\n" for k, m in enumerate(rows))
+    assert 5 * 19 * 10_000 < MAX_YAML_VALUES
+    doc = yaml_document(text, "big")
+    assert len(doc["waypoints"]) == 10_000 and doc["waypoints"][-1]["label"] == "w9999"
+
+
+@pytest.mark.parametrize("reader", ["libyaml", "pyyaml"])
+@pytest.mark.parametrize("text, key, line", [
+    ("waypoints:\n  - {quat: [1, 0, 0, 0], time: 0}\n  - {quat: [0, 0, 1, 0], time: 1}\nrate: 100\nrate: 5\n", "'rate'", 5),
+    ("waypoints:\n  - {quat: [1, 0, 0, 0], time: 0}\n  - {quat: [1, 0, 0, 0], quat: [0, 0, 1, 0], time: 1}\n", "'quat'", 3),
+    ("limits: {max_angular_velocity: 1, max_angular_velocity: 2, max_angular_acceleration: 1}\n"
+     "waypoints:\n  - {quat: [1, 0, 0, 0]}\n  - {quat: [0, 0, 1, 0]}\n", "'max_angular_velocity'", 1),
+    ("description: {d: &d {seq: ZYX, seq: xyz}}\nwaypoints:\n  - {<<: *d, euler: [0, 0, 0], time: 0}\n"
+     "  - {quat: [0, 0, 1, 0], time: 1}\n", "'seq'", 1),                 # inside a mapping merged elsewhere
+    ("description: {a: &a {x: 1}, b: &b {y: 1}}\nname: {<<: *a, <<: *b}\n"
+     "waypoints:\n  - {quat: [1, 0, 0, 0], time: 0}\n  - {quat: [0, 0, 1, 0], time: 1}\n", "'<<'", 2),
+    ("waypoints:\n  - {quat: [1, 0, 0, 0], time: 0, 1: a, 1.0: b}\n  - {quat: [0, 0, 1, 0], time: 1}\n", "1.0", 2),
+])
+def test_a_key_given_twice_is_refused_naming_it_and_its_line(tmp_path, monkeypatch, reader, text, key, line):
+    """YAML resolves a repeated key silently to its last value (`rate: 100` then `rate: 5` planned at 5 Hz)."""
+    if reader == "pyyaml":
+        _python_loader_only(monkeypatch)
+    with pytest.raises(InputError, match=rf"duplicate key {key} at line {line}, column \d+ \(first at line \d+, "
+                                         r"column \d+\): give each key once") as exc:
+        load_waypoints(write(tmp_path, text))
+    assert "\n" not in str(exc.value)
+
+
+def test_a_key_given_twice_is_refused_in_every_config(tmp_path):
+    """The one YAML reader of the project: the wrist and servo configs refuse a repeated key as well."""
+    import trajgen
+    from drivers.config import load_servos
+    from trajgen.io import config_path
+
+    wrist = config_path("wrist.yaml").read_text() + "family: tait_bryan\n"
+    with pytest.raises(InputError, match=r"^wrist config .*w\.yaml: duplicate key 'family' at line \d+"):
+        trajgen.load_wrist(write(tmp_path, wrist, "w.yaml"))
+    servos = config_path("servos.yaml").read_text() + "baud: 57600\n"
+    with pytest.raises(InputError, match=r"^servo config .*s\.yaml: duplicate key 'baud' at line \d+"):
+        load_servos(write(tmp_path, servos, "s.yaml"))
+
+
+@pytest.mark.parametrize("entry, what", [
+    ("{quat: [true, false, false, false]}", "quat"), ("{quat: ['1', '0', '0', '0']}", "quat"),
+    ("{euler: [0, '45', 0], seq: ZYX}", "euler"), ("{rotvec: [0, 0, false]}", "rotvec"),
+    ("{matrix: [[1, 0, 0], [0, 1, 0], [0, 0, true]]}", "matrix"), ("{matrix: [[1, 0, 0], [0, 1, 0], '001']}", "matrix"),
+    ("{quat: [1, 0, 0, 0], time: '0'}", "time"), ("{quat: [1, 0, 0, 0], time: true}", "time"),
+])
+def test_booleans_and_text_are_not_numbers(tmp_path, entry, what):
+    """`rate: "500"` was refused while `quat: ["1", "0", "0", "0"]` and `quat: [true, false, false, false]` were
+    planned: every numeric entry refuses them, naming the waypoint and the entry."""
+    text = f"waypoints:\n  - {entry[:-1]}, time: 0}}\n  - {{quat: [0, 0, 1, 0], time: 1}}\n" if "time" not in entry \
+        else f"waypoints:\n  - {entry}\n  - {{quat: [0, 0, 1, 0], time: 1}}\n"
+    with pytest.raises(InputError, match=rf": waypoint 0: {what} must be ") as exc:
+        load_waypoints(write(tmp_path, text))
+    assert "\n" not in str(exc.value)
+
+
+@pytest.mark.parametrize("limits", ["0", "[]", "", "false", "fast", "[1, 2]"])
+def test_limits_that_are_not_a_mapping_are_refused(tmp_path, limits):
+    """`limits: 0` and `limits: []` were taken as no limits; an empty `limits:` (null) is refused too (the docs
+    never made it mean none): leave the key out."""
+    text = f"waypoints:\n  - {{quat: [1, 0, 0, 0], time: 0}}\n  - {{quat: [0, 0, 1, 0], time: 1}}\nlimits: {limits}\n"
+    with pytest.raises(InputError, match=r": limits must be a mapping such as .*; leave the key out for none$"):
+        load_waypoints(write(tmp_path, text))
+    assert parse_waypoints({"waypoints": [{"quat": [1, 0, 0, 0], "time": 0}, {"quat": [0, 0, 1, 0], "time": 1}],
+                            "limits": {}}).limits == {}
+
+
+def test_keys_that_are_not_text_are_unknown_keys():
+    """`1: x` beside text keys made sorting the unknown keys a TypeError traceback."""
+    good = [{"quat": [1, 0, 0, 0], "time": 0}, {"quat": [0, 0, 1, 0], "time": 1}]
+    with pytest.raises(InputError, match=r"^f: unknown key 1 \(allowed: description, "):
+        parse_waypoints({"waypoints": good, 1: "x", "foo": 3}, "f")
+    with pytest.raises(InputError, match=r"^f: waypoint 0: unknown key None \(allowed: degrees, "):
+        parse_waypoints({"waypoints": [{**good[0], None: 2, "foo": 3}, good[1]]}, "f")
+    with pytest.raises(InputError, match=r"^f: limits: unknown key 2 "):
+        parse_waypoints({"waypoints": good, "limits": {2: 1, "x": 1}}, "f")
+
+
+def test_messages_show_long_values_cut_short():
+    """A message shows the value it refuses, but never all of a large one (an alias bomb within the bound, a long
+    list or text, a huge integer): one short line whatever the file holds."""
+    good = [{"quat": [1, 0, 0, 0], "time": 0}, {"quat": [0, 0, 1, 0], "time": 1}]
+    nested = [list(range(100))] * 100
+    for doc in ({"waypoints": good, "rate": list(range(10**5))}, {"waypoints": good, "rate": [nested] * 50},
+                {"waypoints": good, "quat_order": "x" * 10**6}, {"waypoints": good, "x" * 10**6: 1},
+                {"waypoints": good, "rate": 10**4000}, {"waypoints": [{**good[0], "quat": nested}, good[1]]},
+                {"waypoints": [{**good[0], "label": nested}, good[1]]},
+                {"waypoints": good, "limits": {"max_angular_velocity": "v" * 10**6}}):
+        with pytest.raises(InputError) as exc:
+            parse_waypoints(doc, "f")
+        assert len(str(exc.value)) < 300 and "\n" not in str(exc.value), str(exc.value)[:300]
+
+
+def test_a_path_that_is_not_a_regular_file_says_what_it_is(tmp_path):
+    """`plan /dev/null` said the file "does not exist"; it says what the path is."""
+    import os
+
+    with pytest.raises(InputError, match=r"^waypoint file /dev/null is a character device, not a regular file: give "
+                                         r"the path of a YAML file$"):
+        load_waypoints(os.devnull)
+    if not hasattr(os, "mkfifo"):
+        return
+    fifo = tmp_path / "pipe.yaml"
+    os.mkfifo(fifo)
+    with pytest.raises(InputError, match=r"pipe\.yaml is a named pipe, not a regular file"):
+        load_waypoints(fifo)

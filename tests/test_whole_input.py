@@ -367,6 +367,24 @@ def test_samples_on_an_offset_clock_are_those_at_zero(t0):
     assert quat.rotation_angle(there.spline.quaternions(probe), at_zero.spline.quaternions(probe - t0)).max() <= res
 
 
+def test_the_last_sample_is_the_final_state_however_the_clock_rounds_the_end():
+    """Times on an offset clock round their span (10⁴ + 0.003 s minus 10⁴ is 0.0030000000006 s), so the last
+    sample, the first at or after the end to within 10⁻⁹ of a period, can fall a hair before it: it is still
+    the motion's final state, on the last waypoint and at rest (α there ~10⁻⁹ of its peak if taken before)."""
+    rng = np.random.default_rng(4)
+    for t0 in (1e4, 1e4 + 0.25, 1.7e9, -50.0, 123.456):
+        for _ in range(6):
+            q = coarse_walk(rng, int(rng.integers(2, 6)), 0.5, 30.0)
+            t = t0 + 0.001 * np.arange(len(q)) * int(rng.integers(1, 4))
+            traj = trajgen.plan(q, t, rate=1000.0)
+            assert quat.rotation_angle(traj.q[-1:], q[-1:])[0] <= 2 * FAST_POS + 16 * EPS
+            dense = np.linspace(t[0], t[-1], 2001)  # the peaks of the motion, not of its few samples
+            for name, peak in (("omega", traj.spline.angular_velocity(dense)),
+                               ("alpha", traj.spline.angular_acceleration(dense))):
+                last, peak = np.linalg.norm(getattr(traj, name)[-1]), np.linalg.norm(peak, axis=1).max()
+                assert last <= 1e-12 * peak, (t0, name, last / peak)
+
+
 def test_nanosecond_timestamps_are_refused_before_any_allocation():
     """Times in nanoseconds (a pandas or ROS habit) make a 3 s motion last 3·10⁹ s: 3·10¹² samples at 1 kHz.
     Refused in one line that says why, instead of a MemoryError (or a machine brought to its knees)."""

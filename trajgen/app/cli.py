@@ -5,7 +5,8 @@ loads MuJoCo or the Dynamixel SDK. The exit codes are the same for every command
 
 * 2 — bad input: a :class:`~trajgen.errors.TrajgenError` (raised by trajgen, ``sim`` or ``drivers``) is
   printed as one line on stderr; every output path is checked before any work, so nothing is written;
-* 130 — Ctrl-C (the shell's 128 + SIGINT);
+* 130 — Ctrl-C (the shell's 128 + SIGINT); SIGTERM and SIGHUP stop a command the same way (the same
+  cleanup: no partial output, the servos stopped safely) with the shell's 128 + their number, 143 and 129;
 * 141 — stdout was closed by the reader (``trajgen paper | head -3``; the shell's 128 + SIGPIPE): the rest
   of the output is dropped quietly, without a traceback.
 """
@@ -15,7 +16,9 @@ from __future__ import annotations
 import argparse
 import importlib
 import os
+import signal
 import sys
+import threading
 
 from trajgen.errors import MissingExtraError, TrajgenError
 
@@ -23,6 +26,8 @@ SHIPPED_WRIST = "configs/wrist.yaml"
 SHIPPED_SERVOS = "configs/servos.yaml"
 EXIT_BAD_INPUT = 2
 EXIT_INTERRUPTED = 130
+#: SIGTERM ends a command with the shell's 128 + its number, as SIGHUP does with 129 (see :class:`Stopped`)
+EXIT_TERMINATED = 128 + int(signal.SIGTERM)
 EXIT_CLOSED_PIPE = 141
 
 
@@ -47,7 +52,8 @@ def _plan_parser(sub) -> None:
     arm.add_argument("--wrist", default=None,
                      help=f"wrist YAML: joint columns, joint limits respected (default: shipped {SHIPPED_WRIST})")
     arm.add_argument("--no-wrist", action="store_true", help="plan the tool orientation only, no joint columns")
-    pl.add_argument("--method", default=None, help="spline construction (default: hermite5)")
+    pl.add_argument("--method", default=None, metavar="{hermite5,paper}",
+                    help="spline construction: hermite5 (the default) or paper")
     pl.add_argument("--max-deviation-deg", type=float, default=None, metavar="DEG",
                     help="untimed waypoints: blend the corners, the path within DEG of the geodesic polygon "
                          "(default: the file's max_deviation_deg, else interpolate)")
@@ -180,26 +186,81 @@ class _Renamed(argparse.Action):
 
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
-    try:
-        return _run(args)
-    except BrokenPipeError:
-        _drop_stdout()
-        return EXIT_CLOSED_PIPE
+    with _StopSignals() as stops:
+        try:
+            return _run(args, stops)
+        except BrokenPipeError:
+            _drop_stdout()
+            return EXIT_CLOSED_PIPE
 
 
-def _run(args) -> int:
+class Stopped(KeyboardInterrupt):
+    """SIGTERM or SIGHUP, raised wherever the command is, as SIGINT raises :class:`KeyboardInterrupt`: a
+    subclass, so that every cleanup that Ctrl-C runs (temporary outputs removed, a stream's safe stop) runs for
+    these signals too."""
+
+    def __init__(self, signum: int):
+        super().__init__(signum)
+        self.signum = signum
+
+
+class _StopSignals:
+    """While a command runs: SIGTERM and SIGHUP (where the system has them) raise :class:`Stopped` in the main
+    thread, the first one only (a repeat while the command cleans up is ignored; SIGKILL still ends it at once).
+    ``signum`` is the signal that arrived, else None. The previous handlers are restored at the end. In a process
+    forked meanwhile (the servo emulator) the signal keeps its default action. From a thread other than the
+    main one (where Python cannot set handlers) nothing is installed."""
+
+    SIGNALS = tuple(getattr(signal, name) for name in ("SIGTERM", "SIGHUP") if hasattr(signal, name))
+
+    def __init__(self):
+        self.signum = None
+        self._previous = {}
+        self._pid = os.getpid()
+
+    def __enter__(self):
+        if threading.current_thread() is threading.main_thread():
+            for sig in self.SIGNALS:
+                self._previous[sig] = signal.signal(sig, self._handle)
+        return self
+
+    def __exit__(self, *exc):
+        for sig, handler in self._previous.items():
+            signal.signal(sig, signal.SIG_DFL if handler is None else handler)  # None: one set outside Python
+        return False
+
+    def _handle(self, signum, frame):
+        if os.getpid() != self._pid:  # a forked child: die of the signal, as it would have without us
+            signal.signal(signum, signal.SIG_DFL)
+            os.kill(os.getpid(), signum)
+            return
+        if self.signum is not None:
+            return
+        self.signum = signum
+        raise Stopped(signum)
+
+    def exit_code(self, code: int) -> int:
+        """128 + the signal's number for a command stopped by SIGTERM or SIGHUP (a command that caught the
+        interruption itself, as ``stream`` does, returns Ctrl-C's 130), else ``code``."""
+        return 128 + self.signum if self.signum is not None and code == EXIT_INTERRUPTED else code
+
+    def what(self) -> str:
+        return "interrupted" if self.signum is None else f"interrupted by {signal.Signals(self.signum).name}"
+
+
+def _run(args, stops: _StopSignals) -> int:
     try:
         module = importlib.import_module(args.impl)
         code = int(module.run(args) or 0)
     except (TrajgenError, MissingExtraError) as exc:  # bad input, or an extra the command needs is missing
         print(f"trajgen {args.command}: error: {exc}", file=sys.stderr)
         code = EXIT_BAD_INPUT
-    except KeyboardInterrupt:
-        print(f"trajgen {args.command}: interrupted", file=sys.stderr)
+    except KeyboardInterrupt:  # Ctrl-C, or SIGTERM / SIGHUP (Stopped)
+        print(f"trajgen {args.command}: {stops.what()}", file=sys.stderr)
         code = EXIT_INTERRUPTED
     # flushed here, so that a reader who closed the pipe is met inside main and not at interpreter exit
     sys.stdout.flush()
-    return code
+    return stops.exit_code(code)
 
 
 def _drop_stdout() -> None:

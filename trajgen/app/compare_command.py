@@ -10,6 +10,7 @@ from __future__ import annotations
 import json
 
 from trajgen.app.model_wrist import model_options, model_wrist
+from trajgen.app.output_paths import check_distinct
 from trajgen.app.plan_command import path_options
 from trajgen.app.verify_command import check_output
 from trajgen.errors import InputError
@@ -28,6 +29,9 @@ def run(args) -> int:
     if fig_path is not None:
         require("matplotlib", "--figure")
     json_path = check_output(args.json, ".json", "JSON table")
+    check_distinct([("--figure", fig_path), ("--json", json_path)],
+                   [("the waypoint file given", args.waypoints), ("the wrist config (--wrist)", args.wrist),
+                    ("the MuJoCo model (--model)", getattr(args, "model", None))])
     model = model_options(args)
     wp = trajgen.load_waypoints(args.waypoints)
     wrist = load_wrist(args.wrist)

@@ -1,7 +1,8 @@
 """``trajgen demo``: the whole job on the shipped defaults, with a report a person wants to read.
 
-Steps (each writes into ``--out``, default ``out/demo/`` under the current folder; the shipped configs are
-found through the package, :func:`trajgen.io.config_path`, so the demo runs from any folder):
+Steps (each writes into ``--out``, default ``out/demo/`` under the current folder, built in a temporary folder
+beside it that becomes ``--out`` only when the demo has run to the end; the shipped configs are found through the
+package, :func:`trajgen.io.config_path`, so the demo runs from any folder):
 
 1. **plan** the demo waypoints (the shipped ``demo.yaml`` unless ``--config``: untimed, timed from its limits and the shipped wrist's
    joint limits, with a dwell) at the file's rate → ``trajectory.csv``. A **timed variant** of the same
@@ -19,8 +20,10 @@ found through the package, :func:`trajgen.io.config_path`, so the demo runs from
 5. figures (``sphere.png``, the paper's examples), the **video** ``wrist.mp4`` (+ ``wrist_poster.png``), and
    ``report.html``.
 
-Input is validated and the motion planned before anything is written (bad input: exit 2, no files). Exit 0
-when every check passes, 1 when one fails, 130 on Ctrl-C (at any stage, the stream's included: the streamer
+Input is validated and the motion planned before anything is written (bad input: exit 2, no files); a run that
+fails or is interrupted leaves no partial ``--out`` (nor any parent folder it created). Exit 0 when every check
+that applies passes (one that does not apply, bounded on timed waypoints, is reported N/A), 1 when one fails,
+130 on Ctrl-C (at any stage, the stream's included: the streamer
 stops the servos safely, then the demo stops). MuJoCo and the Dynamixel SDK are imported only inside functions.
 """
 
@@ -502,10 +505,40 @@ def stream_check_detail(stream: dict) -> str:
             f"{stream['late_cycles']} late, {stream['skipped_cycles']} skipped" + retried)
 
 
+#: a comparison row's status for a method that does not apply to the waypoints (bounded on timed waypoints)
+NOT_APPLICABLE = "not applicable"
+
+
+def applicable(row: dict) -> bool:
+    """False when the comparison row says its method does not apply to these waypoints."""
+    return not str(row.get("status", "")).startswith(NOT_APPLICABLE)
+
+
+def check_label(ok: bool | None) -> str:
+    """PASS, FAIL, or N/A for a check that does not apply (``ok`` None)."""
+    return "N/A" if ok is None else "PASS" if ok else "FAIL"
+
+
+def checks_passed(checks) -> bool:
+    """Every check that applies passes (one that does not apply, ``ok`` None, is no failure)."""
+    return all(ok is not False for _, ok, _ in checks)
+
+
+def checks_count(checks) -> str:
+    """``5/6 checks``, or ``5/5 checks, 1 not applicable``: those that pass of those that apply."""
+    applied = [ok for _, ok, _ in checks if ok is not None]
+    text = f"{sum(applied)}/{len(applied)} checks"
+    skipped = len(checks) - len(applied)
+    return text + (f", {skipped} not applicable" if skipped else "")
+
+
 def demo_checks(inputs: DemoInputs, plan: DemoPlan, rep, rep_timed, stream: dict, comparison: dict) -> list:
-    """The demo's checks, in order, as (name, passed, detail): plan, simulate, timed, stream, compare, bounded."""
+    """The demo's checks, in order, as (name, passed, detail): plan, simulate, timed, stream, compare, bounded;
+    passed is None for a check that does not apply (bounded, on waypoints with times: max_deviation plans from
+    limits)."""
     checks_plan, timed_traj = plan.checks, plan.timed_traj
     rows = {r["method"]: r for r in comparison["methods"]}
+    bounded = rows.get("bounded", {})
     return [
         ("plan", checks_plan["passed"], "; ".join(checks_plan["reasons"]) or
          f"peak |ω| {checks_plan['peak_angular_velocity']:.3f} rad/s, |α| "
@@ -520,7 +553,7 @@ def demo_checks(inputs: DemoInputs, plan: DemoPlan, rep, rep_timed, stream: dict
         ("stream", stream["stop_reason"] is None and stream["following_ok"], stream_check_detail(stream)),
         ("compare", bool(rows.get("hermite5", {}).get("passed")), "hermite5 " +
          ("passes" if rows.get("hermite5", {}).get("passed") else "fails") + " on the simulated wrist"),
-        ("bounded", bool(rows.get("bounded", {}).get("passed")), bounded_summary(rows.get("bounded", {}), plan.traj)),
+        ("bounded", bool(bounded.get("passed")) if applicable(bounded) else None, bounded_summary(bounded, plan.traj)),
     ]
 
 
@@ -532,7 +565,7 @@ def summary(c) -> str:
                 f"the trapezoid bound)" if wp.times is None else f"timed: {traj.duration:.2f} s")
              + f", {len(traj)} samples at {c['rate']:g} Hz"]
     for name, ok, detail in c["checks"]:
-        lines.append(f"  {name:<9} {'PASS' if ok else 'FAIL'}  {detail}")
+        lines.append(f"  {name:<9} {check_label(ok):<4}  {detail}")
     others = []
     for r in c["comparison"]["methods"]:
         if r["method"] == "hermite5":
@@ -546,7 +579,7 @@ def summary(c) -> str:
     lines.append("  video     " + (c["video"] if c["video"] else f"none — {c['why']}"))
     lines.append(f"  report    {c['out'] / 'report.html'}")
     lines.append(f"trajgen demo: {'PASS' if c['passed'] else 'FAIL'} "
-                 f"({sum(ok for _, ok, _ in c['checks'])}/{len(c['checks'])} checks) in {c['total_time']:.0f} s")
+                 f"({checks_count(c['checks'])}) in {c['total_time']:.0f} s")
     return "\n".join(lines)
 
 
@@ -660,7 +693,8 @@ def checks_section(c) -> tuple[str, str]:
     """The checks' table: name, verdict, detail."""
     from trajgen.app.report import table, verdict
 
-    return ("Checks", table(["check", "result", "detail"], [[n, verdict(ok), d] for n, ok, d in c["checks"]]))
+    return ("Checks", table(["check", "result", "detail"],
+                            [[n, verdict(ok, None if ok is not None else NOT_APPLICABLE), d] for n, ok, d in c["checks"]]))
 
 
 def motion_section(c) -> tuple[str, str]:
@@ -692,7 +726,8 @@ def method_row(name: str, rows: dict, metrics: dict) -> list:
     r = rows.get(name, {})
     mm = metrics.get(name, {})
     if r.get("status") != "ok":
-        return [name, "—", "—", "—", "—", "—", "—", "—", "—", verdict(False, (r.get("status") or "not run").split(":")[0]),
+        return [name, "—", "—", "—", "—", "—", "—", "—", "—",
+                verdict(False if applicable(r) else None, (r.get("status") or "not run").split(":")[0]),
                 r.get("status", "")[:220]]
     return [name, f"{mm['peak_angular_velocity']:.3f}", f"{mm['peak_angular_acceleration']:.3g}",
             f"{mm['start_angular_velocity']:.3f}", f"{mm['peak_angular_acceleration_step']:.3g}",
@@ -794,9 +829,11 @@ def timed_stage(stage_times: dict, name: str):
 
 def run(args) -> int:
     """The demo on ``args`` (``--config``, ``--out``, ``--no-video``): every stage, the report and the summary
-    printed; 0 when every check passes, else 1."""
+    printed; 0 when every check passes, else 1. The files are written into a temporary folder beside ``--out``
+    that becomes ``--out`` at the end (:func:`trajgen.io.files.building_folder`): a run that fails or is
+    interrupted leaves no partial output folder."""
     require_all(("mujoco", "dynamixel_sdk", "matplotlib"), "trajgen demo")
-    from trajgen.io import make_folder
+    from trajgen.io.files import building_folder
 
     wall0 = time.perf_counter()
     stage_times = {}
@@ -804,7 +841,15 @@ def run(args) -> int:
     inputs = demo_inputs(args)
     with timed_stage(stage_times, "plan"):
         plan = demo_plan(inputs)
-    make_folder(inputs.out)
+    with building_folder(inputs.out) as staging:
+        ctx = run_stages(dataclasses.replace(inputs, out=staging), plan, args.no_video, stage_times, wall0)
+    ctx["out"] = inputs.out
+    print(summary(ctx))
+    return 0 if ctx["passed"] else 1
+
+
+def run_stages(inputs: DemoInputs, plan: DemoPlan, no_video: bool, stage_times: dict, wall0: float) -> dict:
+    """Every stage after planning, writing into ``inputs.out``, then report.html; returns the report's context."""
     write_plan_files(inputs, plan)
     with timed_stage(stage_times, "verify"):
         rep, rep_timed = verification(inputs, plan)
@@ -816,15 +861,14 @@ def run(args) -> int:
         demo_sphere(inputs.out, plan.traj, plan.traj.spline.spline, plan.timed_quats, plan.timed_labels)
         paper = paper_figures(inputs.out)
     with timed_stage(stage_times, "video"):
-        video, poster, why = wrist_video(rep, inputs, args.no_video)
+        video, poster, why = wrist_video(rep, inputs, no_video)
 
     checks = demo_checks(inputs, plan, rep, rep_timed, stream, comparison)
-    passed = all(ok for _, ok, _ in checks)
+    passed = checks_passed(checks)
     total = time.perf_counter() - wall0
     ctx = dict(wp=inputs.wp, traj=plan.traj, rep=rep, stream=stream, comparison=comparison, metrics=metrics,
                checks=checks, checks_plan=plan.checks, passed=passed, video=video, poster=poster, why=why,
                paper=paper, rep_timed=rep_timed, timed_traj=plan.timed_traj, stage_times=stage_times,
                total_time=total, lim=lim, rate=inputs.rate, out=inputs.out, wrist=inputs.wrist, config=inputs.config)
     write_demo_report(ctx)
-    print(summary(ctx))
-    return 0 if passed else 1
+    return ctx

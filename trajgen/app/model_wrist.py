@@ -24,6 +24,8 @@ def model_options(args) -> dict | None:
     if missing:
         raise InputError(f"--model needs {' and '.join(missing)}: e.g. --joints forearm_roll,wrist_angle,"
                          "wrist_rotate --site pinch")
+    if Path(model).is_dir():
+        raise InputError(f"MuJoCo model {model} is a folder, not a model file: give the path of an MJCF (.xml) file")
     if not Path(model).is_file():
         raise InputError(f"MuJoCo model {model} does not exist: give the path of an MJCF (.xml) file")
     joints = [j.strip() for j in args.joints.split(",")]
@@ -33,13 +35,14 @@ def model_options(args) -> dict | None:
 
 
 def load_model(path):
-    """The compiled model, or one InputError line with MuJoCo's own first message."""
+    """The compiled model, or one InputError line with MuJoCo's whole message (its lines joined)."""
     import mujoco
 
     try:
         return mujoco.MjModel.from_xml_path(str(path))
     except ValueError as exc:
-        raise InputError(f"cannot load MuJoCo model {path}: {str(exc).strip().splitlines()[0]}") from None
+        text = " ".join(line.strip() for line in str(exc).splitlines() if line.strip()) or type(exc).__name__
+        raise InputError(f"cannot load MuJoCo model {path}: {text}") from None
 
 
 def model_wrist(options: dict, defaults):

@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from trajgen.errors import InfeasibleSplineError
+from trajgen.errors import InfeasibleSplineError, InputError
 from trajgen.extras import require
 
 #: Example 1's interpolation points z_0 … z_4 (from [20]), as printed in the paper.
@@ -125,6 +125,9 @@ def example_figures(folder: Path, sp1, sp1c2, sp2) -> list[Path]:
 def run(args) -> int:
     from trajgen.io import check_folder, make_folder
 
+    if args.figures is not None and not args.figures.strip():  # '' would be the current folder, unasked
+        raise InputError("--figures is empty: give the folder for the figures (e.g. --figures figs, or "
+                         "--figures . for the current folder)")
     folder = None if args.figures is None else check_folder(args.figures, "figures folder")
     if folder is not None:
         require("matplotlib", "--figures")

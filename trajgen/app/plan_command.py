@@ -6,6 +6,9 @@ names another: the trajectory gets joint columns and, timed from limits, respect
 ``--no-wrist`` plans the tool orientation alone (no joint columns, no joint limits). With ``--model`` the joint
 columns are the model's wrist joints (planning limits from ``--wrist``, default the shipped wrist); MuJoCo is
 imported only then.
+
+The output may not be one of the inputs (``trajgen plan wp.csv -o wp.csv`` would overwrite the waypoints
+with their own samples): it is refused, as every bad input is, before anything is read or written.
 """
 
 from __future__ import annotations
@@ -15,8 +18,10 @@ import sys
 import numpy as np
 
 from trajgen.app.model_wrist import model_options
+from trajgen.app.output_paths import check_distinct
 from trajgen.errors import InputError
 from trajgen.io import check_writable
+from trajgen.io.validation import shown
 
 
 def path_options(args) -> dict:
@@ -35,11 +40,17 @@ def path_options(args) -> dict:
 def run(args) -> int:
     """The command: the options and the waypoint file checked, the plan sampled and written piece by piece,
     then what the plan did, on stderr."""
+    from trajgen.planning.planner import METHODS
     from trajgen.robot.wrist import load_wrist
     from trajgen.samples.trajectory import write_samples
     from trajgen.waypoints.waypoint_file import load_waypoints
 
+    if args.method is not None and args.method not in METHODS:  # `--method ''` too: never the default unasked
+        raise InputError(f"unknown method {shown(args.method)}: use one of {', '.join(METHODS)}")
     out = check_writable(args.output, "output", (".csv", ".npz"))
+    check_distinct([("output", out)], [("the waypoint file given", args.waypoints),
+                                       ("the wrist config (--wrist)", args.wrist),
+                                       ("the MuJoCo model (--model)", getattr(args, "model", None))])
     model = model_options(args)
     if model and args.no_wrist:
         raise InputError("--no-wrist plans no joints, --model plans the model's wrist joints: give one of them")

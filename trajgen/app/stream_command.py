@@ -1,34 +1,49 @@
 """``trajgen stream``: send a trajectory to the Dynamixel servos (or to emulated ones on a pty).
 
-Nothing moves before every check has passed: configs valid, the trajectory's joints (named in its CSV header)
-those the servos drive, its stream plan within the bus budget and the joint limits
-(:func:`drivers.prepare.prepare`), output paths writable, then, on the bus, the servos answering with the
-expected model numbers and their present positions inside the limits (:class:`drivers.streamer.Streamer`).
+Nothing moves before every check has passed: the output paths first (``--log`` a ``.csv``, ``--json`` a
+``.json``, each writable and neither an input — the trajectory, ``--servos``, ``--wrist``, ``--model``,
+``--port`` — nor the other output, :func:`trajgen.app.output_paths.check_distinct`), configs valid, the
+trajectory's joints (named in its CSV header) those the servos drive, its stream plan within the bus budget,
+the joint limits and this machine's memory (:func:`drivers.prepare.prepare`), every ``--fault`` within the
+motion, then, on the bus, the servos answering with the expected model numbers and their present positions
+inside the limits (:class:`drivers.streamer.Streamer`).
 With ``--model XML --joints A,B,C --site S [--keyframe K]`` the wrist is that of a user's MuJoCo model, as for
 ``plan`` and ``verify`` (planning limits from ``--wrist``): the servos drive the model's joints.
 
 With ``--follow SOURCE`` live targets replace the trajectory (:mod:`drivers.follow`): the same checks before
-motion (configs, the bus budget at the control rate, output paths, the source opened — a UDP port bound —
-then the servos), the same safety net, stop policy, log and report, plus the targets' counts and latency.
+motion (output paths, configs, the bus budget at the control rate, the emulator started, the source opened —
+a UDP port bound, the standard-input reader started — then the servos), the same safety net, stop policy,
+log and report, plus the targets' counts and latency. The emulator is a forked process, so it starts before
+the reader thread, which reads standard input's descriptor and never takes the buffered stream's lock
+(:class:`drivers.targets.StdinSource`): a fork while a thread blocks in a buffered read copies that lock
+held, and the child, which closes its standard input first, would wait on it for ever; the interpreter's
+exit after an ``{"end": true}`` with the pipe still open, which closes standard input too, would abort.
 
 Exit codes: 0 clean run, 1 stopped by a fault (stop policy applied, log and JSON kept; also a fault while
-checking the servos, with nothing sent), 130 stopped by Ctrl-C (same safe stop), 2 bad input (an InputError;
-cli.py prints its one line, nothing moves, nothing is written).
+checking the servos, with nothing sent), 130 stopped by Ctrl-C once the servos are being configured (the
+same safe stop, log and JSON kept; a Ctrl-C before that, during the checks, sends nothing and writes
+nothing: ``trajgen stream: interrupted``), 2 bad input (an InputError; cli.py prints its one line, nothing
+moves, nothing is written).
 """
 
 from __future__ import annotations
 
+import math
 import sys
+
+import numpy as np
 
 from drivers.bus import DynamixelBus
 from drivers.config import MAX_RATE_HZ, load_servos
 from drivers.emulator import FAULT_KINDS, Emulator
 from drivers.prepare import prepare
-from drivers.streamer import Streamer
+from drivers.streamer import Streamer, approach_goals
 from trajgen import Trajectory
 from trajgen.app.model_wrist import model_options
+from trajgen.app.output_paths import check_distinct
 from trajgen.errors import InputError
 from trajgen.io import check_writable, config_path, write_atomic
+from trajgen.splines.orientation_spline import check_memory
 
 
 def parse_fault(text: str) -> tuple[str, float]:
@@ -41,7 +56,26 @@ def parse_fault(text: str) -> tuple[str, float]:
     if kind not in FAULT_KINDS or not at >= 0:
         raise InputError(f"--fault {text!r}: expected KIND@SECONDS with KIND one of {', '.join(FAULT_KINDS)} "
                          f"and SECONDS >= 0, e.g. silence@0.5")
+    if not math.isfinite(at):
+        raise InputError(f"--fault {text!r}: SECONDS must be a finite time after the first goal, e.g. {kind}@0.5")
     return kind, at
+
+
+def check_fault_times(faults, ready, cfg) -> None:
+    """Every fault starts within the motion: at most the approach (from where the emulator's servos start)
+    plus the trajectory after the first goal; a later one would never fire, and is refused."""
+    if not faults:
+        return
+    plan = ready.plan
+    n_app = len(approach_goals(plan, _emulator_start(cfg), cfg, ready.limits))
+    approach, end = n_app / plan.rate, (n_app + len(plan) - 1) / plan.rate
+    lasts = f"{end:.4g} s" + (f": a {approach:.4g} s approach, then the trajectory" if n_app else "")
+    for kind, at in faults:
+        if at > end:
+            fault = f"{kind}@{at:g}"
+            raise InputError(f"--fault {fault!r} would start {at:g} s after the first goal, after the motion has "
+                             f"ended (it lasts {lasts}), so it would never fire; give a time from 0 to "
+                             f"{math.floor(end * 1000) / 1000:g} s")
 
 
 def _check_options(args) -> list[tuple[str, float]]:
@@ -79,12 +113,18 @@ def _check_options(args) -> list[tuple[str, float]]:
 
 
 def _check_outputs(args) -> None:
-    """Output paths are checked last of the inputs (the check creates and removes a file in the folder), but
-    before the port is opened."""
+    """The output paths, before any work: ``--log`` a ``.csv`` and ``--json`` a ``.json`` file that can be
+    written, neither of them one of the inputs nor the other's file."""
     if args.log is not None:
-        check_writable(args.log, "--log")
+        check_writable(args.log, "--log", (".csv",))
     if args.json is not None:
-        check_writable(args.json, "--json")
+        check_writable(args.json, "--json", (".json",))
+    inputs = [("the trajectory to stream", args.trajectory),
+              ("the servo config (--servos)", args.servos or config_path("servos.yaml")),
+              ("the wrist config (--wrist)", args.wrist or config_path("wrist.yaml")),
+              ("the MuJoCo model (--model)", getattr(args, "model", None)),
+              ("the servo port (--port)", None if args.emulate else args.port)]
+    check_distinct([("--log", args.log), ("--json", args.json)], inputs)
 
 
 def _progress_printer():
@@ -129,6 +169,7 @@ def _run_follow(args, faults) -> int:
     from trajgen.online import OnlineGenerator
     from trajgen.robot.wrist import load_wrist
 
+    _check_outputs(args)
     cfg = load_servos(args.servos or config_path("servos.yaml"))
     wrist = load_wrist(args.wrist or config_path("wrist.yaml"))
     model = model_options(args)
@@ -146,11 +187,11 @@ def _run_follow(args, faults) -> int:
     gen = OnlineGenerator(rate, max_angular_velocity=args.max_angular_velocity or v,
                           max_angular_acceleration=args.max_angular_acceleration or a,
                           max_angular_jerk=args.max_angular_jerk or j, wrist=wrist)
-    _check_outputs(args)
-    source = open_source(args.follow, args.allow).open()
+    source = open_source(args.follow, args.allow)
     emu = None
     try:
-        emu, port = _port(args, cfg, faults)
+        emu, port = _port(args, cfg, faults)        # forks: before the stdin reader thread starts (module doc)
+        source.open()
         bus = DynamixelBus(port, cfg.baud, cfg.joints, retries=cfg.comm_retries).open()
         try:
             bus.ping_check()
@@ -169,6 +210,7 @@ def run(args) -> int:
     faults = _check_options(args)
     if args.follow is not None:
         return _run_follow(args, faults)
+    _check_outputs(args)
     cfg = load_servos(args.servos or config_path("servos.yaml"))
     from trajgen.robot.wrist import load_wrist
 
@@ -179,8 +221,8 @@ def run(args) -> int:
 
         wrist = model_wrist(model, wrist)[1]
     traj = Trajectory.load(args.trajectory)
-    ready = prepare(traj, cfg, wrist, rate=args.rate, speed_scale=args.speed_scale)
-    _check_outputs(args)
+    ready = prepare(traj, cfg, wrist, rate=args.rate, speed_scale=args.speed_scale, check_memory=check_memory)
+    check_fault_times(faults, ready, cfg)
 
     emu = None
     try:
@@ -208,10 +250,15 @@ def _port(args, cfg, faults):
     if not args.emulate:
         return None, args.port or cfg.port
     emu = Emulator(cfg.ids, model_number=cfg.joints[0].model_number,
-                   initial_positions={j.id: j.zero_offset_ticks for j in cfg.joints})
+                   initial_positions=dict(zip(cfg.ids, _emulator_start(cfg).tolist(), strict=True)))
     for kind, at in faults:
         emu.schedule(kind, at)
     return emu, emu.port_name
+
+
+def _emulator_start(cfg) -> np.ndarray:
+    """Where the emulated servos start (ticks, config order): each joint's zero."""
+    return np.array([j.zero_offset_ticks for j in cfg.joints], dtype=np.int64)
 
 
 def _outcome(args, report, line) -> int:

@@ -21,6 +21,7 @@ import os
 from pathlib import Path
 
 from trajgen import Trajectory
+from trajgen.app.output_paths import check_distinct
 from trajgen.errors import InputError
 from trajgen.extras import require
 from trajgen.io import check_folder, check_writable, make_folder, write_atomic
@@ -122,13 +123,6 @@ def json_targets(arg, paths: list[Path]) -> list[Path] | None:
     return files
 
 
-def check_not_inputs(outputs: list[Path], paths: list[Path]) -> None:
-    inputs = {p.resolve() for p in paths}
-    for out in outputs:
-        if out.resolve() in inputs:
-            raise InputError(f"output {out} is one of the trajectories given: choose another file name")
-
-
 def check_one_trajectory(args, count: int) -> None:
     """--figure, --video and --viewer show one trajectory: with several, they are refused (never ignored)."""
     if count > 1:
@@ -203,7 +197,8 @@ def _checked_outputs(args, paths) -> _Outputs:
         require("matplotlib", "--figure")
     if out.video is not None:
         require("imageio", "--video")
-    check_not_inputs([p for p in (*(out.json or []), out.summary, out.figure, out.video) if p], paths)
+    check_distinct([("output", p) for p in (*(out.json or []), out.summary, out.figure, out.video)],
+                   [("one of the trajectories given", p) for p in paths])
     check_display(args.viewer)
     check_renderer(out.video)
     return out

@@ -1,7 +1,9 @@
 """Output files: every path is checked writable before any work starts, and written atomically.
 
 A run that fails never leaves a partial file: data goes to a temporary sibling in the same folder, which is
-then moved over the target with ``os.replace`` (atomic on POSIX). :func:`check_writable` creates and removes
+then moved over the target with ``os.replace`` (atomic on POSIX). An output folder of many files is built the
+same way (:func:`building_folder`): in a temporary sibling folder, renamed into place when the run succeeds and
+removed, with any parent folder the run created, when it fails or is interrupted. :func:`check_writable` creates and removes
 that same sibling, so a folder that does not exist, a read-only folder or a path that is a directory is
 reported before the work, not after it. :func:`check_folder` does the same for an output folder that may not
 exist yet: it creates and removes a temporary folder where the first missing one would go. Both try the
@@ -13,6 +15,7 @@ from __future__ import annotations
 
 import contextlib
 import os
+import shutil
 import tempfile
 from pathlib import Path
 
@@ -110,6 +113,64 @@ def open_atomic(path):
     except BaseException:
         os.unlink(tmp)
         raise
+
+
+@contextlib.contextmanager
+def building_folder(folder, what: str = "output folder"):
+    """A temporary folder beside ``folder`` to write the run's files into, which becomes ``folder`` when the block
+    ends without an exception: renamed into place when ``folder`` does not exist, else its files moved into
+    ``folder`` one by one with ``os.replace`` (the files already there that the run does not write stay).
+
+    On any exception (Ctrl-C included) the temporary folder is removed with everything in it, and so is every
+    parent of ``folder`` this call created, so a run that fails leaves no partial output folder (and an existing
+    ``folder`` untouched). Check the path first with :func:`check_folder`."""
+    folder = Path(folder)
+    parent = _folder(folder)
+    created = []                     # the parents this call creates, deepest first
+    probe = parent
+    while not probe.exists():
+        created.append(probe)
+        probe = _folder(probe)
+    make_folder(parent, what)
+    try:
+        staging = Path(tempfile.mkdtemp(dir=parent, prefix=f".{folder.name or 'out'}.", suffix=".tmp"))
+    except OSError as exc:
+        _remove_empty(created)
+        raise InputError(f"cannot write {what} {folder}: no folder can be created in {parent} ({exc.strerror}); "
+                         "choose another folder") from None
+    try:
+        os.chmod(staging, 0o777 & ~_umask())      # mkdtemp makes 0700; give the folder the usual permissions
+        yield staging
+        _move_into_place(staging, folder, what)
+    except BaseException:
+        shutil.rmtree(staging, ignore_errors=True)
+        _remove_empty(created)
+        raise
+
+
+def _move_into_place(staging: Path, folder: Path, what: str) -> None:
+    """``staging`` becomes ``folder``: one rename when ``folder`` does not exist, else file by file."""
+    try:
+        if not folder.exists():
+            os.rename(staging, folder)
+            return
+        entries = sorted(staging.iterdir())
+        for entry in entries:                      # checked before any file moves
+            if (folder / entry.name).is_dir():
+                raise InputError(f"cannot write {what} {folder}: {folder / entry.name} is a folder; remove it or "
+                                 "choose another folder")
+        for entry in entries:
+            os.replace(entry, folder / entry.name)
+        staging.rmdir()
+    except OSError as exc:
+        raise InputError(f"cannot write {what} {folder}: {exc.strerror or exc}") from None
+
+
+def _remove_empty(folders: list[Path]) -> None:
+    """Remove each folder of ``folders`` (deepest first) that is empty; leave any other."""
+    for path in folders:
+        with contextlib.suppress(OSError):
+            path.rmdir()
 
 
 def _umask() -> int:

@@ -61,6 +61,8 @@ acceleration and jerk (:mod:`trajgen.robot.sample_kinematics`, the scalar form o
 from __future__ import annotations
 
 import math
+import numbers
+import sys
 
 from trajgen.errors import InputError, UnreachableError
 from trajgen.online import laws, wrist_limits
@@ -81,6 +83,10 @@ PLAN_SHARE = 0.8           # with a wrist, the laws plan with this share of the 
 E_NOISE = 1e-12            # rad: the output off the line of a long straight move by rounding (and e's own)
 CREEP = (1.0 + 1e-9) ** 2  # a squared norm up to this over its limit is rounding (put back on the limit)
 RATE_NOISE = 1e-13         # the rounding of ω and α, relative to their limits (with margin: the SO(3) coupling)
+#: the rate and the limits that the cycle's arithmetic can carry in float64: its largest terms are products of
+#: seven of them or their reciprocals (the Magnus term h⁵ α × u: h = 1/rate five times, |α| and |u|), so each
+#: within tiny^(1/7) … tiny^(-1/7) (tiny the smallest normal float64) keeps every term finite and normal
+VALUE_RANGE = (sys.float_info.min ** (1 / 7), sys.float_info.min ** (-1 / 7))
 
 
 class _Cycle:
@@ -178,13 +184,23 @@ class OnlineSample:
 
 
 def _positive(value, name: str) -> float:
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        v = float("nan")
+    """``value`` as a positive finite float within :data:`VALUE_RANGE`, or an InputError naming it (numpy
+    scalars accepted, booleans and text not, as :func:`trajgen.plan` takes them)."""
+    ok = isinstance(value, numbers.Real) and not isinstance(value, bool)
+    v = float(value) if ok else float("nan")
     if not (math.isfinite(v) and v > 0):
-        raise InputError(f"{name} must be a positive finite number, got {value!r}")
+        raise InputError(f"{name} must be a positive finite number, got {_shown(value)}")
+    lo, hi = VALUE_RANGE
+    if not lo <= v <= hi:
+        raise InputError(f"{name} = {v:g} is beyond what a cycle can compute in float64: give a value from "
+                         f"{lo:.3g} to {hi:.3g}")
     return v
+
+
+def _shown(value) -> str:
+    """``value`` for a one-line message: the repr of plain data (text, numbers, short lists), else its type."""
+    text = repr(value) if isinstance(value, (str, numbers.Number, list, tuple)) else ""
+    return text if text and len(text) <= 80 and "\n" not in text else f"a value of type {type(value).__name__}"
 
 
 def _vector(value, name: str) -> tuple[float, float, float]:
@@ -193,19 +209,25 @@ def _vector(value, name: str) -> tuple[float, float, float]:
     try:
         x, y, z = (float(c) for c in value)
     except (TypeError, ValueError):
-        raise InputError(f"{name} must be 3 numbers (x, y, z) in rad/s or rad/s², got {value!r}") from None
+        raise InputError(f"{name} must be 3 numbers (x, y, z) in rad/s or rad/s², got {_shown(value)}") from None
     if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(z)):
-        raise InputError(f"{name} must be finite, got {value!r}")
+        raise InputError(f"{name} must be finite, got {_shown(value)}")
     return (x, y, z)
 
 
 def unit_quaternion(value, name: str = "target") -> tuple[float, float, float, float]:
-    """``value`` as a unit quaternion tuple (w, x, y, z); InputError unless 4 finite numbers of norm 1 ± 1e-6."""
+    """``value`` as a unit quaternion tuple (w, x, y, z); InputError unless 4 finite numbers of norm 1 ± 1e-6
+    or a single scipy ``Rotation``."""
+    if hasattr(value, "as_quat"):  # a scipy Rotation: its quaternion, scalar-first
+        if not getattr(value, "single", False):
+            raise InputError(f"{name} must be one rotation, got a stack of {len(value)} scipy Rotations: "
+                             "index it (r[k])")
+        value = value.as_quat(scalar_first=True)
     try:
         w, x, y, z = value
         w, x, y, z = float(w), float(x), float(y), float(z)
     except (TypeError, ValueError):
-        raise InputError(f"{name} must be 4 numbers [w, x, y, z], got {value!r}") from None
+        raise InputError(f"{name} must be 4 numbers [w, x, y, z] or a scipy Rotation, got {_shown(value)}") from None
     n = math.sqrt(w * w + x * x + y * y + z * z)
     if not (math.isfinite(n) and abs(n - 1.0) <= UNIT_TOL):
         raise InputError(f"{name} must be a unit quaternion [w, x, y, z] (norm {n:.6g}); normalise it")
@@ -247,10 +269,11 @@ class OnlineGenerator:
 
     # ------------------------------------------------------------------ state and target
     def reset(self, q, omega=None, alpha=None, *, joints=None) -> None:
-        """Start from orientation ``q`` with world rates ``omega`` (rad/s) and ``alpha`` (rad/s²), default
-        rest; the target becomes ``q`` itself. With a wrist, ``joints`` (its present angles) picks the inverse
-        kinematics branch and turn the joint path starts from (default: the wrist's home). The state must lie in the safe set (braking at full jerk keeps
-        |ω| within its limit; :mod:`trajgen.online.laws`), else InputError."""
+        """Start from orientation ``q`` (w, x, y, z, or a single scipy ``Rotation``) with world rates ``omega``
+        (rad/s) and ``alpha`` (rad/s²), default rest; the target becomes ``q`` itself. With a wrist, ``joints``
+        (its present angles) picks the inverse kinematics branch and turn the joint path starts from (default:
+        the wrist's home). The state must lie in the safe set (braking at full jerk keeps |ω| within its limit;
+        :mod:`trajgen.online.laws`), else InputError."""
         q = unit_quaternion(q, "reset orientation")
         w = _vector(omega, "reset omega")
         a = _vector(alpha, "reset alpha")
@@ -278,9 +301,9 @@ class OnlineGenerator:
         self._reached = all(c == 0.0 for c in w) and all(c == 0.0 for c in a)
 
     def set_target(self, q, omega=None) -> None:
-        """Follow orientation ``q`` (w, x, y, z; ``q`` and ``−q`` are the same target), moving on at world rate
-        ``omega`` (rad/s, default at rest). Refused with InputError (UnreachableError with a wrist whose
-        kinematics cannot reach it) without changing the current target."""
+        """Follow orientation ``q`` (w, x, y, z, or a single scipy ``Rotation``; ``q`` and ``−q`` are the same
+        target), moving on at world rate ``omega`` (rad/s, default at rest). Refused with InputError
+        (UnreachableError with a wrist whose kinematics cannot reach it) without changing the current target."""
         q = unit_quaternion(q)
         if omega is None:
             w = (0.0, 0.0, 0.0)

@@ -21,11 +21,14 @@ import numpy as np
 
 from trajgen.errors import InputError, UnreachableError
 from trajgen.geometry import quaternion as quat
+from trajgen.io.validation import check_flag
 from trajgen.planning.bounded import bounded_pieces, check_max_deviation
 from trajgen.planning.double_s import double_s_duration
 from trajgen.planning.geodesic_move import time_geodesic
 from trajgen.planning.retimed import MotionChain
 from trajgen.planning.timing import (
+    LIMIT_RANGE,
+    LIMIT_UNITS,
     Limits,
     beyond_limits,
     control_rate_limits,
@@ -34,35 +37,35 @@ from trajgen.planning.timing import (
     lower_bound,
     peak_rates,
     peaks,
+    positive_number,
     time_path,
     trajectory_peaks,
     trapezoid_lower_bound,
     violations,
 )
-from trajgen.splines.hermite_spline import REPEAT_TOL, spherical_spline
+from trajgen.splines.hermite_spline import REPEAT_TOL, end_vector, spherical_spline
 from trajgen.splines.hold import Hold
-from trajgen.splines.orientation_spline import OrientationSpline, sample_times
+from trajgen.splines.orientation_spline import (
+    SAMPLE_BYTES,
+    OrientationSpline,
+    check_memory,
+    sample_count,
+    sample_times,
+)
 
 METHODS = ("hermite5", "paper")
 #: where plan_spline checks the limits when no control rate is given (Hz)
 CHECK_RATE_HZ = 1000.0
 #: untimed neighbours closer than this (rad of rotation) repeat each other
 SAME_ANGLE = 1e-9
+#: the steps between waypoint times that can be planned in float64: over a step h the spline's ω, α and jerk
+#: scale like 1/h, 1/h² and 1/h³, and their squared norms are formed, so h⁶ and 1/h⁶ must be normal float64
+#: numbers (h⁶ ≥ the smallest normal, 2.2e-308, and likewise 1/h⁶), else they overflow to inf or underflow to 0
+STEP_RANGE = (float(np.finfo(float).tiny) ** (1 / 6), float(np.finfo(float).tiny) ** (-1 / 6))
 #: samples within this of a limit (relative) count as at it when the limits are enforced on the samples
 AT_LIMIT = 1e-12
 #: how far (relative) a piece's samples may be over a limit before it is searched again rather than slowed
 SEARCH_AGAIN = 1e-4
-#: the units of each limit, for messages
-LIMIT_UNITS = {"max_angular_velocity": "(rad/s)", "max_angular_acceleration": "(rad/s²)",
-               "max_angular_jerk": "(rad/s³)"}
-
-
-def _positive(value, name, unit):
-    """``value`` as a positive finite float, or an InputError naming it (numpy scalars accepted, bools not)."""
-    ok = isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_))
-    if not ok or not np.isfinite(float(value)) or float(value) <= 0:
-        raise InputError(f"{name} must be a positive number {unit}, got {value!r}")
-    return float(value)
 
 
 def _time_base(times, n):
@@ -90,6 +93,12 @@ def _time_base(times, n):
         i = int(np.argmax(step <= 0)) + 1
         raise InputError(f"times must increase strictly: waypoint {i} has time {t[i]:.17g} s after "
                          f"{t[i - 1]:.17g} s (repeat a waypoint with a later time to hold there)")
+    lo, hi = STEP_RANGE
+    if np.any((step < lo) | (step > hi)):
+        i = int(np.argmax((step < lo) | (step > hi))) + 1
+        raise InputError(f"waypoint {i} is {step[i - 1]:.3g} s after waypoint {i - 1}: steps between waypoint "
+                         f"times from {lo:.3g} to {hi:.3g} s can be timed in float64; check that the times are "
+                         "in seconds")
     local = t - t[0]
     if np.any(np.diff(local) <= 0):  # pragma: no cover - needs times ≥ 2⁵² steps from their origin
         i = int(np.argmax(np.diff(local) <= 0)) + 1
@@ -98,14 +107,14 @@ def _time_base(times, n):
     return float(t[0]), local
 
 
-def _boundary(q, omega, alpha):
-    """Ambient tangent velocity and covariant acceleration on S³ from world-frame ω, α (None → None)."""
+def _boundary(q, omega, alpha, end):
+    """Ambient tangent velocity and covariant acceleration on S³ from world-frame ω, α (None → None), the
+    options ``{end}_velocity`` and ``{end}_acceleration`` (``end``: "start" or "end")."""
     if omega is None and alpha is None:
         return None, None
-    w = np.zeros(3) if omega is None else np.asarray(omega, float)
-    a = np.zeros(3) if alpha is None else np.asarray(alpha, float)
-    if w.shape != (3,) or a.shape != (3,) or not (np.all(np.isfinite(w)) and np.all(np.isfinite(a))):
-        raise InputError("boundary angular velocity and acceleration must be finite 3-vectors (rad/s, rad/s²)")
+    w = end_vector(omega, 3, f"{end}_velocity (the boundary angular velocity, rad/s, world frame)")
+    a = end_vector(alpha, 3, f"{end}_acceleration (the boundary angular acceleration, rad/s², world frame)")
+    w, a = np.zeros(3) if w is None else w, np.zeros(3) if a is None else a
     qd, qdd = quat.derivatives_from_rates(q, w, a)
     return qd, qdd - np.dot(q, qdd) * q
 
@@ -113,11 +122,14 @@ def _boundary(q, omega, alpha):
 def _dwell_holds(n, dwell):
     """Validated {waypoint index: seconds > 0} from ``dwell``."""
     holds = {}
+    if dwell is not None and not isinstance(dwell, dict):
+        raise InputError(f"dwell must be a mapping {{waypoint index: seconds}}, e.g. {{1: 0.5}}, got "
+                         f"{type(dwell).__name__}")
     for i, d in (dwell or {}).items():
-        if not isinstance(i, (int, np.integer)) or not 0 <= i < n:
+        if not isinstance(i, (int, np.integer)) or isinstance(i, (bool, np.bool_)) or not 0 <= i < n:
             raise InputError(f"dwell names waypoint {i!r}, but the waypoints are numbered 0 to {n - 1}")
-        d = float(d)
-        if d < 0 or not np.isfinite(d):
+        d = _finite(d, f"waypoint {i}: dwell")
+        if d < 0:
             raise InputError(f"waypoint {i}: dwell must be a non-negative number of seconds, got {d}")
         if d > 0:
             holds[int(i)] = d
@@ -310,7 +322,7 @@ def plan(quats, times=None, *, rate, max_angular_velocity=None, max_angular_acce
         max_angular_acceleration=max_angular_acceleration, max_angular_jerk=max_angular_jerk, wrist=wrist,
         method=method, scalar_first=scalar_first, normalize=normalize, dwell=dwell, start_velocity=start_velocity,
         start_acceleration=start_acceleration, end_velocity=end_velocity, end_acceleration=end_acceleration,
-        start_time=start_time, max_deviation=max_deviation, smoothing=smoothing)
+        start_time=start_time, max_deviation=max_deviation, smoothing=smoothing, sample_bytes=SAMPLE_BYTES)
     traj = spline.sample(rate)
     traj.info = dict(spline.info)
     if wrist is not None:
@@ -391,17 +403,29 @@ def _report_rates(info, rates, checked, wrist):
 
 def _planned(quats, times, *, rate, max_angular_velocity, max_angular_acceleration, max_angular_jerk, wrist,
              method, scalar_first, normalize, dwell, start_velocity, start_acceleration, end_velocity,
-             end_acceleration, start_time, max_deviation, smoothing):
+             end_acceleration, start_time, max_deviation, smoothing, sample_bytes=8):
     """The spline of :func:`plan_spline` and, for timed waypoints, the limits still to check on its samples
-    (None when timed from limits: those were enforced on the samples and their peaks are in ``info``)."""
+    (None when timed from limits: those were enforced on the samples and their peaks are in ``info``).
+    ``sample_bytes``: what each sample at ``rate`` will take, for the memory check before the limits are
+    enforced on the samples (8, their times, for the spline alone)."""
     if rate is not None:
-        rate = _positive(rate, "rate", "of Hz")
+        rate = positive_number(rate, "rate", "of Hz")
+        if not LIMIT_RANGE[0] <= rate <= LIMIT_RANGE[1]:  # a 1/time like the limits, within their range
+            raise InputError(f"rate = {rate:g} Hz cannot be sampled in float64 (its period's cube over- or "
+                             f"underflows): give a rate from {LIMIT_RANGE[0]:.3g} to {LIMIT_RANGE[1]:.3g} Hz")
+    scalar_first, normalize = check_flag(scalar_first, "scalar_first"), check_flag(normalize, "normalize")
+    if wrist is not None:
+        from trajgen.robot.wrist import Wrist
+
+        if not isinstance(wrist, Wrist):
+            raise InputError(f"wrist must be a trajgen.Wrist (read a wrist file with trajgen.load_wrist(path)), "
+                             f"got {type(wrist).__name__}")
     if max_deviation is not None:
         max_deviation = _bounded_options(max_deviation, times, method)
     if smoothing is not None:
         _smoothing_options(times, method, max_deviation, (start_velocity, start_acceleration, end_velocity,
                                                           end_acceleration))
-    method = method or "hermite5"
+    method = "hermite5" if method is None else method  # an empty name is unknown, not the default
     if method not in METHODS:
         raise InputError(f"unknown method {method!r}: use one of {', '.join(METHODS)}")
     q = quat.align_signs(quat.as_quaternions(quats, scalar_first=scalar_first, normalize=normalize))
@@ -409,25 +433,26 @@ def _planned(quats, times, *, rate, max_angular_velocity, max_angular_accelerati
         raise InputError(f"need at least two waypoints, got {len(q)}"
                          + (" (a single Rotation: stack two or more)" if len(q) == 1 and hasattr(quats, "as_quat")
                             else ""))
-    v0, a0 = _boundary(q[0], start_velocity, start_acceleration)
-    v1, a1 = _boundary(q[-1], end_velocity, end_acceleration)
+    v0, a0 = _boundary(q[0], start_velocity, start_acceleration, "start")
+    v1, a1 = _boundary(q[-1], end_velocity, end_acceleration, "end")
     info = {"method": method}
     if rate is not None:
         info["rate"] = rate
     given = {"max_angular_velocity": max_angular_velocity, "max_angular_acceleration": max_angular_acceleration,
              "max_angular_jerk": max_angular_jerk}
-    given = {k: None if v is None else _positive(v, k, LIMIT_UNITS[k]) for k, v in given.items()}
+    given = {k: None if v is None else positive_number(v, k, LIMIT_UNITS[k]) for k, v in given.items()}
     info["limits"] = {k: v for k, v in given.items() if v is not None}
     if times is not None and start_time is not None:
         raise InputError("start_time is for untimed waypoints: with times, the first waypoint's time is the start")
     if times is None:
         return _from_limits(q, given, info, rate=rate or CHECK_RATE_HZ, wrist=wrist, method=method, dwell=dwell,
                             moving_ends=any(x is not None for x in (v0, v1, a0, a1)), start_time=start_time,
-                            max_deviation=max_deviation), None
+                            max_deviation=max_deviation, sample_bytes=sample_bytes), None
     return _on_times(q, times, info, method=method, dwell=dwell, ends=(v0, v1, a0, a1), smoothing=smoothing), given
 
 
-def _from_limits(q, given, info, *, rate, wrist, method, dwell, moving_ends, start_time, max_deviation):
+def _from_limits(q, given, info, *, rate, wrist, method, dwell, moving_ends, start_time, max_deviation,
+                 sample_bytes=8):
     """The plan of untimed waypoints ``q`` from the ``given`` limits, checked at ``rate``: a hold where they
     are all one attitude, else the pieces' time laws enforced on the samples, and stops where stopping at a
     waypoint along the geodesics is faster."""
@@ -449,7 +474,12 @@ def _from_limits(q, given, info, *, rate, wrist, method, dwell, moving_ends, sta
                          "or hold there with dwell={%d: seconds}" % (i - 1))
     given_limits = Limits(given["max_angular_velocity"], given["max_angular_acceleration"], given["max_angular_jerk"])
     # without a jerk limit the control rate implies one, so that α steps by at most a tenth of its limit
-    limits, timing_wrist, implied = control_rate_limits(given_limits, wrist, rate)
+    try:
+        limits, timing_wrist, implied = control_rate_limits(given_limits, wrist, rate)
+    except InputError:  # the given limits are in range: the jerk limit the rate implies is not
+        raise InputError(f"without max_angular_jerk, the rate {rate:g} Hz implies a jerk limit (0.09 × "
+                         "max_angular_acceleration × rate) that cannot be timed in float64: give "
+                         "max_angular_jerk, or another rate") from None
     stops, compared, cache = [], {}, {}
     if max_deviation is None:
         pieces, holds, index, piece_infos = _untimed_pieces(q, limits, timing_wrist, dwell, method, (), cache)
@@ -459,14 +489,16 @@ def _from_limits(q, given, info, *, rate, wrist, method, dwell, moving_ends, sta
         info["method"] = "blended"
     retime = None if max_deviation is not None else _searched_again(q, piece_infos, limits, timing_wrist, method,
                                                                         cache)
-    spline, fast, rates = _enforce_on_samples(pieces, holds, limits, rate, timing_wrist, retime=retime)
+    spline, fast, rates = _enforce_on_samples(pieces, holds, limits, rate, timing_wrist, retime=retime,
+                                              sample_bytes=sample_bytes)
     if max_deviation is None:
         # no slower than stopping at every waypoint along the geodesics: where that is faster, it is the plan
         stops, compared = _stops_that_pay(q, spline, piece_infos, limits, timing_wrist, method, cache)
         if stops:
             pieces, holds, index, piece_infos = _untimed_pieces(q, limits, timing_wrist, dwell, method, stops, cache)
             retime = _searched_again(q, piece_infos, limits, timing_wrist, method, cache)
-            spline, fast, rates = _enforce_on_samples(pieces, holds, limits, rate, timing_wrist, retime=retime)
+            spline, fast, rates = _enforce_on_samples(pieces, holds, limits, rate, timing_wrist, retime=retime,
+                                                      sample_bytes=sample_bytes)
     info["timing"] = _timing_report(q, spline, holds, given_limits, piece_infos, index,
                                     _dwell_holds(len(q), dwell) if max_deviation is None else None)
     info["timing"]["stops"] = [int(i) for i in stops]
@@ -608,7 +640,7 @@ def _timing_report(q, spline, holds, limits, piece_infos, index, dwells=None):
     return report
 
 
-def _enforce_on_samples(pieces, holds, limits, rate, wrist, rounds=8, retime=None):
+def _enforce_on_samples(pieces, holds, limits, rate, wrist, rounds=8, retime=None, sample_bytes=8):
     """Re-check the limits on the control-rate samples and slow down the pieces where the search grid missed.
 
     A piece whose samples are more than :data:`SEARCH_AGAIN` over a limit, and that ``retime(i, u)`` can time
@@ -620,12 +652,14 @@ def _enforce_on_samples(pieces, holds, limits, rate, wrist, rounds=8, retime=Non
     path and divides ω, α and the jerk by k, k² and k³; holds keep their length. Below the threshold slowing
     costs at most about twice it, so the duration moves by no more where a piece crosses it. Returns the
     motion, its fitted fast form (what the samples are taken through) and the peaks of its sampled rates
-    (:func:`~trajgen.planning.timing.peak_rates`).
+    (:func:`~trajgen.planning.timing.peak_rates`). Samples that would not fit in memory at ``sample_bytes``
+    each (what the caller will keep of each) are refused before any is evaluated: slowing only adds samples.
     """
     pieces = list(pieces)  # the caller's list stays as given
     searched_again = np.zeros(len(pieces), dtype=bool)
     for k in range(rounds):
         motion = _chain(pieces, holds)
+        check_memory(sample_count(motion.knots[-1], rate), sample_bytes, motion.knots[-1], rate)
         t = sample_times(motion.knots[-1], rate)
         # the samples are taken through the fast evaluator, as OrientationSpline.sample takes them
         fast = motion.fast()

@@ -52,6 +52,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import numbers
 
 import numpy as np
 
@@ -92,21 +93,43 @@ ALPHA_STEP_MARGIN = 0.9
 DEFAULT_RATE_HZ = 1000.0
 
 
+#: the units of each limit, for messages
+LIMIT_UNITS = {"max_angular_velocity": "(rad/s)", "max_angular_acceleration": "(rad/s²)",
+               "max_angular_jerk": "(rad/s³)"}
+#: the limits that can be timed in float64: time scales like 1/ω, 1/√α and 1/∛j, and slowing a law by k divides
+#: the jerk by k³, so a limit L is used up to its cube and that of 1/L: both must be normal float64 numbers
+#: (L³ ≥ the smallest normal, 2.2e-308; (1/L)³ likewise), else they over- or underflow to inf or 0
+LIMIT_RANGE = (float(np.finfo(float).tiny) ** (1 / 3), float(np.finfo(float).tiny) ** (-1 / 3))
+
+
+def positive_number(value, name, unit):
+    """``value`` as a positive finite float, or an InputError naming it (numpy scalars accepted, bools not)."""
+    ok = isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_))
+    if not ok or not np.isfinite(float(value)) or float(value) <= 0:
+        shown = repr(value)  # an array or an object may print on several lines: then its type
+        shown = shown if "\n" not in shown and len(shown) <= 80 else f"a value of type {type(value).__name__}"
+        raise InputError(f"{name} must be a positive number {unit}, got {shown}")
+    return float(value)
+
+
 @dataclasses.dataclass(frozen=True)
 class Limits:
-    """Kinematic limits of a timed orientation trajectory (rad/s, rad/s², rad/s³; jerk None = unlimited)."""
+    """Kinematic limits of a timed orientation trajectory (rad/s, rad/s², rad/s³; jerk None = unlimited),
+    each within ``LIMIT_RANGE``."""
 
     max_angular_velocity: float
     max_angular_acceleration: float
     max_angular_jerk: float | None = None
 
     def __post_init__(self):
-        for name in ("max_angular_velocity", "max_angular_acceleration", "max_angular_jerk"):
+        lo, hi = LIMIT_RANGE
+        for name, unit in LIMIT_UNITS.items():
             value = getattr(self, name)
             if name == "max_angular_jerk" and value is None:
                 continue
-            if value is None or not np.isfinite(value) or value <= 0:
-                raise InputError(f"{name} must be a positive number (rad/s, rad/s² or rad/s³), got {value}")
+            if not lo <= positive_number(value, name, unit) <= hi:
+                raise InputError(f"{name} = {value:g} {unit} cannot be timed in float64 (its cube over- or "
+                                 f"underflows): give a limit from {lo:.3g} to {hi:.3g}")
 
 
 def trapezoid_lower_bound(total_angle, limits: Limits) -> float:

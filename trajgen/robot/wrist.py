@@ -136,9 +136,10 @@ def load_wrist(path=None) -> Wrist:
     """Read a wrist YAML (``None``: the shipped ``configs/wrist.yaml``); unknown keys and bad values raise
     :class:`~trajgen.errors.InputError` naming the file and the key. The ``simulation:`` section is ``sim``'s
     and is not read here."""
-    path = Path(path) if path is not None else config_path("wrist.yaml")
-    src = str(path)
-    doc = check_keys(read_yaml(path, "wrist config"), _TOP, src)
+    path = config_path("wrist.yaml") if path is None else path
+    doc = read_yaml(path, "wrist config")  # what is not a path is refused there
+    src = str(Path(path))
+    doc = check_keys(doc, _TOP, src)
     if "joints" not in doc:
         raise InputError(f"{src}: missing key 'joints' (a list of 3 joints, base to tool)")
     joints = doc["joints"]

@@ -86,22 +86,24 @@ class Trajectory:
     spline: object = dataclasses.field(default=None, repr=False, compare=False)
 
     def __post_init__(self):
-        self.t = np.asarray(self.t, dtype=float)
+        self.t = _real(self.t, "t")
+        if self.t.ndim != 1:
+            raise InputError(f"Trajectory.t has shape {self.t.shape}, expected (N,): one time per sample")
         n = self.t.shape[0]
         for name, width in (("q", 4), ("omega", 3), ("alpha", 3)):
-            arr = np.asarray(getattr(self, name), dtype=float)
+            arr = _real(getattr(self, name), name)
             if arr.shape != (n, width):
                 raise InputError(f"Trajectory.{name} has shape {arr.shape}, expected ({n}, {width})")
             setattr(self, name, arr)
         if self.jerk is not None:
-            arr = np.asarray(self.jerk, dtype=float)
+            arr = _real(self.jerk, "jerk")
             if arr.shape != (n, 3):
                 raise InputError(f"Trajectory.jerk has shape {arr.shape}, expected ({n}, 3)")
             self.jerk = arr
         for name in JOINT_FIELDS:
             arr = getattr(self, name)
             if arr is not None:
-                arr = np.asarray(arr, dtype=float)
+                arr = _real(arr, name)
                 if arr.ndim != 2 or arr.shape[0] != n:
                     raise InputError(f"Trajectory.{name} has shape {arr.shape}, expected ({n}, k)")
                 setattr(self, name, arr)
@@ -195,17 +197,7 @@ class Trajectory:
             raise InputError(f"trajectory file {path} does not exist: give the path of a .csv or .npz file")
         suffix = path.suffix.lower()
         if suffix == ".npz":
-            try:
-                with np.load(path) as z:
-                    kw = {k: z[k] for k in z.files if k in NPZ_FIELDS}
-                    if "joint_names" in z.files:
-                        kw["joint_names"] = tuple(str(n) for n in z["joint_names"])
-            except Exception as exc:
-                raise InputError(f"{path}: not a readable NPZ trajectory ({exc})") from None
-            missing = {"t", "q", "omega", "alpha"} - kw.keys()
-            if missing:
-                raise InputError(f"{path}: NPZ trajectory lacks arrays {sorted(missing)}")
-            traj = cls(**kw)
+            traj = _load_npz(path, cls)
         elif suffix == ".csv":
             traj = _load_csv(path, cls)
         else:
@@ -216,6 +208,30 @@ class Trajectory:
 
 #: NPZ arrays in file order and the Trajectory fields they hold
 NPZ_FIELDS = ("t", "q", "omega", "alpha", "jerk", *JOINT_FIELDS)
+#: what an array of each numpy dtype kind that is not a real number holds, for the error messages
+_NOT_REAL = {"b": "boolean", "c": "complex", "U": "text", "S": "bytes", "O": "object", "M": "datetime",
+             "m": "timedelta", "V": "structured"}
+
+
+def _real(value, name: str) -> np.ndarray:
+    """``value`` as a float array, or an InputError when it holds complex numbers, text or anything else that is
+    not a real number (``np.asarray(..., dtype=float)`` would drop an imaginary part with a warning only)."""
+    try:
+        arr = np.asarray(value)
+    except ValueError as exc:
+        raise InputError(f"Trajectory.{name} is not an array of numbers ({_one_line(exc)})") from None
+    if arr.dtype.kind in "cUSMmV":
+        raise InputError(f"Trajectory.{name} holds {_NOT_REAL[arr.dtype.kind]} values ({arr.dtype}), not real numbers")
+    try:
+        return np.asarray(arr, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise InputError(f"Trajectory.{name} must hold real numbers ({_one_line(exc)})") from None
+
+
+def _one_line(exc: BaseException) -> str:
+    """An exception's message on one line (its lines joined), or its type's name when it has none."""
+    text = " ".join(line.strip() for line in str(exc).splitlines() if line.strip())
+    return text or type(exc).__name__
 
 
 def write_samples(path, chunks, *, total=None, progress=False) -> Path:
@@ -299,6 +315,67 @@ def _write_npz(path, chunks, bar):
                     np.lib.format.write_array(member, np.array(first_names, dtype=str), allow_pickle=False)
 
 
+def _load_npz(path: Path, cls) -> Trajectory:
+    """The arrays of an NPZ trajectory, checked as the CSV reader checks its columns: only known names, real
+    numbers, one row per sample; every error names the file."""
+    try:
+        z = np.load(path)
+        if not isinstance(z, np.lib.npyio.NpzFile):       # a .npy file renamed: one array, not an archive
+            raise InputError(f"{path}: one .npy array, not an NPZ archive of the arrays {', '.join(NPZ_FIELDS)}, "
+                             "joint_names (save it with Trajectory.save or numpy.savez)")
+        with z:
+            unknown = [k for k in z.files if k not in (*NPZ_FIELDS, "joint_names")]
+            if unknown:
+                raise InputError(f"{path}: unknown NPZ array {unknown[0]!r} (arrays are t, q, omega, alpha, jerk, "
+                                 "joints, joint_velocity, joint_acceleration, joint_jerk, joint_names)")
+            arrays = {k: z[k] for k in z.files}
+    except InputError:
+        raise
+    except Exception as exc:
+        raise InputError(f"{path}: not a readable NPZ trajectory ({_one_line(exc)})") from None
+    missing = {"t", "q", "omega", "alpha"} - arrays.keys()
+    if missing:
+        raise InputError(f"{path}: NPZ trajectory lacks arrays {sorted(missing)}")
+    for name, arr in arrays.items():
+        if name != "joint_names" and arr.dtype.kind not in "iuf":
+            raise InputError(f"{path}: array {name!r} holds {_NOT_REAL.get(arr.dtype.kind, str(arr.dtype))} values "
+                             f"({arr.dtype}), not real numbers: store it as float64 (as Trajectory.save does)")
+    t = arrays["t"]
+    if t.ndim != 1:
+        raise InputError(f"{path}: array 't' has shape {t.shape}, expected (N,): one time per sample")
+    n = len(t)
+    for name, width in (("q", 4), ("omega", 3), ("alpha", 3), ("jerk", 3)):
+        if name in arrays and arrays[name].shape != (n, width):
+            raise InputError(f"{path}: array {name!r} has shape {arrays[name].shape}, expected ({n}, {width}): "
+                             f"one row per time in 't'")
+    kw = {k: v for k, v in arrays.items() if k != "joint_names"}
+    joint = [k for k in JOINT_FIELDS if k in arrays]
+    if joint and "joints" not in arrays:
+        raise InputError(f"{path}: array {joint[0]!r} without the joint angles 'joints'")
+    if "joints" in arrays:
+        joints = arrays["joints"]
+        if joints.ndim != 2 or joints.shape[0] != n or joints.shape[1] < 1:
+            raise InputError(f"{path}: array 'joints' has shape {joints.shape}, expected ({n}, k): one row per time "
+                             "in 't', one column per joint")
+        k = joints.shape[1]
+        for name in joint[1:]:
+            if arrays[name].shape != (n, k):
+                raise InputError(f"{path}: array {name!r} has shape {arrays[name].shape}, expected ({n}, {k}) "
+                                 "as 'joints'")
+    if "joint_names" in arrays:
+        names = arrays["joint_names"]
+        if "joints" not in arrays:
+            raise InputError(f"{path}: array 'joint_names' without the joint angles 'joints'")
+        if names.dtype.kind != "U" or names.shape != (k,):
+            raise InputError(f"{path}: array 'joint_names' must hold the {k} joint names as text, got "
+                             f"{names.dtype} values of shape {names.shape}")
+        kw["joint_names"] = tuple(str(x) for x in names)
+    try:
+        return cls(**kw)
+    except InputError as exc:
+        raise InputError(f"{path}: {exc}") from None
+
+
 def _load_csv(path: Path, cls) -> Trajectory:
     try:
         with open(path, encoding="utf-8") as fh:
@@ -338,7 +415,14 @@ def _load_csv(path: Path, cls) -> Trajectory:
     if unknown:
         raise InputError(f"{path}: unknown CSV column {unknown[0]!r} (columns are t, q.w…, omega.x…, alpha.x…, "
                          "jerk.x…, joints.NAME, joint_velocity.NAME, joint_acceleration.NAME, joint_jerk.NAME)")
-    return cls(**kw)
+    try:
+        return cls(**kw)
+    except InputError as exc:
+        raise InputError(f"{path}: {exc}") from None
+
+
+#: the smallest positive normal float64: a time step below it has underflowed (and 1 / step overflows)
+_TINY = float(np.finfo(float).tiny)
 
 
 def _check_samples(traj: Trajectory, path) -> None:
@@ -347,9 +431,19 @@ def _check_samples(traj: Trajectory, path) -> None:
     if not np.all(np.isfinite(traj.as_array())):
         row = int(np.argmax(~np.all(np.isfinite(traj.as_array()), axis=1)))
         raise InputError(f"{path}: non-finite value in sample {row}")
-    if np.any(np.diff(traj.t) <= 0):
-        row = int(np.argmax(np.diff(traj.t) <= 0)) + 1
+    t = traj.t
+    with np.errstate(over="ignore", under="ignore", invalid="ignore"):
+        steps, span = np.diff(t), t[-1] - t[0]
+    if not (np.all(np.isfinite(steps)) and np.isfinite(span)):
+        raise InputError(f"{path}: the times run from {t[0]:.6g} to {t[-1]:.6g} s, a span that overflows float64 "
+                         "(above 1.8e308 s): give the times in seconds, on a clock nearer the motion")
+    if np.any(steps <= 0):
+        row = int(np.argmax(steps <= 0)) + 1
         raise InputError(f"{path}: times must increase strictly (sample {row})")
+    if np.any(steps < _TINY):
+        row = int(np.argmax(steps < _TINY)) + 1
+        raise InputError(f"{path}: samples {row - 1} and {row} are {steps[row - 1]:.3g} s apart, a difference that "
+                         f"underflows float64 (below {_TINY:.3g} s): give the times in seconds, at a real control rate")
     norms = np.linalg.norm(traj.q, axis=1)
     bad = np.abs(norms - 1) > 1e-6
     if np.any(bad):

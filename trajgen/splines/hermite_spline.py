@@ -610,6 +610,47 @@ def _paper_spline(z, times, normalize):
                                                    "waypoint_knots": list(range(len(t)))})
 
 
+def end_vector(value, dim, where):
+    """A boundary derivative: None, or ``value`` as a finite ``(dim,)`` float array; else an InputError naming
+    ``where`` (numbers only: text and booleans are refused, not converted)."""
+    if value is None:
+        return None
+    try:
+        raw = np.asarray(value)
+    except ValueError:  # ragged nesting
+        raw = None
+    if raw is None or raw.dtype.kind not in "iuf" or raw.shape != (dim,) or not np.all(np.isfinite(raw)):
+        from trajgen.geometry.quaternion import kind_of
+
+        got = ("nested sequences of different lengths" if raw is None else kind_of(raw)
+               if raw.dtype.kind not in "iuf" else f"shape {raw.shape}" if raw.shape != (dim,) else raw.tolist())
+        raise InputError(f"{where} must be {dim} finite numbers, got {got}")
+    return raw.astype(float)
+
+
+def _point_array(points):
+    """``points`` as an (N ≥ 2, m+1) float array, or an InputError."""
+    try:
+        z = np.asarray(points, dtype=float)
+    except (TypeError, ValueError):
+        raise InputError("points must be a numeric (N, m+1) array of unit vectors: give a list of "
+                         "equal-length vectors") from None
+    if z.ndim != 2 or z.shape[0] < 2:
+        raise InputError(f"need at least two points as an (N, m+1) array, got shape {z.shape}")
+    return z
+
+
+def _end_pair(pair, dim, name):
+    """``velocity`` or ``acceleration`` of :func:`spherical_spline`: (start, end), each checked by
+    :func:`end_vector`."""
+    try:
+        start, end = pair
+    except (TypeError, ValueError):
+        raise InputError(f"{name} must be a pair (start, end), each None or {dim} numbers, "
+                         f"got {type(pair).__name__}") from None
+    return (end_vector(start, dim, f"{name}[0] (at the start)"), end_vector(end, dim, f"{name}[1] (at the end)"))
+
+
 def _chord_knots(z):
     """Cumulative geodesic distance: the natural parameter when no times are given (unit speed ≈ 1)."""
     return np.concatenate([[0.0], np.cumsum(sphere.distance(z[:-1], z[1:]))])
@@ -664,9 +705,9 @@ def spherical_spline(points, times=None, *, velocity=(None, None), acceleration=
         from trajgen.geometry.quaternion import align_signs, as_quaternions
 
         points = align_signs(as_quaternions(points))
-    z = np.asarray(points, dtype=float)
-    if z.ndim != 2 or z.shape[0] < 2:
-        raise InputError(f"need at least two points as an (N, m+1) array, got shape {z.shape}")
+    z = _point_array(points)
+    velocity, acceleration = _end_pair(velocity, z.shape[1], "velocity"), _end_pair(acceleration, z.shape[1],
+                                                                                      "acceleration")
     if method == "paper":
         return _paper_spline(z, times, normalize)
     if method != "hermite5":

@@ -74,7 +74,9 @@ def check_memory(count, bytes_per_sample, duration, rate):
     need = count * bytes_per_sample
     total = _physical_memory()
     if total is not None and need > total:
-        raise InputError(f"{count:,} samples ({duration:.6g} s at {rate:g} Hz) need {need / 1e9:,.3g} GB at once, "
+        shown = f"{count:,}" if count < 10**16 else f"{count:.3g}"  # beyond, a count in full is unreadable
+        gb = float(count) * bytes_per_sample / 1e9  # a float: an int that large has no float quotient
+        raise InputError(f"{shown} samples ({duration:.6g} s at {rate:g} Hz) need {gb:,.3g} GB at once, "
                          f"more than this machine's {total / 1e9:,.3g} GB: check that the times are in seconds, "
                          "lower the rate, or take the samples in pieces (iter_samples)")
 
@@ -88,8 +90,25 @@ def _physical_memory():
 
 
 def sample_count(duration, rate) -> int:
-    """How many samples :func:`sample_times` has."""
-    return int(np.ceil(duration * rate - 1e-9)) + 1
+    """How many samples :func:`sample_times` has: a motion of any positive duration has two at least (its
+    last sample at or after its end, however short it is)."""
+    periods = np.ceil(duration * rate - 1e-9)
+    if not np.isfinite(periods):  # an overflow, or a duration that is not a number (limits far apart)
+        raise InputError(f"a motion of {duration:.6g} s at {rate:g} Hz has no number of samples float64 can hold: "
+                         "check that the times are in seconds and the limits and the rate in SI units")
+    return max(int(periods), 1 if duration > 0 else 0) + 1
+
+
+def check_clock(start, duration, rate):
+    """Refuse sample times t₀ + k / rate that float64 cannot tell apart. With s the spacing of float64 numbers
+    at the largest time |t₀| or |t₀ + duration|, each k / rate is rounded by at most s / 2, so neighbours are at
+    least 1 / rate − s apart before t₀ is added; the sum is rounded to the nearest multiple of s (or finer),
+    which keeps two numbers more than s apart distinct: the period must exceed 2 s."""
+    largest = max(abs(start), abs(start + duration))
+    if 2.0 * np.spacing(largest) >= 1.0 / rate:
+        raise InputError(f"samples at {rate:g} Hz cannot be told apart at t = {largest:.6g} s, where float64 times "
+                         f"are {np.spacing(largest):.3g} s apart: give times (or start_time) on a clock with a "
+                         "nearer origin, or lower the rate")
 
 
 def _check_rate(rate):
@@ -212,9 +231,11 @@ class OrientationSpline:
         if wrist is not None:
             from trajgen.robot.kinematics import annotate
         count = sample_count(self.duration, rate)
+        check_clock(self.start_time, self.duration, rate)
         previous = None
         for lo in range(0, count, int(chunk)):
-            piece = self._samples(np.arange(lo, min(lo + chunk, count)) / rate, self.start_time)
+            piece = self._samples(np.arange(lo, min(lo + chunk, count)) / rate, self.start_time,
+                                  last=lo + chunk >= count)
             if wrist is not None:
                 piece = annotate(piece, wrist, previous=previous)
                 previous = piece.joints[-1]
@@ -235,18 +256,26 @@ class OrientationSpline:
             return self.iter_samples(rate, chunk)
         _check_rate(rate)
         check_memory(sample_count(self.duration, rate), SAMPLE_BYTES, self.duration, rate)
-        return self._samples(sample_times(self.duration, rate), self.start_time)
+        check_clock(self.start_time, self.duration, rate)
+        return self._samples(sample_times(self.duration, rate), self.start_time, last=True)
 
-    def _samples(self, t, start) -> Trajectory:
+    def _samples(self, t, start, last=False) -> Trajectory:
         """q, ω, α and the angular jerk at the local times ``t``, a chunk at a time: q̇, q̈ and q⃛ never exist for
         all of ``t`` at once, and the chunks run on the usable cores (each writes its own rows). The
-        trajectory's times are ``start + t``."""
+        trajectory's times are ``start + t``. With ``last`` (``t`` ends with the last sample, the first at or
+        after the end to within 10⁻⁹ of a period), a last sample before the end, where the rounding of the
+        waypoint times put the end a hair after it, is evaluated at the end itself: the motion's final state
+        (on the last waypoint, at rest) is the last sample's."""
         q, omega, alpha, jerk = (np.empty((len(t), w)) for w in (4, 3, 3, 3))  # C order, as callers expect
         self.evaluator  # noqa: B018 (fitted here, once, not by the first two chunks at the same time)
+        at = t
+        if last and len(t) and t[-1] < self.duration:
+            at = t.copy()
+            at[-1] = self.duration
 
         def chunk(lo):
             sl = slice(lo, lo + CHUNK)
-            res = self._local_derivatives(t[sl], 3)
+            res = self._local_derivatives(at[sl], 3)
             q[sl] = res[0]
             quat.world_rates_into((omega[sl], alpha[sl], jerk[sl]), *res)
 

@@ -18,7 +18,10 @@ Schema (unknown keys are rejected by name)::
     max_deviation_deg: 2.0           # untimed only: blend the corners, the path within 2° of the polygon
     smoothing_deg: 1.5               # timed only: a least-jerk fit within 1.5° of every waypoint
 
-Numbers may be written with an exponent alone (``1.7e9``, ``5e-1``), as in YAML 1.2.
+Numbers may be written with an exponent alone (``1.7e9``, ``5e-1``), as in YAML 1.2; they must be YAML numbers
+(``true`` and the text ``'1'`` are refused wherever a number goes). ``limits`` is a mapping (leave it out for
+none), a ``label`` text or a number, and every key is text and given once (:func:`trajgen.io.read_yaml`
+refuses a repeated key, and documents whose aliases expand beyond what a waypoint file holds).
 ``time`` is given for all waypoints or for none, in seconds on any clock (0, a Unix timestamp, negative):
 the trajectory's samples are on the same clock. A waypoint repeated with a later time is a dwell; with no
 times, use ``dwell``. Waypoints that are all one attitude are a hold (over their times, or untimed over their
@@ -33,7 +36,7 @@ import numpy as np
 
 from trajgen.errors import InputError
 from trajgen.io.configs import read_yaml
-from trajgen.io.validation import number, renamed_key
+from trajgen.io.validation import is_real, number, renamed_key, shown
 
 TOP_KEYS = {"waypoints", "limits", "quat_order", "normalize", "rate", "name", "description", "max_deviation_deg",
             "smoothing_deg"}
@@ -93,16 +96,52 @@ def _number(value, where, what, positive=False, nonnegative=False):
     return float(number(value, f"{where}: {what}", positive=positive, nonnegative=nonnegative))
 
 
+def _numbers(value):
+    """``value`` as a list of real numbers if it is a list (or tuple, or 1-D array) of them, else None: YAML's
+    ``true`` is not 1 and the text ``"1"`` is not a number (numpy would convert both)."""
+    if isinstance(value, np.ndarray):
+        value = value.tolist()
+    if isinstance(value, (list, tuple)) and all(is_real(v) for v in value):
+        return list(value)
+    return None
+
+
+def _as_floats(values) -> np.ndarray:
+    """Real numbers as float64, an integer beyond float64's range as an infinity (refused as non-finite)."""
+    def one(v):
+        try:
+            return float(v)
+        except OverflowError:
+            return float("inf") if v > 0 else float("-inf")
+    return np.array([one(v) for v in values], dtype=float)
+
+
 def _vector(value, length, where, what):
-    try:
-        arr = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        raise InputError(f"{where}: {what} must be a list of {length} numbers, got {value!r}") from None
-    if arr.shape != (length,):
-        raise InputError(f"{where}: {what} must have {length} numbers, got {np.size(arr)}")
+    values = _numbers(value)
+    if values is None:
+        raise InputError(f"{where}: {what} must be a list of {length} numbers, got {shown(value)}")
+    if len(values) != length:
+        raise InputError(f"{where}: {what} must have {length} numbers, got {len(values)}")
+    arr = _as_floats(values)
     if not np.all(np.isfinite(arr)):
         raise InputError(f"{where}: {what} has a non-finite value {arr.tolist()}")
     return arr
+
+
+def _matrix(value, where):
+    """A waypoint's ``matrix``: 3 rows of 3 finite numbers (whether it is a rotation is checked after)."""
+    rows = value.tolist() if isinstance(value, np.ndarray) else value
+    rows = [_numbers(r) for r in rows] if isinstance(rows, (list, tuple)) else None
+    if rows is None or any(r is None for r in rows):
+        raise InputError(f"{where}: matrix must be 3 rows of 3 numbers, got {shown(value)}")
+    if len(rows) != 3 or any(len(r) != 3 for r in rows):
+        shape = (len(rows), len(rows[0])) if rows and all(len(r) == len(rows[0]) for r in rows) else None
+        raise InputError(f"{where}: matrix must be 3×3, got " + (f"shape {shape}" if shape else
+                                                                 f"rows of {[len(r) for r in rows]} numbers"))
+    m = np.array([_as_floats(r) for r in rows])
+    if not np.all(np.isfinite(m)):
+        raise InputError(f"{where}: matrix has a non-finite value {m.tolist()}")
+    return m
 
 
 def _orientation(entry, where, scalar_first, normalize):
@@ -135,17 +174,14 @@ def _orientation(entry, where, scalar_first, normalize):
         try:
             rot = Rotation.from_euler(seq, angles, degrees=degrees)
         except ValueError as exc:
-            raise InputError(f"{where}: bad euler sequence {seq!r} ({exc})") from None
+            reason = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+            reason = reason if len(reason) <= 200 else reason[:200] + "..."
+            raise InputError(f"{where}: bad euler sequence {shown(seq)} ({reason})") from None
         return rot.as_quat(scalar_first=True)
     if key == "matrix":
         from trajgen.geometry.quaternion import rotations_from_matrices
 
-        try:
-            m = np.asarray(entry["matrix"], dtype=float)
-        except (TypeError, ValueError):
-            raise InputError(f"{where}: matrix must be 3 rows of 3 numbers") from None
-        if m.shape != (3, 3):
-            raise InputError(f"{where}: matrix must be 3×3, got shape {m.shape}")
+        m = _matrix(entry["matrix"], where)
         return rotations_from_matrices(m[None], label=lambda _: where)[0]
     rv = _vector(entry["rotvec"], 3, where, "rotvec")
     return Rotation.from_rotvec(rv).as_quat(scalar_first=True)
@@ -156,12 +192,12 @@ def parse_waypoints(doc, source="waypoints") -> Waypoints:
     ``source``."""
     if not isinstance(doc, dict):
         raise InputError(f"{source}: the file must be a mapping with a `waypoints:` list")
-    unknown = sorted(set(doc) - TOP_KEYS)
+    unknown = sorted(set(doc) - TOP_KEYS, key=str)  # keys need not be text (`1: x`)
     if unknown:
-        raise InputError(f"{source}: unknown key {unknown[0]!r} (allowed: {', '.join(sorted(TOP_KEYS))})")
+        raise InputError(f"{source}: unknown key {shown(unknown[0])} (allowed: {', '.join(sorted(TOP_KEYS))})")
     order = doc.get("quat_order", "wxyz")
     if order not in ("wxyz", "xyzw"):
-        raise InputError(f"{source}: quat_order must be wxyz (scalar-first) or xyzw, got {order!r}")
+        raise InputError(f"{source}: quat_order must be wxyz (scalar-first) or xyzw, got {shown(order)}")
     normalize = doc.get("normalize", False)
     if not isinstance(normalize, bool):
         raise InputError(f"{source}: normalize must be true or false")
@@ -189,15 +225,22 @@ def _entries(entries, source, scalar_first, normalize):
         where = f"{source}: waypoint {i}"
         if not isinstance(entry, dict):
             raise InputError(f"{where}: must be a mapping such as {{quat: [1, 0, 0, 0]}}")
-        unknown = sorted(set(entry) - WAYPOINT_KEYS)
+        unknown = sorted(set(entry) - WAYPOINT_KEYS, key=str)
         if unknown:
-            raise InputError(f"{where}: unknown key {unknown[0]!r} (allowed: {', '.join(sorted(WAYPOINT_KEYS))})")
+            raise InputError(f"{where}: unknown key {shown(unknown[0])} (allowed: {', '.join(sorted(WAYPOINT_KEYS))})")
         quats.append(_orientation(entry, where, scalar_first, normalize))
         times.append(_number(entry["time"], where, "time") if "time" in entry else None)
         if "dwell" in entry:
             dwell[i] = _number(entry["dwell"], where, "dwell", nonnegative=True)
-        labels.append(str(entry.get("label", i)))
+        labels.append(_label(entry.get("label", i), where))
     return quats, times, dwell, labels
+
+
+def _label(value, where) -> str:
+    """A waypoint's ``label`` as text: a string or a number (a list or a mapping is not a name)."""
+    if not (isinstance(value, str) or is_real(value)):
+        raise InputError(f"{where}: label must be text or a number, got {shown(value)}")
+    return str(value)
 
 
 def _times(times, dwell, source):
@@ -235,15 +278,16 @@ def _check_repeats(q, source):
 def _limits(doc, source, timed):
     """The file's `limits:` (positive numbers under their names); untimed waypoints need the velocity and
     acceleration limits to be timed from."""
-    limits = doc.get("limits", {}) or {}
-    if not isinstance(limits, dict):
-        raise InputError(f"{source}: limits must be a mapping such as {{max_angular_velocity: 2.0, ...}}")
+    limits = doc.get("limits", {})
+    if not isinstance(limits, dict):  # `limits: 0`, `limits: []`, an empty `limits:` are not "no limits"
+        raise InputError(f"{source}: limits must be a mapping such as {{max_angular_velocity: 2.0, ...}}, got "
+                         f"{'nothing (null)' if limits is None else shown(limits)}; leave the key out for none")
     unknown = sorted(set(limits) - set(LIMIT_KEYS), key=str)
     old = [k for k in unknown if k in RENAMED_LIMIT_KEYS]
     if old:
         raise InputError(renamed_key(f"{source}: limits", old[0], RENAMED_LIMIT_KEYS[old[0]]))
     if unknown:
-        raise InputError(f"{source}: limits: unknown key {unknown[0]!r} (allowed: {', '.join(sorted(LIMIT_KEYS))})")
+        raise InputError(f"{source}: limits: unknown key {shown(unknown[0])} (allowed: {', '.join(sorted(LIMIT_KEYS))})")
     lim = {k: _number(v, f"{source}: limits", k, positive=True) for k, v in limits.items()}
     if not timed and not {"max_angular_velocity", "max_angular_acceleration"} <= set(lim):
         raise InputError(f"{source}: waypoints have no times, so `limits` needs max_angular_velocity and "
