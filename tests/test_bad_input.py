@@ -719,6 +719,8 @@ BAD_CALLS = {
     "api-scalar-first-string": (lambda: _plan(TIMES, scalar_first="no"), r"^scalar_first must be true or false"),
     "api-normalize-string": (lambda: _plan(TIMES, normalize="yes"), r"^normalize must be true or false"),
     "api-method-empty": (lambda: _plan(TIMES, method=""), r"^unknown method '': use one of hermite5, paper$"),
+    "api-paper-end-rates": (lambda: _plan(TIMES, method="paper", start_velocity=[0.1, 0, 0]),
+                            r"^the paper's recursion starts and ends at rest: end velocities"),
     "api-limits-string": (lambda: trajgen.Limits("1", 2), r"^max_angular_velocity must be a positive"),
     "api-limits-array": (lambda: trajgen.Limits(np.array([1.0, 2.0]), 2), r"^max_angular_velocity"),
     "api-limits-bool": (lambda: trajgen.Limits(True, 2), r"^max_angular_velocity must be .* got True$"),
@@ -775,17 +777,23 @@ def test_api_a_tiny_motion_is_sampled_through_its_last_waypoint():
     assert quat.rotation_angle(traj.q[-1], _waypoints()[-1]) <= 1e-12
 
 
-def test_api_samples_that_will_not_fit_are_refused_before_the_limits_are_enforced(monkeypatch):
-    """A plan of ~200 samples on a machine of 8 kB: their times alone (8 bytes each) fit, the samples that
-    plan returns (SAMPLE_BYTES, 112 bytes each) do not: refused before any sample is evaluated."""
+@pytest.mark.parametrize("wrist", [False, True])
+def test_api_samples_that_will_not_fit_are_refused_before_the_limits_are_enforced(monkeypatch, wrist):
+    """A plan of ~200 samples on a machine too small for them: their times alone (8 bytes each) fit, the
+    samples that plan returns (SAMPLE_BYTES, 112 bytes each, and with a wrist 96 more for the joint columns)
+    do not: refused before any sample is evaluated. The machine with a wrist holds the samples without
+    their joints, so the joint columns must be counted."""
     from trajgen.planning import planner
     from trajgen.splines import orientation_spline
 
-    monkeypatch.setattr(orientation_spline, "_physical_memory", lambda: 8_000)
+    options = {"wrist": trajgen.load_wrist()} if wrist else {}
+    count = orientation_spline.sample_count(_plan(**options).duration, 100.0)
+    memory = count * (orientation_spline.SAMPLE_BYTES + 48) if wrist else 8_000
+    monkeypatch.setattr(orientation_spline, "_physical_memory", lambda: memory)
 
     def evaluated(*args, **kwargs):
         raise AssertionError("the samples were evaluated before the memory check")
 
     monkeypatch.setattr(planner, "peak_rates", evaluated)
     with pytest.raises(InputError, match=r"samples \(.* need .* GB at once, more than this machine's"):
-        _plan()
+        _plan(**options)

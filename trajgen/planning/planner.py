@@ -62,6 +62,8 @@ SAME_ANGLE = 1e-9
 #: scale like 1/h, 1/h² and 1/h³, and their squared norms are formed, so h⁶ and 1/h⁶ must be normal float64
 #: numbers (h⁶ ≥ the smallest normal, 2.2e-308, and likewise 1/h⁶), else they overflow to inf or underflow to 0
 STEP_RANGE = (float(np.finfo(float).tiny) ** (1 / 6), float(np.finfo(float).tiny) ** (-1 / 6))
+#: what the joint columns add to a sample with a wrist: angles, rates, accelerations and jerks, 3 float64 each
+JOINT_SAMPLE_BYTES = 8 * 4 * 3
 #: samples within this of a limit (relative) count as at it when the limits are enforced on the samples
 AT_LIMIT = 1e-12
 #: how far (relative) a piece's samples may be over a limit before it is searched again rather than slowed
@@ -322,7 +324,8 @@ def plan(quats, times=None, *, rate, max_angular_velocity=None, max_angular_acce
         max_angular_acceleration=max_angular_acceleration, max_angular_jerk=max_angular_jerk, wrist=wrist,
         method=method, scalar_first=scalar_first, normalize=normalize, dwell=dwell, start_velocity=start_velocity,
         start_acceleration=start_acceleration, end_velocity=end_velocity, end_acceleration=end_acceleration,
-        start_time=start_time, max_deviation=max_deviation, smoothing=smoothing, sample_bytes=SAMPLE_BYTES)
+        start_time=start_time, max_deviation=max_deviation, smoothing=smoothing,
+        sample_bytes=SAMPLE_BYTES + (JOINT_SAMPLE_BYTES if wrist is not None else 0))
     traj = spline.sample(rate)
     traj.info = dict(spline.info)
     if wrist is not None:

@@ -709,6 +709,9 @@ def spherical_spline(points, times=None, *, velocity=(None, None), acceleration=
     velocity, acceleration = _end_pair(velocity, z.shape[1], "velocity"), _end_pair(acceleration, z.shape[1],
                                                                                       "acceleration")
     if method == "paper":
+        if any(x is not None for x in (*velocity, *acceleration)):
+            raise InputError("the paper's recursion starts and ends at rest: end velocities and accelerations "
+                             "are the hermite5 construction's; drop them, or use method='hermite5'")
         return _paper_spline(z, times, normalize)
     if method != "hermite5":
         raise InputError(f"unknown method {method!r}: use 'hermite5' (default) or 'paper'")
