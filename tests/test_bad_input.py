@@ -719,6 +719,8 @@ BAD_CALLS = {
     "api-scalar-first-string": (lambda: _plan(TIMES, scalar_first="no"), r"^scalar_first must be true or false"),
     "api-normalize-string": (lambda: _plan(TIMES, normalize="yes"), r"^normalize must be true or false"),
     "api-method-empty": (lambda: _plan(TIMES, method=""), r"^unknown method '': use one of hermite5, paper$"),
+    "api-spline-times-1e-300-apart": (lambda: trajgen.spherical_spline(np.eye(4)[:3], [0.0, 1e-300, 2e-300]),
+                                      r"^waypoint 1 is 1e-300 s after waypoint 0: steps between waypoint times"),
     "api-paper-end-rates": (lambda: _plan(TIMES, method="paper", start_velocity=[0.1, 0, 0]),
                             r"^the paper's recursion starts and ends at rest: end velocities"),
     "api-limits-string": (lambda: trajgen.Limits("1", 2), r"^max_angular_velocity must be a positive"),

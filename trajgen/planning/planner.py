@@ -43,7 +43,7 @@ from trajgen.planning.timing import (
     trapezoid_lower_bound,
     violations,
 )
-from trajgen.splines.hermite_spline import REPEAT_TOL, end_vector, spherical_spline
+from trajgen.splines.hermite_spline import REPEAT_TOL, check_time_steps, end_vector, spherical_spline
 from trajgen.splines.hold import Hold
 from trajgen.splines.orientation_spline import (
     SAMPLE_BYTES,
@@ -58,10 +58,6 @@ METHODS = ("hermite5", "paper")
 CHECK_RATE_HZ = 1000.0
 #: untimed neighbours closer than this (rad of rotation) repeat each other
 SAME_ANGLE = 1e-9
-#: the steps between waypoint times that can be planned in float64: over a step h the spline's ω, α and jerk
-#: scale like 1/h, 1/h² and 1/h³, and their squared norms are formed, so h⁶ and 1/h⁶ must be normal float64
-#: numbers (h⁶ ≥ the smallest normal, 2.2e-308, and likewise 1/h⁶), else they overflow to inf or underflow to 0
-STEP_RANGE = (float(np.finfo(float).tiny) ** (1 / 6), float(np.finfo(float).tiny) ** (-1 / 6))
 #: what the joint columns add to a sample with a wrist: angles, rates, accelerations and jerks, 3 float64 each
 JOINT_SAMPLE_BYTES = 8 * 4 * 3
 #: samples within this of a limit (relative) count as at it when the limits are enforced on the samples
@@ -95,12 +91,7 @@ def _time_base(times, n):
         i = int(np.argmax(step <= 0)) + 1
         raise InputError(f"times must increase strictly: waypoint {i} has time {t[i]:.17g} s after "
                          f"{t[i - 1]:.17g} s (repeat a waypoint with a later time to hold there)")
-    lo, hi = STEP_RANGE
-    if np.any((step < lo) | (step > hi)):
-        i = int(np.argmax((step < lo) | (step > hi))) + 1
-        raise InputError(f"waypoint {i} is {step[i - 1]:.3g} s after waypoint {i - 1}: steps between waypoint "
-                         f"times from {lo:.3g} to {hi:.3g} s can be timed in float64; check that the times are "
-                         "in seconds")
+    check_time_steps(step)
     local = t - t[0]
     if np.any(np.diff(local) <= 0):  # pragma: no cover - needs times ≥ 2⁵² steps from their origin
         i = int(np.argmax(np.diff(local) <= 0)) + 1

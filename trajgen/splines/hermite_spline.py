@@ -557,6 +557,23 @@ def waypoint_knots(spline):
     return np.asarray(spline.info.get("waypoint_knots", range(len(spline.knots))), dtype=int)
 
 
+#: the steps between waypoint times that can be timed in float64: over a step h the spline's ω, α and jerk
+#: scale like 1/h, 1/h² and 1/h³, and their squared norms are formed, so h⁶ and 1/h⁶ must be normal float64
+#: numbers (h⁶ ≥ the smallest normal, 2.2e-308, and likewise 1/h⁶), else they overflow to inf or underflow to 0
+STEP_RANGE = (float(np.finfo(float).tiny) ** (1 / 6), float(np.finfo(float).tiny) ** (-1 / 6))
+
+
+def check_time_steps(step):
+    """Refuse steps between waypoint times (positive, s) outside :data:`STEP_RANGE`, naming the first."""
+    lo, hi = STEP_RANGE
+    out = (step < lo) | (step > hi)
+    if np.any(out):
+        i = int(np.argmax(out)) + 1
+        raise InputError(f"waypoint {i} is {step[i - 1]:.3g} s after waypoint {i - 1}: steps between waypoint "
+                         f"times from {lo:.3g} to {hi:.3g} s can be timed in float64; check that the times are "
+                         "in seconds")
+
+
 def _check_times(times, n):
     t = np.asarray(times, dtype=float)
     if t.shape != (n,):
@@ -570,6 +587,7 @@ def _check_times(times, n):
     if np.any(step <= 0):
         i = int(np.argmax(step <= 0)) + 1
         raise InputError(f"times must increase strictly: waypoint {i} has time {t[i]:g} s after {t[i - 1]:g} s")
+    check_time_steps(step)
     return t
 
 
