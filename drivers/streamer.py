@@ -589,7 +589,10 @@ STOPS = (KeyboardInterrupt, BusFault, NotFollowing, Overrun, Settle)
 def stop_reason(exc, cycle) -> tuple[str, str]:
     """The report's ``stop_kind`` and ``stop_reason`` for one of :data:`STOPS` raised at ``cycle``."""
     if isinstance(exc, KeyboardInterrupt):
-        return "interrupted", f"interrupted (Ctrl-C) at cycle {cycle}"
+        # the command line raises a KeyboardInterrupt carrying ``signum`` for SIGTERM and SIGHUP
+        signum = getattr(exc, "signum", None)
+        how = "Ctrl-C" if signum is None else signal.Signals(signum).name
+        return "interrupted", f"interrupted ({how}) at cycle {cycle}"
     if isinstance(exc, BusFault):
         return exc.kind, f"{exc.kind}: {exc} (cycle {cycle})"
     if isinstance(exc, NotFollowing):

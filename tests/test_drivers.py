@@ -940,3 +940,17 @@ def test_every_report_field_is_defined_in_the_docstring_and_the_streaming_guide(
     for field in dataclasses.fields(StreamReport):
         assert f"``{field.name}``" in streamer_module.__doc__, field.name
         assert f"`{field.name}`" in section, field.name
+
+
+def test_a_stop_by_sigterm_is_reported_as_sigterm_not_ctrl_c():
+    """The command line stops a stream on SIGTERM or SIGHUP by a KeyboardInterrupt that carries the signal's
+    number: the report names that signal; a plain KeyboardInterrupt is Ctrl-C."""
+    import signal
+
+    from drivers.streamer import stop_reason
+
+    class Stopped(KeyboardInterrupt):
+        signum = signal.SIGTERM
+
+    assert stop_reason(Stopped(), 7) == ("interrupted", "interrupted (SIGTERM) at cycle 7")
+    assert stop_reason(KeyboardInterrupt(), 7) == ("interrupted", "interrupted (Ctrl-C) at cycle 7")
