@@ -45,6 +45,8 @@ def shown(value) -> str:
     string, a huge integer or a long or deeply nested list cut short (``[[1, 2, 3], [...], ...]``, and at
     ``SHOWN_CHARS`` characters in all), so that a message never grows with the value it reports."""
     text = _SHOWN.repr(value)
+    if "\n" in text:  # an array or an object that prints on several lines: its type, for a one-line message
+        return f"a value of type {type(value).__name__}"
     return text if len(text) <= SHOWN_CHARS else text[: SHOWN_CHARS - 3] + "..."
 
 

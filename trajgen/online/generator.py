@@ -61,10 +61,10 @@ acceleration and jerk (:mod:`trajgen.robot.sample_kinematics`, the scalar form o
 from __future__ import annotations
 
 import math
-import numbers
 import sys
 
 from trajgen.errors import InputError, UnreachableError
+from trajgen.io.validation import is_real, shown
 from trajgen.online import laws, wrist_limits
 from trajgen.online.rotations import exp_rotvec, log_short, multiply, normalized
 
@@ -186,21 +186,14 @@ class OnlineSample:
 def _positive(value, name: str) -> float:
     """``value`` as a positive finite float within :data:`VALUE_RANGE`, or an InputError naming it (numpy
     scalars accepted, booleans and text not, as :func:`trajgen.plan` takes them)."""
-    ok = isinstance(value, numbers.Real) and not isinstance(value, bool)
-    v = float(value) if ok else float("nan")
+    v = float(value) if is_real(value) else float("nan")
     if not (math.isfinite(v) and v > 0):
-        raise InputError(f"{name} must be a positive finite number, got {_shown(value)}")
+        raise InputError(f"{name} must be a positive finite number, got {shown(value)}")
     lo, hi = VALUE_RANGE
     if not lo <= v <= hi:
         raise InputError(f"{name} = {v:g} is beyond what a cycle can compute in float64: give a value from "
                          f"{lo:.3g} to {hi:.3g}")
     return v
-
-
-def _shown(value) -> str:
-    """``value`` for a one-line message: the repr of plain data (text, numbers, short lists), else its type."""
-    text = repr(value) if isinstance(value, (str, numbers.Number, list, tuple)) else ""
-    return text if text and len(text) <= 80 and "\n" not in text else f"a value of type {type(value).__name__}"
 
 
 def _vector(value, name: str) -> tuple[float, float, float]:
@@ -209,9 +202,9 @@ def _vector(value, name: str) -> tuple[float, float, float]:
     try:
         x, y, z = (float(c) for c in value)
     except (TypeError, ValueError):
-        raise InputError(f"{name} must be 3 numbers (x, y, z) in rad/s or rad/s², got {_shown(value)}") from None
+        raise InputError(f"{name} must be 3 numbers (x, y, z) in rad/s or rad/s², got {shown(value)}") from None
     if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(z)):
-        raise InputError(f"{name} must be finite, got {_shown(value)}")
+        raise InputError(f"{name} must be finite, got {shown(value)}")
     return (x, y, z)
 
 
@@ -227,7 +220,7 @@ def unit_quaternion(value, name: str = "target") -> tuple[float, float, float, f
         w, x, y, z = value
         w, x, y, z = float(w), float(x), float(y), float(z)
     except (TypeError, ValueError):
-        raise InputError(f"{name} must be 4 numbers [w, x, y, z] or a scipy Rotation, got {_shown(value)}") from None
+        raise InputError(f"{name} must be 4 numbers [w, x, y, z] or a scipy Rotation, got {shown(value)}") from None
     n = math.sqrt(w * w + x * x + y * y + z * z)
     if not (math.isfinite(n) and abs(n - 1.0) <= UNIT_TOL):
         raise InputError(f"{name} must be a unit quaternion [w, x, y, z] (norm {n:.6g}); normalise it")

@@ -15,13 +15,11 @@ are those of the same motion at 0. Waypoints that are all one attitude plan as a
 
 from __future__ import annotations
 
-import numbers
-
 import numpy as np
 
 from trajgen.errors import InputError, UnreachableError
 from trajgen.geometry import quaternion as quat
-from trajgen.io.validation import check_flag
+from trajgen.io.validation import check_flag, is_real, shown
 from trajgen.planning.bounded import bounded_pieces, check_max_deviation
 from trajgen.planning.double_s import double_s_duration
 from trajgen.planning.geodesic_move import time_geodesic
@@ -533,8 +531,8 @@ def _finish(spline, info, knots, t0, fast):
 
 def _finite(value, name):
     """``value`` as a finite float (seconds), or an InputError naming it."""
-    if not isinstance(value, numbers.Real) or isinstance(value, (bool, np.bool_)) or not np.isfinite(float(value)):
-        raise InputError(f"{name} must be a finite number of seconds, got {value!r}")
+    if not is_real(value) or not np.isfinite(float(value)):
+        raise InputError(f"{name} must be a finite number of seconds, got {shown(value)}")
     return float(value)
 
 

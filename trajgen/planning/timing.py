@@ -52,13 +52,13 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import numbers
 
 import numpy as np
 
 from trajgen.errors import InputError
 from trajgen.geometry import quaternion as quat
 from trajgen.geometry import sphere
+from trajgen.io.validation import is_real, shown
 from trajgen.planning.double_s import double_s, trapezoid_duration
 from trajgen.planning.retimed import RetimedSpline
 from trajgen.planning.speed_profile import Bounds, PathRates, constraints, time_optimal_profile
@@ -104,11 +104,8 @@ LIMIT_RANGE = (float(np.finfo(float).tiny) ** (1 / 3), float(np.finfo(float).tin
 
 def positive_number(value, name, unit):
     """``value`` as a positive finite float, or an InputError naming it (numpy scalars accepted, bools not)."""
-    ok = isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_))
-    if not ok or not np.isfinite(float(value)) or float(value) <= 0:
-        shown = repr(value)  # an array or an object may print on several lines: then its type
-        shown = shown if "\n" not in shown and len(shown) <= 80 else f"a value of type {type(value).__name__}"
-        raise InputError(f"{name} must be a positive number {unit}, got {shown}")
+    if not is_real(value) or not np.isfinite(float(value)) or float(value) <= 0:
+        raise InputError(f"{name} must be a positive number {unit}, got {shown(value)}")
     return float(value)
 
 
