@@ -721,6 +721,8 @@ BAD_CALLS = {
     "api-scalar-first-string": (lambda: _plan(TIMES, scalar_first="no"), r"^scalar_first must be true or false"),
     "api-normalize-string": (lambda: _plan(TIMES, normalize="yes"), r"^normalize must be true or false"),
     "api-method-empty": (lambda: _plan(TIMES, method=""), r"^unknown method '': use one of hermite5, paper$"),
+    "api-sample-rate-bool": (lambda: trajgen.plan_spline(_waypoints(), TIMES).sample(True),
+                             r"^rate must be a positive number of Hz, got True$"),
     "api-spline-times-1e-300-apart": (lambda: trajgen.spherical_spline(np.eye(4)[:3], [0.0, 1e-300, 2e-300]),
                                       r"^waypoint 1 is 1e-300 s after waypoint 0: steps between waypoint times"),
     "api-paper-end-rates": (lambda: _plan(TIMES, method="paper", start_velocity=[0.1, 0, 0]),

@@ -39,6 +39,7 @@ import numpy as np
 from trajgen.curves.casteljau import run_blocks
 from trajgen.errors import InputError
 from trajgen.geometry import quaternion as quat
+from trajgen.io.validation import is_real, shown
 from trajgen.samples.trajectory import Trajectory
 
 #: the frames rates are given in: trajgen's (world, q̇ = ½ ω ⊗ q) and scipy RotationSpline's (body, q̇ = ½ q ⊗ ω_b)
@@ -112,8 +113,8 @@ def check_clock(start, duration, rate):
 
 
 def _check_rate(rate):
-    if rate is None or not np.isfinite(rate) or rate <= 0:
-        raise InputError(f"rate must be a positive number of Hz, got {rate}")
+    if not is_real(rate) or not np.isfinite(float(rate)) or rate <= 0:
+        raise InputError(f"rate must be a positive number of Hz, got {shown(rate)}")
 
 
 def _check_order(order):
